@@ -1,0 +1,28 @@
+"""heubr_gait: gait analysis of biped robots with actively driven toe joints (HEUBR_1)."""
+
+from heubr_gait.exceptions import (
+    HeubrGaitError,
+    InvalidConfiguration,
+    InvalidParameter,
+    ModelLoadError,
+    UnreachableStance,
+)
+from heubr_gait.model import default_urdf_path, load, planar_root_joint
+from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
+
+__all__ = [
+    "CONTACT_NAMES",
+    "HEUBR1",
+    "JOINT_NAMES",
+    "LINK_NAMES",
+    "HeubrGaitError",
+    "InvalidConfiguration",
+    "InvalidParameter",
+    "JointLimit",
+    "ModelLoadError",
+    "RobotParameters",
+    "UnreachableStance",
+    "default_urdf_path",
+    "load",
+    "planar_root_joint",
+]

@@ -1,0 +1,110 @@
+"""Load HEUBR_1 into Pinocchio with a planar floating base.
+
+The base is a composite joint PX + PZ + RY on the trunk (origin at the hip
+point): ``q[0:3] = (base_x [m], base_z [m], base_pitch [rad])`` in the world,
+then the 8 revolute joints in :data:`~heubr_gait.params.JOINT_NAMES` order.
+``nq = nv = 11`` and ``v`` is the plain time derivative of ``q``.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from pinocchio.robot_wrapper import RobotWrapper
+
+from heubr_gait.exceptions import ModelLoadError
+from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
+
+BASE_NAMES: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
+NQ = 11
+
+
+def default_urdf_path() -> Path:
+    """Path of the committed ``robots/heubr1_sagittal.urdf``.
+
+    Looked up next to the source tree (editable install) and, for a wheel
+    install, in the package's data directory.
+    """
+    here = Path(__file__).resolve()
+    candidates = [here.parents[2] / "robots" / "heubr1_sagittal.urdf", here.parent / "data" / "heubr1_sagittal.urdf"]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate
+    raise ModelLoadError(str(candidates[0]), "file not found; run scripts/make_urdf.py to write it")
+
+
+def _check_urdf_file(path: Path) -> None:
+    if not path.exists():
+        raise ModelLoadError(str(path), "file not found; pass the path of an existing URDF file")
+    if not path.is_file():
+        raise ModelLoadError(str(path), "not a regular file; pass the path of a URDF file")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise ModelLoadError(str(path), f"malformed XML ({e}); regenerate it with scripts/make_urdf.py") from e
+    if root.tag != "robot":
+        raise ModelLoadError(str(path), f"root element is <{root.tag}>, a URDF needs <robot>")
+    joints = {j.get("name") for j in root.findall("joint")}
+    links = {link.get("name") for link in root.findall("link")}
+    missing = [n for n in JOINT_NAMES if n not in joints] + [n for n in CONTACT_NAMES if n not in links]
+    if missing:
+        raise ModelLoadError(str(path), f"not a HEUBR_1 model: missing {missing}")
+
+
+def planar_root_joint() -> pin.JointModelComposite:
+    """The planar floating base: translation x, translation z, rotation about y."""
+    jc = pin.JointModelComposite(3)
+    jc.addJoint(pin.JointModelPX())
+    jc.addJoint(pin.JointModelPZ())
+    jc.addJoint(pin.JointModelRY())
+    return jc
+
+
+def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> RobotWrapper:
+    """Load HEUBR_1 as a Pinocchio ``RobotWrapper``.
+
+    Args:
+        urdf_path: the URDF file; the committed ``robots/heubr1_sagittal.urdf`` by default.
+        fixed_base: if True the trunk is fixed to the world (nq = 8); otherwise a
+            planar floating base PX+PZ+RY comes first (nq = 11).
+
+    Raises:
+        ModelLoadError: the file is missing, not XML, or not a HEUBR_1 URDF.
+    """
+    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    _check_urdf_file(path)
+    try:
+        if fixed_base:
+            robot = RobotWrapper.BuildFromURDF(str(path), package_dirs=[str(path.parent)])
+        else:
+            robot = RobotWrapper.BuildFromURDF(str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint())
+    except (RuntimeError, ValueError) as e:
+        raise ModelLoadError(str(path), f"Pinocchio rejected it: {e}") from e
+    names = list(robot.model.names)[1:]
+    expected = list(JOINT_NAMES) if fixed_base else ["root_joint", *JOINT_NAMES]
+    if names != expected:
+        raise ModelLoadError(str(path), f"joint order {names} differs from the expected {expected}")
+    return robot
+
+
+def neutral() -> np.ndarray:
+    """The zero configuration with the hip at the origin, shape (11,)."""
+    return np.zeros(NQ)
+
+
+def coordinate_names() -> tuple[str, ...]:
+    """Names of the 11 configuration coordinates, in order."""
+    return BASE_NAMES + JOINT_NAMES
+
+
+def joint_index(name: str) -> int:
+    """Index of a joint (or a base coordinate) in ``q`` and ``v``."""
+    names = coordinate_names()
+    if name not in names:
+        from heubr_gait.exceptions import InvalidParameter
+
+        raise InvalidParameter("joint", name, f"must be one of {list(names)}")
+    return names.index(name)

@@ -1,0 +1,174 @@
+"""HEUBR_1's physical parameters: the one source of truth for the URDF and every model.
+
+Tables II and III of the paper give lengths, COM positions and masses. What the
+paper leaves out is an assumption stated here and in ``docs/model.md``:
+
+- every link is a uniform thin rod about its COM, ``I = m l**2 / 12`` (the foot
+  with ``l = 0.20 m``), the rod along the link's long axis;
+- the foot is a rigid triangle heel - ankle - ball with both legs ``l_foot`` at
+  ``alpha`` above the sole; its COM is directly below the ankle at half the
+  ankle height (the paper puts it on bar 1 for the front foot and on bar 7 for
+  the rear one, which one physical foot cannot do; we take the mean);
+- the trunk's COM is ``l_trunk_com`` above the hip point;
+- joint limits (position, velocity, effort) are ours: the paper gives none.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from heubr_gait.exceptions import InvalidParameter
+
+SIDES: tuple[str, str] = ("left", "right")
+JOINT_KINDS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
+JOINT_NAMES: tuple[str, ...] = tuple(f"{s}_{k}_joint" for s in SIDES for k in JOINT_KINDS)
+LINK_NAMES: tuple[str, ...] = ("trunk",) + tuple(
+    f"{s}_{p}" for s in SIDES for p in ("thigh", "shank", "foot", "toe")
+)
+CONTACT_NAMES: tuple[str, ...] = tuple(f"{s}_{p}" for s in SIDES for p in ("heel", "ball", "tip"))
+GRAVITY_MPS2: float = 9.81
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """Limits of one revolute joint.
+
+    Attributes:
+        lower_rad: lower position limit [rad].
+        upper_rad: upper position limit [rad].
+        velocity_radps: velocity limit |v| [rad/s].
+        effort_nm: torque limit |tau| [N m].
+    """
+
+    lower_rad: float
+    upper_rad: float
+    velocity_radps: float
+    effort_nm: float
+
+    def __post_init__(self) -> None:
+        if not self.lower_rad < self.upper_rad:
+            raise InvalidParameter(
+                "lower_rad", self.lower_rad, f"must be < upper_rad = {self.upper_rad}"
+            )
+        for name in ("velocity_radps", "effort_nm"):
+            value = getattr(self, name)
+            if not value > 0:
+                raise InvalidParameter(name, value, "must be > 0")
+
+
+def _default_limits() -> dict[str, JointLimit]:
+    # Assumptions (the paper gives none): a hip swings +-1.6 rad, a knee bends
+    # forward only, an ankle +-1.0 rad, a toe +-1.2 rad; 6 rad/s for every
+    # joint; efforts scaled to a 27 kg robot with 1 m legs.
+    kinds = {
+        "hip": JointLimit(-1.6, 1.6, 6.0, 150.0),
+        "knee": JointLimit(0.0, 2.5, 6.0, 150.0),
+        "ankle": JointLimit(-1.0, 1.0, 6.0, 100.0),
+        "toe": JointLimit(-1.2, 1.2, 6.0, 50.0),
+    }
+    return {f"{s}_{k}_joint": kinds[k] for s in SIDES for k in JOINT_KINDS}
+
+
+@dataclass(frozen=True)
+class RobotParameters:
+    """Geometry and mass of HEUBR_1 in the sagittal plane (Tables II and III).
+
+    Lengths [m], masses [kg], angles [rad]. Bars as in the paper: 0/8 toe,
+    1/7 foot ("thenar"), 2/6 shank, 3/5 thigh, 4 trunk.
+    """
+
+    l_toe: float = 0.05
+    l_toe_com: float = 0.025
+    l_foot: float = 0.20
+    l_shank: float = 0.50
+    l_shank_com: float = 0.25
+    l_thigh: float = 0.50
+    l_thigh_com: float = 0.25
+    l_trunk: float = 0.20
+    l_trunk_com: float = 0.20
+    m_toe: float = 0.5
+    m_foot: float = 1.0
+    m_shank: float = 4.0
+    m_thigh: float = 5.0
+    m_trunk: float = 6.0
+    alpha: float = 0.4636
+    hip_offset_y: float = 0.1
+    joint_limits: dict[str, JointLimit] = field(default_factory=_default_limits)
+
+    def __post_init__(self) -> None:
+        for name in (
+            "l_toe", "l_foot", "l_shank", "l_thigh", "l_trunk",
+            "m_toe", "m_foot", "m_shank", "m_thigh", "m_trunk",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0):
+                raise InvalidParameter(name, value, "must be finite and > 0")
+        if not 0.0 < self.alpha < math.pi / 2:
+            raise InvalidParameter("alpha", self.alpha, "must be in (0, pi/2) rad")
+        for name, bar in (("l_toe_com", "l_toe"), ("l_shank_com", "l_shank"), ("l_thigh_com", "l_thigh")):
+            value, length = getattr(self, name), getattr(self, bar)
+            if not 0.0 <= value <= length:
+                raise InvalidParameter(name, value, f"must be in [0, {bar} = {length}] m")
+        unknown = set(self.joint_limits) - set(JOINT_NAMES)
+        missing = set(JOINT_NAMES) - set(self.joint_limits)
+        if unknown or missing:
+            raise InvalidParameter(
+                "joint_limits", sorted(unknown or missing),
+                f"keys must be exactly {list(JOINT_NAMES)}",
+            )
+
+    # --- derived geometry of the foot triangle (foot frame at the ankle) ---
+    @property
+    def ankle_height(self) -> float:
+        """Height of the ankle above the sole, ``l_foot sin(alpha)`` [m]."""
+        return self.l_foot * math.sin(self.alpha)
+
+    @property
+    def half_sole(self) -> float:
+        """Horizontal distance ankle-heel = ankle-ball, ``l_foot cos(alpha)`` [m]."""
+        return self.l_foot * math.cos(self.alpha)
+
+    @property
+    def foot_com_in_foot(self) -> tuple[float, float]:
+        """Foot COM (x, z) in the foot frame (origin at the ankle) [m]."""
+        return (0.0, -0.5 * self.ankle_height)
+
+    @property
+    def heel_in_foot(self) -> tuple[float, float]:
+        """Heel (x, z) in the foot frame [m]."""
+        return (-self.half_sole, -self.ankle_height)
+
+    @property
+    def ball_in_foot(self) -> tuple[float, float]:
+        """Ball, the sole point under the toe joint, (x, z) in the foot frame [m]."""
+        return (self.half_sole, -self.ankle_height)
+
+    @property
+    def leg_length(self) -> float:
+        """Hip-to-ankle length with the knee straight [m]."""
+        return self.l_thigh + self.l_shank
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass [kg]."""
+        return self.m_trunk + 2 * (self.m_thigh + self.m_shank + self.m_foot + self.m_toe)
+
+    def rod_inertia(self, mass: float, length: float) -> float:
+        """Moment of inertia of a uniform thin rod about its COM, ``m l**2 / 12`` [kg m^2]."""
+        return mass * length**2 / 12.0
+
+    @property
+    def pitch_inertias(self) -> dict[str, float]:
+        """Inertia about y at the COM of each link kind [kg m^2]."""
+        return {
+            "trunk": self.rod_inertia(self.m_trunk, self.l_trunk),
+            "thigh": self.rod_inertia(self.m_thigh, self.l_thigh),
+            "shank": self.rod_inertia(self.m_shank, self.l_shank),
+            "foot": self.rod_inertia(self.m_foot, self.l_foot),
+            "toe": self.rod_inertia(self.m_toe, self.l_toe),
+        }
+
+
+HEUBR1 = RobotParameters()
+"""The robot of the paper."""
