@@ -83,19 +83,37 @@
     <axis xyz="0 1 0"/>
     <limit lower="-1.2" upper="1.2" effort="50.0" velocity="6.0"/>
   </joint>
-  <link name="left_heel"/>
+  <link name="left_heel">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="left_heel_fixed" type="fixed">
     <parent link="left_foot"/>
     <child link="left_heel"/>
     <origin xyz="-0.17888969627573492 0 -0.08943420244165716" rpy="0 0 0"/>
   </joint>
-  <link name="left_ball"/>
+  <link name="left_ball">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="left_ball_fixed" type="fixed">
     <parent link="left_foot"/>
     <child link="left_ball"/>
     <origin xyz="0.17888969627573492 0 -0.08943420244165716" rpy="0 0 0"/>
   </joint>
-  <link name="left_tip"/>
+  <link name="left_tip">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="left_tip_fixed" type="fixed">
     <parent link="left_toe"/>
     <child link="left_tip"/>
@@ -167,19 +185,37 @@
     <axis xyz="0 1 0"/>
     <limit lower="-1.2" upper="1.2" effort="50.0" velocity="6.0"/>
   </joint>
-  <link name="right_heel"/>
+  <link name="right_heel">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="right_heel_fixed" type="fixed">
     <parent link="right_foot"/>
     <child link="right_heel"/>
     <origin xyz="-0.17888969627573492 0 -0.08943420244165716" rpy="0 0 0"/>
   </joint>
-  <link name="right_ball"/>
+  <link name="right_ball">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="right_ball_fixed" type="fixed">
     <parent link="right_foot"/>
     <child link="right_ball"/>
     <origin xyz="0.17888969627573492 0 -0.08943420244165716" rpy="0 0 0"/>
   </joint>
-  <link name="right_tip"/>
+  <link name="right_tip">
+    <inertial>
+      <origin xyz="0 0 0" rpy="0 0 0"/>
+      <mass value="0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
+    </inertial>
+  </link>
   <joint name="right_tip_fixed" type="fixed">
     <parent link="right_toe"/>
     <child link="right_tip"/>

@@ -80,7 +80,9 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
         if fixed_base:
             robot = RobotWrapper.BuildFromURDF(str(path), package_dirs=[str(path.parent)])
         else:
-            robot = RobotWrapper.BuildFromURDF(str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint())
+            robot = RobotWrapper.BuildFromURDF(
+                str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint()
+            )
     except (RuntimeError, ValueError) as e:
         raise ModelLoadError(str(path), f"Pinocchio rejected it: {e}") from e
     names = list(robot.model.names)[1:]

@@ -23,9 +23,7 @@ from heubr_gait.exceptions import InvalidParameter
 SIDES: tuple[str, str] = ("left", "right")
 JOINT_KINDS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
 JOINT_NAMES: tuple[str, ...] = tuple(f"{s}_{k}_joint" for s in SIDES for k in JOINT_KINDS)
-LINK_NAMES: tuple[str, ...] = ("trunk",) + tuple(
-    f"{s}_{p}" for s in SIDES for p in ("thigh", "shank", "foot", "toe")
-)
+LINK_NAMES: tuple[str, ...] = ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank", "foot", "toe"))
 CONTACT_NAMES: tuple[str, ...] = tuple(f"{s}_{p}" for s in SIDES for p in ("heel", "ball", "tip"))
 GRAVITY_MPS2: float = 9.81
 
@@ -48,9 +46,7 @@ class JointLimit:
 
     def __post_init__(self) -> None:
         if not self.lower_rad < self.upper_rad:
-            raise InvalidParameter(
-                "lower_rad", self.lower_rad, f"must be < upper_rad = {self.upper_rad}"
-            )
+            raise InvalidParameter("lower_rad", self.lower_rad, f"must be < upper_rad = {self.upper_rad}")
         for name in ("velocity_radps", "effort_nm"):
             value = getattr(self, name)
             if not value > 0:
@@ -98,8 +94,16 @@ class RobotParameters:
 
     def __post_init__(self) -> None:
         for name in (
-            "l_toe", "l_foot", "l_shank", "l_thigh", "l_trunk",
-            "m_toe", "m_foot", "m_shank", "m_thigh", "m_trunk",
+            "l_toe",
+            "l_foot",
+            "l_shank",
+            "l_thigh",
+            "l_trunk",
+            "m_toe",
+            "m_foot",
+            "m_shank",
+            "m_thigh",
+            "m_trunk",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0):
@@ -114,7 +118,8 @@ class RobotParameters:
         missing = set(JOINT_NAMES) - set(self.joint_limits)
         if unknown or missing:
             raise InvalidParameter(
-                "joint_limits", sorted(unknown or missing),
+                "joint_limits",
+                sorted(unknown or missing),
                 f"keys must be exactly {list(JOINT_NAMES)}",
             )
 
