@@ -1,0 +1,246 @@
+"""Floating-base inverse dynamics, contact forces and the ZMP along a planned cycle.
+
+At every sample the full equations of motion hold::
+
+    M(q) a + h(q, v) = S^T tau + sum_c J_c(q)^T f_c
+
+(11 rows: the three unactuated base rows included), with ``f_c`` the world
+(x, z) ground reaction on the robot at each contact point on the ground and
+``J_c`` the x and z rows of that frame's Jacobian (Pinocchio, local world
+aligned). ``M a + h`` is Pinocchio's RNEA; the split of the contact forces is
+:mod:`heubr_gait.force_split`.
+
+The ZMP is computed two ways: the centre of pressure of the contact forces, and
+from the motion alone (Pinocchio's centroidal momentum rate, eq. (9) of the
+paper). They agree wherever the split is valid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.force_split import METHOD_NAME, split_forces
+from heubr_gait.model import load
+from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
+
+DEFAULT_FRICTION = 0.8
+
+
+def _readonly(x: np.ndarray) -> np.ndarray:
+    arr = np.array(x, copy=True)
+    arr.setflags(write=False)
+    return arr
+
+
+@dataclass(frozen=True)
+class CycleDynamics:
+    """Inverse dynamics of one planned cycle (all arrays read-only, N samples).
+
+    Attributes:
+        t: (N,) time [s].
+        q, v, a: (N, 11) configuration, velocity, acceleration [m, rad, /s, /s^2].
+        tau: (N, 8) joint torques, parent on child about +y [N m] (locked joints: reaction).
+        contact_forces: (N, 6, 2) ground reaction on the robot (f_x, f_z) per contact, world axes [N].
+        contacts: (N, 6) bool, points on the ground.
+        zmp_x: (N,) ZMP from the motion (centroidal momentum rate) [m].
+        cop_x: (N,) centre of pressure of the contact forces [m] (NaN where no normal force).
+        com: (N, 2) centre of mass (x, z) [m].
+        support_min_x, support_max_x: (N,) support interval [m].
+        margin_m: (N,) distance of the ZMP to the nearer support edge, negative outside [m].
+        valid: (N,) True where a split inside the friction cone exists.
+        locked_joints: joints whose torque is a structural reaction.
+        friction: Coulomb coefficient used.
+        method: name of the force-split method.
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    contact_forces: np.ndarray
+    contacts: np.ndarray
+    zmp_x: np.ndarray
+    cop_x: np.ndarray
+    com: np.ndarray
+    support_min_x: np.ndarray
+    support_max_x: np.ndarray
+    margin_m: np.ndarray
+    valid: np.ndarray
+    locked_joints: tuple[str, ...]
+    friction: float
+    method: str = field(default=METHOD_NAME)
+
+    @property
+    def n_invalid(self) -> int:
+        """Number of samples with no valid force split."""
+        return int(np.count_nonzero(~self.valid))
+
+    @property
+    def stable(self) -> bool:
+        """True when the ZMP stays inside the support at every sample and every split is valid."""
+        return bool(np.all(self.valid) and np.all(self.margin_m >= 0.0))
+
+    @property
+    def min_margin_m(self) -> float:
+        """Smallest ZMP margin over the cycle [m] (negative: outside)."""
+        return float(np.min(self.margin_m))
+
+    @property
+    def t_min_margin_s(self) -> float:
+        """Time of the smallest margin [s]."""
+        return float(self.t[int(np.argmin(self.margin_m))])
+
+    @property
+    def unstable_times_s(self) -> np.ndarray:
+        """Times at which the ZMP is outside the support or the split is invalid [s]."""
+        return self.t[(self.margin_m < 0.0) | ~self.valid]
+
+    @property
+    def driving_joints(self) -> tuple[str, ...]:
+        """Joints whose torque is a driving torque."""
+        return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
+
+    def eom_residual(self, robot: pin.RobotWrapper | None = None) -> np.ndarray:
+        """(N, 11) residual ``M a + h - S^T tau - sum J^T f`` recomputed from scratch [N, N m]."""
+        robot = robot or load()
+        model, data = robot.model, robot.data
+        fids = [model.getFrameId(n) for n in CONTACT_NAMES]
+        out = np.zeros((len(self.t), model.nv))
+        for k in range(len(self.t)):
+            rhs = pin.rnea(model, data, self.q[k], self.v[k], self.a[k]).copy()
+            rhs[3:] -= self.tau[k]
+            pin.computeJointJacobians(model, data, self.q[k])
+            pin.updateFramePlacements(model, data)
+            for c, fid in enumerate(fids):
+                if self.contacts[k, c]:
+                    J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[[0, 2], :]
+                    rhs -= J.T @ self.contact_forces[k, c]
+            out[k] = rhs
+        return out
+
+
+def zmp_from_momentum_rate(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
+    """ZMP x on the ground z = 0 from the total momentum rate (eq. (9)) [m].
+
+    The ground wrench about the world origin is ``F = dp/dt - m g`` and
+    ``N_O = dL_G/dt + c x F``; on z = 0 the ZMP is ``x = -N_O,y / F_z``.
+    """
+    pin.computeCentroidalMomentumTimeVariation(model, data, q, v, a)
+    mass = data.mass[0]
+    c = data.com[0]
+    force = data.dhg.linear + np.array([0.0, 0.0, mass * GRAVITY_MPS2])
+    moment_o = data.dhg.angular + np.cross(c, force)
+    return float(-moment_o[1] / force[2])
+
+
+def inverse_dynamics(
+    t: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    contacts: np.ndarray,
+    support_min_x: np.ndarray,
+    support_max_x: np.ndarray,
+    locked_joints: tuple[str, ...] = (),
+    friction: float = DEFAULT_FRICTION,
+    robot: pin.RobotWrapper | None = None,
+) -> CycleDynamics:
+    """Torques, contact forces and ZMP at every sample of a motion.
+
+    Args:
+        t: (N,) times [s]; q, v, a: (N, 11) planar-base configuration and its derivatives.
+        contacts: (N, 6) bool, which of CONTACT_NAMES are on the ground.
+        support_min_x, support_max_x: (N,) support interval [m].
+        locked_joints: joints left out of the torque objective (locked toes).
+        friction: Coulomb coefficient, > 0.
+
+    Raises:
+        InvalidParameter: friction not positive, or a sample with no contact on the ground.
+    """
+    if not (np.isfinite(friction) and friction > 0):
+        raise InvalidParameter("friction", friction, "must be a finite number > 0")
+    unknown = set(locked_joints) - set(JOINT_NAMES)
+    if unknown:
+        raise InvalidParameter("locked_joints", sorted(unknown), f"must be among {list(JOINT_NAMES)}")
+    contacts = np.asarray(contacts, dtype=bool)
+    no_contact = np.flatnonzero(~contacts.any(axis=1))
+    if no_contact.size:
+        raise InvalidParameter(
+            "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
+        )
+    robot = robot or load()
+    model, data = robot.model, robot.data
+    fids = [model.getFrameId(n) for n in CONTACT_NAMES]
+    driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
+    n = len(t)
+    tau = np.zeros((n, 8))
+    forces = np.zeros((n, 6, 2))
+    zmp = np.zeros(n)
+    com = np.zeros((n, 2))
+    valid = np.zeros(n, dtype=bool)
+    for k in range(n):
+        tau_full = pin.rnea(model, data, q[k], v[k], a[k]).copy()
+        pin.computeJointJacobians(model, data, q[k])
+        pin.updateFramePlacements(model, data)
+        on = np.flatnonzero(contacts[k])
+        Jt = np.hstack([pin.getFrameJacobian(model, data, fids[c], pin.LOCAL_WORLD_ALIGNED)[[0, 2], :].T for c in on])
+        split = split_forces(Jt[:3], tau_full[:3], Jt[driving], tau_full[driving], friction)
+        f = split.forces.reshape(-1)
+        tau[k] = tau_full[3:] - Jt[3:] @ f
+        forces[k, on] = split.forces
+        valid[k] = split.valid
+        zmp[k] = zmp_from_momentum_rate(model, data, q[k], v[k], a[k])
+        com[k] = data.com[0][[0, 2]]
+    fz = forces[:, :, 1].sum(axis=1)
+    x_contacts = _contact_x(model, data, q, fids)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cop = np.where(fz > 0, (forces[:, :, 1] * x_contacts).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan)
+    smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
+    margin = np.minimum(zmp - smin, smax - zmp)
+    return CycleDynamics(
+        t=_readonly(t),
+        q=_readonly(q),
+        v=_readonly(v),
+        a=_readonly(a),
+        tau=_readonly(tau),
+        contact_forces=_readonly(forces),
+        contacts=_readonly(contacts),
+        zmp_x=_readonly(zmp),
+        cop_x=_readonly(cop),
+        com=_readonly(com),
+        support_min_x=_readonly(smin),
+        support_max_x=_readonly(smax),
+        margin_m=_readonly(margin),
+        valid=_readonly(valid),
+        locked_joints=tuple(locked_joints),
+        friction=friction,
+    )
+
+
+def _contact_x(model: pin.Model, data: pin.Data, q: np.ndarray, fids: list[int]) -> np.ndarray:
+    out = np.zeros((len(q), len(fids)))
+    for k in range(len(q)):
+        pin.framesForwardKinematics(model, data, q[k])
+        out[k] = [data.oMf[f].translation[0] for f in fids]
+    return out
+
+
+def cycle_dynamics(cycle, friction: float = DEFAULT_FRICTION, robot: pin.RobotWrapper | None = None) -> CycleDynamics:
+    """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.PlannedCycle`."""
+    return inverse_dynamics(
+        cycle.t,
+        cycle.q,
+        cycle.v,
+        cycle.a,
+        cycle.contacts,
+        cycle.support_min_x,
+        cycle.support_max_x,
+        locked_joints=tuple(cycle.locked_joints),
+        friction=friction,
+        robot=robot,
+    )

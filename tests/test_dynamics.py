@@ -1,0 +1,114 @@
+"""Inverse dynamics, the force split and the ZMP on hand-built stances."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import heubr_gait as hg
+from heubr_gait.dynamics import inverse_dynamics, zmp_from_momentum_rate
+from heubr_gait.exceptions import InvalidParameter
+
+P = hg.HEUBR1
+ROBOT = hg.load()
+G = 9.81
+
+
+def leg_ik(hip: tuple[float, float], ankle: tuple[float, float]) -> tuple[float, float, float]:
+    """Hip, knee, ankle angles of a leg with a flat foot, knee forward (independent of the planner)."""
+    d = np.asarray(ankle) - np.asarray(hip)
+    length = float(np.hypot(*d))
+    beta = np.arctan2(-d[0], -d[1])
+    l1, l2 = P.l_thigh, P.l_shank
+    delta = np.arccos((l1**2 + length**2 - l2**2) / (2 * l1 * length))
+    knee = np.arccos((length**2 - l1**2 - l2**2) / (2 * l1 * l2))
+    thigh = beta - delta
+    return float(thigh), float(knee), float(-(thigh + knee))
+
+
+def flat_stance(x_hip: float, z_hip: float, x_left_ankle: float, x_right_ankle: float) -> np.ndarray:
+    q = np.zeros(11)
+    q[0], q[1] = x_hip, z_hip
+    q[3:6] = leg_ik((x_hip, z_hip), (x_left_ankle, P.ankle_height))
+    q[7:10] = leg_ik((x_hip, z_hip), (x_right_ankle, P.ankle_height))
+    return q
+
+
+def held_still(q: np.ndarray, n: int = 3, contacts: np.ndarray | None = None, **kwargs):
+    Q = np.tile(q, (n, 1))
+    Z = np.zeros_like(Q)
+    C = np.ones((n, 6), bool) if contacts is None else np.tile(contacts, (n, 1))
+    return inverse_dynamics(np.arange(n) * 1e-3, Q, Z, Z, C, np.full(n, -1.0), np.full(n, 1.0), robot=ROBOT, **kwargs)
+
+
+def test_the_hand_built_stance_puts_every_sole_point_on_the_ground():
+    q = flat_stance(0.05, 0.95, P.half_sole, P.half_sole - 0.3)
+    pin.framesForwardKinematics(ROBOT.model, ROBOT.data, q)
+    for name in hg.CONTACT_NAMES:
+        assert abs(ROBOT.data.oMf[ROBOT.model.getFrameId(name)].translation[2]) < 1e-12
+
+
+@pytest.mark.parametrize("x_hip", [-0.1, 0.0, 0.05, 0.15])
+def test_a_double_support_stance_held_still_carries_m_g_with_the_zmp_at_the_com(x_hip):
+    q = flat_stance(x_hip, 0.95, P.half_sole, P.half_sole - 0.3)
+    res = held_still(q)
+    assert res.contact_forces[:, :, 1].sum(axis=1) == pytest.approx(np.full(3, 27.0 * G), abs=1e-9)
+    assert np.allclose(res.contact_forces[:, :, 0].sum(axis=1), 0.0, atol=1e-9)
+    assert np.allclose(res.zmp_x, res.com[:, 0], atol=1e-9)
+    assert np.allclose(res.cop_x, res.com[:, 0], atol=1e-9)
+    assert res.valid.all() and res.stable
+    assert np.abs(res.eom_residual(ROBOT)).max() < 1e-8
+    assert res.contact_forces[:, :, 1].min() >= -1e-9
+    tangential_ok = np.abs(res.contact_forces[:, :, 0]) <= res.friction * res.contact_forces[:, :, 1] + 1e-9
+    assert tangential_ok.all()
+
+
+def test_a_com_outside_the_only_contact_is_flagged_and_not_forced():
+    # Standing on the left heel alone with the COM well ahead of it: no valid split.
+    q = flat_stance(0.25, 0.95, P.half_sole, P.half_sole - 0.3)
+    only_heel = np.array([True, False, False, False, False, False])
+    res = held_still(q, contacts=only_heel)
+    assert not res.valid.any()
+    assert res.n_invalid == 3
+    assert not res.stable
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_equations_of_motion_hold_with_the_split_forces_at_random_states(seed):
+    rng = np.random.default_rng(seed)
+    n = 20
+    q = np.array(
+        [flat_stance(rng.uniform(-0.05, 0.1), rng.uniform(0.9, 0.97), P.half_sole, P.half_sole - 0.3) for _ in range(n)]
+    )
+    v = rng.normal(scale=0.3, size=(n, 11))
+    a = rng.normal(scale=0.5, size=(n, 11))
+    res = inverse_dynamics(
+        np.arange(n) * 1e-3,
+        q,
+        v,
+        a,
+        np.ones((n, 6), bool),
+        np.full(n, -1.0),
+        np.full(n, 1.0),
+        robot=ROBOT,
+        locked_joints=("left_toe_joint", "right_toe_joint"),
+    )
+    assert np.abs(res.eom_residual(ROBOT)).max() < 1e-8
+    fz = res.contact_forces[:, :, 1]
+    assert fz[res.valid].min() >= -1e-9
+
+
+def test_momentum_rate_zmp_of_a_static_pose_is_the_com_x():
+    q = flat_stance(0.07, 0.93, P.half_sole, P.half_sole - 0.3)
+    z = np.zeros(11)
+    x = zmp_from_momentum_rate(ROBOT.model, ROBOT.data, q, z, z)
+    assert x == pytest.approx(pin.centerOfMass(ROBOT.model, ROBOT.data, q)[0], abs=1e-12)
+
+
+def test_bad_friction_and_empty_contact_sets_name_the_problem():
+    q = flat_stance(0.0, 0.95, P.half_sole, P.half_sole - 0.3)
+    with pytest.raises(InvalidParameter, match="friction"):
+        held_still(q, friction=-0.1)
+    with pytest.raises(InvalidParameter, match="at least one point"):
+        held_still(q, contacts=np.zeros(6, bool))
