@@ -1,0 +1,208 @@
+"""``compare_gaits``: the paper's section IV comparison, its figures, time series and an offline animation.
+
+With no arguments it runs the paper's four cases (A_D0.3, A_D0.5, B_D0.5,
+C_D0.5) and writes into ``out/``::
+
+    report.json  report.md  <case>/timeseries.csv  figures/*.png  animation.html
+
+Exit status: 0 done; 2 bad command line or parameters; 3 a case cannot be
+walked. On failure nothing that looks like a complete report is left: the
+outputs are staged in a temporary folder and moved into place at the end,
+``report.json`` last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="compare_gaits",
+        description="Reproduce section IV of the HEUBR_1 toe-joint gait paper: plan gaits A, B, C, compute "
+        "joint torques and the ZMP, check the paper's comparisons, and write report, time series, figures "
+        "and an offline meshcat animation.",
+        epilog="Exit status: 0 done, 2 bad command line or parameters, 3 a case cannot be walked.",
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("out"), metavar="DIR", help="output folder (default: out/); created if missing"
+    )
+    parser.add_argument(
+        "--cases",
+        type=Path,
+        metavar="FILE",
+        help="TOML file of cases: one [name] table per case with gait = 'A'|'B'|'C' and any gait "
+        "parameters (D, H, Tc, beta, mu, Th, x_h1, x_h3, varphi1, psi1, phi1, gamma, clearance, ...); "
+        "default: the paper's four cases",
+    )
+    parser.add_argument(
+        "--dt",
+        type=_positive_float,
+        default=1e-3,
+        metavar="S",
+        help="sampling step of the time series [s] (default 0.001)",
+    )
+    parser.add_argument(
+        "--friction",
+        type=_positive_float,
+        default=0.8,
+        metavar="MU",
+        help="Coulomb friction coefficient of the ground for the force split (default 0.8)",
+    )
+    parser.add_argument(
+        "--fps", type=_positive_float, default=30.0, help="frames per second of the animation (default 30)"
+    )
+    parser.add_argument("--no-animation", action="store_true", help="skip animation.html")
+    parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
+    parser.add_argument(
+        "--serve",
+        action="store_true",
+        help="after writing, keep a live meshcat viewer open (prints its URL; Ctrl-C to quit); "
+        "never the default, so the default works on a headless machine",
+    )
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return parser
+
+
+class _Progress:
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.start = time.perf_counter()
+
+    def __call__(self, message: str) -> None:
+        if not self.quiet:
+            print(f"[{time.perf_counter() - self.start:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+
+def _fail(code: int, message: str) -> int:
+    print(f"compare_gaits: error: {message}", file=sys.stderr)
+    return code
+
+
+def run(args: argparse.Namespace) -> int:
+    # Imports here keep --help fast and let bad input fail before the heavy modules load.
+    from heubr_gait.cases import load_cases, paper_cases
+    from heubr_gait.comparison import run_case
+    from heubr_gait.model import load
+    from heubr_gait.outputs import timeseries_text, write_atomic, write_report
+
+    progress = _Progress(args.quiet)
+    cases = load_cases(args.cases) if args.cases else paper_cases()
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("report.json", "report.md"):
+        (out / stale).unlink(missing_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
+    try:
+        robot = load()
+        results = []
+        for case in cases:
+            progress(f"{case.name}: planning gait {case.gait} and inverse dynamics")
+            try:
+                result = run_case(case, dt=args.dt, friction=args.friction, robot=robot)
+            except InvalidParameter as e:
+                raise InvalidParameter(e.field, e.value, e.bound, where=e.where or f"case {case.name}") from e
+            except UnreachableStance as e:
+                raise CaseCannotWalk(case.name, str(e)) from e
+            dyn = result.dynamics
+            progress(
+                f"{case.name}: {'stable' if dyn.stable else 'UNSTABLE'}, min ZMP margin "
+                f"{dyn.min_margin_m * 1000:.1f} mm, {dyn.n_invalid} invalid splits"
+            )
+            write_atomic(stage / case.name / "timeseries.csv", timeseries_text(result))
+            results.append(result)
+        figure_paths: list[str] = []
+        if not args.no_figures:
+            progress("figures")
+            from heubr_gait.figures import write_figures
+
+            figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures")]
+        if not args.no_animation:
+            progress("animation.html")
+            from heubr_gait.animation import AnimationTrack, write_animation_html
+
+            tracks = [
+                AnimationTrack(
+                    r.case.name,
+                    r.cycle.t,
+                    r.cycle.q,
+                    r.dynamics.zmp_x,
+                    r.dynamics.support_min_x,
+                    r.dynamics.support_max_x,
+                )
+                for r in results
+            ]
+            write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
+        progress("report")
+        write_report(stage, results, args.friction, figure_paths)
+        # Move into place, report.json last.
+        for item in sorted(stage.iterdir(), key=lambda p: p.name == "report.json"):
+            target = out / item.name
+            if target.is_dir():
+                shutil.rmtree(target)
+            shutil.move(str(item), str(target))
+        progress(f"done: {out / 'report.md'}")
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    if args.serve:
+        _serve(results, robot)
+    return EXIT_OK
+
+
+def _serve(results, robot) -> None:  # pragma: no cover - interactive
+    from pinocchio.visualize import MeshcatVisualizer
+
+    viz = MeshcatVisualizer(robot.model, robot.collision_model, robot.visual_model)
+    viz.initViewer(open=False)
+    viz.loadViewerModel()
+    print(f"meshcat viewer: {viz.viewer.url()}  (Ctrl-C to quit)", file=sys.stderr)
+    try:
+        while True:
+            for r in results:
+                for k in range(0, len(r.cycle.t), 33):
+                    viz.display(r.cycle.q[k])
+                    time.sleep(0.033)
+    except KeyboardInterrupt:
+        pass
+
+
+class CaseCannotWalk(HeubrGaitError):
+    """A case cannot be walked (for example the leg cannot reach)."""
+
+    def __init__(self, case: str, reason: str) -> None:
+        super().__init__(f"case {case}: {reason}")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except CaseCannotWalk as e:
+        return _fail(EXIT_CANNOT_WALK, str(e))
+    except HeubrGaitError as e:
+        return _fail(EXIT_BAD_INPUT, str(e))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
