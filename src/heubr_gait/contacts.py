@@ -1,0 +1,147 @@
+"""Contact phases of gaits A, B and C over one cycle ``[0, Tc)``.
+
+In ``[0, Tc)`` the left foot leads (front) and the right trails (rear). Each
+foot is in one of these contact modes (the pivot is the point it rotates about):
+
+=============  ========================  =====================================
+mode           points on the ground      motion
+=============  ========================  =====================================
+``flat``       heel, ball, tip           at rest, sole and toe on the ground
+``heel``       heel                      rotates about the heel (toes up)
+``ball``       ball, tip                 rotates about the ball, toe flat
+``tip``        tip                       rotates about the tip
+``swing``      none                      in the air
+=============  ========================  =====================================
+
+Front (left) foot: gait A ``flat`` all cycle; B and C ``heel`` on
+``[0, t_ff)`` then ``flat`` (``t_ff = foot_flat_fraction * Th``).
+
+Rear (right) foot: ``flat`` on ``[0, t_ho)`` (``t_ho = heel_off_fraction * Th``
+in B and C, ``Td`` in A), then B ``tip`` on ``[t_ho, Td)`` (foot and toe
+locked); C ``ball`` on ``[t_ho, Th)`` then ``tip`` on ``[Th, Td)``; then
+``swing`` on ``[Td, Tc)``. Double support (``DS``) is ``[0, Td)``, single
+support (``SS``) ``[Td, Tc)``.
+
+Intervals are half open: at an instant where the mode changes, the new mode is
+reported. A point reported on the ground is on the ground; a point that is
+just leaving (zero height, zero velocity at that instant) is not reported.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from heubr_gait.gait_params import GaitParameters, check_gait
+from heubr_gait.params import CONTACT_NAMES
+
+MODES: tuple[str, ...] = ("flat", "heel", "ball", "tip", "swing")
+_POINTS_ON_GROUND: dict[str, tuple[bool, bool, bool]] = {
+    "flat": (True, True, True),
+    "heel": (True, False, False),
+    "ball": (False, True, True),
+    "tip": (False, False, True),
+    "swing": (False, False, False),
+}
+
+
+@dataclass(frozen=True)
+class ModeInterval:
+    """A foot's contact mode on ``[start_s, end_s)``."""
+
+    mode: str
+    start_s: float
+    end_s: float
+
+
+def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
+    """The instants [s] of the cycle where contact modes change, by name.
+
+    ``heel_strike`` (0), ``foot_flat`` (front foot flat), ``heel_off`` (rear
+    heel lifts), ``ball_to_tip`` (gait C, rear pivot moves to the tip),
+    ``toe_off`` (``Td``, the rear foot lifts), ``end`` (``Tc``). Events a gait
+    does not have are left out.
+    """
+    check_gait(gait)
+    Td, Th = params.Td, params.th
+    events = {"heel_strike": 0.0}
+    if gait in ("B", "C"):
+        events["foot_flat"] = params.t_foot_flat
+        events["heel_off"] = params.t_heel_off
+    if gait == "C":
+        events["ball_to_tip"] = Th
+    events["toe_off"] = Td
+    events["end"] = params.Tc
+    return events
+
+
+def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
+    """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
+    check_gait(gait)
+    Td, Th, Tc = params.Td, params.th, params.Tc
+    if gait == "A":
+        left = [ModeInterval("flat", 0.0, Tc)]
+        right = [ModeInterval("flat", 0.0, Td)]
+    else:
+        t_ff, t_ho = params.t_foot_flat, params.t_heel_off
+        left = [ModeInterval("heel", 0.0, t_ff), ModeInterval("flat", t_ff, Tc)]
+        right = [ModeInterval("flat", 0.0, t_ho)]
+        if gait == "B":
+            right.append(ModeInterval("tip", t_ho, Td))
+        else:
+            right += [ModeInterval("ball", t_ho, Th), ModeInterval("tip", Th, Td)]
+    right.append(ModeInterval("swing", Td, Tc))
+    return {
+        "left": tuple(m for m in left if m.end_s > m.start_s),
+        "right": tuple(m for m in right if m.end_s > m.start_s),
+    }
+
+
+def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.ndarray]:
+    """The mode names (str arrays) of the ``left`` and ``right`` foot at times ``t`` in ``[0, Tc)``."""
+    t = np.asarray(t, dtype=float)
+    out: dict[str, np.ndarray] = {}
+    for side, intervals in foot_modes(gait, params).items():
+        modes = np.full(t.shape, "swing", dtype="<U5")
+        for m in intervals:
+            modes[(t >= m.start_s) & (t < m.end_s)] = m.mode
+        out[side] = modes
+    return out
+
+
+def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
+    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order."""
+    modes = modes_at(gait, params, t)
+    t = np.asarray(t, dtype=float)
+    out = np.zeros(t.shape + (len(CONTACT_NAMES),), dtype=bool)
+    for k, side in enumerate(("left", "right")):
+        for mode, flags in _POINTS_ON_GROUND.items():
+            mask = modes[side] == mode
+            out[mask, 3 * k : 3 * k + 3] = flags
+    return out
+
+
+def phase_at(params: GaitParameters, t: np.ndarray) -> np.ndarray:
+    """``"DS"`` on ``[0, Td)`` and ``"SS"`` on ``[Td, Tc)``, as a str array."""
+    t = np.asarray(t, dtype=float)
+    return np.where(t < params.Td, "DS", "SS")
+
+
+def support_interval(contact_x: np.ndarray, contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Extreme x [m] of the points on the ground.
+
+    Args:
+        contact_x: ``(N, 6)`` x of the contact points in the world [m].
+        contacts: ``(N, 6)`` bool, which are on the ground.
+
+    Returns:
+        ``(min_x, max_x)``, each ``(N,)``; NaN where no point is on the ground
+        (never happens in a planned cycle: one foot always supports).
+    """
+    lo = np.where(contacts, contact_x, np.inf).min(axis=-1)
+    hi = np.where(contacts, contact_x, -np.inf).max(axis=-1)
+    none = ~contacts.any(axis=-1)
+    lo = np.where(none, np.nan, lo)
+    hi = np.where(none, np.nan, hi)
+    return lo, hi

@@ -1,0 +1,224 @@
+"""Gait parameters of section III and the paper's four cases as presets.
+
+The paper's adjustable parameters are ``D, H, Tc, beta, mu, alpha, Th, x_h1,
+x_h3, varphi1, psi1, phi1, gamma`` with the restrictions of section III
+
+- ``|x_h1| <= 0.5 D``, ``|x_h3| <= 0.5 D``, ``0 < beta < 1``, ``0 <= mu <= 1``,
+- ``alpha - pi/2 < varphi1 < 0`` (front foot at heel strike, toes up),
+- ``phi1 < psi1 < pi/2 - alpha`` (rear foot at ``Th`` and at ``Td``, heel up),
+- ``-pi < gamma < -pi/2`` (rear toe at ``Td`` in gait C; printed reversed in the
+  paper, read as in ``design/MODEL.md``).
+
+What the paper leaves out and we add (see ``docs/gaits.md``):
+
+- ``Th`` [s]: the middle knot of double support; ``None`` means ``Td / 2``;
+- ``clearance`` [m]: height of the flat swing foot's sole at mid-swing;
+- ``dt`` [s]: the sampling step of :func:`heubr_gait.planning.plan_cycle`;
+- ``foot_flat_fraction``: gaits B and C, the front foot is flat at
+  ``foot_flat_fraction * Th`` (Table I asks it flat at ``Th`` at the latest);
+- ``heel_off_fraction``: gaits B and C, the rear heel leaves the ground at
+  ``heel_off_fraction * Th`` (Table I asks it lifted at ``Th``);
+- ``max_leg_extension``: the largest hip-ankle distance as a fraction of the
+  straight leg (a straight knee is a kinematic singularity).
+
+Angles of Table I that a gait does not use (all four in gait A, ``gamma`` in
+gait B) are still validated but have no effect.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.params import HEUBR1
+
+GAITS: tuple[str, str, str] = ("A", "B", "C")
+
+
+@dataclass(frozen=True)
+class GaitParameters:
+    """Parameters of one walking cycle (section III of the paper), validated on construction.
+
+    Attributes:
+        D: step length [m].
+        H: hip height at the knots ``kTc``, ``kTc + Td``, ``(k+1)Tc`` [m].
+        Tc: period of one step (double plus single support) [s].
+        beta: ``Td / Tc``, the double-support fraction.
+        mu: hip height at ``kTc + Th`` is ``mu * H``.
+        alpha: foot angle of the robot [rad] (must equal the robot's).
+        Th: middle knot of double support [s]; ``None`` means ``Td / 2``.
+        x_h1: hip ahead of the rear ankle at ``kTc`` [m].
+        x_h3: hip behind the front ankle at ``kTc + Td`` [m].
+        varphi1: bar angle ``q11`` of the front foot at heel strike [rad] (B, C).
+        psi1: bar angle ``q72`` of the rear foot at ``Th`` [rad] (B, C).
+        phi1: bar angle ``q73`` of the rear foot at ``Td`` [rad] (B, C).
+        gamma: bar angle ``q83`` of the rear toe at ``Td`` [rad] (C).
+        clearance: sole height of the swing foot at mid-swing [m].
+        dt: sampling step [s].
+        foot_flat_fraction: front foot flat at ``foot_flat_fraction * Th`` (B, C).
+        heel_off_fraction: rear heel lifts at ``heel_off_fraction * Th`` (B, C).
+        max_leg_extension: largest hip-ankle distance / straight-leg length.
+    """
+
+    D: float = 0.5
+    H: float = 0.95
+    Tc: float = 2.0
+    beta: float = 0.5
+    mu: float = 1.0
+    alpha: float = HEUBR1.alpha
+    Th: float | None = None
+    x_h1: float = 0.10
+    x_h3: float = 0.10
+    varphi1: float = -0.85
+    psi1: float = 0.95
+    phi1: float = 0.60
+    gamma: float = -2.10
+    clearance: float = 0.04
+    dt: float = 1e-3
+    foot_flat_fraction: float = 0.5
+    heel_off_fraction: float = 0.5
+    max_leg_extension: float = 0.999
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "Th" and value is None:
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise InvalidParameter(f.name, value, "must be a real number")
+            if not math.isfinite(value):
+                raise InvalidParameter(f.name, value, "must be finite")
+            object.__setattr__(self, f.name, float(value))
+        _positive(self, "D", "m")
+        _positive(self, "H", "m")
+        _positive(self, "Tc", "s")
+        _positive(self, "clearance", "m")
+        _positive(self, "alpha", "rad")
+        if not self.alpha < math.pi / 2:
+            raise InvalidParameter("alpha", self.alpha, "must be < pi/2 rad")
+        if not 0.0 < self.beta < 1.0:
+            raise InvalidParameter("beta", self.beta, "0 < beta < 1")
+        if not 0.0 <= self.mu <= 1.0:
+            raise InvalidParameter("mu", self.mu, "0 <= mu <= 1")
+        if not 0.0 < self.dt < self.Tc:
+            raise InvalidParameter("dt", self.dt, f"0 < dt < Tc = {self.Tc} s")
+        Td = self.beta * self.Tc
+        if self.Th is not None and not 0.0 < self.Th < Td:
+            raise InvalidParameter("Th", self.Th, f"0 < Th < Td = beta*Tc = {Td} s")
+        for name in ("x_h1", "x_h3"):
+            value = getattr(self, name)
+            if not abs(value) <= 0.5 * self.D:
+                raise InvalidParameter(name, value, f"|{name}| <= 0.5*D = {0.5 * self.D} m")
+        a = self.alpha
+        if not a - math.pi / 2 < self.varphi1 < 0.0:
+            raise InvalidParameter("varphi1", self.varphi1, f"alpha - pi/2 = {a - math.pi / 2:.6g} < varphi1 < 0 rad")
+        if not self.psi1 < math.pi / 2 - a:
+            raise InvalidParameter("psi1", self.psi1, f"psi1 < pi/2 - alpha = {math.pi / 2 - a:.6g} rad")
+        if not self.phi1 < self.psi1:
+            raise InvalidParameter("phi1", self.phi1, f"phi1 < psi1 = {self.psi1} rad")
+        # Physical: the rear foot may not turn past vertical (its ankle would pass over the pivot).
+        if not self.phi1 > -a:
+            raise InvalidParameter("phi1", self.phi1, f"phi1 > -alpha = {-a:.6g} rad (foot past vertical)")
+        if not -math.pi < self.gamma < -math.pi / 2:
+            raise InvalidParameter("gamma", self.gamma, "-pi < gamma < -pi/2 rad")
+        if not 0.0 < self.foot_flat_fraction <= 1.0:
+            raise InvalidParameter("foot_flat_fraction", self.foot_flat_fraction, "0 < foot_flat_fraction <= 1")
+        if not 0.0 <= self.heel_off_fraction < 1.0:
+            raise InvalidParameter("heel_off_fraction", self.heel_off_fraction, "0 <= heel_off_fraction < 1")
+        if not 0.0 < self.max_leg_extension < 1.0:
+            raise InvalidParameter("max_leg_extension", self.max_leg_extension, "0 < max_leg_extension < 1")
+
+    # --- derived times [s] ---
+    @property
+    def Td(self) -> float:
+        """Double-support time ``beta * Tc`` [s]."""
+        return self.beta * self.Tc
+
+    @property
+    def th(self) -> float:
+        """The middle knot ``Th`` in effect [s] (``Td / 2`` unless given)."""
+        return 0.5 * self.Td if self.Th is None else self.Th
+
+    @property
+    def t_foot_flat(self) -> float:
+        """Gaits B and C: when the front foot becomes flat [s]."""
+        return self.foot_flat_fraction * self.th
+
+    @property
+    def t_heel_off(self) -> float:
+        """Gaits B and C: when the rear heel leaves the ground [s]."""
+        return self.heel_off_fraction * self.th
+
+    def replace(self, **changes: object) -> GaitParameters:
+        """A copy with some fields changed (validated; unknown names raise :class:`InvalidParameter`)."""
+        return with_overrides(self, changes)
+
+
+def _positive(p: GaitParameters, name: str, unit: str) -> None:
+    value = getattr(p, name)
+    if not value > 0:
+        raise InvalidParameter(name, value, f"must be > 0 {unit}")
+
+
+def field_names() -> tuple[str, ...]:
+    """Names of the fields of :class:`GaitParameters`, in order."""
+    return tuple(f.name for f in dataclasses.fields(GaitParameters))
+
+
+def check_gait(gait: object) -> str:
+    """Return ``gait`` if it is one of ``"A"``, ``"B"``, ``"C"``, else raise :class:`InvalidParameter`."""
+    if gait not in GAITS:
+        raise InvalidParameter("gait", gait, f"must be one of {list(GAITS)}")
+    return str(gait)
+
+
+def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> GaitParameters:
+    """``base`` with the fields in ``overrides`` changed.
+
+    Raises:
+        InvalidParameter: a name is not a field (the message lists the valid
+            ones), or the result violates a restriction.
+    """
+    valid = field_names()
+    for name in overrides:
+        if name not in valid:
+            raise InvalidParameter(str(name), overrides[name], f"unknown field; valid fields are {list(valid)}")
+    return dataclasses.replace(base, **overrides)  # type: ignore[arg-type]
+
+
+# --- the paper's cases (section IV) ---
+_PAPER_COMMON = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
+_A_D03 = GaitParameters(D=0.3, H=1.0, x_h1=0.0, x_h3=0.0, **_PAPER_COMMON)
+_A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
+# B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest is ours
+# (docs/gaits.md explains the choice) and is shared by B and C.
+_BC_D05 = GaitParameters(**_PAPER_COMMON)
+
+PRESETS: dict[str, tuple[str, GaitParameters]] = {
+    "A_D0.3": ("A", _A_D03),
+    "A_D0.5": ("A", _A_D05),
+    "B_D0.5": ("B", _BC_D05),
+    "C_D0.5": ("C", _BC_D05),
+}
+"""The paper's four cases: name -> (gait letter, parameters)."""
+
+
+def preset(name: str) -> tuple[str, GaitParameters]:
+    """The preset ``name`` as ``(gait, params)``; raises :class:`InvalidParameter` listing the names."""
+    if name not in PRESETS:
+        raise InvalidParameter("preset", name, f"must be one of {sorted(PRESETS)}")
+    return PRESETS[name]
+
+
+def defaults_for(gait: str) -> GaitParameters:
+    """Default parameters of a gait: the paper's D = 0.5 m case of that gait (``A_D0.5``, ``B_D0.5``, ``C_D0.5``)."""
+    return PRESETS[f"{check_gait(gait)}_D0.5"][1]
+
+
+def gait_parameters(gait: str, overrides: Mapping[str, object] | None = None) -> GaitParameters:
+    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives)."""
+    base = defaults_for(gait)
+    return with_overrides(base, overrides or {})

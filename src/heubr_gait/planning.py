@@ -1,0 +1,583 @@
+"""Cubic-spline planning of one walking cycle of gaits A, B and C (section III of the paper).
+
+What is planned, in the world frame (x forward, z up, ground z = 0, origin at
+the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
+
+- the hip (the trunk frame's origin): a periodic cubic spline through the knots
+  of eqs. (3)-(4) at ``0, Th, Td, Tc`` (x with its drift ``D t / Tc`` removed),
+  so it is C2 everywhere, also from one step to the next; the trunk is upright;
+- each foot as a pivot and angles: the foot pitch ``rho`` and the toe pitch
+  ``sigma`` about +y (positive turns +z towards +x; ``rho > 0`` lifts the heel,
+  ``rho < 0`` lifts the toes) are cubic pieces through the angles of Table I,
+  and the ankle follows from the point the foot rotates about (see
+  :mod:`heubr_gait.contacts`), so that point stays exactly still;
+- the swing foot (right, ``[Td, Tc)``): cubic splines of the ankle x, z and of
+  ``rho`` and the toe joint, from the lift-off state (position and velocity) to
+  the heel-strike stance of the next step (at rest), through a mid-swing knot
+  with the foot flat and its sole ``clearance`` above the ground;
+- the legs by inverse kinematics (knee bent forward), with exact velocities and
+  accelerations from the derivatives of the constraint ``hip + thigh + shank =
+  ankle`` (no finite differences).
+
+Velocities are continuous everywhere (feet touch down and lift off at rest
+relative to their pivot); accelerations jump at the contact events that are
+listed in :attr:`PlannedCycle.discontinuities`.
+
+The paper's knots are reproduced independently by :func:`knot_positions`
+(eqs. (3)-(8) as printed, with the fixes of ``design/MODEL.md``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline, PPoly
+
+from heubr_gait.contacts import contacts_at, event_times, phase_at, support_interval
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.gait_params import GaitParameters, check_gait
+from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
+
+GROUND_TOLERANCE_M = 1e-9
+"""A foot point may be at most this far below the ground [m]."""
+_CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
+_DESCENT_MARGIN = 1.25  # mid-swing heel height: at least 1.25 times the least that keeps the descent >= 0
+
+
+class GroundPenetration(HeubrGaitError):
+    """A planned foot point goes below the ground.
+
+    Attributes:
+        gait: the gait letter.
+        time_s: the first instant found [s].
+        point: the contact point's name (CONTACT_NAMES).
+        z_m: its height there [m].
+    """
+
+    def __init__(self, gait: str, time_s: float, point: str, z_m: float) -> None:
+        self.gait = gait
+        self.time_s = time_s
+        self.point = point
+        self.z_m = z_m
+        super().__init__(
+            f"gait {gait}: at t = {time_s:.4f} s the {point} is at z = {z_m:.3e} m, below the ground; "
+            "raise clearance, or make the rear foot leave the ground less steeply (phi1, gamma)"
+        )
+
+
+@dataclass(frozen=True)
+class PlannedCycle:
+    """One planned walking cycle sampled at ``t = k dt`` over ``[0, Tc)``.
+
+    Attributes:
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        params: the gait parameters.
+        t: ``(N,)`` sample times [s].
+        q: ``(N, 11)`` Pinocchio configuration (base_x [m], base_z [m], base_pitch [rad], 8 joints [rad]).
+        v: ``(N, 11)`` its exact time derivative [m/s, rad/s].
+        a: ``(N, 11)`` its exact second derivative [m/s^2, rad/s^2].
+        phase: ``(N,)`` ``"DS"`` or ``"SS"``.
+        contacts: ``(N, 6)`` which contact points are on the ground (CONTACT_NAMES order).
+        support_min_x: ``(N,)`` smallest x of the points on the ground [m].
+        support_max_x: ``(N,)`` largest x of the points on the ground [m].
+        discontinuities: instants in ``[0, Tc)`` [s] where accelerations may jump.
+        locked_joints: the toe joints for gaits A and B (held at 0), ``()`` for C.
+        contact_positions: ``(N, 6, 2)`` (x, z) of the contact points in the world [m].
+    """
+
+    gait: str
+    params: GaitParameters
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    phase: np.ndarray
+    contacts: np.ndarray
+    support_min_x: np.ndarray
+    support_max_x: np.ndarray
+    discontinuities: tuple[float, ...]
+    locked_joints: tuple[str, ...]
+    contact_positions: np.ndarray
+
+    @property
+    def n_samples(self) -> int:
+        """Number of samples ``N``."""
+        return int(self.t.shape[0])
+
+
+# ---------------------------------------------------------------- pieces
+class _Pieces:
+    """Builder of a scalar piecewise polynomial (degree <= 3) from contiguous pieces."""
+
+    def __init__(self, t0: float) -> None:
+        self.x: list[float] = [t0]
+        self.c: list[np.ndarray] = []
+
+    def _append(self, t1: float, coeffs: np.ndarray) -> None:
+        if t1 > self.x[-1]:
+            self.c.append(np.asarray(coeffs, dtype=float))
+            self.x.append(t1)
+
+    def const(self, t1: float, value: float) -> _Pieces:
+        self._append(t1, np.array([0.0, 0.0, 0.0, value]))
+        return self
+
+    def hermite(self, t1: float, p0: float, v0: float, p1: float, v1: float) -> _Pieces:
+        h = t1 - self.x[-1]
+        if h > 0:
+            c2 = (3.0 * (p1 - p0) / h - 2.0 * v0 - v1) / h
+            c3 = (2.0 * (p0 - p1) / h + v0 + v1) / h**2
+            self._append(t1, np.array([c3, c2, v0, p0]))
+        return self
+
+    def cubic_power(self, t1: float, p0: float, p1: float) -> _Pieces:
+        """``p0 + (p1 - p0) s^3`` with ``s`` from 0 to 1: starts at rest with zero acceleration."""
+        h = t1 - self.x[-1]
+        if h > 0:
+            self._append(t1, np.array([(p1 - p0) / h**3, 0.0, 0.0, p0]))
+        return self
+
+    def spline(self, knots: list[float], values: list[float], bc: object) -> _Pieces:
+        """A cubic spline from the current end through ``knots`` (the first one must be the current end)."""
+        if knots[-1] > self.x[-1]:
+            cs = CubicSpline(knots, values, bc_type=bc)
+            for i in range(cs.c.shape[1]):
+                self._append(float(cs.x[i + 1]), cs.c[:, i])
+        return self
+
+    def build(self) -> _Traj:
+        if not self.c:  # a single instant: constant 0 is never evaluated meaningfully
+            self.const(self.x[0] + 1.0, 0.0)
+        return _Traj(PPoly(np.stack(self.c, axis=1), np.array(self.x)))
+
+
+class _Traj:
+    """A scalar trajectory with exact first and second derivatives."""
+
+    def __init__(self, pp: PPoly) -> None:
+        self.pp = pp
+        self.d1 = pp.derivative(1)
+        self.d2 = pp.derivative(2)
+
+    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return self.pp(t), self.d1(t), self.d2(t)
+
+
+def _const_traj(value: float) -> _Traj:
+    return _Pieces(0.0).const(1.0, value).build()
+
+
+# ---------------------------------------------------------------- planar kinematics
+def _rot(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
+    """``R_y(theta) (vx, vz)`` in (x, z), shape ``theta.shape + (2,)``."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([vx * c + vz * s, -vx * s + vz * c], axis=-1)
+
+
+def _rot_d(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
+    """``dR_y/dtheta (vx, vz)``."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([-vx * s + vz * c, -vx * c - vz * s], axis=-1)
+
+
+def _rotating(th: tuple[np.ndarray, np.ndarray, np.ndarray], vx: float, vz: float) -> tuple[np.ndarray, ...]:
+    """Position, velocity, acceleration of ``R(theta(t)) (vx, vz)``."""
+    p, v, a = th
+    r, rd = _rot(p, vx, vz), _rot_d(p, vx, vz)
+    return r, v[..., None] * rd, a[..., None] * rd - (v**2)[..., None] * r
+
+
+@dataclass
+class _FootState:
+    """Ankle (x, z) and foot / toe pitch with their derivatives, each ``(N, 2)`` or ``(N,)``."""
+
+    ankle: tuple[np.ndarray, np.ndarray, np.ndarray]
+    rho: tuple[np.ndarray, np.ndarray, np.ndarray]
+    sigma: tuple[np.ndarray, np.ndarray, np.ndarray]
+
+    def points(self, robot: RobotParameters) -> np.ndarray:
+        """Heel, ball, tip (x, z), shape ``(N, 3, 2)``."""
+        c, h = robot.half_sole, robot.ankle_height
+        ankle, rho, sigma = self.ankle[0], self.rho[0], self.sigma[0]
+        heel = ankle + _rot(rho, -c, -h)
+        ball = ankle + _rot(rho, c, -h)
+        tip = ball + _rot(sigma, robot.l_toe, 0.0)
+        return np.stack([heel, ball, tip], axis=-2)
+
+
+def _select(mask: np.ndarray, x: _FootState, y: _FootState) -> _FootState:
+    """``x`` where ``mask`` else ``y``."""
+
+    def sel(u: tuple[np.ndarray, ...], w: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        out = []
+        for ui, wi in zip(u, w, strict=True):
+            m = mask if ui.ndim == 1 else mask[:, None]
+            out.append(np.where(m, ui, wi))
+        return out[0], out[1], out[2]
+
+    return _FootState(sel(x.ankle, y.ankle), sel(x.rho, y.rho), sel(x.sigma, y.sigma))
+
+
+def _leg_ik(
+    hip: tuple[np.ndarray, ...], ankle: tuple[np.ndarray, ...], l_thigh: float, l_shank: float
+) -> tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]:
+    """Thigh and shank pitch (p, v, a) from hip and ankle (p, v, a), knee bent forward.
+
+    The thigh points from the hip along ``w(th_t) = (-sin th_t, -cos th_t)``, the
+    shank from the knee along ``w(th_s)``; ``l_thigh w(th_t) + l_shank w(th_s) =
+    ankle - hip`` is differentiated once and twice and solved for the rates.
+    """
+    d, dv, da = (ankle[i] - hip[i] for i in range(3))
+    L = np.hypot(d[:, 0], d[:, 1])
+    phi = np.arctan2(-d[:, 0], -d[:, 1])
+    a3 = np.arccos(np.clip((l_thigh**2 + L**2 - l_shank**2) / (2 * l_thigh * L), -1.0, 1.0))
+    a2 = np.arccos(np.clip((l_shank**2 + L**2 - l_thigh**2) / (2 * l_shank * L), -1.0, 1.0))
+    tt, ts = phi - a3, phi + a2
+    # J = [l_thigh w'(tt), l_shank w'(ts)], w'(th) = (-cos th, sin th)
+    j00, j10 = -l_thigh * np.cos(tt), l_thigh * np.sin(tt)
+    j01, j11 = -l_shank * np.cos(ts), l_shank * np.sin(ts)
+    det = j00 * j11 - j01 * j10
+
+    def solve(rx: np.ndarray, rz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return (j11 * rx - j01 * rz) / det, (-j10 * rx + j00 * rz) / det
+
+    tt_v, ts_v = solve(dv[:, 0], dv[:, 1])
+    # J qdd = d'' + l_thigh w(tt) tt'^2 + l_shank w(ts) ts'^2, w(th) = (-sin th, -cos th)
+    rx = da[:, 0] - l_thigh * np.sin(tt) * tt_v**2 - l_shank * np.sin(ts) * ts_v**2
+    rz = da[:, 1] - l_thigh * np.cos(tt) * tt_v**2 - l_shank * np.cos(ts) * ts_v**2
+    tt_a, ts_a = solve(rx, rz)
+    return (tt, tt_v, tt_a), (ts, ts_v, ts_a)
+
+
+# ---------------------------------------------------------------- the plan
+class _CyclePlan:
+    """All trajectories of one cycle ``[0, Tc]`` (left leads), built once."""
+
+    def __init__(self, gait: str, params: GaitParameters, robot: RobotParameters) -> None:
+        self.gait = check_gait(gait)
+        if abs(params.alpha - robot.alpha) > 1e-12:
+            raise InvalidParameter("alpha", params.alpha, f"must equal the robot's alpha = {robot.alpha} rad")
+        self.p, self.robot = params, robot
+        p, r = params, robot
+        c, h, l8 = r.half_sole, r.ankle_height, r.l_toe
+        D, Tc, Td, Th = p.D, p.Tc, p.Td, p.th
+        a = r.alpha
+        toe_up = gait in ("B", "C")
+        self.rho_strike = (a - math.pi / 2 - p.varphi1) if toe_up else 0.0  # front foot pitch at heel strike
+        t_ff = p.t_foot_flat if toe_up else 0.0
+        t_ho = p.t_heel_off if toe_up else Td
+        self.t_ff, self.t_ho = t_ff, t_ho
+
+        # hip: periodic cubic splines through eqs. (3)-(4)
+        knots = [0.0, Th, Td, Tc]
+        xh = [-D + c + p.x_h1, -D + c + D / 2, c - p.x_h3, c + p.x_h1]
+        resid = [xh[i] - D * knots[i] / Tc for i in range(4)]
+        resid[3] = resid[0]
+        self.hip_x_resid = CubicSpline(knots, resid, bc_type="periodic")
+        zh = [p.H, p.mu * p.H, p.H, p.H]
+        self.hip_z = CubicSpline(knots, zh, bc_type="periodic")
+
+        # front (left) foot: rotates about the heel at the origin until flat, then flat
+        self.rho_left = (
+            _Pieces(0.0).hermite(t_ff, self.rho_strike, 0.0, 0.0, 0.0).const(Tc + 1.0, 0.0).build()
+            if toe_up
+            else _const_traj(0.0)
+        )
+        # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-c, h)
+        self.rear_tip = np.array([-D + 2 * c + l8, 0.0])
+        rho_psi = math.pi / 2 - a - p.psi1
+        rho_phi = math.pi / 2 - a - p.phi1
+        if toe_up:
+            self.rho_rear = (
+                _Pieces(0.0).const(t_ho, 0.0).spline([t_ho, Th, Td], [0.0, rho_psi, rho_phi], ((1, 0.0), (2, 0.0)))
+            ).build()
+        else:
+            self.rho_rear = _const_traj(0.0)
+        if gait == "C":
+            sigma_gamma = -math.pi / 2 - p.gamma
+            self.sigma_rear = _Pieces(0.0).const(Th, 0.0).cubic_power(Td, 0.0, sigma_gamma).build()
+        elif gait == "B":
+            self.sigma_rear = self.rho_rear  # toe locked to the foot
+        else:
+            self.sigma_rear = _const_traj(0.0)
+
+        # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
+        # The swing splines move the heel (the point that lands first), not the ankle.
+        lo = self._rear_stance(np.array([Td]))
+        rho0, rhov0 = lo.rho[0][0], lo.rho[1][0]
+        tau0, tauv0 = lo.sigma[0][0] - rho0, lo.sigma[1][0] - rhov0
+        heel_off = _rotating(lo.rho, -c, -h)
+        hx0, hz0 = lo.ankle[0][0] + heel_off[0][0]
+        hvx0, hvz0 = lo.ankle[1][0] + heel_off[1][0]
+        tm = 0.5 * (Td + Tc)
+        self.t_mid = tm
+        self.swing_x = _Pieces(Td).hermite(Tc, hx0, hvx0, D, 0.0).build()
+        sw = [Td, tm, Tc]
+        # The clamped spline's mid slope is m = -(3 hz0 / hs + hvz0) / 4 (equal halves hs), whatever the
+        # mid value zm; its descending half stays above the ground iff 3 zm + hs m >= 0.
+        hs = tm - Td
+        m = -(3.0 * hz0 / hs + hvz0) / 4.0
+        self.sole_mid = max(p.clearance, -hs * m / 3.0 * _DESCENT_MARGIN)
+        self.swing_z = _Pieces(Td).spline(sw, [hz0, self.sole_mid, 0.0], ((1, hvz0), (1, 0.0))).build()
+        self.swing_rho = _Pieces(Td).spline(sw, [rho0, 0.0, self.rho_strike], ((1, rhov0), (1, 0.0))).build()
+        self.swing_tau = _Pieces(Td).spline(sw, [tau0, 0.0, 0.0], ((1, tauv0), (1, 0.0))).build()
+
+    # --- feet over [0, Tc] with the left leading
+    def _rear_stance(self, s: np.ndarray) -> _FootState:
+        r = self.robot
+        rho, sigma = self.rho_rear(s), self.sigma_rear(s)
+        tp = _rotating(sigma, r.l_toe, 0.0)
+        fp = _rotating(rho, -r.half_sole, r.ankle_height)
+        ankle = (self.rear_tip - tp[0] + fp[0], fp[1] - tp[1], fp[2] - tp[2])
+        return _FootState(ankle, rho, sigma)
+
+    def _swing(self, s: np.ndarray) -> _FootState:
+        r = self.robot
+        x, z, rho, tau = self.swing_x(s), self.swing_z(s), self.swing_rho(s), self.swing_tau(s)
+        heel_to_ankle = _rotating(rho, r.half_sole, r.ankle_height)
+        ankle = tuple(np.stack([x[i], z[i]], axis=-1) + heel_to_ankle[i] for i in range(3))
+        sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
+        return _FootState((ankle[0], ankle[1], ankle[2]), rho, sigma)
+
+    def left_foot(self, s: np.ndarray) -> _FootState:
+        r = self.robot
+        rho = self.rho_left(s)
+        ankle = _rotating(rho, r.half_sole, r.ankle_height)  # about the heel at the origin
+        return _FootState((ankle[0], ankle[1], ankle[2]), rho, rho)
+
+    def right_foot(self, s: np.ndarray) -> _FootState:
+        return _select(s < self.p.Td, self._rear_stance(s), self._swing(s))
+
+    def hip(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        D, Tc = self.p.D, self.p.Tc
+        x = (self.hip_x_resid(s) + D * s / Tc, self.hip_x_resid(s, 1) + D / Tc, self.hip_x_resid(s, 2))
+        z = (self.hip_z(s), self.hip_z(s, 1), self.hip_z(s, 2))
+        return (
+            np.stack([x[0], z[0]], axis=-1),
+            np.stack([x[1], z[1]], axis=-1),
+            np.stack([x[2], z[2]], axis=-1),
+        )
+
+    def state(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, v, a ``(N, 11)`` at cycle times ``s`` in ``[0, Tc]`` (left leads)."""
+        r = self.robot
+        hip = self.hip(s)
+        n = s.shape[0]
+        q, v, a = np.zeros((n, 11)), np.zeros((n, 11)), np.zeros((n, 11))
+        for out, i in ((q, 0), (v, 1), (a, 2)):
+            out[:, 0:2] = hip[i]
+        for col, foot in ((3, self.left_foot(s)), (7, self.right_foot(s))):
+            thigh, shank = _leg_ik(hip, foot.ankle, r.l_thigh, r.l_shank)
+            for out, i in ((q, 0), (v, 1), (a, 2)):
+                out[:, col] = thigh[i]  # hip joint (trunk upright)
+                out[:, col + 1] = shank[i] - thigh[i]  # knee
+                out[:, col + 2] = foot.rho[i] - shank[i]  # ankle
+                out[:, col + 3] = foot.sigma[i] - foot.rho[i]  # toe
+        return q, v, a
+
+    def points(self, s: np.ndarray) -> np.ndarray:
+        """Contact points (x, z) ``(N, 6, 2)`` at cycle times ``s``."""
+        return np.concatenate([self.left_foot(s).points(self.robot), self.right_foot(s).points(self.robot)], axis=1)
+
+    def check(self, s: np.ndarray) -> None:
+        """Raise if a leg cannot reach or a foot point is below the ground at some ``s``."""
+        r, p = self.robot, self.p
+        available = p.max_leg_extension * r.leg_length
+        shortest = abs(r.l_thigh - r.l_shank) + 1e-6
+        hip = self.hip(s)[0]
+        for leg, foot in (("left", self.left_foot(s)), ("right", self.right_foot(s))):
+            L = np.hypot(*(foot.ankle[0] - hip).T)
+            bad = np.flatnonzero((L > available) | (L < shortest) | ~np.isfinite(L))
+            if bad.size:
+                i = int(bad[np.argmax(L[bad])])
+                raise UnreachableStance(self.gait, float(s[i]), leg, float(L[i]), available)
+        z = self.points(s)[..., 1]
+        bad_i, bad_k = np.nonzero(~(z >= -GROUND_TOLERANCE_M))
+        if bad_i.size:
+            i, k = int(bad_i[0]), int(bad_k[0])
+            raise GroundPenetration(self.gait, float(s[i]), CONTACT_NAMES[k], float(z[i, k]))
+
+    def discontinuities(self) -> tuple[float, ...]:
+        ev = event_times(self.gait, self.p)
+        names = ["heel_strike", "foot_flat", "heel_off", "toe_off"]
+        return tuple(sorted({ev[n] for n in names if n in ev}))
+
+
+# ---------------------------------------------------------------- public functions
+def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
+    n_float = params.Tc / dt
+    n = round(n_float) if abs(n_float - round(n_float)) < 1e-9 else math.ceil(n_float)
+    return np.arange(n) * dt
+
+
+def _readonly(x: np.ndarray) -> np.ndarray:
+    x = np.ascontiguousarray(x)
+    x.setflags(write=False)
+    return x
+
+
+def plan_cycle(
+    gait: str, params: GaitParameters, dt: float | None = None, robot: RobotParameters = HEUBR1
+) -> PlannedCycle:
+    """Plan one walking cycle of gait ``gait`` and sample it at ``t = k dt`` over ``[0, Tc)``.
+
+    Args:
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        params: the gait parameters.
+        dt: sampling step [s]; ``None`` takes ``params.dt`` (1 ms by default).
+        robot: the robot's geometry.
+
+    Raises:
+        InvalidParameter: unknown gait, bad ``dt``, or ``params.alpha`` differs from the robot's.
+        UnreachableStance: a leg would have to be longer than ``max_leg_extension`` of its length.
+        GroundPenetration: a foot point would go below the ground.
+    """
+    check_gait(gait)
+    step = params.dt if dt is None else dt
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step < params.Tc:
+        raise InvalidParameter("dt", step, f"0 < dt < Tc = {params.Tc} s")
+    plan = _CyclePlan(gait, params, robot)
+    t = _sample_times(params, float(step))
+    plan.check(np.concatenate([t, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)]))
+    q, v, a = plan.state(t)
+    points = plan.points(t)
+    contacts = contacts_at(gait, params, t)
+    lo, hi = support_interval(points[..., 0], contacts)
+    return PlannedCycle(
+        gait=gait,
+        params=params,
+        t=_readonly(t),
+        q=_readonly(q),
+        v=_readonly(v),
+        a=_readonly(a),
+        phase=_readonly(phase_at(params, t)),
+        contacts=_readonly(contacts),
+        support_min_x=_readonly(lo),
+        support_max_x=_readonly(hi),
+        discontinuities=plan.discontinuities(),
+        locked_joints=("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else (),
+        contact_positions=_readonly(points),
+    )
+
+
+def _periodic(params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    k = np.floor(t / params.Tc)
+    s = t - k * params.Tc
+    s = np.clip(s, 0.0, params.Tc)
+    return k.astype(int), s
+
+
+def plan_state(
+    gait: str, params: GaitParameters, t: float | np.ndarray, robot: RobotParameters = HEUBR1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Configuration, velocity and acceleration at any time(s) ``t`` [s], the cycle repeated.
+
+    Step ``k`` (``t`` in ``[k Tc, (k+1) Tc)``) is step 0 shifted by ``k D`` in x,
+    with the legs swapped when ``k`` is odd. Returns arrays of shape ``(11,)``
+    for a scalar ``t``, else ``(N, 11)``. The cycle is checked as in
+    :func:`plan_cycle` (same errors).
+    """
+    check_gait(gait)
+    plan = _CyclePlan(gait, params, robot)
+    plan.check(np.linspace(0.0, params.Tc, _CHECK_SAMPLES))
+    tt = np.atleast_1d(np.asarray(t, dtype=float))
+    k, s = _periodic(params, tt)
+    q, v, a = plan.state(s)
+    odd = (k % 2) == 1
+    for x in (q, v, a):
+        left = x[odd, 3:7].copy()
+        x[odd, 3:7] = x[odd, 7:11]
+        x[odd, 7:11] = left
+    q[:, 0] += k * params.D
+    if np.ndim(t) == 0:
+        return q[0], v[0], a[0]
+    return q, v, a
+
+
+def contact_points_in_world(
+    gait: str, params: GaitParameters, t: float | np.ndarray, robot: RobotParameters = HEUBR1
+) -> np.ndarray:
+    """(x, z) [m] of the six contact points (CONTACT_NAMES order) at time(s) ``t``, shape ``(..., 6, 2)``.
+
+    Computed with the planner's own planar kinematics (the tests check it
+    against Pinocchio's frames).
+    """
+    check_gait(gait)
+    plan = _CyclePlan(gait, params, robot)
+    tt = np.atleast_1d(np.asarray(t, dtype=float))
+    k, s = _periodic(params, tt)
+    pts = plan.points(s)
+    odd = (k % 2) == 1
+    left = pts[odd, 0:3].copy()
+    pts[odd, 0:3] = pts[odd, 3:6]
+    pts[odd, 3:6] = left
+    pts[..., 0] += (k * params.D)[:, None]
+    return pts[0] if np.ndim(t) == 0 else pts
+
+
+def knot_times(params: GaitParameters) -> tuple[float, float, float, float]:
+    """The knot instants ``0, Th, Td, Tc`` [s] of eqs. (3)-(8) for ``k = 0``."""
+    return (0.0, params.th, params.Td, params.Tc)
+
+
+def table1_angles(gait: str, params: GaitParameters, alpha: float) -> dict[str, tuple[float, float, float]]:
+    """Table I: ``q1i``, ``q7i``, ``q8i`` (i = 1, 2, 3) [rad] of a gait."""
+    check_gait(gait)
+    flat1, flat7, flat8 = alpha - math.pi / 2, math.pi / 2 - alpha, -math.pi / 2
+    if gait == "A":
+        return {"q1": (flat1,) * 3, "q7": (flat7,) * 3, "q8": (flat8,) * 3}
+    p = params
+    q1 = (p.varphi1, flat1, flat1)
+    q7 = (flat7, p.psi1, p.phi1)
+    if gait == "B":
+        q8 = (flat8, p.psi1 + alpha - math.pi, p.phi1 + alpha - math.pi)
+    else:
+        q8 = (flat8, flat8, p.gamma)
+    return {"q1": q1, "q7": q7, "q8": q8}
+
+
+def knot_positions(gait: str, params: GaitParameters, robot: RobotParameters = HEUBR1) -> dict[str, np.ndarray]:
+    """Eqs. (3)-(8) for ``k = 0``: hip, rear ankle, front ankle (x, z) at :func:`knot_times`, each ``(4, 2)`` [m].
+
+    Written from the paper's formulas and Table I, independently of the
+    planner, with ``design/MODEL.md``'s fixes (``q71`` in eq. (7)'s last line,
+    eq. (6) is ``Y_ra``).
+    """
+    p = params
+    ang = table1_angles(gait, p, robot.alpha)
+    l1 = l7 = robot.l_foot
+    l8 = robot.l_toe
+    ca = math.cos(robot.alpha)
+    D, k = p.D, 0
+    q1, q7, q8 = ang["q1"], ang["q7"], ang["q8"]
+    q11, q71, q81 = q1[0], q7[0], q8[0]
+    hip = [
+        ((k - 1) * D + l1 * ca + p.x_h1, p.H),
+        ((k - 1) * D + l1 * ca + D / 2, p.mu * p.H),
+        (k * D + l1 * ca - p.x_h3, p.H),
+        (k * D + l1 * ca + p.x_h1, p.H),
+    ]
+    rear = [
+        (
+            (k - 1) * D + l7 * (2 * ca - math.sin(q7[i])) + l8 * (1 + math.sin(q8[i])),
+            l7 * math.cos(q7[i]) - l8 * math.cos(q8[i]),
+        )
+        for i in range(3)
+    ] + [((k + 1) * D + l1 * (-math.sin(q11)), l1 * math.cos(q11))]
+    front = [(k * D + l1 * (-math.sin(q1[i])), l1 * math.cos(q1[i])) for i in range(3)] + [
+        (k * D + l1 * (2 * ca - math.sin(q71)) + l8 * (1 + math.sin(q81)), l7 * math.cos(q71) - l8 * math.cos(q81))
+    ]
+    return {"hip": np.array(hip), "rear_ankle": np.array(rear), "front_ankle": np.array(front)}
+
+
+def planned_knots(gait: str, params: GaitParameters, robot: RobotParameters = HEUBR1) -> dict[str, np.ndarray]:
+    """The planner's hip, rear (right) and front (left) ankle at :func:`knot_times`, each ``(4, 2)`` [m]."""
+    plan = _CyclePlan(gait, params, robot)
+    s = np.array(knot_times(params))
+    return {
+        "hip": plan.hip(s)[0],
+        "rear_ankle": plan.right_foot(s).ankle[0],
+        "front_ankle": plan.left_foot(s).ankle[0],
+    }
