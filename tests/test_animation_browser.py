@@ -1,0 +1,322 @@
+"""The offline meshcat page: self-contained, written atomically, and rendered by a real browser.
+
+The browser tests drive Debian's chromium (``apt-get install -y chromium``) with
+Python playwright and software WebGL (SwiftShader through ANGLE). Without
+chromium they are skipped on a developer's machine and fail under CI=true.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import heubr_gait.animation as animation
+from heubr_gait.animation import AnimationTrack, find_remote_fetches, meshcat_viewer, write_animation_html
+from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--disable-default-apps",
+    "--disable-extensions",
+    "--mute-audio",
+]
+VIEWPORT = {"width": 800, "height": 600}
+BACKGROUND_RGB = np.array([255, 255, 255])
+LEFT_BLUE_RGB = np.array([0.20, 0.40, 0.80]) * 255  # material left_blue of the URDF
+RIGHT_ORANGE_RGB = np.array([0.90, 0.50, 0.15]) * 255  # material right_orange
+ROBOT_PATH = ["meshcat", animation.SCENE_NODE, animation.ROBOT_NODE]
+
+
+def synthetic_track(name: str = "synthetic", duration_s: float = 2.0, dt: float = 1e-3, stride_m: float = 0.5):
+    """A walking-like motion: the hip moves forward, the legs swing in antiphase, the knees bend."""
+    t = np.arange(0.0, duration_s, dt)
+    w = 2.0 * np.pi / duration_s
+    q = np.zeros((t.size, 11))
+    q[:, 0] = stride_m * t / duration_s
+    q[:, 1] = 1.03 + 0.02 * np.cos(2.0 * w * t)
+    q[:, 3] = 0.35 * np.sin(w * t)  # left hip
+    q[:, 7] = -0.35 * np.sin(w * t)  # right hip
+    q[:, 4] = np.clip(0.3 + 0.25 * np.sin(w * t + 1.0), 0.0, 2.5)  # left knee
+    q[:, 8] = np.clip(0.3 - 0.25 * np.sin(w * t + 1.0), 0.0, 2.5)  # right knee
+    q[:, 5] = -(q[:, 3] + q[:, 4])  # ankles keep the feet level
+    q[:, 9] = -(q[:, 7] + q[:, 8])
+    single = np.sin(w * t) > 0.0
+    support_min = np.where(single, q[:, 0] - 0.1, q[:, 0] - 0.3)
+    support_max = np.where(single, q[:, 0] + 0.15, q[:, 0] + 0.3)
+    zmp = q[:, 0] + 0.05 * np.sin(w * t)
+    return AnimationTrack(name, t, q, zmp, support_min, support_max)
+
+
+@pytest.fixture(scope="module")
+def page_path(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("page") / "animation.html"
+    return write_animation_html(out, [synthetic_track()], fps=30.0)
+
+
+# --- without a browser -------------------------------------------------------
+
+
+def test_the_page_inlines_the_meshcat_bundle_and_fetches_nothing_remote(page_path):
+    import meshcat
+
+    html = page_path.read_text(encoding="utf-8")
+    bundle = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
+    assert bundle[:2000] in html and bundle[-2000:] in html
+    assert not re.search(r"<script[^>]*\bsrc\s*=", html, re.IGNORECASE)
+    assert find_remote_fetches(html) == []
+    # every scene command is a data: URL, never a fetch of a file or a server
+    fetched = re.findall(r"fetch\(\s*\"([a-z]+):", html)
+    assert fetched and set(fetched) == {"data"}
+
+
+def test_remote_fetch_detector_reports_remote_scripts_and_ignores_xml_namespaces():
+    assert find_remote_fetches('<script src="https://cdn.example/three.js"></script>')
+    assert find_remote_fetches('<link rel="stylesheet" href="//cdn.example/a.css">')
+    assert find_remote_fetches('fetch("http://127.0.0.1:7000/scene")')
+    assert find_remote_fetches('new WebSocket("ws://127.0.0.1:7000")')
+    assert find_remote_fetches('document.createElementNS("http://www.w3.org/1999/xhtml","canvas")') == []
+    assert find_remote_fetches('fetch("data:application/octet-binary;base64,AAAA")') == []
+
+
+def test_page_leaves_no_temporary_file_and_is_readable_by_others(page_path):
+    assert sorted(p.name for p in page_path.parent.iterdir()) == ["animation.html"]
+    assert page_path.stat().st_mode & 0o044 == 0o044
+
+
+def test_a_failed_write_keeps_the_old_page_and_leaves_no_temporary_file(tmp_path, monkeypatch):
+    out = tmp_path / "animation.html"
+    out.write_text("old page", encoding="utf-8")
+    monkeypatch.setattr(animation, "build_animation_html", lambda *a, **k: "<html>" + "x" * 100_000)
+
+    def broken_fsync(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(animation.os, "fsync", broken_fsync)
+    with pytest.raises(OSError, match="No space left"):
+        write_animation_html(out, [synthetic_track(duration_s=0.1)])
+    assert out.read_text(encoding="utf-8") == "old page"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["animation.html"]
+
+
+def test_bad_arguments_raise_typed_errors_and_write_nothing(tmp_path):
+    out = tmp_path / "animation.html"
+    track = synthetic_track(duration_s=0.1)
+    with pytest.raises(InvalidParameter, match="fps"):
+        write_animation_html(out, [track], fps=0.0)
+    with pytest.raises(InvalidParameter, match="tracks"):
+        write_animation_html(out, [])
+    with pytest.raises(InvalidParameter, match="must exist"):
+        write_animation_html(tmp_path / "missing" / "animation.html", [track])
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("q", np.zeros((5, 10)), r"q must have shape \(N, 11\)"),
+        ("zmp_x", np.zeros(4), r"zmp_x must have shape \(5,\)"),
+        ("t", np.array([0.0, 0.1, 0.1, 0.2, 0.3]), "t must increase strictly"),
+        ("support_max_x", -np.ones(5), "support_max_x"),
+        ("zmp_x", np.array([0.0, np.nan, 0.0, 0.0, 0.0]), "not finite"),
+    ],
+)
+def test_track_rejects_inconsistent_arrays(field, value, message):
+    fields = dict(
+        name="bad", t=np.linspace(0.0, 0.4, 5), q=np.zeros((5, 11)), zmp_x=np.zeros(5),
+        support_min_x=np.zeros(5), support_max_x=np.zeros(5),
+    )
+    fields[field] = value
+    with pytest.raises(InvalidConfiguration, match=message):
+        AnimationTrack(**fields)
+
+
+def test_track_stores_read_only_copies():
+    q = np.zeros((3, 11))
+    track = AnimationTrack("c", np.array([0.0, 0.1, 0.2]), q, np.zeros(3), np.zeros(3), np.ones(3))
+    q[0, 0] = 5.0
+    assert track.q[0, 0] == 0.0
+    with pytest.raises(ValueError):
+        track.q[0, 0] = 1.0
+
+
+def test_subsampling_to_fps_takes_the_last_sample_at_or_before_each_frame_time():
+    track = synthetic_track(duration_s=2.0, dt=1e-3)
+    indices = track.sample_indices(30.0)
+    assert len(indices) == 60  # frames at 0, 1/30, ..., 59/30 <= 1.999 s
+    frame_times = np.arange(60) / 30.0
+    assert np.all(track.t[indices] <= frame_times + 1e-12)
+    assert np.all(frame_times - track.t[indices] < 1e-3)
+
+
+def test_meshcat_server_starts_in_well_under_a_few_seconds_and_is_killed_even_on_error():
+    # About 0.3 s on this kind of machine (ECOSYSTEM.md); the bound leaves room for a loaded CI.
+    start = time.perf_counter()
+    with pytest.raises(RuntimeError, match="inside the block"):
+        with meshcat_viewer() as viewer:
+            elapsed = time.perf_counter() - start
+            proc = viewer.window.server_proc
+            assert proc.poll() is None
+            raise RuntimeError("inside the block")
+    print(f"meshcat server start: {elapsed:.3f} s")
+    assert elapsed < 3.0, f"meshcat server took {elapsed:.2f} s to start"
+    assert proc.poll() is not None, "the meshcat server is still running after the block"
+
+
+# --- in a real browser -------------------------------------------------------
+
+
+def _browser_or_skip():
+    """Playwright's sync API, or skip (developer machine) / fail (CI=true) without chromium."""
+    ci = os.environ.get("CI") == "true"
+    why = None
+    if not (CHROMIUM.is_file() and os.access(CHROMIUM, os.X_OK)):
+        why = f"chromium not installed at {CHROMIUM}: apt-get update && apt-get install -y chromium"
+    else:
+        try:
+            from playwright.sync_api import sync_playwright
+        except ImportError:
+            why = "playwright not installed: pip install -e '.[test]' (never run 'playwright install')"
+    if why is not None:
+        if ci:
+            pytest.fail(why + " (required under CI=true)")
+        pytest.skip(why)
+    return sync_playwright
+
+
+def _decode_png(data_url: str) -> np.ndarray:
+    from PIL import Image
+
+    assert data_url.startswith("data:image/png;base64,"), data_url[:40]
+    image = Image.open(io.BytesIO(base64.b64decode(data_url.split(",", 1)[1]))).convert("RGB")
+    return np.asarray(image).astype(int)
+
+
+def _near(pixels: np.ndarray, rgb: np.ndarray, tol: float) -> np.ndarray:
+    return np.linalg.norm(pixels - rgb, axis=-1) < tol
+
+
+# One evaluate: render and read back before the frame is presented (the canvas
+# has no preserveDrawingBuffer); also render once with the robot hidden, at the
+# same animation time, to see which pixels are the robot's.
+CAPTURE_JS = """
+(robotPath) => {
+  const robot = viewer.scene_tree.find(robotPath).object;
+  viewer.render();
+  const shown = viewer.renderer.domElement.toDataURL("image/png");
+  robot.visible = false;
+  viewer.render();
+  const hidden = viewer.renderer.domElement.toDataURL("image/png");
+  robot.visible = true;
+  viewer.render();
+  return {shown: shown, hidden: hidden, time: viewer.animator.time, playing: viewer.animator.playing};
+}
+"""
+
+WEBGL_JS = """
+() => {
+  const canvases = Array.from(document.querySelectorAll("canvas"));
+  const gl = viewer.renderer.getContext();
+  return {
+    n_canvases: canvases.length,
+    is_renderer_canvas: canvases.includes(viewer.renderer.domElement),
+    width: viewer.renderer.domElement.width,
+    height: viewer.renderer.domElement.height,
+    context: gl ? gl.constructor.name : null,
+    lost: gl ? gl.isContextLost() : null,
+    version: gl ? gl.getParameter(gl.VERSION) : null,
+    n_actions: viewer.animator.actions.length,
+    duration: viewer.animator.duration,
+  };
+}
+"""
+
+N_MESHES_JS = "() => { let n = 0; viewer.scene.traverse(o => { if (o.isMesh) n += 1; }); return n; }"
+
+
+def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
+    sync_playwright = _browser_or_skip()
+    console_errors: list[str] = []
+    page_errors: list[str] = []
+    requests: list[str] = []
+    start = time.perf_counter()
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS, headless=True)
+        try:
+            context = browser.new_context(viewport=VIEWPORT, offline=True)
+            page = context.new_page()
+            page.on("console", lambda m: console_errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: page_errors.append(str(e)))
+            page.on("request", lambda r: requests.append(r.url))
+            page.goto(page_path.as_uri(), wait_until="load")
+            page.wait_for_function("typeof viewer !== 'undefined' && viewer.animator.actions.length > 0")
+            # 11 box visuals + support box + ZMP sphere + 1 case cube
+            page.wait_for_function(f"({N_MESHES_JS})() >= 14")
+            webgl = page.evaluate(WEBGL_JS)
+            page.wait_for_timeout(300)
+            first = page.evaluate(CAPTURE_JS, ROBOT_PATH)
+            page.wait_for_timeout(700)
+            second = page.evaluate(CAPTURE_JS, ROBOT_PATH)
+        finally:
+            browser.close()
+    wall_s = time.perf_counter() - start
+
+    # A WebGL canvas with a live context, sized to the window.
+    assert webgl["n_canvases"] >= 1 and webgl["is_renderer_canvas"], webgl
+    assert webgl["context"] in ("WebGLRenderingContext", "WebGL2RenderingContext"), webgl
+    assert webgl["lost"] is False and webgl["version"].startswith("WebGL"), webgl
+    assert (webgl["width"], webgl["height"]) == (VIEWPORT["width"], VIEWPORT["height"]), webgl
+    # One clip per animated node: 11 visuals, support, ZMP, the case cube.
+    assert webgl["n_actions"] >= 14 and webgl["duration"] == pytest.approx(2.0 + 0.5, abs=0.1), webgl
+
+    shown, hidden, later = (_decode_png(first["shown"]), _decode_png(first["hidden"]), _decode_png(second["shown"]))
+    n_pixels = shown.shape[0] * shown.shape[1]
+    not_background = np.abs(shown - BACKGROUND_RGB).max(axis=-1) > 8
+    robot = np.abs(shown - hidden).max(axis=-1) > 8
+    blue = _near(shown, LEFT_BLUE_RGB, 60.0)
+    orange = _near(shown, RIGHT_ORANGE_RGB, 60.0)
+    moved = np.abs(later - shown).max(axis=-1) > 8
+    print(
+        f"\nbrowser test wall time {wall_s:.2f} s; {webgl['context']} {webgl['version']}; "
+        f"of {n_pixels} pixels: not background {not_background.mean():.2%}, robot {robot.mean():.2%}, "
+        f"left blue {blue.mean():.2%}, right orange {orange.mean():.2%}, "
+        f"changed after {second['time'] - first['time']:.2f} s of animation {moved.mean():.2%}"
+    )
+    assert not_background.mean() > 0.005, "the canvas is (nearly) blank"
+    assert robot.mean() > 0.005, "hiding the robot changes (nearly) no pixel: the robot is not drawn"
+    assert blue.mean() > 0.001 and orange.mean() > 0.001, "the URDF link colours are not on the canvas"
+
+    # The animation plays: its clock advanced and the picture changed.
+    assert first["playing"] and second["playing"]
+    assert second["time"] - first["time"] > 0.3
+    assert moved.mean() > 0.001, "two captures 0.7 s apart are identical: the animation does not advance"
+
+    assert page_errors == [], page_errors
+    assert console_errors == [], console_errors
+    remote = [u for u in requests if not u.startswith(("file:", "data:", "blob:"))]
+    assert remote == [], remote
+
+
+
+@pytest.mark.parametrize("ci, outcome", [("true", pytest.fail.Exception), ("", pytest.skip.Exception)])
+def test_missing_chromium_skips_on_a_developer_machine_and_fails_under_ci(ci, outcome, monkeypatch, tmp_path):
+    monkeypatch.setattr(sys.modules[__name__], "CHROMIUM", tmp_path / "no-chromium")
+    monkeypatch.setenv("CI", ci)
+    with pytest.raises(outcome, match="chromium not installed"):
+        _browser_or_skip()
