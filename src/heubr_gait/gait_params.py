@@ -70,16 +70,16 @@ class GaitParameters:
     mu: float = 1.0
     alpha: float = HEUBR1.alpha
     Th: float | None = None
-    x_h1: float = 0.10
-    x_h3: float = 0.10
+    x_h1: float = 0.0
+    x_h3: float = 0.13
     varphi1: float = -0.85
-    psi1: float = 0.95
-    phi1: float = 0.60
-    gamma: float = -2.10
+    psi1: float = 1.07
+    phi1: float = 0.35
+    gamma: float = -2.29
     clearance: float = 0.04
     dt: float = 1e-3
     foot_flat_fraction: float = 0.5
-    heel_off_fraction: float = 0.5
+    heel_off_fraction: float = 0.7
     max_leg_extension: float = 0.999
 
     def __post_init__(self) -> None:
