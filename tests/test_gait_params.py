@@ -83,7 +83,9 @@ def test_th_defaults_to_half_the_double_support() -> None:
         ("beta", True, "real number"),
     ],
 )
-def test_a_violated_restriction_raises_naming_the_field_value_and_bound(field: str, value: object, bound_text: str) -> None:
+def test_a_violated_restriction_raises_naming_the_field_value_and_bound(
+    field: str, value: object, bound_text: str
+) -> None:
     with pytest.raises(InvalidParameter) as info:
         GaitParameters(**{field: value})  # type: ignore[arg-type]
     assert info.value.field == field
