@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.force_split import METHOD_NAME, split_forces
+from heubr_gait.force_split import METHOD_NAME, QPSolver, batched_kkt, batched_qp, split_forces
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 
@@ -138,6 +138,113 @@ def zmp_from_momentum_rate(model: pin.Model, data: pin.Data, q: np.ndarray, v: n
     return float(-moment_o[1] / force[2])
 
 
+@dataclass(frozen=True)
+class SampleTerms:
+    """Per-sample rigid-body terms of a motion (N samples).
+
+    Attributes:
+        tau_full: (N, 11) ``M a + h`` (RNEA) [N, N, N m].
+        jacobians: (N, 6, 2, 11) x and z rows of each contact frame's Jacobian (local world aligned).
+        points: (N, 6, 2) world (x, z) of each contact frame [m].
+        com: (N, 2) centre of mass (x, z) [m].
+    """
+
+    tau_full: np.ndarray
+    jacobians: np.ndarray
+    points: np.ndarray
+    com: np.ndarray
+
+
+def sample_terms(
+    robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, contacts: np.ndarray | None = None
+) -> SampleTerms:
+    """RNEA, contact Jacobians, contact points and COM at every sample (one Pinocchio pass per sample).
+
+    Only the contacts on the ground (``contacts``, (N, 6) bool; all if None) get
+    their Jacobian and position; the others stay zero.
+    """
+    model, data = robot.model, robot.data
+    fids = [model.getFrameId(name) for name in CONTACT_NAMES]
+    n = len(q)
+    on_ground = np.ones((n, len(fids)), bool) if contacts is None else np.asarray(contacts, bool)
+    tau_full = np.empty((n, model.nv))
+    jac6 = np.zeros((n, len(fids), 6, model.nv))
+    pts3 = np.zeros((n, len(fids), 3))
+    com3 = np.empty((n, 3))
+    world = pin.LOCAL_WORLD_ALIGNED
+    rnea, jacobians, frames, frame_jacobian = (
+        pin.rnea,
+        pin.computeJointJacobians,
+        pin.updateFramePlacements,
+        pin.getFrameJacobian,
+    )
+    center_of_mass, position_level = pin.centerOfMass, pin.KinematicLevel.POSITION
+    oMf = data.oMf
+    active = [[(c, fids[c]) for c in np.flatnonzero(row)] for row in on_ground]
+    for k in range(n):
+        qk = q[k]
+        tau_full[k] = rnea(model, data, qk, v[k], a[k])
+        jacobians(model, data, qk)
+        frames(model, data)
+        for c, fid in active[k]:
+            jac6[k, c] = frame_jacobian(model, data, fid, world)
+            pts3[k, c] = oMf[fid].translation
+        com3[k] = center_of_mass(model, data, position_level, False)
+    return SampleTerms(tau_full=tau_full, jacobians=jac6[:, :, 0:3:2, :], points=pts3[:, :, 0:3:2], com=com3[:, 0:3:2])
+
+
+def split_all(
+    terms: SampleTerms, contacts: np.ndarray, driving: np.ndarray, friction: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Force split of every sample: (N, 6, 2) forces [N] and (N,) validity.
+
+    Samples with the same contact set are solved together: one batched KKT
+    solve gives the equality-constrained optimum; the samples where it leaves
+    the friction cone go to the batched active-set QP
+    (:func:`heubr_gait.force_split.batched_qp`); what that leaves unsolved (a
+    singular system, no convergence, or no feasible split) goes one by one to
+    proxsuite (:func:`heubr_gait.force_split.split_forces`), which decides
+    whether a valid split exists.
+    """
+    n = len(contacts)
+    forces = np.zeros((n, 6, 2))
+    valid = np.zeros(n, dtype=bool)
+    patterns, group = np.unique(contacts, axis=0, return_inverse=True)
+    group = np.asarray(group).reshape(-1)
+    for g, pattern in enumerate(patterns):
+        ks = np.flatnonzero(group == g)
+        on = np.flatnonzero(pattern)
+        nc = len(on)
+        Jt = terms.jacobians[ks][:, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)
+        A, b = Jt[:, :3, :], terms.tau_full[ks, :3]
+        Jd, bd = Jt[:, driving, :], terms.tau_full[ks][:, driving]
+        f, ok = batched_kkt(A, b, Jd, bd, friction)
+        redo = np.flatnonzero(~ok)
+        if redo.size:
+            f[redo], ok[redo] = batched_qp(A[redo], b[redo], Jd[redo], bd[redo], friction)
+        solver = QPSolver()
+        for i in np.flatnonzero(~ok):
+            split = split_forces(A[i], b[i], Jd[i], bd[i], friction, solver)
+            f[i] = split.forces.reshape(-1)
+            ok[i] = split.valid
+        forces[ks[:, None], on[None, :]] = f.reshape(len(ks), nc, 2)
+        valid[ks] = ok
+    return forces, valid
+
+
+def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
+    """ZMP x on z = 0 from the base rows of ``M a + h`` (the motion alone) [m].
+
+    With the planar base PX+PZ+RY the base rows are the total ground force
+    ``(F_x, F_z)`` and its moment ``n_b`` about +y at the trunk origin
+    ``(x_b, z_b)``; the point of zero moment on the ground is
+    ``x = x_b - (z_b F_x + n_b) / F_z``. Equal to :func:`zmp_from_momentum_rate`
+    (tested).
+    """
+    fx, fz, nb = tau_full[:, 0], tau_full[:, 1], tau_full[:, 2]
+    return q[:, 0] - (q[:, 1] * fx + nb) / fz
+
+
 def inverse_dynamics(
     t: np.ndarray,
     q: np.ndarray,
@@ -174,32 +281,17 @@ def inverse_dynamics(
             "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
         )
     robot = robot or load()
-    model, data = robot.model, robot.data
-    fids = [model.getFrameId(n) for n in CONTACT_NAMES]
+    terms = sample_terms(robot, q, v, a, contacts)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
-    n = len(t)
-    tau = np.zeros((n, 8))
-    forces = np.zeros((n, 6, 2))
-    zmp = np.zeros(n)
-    com = np.zeros((n, 2))
-    valid = np.zeros(n, dtype=bool)
-    for k in range(n):
-        tau_full = pin.rnea(model, data, q[k], v[k], a[k]).copy()
-        pin.computeJointJacobians(model, data, q[k])
-        pin.updateFramePlacements(model, data)
-        on = np.flatnonzero(contacts[k])
-        Jt = np.hstack([pin.getFrameJacobian(model, data, fids[c], pin.LOCAL_WORLD_ALIGNED)[[0, 2], :].T for c in on])
-        split = split_forces(Jt[:3], tau_full[:3], Jt[driving], tau_full[driving], friction)
-        f = split.forces.reshape(-1)
-        tau[k] = tau_full[3:] - Jt[3:] @ f
-        forces[k, on] = split.forces
-        valid[k] = split.valid
-        zmp[k] = zmp_from_momentum_rate(model, data, q[k], v[k], a[k])
-        com[k] = data.com[0][[0, 2]]
+    forces, valid = split_all(terms, contacts, driving, friction)
+    tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
+    zmp = zmp_from_base_wrench(q, terms.tau_full)
     fz = forces[:, :, 1].sum(axis=1)
-    x_contacts = _contact_x(model, data, q, fids)
     with np.errstate(invalid="ignore", divide="ignore"):
-        cop = np.where(fz > 0, (forces[:, :, 1] * x_contacts).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan)
+        cop = np.where(
+            fz > 0, (forces[:, :, 1] * terms.points[:, :, 0]).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan
+        )
+    com = terms.com
     smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
     margin = np.minimum(zmp - smin, smax - zmp)
     return CycleDynamics(
@@ -220,14 +312,6 @@ def inverse_dynamics(
         locked_joints=tuple(locked_joints),
         friction=friction,
     )
-
-
-def _contact_x(model: pin.Model, data: pin.Data, q: np.ndarray, fids: list[int]) -> np.ndarray:
-    out = np.zeros((len(q), len(fids)))
-    for k in range(len(q)):
-        pin.framesForwardKinematics(model, data, q[k])
-        out[k] = [data.oMf[f].translation[0] for f in fids]
-    return out
 
 
 def cycle_dynamics(cycle, friction: float = DEFAULT_FRICTION, robot: pin.RobotWrapper | None = None) -> CycleDynamics:

@@ -61,12 +61,46 @@ def _inequalities(n: int, mu: float) -> np.ndarray:
     return C
 
 
+class QPSolver:
+    """proxsuite dense QPs ``min 1/2 x^T H x + g^T x, A x = b, C x >= 0``, one per problem size.
+
+    Each solve after the first of its size is warm-started from the previous
+    result (consecutive samples are close), which cuts the cost several-fold.
+    """
+
+    def __init__(self) -> None:
+        self._qps: dict[tuple[int, int, int], proxsuite.proxqp.dense.QP] = {}
+
+    def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray, C: np.ndarray) -> np.ndarray | None:
+        """The minimiser, or None if proxsuite did not report a solution."""
+        key = (H.shape[0], A.shape[0], C.shape[0])
+        lower, upper = np.zeros(C.shape[0]), np.full(C.shape[0], 1e20)
+        qp = self._qps.get(key)
+        if qp is None:
+            qp = proxsuite.proxqp.dense.QP(*key)
+            qp.settings.eps_abs = 1e-11
+            qp.settings.eps_rel = 0.0
+            qp.settings.max_iter = 10_000
+            qp.settings.primal_infeasibility_solving = True
+            qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+            qp.init(H, g, A, b, C, lower, upper)
+            self._qps[key] = qp
+        else:
+            qp.update(H, g, A, b, C, lower, upper)
+        qp.solve()
+        solved = (proxsuite.proxqp.PROXQP_SOLVED, proxsuite.proxqp.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE)
+        if qp.results.info.status not in solved:
+            return None
+        return np.array(qp.results.x, dtype=float)
+
+
 def split_forces(
     base_jacobian_t: np.ndarray,
     base_rhs: np.ndarray,
     joint_jacobian_t: np.ndarray,
     joint_rhs: np.ndarray,
     mu_friction: float,
+    solver: QPSolver | None = None,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -76,6 +110,7 @@ def split_forces(
         joint_jacobian_t: (n_driving, 2n) the driving joints' rows of sum J_c^T.
         joint_rhs: (n_driving,) the driving joints' rows of M a + h [N m].
         mu_friction: Coulomb friction coefficient.
+        solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
     """
     n2 = base_jacobian_t.shape[1]
     n = n2 // 2
@@ -97,22 +132,135 @@ def split_forces(
     used_qp = False
     if not kkt_ok or np.min(C @ f) < -FEASIBILITY_TOL_N:
         used_qp = True
-        res = proxsuite.proxqp.dense.solve(
-            H,
-            g,
-            A,
-            b,
-            C,
-            np.zeros(3 * n),
-            np.full(3 * n, 1e20),
-            eps_abs=1e-11,
-            eps_rel=0.0,
-            max_iter=10_000,
-            primal_infeasibility_solving=True,
-        )
-        if res.info.status in (proxsuite.proxqp.PROXQP_SOLVED, proxsuite.proxqp.PROXQP_SOLVED_CLOSEST_PRIMAL_FEASIBLE):
-            f = np.asarray(res.x, dtype=float)
+        x = (solver or QPSolver()).solve(H, g, A, b, C)
+        if x is not None:
+            f = x
     # Project onto the equality exactly (minimum-norm correction).
     f = f + np.linalg.lstsq(A, b - A @ f, rcond=None)[0]
     valid = bool(np.min(C @ f) >= -FEASIBILITY_TOL_N) and bool(np.linalg.norm(A @ f - b) <= 1e-8)
     return ForceSplit(forces=f.reshape(n, 2), valid=valid, used_qp=used_qp)
+
+
+def batched_qp(
+    A: np.ndarray,
+    b: np.ndarray,
+    Jd: np.ndarray,
+    bd: np.ndarray,
+    mu_friction: float,
+    max_changes: int = 24,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`split_forces`'s QP for K samples at once, by a batched primal-dual active-set method.
+
+    Every sample starts from the equality-constrained optimum (empty working
+    set). Each iteration solves, for all unfinished samples together, the KKT
+    system with the working set's inequalities held as equalities, then adds
+    the most violated inequality or drops the working constraint with the most
+    negative multiplier. A sample is finished when its iterate is primal and
+    dual feasible: with ``H`` positive definite that is the QP's unique
+    optimum. Samples that do not finish in ``max_changes`` changes, or whose
+    KKT system is singular, are returned with ``ok = False`` for the caller to
+    solve by proxsuite.
+
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving).
+
+    Returns:
+        (K, 2n) forces and (K,) True where they are the QP optimum and feasible.
+    """
+    K, m, n2 = A.shape
+    f = np.zeros((K, n2))
+    ok = np.zeros(K, dtype=bool)
+    if K == 0 or n2 < m:
+        return f, ok
+    n_in = 3 * (n2 // 2)
+    C = _inequalities(n2 // 2, mu_friction)
+    H, g = _objective_terms(A, Jd, bd)
+    size = n2 + m + n_in
+    kkt = np.zeros((K, size, size))
+    kkt[:, :n2, :n2] = H
+    kkt[:, :n2, n2 : n2 + m] = A.transpose(0, 2, 1)
+    kkt[:, n2 : n2 + m, :n2] = A
+    kkt[:, :n2, n2 + m :] = -C.T
+    rhs = np.concatenate([-g, b, np.zeros((K, n_in))], axis=1)
+    working = np.zeros((K, n_in), dtype=bool)
+    todo = np.arange(K)
+    eye_in = np.eye(n_in)
+    for _ in range(max_changes + 1):
+        if todo.size == 0:
+            break
+        w = working[todo]
+        sys_ = kkt[todo].copy()
+        # Working rows: C_j f = 0; other rows: lambda_j = 0.
+        sys_[:, n2 + m :, :n2] = np.where(w[:, :, None], C[None], 0.0)
+        sys_[:, n2 + m :, n2 + m :] = np.where(w[:, :, None], 0.0, eye_in[None])
+        try:
+            sol = np.linalg.solve(sys_, rhs[todo][..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            sol = np.full((todo.size, size), np.nan)
+            for i in range(todo.size):
+                try:
+                    sol[i] = np.linalg.solve(sys_[i], rhs[todo[i]])
+                except np.linalg.LinAlgError:
+                    pass
+        singular = ~np.all(np.isfinite(sol), axis=1)
+        x, lam = sol[:, :n2], sol[:, n2 + m :]
+        slack = np.where(w, np.inf, np.nan_to_num(x, nan=0.0) @ C.T)
+        dual = np.where(w, np.nan_to_num(lam, nan=0.0), np.inf)
+        worst_primal = slack.argmin(axis=1)
+        worst_dual = dual.argmin(axis=1)
+        rows = np.arange(todo.size)
+        primal_bad = slack[rows, worst_primal] < -FEASIBILITY_TOL_N
+        dual_bad = dual[rows, worst_dual] < -1e-9
+        done = ~primal_bad & ~dual_bad & ~singular
+        f[todo[done]] = x[done]
+        ok[todo[done]] = True
+        add = primal_bad & ~singular
+        drop = ~primal_bad & dual_bad & ~singular
+        working[todo[add], worst_primal[add]] = True
+        working[todo[drop], worst_dual[drop]] = False
+        todo = todo[add | drop]
+    residual = np.linalg.norm(np.einsum("kij,kj->ki", A, f) - b, axis=1)
+    ok &= residual <= 1e-8
+    return f, ok
+
+
+def _objective_terms(A: np.ndarray, Jd: np.ndarray, bd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched ``H`` (K, 2n, 2n) and ``g`` (K, 2n) of the split's objective."""
+    n2 = A.shape[2]
+    Jdt = Jd.transpose(0, 2, 1)
+    H = Jdt @ Jd
+    scale = np.maximum(1.0, np.trace(H, axis1=1, axis2=2) / n2)
+    H = H + (_EPS * scale)[:, None, None] * np.eye(n2)
+    return H, -np.einsum("kij,kj->ki", Jdt, bd)
+
+
+def batched_kkt(
+    A: np.ndarray, b: np.ndarray, Jd: np.ndarray, bd: np.ndarray, mu_friction: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Equality-constrained optimum of :func:`split_forces`'s objective for K samples at once.
+
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving).
+
+    Returns:
+        (K, 2n) forces and (K,) True where they satisfy every inequality (then
+        they are the QP's solution); False marks samples to solve as a QP.
+    """
+    K, m, n2 = A.shape
+    ok = np.zeros(K, dtype=bool)
+    f = np.zeros((K, n2))
+    if K == 0 or n2 < m:
+        return f, ok
+    H, g = _objective_terms(A, Jd, bd)
+    kkt = np.zeros((K, n2 + m, n2 + m))
+    kkt[:, :n2, :n2] = H
+    kkt[:, :n2, n2:] = A.transpose(0, 2, 1)
+    kkt[:, n2:, :n2] = A
+    rhs = np.concatenate([-g, b], axis=1)
+    try:
+        f = np.linalg.solve(kkt, rhs[..., None])[..., 0][:, :n2]
+    except np.linalg.LinAlgError:
+        return f, ok
+    C = _inequalities(n2 // 2, mu_friction)
+    slack = np.einsum("ij,kj->ki", C, f).min(axis=1)
+    residual = np.linalg.norm(np.einsum("kij,kj->ki", A, f) - b, axis=1)
+    ok = np.isfinite(slack) & (slack >= -FEASIBILITY_TOL_N) & (residual <= 1e-8)
+    return f, ok
