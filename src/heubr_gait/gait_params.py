@@ -12,7 +12,8 @@ x_h3, varphi1, psi1, phi1, gamma`` with the restrictions of section III
 What the paper leaves out and we add (see ``docs/gaits.md``):
 
 - ``Th`` [s]: the middle knot of double support; ``None`` means ``Td / 2``;
-- ``clearance`` [m]: height of the flat swing foot's sole at mid-swing;
+- ``clearance`` [m]: least height of the flat swing foot's sole at mid-swing
+  (the planner raises it where a lower knot would let the heel dip into the ground);
 - ``dt`` [s]: the sampling step of :func:`heubr_gait.planning.plan_cycle`;
 - ``foot_flat_fraction``: gaits B and C, the front foot is flat at
   ``foot_flat_fraction * Th`` (Table I asks it flat at ``Th`` at the latest);
@@ -56,7 +57,7 @@ class GaitParameters:
         psi1: bar angle ``q72`` of the rear foot at ``Th`` [rad] (B, C).
         phi1: bar angle ``q73`` of the rear foot at ``Td`` [rad] (B, C).
         gamma: bar angle ``q83`` of the rear toe at ``Td`` [rad] (C).
-        clearance: sole height of the swing foot at mid-swing [m].
+        clearance: least sole height of the flat swing foot at mid-swing [m].
         dt: sampling step [s].
         foot_flat_fraction: front foot flat at ``foot_flat_fraction * Th`` (B, C).
         heel_off_fraction: rear heel lifts at ``heel_off_fraction * Th`` (B, C).

@@ -14,7 +14,8 @@ the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
 - the swing foot (right, ``[Td, Tc)``): cubic splines of the ankle x, z and of
   ``rho`` and the toe joint, from the lift-off state (position and velocity) to
   the heel-strike stance of the next step (at rest), through a mid-swing knot
-  with the foot flat and its sole ``clearance`` above the ground;
+  with the foot flat and its sole at least ``clearance`` above the ground (more
+  when the heel starts high: a clamped spline's descending half must not dip);
 - the legs by inverse kinematics (knee bent forward), with exact velocities and
   accelerations from the derivatives of the constraint ``hip + thigh + shank =
   ankle`` (no finite differences).
