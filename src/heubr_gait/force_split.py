@@ -14,9 +14,11 @@ locked toe (gaits A and B) is not a driving joint: its torque is a structural
 reaction and is left out of the objective. ``eps`` (1e-6 relative) only makes
 the minimiser unique where several points of one rigid foot share a load.
 
-Solver: first the equality-constrained least-squares optimum (one KKT solve);
-if it already satisfies the unilateral and friction constraints it is the QP's
-solution. Otherwise proxsuite's dense QP solves the full problem. The result
+Solver: first the equality-constrained optimum (one KKT solve); if it already
+satisfies the unilateral and friction constraints it is the QP's solution.
+Otherwise a batched active-set method (:func:`batched_qp`) solves the QP for
+many samples at once; what it leaves goes to a feasibility LP (scipy HiGHS)
+and, if a split exists, to proxsuite's dense QP. The result
 is projected back onto the equality (so the base rows hold to rounding) and
 checked; a sample with no split inside the cone (ZMP outside the support) is
 flagged, never forced.
@@ -28,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import proxsuite
+from scipy.optimize import linprog
 
 METHOD_NAME = "min-sum-squared-driving-torque QP (proxsuite), unilateral + friction cone"
 FEASIBILITY_TOL_N = 1e-9
@@ -80,8 +83,8 @@ class QPSolver:
             qp = proxsuite.proxqp.dense.QP(*key)
             qp.settings.eps_abs = 1e-11
             qp.settings.eps_rel = 0.0
-            qp.settings.max_iter = 10_000
-            qp.settings.primal_infeasibility_solving = True
+            qp.settings.max_iter = 2_000
+            qp.settings.eps_primal_inf = 1e-12
             qp.settings.initial_guess = proxsuite.proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
             qp.init(H, g, A, b, C, lower, upper)
             self._qps[key] = qp
@@ -92,6 +95,20 @@ class QPSolver:
         if qp.results.info.status not in solved:
             return None
         return np.array(qp.results.x, dtype=float)
+
+
+def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray) -> bool:
+    """True if some forces satisfy ``A f = b`` and ``C f >= 0`` (a feasibility LP, scipy's HiGHS)."""
+    res = linprog(
+        np.zeros(A.shape[1]),
+        A_ub=-C,
+        b_ub=np.zeros(C.shape[0]),
+        A_eq=A,
+        b_eq=b,
+        bounds=[(None, None)] * A.shape[1],
+        method="highs",
+    )
+    return bool(res.status == 0)
 
 
 def split_forces(
@@ -132,9 +149,11 @@ def split_forces(
     used_qp = False
     if not kkt_ok or np.min(C @ f) < -FEASIBILITY_TOL_N:
         used_qp = True
-        x = (solver or QPSolver()).solve(H, g, A, b, C)
-        if x is not None:
-            f = x
+        if split_exists(A, b, C):
+            x = (solver or QPSolver()).solve(H, g, A, b, C)
+            if x is not None:
+                f = x
+        # else: no split inside the cone; keep the equality-constrained optimum (flagged invalid below)
     # Project onto the equality exactly (minimum-norm correction).
     f = f + np.linalg.lstsq(A, b - A @ f, rcond=None)[0]
     valid = bool(np.min(C @ f) >= -FEASIBILITY_TOL_N) and bool(np.linalg.norm(A @ f - b) <= 1e-8)
