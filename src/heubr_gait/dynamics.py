@@ -221,7 +221,7 @@ def split_all(
         f, ok = batched_kkt(A, b, Jd, bd, friction)
         redo = np.flatnonzero(~ok)
         if redo.size:
-            f[redo], ok[redo] = batched_qp(A[redo], b[redo], Jd[redo], bd[redo], friction)
+            f[redo], ok[redo] = batched_qp(A[redo], b[redo], Jd[redo], bd[redo], friction, initial_forces=f[redo])
         solver = QPSolver()
         for i in np.flatnonzero(~ok):
             split = split_forces(A[i], b[i], Jd[i], bd[i], friction, solver)

@@ -167,6 +167,7 @@ def batched_qp(
     bd: np.ndarray,
     mu_friction: float,
     max_changes: int = 24,
+    initial_forces: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`split_forces`'s QP for K samples at once, by a batched primal-dual active-set method.
 
@@ -180,7 +181,9 @@ def batched_qp(
     KKT system is singular, are returned with ``ok = False`` for the caller to
     solve by proxsuite.
 
-    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving).
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving);
+        ``initial_forces`` (K, 2n), the equality-constrained optimum if known
+        (:func:`batched_kkt`), seeds the working set with the inequalities it violates.
 
     Returns:
         (K, 2n) forces and (K,) True where they are the QP optimum and feasible.
@@ -200,7 +203,13 @@ def batched_qp(
     kkt[:, n2 : n2 + m, :n2] = A
     kkt[:, :n2, n2 + m :] = -C.T
     rhs = np.concatenate([-g, b, np.zeros((K, n_in))], axis=1)
-    working = np.zeros((K, n_in), dtype=bool)
+    if initial_forces is None:
+        working = np.zeros((K, n_in), dtype=bool)
+    else:
+        # Start from the inequalities the equality-constrained optimum violates, at most one per contact
+        # (usually the optimal set): saves the first solve and most changes.
+        violated = (initial_forces @ C.T < -FEASIBILITY_TOL_N).reshape(K, -1, 3)
+        working = (violated & (np.cumsum(violated, axis=2) == 1)).reshape(K, n_in)
     todo = np.arange(K)
     eye_in = np.eye(n_in)
     for _ in range(max_changes + 1):
