@@ -66,8 +66,14 @@ def synthetic_track(name: str = "synthetic", duration_s: float = 2.0, dt: float 
 
 @pytest.fixture(scope="module")
 def page_path(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("page") / "animation.html"
-    return write_animation_html(out, [synthetic_track()], fps=30.0)
+    """The animation.html that ``compare_gaits`` writes for two planned cases (the real pipeline)."""
+    from heubr_gait.cli.compare import main
+
+    root = tmp_path_factory.mktemp("page")
+    cases = root / "cases.toml"
+    cases.write_text('["C_D0.5"]\ngait = "C"\n\n["A_D0.3"]\ngait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n')
+    assert main(["--cases", str(cases), "--out", str(root / "out"), "--dt", "0.005", "--no-figures", "--quiet"]) == 0
+    return root / "out" / "animation.html"
 
 
 # --- without a browser -------------------------------------------------------
@@ -96,7 +102,9 @@ def test_remote_fetch_detector_reports_remote_scripts_and_ignores_xml_namespaces
 
 
 def test_page_leaves_no_temporary_file_and_is_readable_by_others(page_path):
-    assert sorted(p.name for p in page_path.parent.iterdir()) == ["animation.html"]
+    leftovers = [p.name for p in page_path.parent.rglob("*") if p.name.startswith(".") or p.suffix == ".tmp"]
+    assert leftovers == []
+    assert "animation.html" in {p.name for p in page_path.parent.iterdir()}
     assert page_path.stat().st_mode & 0o044 == 0o044
 
 
@@ -139,8 +147,12 @@ def test_bad_arguments_raise_typed_errors_and_write_nothing(tmp_path):
 )
 def test_track_rejects_inconsistent_arrays(field, value, message):
     fields = dict(
-        name="bad", t=np.linspace(0.0, 0.4, 5), q=np.zeros((5, 11)), zmp_x=np.zeros(5),
-        support_min_x=np.zeros(5), support_max_x=np.zeros(5),
+        name="bad",
+        t=np.linspace(0.0, 0.4, 5),
+        q=np.zeros((5, 11)),
+        zmp_x=np.zeros(5),
+        support_min_x=np.zeros(5),
+        support_max_x=np.zeros(5),
     )
     fields[field] = value
     with pytest.raises(InvalidConfiguration, match=message):
@@ -283,7 +295,8 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert webgl["lost"] is False and webgl["version"].startswith("WebGL"), webgl
     assert (webgl["width"], webgl["height"]) == (VIEWPORT["width"], VIEWPORT["height"]), webgl
     # One clip per animated node: 11 visuals, support, ZMP, the case cube.
-    assert webgl["n_actions"] >= 14 and webgl["duration"] == pytest.approx(2.0 + 0.5, abs=0.1), webgl
+    # two cases of Tc = 2 s, each followed by a 0.5 s hold
+    assert webgl["n_actions"] >= 14 and webgl["duration"] == pytest.approx(2 * (2.0 + 0.5), abs=0.1), webgl
 
     shown, hidden, later = (_decode_png(first["shown"]), _decode_png(first["hidden"]), _decode_png(second["shown"]))
     n_pixels = shown.shape[0] * shown.shape[1]
@@ -311,7 +324,6 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert console_errors == [], console_errors
     remote = [u for u in requests if not u.startswith(("file:", "data:", "blob:"))]
     assert remote == [], remote
-
 
 
 @pytest.mark.parametrize("ci, outcome", [("true", pytest.fail.Exception), ("", pytest.skip.Exception)])

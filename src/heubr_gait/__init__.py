@@ -1,5 +1,7 @@
 """heubr_gait: gait analysis of biped robots with actively driven toe joints (HEUBR_1)."""
 
+from heubr_gait.comparison import Case, CaseResult, run_case
+from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, inverse_dynamics
 from heubr_gait.exceptions import (
     HeubrGaitError,
     InvalidConfiguration,
@@ -7,11 +9,17 @@ from heubr_gait.exceptions import (
     ModelLoadError,
     UnreachableStance,
 )
+from heubr_gait.gait_params import PRESETS, GaitParameters, gait_parameters
 from heubr_gait.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
+from heubr_gait.planning import PlannedCycle, plan_cycle
 
 __all__ = [
     "CONTACT_NAMES",
+    "Case",
+    "CaseResult",
+    "CycleDynamics",
+    "GaitParameters",
     "HEUBR1",
     "HeubrGaitError",
     "InvalidConfiguration",
@@ -20,9 +28,16 @@ __all__ = [
     "JointLimit",
     "LINK_NAMES",
     "ModelLoadError",
+    "PRESETS",
+    "PlannedCycle",
     "RobotParameters",
     "UnreachableStance",
+    "cycle_dynamics",
     "default_urdf_path",
+    "gait_parameters",
+    "inverse_dynamics",
     "load",
+    "plan_cycle",
     "planar_root_joint",
+    "run_case",
 ]

@@ -108,11 +108,12 @@ def run(args: argparse.Namespace) -> int:
     from heubr_gait.outputs import timeseries_text, write_atomic, write_report
 
     progress = _Progress(args.quiet)
-    cases = load_cases(args.cases) if args.cases else paper_cases()
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
+    # A report from an earlier run would look complete after this run fails: remove it first.
     for stale in ("report.json", "report.md"):
         (out / stale).unlink(missing_ok=True)
+    cases = load_cases(args.cases) if args.cases else paper_cases()
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
         robot = load()
