@@ -1,0 +1,88 @@
+"""Strict replay: the plan's torques through Pinocchio's rigid-contact forward dynamics reproduce the plan."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from heubr_gait.cases import paper_cases
+from heubr_gait.contacts import contacts_at
+from heubr_gait.dynamics import inverse_dynamics
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gait_params import PRESETS
+from heubr_gait.model import load
+from heubr_gait.planning import plan_cycle, plan_state
+from heubr_gait.replay import ConstrainedDynamics, replay_cycle
+
+STEP_S = 1e-3
+TOLERANCE_RAD = 1e-4
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load()
+
+
+@pytest.fixture(scope="module")
+def replays(robot):
+    return {c.name: replay_cycle(c.gait, c.params, step_s=STEP_S, robot=robot) for c in paper_cases()}
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_replay_keeps_every_joint_within_1e_4_rad_of_the_plan_over_the_whole_cycle(replays, name):
+    r = replays[name]
+    assert r.horizon_s == pytest.approx(PRESETS[name][1].Tc)
+    assert r.t[0] == 0.0 and r.t[-1] > PRESETS[name][1].Tc - 2 * STEP_S
+    assert all(p.step_s <= STEP_S * (1 + 1e-9) for p in r.phases)
+    # measured (step 1 ms): A_D0.3 5.8e-8, A_D0.5 2.6e-8, B_D0.5 2.0e-8, C_D0.5 2.5e-6 rad
+    assert r.max_abs_joint_error_rad < TOLERANCE_RAD
+    assert np.abs(r.joint_error_rad).max() <= r.max_abs_joint_error_rad
+    assert max(p.max_abs_base_position_error_m for p in r.phases) < 1e-4
+    assert max(p.max_abs_base_pitch_error_rad for p in r.phases) < 1e-4
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_replay_restarts_at_every_declared_discontinuity_and_the_held_points_stay_put(replays, name):
+    gait, params = PRESETS[name]
+    r = replays[name]
+    starts = [p.start_s for p in r.phases]
+    for t in plan_cycle(gait, params).discontinuities:
+        assert t in starts
+    ends = [p.end_s for p in r.phases]
+    assert starts[1:] == ends[:-1] and ends[-1] == params.Tc
+    for p in r.phases:
+        mid = 0.5 * (p.start_s + p.end_s)
+        assert tuple(contacts_at(gait, params, np.array([mid]))[0]) == p.contacts
+        assert p.max_contact_drift_m < 1e-9
+        # the ground reaction per foot equals the plan's (the split among a foot's points is not unique)
+        assert p.max_force_error_n < 1e-2
+
+
+def test_constrained_dynamics_at_a_planned_sample_gives_the_planned_acceleration(robot):
+    gait, params = PRESETS["C_D0.5"]
+    t = np.array([0.3, 0.42, 0.7, 1.4])
+    q, v, a = plan_state(gait, params, t)
+    contacts = contacts_at(gait, params, t)
+    z = np.zeros(len(t))
+    dyn = inverse_dynamics(t, q, v, a, contacts, z, z, robot=robot)
+    for k in range(len(t)):
+        acc, f = ConstrainedDynamics(robot, contacts[k]).acceleration(q[k], v[k], dyn.tau[k])
+        assert np.abs(acc - a[k]).max() < 1e-8
+        assert np.abs(f.sum(axis=0) - dyn.contact_forces[k].sum(axis=0)).max() < 1e-8
+
+
+def test_locked_toe_driven_by_its_reaction_torque_drifts_off_in_gait_b(robot):
+    # Why the replay locks toes by a constraint: the reaction torque as an open-loop input is unstable.
+    gait, params = PRESETS["B_D0.5"]
+    r = replay_cycle(gait, params, step_s=STEP_S, robot=robot, lock_toes=False)
+    rear_on_tip = ("left_heel", "left_ball", "left_tip", "right_tip")
+    tip_phase = next(p for p in r.phases if p.contact_names == rear_on_tip)
+    assert tip_phase.max_abs_joint_error_rad > 1e-2  # measured 0.17 rad at the right toe
+    assert r.worst_joint()[0] == "right_toe_joint"
+
+
+@pytest.mark.parametrize("step", [0.0, -1e-3, 0.1, True])
+def test_replay_rejects_a_bad_step(step):
+    gait, params = PRESETS["A_D0.3"]
+    with pytest.raises(InvalidParameter, match="step_s"):
+        replay_cycle(gait, params, step_s=step)
