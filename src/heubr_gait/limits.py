@@ -1,0 +1,311 @@
+""""The same condition of joints": one set of limits that every gait must respect.
+
+:class:`Limits` holds, for each of the 8 joints, its position range, velocity
+limit and effort limit, read from the URDF's ``<limit lower upper velocity
+effort>`` elements (:func:`limits_from_urdf`), plus a least ZMP margin and the
+ground's friction coefficient. :func:`load_limits` reads a TOML or JSON file
+that overrides some of them::
+
+    min_zmp_margin_m = 0.01      # [m]
+    friction = 0.8               # Coulomb coefficient of the force split
+    [joints.right_knee_joint]    # any of lower [rad], upper [rad], velocity [rad/s], effort [N m]
+    effort = 120.0
+
+:func:`check_limits` tells whether an analysed cycle (a
+:class:`~heubr_gait.comparison.CaseResult`) is within them. A locked toe (gaits
+A and B) counts only its position: its torque is a structural reaction, not a
+driving torque, and its velocity is zero.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import sys
+import xml.etree.ElementTree as ET
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.params import JOINT_NAMES, JointLimit
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+DEFAULT_MIN_ZMP_MARGIN_M = 0.01
+DEFAULT_FRICTION = 0.8
+MARGIN_SCALE_M = 0.01
+"""A ZMP-margin deficit is normalised by this length [m] to rank it against the other limits."""
+JOINT_FIELDS: dict[str, str] = {
+    "lower": "lower_rad",
+    "upper": "upper_rad",
+    "velocity": "velocity_radps",
+    "effort": "effort_nm",
+}
+"""Keys of a joint table in a limit file -> :class:`~heubr_gait.params.JointLimit` fields."""
+_JOINT_SLICE = slice(3, 11)
+
+
+class LimitFileError(HeubrGaitError):
+    """A limit file is missing, unreadable, malformed or names something unknown."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"limit file {path!r}: {reason}")
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits, least ZMP margin and friction shared by every gait.
+
+    Attributes:
+        joints: joint name -> :class:`~heubr_gait.params.JointLimit` (all 8 joints).
+        min_zmp_margin_m: least distance of the ZMP inside the support over the cycle [m].
+        friction: Coulomb friction coefficient of the ground (force split).
+        source: where the limits come from (text, for reports).
+    """
+
+    joints: Mapping[str, JointLimit]
+    min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M
+    friction: float = DEFAULT_FRICTION
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        unknown = sorted(set(self.joints) - set(JOINT_NAMES))
+        missing = sorted(set(JOINT_NAMES) - set(self.joints))
+        if unknown or missing:
+            raise InvalidParameter("joints", unknown or missing, f"keys must be exactly {list(JOINT_NAMES)}")
+        object.__setattr__(self, "joints", {j: self.joints[j] for j in JOINT_NAMES})
+        if not (math.isfinite(self.min_zmp_margin_m) and self.min_zmp_margin_m >= 0):
+            raise InvalidParameter("min_zmp_margin_m", self.min_zmp_margin_m, "must be a finite number >= 0 m")
+        if not (math.isfinite(self.friction) and self.friction > 0):
+            raise InvalidParameter("friction", self.friction, "must be a finite number > 0")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form: ``{"joints": {name: {lower, upper, velocity, effort}}, "min_zmp_margin_m", "friction"}``."""
+        return {
+            "joints": {
+                name: {key: getattr(lim, attr) for key, attr in JOINT_FIELDS.items()}
+                for name, lim in self.joints.items()
+            },
+            "units": {"lower": "rad", "upper": "rad", "velocity": "rad/s", "effort": "N m", "min_zmp_margin": "m"},
+            "min_zmp_margin_m": self.min_zmp_margin_m,
+            "friction": self.friction,
+            "source": self.source,
+            "locked_toe": "a locked toe (gaits A, B) counts only its position; its torque is a reaction",
+        }
+
+    def fingerprint(self) -> str:
+        """SHA-256 of the limit values (not the source text)."""
+        data = self.to_dict()
+        data.pop("source")
+        return hashlib.sha256(json.dumps(data, sort_keys=True).encode()).hexdigest()
+
+    def replace(self, **changes: Any) -> Limits:
+        """A copy with some fields changed (validated)."""
+        return dataclasses.replace(self, **changes)
+
+
+def limits_from_urdf(path: str | Path | None = None, min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
+                     friction: float = DEFAULT_FRICTION) -> Limits:
+    """The joint limits of a HEUBR_1 URDF (default: the committed one).
+
+    Raises:
+        ModelLoadError: the file is missing, malformed, or a joint has no complete ``<limit>``.
+    """
+    from heubr_gait.exceptions import ModelLoadError
+    from heubr_gait.model import default_urdf_path
+
+    p = Path(path) if path is not None else default_urdf_path()
+    try:
+        root = ET.parse(p).getroot()
+    except FileNotFoundError as e:
+        raise ModelLoadError(str(p), "file not found") from e
+    except ET.ParseError as e:
+        raise ModelLoadError(str(p), f"malformed XML ({e})") from e
+    joints: dict[str, JointLimit] = {}
+    for elem in root.findall("joint"):
+        name = elem.get("name")
+        if name not in JOINT_NAMES:
+            continue
+        lim = elem.find("limit")
+        if lim is None:
+            raise ModelLoadError(str(p), f"joint {name!r} has no <limit lower upper velocity effort>")
+        try:
+            joints[name] = JointLimit(
+                float(lim.get("lower", "nan")),
+                float(lim.get("upper", "nan")),
+                float(lim.get("velocity", "nan")),
+                float(lim.get("effort", "nan")),
+            )
+        except (ValueError, InvalidParameter) as e:
+            raise ModelLoadError(str(p), f"joint {name!r} needs <limit lower upper velocity effort> ({e})") from e
+    missing = [j for j in JOINT_NAMES if j not in joints]
+    if missing:
+        raise ModelLoadError(str(p), f"no limits for {missing}")
+    return Limits(joints, min_zmp_margin_m, friction, source=str(p))
+
+
+def _number(path: str, where: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise LimitFileError(path, f"{where} = {value!r} must be a finite number")
+    return float(value)
+
+
+def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrides>") -> Limits:
+    """``base`` with the overrides of a parsed limit file (see the module docstring).
+
+    Raises:
+        LimitFileError: an unknown key or joint (the message lists the valid ones), a value
+            that is not a number, or limits that contradict each other.
+    """
+    top = {"joints", "min_zmp_margin_m", "friction"}
+    unknown = sorted(set(data) - top)
+    if unknown:
+        raise LimitFileError(path, f"unknown key {unknown[0]!r}; valid keys are {sorted(top)}")
+    joints = dict(base.joints)
+    table = data.get("joints", {})
+    if not isinstance(table, Mapping):
+        raise LimitFileError(path, "'joints' must be a table of joint tables")
+    for name, entry in table.items():
+        if name not in JOINT_NAMES:
+            raise LimitFileError(path, f"unknown joint {name!r}; valid joints are {list(JOINT_NAMES)}")
+        if not isinstance(entry, Mapping):
+            raise LimitFileError(path, f"joints.{name} must be a table with keys {list(JOINT_FIELDS)}")
+        bad = sorted(set(entry) - set(JOINT_FIELDS))
+        if bad:
+            raise LimitFileError(path, f"joints.{name}: unknown key {bad[0]!r}; valid keys are {list(JOINT_FIELDS)}")
+        changes = {JOINT_FIELDS[k]: _number(path, f"joints.{name}.{k}", v) for k, v in entry.items()}
+        try:
+            joints[name] = dataclasses.replace(joints[name], **changes)
+        except InvalidParameter as e:
+            raise LimitFileError(path, f"joints.{name}: {e}") from e
+    changes: dict[str, Any] = {"joints": joints, "source": f"{base.source} + {path}"}
+    for key in ("min_zmp_margin_m", "friction"):
+        if key in data:
+            changes[key] = _number(path, key, data[key])
+    try:
+        return base.replace(**changes)
+    except InvalidParameter as e:
+        raise LimitFileError(path, str(e)) from e
+
+
+def load_limits(path: str | Path | None = None, base: Limits | None = None) -> Limits:
+    """The URDF's limits (or ``base``) overridden by a TOML (``.toml``) or JSON (``.json``) file.
+
+    Raises:
+        LimitFileError: the file is missing, not TOML/JSON, or its content is invalid.
+    """
+    base = base or limits_from_urdf()
+    if path is None:
+        return base
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except FileNotFoundError as e:
+        raise LimitFileError(str(p), "file not found") from e
+    except (OSError, UnicodeDecodeError) as e:
+        raise LimitFileError(str(p), f"cannot be read ({e})") from e
+    suffix = p.suffix.lower()
+    try:
+        if suffix == ".toml":
+            data: Any = tomllib.loads(text)
+        elif suffix == ".json":
+            data = json.loads(text)
+        else:
+            raise LimitFileError(str(p), f"unknown format {suffix or '(no suffix)'!r}; use .toml or .json")
+    except tomllib.TOMLDecodeError as e:
+        raise LimitFileError(str(p), f"not valid TOML ({e})") from e
+    except json.JSONDecodeError as e:
+        raise LimitFileError(str(p), f"not valid JSON ({e})") from e
+    if not isinstance(data, Mapping):
+        raise LimitFileError(str(p), "must hold a table (TOML) or an object (JSON)")
+    return apply_overrides(base, data, str(p))
+
+
+@dataclass(frozen=True)
+class LimitCheck:
+    """How much of every limit an analysed cycle uses.
+
+    ``usage`` maps a limit's name to a ratio that is at most 1 when the limit
+    holds: ``"<joint> effort"`` |tau|/effort, ``"<joint> velocity"``
+    |v|/velocity limit, ``"<joint> position"`` the distance from the middle of
+    the range over half the range; ``"zmp margin"`` ``1 + (required - least
+    margin) / MARGIN_SCALE_M``; ``"friction"`` ``1 +`` the fraction of samples
+    with no force split inside the friction cone (the ZMP outside the support
+    also leaves none: that sample counts under "zmp margin" only).
+
+    Attributes:
+        usage: limit name -> ratio (<= 1 holds).
+        peak_load: max over driving joints of |tau|/effort and |v|/velocity limit.
+        min_zmp_margin_m: least ZMP margin over the cycle [m].
+        invalid_samples: samples with no valid force split.
+    """
+
+    usage: dict[str, float] = field(default_factory=dict)
+    peak_load: float = math.nan
+    min_zmp_margin_m: float = math.nan
+    invalid_samples: int = 0
+
+    @property
+    def feasible(self) -> bool:
+        """Every limit holds."""
+        return all(u <= 1.0 for u in self.usage.values())
+
+    @property
+    def binding(self) -> str | None:
+        """The most violated limit's name, or None when every limit holds."""
+        if self.feasible:
+            return None
+        return max(self.usage, key=lambda k: self.usage[k])
+
+    def worst(self, n: int = 3) -> list[tuple[str, float]]:
+        """The ``n`` most used limits, largest first."""
+        return sorted(self.usage.items(), key=lambda kv: -kv[1])[:n]
+
+
+def check_limits(q: np.ndarray, v: np.ndarray, tau: np.ndarray, margin_m: np.ndarray, valid: np.ndarray,
+                 locked_joints: tuple[str, ...], limits: Limits) -> LimitCheck:
+    """Usage of every limit by a sampled motion.
+
+    Args:
+        q, v: (N, 11) planar-base configuration and velocity [m, rad, /s].
+        tau: (N, 8) joint torques [N m].
+        margin_m: (N,) ZMP margin [m]; valid: (N,) bool, a valid force split exists.
+        locked_joints: joints whose torque is a reaction (not counted).
+    """
+    q, v, tau = np.asarray(q)[:, _JOINT_SLICE], np.asarray(v)[:, _JOINT_SLICE], np.asarray(tau)
+    usage: dict[str, float] = {}
+    loads = []
+    for i, name in enumerate(JOINT_NAMES):
+        lim = limits.joints[name]
+        mid, half = 0.5 * (lim.upper_rad + lim.lower_rad), 0.5 * (lim.upper_rad - lim.lower_rad)
+        usage[f"{name} position"] = float(np.max(np.abs(q[:, i] - mid)) / half)
+        if name in locked_joints:
+            continue
+        usage[f"{name} velocity"] = float(np.max(np.abs(v[:, i])) / lim.velocity_radps)
+        usage[f"{name} effort"] = float(np.max(np.abs(tau[:, i])) / lim.effort_nm)
+        loads += [usage[f"{name} velocity"], usage[f"{name} effort"]]
+    margin = np.asarray(margin_m)
+    valid = np.asarray(valid, bool)
+    least = float(np.min(margin))
+    usage["zmp margin"] = 1.0 + (limits.min_zmp_margin_m - least) / MARGIN_SCALE_M
+    outside = margin < 0.0
+    n_bad = int(np.count_nonzero(~valid & ~outside))
+    usage["friction"] = 1.0 + n_bad / len(valid) if n_bad else 0.0
+    return LimitCheck(usage, float(max(loads)), least, int(np.count_nonzero(~valid)))
+
+
+def check_case_result(result: Any, limits: Limits) -> LimitCheck:
+    """:func:`check_limits` of a :class:`~heubr_gait.comparison.CaseResult`."""
+    cyc, dyn = result.cycle, result.dynamics
+    return check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
