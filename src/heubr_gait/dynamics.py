@@ -155,6 +155,14 @@ class SampleTerms:
     com: np.ndarray
 
 
+def contact_patterns(contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct rows of an (N, 6) bool contact array, (P, 6), and each sample's row index, (N,)."""
+    contacts = np.asarray(contacts, dtype=bool)
+    codes = contacts.astype(np.int64) @ (1 << np.arange(contacts.shape[1], dtype=np.int64))
+    _, first, group = np.unique(codes, return_index=True, return_inverse=True)
+    return contacts[first], np.asarray(group).reshape(-1)
+
+
 def sample_terms(
     robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, contacts: np.ndarray | None = None
 ) -> SampleTerms:
@@ -180,7 +188,9 @@ def sample_terms(
     )
     center_of_mass, position_level = pin.centerOfMass, pin.KinematicLevel.POSITION
     oMf = data.oMf
-    active = [[(c, fids[c]) for c in np.flatnonzero(row)] for row in on_ground]
+    patterns, group = contact_patterns(on_ground)
+    per_pattern = [[(c, fids[c]) for c in np.flatnonzero(row)] for row in patterns]
+    active = [per_pattern[g] for g in group]
     for k in range(n):
         qk = q[k]
         tau_full[k] = rnea(model, data, qk, v[k], a[k])
@@ -209,8 +219,7 @@ def split_all(
     n = len(contacts)
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
-    patterns, group = np.unique(contacts, axis=0, return_inverse=True)
-    group = np.asarray(group).reshape(-1)
+    patterns, group = contact_patterns(contacts)
     for g, pattern in enumerate(patterns):
         ks = np.flatnonzero(group == g)
         on = np.flatnonzero(pattern)
