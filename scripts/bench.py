@@ -110,38 +110,37 @@ def main(argv: list[str] | None = None) -> int:
         "zmp": lambda: zmp_from_base_wrench(np.asarray(cycle.q), terms.tau_full),
         "whole cycle": lambda: cycle_dynamics(plan_cycle(gait, params), robot=robot),
     }
+    stages["inverse dynamics of the planned cycle (ours)"] = lambda: cycle_dynamics(cycle, robot=robot)
     figures = {name: median_time(fn, args.repeat) for name, fn in stages.items()}
     baseline_runs = max(1, min(args.repeat, 3))
-    figures["straightforward loop (qpsolvers)"] = median_time(
-        lambda: straightforward_cycle(cycle, robot), baseline_runs
-    )
-    ratio = figures["straightforward loop (qpsolvers)"] / figures["whole cycle"]
-    ours = cycle_dynamics(cycle, robot=robot).tau
-    agreement = float(np.abs(straightforward_cycle(cycle, robot) - ours).max())
+    loop = median_time(lambda: straightforward_cycle(cycle, robot), baseline_runs)
+    figures["inverse dynamics, straightforward loop (qpsolvers)"] = loop
+    figures["whole cycle, planning + straightforward loop"] = figures["planning"] + loop
+    ours_dynamics = figures["inverse dynamics of the planned cycle (ours)"]
+    ratio_dynamics = loop / ours_dynamics
+    ratio_whole = figures["whole cycle, planning + straightforward loop"] / figures["whole cycle"]
+    agreement = float(np.abs(straightforward_cycle(cycle, robot) - cycle_dynamics(cycle, robot=robot).tau).max())
 
     if args.json:
-        print(
-            json.dumps(
-                {
-                    "case": args.case,
-                    "samples": n,
-                    "seconds": figures,
-                    "speedup": ratio,
-                    "max_torque_difference_nm": agreement,
-                },
-                indent=2,
-            )
-        )
+        summary = {
+            "case": args.case,
+            "samples": n,
+            "seconds": figures,
+            "speedup_dynamics": ratio_dynamics,
+            "speedup_whole_cycle": ratio_whole,
+            "max_torque_difference_nm": agreement,
+        }
+        print(json.dumps(summary, indent=2))
         return 0
     print(f"case {args.case}: {n} samples at dt = {cycle.t[1] - cycle.t[0]:.4g} s, median of {args.repeat} runs")
-    print(f"{'stage':36s} {'per cycle [ms]':>15s} {'per sample [us]':>16s}")
+    print(f"{'stage':52s} {'per cycle [ms]':>15s} {'per sample [us]':>16s}")
     for name, seconds in figures.items():
-        print(f"{name:36s} {seconds * 1e3:15.2f} {seconds / n * 1e6:16.2f}")
-    print(f"speed-up of the whole cycle over the straightforward loop: {ratio:.1f}x")
-    print(
-        f"target: whole cycle <= 60 ms ({'met' if figures['whole cycle'] <= 0.060 else 'NOT met'}), "
-        f">= 5x ({'met' if ratio >= 5 else 'NOT met'})"
-    )
+        print(f"{name:52s} {seconds * 1e3:15.2f} {seconds / n * 1e6:16.2f}")
+    print(f"speed-up, inverse dynamics of a planned cycle (same planner in both): {ratio_dynamics:.1f}x")
+    print(f"speed-up, whole cycle (planning + dynamics): {ratio_whole:.1f}x")
+    verdict_time = "met" if figures["whole cycle"] <= 0.060 else "NOT met"
+    verdict_ratio = "met" if ratio_dynamics >= 5 else "NOT met"
+    print(f"target: whole cycle <= 60 ms ({verdict_time}); >= 5x over the straightforward loop ({verdict_ratio})")
     print(f"max |torque difference| ours vs straightforward: {agreement:.2e} N m")
     return 0
 

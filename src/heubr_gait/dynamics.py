@@ -175,10 +175,10 @@ def sample_terms(
     fids = [model.getFrameId(name) for name in CONTACT_NAMES]
     n = len(q)
     on_ground = np.ones((n, len(fids)), bool) if contacts is None else np.asarray(contacts, bool)
-    tau_full = np.empty((n, model.nv))
-    jac6 = np.zeros((n, len(fids), 6, model.nv))
-    pts3 = np.zeros((n, len(fids), 3))
-    com3 = np.empty((n, 3))
+    tau_rows: list[np.ndarray] = []
+    jac_rows: list[np.ndarray] = []
+    pt_rows: list[np.ndarray] = []
+    com_rows: list[np.ndarray] = []
     world = pin.LOCAL_WORLD_ALIGNED
     rnea, jacobians, frames, frame_jacobian = (
         pin.rnea,
@@ -189,18 +189,25 @@ def sample_terms(
     center_of_mass, position_level = pin.centerOfMass, pin.KinematicLevel.POSITION
     oMf = data.oMf
     patterns, group = contact_patterns(on_ground)
-    per_pattern = [[(c, fids[c]) for c in np.flatnonzero(row)] for row in patterns]
+    per_pattern = [[fids[c] for c in np.flatnonzero(row)] for row in patterns]
     active = [per_pattern[g] for g in group]
+    # Collect in lists (cheaper than writing into array slices per call), scatter once at the end.
     for k in range(n):
         qk = q[k]
-        tau_full[k] = rnea(model, data, qk, v[k], a[k])
+        tau_rows.append(rnea(model, data, qk, v[k], a[k]))
         jacobians(model, data, qk)
         frames(model, data)
-        for c, fid in active[k]:
-            jac6[k, c] = frame_jacobian(model, data, fid, world)
-            pts3[k, c] = oMf[fid].translation
-        com3[k] = center_of_mass(model, data, position_level, False)
-    return SampleTerms(tau_full=tau_full, jacobians=jac6[:, :, 0:3:2, :], points=pts3[:, :, 0:3:2], com=com3[:, 0:3:2])
+        for fid in active[k]:
+            jac_rows.append(frame_jacobian(model, data, fid, world))
+            pt_rows.append(oMf[fid].translation.copy())  # a view into data otherwise
+        com_rows.append(center_of_mass(model, data, position_level, False))
+    rows_k, rows_c = np.nonzero(on_ground)
+    jac = np.zeros((n, len(fids), 2, model.nv))
+    pts = np.zeros((n, len(fids), 2))
+    if rows_k.size:
+        jac[rows_k, rows_c] = np.asarray(jac_rows)[:, 0:3:2, :]
+        pts[rows_k, rows_c] = np.asarray(pt_rows)[:, 0:3:2]
+    return SampleTerms(tau_full=np.asarray(tau_rows), jacobians=jac, points=pts, com=np.asarray(com_rows)[:, 0:3:2])
 
 
 def split_all(
