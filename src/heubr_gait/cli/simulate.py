@@ -1,0 +1,441 @@
+"""``simulate``: the planned torques drive physics: a strict replay (Pinocchio) and a walk in MuJoCo.
+
+With no arguments it runs the paper's four cases and writes into ``out/simulation``::
+
+    simulation.json  simulation.md  figures/<case>_mujoco.png  simulation.html
+
+- replay: :func:`heubr_gait.replay.replay_cycle` (rigid contacts of the plan,
+  plan torques, RK4, restart at each contact phase);
+- MuJoCo: :func:`heubr_gait.simulation.simulate_case` (engine contacts,
+  feedforward plus a small joint PD, several cycles). A case that falls is
+  re-run once with the joint limits off, to tell whether a limit is the cause;
+  that diagnostic run is reported as such, never as the result;
+- ``simulation.html``: one self-contained meshcat page, the planned robot
+  (translucent grey) and the simulated one (URDF colours) in the same place,
+  case after case.
+
+Exit status: 0 done (whether or not every case walked: the report says);
+2 bad command line or parameters; 3 a case cannot be planned. Outputs are
+staged in a temporary folder and moved into place at the end,
+``simulation.json`` last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shutil
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
+PROG = "simulate"
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def _nonnegative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+def _cycles(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
+    if not 1 <= value <= 50:
+        raise argparse.ArgumentTypeError(f"{text!r} must be in [1, 50]")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Drive physics with the planned torques: strict replay in Pinocchio's rigid-contact forward "
+        "dynamics, and a walk of several cycles in MuJoCo (feedforward plus a small joint PD); writes "
+        "simulation.json, simulation.md, figures and a meshcat page of the planned and simulated robots.",
+        epilog="Exit status: 0 done (the report says which cases walked), 2 bad command line or parameters, "
+        "3 a case cannot be planned.",
+    )
+    parser.add_argument("--out", type=Path, default=Path("out/simulation"), metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--cases", type=Path, metavar="FILE", help="TOML case file as for compare_gaits; default: the paper's cases"
+    )
+    parser.add_argument("--cycles", type=_cycles, default=3, help="MuJoCo cycles per case (default 3)")
+    parser.add_argument("--kp", type=_nonnegative_float, default=200.0, help="joint PD stiffness [N m/rad]")
+    parser.add_argument("--kd", type=_nonnegative_float, default=8.0, help="joint PD damping [N m s/rad]")
+    parser.add_argument(
+        "--sim-step", type=_positive_float, default=5e-4, metavar="S", help="MuJoCo time step [s] (default 0.0005)"
+    )
+    parser.add_argument(
+        "--replay-step", type=_positive_float, default=1e-3, metavar="S", help="replay RK4 step [s] (default 0.001)"
+    )
+    parser.add_argument("--friction", type=_positive_float, default=0.8, metavar="MU", help="friction (default 0.8)")
+    parser.add_argument("--fps", type=_positive_float, default=30.0, help="frames per second of the page")
+    parser.add_argument("--no-animation", action="store_true", help="skip simulation.html")
+    parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return parser
+
+
+class _Progress:
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.start = time.perf_counter()
+
+    def __call__(self, message: str) -> None:
+        if not self.quiet:
+            print(f"[{time.perf_counter() - self.start:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+    @property
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.start
+
+
+class CaseCannotBePlanned(HeubrGaitError):
+    """A case cannot be planned (so it cannot be simulated)."""
+
+    def __init__(self, case: str, reason: str) -> None:
+        super().__init__(f"case {case}: {reason}")
+
+
+# ---------------------------------------------------------------- verdicts
+def mujoco_verdict(run: Any, diagnosis: Any | None) -> str:
+    """One sentence: did it walk, and if not, why (fall, limit, slip, saturation)."""
+    d = run.to_dict()
+    if not run.fell:
+        text = f"walked {d['cycles']} cycles without falling"
+    else:
+        text = f"fell at t = {run.fall_time_s:.3f} s ({run.fall_reason}) after {d['cycles']} whole cycles"
+    causes = []
+    if run.limit_hits:
+        causes.append(
+            "joint limits reached: "
+            + ", ".join(f"{j} at t = {t:.3f} s" for j, t in sorted(run.limit_hits.items(), key=lambda x: x[1]))
+        )
+    if run.saturated:
+        causes.append(
+            "torque at the effort limit: " + ", ".join(f"{j} ({n} samples)" for j, n in run.saturated.items())
+        )
+    if diagnosis is not None:
+        dd = diagnosis.to_dict()
+        causes.append(
+            f"with the joint limits off the same case {'walks' if not diagnosis.fell else 'still falls'} "
+            f"({dd['cycles']} cycles, feedforward share {dd['feedforward_share']:.3f}, RMS error "
+            f"{dd['rms_joint_error_rad']:.4f} rad)" + (": the joint limit is the cause" if not diagnosis.fell else "")
+        )
+    return text + (". " + "; ".join(causes) if causes else "") + "."
+
+
+# ---------------------------------------------------------------- figures
+def plot_case(run: Any, fig: Any) -> Any:
+    """Planned versus simulated joint angles, torques and ZMP of one MuJoCo run, on ``fig`` (3 axes)."""
+    import numpy as np
+
+    from heubr_gait.params import JOINT_NAMES
+
+    axes = fig.subplots(3, 1, sharex=True)
+    colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
+    t = run.t
+    for j in range(4):  # left leg; the right is the same shifted by Tc
+        name = JOINT_NAMES[j].replace("_joint", "")
+        axes[0].plot(t, run.q_plan[:, 3 + j], "--", color=colors[j], lw=1.0)
+        axes[0].plot(t, run.q_sim[:, 3 + j], "-", color=colors[j], lw=1.0, label=name)
+        axes[1].plot(t, run.tau_ff[:, j], "--", color=colors[j], lw=1.0)
+        axes[1].plot(t, run.tau_applied[:, j], "-", color=colors[j], lw=1.0, label=name)
+    axes[0].set_ylabel("angle [rad]")
+    axes[0].legend(loc="upper right", fontsize=7, ncol=4)
+    axes[0].set_title(
+        f"{run.name}: MuJoCo (solid) vs plan (dashed), kp = {run.settings.kp:g}, kd = {run.settings.kd:g}, "
+        f"feedforward share {run.feedforward_share:.2f}",
+        fontsize=9,
+    )
+    axes[1].set_ylabel("torque [N m]\napplied vs plan")
+    axes[2].plot(t, run.zmp_plan, "--", color="k", lw=1.0, label="plan ZMP")
+    cop = np.where(np.isfinite(run.cop_sim), run.cop_sim, np.nan)
+    axes[2].plot(t, cop, "-", color="tab:red", lw=0.8, label="simulated CoP")
+    axes[2].plot(t, run.q_plan[:, 0], "--", color="tab:gray", lw=1.0, label="plan hip x")
+    axes[2].plot(t, run.q_sim[:, 0], "-", color="tab:gray", lw=1.0, label="simulated hip x")
+    if run.fell:
+        for ax in axes:
+            ax.axvline(run.fall_time_s, color="r", lw=1.5)
+    axes[2].set_ylabel("x [m]")
+    axes[2].set_xlabel("t [s]")
+    axes[2].legend(loc="upper left", fontsize=7, ncol=2)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return axes
+
+
+def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
+    """``folder/<case>_mujoco.png`` for every run."""
+    from matplotlib.figure import Figure
+
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for run in runs:
+        fig = Figure(figsize=(9, 8), dpi=100)
+        plot_case(run, fig)
+        fig.tight_layout()
+        path = folder / f"{run.name}_mujoco.png"
+        fig.savefig(path)
+        paths.append(path)
+    return paths
+
+
+# ---------------------------------------------------------------- meshcat page
+def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Any, fps: float = 30.0) -> Path:
+    """One offline page: planned robot (translucent grey) and simulated robot, same place, case after case."""
+    import warnings
+
+    import numpy as np
+
+    from heubr_gait.animation import find_remote_fetches, meshcat_viewer
+    from heubr_gait.outputs import write_atomic
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat.animation
+        from pinocchio.visualize import MeshcatVisualizer
+
+    x_all = np.concatenate([r.q_plan[:, 0] for r in runs] + [r.q_sim[:, 0] for r in runs])
+    x_center = 0.5 * (float(x_all.min()) + float(x_all.max()))
+    span = float(x_all.max() - x_all.min())
+    with meshcat_viewer() as viewer:
+        for key in ("top_color", "bottom_color"):
+            viewer["/Background"].set_property(key, [1.0, 1.0, 1.0])
+        shift = np.eye(4)
+        shift[:3, 3] = (-x_center, 0.0, -0.75)
+        viewer["walk"].set_transform(shift)
+        viewer["/Grid"].set_transform(shift)
+        viewer["/Axes"].set_property("visible", False)
+        distance = max(1.1, (0.5 * span + 0.6) / (4.0 / 3.0)) / math.tan(0.5 * math.radians(75.0))
+        viewer["/Cameras/default/rotated/<object>"].set_property("position", [0.0, 0.3, distance])
+        scene = viewer["walk"]
+        vizs = []
+        for node, color in (("planned", [0.55, 0.55, 0.55, 0.35]), ("simulated", None)):
+            viz = MeshcatVisualizer(robot.model, None, robot.visual_model)
+            viz.initViewer(viewer=scene, open=False)
+            viz.loadViewerModel(rootNodeName=node, visual_color=color)
+            vizs.append(viz)
+        anim = meshcat.animation.Animation(default_framerate=fps)
+        frame_no = 0
+        try:
+            for r in runs:
+                times = np.arange(0.0, float(r.t[-1]), 1.0 / fps)
+                idx = np.clip(np.searchsorted(r.t, times), 0, len(r.t) - 1)
+                for i in list(idx) + [len(r.t) - 1] * int(0.5 * fps):
+                    with anim.at_frame(scene, frame_no) as target:
+                        for viz, q in zip(vizs, (r.q_plan[i], r.q_sim[i]), strict=True):
+                            viz.viewer = target
+                            viz.display(q)
+                    frame_no += 1
+        finally:
+            for viz in vizs:
+                viz.viewer = scene
+        for viz, q in zip(vizs, (runs[0].q_plan[0], runs[0].q_sim[0]), strict=True):
+            viz.display(q)
+        viewer.set_animation(anim, play=True, repetitions=math.inf)
+        html: str = viewer.static_html()
+    remote = find_remote_fetches(html)
+    if remote:
+        raise HeubrGaitError(f"the meshcat page would fetch remote resources, first: {remote[0]!r}")
+    return write_atomic(path, html)
+
+
+# ---------------------------------------------------------------- report
+def _fmt(x: float, spec: str = ".3g") -> str:
+    return format(x, spec) if isinstance(x, (int, float)) and math.isfinite(x) else "n/a"
+
+
+def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
+    """simulation.md."""
+    out = ["# Simulation: the planned torques drive physics\n"]
+    out.append(
+        "Two checks per case. **Strict replay**: the plan's contact set of each phase as rigid bilateral "
+        "point contacts, the plan's torques evaluated at every RK4 stage, restart from the planned state at "
+        "the start of each contact phase (every declared discontinuity is one), locked toes (A, B) as joint "
+        "constraints, no constraint stabilisation. **MuJoCo**: the URDF with a planar base, contact spheres at "
+        "heel, ball and tip found by the engine, friction as in the plan, feedforward (plan torques) plus a "
+        "joint PD, joint position and effort limits of the URDF in force.\n"
+    )
+    s = report["settings"]
+    out.append(
+        f"Replay step {s['replay_step_s']:g} s. MuJoCo step {s['sim_step_s']:g} s, {s['cycles']} cycles, "
+        f"PD kp = {s['kp']:g} N m/rad, kd = {s['kd']:g} N m s/rad on hip, knee and ankle "
+        f"(toe joints of gait C: {s['toe_gain_scale']:g} times these), friction {s['friction']:g}. "
+        f"Feedforward share = rms(ff) / (rms(ff) + rms(pd)) over the driving joints. Run time "
+        f"{report['runtime_s']:.1f} s.\n"
+    )
+    out.append("## Strict replay\n")
+    out.append(
+        "| case | max joint error [rad] | worst joint | at t [s] | horizon [s] | longest phase [s] | "
+        "contact drift [m] | foot force error [N] |"
+    )
+    out.append("|---|---|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        r = c["replay"]
+        out.append(
+            f"| {c['name']} | {r['max_abs_joint_error_rad']:.2e} | {r['worst_joint']} | {r['worst_time_s']:.3f} | "
+            f"{r['horizon_s']:g} | {r['longest_phase_s']:g} | {r['max_contact_drift_m']:.1e} | "
+            f"{r['max_force_error_n']:.1e} |"
+        )
+    out.append("\n## MuJoCo\n")
+    out.append(
+        "| case | cycles | fell | RMS joint error [rad] | max joint error [rad] | max base drift [m] | "
+        "feedforward share | RMS Fz error [N] | RMS Fx error [N] | RMS CoP - plan ZMP [m] |"
+    )
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        m = c["mujoco"]
+        out.append(
+            f"| {c['name']} | {m['cycles']} / {m['cycles_requested']} | {'**yes**' if m['fell'] else 'no'} | "
+            f"{_fmt(m['rms_joint_error_rad'], '.4f')} | {_fmt(m['max_abs_joint_error_rad'], '.3f')} | "
+            f"{_fmt(m['max_base_drift_m'], '.3f')} | {_fmt(m['feedforward_share'], '.3f')} | "
+            f"{_fmt(m['rms_vertical_force_error_n'], '.1f')} | {_fmt(m['rms_horizontal_force_error_n'], '.1f')} | "
+            f"{_fmt(m['rms_cop_minus_plan_zmp_m'], '.3f')} |"
+        )
+    out.append("\n### Verdicts\n")
+    for c in report["cases"]:
+        out.append(f"- **{c['name']}**: {c['mujoco']['verdict']}")
+        slips = c["mujoco"]["slips"]
+        if slips:
+            listed = ", ".join(f"{e['point']} at {e['time_s']:.3f} s ({e['speed_mps']:.2f} m/s)" for e in slips[:8])
+            more = f" and {len(slips) - 8} more" if len(slips) > 8 else ""
+            out.append(f"  Loaded contacts sliding (first per point and cycle): {listed}{more}.")
+    out.append(
+        "\nA slip listed within a few hundredths of a second of a lift-off (t = Td + k Tc) or a touchdown "
+        "(t = k Tc) is a foot leaving or landing slightly early or late in the soft contact, not a stance "
+        "foot sliding.\n"
+    )
+    if figures:
+        out.append("## Figures\n")
+        out.extend(f"![{Path(f).stem}]({f})\n" for f in figures)
+    return "\n".join(out) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    from heubr_gait.cases import load_cases, paper_cases
+    from heubr_gait.model import load
+    from heubr_gait.outputs import write_atomic
+    from heubr_gait.replay import replay_cycle
+    from heubr_gait.simulation import SimulationSettings, simulate_case
+
+    progress = _Progress(args.quiet)
+    cases = load_cases(args.cases) if args.cases else paper_cases()
+    if not args.sim_step <= 2e-3:
+        raise InvalidParameter("--sim-step", args.sim_step, "must be <= 0.002 s")
+    if not args.replay_step <= 0.01:
+        raise InvalidParameter("--replay-step", args.replay_step, "must be <= 0.01 s")
+    settings = SimulationSettings(
+        timestep_s=args.sim_step,
+        cycles=args.cycles,
+        kp=args.kp,
+        kd=args.kd,
+        friction=args.friction,
+        contact_solref=(max(0.004, 2 * args.sim_step), 1.0),
+    )
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("simulation.json", "simulation.md"):
+        (out / stale).unlink(missing_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=".simulate-", dir=out))
+    try:
+        robot = load()
+        records, runs = [], []
+        for case in cases:
+            try:
+                progress(f"{case.name}: strict replay (RK4, {args.replay_step:g} s)")
+                rep = replay_cycle(case.gait, case.params, step_s=args.replay_step, friction=args.friction, robot=robot)
+                progress(f"{case.name}: replay max joint error {rep.max_abs_joint_error_rad:.2e} rad")
+                progress(f"{case.name}: MuJoCo, {settings.cycles} cycles")
+                sim = simulate_case(case.name, case.gait, case.params, settings, robot=robot)
+            except InvalidParameter as e:
+                raise InvalidParameter(e.field, e.value, e.bound, where=e.where or f"case {case.name}") from e
+            except UnreachableStance as e:
+                raise CaseCannotBePlanned(case.name, str(e)) from e
+            diagnosis = None
+            if sim.fell:
+                progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
+                import dataclasses
+
+                diag_settings = dataclasses.replace(settings, enforce_joint_limits=False)
+                diagnosis = simulate_case(case.name, case.gait, case.params, diag_settings, robot=robot)
+            mj = sim.to_dict()
+            mj["verdict"] = mujoco_verdict(sim, diagnosis)
+            if diagnosis is not None:
+                mj["diagnosis_without_joint_limits"] = {
+                    k: v for k, v in diagnosis.to_dict().items() if k not in ("settings", "pd_gains")
+                }
+            progress(f"{case.name}: {mj['verdict']}")
+            records.append({"name": case.name, "gait": case.gait, "replay": rep.to_dict(), "mujoco": mj})
+            runs.append(sim)
+        figure_paths: list[str] = []
+        if not args.no_figures:
+            progress("figures")
+            figure_paths = [f"figures/{p.name}" for p in write_figures(runs, stage / "figures")]
+        if not args.no_animation:
+            progress("simulation.html")
+            write_side_by_side_html(stage / "simulation.html", runs, robot, fps=args.fps)
+        report = {
+            "settings": {
+                "replay_step_s": args.replay_step,
+                "sim_step_s": settings.timestep_s,
+                "cycles": settings.cycles,
+                "kp": settings.kp,
+                "kd": settings.kd,
+                "toe_gain_scale": settings.toe_gain_scale,
+                "friction": settings.friction,
+            },
+            "cases": records,
+            "figures": figure_paths,
+            "runtime_s": progress.elapsed_s,
+        }
+        write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
+        write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
+        for item in sorted(stage.iterdir(), key=lambda p: p.name == "simulation.json"):
+            target = out / item.name
+            if target.is_dir():
+                shutil.rmtree(target)
+            shutil.move(str(item), str(target))
+        progress(f"done: {out / 'simulation.md'}")
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except CaseCannotBePlanned as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return EXIT_CANNOT_WALK
+    except HeubrGaitError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
