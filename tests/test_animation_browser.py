@@ -177,17 +177,13 @@ def test_subsampling_to_fps_takes_the_last_sample_at_or_before_each_frame_time()
     assert np.all(frame_times - track.t[indices] < 1e-3)
 
 
-def test_meshcat_server_starts_in_well_under_a_few_seconds_and_is_killed_even_on_error():
-    # About 0.3 s on this kind of machine (ECOSYSTEM.md); the bound leaves room for a loaded CI.
-    start = time.perf_counter()
+def test_the_meshcat_server_is_killed_even_when_the_block_raises():
+    # Its start-up time (about 0.3 s here) is a speed figure, not a test: see the CLI's progress lines.
     with pytest.raises(RuntimeError, match="inside the block"):
         with meshcat_viewer() as viewer:
-            elapsed = time.perf_counter() - start
             proc = viewer.window.server_proc
             assert proc.poll() is None
             raise RuntimeError("inside the block")
-    print(f"meshcat server start: {elapsed:.3f} s")
-    assert elapsed < 3.0, f"meshcat server took {elapsed:.2f} s to start"
     assert proc.poll() is not None, "the meshcat server is still running after the block"
 
 

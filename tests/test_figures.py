@@ -126,9 +126,6 @@ def test_each_png_is_valid_wide_and_not_blank(written, index):
     assert colours is not None and len(colours) > 20
 
 
-def test_write_figures_takes_under_eight_seconds_for_four_cases(written):
-    assert written[1] < 8.0
-
 
 def _labels_have_units(fig: Figure) -> None:
     for ax in fig.axes:

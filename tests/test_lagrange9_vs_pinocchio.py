@@ -259,10 +259,10 @@ def test_a_batch_of_states_gives_the_same_numbers_as_one_at_a_time() -> None:
     assert np.asarray(zmp)[3] == hand.zmp_eq9(P[3], PDOT[3], PDDOT[3])
 
 
-def test_the_derivation_is_cached_and_takes_under_20_seconds() -> None:
+def test_the_derivation_is_cached() -> None:
     first = hand.hand_model()
     assert hand.hand_model(HEUBR1) is first
-    assert 0.0 < first.derivation_time_s < 20.0
+    assert first.derivation_time_s > 0.0
 
 
 def test_other_parameters_are_derived_anew_and_still_match_pinocchio_on_their_own_urdf(tmp_path: Path) -> None:

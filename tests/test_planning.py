@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pinocchio as pin
@@ -254,14 +253,6 @@ def test_plan_state_of_a_later_step_is_the_first_shifted_with_legs_swapped() -> 
     np.testing.assert_allclose(q3[0], q0[0] + 3 * params.D, atol=1e-12)
     np.testing.assert_allclose(q3[3:7], q0[7:11], atol=1e-12)
     np.testing.assert_allclose(v3[7:11], v0[3:7], atol=1e-12)
-
-
-def test_planning_one_preset_at_1khz_takes_well_under_a_second() -> None:
-    gait, params = PRESETS["C_D0.5"]
-    plan_cycle(gait, params)
-    start = time.perf_counter()
-    plan_cycle(gait, params, dt=1e-3)
-    assert time.perf_counter() - start < 0.25
 
 
 # ------------------------------------------------------------------ errors
