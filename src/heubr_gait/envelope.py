@@ -73,7 +73,8 @@ class SearchSettings:
         margin_safety_m: the search asks this much more ZMP margin [m].
         n_sobol: scrambled-Sobol starts (a power of 2).
         n_refine: how many of the best starts Nelder-Mead refines.
-        maxfev: evaluations per Nelder-Mead run.
+        maxfev: evaluations per local run.
+        local_method: ``"Nelder-Mead"`` or ``"Powell"`` (``scipy.optimize.minimize``, bounded).
         n_confirm: candidates confirmed at ``confirm_dt`` at most.
         H_range: bounds of the hip height H [m].
         mu_range: bounds of mu (the hip's dip at Th).
@@ -88,6 +89,7 @@ class SearchSettings:
     n_sobol: int = 16
     n_refine: int = 2
     maxfev: int = 120
+    local_method: str = "Nelder-Mead"
     n_confirm: int = 3
     H_range: tuple[float, float] = (0.70, 1.08)
     mu_range: tuple[float, float] = (0.85, 1.0)
@@ -102,6 +104,8 @@ class SearchSettings:
         for name in ("n_sobol", "n_refine", "maxfev", "n_confirm"):
             if getattr(self, name) < 0:
                 raise InvalidParameter(name, getattr(self, name), "must be >= 0")
+        if self.local_method not in ("Nelder-Mead", "Powell"):
+            raise InvalidParameter("local_method", self.local_method, "must be 'Nelder-Mead' or 'Powell'")
         if self.n_sobol and self.n_sobol & (self.n_sobol - 1):
             raise InvalidParameter("n_sobol", self.n_sobol, "must be 0 or a power of 2")
 
@@ -127,8 +131,7 @@ class SearchSpace:
         self.gait = check_gait(gait)
         self.D, self.Tc = float(D), float(Tc)
         self.names = FREE_PARAMETERS[self.gait]
-        self.base = defaults_for(self.gait).replace(D=self.D, Tc=self.Tc, dt=settings.confirm_dt,
-                                                    x_h1=0.0, x_h3=0.0)
+        self.base = defaults_for(self.gait).replace(D=self.D, Tc=self.Tc, dt=settings.confirm_dt, x_h1=0.0, x_h3=0.0)
         a = self.base.alpha
         half = 0.5 * self.D * (1 - 1e-9)
         self._linear: dict[str, tuple[float, float]] = {
@@ -229,7 +232,7 @@ def evaluate(gait: str, params: GaitParameters, limits: Limits, dt: float, robot
         return Evaluation(100.0 + max(-e.z_m, 0.0) / 0.01, None, "ground clearance", str(e))
     check = check_case_result(result, limits)
     violation = sum(max(0.0, u - 1.0) for u in check.usage.values())
-    merit = check.peak_load if violation == 0.0 else 1.0 + 10.0 * violation
+    merit = check.peak_load if violation == 0.0 else 1.0 + 49.0 * violation / (1.0 + violation)
     return Evaluation(float(merit), check)
 
 
@@ -354,20 +357,31 @@ def search_point(
         starts += list(sobol.random(settings.n_sobol))
     ranked = sorted(starts, key=coarse)
     for u0 in ranked[: settings.n_refine]:
-        minimize(
-            coarse,
-            u0,
-            method="Nelder-Mead",
-            bounds=[(0.0, 1.0)] * space.dim,
-            options={"maxfev": settings.maxfev, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(u0)},
-        )
+        if settings.local_method == "Powell":
+            options: dict[str, Any] = {"maxfev": settings.maxfev, "xtol": 1e-3, "ftol": 1e-4}
+        else:
+            options = {"maxfev": settings.maxfev, "xatol": 1e-3, "fatol": 1e-4, "initial_simplex": _simplex(u0)}
+        minimize(coarse, u0, method=settings.local_method, bounds=[(0.0, 1.0)] * space.dim, options=options)
     candidates = sorted(seen.values(), key=lambda item: item[1].merit)
     n_coarse = len(seen)
     planned = [c for c in candidates if c[1].check is not None]
     if not planned:
         best_u, best = candidates[0]
-        return PointResult(gait, space.D, space.Tc, False, params_record(space.params(best_u)), math.nan,
-                           best.binding, {}, math.nan, n_coarse, 0, tuple(map(float, best_u)), best.detail)
+        return PointResult(
+            gait,
+            space.D,
+            space.Tc,
+            False,
+            params_record(space.params(best_u)),
+            math.nan,
+            best.binding,
+            {},
+            math.nan,
+            n_coarse,
+            0,
+            tuple(map(float, best_u)),
+            best.detail,
+        )
     first: tuple[np.ndarray, Evaluation] | None = None
     n_confirm = 0
     for u, _ in _distinct(planned, settings.n_confirm):
@@ -380,8 +394,9 @@ def search_point(
     return _result(gait, space, first[0], first[1], False, n_coarse, n_confirm)
 
 
-def _result(gait: str, space: SearchSpace, u: np.ndarray, ev: Evaluation, feasible: bool, n: int,
-            n_confirm: int) -> PointResult:
+def _result(
+    gait: str, space: SearchSpace, u: np.ndarray, ev: Evaluation, feasible: bool, n: int, n_confirm: int
+) -> PointResult:
     check = ev.check
     usage = dict(check.worst(4)) if check is not None else {}
     return PointResult(
@@ -445,3 +460,480 @@ def sweep_row(
         if on_point is not None:
             on_point(point)
     return out
+
+
+# ---------------------------------------------------------------- the sweep
+DEFAULT_D: tuple[float, ...] = tuple(round(0.2 + 0.05 * i, 10) for i in range(13))
+"""Default step lengths [m]: 0.20, 0.25, ..., 0.80."""
+DEFAULT_TC: tuple[float, ...] = (0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
+"""Default cycle times [s]."""
+QUICK_D: tuple[float, ...] = (0.2, 0.4, 0.6, 0.8)
+QUICK_TC: tuple[float, ...] = (1.0, 2.0, 3.0)
+REFERENCE_TC = 2.0
+"""The cycle time of the paper's cases [s]: ``max_D_at_Tc2_m`` is taken there."""
+CODE_FILES: tuple[str, ...] = (
+    "comparison.py",
+    "contacts.py",
+    "dynamics.py",
+    "force_split.py",
+    "gait_params.py",
+    "limits.py",
+    "model.py",
+    "params.py",
+    "planning.py",
+)
+"""Modules whose text enters the cache key (with the URDF's and that of the search code of this module)."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The sweep's grid: step lengths ``D`` [m] and cycle times ``Tc`` [s], validated."""
+
+    D: tuple[float, ...]
+    Tc: tuple[float, ...]
+    gaits: tuple[str, ...] = ("A", "B", "C")
+
+    def __post_init__(self) -> None:
+        for name, values, unit in (("D", self.D, "m"), ("Tc", self.Tc, "s")):
+            if len(values) == 0:
+                raise InvalidParameter(name, list(values), f"the grid needs at least one {name} value [{unit}]")
+            for x in values:
+                if isinstance(x, bool) or not isinstance(x, (int, float)) or not (math.isfinite(x) and x > 0):
+                    raise InvalidParameter(name, x, f"every {name} must be a finite number > 0 {unit}")
+            if len(set(values)) != len(values):
+                raise InvalidParameter(name, list(values), f"{name} values must be distinct")
+        if not self.gaits:
+            raise InvalidParameter("gaits", [], "at least one of ['A', 'B', 'C']")
+        for g in self.gaits:
+            check_gait(g)
+        object.__setattr__(self, "D", tuple(sorted(float(x) for x in self.D)))
+        object.__setattr__(self, "Tc", tuple(sorted(float(x) for x in self.Tc)))
+
+    @property
+    def rows(self) -> list[tuple[str, float]]:
+        """The units of work: one ``(gait, Tc)`` per row."""
+        return [(g, tc) for g in self.gaits for tc in self.Tc]
+
+    @property
+    def n_points(self) -> int:
+        """Number of (gait, D, Tc) points."""
+        return len(self.gaits) * len(self.D) * len(self.Tc)
+
+
+def code_version() -> str:
+    """SHA-256 of the modules in :data:`CODE_FILES`, of the URDF and of this module's search code.
+
+    The cache is stale when it changes; the report writers are left out, so
+    rewording a report keeps the cache.
+    """
+    import hashlib
+    from pathlib import Path
+
+    from heubr_gait.model import default_urdf_path
+
+    h = hashlib.sha256()
+    here = Path(__file__).resolve().parent
+    for name in CODE_FILES:
+        h.update(name.encode())
+        h.update((here / name).read_bytes())
+    h.update(default_urdf_path().read_bytes())
+    import inspect
+
+    for obj in (
+        SearchSettings,
+        SearchSpace,
+        tightened,
+        Evaluation,
+        evaluate,
+        PointResult,
+        search_point,
+        _result,
+        _distinct,
+        _simplex,
+        sweep_row,
+        _row_task,
+    ):
+        h.update(inspect.getsource(obj).encode())
+    return h.hexdigest()
+
+
+def row_key(gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings: SearchSettings, version: str) -> str:
+    """Cache key of one row: a hash of every input and of the code version."""
+    import hashlib
+    import json
+
+    text = json.dumps(
+        {
+            "gait": gait,
+            "Tc": Tc,
+            "D": list(Ds),
+            "limits": limits.fingerprint(),
+            "settings": settings.to_dict(),
+            "code": version,
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _row_task(gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings: SearchSettings) -> list[dict]:
+    """A row as JSON-ready dicts (what workers send back and the cache stores)."""
+    return [p.to_dict() for p in sweep_row(gait, Tc, Ds, limits, settings)]
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """Results of a sweep: every point of every gait, and what follows from them."""
+
+    grid: Grid
+    limits: Limits
+    settings: SearchSettings
+    points: dict[str, list[PointResult]]
+
+    def feasible(self, gait: str) -> list[PointResult]:
+        """The feasible points of a gait."""
+        return [p for p in self.points[gait] if p.feasible]
+
+    def max_D_at(self, gait: str, Tc: float = REFERENCE_TC) -> float | None:
+        """Largest feasible D [m] at cycle time ``Tc`` (None: none feasible, or Tc not in the grid)."""
+        ds = [p.D for p in self.feasible(gait) if abs(p.Tc - Tc) < 1e-9]
+        return max(ds) if ds else None
+
+    def max_speed(self, gait: str) -> PointResult | None:
+        """The feasible point with the highest walking speed D / Tc (ties: the longer step)."""
+        pts = self.feasible(gait)
+        return max(pts, key=lambda p: (round(p.speed_mps, 12), p.D)) if pts else None
+
+    def max_D(self, gait: str) -> float | None:
+        """Largest feasible D at any Tc [m]."""
+        pts = self.feasible(gait)
+        return max(p.D for p in pts) if pts else None
+
+    def binding_counts(self, gait: str) -> dict[str, int]:
+        """How many infeasible points each limit binds."""
+        out: dict[str, int] = {}
+        for p in self.points[gait]:
+            if not p.feasible:
+                key = p.binding or "?"
+                out[key] = out.get(key, 0) + 1
+        return dict(sorted(out.items(), key=lambda kv: (-kv[1], kv[0])))
+
+    def verdict(self) -> dict[str, Any]:
+        """Gait C against A and B: step at Tc = 2 s and top speed, as numbers (None where undefined)."""
+        out: dict[str, Any] = {}
+        for other in ("A", "B"):
+            if "C" not in self.points or other not in self.points:
+                continue
+            dc, do = self.max_D_at("C"), self.max_D_at(other)
+            sc, so = self.max_speed("C"), self.max_speed(other)
+            out[f"C_vs_{other}"] = {
+                "max_D_at_Tc2_m": {"C": dc, other: do},
+                "step_gain_m": None if dc is None or do is None else dc - do,
+                "step_gain_pct": None if dc is None or not do else 100.0 * (dc / do - 1.0),
+                "max_speed_mps": {"C": sc.speed_mps if sc else None, other: so.speed_mps if so else None},
+                "speed_gain_mps": None if sc is None or so is None else sc.speed_mps - so.speed_mps,
+                "speed_gain_pct": None if sc is None or so is None else 100.0 * (sc.speed_mps / so.speed_mps - 1.0),
+            }
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """envelope.json as a dict (deterministic: no timings)."""
+        gaits: dict[str, Any] = {}
+        for g, pts in self.points.items():
+            best = self.max_speed(g)
+            gaits[g] = {
+                "free_parameters": list(FREE_PARAMETERS[g]),
+                "max_D_at_Tc2_m": self.max_D_at(g),
+                "max_D_m": self.max_D(g),
+                "max_speed_mps": best.speed_mps if best else None,
+                "max_speed_point": {"D": best.D, "Tc": best.Tc} if best else None,
+                "n_feasible": len(self.feasible(g)),
+                "binding_counts": self.binding_counts(g),
+                "points": [p.to_dict() for p in pts],
+            }
+        return {
+            "limits": self.limits.to_dict(),
+            "grid": {"D": list(self.grid.D), "Tc": list(self.grid.Tc), "gaits": list(self.grid.gaits)},
+            "search": {
+                **self.settings.to_dict(),
+                "method": "multi-start local search: gait defaults, the neighbour's best (warm start) and a "
+                "scrambled Sobol sample ranked by a merit at search_dt with tightened limits; Nelder-Mead "
+                "(scipy.optimize.minimize) refines the best; candidates confirmed by run_case at confirm_dt",
+                "verdict_dt": self.settings.confirm_dt,
+            },
+            "gaits": gaits,
+            "verdict": self.verdict(),
+        }
+
+
+def run_envelope(
+    grid: Grid,
+    limits: Limits,
+    settings: SearchSettings = SearchSettings(),  # noqa: B008
+    jobs: int | None = None,
+    scheduler: str | None = None,
+    cache_dir: Any = None,
+    on_row: Callable[[int], None] | None = None,
+) -> Envelope:
+    """Sweep every row of ``grid``, in parallel, with a per-row cache.
+
+    Args:
+        grid: the points.
+        limits: the limits every gait must respect.
+        settings: search effort.
+        jobs: local worker processes (default: the machine's cores); 1 runs in this process.
+        scheduler: address of a Dask distributed scheduler; if given the rows run there.
+        cache_dir: folder of the per-row cache (None: no cache).
+        on_row: called with the number of points of each finished row (progress).
+
+    Raises:
+        SchedulerUnavailable: the scheduler cannot be reached.
+    """
+    import json
+    import os
+    from pathlib import Path
+
+    from heubr_gait.outputs import write_atomic
+
+    version = code_version()
+    rows = grid.rows
+    results: dict[tuple[str, float], list[dict]] = {}
+    cache = Path(cache_dir) if cache_dir is not None else None
+    todo = []
+    for gait, tc in rows:
+        key = row_key(gait, tc, grid.D, limits, settings, version)
+        path = cache / f"row-{key}.json" if cache else None
+        if path is not None and path.is_file():
+            try:
+                results[(gait, tc)] = json.loads(path.read_text())["points"]
+                if on_row:
+                    on_row(len(grid.D))
+                continue
+            except (OSError, ValueError, KeyError):
+                pass  # a damaged cache entry is recomputed
+        todo.append((gait, tc, path))
+
+    def store(gait: str, tc: float, path: Any, points: list[dict]) -> None:
+        results[(gait, tc)] = points
+        if path is not None:
+            write_atomic(path, json.dumps({"gait": gait, "Tc": tc, "points": points}) + "\n")
+        if on_row:
+            on_row(len(points))
+
+    if todo and scheduler is not None:
+        _run_dask(scheduler, todo, grid, limits, settings, store)
+    elif todo:
+        n_jobs = jobs or os.cpu_count() or 1
+        if n_jobs == 1 or len(todo) == 1:
+            for gait, tc, path in todo:
+                store(gait, tc, path, _row_task(gait, tc, grid.D, limits, settings))
+        else:
+            from concurrent.futures import ProcessPoolExecutor, as_completed
+
+            with ProcessPoolExecutor(max_workers=min(n_jobs, len(todo))) as pool:
+                futures = {pool.submit(_row_task, g, tc, grid.D, limits, settings): (g, tc, p) for g, tc, p in todo}
+                for fut in as_completed(futures):
+                    g, tc, p = futures[fut]
+                    store(g, tc, p, fut.result())
+    points = {
+        g: sorted((PointResult.from_dict(g, d) for tc in grid.Tc for d in results[(g, tc)]), key=lambda p: (p.D, p.Tc))
+        for g in grid.gaits
+    }
+    return Envelope(grid, limits, settings, points)
+
+
+class SchedulerUnavailable(Exception):
+    """The Dask scheduler cannot be reached."""
+
+
+def _run_dask(address: str, todo: list, grid: Grid, limits: Limits, settings: SearchSettings, store: Callable) -> None:
+    from distributed import Client, as_completed
+
+    try:
+        client = Client(address, timeout="10s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as e:
+        raise SchedulerUnavailable(f"cannot connect to the Dask scheduler at {address!r} ({e})") from e
+    try:
+        futures = {
+            client.submit(_row_task, g, tc, grid.D, limits, settings, pure=False, key=f"envelope-row-{g}-{tc}-{i}"): (
+                g,
+                tc,
+                p,
+            )
+            for i, (g, tc, p) in enumerate(todo)
+        }
+        for fut in as_completed(list(futures)):
+            g, tc, p = futures[fut]
+            store(g, tc, p, fut.result())
+    finally:
+        client.close()
+
+
+# ---------------------------------------------------------------- reports
+GAIT_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
+
+
+def plot_envelope(envelope: Envelope, ax: Any) -> Any:
+    """Feasible points of every gait, D [m] against walking speed D / Tc [m/s], on ``ax`` (returned).
+
+    Each gait's feasible points are markers and the upper edge of its region
+    (the highest feasible speed at each D) a line; infeasible points are grey dots.
+    """
+    shift = {"A": -0.008, "B": 0.0, "C": 0.008}
+    everything = [p for pts in envelope.points.values() for p in pts]
+    bad = [p for p in everything if not any(q.feasible for q in everything if q.D == p.D and q.Tc == p.Tc)]
+    if bad:
+        ax.scatter([p.D for p in bad], [p.speed_mps for p in bad], s=8, c="0.8", label="no gait feasible")
+    for g, pts in envelope.points.items():
+        color, marker = GAIT_STYLE.get(g, ("k", "x"))
+        ok = [p for p in pts if p.feasible]
+        ax.scatter(
+            [p.D + shift.get(g, 0) for p in ok],
+            [p.speed_mps for p in ok],
+            s=28,
+            c=color,
+            marker=marker,
+            alpha=0.8,
+            label=f"gait {g} feasible ({len(ok)})",
+        )
+        ds = sorted({p.D for p in ok})
+        ax.plot(ds, [max(p.speed_mps for p in ok if p.D == d) for d in ds], color=color, lw=1.5)
+    ax.set_xlabel("step length D [m]")
+    ax.set_ylabel("walking speed D / Tc [m/s]")
+    ax.set_title("Feasible step and speed under the same joint limits")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
+
+
+def write_figure(envelope: Envelope, path: Any) -> Any:
+    """Write the envelope figure (PNG, Agg, no display) and return the path."""
+    from pathlib import Path
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.5, 5.0), dpi=120)
+    FigureCanvasAgg(fig)
+    plot_envelope(envelope, fig.add_subplot(1, 1, 1))
+    fig.tight_layout()
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(f".{p.name}.tmp.png")
+    fig.savefig(tmp)
+    tmp.replace(p)
+    return p
+
+
+def _fmt(x: float | None, unit: str, digits: int = 2) -> str:
+    return "none feasible" if x is None else f"{x:.{digits}f} {unit}"
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:+.0f} %"
+
+
+def limits_sentence(limits: Limits) -> str:
+    """The limits in one sentence (for the verdict)."""
+    kinds: dict[str, str] = {}
+    for name, lim in limits.joints.items():
+        kind = name.split("_", 1)[1].replace("_joint", "")
+        text = f"{kind} [{lim.lower_rad:g}, {lim.upper_rad:g}] rad, {lim.velocity_radps:g} rad/s, {lim.effort_nm:g} N m"
+        kinds.setdefault(kind, text)
+        if kinds[kind] != text:
+            kinds[kind] = f"{name}: {text}"  # the two sides differ
+    return (
+        "; ".join(kinds.values())
+        + f"; ZMP at least {limits.min_zmp_margin_m * 1000:g} mm inside the support; friction {limits.friction:g}"
+    )
+
+
+def verdict_text(envelope: Envelope) -> str:
+    """The verdict paragraph: how much longer a step and how much faster a walk gait C allows than A and B."""
+    v = envelope.verdict()
+    if not v:
+        return "The verdict needs gait C and at least one of A, B in the sweep."
+    parts = []
+    for other in ("A", "B"):
+        key = f"C_vs_{other}"
+        if key not in v:
+            continue
+        r = v[key]
+        dc, do = r["max_D_at_Tc2_m"]["C"], r["max_D_at_Tc2_m"][other]
+        sc, so = r["max_speed_mps"]["C"], r["max_speed_mps"][other]
+        parts.append(
+            f"against gait {other}: longest step at Tc = 2 s {_fmt(dc, 'm')} (C) vs {_fmt(do, 'm')} ({other}), "
+            f"{_pct(r['step_gain_pct'])}; top speed {_fmt(sc, 'm/s')} (C) vs {_fmt(so, 'm/s')} ({other}), "
+            f"{_pct(r['speed_gain_pct'])}"
+        )
+    grid = envelope.grid
+    return (
+        "Under the same limits (" + limits_sentence(envelope.limits) + "), on the grid D "
+        f"{grid.D[0]:g}-{grid.D[-1]:g} m ({len(grid.D)} values), Tc {grid.Tc[0]:g}-{grid.Tc[-1]:g} s "
+        f"({len(grid.Tc)} values), gait C (driven toe) does "
+        + "; ".join(parts)
+        + ". For comparison, the toe-joint literature reports about 80 % faster walking with toe joints on the "
+        "humanoid H6 (Nishiwaki et al. 2002). The envelope is what the search found (a lower bound) at the "
+        "grid's resolution, every feasible point confirmed at 1 ms."
+    )
+
+
+def envelope_markdown(envelope: Envelope, figure: str | None = "envelope.png", wall_s: float | None = None) -> str:
+    """envelope.md: limits, summary, verdict, and the grid of verdicts per gait."""
+    g = envelope.grid
+    out = ["# Step and speed envelope of gaits A, B and C\n"]
+    out.append("## Verdict\n")
+    out.append(verdict_text(envelope) + "\n")
+    out.append("## Summary\n")
+    out.append("| gait | feasible points | longest step at Tc = 2 s | longest step | top speed (D, Tc) |")
+    out.append("|---|---|---|---|---|")
+    for gait in g.gaits:
+        best = envelope.max_speed(gait)
+        top = f"{best.speed_mps:.3f} m/s ({best.D:g} m, {best.Tc:g} s)" if best else "none feasible"
+        out.append(
+            f"| {gait} | {len(envelope.feasible(gait))} / {len(envelope.points[gait])} | "
+            f"{_fmt(envelope.max_D_at(gait), 'm')} | {_fmt(envelope.max_D(gait), 'm')} | {top} |"
+        )
+    out.append("")
+    if figure:
+        out.append(f"![envelope]({figure})\n")
+    out.append("## Limits (the same for every gait)\n")
+    out.append("| joint | lower [rad] | upper [rad] | velocity [rad/s] | effort [N m] |")
+    out.append("|---|---|---|---|---|")
+    for name, lim in envelope.limits.joints.items():
+        out.append(f"| `{name}` | {lim.lower_rad:g} | {lim.upper_rad:g} | {lim.velocity_radps:g} | {lim.effort_nm:g} |")
+    out.append(
+        f"\nLeast ZMP margin {envelope.limits.min_zmp_margin_m * 1000:g} mm; friction coefficient "
+        f"{envelope.limits.friction:g}; source: {envelope.limits.source}. A locked toe (gaits A and B) counts "
+        "only its position: its torque is a structural reaction.\n"
+    )
+    s = envelope.settings
+    out.append("## Search\n")
+    out.append(
+        "Free parameters: " + "; ".join(f"{k}: {', '.join(FREE_PARAMETERS[k])}" for k in g.gaits) + ". "
+        f"Multi-start local search (gait defaults, the neighbouring D's best, {s.n_sobol} scrambled-Sobol "
+        f"starts; {s.local_method} from the best {s.n_refine}, {s.maxfev} evaluations each) at dt = "
+        f"{s.search_dt * 1000:g} ms with every limit tightened by {s.safety * 100:g} % and "
+        f"{s.margin_safety_m * 1000:g} mm more ZMP margin; the best {s.n_confirm} candidates confirmed in turn "
+        "by `run_case` at "
+        f"{s.confirm_dt * 1000:g} ms against the limits as stated. Peak load: max over driving joints of "
+        "|tau|/effort and |v|/velocity limit.\n"
+    )
+    if wall_s is not None:
+        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
+    out.append("## Every point\n")
+    out.append("Cell: peak load of the chosen feasible cycle, or the binding limit of an infeasible point.\n")
+    for gait in g.gaits:
+        counts = ", ".join(f"{k} {n}" for k, n in envelope.binding_counts(gait).items()) or "none"
+        out.append(f"### Gait {gait}\n\nBinding limits of the infeasible points: {counts}.\n")
+        out.append("| D [m] \\ Tc [s] | " + " | ".join(f"{tc:g}" for tc in g.Tc) + " |")
+        out.append("|---" * (len(g.Tc) + 1) + "|")
+        by = {(p.D, p.Tc): p for p in envelope.points[gait]}
+        for d in g.D:
+            cells = []
+            for tc in g.Tc:
+                p = by[(d, tc)]
+                cells.append(f"**{p.peak_load:.2f}**" if p.feasible else str(p.binding))
+            out.append(f"| {d:g} | " + " | ".join(cells) + " |")
+        out.append("")
+    return "\n".join(out) + "\n"

@@ -1,4 +1,4 @@
-""""The same condition of joints": one set of limits that every gait must respect.
+""" "The same condition of joints": one set of limits that every gait must respect.
 
 :class:`Limits` holds, for each of the 8 joints, its position range, velocity
 limit and effort limit, read from the URDF's ``<limit lower upper velocity
@@ -115,8 +115,11 @@ class Limits:
         return dataclasses.replace(self, **changes)
 
 
-def limits_from_urdf(path: str | Path | None = None, min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
-                     friction: float = DEFAULT_FRICTION) -> Limits:
+def limits_from_urdf(
+    path: str | Path | None = None,
+    min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
+    friction: float = DEFAULT_FRICTION,
+) -> Limits:
     """The joint limits of a HEUBR_1 URDF (default: the committed one).
 
     Raises:
@@ -184,9 +187,9 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         bad = sorted(set(entry) - set(JOINT_FIELDS))
         if bad:
             raise LimitFileError(path, f"joints.{name}: unknown key {bad[0]!r}; valid keys are {list(JOINT_FIELDS)}")
-        changes = {JOINT_FIELDS[k]: _number(path, f"joints.{name}.{k}", v) for k, v in entry.items()}
+        fields = {JOINT_FIELDS[k]: _number(path, f"joints.{name}.{k}", v) for k, v in entry.items()}
         try:
-            joints[name] = dataclasses.replace(joints[name], **changes)
+            joints[name] = dataclasses.replace(joints[name], **fields)
         except InvalidParameter as e:
             raise LimitFileError(path, f"joints.{name}: {e}") from e
     changes: dict[str, Any] = {"joints": joints, "source": f"{base.source} + {path}"}
@@ -273,8 +276,15 @@ class LimitCheck:
         return sorted(self.usage.items(), key=lambda kv: -kv[1])[:n]
 
 
-def check_limits(q: np.ndarray, v: np.ndarray, tau: np.ndarray, margin_m: np.ndarray, valid: np.ndarray,
-                 locked_joints: tuple[str, ...], limits: Limits) -> LimitCheck:
+def check_limits(
+    q: np.ndarray,
+    v: np.ndarray,
+    tau: np.ndarray,
+    margin_m: np.ndarray,
+    valid: np.ndarray,
+    locked_joints: tuple[str, ...],
+    limits: Limits,
+) -> LimitCheck:
     """Usage of every limit by a sampled motion.
 
     Args:

@@ -1,0 +1,220 @@
+"""``envelope``: the step and speed envelope of gaits A, B and C under one set of joint limits.
+
+For each gait, every (D, Tc) of a grid is searched for a cycle that is
+reachable, stable with the ZMP margin and within every limit
+(:mod:`heubr_gait.envelope`). Writes into ``DIR`` (default ``out/envelope``)::
+
+    envelope.json  envelope.md  envelope.png
+
+and keeps a per-row cache in ``DIR/.cache`` (a rerun with the same inputs and
+code is instant). Rows run in parallel on this machine's cores, or on a Dask
+cluster with ``--scheduler ADDRESS``; both give identical results.
+
+Exit status: 0 done; 2 bad command line, grid or limit file; 3 the Dask
+scheduler cannot be reached. On failure no envelope.json is left: an old one is
+removed once the inputs are valid, and the new files are written atomically,
+envelope.json last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from heubr_gait.exceptions import HeubrGaitError
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
+PROG = "envelope"
+
+
+def _values(text: str) -> tuple[float, ...]:
+    """``START:STOP:STEP`` (inclusive) or a comma list; may be empty (rejected later with the grid's error)."""
+    text = text.strip()
+    try:
+        if ":" in text:
+            parts = [float(x) for x in text.split(":")]
+            if len(parts) != 3:
+                raise argparse.ArgumentTypeError(f"{text!r}: a range is START:STOP:STEP")
+            start, stop, step = parts
+            if not (math.isfinite(step) and step > 0) or not (math.isfinite(start) and math.isfinite(stop)):
+                raise argparse.ArgumentTypeError(f"{text!r}: STEP must be a finite number > 0")
+            n = math.floor((stop - start) / step + 1e-9) + 1
+            return tuple(round(start + i * step, 10) for i in range(max(n, 0)))
+        return tuple(float(x) for x in text.split(",") if x.strip())
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number, a comma list or START:STOP:STEP") from e
+
+
+def _gaits(text: str) -> tuple[str, ...]:
+    gaits = tuple(g.strip() for g in text.split(",") if g.strip())
+    bad = [g for g in gaits if g not in ("A", "B", "C")]
+    if bad or not gaits:
+        raise argparse.ArgumentTypeError(f"{text!r}: gaits are a comma list of A, B, C")
+    return gaits
+
+
+def _jobs(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
+    return n
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="How much further and faster does the toe joint let HEUBR_1 walk? For gaits A, B, C and "
+        "every (D, Tc) of a grid, search the gait's free parameters for a cycle within every joint limit "
+        "(URDF) and the ZMP margin; write envelope.json, envelope.md and envelope.png.",
+        epilog="Exit status: 0 done, 2 bad command line, grid or limit file, 3 Dask scheduler unreachable.",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("out/envelope"),
+        metavar="DIR",
+        help="output folder (default out/envelope); created if missing",
+    )
+    parser.add_argument(
+        "--D",
+        dest="D",
+        type=_values,
+        metavar="VALUES",
+        help="step lengths [m]: START:STOP:STEP or a comma list (default 0.2:0.8:0.05)",
+    )
+    parser.add_argument(
+        "--Tc",
+        dest="Tc",
+        type=_values,
+        metavar="VALUES",
+        help="cycle times [s]: START:STOP:STEP or a comma list (default 0.8,1,1.25,1.5,2,2.5,3)",
+    )
+    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
+    parser.add_argument(
+        "--quick", action="store_true", help="coarse grid (D 0.2,0.4,0.6,0.8; Tc 1,2,3) and a lighter search, for CI"
+    )
+    parser.add_argument(
+        "--limits",
+        type=Path,
+        metavar="FILE",
+        help="TOML or JSON file overriding joint limits ([joints.<name>] lower, upper, velocity, "
+        "effort), min_zmp_margin_m and friction; default: the URDF's limits, 10 mm, 0.8",
+    )
+    parser.add_argument(
+        "--min-margin", type=float, metavar="M", help="least ZMP margin [m] (overrides the limit file; default 0.01)"
+    )
+    parser.add_argument("--friction", type=float, metavar="MU", help="friction coefficient (default 0.8)")
+    parser.add_argument("--jobs", type=_jobs, metavar="N", help="local worker processes (default: all cores)")
+    parser.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run the rows on a Dask distributed scheduler (e.g. tcp://127.0.0.1:8786)",
+    )
+    parser.add_argument("--cache-dir", type=Path, metavar="DIR", help="per-row cache (default DIR/.cache)")
+    parser.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    return parser
+
+
+def _fail(code: int, message: str) -> int:
+    print(f"{PROG}: error: {' '.join(message.split())}", file=sys.stderr)
+    return code
+
+
+def run(args: argparse.Namespace) -> int:
+    from heubr_gait.envelope import (
+        DEFAULT_D,
+        DEFAULT_TC,
+        QUICK_D,
+        QUICK_SETTINGS,
+        QUICK_TC,
+        Grid,
+        SearchSettings,
+        envelope_markdown,
+        run_envelope,
+        write_figure,
+    )
+    from heubr_gait.limits import load_limits
+    from heubr_gait.outputs import write_atomic
+
+    # Every input is validated before anything is removed or computed.
+    grid = Grid(
+        args.D if args.D is not None else (QUICK_D if args.quick else DEFAULT_D),
+        args.Tc if args.Tc is not None else (QUICK_TC if args.quick else DEFAULT_TC),
+        args.gaits,
+    )
+    limits = load_limits(args.limits)
+    changes = {}
+    if args.min_margin is not None:
+        changes["min_zmp_margin_m"] = args.min_margin
+    if args.friction is not None:
+        changes["friction"] = args.friction
+    if changes:
+        limits = limits.replace(**changes)
+    settings = QUICK_SETTINGS if args.quick else SearchSettings()
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    for stale in ("envelope.json", "envelope.md"):
+        (out / stale).unlink(missing_ok=True)
+    cache = None if args.no_cache else (args.cache_dir or out / ".cache")
+
+    start = time.perf_counter()
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=grid.n_points, unit="point", desc=PROG, file=sys.stderr, smoothing=0.1)
+    try:
+        envelope = run_envelope(
+            grid,
+            limits,
+            settings,
+            jobs=args.jobs,
+            scheduler=args.scheduler,
+            cache_dir=cache,
+            on_row=bar.update if bar is not None else None,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - start
+    write_figure(envelope, out / "envelope.png")
+    write_atomic(out / "envelope.md", envelope_markdown(envelope, "envelope.png", wall))
+    data = envelope.to_dict()
+    data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
+    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    if not args.quiet:
+        for g in grid.gaits:
+            best = envelope.max_speed(g)
+            top = f"{best.speed_mps:.3f} m/s" if best else "none"
+            print(
+                f"gait {g}: {len(envelope.feasible(g))}/{len(envelope.points[g])} feasible, longest step at "
+                f"Tc = 2 s {envelope.max_D_at(g)}, top speed {top}",
+                file=sys.stderr,
+            )
+        print(f"done in {wall:.0f} s: {out / 'envelope.md'}", file=sys.stderr)
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from heubr_gait.envelope import SchedulerUnavailable
+
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except SchedulerUnavailable as e:
+        return _fail(EXIT_NO_SCHEDULER, str(e))
+    except HeubrGaitError as e:
+        return _fail(EXIT_BAD_INPUT, str(e))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
