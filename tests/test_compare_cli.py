@@ -164,3 +164,26 @@ def test_a_bad_command_line_exits_2():
     result = run_script("--dt", "-1")
     assert result.returncode == 2
     assert "--dt" in result.stderr
+
+
+def test_limit_violations_name_the_joint_and_match_the_cycle_and_the_urdf_limits():
+    from heubr_gait.comparison import Case, run_case
+    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.params import HEUBR1
+
+    result = run_case(Case("A_D0.5", *PRESETS["A_D0.5"]))
+    violations = result.limit_violations()
+    ankle = 3 + JOINT_NAMES.index("right_ankle_joint")
+    expected_low = float(result.cycle.q[:, ankle].min())
+    assert expected_low < HEUBR1.joint_limits["right_ankle_joint"].lower_rad
+    found = [v for v in violations if v["joint"] == "right_ankle_joint" and v["quantity"] == "position"]
+    assert found and found[0]["value"] == expected_low and found[0]["limit"] == -1.0
+    # every reported violation is real, and no joint inside its limits is reported
+    for v in violations:
+        lim = HEUBR1.joint_limits[v["joint"]]
+        bound = {"position": (lim.lower_rad, lim.upper_rad), "velocity": lim.velocity_radps, "effort": lim.effort_nm}
+        if v["quantity"] == "position":
+            assert not bound["position"][0] <= v["value"] <= bound["position"][1]
+        else:
+            assert v["value"] > bound[v["quantity"]]
+    assert run_case(Case("A_D0.3", *PRESETS["A_D0.3"])).limit_violations() == []

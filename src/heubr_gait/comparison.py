@@ -26,7 +26,7 @@ import numpy as np
 
 from heubr_gait.dynamics import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.model import load
-from heubr_gait.params import JOINT_NAMES
+from heubr_gait.params import HEUBR1, JOINT_NAMES, RobotParameters
 from heubr_gait.planning import PlannedCycle, plan_cycle
 
 JOINT_SLICE = slice(3, 11)
@@ -65,6 +65,40 @@ class CaseResult:
         """Peak of ``quantity`` ('angle', 'velocity', 'torque') over both joints of ``kind`` ('ankle', 'knee')."""
         peaks = self.peak_abs[quantity]
         return max(peaks[f"left_{kind}_joint"], peaks[f"right_{kind}_joint"])
+
+    def limit_violations(self, robot: RobotParameters = HEUBR1) -> list[dict[str, Any]]:
+        """Where the cycle leaves the URDF's joint limits (our assumptions, ``docs/model.md``).
+
+        Position for every joint; velocity and effort for the driving joints only
+        (a locked toe's torque is a structural reaction, not a driving torque).
+        """
+        out: list[dict[str, Any]] = []
+        q, v, tau = self.cycle.q[:, JOINT_SLICE], self.cycle.v[:, JOINT_SLICE], self.dynamics.tau
+        for i, joint in enumerate(JOINT_NAMES):
+            lim = robot.joint_limits[joint]
+            lo, hi = float(q[:, i].min()), float(q[:, i].max())
+            if lo < lim.lower_rad:
+                out.append({"joint": joint, "quantity": "position", "value": lo, "limit": lim.lower_rad, "unit": "rad"})
+            if hi > lim.upper_rad:
+                out.append({"joint": joint, "quantity": "position", "value": hi, "limit": lim.upper_rad, "unit": "rad"})
+            if joint in self.dynamics.locked_joints:
+                continue
+            peak_v, peak_tau = float(np.abs(v[:, i]).max()), float(np.abs(tau[:, i]).max())
+            if peak_v > lim.velocity_radps:
+                out.append(
+                    {
+                        "joint": joint,
+                        "quantity": "velocity",
+                        "value": peak_v,
+                        "limit": lim.velocity_radps,
+                        "unit": "rad/s",
+                    }
+                )
+            if peak_tau > lim.effort_nm:
+                out.append(
+                    {"joint": joint, "quantity": "effort", "value": peak_tau, "limit": lim.effort_nm, "unit": "N m"}
+                )
+        return out
 
     @property
     def double_support(self) -> np.ndarray:

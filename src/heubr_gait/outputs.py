@@ -107,6 +107,7 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "locked_joints": list(dyn.locked_joints),
         "driving_joints": list(dyn.driving_joints),
         "max_zmp_disagreement_m": _zmp_disagreement(result),
+        "limit_violations": result.limit_violations(),
         "timeseries": f"{result.case.name}/timeseries.csv",
     }
 
@@ -159,6 +160,16 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
             f"{'yes' if c['stable'] else '**no**'} | {c['min_zmp_margin_m']:.4f} | {c['t_min_zmp_margin_s']:.3f} | "
             f"{c['invalid_split_samples']} / {c['samples']} |"
         )
+    out.append("")
+    out.append("### Joint limits (our assumptions, docs/model.md; locked toes: position only)\n")
+    for c in report["cases"]:
+        if not c["limit_violations"]:
+            out.append(f"- {c['name']}: within every limit.")
+        for v in c["limit_violations"]:
+            out.append(
+                f"- {c['name']}: `{v['joint']}` {v['quantity']} reaches {v['value']:.3f} {v['unit']}, "
+                f"beyond its limit {v['limit']:.3f} {v['unit']}."
+            )
     out.append("")
     out.append(_table(results, "angle", "rad", ".4f"))
     out.append(_table(results, "velocity", "rad/s", ".4f"))
