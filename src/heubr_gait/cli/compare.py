@@ -14,7 +14,6 @@ outputs are staged in a temporary folder and moved into place at the end,
 from __future__ import annotations
 
 import argparse
-import math
 import shutil
 import sys
 import tempfile
@@ -22,19 +21,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from heubr_gait.cli.common import EXIT_BAD_INPUT, EXIT_CANNOT_WALK, EXIT_OK, Progress, fail, positive_float
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
-
-EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -58,20 +46,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--dt",
-        type=_positive_float,
+        type=positive_float,
         default=1e-3,
         metavar="S",
         help="sampling step of the time series [s] (default 0.001)",
     )
     parser.add_argument(
         "--friction",
-        type=_positive_float,
+        type=positive_float,
         default=0.8,
         metavar="MU",
         help="Coulomb friction coefficient of the ground for the force split (default 0.8)",
     )
     parser.add_argument(
-        "--fps", type=_positive_float, default=30.0, help="frames per second of the animation (default 30)"
+        "--fps", type=positive_float, default=30.0, help="frames per second of the animation (default 30)"
     )
     parser.add_argument("--no-animation", action="store_true", help="skip animation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
@@ -85,21 +73,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-class _Progress:
-    def __init__(self, quiet: bool) -> None:
-        self.quiet = quiet
-        self.start = time.perf_counter()
-
-    def __call__(self, message: str) -> None:
-        if not self.quiet:
-            print(f"[{time.perf_counter() - self.start:6.1f} s] {message}", file=sys.stderr, flush=True)
-
-
-def _fail(code: int, message: str) -> int:
-    print(f"compare_gaits: error: {message}", file=sys.stderr)
-    return code
-
-
 def run(args: argparse.Namespace) -> int:
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
     from heubr_gait.cases import load_cases, paper_cases
@@ -107,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     from heubr_gait.model import load
     from heubr_gait.outputs import timeseries_text, write_atomic, write_report
 
-    progress = _Progress(args.quiet)
+    progress = Progress(args.quiet)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     # A report from an earlier run would look complete after this run fails: remove it first.
@@ -200,9 +173,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return run(args)
     except CaseCannotWalk as e:
-        return _fail(EXIT_CANNOT_WALK, str(e))
+        return fail("compare_gaits", EXIT_CANNOT_WALK, str(e))
     except HeubrGaitError as e:
-        return _fail(EXIT_BAD_INPUT, str(e))
+        return fail("compare_gaits", EXIT_BAD_INPUT, str(e))
 
 
 if __name__ == "__main__":

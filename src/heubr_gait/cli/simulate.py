@@ -26,37 +26,23 @@ import argparse
 import json
 import math
 import shutil
-import sys
 import tempfile
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.cli.common import (
+    EXIT_BAD_INPUT,
+    EXIT_CANNOT_WALK,
+    EXIT_OK,
+    Progress,
+    fail,
+    nonnegative_float,
+    positive_float,
+)
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
 PROG = "simulate"
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
-
-
-def _nonnegative_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
-    if not (math.isfinite(value) and value >= 0):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
-    return value
 
 
 def _cycles(text: str) -> int:
@@ -83,34 +69,20 @@ def build_parser() -> argparse.ArgumentParser:
         "--cases", type=Path, metavar="FILE", help="TOML case file as for compare_gaits; default: the paper's cases"
     )
     parser.add_argument("--cycles", type=_cycles, default=3, help="MuJoCo cycles per case (default 3)")
-    parser.add_argument("--kp", type=_nonnegative_float, default=200.0, help="joint PD stiffness [N m/rad]")
-    parser.add_argument("--kd", type=_nonnegative_float, default=8.0, help="joint PD damping [N m s/rad]")
+    parser.add_argument("--kp", type=nonnegative_float, default=200.0, help="joint PD stiffness [N m/rad]")
+    parser.add_argument("--kd", type=nonnegative_float, default=8.0, help="joint PD damping [N m s/rad]")
     parser.add_argument(
-        "--sim-step", type=_positive_float, default=5e-4, metavar="S", help="MuJoCo time step [s] (default 0.0005)"
+        "--sim-step", type=positive_float, default=5e-4, metavar="S", help="MuJoCo time step [s] (default 0.0005)"
     )
     parser.add_argument(
-        "--replay-step", type=_positive_float, default=1e-3, metavar="S", help="replay RK4 step [s] (default 0.001)"
+        "--replay-step", type=positive_float, default=1e-3, metavar="S", help="replay RK4 step [s] (default 0.001)"
     )
-    parser.add_argument("--friction", type=_positive_float, default=0.8, metavar="MU", help="friction (default 0.8)")
-    parser.add_argument("--fps", type=_positive_float, default=30.0, help="frames per second of the page")
+    parser.add_argument("--friction", type=positive_float, default=0.8, metavar="MU", help="friction (default 0.8)")
+    parser.add_argument("--fps", type=positive_float, default=30.0, help="frames per second of the page")
     parser.add_argument("--no-animation", action="store_true", help="skip simulation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
-
-
-class _Progress:
-    def __init__(self, quiet: bool) -> None:
-        self.quiet = quiet
-        self.start = time.perf_counter()
-
-    def __call__(self, message: str) -> None:
-        if not self.quiet:
-            print(f"[{time.perf_counter() - self.start:6.1f} s] {message}", file=sys.stderr, flush=True)
-
-    @property
-    def elapsed_s(self) -> float:
-        return time.perf_counter() - self.start
 
 
 class CaseCannotBePlanned(HeubrGaitError):
@@ -342,7 +314,7 @@ def run(args: argparse.Namespace) -> int:
     from heubr_gait.replay import replay_cycle
     from heubr_gait.simulation import SimulationSettings, simulate_case
 
-    progress = _Progress(args.quiet)
+    progress = Progress(args.quiet)
     cases = load_cases(args.cases) if args.cases else paper_cases()
     if not args.sim_step <= 2e-3:
         raise InvalidParameter("--sim-step", args.sim_step, "must be <= 0.002 s")
@@ -430,11 +402,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return run(args)
     except CaseCannotBePlanned as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return EXIT_CANNOT_WALK
+        return fail(PROG, EXIT_CANNOT_WALK, str(e))
     except HeubrGaitError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+        return fail(PROG, EXIT_BAD_INPUT, str(e))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,59 @@
+"""Pieces shared by the command-line tools: argument types, exit codes, progress lines."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{text!r} must be finite")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    value = _finite_float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def nonnegative_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = _finite_float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
+    return value
+
+
+class Progress:
+    """Progress lines on stderr, ``[elapsed s] message``; silent when ``quiet``."""
+
+    def __init__(self, quiet: bool) -> None:
+        self.quiet = quiet
+        self.start = time.perf_counter()
+
+    def __call__(self, message: str) -> None:
+        if not self.quiet:
+            print(f"[{self.elapsed_s:6.1f} s] {message}", file=sys.stderr, flush=True)
+
+    @property
+    def elapsed_s(self) -> float:
+        """Seconds since the start [s]."""
+        return time.perf_counter() - self.start
+
+
+def fail(prog: str, code: int, message: str) -> int:
+    """Print one error line on stderr and return the exit code."""
+    print(f"{prog}: error: {message}", file=sys.stderr)
+    return code
