@@ -121,7 +121,10 @@ def test_every_corner_of_the_search_box_satisfies_the_papers_restrictions(gait):
         assert abs(p.x_h1) <= 0.3 and abs(p.x_h3) <= 0.3
         assert p.phi1 < p.psi1 < math.pi / 2 - p.alpha and -math.pi < p.gamma < -math.pi / 2
         assert (p.D, p.Tc) == (0.6, 1.5)
-        np.testing.assert_allclose(space.point(p), u, atol=1e-9)
+        back = space.point(p)
+        if "phi1" in space.names and u[space.names.index("psi1")] == 0.0:  # phi1's interval is empty there
+            back[space.names.index("phi1")] = u[space.names.index("phi1")]
+        np.testing.assert_allclose(back, u, atol=1e-9)
 
 
 def test_tightened_limits_shrink_ranges_about_their_middle():

@@ -177,7 +177,8 @@ class SearchSpace:
             value = getattr(params, name)
             if name == "phi1":
                 lo = -self._alpha + _EDGE
-                u[i] = (value - lo) / (params.psi1 - _EDGE - lo)
+                span = params.psi1 - _EDGE - lo
+                u[i] = (value - lo) / span if span > 0 else 0.0
             else:
                 lo, hi = self._linear[name]
                 u[i] = (value - lo) / (hi - lo)
@@ -750,7 +751,7 @@ def _run_dask(address: str, todo: list, grid: Grid, limits: Limits, settings: Se
     from distributed import Client, as_completed
 
     try:
-        client = Client(address, timeout="10s", set_as_default=False)
+        client = Client(address, timeout="10s")
     except (OSError, TimeoutError, ValueError) as e:
         raise SchedulerUnavailable(f"cannot connect to the Dask scheduler at {address!r} ({e})") from e
     try:
