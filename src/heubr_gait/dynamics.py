@@ -26,6 +26,7 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_split import METHOD_NAME, QPSolver, batched_kkt, batched_qp, split_forces
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
+from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
 
 DEFAULT_FRICTION = 0.8
 
@@ -166,48 +167,24 @@ def contact_patterns(contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def sample_terms(
     robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, contacts: np.ndarray | None = None
 ) -> SampleTerms:
-    """RNEA, contact Jacobians, contact points and COM at every sample (one Pinocchio pass per sample).
+    """RNEA, contact Jacobians, contact points and COM at every sample.
 
-    Only the contacts on the ground (``contacts``, (N, 6) bool; all if None) get
-    their Jacobian and position; the others stay zero.
+    RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
+    one thread: no per-sample Python call); points, Jacobians and COM come from
+    :mod:`heubr_gait.planar_kinematics`, vectorised over the samples on
+    Pinocchio's model tree (tested equal to ``oMf``, ``getFrameJacobian`` and
+    ``centerOfMass``). ``contacts`` is accepted for symmetry and not needed.
     """
-    model, data = robot.model, robot.data
-    fids = [model.getFrameId(name) for name in CONTACT_NAMES]
+    del contacts
+    model = robot.model
+    q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     n = len(q)
-    on_ground = np.ones((n, len(fids)), bool) if contacts is None else np.asarray(contacts, bool)
-    tau_rows: list[np.ndarray] = []
-    jac_rows: list[np.ndarray] = []
-    pt_rows: list[np.ndarray] = []
-    com_rows: list[np.ndarray] = []
-    world = pin.LOCAL_WORLD_ALIGNED
-    rnea, jacobians, frames, frame_jacobian = (
-        pin.rnea,
-        pin.computeJointJacobians,
-        pin.updateFramePlacements,
-        pin.getFrameJacobian,
-    )
-    center_of_mass, position_level = pin.centerOfMass, pin.KinematicLevel.POSITION
-    oMf = data.oMf
-    patterns, group = contact_patterns(on_ground)
-    per_pattern = [[fids[c] for c in np.flatnonzero(row)] for row in patterns]
-    active = [per_pattern[g] for g in group]
-    # Collect in lists (cheaper than writing into array slices per call), scatter once at the end.
-    for k in range(n):
-        qk = q[k]
-        tau_rows.append(rnea(model, data, qk, v[k], a[k]))
-        jacobians(model, data, qk)
-        frames(model, data)
-        for fid in active[k]:
-            jac_rows.append(frame_jacobian(model, data, fid, world))
-            pt_rows.append(oMf[fid].translation.copy())  # a view into data otherwise
-        com_rows.append(center_of_mass(model, data, position_level, False))
-    rows_k, rows_c = np.nonzero(on_ground)
-    jac = np.zeros((n, len(fids), 2, model.nv))
-    pts = np.zeros((n, len(fids), 2))
-    if rows_k.size:
-        jac[rows_k, rows_c] = np.asarray(jac_rows)[:, 0:3:2, :]
-        pts[rows_k, rows_c] = np.asarray(pt_rows)[:, 0:3:2]
-    return SampleTerms(tau_full=np.asarray(tau_rows), jacobians=jac, points=pts, com=np.asarray(com_rows)[:, 0:3:2])
+    tau = np.zeros((model.nv, n), order="F")
+    if n:
+        pool = pin.ModelPool(model, 1)
+        pin.rneaInParallel(1, pool, np.asfortranarray(q.T), np.asfortranarray(v.T), np.asfortranarray(a.T), tau)
+    kin = planar_kinematics(planar_tree(model, CONTACT_NAMES), q)
+    return SampleTerms(tau_full=tau.T.copy(), jacobians=kin.jacobians, points=kin.points, com=kin.com)
 
 
 def split_all(
