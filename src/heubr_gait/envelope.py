@@ -472,18 +472,6 @@ QUICK_D: tuple[float, ...] = (0.2, 0.4, 0.6, 0.8)
 QUICK_TC: tuple[float, ...] = (1.0, 2.0, 3.0)
 REFERENCE_TC = 2.0
 """The cycle time of the paper's cases [s]: ``max_D_at_Tc2_m`` is taken there."""
-CODE_FILES: tuple[str, ...] = (
-    "comparison.py",
-    "contacts.py",
-    "dynamics.py",
-    "force_split.py",
-    "gait_params.py",
-    "limits.py",
-    "model.py",
-    "params.py",
-    "planning.py",
-)
-"""Modules whose text enters the cache key (with the URDF's and that of the search code of this module)."""
 
 
 @dataclass(frozen=True)
@@ -522,7 +510,7 @@ class Grid:
 
 
 def code_version() -> str:
-    """SHA-256 of the modules in :data:`CODE_FILES`, of the URDF and of this module's search code.
+    """SHA-256 of every other module of the package, of the URDF and of this module's search code.
 
     The cache is stale when it changes; the report writers are left out, so
     rewording a report keeps the cache.
@@ -534,9 +522,10 @@ def code_version() -> str:
 
     h = hashlib.sha256()
     here = Path(__file__).resolve().parent
-    for name in CODE_FILES:
-        h.update(name.encode())
-        h.update((here / name).read_bytes())
+    for path in sorted(here.glob("*.py")):
+        if path.name != "envelope.py":
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
     h.update(default_urdf_path().read_bytes())
     import inspect
 
