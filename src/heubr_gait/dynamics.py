@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from heubr_gait.arrays import readonly_copy
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_split import METHOD_NAME, QPSolver, batched_kkt, batched_qp, split_forces
 from heubr_gait.model import load
@@ -29,12 +30,6 @@ from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
 
 DEFAULT_FRICTION = 0.8
-
-
-def _readonly(x: np.ndarray) -> np.ndarray:
-    arr = np.array(x, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True)
@@ -288,20 +283,20 @@ def inverse_dynamics(
     smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
     margin = np.minimum(zmp - smin, smax - zmp)
     return CycleDynamics(
-        t=_readonly(t),
-        q=_readonly(q),
-        v=_readonly(v),
-        a=_readonly(a),
-        tau=_readonly(tau),
-        contact_forces=_readonly(forces),
-        contacts=_readonly(contacts),
-        zmp_x=_readonly(zmp),
-        cop_x=_readonly(cop),
-        com=_readonly(com),
-        support_min_x=_readonly(smin),
-        support_max_x=_readonly(smax),
-        margin_m=_readonly(margin),
-        valid=_readonly(valid),
+        t=readonly_copy(t),
+        q=readonly_copy(q),
+        v=readonly_copy(v),
+        a=readonly_copy(a),
+        tau=readonly_copy(tau),
+        contact_forces=readonly_copy(forces),
+        contacts=readonly_copy(contacts),
+        zmp_x=readonly_copy(zmp),
+        cop_x=readonly_copy(cop),
+        com=readonly_copy(com),
+        support_min_x=readonly_copy(smin),
+        support_max_x=readonly_copy(smax),
+        margin_m=readonly_copy(margin),
+        valid=readonly_copy(valid),
         locked_joints=tuple(locked_joints),
         friction=friction,
     )

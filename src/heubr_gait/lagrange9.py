@@ -96,6 +96,7 @@ from typing import Any
 
 import numpy as np
 
+from heubr_gait.arrays import readonly_copy
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotParameters
 
@@ -276,9 +277,7 @@ def _derive(key: tuple[float, ...]) -> HandModel:
     gravity_vec = sp.Matrix([sp.diff(potential, c) for c in p])
 
     # COM accelerations: second time derivative of r_i.
-    com_acc = sp.Matrix.vstack(
-        *[(jacobians[i] * pdd + velocities[i].jacobian(p) * pd).T for i in range(9)]
-    )
+    com_acc = sp.Matrix.vstack(*[(jacobians[i] * pdd + velocities[i].jacobian(p) * pd).T for i in range(9)])
 
     contact_mat = sp.Matrix.vstack(*[contacts[n].T for n in CONTACT_NAMES])
     contact_jac = sp.Matrix.vstack(*[contacts[n].jacobian(p) for n in CONTACT_NAMES])
@@ -289,8 +288,8 @@ def _derive(key: tuple[float, ...]) -> HandModel:
 
     ps, pds, pdds = list(p), list(pd), list(pdd)
     model = HandModel(
-        masses_kg=_read_only(masses),
-        inertias_kgm2=_read_only(inertias),
+        masses_kg=readonly_copy(masses, float),
+        inertias_kgm2=readonly_copy(inertias, float),
         derivation_time_s=0.0,
         com_fn=compile_([ps], com_mat),
         pitch_fn=compile_([ps], sp.Matrix(pitches)),
@@ -302,12 +301,6 @@ def _derive(key: tuple[float, ...]) -> HandModel:
         contact_jac_fn=compile_([ps], contact_jac),
     )
     return dataclasses.replace(model, derivation_time_s=time.perf_counter() - start)
-
-
-def _read_only(a: Array) -> Array:
-    out = np.array(a, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 def _check(x: Array, name: str) -> Array:
@@ -456,4 +449,3 @@ def potential_energy(p: Array, params: RobotParameters = HEUBR1) -> float | Arra
     m = hand_model(params).masses_kg
     v = GRAVITY_MPS2 * np.einsum("i,...i->...", m, com_positions(p, params)[..., 1])
     return float(v) if np.ndim(v) == 0 else np.asarray(v)
-

@@ -36,6 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
+from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contacts_at, event_times, phase_at, support_interval
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
@@ -413,12 +414,6 @@ def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
     return np.arange(n) * dt
 
 
-def _readonly(x: np.ndarray) -> np.ndarray:
-    x = np.ascontiguousarray(x)
-    x.setflags(write=False)
-    return x
-
-
 def plan_cycle(
     gait: str, params: GaitParameters, dt: float | None = None, robot: RobotParameters = HEUBR1
 ) -> PlannedCycle:
@@ -449,17 +444,17 @@ def plan_cycle(
     return PlannedCycle(
         gait=gait,
         params=params,
-        t=_readonly(t),
-        q=_readonly(q),
-        v=_readonly(v),
-        a=_readonly(a),
-        phase=_readonly(phase_at(params, t)),
-        contacts=_readonly(contacts),
-        support_min_x=_readonly(lo),
-        support_max_x=_readonly(hi),
+        t=readonly_copy(t),
+        q=readonly_copy(q),
+        v=readonly_copy(v),
+        a=readonly_copy(a),
+        phase=readonly_copy(phase_at(params, t)),
+        contacts=readonly_copy(contacts),
+        support_min_x=readonly_copy(lo),
+        support_max_x=readonly_copy(hi),
         discontinuities=plan.discontinuities(),
         locked_joints=("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else (),
-        contact_positions=_readonly(points),
+        contact_positions=readonly_copy(points),
     )
 
 

@@ -41,6 +41,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import cho_factor, cho_solve
 
+from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contacts_at, event_times
 from heubr_gait.dynamics import DEFAULT_FRICTION, inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
@@ -54,12 +55,6 @@ DEFAULT_STEP_S = 1e-3
 _LEFT_LIMIT_S = 1e-9
 """The last stage of a phase evaluates the plan this much before ``t1``, on the phase's own pieces [s]."""
 _RCOND = 1e-10
-
-
-def _readonly(x: np.ndarray) -> np.ndarray:
-    arr = np.array(x, copy=True)
-    arr.setflags(write=False)
-    return arr
 
 
 @dataclass(frozen=True)
@@ -364,10 +359,10 @@ def replay_cycle(
         gait=gait,
         params=params,
         step_s=float(step_s),
-        t=_readonly(t_all),
-        q_sim=_readonly(q_sim),
-        q_plan=_readonly(q_plan),
-        joint_error_rad=_readonly(q_sim[:, 3:] - q_plan[:, 3:]),
+        t=readonly_copy(t_all),
+        q_sim=readonly_copy(q_sim),
+        q_plan=readonly_copy(q_plan),
+        joint_error_rad=readonly_copy(q_sim[:, 3:] - q_plan[:, 3:]),
         phases=tuple(phases),
         baumgarte_rate_hz=float(baumgarte_rate_hz),
         locked_by_constraint=locked if lock_toes else (),

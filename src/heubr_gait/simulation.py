@@ -49,6 +49,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from heubr_gait.arrays import readonly_copy
 from heubr_gait.dynamics import DEFAULT_FRICTION, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import GaitParameters, check_gait
@@ -330,12 +331,6 @@ class MujocoRun:
         }
 
 
-def _readonly(x: np.ndarray) -> np.ndarray:
-    arr = np.array(x, copy=True)
-    arr.setflags(write=False)
-    return arr
-
-
 def _swap(x: np.ndarray, half: int) -> np.ndarray:
     out = x.copy()
     out[..., :half], out[..., half:] = x[..., half:], x[..., :half]
@@ -469,17 +464,17 @@ def simulate_case(
         name=name,
         gait=gait,
         settings=s,
-        t=_readonly(t[sl]),
-        q_sim=_readonly(q_sim[sl]),
-        q_plan=_readonly(q_plan[sl]),
-        tau_ff=_readonly(tau_ff[sl]),
-        tau_pd=_readonly(tau_pd[sl]),
-        tau_applied=_readonly(tau_app[sl]),
-        driving=_readonly(driving),
-        foot_force_sim=_readonly(force_sim[sl]),
-        foot_force_plan=_readonly(force_plan[sl]),
-        cop_sim=_readonly(cop[sl]),
-        zmp_plan=_readonly(zmp_plan[sl]),
+        t=readonly_copy(t[sl]),
+        q_sim=readonly_copy(q_sim[sl]),
+        q_plan=readonly_copy(q_plan[sl]),
+        tau_ff=readonly_copy(tau_ff[sl]),
+        tau_pd=readonly_copy(tau_pd[sl]),
+        tau_applied=readonly_copy(tau_app[sl]),
+        driving=readonly_copy(driving),
+        foot_force_sim=readonly_copy(force_sim[sl]),
+        foot_force_plan=readonly_copy(force_plan[sl]),
+        cop_sim=readonly_copy(cop[sl]),
+        zmp_plan=readonly_copy(zmp_plan[sl]),
         fell=fell,
         fall_time_s=fall_time,
         fall_reason=fall_reason,

@@ -6,6 +6,7 @@ import argparse
 import math
 import sys
 import time
+from collections.abc import Callable
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
 
@@ -57,3 +58,19 @@ def fail(prog: str, code: int, message: str) -> int:
     """Print one error line on stderr and return the exit code."""
     print(f"{prog}: error: {message}", file=sys.stderr)
     return code
+
+
+def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:
+    """argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
+        if value < lower or (upper is not None and value > upper):
+            bound = f"in [{lower}, {upper}]" if upper is not None else f">= {lower}"
+            raise argparse.ArgumentTypeError(f"{text!r} must be {bound}")
+        return value
+
+    return parse

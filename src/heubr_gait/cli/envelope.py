@@ -26,6 +26,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from heubr_gait.cli.common import int_in_range
 from heubr_gait.exceptions import HeubrGaitError
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
@@ -56,16 +57,6 @@ def _gaits(text: str) -> tuple[str, ...]:
     if bad or not gaits:
         raise argparse.ArgumentTypeError(f"{text!r}: gaits are a comma list of A, B, C")
     return gaits
-
-
-def _jobs(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"{text!r} must be >= 1")
-    return n
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -112,7 +103,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--min-margin", type=float, metavar="M", help="least ZMP margin [m] (overrides the limit file; default 0.01)"
     )
     parser.add_argument("--friction", type=float, metavar="MU", help="friction coefficient (default 0.8)")
-    parser.add_argument("--jobs", type=_jobs, metavar="N", help="local worker processes (default: all cores)")
+    parser.add_argument("--jobs", type=int_in_range(1), metavar="N", help="local worker processes (default: all cores)")
     parser.add_argument(
         "--scheduler",
         metavar="ADDRESS",

@@ -37,22 +37,13 @@ from heubr_gait.cli.common import (
     EXIT_OK,
     Progress,
     fail,
+    int_in_range,
     nonnegative_float,
     positive_float,
 )
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
 
 PROG = "simulate"
-
-
-def _cycles(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
-    if not 1 <= value <= 50:
-        raise argparse.ArgumentTypeError(f"{text!r} must be in [1, 50]")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -68,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--cases", type=Path, metavar="FILE", help="TOML case file as for compare_gaits; default: the paper's cases"
     )
-    parser.add_argument("--cycles", type=_cycles, default=3, help="MuJoCo cycles per case (default 3)")
+    parser.add_argument("--cycles", type=int_in_range(1, 50), default=3, help="MuJoCo cycles per case (default 3)")
     parser.add_argument("--kp", type=nonnegative_float, default=200.0, help="joint PD stiffness [N m/rad]")
     parser.add_argument("--kd", type=nonnegative_float, default=8.0, help="joint PD damping [N m s/rad]")
     parser.add_argument(
