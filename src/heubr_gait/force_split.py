@@ -32,7 +32,9 @@ import numpy as np
 import proxsuite
 from scipy.optimize import linprog
 
-METHOD_NAME = "min-sum-squared-driving-torque QP (proxsuite), unilateral + friction cone"
+METHOD_NAME = (
+    "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, friction cone"
+)
 FEASIBILITY_TOL_N = 1e-9
 _EPS = 1e-6
 
