@@ -729,7 +729,101 @@ def run_envelope(
         g: sorted((PointResult.from_dict(g, d) for tc in grid.Tc for d in results[(g, tc)]), key=lambda p: (p.D, p.Tc))
         for g in grid.gaits
     }
+    points = repair_holes(points, grid, limits, settings, version, jobs=jobs, cache_dir=cache)
     return Envelope(grid, limits, settings, points)
+
+
+def _grid_neighbours(grid: Grid, D: float, Tc: float) -> list[tuple[float, float]]:
+    """The grid points next to ``(D, Tc)`` along D and along Tc."""
+    iD = min(range(len(grid.D)), key=lambda i: abs(grid.D[i] - D))
+    iT = min(range(len(grid.Tc)), key=lambda i: abs(grid.Tc[i] - Tc))
+    out = []
+    for dj, dk in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        j, k = iD + dj, iT + dk
+        if 0 <= j < len(grid.D) and 0 <= k < len(grid.Tc):
+            out.append((grid.D[j], grid.Tc[k]))
+    return out
+
+
+def _repair_task(
+    gait: str, D: float, Tc: float, warm: list[list[float]], limits: Limits, settings: SearchSettings
+) -> dict[str, Any]:
+    return search_point(gait, D, Tc, limits, settings, warm=warm).to_dict()
+
+
+def repair_holes(
+    points: dict[str, list[PointResult]],
+    grid: Grid,
+    limits: Limits,
+    settings: SearchSettings,
+    version: str,
+    jobs: int | None = None,
+    cache_dir: Any = None,
+) -> dict[str, list[PointResult]]:
+    """One second pass over the infeasible points that have a feasible neighbour on the grid.
+
+    The row sweep warm-starts only along D; a point can be missed although its
+    neighbour in Tc (or the next D) is feasible with parameters that would do.
+    Each such point is searched again with every feasible neighbour's parameters
+    as extra starts (same search, same 1 ms confirmation); a point that becomes
+    feasible replaces the first verdict, the others keep it. Deterministic (its
+    inputs are the rows' results), so local and Dask sweeps stay identical; it
+    runs on the local cores and is cached in ``cache_dir`` like the rows.
+    """
+    import hashlib
+    import json
+    import os
+    from pathlib import Path
+
+    from heubr_gait.outputs import write_atomic
+
+    tasks: list[tuple[str, float, float, list[list[float]]]] = []
+    for g, pts in points.items():
+        by = {(round(p.D, 9), round(p.Tc, 9)): p for p in pts}
+        for p in pts:
+            if p.feasible:
+                continue
+            warm = []
+            for nD, nT in _grid_neighbours(grid, p.D, p.Tc):
+                n = by.get((round(nD, 9), round(nT, 9)))
+                if n is not None and n.feasible and n.u is not None:
+                    warm.append(list(n.u))
+            if warm:
+                tasks.append((g, p.D, p.Tc, warm))
+    if not tasks:
+        return points
+    key = hashlib.sha256(
+        json.dumps(
+            {"tasks": tasks, "limits": limits.fingerprint(), "settings": settings.to_dict(), "code": version},
+            sort_keys=True,
+        ).encode()
+    ).hexdigest()
+    path = Path(cache_dir) / f"repair-{key}.json" if cache_dir is not None else None
+    repaired: list[dict[str, Any]] | None = None
+    if path is not None and path.is_file():
+        try:
+            repaired = json.loads(path.read_text())["points"]
+        except (OSError, ValueError, KeyError):
+            repaired = None
+    if repaired is None:
+        n_jobs = jobs or os.cpu_count() or 1
+        if n_jobs == 1:
+            repaired = [_repair_task(g, D, Tc, w, limits, settings) for g, D, Tc, w in tasks]
+        else:
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(max_workers=min(n_jobs, len(tasks))) as pool:
+                futures = [pool.submit(_repair_task, g, D, Tc, w, limits, settings) for g, D, Tc, w in tasks]
+                repaired = [f.result() for f in futures]
+        if path is not None:
+            write_atomic(path, json.dumps({"points": repaired}) + "\n")
+    out = {g: list(pts) for g, pts in points.items()}
+    for (g, D, Tc, _), record in zip(tasks, repaired, strict=True):
+        if not record["feasible"]:
+            continue
+        index = next(i for i, p in enumerate(out[g]) if abs(p.D - D) < 1e-9 and abs(p.Tc - Tc) < 1e-9)
+        out[g][index] = PointResult.from_dict(g, record)
+    return out
 
 
 class SchedulerUnavailable(Exception):
