@@ -648,7 +648,8 @@ class Envelope:
                 **self.settings.to_dict(),
                 "method": "multi-start local search: gait defaults, the neighbour's best (warm start) and a "
                 "scrambled Sobol sample ranked by a merit at search_dt with tightened limits; Nelder-Mead "
-                "(scipy.optimize.minimize) refines the best; candidates confirmed by run_case at confirm_dt",
+                "(scipy.optimize.minimize) refines the best; candidates confirmed by run_case at confirm_dt; "
+                "one repair pass re-searches infeasible points from their feasible grid neighbours",
                 "verdict_dt": self.settings.confirm_dt,
             },
             "gaits": gaits,
@@ -1000,8 +1001,9 @@ def envelope_markdown(envelope: Envelope, figure: str | None = "envelope.png", w
         f"{s.search_dt * 1000:g} ms with every limit tightened by {s.safety * 100:g} % and "
         f"{s.margin_safety_m * 1000:g} mm more ZMP margin; the best {s.n_confirm} candidates confirmed in turn "
         "by `run_case` at "
-        f"{s.confirm_dt * 1000:g} ms against the limits as stated. Peak load: max over driving joints of "
-        "|tau|/effort and |v|/velocity limit.\n"
+        f"{s.confirm_dt * 1000:g} ms against the limits as stated; then one repair pass re-searches every "
+        "infeasible point that has a feasible grid neighbour, starting from the neighbours' parameters. "
+        "Peak load: max over driving joints of |tau|/effort and |v|/velocity limit.\n"
     )
     if wall_s is not None:
         out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
