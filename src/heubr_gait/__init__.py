@@ -3,6 +3,7 @@
 from heubr_gait.comparison import Case, CaseResult, run_case
 from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, inverse_dynamics
 from heubr_gait.exceptions import (
+    CaseCannotWalk,
     HeubrGaitError,
     InvalidConfiguration,
     InvalidParameter,
@@ -17,6 +18,7 @@ from heubr_gait.planning import PlannedCycle, plan_cycle
 __all__ = [
     "CONTACT_NAMES",
     "Case",
+    "CaseCannotWalk",
     "CaseResult",
     "CycleDynamics",
     "GaitParameters",

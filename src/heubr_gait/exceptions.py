@@ -49,5 +49,14 @@ class UnreachableStance(HeubrGaitError):
         )
 
 
+class CaseCannotWalk(HeubrGaitError):
+    """A gait case cannot be walked (for example the leg cannot reach); the message names the case."""
+
+    def __init__(self, case: str, reason: str) -> None:
+        self.case = case
+        self.reason = reason
+        super().__init__(f"case {case}: {reason}")
+
+
 class InvalidConfiguration(HeubrGaitError):
     """An array given to a model function has the wrong shape or is not finite."""

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import shutil
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
 
@@ -55,9 +57,23 @@ class Progress:
 
 
 def fail(prog: str, code: int, message: str) -> int:
-    """Print one error line on stderr and return the exit code."""
-    print(f"{prog}: error: {message}", file=sys.stderr)
+    """Print the error as one line on stderr (whitespace runs collapsed) and return the exit code."""
+    print(f"{prog}: error: {' '.join(message.split())}", file=sys.stderr)
     return code
+
+
+def publish_staged(stage: Path, out: Path, last: str) -> None:
+    """Move every item of the staging folder ``stage`` into ``out``, replacing old ones, ``last`` at the end.
+
+    Outputs are built in a staging folder so that a failed run leaves nothing
+    that looks complete; the file named ``last`` (the report) appears only once
+    everything else is in place.
+    """
+    for item in sorted(stage.iterdir(), key=lambda p: p.name == last):
+        target = out / item.name
+        if target.is_dir():
+            shutil.rmtree(target)
+        shutil.move(str(item), str(target))
 
 
 def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:

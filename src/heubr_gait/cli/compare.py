@@ -21,8 +21,16 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from heubr_gait.cli.common import EXIT_BAD_INPUT, EXIT_CANNOT_WALK, EXIT_OK, Progress, fail, positive_float
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.cli.common import (
+    EXIT_BAD_INPUT,
+    EXIT_CANNOT_WALK,
+    EXIT_OK,
+    Progress,
+    fail,
+    positive_float,
+    publish_staged,
+)
+from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, UnreachableStance
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -131,11 +139,7 @@ def run(args: argparse.Namespace) -> int:
         progress("report")
         write_report(stage, results, args.friction, figure_paths)
         # Move into place, report.json last.
-        for item in sorted(stage.iterdir(), key=lambda p: p.name == "report.json"):
-            target = out / item.name
-            if target.is_dir():
-                shutil.rmtree(target)
-            shutil.move(str(item), str(target))
+        publish_staged(stage, out, last="report.json")
         progress(f"done: {out / 'report.md'}")
     finally:
         shutil.rmtree(stage, ignore_errors=True)
@@ -159,13 +163,6 @@ def _serve(results, robot) -> None:  # pragma: no cover - interactive
                     time.sleep(0.033)
     except KeyboardInterrupt:
         pass
-
-
-class CaseCannotWalk(HeubrGaitError):
-    """A case cannot be walked (for example the leg cannot reach)."""
-
-    def __init__(self, case: str, reason: str) -> None:
-        super().__init__(f"case {case}: {reason}")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

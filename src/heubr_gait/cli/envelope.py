@@ -26,7 +26,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from heubr_gait.cli.common import int_in_range
+from heubr_gait.cli.common import fail, int_in_range
 from heubr_gait.exceptions import HeubrGaitError
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
@@ -115,11 +115,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _fail(code: int, message: str) -> int:
-    print(f"{PROG}: error: {' '.join(message.split())}", file=sys.stderr)
-    return code
-
-
 def run(args: argparse.Namespace) -> int:
     from heubr_gait.envelope import (
         DEFAULT_D,
@@ -202,9 +197,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return run(args)
     except SchedulerUnavailable as e:
-        return _fail(EXIT_NO_SCHEDULER, str(e))
+        return fail(PROG, EXIT_NO_SCHEDULER, str(e))
     except HeubrGaitError as e:
-        return _fail(EXIT_BAD_INPUT, str(e))
+        return fail(PROG, EXIT_BAD_INPUT, str(e))
 
 
 if __name__ == "__main__":

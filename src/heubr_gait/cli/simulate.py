@@ -40,8 +40,9 @@ from heubr_gait.cli.common import (
     int_in_range,
     nonnegative_float,
     positive_float,
+    publish_staged,
 )
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, UnreachableStance
 
 PROG = "simulate"
 
@@ -74,13 +75,6 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
-
-
-class CaseCannotBePlanned(HeubrGaitError):
-    """A case cannot be planned (so it cannot be simulated)."""
-
-    def __init__(self, case: str, reason: str) -> None:
-        super().__init__(f"case {case}: {reason}")
 
 
 # ---------------------------------------------------------------- verdicts
@@ -337,7 +331,7 @@ def run(args: argparse.Namespace) -> int:
             except InvalidParameter as e:
                 raise InvalidParameter(e.field, e.value, e.bound, where=e.where or f"case {case.name}") from e
             except UnreachableStance as e:
-                raise CaseCannotBePlanned(case.name, str(e)) from e
+                raise CaseCannotWalk(case.name, str(e)) from e
             diagnosis = None
             if sim.fell:
                 progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
@@ -377,11 +371,7 @@ def run(args: argparse.Namespace) -> int:
         }
         write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
         write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
-        for item in sorted(stage.iterdir(), key=lambda p: p.name == "simulation.json"):
-            target = out / item.name
-            if target.is_dir():
-                shutil.rmtree(target)
-            shutil.move(str(item), str(target))
+        publish_staged(stage, out, last="simulation.json")
         progress(f"done: {out / 'simulation.md'}")
     finally:
         shutil.rmtree(stage, ignore_errors=True)
@@ -392,7 +382,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return run(args)
-    except CaseCannotBePlanned as e:
+    except CaseCannotWalk as e:
         return fail(PROG, EXIT_CANNOT_WALK, str(e))
     except HeubrGaitError as e:
         return fail(PROG, EXIT_BAD_INPUT, str(e))
