@@ -86,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     gait, params = PRESETS[args.case]
     cycle = plan_cycle(gait, params)
     n = len(cycle.t)
-    terms = sample_terms(robot, cycle.q, cycle.v, cycle.a, cycle.contacts)
+    terms = sample_terms(robot, cycle.q, cycle.v, cycle.a)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in cycle.locked_joints])
 
     # Leg IK inputs: hip and left ankle trajectories of this cycle (positions, velocities, accelerations).
@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     stages = {
         "planning": lambda: plan_cycle(gait, params),
         "inverse kinematics": lambda: planning._leg_ik(hip, ankle, HEUBR1.l_thigh, HEUBR1.l_shank),
-        "inverse dynamics": lambda: sample_terms(robot, cycle.q, cycle.v, cycle.a, cycle.contacts),
+        "inverse dynamics": lambda: sample_terms(robot, cycle.q, cycle.v, cycle.a),
         "force split": lambda: split_all(terms, np.asarray(cycle.contacts), driving, 0.8),
         "zmp": lambda: zmp_from_base_wrench(np.asarray(cycle.q), terms.tau_full),
         "whole cycle": lambda: cycle_dynamics(plan_cycle(gait, params), robot=robot),

@@ -93,7 +93,7 @@ def test_joint_torques_agree_with_the_hand_derived_lagrangian_and_j_transpose_f(
 @pytest.mark.parametrize("name", CASES)
 def test_the_batched_split_is_the_qp_optimum_found_by_proxsuite(analysed, name):
     cycle, dyn = analysed[name]
-    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a, cycle.contacts)
+    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a)
     driving = np.array([3 + i for i, j in enumerate(hg.JOINT_NAMES) if j not in cycle.locked_joints])
     worst = 0.0
     for k in range(0, len(cycle.t), 40):
@@ -110,7 +110,7 @@ def test_the_batched_split_agrees_with_a_generic_qp_wrapper():
     gait, params = PRESETS["C_D0.5"]
     cycle = plan_cycle(gait, params)
     dyn = cycle_dynamics(cycle, robot=ROBOT)
-    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a, cycle.contacts)
+    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a)
     driving = np.array([3 + i for i in range(8)])
     for k in range(0, len(cycle.t), 100):
         on = np.flatnonzero(cycle.contacts[k])
@@ -150,7 +150,7 @@ def test_a_fast_cycle_is_reported_unstable_with_its_samples_and_margin(name, cha
     assert fz[dyn.valid].min() >= -1e-9
     # For points on the ground z = 0 a split inside the cone exists iff F_z > 0, |F_x| <= mu F_z and the
     # ZMP lies in the support: the flags must be exactly the samples that break one of these.
-    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a, cycle.contacts)
+    terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a)
     fx_total, fz_total = terms.tau_full[:, 0], terms.tau_full[:, 1]
     hull_min = np.where(cycle.contacts, terms.points[:, :, 0], np.inf).min(axis=1)
     hull_max = np.where(cycle.contacts, terms.points[:, :, 0], -np.inf).max(axis=1)

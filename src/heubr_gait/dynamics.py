@@ -159,18 +159,16 @@ def contact_patterns(contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return contacts[first], np.asarray(group).reshape(-1)
 
 
-def sample_terms(
-    robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, contacts: np.ndarray | None = None
-) -> SampleTerms:
+def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> SampleTerms:
     """RNEA, contact Jacobians, contact points and COM at every sample.
 
     RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
     one thread: no per-sample Python call); points, Jacobians and COM come from
     :mod:`heubr_gait.planar_kinematics`, vectorised over the samples on
     Pinocchio's model tree (tested equal to ``oMf``, ``getFrameJacobian`` and
-    ``centerOfMass``). ``contacts`` is accepted for symmetry and not needed.
+    ``centerOfMass``). Every contact frame is evaluated; the force split uses
+    those on the ground.
     """
-    del contacts
     model = robot.model
     q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     n = len(q)
@@ -269,7 +267,7 @@ def inverse_dynamics(
             "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
         )
     robot = robot or load()
-    terms = sample_terms(robot, q, v, a, contacts)
+    terms = sample_terms(robot, q, v, a)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
     forces, valid = split_all(terms, contacts, driving, friction)
     tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
