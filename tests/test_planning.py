@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import heubr_gait
-from heubr_gait.contacts import foot_modes
+from heubr_gait.contacts import contacts_at, foot_modes
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import PRESETS, GaitParameters
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -151,13 +151,16 @@ def test_planner_contact_points_match_pinocchio_frames(name: str, cycles: dict[s
     assert worst < 1e-12
 
 
-def test_contact_phases_follow_the_gait_definitions() -> None:
+def test_contact_phases_follow_the_papers_event_order() -> None:
+    # Paper's order: front heel strike, rear heel off (t_ho), front foot flat (t_ff = Th); in C the rear
+    # foot rolls about the ball (ball and tip on the ground) until t_ff, then about the tip.
     _, p = PRESETS["C_D0.5"]
-    t_ho, t_ff, Th, Td = p.t_heel_off, p.t_foot_flat, p.th, p.Td
+    t_ho, t_ff, Td = p.t_heel_off, p.t_foot_flat, p.Td
+    assert 0.0 <= t_ho < t_ff == p.th and p.t_ball_to_tip == t_ff
     expect = {
         "A": {0.2: "111111", 0.9: "111111", 1.5: "111000"},
-        "B": {0.5 * t_ff: "100111", 0.5 * (t_ho + Th): "111001", 0.5 * (Th + Td): "111001", 1.5: "111000"},
-        "C": {0.5 * t_ff: "100111", 0.5 * (t_ho + Th): "111011", 0.5 * (Th + Td): "111001", 1.5: "111000"},
+        "B": {0.5 * t_ho: "100111", 0.5 * (t_ho + t_ff): "100001", 0.5 * (t_ff + Td): "111001", 1.5: "111000"},
+        "C": {0.5 * t_ho: "100111", 0.5 * (t_ho + t_ff): "100011", 0.5 * (t_ff + Td): "111001", 1.5: "111000"},
     }
     for gait, cases in expect.items():
         params = PRESETS["A_D0.5" if gait == "A" else f"{gait}_D0.5"][1]
@@ -166,6 +169,44 @@ def test_contact_phases_follow_the_gait_definitions() -> None:
             k = int(round(tk / params.dt))
             assert "".join("1" if f else "0" for f in cycle.contacts[k]) == flags, (gait, tk)
             assert cycle.phase[k] == ("DS" if tk < params.Td else "SS")
+
+
+def test_the_legacy_order_puts_the_front_foot_flat_before_the_heel_lifts() -> None:
+    # event_order = "legacy": the package's earlier order (not the paper's), kept behind the option.
+    p = PRESETS["C_D0.5"][1].replace(event_order="legacy", foot_flat_fraction=0.5, heel_off_fraction=0.7)
+    t_ff, t_ho, Th, Td = p.t_foot_flat, p.t_heel_off, p.th, p.Td
+    assert t_ff < t_ho < Th and p.t_ball_to_tip == Th and not p.is_paper_order
+    expect = {
+        "B": {0.5 * t_ff: "100111", 0.5 * (t_ff + t_ho): "111111", 0.5 * (t_ho + Th): "111001"},
+        "C": {
+            0.5 * t_ff: "100111",
+            0.5 * (t_ff + t_ho): "111111",
+            0.5 * (t_ho + Th): "111011",
+            0.5 * (Th + Td): "111001",
+        },
+    }
+    for gait, cases in expect.items():
+        contacts = contacts_at(gait, p, np.array(list(cases)))
+        for flags, row in zip(cases.values(), contacts, strict=True):
+            assert "".join("1" if f else "0" for f in row) == flags, gait
+
+
+def test_at_th_the_front_foot_is_flat_and_cs_toe_still_flat_as_table_1_reads() -> None:
+    for gait in "BC":
+        p = PRESETS[f"{gait}_D0.5"][1]
+        pts = contact_points_in_world(gait, p, p.th)
+        names = list(CONTACT_NAMES)
+        # front (left) foot flat: heel, ball and tip on the ground
+        for point in ("left_heel", "left_ball", "left_tip"):
+            assert abs(pts[names.index(point), 1]) < 1e-12
+        q = plan_state(gait, p, p.th)[0]
+        rho_psi = math.pi / 2 - p.alpha - p.psi1  # rear foot pitch at Th (Table I: q72 = psi1)
+        rear_pitch = q[7] + q[8] + q[9]  # right hip + knee + ankle = foot pitch (trunk upright)
+        assert rear_pitch == pytest.approx(rho_psi, abs=1e-12)
+        toe = q[3 + JOINT_NAMES.index("right_toe_joint")]
+        # C: toe flat on the ground (q82 = -pi/2), so the toe joint is bent by -rho_psi; B: toe locked
+        assert toe == pytest.approx(-rho_psi if gait == "C" else 0.0, abs=1e-12)
+        assert abs(pts[names.index("right_ball"), 1]) < 1e-12 if gait == "C" else pts[names.index("right_ball"), 1] > 0
 
 
 def test_support_interval_is_the_hull_of_the_points_on_the_ground(cycles: dict[str, PlannedCycle]) -> None:
@@ -232,7 +273,7 @@ def test_locked_toes_and_declared_discontinuities(cycles: dict[str, PlannedCycle
     assert cycles["C_D0.5"].locked_joints == ()
     p = PRESETS["B_D0.5"][1]
     assert cycles["A_D0.5"].discontinuities == (0.0, p.Td)
-    assert cycles["B_D0.5"].discontinuities == (0.0, p.t_foot_flat, p.t_heel_off, p.Td)
+    assert cycles["B_D0.5"].discontinuities == (0.0, p.t_heel_off, p.t_foot_flat, p.Td)
 
 
 def test_samples_cover_the_cycle_and_arrays_are_read_only(cycles: dict[str, PlannedCycle]) -> None:
@@ -291,17 +332,24 @@ def gait_cases(draw: st.DrawFn) -> tuple[str, GaitParameters]:
     beta = draw(st.floats(0.15, 0.85))
     psi1 = draw(st.floats(0.2, math.pi / 2 - a - 1e-3))
     phi1 = draw(st.floats(-a + 1e-3, psi1 - 1e-3))
+    ff = draw(st.floats(0.1, 1.0))
+    order = draw(st.sampled_from(["paper", "legacy"]))
     kw = dict(
-        D=D, H=H, Tc=Tc, beta=beta,
+        D=D,
+        H=H,
+        Tc=Tc,
+        beta=beta,
         mu=draw(st.floats(0.85, 1.0)),
         x_h1=draw(st.floats(-0.5 * D, 0.5 * D)),
         x_h3=draw(st.floats(-0.5 * D, 0.5 * D)),
         varphi1=draw(st.floats(a - math.pi / 2 + 1e-3, -1e-3)),
-        psi1=psi1, phi1=phi1,
+        psi1=psi1,
+        phi1=phi1,
         gamma=draw(st.floats(-math.pi + 1e-3, -math.pi / 2 - 1e-3)),
         clearance=draw(st.floats(0.005, 0.1)),
-        foot_flat_fraction=draw(st.floats(0.1, 1.0)),
-        heel_off_fraction=draw(st.floats(0.0, 0.9)),
+        foot_flat_fraction=ff,
+        heel_off_fraction=draw(st.floats(0.0, 0.9) if order == "legacy" else st.floats(0.0, 0.99 * ff)),
+        event_order=order,
         dt=0.01,
     )
     return gait, GaitParameters(**kw)

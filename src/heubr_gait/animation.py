@@ -13,7 +13,7 @@ The cases play in the order given, each followed by a short pause on its last
 pose; a row of small cubes above the robot tells which case is playing (the
 k-th cube is large during the k-th case). The scene has no text.
 
-World frame as in ``MODEL.md``: x forward, z up, the sagittal plane is y = 0.
+World frame as in ``docs/conventions.md``: x forward, z up, the sagittal plane is y = 0.
 """
 
 from __future__ import annotations

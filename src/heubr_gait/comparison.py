@@ -1,20 +1,9 @@
-"""Section IV of the paper: run gait cases, tabulate peaks and check the paper's comparisons.
+"""Section IV of the paper: run gait cases and tabulate their peaks.
 
 A case is a gait letter and its parameters. :func:`run_case` plans the cycle
 (:mod:`heubr_gait.planning`) and computes its inverse dynamics
-(:mod:`heubr_gait.dynamics`). :func:`evaluate_claims` states each comparison the
-paper makes with our numbers and whether it holds.
-
-Definitions used in the claims (over one cycle [0, Tc), both legs; one cycle
-covers a whole stride of one leg because the legs swap at Tc):
-
-- peak |angle|, |velocity|, |torque| of a joint kind (ankle, knee): the maximum
-  over the two sides of the maximum over the cycle;
-- "rear supporting leg" (gait B vs C): the right leg during double support
-  [0, Td), when it trails;
-- "smoother" rear-ankle velocity: smaller total variation of the right ankle's
-  angular velocity over double support, ``sum |v[k+1] - v[k]|`` [rad/s]; the peak
-  |angular acceleration| [rad/s^2] is reported beside it.
+(:mod:`heubr_gait.dynamics`). The paper's comparisons are stated by
+:mod:`heubr_gait.claims`.
 """
 
 from __future__ import annotations
@@ -26,8 +15,8 @@ import numpy as np
 
 from heubr_gait.dynamics import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.model import load
-from heubr_gait.params import HEUBR1, JOINT_NAMES, RobotParameters
-from heubr_gait.planning import PlannedCycle, plan_cycle
+from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, RobotParameters
+from heubr_gait.planning import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 
 JOINT_SLICE = slice(3, 11)
 
@@ -113,77 +102,36 @@ def run_case(case: Case, dt: float = 1e-3, friction: float = DEFAULT_FRICTION, r
     return CaseResult(case=case, cycle=cycle, dynamics=cycle_dynamics(cycle, friction=friction, robot=robot))
 
 
-def _claim(text: str, holds: bool, evidence: str) -> dict[str, Any]:
-    return {"claim": text, "holds": bool(holds), "evidence": evidence}
+def hip_least_forward_velocity(result: CaseResult) -> dict[str, float]:
+    """The hip's least forward velocity over the cycle and when (``{"v_mps", "t_s"}``) [m/s, s].
+
+    Negative means the hip moves backwards (eq. (3) read literally with negative
+    ``x_h1, x_h3``, or the periodic spline's overshoot).
+    """
+    vx = result.cycle.v[:, 0]
+    k = int(np.argmin(vx))
+    return {"v_mps": float(vx[k]), "t_s": float(result.cycle.t[k])}
 
 
-def _compare_peaks(small: CaseResult, large: CaseResult, quantity: str, kind: str, unit: str) -> tuple[bool, str]:
-    a, b = small.peak_of_kind(quantity, kind), large.peak_of_kind(quantity, kind)
-    return a < b, f"peak |{quantity}| {kind}: {small.case.name} {a:.4g} {unit} vs {large.case.name} {b:.4g} {unit}"
+def rear_foot_at_knots(result: CaseResult) -> dict[str, dict[str, float]]:
+    """The rear (right) foot at ``Th`` and ``Td``: heel height [m], foot pitch [rad], toe joint angle [rad].
 
-
-def rear_ankle_smoothness(result: CaseResult) -> tuple[float, float]:
-    """(total variation [rad/s], peak |acceleration| [rad/s^2]) of the right ankle during double support."""
-    i = 3 + JOINT_NAMES.index("right_ankle_joint")
-    ds = result.double_support
-    v = result.cycle.v[ds, i]
-    a = result.cycle.a[ds, i]
-    return float(np.abs(np.diff(v)).sum()), float(np.abs(a).max())
-
-
-def _rear_peak(result: CaseResult, joint: str, quantity: str) -> float:
-    ds = result.double_support
-    if quantity == "velocity":
-        return float(np.abs(result.cycle.v[ds, 3 + JOINT_NAMES.index(joint)]).max())
-    return float(np.abs(result.dynamics.tau[ds, JOINT_NAMES.index(joint)]).max())
-
-
-UNITS = {"angle": "rad", "velocity": "rad/s", "torque": "N m"}
-
-
-def evaluate_claims(results: dict[str, CaseResult]) -> list[dict[str, Any]]:
-    """Every comparison of section IV that the cases present allow, with our numbers."""
-    claims: list[dict[str, Any]] = []
-    pairs = [
-        ("A_D0.3", "A_D0.5", "gait A at D = 0.5 m needs larger {q} at the {k} than at D = 0.3 m"),
-        ("C_D0.5", "A_D0.5", "gait C needs smaller {q} at the {k} than gait A at D = 0.5 m"),
-    ]
-    for small, large, template in pairs:
-        if small not in results or large not in results:
-            continue
-        checks = [
-            ("angle", "ankle"),
-            ("angle", "knee"),
-            ("velocity", "ankle"),
-            ("velocity", "knee"),
-            ("torque", "knee"),
-        ]
-        for quantity, kind in checks:
-            holds, evidence = _compare_peaks(results[small], results[large], quantity, kind, UNITS[quantity])
-            word = {"angle": "joint angles", "velocity": "angular velocities", "torque": "torques"}[quantity]
-            claims.append(_claim(template.format(q=word, k=kind), holds, evidence))
-    if "B_D0.5" in results and "C_D0.5" in results:
-        b, c = results["B_D0.5"], results["C_D0.5"]
-        for joint, quantity, text in (
-            (
-                "right_knee_joint",
-                "velocity",
-                "the rear supporting leg's knee angular velocity is smaller in gait C than B",
-            ),
-            ("right_ankle_joint", "torque", "the rear supporting leg's ankle torque is smaller in gait C than B"),
-        ):
-            vb, vc = _rear_peak(b, joint, quantity), _rear_peak(c, joint, quantity)
-            unit = UNITS[quantity]
-            evidence = f"peak |{quantity}| {joint} in double support: C {vc:.4g} {unit} vs B {vb:.4g} {unit}"
-            claims.append(_claim(text, vc < vb, evidence))
-        (tv_b, acc_b), (tv_c, acc_c) = rear_ankle_smoothness(b), rear_ankle_smoothness(c)
-        claims.append(
-            _claim(
-                "the rear ankle's angular velocity changes more smoothly in gait C than B "
-                "(smaller total variation over double support)",
-                tv_c < tv_b,
-                f"total variation: C {tv_c:.4g} rad/s vs B {tv_b:.4g} rad/s; "
-                f"peak |acceleration|: C {acc_c:.4g} vs B {acc_b:.4g} rad/s^2",
-            )
-        )
-    return claims
+    Exact instants (not the nearest sample), from the planner. The foot pitch is
+    positive heel up; the toe joint angle is the toe's pitch relative to the
+    foot (0 flat; negative when the foot rolls over a flat toe, as in gait C).
+    """
+    gait, p = result.case.gait, result.case.params
+    out = {}
+    for label, t in (("Th", p.th), ("Td", p.Td)):
+        q = plan_state(gait, p, t)[0]
+        points = contact_points_in_world(gait, p, t)
+        ankle_pitch_world = q[JOINT_SLICE][JOINT_NAMES.index("right_hip_joint")]
+        for j in ("right_knee_joint", "right_ankle_joint"):
+            ankle_pitch_world += q[JOINT_SLICE][JOINT_NAMES.index(j)]
+        out[label] = {
+            "t_s": float(t),
+            "heel_height_m": float(points[CONTACT_NAMES.index("right_heel"), 1]),
+            "foot_pitch_rad": float(ankle_pitch_world + q[2]),
+            "toe_joint_rad": float(q[JOINT_SLICE][JOINT_NAMES.index("right_toe_joint")]),
+        }
+    return out

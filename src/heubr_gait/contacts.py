@@ -18,7 +18,9 @@ Front (left) foot: gait A ``flat`` all cycle; B and C ``heel`` on
 
 Rear (right) foot: ``flat`` on ``[0, t_ho)`` (``t_ho = heel_off_fraction * Th``
 in B and C, ``Td`` in A), then B ``tip`` on ``[t_ho, Td)`` (foot and toe
-locked); C ``ball`` on ``[t_ho, Th)`` then ``tip`` on ``[Th, Td)``; then
+locked); C ``ball`` on ``[t_ho, t_bt)`` then ``tip`` on ``[t_bt, Td)``, with the
+ball-to-tip switch ``t_bt`` when the front foot is flat (the paper's order,
+``t_bt = t_ff``; ``Th`` in the legacy order); then
 ``swing`` on ``[Td, Tc)``. Double support (``DS``) is ``[0, Td)``, single
 support (``SS``) ``[Td, Tc)``.
 
@@ -64,13 +66,13 @@ def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
     does not have are left out.
     """
     check_gait(gait)
-    Td, Th = params.Td, params.th
+    Td = params.Td
     events = {"heel_strike": 0.0}
     if gait in ("B", "C"):
         events["foot_flat"] = params.t_foot_flat
         events["heel_off"] = params.t_heel_off
     if gait == "C":
-        events["ball_to_tip"] = Th
+        events["ball_to_tip"] = params.t_ball_to_tip
     events["toe_off"] = Td
     events["end"] = params.Tc
     return events
@@ -79,7 +81,7 @@ def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
 def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
     """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
     check_gait(gait)
-    Td, Th, Tc = params.Td, params.th, params.Tc
+    Td, Tc = params.Td, params.Tc
     if gait == "A":
         left = [ModeInterval("flat", 0.0, Tc)]
         right = [ModeInterval("flat", 0.0, Td)]
@@ -90,7 +92,8 @@ def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterva
         if gait == "B":
             right.append(ModeInterval("tip", t_ho, Td))
         else:
-            right += [ModeInterval("ball", t_ho, Th), ModeInterval("tip", Th, Td)]
+            t_bt = params.t_ball_to_tip
+            right += [ModeInterval("ball", t_ho, t_bt), ModeInterval("tip", t_bt, Td)]
     right.append(ModeInterval("swing", Td, Tc))
     return {
         "left": tuple(m for m in left if m.end_s > m.start_s),

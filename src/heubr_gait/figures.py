@@ -4,7 +4,7 @@ Every ``fig*`` function takes a sequence of :class:`~heubr_gait.comparison.CaseR
 and returns a :class:`matplotlib.figure.Figure` built with the object API (no
 ``pyplot``, so no global figure registry and nothing to leak; nothing is ever
 shown). :func:`write_figures` saves them as PNG files under the names fixed by
-``OUTPUTS.md``.
+``docs/outputs.md``.
 
 - Fig. 4, :func:`fig4_support_area`: the support interval over one cycle, one
   panel per gait, x [m] relative to the front heel at t = 0 on the horizontal
@@ -444,13 +444,21 @@ def _joint_panels(
     return fig
 
 
+RIGHT_LEG_SIGN_NOTE = (
+    "every joint child minus parent about +y; the right (rear) leg's sign is opposite to the paper's printed eq. (1)"
+)
+"""Caption of Figs. 8 and 9: the paper's printed eq. (1) reads the chain front toe -> trunk -> rear toe, so its
+rear-leg joint angles are parent minus child; ours are child minus parent for both legs (the URDF's +y axes)."""
+
+
 def fig8_velocities(results: Sequence[CaseResult]) -> Figure:
     """Fig. 8: angular velocities [rad/s] of hip, knee, ankle, toe of both legs; locked joints omitted with a note."""
     return _joint_panels(
         results,
         lambda r: np.asarray(r.cycle.v)[:, 3:11],
         "angular velocity [rad/s]",
-        "Fig. 8  Joint angular velocities (left solid, right dashed)",
+        "Fig. 8  Joint angular velocities (left solid, right dashed)\n"
+        + RIGHT_LEG_SIGN_NOTE,
         locked_mode="omit",
     )
 
@@ -461,7 +469,8 @@ def fig9_torques(results: Sequence[CaseResult]) -> Figure:
         results,
         lambda r: np.asarray(r.dynamics.tau),
         "torque [N m]",
-        "Fig. 9  Joint torques, parent on child (left solid, right dashed)",
+        "Fig. 9  Joint torques, parent on child (left solid, right dashed)\n"
+        + RIGHT_LEG_SIGN_NOTE,
         locked_mode="reaction",
     )
 

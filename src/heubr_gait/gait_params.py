@@ -7,7 +7,7 @@ x_h3, varphi1, psi1, phi1, gamma`` with the restrictions of section III
 - ``alpha - pi/2 < varphi1 < 0`` (front foot at heel strike, toes up),
 - ``phi1 < psi1 < pi/2 - alpha`` (rear foot at ``Th`` and at ``Td``, heel up),
 - ``-pi < gamma < -pi/2`` (rear toe at ``Td`` in gait C; printed reversed in the
-  paper, read as in ``design/MODEL.md``).
+  paper, read the other way round: ``docs/conventions.md``).
 
 What the paper leaves out and we add (see ``docs/gaits.md``):
 
@@ -16,9 +16,18 @@ What the paper leaves out and we add (see ``docs/gaits.md``):
   (the planner raises it where a lower knot would let the heel dip into the ground);
 - ``dt`` [s]: the sampling step of :func:`heubr_gait.planning.plan_cycle`;
 - ``foot_flat_fraction``: gaits B and C, the front foot is flat at
-  ``foot_flat_fraction * Th`` (Table I asks it flat at ``Th`` at the latest);
+  ``foot_flat_fraction * Th`` (Table I has it flat at ``Th``: default 1);
 - ``heel_off_fraction``: gaits B and C, the rear heel leaves the ground at
   ``heel_off_fraction * Th`` (Table I asks it lifted at ``Th``);
+- ``event_order``: ``"paper"`` (default) is the order of the paper's section II
+  and Table I: the rear heel leaves the ground at or after the front heel
+  strike and *before* the front foot is flat, and the front foot is flat no
+  later than ``Th`` (``0 <= heel_off_fraction < foot_flat_fraction <= 1``); in
+  gait C the rear foot rolls about the ball until the front foot is flat, then
+  foot and toe turn about the tip. ``"legacy"`` is this package's earlier
+  order, not the paper's (any ``foot_flat_fraction`` in ``(0, 1]`` and
+  ``heel_off_fraction`` in ``[0, 1)``, so the front foot may be flat before
+  the rear heel lifts; gait C's ball-to-tip switch at ``Th``); reports flag it;
 - ``max_leg_extension``: the largest hip-ankle distance as a fraction of the
   straight leg (a straight knee is a kinematic singularity).
 
@@ -37,6 +46,8 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.params import HEUBR1
 
 GAITS: tuple[str, str, str] = ("A", "B", "C")
+EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
+"""``event_order`` values: the paper's (section II, Table I) and this package's earlier one."""
 
 
 @dataclass(frozen=True)
@@ -62,6 +73,7 @@ class GaitParameters:
         foot_flat_fraction: front foot flat at ``foot_flat_fraction * Th`` (B, C).
         heel_off_fraction: rear heel lifts at ``heel_off_fraction * Th`` (B, C).
         max_leg_extension: largest hip-ankle distance / straight-leg length.
+        event_order: ``"paper"`` (section II, Table I) or ``"legacy"`` (not the paper's).
     """
 
     D: float = 0.5
@@ -79,14 +91,17 @@ class GaitParameters:
     gamma: float = -2.29
     clearance: float = 0.04
     dt: float = 1e-3
-    foot_flat_fraction: float = 0.5
+    foot_flat_fraction: float = 1.0
     heel_off_fraction: float = 0.7
     max_leg_extension: float = 0.999
+    event_order: str = "paper"
 
     def __post_init__(self) -> None:
+        if self.event_order not in EVENT_ORDERS:
+            raise InvalidParameter("event_order", self.event_order, f"must be one of {list(EVENT_ORDERS)}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "Th" and value is None:
+            if (f.name == "Th" and value is None) or f.name == "event_order":
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise InvalidParameter(f.name, value, "must be a real number")
@@ -129,6 +144,14 @@ class GaitParameters:
             raise InvalidParameter("foot_flat_fraction", self.foot_flat_fraction, "0 < foot_flat_fraction <= 1")
         if not 0.0 <= self.heel_off_fraction < 1.0:
             raise InvalidParameter("heel_off_fraction", self.heel_off_fraction, "0 <= heel_off_fraction < 1")
+        if self.event_order == "paper" and not self.heel_off_fraction < self.foot_flat_fraction:
+            raise InvalidParameter(
+                "heel_off_fraction",
+                self.heel_off_fraction,
+                f"the paper's event order needs the rear heel off before the front foot is flat: "
+                f"heel_off_fraction < foot_flat_fraction = {self.foot_flat_fraction}; lower heel_off_fraction, "
+                "raise foot_flat_fraction, or set event_order = 'legacy' (not the paper's order)",
+            )
         if not 0.0 < self.max_leg_extension < 1.0:
             raise InvalidParameter("max_leg_extension", self.max_leg_extension, "0 < max_leg_extension < 1")
 
@@ -152,6 +175,20 @@ class GaitParameters:
     def t_heel_off(self) -> float:
         """Gaits B and C: when the rear heel leaves the ground [s]."""
         return self.heel_off_fraction * self.th
+
+    @property
+    def t_ball_to_tip(self) -> float:
+        """Gait C: when the rear foot's pivot moves from the ball to the tip [s].
+
+        The paper's order: when the front foot is flat (``t_foot_flat``); the
+        legacy order: at ``Th``.
+        """
+        return self.t_foot_flat if self.event_order == "paper" else self.th
+
+    @property
+    def is_paper_order(self) -> bool:
+        """True for the paper's event order (``event_order == "paper"``)."""
+        return self.event_order == "paper"
 
     def replace(self, **changes: object) -> GaitParameters:
         """A copy with some fields changed (validated; unknown names raise :class:`InvalidParameter`)."""

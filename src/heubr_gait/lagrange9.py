@@ -63,7 +63,7 @@ Derivation (what the code does, in this order)
 
 ZMP of eq. (9) and its sign
 ---------------------------
-:func:`zmp_eq9` evaluates eq. (9) in the standard form of the design note MODEL.md::
+:func:`zmp_eq9` evaluates eq. (9) in the standard form (``docs/conventions.md``)::
 
     x_zmp = [sum m_i (zdd_i + g) x_i - sum m_i xdd_i z_i - sum I_i thetadd_i]
             / sum m_i (zdd_i + g)

@@ -1,4 +1,4 @@
-"""The files other programs read (``design/OUTPUTS.md``): time series, report.json, report.md.
+"""The files other programs read (``docs/outputs.md``): time series, report.json, report.md.
 
 Writers build the whole content in memory and write each file atomically
 (temporary file in the same directory, then ``os.replace``), so a failed run
@@ -20,7 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.comparison import CaseResult, evaluate_claims
+from heubr_gait.claims import Claim, evaluate_claims, headline_count
+from heubr_gait.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
 from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 from heubr_gait.urdf import URDF_RELATIVE_PATH
@@ -108,6 +109,10 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "driving_joints": list(dyn.driving_joints),
         "max_zmp_disagreement_m": _zmp_disagreement(result),
         "limit_violations": result.limit_violations(),
+        "event_order": result.case.params.event_order,
+        "paper_event_order": result.case.params.is_paper_order,
+        "hip_least_forward_velocity": hip_least_forward_velocity(result),
+        "rear_foot_at_knots": rear_foot_at_knots(result),
         "timeseries": f"{result.case.name}/timeseries.csv",
     }
 
@@ -118,15 +123,58 @@ def _zmp_disagreement(result: CaseResult) -> float:
     return float(np.max(np.abs(dyn.cop_x[ok] - dyn.zmp_x[ok]))) if ok.any() else math.nan
 
 
-def report_dict(results: Sequence[CaseResult], friction: float) -> dict[str, Any]:
-    """report.json as a dict."""
+def report_dict(
+    results: Sequence[CaseResult],
+    friction: float,
+    claims: Sequence[Claim] | None = None,
+    robustness: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """report.json as a dict.
+
+    Args:
+        results: the analysed cases.
+        friction: the friction coefficient of the force split.
+        claims: the claims (default: :func:`heubr_gait.claims.evaluate_claims` of ``results``,
+            without robustness).
+        robustness: how the robustness was measured (``None``: not measured).
+    """
+    if claims is None:
+        claims = evaluate_claims({r.case.name: r for r in results})
+    held, total = headline_count(claims)
     return {
         "model": {"urdf": str(URDF_RELATIVE_PATH), "total_mass_kg": HEUBR1.total_mass},
         "force_distribution": METHOD_NAME,
         "friction_coefficient": friction,
         "cases": [case_record(r) for r in results],
-        "claims": evaluate_claims({r.case.name: r for r in results}),
+        "headline": {"window": "double_support", "holds": held, "claims": total},
+        "robustness": robustness,
+        "claims": [c.to_dict() for c in claims],
     }
+
+
+def _verdict(holds: object) -> str:
+    return {True: "holds", False: "**does not hold**"}.get(holds, "ambiguous")  # type: ignore[call-overload]
+
+
+def _claims_markdown(report: dict[str, Any]) -> list[str]:
+    out = []
+    for window, title in (("double_support", "over double support (the headline)"), ("cycle", "over the whole cycle")):
+        claims = [c for c in report["claims"] if c["window"] == window]
+        if not claims:
+            continue
+        out.append(f"### The paper's comparisons {title}\n")
+        out.append("| claim | subject vs reference | difference | verdict | holds in admissible sets | evidence |")
+        out.append("|---|---|---|---|---|---|")
+        for c in claims:
+            rel = c["relative_difference"]
+            diff = "" if rel is None else f"{100 * rel:+.1f} %"
+            rob = c["robustness"]
+            robust = "" if not rob else f"{100 * rob['holds_fraction']:.0f} % of {rob['sets']}"
+            versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
+            out.append(f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {c['evidence']} |")
+        held = sum(c["holds"] is True for c in claims)
+        out.append(f"\n{held} of {len(claims)} comparisons hold {title}.\n")
+    return out
 
 
 def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) -> str:
@@ -174,23 +222,53 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     out.append(_table(results, "angle", "rad", ".4f"))
     out.append(_table(results, "velocity", "rad/s", ".4f"))
     out.append(_table(results, "torque", "N m", ".3f"))
+    out.append("## Event order, the rear foot at Th and Td, and the hip's forward velocity\n")
+    out.append(
+        "| case | event order | rear heel at Th [m] | rear toe joint at Th [rad] | rear heel at Td [m] | "
+        "rear toe joint at Td [rad] | hip's least forward velocity [m/s] (at t [s]) |"
+    )
+    out.append("|---|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        k = c["rear_foot_at_knots"]
+        hip = c["hip_least_forward_velocity"]
+        order = "paper" if c["paper_event_order"] else "**legacy (not the paper's)**"
+        out.append(
+            f"| {c['name']} | {order} | {k['Th']['heel_height_m']:.4f} | {k['Th']['toe_joint_rad']:+.4f} | "
+            f"{k['Td']['heel_height_m']:.4f} | {k['Td']['toe_joint_rad']:+.4f} | "
+            f"{hip['v_mps']:+.4f} ({hip['t_s']:.3f}) |"
+        )
+    out.append("")
     out.append("## The paper's comparisons, with our numbers\n")
-    for claim in report["claims"]:
-        verdict = "holds" if claim["holds"] else "**does not hold**"
-        out.append(f"- {claim['claim']}: {verdict}. {claim['evidence']}.")
+    rob = report.get("robustness")
+    if rob:
+        out.append(
+            f"Robustness: the fraction of {rob['sets']} admissible parameter sets at the paper's stated values "
+            f"({rob['source']}) in which the claim holds, evaluated at dt = {rob['dt_s'] * 1000:g} ms.\n"
+        )
+    out.extend(_claims_markdown(report))
     if not report["claims"]:
         out.append("- (the cases given allow none of the paper's comparisons)")
-    held = sum(c["holds"] for c in report["claims"])
-    out.append(f"\n{held} of {len(report['claims'])} comparisons hold with our model.\n")
+    head = report["headline"]
+    out.append(
+        f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
+        "(the phase the paper analyses).\n"
+    )
     if figures:
         out.append("## Figures\n")
         out.extend(f"![{Path(f).stem}]({f})" for f in figures)
     return "\n".join(out) + "\n"
 
 
-def write_report(out_dir: Path, results: Sequence[CaseResult], friction: float, figures: Sequence[str] = ()) -> dict:
+def write_report(
+    out_dir: Path,
+    results: Sequence[CaseResult],
+    friction: float,
+    figures: Sequence[str] = (),
+    claims: Sequence[Claim] | None = None,
+    robustness: dict[str, Any] | None = None,
+) -> dict:
     """Write report.json and report.md (atomically) and return the report dict."""
-    report = report_dict(results, friction)
+    report = report_dict(results, friction, claims, robustness)
     write_atomic(out_dir / "report.md", report_markdown(report, results, figures))
     write_atomic(out_dir / "report.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
     return report

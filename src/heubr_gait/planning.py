@@ -25,7 +25,7 @@ relative to their pivot); accelerations jump at the contact events that are
 listed in :attr:`PlannedCycle.discontinuities`.
 
 The paper's knots are reproduced independently by :func:`knot_positions`
-(eqs. (3)-(8) as printed, with the fixes of ``design/MODEL.md``).
+(eqs. (3)-(8) as printed, with the fixes of ``docs/conventions.md``).
 """
 
 from __future__ import annotations
@@ -299,7 +299,8 @@ class _CyclePlan:
             self.rho_rear = _const_traj(0.0)
         if gait == "C":
             sigma_gamma = -math.pi / 2 - p.gamma
-            self.sigma_rear = _Pieces(0.0).const(Th, 0.0).cubic_power(Td, 0.0, sigma_gamma).build()
+            t_bt = p.t_ball_to_tip  # the toe leaves the ground here: foot and toe then turn about the tip
+            self.sigma_rear = _Pieces(0.0).const(t_bt, 0.0).cubic_power(Td, 0.0, sigma_gamma).build()
         elif gait == "B":
             self.sigma_rear = self.rho_rear  # toe locked to the foot
         else:
@@ -538,7 +539,7 @@ def knot_positions(gait: str, params: GaitParameters, robot: RobotParameters = H
     """Eqs. (3)-(8) for ``k = 0``: hip, rear ankle, front ankle (x, z) at :func:`knot_times`, each ``(4, 2)`` [m].
 
     Written from the paper's formulas and Table I, independently of the
-    planner, with ``design/MODEL.md``'s fixes (``q71`` in eq. (7)'s last line,
+    planner, with the fixes of ``docs/conventions.md`` (``q71`` in eq. (7)'s last line,
     eq. (6) is ``Y_ra``).
     """
     p = params

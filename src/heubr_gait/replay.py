@@ -6,7 +6,7 @@ cycle (the contact set is constant there; every declared acceleration
 discontinuity is a phase start):
 
 - the contact points the phase puts on the ground are bilateral point
-  contacts in x and z (``design/MODEL.md``: a point on the ground neither slips
+  contacts in x and z (``docs/conventions.md``: a point on the ground neither slips
   nor sinks);
 - the input is the plan's joint torque ``tau(t)`` (:func:`heubr_gait.dynamics.inverse_dynamics`
   of :func:`heubr_gait.planning.plan_state`) evaluated *exactly* at every

@@ -1,7 +1,7 @@
 """Walking the plan in MuJoCo: planned torques as feedforward, a small joint PD loop, contacts found by the engine.
 
 The model is the committed URDF read by ``mujoco.MjSpec.from_file`` with a
-planar base added to the trunk (``design/ECOSYSTEM.md``): slide x, slide z and
+planar base added to the trunk (``docs/simulation.md``): slide x, slide z and
 hinge y, in that order, so that ``qpos = (base_x, base_z, base_pitch, 8 joints)``
 is Pinocchio's ``q``. What is added and why:
 

@@ -77,6 +77,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="after writing, keep a live meshcat viewer open (prints its URL; Ctrl-C to quit); "
         "never the default, so the default works on a headless machine",
     )
+    parser.add_argument(
+        "--no-robustness",
+        action="store_true",
+        help="skip the robustness of the claims over the committed admissible parameter sets (measured only for "
+        "the paper's four cases, about 5 s)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
@@ -136,8 +142,9 @@ def run(args: argparse.Namespace) -> int:
                 for r in results
             ]
             write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
+        claims, robustness = _claims(results, args, robot, progress)
         progress("report")
-        write_report(stage, results, args.friction, figure_paths)
+        write_report(stage, results, args.friction, figure_paths, claims, robustness)
         # Move into place, report.json last.
         publish_staged(stage, out, last="report.json")
         progress(f"done: {out / 'report.md'}")
@@ -146,6 +153,22 @@ def run(args: argparse.Namespace) -> int:
     if args.serve:
         _serve(results, robot)
     return EXIT_OK
+
+
+def _claims(results, args: argparse.Namespace, robot, progress: Progress):
+    """The claims of ``results``, with their robustness when the cases are the paper's four."""
+    from heubr_gait.claims import attach_robustness, evaluate_claims
+
+    claims = evaluate_claims({r.case.name: r for r in results})
+    if args.cases or args.no_robustness:
+        return claims, None
+    from heubr_gait.parameter_sets import load_parameter_sets
+    from heubr_gait.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
+
+    sets = load_parameter_sets()
+    progress(f"robustness: the claims over {sets.n_sets} admissible parameter sets at {ROBUSTNESS_DT_S * 1000:g} ms")
+    per_set = claims_over_sets(sets, ROBUSTNESS_DT_S, args.friction, robot, progress)
+    return attach_robustness(claims, per_set), robustness_info(sets, ROBUSTNESS_DT_S)
 
 
 def _serve(results, robot) -> None:  # pragma: no cover - interactive

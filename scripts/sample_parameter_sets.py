@@ -1,0 +1,41 @@
+#!/usr/bin/env python3
+"""Draw the admissible parameter sets at the paper's stated values (the B/C presets and the robustness sample).
+
+Deterministic (fixed seeds; see ``heubr_gait.parameter_sets``). Writes
+``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
+``--check`` compares a fresh draw with the committed file instead (exit 1 on a
+difference). About 2 minutes on one core.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from heubr_gait.cli.common import Progress
+from heubr_gait.outputs import write_atomic
+from heubr_gait.parameter_sets import DEFAULT_PATH, draw_parameter_sets, dumps
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--out", type=Path, default=DEFAULT_PATH, help=f"output JSON (default {DEFAULT_PATH.name})")
+    parser.add_argument("--check", action="store_true", help="compare with the committed file, write nothing")
+    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    text = dumps(draw_parameter_sets(progress=Progress(args.quiet)))
+    if args.check:
+        same = args.out.read_text() == text
+        print("same as the committed file" if same else f"differs from {args.out}", file=sys.stderr)
+        return 0 if same else 1
+    print(write_atomic(args.out, text))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
