@@ -33,14 +33,17 @@ Definitions (``docs/comparison.md``):
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from heubr_gait.comparison import JOINT_SLICE, CaseResult
+from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.params import JOINT_NAMES
 
 WINDOWS: tuple[str, str] = ("double_support", "cycle")
@@ -309,3 +312,68 @@ def headline_count(claims: Sequence[Claim], window: str = "double_support") -> t
     """(how many hold, how many there are) among the claims of ``window``."""
     mine = [c for c in claims if c.window == window]
     return sum(c.holds is True for c in mine), len(mine)
+
+
+class EnvelopeFileError(HeubrGaitError):
+    """An envelope result (``envelope.json``) cannot be read or lacks the fields the claims need."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"envelope file {path!r}: {reason}; give the envelope.json that scripts/envelope.py wrote")
+
+
+def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
+    """Per gait ``{"max_D_at_Tc2_m", "max_speed_mps"}`` from an ``envelope.json``.
+
+    Raises:
+        EnvelopeFileError: missing, not JSON, or without ``gaits.A/B/C`` and those two numbers.
+    """
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text())
+    except FileNotFoundError as e:
+        raise EnvelopeFileError(str(p), "file not found") from e
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise EnvelopeFileError(str(p), f"cannot be read as JSON ({e})") from e
+    gaits = data.get("gaits") if isinstance(data, dict) else None
+    if not isinstance(gaits, dict):
+        raise EnvelopeFileError(str(p), "no 'gaits' table")
+    out: dict[str, dict[str, float | None]] = {}
+    for g in ("A", "B", "C"):
+        entry = gaits.get(g)
+        if not isinstance(entry, dict):
+            raise EnvelopeFileError(str(p), f"no gait {g!r} under 'gaits'")
+        values: dict[str, float | None] = {}
+        for key in ("max_D_at_Tc2_m", "max_speed_mps"):
+            v = entry.get(key)
+            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
+                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {v!r} is not a finite number or null")
+            values[key] = None if v is None else float(v)
+        out[g] = values
+    return out
+
+
+def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str) -> list[Claim]:
+    """"Larger walking step and quicker walking speed" (C against A and B) from an envelope result.
+
+    Step: the longest feasible step at the paper's ``Tc = 2 s``; speed: the
+    highest feasible speed; both under one set of joint limits for every gait
+    (``docs/envelope.md``). A gait with no feasible point gives no claim.
+    """
+    claims = []
+    for other in ("A", "B"):
+        for quantity, key, unit, text in (
+            ("step", "max_D_at_Tc2_m", "m", "gait C realises a larger walking step than gait {o} (Tc = 2 s)"),
+            ("speed", "max_speed_mps", "m/s", "gait C realises a quicker walking speed than gait {o}"),
+        ):
+            s, r = gaits["C"][key], gaits[other][key]
+            if s is None or r is None:
+                continue
+            rel = _rel(s, r)
+            evidence = f"envelope ({source}): C {s:.3g} {unit} vs {other} {r:.3g} {unit} ({100 * rel:+.1f} %)"
+            claims.append(
+                Claim(text.format(o=other), bool(rel > 0), evidence, "gait C", f"gait {other}", "all", quantity,
+                      "larger", "cycle", float(rel))  # fmt: skip
+            )
+    return claims

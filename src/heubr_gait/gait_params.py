@@ -41,6 +41,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.params import HEUBR1
@@ -83,16 +84,16 @@ class GaitParameters:
     mu: float = 1.0
     alpha: float = HEUBR1.alpha
     Th: float | None = None
-    x_h1: float = 0.0
-    x_h3: float = 0.13
-    varphi1: float = -0.85
-    psi1: float = 1.07
-    phi1: float = 0.35
-    gamma: float = -2.29
+    x_h1: float = 0.0791
+    x_h3: float = 0.0264
+    varphi1: float = -0.4635
+    psi1: float = 1.0057
+    phi1: float = 0.0763
+    gamma: float = -2.6173
     clearance: float = 0.04
     dt: float = 1e-3
     foot_flat_fraction: float = 1.0
-    heel_off_fraction: float = 0.7
+    heel_off_fraction: float = 0.6238
     max_leg_extension: float = 0.999
     event_order: str = "paper"
 
@@ -228,11 +229,11 @@ def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> Gai
 
 
 # --- the paper's cases (section IV) ---
-_PAPER_COMMON = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
+_PAPER_COMMON: dict[str, Any] = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
 _A_D03 = GaitParameters(D=0.3, H=1.0, x_h1=0.0, x_h3=0.0, **_PAPER_COMMON)
 _A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
-# B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest is ours
-# (docs/gaits.md explains the choice) and is shared by B and C.
+# B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest (the class defaults above) is the best
+# set of the seeded search in heubr_gait.parameter_sets, rounded to 4 decimals, shared by B and C (docs/gaits.md).
 _BC_D05 = GaitParameters(**_PAPER_COMMON)
 
 PRESETS: dict[str, tuple[str, GaitParameters]] = {

@@ -174,6 +174,12 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
             out.append(f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {c['evidence']} |")
         held = sum(c["holds"] is True for c in claims)
         out.append(f"\n{held} of {len(claims)} comparisons hold {title}.\n")
+    if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
+        out.append(
+            "The paper's last claim, a *larger walking step and quicker walking speed* under the same joint limits, "
+            "is a question for the envelope: run `scripts/envelope.py --out DIR` and pass "
+            "`--envelope DIR/envelope.json` to add it here (method and last results: docs/envelope.md).\n"
+        )
     return out
 
 

@@ -71,7 +71,7 @@ from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.gait_params import GaitParameters
 from heubr_gait.limits import LimitCheck, Limits, check_case_result, load_limits
 
-PAPER_STATED_BC: dict[str, float] = {"D": 0.5, "H": 0.95, "Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
+PAPER_STATED_BC: dict[str, Any] = {"D": 0.5, "H": 0.95, "Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
 """What section IV states for gaits B and C."""
 BC_FIELDS: tuple[str, ...] = ("x_h1", "x_h3", "varphi1", "psi1", "phi1", "gamma", "heel_off_fraction")
 """The fields a B/C parameter set gives (the rest: :data:`PAPER_STATED_BC` and the defaults)."""
@@ -108,7 +108,7 @@ class BCSearch:
     n_sets: int = 32
 
 
-def bc_parameters(u: Sequence[float], search: BCSearch) -> GaitParameters:
+def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitParameters:
     """The shared B/C parameters at unit-box point ``u`` (7 numbers in [0, 1])."""
     a = PAPER_STATED_BC["alpha"]
     half = 0.5 * PAPER_STATED_BC["D"] * (1 - 1e-9)

@@ -78,6 +78,13 @@ def build_parser() -> argparse.ArgumentParser:
         "never the default, so the default works on a headless machine",
     )
     parser.add_argument(
+        "--envelope",
+        type=Path,
+        metavar="FILE",
+        help="an envelope.json written by scripts/envelope.py: adds the paper's 'larger walking step and quicker "
+        "walking speed' claims (C against A and B) to the report",
+    )
+    parser.add_argument(
         "--no-robustness",
         action="store_true",
         help="skip the robustness of the claims over the committed admissible parameter sets (measured only for "
@@ -101,6 +108,10 @@ def run(args: argparse.Namespace) -> int:
     for stale in ("report.json", "report.md"):
         (out / stale).unlink(missing_ok=True)
     cases = load_cases(args.cases) if args.cases else paper_cases()
+    if args.envelope is not None:  # a bad file fails before any work
+        from heubr_gait.claims import load_envelope_gaits
+
+        load_envelope_gaits(args.envelope)
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
         robot = load()
@@ -160,6 +171,10 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
     from heubr_gait.claims import attach_robustness, evaluate_claims
 
     claims = evaluate_claims({r.case.name: r for r in results})
+    if args.envelope is not None:
+        from heubr_gait.claims import envelope_claims, load_envelope_gaits
+
+        claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
     if args.cases or args.no_robustness:
         return claims, None
     from heubr_gait.parameter_sets import load_parameter_sets
