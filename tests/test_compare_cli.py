@@ -120,16 +120,19 @@ def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert main(["--out", str(tmp_path), "--quiet", "--no-animation", "--no-figures", "--dt", "0.004"]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert [c["name"] for c in report["cases"]] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
-    assert len(report["claims"]) == 13
+    # 18 comparisons (4 stability, 5 + 5 peaks, 4 B vs C), each over double support and the whole cycle
+    assert len(report["claims"]) == 36
+    assert [c["window"] for c in report["claims"]] == ["double_support"] * 18 + ["cycle"] * 18
     for claim in report["claims"]:
-        assert isinstance(claim["holds"], bool) and any(ch.isdigit() for ch in claim["evidence"])
+        assert claim["holds"] in (True, False, "ambiguous") and any(ch.isdigit() for ch in claim["evidence"])
     assert all(c["stable"] for c in report["cases"])
 
 
 def test_help_explains_every_option():
     result = run_script("--help")
     assert result.returncode == 0
-    for option in ("--out", "--cases", "--dt", "--friction", "--serve", "--quiet", "--no-animation", "Exit status"):
+    for option in ("--out", "--cases", "--dt", "--friction", "--serve", "--quiet", "--no-animation", "--envelope",
+                   "--no-robustness", "Exit status"):  # fmt: skip
         assert option in result.stdout
 
 

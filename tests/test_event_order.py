@@ -64,3 +64,14 @@ def test_a_legacy_case_is_flagged_in_the_report(tmp_path: Path) -> None:
     case = json.loads((out / "report.json").read_text())["cases"][0]
     assert case["event_order"] == "legacy" and case["paper_event_order"] is False
     assert "legacy (not the paper's)" in (out / "report.md").read_text()
+
+
+def test_gait_c_in_the_papers_order_has_the_front_foot_flat_exactly_at_th() -> None:
+    from heubr_gait.planning import plan_cycle
+
+    early = PRESETS["C_D0.5"][1].replace(foot_flat_fraction=0.8, heel_off_fraction=0.5)
+    with pytest.raises(InvalidParameter) as info:
+        plan_cycle("C", early)
+    assert info.value.field == "foot_flat_fraction" and "Table I" in info.value.bound
+    # gait B may have its front foot flat before Th (Table I only asks it flat at Th)
+    assert plan_cycle("B", early, dt=0.01).n_samples == 200

@@ -332,8 +332,9 @@ def gait_cases(draw: st.DrawFn) -> tuple[str, GaitParameters]:
     beta = draw(st.floats(0.15, 0.85))
     psi1 = draw(st.floats(0.2, math.pi / 2 - a - 1e-3))
     phi1 = draw(st.floats(-a + 1e-3, psi1 - 1e-3))
-    ff = draw(st.floats(0.1, 1.0))
     order = draw(st.sampled_from(["paper", "legacy"]))
+    # gait C in the paper's order has the front foot flat at Th (Table I); B and the legacy order may be earlier
+    ff = 1.0 if (gait == "C" and order == "paper") else draw(st.floats(0.1, 1.0))
     kw = dict(
         D=D,
         H=H,

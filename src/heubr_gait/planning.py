@@ -261,6 +261,14 @@ class _CyclePlan:
         self.gait = check_gait(gait)
         if abs(params.alpha - robot.alpha) > 1e-12:
             raise InvalidParameter("alpha", params.alpha, f"must equal the robot's alpha = {robot.alpha} rad")
+        if gait == "C" and params.is_paper_order and params.foot_flat_fraction != 1.0:
+            raise InvalidParameter(
+                "foot_flat_fraction",
+                params.foot_flat_fraction,
+                "gait C in the paper's event order needs 1: Table I has C's toe still flat at Th and the text "
+                "moves the rear pivot to the tip when the front foot is flat, so the front foot is flat at Th; "
+                "set event_order = 'legacy' for another value",
+            )
         self.p, self.robot = params, robot
         p, r = params, robot
         c, h, l8 = r.half_sole, r.ankle_height, r.l_toe
