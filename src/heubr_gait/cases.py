@@ -8,16 +8,23 @@ defaults of that gait (:func:`heubr_gait.gait_params.gait_parameters`)::
     gait = "C"
     D = 0.6
     Tc = 1.8
+
+Case files are untrusted input (:mod:`heubr_gait.inputs`): a case name becomes a
+folder name and must follow :data:`heubr_gait.inputs.CASE_NAME_RULE`; every field
+is honoured exactly or refused (unknown fields, fields the gait does not use,
+values that are not finite numbers); the file's size and number of cases are bounded.
 """
 
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from pathlib import Path
 
 from heubr_gait.comparison import Case
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
 from heubr_gait.gait_params import PRESETS, check_gait, gait_parameters
+from heubr_gait.inputs import MAX_CASES, check_case_fields, check_case_name, check_unique_names, read_input_file
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -36,14 +43,22 @@ class CaseFileError(HeubrGaitError):
         super().__init__(f"case file {path!r}: {reason}")
 
 
-def paper_cases() -> list[Case]:
-    """The paper's four cases of section IV."""
-    return [Case(name, *PRESETS[name]) for name in PAPER_CASES]
+def paper_cases(defaults: Mapping[str, object] | None = None) -> list[Case]:
+    """The paper's four cases of section IV, with the fields ``defaults`` changed (for example ``{"dt": 0.002}``)."""
+    cases = []
+    for name in PAPER_CASES:
+        gait, params = PRESETS[name]
+        cases.append(Case(name, gait, params.replace(**(defaults or {}))))
+    return cases
 
 
-def _flatten_dotted(data: dict, prefix: str = "") -> dict:
-    """Undo TOML's dotted-key nesting: ``[A_D0.3]`` is read as table ``A_D0`` holding ``3``."""
-    out: dict = {}
+def _flatten_dotted(data: dict, prefix: str = "", out: dict | None = None) -> dict:
+    """Undo TOML's dotted-key nesting: ``[A_D0.3]`` is read as table ``A_D0`` holding ``3``.
+
+    Raises:
+        InvalidParameter: two tables give the same case name (``[A_D0.3]`` and ``["A_D0.3"]``).
+    """
+    out = {} if out is None else out
     for key, value in data.items():
         name = f"{prefix}.{key}" if prefix else str(key)
         if (
@@ -52,43 +67,63 @@ def _flatten_dotted(data: dict, prefix: str = "") -> dict:
             and value
             and all(isinstance(v, dict) for v in value.values())
         ):
-            out.update(_flatten_dotted(value, name))
+            if len(name) > 64:  # longer than any valid name: stop descending (and refuse it below)
+                out[name] = value
+                continue
+            _flatten_dotted(value, name, out)
+        elif name in out:
+            raise InvalidParameter("case name", name, "given twice", fix="rename one of the two cases")
         else:
             out[name] = value
     return out
 
 
-def load_cases(path: str | Path) -> list[Case]:
+def load_cases(
+    path: str | Path, defaults: Mapping[str, object] | None = None, refused: Mapping[str, str] | None = None
+) -> list[Case]:
     """Read a TOML case file.
 
+    Args:
+        path: the file (at most :data:`heubr_gait.inputs.MAX_INPUT_FILE_BYTES` bytes, a regular file).
+        defaults: fields every case takes unless it gives its own (for example the command line's ``dt``).
+        refused: fields a case may not give, name -> why (see :func:`heubr_gait.inputs.check_case_fields`).
+
+    Every field of a case is honoured exactly or refused: unknown fields, fields the
+    gait does not use, values that are not finite numbers are refused.
+
     Raises:
-        CaseFileError: the file is missing, not TOML, or has no case tables.
-        InvalidParameter: a case has an unknown gait or field or a value out of bounds
+        CaseFileError: the file is missing, not a regular file, too large, not TOML, or has no case tables.
+        InvalidParameter: a case has an unsafe or duplicate name, an unknown gait or field or a
+            value out of bounds, or the file has more than :data:`heubr_gait.inputs.MAX_CASES` cases
             (the message names the case).
     """
     p = Path(path)
+    text = read_input_file(p, CaseFileError)
     try:
-        data = tomllib.loads(p.read_text())
-    except FileNotFoundError as e:
-        raise CaseFileError(str(p), "file not found") from e
-    except (OSError, UnicodeDecodeError) as e:
-        raise CaseFileError(str(p), f"cannot be read ({e})") from e
+        tables = _flatten_dotted(tomllib.loads(text))
     except tomllib.TOMLDecodeError as e:
         raise CaseFileError(str(p), f"not valid TOML ({e})") from e
+    except RecursionError as e:
+        raise CaseFileError(str(p), "tables nested too deeply") from e
+    if len(tables) > MAX_CASES:
+        raise TooMuchWork("cases", len(tables), f"at most {MAX_CASES} cases per file", fix="split the file")
     cases = []
-    for name, table in _flatten_dotted(data).items():
+    for name, table in tables.items():
+        check_case_name(name)
         if not isinstance(table, dict):
-            raise CaseFileError(str(p), f"top-level key {name!r} must be a table [name] of a case")
+            raise CaseFileError(str(p), f"top-level key {shown(name)} must be a table [name] of a case")
         fields = dict(table)
         if "gait" not in fields:
             raise InvalidParameter("gait", None, "every case needs gait = 'A', 'B' or 'C'", where=f"case {name}")
         gait = fields.pop("gait")
         try:
             check_gait(gait)
-            params = gait_parameters(str(gait), fields)
+            check_case_fields(str(gait), fields, refused)
+            params = gait_parameters(str(gait), {**(defaults or {}), **fields})
         except InvalidParameter as e:
-            raise InvalidParameter(e.field, e.value, e.bound, where=f"case {name}") from e
+            raise e.at(f"case {name}") from e
         cases.append(Case(name, str(gait), params))
+    check_unique_names(c.name for c in cases)
     if not cases:
         raise CaseFileError(str(p), "no cases: add a table such as [my_case] with gait = 'C'")
     return cases

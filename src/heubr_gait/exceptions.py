@@ -1,6 +1,21 @@
-"""The project's exceptions: one base class, each error names the bad value, the bound and the fix."""
+"""The project's exceptions: one base class, each error names the bad value, the bound and the fix.
+
+Two families matter to the command-line tools (``heubr_gait.cli.common.exit_code``):
+
+- :class:`PlanningFailure` and its subclasses: a valid case that cannot be
+  walked (exit 3);
+- every other :class:`HeubrGaitError`: bad input (exit 2).
+"""
 
 from __future__ import annotations
+
+_SHOWN_CHARS = 80
+
+
+def shown(value: object, limit: int = _SHOWN_CHARS) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a hostile input may be megabytes long)."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 class HeubrGaitError(Exception):
@@ -23,18 +38,41 @@ class InvalidParameter(HeubrGaitError):
         field: the parameter's name.
         value: the value given.
         bound: a text stating the admissible range.
+        where: what the parameter belongs to (for example ``"case x"``), or ``""``.
+        fix: how to get a valid value, or ``""``.
     """
 
-    def __init__(self, field: str, value: object, bound: str, where: str = "") -> None:
+    def __init__(self, field: str, value: object, bound: str, where: str = "", fix: str = "") -> None:
         self.field = field
         self.value = value
         self.bound = bound
         self.where = where
+        self.fix = fix
         prefix = f"{where}: " if where else ""
-        super().__init__(f"{prefix}{field} = {value!r} is out of bounds: {bound}")
+        suffix = f"; {fix}" if fix else ""
+        name = field if len(field) <= _SHOWN_CHARS else shown(field)
+        super().__init__(f"{prefix}{name} = {shown(value)} is out of bounds: {bound}{suffix}")
+
+    def at(self, where: str) -> InvalidParameter:
+        """The same error, located at ``where`` unless it already names a place."""
+        return InvalidParameter(self.field, self.value, self.bound, where=self.where or where, fix=self.fix)
 
 
-class UnreachableStance(HeubrGaitError):
+class TooMuchWork(InvalidParameter):
+    """An input would make a run exceed a documented resource bound (samples, steps, evaluations).
+
+    Raised before anything is allocated; the message names the value, the bound and the fix.
+    """
+
+    def at(self, where: str) -> TooMuchWork:
+        return TooMuchWork(self.field, self.value, self.bound, where=self.where or where, fix=self.fix)
+
+
+class PlanningFailure(HeubrGaitError):
+    """Base class of the planning failures: the case is valid but cannot be walked (exit 3)."""
+
+
+class UnreachableStance(PlanningFailure):
     """A planned stance asks a leg for more length than it has."""
 
     def __init__(self, gait: str, time_s: float, leg: str, required_m: float, available_m: float) -> None:
@@ -49,7 +87,28 @@ class UnreachableStance(HeubrGaitError):
         )
 
 
-class CaseCannotWalk(HeubrGaitError):
+class GroundPenetration(PlanningFailure):
+    """A planned foot point goes below the ground.
+
+    Attributes:
+        gait: the gait letter.
+        time_s: the first instant found [s].
+        point: the contact point's name (CONTACT_NAMES).
+        z_m: its height there [m].
+    """
+
+    def __init__(self, gait: str, time_s: float, point: str, z_m: float) -> None:
+        self.gait = gait
+        self.time_s = time_s
+        self.point = point
+        self.z_m = z_m
+        super().__init__(
+            f"gait {gait}: at t = {time_s:.4f} s the {point} is at z = {z_m:.3e} m, below the ground; "
+            "raise clearance, or make the rear foot leave the ground less steeply (phi1, gamma)"
+        )
+
+
+class CaseCannotWalk(PlanningFailure):
     """A gait case cannot be walked (for example the leg cannot reach); the message names the case."""
 
     def __init__(self, case: str, reason: str) -> None:
@@ -60,3 +119,16 @@ class CaseCannotWalk(HeubrGaitError):
 
 class InvalidConfiguration(HeubrGaitError):
     """An array given to a model function has the wrong shape or is not finite."""
+
+
+class OutputError(HeubrGaitError):
+    """An output folder cannot be used (not a folder, not writable, holds a folder where a file goes)."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"--out {path!r}: {reason}")
+
+
+class OutputFolderInUse(OutputError):
+    """Another run holds the lock of the output folder."""

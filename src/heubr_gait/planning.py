@@ -38,35 +38,15 @@ from scipy.interpolate import CubicSpline, PPoly
 
 from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contacts_at, event_times, phase_at, support_interval
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
+from heubr_gait.inputs import check_samples_per_cycle
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _DESCENT_MARGIN = 1.25  # mid-swing heel height: at least 1.25 times the least that keeps the descent >= 0
-
-
-class GroundPenetration(HeubrGaitError):
-    """A planned foot point goes below the ground.
-
-    Attributes:
-        gait: the gait letter.
-        time_s: the first instant found [s].
-        point: the contact point's name (CONTACT_NAMES).
-        z_m: its height there [m].
-    """
-
-    def __init__(self, gait: str, time_s: float, point: str, z_m: float) -> None:
-        self.gait = gait
-        self.time_s = time_s
-        self.point = point
-        self.z_m = z_m
-        super().__init__(
-            f"gait {gait}: at t = {time_s:.4f} s the {point} is at z = {z_m:.3e} m, below the ground; "
-            "raise clearance, or make the rear foot leave the ground less steeply (phi1, gamma)"
-        )
 
 
 @dataclass(frozen=True)
@@ -426,7 +406,8 @@ def plan_cycle(
         robot: the robot's geometry.
 
     Raises:
-        InvalidParameter: unknown gait, bad ``dt``, or ``params.alpha`` differs from the robot's.
+        InvalidParameter: unknown gait, bad ``dt``, or ``params.alpha`` differs from the robot's;
+            ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds ``heubr_gait.inputs.MAX_SAMPLES_PER_CYCLE``.
         UnreachableStance: a leg would have to be longer than ``max_leg_extension`` of its length.
         GroundPenetration: a foot point would go below the ground.
     """
@@ -434,6 +415,7 @@ def plan_cycle(
     step = params.dt if dt is None else dt
     if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step < params.Tc:
         raise InvalidParameter("dt", step, f"0 < dt < Tc = {params.Tc} s")
+    check_samples_per_cycle(params.Tc, float(step))  # before anything is allocated
     plan = _CyclePlan(gait, params, robot)
     t = _sample_times(params, float(step))
     plan.check(np.concatenate([t, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)]))

@@ -1,42 +1,48 @@
-"""Pieces shared by the command-line tools: argument types, exit codes, progress lines."""
+"""Pieces shared by the command-line tools: the parser, exit codes, error mapping, progress lines.
+
+What comes from outside is validated in :mod:`heubr_gait.inputs` (numbers, case
+files, bounds); outputs go through :mod:`heubr_gait.files` (atomic writes, the
+output folder's lock).
+"""
 
 from __future__ import annotations
 
 import argparse
-import math
-import shutil
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import NoReturn
+
+from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
+from heubr_gait.files import publish
+from heubr_gait.inputs import int_in_range, nonnegative_float, positive_float
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
 
-
-def _finite_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from e
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"{text!r} must be finite")
-    return value
-
-
-def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
-    value = _finite_float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
-    return value
+__all__ = [
+    "EXIT_BAD_INPUT",
+    "EXIT_CANNOT_WALK",
+    "EXIT_OK",
+    "OneLineParser",
+    "Progress",
+    "exit_code",
+    "fail",
+    "for_case",
+    "int_in_range",
+    "nonnegative_float",
+    "positive_float",
+    "publish_staged",
+    "run_main",
+]
 
 
-def nonnegative_float(text: str) -> float:
-    """argparse type: a finite number >= 0."""
-    value = _finite_float(text)
-    if not value >= 0:
-        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number >= 0")
-    return value
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr (exit 2), like every other bad input."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
 class Progress:
@@ -62,31 +68,40 @@ def fail(prog: str, code: int, message: str) -> int:
     return code
 
 
+def exit_code(error: HeubrGaitError) -> int:
+    """The exit status of an error: 3 for a planning failure (the case cannot be walked), else 2 (bad input)."""
+    return EXIT_CANNOT_WALK if isinstance(error, PlanningFailure) else EXIT_BAD_INPUT
+
+
+def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
+    """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status."""
+    try:
+        return run(args)
+    except HeubrGaitError as e:
+        return fail(prog, exit_code(e), str(e))
+    except OSError as e:  # a full disk, a folder made read-only during the run, ...
+        where = f"{e.filename}: " if e.filename else ""
+        return fail(prog, EXIT_BAD_INPUT, f"{where}{e.strerror or e}")
+
+
+@contextmanager
+def for_case(name: str) -> Iterator[None]:
+    """Name the case in the errors raised inside: bad parameters stay bad input, planning failures cannot walk."""
+    try:
+        yield
+    except InvalidParameter as e:
+        raise e.at(f"case {name}") from e
+    except CaseCannotWalk:
+        raise
+    except PlanningFailure as e:
+        raise CaseCannotWalk(name, str(e)) from e
+
+
 def publish_staged(stage: Path, out: Path, last: str) -> None:
     """Move every item of the staging folder ``stage`` into ``out``, replacing old ones, ``last`` at the end.
 
     Outputs are built in a staging folder so that a failed run leaves nothing
     that looks complete; the file named ``last`` (the report) appears only once
-    everything else is in place.
+    everything else is in place (:func:`heubr_gait.files.publish`).
     """
-    for item in sorted(stage.iterdir(), key=lambda p: p.name == last):
-        target = out / item.name
-        if target.is_dir():
-            shutil.rmtree(target)
-        shutil.move(str(item), str(target))
-
-
-def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:
-    """argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
-
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError as e:
-            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from e
-        if value < lower or (upper is not None and value > upper):
-            bound = f"in [{lower}, {upper}]" if upper is not None else f">= {lower}"
-            raise argparse.ArgumentTypeError(f"{text!r} must be {bound}")
-        return value
-
-    return parse
+    publish(stage, out, last)

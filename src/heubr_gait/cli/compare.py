@@ -8,7 +8,10 @@ C_D0.5) and writes into ``out/``::
 Exit status: 0 done; 2 bad command line or parameters; 3 a case cannot be
 walked. On failure nothing that looks like a complete report is left: the
 outputs are staged in a temporary folder and moved into place at the end,
-``report.json`` last.
+``report.json`` last. The output folder is locked for the run
+(:class:`heubr_gait.files.OutputFolder`): a second run into it is refused
+("in use", exit 2). Case names are checked (:mod:`heubr_gait.inputs`) and
+every case folder is a child of the output folder.
 """
 
 from __future__ import annotations
@@ -22,20 +25,23 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from heubr_gait.cli.common import (
-    EXIT_BAD_INPUT,
-    EXIT_CANNOT_WALK,
     EXIT_OK,
+    OneLineParser,
     Progress,
-    fail,
+    for_case,
     positive_float,
     publish_staged,
+    run_main,
 )
-from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.inputs import fps_arg, friction_arg
+
+PROG = "compare_gaits"
+REPORTS = ("report.json", "report.md")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="compare_gaits",
+    parser = OneLineParser(
+        prog=PROG,
         description="Reproduce section IV of the HEUBR_1 toe-joint gait paper: plan gaits A, B, C, compute "
         "joint torques and the ZMP, check the paper's comparisons, and write report, time series, figures "
         "and an offline meshcat animation.",
@@ -49,7 +55,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=Path,
         metavar="FILE",
         help="TOML file of cases: one [name] table per case with gait = 'A'|'B'|'C' and any gait "
-        "parameters (D, H, Tc, beta, mu, Th, x_h1, x_h3, varphi1, psi1, phi1, gamma, clearance, ...); "
+        "parameters (D, H, Tc, beta, mu, Th, x_h1, x_h3, varphi1, psi1, phi1, gamma, clearance, dt, ...); "
+        "names: letters, digits, _ . - (not starting with . or -), at most 64; a case's own dt is honoured; "
         "default: the paper's four cases",
     )
     parser.add_argument(
@@ -57,17 +64,18 @@ def build_parser() -> argparse.ArgumentParser:
         type=positive_float,
         default=1e-3,
         metavar="S",
-        help="sampling step of the time series [s] (default 0.001)",
+        help="sampling step of the time series [s] of every case that gives no dt (default 0.001); at most "
+        "100000 samples per cycle and 400000 per run",
     )
     parser.add_argument(
         "--friction",
-        type=positive_float,
+        type=friction_arg,
         default=0.8,
         metavar="MU",
-        help="Coulomb friction coefficient of the ground for the force split (default 0.8)",
+        help="Coulomb friction coefficient of the ground for the force split, in (0, 10] (default 0.8)",
     )
     parser.add_argument(
-        "--fps", type=positive_float, default=30.0, help="frames per second of the animation (default 30)"
+        "--fps", type=fps_arg, default=30.0, help="frames per second of the animation, 1 to 240 (default 30)"
     )
     parser.add_argument("--no-animation", action="store_true", help="skip animation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
@@ -84,35 +92,54 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
     from heubr_gait.cases import load_cases, paper_cases
+    from heubr_gait.files import OutputFolder
+    from heubr_gait.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
+
+    out: Path = args.out
+    # The lock is held for the whole run; a report from an earlier run would look
+    # complete after this run fails, so it is removed first (even if the input is bad).
+    with OutputFolder(out, REPORTS):
+        # Every input is validated, and the work bounded, before anything is computed.
+        defaults = {"dt": args.dt}
+        cases = load_cases(args.cases, defaults=defaults) if args.cases else paper_cases(defaults)
+        total = 0
+        for case in cases:
+            case_folder(out, case.name)
+            with for_case(case.name):
+                total += check_samples_per_cycle(case.params.Tc, case.params.dt)
+        check_total(
+            "samples",
+            total,
+            MAX_SAMPLES_PER_RUN,
+            "the samples of all cases of one run",
+            "use a coarser --dt or fewer cases",
+        )
+        return _compute(args, cases, out)
+
+
+def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
     from heubr_gait.comparison import run_case
+    from heubr_gait.files import write_atomic
+    from heubr_gait.inputs import case_folder
     from heubr_gait.model import load
-    from heubr_gait.outputs import timeseries_text, write_atomic, write_report
+    from heubr_gait.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    # A report from an earlier run would look complete after this run fails: remove it first.
-    for stale in ("report.json", "report.md"):
-        (out / stale).unlink(missing_ok=True)
-    cases = load_cases(args.cases) if args.cases else paper_cases()
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
         robot = load()
         results = []
         for case in cases:
-            progress(f"{case.name}: planning gait {case.gait} and inverse dynamics")
-            try:
-                result = run_case(case, dt=args.dt, friction=args.friction, robot=robot)
-            except InvalidParameter as e:
-                raise InvalidParameter(e.field, e.value, e.bound, where=e.where or f"case {case.name}") from e
-            except UnreachableStance as e:
-                raise CaseCannotWalk(case.name, str(e)) from e
+            progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")
+            with for_case(case.name):
+                # Sampled at the case's own dt, which is what report.json states for it.
+                result = run_case(case, dt=case.params.dt, friction=args.friction, robot=robot)
             dyn = result.dynamics
             progress(
                 f"{case.name}: {'stable' if dyn.stable else 'UNSTABLE'}, min ZMP margin "
                 f"{dyn.min_margin_m * 1000:.1f} mm, {dyn.n_invalid} invalid splits"
             )
-            write_atomic(stage / case.name / "timeseries.csv", timeseries_text(result))
+            write_atomic(case_folder(stage, case.name) / "timeseries.csv", timeseries_text(result))
             results.append(result)
         figure_paths: list[str] = []
         if not args.no_figures:
@@ -167,12 +194,7 @@ def _serve(results, robot) -> None:  # pragma: no cover - interactive
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        return run(args)
-    except CaseCannotWalk as e:
-        return fail("compare_gaits", EXIT_CANNOT_WALK, str(e))
-    except HeubrGaitError as e:
-        return fail("compare_gaits", EXIT_BAD_INPUT, str(e))
+    return run_main(PROG, run, args)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,277 @@
+"""The one place that validates what comes from outside: case names and fields, input files, numbers, bounds.
+
+Every check raises one of our exceptions (exit 2 in the command-line tools)
+whose message names the value, the bound and the fix. The resource bounds are
+checked before any work starts; they are documented in the README (options):
+
+======================================  ===========  ==============================================
+bound                                   value        what it limits
+======================================  ===========  ==============================================
+:data:`MAX_SAMPLES_PER_CYCLE`           100 000      ``Tc / dt`` of one planned cycle (any caller)
+:data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
+:data:`MAX_CASES`                       100          cases in one case file
+:data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
+:data:`MAX_SIM_STEPS_PER_CASE`          500 000      MuJoCo steps ``cycles * Tc / sim_step``
+:data:`MAX_REPLAY_STEPS_PER_CASE`       100 000      replay RK4 steps ``Tc / replay_step``
+:data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
+:data:`MAX_GRID_VALUES`                 200          values of one ``--D`` or ``--Tc`` list or range
+:data:`MAX_JOBS`                        64           ``--jobs``
+======================================  ===========  ==============================================
+
+Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names)
+and always resolved inside the output folder (:func:`case_folder`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import re
+import stat
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
+
+MAX_SAMPLES_PER_CYCLE = 100_000
+"""Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
+MAX_SAMPLES_PER_RUN = 400_000
+"""Most samples over every case of one ``compare_gaits`` run (about 750 MB of CSV)."""
+MAX_CASES = 100
+"""Most cases in one case file."""
+MAX_INPUT_FILE_BYTES = 1_000_000
+"""Largest case file or limit file [bytes]."""
+MAX_SIM_STEPS_PER_CASE = 500_000
+"""Most MuJoCo steps of one case, ``cycles * Tc / sim_step``."""
+MAX_REPLAY_STEPS_PER_CASE = 100_000
+"""Most RK4 steps of one strict replay, ``Tc / replay_step``."""
+MAX_ENVELOPE_POINTS = 1_000
+"""Most (gait, D, Tc) points of one envelope sweep (each costs up to a few hundred cycle evaluations)."""
+MAX_GRID_VALUES = 200
+"""Most values of one ``--D`` or ``--Tc`` of the envelope."""
+MAX_JOBS = 64
+"""Most local worker processes of the envelope."""
+FRICTION_RANGE = (0.0, 10.0)
+"""Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
+FPS_RANGE = (1.0, 240.0)
+"""Admissible frames per second of an animation."""
+MIN_STEP_S = 1e-5
+"""Least simulation or replay step [s]."""
+CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
+    "D": (0.0, 5.0, "m"),
+    "H": (0.0, 5.0, "m"),
+    "Tc": (0.0, 100.0, "s"),
+    "clearance": (0.0, 1.0, "m"),
+}
+"""Case-file fields with a physical upper bound (exclusive lower, inclusive upper, unit)."""
+
+CASE_NAME_RULE = "1 to 64 of letters, digits, '_', '.', '-', not starting with '.' or '-'"
+_CASE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", re.ASCII)
+RESERVED_NAMES = frozenset(
+    {"figures", "report.json", "report.md", "animation.html", "simulation.json", "simulation.md", "simulation.html"}
+)
+"""Output names a case may not take (compared case-insensitively)."""
+
+UNUSED_FIELDS: dict[str, tuple[str, ...]] = {
+    "A": ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction"),
+    "B": ("gamma",),
+    "C": (),
+}
+"""Fields a gait's plan does not depend on: a case file that sets one is refused (it would be ignored)."""
+
+
+# ---------------------------------------------------------------- case names and fields
+def check_case_name(name: object) -> str:
+    """Return ``name`` if it is a safe case name (:data:`CASE_NAME_RULE`), else raise :class:`InvalidParameter`."""
+    fix = "rename the case"
+    if not isinstance(name, str) or not _CASE_NAME.fullmatch(name):
+        raise InvalidParameter("case name", name, CASE_NAME_RULE, fix=fix)
+    if name.lower() in RESERVED_NAMES:
+        raise InvalidParameter("case name", name, f"must not be an output name {sorted(RESERVED_NAMES)}", fix=fix)
+    return name
+
+
+def case_folder(out: Path, name: str) -> Path:
+    """The folder of case ``name`` inside ``out``; raises :class:`InvalidParameter` unless it is a child of ``out``."""
+    folder = out / check_case_name(name)
+    if folder.parent.resolve() != out.resolve() or folder.name != name:
+        raise InvalidParameter("case name", name, f"must name a folder inside {str(out)!r}", fix="rename the case")
+    return folder
+
+
+def check_unique_names(names: Iterable[str]) -> None:
+    """Refuse two cases whose names differ only in letter case (or not at all): their folders would collide."""
+    seen: dict[str, str] = {}
+    for name in names:
+        key = name.lower()
+        if key in seen:
+            raise InvalidParameter(
+                "case name",
+                name,
+                f"must differ from {seen[key]!r} (names are folders; letter case does not count)",
+                fix="rename one of the two cases",
+            )
+        seen[key] = name
+
+
+def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[str, str] | None = None) -> None:
+    """Refuse case-file fields that would not be honoured exactly, before the parameters are built.
+
+    Args:
+        gait: the case's gait letter (already checked).
+        fields: the case's fields other than ``gait``.
+        refused: field name -> why this tool refuses it (for example ``dt`` in a simulation).
+
+    Raises:
+        InvalidParameter: a field the tool refuses, a field the gait does not use, a value that is
+            not a finite real number, or one beyond :data:`CASE_FIELD_RANGES`.
+    """
+    for name, value in fields.items():
+        if refused and name in refused:
+            raise InvalidParameter(name, value, refused[name], fix=f"remove {name} from the case")
+        if name in UNUSED_FIELDS.get(gait, ()):
+            raise InvalidParameter(
+                name, value, f"gait {gait} does not use {name} (it would be ignored)", fix=f"remove {name}"
+            )
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InvalidParameter(name, value, "must be a real number")
+        try:
+            x = float(value)
+        except OverflowError as e:
+            raise InvalidParameter(name, value, "must be a finite real number") from e
+        if not math.isfinite(x):
+            raise InvalidParameter(name, value, "must be finite")
+        if name in CASE_FIELD_RANGES:
+            lo, hi, unit = CASE_FIELD_RANGES[name]
+            if not lo < x <= hi:
+                raise InvalidParameter(name, value, f"{lo:g} < {name} <= {hi:g} {unit}")
+
+
+# ---------------------------------------------------------------- resource bounds
+def check_samples_per_cycle(Tc: float, dt: float, field: str = "dt", where: str = "") -> int:
+    """The number of samples of a cycle ``Tc / dt``; raises :class:`TooMuchWork` beyond :data:`MAX_SAMPLES_PER_CYCLE`.
+
+    Computed without allocating anything (``dt`` may be 1e-300).
+    """
+    n = Tc / dt
+    if not n <= MAX_SAMPLES_PER_CYCLE:
+        raise TooMuchWork(
+            field,
+            dt,
+            f"Tc / {field} = {Tc:g} / {dt:g} = {n:.3g} samples per cycle > {MAX_SAMPLES_PER_CYCLE}",
+            where=where,
+            fix=f"use {field} >= {Tc / MAX_SAMPLES_PER_CYCLE:.3g} s",
+        )
+    return math.ceil(n - 1e-9)
+
+
+def check_total(field: str, total: float, bound: int, what: str, fix: str) -> None:
+    """Raise :class:`TooMuchWork` if ``total`` exceeds ``bound`` (``what`` says what is counted)."""
+    if not total <= bound:
+        raise TooMuchWork(field, total, f"{what} must be <= {bound}", fix=fix)
+
+
+# ---------------------------------------------------------------- input files
+def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError]) -> str:
+    """The text of a case or limit file, refusing anything but a readable regular UTF-8 file of bounded size.
+
+    ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
+    A device (``/dev/zero``), a FIFO or a folder is refused before it is read.
+    """
+    p = Path(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+    except FileNotFoundError as e:
+        raise error(str(p), "file not found") from e
+    except OSError as e:
+        raise error(str(p), f"cannot be read ({e.strerror or e})") from e
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise error(str(p), "is not a regular file; name a .toml or .json file")
+        if info.st_size > MAX_INPUT_FILE_BYTES:
+            raise error(str(p), f"is {info.st_size} bytes, more than the bound {MAX_INPUT_FILE_BYTES}; split it")
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            raw = f.read(MAX_INPUT_FILE_BYTES + 1)
+    except OSError as e:
+        raise error(str(p), f"cannot be read ({e.strerror or e})") from e
+    finally:
+        os.close(fd)
+    if len(raw) > MAX_INPUT_FILE_BYTES:
+        raise error(str(p), f"is more than the bound {MAX_INPUT_FILE_BYTES} bytes; split it")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise error(str(p), f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
+
+
+def check_cache_dir(path: Path) -> Path:
+    """``path`` if it is a folder or does not exist yet; raises :class:`InvalidParameter` if it is anything else."""
+    if path.exists() and not path.is_dir():
+        raise InvalidParameter("--cache-dir", str(path), "must be a folder", fix="name a folder or drop --cache-dir")
+    return path
+
+
+# ---------------------------------------------------------------- command-line numbers (argparse types)
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"{shown(text)} is not a number") from e
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"{shown(text)} must be finite")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    value = _finite_float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number > 0")
+    return value
+
+
+def nonnegative_float(text: str) -> float:
+    """argparse type: a finite number >= 0."""
+    value = _finite_float(text)
+    if not value >= 0:
+        raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number >= 0")
+    return value
+
+
+def float_in_range(lower: float, upper: float, unit: str = "", lower_open: bool = False) -> Callable[[str], float]:
+    """argparse type factory: a finite number in ``[lower, upper]`` (``(lower, upper]`` if ``lower_open``)."""
+    text_unit = f" {unit}" if unit else ""
+    bound = f"{'(' if lower_open else '['}{lower:g}, {upper:g}]{text_unit}"
+
+    def parse(text: str) -> float:
+        value = _finite_float(text)
+        low_ok = value > lower if lower_open else value >= lower
+        if not (low_ok and value <= upper):
+            raise argparse.ArgumentTypeError(f"{shown(text)} must be in {bound}")
+        return value
+
+    return parse
+
+
+def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:
+    """argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text) if len(text) <= 20 else None
+        except ValueError as e:
+            raise argparse.ArgumentTypeError(f"{shown(text)} is not an integer") from e
+        if value is None or value < lower or (upper is not None and value > upper):
+            bound = f"in [{lower}, {upper}]" if upper is not None else f">= {lower}"
+            raise argparse.ArgumentTypeError(f"{shown(text)} must be an integer {bound}")
+        return value
+
+    return parse
+
+
+friction_arg = float_in_range(*FRICTION_RANGE, lower_open=True)
+"""argparse type of ``--friction``: ``0 < mu <= 10``."""
+fps_arg = float_in_range(*FPS_RANGE, unit="frames/s")
+"""argparse type of ``--fps``: 1 to 240 frames per second."""
