@@ -24,7 +24,6 @@ import logging
 import math
 import os
 import re
-import tempfile
 import time
 import warnings
 from collections.abc import Iterator, Sequence
@@ -35,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter
+from heubr_gait.files import write_atomic
 
 logger = logging.getLogger(__name__)
 
@@ -374,21 +374,6 @@ def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_cen
     return anim
 
 
-def _write_atomically(path: Path, text: str) -> None:
-    fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp_name, 0o644)
-        os.replace(tmp_name, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp_name)
-        raise
-
-
 def build_animation_html(
     tracks: Sequence[AnimationTrack],
     fps: float = 30.0,
@@ -490,6 +475,6 @@ def write_animation_html(
         raise InvalidParameter("path", str(out), f"its directory {str(out.parent)!r} must exist")
     start = time.perf_counter()
     html = build_animation_html(tracks, fps=fps, robot=robot, loop=loop, pause_s=pause_s)
-    _write_atomically(out, html)
+    write_atomic(out, html)
     logger.debug("wrote %s (%d bytes) in %.3f s", out, len(html), time.perf_counter() - start)
     return out

@@ -105,6 +105,8 @@ def load_cases(
         raise CaseFileError(str(p), f"not valid TOML ({e})") from e
     except RecursionError as e:
         raise CaseFileError(str(p), "tables nested too deeply") from e
+    except ValueError as e:  # for example an integer of more than 4300 digits
+        raise CaseFileError(str(p), f"not valid ({shown(str(e))})") from e
     if len(tables) > MAX_CASES:
         raise TooMuchWork("cases", len(tables), f"at most {MAX_CASES} cases per file", fix="split the file")
     cases = []

@@ -684,7 +684,7 @@ def run_envelope(
     import os
     from pathlib import Path
 
-    from heubr_gait.outputs import write_atomic
+    from heubr_gait.files import write_atomic
 
     version = code_version()
     rows = grid.rows
@@ -776,7 +776,7 @@ def repair_holes(
     import os
     from pathlib import Path
 
-    from heubr_gait.outputs import write_atomic
+    from heubr_gait.files import write_atomic
 
     tasks: list[tuple[str, float, float, list[list[float]]]] = []
     for g, pts in points.items():
@@ -898,16 +898,13 @@ def write_figure(envelope: Envelope, path: Any) -> Any:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
+    from heubr_gait.files import write_figure
+
     fig = Figure(figsize=(7.5, 5.0), dpi=120)
     FigureCanvasAgg(fig)
     plot_envelope(envelope, fig.add_subplot(1, 1, 1))
     fig.tight_layout()
-    p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(f".{p.name}.tmp.png")
-    fig.savefig(tmp)
-    tmp.replace(p)
-    return p
+    return write_figure(fig, Path(path))
 
 
 def _fmt(x: float | None, unit: str, digits: int = 2) -> str:

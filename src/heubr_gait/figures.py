@@ -40,6 +40,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.files import write_figure
 from heubr_gait.params import JOINT_KINDS, JOINT_NAMES, SIDES
 
 if TYPE_CHECKING:
@@ -491,13 +492,9 @@ def write_figures(
     paths = []
     for name, make in zip(FIGURE_FILES, makers, strict=True):
         fig = make()
-        path = out / name
-        tmp = path.with_name(f".{name}.tmp")
         try:
-            fig.savefig(tmp, dpi=DPI, format="png")
-            os.replace(tmp, path)
+            path = write_figure(fig, out / name, dpi=DPI, format="png")
         finally:
             fig.clear()
-            tmp.unlink(missing_ok=True)
         paths.append(path)
     return paths

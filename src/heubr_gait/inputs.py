@@ -172,6 +172,34 @@ def check_total(field: str, total: float, bound: int, what: str, fix: str) -> No
         raise TooMuchWork(field, total, f"{what} must be <= {bound}", fix=fix)
 
 
+ENVELOPE_D_RANGE = (0.0, 5.0)
+"""Admissible step lengths of the envelope grid, ``0 < D <= 5`` [m]."""
+ENVELOPE_TC_RANGE = (0.1, 10.0)
+"""Admissible cycle times of the envelope grid, ``0.1 <= Tc <= 10`` [s]."""
+
+
+def check_envelope_grid(D: Iterable[float], Tc: Iterable[float], gaits: Iterable[str], confirm_dt: float) -> None:
+    """Refuse an envelope grid with values out of range or more than :data:`MAX_ENVELOPE_POINTS` points."""
+    D, Tc, gaits = list(D), list(Tc), list(gaits)
+    for x in D:
+        if not ENVELOPE_D_RANGE[0] < x <= ENVELOPE_D_RANGE[1]:
+            raise InvalidParameter("--D", x, f"0 < D <= {ENVELOPE_D_RANGE[1]:g} m", fix="drop it from --D")
+    for x in Tc:
+        if not ENVELOPE_TC_RANGE[0] <= x <= ENVELOPE_TC_RANGE[1]:
+            raise InvalidParameter(
+                "--Tc", x, f"{ENVELOPE_TC_RANGE[0]:g} <= Tc <= {ENVELOPE_TC_RANGE[1]:g} s", fix="drop it from --Tc"
+            )
+        check_samples_per_cycle(x, confirm_dt, field="confirm_dt")
+    n = len(D) * len(Tc) * len(gaits)
+    if n > MAX_ENVELOPE_POINTS:
+        raise TooMuchWork(
+            "grid points",
+            n,
+            f"gaits x D x Tc = {len(gaits)} x {len(D)} x {len(Tc)} = {n} > {MAX_ENVELOPE_POINTS}",
+            fix="use fewer --D or --Tc values or fewer --gaits",
+        )
+
+
 # ---------------------------------------------------------------- input files
 def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError]) -> str:
     """The text of a case or limit file, refusing anything but a readable regular UTF-8 file of bounded size.

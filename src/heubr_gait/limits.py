@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, shown
 from heubr_gait.params import JOINT_NAMES, JointLimit
 
 if sys.version_info >= (3, 11):
@@ -159,9 +159,16 @@ def limits_from_urdf(
 
 
 def _number(path: str, where: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise LimitFileError(path, f"{where} = {value!r} must be a finite number")
-    return float(value)
+    error = LimitFileError(path, f"{where} = {shown(value)} must be a finite number")
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise error
+    try:
+        x = float(value)
+    except OverflowError as e:  # an integer too large for a float
+        raise error from e
+    if not math.isfinite(x):
+        raise error
+    return x
 
 
 def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrides>") -> Limits:
@@ -211,13 +218,10 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None) -> L
     base = base or limits_from_urdf()
     if path is None:
         return base
+    from heubr_gait.inputs import read_input_file
+
     p = Path(path)
-    try:
-        text = p.read_text()
-    except FileNotFoundError as e:
-        raise LimitFileError(str(p), "file not found") from e
-    except (OSError, UnicodeDecodeError) as e:
-        raise LimitFileError(str(p), f"cannot be read ({e})") from e
+    text = read_input_file(p, LimitFileError)  # a regular UTF-8 file of bounded size
     suffix = p.suffix.lower()
     try:
         if suffix == ".toml":
@@ -230,6 +234,10 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None) -> L
         raise LimitFileError(str(p), f"not valid TOML ({e})") from e
     except json.JSONDecodeError as e:
         raise LimitFileError(str(p), f"not valid JSON ({e})") from e
+    except RecursionError as e:
+        raise LimitFileError(str(p), "nested too deeply") from e
+    except ValueError as e:  # for example an integer of more than 4300 digits
+        raise LimitFileError(str(p), f"not valid ({shown(str(e))})") from e
     if not isinstance(data, Mapping):
         raise LimitFileError(str(p), "must hold a table (TOML) or an object (JSON)")
     return apply_overrides(base, data, str(p))

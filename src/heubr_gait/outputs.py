@@ -1,7 +1,7 @@
 """The files other programs read (``design/OUTPUTS.md``): time series, report.json, report.md.
 
 Writers build the whole content in memory and write each file atomically
-(temporary file in the same directory, then ``os.replace``), so a failed run
+(:func:`heubr_gait.files.write_atomic`, re-exported here), so a failed run
 never leaves a file that looks complete.
 """
 
@@ -12,8 +12,6 @@ import dataclasses
 import io
 import json
 import math
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -21,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from heubr_gait.comparison import CaseResult, evaluate_claims
+from heubr_gait.files import write_atomic
 from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 from heubr_gait.urdf import URDF_RELATIVE_PATH
@@ -37,21 +36,6 @@ def timeseries_columns() -> list[str]:
     cols += [f"f_{c}_{ax}" for c in CONTACT_NAMES for ax in ("x", "z")]
     cols += ["zmp_x", "support_min_x", "support_max_x", "com_x", "com_z", "cop_x", "zmp_margin", "split_valid"]
     return cols
-
-
-def write_atomic(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def timeseries_text(result: CaseResult) -> str:

@@ -11,9 +11,11 @@ code is instant). Rows run in parallel on this machine's cores, or on a Dask
 cluster with ``--scheduler ADDRESS``; both give identical results.
 
 Exit status: 0 done; 2 bad command line, grid or limit file; 3 the Dask
-scheduler cannot be reached. On failure no envelope.json is left: an old one is
-removed once the inputs are valid, and the new files are written atomically,
-envelope.json last.
+scheduler cannot be reached. The output folder is locked for the run (a second
+run into it is refused, "in use", exit 2). On failure no envelope.json is left:
+an old one is removed first, the inputs are validated and the sweep bounded
+(:mod:`heubr_gait.inputs`) before any work, and the new files are written
+atomically, envelope.json last.
 """
 
 from __future__ import annotations
@@ -25,12 +27,14 @@ import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
-from heubr_gait.cli.common import fail, int_in_range
-from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.cli.common import OneLineParser, fail, int_in_range, run_main
+from heubr_gait.inputs import MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "envelope"
+REPORTS = ("envelope.json", "envelope.md")
 
 
 def _values(text: str) -> tuple[float, ...]:
@@ -45,8 +49,15 @@ def _values(text: str) -> tuple[float, ...]:
             if not (math.isfinite(step) and step > 0) or not (math.isfinite(start) and math.isfinite(stop)):
                 raise argparse.ArgumentTypeError(f"{text!r}: STEP must be a finite number > 0")
             n = math.floor((stop - start) / step + 1e-9) + 1
+            if n > MAX_GRID_VALUES:  # counted before any value is made: 0.2:0.8:1e-9 would be 6e8 values
+                raise argparse.ArgumentTypeError(
+                    f"{text!r} gives {n} values, more than the bound {MAX_GRID_VALUES}; use a larger STEP"
+                )
             return tuple(round(start + i * step, 10) for i in range(max(n, 0)))
-        return tuple(float(x) for x in text.split(",") if x.strip())
+        values = tuple(float(x) for x in text.split(",") if x.strip())
+        if len(values) > MAX_GRID_VALUES:
+            raise argparse.ArgumentTypeError(f"{len(values)} values, more than the bound {MAX_GRID_VALUES}")
+        return values
     except ValueError as e:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number, a comma list or START:STOP:STEP") from e
 
@@ -60,7 +71,7 @@ def _gaits(text: str) -> tuple[str, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog=PROG,
         description="How much further and faster does the toe joint let HEUBR_1 walk? For gaits A, B, C and "
         "every (D, Tc) of a grid, search the gait's free parameters for a cycle within every joint limit "
@@ -79,14 +90,15 @@ def build_parser() -> argparse.ArgumentParser:
         dest="D",
         type=_values,
         metavar="VALUES",
-        help="step lengths [m]: START:STOP:STEP or a comma list (default 0.2:0.8:0.05)",
+        help="step lengths [m] in (0, 5]: START:STOP:STEP or a comma list of at most 200 values (default 0.2:0.8:0.05)",
     )
     parser.add_argument(
         "--Tc",
         dest="Tc",
         type=_values,
         metavar="VALUES",
-        help="cycle times [s]: START:STOP:STEP or a comma list (default 0.8,1,1.25,1.5,2,2.5,3)",
+        help="cycle times [s] in [0.1, 10]: START:STOP:STEP or a comma list of at most 200 values "
+        "(default 0.8,1,1.25,1.5,2,2.5,3); at most 1000 (gait, D, Tc) points per sweep",
     )
     parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
     parser.add_argument(
@@ -100,10 +112,20 @@ def build_parser() -> argparse.ArgumentParser:
         "effort), min_zmp_margin_m and friction; default: the URDF's limits, 10 mm, 0.8",
     )
     parser.add_argument(
-        "--min-margin", type=float, metavar="M", help="least ZMP margin [m] (overrides the limit file; default 0.01)"
+        "--min-margin",
+        type=float_in_range(0.0, 0.1, "m"),
+        metavar="M",
+        help="least ZMP margin [m], 0 to 0.1 (overrides the limit file; default 0.01)",
     )
-    parser.add_argument("--friction", type=float, metavar="MU", help="friction coefficient (default 0.8)")
-    parser.add_argument("--jobs", type=int_in_range(1), metavar="N", help="local worker processes (default: all cores)")
+    parser.add_argument(
+        "--friction", type=friction_arg, metavar="MU", help="friction coefficient in (0, 10] (default 0.8)"
+    )
+    parser.add_argument(
+        "--jobs",
+        type=int_in_range(1, MAX_JOBS),
+        metavar="N",
+        help=f"local worker processes, 1 to {MAX_JOBS} (default: all cores)",
+    )
     parser.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -124,32 +146,39 @@ def run(args: argparse.Namespace) -> int:
         QUICK_TC,
         Grid,
         SearchSettings,
-        envelope_markdown,
-        run_envelope,
-        write_figure,
     )
+    from heubr_gait.files import OutputFolder
+    from heubr_gait.inputs import check_cache_dir, check_envelope_grid
     from heubr_gait.limits import load_limits
-    from heubr_gait.outputs import write_atomic
 
-    # Every input is validated before anything is removed or computed.
-    grid = Grid(
-        args.D if args.D is not None else (QUICK_D if args.quick else DEFAULT_D),
-        args.Tc if args.Tc is not None else (QUICK_TC if args.quick else DEFAULT_TC),
-        args.gaits,
-    )
-    limits = load_limits(args.limits)
-    changes = {}
-    if args.min_margin is not None:
-        changes["min_zmp_margin_m"] = args.min_margin
-    if args.friction is not None:
-        changes["friction"] = args.friction
-    if changes:
-        limits = limits.replace(**changes)
-    settings = QUICK_SETTINGS if args.quick else SearchSettings()
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in ("envelope.json", "envelope.md"):
-        (out / stale).unlink(missing_ok=True)
+    folder = OutputFolder(out, REPORTS)  # locked for the run; old reports removed even if the input is bad
+    with folder:
+        # Every input is validated, and the work bounded, before anything is computed.
+        grid = Grid(
+            args.D if args.D is not None else (QUICK_D if args.quick else DEFAULT_D),
+            args.Tc if args.Tc is not None else (QUICK_TC if args.quick else DEFAULT_TC),
+            args.gaits,
+        )
+        settings = QUICK_SETTINGS if args.quick else SearchSettings()
+        check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
+        limits = load_limits(args.limits)
+        changes = {}
+        if args.min_margin is not None:
+            changes["min_zmp_margin_m"] = args.min_margin
+        if args.friction is not None:
+            changes["friction"] = args.friction
+        if changes:
+            limits = limits.replace(**changes)
+        if args.cache_dir is not None:
+            check_cache_dir(args.cache_dir)
+        return _sweep(args, grid, limits, settings, out)
+
+
+def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out: Path) -> int:
+    from heubr_gait.envelope import envelope_markdown, run_envelope, write_figure
+    from heubr_gait.files import write_atomic
+
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
 
     start = time.perf_counter()
@@ -190,16 +219,18 @@ def run(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def _run_or_no_scheduler(args: argparse.Namespace) -> int:
     from heubr_gait.envelope import SchedulerUnavailable
 
-    args = build_parser().parse_args(argv)
     try:
         return run(args)
     except SchedulerUnavailable as e:
         return fail(PROG, EXIT_NO_SCHEDULER, str(e))
-    except HeubrGaitError as e:
-        return fail(PROG, EXIT_BAD_INPUT, str(e))
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return run_main(PROG, _run_or_no_scheduler, args)
 
 
 if __name__ == "__main__":

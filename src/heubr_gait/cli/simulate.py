@@ -17,7 +17,9 @@ With no arguments it runs the paper's four cases and writes into ``out/simulatio
 Exit status: 0 done (whether or not every case walked: the report says);
 2 bad command line or parameters; 3 a case cannot be planned. Outputs are
 staged in a temporary folder and moved into place at the end,
-``simulation.json`` last.
+``simulation.json`` last; the output folder is locked for the run. A case file
+may not give ``dt`` here (the steps are ``--sim-step`` and ``--replay-step``),
+and the work per case is bounded (:mod:`heubr_gait.inputs`).
 """
 
 from __future__ import annotations
@@ -32,23 +34,24 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.cli.common import (
-    EXIT_BAD_INPUT,
-    EXIT_CANNOT_WALK,
     EXIT_OK,
+    OneLineParser,
     Progress,
-    fail,
+    for_case,
     int_in_range,
-    nonnegative_float,
-    positive_float,
     publish_staged,
+    run_main,
 )
-from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
 
 PROG = "simulate"
+REPORTS = ("simulation.json", "simulation.md")
+REFUSED_FIELDS = {"dt": "a simulation is sampled at --sim-step and --replay-step, a case's dt would be ignored"}
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog=PROG,
         description="Drive physics with the planned torques: strict replay in Pinocchio's rigid-contact forward "
         "dynamics, and a walk of several cycles in MuJoCo (feedforward plus a small joint PD); writes "
@@ -58,19 +61,36 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--out", type=Path, default=Path("out/simulation"), metavar="DIR", help="output folder")
     parser.add_argument(
-        "--cases", type=Path, metavar="FILE", help="TOML case file as for compare_gaits; default: the paper's cases"
+        "--cases",
+        type=Path,
+        metavar="FILE",
+        help="TOML case file as for compare_gaits (a case may not give dt here); default: the paper's cases",
     )
     parser.add_argument("--cycles", type=int_in_range(1, 50), default=3, help="MuJoCo cycles per case (default 3)")
-    parser.add_argument("--kp", type=nonnegative_float, default=200.0, help="joint PD stiffness [N m/rad]")
-    parser.add_argument("--kd", type=nonnegative_float, default=8.0, help="joint PD damping [N m s/rad]")
     parser.add_argument(
-        "--sim-step", type=positive_float, default=5e-4, metavar="S", help="MuJoCo time step [s] (default 0.0005)"
+        "--kp", type=float_in_range(0.0, 1e5), default=200.0, help="joint PD stiffness [N m/rad], 0 to 1e5"
     )
     parser.add_argument(
-        "--replay-step", type=positive_float, default=1e-3, metavar="S", help="replay RK4 step [s] (default 0.001)"
+        "--kd", type=float_in_range(0.0, 1e4), default=8.0, help="joint PD damping [N m s/rad], 0 to 1e4"
     )
-    parser.add_argument("--friction", type=positive_float, default=0.8, metavar="MU", help="friction (default 0.8)")
-    parser.add_argument("--fps", type=positive_float, default=30.0, help="frames per second of the page")
+    parser.add_argument(
+        "--sim-step",
+        type=float_in_range(MIN_STEP_S, 2e-3, "s"),
+        default=5e-4,
+        metavar="S",
+        help="MuJoCo time step [s], 1e-5 to 0.002 (default 0.0005); at most 500000 steps (cycles * Tc / S) per case",
+    )
+    parser.add_argument(
+        "--replay-step",
+        type=float_in_range(MIN_STEP_S, 0.01, "s"),
+        default=1e-3,
+        metavar="S",
+        help="replay RK4 step [s], 1e-5 to 0.01 (default 0.001); at most 100000 steps (Tc / S) per case",
+    )
+    parser.add_argument(
+        "--friction", type=friction_arg, default=0.8, metavar="MU", help="friction, in (0, 10] (default 0.8)"
+    )
+    parser.add_argument("--fps", type=fps_arg, default=30.0, help="frames per second of the page, 1 to 240")
     parser.add_argument("--no-animation", action="store_true", help="skip simulation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -149,15 +169,15 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
     """``folder/<case>_mujoco.png`` for every run."""
     from matplotlib.figure import Figure
 
+    from heubr_gait.files import write_figure
+
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for run in runs:
         fig = Figure(figsize=(9, 8), dpi=100)
         plot_case(run, fig)
         fig.tight_layout()
-        path = folder / f"{run.name}_mujoco.png"
-        fig.savefig(path)
-        paths.append(path)
+        paths.append(write_figure(fig, folder / f"{run.name}_mujoco.png"))
     return paths
 
 
@@ -169,7 +189,7 @@ def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Any, fps: fl
     import numpy as np
 
     from heubr_gait.animation import find_remote_fetches, meshcat_viewer
-    from heubr_gait.outputs import write_atomic
+    from heubr_gait.files import write_atomic
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
@@ -294,17 +314,9 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     from heubr_gait.cases import load_cases, paper_cases
-    from heubr_gait.model import load
-    from heubr_gait.outputs import write_atomic
-    from heubr_gait.replay import replay_cycle
-    from heubr_gait.simulation import SimulationSettings, simulate_case
+    from heubr_gait.files import OutputFolder
+    from heubr_gait.simulation import SimulationSettings
 
-    progress = Progress(args.quiet)
-    cases = load_cases(args.cases) if args.cases else paper_cases()
-    if not args.sim_step <= 2e-3:
-        raise InvalidParameter("--sim-step", args.sim_step, "must be <= 0.002 s")
-    if not args.replay_step <= 0.01:
-        raise InvalidParameter("--replay-step", args.replay_step, "must be <= 0.01 s")
     settings = SimulationSettings(
         timestep_s=args.sim_step,
         cycles=args.cycles,
@@ -314,31 +326,76 @@ def run(args: argparse.Namespace) -> int:
         contact_solref=(max(0.004, 2 * args.sim_step), 1.0),
     )
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
-    for stale in ("simulation.json", "simulation.md"):
-        (out / stale).unlink(missing_ok=True)
+    with OutputFolder(out, REPORTS):  # locked for the run; old reports removed even if the input is bad
+        cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else paper_cases()
+        for case in cases:
+            with for_case(case.name):
+                check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
+        return _simulate(args, cases, settings, out)
+
+
+def check_bounds(Tc: float, cycles: int, sim_step: float, replay_step: float) -> None:
+    """Refuse a case whose simulation or replay would exceed the documented bounds (before any work)."""
+    from heubr_gait.exceptions import TooMuchWork
+    from heubr_gait.inputs import MAX_REPLAY_STEPS_PER_CASE, MAX_SIM_STEPS_PER_CASE, check_samples_per_cycle
+
+    check_samples_per_cycle(Tc, sim_step, field="--sim-step")
+    steps = cycles * Tc / sim_step
+    if not steps <= MAX_SIM_STEPS_PER_CASE:
+        raise TooMuchWork(
+            "--sim-step",
+            sim_step,
+            f"cycles * Tc / sim_step = {cycles} * {Tc:g} / {sim_step:g} = {steps:.3g} MuJoCo steps > "
+            f"{MAX_SIM_STEPS_PER_CASE}",
+            fix=f"use --sim-step >= {cycles * Tc / MAX_SIM_STEPS_PER_CASE:.3g} s or fewer --cycles",
+        )
+    replay = Tc / replay_step
+    if not replay <= MAX_REPLAY_STEPS_PER_CASE:
+        raise TooMuchWork(
+            "--replay-step",
+            replay_step,
+            f"Tc / replay_step = {Tc:g} / {replay_step:g} = {replay:.3g} RK4 steps > {MAX_REPLAY_STEPS_PER_CASE}",
+            fix=f"use --replay-step >= {Tc / MAX_REPLAY_STEPS_PER_CASE:.3g} s",
+        )
+
+
+def _params_record(params: Any) -> dict[str, Any]:
+    """The case's gait parameters as used (``dt`` left out: the simulation has its own steps)."""
+    import dataclasses
+
+    record = dataclasses.asdict(params)
+    record.pop("dt", None)
+    if record.get("Th") is None:
+        record["Th"] = params.th
+    return record
+
+
+def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -> int:
+    from heubr_gait.files import write_atomic
+    from heubr_gait.model import load
+    from heubr_gait.replay import replay_cycle
+    from heubr_gait.simulation import simulate_case
+
+    progress = Progress(args.quiet)
     stage = Path(tempfile.mkdtemp(prefix=".simulate-", dir=out))
     try:
         robot = load()
         records, runs = [], []
         for case in cases:
-            try:
+            with for_case(case.name):
                 progress(f"{case.name}: strict replay (RK4, {args.replay_step:g} s)")
                 rep = replay_cycle(case.gait, case.params, step_s=args.replay_step, friction=args.friction, robot=robot)
                 progress(f"{case.name}: replay max joint error {rep.max_abs_joint_error_rad:.2e} rad")
                 progress(f"{case.name}: MuJoCo, {settings.cycles} cycles")
                 sim = simulate_case(case.name, case.gait, case.params, settings, robot=robot)
-            except InvalidParameter as e:
-                raise InvalidParameter(e.field, e.value, e.bound, where=e.where or f"case {case.name}") from e
-            except UnreachableStance as e:
-                raise CaseCannotWalk(case.name, str(e)) from e
             diagnosis = None
             if sim.fell:
                 progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
                 import dataclasses
 
                 diag_settings = dataclasses.replace(settings, enforce_joint_limits=False)
-                diagnosis = simulate_case(case.name, case.gait, case.params, diag_settings, robot=robot)
+                with for_case(case.name):
+                    diagnosis = simulate_case(case.name, case.gait, case.params, diag_settings, robot=robot)
             mj = sim.to_dict()
             mj["verdict"] = mujoco_verdict(sim, diagnosis)
             if diagnosis is not None:
@@ -346,7 +403,15 @@ def run(args: argparse.Namespace) -> int:
                     k: v for k, v in diagnosis.to_dict().items() if k not in ("settings", "pd_gains")
                 }
             progress(f"{case.name}: {mj['verdict']}")
-            records.append({"name": case.name, "gait": case.gait, "replay": rep.to_dict(), "mujoco": mj})
+            records.append(
+                {
+                    "name": case.name,
+                    "gait": case.gait,
+                    "params": _params_record(case.params),
+                    "replay": rep.to_dict(),
+                    "mujoco": mj,
+                }
+            )
             runs.append(sim)
         figure_paths: list[str] = []
         if not args.no_figures:
@@ -380,12 +445,7 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    try:
-        return run(args)
-    except CaseCannotWalk as e:
-        return fail(PROG, EXIT_CANNOT_WALK, str(e))
-    except HeubrGaitError as e:
-        return fail(PROG, EXIT_BAD_INPUT, str(e))
+    return run_main(PROG, run, args)
 
 
 if __name__ == "__main__":
