@@ -124,10 +124,15 @@ def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[
         refused: field name -> why this tool refuses it (for example ``dt`` in a simulation).
 
     Raises:
-        InvalidParameter: a field the tool refuses, a field the gait does not use, a value that is
+        InvalidParameter: an unknown field, a field the tool refuses, a field the gait does not use, a value that is
             not a finite real number, or one beyond :data:`CASE_FIELD_RANGES`.
     """
+    from heubr_gait.gait_params import field_names
+
+    valid = field_names()
     for name, value in fields.items():
+        if name not in valid:
+            raise InvalidParameter(str(name), value, f"unknown field; valid fields are {list(valid)}")
         if refused and name in refused:
             raise InvalidParameter(name, value, refused[name], fix=f"remove {name} from the case")
         if name in UNUSED_FIELDS.get(gait, ()):

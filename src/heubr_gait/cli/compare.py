@@ -24,6 +24,8 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from heubr_gait.cli.common import EXIT_BAD_INPUT as EXIT_BAD_INPUT  # re-exported: callers test the codes
+from heubr_gait.cli.common import EXIT_CANNOT_WALK as EXIT_CANNOT_WALK
 from heubr_gait.cli.common import (
     EXIT_OK,
     OneLineParser,
