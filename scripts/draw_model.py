@@ -46,8 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     ax.set_aspect("equal")
     ax.set_xlim(-0.4, 0.6)
     fig.tight_layout()
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.out, dpi=110)
+    from heubr_gait.files import write_figure
+
+    write_figure(fig, args.out, dpi=110)
     print(args.out)
     return 0
 

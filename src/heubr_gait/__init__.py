@@ -4,10 +4,15 @@ from heubr_gait.comparison import Case, CaseResult, run_case
 from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, inverse_dynamics
 from heubr_gait.exceptions import (
     CaseCannotWalk,
+    GroundPenetration,
     HeubrGaitError,
     InvalidConfiguration,
     InvalidParameter,
     ModelLoadError,
+    OutputError,
+    OutputFolderInUse,
+    PlanningFailure,
+    TooMuchWork,
     UnreachableStance,
 )
 from heubr_gait.gait_params import PRESETS, GaitParameters, gait_parameters
@@ -22,6 +27,7 @@ __all__ = [
     "CaseResult",
     "CycleDynamics",
     "GaitParameters",
+    "GroundPenetration",
     "HEUBR1",
     "HeubrGaitError",
     "InvalidConfiguration",
@@ -30,9 +36,13 @@ __all__ = [
     "JointLimit",
     "LINK_NAMES",
     "ModelLoadError",
+    "OutputError",
+    "OutputFolderInUse",
     "PRESETS",
     "PlannedCycle",
+    "PlanningFailure",
     "RobotParameters",
+    "TooMuchWork",
     "UnreachableStance",
     "cycle_dynamics",
     "default_urdf_path",
