@@ -57,9 +57,9 @@ def write_atomic(path: str | Path, data: str | bytes) -> Path:
 
 
 def write_figure(fig: Any, path: str | Path, **savefig: Any) -> Path:
-    """Render a matplotlib ``fig`` to PNG in memory and write it with :func:`write_atomic`."""
+    """Render a matplotlib ``fig`` in memory (format from the suffix, PNG if none) and write it atomically."""
     buf = io.BytesIO()
-    savefig.setdefault("format", "png")
+    savefig.setdefault("format", Path(path).suffix.lstrip(".").lower() or "png")
     fig.savefig(buf, **savefig)
     return write_atomic(path, buf.getvalue())
 
