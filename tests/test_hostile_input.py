@@ -191,7 +191,10 @@ def test_every_field_refused_as_unused_really_has_no_effect_on_that_gait(gait, f
     value = getattr(base, field)
     changed = base.replace(**{field: value * 0.9 if field != "heel_off_fraction" else 0.3})
     assert getattr(changed, field) != value
-    np.testing.assert_array_equal(plan_cycle(gait, base).q, plan_cycle(gait, changed).q)
+    a, b = plan_cycle(gait, base), plan_cycle(gait, changed)
+    for name in ("q", "v", "a", "contacts", "phase", "support_min_x", "support_max_x", "contact_positions"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+    assert a.discontinuities == b.discontinuities
 
 
 @pytest.mark.parametrize(
@@ -470,3 +473,19 @@ def test_publish_replaces_old_outputs_atomically(tmp_path):
     assert (out / "c" / "timeseries.csv").read_text() == "new\n" and not (out / "c" / "stale.csv").exists()
     assert (out / "report.json").read_bytes() == b"{}\n" and oct((out / "report.json").stat().st_mode)[-3:] == "644"
     assert not [p for p in tmp_path.rglob(".*")]
+
+
+def test_simulate_states_the_parameters_it_used_and_writes_its_figures_atomically(tmp_path):
+    cases = tmp_path / "cases.toml"
+    cases.write_text(f'["A1"]\n{A_SMALL}Tc = 1.5\n')
+    out = tmp_path / "out"
+    code, stderr = run_main(
+        "simulate", ["--out", str(out), "--cases", str(cases), "--quiet", "--no-animation", "--cycles", "1"]
+    )
+    assert code == 0, stderr
+    report = json.loads((out / "simulation.json").read_text())
+    params = report["cases"][0]["params"]
+    assert (params["D"], params["H"], params["Tc"], params["x_h3"]) == (0.3, 1.0, 1.5, 0.0) and "dt" not in params
+    assert report["figures"] == ["figures/A1_mujoco.png"]
+    assert (out / "figures" / "A1_mujoco.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
