@@ -329,12 +329,13 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
     Raises:
         EnvelopeFileError: missing, not JSON, or without ``gaits.A/B/C`` and those two numbers.
     """
+    from heubr_gait.inputs import read_input_file
+
     p = Path(path)
+    text = read_input_file(p, EnvelopeFileError)
     try:
-        data = json.loads(p.read_text())
-    except FileNotFoundError as e:
-        raise EnvelopeFileError(str(p), "file not found") from e
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        data = json.loads(text)
+    except (json.JSONDecodeError, RecursionError) as e:
         raise EnvelopeFileError(str(p), f"cannot be read as JSON ({e})") from e
     gaits = data.get("gaits") if isinstance(data, dict) else None
     if not isinstance(gaits, dict):
