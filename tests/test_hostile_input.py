@@ -189,7 +189,8 @@ def test_a_case_dt_is_honoured_and_the_report_states_the_step_of_the_data(tmp_pa
 def test_every_field_refused_as_unused_really_has_no_effect_on_that_gait(gait, field):
     base = gait_parameters(gait, {"D": 0.3, "H": 1.0, "x_h1": 0.0, "x_h3": 0.0, "dt": 0.02})
     value = getattr(base, field)
-    changed = base.replace(**{field: value * 0.9 if field != "heel_off_fraction" else 0.3})
+    other = {"heel_off_fraction": 0.3, "event_order": "legacy"}
+    changed = base.replace(**{field: other[field] if field in other else value * 0.9})
     assert getattr(changed, field) != value
     a, b = plan_cycle(gait, base), plan_cycle(gait, changed)
     for name in ("q", "v", "a", "contacts", "phase", "support_min_x", "support_max_x", "contact_positions"):
