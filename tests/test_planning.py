@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import heubr_gait
-from heubr_gait.contacts import contacts_at, foot_modes
+from heubr_gait.contacts import contacts_at, event_times, foot_modes
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import PRESETS, GaitParameters
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -28,7 +28,7 @@ from heubr_gait.planning import (
 )
 
 PRESET_NAMES = sorted(PRESETS)
-FD_STEP = 1e-6  # the error of a central difference across a spline knot (a jump in jerk) is O(h)
+FD_STEP = 2e-7  # the error of a central difference across a spline knot (a jump in jerk) is O(h)
 
 
 @pytest.fixture(scope="module")
@@ -65,8 +65,8 @@ def finite_difference_errors(gait: str, params: GaitParameters, t: np.ndarray, d
     """Max |v - FD(q)| and |a - FD(v)| at times ``t`` farther than 3 h from every declared discontinuity."""
     Tc = params.Tc
     instants = np.array(disc + tuple(d + Tc for d in disc) + tuple(d - Tc for d in disc))
-    far = np.abs(t[:, None] - instants[None, :]).min(axis=1) > 3 * FD_STEP
-    t = t[far]
+    if instants.size:
+        t = t[np.abs(t[:, None] - instants[None, :]).min(axis=1) > 3 * FD_STEP]
     q, v, a = plan_state(gait, params, t)
     qp, vp, _ = plan_state(gait, params, t + FD_STEP)
     qm, vm, _ = plan_state(gait, params, t - FD_STEP)
@@ -243,23 +243,35 @@ def test_knees_bend_forward_and_trunk_stays_upright(name: str, cycles: dict[str,
 def test_velocities_and_accelerations_match_central_differences(name: str, cycles: dict[str, PlannedCycle]) -> None:
     gait, params = PRESETS[name]
     t = np.linspace(0.0, params.Tc, 1001)
-    ev, ea = finite_difference_errors(gait, params, t, cycles[name].discontinuities)
+    # Central differences are second-order only where the motion is C3: the jerk jumps at the contact
+    # events (the motion is C2 there), so those instants are left out.
+    events = tuple(sorted(set(event_times(gait, params).values())))
+    ev, ea = finite_difference_errors(gait, params, t, events)
     assert ev < 1e-6
     assert ea < 1e-5
 
 
 @pytest.mark.parametrize("name", PRESET_NAMES)
-def test_velocities_are_continuous_and_accelerations_jump_only_at_declared_instants(name: str) -> None:
+def test_velocities_and_accelerations_are_continuous_at_every_contact_event(name: str) -> None:
+    # C2 everywhere (the paper: "first and second derivative continuity"), contact events and the seam
+    # between cycles included: one-sided limits 1e-9 s apart agree at every event and on a fine grid.
     gait, params = PRESETS[name]
     eps = 1e-9
-    t = np.linspace(0.0, params.Tc, 4001)
+    events = np.array(sorted(set(event_times(gait, params).values())))
+    t = np.concatenate([np.linspace(0.0, params.Tc, 4001), events, events + params.Tc])
     _, v_lo, a_lo = plan_state(gait, params, t - eps)
     _, v_hi, a_hi = plan_state(gait, params, t + eps)
     assert np.abs(v_hi - v_lo).max() < 1e-6
-    disc = plan_cycle(gait, params).discontinuities
-    offset = (t[:, None] - np.array(disc)[None, :] + 0.5 * params.Tc) % params.Tc - 0.5 * params.Tc
-    near = np.abs(offset).min(axis=1) < 1e-6
-    assert np.abs(a_hi - a_lo)[~near].max() < 1e-5
+    assert np.abs(a_hi - a_lo).max() < 1e-5
+    assert plan_cycle(gait, params).discontinuities == ()
+
+
+@pytest.mark.parametrize("name", PRESET_NAMES)
+def test_joint_accelerations_change_by_less_than_1_rad_s2_per_ms_sample(name: str) -> None:
+    gait, params = PRESETS[name]
+    t = np.arange(round(params.Tc / 1e-3) + 1) * 1e-3  # one cycle and the first sample of the next
+    a = plan_state(gait, params, t)[2]
+    assert np.abs(np.diff(a, axis=0)).max() < 1.0
 
 
 @pytest.mark.parametrize("name", PRESET_NAMES)
@@ -271,9 +283,7 @@ def test_locked_toes_and_declared_discontinuities(cycles: dict[str, PlannedCycle
     assert cycles["A_D0.5"].locked_joints == ("left_toe_joint", "right_toe_joint")
     assert cycles["B_D0.5"].locked_joints == ("left_toe_joint", "right_toe_joint")
     assert cycles["C_D0.5"].locked_joints == ()
-    p = PRESETS["B_D0.5"][1]
-    assert cycles["A_D0.5"].discontinuities == (0.0, p.Td)
-    assert cycles["B_D0.5"].discontinuities == (0.0, p.t_heel_off, p.t_foot_flat, p.Td)
+    assert all(c.discontinuities == () for c in cycles.values())
 
 
 def test_samples_cover_the_cycle_and_arrays_are_read_only(cycles: dict[str, PlannedCycle]) -> None:
@@ -376,5 +386,6 @@ def test_every_admissible_draw_plans_a_valid_cycle_or_raises_a_documented_error(
         np.testing.assert_allclose(planned[key], expected[key], atol=1e-12)
     knees = cycle.q[:, [4, 8]]
     assert knees.min() > 0.0
-    ev, ea = finite_difference_errors(gait, params, np.linspace(0.0, params.Tc, 101), cycle.discontinuities)
+    events = tuple(sorted(set(event_times(gait, params).values())))  # C2 there: the jerk jumps
+    ev, ea = finite_difference_errors(gait, params, np.linspace(0.0, params.Tc, 101), events)
     assert ev < 1e-4 and ea < 1e-3

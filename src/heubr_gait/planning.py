@@ -37,7 +37,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
 from heubr_gait.arrays import readonly_copy
-from heubr_gait.contacts import contacts_at, event_times, phase_at, support_interval
+from heubr_gait.contacts import contacts_at, phase_at, support_interval
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.inputs import check_samples_per_cycle
@@ -129,10 +129,56 @@ class _Pieces:
                 self._append(float(cs.x[i + 1]), cs.c[:, i])
         return self
 
+    def c2(
+        self,
+        knots: list[float],
+        values: list[float],
+        start: tuple[float, float],
+        end: tuple[float, float] | None = None,
+    ) -> _Pieces:
+        """A cubic spline through ``knots`` that starts with velocity and acceleration ``start = (v0, a0)``
+        and ends with ``end = (v1, a1)`` (``None``: a zero second derivative at the end).
+
+        A cubic spline takes one condition per end; the second is met by an extra knot of free value in the
+        middle of the first (and of the last) interval: the spline is linear in its values, so those values
+        solve a small linear system. The first knot must be the current end.
+        """
+        return self.spline(*_c2_knots(knots, values, start, end))
+
     def build(self) -> _Traj:
         if not self.c:  # a single instant: constant 0 is never evaluated meaningfully
             self.const(self.x[0] + 1.0, 0.0)
         return _Traj(PPoly(np.stack(self.c, axis=1), np.array(self.x)))
+
+
+def _c2_knots(
+    knots: list[float], values: list[float], start: tuple[float, float], end: tuple[float, float] | None
+) -> tuple[list[float], list[float], object]:
+    """Knots, values and end conditions of :meth:`_Pieces.c2`'s spline (extra knots' values solved)."""
+    t0, t1 = knots[0], knots[-1]
+    if len(knots) == 2 and end is not None:
+        extra = [t0 + (t1 - t0) / 3.0, t0 + 2.0 * (t1 - t0) / 3.0]
+    else:
+        extra = [0.5 * (knots[0] + knots[1])] + ([0.5 * (knots[-2] + knots[-1])] if end is not None else [])
+    ts = sorted(list(knots) + extra)
+    slots = [ts.index(x) for x in extra]
+    bc = ((1, start[0]), (1, end[0])) if end is not None else ((1, start[0]), (2, 0.0))
+    targets = np.array([start[1]] + ([end[1]] if end is not None else []))
+
+    def curvature(extra_values: np.ndarray) -> tuple[np.ndarray, list[float]]:
+        ys: list[float] = []
+        known = iter(values)
+        for i in range(len(ts)):
+            ys.append(float(extra_values[slots.index(i)]) if i in slots else float(next(known)))
+        cs = CubicSpline(ts, ys, bc_type=bc)
+        ends = [float(cs(t0, 2))] + ([float(cs(t1, 2))] if end is not None else [])
+        return np.array(ends), ys
+
+    zero = np.zeros(len(extra))
+    base, _ = curvature(zero)
+    jac = np.column_stack([curvature(np.eye(len(extra))[j])[0] - base for j in range(len(extra))])
+    solution = np.linalg.solve(jac, targets - base)
+    return ts, curvature(solution)[1], bc
 
 
 class _Traj:
@@ -271,7 +317,7 @@ class _CyclePlan:
 
         # front (left) foot: rotates about the heel at the origin until flat, then flat
         self.rho_left = (
-            _Pieces(0.0).hermite(t_ff, self.rho_strike, 0.0, 0.0, 0.0).const(Tc + 1.0, 0.0).build()
+            _Pieces(0.0).c2([0.0, t_ff], [self.rho_strike, 0.0], (0.0, 0.0), (0.0, 0.0)).const(Tc + 1.0, 0.0).build()
             if toe_up
             else _const_traj(0.0)
         )
@@ -281,7 +327,7 @@ class _CyclePlan:
         rho_phi = math.pi / 2 - a - p.phi1
         if toe_up:
             self.rho_rear = (
-                _Pieces(0.0).const(t_ho, 0.0).spline([t_ho, Th, Td], [0.0, rho_psi, rho_phi], ((1, 0.0), (2, 0.0)))
+                _Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0))
             ).build()
         else:
             self.rho_rear = _const_traj(0.0)
@@ -297,23 +343,51 @@ class _CyclePlan:
         # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
         # The swing splines move the heel (the point that lands first), not the ankle.
         lo = self._rear_stance(np.array([Td]))
-        rho0, rhov0 = lo.rho[0][0], lo.rho[1][0]
-        tau0, tauv0 = lo.sigma[0][0] - rho0, lo.sigma[1][0] - rhov0
+        rho0, rhov0, rhoa0 = (float(x[0]) for x in lo.rho)
+        tau0, tauv0, taua0 = (float(lo.sigma[i][0] - lo.rho[i][0]) for i in range(3))
         heel_off = _rotating(lo.rho, -c, -h)
-        hx0, hz0 = lo.ankle[0][0] + heel_off[0][0]
-        hvx0, hvz0 = lo.ankle[1][0] + heel_off[1][0]
+        (hx0, hz0), (hvx0, hvz0), (hax0, haz0) = (lo.ankle[i][0] + heel_off[i][0] for i in range(3))
         tm = 0.5 * (Td + Tc)
         self.t_mid = tm
-        self.swing_x = _Pieces(Td).hermite(Tc, hx0, hvx0, D, 0.0).build()
+        # Every swing spline starts with the lift-off state (position, velocity, acceleration: C2) and ends at
+        # the next heel strike at rest with zero acceleration. Height: the tip (the point that leaves last)
+        # rises rest to rest to the mid-swing height, where the foot is flat; from there the heel (the point
+        # that lands first) descends to the ground, so neither the lowest point of the first half nor that of
+        # the second is left to chance.
+        self.swing_x = _Pieces(Td).c2([Td, Tc], [hx0, D], (hvx0, hax0), (0.0, 0.0)).build()
         sw = [Td, tm, Tc]
-        # The clamped spline's mid slope is m = -(3 hz0 / hs + hvz0) / 4 (equal halves hs), whatever the
-        # mid value zm; its descending half stays above the ground iff 3 zm + hs m >= 0.
-        hs = tm - Td
-        m = -(3.0 * hz0 / hs + hvz0) / 4.0
-        self.sole_mid = max(p.clearance, -hs * m / 3.0 * _DESCENT_MARGIN)
-        self.swing_z = _Pieces(Td).spline(sw, [hz0, self.sole_mid, 0.0], ((1, hvz0), (1, 0.0))).build()
-        self.swing_rho = _Pieces(Td).spline(sw, [rho0, 0.0, self.rho_strike], ((1, rhov0), (1, 0.0))).build()
-        self.swing_tau = _Pieces(Td).spline(sw, [tau0, 0.0, 0.0], ((1, tauv0), (1, 0.0))).build()
+        self.swing_rho = _Pieces(Td).c2(sw, [rho0, 0.0, self.rho_strike], (rhov0, rhoa0), (0.0, 0.0)).build()
+        self.swing_tau = _Pieces(Td).c2(sw, [tau0, 0.0, 0.0], (tauv0, taua0), (0.0, 0.0)).build()
+        tip_z0 = float(hz0 + self._heel_to_tip_z(np.array([Td]))[0][0])  # the tip is the last point on the ground
+        self.sole_mid, self.swing_tip_z, self.swing_heel_z = self._swing_height(sw, tip_z0)
+
+    def _heel_to_tip_z(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """z of tip minus heel of the swing foot [m], with its derivatives: ``R(rho)(2c, 0) + R(sigma)(l8, 0)``."""
+        r = self.robot
+        rho = self.swing_rho(s)
+        tau = self.swing_tau(s)
+        sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
+        foot, toe = _rotating(rho, 2.0 * r.half_sole, 0.0), _rotating(sigma, r.l_toe, 0.0)
+        return foot[0][..., 1] + toe[0][..., 1], foot[1][..., 1] + toe[1][..., 1], foot[2][..., 1] + toe[2][..., 1]
+
+    def _swing_height(self, sw: list[float], tip_z0: float) -> tuple[float, _Traj, _Traj]:
+        """The mid-swing sole height [m] and the tip's (first half) and heel's (second half) z splines.
+
+        The height starts at ``clearance`` and is raised in 25 % steps until the heel's descent stays above
+        the ground (the tip's rise, rest to rest upwards, always does).
+        """
+        Td, tm, Tc = sw
+        off = self._heel_to_tip_z(np.array([tm]))
+        descent = np.linspace(tm, Tc, 201)
+        mid = self.p.clearance
+        for _ in range(60):
+            tip = _Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
+            heel_start = (mid - float(off[0][0]), -float(off[1][0]), -float(off[2][0]))
+            heel = _Pieces(tm).c2([tm, Tc], [heel_start[0], 0.0], heel_start[1:], (0.0, 0.0)).build()
+            if heel.pp(descent).min() >= -GROUND_TOLERANCE_M:
+                break
+            mid *= _DESCENT_MARGIN
+        return mid, tip, heel
 
     # --- feet over [0, Tc] with the left leading
     def _rear_stance(self, s: np.ndarray) -> _FootState:
@@ -326,7 +400,11 @@ class _CyclePlan:
 
     def _swing(self, s: np.ndarray) -> _FootState:
         r = self.robot
-        x, z, rho, tau = self.swing_x(s), self.swing_z(s), self.swing_rho(s), self.swing_tau(s)
+        x, rho, tau = self.swing_x(s), self.swing_rho(s), self.swing_tau(s)
+        off = self._heel_to_tip_z(s)
+        tip_z, heel_z = self.swing_tip_z(s), self.swing_heel_z(s)
+        first = s < self.t_mid
+        z = tuple(np.where(first, tip_z[i] - off[i], heel_z[i]) for i in range(3))
         heel_to_ankle = _rotating(rho, r.half_sole, r.ankle_height)
         ankle = tuple(np.stack([x[i], z[i]], axis=-1) + heel_to_ankle[i] for i in range(3))
         sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
@@ -391,9 +469,8 @@ class _CyclePlan:
             raise GroundPenetration(self.gait, float(s[i]), CONTACT_NAMES[k], float(z[i, k]))
 
     def discontinuities(self) -> tuple[float, ...]:
-        ev = event_times(self.gait, self.p)
-        names = ["heel_strike", "foot_flat", "heel_off", "toe_off"]
-        return tuple(sorted({ev[n] for n in names if n in ev}))
+        """None: every piece is C2 and hands over with equal velocity and acceleration (jerks jump)."""
+        return ()
 
 
 # ---------------------------------------------------------------- public functions
