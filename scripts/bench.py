@@ -28,7 +28,7 @@ import pinocchio as pin
 
 from heubr_gait import planning
 from heubr_gait.dynamics import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
-from heubr_gait.force_split import _EPS, _inequalities
+from heubr_gait.force_split import _EPS, cone_inequalities
 from heubr_gait.gait_params import PRESETS
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -62,7 +62,7 @@ def straightforward_cycle(cycle, robot, friction: float = 0.8) -> np.ndarray:
         Jd = Jt[driving]
         H = Jd.T @ Jd
         H = H + _EPS * max(1.0, np.trace(H) / H.shape[0]) * np.eye(H.shape[0])
-        C = _inequalities(len(on), friction)
+        C = cone_inequalities(len(on), friction)
         f = qpsolvers.solve_qp(
             H, -Jd.T @ tau_full[driving], G=-C, h=np.zeros(len(C)), A=Jt[:3], b=tau_full[:3], solver="proxqp"
         )

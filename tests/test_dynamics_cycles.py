@@ -9,7 +9,7 @@ import pytest
 import heubr_gait as hg
 from heubr_gait import lagrange9
 from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, sample_terms, zmp_from_momentum_rate
-from heubr_gait.force_split import _inequalities, split_forces
+from heubr_gait.force_split import cone_inequalities, split_forces
 from heubr_gait.gait_params import PRESETS
 from heubr_gait.paper_coords import paper_from_configuration, paper_from_velocity, pinocchio_from_paper_matrix
 from heubr_gait.planning import PlannedCycle, plan_cycle
@@ -119,7 +119,7 @@ def test_the_batched_split_agrees_with_a_generic_qp_wrapper():
         n2 = Jt.shape[1]
         H = Jd.T @ Jd
         H = H + 1e-6 * max(1.0, np.trace(H) / n2) * np.eye(n2)
-        C = _inequalities(len(on), dyn.friction)
+        C = cone_inequalities(len(on), dyn.friction)
         x = qpsolvers.solve_qp(
             H,
             -Jd.T @ bd,

@@ -69,7 +69,7 @@ def test_a_legacy_case_is_flagged_in_the_report(tmp_path: Path) -> None:
 def test_gait_c_in_the_papers_order_has_the_front_foot_flat_exactly_at_th() -> None:
     from heubr_gait.planning import plan_cycle
 
-    early = PRESETS["C_D0.5"][1].replace(foot_flat_fraction=0.8, heel_off_fraction=0.5)
+    early = PRESETS["C_D0.5"][1].replace(foot_flat_fraction=0.8, heel_off_fraction=0.5, psi1=0.8)
     with pytest.raises(InvalidParameter) as info:
         plan_cycle("C", early)
     assert info.value.field == "foot_flat_fraction" and "Table I" in info.value.bound

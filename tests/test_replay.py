@@ -14,7 +14,7 @@ from heubr_gait.model import load
 from heubr_gait.planning import plan_cycle, plan_state
 from heubr_gait.replay import ConstrainedDynamics, replay_cycle
 
-STEP_S = 1e-3
+STEP_S = 5e-4  # RK4's error is O(h^4): C's toe, which comes to rest at toe-off, needs 0.5 ms for 1e-4 rad
 TOLERANCE_RAD = 1e-4
 
 
@@ -34,7 +34,7 @@ def test_replay_keeps_every_joint_within_1e_4_rad_of_the_plan_over_the_whole_cyc
     assert r.horizon_s == pytest.approx(PRESETS[name][1].Tc)
     assert r.t[0] == 0.0 and r.t[-1] > PRESETS[name][1].Tc - 2 * STEP_S
     assert all(p.step_s <= STEP_S * (1 + 1e-9) for p in r.phases)
-    # measured (step 1 ms): A_D0.3 5.8e-8, A_D0.5 2.6e-8, B_D0.5 2.0e-8, C_D0.5 2.5e-6 rad
+    # measured: C_D0.5 1.9e-4 rad at 1 ms, 1.2e-5 rad at 0.5 ms (the right toe at toe-off)
     assert r.max_abs_joint_error_rad < TOLERANCE_RAD
     assert np.abs(r.joint_error_rad).max() <= r.max_abs_joint_error_rad
     assert max(p.max_abs_base_position_error_m for p in r.phases) < 1e-4

@@ -1,13 +1,14 @@
-"""Split of the ground reaction between the contact points on the ground.
+"""The QP that splits the ground reaction between the contact points on the ground (one assembly for every
+force distribution of :mod:`heubr_gait.force_distributions`).
 
 The motion fixes the total contact wrench (the three unactuated base rows of
 the equations of motion) but not how it is shared between the points on the
-ground. We choose, per sample, the split that minimises the driving joint
-torques::
+ground. Per sample, the split minimises the driving joint torques::
 
     minimise    sum_j tau_j(f)**2  +  eps * |f|**2        (j: driving joints)
     subject to  J_base^T f = tau_full[base]                 (3 base rows, exact)
                 f_z >= 0,   |f_x| <= mu_friction * f_z      (every contact)
+                f_z <= fz_max                               (every contact; +inf unless a method bounds it)
 
 with ``tau(f) = tau_full[joints] - J_joints^T f`` affine in the forces. A
 locked toe (gaits A and B) is not a driving joint: its torque is a structural
@@ -37,6 +38,9 @@ METHOD_NAME = (
 )
 FEASIBILITY_TOL_N = 1e-9
 _EPS = 1e-6
+NO_BOUND_N = 1e9
+"""An upper bound on a normal force this large [N] is no bound (kept finite for the solvers)."""
+ROWS_PER_CONTACT = 4
 
 
 @dataclass(frozen=True)
@@ -54,8 +58,8 @@ class ForceSplit:
     used_qp: bool
 
 
-def _inequalities(n: int, mu: float) -> np.ndarray:
-    """Rows C with C f >= 0: f_z >= 0, mu f_z - f_x >= 0, mu f_z + f_x >= 0 per contact."""
+def cone_inequalities(n: int, mu: float) -> np.ndarray:
+    """Rows C with ``C f >= 0``: f_z >= 0, mu f_z - f_x >= 0, mu f_z + f_x >= 0 per contact (3n, 2n)."""
     C = np.zeros((3 * n, 2 * n))
     for k in range(n):
         C[3 * k, 2 * k + 1] = 1.0
@@ -64,6 +68,25 @@ def _inequalities(n: int, mu: float) -> np.ndarray:
         C[3 * k + 2, 2 * k] = 1.0
         C[3 * k + 2, 2 * k + 1] = mu
     return C
+
+
+def _inequalities(n: int, mu: float) -> np.ndarray:
+    """Rows C with ``C f >= d`` per contact: the cone's three rows, then -f_z >= -fz_max (4n, 2n)."""
+    C = np.zeros((ROWS_PER_CONTACT * n, 2 * n))
+    cone = cone_inequalities(n, mu)
+    for k in range(n):
+        r = ROWS_PER_CONTACT * k
+        C[r : r + 3] = cone[3 * k : 3 * k + 3]
+        C[r + 3, 2 * k + 1] = -1.0
+    return C
+
+
+def inequality_bounds(fz_max: np.ndarray) -> np.ndarray:
+    """``d`` of ``C f >= d`` from the normal-force upper bounds ``fz_max`` (..., n) [N] (inf: none)."""
+    fz_max = np.minimum(np.asarray(fz_max, dtype=float), NO_BOUND_N)
+    d = np.zeros(fz_max.shape + (ROWS_PER_CONTACT,))
+    d[..., 3] = -fz_max
+    return d.reshape(fz_max.shape[:-1] + (ROWS_PER_CONTACT * fz_max.shape[-1],))
 
 
 class QPSolver:
@@ -76,10 +99,12 @@ class QPSolver:
     def __init__(self) -> None:
         self._qps: dict[tuple[int, int, int], proxsuite.proxqp.dense.QP] = {}
 
-    def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray, C: np.ndarray) -> np.ndarray | None:
-        """The minimiser, or None if proxsuite did not report a solution."""
+    def solve(
+        self, H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray
+    ) -> np.ndarray | None:
+        """The minimiser with ``C x >= d``, or None if proxsuite did not report a solution."""
         key = (H.shape[0], A.shape[0], C.shape[0])
-        lower, upper = np.zeros(C.shape[0]), np.full(C.shape[0], 1e20)
+        lower, upper = np.asarray(d, dtype=float), np.full(C.shape[0], 1e20)
         qp = self._qps.get(key)
         if qp is None:
             qp = proxsuite.proxqp.dense.QP(*key)
@@ -99,12 +124,12 @@ class QPSolver:
         return np.array(qp.results.x, dtype=float)
 
 
-def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray) -> bool:
-    """True if some forces satisfy ``A f = b`` and ``C f >= 0`` (a feasibility LP, scipy's HiGHS)."""
+def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray) -> bool:
+    """True if some forces satisfy ``A f = b`` and ``C f >= d`` (a feasibility LP, scipy's HiGHS)."""
     res = linprog(
         np.zeros(A.shape[1]),
         A_ub=-C,
-        b_ub=np.zeros(C.shape[0]),
+        b_ub=-np.asarray(d, dtype=float),
         A_eq=A,
         b_eq=b,
         bounds=[(None, None)] * A.shape[1],
@@ -120,6 +145,7 @@ def split_forces(
     joint_rhs: np.ndarray,
     mu_friction: float,
     solver: QPSolver | None = None,
+    fz_max: np.ndarray | None = None,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -130,36 +156,50 @@ def split_forces(
         joint_rhs: (n_driving,) the driving joints' rows of M a + h [N m].
         mu_friction: Coulomb friction coefficient.
         solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
+        fz_max: (n,) upper bounds of the normal forces [N]; None: none.
     """
-    n2 = base_jacobian_t.shape[1]
-    n = n2 // 2
-    H = joint_jacobian_t.T @ joint_jacobian_t
-    scale = max(1.0, float(np.trace(H)) / max(n2, 1))
-    H = H + _EPS * scale * np.eye(n2)
-    g = -joint_jacobian_t.T @ joint_rhs
     A, b = base_jacobian_t, base_rhs
+    n = A.shape[1] // 2
+    d = inequality_bounds(np.full(n, np.inf) if fz_max is None else fz_max)
     C = _inequalities(n, mu_friction)
-    # Equality-constrained optimum via the KKT system.
-    kkt = np.block([[H, A.T], [A, np.zeros((A.shape[0], A.shape[0]))]])
-    try:
-        sol = np.linalg.solve(kkt, np.concatenate([-g, b]))
-        f = sol[:n2]
-        kkt_ok = bool(np.all(np.isfinite(f)))
-    except np.linalg.LinAlgError:
+    H, g = (x[0] for x in _objective_terms(A[None], joint_jacobian_t[None], joint_rhs[None]))
+    f, kkt_ok = (x[0] for x in _equality_optimum(H[None], g[None], A[None], b[None]))
+    if not kkt_ok:
         f = np.linalg.lstsq(A, b, rcond=None)[0]
-        kkt_ok = False
     used_qp = False
-    if not kkt_ok or np.min(C @ f) < -FEASIBILITY_TOL_N:
+    if not kkt_ok or np.min(C @ f - d) < -FEASIBILITY_TOL_N:
         used_qp = True
-        if split_exists(A, b, C):
-            x = (solver or QPSolver()).solve(H, g, A, b, C)
+        if split_exists(A, b, C, d):
+            x = (solver or QPSolver()).solve(H, g, A, b, C, d)
             if x is not None:
                 f = x
         # else: no split inside the cone; keep the equality-constrained optimum (flagged invalid below)
     # Project onto the equality exactly (minimum-norm correction).
     f = f + np.linalg.lstsq(A, b - A @ f, rcond=None)[0]
-    valid = bool(np.min(C @ f) >= -FEASIBILITY_TOL_N) and bool(np.linalg.norm(A @ f - b) <= 1e-8)
+    valid = bool(np.min(C @ f - d) >= -FEASIBILITY_TOL_N) and bool(np.linalg.norm(A @ f - b) <= 1e-8)
     return ForceSplit(forces=f.reshape(n, 2), valid=valid, used_qp=used_qp)
+
+
+def _kkt_matrix(H: np.ndarray, A: np.ndarray, extra_rows: int = 0) -> np.ndarray:
+    """Batched KKT matrices ``[[H, A^T, .], [A, 0, .], [., ., 0]]`` (K, 2n + m + extra, same) of the split."""
+    K, m, n2 = A.shape
+    size = n2 + m + extra_rows
+    kkt = np.zeros((K, size, size))
+    kkt[:, :n2, :n2] = H
+    kkt[:, :n2, n2 : n2 + m] = A.transpose(0, 2, 1)
+    kkt[:, n2 : n2 + m, :n2] = A
+    return kkt
+
+
+def _equality_optimum(H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Batched minimiser of the objective under the base rows only: (K, 2n) forces, (K,) finite."""
+    n2 = A.shape[2]
+    rhs = np.concatenate([-g, b], axis=1)
+    try:
+        f = np.linalg.solve(_kkt_matrix(H, A), rhs[..., None])[..., 0][:, :n2]
+    except np.linalg.LinAlgError:
+        return np.zeros((A.shape[0], n2)), np.zeros(A.shape[0], dtype=bool)
+    return f, np.all(np.isfinite(f), axis=1)
 
 
 def batched_qp(
@@ -170,6 +210,7 @@ def batched_qp(
     mu_friction: float,
     max_changes: int = 24,
     initial_forces: np.ndarray | None = None,
+    fz_max: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`split_forces`'s QP for K samples at once, by a batched primal-dual active-set method.
 
@@ -185,7 +226,8 @@ def batched_qp(
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving);
         ``initial_forces`` (K, 2n), the equality-constrained optimum if known
-        (:func:`batched_kkt`), seeds the working set with the inequalities it violates.
+        (:func:`batched_kkt`), seeds the working set with the inequalities it violates;
+        ``fz_max`` (K, n) upper bounds of the normal forces [N] (None: none).
 
     Returns:
         (K, 2n) forces and (K,) True where they are the QP optimum and feasible.
@@ -195,14 +237,12 @@ def batched_qp(
     ok = np.zeros(K, dtype=bool)
     if K == 0 or n2 < m:
         return f, ok
-    n_in = 3 * (n2 // 2)
+    n_in = ROWS_PER_CONTACT * (n2 // 2)
     C = _inequalities(n2 // 2, mu_friction)
+    d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
     H, g = _objective_terms(A, Jd, bd)
     size = n2 + m + n_in
-    kkt = np.zeros((K, size, size))
-    kkt[:, :n2, :n2] = H
-    kkt[:, :n2, n2 : n2 + m] = A.transpose(0, 2, 1)
-    kkt[:, n2 : n2 + m, :n2] = A
+    kkt = _kkt_matrix(H, A, n_in)
     kkt[:, :n2, n2 + m :] = -C.T
     rhs = np.concatenate([-g, b, np.zeros((K, n_in))], axis=1)
     if initial_forces is None:
@@ -210,7 +250,7 @@ def batched_qp(
     else:
         # Start from the inequalities the equality-constrained optimum violates, at most one per contact
         # (usually the optimal set): saves the first solve and most changes.
-        violated = (initial_forces @ C.T < -FEASIBILITY_TOL_N).reshape(K, -1, 3)
+        violated = (initial_forces @ C.T - d < -FEASIBILITY_TOL_N).reshape(K, -1, ROWS_PER_CONTACT)
         working = (violated & (np.cumsum(violated, axis=2) == 1)).reshape(K, n_in)
     todo = np.arange(K)
     eye_in = np.eye(n_in)
@@ -219,21 +259,23 @@ def batched_qp(
             break
         w = working[todo]
         sys_ = kkt[todo].copy()
-        # Working rows: C_j f = 0; other rows: lambda_j = 0.
+        # Working rows: C_j f = d_j; other rows: lambda_j = 0.
         sys_[:, n2 + m :, :n2] = np.where(w[:, :, None], C[None], 0.0)
         sys_[:, n2 + m :, n2 + m :] = np.where(w[:, :, None], 0.0, eye_in[None])
+        rhs_k = rhs[todo].copy()
+        rhs_k[:, n2 + m :] = np.where(w, d[todo], 0.0)
         try:
-            sol = np.linalg.solve(sys_, rhs[todo][..., None])[..., 0]
+            sol = np.linalg.solve(sys_, rhs_k[..., None])[..., 0]
         except np.linalg.LinAlgError:
             sol = np.full((todo.size, size), np.nan)
             for i in range(todo.size):
                 try:
-                    sol[i] = np.linalg.solve(sys_[i], rhs[todo[i]])
+                    sol[i] = np.linalg.solve(sys_[i], rhs_k[i])
                 except np.linalg.LinAlgError:
                     pass
         singular = ~np.all(np.isfinite(sol), axis=1)
         x, lam = sol[:, :n2], sol[:, n2 + m :]
-        slack = np.where(w, np.inf, np.nan_to_num(x, nan=0.0) @ C.T)
+        slack = np.where(w, np.inf, np.nan_to_num(x, nan=0.0) @ C.T - d[todo])
         dual = np.where(w, np.nan_to_num(lam, nan=0.0), np.inf)
         worst_primal = slack.argmin(axis=1)
         worst_dual = dual.argmin(axis=1)
@@ -264,33 +306,29 @@ def _objective_terms(A: np.ndarray, Jd: np.ndarray, bd: np.ndarray) -> tuple[np.
 
 
 def batched_kkt(
-    A: np.ndarray, b: np.ndarray, Jd: np.ndarray, bd: np.ndarray, mu_friction: float
+    A: np.ndarray,
+    b: np.ndarray,
+    Jd: np.ndarray,
+    bd: np.ndarray,
+    mu_friction: float,
+    fz_max: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Equality-constrained optimum of :func:`split_forces`'s objective for K samples at once.
 
-    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving).
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving); fz_max (K, n) [N] or None.
 
     Returns:
         (K, 2n) forces and (K,) True where they satisfy every inequality (then
         they are the QP's solution); False marks samples to solve as a QP.
     """
     K, m, n2 = A.shape
-    ok = np.zeros(K, dtype=bool)
-    f = np.zeros((K, n2))
     if K == 0 or n2 < m:
-        return f, ok
+        return np.zeros((K, n2)), np.zeros(K, dtype=bool)
     H, g = _objective_terms(A, Jd, bd)
-    kkt = np.zeros((K, n2 + m, n2 + m))
-    kkt[:, :n2, :n2] = H
-    kkt[:, :n2, n2:] = A.transpose(0, 2, 1)
-    kkt[:, n2:, :n2] = A
-    rhs = np.concatenate([-g, b], axis=1)
-    try:
-        f = np.linalg.solve(kkt, rhs[..., None])[..., 0][:, :n2]
-    except np.linalg.LinAlgError:
-        return f, ok
+    f, finite = _equality_optimum(H, g, A, b)
     C = _inequalities(n2 // 2, mu_friction)
-    slack = np.einsum("ij,kj->ki", C, f).min(axis=1)
+    d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
+    slack = (np.einsum("ij,kj->ki", C, f) - d).min(axis=1)
     residual = np.linalg.norm(np.einsum("kij,kj->ki", A, f) - b, axis=1)
-    ok = np.isfinite(slack) & (slack >= -FEASIBILITY_TOL_N) & (residual <= 1e-8)
+    ok = finite & np.isfinite(slack) & (slack >= -FEASIBILITY_TOL_N) & (residual <= 1e-8)
     return f, ok

@@ -10,19 +10,26 @@ the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
   ``sigma`` about +y (positive turns +z towards +x; ``rho > 0`` lifts the heel,
   ``rho < 0`` lifts the toes) are cubic pieces through the angles of Table I,
   and the ankle follows from the point the foot rotates about (see
-  :mod:`heubr_gait.contacts`), so that point stays exactly still;
-- the swing foot (right, ``[Td, Tc)``): cubic splines of the ankle x, z and of
-  ``rho`` and the toe joint, from the lift-off state (position and velocity) to
-  the heel-strike stance of the next step (at rest), through a mid-swing knot
-  with the foot flat and its sole at least ``clearance`` above the ground (more
-  when the heel starts high: a clamped spline's descending half must not dip);
+  :mod:`heubr_gait.contacts`), so that point stays exactly still; every
+  rotation starts and ends at rest with zero angular acceleration (the front
+  foot lowering about its heel, the rear foot rolling about the ball and the
+  tip, C's toe pushing off);
+- the swing foot (right, ``[Td, Tc)``): the heel's x from lift-off to the next
+  heel strike; the tip's height rising to the mid-swing height (at least
+  ``clearance``), where the foot is flat and its pitch at rest, then the heel's
+  height descending to the ground; foot and toe pitch to flat at mid-swing, then
+  to the heel-strike pitch. Each piece starts with the state where the previous
+  mode ends (position, velocity, acceleration) and ends at rest;
 - the legs by inverse kinematics (knee bent forward), with exact velocities and
   accelerations from the derivatives of the constraint ``hip + thigh + shank =
   ankle`` (no finite differences).
 
-Velocities are continuous everywhere (feet touch down and lift off at rest
-relative to their pivot); accelerations jump at the contact events that are
-listed in :attr:`PlannedCycle.discontinuities`.
+Every piece is a cubic spline (scipy); a piece that must start and end with a
+given velocity *and* acceleration gets one extra knot near each end, whose
+value is solved for (:meth:`_Pieces.c2`). So position, velocity and
+acceleration are continuous everywhere, at every contact event and across the
+seam between cycles (C2, as the paper asks); only the jerk jumps.
+:attr:`PlannedCycle.discontinuities` is empty.
 
 The paper's knots are reproduced independently by :func:`knot_positions`
 (eqs. (3)-(8) as printed, with the fixes of ``docs/conventions.md``).
@@ -45,8 +52,11 @@ from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
+C2_KNOT_FRACTION = 0.1
+"""Where the extra knots of a C2 piece sit: this fraction into its first (and last) interval. Near the ends
+the piece is close to a cubic Hermite curve (peak acceleration about 6 x displacement / duration^2) with short
+ramps of the acceleration to its end values; at 1/3 the peak would be 9 x."""
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
-_DESCENT_MARGIN = 1.25  # mid-swing heel height: at least 1.25 times the least that keeps the descent >= 0
 
 
 @dataclass(frozen=True)
@@ -64,7 +74,7 @@ class PlannedCycle:
         contacts: ``(N, 6)`` which contact points are on the ground (CONTACT_NAMES order).
         support_min_x: ``(N,)`` smallest x of the points on the ground [m].
         support_max_x: ``(N,)`` largest x of the points on the ground [m].
-        discontinuities: instants in ``[0, Tc)`` [s] where accelerations may jump.
+        discontinuities: instants in ``[0, Tc)`` [s] where accelerations may jump (none: the plan is C2).
         locked_joints: the toe joints for gaits A and B (held at 0), ``()`` for C.
         contact_positions: ``(N, 6, 2)`` (x, z) of the contact points in the world [m].
     """
@@ -106,21 +116,6 @@ class _Pieces:
         self._append(t1, np.array([0.0, 0.0, 0.0, value]))
         return self
 
-    def hermite(self, t1: float, p0: float, v0: float, p1: float, v1: float) -> _Pieces:
-        h = t1 - self.x[-1]
-        if h > 0:
-            c2 = (3.0 * (p1 - p0) / h - 2.0 * v0 - v1) / h
-            c3 = (2.0 * (p0 - p1) / h + v0 + v1) / h**2
-            self._append(t1, np.array([c3, c2, v0, p0]))
-        return self
-
-    def cubic_power(self, t1: float, p0: float, p1: float) -> _Pieces:
-        """``p0 + (p1 - p0) s^3`` with ``s`` from 0 to 1: starts at rest with zero acceleration."""
-        h = t1 - self.x[-1]
-        if h > 0:
-            self._append(t1, np.array([(p1 - p0) / h**3, 0.0, 0.0, p0]))
-        return self
-
     def spline(self, knots: list[float], values: list[float], bc: object) -> _Pieces:
         """A cubic spline from the current end through ``knots`` (the first one must be the current end)."""
         if knots[-1] > self.x[-1]:
@@ -139,9 +134,9 @@ class _Pieces:
         """A cubic spline through ``knots`` that starts with velocity and acceleration ``start = (v0, a0)``
         and ends with ``end = (v1, a1)`` (``None``: a zero second derivative at the end).
 
-        A cubic spline takes one condition per end; the second is met by an extra knot of free value in the
-        middle of the first (and of the last) interval: the spline is linear in its values, so those values
-        solve a small linear system. The first knot must be the current end.
+        A cubic spline takes one condition per end; the second is met by an extra knot of free value
+        :data:`C2_KNOT_FRACTION` into the first (and the last) interval: the spline is linear in its values, so
+        those values solve a small linear system. The first knot must be the current end.
         """
         return self.spline(*_c2_knots(knots, values, start, end))
 
@@ -156,10 +151,8 @@ def _c2_knots(
 ) -> tuple[list[float], list[float], object]:
     """Knots, values and end conditions of :meth:`_Pieces.c2`'s spline (extra knots' values solved)."""
     t0, t1 = knots[0], knots[-1]
-    if len(knots) == 2 and end is not None:
-        extra = [t0 + (t1 - t0) / 3.0, t0 + 2.0 * (t1 - t0) / 3.0]
-    else:
-        extra = [0.5 * (knots[0] + knots[1])] + ([0.5 * (knots[-2] + knots[-1])] if end is not None else [])
+    f = C2_KNOT_FRACTION
+    extra = [t0 + f * (knots[1] - t0)] + ([t1 - f * (t1 - knots[-2])] if end is not None else [])
     ts = sorted(list(knots) + extra)
     slots = [ts.index(x) for x in extra]
     bc = ((1, start[0]), (1, end[0])) if end is not None else ((1, start[0]), (2, 0.0))
@@ -327,14 +320,15 @@ class _CyclePlan:
         rho_phi = math.pi / 2 - a - p.phi1
         if toe_up:
             self.rho_rear = (
-                _Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0))
+                _Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0), (0.0, 0.0))
             ).build()
         else:
             self.rho_rear = _const_traj(0.0)
         if gait == "C":
             sigma_gamma = -math.pi / 2 - p.gamma
             t_bt = p.t_ball_to_tip  # the toe leaves the ground here: foot and toe then turn about the tip
-            self.sigma_rear = _Pieces(0.0).const(t_bt, 0.0).cubic_power(Td, 0.0, sigma_gamma).build()
+            rest = (0.0, 0.0)
+            self.sigma_rear = _Pieces(0.0).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
         elif gait == "B":
             self.sigma_rear = self.rho_rear  # toe locked to the foot
         else:
@@ -356,8 +350,12 @@ class _CyclePlan:
         # the second is left to chance.
         self.swing_x = _Pieces(Td).c2([Td, Tc], [hx0, D], (hvx0, hax0), (0.0, 0.0)).build()
         sw = [Td, tm, Tc]
-        self.swing_rho = _Pieces(Td).c2(sw, [rho0, 0.0, self.rho_strike], (rhov0, rhoa0), (0.0, 0.0)).build()
-        self.swing_tau = _Pieces(Td).c2(sw, [tau0, 0.0, 0.0], (tauv0, taua0), (0.0, 0.0)).build()
+        # foot and toe pitch: to flat at mid-swing (at rest there), then to the heel-strike pitch
+        rest = (0.0, 0.0)
+        self.swing_rho = (
+            _Pieces(Td).c2([Td, tm], [rho0, 0.0], (rhov0, rhoa0), rest).c2([tm, Tc], [0.0, self.rho_strike], rest, rest)
+        ).build()
+        self.swing_tau = _Pieces(Td).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
         tip_z0 = float(hz0 + self._heel_to_tip_z(np.array([Td]))[0][0])  # the tip is the last point on the ground
         self.sole_mid, self.swing_tip_z, self.swing_heel_z = self._swing_height(sw, tip_z0)
 
@@ -371,22 +369,18 @@ class _CyclePlan:
         return foot[0][..., 1] + toe[0][..., 1], foot[1][..., 1] + toe[1][..., 1], foot[2][..., 1] + toe[2][..., 1]
 
     def _swing_height(self, sw: list[float], tip_z0: float) -> tuple[float, _Traj, _Traj]:
-        """The mid-swing sole height [m] and the tip's (first half) and heel's (second half) z splines.
+        """The mid-swing sole height (``clearance``) [m] and the tip's (first half) and heel's (second half) z.
 
-        The height starts at ``clearance`` and is raised in 25 % steps until the heel's descent stays above
-        the ground (the tip's rise, rest to rest upwards, always does).
+        Both halves are rest-to-rest pieces (the tip rises from the ground, the heel descends to it), and
+        at mid-swing the foot is flat with its pitch at rest, so heel and tip hand over at equal height,
+        velocity and acceleration.
         """
         Td, tm, Tc = sw
-        off = self._heel_to_tip_z(np.array([tm]))
-        descent = np.linspace(tm, Tc, 201)
         mid = self.p.clearance
-        for _ in range(60):
-            tip = _Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
-            heel_start = (mid - float(off[0][0]), -float(off[1][0]), -float(off[2][0]))
-            heel = _Pieces(tm).c2([tm, Tc], [heel_start[0], 0.0], heel_start[1:], (0.0, 0.0)).build()
-            if heel.pp(descent).min() >= -GROUND_TOLERANCE_M:
-                break
-            mid *= _DESCENT_MARGIN
+        off = self._heel_to_tip_z(np.array([tm]))
+        tip = _Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
+        heel_start = (-float(off[1][0]), -float(off[2][0]))
+        heel = _Pieces(tm).c2([tm, Tc], [mid - float(off[0][0]), 0.0], heel_start, (0.0, 0.0)).build()
         return mid, tip, heel
 
     # --- feet over [0, Tc] with the left leading
