@@ -148,3 +148,56 @@ def support_interval(contact_x: np.ndarray, contacts: np.ndarray) -> tuple[np.nd
     lo = np.where(none, np.nan, lo)
     hi = np.where(none, np.nan, hi)
     return lo, hi
+
+
+def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, float]]]:
+    """Per contact point (CONTACT_NAMES order), its ground intervals over three cycles ``[-Tc, 2 Tc)``.
+
+    The gait is periodic with the legs swapped every cycle: in the cycles before and after ``[0, Tc)``
+    the left foot does what the right does in it, and vice versa. Touching intervals are merged, so a point
+    that stays down across the seam between cycles has one interval.
+    """
+    Tc = params.Tc
+    modes = foot_modes(gait, params)
+    per_foot: dict[str, list[list[tuple[float, float]]]] = {}
+    for side in ("left", "right"):
+        points: list[list[tuple[float, float]]] = [[], [], []]
+        for m in modes[side]:
+            for k, on in enumerate(_POINTS_ON_GROUND[m.mode]):
+                if on:
+                    points[k].append((m.start_s, m.end_s))
+        per_foot[side] = points
+    out = []
+    for side, other in (("left", "right"), ("right", "left")):
+        for k in range(3):
+            spans = [(a - Tc, b - Tc) for a, b in per_foot[other][k]]
+            spans += per_foot[side][k]
+            spans += [(a + Tc, b + Tc) for a, b in per_foot[other][k]]
+            merged: list[tuple[float, float]] = []
+            for a, b in sorted(spans):
+                if merged and a <= merged[-1][1] + 1e-12:
+                    merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+                else:
+                    merged.append((a, b))
+            out.append(merged)
+    return out
+
+
+def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every contact point at times ``t`` in ``[0, Tc]``: time since it touched down and until it lifts off [s].
+
+    Returns ``(since_on, until_off)``, each ``(N, 6)`` in CONTACT_NAMES order; both 0 where the point is off
+    the ground, ``inf`` where its ground interval reaches past the three cycles considered (never for the
+    paper's gaits). At a touchdown instant ``since_on`` is 0 (the new mode is reported, as in
+    :func:`contacts_at`); just before a lift-off ``until_off`` tends to 0.
+    """
+    t = np.asarray(t, dtype=float)
+    since = np.zeros(t.shape + (len(CONTACT_NAMES),))
+    until = np.zeros_like(since)
+    lo, hi = -params.Tc, 2.0 * params.Tc
+    for c, spans in enumerate(_on_intervals(gait, params)):
+        for a, b in spans:
+            inside = (t >= a) & (t < b)
+            since[inside, c] = np.inf if a <= lo + 1e-12 else t[inside] - a
+            until[inside, c] = np.inf if b >= hi - 1e-12 else b - t[inside]
+    return since, until

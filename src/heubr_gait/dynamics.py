@@ -17,14 +17,17 @@ paper). They agree wherever the split is valid.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 
 from heubr_gait.arrays import readonly_copy
+from heubr_gait.contacts import contact_timing
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.force_split import METHOD_NAME, QPSolver, batched_kkt, batched_qp, split_forces
+from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
+from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
@@ -50,7 +53,8 @@ class CycleDynamics:
         valid: (N,) True where a split inside the friction cone exists.
         locked_joints: joints whose torque is a structural reaction.
         friction: Coulomb coefficient used.
-        method: name of the force-split method.
+        method: description of the force-split method.
+        force_distribution: its name (:data:`heubr_gait.force_distributions.FORCE_DISTRIBUTIONS`).
     """
 
     t: np.ndarray
@@ -70,6 +74,7 @@ class CycleDynamics:
     locked_joints: tuple[str, ...]
     friction: float
     method: str = field(default=METHOD_NAME)
+    force_distribution: str = DEFAULT_FORCE_DISTRIBUTION
 
     @property
     def n_invalid(self) -> int:
@@ -181,19 +186,33 @@ def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.nd
 
 
 def split_all(
-    terms: SampleTerms, contacts: np.ndarray, driving: np.ndarray, friction: float
+    terms: SampleTerms,
+    contacts: np.ndarray,
+    driving: np.ndarray,
+    friction: float,
+    distribution: ForceDistribution | None = None,
+    contact_timing: tuple[np.ndarray, np.ndarray] | None = None,
+    weight_n: float = math.nan,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Force split of every sample: (N, 6, 2) forces [N] and (N,) validity.
 
-    Samples with the same contact set are solved together: one batched KKT
-    solve gives the equality-constrained optimum; the samples where it leaves
-    the friction cone go to the batched active-set QP
-    (:func:`heubr_gait.force_split.batched_qp`); what that leaves unsolved (a
-    singular system, no convergence, or no feasible split) goes one by one to
-    proxsuite (:func:`heubr_gait.force_split.split_forces`), which decides
-    whether a valid split exists.
+    Samples with the same contact set form a :class:`~heubr_gait.force_distributions.Stretch`, split at once
+    by ``distribution`` (default: the minimum-torque split). ``contact_timing`` is ``(since_on, until_off)``,
+    each (N, 6) [s] (:func:`heubr_gait.contacts.contact_timing`), and ``weight_n`` the robot's weight [N]:
+    a distribution that ramps forces needs both.
     """
+    method = distribution or force_distribution()
     n = len(contacts)
+    if contact_timing is None:
+        if method.needs_contact_timing:
+            raise InvalidParameter(
+                "contact_timing", None, f"the {method.name!r} force split needs each contact's touchdown and "
+                "lift-off times: use cycle_dynamics, or pass contact_timing (heubr_gait.contacts.contact_timing)"
+            )
+        contact_timing = (np.full((n, 6), np.inf), np.full((n, 6), np.inf))
+    if method.needs_contact_timing and not weight_n > 0:
+        raise InvalidParameter("weight_n", weight_n, f"the {method.name!r} force split needs the robot's weight > 0 N")
+    since, until = contact_timing
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
     patterns, group = contact_patterns(contacts)
@@ -202,17 +221,17 @@ def split_all(
         on = np.flatnonzero(pattern)
         nc = len(on)
         Jt = terms.jacobians[ks][:, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)
-        A, b = Jt[:, :3, :], terms.tau_full[ks, :3]
-        Jd, bd = Jt[:, driving, :], terms.tau_full[ks][:, driving]
-        f, ok = batched_kkt(A, b, Jd, bd, friction)
-        redo = np.flatnonzero(~ok)
-        if redo.size:
-            f[redo], ok[redo] = batched_qp(A[redo], b[redo], Jd[redo], bd[redo], friction, initial_forces=f[redo])
-        solver = QPSolver()
-        for i in np.flatnonzero(~ok):
-            split = split_forces(A[i], b[i], Jd[i], bd[i], friction, solver)
-            f[i] = split.forces.reshape(-1)
-            ok[i] = split.valid
+        stretch = Stretch(
+            base_jacobian_t=Jt[:, :3, :],
+            base_rhs=terms.tau_full[ks, :3],
+            joint_jacobian_t=Jt[:, driving, :],
+            joint_rhs=terms.tau_full[ks][:, driving],
+            friction=friction,
+            since_on=since[ks][:, on],
+            until_off=until[ks][:, on],
+            weight_n=weight_n,
+        )
+        f, ok = method.split(stretch)
         forces[ks[:, None], on[None, :]] = f.reshape(len(ks), nc, 2)
         valid[ks] = ok
     return forces, valid
@@ -242,6 +261,8 @@ def inverse_dynamics(
     locked_joints: tuple[str, ...] = (),
     friction: float = DEFAULT_FRICTION,
     robot: pin.RobotWrapper | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+    contact_timing: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> CycleDynamics:
     """Torques, contact forces and ZMP at every sample of a motion.
 
@@ -251,9 +272,13 @@ def inverse_dynamics(
         support_min_x, support_max_x: (N,) support interval [m].
         locked_joints: joints left out of the torque objective (locked toes).
         friction: Coulomb coefficient, > 0.
+        force_split: the force distribution, by name (``"min-torque"``, ``"smooth"``) or as an object.
+        contact_timing: ``(since_on, until_off)`` (N, 6) [s] of each contact (needed by ``"smooth"``;
+            :func:`cycle_dynamics` computes it from the plan).
 
     Raises:
-        InvalidParameter: friction not positive, or a sample with no contact on the ground.
+        InvalidParameter: friction not positive, a sample with no contact on the ground, an unknown force
+            split, or a force split that needs ``contact_timing`` without it.
     """
     if not (np.isfinite(friction) and friction > 0):
         raise InvalidParameter("friction", friction, "must be a finite number > 0")
@@ -266,10 +291,12 @@ def inverse_dynamics(
         raise InvalidParameter(
             "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
         )
+    method = force_distribution(force_split)
     robot = robot or load()
     terms = sample_terms(robot, q, v, a)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
-    forces, valid = split_all(terms, contacts, driving, friction)
+    weight = float(pin.computeTotalMass(robot.model)) * GRAVITY_MPS2
+    forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
     tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
     zmp = zmp_from_base_wrench(q, terms.tau_full)
     fz = forces[:, :, 1].sum(axis=1)
@@ -297,11 +324,20 @@ def inverse_dynamics(
         valid=readonly_copy(valid),
         locked_joints=tuple(locked_joints),
         friction=friction,
+        method=method.description,
+        force_distribution=method.name,
     )
 
 
-def cycle_dynamics(cycle, friction: float = DEFAULT_FRICTION, robot: pin.RobotWrapper | None = None) -> CycleDynamics:
-    """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.PlannedCycle`."""
+def cycle_dynamics(
+    cycle,
+    friction: float = DEFAULT_FRICTION,
+    robot: pin.RobotWrapper | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> CycleDynamics:
+    """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.PlannedCycle` (with its contact timing)."""
+    method = force_distribution(force_split)
+    timing = contact_timing(cycle.gait, cycle.params, cycle.t) if method.needs_contact_timing else None
     return inverse_dynamics(
         cycle.t,
         cycle.q,
@@ -313,4 +349,6 @@ def cycle_dynamics(cycle, friction: float = DEFAULT_FRICTION, robot: pin.RobotWr
         locked_joints=tuple(cycle.locked_joints),
         friction=friction,
         robot=robot,
+        force_split=method,
+        contact_timing=timing,
     )

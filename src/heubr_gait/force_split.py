@@ -146,6 +146,7 @@ def split_forces(
     mu_friction: float,
     solver: QPSolver | None = None,
     fz_max: np.ndarray | None = None,
+    fz_weight: np.ndarray | None = None,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -157,12 +158,14 @@ def split_forces(
         mu_friction: Coulomb friction coefficient.
         solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
         fz_max: (n,) upper bounds of the normal forces [N]; None: none.
+        fz_weight: (n,) extra relative weights on the normal forces' squares (see :func:`_objective_terms`).
     """
     A, b = base_jacobian_t, base_rhs
     n = A.shape[1] // 2
     d = inequality_bounds(np.full(n, np.inf) if fz_max is None else fz_max)
     C = _inequalities(n, mu_friction)
-    H, g = (x[0] for x in _objective_terms(A[None], joint_jacobian_t[None], joint_rhs[None]))
+    weight = None if fz_weight is None else np.asarray(fz_weight, dtype=float)[None]
+    H, g = (x[0] for x in _objective_terms(A[None], joint_jacobian_t[None], joint_rhs[None], weight))
     f, kkt_ok = (x[0] for x in _equality_optimum(H[None], g[None], A[None], b[None]))
     if not kkt_ok:
         f = np.linalg.lstsq(A, b, rcond=None)[0]
@@ -211,6 +214,7 @@ def batched_qp(
     max_changes: int = 24,
     initial_forces: np.ndarray | None = None,
     fz_max: np.ndarray | None = None,
+    fz_weight: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`split_forces`'s QP for K samples at once, by a batched primal-dual active-set method.
 
@@ -240,7 +244,7 @@ def batched_qp(
     n_in = ROWS_PER_CONTACT * (n2 // 2)
     C = _inequalities(n2 // 2, mu_friction)
     d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
-    H, g = _objective_terms(A, Jd, bd)
+    H, g = _objective_terms(A, Jd, bd, fz_weight)
     size = n2 + m + n_in
     kkt = _kkt_matrix(H, A, n_in)
     kkt[:, :n2, n2 + m :] = -C.T
@@ -295,13 +299,22 @@ def batched_qp(
     return f, ok
 
 
-def _objective_terms(A: np.ndarray, Jd: np.ndarray, bd: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Batched ``H`` (K, 2n, 2n) and ``g`` (K, 2n) of the split's objective."""
+def _objective_terms(
+    A: np.ndarray, Jd: np.ndarray, bd: np.ndarray, fz_weight: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Batched ``H`` (K, 2n, 2n) and ``g`` (K, 2n) of the split's objective.
+
+    ``fz_weight`` (K, n), if given, adds ``fz_weight * s * f_z^2`` per contact, with ``s`` the mean diagonal
+    of ``Jd^T Jd`` (so the weight is relative to the torques' own scale).
+    """
     n2 = A.shape[2]
     Jdt = Jd.transpose(0, 2, 1)
     H = Jdt @ Jd
     scale = np.maximum(1.0, np.trace(H, axis1=1, axis2=2) / n2)
     H = H + (_EPS * scale)[:, None, None] * np.eye(n2)
+    if fz_weight is not None:
+        z = np.arange(1, n2, 2)
+        H[:, z, z] += scale[:, None] * np.asarray(fz_weight, dtype=float)
     return H, -np.einsum("kij,kj->ki", Jdt, bd)
 
 
@@ -312,6 +325,7 @@ def batched_kkt(
     bd: np.ndarray,
     mu_friction: float,
     fz_max: np.ndarray | None = None,
+    fz_weight: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Equality-constrained optimum of :func:`split_forces`'s objective for K samples at once.
 
@@ -324,7 +338,7 @@ def batched_kkt(
     K, m, n2 = A.shape
     if K == 0 or n2 < m:
         return np.zeros((K, n2)), np.zeros(K, dtype=bool)
-    H, g = _objective_terms(A, Jd, bd)
+    H, g = _objective_terms(A, Jd, bd, fz_weight)
     f, finite = _equality_optimum(H, g, A, b)
     C = _inequalities(n2 // 2, mu_friction)
     d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
