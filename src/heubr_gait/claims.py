@@ -74,6 +74,8 @@ class Claim:
         relative_difference: ``(subject - reference) / reference`` of the compared figure (None for stability).
         robustness: ``{"sets": N, "holds_fraction": f}`` over admissible parameter sets, or None.
         measures: per-measure figures (smoothness), or None.
+        by_force_distribution: ``{method: {"holds": ..., "relative_difference": ...}}`` under every force
+            split (:mod:`heubr_gait.force_distributions`), or None.
     """
 
     claim: str
@@ -88,6 +90,7 @@ class Claim:
     relative_difference: float | None
     robustness: dict[str, Any] | None = None
     measures: dict[str, Any] | None = None
+    by_force_distribution: dict[str, Any] | None = None
 
     @property
     def key(self) -> tuple[str, str | None, str, str, str]:
@@ -306,6 +309,25 @@ def attach_robustness(claims: Sequence[Claim], per_set: Sequence[Sequence[Claim]
         outcomes = [c.holds is True for claims_i in per_set for c in claims_i if c.key == claim.key]
         out.append(claim.with_robustness(len(outcomes), sum(outcomes) / len(outcomes)) if outcomes else claim)
     return out
+
+
+def attach_force_split_verdicts(claims: Sequence[Claim], verdicts: Mapping[str, Sequence[Claim]]) -> list[Claim]:
+    """``claims`` with ``by_force_distribution``: each claim's verdict and figure under every force split."""
+    out = []
+    for claim in claims:
+        by = {}
+        for method, others in verdicts.items():
+            match = next((c for c in others if c.key == claim.key), None)
+            if match is not None:
+                by[method] = {"holds": match.holds, "relative_difference": match.relative_difference}
+        out.append(replace(claim, by_force_distribution=by))
+    return out
+
+
+def depends_on_force_split(claim: Claim) -> bool:
+    """True if the claim's verdict differs between the force splits it was evaluated under."""
+    by = claim.by_force_distribution or {}
+    return len({str(v["holds"]) for v in by.values()}) > 1
 
 
 def headline_count(claims: Sequence[Claim], window: str = "double_support") -> tuple[int, int]:

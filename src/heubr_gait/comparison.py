@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from heubr_gait.dynamics import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
+from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, RobotParameters
 from heubr_gait.planning import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
@@ -95,11 +96,24 @@ class CaseResult:
         return np.asarray(self.cycle.phase) == "DS"
 
 
-def run_case(case: Case, dt: float = 1e-3, friction: float = DEFAULT_FRICTION, robot=None) -> CaseResult:
-    """Plan and analyse one case."""
+def run_case(
+    case: Case,
+    dt: float | None = None,
+    friction: float = DEFAULT_FRICTION,
+    robot=None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> CaseResult:
+    """Plan and analyse one case (``dt`` [s]: ``None`` takes the case's own ``params.dt``)."""
     robot = robot or load()
     cycle = plan_cycle(case.gait, case.params, dt=dt)
-    return CaseResult(case=case, cycle=cycle, dynamics=cycle_dynamics(cycle, friction=friction, robot=robot))
+    dyn = cycle_dynamics(cycle, friction=friction, robot=robot, force_split=force_split)
+    return CaseResult(case=case, cycle=cycle, dynamics=dyn)
+
+
+def with_force_split(result: CaseResult, force_split: str | ForceDistribution, robot=None) -> CaseResult:
+    """The same planned cycle analysed with another force distribution."""
+    dyn = cycle_dynamics(result.cycle, friction=result.dynamics.friction, robot=robot, force_split=force_split)
+    return CaseResult(case=result.case, cycle=result.cycle, dynamics=dyn)
 
 
 def hip_least_forward_velocity(result: CaseResult) -> dict[str, float]:

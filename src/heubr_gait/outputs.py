@@ -20,6 +20,8 @@ import numpy as np
 
 from heubr_gait.claims import Claim, evaluate_claims, headline_count
 from heubr_gait.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
+from heubr_gait.contacts import modes_at
+from heubr_gait.energy import energy, max_torque_step_nm
 from heubr_gait.files import write_atomic
 from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -36,7 +38,13 @@ def timeseries_columns() -> list[str]:
     cols += [f"tau_{j}" for j in JOINT_NAMES]
     cols += [f"f_{c}_{ax}" for c in CONTACT_NAMES for ax in ("x", "z")]
     cols += ["zmp_x", "support_min_x", "support_max_x", "com_x", "com_z", "cop_x", "zmp_margin", "split_valid"]
+    cols += ["mode_left", "mode_right"]
     return cols
+
+
+CSV_MODE_NAMES = {"flat": "flat", "heel": "heel", "ball": "ball_tip", "tip": "tip", "swing": "swing"}
+"""The contact modes of :mod:`heubr_gait.contacts` as the CSV names them (``ball``: toe flat, foot rolling about
+the ball, so ball and tip are down)."""
 
 
 def timeseries_text(result: CaseResult) -> str:
@@ -58,6 +66,7 @@ def timeseries_text(result: CaseResult) -> str:
             dyn.margin_m,
         ]
     )
+    modes = modes_at(cyc.gait, cyc.params, cyc.t)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(timeseries_columns())
@@ -65,6 +74,7 @@ def timeseries_text(result: CaseResult) -> str:
         row = [repr(float(cyc.t[k])), str(cyc.phase[k])]
         row += [repr(float(x)) for x in numeric[k]]
         row.append("1" if dyn.valid[k] else "0")
+        row += [CSV_MODE_NAMES[str(modes["left"][k])], CSV_MODE_NAMES[str(modes["right"][k])]]
         writer.writerow(row)
     return buf.getvalue()
 
@@ -93,6 +103,9 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "driving_joints": list(dyn.driving_joints),
         "max_zmp_disagreement_m": _zmp_disagreement(result),
         "limit_violations": result.limit_violations(),
+        "force_distribution": dyn.force_distribution,
+        "energy": energy(result, HEUBR1.total_mass),
+        "max_torque_step_nm": max_torque_step_nm(result),
         "event_order": result.case.params.event_order,
         "paper_event_order": result.case.params.is_paper_order,
         "hip_least_forward_velocity": hip_least_forward_velocity(result),
@@ -127,13 +140,38 @@ def report_dict(
     held, total = headline_count(claims)
     return {
         "model": {"urdf": str(URDF_RELATIVE_PATH), "total_mass_kg": HEUBR1.total_mass},
-        "force_distribution": METHOD_NAME,
+        "force_distribution": results[0].dynamics.method if results else METHOD_NAME,
+        "force_split": results[0].dynamics.force_distribution if results else None,
         "friction_coefficient": friction,
         "cases": [case_record(r) for r in results],
         "headline": {"window": "double_support", "holds": held, "claims": total},
         "robustness": robustness,
         "claims": [c.to_dict() for c in claims],
     }
+
+
+def _energy_markdown(report: dict[str, Any]) -> list[str]:
+    """Energy per case and the comparisons of energy between the paper's cases (C against A and B)."""
+    out = ["## Energy and torque continuity (driving joints, one cycle)\n"]
+    out.append("| case | positive work [J] | absolute work [J] | cost of transport | largest torque step [N m] |")
+    out.append("|---|---|---|---|---|")
+    by_name = {c["name"]: c for c in report["cases"]}
+    for c in report["cases"]:
+        e = c["energy"]
+        out.append(
+            f"| {c['name']} | {e['positive_work_J']:.2f} | {e['absolute_work_J']:.2f} | {e['cost_of_transport']:.3f} | "
+            f"{c['max_torque_step_nm']:.2f} |"
+        )
+    pairs = [
+        (a, b)
+        for a, b in (("C_D0.5", "A_D0.5"), ("C_D0.5", "B_D0.5"), ("B_D0.5", "A_D0.5"))
+        if a in by_name and b in by_name
+    ]
+    for a, b in pairs:
+        ca, cb = by_name[a]["energy"]["cost_of_transport"], by_name[b]["energy"]["cost_of_transport"]
+        out.append(f"- cost of transport {a} {ca:.3f} vs {b} {cb:.3f} ({100 * (ca / cb - 1):+.1f} %)")
+    out.append("")
+    return out
 
 
 def _verdict(holds: object) -> str:
@@ -147,15 +185,24 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
         if not claims:
             continue
         out.append(f"### The paper's comparisons {title}\n")
-        out.append("| claim | subject vs reference | difference | verdict | holds in admissible sets | evidence |")
-        out.append("|---|---|---|---|---|---|")
+        out.append(
+            "| claim | subject vs reference | difference | verdict | holds in admissible sets | "
+            "verdict by force split | evidence |"
+        )
+        out.append("|---|---|---|---|---|---|---|")
         for c in claims:
             rel = c["relative_difference"]
             diff = "" if rel is None else f"{100 * rel:+.1f} %"
             rob = c["robustness"]
             robust = "" if not rob else f"{100 * rob['holds_fraction']:.0f} % of {rob['sets']}"
             versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
-            out.append(f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {c['evidence']} |")
+            by = c.get("by_force_distribution") or {}
+            splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
+            if len({str(v["holds"]) for v in by.values()}) > 1:
+                splits = f"**depends** ({splits})"
+            out.append(
+                f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {splits} | {c['evidence']} |"
+            )
         held = sum(c["holds"] is True for c in claims)
         out.append(f"\n{held} of {len(claims)} comparisons hold {title}.\n")
     if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
@@ -212,6 +259,7 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     out.append(_table(results, "angle", "rad", ".4f"))
     out.append(_table(results, "velocity", "rad/s", ".4f"))
     out.append(_table(results, "torque", "N m", ".3f"))
+    out.extend(_energy_markdown(report))
     out.append("## Event order, the rear foot at Th and Td, and the hip's forward velocity\n")
     out.append(
         "| case | event order | rear heel at Th [m] | rear toe joint at Th [rad] | rear heel at Td [m] | "
@@ -238,6 +286,24 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     out.extend(_claims_markdown(report))
     if not report["claims"]:
         out.append("- (the cases given allow none of the paper's comparisons)")
+    flips = [
+        c
+        for c in report["claims"]
+        if len({str(v["holds"]) for v in (c.get("by_force_distribution") or {}).values()}) > 1
+    ]
+    if any(c.get("by_force_distribution") for c in report["claims"]):
+        out.append("### Verdicts that depend on the force split\n")
+        if not flips:
+            out.append("- none: every verdict is the same under every force split.")
+        for c in flips:
+            parts = ", ".join(
+                f"{m}: {_verdict(v['holds'])} ({100 * v['relative_difference']:+.1f} %)"
+                if v["relative_difference"] is not None
+                else f"{m}: {_verdict(v['holds'])}"
+                for m, v in c["by_force_distribution"].items()
+            )
+            out.append(f"- {c['claim']} ({c['window'].replace('_', ' ')}): {parts}")
+        out.append("")
     head = report["headline"]
     out.append(
         f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "

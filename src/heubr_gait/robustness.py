@@ -15,6 +15,7 @@ from typing import Any
 
 from heubr_gait.claims import Claim, evaluate_claims
 from heubr_gait.comparison import run_case
+from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.parameter_sets import ParameterSets, paper_cases_for_set
 
 ROBUSTNESS_DT_S = 2e-3
@@ -27,11 +28,15 @@ def claims_over_sets(
     friction: float = 0.8,
     robot: Any = None,
     progress: Callable[[str], None] | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> list[list[Claim]]:
     """The claims of the four paper cases for each parameter set of ``sets``."""
     per_set = []
     for i in range(sets.n_sets):
-        results = {c.name: run_case(c, dt=dt, friction=friction, robot=robot) for c in paper_cases_for_set(sets, i)}
+        results = {
+            c.name: run_case(c, dt=dt, friction=friction, robot=robot, force_split=force_split)
+            for c in paper_cases_for_set(sets, i)
+        }
         per_set.append(evaluate_claims(results))
         if progress and (i + 1) % 8 == 0:
             progress(f"robustness: {i + 1} of {sets.n_sets} parameter sets")

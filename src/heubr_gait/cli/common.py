@@ -105,3 +105,47 @@ def publish_staged(stage: Path, out: Path, last: str) -> None:
     everything else is in place (:func:`heubr_gait.files.publish`).
     """
     publish(stage, out, last)
+
+
+def add_force_split_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--force-split {min-torque,smooth}`` and ``--transition-s S`` (the smooth split's transition time)."""
+    from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
+    from heubr_gait.force_distributions.smooth import MAX_TRANSITION_S
+    from heubr_gait.inputs import float_in_range
+
+    parser.add_argument(
+        "--force-split",
+        choices=sorted(FORCE_DISTRIBUTIONS),
+        default=DEFAULT_FORCE_DISTRIBUTION,
+        help="how the ground reaction is split between the contact points: 'min-torque' (least squared driving "
+        "torques; load stays on a contact until it lifts off) or 'smooth' (the same QP with contact transitions: "
+        "normal forces ramp to zero before lift-off and from zero after touchdown); "
+        f"default {DEFAULT_FORCE_DISTRIBUTION}",
+    )
+    parser.add_argument(
+        "--transition-s",
+        type=float_in_range(0.0, MAX_TRANSITION_S, "s", lower_open=True),
+        default=None,
+        metavar="S",
+        help=f"transition time of the smooth split [s], in (0, {MAX_TRANSITION_S:g}] "
+        f"(default {DEFAULT_TRANSITION_S:g}); only with --force-split smooth",
+    )
+
+
+def force_split_from_args(args: argparse.Namespace):
+    """The :class:`~heubr_gait.force_distributions.ForceDistribution` the command line asks for.
+
+    Raises:
+        InvalidParameter: ``--transition-s`` with a split that has no transition.
+    """
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.force_distributions import force_distribution
+
+    if args.transition_s is not None:
+        if args.force_split != "smooth":
+            raise InvalidParameter(
+                "--transition-s", args.transition_s, f"only the smooth split has one, not {args.force_split!r}",
+                fix="add --force-split smooth or drop --transition-s",
+            )
+        return force_distribution("smooth", transition_s=args.transition_s)
+    return force_distribution(args.force_split)

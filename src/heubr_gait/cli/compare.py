@@ -30,7 +30,9 @@ from heubr_gait.cli.common import (
     EXIT_OK,
     OneLineParser,
     Progress,
+    add_force_split_arguments,
     for_case,
+    force_split_from_args,
     positive_float,
     publish_staged,
     run_main,
@@ -79,6 +81,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--fps", type=fps_arg, default=30.0, help="frames per second of the animation, 1 to 240 (default 30)"
     )
+    add_force_split_arguments(parser)
     parser.add_argument("--no-animation", action="store_true", help="skip animation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
     parser.add_argument(
@@ -133,6 +136,7 @@ def run(args: argparse.Namespace) -> int:
             from heubr_gait.claims import load_envelope_gaits
 
             load_envelope_gaits(args.envelope)
+        args.split = force_split_from_args(args)
         return _compute(args, cases, out)
 
 
@@ -152,7 +156,7 @@ def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
             progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")
             with for_case(case.name):
                 # Sampled at the case's own dt, which is what report.json states for it.
-                result = run_case(case, dt=case.params.dt, friction=args.friction, robot=robot)
+                result = run_case(case, dt=case.params.dt, friction=args.friction, robot=robot, force_split=args.split)
             dyn = result.dynamics
             progress(
                 f"{case.name}: {'stable' if dyn.stable else 'UNSTABLE'}, min ZMP margin "
@@ -196,10 +200,18 @@ def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
 
 
 def _claims(results, args: argparse.Namespace, robot, progress: Progress):
-    """The claims of ``results``, with their robustness when the cases are the paper's four."""
-    from heubr_gait.claims import attach_robustness, evaluate_claims
+    """The claims of ``results`` (also under the other force split), with their robustness for the paper's cases."""
+    from heubr_gait.claims import attach_force_split_verdicts, attach_robustness, evaluate_claims
+    from heubr_gait.comparison import with_force_split
+    from heubr_gait.force_distributions import FORCE_DISTRIBUTIONS, force_distribution
 
     claims = evaluate_claims({r.case.name: r for r in results})
+    verdicts = {args.split.name: claims}
+    for other in sorted(set(FORCE_DISTRIBUTIONS) - {args.split.name}):
+        progress(f"the claims under the {other!r} force split")
+        method = force_distribution(other)
+        verdicts[other] = evaluate_claims({r.case.name: with_force_split(r, method, robot) for r in results})
+    claims = attach_force_split_verdicts(claims, verdicts)
     if args.envelope is not None:
         from heubr_gait.claims import envelope_claims, load_envelope_gaits
 
@@ -211,7 +223,7 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
 
     sets = load_parameter_sets()
     progress(f"robustness: the claims over {sets.n_sets} admissible parameter sets at {ROBUSTNESS_DT_S * 1000:g} ms")
-    per_set = claims_over_sets(sets, ROBUSTNESS_DT_S, args.friction, robot, progress)
+    per_set = claims_over_sets(sets, ROBUSTNESS_DT_S, args.friction, robot, progress, args.split)
     return attach_robustness(claims, per_set), robustness_info(sets, ROBUSTNESS_DT_S)
 
 

@@ -23,7 +23,7 @@ from heubr_gait.force_distributions.smooth import DEFAULT_TRANSITION_S, SmoothTr
 
 FORCE_DISTRIBUTIONS: dict[str, type[ForceDistribution]] = {"min-torque": MinTorque, "smooth": SmoothTransfer}
 """Every method by its name."""
-DEFAULT_FORCE_DISTRIBUTION = "min-torque"
+DEFAULT_FORCE_DISTRIBUTION = "smooth"
 """The default method (``docs/dynamics.md`` says why)."""
 
 

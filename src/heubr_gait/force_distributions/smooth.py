@@ -15,6 +15,9 @@ DEFAULT_TRANSITION_S = 0.2
 """Default transition time [s]: a fifth of the paper's double support (Td = 1 s); with it no driving torque of
 the paper's four cases changes by more than 0.7 N m between two 1 ms samples (0.1 s: 1.3 N m)."""
 MAX_TRANSITION_S = 1.0
+BOUND_SCALE = 10.0
+"""The bound on a normal force is ``BOUND_SCALE m g w``: it forces zero at w = 0 and never binds a contact that
+is fully down (one point may carry more than the weight, e.g. a stance heel while the body decelerates)."""
 PENALTY = 1.0
 """Weight of a contact's normal force in transition: ``PENALTY (1/w - 1)`` times the torques' scale, per N^2."""
 
@@ -30,7 +33,7 @@ class SmoothTransfer(ForceDistribution):
 
     Each contact has a weight ``w = ramp(min(since_on, until_off) / transition_s)``: 0 at touchdown and at
     lift-off, 1 once the contact has been down (and will stay down) for ``transition_s``. Its normal force
-    is bounded by ``m g w`` (so it is exactly zero at touchdown and lift-off, as TSID's contact transitions
+    is bounded by ``10 m g w`` (so it is exactly zero at touchdown and lift-off, as TSID's contact transitions
     bound it) and pays ``PENALTY (1/w - 1)`` times the torques' scale per N^2 in the cost (so the load moves
     off it gradually rather than at the bound's pace). The same torque cost, friction cone and unilateral
     constraints as :class:`~heubr_gait.force_distributions.min_torque.MinTorque`. Where the motion leaves no
@@ -61,7 +64,7 @@ class SmoothTransfer(ForceDistribution):
     def description(self) -> str:
         return (
             "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, "
-            f"friction cone; contact transitions over {self.transition_s:g} s (each normal force <= m g w(t) and "
+            f"friction cone; contact transitions over {self.transition_s:g} s (each normal force <= 10 m g w(t) and "
             "weighted by 1/w - 1, w ramping 0 -> 1 after touchdown and 1 -> 0 before lift-off)"
         )
 
@@ -69,7 +72,7 @@ class SmoothTransfer(ForceDistribution):
         return ramp(np.minimum(stretch.since_on, stretch.until_off) / self.transition_s)
 
     def normal_force_bounds(self, stretch: Stretch) -> np.ndarray:
-        return stretch.weight_n * self._w(stretch)
+        return BOUND_SCALE * stretch.weight_n * self._w(stretch)
 
     def normal_force_weights(self, stretch: Stretch) -> np.ndarray:
         w = np.maximum(self._w(stretch), 1e-9)
