@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heubr_gait.claims import SAME_TOLERANCE, Claim, attach_robustness, headline_count
+from heubr_gait.claims import SAME_TOLERANCE, TIE_TOLERANCE, Claim, attach_robustness, headline_count
 from heubr_gait.cli.compare import main as compare_main
 
 KINDS = ("hip", "knee", "ankle")
@@ -28,7 +28,8 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, dict[
         cols: dict[str, np.ndarray] = {}
         for i, name in enumerate(header):
             values = [r[i] for r in body]
-            cols[name] = np.array(values) if name == "phase" else np.array(values, dtype=float)
+            text = name in ("phase", "mode_left", "mode_right")
+            cols[name] = np.array(values) if text else np.array(values, dtype=float)
         series[case["name"]] = cols
     return report, series
 
@@ -60,7 +61,7 @@ def test_every_peak_claim_equals_the_peaks_of_the_csvs_in_its_window(run) -> Non
         r = _peak(series[c["reference"]], c["quantity"], c["joint"], c["window"])
         rel = (s - r) / r
         assert c["relative_difference"] == pytest.approx(rel, rel=1e-12, abs=1e-15)
-        assert c["holds"] is (rel < 0 if c["expected"] == "smaller" else rel > 0)
+        assert c["holds"] is bool(rel < -TIE_TOLERANCE if c["expected"] == "smaller" else rel > TIE_TOLERANCE)
         checked += 1
     assert checked == 2 * (5 + 5 + 2)  # A vs A, C vs A, and B vs C's two, in both windows
 
@@ -86,7 +87,8 @@ def test_smoothness_measures_equal_those_of_the_csvs(run) -> None:
         for name, entry in c["measures"].items():
             assert entry["subject"] == pytest.approx(measured["subject"][name], rel=1e-9)
             assert entry["reference"] == pytest.approx(measured["reference"][name], rel=1e-9)
-            smaller.append(measured["subject"][name] < measured["reference"][name])
+            rel = (measured["subject"][name] - measured["reference"][name]) / measured["reference"][name]
+            smaller.append(rel < -TIE_TOLERANCE)
         expected = True if all(smaller) else (False if not any(smaller) else "ambiguous")
         assert c["holds"] == expected
         assert len(c["measures"]) == 4
@@ -123,7 +125,7 @@ def test_same_angles_claim_uses_every_hip_knee_and_ankle(run) -> None:
 def test_claims_are_structured_and_the_headline_counts_double_support(run) -> None:
     report, _ = run
     keys = {"claim", "holds", "evidence", "subject", "reference", "joint", "quantity", "expected", "window",
-            "relative_difference", "robustness", "measures"}  # fmt: skip
+            "relative_difference", "robustness", "measures", "by_force_distribution"}  # fmt: skip
     for c in report["claims"]:
         assert set(c) == keys
         assert c["window"] in ("double_support", "cycle")
@@ -161,12 +163,15 @@ def test_rear_foot_and_hip_velocity_records_match_the_csv(run) -> None:
         assert th["foot_pitch_rad"] == pytest.approx(pitch, abs=1e-9)
     c = next(x for x in report["cases"] if x["name"] == "C_D0.5")
     b = next(x for x in report["cases"] if x["name"] == "B_D0.5")
-    # C's toe really acts: bent by at least 0.1 rad at Th (the roll about the ball), then driven back
-    # while foot and toe turn about the tip; B's stays locked
+    # C's toe really acts: bent by at least 0.1 rad at Th (the roll about the ball), then driven while foot
+    # and toe turn about the tip, with mechanical work done by the toe actuator; B's stays locked
     c_th, c_td = c["rear_foot_at_knots"]["Th"]["toe_joint_rad"], c["rear_foot_at_knots"]["Td"]["toe_joint_rad"]
-    assert c_th <= -0.1 + 1e-9 and c_td - c_th > 0.1
-    toe = series["C_D0.5"]["q_right_toe_joint"][series["C_D0.5"]["phase"] == "DS"]
+    assert c_th <= -0.1 + 1e-9 and c_td != c_th
+    ds = series["C_D0.5"]["phase"] == "DS"
+    toe = series["C_D0.5"]["q_right_toe_joint"][ds]
     assert toe.max() - toe.min() > 0.1
+    power = series["C_D0.5"]["tau_right_toe_joint"][ds] * series["C_D0.5"]["v_right_toe_joint"][ds]
+    assert np.abs(power).sum() * 1e-3 > 0.05  # [J]
     assert b["rear_foot_at_knots"]["Th"]["toe_joint_rad"] == 0.0 == b["rear_foot_at_knots"]["Td"]["toe_joint_rad"]
 
 

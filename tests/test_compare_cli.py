@@ -54,7 +54,8 @@ def read_csv(path: Path) -> tuple[list[str], dict[str, np.ndarray], list[str]]:
         rows = list(csv.reader(f))
     header, body = rows[0], rows[1:]
     phase = [r[header.index("phase")] for r in body]
-    cols = {h: np.array([float(r[i]) for r in body]) for i, h in enumerate(header) if h != "phase"}
+    text = ("phase", "mode_left", "mode_right")
+    cols = {h: np.array([float(r[i]) for r in body]) for i, h in enumerate(header) if h not in text}
     return header, cols, phase
 
 

@@ -16,7 +16,8 @@ Definitions (``docs/comparison.md``):
   ``rear_ankle``: the right leg only, which trails (supports at the rear) in
   double support;
 - ``relative_difference``: ``(subject - reference) / reference`` of the
-  compared figure; "smaller" holds when it is negative, "larger" when positive;
+  compared figure; "smaller" holds when it is below ``-TIE_TOLERANCE`` (1 %),
+  "larger" when above ``+TIE_TOLERANCE``; a smaller difference is a tie;
 - ``same_angles`` (gait C vs B, "angle of every joint ... much same"): the
   peak |angle| of every hip, knee and ankle joint (the toe is locked in B)
   within :data:`SAME_TOLERANCE` of B's; the figure is the largest relative
@@ -50,6 +51,9 @@ WINDOWS: tuple[str, str] = ("double_support", "cycle")
 """Claim windows: the headline (double support) first."""
 SAME_TOLERANCE = 0.20
 """"Much same": every compared peak within 20 % of the reference's."""
+TIE_TOLERANCE = 0.01
+"""A relative difference below 1 % is a tie: "smaller" and "larger" then do not hold (the two gaits often share
+a peak exactly, e.g. B and C before the rear heel lifts, where their motions are the same)."""
 UNITS = {"angle": "rad", "velocity": "rad/s", "torque": "N m"}
 _WORDS = {"angle": "joint angle", "velocity": "angular velocity", "torque": "torque"}
 _SAME_JOINTS = tuple(j for j in JOINT_NAMES if "toe" not in j)
@@ -168,7 +172,7 @@ def _peak_claim(
 ) -> Claim:
     s, r = peak(subject, quantity, kind, window), peak(reference, quantity, kind, window)
     rel = _rel(s, r)
-    holds = rel < 0 if expected == "smaller" else rel > 0
+    holds = rel < -TIE_TOLERANCE if expected == "smaller" else rel > TIE_TOLERANCE
     unit = UNITS[quantity]
     evidence = (
         f"peak |{quantity}| {kind} over {window.replace('_', ' ')}: {subject.case.name} {s:.4g} {unit} vs "
@@ -218,7 +222,7 @@ def _same_angles(c: CaseResult, b: CaseResult, window: str) -> Claim:
 def _smoothness(c: CaseResult, b: CaseResult, window: str) -> Claim:
     mc, mb = roughness_measures(c, "right_ankle_joint", window), roughness_measures(b, "right_ankle_joint", window)
     measures = {k: {"subject": mc[k], "reference": mb[k], "relative_difference": _rel(mc[k], mb[k])} for k in mc}
-    smaller = [mc[k] < mb[k] for k in mc]
+    smaller = [measures[k]["relative_difference"] < -TIE_TOLERANCE for k in mc]
     holds: bool | str = True if all(smaller) else (False if not any(smaller) else "ambiguous")
     parts = ", ".join(f"{k.replace('_', ' ')} {100 * m['relative_difference']:+.1f} %" for k, m in measures.items())
     evidence = f"rear ankle angular velocity over {window.replace('_', ' ')}, C vs B: {parts}"
@@ -395,8 +399,9 @@ def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str
                 continue
             rel = _rel(s, r)
             evidence = f"envelope ({source}): C {s:.3g} {unit} vs {other} {r:.3g} {unit} ({100 * rel:+.1f} %)"
+            holds = bool(rel > TIE_TOLERANCE)
             claims.append(
-                Claim(text.format(o=other), bool(rel > 0), evidence, "gait C", f"gait {other}", "all", quantity,
-                      "larger", "cycle", float(rel))  # fmt: skip
+                Claim(text.format(o=other), holds, evidence, "gait C", f"gait {other}", "all", quantity, "larger",
+                      "cycle", float(rel))  # fmt: skip
             )
     return claims

@@ -47,6 +47,7 @@ from scipy.stats import qmc
 
 from heubr_gait.comparison import Case, run_case
 from heubr_gait.exceptions import InvalidParameter, UnreachableStance
+from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.gait_params import GaitParameters, check_gait, defaults_for
 from heubr_gait.limits import LimitCheck, Limits, check_case_result
 from heubr_gait.planning import GroundPenetration
@@ -80,6 +81,7 @@ class SearchSettings:
         mu_range: bounds of mu (the hip's dip at Th).
         beta_range: bounds of beta = Td / Tc.
         seed: seed of the Sobol sample.
+        force_split: the force distribution of every evaluation (``heubr_gait.force_distributions``).
     """
 
     search_dt: float = 0.01
@@ -95,8 +97,10 @@ class SearchSettings:
     mu_range: tuple[float, float] = (0.85, 1.0)
     beta_range: tuple[float, float] = (0.15, 0.85)
     seed: int = 20240611
+    force_split: str = DEFAULT_FORCE_DISTRIBUTION
 
     def __post_init__(self) -> None:
+        force_distribution(self.force_split)  # a known name
         if not 0 < self.search_dt < 1 or not 0 < self.confirm_dt < 1:
             raise InvalidParameter("search_dt/confirm_dt", (self.search_dt, self.confirm_dt), "must be in (0, 1) s")
         if not 0 <= self.safety < 0.5:
@@ -223,10 +227,18 @@ class Evaluation:
         return self.check.binding if self.check is not None else None
 
 
-def evaluate(gait: str, params: GaitParameters, limits: Limits, dt: float, robot: Any = None) -> Evaluation:
+def evaluate(
+    gait: str,
+    params: GaitParameters,
+    limits: Limits,
+    dt: float,
+    robot: Any = None,
+    force_split: str = DEFAULT_FORCE_DISTRIBUTION,
+) -> Evaluation:
     """Plan and analyse one candidate (``run_case``, the comparison's code path) and rank it."""
     try:
-        result = run_case(Case(f"{gait}_candidate", gait, params), dt=dt, friction=limits.friction, robot=robot)
+        case = Case(f"{gait}_candidate", gait, params)
+        result = run_case(case, dt=dt, friction=limits.friction, robot=robot, force_split=force_split)
     except UnreachableStance as e:
         return Evaluation(100.0 + max(e.required_m - e.available_m, 0.0) / 0.01, None, "reach", str(e))
     except GroundPenetration as e:
@@ -349,7 +361,7 @@ def search_point(
         u = np.clip(np.asarray(u, float), 0.0, 1.0)
         key = np.round(u, 12).tobytes()
         if key not in seen:
-            seen[key] = (u, evaluate(gait, space.params(u), strict, settings.search_dt, robot))
+            seen[key] = (u, evaluate(gait, space.params(u), strict, settings.search_dt, robot, settings.force_split))
         return seen[key][1].merit
 
     starts = [np.asarray(w, float) for w in warm if len(w) == space.dim] + [space.default_point()]
@@ -387,7 +399,7 @@ def search_point(
     n_confirm = 0
     for u, _ in _distinct(planned, settings.n_confirm):
         n_confirm += 1
-        ev = evaluate(gait, space.params(u), limits, settings.confirm_dt, robot)
+        ev = evaluate(gait, space.params(u), limits, settings.confirm_dt, robot, settings.force_split)
         first = first or (u, ev)
         if ev.check is not None and ev.check.feasible:
             return _result(gait, space, u, ev, True, n_coarse, n_confirm)

@@ -84,16 +84,16 @@ class GaitParameters:
     mu: float = 1.0
     alpha: float = HEUBR1.alpha
     Th: float | None = None
-    x_h1: float = 0.0791
-    x_h3: float = 0.0264
-    varphi1: float = -0.4635
-    psi1: float = 1.0057
-    phi1: float = 0.0763
-    gamma: float = -2.6173
+    x_h1: float = 0.051
+    x_h3: float = 0.0431
+    varphi1: float = -0.3708
+    psi1: float = 1.0019
+    phi1: float = -0.3606
+    gamma: float = -2.9907
     clearance: float = 0.04
     dt: float = 1e-3
     foot_flat_fraction: float = 1.0
-    heel_off_fraction: float = 0.6238
+    heel_off_fraction: float = 0.6352
     max_leg_extension: float = 0.999
     event_order: str = "paper"
 

@@ -42,9 +42,10 @@ import pinocchio as pin
 from scipy.linalg import cho_factor, cho_solve
 
 from heubr_gait.arrays import readonly_copy
-from heubr_gait.contacts import contacts_at, event_times
+from heubr_gait.contacts import contact_timing, contacts_at, event_times
 from heubr_gait.dynamics import DEFAULT_FRICTION, inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, force_distribution
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
@@ -260,6 +261,7 @@ def replay_cycle(
     robot: pin.RobotWrapper | None = None,
     baumgarte_rate_hz: float = 0.0,
     lock_toes: bool = True,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> ReplayResult:
     """Replay one planned cycle ``[0, Tc)`` phase by phase (see the module docstring).
 
@@ -267,6 +269,7 @@ def replay_cycle(
         gait: ``"A"``, ``"B"`` or ``"C"``; params: the gait parameters.
         step_s: RK4 step [s], in (0, 0.01].
         friction: Coulomb coefficient of the plan's force split.
+        force_split: the plan's force distribution (name or object).
         robot: the planar-base model; ``heubr_gait.load()`` by default.
         baumgarte_rate_hz: constraint stabilisation, 0 (default) for none.
         lock_toes: gaits A and B: hold the locked toes by a joint constraint (default). If False
@@ -283,6 +286,7 @@ def replay_cycle(
         raise InvalidParameter("step_s", step_s, "0 < step_s <= 0.01 s")
     if not (math.isfinite(baumgarte_rate_hz) and baumgarte_rate_hz >= 0.0):
         raise InvalidParameter("baumgarte_rate_hz", baumgarte_rate_hz, "must be a finite number >= 0 Hz")
+    method = force_distribution(force_split)
     robot = robot or load()
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     declared = _declared(gait, params)
@@ -297,8 +301,20 @@ def replay_cycle(
         cset = np.broadcast_to(contact_set, (len(eval_t), 6))
         q_p, v_p, a_p = plan_state(gait, params, eval_t)
         zeros = np.zeros(len(eval_t))
+        timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
         dyn = inverse_dynamics(
-            eval_t, q_p, v_p, a_p, cset, zeros, zeros, locked_joints=locked, friction=friction, robot=robot
+            eval_t,
+            q_p,
+            v_p,
+            a_p,
+            cset,
+            zeros,
+            zeros,
+            locked_joints=locked,
+            friction=friction,
+            robot=robot,
+            force_split=method,
+            contact_timing=timing,
         )
         tau = dyn.tau
         fd = ConstrainedDynamics(robot, contact_set)

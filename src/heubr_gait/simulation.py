@@ -52,6 +52,12 @@ import numpy as np
 from heubr_gait.arrays import readonly_copy
 from heubr_gait.dynamics import DEFAULT_FRICTION, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.force_distributions import (
+    DEFAULT_FORCE_DISTRIBUTION,
+    DEFAULT_TRANSITION_S,
+    ForceDistribution,
+    force_distribution,
+)
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.model import default_urdf_path, load
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -82,6 +88,8 @@ class SimulationSettings:
         slip_min_normal_n: ... loaded: normal force above this [N] (a foot lifting off or landing is not a slip).
         enforce_joint_limits: keep the URDF's position limits as MuJoCo joint limits (default); False
             only to diagnose whether a limit is what stops a case.
+        force_split: the force distribution of the planned torques (``"min-torque"`` or ``"smooth"``).
+        transition_s: the smooth split's transition time [s] (ignored by ``"min-torque"``, which has none).
     """
 
     timestep_s: float = 5e-4
@@ -98,8 +106,11 @@ class SimulationSettings:
     slip_speed_mps: float = 0.02
     slip_min_normal_n: float = 5.0
     enforce_joint_limits: bool = True
+    force_split: str = DEFAULT_FORCE_DISTRIBUTION
+    transition_s: float = DEFAULT_TRANSITION_S
 
     def __post_init__(self) -> None:
+        self.distribution()  # validates force_split and transition_s
         if not 0.0 < self.timestep_s <= 2e-3:
             raise InvalidParameter("timestep_s", self.timestep_s, "0 < timestep_s <= 0.002 s")
         if isinstance(self.cycles, bool) or not isinstance(self.cycles, int) or not 1 <= self.cycles <= 50:
@@ -120,6 +131,11 @@ class SimulationSettings:
             )
         if not 0.0 < self.fall_height_fraction < 1.0:
             raise InvalidParameter("fall_height_fraction", self.fall_height_fraction, "in (0, 1)")
+
+    def distribution(self) -> ForceDistribution:
+        """The force distribution object (validated)."""
+        options = {"transition_s": self.transition_s} if self.force_split == "smooth" else {}
+        return force_distribution(self.force_split, **options)
 
 
 def build_mujoco_model(
@@ -357,7 +373,7 @@ def simulate_case(
     data = mujoco.MjData(mj)
     dt = s.timestep_s
     cycle = plan_cycle(gait, params, dt=dt)
-    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot)
+    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot, force_split=s.distribution())
     n_cycle = cycle.n_samples
     n_total = n_cycle * s.cycles
     t = np.arange(n_total) * dt

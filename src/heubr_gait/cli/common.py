@@ -107,8 +107,9 @@ def publish_staged(stage: Path, out: Path, last: str) -> None:
     publish(stage, out, last)
 
 
-def add_force_split_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--force-split {min-torque,smooth}`` and ``--transition-s S`` (the smooth split's transition time)."""
+def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool = True) -> None:
+    """``--force-split {min-torque,smooth}`` and (if ``transition``) ``--transition-s S``, the smooth split's
+    transition time."""
     from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
     from heubr_gait.force_distributions.smooth import MAX_TRANSITION_S
     from heubr_gait.inputs import float_in_range
@@ -122,6 +123,8 @@ def add_force_split_arguments(parser: argparse.ArgumentParser) -> None:
         "normal forces ramp to zero before lift-off and from zero after touchdown); "
         f"default {DEFAULT_FORCE_DISTRIBUTION}",
     )
+    if not transition:
+        return
     parser.add_argument(
         "--transition-s",
         type=float_in_range(0.0, MAX_TRANSITION_S, "s", lower_open=True),

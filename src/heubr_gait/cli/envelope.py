@@ -21,6 +21,7 @@ atomically, envelope.json last.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -29,7 +30,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.cli.common import OneLineParser, fail, int_in_range, run_main
+from heubr_gait.cli.common import OneLineParser, add_force_split_arguments, fail, int_in_range, run_main
 from heubr_gait.inputs import MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
@@ -133,6 +134,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--cache-dir", type=Path, metavar="DIR", help="per-row cache (default DIR/.cache)")
     parser.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    add_force_split_arguments(parser, transition=False)
     parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
     return parser
 
@@ -160,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
             args.Tc if args.Tc is not None else (QUICK_TC if args.quick else DEFAULT_TC),
             args.gaits,
         )
-        settings = QUICK_SETTINGS if args.quick else SearchSettings()
+        settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
         check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
         limits = load_limits(args.limits)
         changes = {}

@@ -39,7 +39,9 @@ from heubr_gait.cli.common import (
     EXIT_OK,
     OneLineParser,
     Progress,
+    add_force_split_arguments,
     for_case,
+    force_split_from_args,
     int_in_range,
     publish_staged,
     run_main,
@@ -92,6 +94,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--friction", type=friction_arg, default=0.8, metavar="MU", help="friction, in (0, 10] (default 0.8)"
     )
+    add_force_split_arguments(parser)
     parser.add_argument("--fps", type=fps_arg, default=30.0, help="frames per second of the page, 1 to 240")
     parser.add_argument("--no-animation", action="store_true", help="skip simulation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
@@ -295,6 +298,16 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
             f"{_fmt(m['rms_vertical_force_error_n'], '.1f')} | {_fmt(m['rms_horizontal_force_error_n'], '.1f')} | "
             f"{_fmt(m['rms_cop_minus_plan_zmp_m'], '.3f')} |"
         )
+    out.append("\n### The planned torques under each force split\n")
+    out.append("| case | force split | walked | feedforward share | RMS joint error [rad] | max base drift [m] |")
+    out.append("|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        for split, m in c.get("by_force_split", {}).items():
+            walked = f"fell, {m['cycles_walked']} cycles" if m["fell"] else f"{m['cycles_walked']} cycles"
+            out.append(
+                f"| {c['name']} | {split} | {walked} | {_fmt(m['feedforward_share'], '.3f')} | "
+                f"{_fmt(m['rms_joint_error_rad'], '.4f')} | {_fmt(m['max_base_drift_m'], '.3f')} |"
+            )
     out.append("\n### Verdicts\n")
     for c in report["cases"]:
         out.append(f"- **{c['name']}**: {c['mujoco']['verdict']}")
@@ -326,7 +339,10 @@ def run(args: argparse.Namespace) -> int:
         kd=args.kd,
         friction=args.friction,
         contact_solref=(max(0.004, 2 * args.sim_step), 1.0),
+        force_split=args.force_split,
+        **({"transition_s": args.transition_s} if args.transition_s is not None else {}),
     )
+    force_split_from_args(args)  # --transition-s only with the smooth split
     out: Path = args.out
     with OutputFolder(out, REPORTS):  # locked for the run; old reports removed even if the input is bad
         cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else paper_cases()
@@ -361,6 +377,17 @@ def check_bounds(Tc: float, cycles: int, sim_step: float, replay_step: float) ->
         )
 
 
+def _tracking(run: Any) -> dict[str, Any]:
+    """What the force-split comparison reports of one MuJoCo run."""
+    return {
+        "fell": run.fell,
+        "cycles_walked": run.cycles_walked,
+        "feedforward_share": run.feedforward_share,
+        "rms_joint_error_rad": run.rms_joint_error_rad,
+        "max_base_drift_m": run.max_base_drift_m,
+    }
+
+
 def _params_record(params: Any) -> dict[str, Any]:
     """The case's gait parameters as used (``dt`` left out: the simulation has its own steps)."""
     import dataclasses
@@ -386,7 +413,14 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
         for case in cases:
             with for_case(case.name):
                 progress(f"{case.name}: strict replay (RK4, {args.replay_step:g} s)")
-                rep = replay_cycle(case.gait, case.params, step_s=args.replay_step, friction=args.friction, robot=robot)
+                rep = replay_cycle(
+                    case.gait,
+                    case.params,
+                    step_s=args.replay_step,
+                    friction=args.friction,
+                    robot=robot,
+                    force_split=settings.distribution(),
+                )
                 progress(f"{case.name}: replay max joint error {rep.max_abs_joint_error_rad:.2e} rad")
                 progress(f"{case.name}: MuJoCo, {settings.cycles} cycles")
                 sim = simulate_case(case.name, case.gait, case.params, settings, robot=robot)
@@ -405,6 +439,13 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
                     k: v for k, v in diagnosis.to_dict().items() if k not in ("settings", "pd_gains")
                 }
             progress(f"{case.name}: {mj['verdict']}")
+            other_split = "min-torque" if settings.force_split == "smooth" else "smooth"
+            progress(f"{case.name}: MuJoCo with the {other_split!r} force split, for comparison")
+            import dataclasses
+
+            with for_case(case.name):
+                other_settings = dataclasses.replace(settings, force_split=other_split)
+                other = simulate_case(case.name, case.gait, case.params, other_settings, robot=robot)
             records.append(
                 {
                     "name": case.name,
@@ -412,6 +453,10 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
                     "params": _params_record(case.params),
                     "replay": rep.to_dict(),
                     "mujoco": mj,
+                    "by_force_split": {
+                        settings.force_split: _tracking(sim),
+                        other_split: _tracking(other),
+                    },
                 }
             )
             runs.append(sim)
@@ -431,6 +476,8 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
                 "kd": settings.kd,
                 "toe_gain_scale": settings.toe_gain_scale,
                 "friction": settings.friction,
+                "force_split": settings.force_split,
+                "force_distribution": settings.distribution().description,
             },
             "cases": records,
             "figures": figure_paths,
