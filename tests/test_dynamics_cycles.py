@@ -24,7 +24,7 @@ def analysed() -> dict[str, tuple[PlannedCycle, CycleDynamics]]:
     for name in CASES:
         gait, params = PRESETS[name]
         cycle = plan_cycle(gait, params)
-        out[name] = (cycle, cycle_dynamics(cycle, robot=ROBOT))
+        out[name] = (cycle, cycle_dynamics(cycle, robot=ROBOT, force_split="min-torque"))
     return out
 
 
@@ -109,7 +109,7 @@ def test_the_batched_split_agrees_with_a_generic_qp_wrapper():
     qpsolvers = pytest.importorskip("qpsolvers")
     gait, params = PRESETS["C_D0.5"]
     cycle = plan_cycle(gait, params)
-    dyn = cycle_dynamics(cycle, robot=ROBOT)
+    dyn = cycle_dynamics(cycle, robot=ROBOT, force_split="min-torque")
     terms = sample_terms(ROBOT, cycle.q, cycle.v, cycle.a)
     driving = np.array([3 + i for i in range(8)])
     for k in range(0, len(cycle.t), 100):
@@ -140,7 +140,9 @@ def test_the_batched_split_agrees_with_a_generic_qp_wrapper():
 def test_a_fast_cycle_is_reported_unstable_with_its_samples_and_margin(name, changes):
     gait, params = PRESETS[name]
     cycle = plan_cycle(gait, params.replace(**changes))
-    dyn = cycle_dynamics(cycle, robot=ROBOT)
+    # the cone-geometry criterion below is that of the unbounded (minimum-torque) split; the smooth split's
+    # ramps may forbid a split that the geometry allows (tests/test_force_distributions.py)
+    dyn = cycle_dynamics(cycle, robot=ROBOT, force_split="min-torque")
     assert not dyn.stable
     assert dyn.min_margin_m < 0.0
     assert dyn.n_invalid > 0

@@ -38,7 +38,7 @@ REPORTS = {"compare": "report.json", "simulate": "simulation.json", "envelope": 
 MAINS = {"compare": compare.main, "simulate": simulate.main, "envelope": envelope.main}
 FAST = ("--quiet", "--no-figures", "--no-animation")
 A_SMALL = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n'
-GROUND = 'gait = "B"\nphi1 = -0.4\nclearance = 0.001\nD = 0.3\nH = 0.85\n'  # the rear heel dips 21 um
+GROUND = 'gait = "B"\npsi1 = 1.09\nphi1 = -0.4\nheel_off_fraction = 0.3\n'  # the rear heel dips 18 um after heel-off
 
 
 def snapshot(root: Path) -> set[Path]:
@@ -370,7 +370,7 @@ def test_refused_runs_of_the_scripts_take_seconds_and_print_one_line(tmp_path):
 def test_planning_failures_share_one_base_and_exit_3(sandbox):
     assert issubclass(GroundPenetration, PlanningFailure) and issubclass(UnreachableStance, PlanningFailure)
     with pytest.raises(GroundPenetration):
-        plan_cycle("B", gait_parameters("B", {"phi1": -0.4, "clearance": 0.001, "D": 0.3, "H": 0.85, "dt": 0.02}))
+        plan_cycle("B", gait_parameters("B", {"psi1": 1.09, "phi1": -0.4, "heel_off_fraction": 0.3, "dt": 0.02}))
     cases = sandbox / "cases.toml"
     cases.write_text(f'["dips"]\n{GROUND}')
     refused("compare", sandbox, ["--cases", str(cases), *FAST, "--dt", "0.02"], 3, ("case dips", "below the ground"))

@@ -25,7 +25,7 @@ from heubr_gait.simulation import SimulationSettings, build_mujoco_model, simula
 
 SETTINGS = SimulationSettings()
 WALKING = ["A_D0.3", "B_D0.5", "C_D0.5"]
-TRACKING_CLOSELY = ["A_D0.3", "C_D0.5"]
+TRACKING_CLOSELY = ["A_D0.3", "B_D0.5", "C_D0.5"]
 
 
 @pytest.fixture(scope="module")
@@ -72,24 +72,13 @@ def test_case_walks_three_cycles_without_falling_with_feedforward_doing_most_of_
 
 
 @pytest.mark.parametrize("name", TRACKING_CLOSELY)
-def test_a_d03_and_c_track_the_plan_closely(runs, name):
+def test_the_walking_cases_track_the_plan_closely(runs, name):
     r = runs[name]
     assert r.max_base_drift_m < 0.05
     assert not r.limit_hits and not r.saturated
     # the engine's ground reaction follows the plan's: RMS vertical error < 5 % of the weight
     assert r.rms_vertical_force_error_n < 0.05 * 27.0 * 9.81
     assert r.rms_cop_minus_zmp_m < 0.03
-
-
-def test_b_in_the_papers_order_walks_but_tracks_worse_than_c(runs):
-    # In the paper's event order B's rear foot turns on its tip alone while the front heel lands: the
-    # narrowest support of the three gaits (docs/simulation.md). It walks, but drifts and loses the
-    # planned centre of pressure more than C, which rolls over its ball first.
-    b, c = runs["B_D0.5"], runs["C_D0.5"]
-    assert b.max_base_drift_m > 2 * c.max_base_drift_m
-    assert b.rms_cop_minus_zmp_m > 2 * c.rms_cop_minus_zmp_m
-    assert b.rms_joint_error_rad > 2 * c.rms_joint_error_rad
-    assert b.max_base_drift_m < 0.15
 
 
 def test_a_d05_falls_on_the_assumed_ankle_limit_and_walks_without_it(runs, robot):

@@ -261,7 +261,7 @@ def inverse_dynamics(
     locked_joints: tuple[str, ...] = (),
     friction: float = DEFAULT_FRICTION,
     robot: pin.RobotWrapper | None = None,
-    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+    force_split: str | ForceDistribution = "min-torque",
     contact_timing: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> CycleDynamics:
     """Torques, contact forces and ZMP at every sample of a motion.
@@ -273,6 +273,8 @@ def inverse_dynamics(
         locked_joints: joints left out of the torque objective (locked toes).
         friction: Coulomb coefficient, > 0.
         force_split: the force distribution, by name (``"min-torque"``, ``"smooth"``) or as an object.
+            ``"min-torque"`` by default here: a bare motion has no contact schedule to ramp over
+            (:func:`cycle_dynamics` of a planned cycle defaults to the package default, ``"smooth"``).
         contact_timing: ``(since_on, until_off)`` (N, 6) [s] of each contact (needed by ``"smooth"``;
             :func:`cycle_dynamics` computes it from the plan).
 
