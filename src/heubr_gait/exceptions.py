@@ -132,3 +132,20 @@ class OutputError(HeubrGaitError):
 
 class OutputFolderInUse(OutputError):
     """Another run holds the lock of the output folder."""
+
+
+class ReductionError(HeubrGaitError):
+    """A 3D humanoid cannot be reduced to the sagittal 9-link model."""
+
+    def __init__(self, what: str, problem: str, fix: str) -> None:
+        self.what = what
+        self.problem = problem
+        self.fix = fix
+        super().__init__(f"cannot reduce {what}: {problem}; {fix}")
+
+
+class UnknownRobot(InvalidParameter):
+    """A robot name that is not one of :func:`heubr_gait.robots.robot_names`."""
+
+    def __init__(self, name: object, known: tuple[str, ...]) -> None:
+        super().__init__("robot", name, f"must be one of {', '.join(known)}", fix="pass --robot with a known name")

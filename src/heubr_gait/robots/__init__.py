@@ -1,0 +1,35 @@
+"""The robots of the 9-link sagittal family: HEUBR_1 and humanoids reduced to it (Talos, G1).
+
+``robot(name)`` gives a :class:`~heubr_gait.robots.base.Robot`; the reduction
+of a 3D humanoid is :mod:`heubr_gait.robots.reduction` (``docs/robots.md``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from heubr_gait.exceptions import UnknownRobot
+from heubr_gait.robots import g1, heubr1, talos
+from heubr_gait.robots.base import Robot
+
+_FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, "talos": talos.robot, "g1": g1.robot}
+DEFAULT_ROBOT = "heubr1"
+
+
+def robot_names() -> tuple[str, ...]:
+    """The names ``robot`` and ``--robot`` accept, HEUBR_1 first."""
+    return tuple(_FACTORIES)
+
+
+def robot(name: str = DEFAULT_ROBOT) -> Robot:
+    """The robot called ``name``.
+
+    Raises:
+        UnknownRobot: ``name`` is not in :func:`robot_names`.
+    """
+    if not isinstance(name, str) or name not in _FACTORIES:
+        raise UnknownRobot(name, robot_names())
+    return _FACTORIES[name]()
+
+
+__all__ = ["DEFAULT_ROBOT", "Robot", "robot", "robot_names"]

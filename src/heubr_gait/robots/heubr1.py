@@ -1,0 +1,18 @@
+"""HEUBR_1, the robot of the paper: its planar URDF is written from :data:`heubr_gait.params.HEUBR1`."""
+
+from __future__ import annotations
+
+from heubr_gait.params import HEUBR1, JOINT_NAMES
+from heubr_gait.robots.base import Robot
+
+
+def robot() -> Robot:
+    """HEUBR_1 as a :class:`~heubr_gait.robots.base.Robot` (every limit assumed: the paper gives none)."""
+    return Robot(
+        name="heubr1",
+        title="HEUBR_1",
+        urdf_file="heubr1_sagittal.urdf",
+        source="the paper's Tables II and III (heubr_gait.params)",
+        joint_limits=HEUBR1.joint_limits,
+        limits_source={j: "assumed" for j in JOINT_NAMES},
+    )

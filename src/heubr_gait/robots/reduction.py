@@ -1,0 +1,388 @@
+"""The sagittal reduction of a 3D humanoid to the 9-link model of HEUBR_1.
+
+What is kept, what is locked and what is assumed:
+
+- **Sagittal joints.** On each leg's chain from the root body to the foot body,
+  the revolute joints whose axis in the world is +y at the nominal pose (every
+  joint at 0) are, in order from the root, the hip, the knee and the ankle. There
+  must be exactly three; an axis along -y is refused (it would flip the robot's
+  own sign convention). Every other joint (hip yaw and roll, ankle roll, waist,
+  arms, head, grippers) is locked at 0.
+- **Lumping.** Each body of the 3D model (Pinocchio's, fixed links already
+  merged) goes to the sagittal link of the nearest sagittal joint above it: the
+  hip to the thigh, the knee to the shank, the ankle to the foot, none to the
+  trunk. Masses, COMs and the full inertia tensors are summed in the world at the
+  nominal pose (parallel-axis theorem). Rotating about +y only, the planar
+  model's dynamics then equal those of the 3D model with the other joints locked,
+  exactly (``tests/test_robots.py`` checks M, h, g and the COM to 1e-9).
+- **Frames.** x forward, z up, every sagittal link frame unrotated at the
+  nominal pose, at its parent joint's axis; the trunk frame at the hip point (the
+  midpoint of the two hip axes projected on the sagittal plane). COMs keep their
+  x and z; their lateral position is dropped (it does not enter the sagittal
+  dynamics), the tensor about the COM is kept.
+- **The toe** (which Talos and G1 do not have): the front :data:`TOE_FRACTION` of
+  the sole, HEUBR_1's ratio ``l_toe / (sole + l_toe)``. It carries the same
+  fraction of the foot's mass (a sole of uniform density along x), as a thin rod
+  on the sole line; the foot keeps the rest, so that foot + toe at toe angle 0 is
+  the 3D foot exactly. Its limits are assumed (:func:`assumed_toe_limit`).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from heubr_gait.exceptions import ModelLoadError, ReductionError
+from heubr_gait.params import HEUBR1, JOINT_KINDS, LINK_NAMES, SIDES, JointLimit
+
+AXIS_TOLERANCE = 1e-12
+"""A joint is sagittal when its world axis differs from +y by at most this (unit vectors)."""
+TOE_FRACTION: float = HEUBR1.l_toe / (2.0 * HEUBR1.half_sole + HEUBR1.l_toe)
+"""Length of the toe over the length of the whole sole, HEUBR_1's ratio (0.1226)."""
+TOE_POSITION_LIMIT_RAD = 1.2
+"""Assumed toe position limit, +-1.2 rad (HEUBR_1's assumption)."""
+TOE_EFFORT_OVER_ANKLE = 0.5
+"""Assumed toe effort limit over the robot's own ankle pitch effort limit (HEUBR_1's 50 / 100 N m)."""
+_THIN = 0.01  # toe rod: axial over transverse inertia (as HEUBR_1's rods)
+
+
+def example_robot_data_dir() -> Path:
+    """The ``robots`` folder that the ``example-robot-data`` wheel installs (``cmeel.prefix/share``).
+
+    Raises:
+        ModelLoadError: the folder is on no ``sys.path`` entry (install ``example-robot-data``).
+    """
+    tail = Path("cmeel.prefix") / "share" / "example-robot-data" / "robots"
+    for entry in sys.path:
+        candidate = Path(entry or ".") / tail
+        if candidate.is_dir():
+            return candidate
+    raise ModelLoadError(str(tail), "not found on sys.path; pip install example-robot-data")
+
+
+@dataclass(frozen=True)
+class SoleSpec:
+    """Where the sole of one 3D foot is, in the frame of the 3D body that carries it.
+
+    Attributes:
+        body: name of the 3D link (URDF) the numbers are given in.
+        heel_x: x of the rearmost sole point [m].
+        front_x: x of the foremost sole point [m].
+        sole_z: z of the sole (the ground at the nominal pose) [m].
+    """
+
+    body: str
+    heel_x: float
+    front_x: float
+    sole_z: float
+
+
+@dataclass(frozen=True)
+class LinkInertial:
+    """Mass properties of one sagittal link in its own (unrotated) frame.
+
+    Attributes:
+        mass: [kg].
+        com: (x, y, z) of the COM in the link frame [m] (y is 0: the lateral position is dropped).
+        inertia: 3 x 3 tensor about the COM, world axes at the nominal pose [kg m^2], rows as tuples.
+    """
+
+    mass: float
+    com: tuple[float, float, float]
+    inertia: tuple[tuple[float, float, float], ...]
+
+    @property
+    def iyy(self) -> float:
+        """Inertia about the lateral axis through the COM [kg m^2]."""
+        return self.inertia[1][1]
+
+
+@dataclass(frozen=True)
+class SagittalModel:
+    """A humanoid reduced to the 9-link sagittal model, ready to be written as a planar URDF.
+
+    Attributes:
+        name: short robot name (``"talos"``).
+        source_urdf: the 3D URDF it was reduced from.
+        links: :data:`~heubr_gait.params.LINK_NAMES` -> mass properties in the link frame.
+        joint_origins: joint name -> origin (x, y, z) of the child frame in the parent frame [m].
+        contacts: contact name (``left_heel`` ...) -> (x, z) in its parent link frame (foot or toe) [m].
+        joint_limits: joint name -> limits (the robot's own, or assumed for the toes).
+        limits_source: joint name -> ``"urdf"`` or ``"assumed"``.
+        source_joints: sagittal joint name -> the 3D joint it is (toes: absent).
+        hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m].
+        locked_joints: names of the 3D joints locked at 0.
+    """
+
+    name: str
+    source_urdf: Path
+    links: Mapping[str, LinkInertial]
+    joint_origins: Mapping[str, tuple[float, float, float]]
+    contacts: Mapping[str, tuple[float, float]]
+    joint_limits: Mapping[str, JointLimit]
+    limits_source: Mapping[str, str]
+    source_joints: Mapping[str, str]
+    hip_point: tuple[float, float]
+    locked_joints: tuple[str, ...]
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of the link masses [kg]."""
+        return float(sum(link.mass for link in self.links.values()))
+
+
+def assumed_toe_limit(ankle: JointLimit) -> JointLimit:
+    """The toe limits we assume: +-1.2 rad, the ankle's velocity, half the ankle's effort."""
+    return JointLimit(
+        -TOE_POSITION_LIMIT_RAD, TOE_POSITION_LIMIT_RAD, ankle.velocity_radps, TOE_EFFORT_OVER_ANKLE * ankle.effort_nm
+    )
+
+
+def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Model:
+    """The 3D model with a floating base (free flyer unless ``root_joint`` is given).
+
+    Raises:
+        ModelLoadError: the file is missing or Pinocchio rejects it.
+    """
+    if not urdf_path.is_file():
+        raise ModelLoadError(str(urdf_path), "file not found; pip install example-robot-data")
+    try:
+        return pin.buildModelFromUrdf(
+            str(urdf_path), root_joint if root_joint is not None else pin.JointModelFreeFlyer()
+        )
+    except (RuntimeError, ValueError) as e:
+        raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {e}") from e
+
+
+def _axis_in_world(model: pin.Model, data: pin.Data, j: int) -> np.ndarray | None:
+    """Unit world axis of revolute joint ``j`` at the current placement, None if it is not revolute."""
+    short = model.joints[j].shortname()
+    local = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}.get(
+        short
+    )
+    if local is None and short == "JointModelRevoluteUnaligned":
+        local = tuple(model.joints[j].extract().axis)
+    if local is None:
+        return None
+    axis = data.oMi[j].rotation @ np.array(local)
+    return axis / np.linalg.norm(axis)
+
+
+def _chain(model: pin.Model, j: int) -> list[int]:
+    """Joint ids from the first joint below the universe down to ``j``."""
+    out = []
+    while j > 0:
+        out.append(j)
+        j = model.parents[j]
+    return out[::-1]
+
+
+def _urdf_limit(model: pin.Model, j: int) -> JointLimit:
+    iq, iv = model.idx_qs[j], model.idx_vs[j]
+    return JointLimit(
+        float(model.lowerPositionLimit[iq]),
+        float(model.upperPositionLimit[iq]),
+        float(model.velocityLimit[iv]),
+        float(model.effortLimit[iv]),
+    )
+
+
+def find_sagittal_joints(model: pin.Model, feet: Mapping[str, SoleSpec]) -> dict[str, int]:
+    """``{side}_{hip,knee,ankle}_joint`` -> joint id in ``model`` (at the neutral configuration).
+
+    Raises:
+        ReductionError: a leg has not exactly three +y joints, or one along -y.
+    """
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    found: dict[str, int] = {}
+    for side in SIDES:
+        spec = feet[side]
+        if not model.existFrame(spec.body):
+            raise ReductionError(f"foot body {spec.body!r}", "not in the 3D model", "name a link of the URDF")
+        foot_joint = model.frames[model.getFrameId(spec.body)].parentJoint
+        pitch = []
+        for j in _chain(model, foot_joint):
+            axis = _axis_in_world(model, data, j)
+            if axis is None:
+                continue
+            if np.linalg.norm(axis + np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
+                raise ReductionError(
+                    f"joint {model.names[j]!r}",
+                    "turns about -y",
+                    "flip its axis in the URDF (we keep the robot's sign)",
+                )
+            if np.linalg.norm(axis - np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
+                pitch.append(j)
+        if len(pitch) != 3:
+            raise ReductionError(
+                f"the {side} leg", f"has {len(pitch)} joints about +y ({[model.names[j] for j in pitch]})", "needs 3"
+            )
+        for kind, j in zip(JOINT_KINDS[:3], pitch, strict=True):
+            found[f"{side}_{kind}_joint"] = j
+    return found
+
+
+def _world_inertia(model: pin.Model, data: pin.Data, j: int) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, world COM and world tensor about the COM of body ``j``."""
+    inertia = model.inertias[j]
+    rot, pos = data.oMi[j].rotation, data.oMi[j].translation
+    return float(inertia.mass), rot @ inertia.lever + pos, rot @ inertia.inertia @ rot.T
+
+
+def _lump(parts: list[tuple[float, np.ndarray, np.ndarray]]) -> tuple[float, np.ndarray, np.ndarray]:
+    """Sum of bodies (mass, COM, tensor about the COM): mass, COM and tensor about the common COM."""
+    mass = sum(m for m, _, _ in parts)
+    com = sum((m * c for m, c, _ in parts), np.zeros(3)) / mass
+    tensor = np.zeros((3, 3))
+    for m, c, i in parts:
+        r = c - com
+        tensor += i + m * (float(r @ r) * np.eye(3) - np.outer(r, r))
+    return mass, com, tensor
+
+
+def _shift(mass: float, com: np.ndarray, tensor_about_com: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """Tensor about ``point`` of a body given about its COM."""
+    r = com - point
+    return tensor_about_com + mass * (float(r @ r) * np.eye(3) - np.outer(r, r))
+
+
+def _split_toe(
+    mass: float, com: np.ndarray, tensor: np.ndarray, ball: np.ndarray, l_toe: float
+) -> tuple[tuple[float, np.ndarray, np.ndarray], tuple[float, np.ndarray, np.ndarray]]:
+    """Split a foot into foot and toe (mass, world COM, tensor about the COM), the two summing to the input.
+
+    The toe is a thin rod of length ``l_toe`` along +x from ``ball`` (on the sole) with
+    ``TOE_FRACTION`` of the mass; the foot is what remains.
+    """
+    m_toe = TOE_FRACTION * mass
+    c_toe = ball + np.array([0.5 * l_toe, 0.0, 0.0])
+    c_toe[1] = com[1]  # the toe strip is centred laterally on the foot
+    i_rod = m_toe * l_toe**2 / 12.0
+    i_toe = np.diag([_THIN * i_rod, i_rod, i_rod])
+    m_foot = mass - m_toe
+    c_foot = (mass * com - m_toe * c_toe) / m_foot
+    i_foot = tensor - _shift(m_toe, c_toe, i_toe, com) - _shift(m_foot, c_foot, np.zeros((3, 3)), com)
+    eig = np.linalg.eigvalsh(0.5 * (i_foot + i_foot.T))
+    d = np.diag(i_foot)
+    if eig.min() <= 0 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
+        raise ReductionError("the foot without its toe", f"has inertia eigenvalues {eig}", "shorten the toe")
+    return (m_foot, c_foot, i_foot), (m_toe, c_toe, i_toe)
+
+
+def _tuple3(x: np.ndarray) -> tuple[float, float, float]:
+    return (float(x[0]), float(x[1]), float(x[2]))
+
+
+def _inertial(mass: float, com_world: np.ndarray, tensor: np.ndarray, origin_world: np.ndarray) -> LinkInertial:
+    rel = com_world - origin_world
+    rows = tuple(_tuple3(tensor[i]) for i in range(3))
+    return LinkInertial(float(mass), (float(rel[0]), 0.0, float(rel[2])), rows)
+
+
+def reduce_humanoid(name: str, urdf_path: Path, feet: Mapping[str, SoleSpec]) -> SagittalModel:
+    """Reduce a 3D humanoid URDF to the 9-link sagittal model (see the module's docstring).
+
+    Args:
+        name: short robot name.
+        urdf_path: the 3D URDF.
+        feet: ``"left"`` / ``"right"`` -> where that foot's sole is.
+
+    Raises:
+        ModelLoadError: the URDF cannot be loaded.
+        ReductionError: the legs do not have three +y joints each, or the toe split fails.
+    """
+    model = load_3d(urdf_path)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))
+    sagittal = find_sagittal_joints(model, feet)
+    by_joint = {j: key for key, j in sagittal.items()}
+    link_of_kind = {"hip": "thigh", "knee": "shank", "ankle": "foot"}
+
+    def owner(j: int) -> str:
+        while j > 0:
+            if j in by_joint:
+                side, kind = by_joint[j].split("_")[:2]
+                return f"{side}_{link_of_kind[kind]}"
+            j = model.parents[j]
+        return "trunk"
+
+    groups: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {n: [] for n in LINK_NAMES}
+    for j in range(1, model.njoints):
+        if model.inertias[j].mass > 0:
+            groups[owner(j)].append(_world_inertia(model, data, j))
+    if model.inertias[0].mass > 0:
+        raise ReductionError("the universe body", f"has mass {model.inertias[0].mass} kg", "load with a root joint")
+
+    pos = {key: data.oMi[j].translation.copy() for key, j in sagittal.items()}
+    hips = [pos[f"{s}_hip_joint"] for s in SIDES]
+    hip_point = 0.5 * (hips[0] + hips[1])
+    hip_point[1] = 0.0
+    origins_world: dict[str, np.ndarray] = {"trunk": hip_point}
+    contacts: dict[str, tuple[float, float]] = {}
+    joint_origins: dict[str, tuple[float, float, float]] = {}
+    limits: dict[str, JointLimit] = {}
+    source: dict[str, str] = {}
+    links: dict[str, LinkInertial] = {}
+    for side in SIDES:
+        spec = feet[side]
+        fid = model.getFrameId(spec.body)
+        pin.updateFramePlacements(model, data)
+        body = data.oMf[fid]
+        heel = body.act(np.array([spec.heel_x, 0.0, spec.sole_z]))
+        front = body.act(np.array([spec.front_x, 0.0, spec.sole_z]))
+        if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
+            raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
+        l_toe = TOE_FRACTION * float(front[0] - heel[0])
+        ball = front - np.array([l_toe, 0.0, 0.0])
+        for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
+            origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
+        ankle = pos[f"{side}_ankle_joint"]
+        origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
+        foot, toe = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe)
+        links[f"{side}_foot"] = _inertial(*foot, origins_world[f"{side}_foot"])
+        links[f"{side}_toe"] = _inertial(*toe, origins_world[f"{side}_toe"])
+        contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
+        contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
+        contacts[f"{side}_tip"] = (l_toe, 0.0)
+        parents = {"hip": "trunk", "knee": f"{side}_thigh", "ankle": f"{side}_shank", "toe": f"{side}_foot"}
+        children = {"hip": f"{side}_thigh", "knee": f"{side}_shank", "ankle": f"{side}_foot", "toe": f"{side}_toe"}
+        for kind in JOINT_KINDS:
+            jname = f"{side}_{kind}_joint"
+            joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
+            if kind == "toe":
+                continue
+            limits[jname] = _urdf_limit(model, sagittal[jname])
+            source[jname] = model.names[sagittal[jname]]
+        limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"])
+    for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
+        links[link] = _inertial(*_lump(groups[link]), origins_world[link])
+    limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
+    locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in by_joint)
+    return SagittalModel(
+        name=name,
+        source_urdf=urdf_path,
+        links={n: links[n] for n in LINK_NAMES},
+        joint_origins=joint_origins,
+        contacts=contacts,
+        joint_limits=limits,
+        limits_source=limits_source,
+        source_joints=source,
+        hip_point=(float(hip_point[0]), float(hip_point[2])),
+        locked_joints=locked,
+    )
+
+
+def planar_frame_offsets(model: SagittalModel) -> dict[str, float]:
+    """Lengths along the leg at the nominal pose: thigh, shank (hip-knee, knee-ankle distances in x-z) [m]."""
+    out = {}
+    for kind, joint in (("thigh", "knee"), ("shank", "ankle")):
+        x, _, z = model.joint_origins[f"left_{joint}_joint"]
+        out[kind] = math.hypot(x, z)
+    return out

@@ -1,0 +1,39 @@
+"""PAL Robotics' Talos, reduced from ``talos_reduced_box.urdf`` of example-robot-data.
+
+``talos_reduced_box.urdf`` has the same links, joints, limits and inertials as
+``talos_reduced.urdf`` (the file example-robot-data loads for ``"talos"``) and
+gives each foot a box collision, 0.21 m long, centred under the ankle: the heel
+and the front of the sole are at x = -0.105 and +0.105 m in ``leg_{side}_6_link``,
+the sole at the robot's own ``{side}_sole_link`` frame, 0.107 m below the ankle.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+from heubr_gait.robots.base import Robot
+from heubr_gait.robots.reduction import SagittalModel, SoleSpec, example_robot_data_dir, reduce_humanoid
+
+SOURCE_FILE = "talos_data/robots/talos_reduced_box.urdf"
+HALF_SOLE_LENGTH_M = 0.105
+FEET = {side: SoleSpec(f"{side}_sole_link", -HALF_SOLE_LENGTH_M, HALF_SOLE_LENGTH_M, 0.0) for side in ("left", "right")}
+
+
+@cache
+def reduce() -> SagittalModel:
+    """The sagittal Talos."""
+    return reduce_humanoid("talos", example_robot_data_dir() / SOURCE_FILE, FEET)
+
+
+def robot() -> Robot:
+    """Talos as a :class:`~heubr_gait.robots.base.Robot`."""
+    model = reduce()
+    return Robot(
+        name="talos",
+        title="Talos",
+        urdf_file="talos_sagittal.urdf",
+        source=f"example-robot-data {SOURCE_FILE}",
+        joint_limits=model.joint_limits,
+        limits_source=model.limits_source,
+        reduce=reduce,
+    )
