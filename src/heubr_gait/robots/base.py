@@ -6,7 +6,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
+from pinocchio.robot_wrapper import RobotWrapper
+
 from heubr_gait.exceptions import ModelLoadError
+from heubr_gait.model import load
 from heubr_gait.params import JointLimit
 from heubr_gait.robots.reduction import SagittalModel
 
@@ -53,3 +56,14 @@ class Robot:
             if candidate.is_file():
                 return candidate
         raise ModelLoadError(str(candidates[0]), f"file not found; run scripts/make_urdf.py --robot {self.name}")
+
+    def load(self, fixed_base: bool = False) -> RobotWrapper:
+        """Its planar URDF in Pinocchio (:func:`heubr_gait.model.load`): planar base, nq = 11 (8 fixed)."""
+        return load(self.urdf_path(), fixed_base=fixed_base)
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass read from its planar URDF through Pinocchio [kg]."""
+        import pinocchio as pin
+
+        return float(pin.computeTotalMass(self.load().model))

@@ -19,7 +19,7 @@ What is kept, what is locked and what is assumed:
   nominal pose, at its parent joint's axis; the trunk frame at the hip point (the
   midpoint of the two hip axes projected on the sagittal plane). COMs keep their
   x and z; their lateral position is dropped (it does not enter the sagittal
-  dynamics), the tensor about the COM is kept.
+  dynamics), and so are the products of inertia: the diagonal of the tensor about the COM is kept.
 - **The toe** (which Talos and G1 do not have): the front :data:`TOE_FRACTION` of
   the sole, HEUBR_1's ratio ``l_toe / (sole + l_toe)``. It carries the same
   fraction of the foot's mass (a sole of uniform density along x), as a thin rod
@@ -90,7 +90,9 @@ class LinkInertial:
     Attributes:
         mass: [kg].
         com: (x, y, z) of the COM in the link frame [m] (y is 0: the lateral position is dropped).
-        inertia: 3 x 3 tensor about the COM, world axes at the nominal pose [kg m^2], rows as tuples.
+        inertia: 3 x 3 tensor about the COM, world axes at the nominal pose, products of inertia dropped
+            (they do not enter the sagittal dynamics; the foot left by the toe split may not be a physical
+            body with them, and MuJoCo checks its principal moments) [kg m^2], rows as tuples.
     """
 
     mass: float
@@ -269,10 +271,9 @@ def _split_toe(
     m_foot = mass - m_toe
     c_foot = (mass * com - m_toe * c_toe) / m_foot
     i_foot = tensor - _shift(m_toe, c_toe, i_toe, com) - _shift(m_foot, c_foot, np.zeros((3, 3)), com)
-    eig = np.linalg.eigvalsh(0.5 * (i_foot + i_foot.T))
     d = np.diag(i_foot)
-    if eig.min() <= 0 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
-        raise ReductionError("the foot without its toe", f"has inertia eigenvalues {eig}", "shorten the toe")
+    if d.min() <= 0 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
+        raise ReductionError("the foot without its toe", f"has moments of inertia {d} kg m^2", "shorten the toe")
     return (m_foot, c_foot, i_foot), (m_toe, c_toe, i_toe)
 
 
@@ -282,7 +283,8 @@ def _tuple3(x: np.ndarray) -> tuple[float, float, float]:
 
 def _inertial(mass: float, com_world: np.ndarray, tensor: np.ndarray, origin_world: np.ndarray) -> LinkInertial:
     rel = com_world - origin_world
-    rows = tuple(_tuple3(tensor[i]) for i in range(3))
+    diagonal = np.diag(np.diag(tensor))  # the products of inertia do not enter the sagittal dynamics
+    rows = tuple(_tuple3(diagonal[i]) for i in range(3))
     return LinkInertial(float(mass), (float(rel[0]), 0.0, float(rel[2])), rows)
 
 
