@@ -17,9 +17,11 @@ values that are not finite numbers); the file's size and number of cases are bou
 
 from __future__ import annotations
 
+import math
 import sys
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from heubr_gait.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
@@ -49,6 +51,43 @@ def paper_cases(defaults: Mapping[str, object] | None = None) -> list[Case]:
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
         cases.append(Case(name, gait, params.replace(**(defaults or {}))))
+    return cases
+
+
+LENGTH_FIELDS: tuple[str, ...] = ("D", "H", "x_h1", "x_h3", "clearance")
+"""The gait parameters that scale with the leg length [m]."""
+
+
+def scaled_paper_cases(robot: Any, defaults: Mapping[str, object] | None = None) -> list[Case]:
+    """The paper's four cases scaled to another robot (a :class:`heubr_gait.robots.Robot`).
+
+    Lengths (:data:`LENGTH_FIELDS`) scale by ``k = leg / leg_HEUBR_1`` (hip-to-ankle, knee
+    straight), ``Tc`` by ``sqrt(k)`` (the same Froude number), so fractions and ``dt`` stay.
+    The foot keeps HEUBR_1's pitch at every knot: the bar angles of Table I are moved by the
+    difference of the foot angles, ``varphi1 += alpha_heel - alpha``, ``psi1`` and ``phi1``
+    ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. For HEUBR_1 they are the
+    paper's cases exactly.
+    """
+    from heubr_gait.params import HEUBR1
+
+    geometry = robot.params
+    k = geometry.leg_length / HEUBR1.leg_length
+    cases = []
+    for name in PAPER_CASES:
+        gait, params = PRESETS[name]
+        if robot.name == "heubr1":
+            changes: dict[str, object] = {}
+        else:
+            changes = {f: getattr(params, f) * k for f in LENGTH_FIELDS}
+            changes["Tc"] = params.Tc * math.sqrt(k)
+            changes["alpha"] = geometry.alpha
+            changes["alpha_ball"] = geometry.alpha_ball
+            if params.Th is not None:
+                changes["Th"] = params.Th * math.sqrt(k)
+            changes["varphi1"] = params.varphi1 + geometry.alpha_heel - HEUBR1.alpha
+            changes["psi1"] = params.psi1 + HEUBR1.alpha - geometry.alpha_ball
+            changes["phi1"] = params.phi1 + HEUBR1.alpha - geometry.alpha_ball
+        cases.append(Case(name, gait, params.replace(**changes, **(defaults or {}))))
     return cases
 
 

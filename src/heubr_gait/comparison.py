@@ -8,17 +8,20 @@ A case is a gait letter and its parameters. :func:`run_case` plans the cycle
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from heubr_gait.dynamics import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
-from heubr_gait.model import load
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, RobotParameters
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 from heubr_gait.planning import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
+from heubr_gait.robots import Robot
+from heubr_gait.robots import robot as robot_named
 
-JOINT_SLICE = slice(3, 11)
+JOINT_SLICE = robot_named().joint_slice
+"""Where the joints are in ``q`` and ``v`` (every robot of the family: after the 3 base coordinates)."""
 
 
 @dataclass(frozen=True)
@@ -32,11 +35,12 @@ class Case:
 
 @dataclass(frozen=True)
 class CaseResult:
-    """A case planned and analysed."""
+    """A case planned and analysed, on ``robot`` (HEUBR_1 unless told)."""
 
     case: Case
     cycle: PlannedCycle
     dynamics: CycleDynamics
+    robot: Robot = field(default_factory=robot_named)
 
     @property
     def peak_abs(self) -> dict[str, dict[str, float]]:
@@ -55,14 +59,15 @@ class CaseResult:
         peaks = self.peak_abs[quantity]
         return max(peaks[f"left_{kind}_joint"], peaks[f"right_{kind}_joint"])
 
-    def limit_violations(self, robot: RobotParameters = HEUBR1) -> list[dict[str, Any]]:
-        """Where the cycle leaves the URDF's joint limits (our assumptions, ``docs/model.md``).
+    def limit_violations(self, robot: Robot | None = None) -> list[dict[str, Any]]:
+        """Where the cycle leaves the robot's joint limits (its URDF's, or assumed: ``Robot.limits_source``).
 
         Position for every joint; velocity and effort for the driving joints only
         (a locked toe's torque is a structural reaction, not a driving torque).
         """
         out: list[dict[str, Any]] = []
-        q, v, tau = self.cycle.q[:, JOINT_SLICE], self.cycle.v[:, JOINT_SLICE], self.dynamics.tau
+        robot = robot or self.robot
+        q, v, tau = self.cycle.q[:, robot.joint_slice], self.cycle.v[:, robot.joint_slice], self.dynamics.tau
         for i, joint in enumerate(JOINT_NAMES):
             lim = robot.joint_limits[joint]
             lo, hi = float(q[:, i].min()), float(q[:, i].max())
@@ -95,11 +100,22 @@ class CaseResult:
         return np.asarray(self.cycle.phase) == "DS"
 
 
-def run_case(case: Case, dt: float = 1e-3, friction: float = DEFAULT_FRICTION, robot=None) -> CaseResult:
-    """Plan and analyse one case."""
-    robot = robot or load()
-    cycle = plan_cycle(case.gait, case.params, dt=dt)
-    return CaseResult(case=case, cycle=cycle, dynamics=cycle_dynamics(cycle, friction=friction, robot=robot))
+def run_case(
+    case: Case, dt: float = 1e-3, friction: float = DEFAULT_FRICTION, robot: Robot | None = None
+) -> CaseResult:
+    """Plan and analyse one case on ``robot`` (:func:`heubr_gait.robots.robot`; HEUBR_1 by default).
+
+    Raises:
+        InvalidParameter: ``robot`` is not a :class:`~heubr_gait.robots.Robot`; the planner's errors.
+    """
+    robot = robot or robot_named()
+    if not isinstance(robot, Robot):
+        raise InvalidParameter(
+            "robot", type(robot).__name__, "must be a heubr_gait.robots.Robot", fix="use robot(name)"
+        )
+    cycle = plan_cycle(case.gait, case.params, dt=dt, robot=robot.params)
+    dynamics = cycle_dynamics(cycle, friction=friction, robot=robot.wrapper)
+    return CaseResult(case=case, cycle=cycle, dynamics=dynamics, robot=robot)
 
 
 def hip_least_forward_velocity(result: CaseResult) -> dict[str, float]:
@@ -120,11 +136,11 @@ def rear_foot_at_knots(result: CaseResult) -> dict[str, dict[str, float]]:
     positive heel up; the toe joint angle is the toe's pitch relative to the
     foot (0 flat; negative when the foot rolls over a flat toe, as in gait C).
     """
-    gait, p = result.case.gait, result.case.params
+    gait, p, geometry = result.case.gait, result.case.params, result.robot.params
     out = {}
     for label, t in (("Th", p.th), ("Td", p.Td)):
-        q = plan_state(gait, p, t)[0]
-        points = contact_points_in_world(gait, p, t)
+        q = plan_state(gait, p, t, robot=geometry)[0]
+        points = contact_points_in_world(gait, p, t, robot=geometry)
         ankle_pitch_world = q[JOINT_SLICE][JOINT_NAMES.index("right_hip_joint")]
         for j in ("right_knee_joint", "right_ankle_joint"):
             ankle_pitch_world += q[JOINT_SLICE][JOINT_NAMES.index(j)]

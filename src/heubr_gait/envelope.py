@@ -336,11 +336,11 @@ def search_point(
         limits: the limits every gait must respect.
         settings: search effort and safety factors.
         warm: box points to start from as well (e.g. the neighbour's best).
-        robot: a loaded Pinocchio robot (loaded if None).
+        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None).
     """
-    from heubr_gait.model import load
+    from heubr_gait.robots import robot as robot_named
 
-    robot = robot or load()
+    robot = robot or robot_named()
     space = SearchSpace(gait, D, Tc, settings)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)
     seen: dict[bytes, tuple[np.ndarray, Evaluation]] = {}
@@ -450,9 +450,9 @@ def sweep_row(
     A row is the unit of parallel work and of caching: its results depend on
     its inputs only, so any scheduler gives the same numbers.
     """
-    from heubr_gait.model import load
+    from heubr_gait.robots import robot as robot_named
 
-    robot = load()
+    robot = robot_named()
     out: list[PointResult] = []
     for D in Ds:
         warm = [out[-1].u] if out and out[-1].u is not None and out[-1].params is not None else []

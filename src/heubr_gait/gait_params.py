@@ -61,7 +61,9 @@ class GaitParameters:
         Tc: period of one step (double plus single support) [s].
         beta: ``Td / Tc``, the double-support fraction.
         mu: hip height at ``kTc + Th`` is ``mu * H``.
-        alpha: foot angle of the robot [rad] (must equal the robot's).
+        alpha: foot angle of the robot [rad] (must equal the robot's; its ankle-heel bar above the sole).
+        alpha_ball: the robot's ankle-ball bar angle above the sole [rad] when the ankle is not midway
+            along the sole (a reduced humanoid, ``docs/robots.md``); ``None`` means ``alpha``.
         Th: middle knot of double support [s]; ``None`` means ``Td / 2``.
         x_h1: hip ahead of the rear ankle at ``kTc`` [m].
         x_h3: hip behind the front ankle at ``kTc + Td`` [m].
@@ -96,13 +98,14 @@ class GaitParameters:
     heel_off_fraction: float = 0.6238
     max_leg_extension: float = 0.999
     event_order: str = "paper"
+    alpha_ball: float | None = None
 
     def __post_init__(self) -> None:
         if self.event_order not in EVENT_ORDERS:
             raise InvalidParameter("event_order", self.event_order, f"must be one of {list(EVENT_ORDERS)}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if (f.name == "Th" and value is None) or f.name == "event_order":
+            if (f.name in ("Th", "alpha_ball") and value is None) or f.name == "event_order":
                 continue
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise InvalidParameter(f.name, value, "must be a real number")
@@ -132,6 +135,9 @@ class GaitParameters:
         a = self.alpha
         if not a - math.pi / 2 < self.varphi1 < 0.0:
             raise InvalidParameter("varphi1", self.varphi1, f"alpha - pi/2 = {a - math.pi / 2:.6g} < varphi1 < 0 rad")
+        if self.alpha_ball is not None and not 0.0 < self.alpha_ball < math.pi / 2:
+            raise InvalidParameter("alpha_ball", self.alpha_ball, "0 < alpha_ball < pi/2 rad")
+        a = self.ball_alpha  # the rear foot turns about its ball: its bar is ankle-ball
         if not self.psi1 < math.pi / 2 - a:
             raise InvalidParameter("psi1", self.psi1, f"psi1 < pi/2 - alpha = {math.pi / 2 - a:.6g} rad")
         if not self.phi1 < self.psi1:
@@ -155,6 +161,11 @@ class GaitParameters:
             )
         if not 0.0 < self.max_leg_extension < 1.0:
             raise InvalidParameter("max_leg_extension", self.max_leg_extension, "0 < max_leg_extension < 1")
+
+    @property
+    def ball_alpha(self) -> float:
+        """The ankle-ball bar angle in effect [rad]: ``alpha_ball``, else ``alpha``."""
+        return self.alpha if self.alpha_ball is None else self.alpha_ball
 
     # --- derived times [s] ---
     @property

@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, shown
+from heubr_gait.model import BASE_NAMES
 from heubr_gait.params import JOINT_NAMES, JointLimit
 
 if sys.version_info >= (3, 11):
@@ -51,7 +52,7 @@ JOINT_FIELDS: dict[str, str] = {
     "effort": "effort_nm",
 }
 """Keys of a joint table in a limit file -> :class:`~heubr_gait.params.JointLimit` fields."""
-_JOINT_SLICE = slice(3, 11)
+_JOINT_SLICE = slice(len(BASE_NAMES), len(BASE_NAMES) + len(JOINT_NAMES))  # the joints in q, v: after the base
 
 
 class LimitFileError(HeubrGaitError):

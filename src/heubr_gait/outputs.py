@@ -22,8 +22,8 @@ from heubr_gait.claims import Claim, evaluate_claims, headline_count
 from heubr_gait.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
 from heubr_gait.files import write_atomic
 from heubr_gait.force_split import METHOD_NAME
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
-from heubr_gait.urdf import URDF_RELATIVE_PATH
+from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
+from heubr_gait.robots import robot as robot_named
 
 BASE = ("base_x", "base_z", "base_pitch")
 
@@ -126,7 +126,7 @@ def report_dict(
         claims = evaluate_claims({r.case.name: r for r in results})
     held, total = headline_count(claims)
     return {
-        "model": {"urdf": str(URDF_RELATIVE_PATH), "total_mass_kg": HEUBR1.total_mass},
+        "model": (results[0].robot if results else robot_named()).report_model(),
         "force_distribution": METHOD_NAME,
         "friction_coefficient": friction,
         "cases": [case_record(r) for r in results],

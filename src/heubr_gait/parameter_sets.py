@@ -268,10 +268,10 @@ def draw_parameter_sets(
 ) -> dict[str, Any]:
     """Run the B/C search and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
     from heubr_gait.gait_params import PRESETS
-    from heubr_gait.model import load
+    from heubr_gait.robots import robot as robot_named
 
     search = search or BCSearch()
-    robot = robot or load()
+    robot = robot or robot_named()
     preset, bc_sets, bc_stats = search_bc(search, robot, progress)
     a_cases = {name: PRESETS[name][1] for name in ("A_D0.3", "A_D0.5")}
     a_sets, a_stats = draw_a_sets(search.n_sets, search.seed, robot, a_cases)

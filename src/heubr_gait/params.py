@@ -72,6 +72,12 @@ class RobotParameters:
 
     Lengths [m], masses [kg], angles [rad]. Bars as in the paper: 0/8 toe,
     1/7 foot ("thenar"), 2/6 shank, 3/5 thigh, 4 trunk.
+
+    The foot is HEUBR_1's symmetric triangle heel - ankle - ball (``l_foot``,
+    ``alpha``) unless ``heel_setback``, ``ball_reach`` and ``sole_depth`` are all
+    given: then the ankle is ``heel_setback`` ahead of the heel, ``ball_reach``
+    behind the ball and ``sole_depth`` above the sole [m] (a reduced humanoid,
+    :mod:`heubr_gait.robots`), and ``alpha`` is the heel bar's angle above the sole.
     """
 
     l_toe: float = 0.05
@@ -91,6 +97,9 @@ class RobotParameters:
     alpha: float = 0.4636
     hip_offset_y: float = 0.1
     joint_limits: dict[str, JointLimit] = field(default_factory=_default_limits)
+    heel_setback: float | None = None
+    ball_reach: float | None = None
+    sole_depth: float | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -114,6 +123,14 @@ class RobotParameters:
             value, length = getattr(self, name), getattr(self, bar)
             if not 0.0 <= value <= length:
                 raise InvalidParameter(name, value, f"must be in [0, {bar} = {length}] m")
+        overrides = (self.heel_setback, self.ball_reach, self.sole_depth)
+        if any(x is not None for x in overrides):
+            for name in ("heel_setback", "ball_reach", "sole_depth"):
+                value = getattr(self, name)
+                if value is None or not (math.isfinite(value) and value > 0):
+                    raise InvalidParameter(
+                        name, value, "must be finite and > 0 when any of heel_setback, ball_reach, sole_depth is given"
+                    )
         unknown = set(self.joint_limits) - set(JOINT_NAMES)
         missing = set(JOINT_NAMES) - set(self.joint_limits)
         if unknown or missing:
@@ -123,31 +140,51 @@ class RobotParameters:
                 f"keys must be exactly {list(JOINT_NAMES)}",
             )
 
-    # --- derived geometry of the foot triangle (foot frame at the ankle) ---
+    # --- derived geometry of the foot (foot frame at the ankle)
     @property
     def ankle_height(self) -> float:
-        """Height of the ankle above the sole, ``l_foot sin(alpha)`` [m]."""
-        return self.l_foot * math.sin(self.alpha)
+        """Height of the ankle above the sole [m]: ``sole_depth``, else ``l_foot sin(alpha)``."""
+        return self.sole_depth if self.sole_depth is not None else self.l_foot * math.sin(self.alpha)
 
     @property
     def half_sole(self) -> float:
-        """Horizontal distance ankle-heel = ankle-ball, ``l_foot cos(alpha)`` [m]."""
+        """Horizontal distance ankle-heel = ankle-ball of the symmetric foot, ``l_foot cos(alpha)`` [m]."""
         return self.l_foot * math.cos(self.alpha)
 
     @property
+    def heel_back(self) -> float:
+        """Horizontal distance heel -> ankle [m]: ``heel_setback``, else :attr:`half_sole`."""
+        return self.heel_setback if self.heel_setback is not None else self.half_sole
+
+    @property
+    def ball_front(self) -> float:
+        """Horizontal distance ankle -> ball (the toe joint) [m]: ``ball_reach``, else :attr:`half_sole`."""
+        return self.ball_reach if self.ball_reach is not None else self.half_sole
+
+    @property
+    def alpha_heel(self) -> float:
+        """Angle of the bar ankle-heel above the sole [rad] (``alpha`` for the symmetric foot)."""
+        return self.alpha if self.heel_setback is None else math.atan2(self.ankle_height, self.heel_back)
+
+    @property
+    def alpha_ball(self) -> float:
+        """Angle of the bar ankle-ball above the sole [rad] (``alpha`` for the symmetric foot)."""
+        return self.alpha if self.ball_reach is None else math.atan2(self.ankle_height, self.ball_front)
+
+    @property
     def foot_com_in_foot(self) -> tuple[float, float]:
-        """Foot COM (x, z) in the foot frame (origin at the ankle) [m]."""
+        """Foot COM (x, z) in the foot frame (origin at the ankle) of HEUBR_1's foot [m]."""
         return (0.0, -0.5 * self.ankle_height)
 
     @property
     def heel_in_foot(self) -> tuple[float, float]:
         """Heel (x, z) in the foot frame [m]."""
-        return (-self.half_sole, -self.ankle_height)
+        return (-self.heel_back, -self.ankle_height)
 
     @property
     def ball_in_foot(self) -> tuple[float, float]:
         """Ball, the sole point under the toe joint, (x, z) in the foot frame [m]."""
-        return (self.half_sole, -self.ankle_height)
+        return (self.ball_front, -self.ankle_height)
 
     @property
     def leg_length(self) -> float:

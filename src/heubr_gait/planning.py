@@ -181,10 +181,10 @@ class _FootState:
 
     def points(self, robot: RobotParameters) -> np.ndarray:
         """Heel, ball, tip (x, z), shape ``(N, 3, 2)``."""
-        c, h = robot.half_sole, robot.ankle_height
+        cb, cf, h = robot.heel_back, robot.ball_front, robot.ankle_height
         ankle, rho, sigma = self.ankle[0], self.rho[0], self.sigma[0]
-        heel = ankle + _rot(rho, -c, -h)
-        ball = ankle + _rot(rho, c, -h)
+        heel = ankle + _rot(rho, -cb, -h)
+        ball = ankle + _rot(rho, cf, -h)
         tip = ball + _rot(sigma, robot.l_toe, 0.0)
         return np.stack([heel, ball, tip], axis=-2)
 
@@ -241,6 +241,10 @@ class _CyclePlan:
         self.gait = check_gait(gait)
         if abs(params.alpha - robot.alpha) > 1e-12:
             raise InvalidParameter("alpha", params.alpha, f"must equal the robot's alpha = {robot.alpha} rad")
+        if abs(params.ball_alpha - robot.alpha_ball) > 1e-12:
+            raise InvalidParameter(
+                "alpha_ball", params.ball_alpha, f"must equal the robot's ankle-ball angle = {robot.alpha_ball} rad"
+            )
         if gait == "C" and params.is_paper_order and params.foot_flat_fraction != 1.0:
             raise InvalidParameter(
                 "foot_flat_fraction",
@@ -251,9 +255,9 @@ class _CyclePlan:
             )
         self.p, self.robot = params, robot
         p, r = params, robot
-        c, h, l8 = r.half_sole, r.ankle_height, r.l_toe
+        c, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe  # c: heel -> ankle, cf: ankle -> ball
         D, Tc, Td, Th = p.D, p.Tc, p.Td, p.th
-        a = r.alpha
+        a, a_ball = r.alpha_heel, r.alpha_ball  # bars ankle-heel (front foot) and ankle-ball (rear foot)
         toe_up = gait in ("B", "C")
         self.rho_strike = (a - math.pi / 2 - p.varphi1) if toe_up else 0.0  # front foot pitch at heel strike
         t_ff = p.t_foot_flat if toe_up else 0.0
@@ -275,10 +279,10 @@ class _CyclePlan:
             if toe_up
             else _const_traj(0.0)
         )
-        # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-c, h)
-        self.rear_tip = np.array([-D + 2 * c + l8, 0.0])
-        rho_psi = math.pi / 2 - a - p.psi1
-        rho_phi = math.pi / 2 - a - p.phi1
+        # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-cf, h)
+        self.rear_tip = np.array([-D + c + cf + l8, 0.0])
+        rho_psi = math.pi / 2 - a_ball - p.psi1
+        rho_phi = math.pi / 2 - a_ball - p.phi1
         if toe_up:
             self.rho_rear = (
                 _Pieces(0.0).const(t_ho, 0.0).spline([t_ho, Th, Td], [0.0, rho_psi, rho_phi], ((1, 0.0), (2, 0.0)))
@@ -320,14 +324,14 @@ class _CyclePlan:
         r = self.robot
         rho, sigma = self.rho_rear(s), self.sigma_rear(s)
         tp = _rotating(sigma, r.l_toe, 0.0)
-        fp = _rotating(rho, -r.half_sole, r.ankle_height)
+        fp = _rotating(rho, -r.ball_front, r.ankle_height)
         ankle = (self.rear_tip - tp[0] + fp[0], fp[1] - tp[1], fp[2] - tp[2])
         return _FootState(ankle, rho, sigma)
 
     def _swing(self, s: np.ndarray) -> _FootState:
         r = self.robot
         x, z, rho, tau = self.swing_x(s), self.swing_z(s), self.swing_rho(s), self.swing_tau(s)
-        heel_to_ankle = _rotating(rho, r.half_sole, r.ankle_height)
+        heel_to_ankle = _rotating(rho, r.heel_back, r.ankle_height)
         ankle = tuple(np.stack([x[i], z[i]], axis=-1) + heel_to_ankle[i] for i in range(3))
         sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
         return _FootState((ankle[0], ankle[1], ankle[2]), rho, sigma)
@@ -335,7 +339,7 @@ class _CyclePlan:
     def left_foot(self, s: np.ndarray) -> _FootState:
         r = self.robot
         rho = self.rho_left(s)
-        ankle = _rotating(rho, r.half_sole, r.ankle_height)  # about the heel at the origin
+        ankle = _rotating(rho, r.heel_back, r.ankle_height)  # about the heel at the origin
         return _FootState((ankle[0], ankle[1], ankle[2]), rho, rho)
 
     def right_foot(self, s: np.ndarray) -> _FootState:

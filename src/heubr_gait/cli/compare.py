@@ -100,23 +100,35 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the robustness of the claims over the committed admissible parameter sets (measured only for "
         "the paper's four cases, about 5 s)",
     )
+    parser.add_argument(
+        "--robot",
+        default="heubr1",
+        help="the robot: heubr1 (default), talos or g1 (docs/robots.md); the robustness is measured for heubr1 only",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
 
 def run(args: argparse.Namespace) -> int:
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
-    from heubr_gait.cases import load_cases, paper_cases
+    from heubr_gait.cases import load_cases, paper_cases, scaled_paper_cases
     from heubr_gait.files import OutputFolder
     from heubr_gait.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
+    from heubr_gait.robots import robot
 
+    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
     out: Path = args.out
     # The lock is held for the whole run; a report from an earlier run would look
     # complete after this run fails, so it is removed first (even if the input is bad).
     with OutputFolder(out, REPORTS):
         # Every input is validated, and the work bounded, before anything is computed.
         defaults = {"dt": args.dt}
-        cases = load_cases(args.cases, defaults=defaults) if args.cases else paper_cases(defaults)
+        if args.cases:
+            cases = load_cases(args.cases, defaults=defaults)
+        elif args.robot.name == "heubr1":
+            cases = paper_cases(defaults)
+        else:  # the paper's cases scaled to the robot's leg (docs/robots.md)
+            cases = scaled_paper_cases(args.robot, defaults)
         total = 0
         for case in cases:
             case_folder(out, case.name)
@@ -140,13 +152,12 @@ def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
     from heubr_gait.comparison import run_case
     from heubr_gait.files import write_atomic
     from heubr_gait.inputs import case_folder
-    from heubr_gait.model import load
     from heubr_gait.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
-        robot = load()
+        robot = args.robot
         results = []
         for case in cases:
             progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")
@@ -204,7 +215,7 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
         from heubr_gait.claims import envelope_claims, load_envelope_gaits
 
         claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
-    if args.cases or args.no_robustness:
+    if args.cases or args.no_robustness or robot.name != "heubr1":  # the admissible sets are HEUBR_1's
         return claims, None
     from heubr_gait.parameter_sets import load_parameter_sets
     from heubr_gait.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info

@@ -7,6 +7,7 @@ of a 3D humanoid is :mod:`heubr_gait.robots.reduction` (``docs/robots.md``).
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cache
 
 from heubr_gait.exceptions import UnknownRobot
 from heubr_gait.robots import g1, heubr1, talos
@@ -21,15 +22,20 @@ def robot_names() -> tuple[str, ...]:
     return tuple(_FACTORIES)
 
 
+@cache
+def _robot(name: str) -> Robot:
+    return _FACTORIES[name]()
+
+
 def robot(name: str = DEFAULT_ROBOT) -> Robot:
-    """The robot called ``name``.
+    """The robot called ``name`` (one instance per name: its Pinocchio model is loaded once).
 
     Raises:
         UnknownRobot: ``name`` is not in :func:`robot_names`.
     """
     if not isinstance(name, str) or name not in _FACTORIES:
         raise UnknownRobot(name, robot_names())
-    return _FACTORIES[name]()
+    return _robot(name)
 
 
 __all__ = ["DEFAULT_ROBOT", "Robot", "robot", "robot_names"]

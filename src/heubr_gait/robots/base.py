@@ -1,16 +1,19 @@
-"""One robot the pipeline can walk: its planar URDF, its limits and where they come from."""
+"""One robot the pipeline can walk: its planar URDF, its planner parameters, its limits and where they come from."""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
+from typing import Any
 
+import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
 from heubr_gait.exceptions import ModelLoadError
-from heubr_gait.model import load
-from heubr_gait.params import JointLimit
+from heubr_gait.model import BASE_NAMES, load
+from heubr_gait.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
 
 _ROOT = Path(__file__).resolve().parents[3]
@@ -19,14 +22,18 @@ _DATA = Path(__file__).resolve().parents[1] / "data"
 
 @dataclass(frozen=True)
 class Robot:
-    """A sagittal robot of the 9-link family.
+    """A sagittal robot of the 9-link family: the one object the planner, the dynamics and the limits take.
+
+    It can stand wherever a Pinocchio ``RobotWrapper`` of the planar model is expected
+    (:attr:`model`, :attr:`data`, :attr:`visual_model`, :attr:`collision_model` are its wrapper's,
+    loaded once on first use).
 
     Attributes:
         name: the name ``--robot`` takes (``"heubr1"``, ``"talos"``, ``"g1"``).
         title: how the docs write it (``"HEUBR_1"``).
         urdf_file: file name of its planar URDF in ``robots/`` (``"talos_sagittal.urdf"``).
         source: what its numbers come from (the paper, or a 3D URDF of example-robot-data).
-        joint_limits: joint name -> limits, as written in the planar URDF.
+        params: the planner's parameters (lengths [m], masses [kg], foot geometry, joint limits).
         limits_source: joint name -> ``"urdf"`` (the robot's own URDF) or ``"assumed"`` (ours).
         reduce: builds the :class:`~heubr_gait.robots.reduction.SagittalModel` from the 3D URDF
             (``None`` for HEUBR_1, whose planar URDF is written from its parameters).
@@ -36,9 +43,14 @@ class Robot:
     title: str
     urdf_file: str
     source: str
-    joint_limits: Mapping[str, JointLimit]
+    params: RobotParameters
     limits_source: Mapping[str, str]
     reduce: Callable[[], SagittalModel] | None = None
+
+    @property
+    def joint_limits(self) -> Mapping[str, JointLimit]:
+        """Joint name -> limits, as written in the planar URDF."""
+        return self.params.joint_limits
 
     @property
     def urdf_relative_path(self) -> Path:
@@ -58,12 +70,49 @@ class Robot:
         raise ModelLoadError(str(candidates[0]), f"file not found; run scripts/make_urdf.py --robot {self.name}")
 
     def load(self, fixed_base: bool = False) -> RobotWrapper:
-        """Its planar URDF in Pinocchio (:func:`heubr_gait.model.load`): planar base, nq = 11 (8 fixed)."""
+        """A new Pinocchio wrapper of its planar URDF (:func:`heubr_gait.model.load`): nq = 11 (8 fixed)."""
         return load(self.urdf_path(), fixed_base=fixed_base)
+
+    @cached_property
+    def wrapper(self) -> RobotWrapper:
+        """Its planar-base Pinocchio wrapper, loaded once."""
+        return self.load()
+
+    @property
+    def model(self) -> pin.Model:
+        """The wrapper's ``pinocchio.Model``."""
+        return self.wrapper.model
+
+    @property
+    def data(self) -> pin.Data:
+        """The wrapper's ``pinocchio.Data``."""
+        return self.wrapper.data
+
+    @property
+    def visual_model(self) -> Any:
+        """The wrapper's visual geometry."""
+        return self.wrapper.visual_model
+
+    @property
+    def collision_model(self) -> Any:
+        """The wrapper's collision geometry."""
+        return self.wrapper.collision_model
 
     @property
     def total_mass(self) -> float:
         """Total mass read from its planar URDF through Pinocchio [kg]."""
-        import pinocchio as pin
+        return float(pin.computeTotalMass(self.model))
 
-        return float(pin.computeTotalMass(self.load().model))
+    @property
+    def joint_slice(self) -> slice:
+        """Where the joints are in ``q`` and ``v``: after the planar base (``slice(3, 11)``)."""
+        return slice(len(BASE_NAMES), len(BASE_NAMES) + len(JOINT_NAMES))
+
+    def report_model(self) -> dict[str, Any]:
+        """The ``model`` record of ``report.json``: robot, urdf, total mass [kg], limits source per joint."""
+        return {
+            "robot": self.name,
+            "urdf": str(self.urdf_relative_path),
+            "total_mass_kg": self.total_mass,
+            "limits_source": {j: self.limits_source[j] for j in JOINT_NAMES},
+        }

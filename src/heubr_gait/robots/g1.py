@@ -11,7 +11,13 @@ from __future__ import annotations
 from functools import cache
 
 from heubr_gait.robots.base import Robot
-from heubr_gait.robots.reduction import SagittalModel, SoleSpec, example_robot_data_dir, reduce_humanoid
+from heubr_gait.robots.reduction import (
+    SagittalModel,
+    SoleSpec,
+    example_robot_data_dir,
+    planar_parameters,
+    reduce_humanoid,
+)
 
 SOURCE_FILE = "g1_description/urdf/g1_29dof_rev_1_0.urdf"
 FEET = {side: SoleSpec(f"{side}_ankle_roll_link", -0.05, 0.12, -0.035) for side in ("left", "right")}
@@ -31,7 +37,7 @@ def robot() -> Robot:
         title="G1",
         urdf_file="g1_sagittal.urdf",
         source=f"example-robot-data {SOURCE_FILE}",
-        joint_limits=model.joint_limits,
+        params=planar_parameters(model),
         limits_source=model.limits_source,
         reduce=reduce,
     )

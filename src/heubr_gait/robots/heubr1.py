@@ -13,6 +13,6 @@ def robot() -> Robot:
         title="HEUBR_1",
         urdf_file="heubr1_sagittal.urdf",
         source="the paper's Tables II and III (heubr_gait.params)",
-        joint_limits=HEUBR1.joint_limits,
+        params=HEUBR1,
         limits_source={j: "assumed" for j in JOINT_NAMES},
     )

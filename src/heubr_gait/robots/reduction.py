@@ -39,7 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
-from heubr_gait.params import HEUBR1, JOINT_KINDS, LINK_NAMES, SIDES, JointLimit
+from heubr_gait.params import HEUBR1, JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 
 AXIS_TOLERANCE = 1e-12
 """A joint is sagittal when its world axis differs from +y by at most this (unit vectors)."""
@@ -388,3 +388,39 @@ def planar_frame_offsets(model: SagittalModel) -> dict[str, float]:
         x, _, z = model.joint_origins[f"left_{joint}_joint"]
         out[kind] = math.hypot(x, z)
     return out
+
+
+def planar_parameters(model: SagittalModel) -> RobotParameters:
+    """The planner's view of a reduced humanoid: lengths, masses, foot geometry and limits.
+
+    Leg lengths are the hip-knee and knee-ankle distances in the sagittal plane (G1's knee sits
+    2.3 um behind its hip: the planner takes the leg as straight, an error of that size in the
+    planned foot points); the foot is given by ``heel_setback``, ``ball_reach``, ``sole_depth``.
+    """
+    o, links, contacts = model.joint_origins, model.links, model.contacts
+    heel_x, heel_z = contacts["left_heel"]
+    ball_x, _ = contacts["left_ball"]
+    l_toe = contacts["left_tip"][0]
+    heel_back, depth = -heel_x, -heel_z
+    return RobotParameters(
+        l_toe=l_toe,
+        l_toe_com=links["left_toe"].com[0],
+        l_foot=math.hypot(heel_back, depth),
+        l_shank=math.hypot(o["left_ankle_joint"][0], o["left_ankle_joint"][2]),
+        l_shank_com=-links["left_shank"].com[2],
+        l_thigh=math.hypot(o["left_knee_joint"][0], o["left_knee_joint"][2]),
+        l_thigh_com=-links["left_thigh"].com[2],
+        l_trunk=max(2.0 * links["trunk"].com[2], 1e-3),
+        l_trunk_com=links["trunk"].com[2],
+        m_toe=links["left_toe"].mass,
+        m_foot=links["left_foot"].mass,
+        m_shank=links["left_shank"].mass,
+        m_thigh=links["left_thigh"].mass,
+        m_trunk=links["trunk"].mass,
+        alpha=math.atan2(depth, heel_back),
+        hip_offset_y=abs(o["left_hip_joint"][1]),
+        joint_limits=dict(model.joint_limits),
+        heel_setback=heel_back,
+        ball_reach=ball_x,
+        sole_depth=depth,
+    )

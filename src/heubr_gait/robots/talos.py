@@ -12,7 +12,13 @@ from __future__ import annotations
 from functools import cache
 
 from heubr_gait.robots.base import Robot
-from heubr_gait.robots.reduction import SagittalModel, SoleSpec, example_robot_data_dir, reduce_humanoid
+from heubr_gait.robots.reduction import (
+    SagittalModel,
+    SoleSpec,
+    example_robot_data_dir,
+    planar_parameters,
+    reduce_humanoid,
+)
 
 SOURCE_FILE = "talos_data/robots/talos_reduced_box.urdf"
 HALF_SOLE_LENGTH_M = 0.105
@@ -33,7 +39,7 @@ def robot() -> Robot:
         title="Talos",
         urdf_file="talos_sagittal.urdf",
         source=f"example-robot-data {SOURCE_FILE}",
-        joint_limits=model.joint_limits,
+        params=planar_parameters(model),
         limits_source=model.limits_source,
         reduce=reduce,
     )
