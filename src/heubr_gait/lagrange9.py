@@ -138,8 +138,9 @@ BAR_LINKS: tuple[str, ...] = (
 """URDF link of each bar 0..8."""
 
 _BAR_KIND: tuple[str, ...] = ("toe", "foot", "shank", "thigh", "trunk", "thigh", "shank", "foot", "toe")
+_FOOT_OVERRIDES = ("heel_setback", "ball_reach", "sole_depth")  # a reduced humanoid's foot: not this model's
 _NUMERIC_FIELDS: tuple[str, ...] = tuple(
-    f.name for f in dataclasses.fields(RobotParameters) if f.name != "joint_limits"
+    f.name for f in dataclasses.fields(RobotParameters) if f.name != "joint_limits" and f.name not in _FOOT_OVERRIDES
 )
 
 Array = np.ndarray
@@ -178,6 +179,13 @@ class HandModel:
 
 def _parameters_key(params: RobotParameters) -> tuple[float, ...]:
     """The numeric fields of ``params``, a hashable cache key (the joint limits do not enter)."""
+    given = [name for name in _FOOT_OVERRIDES if getattr(params, name) is not None]
+    if given:
+        from heubr_gait.exceptions import InvalidParameter
+
+        raise InvalidParameter(
+            given[0], getattr(params, given[0]), "must be None: the hand model's foot is HEUBR_1's triangle"
+        )
     return tuple(float(getattr(params, name)) for name in _NUMERIC_FIELDS)
 
 
