@@ -7,7 +7,6 @@ import math
 
 import pytest
 
-import heubr_gait
 from heubr_gait.comparison import Case, run_case
 from heubr_gait.gait_params import PRESETS
 from heubr_gait.limits import check_case_result, load_limits
@@ -20,6 +19,7 @@ from heubr_gait.parameter_sets import (
     dumps,
     load_parameter_sets,
 )
+from heubr_gait.robots import robot
 
 SETS = load_parameter_sets()
 DATA = json.loads(DEFAULT_PATH.read_text())
@@ -69,4 +69,4 @@ def test_sampled_bc_sets_are_feasible_for_both_gaits_at_1_ms(i: int) -> None:
 
 def test_rerunning_the_search_reproduces_the_committed_file() -> None:
     # the same seeds and settings give the same presets and the same sample (about 3 minutes)
-    assert dumps(draw_parameter_sets(BCSearch(**DATA["search"]), heubr_gait.load())) == DEFAULT_PATH.read_text()
+    assert dumps(draw_parameter_sets(BCSearch(**DATA["search"]), robot("heubr1"))) == DEFAULT_PATH.read_text()
