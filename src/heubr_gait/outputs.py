@@ -24,8 +24,8 @@ from heubr_gait.contacts import modes_at
 from heubr_gait.energy import energy, max_torque_step_nm
 from heubr_gait.files import write_atomic
 from heubr_gait.force_split import METHOD_NAME
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
-from heubr_gait.urdf import URDF_RELATIVE_PATH
+from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
+from heubr_gait.robots import robot as robot_named
 
 BASE = ("base_x", "base_z", "base_pitch")
 
@@ -104,7 +104,7 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "max_zmp_disagreement_m": _zmp_disagreement(result),
         "limit_violations": result.limit_violations(),
         "force_distribution": dyn.force_distribution,
-        "energy": energy(result, HEUBR1.total_mass),
+        "energy": energy(result, result.robot.total_mass),
         "max_torque_step_nm": max_torque_step_nm(result),
         "event_order": result.case.params.event_order,
         "paper_event_order": result.case.params.is_paper_order,
@@ -139,7 +139,7 @@ def report_dict(
         claims = evaluate_claims({r.case.name: r for r in results})
     held, total = headline_count(claims)
     return {
-        "model": {"urdf": str(URDF_RELATIVE_PATH), "total_mass_kg": HEUBR1.total_mass},
+        "model": (results[0].robot if results else robot_named()).report_model(),
         "force_distribution": results[0].dynamics.method if results else METHOD_NAME,
         "force_split": results[0].dynamics.force_distribution if results else None,
         "friction_coefficient": friction,
