@@ -28,7 +28,8 @@ import pinocchio as pin
 
 from heubr_gait import planning
 from heubr_gait.dynamics import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
-from heubr_gait.force_split import _EPS, cone_inequalities
+from heubr_gait.force_split import _objective_terms as objective_terms
+from heubr_gait.force_split import cone_inequalities
 from heubr_gait.gait_params import PRESETS
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
@@ -60,12 +61,10 @@ def straightforward_cycle(cycle, robot, friction: float = 0.8) -> np.ndarray:
         on = np.flatnonzero(cycle.contacts[k])
         Jt = np.hstack([pin.getFrameJacobian(model, data, fids[c], pin.LOCAL_WORLD_ALIGNED)[[0, 2], :].T for c in on])
         Jd = Jt[driving]
-        H = Jd.T @ Jd
-        H = H + _EPS * max(1.0, np.trace(H) / H.shape[0]) * np.eye(H.shape[0])
+        # the split's objective, assembled as the library assembles it (one assembly for every method)
+        H, g = (x[0] for x in objective_terms(Jt[None, :3], Jd[None], tau_full[None, driving]))
         C = cone_inequalities(len(on), friction)
-        f = qpsolvers.solve_qp(
-            H, -Jd.T @ tau_full[driving], G=-C, h=np.zeros(len(C)), A=Jt[:3], b=tau_full[:3], solver="proxqp"
-        )
+        f = qpsolvers.solve_qp(H, g, G=-C, h=np.zeros(len(C)), A=Jt[:3], b=tau_full[:3], solver="proxqp")
         if f is None:
             f = np.zeros(Jt.shape[1])
         tau[k] = tau_full[3:] - Jt[3:] @ f
@@ -108,9 +107,13 @@ def main(argv: list[str] | None = None) -> int:
         "inverse dynamics": lambda: sample_terms(robot, cycle.q, cycle.v, cycle.a),
         "force split": lambda: split_all(terms, np.asarray(cycle.contacts), driving, 0.8),
         "zmp": lambda: zmp_from_base_wrench(np.asarray(cycle.q), terms.tau_full),
-        "whole cycle": lambda: cycle_dynamics(plan_cycle(gait, params), robot=robot),
+        # the baseline is the minimum-torque QP, so ours is timed with the same split
+        "whole cycle": lambda: cycle_dynamics(plan_cycle(gait, params), robot=robot, force_split="min-torque"),
+        "whole cycle, smooth split (the default)": lambda: cycle_dynamics(plan_cycle(gait, params), robot=robot),
     }
-    stages["inverse dynamics of the planned cycle (ours)"] = lambda: cycle_dynamics(cycle, robot=robot)
+    stages["inverse dynamics of the planned cycle (ours)"] = lambda: cycle_dynamics(
+        cycle, robot=robot, force_split="min-torque"
+    )
     figures = {name: median_time(fn, args.repeat) for name, fn in stages.items()}
     baseline_runs = max(1, min(args.repeat, 3))
     loop = median_time(lambda: straightforward_cycle(cycle, robot), baseline_runs)
@@ -119,7 +122,8 @@ def main(argv: list[str] | None = None) -> int:
     ours_dynamics = figures["inverse dynamics of the planned cycle (ours)"]
     ratio_dynamics = loop / ours_dynamics
     ratio_whole = figures["whole cycle, planning + straightforward loop"] / figures["whole cycle"]
-    agreement = float(np.abs(straightforward_cycle(cycle, robot) - cycle_dynamics(cycle, robot=robot).tau).max())
+    ours = cycle_dynamics(cycle, robot=robot, force_split="min-torque").tau
+    agreement = float(np.abs(straightforward_cycle(cycle, robot) - ours).max())
 
     if args.json:
         summary = {

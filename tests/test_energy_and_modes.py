@@ -96,3 +96,26 @@ def test_a_bad_force_split_exits_2_with_one_line(tmp_path: Path, capsys: pytest.
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and fragment in err[0]
     assert not (tmp_path / "o" / "report.json").exists()
+
+
+@pytest.mark.parametrize("module", ["simulate", "envelope"])
+def test_the_other_tools_refuse_an_unknown_force_split_with_one_line(tmp_path, capsys, module):
+    import importlib
+
+    main = importlib.import_module(f"heubr_gait.cli.{module}").main
+    try:
+        code = main(["--out", str(tmp_path / "o"), "--force-split", "sharp"])
+    except SystemExit as e:
+        code = e.code
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "force-split" in err[0]
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").glob("*.json"))
+
+
+def test_simulate_refuses_a_transition_time_with_the_min_torque_split(tmp_path, capsys):
+    from heubr_gait.cli.simulate import main
+
+    code = main(["--out", str(tmp_path / "o"), "--force-split", "min-torque", "--transition-s", "0.3"])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "transition" in err[0]
+    assert not (tmp_path / "o" / "simulation.json").exists()
