@@ -328,9 +328,9 @@ def attach_force_split_verdicts(claims: Sequence[Claim], verdicts: Mapping[str, 
     return out
 
 
-def depends_on_force_split(claim: Claim) -> bool:
-    """True if the claim's verdict differs between the force splits it was evaluated under."""
-    by = claim.by_force_distribution or {}
+def depends_on_force_split(claim: Claim | Mapping[str, Any]) -> bool:
+    """True if the claim's verdict differs between the force splits it was evaluated under (a Claim or its dict)."""
+    by = (claim.get("by_force_distribution") if isinstance(claim, Mapping) else claim.by_force_distribution) or {}
     return len({str(v["holds"]) for v in by.values()}) > 1
 
 

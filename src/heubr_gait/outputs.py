@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.claims import Claim, evaluate_claims, headline_count
+from heubr_gait.claims import Claim, depends_on_force_split, evaluate_claims, headline_count
 from heubr_gait.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
 from heubr_gait.contacts import modes_at
 from heubr_gait.energy import energy, max_torque_step_nm
@@ -198,7 +198,7 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
             versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
             by = c.get("by_force_distribution") or {}
             splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
-            if len({str(v["holds"]) for v in by.values()}) > 1:
+            if depends_on_force_split(c):
                 splits = f"**depends** ({splits})"
             out.append(
                 f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {splits} | {c['evidence']} |"
@@ -286,11 +286,7 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     out.extend(_claims_markdown(report))
     if not report["claims"]:
         out.append("- (the cases given allow none of the paper's comparisons)")
-    flips = [
-        c
-        for c in report["claims"]
-        if len({str(v["holds"]) for v in (c.get("by_force_distribution") or {}).values()}) > 1
-    ]
+    flips = [c for c in report["claims"] if depends_on_force_split(c)]
     if any(c.get("by_force_distribution") for c in report["claims"]):
         out.append("### Verdicts that depend on the force split\n")
         if not flips:
