@@ -13,7 +13,7 @@ from heubr_gait.force_distributions.base import ForceDistribution, Stretch
 
 DEFAULT_TRANSITION_S = 0.2
 """Default transition time [s]: a fifth of the paper's double support (Td = 1 s); with it no driving torque of
-the paper's four cases changes by more than 0.7 N m between two 1 ms samples (0.1 s: 1.3 N m)."""
+the paper's four cases changes by more than 0.82 N m between two 1 ms samples (0.1 s: 1.3 N m)."""
 MAX_TRANSITION_S = 1.0
 BOUND_SCALE = 10.0
 """The bound on a normal force is ``BOUND_SCALE m g w``: it forces zero at w = 0 and never binds a contact that
