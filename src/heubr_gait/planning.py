@@ -26,7 +26,7 @@ the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
 
 Every piece is a cubic spline (scipy); a piece that must start and end with a
 given velocity *and* acceleration gets one extra knot near each end, whose
-value is solved for (:meth:`_Pieces.c2`). So position, velocity and
+value is solved for (:meth:`Pieces.c2`). So position, velocity and
 acceleration are continuous everywhere, at every contact event and across the
 seam between cycles (C2, as the paper asks); only the jerk jumps.
 :attr:`PlannedCycle.discontinuities` is empty.
@@ -41,7 +41,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PPoly
+from scipy.interpolate import CubicSpline
 
 from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contacts_at, phase_at, support_interval
@@ -49,13 +49,10 @@ from heubr_gait.exceptions import GroundPenetration, InvalidParameter, Unreachab
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.inputs import check_samples_per_cycle
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
+from heubr_gait.splines import Pieces, Traj, const_traj
 
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
-C2_KNOT_FRACTION = 0.1
-"""Where the extra knots of a C2 piece sit: this fraction into its first (and last) interval. Near the ends
-the piece is close to a cubic Hermite curve (peak acceleration about 6 x displacement / duration^2) with short
-ramps of the acceleration to its end values; at 1/3 the peak would be 9 x."""
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 
 
@@ -99,98 +96,6 @@ class PlannedCycle:
         return int(self.t.shape[0])
 
 
-# ---------------------------------------------------------------- pieces
-class _Pieces:
-    """Builder of a scalar piecewise polynomial (degree <= 3) from contiguous pieces."""
-
-    def __init__(self, t0: float) -> None:
-        self.x: list[float] = [t0]
-        self.c: list[np.ndarray] = []
-
-    def _append(self, t1: float, coeffs: np.ndarray) -> None:
-        if t1 > self.x[-1]:
-            self.c.append(np.asarray(coeffs, dtype=float))
-            self.x.append(t1)
-
-    def const(self, t1: float, value: float) -> _Pieces:
-        self._append(t1, np.array([0.0, 0.0, 0.0, value]))
-        return self
-
-    def spline(self, knots: list[float], values: list[float], bc: object) -> _Pieces:
-        """A cubic spline from the current end through ``knots`` (the first one must be the current end)."""
-        if knots[-1] > self.x[-1]:
-            cs = CubicSpline(knots, values, bc_type=bc)
-            for i in range(cs.c.shape[1]):
-                self._append(float(cs.x[i + 1]), cs.c[:, i])
-        return self
-
-    def c2(
-        self,
-        knots: list[float],
-        values: list[float],
-        start: tuple[float, float],
-        end: tuple[float, float] | None = None,
-    ) -> _Pieces:
-        """A cubic spline through ``knots`` that starts with velocity and acceleration ``start = (v0, a0)``
-        and ends with ``end = (v1, a1)`` (``None``: a zero second derivative at the end).
-
-        A cubic spline takes one condition per end; the second is met by an extra knot of free value
-        :data:`C2_KNOT_FRACTION` into the first (and the last) interval: the spline is linear in its values, so
-        those values solve a small linear system. The first knot must be the current end.
-        """
-        return self.spline(*_c2_knots(knots, values, start, end))
-
-    def build(self) -> _Traj:
-        if not self.c:  # a single instant: constant 0 is never evaluated meaningfully
-            self.const(self.x[0] + 1.0, 0.0)
-        return _Traj(PPoly(np.stack(self.c, axis=1), np.array(self.x)))
-
-
-def _c2_knots(
-    knots: list[float], values: list[float], start: tuple[float, float], end: tuple[float, float] | None
-) -> tuple[list[float], list[float], object]:
-    """Knots, values and end conditions of :meth:`_Pieces.c2`'s spline (extra knots' values solved)."""
-    t0, t1 = knots[0], knots[-1]
-    f = C2_KNOT_FRACTION
-    extra = [t0 + f * (knots[1] - t0)] + ([t1 - f * (t1 - knots[-2])] if end is not None else [])
-    ts = sorted(list(knots) + extra)
-    slots = [ts.index(x) for x in extra]
-    bc = ((1, start[0]), (1, end[0])) if end is not None else ((1, start[0]), (2, 0.0))
-    targets = np.array([start[1]] + ([end[1]] if end is not None else []))
-
-    def curvature(extra_values: np.ndarray) -> tuple[np.ndarray, list[float]]:
-        ys: list[float] = []
-        known = iter(values)
-        for i in range(len(ts)):
-            ys.append(float(extra_values[slots.index(i)]) if i in slots else float(next(known)))
-        cs = CubicSpline(ts, ys, bc_type=bc)
-        ends = [float(cs(t0, 2))] + ([float(cs(t1, 2))] if end is not None else [])
-        return np.array(ends), ys
-
-    zero = np.zeros(len(extra))
-    base, _ = curvature(zero)
-    jac = np.column_stack([curvature(np.eye(len(extra))[j])[0] - base for j in range(len(extra))])
-    solution = np.linalg.solve(jac, targets - base)
-    return ts, curvature(solution)[1], bc
-
-
-class _Traj:
-    """A scalar trajectory with exact first and second derivatives."""
-
-    def __init__(self, pp: PPoly) -> None:
-        self.pp = pp
-        self.d1 = pp.derivative(1)
-        self.d2 = pp.derivative(2)
-
-    def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return self.pp(t), self.d1(t), self.d2(t)
-
-
-def _const_traj(value: float) -> _Traj:
-    return _Pieces(0.0).const(1.0, value).build()
-
-
-# ---------------------------------------------------------------- planar kinematics
 def _rot(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
     """``R_y(theta) (vx, vz)`` in (x, z), shape ``theta.shape + (2,)``."""
     c, s = np.cos(theta), np.sin(theta)
@@ -314,9 +219,9 @@ class _CyclePlan:
 
         # front (left) foot: rotates about the heel at the origin until flat, then flat
         self.rho_left = (
-            _Pieces(0.0).c2([0.0, t_ff], [self.rho_strike, 0.0], (0.0, 0.0), (0.0, 0.0)).const(Tc + 1.0, 0.0).build()
+            Pieces(0.0).c2([0.0, t_ff], [self.rho_strike, 0.0], (0.0, 0.0), (0.0, 0.0)).const(Tc + 1.0, 0.0).build()
             if toe_up
-            else _const_traj(0.0)
+            else const_traj(0.0)
         )
         # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-cf, h)
         self.rear_tip = np.array([-D + c + cf + l8, 0.0])
@@ -324,19 +229,19 @@ class _CyclePlan:
         rho_phi = math.pi / 2 - a_ball - p.phi1
         if toe_up:
             self.rho_rear = (
-                _Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0), (0.0, 0.0))
+                Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0), (0.0, 0.0))
             ).build()
         else:
-            self.rho_rear = _const_traj(0.0)
+            self.rho_rear = const_traj(0.0)
         if gait == "C":
             sigma_gamma = -math.pi / 2 - p.gamma
             t_bt = p.t_ball_to_tip  # the toe leaves the ground here: foot and toe then turn about the tip
             rest = (0.0, 0.0)
-            self.sigma_rear = _Pieces(0.0).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
+            self.sigma_rear = Pieces(0.0).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
         elif gait == "B":
             self.sigma_rear = self.rho_rear  # toe locked to the foot
         else:
-            self.sigma_rear = _const_traj(0.0)
+            self.sigma_rear = const_traj(0.0)
 
         # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
         # The swing splines move the heel (the point that lands first), not the ankle.
@@ -352,14 +257,14 @@ class _CyclePlan:
         # rises rest to rest to the mid-swing height, where the foot is flat; from there the heel (the point
         # that lands first) descends to the ground, so neither the lowest point of the first half nor that of
         # the second is left to chance.
-        self.swing_x = _Pieces(Td).c2([Td, Tc], [hx0, D], (hvx0, hax0), (0.0, 0.0)).build()
+        self.swing_x = Pieces(Td).c2([Td, Tc], [hx0, D], (hvx0, hax0), (0.0, 0.0)).build()
         sw = [Td, tm, Tc]
         # foot and toe pitch: to flat at mid-swing (at rest there), then to the heel-strike pitch
         rest = (0.0, 0.0)
         self.swing_rho = (
-            _Pieces(Td).c2([Td, tm], [rho0, 0.0], (rhov0, rhoa0), rest).c2([tm, Tc], [0.0, self.rho_strike], rest, rest)
+            Pieces(Td).c2([Td, tm], [rho0, 0.0], (rhov0, rhoa0), rest).c2([tm, Tc], [0.0, self.rho_strike], rest, rest)
         ).build()
-        self.swing_tau = _Pieces(Td).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
+        self.swing_tau = Pieces(Td).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
         tip_z0 = float(hz0 + self._heel_to_tip_z(np.array([Td]))[0][0])  # the tip is the last point on the ground
         self.sole_mid, self.swing_tip_z, self.swing_heel_z = self._swing_height(sw, tip_z0)
 
@@ -372,7 +277,7 @@ class _CyclePlan:
         foot, toe = _rotating(rho, r.heel_back + r.ball_front, 0.0), _rotating(sigma, r.l_toe, 0.0)
         return foot[0][..., 1] + toe[0][..., 1], foot[1][..., 1] + toe[1][..., 1], foot[2][..., 1] + toe[2][..., 1]
 
-    def _swing_height(self, sw: list[float], tip_z0: float) -> tuple[float, _Traj, _Traj]:
+    def _swing_height(self, sw: list[float], tip_z0: float) -> tuple[float, Traj, Traj]:
         """The mid-swing sole height (``clearance``) [m] and the tip's (first half) and heel's (second half) z.
 
         Both halves are rest-to-rest pieces (the tip rises from the ground, the heel descends to it), and
@@ -382,9 +287,9 @@ class _CyclePlan:
         Td, tm, Tc = sw
         mid = self.p.clearance
         off = self._heel_to_tip_z(np.array([tm]))
-        tip = _Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
+        tip = Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
         heel_start = (-float(off[1][0]), -float(off[2][0]))
-        heel = _Pieces(tm).c2([tm, Tc], [mid - float(off[0][0]), 0.0], heel_start, (0.0, 0.0)).build()
+        heel = Pieces(tm).c2([tm, Tc], [mid - float(off[0][0]), 0.0], heel_start, (0.0, 0.0)).build()
         return mid, tip, heel
 
     # --- feet over [0, Tc] with the left leading
