@@ -68,27 +68,42 @@ def scaled_paper_cases(robot: Any, defaults: Mapping[str, object] | None = None)
     ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. For HEUBR_1 they are the
     paper's cases exactly.
     """
-    from heubr_gait.params import HEUBR1
-
-    geometry = robot.params
-    k = geometry.leg_length / HEUBR1.leg_length
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        if robot.name == "heubr1":
-            changes: dict[str, object] = {}
-        else:
-            changes = {f: getattr(params, f) * k for f in LENGTH_FIELDS}
-            changes["Tc"] = params.Tc * math.sqrt(k)
-            changes["alpha"] = geometry.alpha
-            changes["alpha_ball"] = geometry.alpha_ball
-            if params.Th is not None:
-                changes["Th"] = params.Th * math.sqrt(k)
-            changes["varphi1"] = params.varphi1 + geometry.alpha_heel - HEUBR1.alpha
-            changes["psi1"] = params.psi1 + HEUBR1.alpha - geometry.alpha_ball
-            changes["phi1"] = params.phi1 + HEUBR1.alpha - geometry.alpha_ball
-        cases.append(Case(name, gait, params.replace(**changes, **(defaults or {}))))
+        cases.append(Case(name, gait, scaled_parameters(params, robot).replace(**(defaults or {}))))
     return cases
+
+
+def leg_ratio(robot: Any) -> float:
+    """``k``: the robot's hip-to-ankle leg length over HEUBR_1's (1.0 for HEUBR_1 itself)."""
+    from heubr_gait.params import HEUBR1
+
+    return float(robot.params.leg_length / HEUBR1.leg_length)
+
+
+def scaled_parameters(params: Any, robot: Any) -> Any:
+    """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
+
+    Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the
+    bar angles moved to the robot's foot; ``params`` itself for HEUBR_1.
+    """
+    from heubr_gait.params import HEUBR1
+
+    if robot.name == "heubr1":
+        return params
+    geometry = robot.params
+    k = leg_ratio(robot)
+    changes: dict[str, object] = {f: getattr(params, f) * k for f in LENGTH_FIELDS}
+    changes["Tc"] = params.Tc * math.sqrt(k)
+    changes["alpha"] = geometry.alpha
+    changes["alpha_ball"] = geometry.alpha_ball
+    if params.Th is not None:
+        changes["Th"] = params.Th * math.sqrt(k)
+    changes["varphi1"] = params.varphi1 + geometry.alpha_heel - HEUBR1.alpha
+    changes["psi1"] = params.psi1 + HEUBR1.alpha - geometry.alpha_ball
+    changes["phi1"] = params.phi1 + HEUBR1.alpha - geometry.alpha_ball
+    return params.replace(**changes)
 
 
 def _flatten_dotted(data: dict, prefix: str = "", out: dict | None = None) -> dict:

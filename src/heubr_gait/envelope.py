@@ -129,13 +129,19 @@ class SearchSpace:
     ``psi1`` ``(-alpha, pi/2 - alpha)`` and ``phi1`` a fraction of the way from
     ``-alpha`` to ``psi1``; ``gamma`` ``(-pi, -pi/2)``; H, mu, beta the
     settings' ranges. Every point of the box is a valid :class:`GaitParameters`.
+
+    On another robot (``robot``, a :class:`~heubr_gait.robots.Robot`) the fixed parameters are
+    the gait's defaults scaled to it (:func:`heubr_gait.cases.scaled_parameters`), ``alpha`` is
+    its heel bar's angle and the rear foot's bounds (``psi1``, ``phi1``) use its ball bar's
+    (``alpha_ball``); the H range is the settings' (see :func:`settings_for_robot`).
     """
 
-    def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings) -> None:
+    def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings, robot: Any = None) -> None:
         self.gait = check_gait(gait)
         self.D, self.Tc = float(D), float(Tc)
         self.names = FREE_PARAMETERS[self.gait]
-        self.base = defaults_for(self.gait).replace(D=self.D, Tc=self.Tc, dt=settings.confirm_dt, x_h1=0.0, x_h3=0.0)
+        self._defaults = _robot_defaults(self.gait, robot)
+        self.base = self._defaults.replace(D=self.D, Tc=self.Tc, dt=settings.confirm_dt, x_h1=0.0, x_h3=0.0)
         a = self.base.alpha
         half = 0.5 * self.D * (1 - 1e-9)
         self._linear: dict[str, tuple[float, float]] = {
@@ -145,10 +151,10 @@ class SearchSpace:
             "x_h1": (-half, half),
             "x_h3": (-half, half),
             "varphi1": (a - math.pi / 2 + _EDGE, -_EDGE),
-            "psi1": (-a + 2 * _EDGE, math.pi / 2 - a - _EDGE),
+            "psi1": (-self.base.ball_alpha + 2 * _EDGE, math.pi / 2 - self.base.ball_alpha - _EDGE),
             "gamma": (-math.pi + _EDGE, -math.pi / 2 - _EDGE),
         }
-        self._alpha = a
+        self._alpha = self.base.ball_alpha  # phi1's lower bound: the rear foot turns about its ball
 
     @property
     def dim(self) -> int:
@@ -190,9 +196,18 @@ class SearchSpace:
 
     def default_point(self) -> np.ndarray:
         """The gait's defaults (``x_h`` scaled to this D) as a box point."""
-        d = defaults_for(self.gait)
+        d = self._defaults
         scale = self.D / d.D
         return self.point(d.replace(D=self.D, x_h1=d.x_h1 * scale, x_h3=d.x_h3 * scale))
+
+
+def _robot_defaults(gait: str, robot: Any) -> GaitParameters:
+    """The gait's defaults on ``robot`` (HEUBR_1's if None; scaled by :func:`heubr_gait.cases.scaled_parameters`)."""
+    if robot is None or robot.name == "heubr1":
+        return defaults_for(gait)
+    from heubr_gait.cases import scaled_parameters
+
+    return scaled_parameters(defaults_for(gait), robot)
 
 
 def tightened(limits: Limits, safety: float, margin_safety_m: float) -> Limits:
@@ -353,7 +368,7 @@ def search_point(
     from heubr_gait.robots import robot as robot_named
 
     robot = robot or robot_named()
-    space = SearchSpace(gait, D, Tc, settings)
+    space = SearchSpace(gait, D, Tc, settings, robot)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)
     seen: dict[bytes, tuple[np.ndarray, Evaluation]] = {}
 
@@ -456,15 +471,17 @@ def sweep_row(
     limits: Limits,
     settings: SearchSettings = SearchSettings(),  # noqa: B008
     on_point: Callable[[PointResult], None] | None = None,
+    robot_name: str = "heubr1",
 ) -> list[PointResult]:
     """Every ``D`` of one ``(gait, Tc)`` row, in order, each warm-started from the previous one's best.
 
     A row is the unit of parallel work and of caching: its results depend on
-    its inputs only, so any scheduler gives the same numbers.
+    its inputs only, so any scheduler gives the same numbers. ``robot_name``: the
+    robot (:func:`heubr_gait.robots.robot`), built here, in the worker, from its name.
     """
     from heubr_gait.robots import robot as robot_named
 
-    robot = robot_named()
+    robot = robot_named(robot_name)
     out: list[PointResult] = []
     for D in Ds:
         warm = [out[-1].u] if out and out[-1].u is not None and out[-1].params is not None else []
@@ -483,7 +500,60 @@ DEFAULT_TC: tuple[float, ...] = (0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 QUICK_D: tuple[float, ...] = (0.2, 0.4, 0.6, 0.8)
 QUICK_TC: tuple[float, ...] = (1.0, 2.0, 3.0)
 REFERENCE_TC = 2.0
-"""The cycle time of the paper's cases [s]: ``max_D_at_Tc2_m`` is taken there."""
+"""The cycle time of the paper's cases [s]: ``max_D_at_Tc2_m`` is taken there (HEUBR_1)."""
+GRID_DIGITS = 4
+"""Scaled grid values and H bounds are rounded to this many decimals (0.1 mm, 0.1 ms)."""
+
+
+@dataclass(frozen=True)
+class SearchBox:
+    """The default grid and H range of one robot, scaled from HEUBR_1's by its leg length.
+
+    With ``k`` = the robot's hip-to-ankle leg length over HEUBR_1's
+    (:func:`heubr_gait.cases.leg_ratio`; Talos 0.705, G1 0.637): step lengths ``D`` and the
+    hip height range ``H_range`` times ``k``, cycle times ``Tc`` and the reference cycle time
+    times ``sqrt(k)`` (the same Froude number, as the scaled paper cases), each rounded to
+    :data:`GRID_DIGITS` decimals; ``mu`` and ``beta`` (ratios) and the angle bounds (from the
+    robot's own foot, :class:`SearchSpace`) are not scaled. HEUBR_1's box is the unscaled one.
+
+    Attributes:
+        D: step lengths [m]; Tc: cycle times [s]; settings: the settings with ``H_range`` [m]
+        scaled; reference_Tc: the paper's 2 s scaled [s].
+    """
+
+    D: tuple[float, ...]
+    Tc: tuple[float, ...]
+    settings: SearchSettings
+    reference_Tc: float
+
+
+def search_box(robot: Any, D: Sequence[float], Tc: Sequence[float], settings: SearchSettings) -> SearchBox:
+    """HEUBR_1's grid ``D`` [m], ``Tc`` [s] and ``settings.H_range`` [m] scaled to ``robot`` (:class:`SearchBox`)."""
+    from heubr_gait.cases import leg_ratio
+
+    if robot.name == "heubr1":
+        return SearchBox(tuple(D), tuple(Tc), settings, REFERENCE_TC)
+    k = leg_ratio(robot)
+
+    def length(x: float) -> float:
+        return round(x * k, GRID_DIGITS)
+
+    def time_(x: float) -> float:
+        return round(x * math.sqrt(k), GRID_DIGITS)
+
+    lo, hi = settings.H_range
+    return SearchBox(
+        tuple(length(x) for x in D),
+        tuple(time_(x) for x in Tc),
+        dataclasses.replace(settings, H_range=(length(lo), length(hi))),
+        time_(REFERENCE_TC),
+    )
+
+
+def _robot_title(name: str) -> str:
+    from heubr_gait.robots import robot
+
+    return robot(name).title
 
 
 @dataclass(frozen=True)
@@ -534,7 +604,7 @@ def code_version() -> str:
 
     h = hashlib.sha256()
     here = Path(__file__).resolve().parent
-    for path in sorted(here.glob("*.py")):
+    for path in sorted([*here.glob("*.py"), *here.glob("robots/*.py")]):
         if path.name != "envelope.py":
             h.update(path.name.encode())
             h.update(path.read_bytes())
@@ -559,13 +629,31 @@ def code_version() -> str:
     return h.hexdigest()
 
 
-def row_key(gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings: SearchSettings, version: str) -> str:
-    """Cache key of one row: a hash of every input and of the code version."""
+def robot_fingerprint(robot_name: str) -> str:
+    """SHA-256 of the robot's name and planar URDF (a row of another robot is another row)."""
+    import hashlib
+
+    from heubr_gait.robots import robot
+
+    return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
+
+
+def row_key(
+    gait: str,
+    Tc: float,
+    Ds: Sequence[float],
+    limits: Limits,
+    settings: SearchSettings,
+    version: str,
+    robot_name: str = "heubr1",
+) -> str:
+    """Cache key of one row: a hash of every input (the robot's name and URDF too) and of the code version."""
     import hashlib
     import json
 
     text = json.dumps(
         {
+            "robot": robot_fingerprint(robot_name),
             "gait": gait,
             "Tc": Tc,
             "D": list(Ds),
@@ -578,26 +666,36 @@ def row_key(gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _row_task(gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings: SearchSettings) -> list[dict]:
-    """A row as JSON-ready dicts (what workers send back and the cache stores)."""
-    return [p.to_dict() for p in sweep_row(gait, Tc, Ds, limits, settings)]
+def _row_task(
+    gait: str, Tc: float, Ds: Sequence[float], limits: Limits, settings: SearchSettings, robot_name: str = "heubr1"
+) -> list[dict]:
+    """A row as JSON-ready dicts (what workers send back and the cache stores); the robot travels by name."""
+    return [p.to_dict() for p in sweep_row(gait, Tc, Ds, limits, settings, robot_name=robot_name)]
 
 
 @dataclass(frozen=True)
 class Envelope:
-    """Results of a sweep: every point of every gait, and what follows from them."""
+    """Results of a sweep: every point of every gait, and what follows from them.
+
+    ``robot``: the robot's name; ``reference_Tc``: the cycle time [s] at which the longest
+    step is compared (the paper's 2 s, scaled by ``sqrt(k)`` for another robot).
+    """
 
     grid: Grid
     limits: Limits
     settings: SearchSettings
     points: dict[str, list[PointResult]]
+    robot: str = "heubr1"
+    reference_Tc: float = REFERENCE_TC
 
     def feasible(self, gait: str) -> list[PointResult]:
         """The feasible points of a gait."""
         return [p for p in self.points[gait] if p.feasible]
 
-    def max_D_at(self, gait: str, Tc: float = REFERENCE_TC) -> float | None:
-        """Largest feasible D [m] at cycle time ``Tc`` (None: none feasible, or Tc not in the grid)."""
+    def max_D_at(self, gait: str, Tc: float | None = None) -> float | None:
+        """Largest feasible D [m] at cycle time ``Tc`` (default :attr:`reference_Tc`; None: none feasible,
+        or Tc not in the grid)."""
+        Tc = self.reference_Tc if Tc is None else Tc
         ds = [p.D for p in self.feasible(gait) if abs(p.Tc - Tc) < 1e-9]
         return max(ds) if ds else None
 
@@ -654,6 +752,8 @@ class Envelope:
                 "points": [p.to_dict() for p in pts],
             }
         return {
+            "robot": self.robot,
+            "reference_Tc_s": self.reference_Tc,
             "limits": self.limits.to_dict(),
             "grid": {"D": list(self.grid.D), "Tc": list(self.grid.Tc), "gaits": list(self.grid.gaits)},
             "search": {
@@ -677,6 +777,8 @@ def run_envelope(
     scheduler: str | None = None,
     cache_dir: Any = None,
     on_row: Callable[[int], None] | None = None,
+    robot_name: str = "heubr1",
+    reference_Tc: float = REFERENCE_TC,
 ) -> Envelope:
     """Sweep every row of ``grid``, in parallel, with a per-row cache.
 
@@ -688,6 +790,8 @@ def run_envelope(
         scheduler: address of a Dask distributed scheduler; if given the rows run there.
         cache_dir: folder of the per-row cache (None: no cache).
         on_row: called with the number of points of each finished row (progress).
+        robot_name: the robot (:func:`heubr_gait.robots.robot`); workers get the name and build it.
+        reference_Tc: cycle time [s] of the longest-step comparison (:attr:`Envelope.reference_Tc`).
 
     Raises:
         SchedulerUnavailable: the scheduler cannot be reached.
@@ -704,7 +808,7 @@ def run_envelope(
     cache = Path(cache_dir) if cache_dir is not None else None
     todo = []
     for gait, tc in rows:
-        key = row_key(gait, tc, grid.D, limits, settings, version)
+        key = row_key(gait, tc, grid.D, limits, settings, version, robot_name)
         path = cache / f"row-{key}.json" if cache else None
         if path is not None and path.is_file():
             try:
@@ -724,17 +828,19 @@ def run_envelope(
             on_row(len(points))
 
     if todo and scheduler is not None:
-        _run_dask(scheduler, todo, grid, limits, settings, store)
+        _run_dask(scheduler, todo, grid, limits, settings, store, robot_name)
     elif todo:
         n_jobs = jobs or os.cpu_count() or 1
         if n_jobs == 1 or len(todo) == 1:
             for gait, tc, path in todo:
-                store(gait, tc, path, _row_task(gait, tc, grid.D, limits, settings))
+                store(gait, tc, path, _row_task(gait, tc, grid.D, limits, settings, robot_name))
         else:
             from concurrent.futures import ProcessPoolExecutor, as_completed
 
             with ProcessPoolExecutor(max_workers=min(n_jobs, len(todo))) as pool:
-                futures = {pool.submit(_row_task, g, tc, grid.D, limits, settings): (g, tc, p) for g, tc, p in todo}
+                futures = {
+                    pool.submit(_row_task, g, tc, grid.D, limits, settings, robot_name): (g, tc, p) for g, tc, p in todo
+                }
                 for fut in as_completed(futures):
                     g, tc, p = futures[fut]
                     store(g, tc, p, fut.result())
@@ -742,8 +848,8 @@ def run_envelope(
         g: sorted((PointResult.from_dict(g, d) for tc in grid.Tc for d in results[(g, tc)]), key=lambda p: (p.D, p.Tc))
         for g in grid.gaits
     }
-    points = repair_holes(points, grid, limits, settings, version, jobs=jobs, cache_dir=cache)
-    return Envelope(grid, limits, settings, points)
+    points = repair_holes(points, grid, limits, settings, version, jobs=jobs, cache_dir=cache, robot_name=robot_name)
+    return Envelope(grid, limits, settings, points, robot_name, reference_Tc)
 
 
 def _grid_neighbours(grid: Grid, D: float, Tc: float) -> list[tuple[float, float]]:
@@ -759,9 +865,17 @@ def _grid_neighbours(grid: Grid, D: float, Tc: float) -> list[tuple[float, float
 
 
 def _repair_task(
-    gait: str, D: float, Tc: float, warm: list[list[float]], limits: Limits, settings: SearchSettings
+    gait: str,
+    D: float,
+    Tc: float,
+    warm: list[list[float]],
+    limits: Limits,
+    settings: SearchSettings,
+    robot_name: str = "heubr1",
 ) -> dict[str, Any]:
-    return search_point(gait, D, Tc, limits, settings, warm=warm).to_dict()
+    from heubr_gait.robots import robot
+
+    return search_point(gait, D, Tc, limits, settings, warm=warm, robot=robot(robot_name)).to_dict()
 
 
 def repair_holes(
@@ -772,6 +886,7 @@ def repair_holes(
     version: str,
     jobs: int | None = None,
     cache_dir: Any = None,
+    robot_name: str = "heubr1",
 ) -> dict[str, list[PointResult]]:
     """One second pass over the infeasible points that have a feasible neighbour on the grid.
 
@@ -807,7 +922,13 @@ def repair_holes(
         return points
     key = hashlib.sha256(
         json.dumps(
-            {"tasks": tasks, "limits": limits.fingerprint(), "settings": settings.to_dict(), "code": version},
+            {
+                "tasks": tasks,
+                "limits": limits.fingerprint(),
+                "settings": settings.to_dict(),
+                "code": version,
+                "robot": robot_fingerprint(robot_name),
+            },
             sort_keys=True,
         ).encode()
     ).hexdigest()
@@ -821,12 +942,14 @@ def repair_holes(
     if repaired is None:
         n_jobs = jobs or os.cpu_count() or 1
         if n_jobs == 1:
-            repaired = [_repair_task(g, D, Tc, w, limits, settings) for g, D, Tc, w in tasks]
+            repaired = [_repair_task(g, D, Tc, w, limits, settings, robot_name) for g, D, Tc, w in tasks]
         else:
             from concurrent.futures import ProcessPoolExecutor
 
             with ProcessPoolExecutor(max_workers=min(n_jobs, len(tasks))) as pool:
-                futures = [pool.submit(_repair_task, g, D, Tc, w, limits, settings) for g, D, Tc, w in tasks]
+                futures = [
+                    pool.submit(_repair_task, g, D, Tc, w, limits, settings, robot_name) for g, D, Tc, w in tasks
+                ]
                 repaired = [f.result() for f in futures]
         if path is not None:
             write_atomic(path, json.dumps({"points": repaired}) + "\n")
@@ -843,7 +966,15 @@ class SchedulerUnavailable(Exception):
     """The Dask scheduler cannot be reached."""
 
 
-def _run_dask(address: str, todo: list, grid: Grid, limits: Limits, settings: SearchSettings, store: Callable) -> None:
+def _run_dask(
+    address: str,
+    todo: list,
+    grid: Grid,
+    limits: Limits,
+    settings: SearchSettings,
+    store: Callable,
+    robot_name: str = "heubr1",
+) -> None:
     from distributed import Client, as_completed
 
     try:
@@ -852,7 +983,9 @@ def _run_dask(address: str, todo: list, grid: Grid, limits: Limits, settings: Se
         raise SchedulerUnavailable(f"cannot connect to the Dask scheduler at {address!r} ({e})") from e
     try:
         futures = {
-            client.submit(_row_task, g, tc, grid.D, limits, settings, pure=False, key=f"envelope-row-{g}-{tc}-{i}"): (
+            client.submit(
+                _row_task, g, tc, grid.D, limits, settings, robot_name, pure=False, key=f"envelope-row-{g}-{tc}-{i}"
+            ): (
                 g,
                 tc,
                 p,
@@ -956,7 +1089,8 @@ def verdict_text(envelope: Envelope) -> str:
         dc, do = r["max_D_at_Tc2_m"]["C"], r["max_D_at_Tc2_m"][other]
         sc, so = r["max_speed_mps"]["C"], r["max_speed_mps"][other]
         parts.append(
-            f"against gait {other}: longest step at Tc = 2 s {_fmt(dc, 'm')} (C) vs {_fmt(do, 'm')} ({other}), "
+            f"against gait {other}: longest step at Tc = {envelope.reference_Tc:g} s {_fmt(dc, 'm')} (C) vs "
+            f"{_fmt(do, 'm')} ({other}), "
             f"{_pct(r['step_gain_pct'])}; top speed {_fmt(sc, 'm/s')} (C) vs {_fmt(so, 'm/s')} ({other}), "
             f"{_pct(r['speed_gain_pct'])}"
         )
@@ -975,11 +1109,14 @@ def verdict_text(envelope: Envelope) -> str:
 def envelope_markdown(envelope: Envelope, figure: str | None = "envelope.png", wall_s: float | None = None) -> str:
     """envelope.md: limits, summary, verdict, and the grid of verdicts per gait."""
     g = envelope.grid
-    out = ["# Step and speed envelope of gaits A, B and C\n"]
+    out = [f"# Step and speed envelope of gaits A, B and C: {_robot_title(envelope.robot)}\n"]
     out.append("## Verdict\n")
     out.append(verdict_text(envelope) + "\n")
     out.append("## Summary\n")
-    out.append("| gait | feasible points | longest step at Tc = 2 s | longest step | top speed (D, Tc) |")
+    out.append(
+        f"| gait | feasible points | longest step at Tc = {envelope.reference_Tc:g} s | longest step "
+        "| top speed (D, Tc) |"
+    )
     out.append("|---|---|---|---|---|")
     for gait in g.gaits:
         best = envelope.max_speed(gait)

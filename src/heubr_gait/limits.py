@@ -120,16 +120,29 @@ def limits_from_urdf(
     path: str | Path | None = None,
     min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
     friction: float = DEFAULT_FRICTION,
+    robot: Any = None,
 ) -> Limits:
-    """The joint limits of a HEUBR_1 URDF (default: the committed one).
+    """The joint limits of a planar URDF of the 9-link family.
+
+    Args:
+        path: the URDF; default: the committed planar URDF of ``robot``.
+        min_zmp_margin_m: least ZMP margin [m]; friction: Coulomb coefficient.
+        robot: a :class:`~heubr_gait.robots.Robot` or its name (default HEUBR_1), used when
+            ``path`` is None.
 
     Raises:
         ModelLoadError: the file is missing, malformed, or a joint has no complete ``<limit>``.
+        UnknownRobot: ``robot`` is a name that is not a known robot.
     """
     from heubr_gait.exceptions import ModelLoadError
-    from heubr_gait.model import default_urdf_path
 
-    p = Path(path) if path is not None else default_urdf_path()
+    if path is None:
+        from heubr_gait.robots import robot as robot_named
+
+        if robot is None or isinstance(robot, str):
+            robot = robot_named() if robot is None else robot_named(robot)
+        path = robot.urdf_path()
+    p = Path(path)
     try:
         root = ET.parse(p).getroot()
     except FileNotFoundError as e:
@@ -210,13 +223,16 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         raise LimitFileError(path, str(e)) from e
 
 
-def load_limits(path: str | Path | None = None, base: Limits | None = None) -> Limits:
+def load_limits(path: str | Path | None = None, base: Limits | None = None, robot: Any = None) -> Limits:
     """The URDF's limits (or ``base``) overridden by a TOML (``.toml``) or JSON (``.json``) file.
+
+    ``robot`` (a :class:`~heubr_gait.robots.Robot` or its name; HEUBR_1 by default): whose
+    URDF gives the limits when ``base`` is None.
 
     Raises:
         LimitFileError: the file is missing, not TOML/JSON, or its content is invalid.
     """
-    base = base or limits_from_urdf()
+    base = base or limits_from_urdf(robot=robot)
     if path is None:
         return base
     from heubr_gait.inputs import read_input_file

@@ -74,9 +74,10 @@ def _gaits(text: str) -> tuple[str, ...]:
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog=PROG,
-        description="How much further and faster does the toe joint let HEUBR_1 walk? For gaits A, B, C and "
-        "every (D, Tc) of a grid, search the gait's free parameters for a cycle within every joint limit "
-        "(URDF) and the ZMP margin; write envelope.json, envelope.md and envelope.png.",
+        description="How much further and faster does the toe joint let a robot (HEUBR_1 by default) walk? "
+        "For gaits A, B, C and every (D, Tc) of a grid, search the gait's free parameters for a cycle "
+        "within every joint limit (the robot's URDF) and the ZMP margin; write envelope.json, envelope.md "
+        "and envelope.png.",
         epilog="Exit status: 0 done, 2 bad command line, grid or limit file, 3 Dask scheduler unreachable.",
     )
     parser.add_argument(
@@ -103,7 +104,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
     parser.add_argument(
-        "--quick", action="store_true", help="coarse grid (D 0.2,0.4,0.6,0.8; Tc 1,2,3) and a lighter search, for CI"
+        "--robot",
+        default="heubr1",
+        metavar="NAME",
+        help="the robot: heubr1 (default), talos or g1 (docs/robots.md); its URDF gives the limits, and for "
+        "another robot than heubr1 the default grid and the H range are HEUBR_1's scaled by its leg length "
+        "(D and H by k, Tc by sqrt(k); docs/envelope.md)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help="coarse grid (D 0.2,0.4,0.6,0.8; Tc 1,2,3; scaled for another robot) and a lighter search, for CI",
     )
     parser.add_argument(
         "--limits",
@@ -148,23 +159,31 @@ def run(args: argparse.Namespace) -> int:
         QUICK_TC,
         Grid,
         SearchSettings,
+        search_box,
     )
     from heubr_gait.files import OutputFolder
     from heubr_gait.inputs import check_cache_dir, check_envelope_grid
     from heubr_gait.limits import load_limits
+    from heubr_gait.robots import robot
 
+    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
     out: Path = args.out
     folder = OutputFolder(out, REPORTS)  # locked for the run; old reports removed even if the input is bad
     with folder:
         # Every input is validated, and the work bounded, before anything is computed.
+        settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
+        box = search_box(
+            args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
+        )
+        args.reference_Tc = box.reference_Tc
         grid = Grid(
-            args.D if args.D is not None else (QUICK_D if args.quick else DEFAULT_D),
-            args.Tc if args.Tc is not None else (QUICK_TC if args.quick else DEFAULT_TC),
+            args.D if args.D is not None else box.D,
+            args.Tc if args.Tc is not None else box.Tc,
             args.gaits,
         )
-        settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
+        settings = box.settings
         check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
-        limits = load_limits(args.limits)
+        limits = load_limits(args.limits, robot=args.robot)
         changes = {}
         if args.min_margin is not None:
             changes["min_zmp_margin_m"] = args.min_margin
@@ -198,6 +217,8 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out:
             scheduler=args.scheduler,
             cache_dir=cache,
             on_row=bar.update if bar is not None else None,
+            robot_name=args.robot.name,
+            reference_Tc=args.reference_Tc,
         )
     finally:
         if bar is not None:
@@ -206,6 +227,7 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out:
     write_figure(envelope, out / "envelope.png")
     write_atomic(out / "envelope.md", envelope_markdown(envelope, "envelope.png", wall))
     data = envelope.to_dict()
+    data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
     write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
     if not args.quiet:
@@ -214,7 +236,7 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out:
             top = f"{best.speed_mps:.3f} m/s" if best else "none"
             print(
                 f"gait {g}: {len(envelope.feasible(g))}/{len(envelope.points[g])} feasible, longest step at "
-                f"Tc = 2 s {envelope.max_D_at(g)}, top speed {top}",
+                f"Tc = {envelope.reference_Tc:g} s {envelope.max_D_at(g)}, top speed {top}",
                 file=sys.stderr,
             )
         print(f"done in {wall:.0f} s: {out / 'envelope.md'}", file=sys.stderr)
