@@ -10,9 +10,9 @@ from heubr_gait.contacts import contacts_at
 from heubr_gait.dynamics import inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import load
 from heubr_gait.planning import plan_cycle, plan_state
 from heubr_gait.replay import ConstrainedDynamics, replay_cycle
+from heubr_gait.robots import robot as robot_named
 
 STEP_S = 5e-4  # RK4's error is O(h^4): C's toe, which comes to rest at toe-off, needs 0.5 ms for 1e-4 rad
 TOLERANCE_RAD = 1e-4
@@ -20,7 +20,7 @@ TOLERANCE_RAD = 1e-4
 
 @pytest.fixture(scope="module")
 def robot():
-    return load()
+    return robot_named("heubr1")
 
 
 @pytest.fixture(scope="module")

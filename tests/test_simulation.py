@@ -19,8 +19,8 @@ import pytest
 from heubr_gait.cli.simulate import EXIT_BAD_INPUT, EXIT_OK, main
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import load
 from heubr_gait.planning import plan_state
+from heubr_gait.robots import robot as robot_named
 from heubr_gait.simulation import SimulationSettings, build_mujoco_model, simulate_case
 
 SETTINGS = SimulationSettings()
@@ -30,7 +30,7 @@ TRACKING_CLOSELY = ["A_D0.3", "B_D0.5", "C_D0.5"]
 
 @pytest.fixture(scope="module")
 def robot():
-    return load()
+    return robot_named("heubr1")
 
 
 @pytest.fixture(scope="module")

@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -47,9 +48,9 @@ from heubr_gait.dynamics import DEFAULT_FRICTION, inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, force_distribution
 from heubr_gait.gait_params import GaitParameters, check_gait
-from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 from heubr_gait.planning import plan_state
+from heubr_gait.robots import as_robot
 
 DEFAULT_STEP_S = 1e-3
 """RK4 step of the strict replay [s]."""
@@ -258,7 +259,7 @@ def replay_cycle(
     params: GaitParameters,
     step_s: float = DEFAULT_STEP_S,
     friction: float = DEFAULT_FRICTION,
-    robot: pin.RobotWrapper | None = None,
+    robot: Any = None,
     baumgarte_rate_hz: float = 0.0,
     lock_toes: bool = True,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
@@ -270,7 +271,8 @@ def replay_cycle(
         step_s: RK4 step [s], in (0, 0.01].
         friction: Coulomb coefficient of the plan's force split.
         force_split: the plan's force distribution (name or object).
-        robot: the planar-base model; ``heubr_gait.load()`` by default.
+        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 by default): its foot geometry plans
+            the cycle, its planar-base model replays it.
         baumgarte_rate_hz: constraint stabilisation, 0 (default) for none.
         lock_toes: gaits A and B: hold the locked toes by a joint constraint (default). If False
             they get the plan's reaction torque as an input instead; that is consistent at every
@@ -287,7 +289,8 @@ def replay_cycle(
     if not (math.isfinite(baumgarte_rate_hz) and baumgarte_rate_hz >= 0.0):
         raise InvalidParameter("baumgarte_rate_hz", baumgarte_rate_hz, "must be a finite number >= 0 Hz")
     method = force_distribution(force_split)
-    robot = robot or load()
+    robot = as_robot(robot)
+    geometry, wrapper = robot.params, robot.wrapper
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     declared = _declared(gait, params)
     all_t, all_sim, all_plan, phases = [], [], [], []
@@ -299,7 +302,7 @@ def replay_cycle(
         eval_t[-1] = t1 - _LEFT_LIMIT_S
         contact_set = contacts_at(gait, params, np.array([0.5 * (t0 + t1)]))[0]
         cset = np.broadcast_to(contact_set, (len(eval_t), 6))
-        q_p, v_p, a_p = plan_state(gait, params, eval_t)
+        q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=geometry)
         zeros = np.zeros(len(eval_t))
         timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
         dyn = inverse_dynamics(
@@ -312,15 +315,15 @@ def replay_cycle(
             zeros,
             locked_joints=locked,
             friction=friction,
-            robot=robot,
+            robot=wrapper,
             force_split=method,
             contact_timing=timing,
         )
         tau = dyn.tau
-        fd = ConstrainedDynamics(robot, contact_set)
+        fd = ConstrainedDynamics(wrapper, contact_set)
         anchors = np.zeros((6, 2))
         anchors[contact_set] = fd.points(q_p[0])
-        fd = ConstrainedDynamics(robot, contact_set, anchors, baumgarte_rate_hz, locked if lock_toes else ())
+        fd = ConstrainedDynamics(wrapper, contact_set, anchors, baumgarte_rate_hz, locked if lock_toes else ())
         q, v = q_p[0].copy(), v_p[0].copy()
         sim_q = np.empty((n, 11))
         force_err = 0.0

@@ -59,9 +59,9 @@ from heubr_gait.force_distributions import (
     force_distribution,
 )
 from heubr_gait.gait_params import GaitParameters, check_gait
-from heubr_gait.model import default_urdf_path, load
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
+from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 from heubr_gait.planning import plan_cycle, plan_state
+from heubr_gait.robots import as_robot
 
 BASE_JOINTS: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
 
@@ -139,16 +139,20 @@ class SimulationSettings:
 
 
 def build_mujoco_model(
-    gait: str, settings: SimulationSettings | None = None, urdf_path: str | Path | None = None
+    gait: str, settings: SimulationSettings | None = None, urdf_path: str | Path | None = None, robot: Any = None
 ) -> mujoco.MjModel:
-    """The URDF with a planar base, contact spheres, a floor, motors and (A, B) locked toes.
+    """The robot's planar URDF with a planar base, contact spheres, a floor, motors and (A, B) locked toes.
+
+    ``robot``: a :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None): its URDF (unless ``urdf_path``
+    is given) and its effort limits (the motors' torque range) [N m].
 
     Raises:
-        InvalidParameter: unknown gait.
+        InvalidParameter: unknown gait; ``robot`` not a Robot.
     """
     check_gait(gait)
     s = settings or SimulationSettings()
-    spec = mujoco.MjSpec.from_file(str(urdf_path or default_urdf_path()))
+    robot = as_robot(robot)
+    spec = mujoco.MjSpec.from_file(str(urdf_path or robot.urdf_path()))
     spec.option.timestep = s.timestep_s
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     if not s.enforce_joint_limits:
@@ -185,7 +189,7 @@ def build_mujoco_model(
             eq.data[:5] = [0.0, 0.0, 0.0, 0.0, 0.0]
             eq.solref = [0.004, 1.0]
             continue
-        effort = HEUBR1.joint_limits[jname].effort_nm
+        effort = robot.joint_limits[jname].effort_nm
         act = spec.add_actuator(name=f"{jname}_motor", target=jname, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_motor()
         act.ctrllimited = True
@@ -221,6 +225,8 @@ class MujocoRun:
         slips: first slip per (point, cycle).
         limit_hits: joint name -> time [s] of the first contact with its position limit.
         saturated: joint name -> number of samples at the effort limit.
+        toe_gain_scale: the toe gains' scale applied (``settings.toe_gain_scale`` for HEUBR_1, times
+            the robot's toe inertia over HEUBR_1's for another robot: :func:`toe_gain_scale`).
     """
 
     name: str
@@ -244,6 +250,7 @@ class MujocoRun:
     slips: tuple[SlipEvent, ...] = ()
     limit_hits: dict[str, float] = field(default_factory=dict)
     saturated: dict[str, int] = field(default_factory=dict)
+    toe_gain_scale: float = math.nan
 
     @property
     def joint_error_rad(self) -> np.ndarray:
@@ -322,6 +329,7 @@ class MujocoRun:
                 "units": "N m/rad, N m s/rad",
                 "joints": "hip, knee, ankle; the toe joints (gait C) get toe_gain_scale times these",
                 "toe_gain_scale": s.toe_gain_scale,
+                "toe_gain_scale_applied": self.toe_gain_scale,
             },
             "feedforward_share": self.feedforward_share,
             "feedforward_share_definition": "rms(ff) / (rms(ff) + rms(pd)), driving joints, all samples",
@@ -353,6 +361,28 @@ def _swap(x: np.ndarray, half: int) -> np.ndarray:
     return out
 
 
+def toe_inertia_kgm2(robot: Any) -> float:
+    """The left toe link's inertia about its joint axis [kg m^2] (Pinocchio, parallel-axis theorem)."""
+    model = robot.model
+    inertia = model.inertias[model.getJointId("left_toe_joint")]
+    c = inertia.lever
+    return float(inertia.inertia[1, 1] + inertia.mass * (c[0] ** 2 + c[2] ** 2))
+
+
+def toe_gain_scale(robot: Any, scale: float) -> float:
+    """The toe PD's share of ``(kp, kd)`` on ``robot``: ``scale`` (HEUBR_1's) times its toe inertia over HEUBR_1's.
+
+    The zero-order-hold PD is unstable for ``kd > 2 I / timestep`` (``SimulationSettings.toe_gain_scale``);
+    the toes cut out of Talos and G1 are 5 and 33 times lighter in rotation than HEUBR_1's, so their
+    gains shrink in proportion (the same stability margin). HEUBR_1: ``scale`` itself.
+    """
+    if robot.name == "heubr1":
+        return scale
+    from heubr_gait.robots import robot as robot_named
+
+    return scale * toe_inertia_kgm2(robot) / toe_inertia_kgm2(robot_named("heubr1"))
+
+
 def simulate_case(
     name: str,
     gait: str,
@@ -363,21 +393,25 @@ def simulate_case(
 ) -> MujocoRun:
     """Walk ``settings.cycles`` cycles of a case in MuJoCo (see the module docstring).
 
+    ``robot``: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None), the one source of the plan's
+    geometry, the dynamics model, the MuJoCo model (its planar URDF) and the limits.
+
     Raises:
-        InvalidParameter: bad gait or settings; planning errors as in :func:`heubr_gait.planning.plan_cycle`.
+        InvalidParameter: bad gait or settings; ``robot`` not a Robot; planning errors as in
+            :func:`heubr_gait.planning.plan_cycle`.
     """
     check_gait(gait)
     s = settings or SimulationSettings()
-    robot = robot or load()
-    mj = model if model is not None else build_mujoco_model(gait, s)
+    robot = as_robot(robot)
+    mj = model if model is not None else build_mujoco_model(gait, s, robot=robot)
     data = mujoco.MjData(mj)
     dt = s.timestep_s
-    cycle = plan_cycle(gait, params, dt=dt)
-    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot, force_split=s.distribution())
+    cycle = plan_cycle(gait, params, dt=dt, robot=robot.params)
+    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot.wrapper, force_split=s.distribution())
     n_cycle = cycle.n_samples
     n_total = n_cycle * s.cycles
     t = np.arange(n_total) * dt
-    q_plan, v_plan, _ = plan_state(gait, params, t)
+    q_plan, v_plan, _ = plan_state(gait, params, t, robot=robot.params)
     # periodic continuation of torques, per-foot forces and ZMP
     foot_f = np.stack([dyn.contact_forces[:, 0:3].sum(1), dyn.contact_forces[:, 3:6].sum(1)], axis=1)  # (n, 2, 2)
     tau_c, f_c, z_c = [], [], []
@@ -393,11 +427,13 @@ def simulate_case(
     driving = np.array([not (gait in ("A", "B") and j.endswith("toe_joint")) for j in JOINT_NAMES])
     act_joint = np.flatnonzero(driving)
     toe = np.array([j.endswith("toe_joint") for j in JOINT_NAMES])
-    kp = np.where(toe, s.toe_gain_scale * s.kp, s.kp)
-    kd = np.where(toe, s.toe_gain_scale * s.kd, s.kd)
-    effort = np.array([HEUBR1.joint_limits[j].effort_nm for j in JOINT_NAMES])
-    lower = np.array([HEUBR1.joint_limits[j].lower_rad for j in JOINT_NAMES])
-    upper = np.array([HEUBR1.joint_limits[j].upper_rad for j in JOINT_NAMES])
+    toe_scale = toe_gain_scale(robot, s.toe_gain_scale)
+    kp = np.where(toe, toe_scale * s.kp, s.kp)
+    kd = np.where(toe, toe_scale * s.kd, s.kd)
+    limits = robot.joint_limits
+    effort = np.array([limits[j].effort_nm for j in JOINT_NAMES])
+    lower = np.array([limits[j].lower_rad for j in JOINT_NAMES])
+    upper = np.array([limits[j].upper_rad for j in JOINT_NAMES])
     geom_point = {mj.geom(f"{c}_contact").id: i for i, c in enumerate(CONTACT_NAMES)}
     floor_id = mj.geom("floor").id
 
@@ -498,4 +534,5 @@ def simulate_case(
         slips=tuple(sorted(slips.values(), key=lambda e: e.time_s)),
         limit_hits=limit_hits,
         saturated={k: v for k, v in saturated.items() if v},
+        toe_gain_scale=toe_scale,
     )

@@ -68,7 +68,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--cases",
         type=Path,
         metavar="FILE",
-        help="TOML case file as for compare_gaits (a case may not give dt here); default: the paper's cases",
+        help="TOML case file as for compare_gaits (a case may not give dt here); default: the paper's cases "
+        "(scaled to the robot's leg for another robot than heubr1, docs/robots.md)",
+    )
+    parser.add_argument(
+        "--robot",
+        default="heubr1",
+        metavar="NAME",
+        help="the robot: heubr1 (default), talos or g1 (docs/robots.md): its planar URDF is the MuJoCo model, "
+        "its limits (URDF, assumed toes) are the motors' and joints' limits",
     )
     parser.add_argument("--cycles", type=int_in_range(1, 50), default=3, help="MuJoCo cycles per case (default 3)")
     parser.add_argument(
@@ -253,7 +261,16 @@ def _fmt(x: float, spec: str = ".3g") -> str:
 
 def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
     """simulation.md."""
-    out = ["# Simulation: the planned torques drive physics\n"]
+    model = report.get("model", {})
+    title = f": {model['title']}" if model.get("title") else ""
+    out = [f"# Simulation{title}: the planned torques drive physics\n"]
+    if model:
+        out.append(
+            f"Robot: **{model['title']}** (`{model['robot']}`, `{model['urdf']}`, {model['total_mass_kg']:.3f} kg); "
+            "limits per joint: "
+            + ", ".join(f"`{j}` {src}" for j, src in model["limits_source"].items())
+            + " (`urdf`: the robot's own, `assumed`: ours, docs/robots.md).\n"
+        )
     out.append(
         "Two checks per case. **Strict replay**: the plan's contact set of each phase as rigid bilateral "
         "point contacts, the plan's torques evaluated at every RK4 stage, restart from the planned state at "
@@ -328,9 +345,12 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from heubr_gait.cases import load_cases, paper_cases
+    from heubr_gait.cases import load_cases, scaled_paper_cases
     from heubr_gait.files import OutputFolder
+    from heubr_gait.robots import robot
     from heubr_gait.simulation import SimulationSettings
+
+    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
 
     settings = SimulationSettings(
         timestep_s=args.sim_step,
@@ -345,7 +365,7 @@ def run(args: argparse.Namespace) -> int:
     force_split_from_args(args)  # --transition-s only with the smooth split
     out: Path = args.out
     with OutputFolder(out, REPORTS):  # locked for the run; old reports removed even if the input is bad
-        cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else paper_cases()
+        cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else scaled_paper_cases(args.robot)
         for case in cases:
             with for_case(case.name):
                 check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
@@ -401,14 +421,13 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -> int:
     from heubr_gait.files import write_atomic
-    from heubr_gait.model import load
     from heubr_gait.replay import replay_cycle
     from heubr_gait.simulation import simulate_case
 
     progress = Progress(args.quiet)
     stage = Path(tempfile.mkdtemp(prefix=".simulate-", dir=out))
     try:
-        robot = load()
+        robot = args.robot
         records, runs = [], []
         for case in cases:
             with for_case(case.name):
@@ -468,6 +487,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
             progress("simulation.html")
             write_side_by_side_html(stage / "simulation.html", runs, robot, fps=args.fps)
         report = {
+            "model": {**robot.report_model(), "title": robot.title},
             "settings": {
                 "replay_step_s": args.replay_step,
                 "sim_step_s": settings.timestep_s,

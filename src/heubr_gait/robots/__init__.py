@@ -38,4 +38,21 @@ def robot(name: str = DEFAULT_ROBOT) -> Robot:
     return _robot(name)
 
 
-__all__ = ["DEFAULT_ROBOT", "Robot", "robot", "robot_names"]
+def as_robot(value: object = None) -> Robot:
+    """``value`` if it is a :class:`Robot`, HEUBR_1's if None.
+
+    Raises:
+        InvalidParameter: anything else (a bare Pinocchio wrapper has neither limits nor foot geometry).
+    """
+    from heubr_gait.exceptions import InvalidParameter
+
+    if value is None:
+        return robot()
+    if not isinstance(value, Robot):
+        raise InvalidParameter(
+            "robot", type(value).__name__, "must be a heubr_gait.robots.Robot", fix="use heubr_gait.robots.robot(name)"
+        )
+    return value
+
+
+__all__ = ["DEFAULT_ROBOT", "Robot", "as_robot", "robot", "robot_names"]
