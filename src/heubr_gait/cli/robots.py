@@ -1,0 +1,126 @@
+"""``compare_robots``: every robot, the scaled paper cases and the ``--quick`` envelope under its own limits.
+
+Writes into ``DIR`` (default ``out/robots``)::
+
+    robots.json  robots.md  robots.png
+
+(:mod:`heubr_gait.robot_comparison`). The envelopes' per-row cache is
+``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 2 bad
+command line (an unknown robot: one line listing the known ones). The output
+folder is locked for the run; an old ``robots.json`` is removed first, the new
+files are written atomically, ``robots.json`` last.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+from heubr_gait.cli.common import EXIT_OK, OneLineParser, Progress, add_force_split_arguments, run_main
+from heubr_gait.cli.envelope import _gaits, _values
+from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
+
+PROG = "compare_robots"
+REPORTS = ("robots.json", "robots.md")
+
+
+def _names(text: str) -> tuple[str, ...]:
+    return tuple(n.strip() for n in text.split(",") if n.strip())
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from heubr_gait.robots import robot_names
+
+    parser = OneLineParser(
+        prog=PROG,
+        description="What would an actively driven toe buy each robot, under its own actuators? For every robot "
+        "(HEUBR_1, Talos, G1): the paper's four cases scaled to its leg through compare_gaits' code path, and "
+        "the --quick step and speed envelope under its own URDF's limits; writes robots.json, robots.md and "
+        "robots.png.",
+        epilog="Exit status: 0 done, 2 bad command line (an unknown robot lists the known ones).",
+    )
+    parser.add_argument("--out", type=Path, default=Path("out/robots"), metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--robots",
+        type=_names,
+        default=robot_names(),
+        metavar="LIST",
+        help=f"comma list of robots (default {','.join(robot_names())})",
+    )
+    parser.add_argument(
+        "--dt", type=positive_float, default=1e-3, metavar="S", help="sampling step of the cases [s] (default 0.001)"
+    )
+    parser.add_argument("--friction", type=friction_arg, default=0.8, metavar="MU", help="friction (default 0.8)")
+    parser.add_argument(
+        "--envelope-D",
+        type=_values,
+        metavar="VALUES",
+        help="HEUBR_1's envelope step lengths [m], scaled by each robot's leg (default --quick's 0.2,0.4,0.6,0.8)",
+    )
+    parser.add_argument(
+        "--envelope-Tc",
+        type=_values,
+        metavar="VALUES",
+        help="HEUBR_1's envelope cycle times [s], scaled by sqrt(k) per robot (default --quick's 1,2,3)",
+    )
+    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="envelope gaits (default A,B,C)")
+    parser.add_argument(
+        "--jobs", type=int_in_range(1, MAX_JOBS), metavar="N", help="local worker processes (default: all cores)"
+    )
+    parser.add_argument("--no-cache", action="store_true", help="neither read nor write the envelopes' cache")
+    add_force_split_arguments(parser, transition=False)
+    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid
+    from heubr_gait.files import OutputFolder, write_atomic
+    from heubr_gait.inputs import check_envelope_grid, check_samples_per_cycle
+    from heubr_gait.robot_comparison import (
+        ComparisonSettings,
+        check_robot_names,
+        compare_robots,
+        robots_markdown,
+        write_robots_figure,
+    )
+
+    robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
+    grid = Grid(args.envelope_D or QUICK_D, args.envelope_Tc or QUICK_TC, args.gaits)  # validated
+    check_envelope_grid(grid.D, grid.Tc, grid.gaits, QUICK_SETTINGS.confirm_dt)
+    for tc in (2.0, 2.5):  # the paper's cycle times: every case's Tc is at most this (scaled down)
+        check_samples_per_cycle(tc, args.dt, field="--dt")
+    settings = ComparisonSettings(
+        robots=robots,
+        dt=args.dt,
+        friction=args.friction,
+        force_split=args.force_split,
+        envelope_D=grid.D,
+        envelope_Tc=grid.Tc,
+        gaits=grid.gaits,
+    )
+    out: Path = args.out
+    with OutputFolder(out, REPORTS):
+        progress = Progress(args.quiet)
+        data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else out / ".cache",
+                              progress=progress)  # fmt: skip
+        wall = progress.elapsed_s
+        data["run"] = {"wall_s": wall}
+        progress("robots.png")
+        write_robots_figure(data, out / "robots.png")
+        write_atomic(out / "robots.md", robots_markdown(data, "robots.png", wall))
+        write_atomic(out / "robots.json", json.dumps(data, indent=1) + "\n")
+        progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
+    return EXIT_OK
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    return run_main(PROG, run, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
