@@ -100,6 +100,8 @@ def test_the_envelope_is_the_envelope_commands_for_the_same_robot_and_grid(g1, t
         (["--robots", "g1,g1"], "a robot is named twice"),
         (["--envelope-D", "0.4,-1"], "every D must be a finite number > 0 m"),
         (["--gaits", "A,X"], "gaits are a comma list of A, B, C"),
+        (["--robots", "g1", "--dt", "5"], "dt = 5.0 is out of bounds: 0 < dt < Tc = 1.5957"),
+        (["--robots", "g1", "--dt", "1e-9"], "1.6e+09 samples per cycle > 100000"),
     ],
 )
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, argv, needle):

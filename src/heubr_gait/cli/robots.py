@@ -19,7 +19,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from heubr_gait.cli.common import EXIT_OK, OneLineParser, Progress, add_force_split_arguments, run_main
+from heubr_gait.cli.common import EXIT_OK, OneLineParser, Progress, add_force_split_arguments, for_case, run_main
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
 
@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from heubr_gait.cases import scaled_paper_cases
     from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid
     from heubr_gait.files import OutputFolder, write_atomic
     from heubr_gait.inputs import check_envelope_grid, check_samples_per_cycle
@@ -87,12 +88,15 @@ def run(args: argparse.Namespace) -> int:
         robots_markdown,
         write_robots_figure,
     )
+    from heubr_gait.robots import robot
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
     grid = Grid(args.envelope_D or QUICK_D, args.envelope_Tc or QUICK_TC, args.gaits)  # validated
     check_envelope_grid(grid.D, grid.Tc, grid.gaits, QUICK_SETTINGS.confirm_dt)
-    for tc in (2.0, 2.5):  # the paper's cycle times: every case's Tc is at most this (scaled down)
-        check_samples_per_cycle(tc, args.dt, field="--dt")
+    for name in robots:  # every case with this dt: a valid case, and its samples bounded
+        for case in scaled_paper_cases(robot(name), {"dt": args.dt}):
+            with for_case(f"{case.name} ({name})"):
+                check_samples_per_cycle(case.params.Tc, args.dt, field="--dt")
     settings = ComparisonSettings(
         robots=robots,
         dt=args.dt,
