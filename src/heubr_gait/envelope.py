@@ -133,7 +133,7 @@ class SearchSpace:
     On another robot (``robot``, a :class:`~heubr_gait.robots.Robot`) the fixed parameters are
     the gait's defaults scaled to it (:func:`heubr_gait.cases.scaled_parameters`), ``alpha`` is
     its heel bar's angle and the rear foot's bounds (``psi1``, ``phi1``) use its ball bar's
-    (``alpha_ball``); the H range is the settings' (see :func:`settings_for_robot`).
+    (``alpha_ball``); the H range is the settings' (scaled by :func:`search_box`).
     """
 
     def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings, robot: Any = None) -> None:
