@@ -201,7 +201,7 @@ def split_all(
     each (N, 6) [s] (:func:`heubr_gait.contacts.contact_timing`), and ``weight_n`` the robot's weight [N]:
     a distribution that ramps forces needs both.
     """
-    method = distribution or force_distribution()
+    method = distribution or force_distribution("min-torque")
     n = len(contacts)
     if contact_timing is None:
         if method.needs_contact_timing:
