@@ -74,6 +74,15 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
         lim = r.joint_limits[v["joint"]]
         assert v["limit"] in (lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm)
     assert np.abs(result.dynamics.eom_residual(r.wrapper)).max() < 1e-6
+    # the ZMP two ways: the centre of pressure of the split forces, and the centroidal momentum rate
+    dyn = result.dynamics
+    assert dyn.valid.any()
+    assert np.abs(dyn.cop_x[dyn.valid] - dyn.zmp_x[dyn.valid]).max() < 1e-6
+    from heubr_gait.dynamics import zmp_from_momentum_rate
+
+    for k in range(0, len(dyn.t), 37):
+        centroidal = zmp_from_momentum_rate(r.model, r.data, dyn.q[k], dyn.v[k], dyn.a[k])
+        assert centroidal == pytest.approx(dyn.zmp_x[k], abs=1e-9)
 
 
 def test_compare_gaits_refuses_an_unknown_robot_and_writes_nothing(tmp_path):
