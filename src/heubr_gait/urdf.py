@@ -58,16 +58,7 @@ def _link(name: str, body: str) -> str:
 
 
 def _revolute(name: str, parent: str, child: str, xyz: tuple[float, float, float], p: RobotParameters) -> str:
-    lim = p.joint_limits[name]
-    return (
-        f'  <joint name="{name}" type="revolute">\n'
-        f'    <parent link="{parent}"/>\n    <child link="{child}"/>\n'
-        f'    <origin xyz="{_vec(*xyz)}" rpy="0 0 0"/>\n'
-        '    <axis xyz="0 1 0"/>\n'
-        f'    <limit lower="{_f(lim.lower_rad)}" upper="{_f(lim.upper_rad)}" '
-        f'effort="{_f(lim.effort_nm)}" velocity="{_f(lim.velocity_radps)}"/>\n'
-        "  </joint>\n"
-    )
+    return _revolute_limit(name, parent, child, xyz, p.joint_limits[name])
 
 
 def _contact(name: str, parent: str, xyz: tuple[float, float, float]) -> str:
