@@ -12,6 +12,7 @@ from heubr_gait.model import planar_root_joint
 from heubr_gait.params import JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.robots.reduction import TOE_FRACTION, load_3d
+from heubr_gait.robots.toe import ToeSplit
 from heubr_gait.urdf import sagittal_urdf_text
 
 REDUCED = ("talos", "g1")
@@ -44,17 +45,29 @@ def _rerooted_3d(name: str) -> tuple[pin.Model, list[str]]:
     return reduced, order
 
 
-def _planar_no_toe(name: str) -> pin.Model:
-    sag = robot(name).reduce()
+def _planar_no_toe(name: str, toe: ToeSplit | None = None) -> pin.Model:
+    sag = robot(name, toe).reduce()
     model = pin.buildModelFromXML(sagittal_urdf_text(sag), planar_root_joint())
     toes = [model.getJointId(j) for j in JOINT_NAMES if j.endswith("_toe_joint")]
     return pin.buildReducedModel(model, toes, pin.neutral(model))
 
 
-@pytest.mark.parametrize("name", REDUCED)
-def test_reduction_equals_the_3d_model_with_the_other_joints_locked(name):
+# The default toe split and others: the split moves mass between foot and toe only, so with the toe
+# locked at 0 every split must give the 3D model's dynamics.
+EXACTNESS_CASES = [
+    ("talos", None),
+    ("g1", None),
+    ("talos", ToeSplit(ball_fraction=0.93)),
+    ("talos", ToeSplit(toe_mass_fraction=0.05)),
+    ("g1", ToeSplit(ball_fraction=0.75)),
+    ("g1", ToeSplit(ball_fraction=0.85, toe_mass_fraction=0.2)),
+]
+
+
+@pytest.mark.parametrize(("name", "toe"), EXACTNESS_CASES)
+def test_reduction_equals_the_3d_model_with_the_other_joints_locked(name, toe):
     ref, order = _rerooted_3d(name)
-    planar = _planar_no_toe(name)
+    planar = _planar_no_toe(name, toe)
     assert list(planar.names)[2:] == list(SAGITTAL_NO_TOE)
     assert list(ref.names)[2:] == order  # same coordinate order: base (3) then hip, knee, ankle per side
     assert (ref.nq, planar.nq) == (9, 9)

@@ -264,6 +264,11 @@ def _finite_float(text: str) -> float:
     return value
 
 
+def finite_float(text: str) -> float:
+    """argparse type: a finite number (its range is checked where it is used)."""
+    return _finite_float(text)
+
+
 def positive_float(text: str) -> float:
     """argparse type: a finite number > 0."""
     value = _finite_float(text)

@@ -258,5 +258,4 @@ def robot_urdf_text(name: str) -> str:
     """
     from heubr_gait.robots import robot
 
-    r = robot(name)
-    return urdf_text() if r.reduce is None else sagittal_urdf_text(r.reduce())
+    return robot(name).urdf_text()

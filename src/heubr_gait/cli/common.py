@@ -152,3 +152,84 @@ def force_split_from_args(args: argparse.Namespace):
             )
         return force_distribution("smooth", transition_s=args.transition_s)
     return force_distribution(args.force_split)
+
+
+def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1):
+    ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``, ``--toe-effort``."""
+    from heubr_gait.inputs import finite_float
+    from heubr_gait.robots import DEFAULT_ROBOT, robot_names
+    from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD
+
+    parser.add_argument(
+        "--robot",
+        default=DEFAULT_ROBOT,
+        help=f"the robot: {', '.join(robot_names())} (default {DEFAULT_ROBOT}; docs/robots.md)",
+    )
+    toe = parser.add_argument_group(
+        "toe split (talos, g1: robots without a toe of their own; docs/robots.md)",
+        "Where the sole is split into foot and toe, what the toe weighs and what its joint may do. Any of these "
+        "makes a planar URDF other than the committed one; it is written into the output folder.",
+    )
+    toe.add_argument(
+        "--ball-fraction",
+        type=finite_float,
+        metavar="F",
+        help=f"the ball point's distance from the heel over the sole length, in (0, 1) "
+        f"(default {DEFAULT_BALL_FRACTION:.4f}, HEUBR_1's ratio)",
+    )
+    toe.add_argument(
+        "--toe-mass-fraction",
+        type=finite_float,
+        metavar="F",
+        help="the toe's share of the foot's mass, in (0, 1) (default: its share of the sole length, a sole of "
+        "uniform density)",
+    )
+    toe.add_argument(
+        "--toe-range",
+        type=finite_float,
+        metavar="RAD",
+        help=f"toe position limit [rad]: the range is +-RAD (default {DEFAULT_TOE_RANGE_RAD:g})",
+    )
+    toe.add_argument(
+        "--toe-velocity", type=finite_float, metavar="RAD_S", help="toe velocity limit [rad/s] (default: the ankle's)"
+    )
+    toe.add_argument(
+        "--toe-effort", type=finite_float, metavar="NM", help="toe effort limit [N m] (default: half the ankle's)"
+    )
+
+
+def robot_from_args(args: argparse.Namespace):
+    """The :class:`~heubr_gait.robots.Robot` that ``--robot`` and the toe options ask for.
+
+    Raises:
+        UnknownRobot: an unknown ``--robot``.
+        InvalidParameter: a toe option out of range, for HEUBR_1, or a toe mass rule leaving a non-positive mass.
+        ReductionError: the foot without its toe would not be a physical body.
+    """
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.robots import robot
+    from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD, ToeSplit
+
+    given = {
+        "ball_fraction": args.ball_fraction,
+        "toe_mass_fraction": args.toe_mass_fraction,
+        "toe_range_rad": args.toe_range,
+        "toe_velocity_radps": args.toe_velocity,
+        "toe_effort_nm": args.toe_effort,
+    }
+    if all(v is None for v in given.values()):
+        return robot(args.robot)
+    options = ("--ball-fraction", "--toe-mass-fraction", "--toe-range", "--toe-velocity", "--toe-effort")
+    flags = dict(zip(given, options, strict=True))
+    try:
+        toe = ToeSplit(
+            ball_fraction=DEFAULT_BALL_FRACTION if args.ball_fraction is None else args.ball_fraction,
+            toe_mass_fraction=args.toe_mass_fraction,
+            toe_range_rad=DEFAULT_TOE_RANGE_RAD if args.toe_range is None else args.toe_range,
+            toe_velocity_radps=args.toe_velocity,
+            toe_effort_nm=args.toe_effort,
+        )
+    except InvalidParameter as e:  # name the option the user typed, not the field
+        raise InvalidParameter(flags.get(e.field, e.field), e.value, e.bound, e.where, e.fix) from None
+    return robot(args.robot, toe)

@@ -31,10 +31,12 @@ from heubr_gait.cli.common import (
     OneLineParser,
     Progress,
     add_force_split_arguments,
+    add_robot_arguments,
     for_case,
     force_split_from_args,
     positive_float,
     publish_staged,
+    robot_from_args,
     run_main,
 )
 from heubr_gait.inputs import fps_arg, friction_arg
@@ -103,11 +105,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="skip the robustness of the claims over the committed admissible parameter sets (measured only for "
         "the paper's four cases, about 5 s)",
     )
-    parser.add_argument(
-        "--robot",
-        default="heubr1",
-        help="the robot: heubr1 (default), talos or g1 (docs/robots.md); the robustness is measured for heubr1 only",
-    )
+    add_robot_arguments(parser)  # the robustness is measured for heubr1 only
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     return parser
 
@@ -117,9 +115,8 @@ def run(args: argparse.Namespace) -> int:
     from heubr_gait.cases import load_cases, paper_cases, scaled_paper_cases
     from heubr_gait.files import OutputFolder
     from heubr_gait.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
-    from heubr_gait.robots import robot
 
-    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
+    args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
     # The lock is held for the whole run; a report from an earlier run would look
     # complete after this run fails, so it is removed first (even if the input is bad).
@@ -162,6 +159,8 @@ def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
         robot = args.robot
+        if not robot.has_committed_urdf:  # a toe split of the user's: its planar URDF goes with the report
+            robot = robot.with_urdf_in(stage)
         results = []
         for case in cases:
             progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")

@@ -9,11 +9,14 @@ from __future__ import annotations
 from collections.abc import Callable
 from functools import cache
 
-from heubr_gait.exceptions import UnknownRobot
+from heubr_gait.exceptions import InvalidParameter, UnknownRobot
 from heubr_gait.robots import g1, heubr1, talos
 from heubr_gait.robots.base import Robot
+from heubr_gait.robots.toe import ToeSplit
 
 _FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, "talos": talos.robot, "g1": g1.robot}
+_TOE_FACTORIES: dict[str, Callable[[ToeSplit], Robot]] = {"talos": talos.robot, "g1": g1.robot}
+"""The robots without a toe of their own, whose toe split is a parameter (:mod:`heubr_gait.robots.toe`)."""
 DEFAULT_ROBOT = "heubr1"
 
 
@@ -27,15 +30,34 @@ def _robot(name: str) -> Robot:
     return _FACTORIES[name]()
 
 
-def robot(name: str = DEFAULT_ROBOT) -> Robot:
+def robot(name: str = DEFAULT_ROBOT, toe: ToeSplit | None = None) -> Robot:
     """The robot called ``name`` (one instance per name: its Pinocchio model is loaded once).
+
+    Args:
+        name: one of :func:`robot_names`.
+        toe: for a robot without a toe of its own (Talos, G1), where its sole is split and what the toe
+            weighs and may do (:class:`~heubr_gait.robots.toe.ToeSplit`); None or the default: the split of
+            the committed URDF. A split other than the default has no committed URDF: write it with
+            :meth:`Robot.with_urdf_in` before loading the model.
 
     Raises:
         UnknownRobot: ``name`` is not in :func:`robot_names`.
+        InvalidParameter: a toe split for HEUBR_1 (its toe is its own), or a toe mass rule that leaves the
+            toe or the foot without a positive mass.
+        ReductionError: the foot without its toe would not be a physical body.
     """
     if not isinstance(name, str) or name not in _FACTORIES:
         raise UnknownRobot(name, robot_names())
-    return _robot(name)
+    if toe is None or (toe.is_default and name in _TOE_FACTORIES):
+        return _robot(name)
+    if name not in _TOE_FACTORIES:
+        raise InvalidParameter(
+            "toe split",
+            name,
+            f"applies to robots without a toe of their own ({', '.join(_TOE_FACTORIES)})",
+            fix=f"drop the toe options for {name}, whose toe and its limits are its own",
+        )
+    return _TOE_FACTORIES[name](toe)
 
 
 def as_robot(value: object = None) -> Robot:
@@ -44,8 +66,6 @@ def as_robot(value: object = None) -> Robot:
     Raises:
         InvalidParameter: anything else (a bare Pinocchio wrapper has neither limits nor foot geometry).
     """
-    from heubr_gait.exceptions import InvalidParameter
-
     if value is None:
         return robot()
     if not isinstance(value, Robot):
@@ -55,4 +75,4 @@ def as_robot(value: object = None) -> Robot:
     return value
 
 
-__all__ = ["DEFAULT_ROBOT", "Robot", "as_robot", "robot", "robot_names"]
+__all__ = ["DEFAULT_ROBOT", "Robot", "ToeSplit", "as_robot", "robot", "robot_names"]

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 from pathlib import Path
 from typing import Any
@@ -15,6 +15,7 @@ from heubr_gait.exceptions import ModelLoadError
 from heubr_gait.model import BASE_NAMES, load
 from heubr_gait.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
+from heubr_gait.robots.toe import ToeSplit
 
 _ROOT = Path(__file__).resolve().parents[3]
 _DATA = Path(__file__).resolve().parents[1] / "data"
@@ -37,6 +38,9 @@ class Robot:
         limits_source: joint name -> ``"urdf"`` (the robot's own URDF) or ``"assumed"`` (ours).
         reduce: builds the :class:`~heubr_gait.robots.reduction.SagittalModel` from the 3D URDF
             (``None`` for HEUBR_1, whose planar URDF is written from its parameters).
+        toe: the toe split of a reduced humanoid (``None`` for HEUBR_1, whose toe is its own).
+        urdf_dir: the folder its planar URDF was written to by :meth:`with_urdf_in` (a robot with a toe
+            split other than the default has no committed URDF), else ``None``.
     """
 
     name: str
@@ -46,6 +50,8 @@ class Robot:
     params: RobotParameters
     limits_source: Mapping[str, str]
     reduce: Callable[[], SagittalModel] | None = None
+    toe: ToeSplit | None = None
+    urdf_dir: Path | None = None
 
     @property
     def joint_limits(self) -> Mapping[str, JointLimit]:
@@ -57,12 +63,44 @@ class Robot:
         """``robots/<urdf_file>``, relative to the repository."""
         return Path("robots") / self.urdf_file
 
+    @property
+    def has_committed_urdf(self) -> bool:
+        """Whether its planar URDF is one of the committed ones (HEUBR_1, or the default toe split)."""
+        return self.toe is None or self.toe.is_default
+
+    def urdf_text(self) -> str:
+        """Its planar URDF as text (HEUBR_1's from its parameters, a humanoid's from its reduction)."""
+        from heubr_gait.urdf import sagittal_urdf_text, urdf_text
+
+        return urdf_text(self.params) if self.reduce is None else sagittal_urdf_text(self.reduce())
+
+    def with_urdf_in(self, folder: Path) -> Robot:
+        """The same robot with its planar URDF written to ``folder / urdf_file`` (atomically), read from there.
+
+        For a toe split other than the default, which has no committed URDF.
+        """
+        from heubr_gait.files import write_atomic
+
+        write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
+        return replace(self, urdf_dir=Path(folder))
+
     def urdf_path(self) -> Path:
-        """The committed planar URDF (source tree, else the package's data folder).
+        """The committed planar URDF (source tree, else the package's data folder), or the one written by
+        :meth:`with_urdf_in`.
 
         Raises:
-            ModelLoadError: neither exists.
+            ModelLoadError: none exists.
         """
+        if self.urdf_dir is not None:
+            path = self.urdf_dir / self.urdf_file
+            if not path.is_file():
+                raise ModelLoadError(str(path), "file not found; call Robot.with_urdf_in(folder) again")
+            return path
+        if not self.has_committed_urdf:
+            raise ModelLoadError(
+                self.urdf_file,
+                "a toe split other than the default has no committed URDF; call Robot.with_urdf_in(folder) first",
+            )
         candidates = [_ROOT / self.urdf_relative_path, _DATA / self.urdf_file]
         for candidate in candidates:
             if candidate.is_file():
@@ -110,9 +148,12 @@ class Robot:
 
     def report_model(self) -> dict[str, Any]:
         """The ``model`` record of ``report.json``: robot, urdf, total mass [kg], limits source per joint."""
-        return {
+        record: dict[str, Any] = {
             "robot": self.name,
-            "urdf": str(self.urdf_relative_path),
+            "urdf": self.urdf_file if self.urdf_dir is not None else str(self.urdf_relative_path),
             "total_mass_kg": self.total_mass,
             "limits_source": {j: self.limits_source[j] for j in JOINT_NAMES},
         }
+        if self.toe is not None:
+            record["toe"] = self.toe.record()
+        return record

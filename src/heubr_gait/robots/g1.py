@@ -8,7 +8,7 @@ x = -0.05 m (heel) and x = +0.12 m (front), z = -0.03 m in
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, partial
 
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.reduction import (
@@ -18,20 +18,28 @@ from heubr_gait.robots.reduction import (
     planar_parameters,
     reduce_humanoid,
 )
+from heubr_gait.robots.toe import ToeSplit
+
+DEFAULT_TOE = ToeSplit()
 
 SOURCE_FILE = "g1_description/urdf/g1_29dof_rev_1_0.urdf"
 FEET = {side: SoleSpec(f"{side}_ankle_roll_link", -0.05, 0.12, -0.035) for side in ("left", "right")}
 
 
 @cache
-def reduce() -> SagittalModel:
-    """The sagittal G1."""
-    return reduce_humanoid("g1", example_robot_data_dir() / SOURCE_FILE, FEET)
+def reduce(toe: ToeSplit = DEFAULT_TOE) -> SagittalModel:
+    """The sagittal G1, its toe split as ``toe`` says."""
+    return reduce_humanoid("g1", example_robot_data_dir() / SOURCE_FILE, FEET, toe)
 
 
-def robot() -> Robot:
-    """G1 as a :class:`~heubr_gait.robots.base.Robot`."""
-    model = reduce()
+def robot(toe: ToeSplit = DEFAULT_TOE) -> Robot:
+    """G1 as a :class:`~heubr_gait.robots.base.Robot`, its toe split as ``toe`` says.
+
+    Raises:
+        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+        ReductionError: the foot without its toe is not a physical body.
+    """
+    model = reduce(toe)
     return Robot(
         name="g1",
         title="G1",
@@ -39,5 +47,6 @@ def robot() -> Robot:
         source=f"example-robot-data {SOURCE_FILE}",
         params=planar_parameters(model),
         limits_source=model.limits_source,
-        reduce=reduce,
+        reduce=partial(reduce, toe),
+        toe=toe,
     )

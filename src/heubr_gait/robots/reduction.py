@@ -20,11 +20,13 @@ What is kept, what is locked and what is assumed:
   midpoint of the two hip axes projected on the sagittal plane). COMs keep their
   x and z; their lateral position is dropped (it does not enter the sagittal
   dynamics), and so are the products of inertia: the diagonal of the tensor about the COM is kept.
-- **The toe** (which Talos and G1 do not have): the front :data:`TOE_FRACTION` of
-  the sole, HEUBR_1's ratio ``l_toe / (sole + l_toe)``. It carries the same
+- **The toe** (which Talos and G1 do not have): the sole is split at a ball point,
+  by default HEUBR_1's ratio (the toe is the front :data:`TOE_FRACTION`,
+  ``l_toe / (sole + l_toe)``, of the sole); the toe carries, by default, the same
   fraction of the foot's mass (a sole of uniform density along x), as a thin rod
   on the sole line; the foot keeps the rest, so that foot + toe at toe angle 0 is
-  the 3D foot exactly. Its limits are assumed (:func:`assumed_toe_limit`).
+  the 3D foot exactly. Its limits are assumed. All of it is a parameter,
+  :class:`~heubr_gait.robots.toe.ToeSplit`.
 """
 
 from __future__ import annotations
@@ -39,16 +41,13 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
-from heubr_gait.params import HEUBR1, JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
+from heubr_gait.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
+from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 
 AXIS_TOLERANCE = 1e-12
 """A joint is sagittal when its world axis differs from +y by at most this (unit vectors)."""
-TOE_FRACTION: float = HEUBR1.l_toe / (2.0 * HEUBR1.half_sole + HEUBR1.l_toe)
-"""Length of the toe over the length of the whole sole, HEUBR_1's ratio (0.1226)."""
-TOE_POSITION_LIMIT_RAD = 1.2
-"""Assumed toe position limit, +-1.2 rad (HEUBR_1's assumption)."""
-TOE_EFFORT_OVER_ANKLE = 0.5
-"""Assumed toe effort limit over the robot's own ankle pitch effort limit (HEUBR_1's 50 / 100 N m)."""
+TOE_FRACTION: float = HEUBR1_TOE_LENGTH_FRACTION
+"""Length of the toe over the length of the whole sole by default, HEUBR_1's ratio (0.1226)."""
 _THIN = 0.01  # toe rod: axial over transverse inertia (as HEUBR_1's rods)
 
 
@@ -120,6 +119,7 @@ class SagittalModel:
         source_joints: sagittal joint name -> the 3D joint it is (toes: absent).
         hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m].
         locked_joints: names of the 3D joints locked at 0.
+        toe: the toe split it was made with.
     """
 
     name: str
@@ -132,6 +132,7 @@ class SagittalModel:
     source_joints: Mapping[str, str]
     hip_point: tuple[float, float]
     locked_joints: tuple[str, ...]
+    toe: ToeSplit = ToeSplit()
 
     @property
     def total_mass(self) -> float:
@@ -139,11 +140,9 @@ class SagittalModel:
         return float(sum(link.mass for link in self.links.values()))
 
 
-def assumed_toe_limit(ankle: JointLimit) -> JointLimit:
-    """The toe limits we assume: +-1.2 rad, the ankle's velocity, half the ankle's effort."""
-    return JointLimit(
-        -TOE_POSITION_LIMIT_RAD, TOE_POSITION_LIMIT_RAD, ankle.velocity_radps, TOE_EFFORT_OVER_ANKLE * ankle.effort_nm
-    )
+def assumed_toe_limit(ankle: JointLimit, toe: ToeSplit | None = None) -> JointLimit:
+    """The toe limits we assume (default: +-1.2 rad, the ankle's velocity, half the ankle's effort)."""
+    return (toe or ToeSplit()).limit(ankle)
 
 
 def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Model:
@@ -256,14 +255,18 @@ def _shift(mass: float, com: np.ndarray, tensor_about_com: np.ndarray, point: np
 
 
 def _split_toe(
-    mass: float, com: np.ndarray, tensor: np.ndarray, ball: np.ndarray, l_toe: float
+    mass: float, com: np.ndarray, tensor: np.ndarray, ball: np.ndarray, l_toe: float, toe: ToeSplit
 ) -> tuple[tuple[float, np.ndarray, np.ndarray], tuple[float, np.ndarray, np.ndarray]]:
     """Split a foot into foot and toe (mass, world COM, tensor about the COM), the two summing to the input.
 
     The toe is a thin rod of length ``l_toe`` along +x from ``ball`` (on the sole) with
-    ``TOE_FRACTION`` of the mass; the foot is what remains.
+    the mass ``toe.toe_mass(mass)``; the foot is what remains.
+
+    Raises:
+        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+        ReductionError: what remains of the foot is not a physical body (moments of inertia).
     """
-    m_toe = TOE_FRACTION * mass
+    m_toe = toe.toe_mass(mass)
     c_toe = ball + np.array([0.5 * l_toe, 0.0, 0.0])
     c_toe[1] = com[1]  # the toe strip is centred laterally on the foot
     i_rod = m_toe * l_toe**2 / 12.0
@@ -273,7 +276,12 @@ def _split_toe(
     i_foot = tensor - _shift(m_toe, c_toe, i_toe, com) - _shift(m_foot, c_foot, np.zeros((3, 3)), com)
     d = np.diag(i_foot)
     if d.min() <= 0 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
-        raise ReductionError("the foot without its toe", f"has moments of inertia {d} kg m^2", "shorten the toe")
+        raise ReductionError(
+            "the foot without its toe",
+            f"its moments of inertia {np.array2string(d, precision=4)} kg m^2 would have to be positive and "
+            "obey the triangle inequality",
+            "move the ball point (--ball-fraction) or give the toe less mass (--toe-mass-fraction)",
+        )
     return (m_foot, c_foot, i_foot), (m_toe, c_toe, i_toe)
 
 
@@ -288,18 +296,23 @@ def _inertial(mass: float, com_world: np.ndarray, tensor: np.ndarray, origin_wor
     return LinkInertial(float(mass), (float(rel[0]), 0.0, float(rel[2])), rows)
 
 
-def reduce_humanoid(name: str, urdf_path: Path, feet: Mapping[str, SoleSpec]) -> SagittalModel:
+def reduce_humanoid(
+    name: str, urdf_path: Path, feet: Mapping[str, SoleSpec], toe: ToeSplit | None = None
+) -> SagittalModel:
     """Reduce a 3D humanoid URDF to the 9-link sagittal model (see the module's docstring).
 
     Args:
         name: short robot name.
         urdf_path: the 3D URDF.
         feet: ``"left"`` / ``"right"`` -> where that foot's sole is.
+        toe: where the sole is split and how the toe's mass and limits are chosen (default ``ToeSplit()``).
 
     Raises:
         ModelLoadError: the URDF cannot be loaded.
         ReductionError: the legs do not have three +y joints each, or the toe split fails.
+        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
     """
+    toe = toe or ToeSplit()
     model = load_3d(urdf_path)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
@@ -341,15 +354,15 @@ def reduce_humanoid(name: str, urdf_path: Path, feet: Mapping[str, SoleSpec]) ->
         front = body.act(np.array([spec.front_x, 0.0, spec.sole_z]))
         if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
             raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
-        l_toe = TOE_FRACTION * float(front[0] - heel[0])
+        l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
         ball = front - np.array([l_toe, 0.0, 0.0])
         for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
             origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
         ankle = pos[f"{side}_ankle_joint"]
         origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
-        foot, toe = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe)
-        links[f"{side}_foot"] = _inertial(*foot, origins_world[f"{side}_foot"])
-        links[f"{side}_toe"] = _inertial(*toe, origins_world[f"{side}_toe"])
+        foot_part, toe_part = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe, toe)
+        links[f"{side}_foot"] = _inertial(*foot_part, origins_world[f"{side}_foot"])
+        links[f"{side}_toe"] = _inertial(*toe_part, origins_world[f"{side}_toe"])
         contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
         contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
         contacts[f"{side}_tip"] = (l_toe, 0.0)
@@ -362,7 +375,7 @@ def reduce_humanoid(name: str, urdf_path: Path, feet: Mapping[str, SoleSpec]) ->
                 continue
             limits[jname] = _urdf_limit(model, sagittal[jname])
             source[jname] = model.names[sagittal[jname]]
-        limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"])
+        limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
     for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
         links[link] = _inertial(*_lump(groups[link]), origins_world[link])
     limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
@@ -378,6 +391,7 @@ def reduce_humanoid(name: str, urdf_path: Path, feet: Mapping[str, SoleSpec]) ->
         source_joints=source,
         hip_point=(float(hip_point[0]), float(hip_point[2])),
         locked_joints=locked,
+        toe=toe,
     )
 
 

@@ -9,7 +9,7 @@ the sole at the robot's own ``{side}_sole_link`` frame, 0.107 m below the ankle.
 
 from __future__ import annotations
 
-from functools import cache
+from functools import cache, partial
 
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.reduction import (
@@ -19,6 +19,9 @@ from heubr_gait.robots.reduction import (
     planar_parameters,
     reduce_humanoid,
 )
+from heubr_gait.robots.toe import ToeSplit
+
+DEFAULT_TOE = ToeSplit()
 
 SOURCE_FILE = "talos_data/robots/talos_reduced_box.urdf"
 HALF_SOLE_LENGTH_M = 0.105
@@ -26,14 +29,19 @@ FEET = {side: SoleSpec(f"{side}_sole_link", -HALF_SOLE_LENGTH_M, HALF_SOLE_LENGT
 
 
 @cache
-def reduce() -> SagittalModel:
-    """The sagittal Talos."""
-    return reduce_humanoid("talos", example_robot_data_dir() / SOURCE_FILE, FEET)
+def reduce(toe: ToeSplit = DEFAULT_TOE) -> SagittalModel:
+    """The sagittal Talos, its toe split as ``toe`` says."""
+    return reduce_humanoid("talos", example_robot_data_dir() / SOURCE_FILE, FEET, toe)
 
 
-def robot() -> Robot:
-    """Talos as a :class:`~heubr_gait.robots.base.Robot`."""
-    model = reduce()
+def robot(toe: ToeSplit = DEFAULT_TOE) -> Robot:
+    """Talos as a :class:`~heubr_gait.robots.base.Robot`, its toe split as ``toe`` says.
+
+    Raises:
+        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+        ReductionError: the foot without its toe is not a physical body.
+    """
+    model = reduce(toe)
     return Robot(
         name="talos",
         title="Talos",
@@ -41,5 +49,6 @@ def robot() -> Robot:
         source=f"example-robot-data {SOURCE_FILE}",
         params=planar_parameters(model),
         limits_source=model.limits_source,
-        reduce=reduce,
+        reduce=partial(reduce, toe),
+        toe=toe,
     )
