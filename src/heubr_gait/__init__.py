@@ -1,7 +1,7 @@
 """heubr_gait: gait analysis of biped robots with actively driven toe joints (HEUBR_1)."""
 
 from heubr_gait.comparison import Case, CaseResult, run_case
-from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, inverse_dynamics
+from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics
 from heubr_gait.exceptions import (
     CaseCannotWalk,
     GroundPenetration,
@@ -18,7 +18,7 @@ from heubr_gait.exceptions import (
 from heubr_gait.gait_params import PRESETS, GaitParameters, gait_parameters
 from heubr_gait.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
-from heubr_gait.planning import PlannedCycle, plan_cycle
+from heubr_gait.planning import PlannedCycle, plan_cycle, plan_cycles
 
 __all__ = [
     "CONTACT_NAMES",
@@ -45,11 +45,13 @@ __all__ = [
     "TooMuchWork",
     "UnreachableStance",
     "cycle_dynamics",
+    "cycle_dynamics_batch",
     "default_urdf_path",
     "gait_parameters",
     "inverse_dynamics",
     "load",
     "plan_cycle",
+    "plan_cycles",
     "planar_root_joint",
     "run_case",
 ]

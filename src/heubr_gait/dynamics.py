@@ -18,6 +18,7 @@ paper). They agree wherever the split is valid.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,6 +32,7 @@ from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.model import load
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
+from heubr_gait.planning import PlannedCycle
 
 DEFAULT_FRICTION = 0.8
 
@@ -354,3 +356,18 @@ def cycle_dynamics(
         force_split=method,
         contact_timing=timing,
     )
+
+
+def cycle_dynamics_batch(
+    cycles: Sequence[PlannedCycle],
+    friction: float = DEFAULT_FRICTION,
+    robot: pin.RobotWrapper | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> list[CycleDynamics]:
+    """:func:`cycle_dynamics` of many planned cycles, in order.
+
+    Equal to ``[cycle_dynamics(c, friction, robot, force_split) for c in cycles]`` (tested: torques to
+    1e-6 N m where the split is unique, ZMP to 1e-9 m); meant for searches that evaluate many candidates.
+    """
+    method = force_distribution(force_split)
+    return [cycle_dynamics(c, friction=friction, robot=robot, force_split=method) for c in cycles]

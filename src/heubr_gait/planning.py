@@ -38,6 +38,7 @@ The paper's knots are reproduced independently by :func:`knot_positions`
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -427,6 +428,24 @@ def plan_cycle(
         locked_joints=("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else (),
         contact_positions=readonly_copy(points),
     )
+
+
+def plan_cycles(
+    gait: str, params_list: Sequence[GaitParameters], dt: float | None = None, robot: RobotParameters = HEUBR1
+) -> list[PlannedCycle]:
+    """:func:`plan_cycle` of many candidate parameter sets of one gait, in order.
+
+    Equal to ``[plan_cycle(gait, p, dt, robot) for p in params_list]`` (tested); meant for searches that
+    evaluate many candidates. An error of any candidate is raised as :func:`plan_cycle` raises it.
+
+    Args:
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        params_list: the candidates' gait parameters.
+        dt: sampling step [s]; ``None`` takes each candidate's ``params.dt``.
+        robot: the robot's geometry.
+    """
+    check_gait(gait)
+    return [plan_cycle(gait, params, dt=dt, robot=robot) for params in params_list]
 
 
 def _periodic(params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,109 @@
+"""The batched API (plan_cycles, cycle_dynamics_batch) equals one-at-a-time calls."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import heubr_gait as hg
+from heubr_gait.gait_params import PRESETS
+
+SEARCH_DT = 0.01
+
+
+def _candidates(name: str, count: int) -> tuple[str, list[hg.GaitParameters]]:
+    """``count`` nearby candidates of one preset (hip knots and height varied), as a search makes them."""
+    gait, params = PRESETS[name]
+    out = []
+    for i in range(count):
+        u = (i + 0.5) / count - 0.5
+        out.append(dataclasses.replace(params, x_h1=params.x_h1 + 0.01 * u, H=params.H - 0.01 * abs(u)))
+    return gait, out
+
+
+def _assert_cycles_equal(a: hg.PlannedCycle, b: hg.PlannedCycle) -> None:
+    assert a.gait == b.gait and a.params == b.params
+    assert a.locked_joints == b.locked_joints and a.discontinuities == b.discontinuities
+    for name in ("t", "q", "v", "a", "support_min_x", "support_max_x", "contact_positions"):
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), rtol=0, atol=1e-12, err_msg=name)
+    np.testing.assert_array_equal(a.contacts, b.contacts)
+    np.testing.assert_array_equal(a.phase, b.phase)
+
+
+def _assert_dynamics_equal(a: hg.CycleDynamics, b: hg.CycleDynamics) -> None:
+    np.testing.assert_array_equal(a.valid, b.valid)
+    np.testing.assert_array_equal(a.contacts, b.contacts)
+    unique = a.valid  # the split is unique (strictly convex QP) wherever it is valid
+    np.testing.assert_allclose(a.tau[unique], b.tau[unique], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(a.zmp_x, b.zmp_x, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.margin_m, b.margin_m, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(a.com, b.com, rtol=0, atol=1e-12)
+    assert a.force_distribution == b.force_distribution and a.method == b.method
+    assert a.friction == b.friction and a.locked_joints == b.locked_joints
+    assert a.stable == b.stable
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_plan_cycles_equals_plan_cycle_one_at_a_time(name):
+    gait, candidates = _candidates(name, 5)
+    batch = hg.plan_cycles(gait, candidates, dt=SEARCH_DT)
+    assert len(batch) == len(candidates)
+    for cycle, params in zip(batch, candidates, strict=True):
+        _assert_cycles_equal(cycle, hg.plan_cycle(gait, params, dt=SEARCH_DT))
+
+
+def test_plan_cycles_takes_each_candidates_own_dt_by_default():
+    gait, candidates = _candidates("B_D0.5", 2)
+    candidates[1] = dataclasses.replace(candidates[1], dt=0.004)
+    batch = hg.plan_cycles(gait, candidates)
+    for cycle, params in zip(batch, candidates, strict=True):
+        _assert_cycles_equal(cycle, hg.plan_cycle(gait, params))
+
+
+@pytest.mark.parametrize("force_split", ["smooth", "min-torque"])
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_cycle_dynamics_batch_equals_cycle_dynamics_one_at_a_time(name, force_split):
+    gait, candidates = _candidates(name, 4)
+    cycles = hg.plan_cycles(gait, candidates, dt=SEARCH_DT)
+    robot = hg.load()
+    batch = hg.cycle_dynamics_batch(cycles, friction=0.7, robot=robot, force_split=force_split)
+    assert len(batch) == len(cycles)
+    for dyn, cycle in zip(batch, cycles, strict=True):
+        _assert_dynamics_equal(dyn, hg.cycle_dynamics(cycle, friction=0.7, robot=robot, force_split=force_split))
+
+
+def test_cycle_dynamics_batch_at_1khz_equals_cycle_dynamics():
+    gait, params = PRESETS["C_D0.5"]
+    cycles = hg.plan_cycles(gait, [params, dataclasses.replace(params, x_h1=params.x_h1 + 0.005)])
+    for dyn, cycle in zip(hg.cycle_dynamics_batch(cycles), cycles, strict=True):
+        _assert_dynamics_equal(dyn, hg.cycle_dynamics(cycle))
+
+
+def test_a_batch_with_an_unstable_candidate_flags_it_as_one_at_a_time_does():
+    gait, params = PRESETS["A_D0.5"]
+    candidates = [params, dataclasses.replace(params, Tc=0.6)]  # the fast cycle is unstable (test_dynamics_cycles)
+    cycles = hg.plan_cycles(gait, candidates, dt=SEARCH_DT)
+    batch = hg.cycle_dynamics_batch(cycles)
+    assert batch[0].stable and not batch[1].stable
+    for dyn, cycle in zip(batch, cycles, strict=True):
+        _assert_dynamics_equal(dyn, hg.cycle_dynamics(cycle))
+
+
+def test_an_empty_batch_gives_empty_lists():
+    assert hg.plan_cycles("C", []) == []
+    assert hg.cycle_dynamics_batch([]) == []
+
+
+def test_the_batch_api_refuses_what_the_single_calls_refuse():
+    gait, params = PRESETS["C_D0.5"]
+    with pytest.raises(hg.InvalidParameter):
+        hg.plan_cycles("Z", [params])
+    with pytest.raises(hg.InvalidParameter):
+        hg.plan_cycles(gait, [params], dt=-1.0)
+    cycle = hg.plan_cycle(gait, params, dt=SEARCH_DT)
+    with pytest.raises(hg.InvalidParameter):
+        hg.cycle_dynamics_batch([cycle], friction=0.0)
+    with pytest.raises(hg.InvalidParameter):
+        hg.cycle_dynamics_batch([cycle], force_split="nope")
