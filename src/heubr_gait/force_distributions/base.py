@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heubr_gait.force_split import QPSolver, batched_kkt, batched_qp, split_forces
+from heubr_gait.force_split import QPSolver, batched_kkt, batched_qp, range_space_qp, split_forces
 
 
 @dataclass(frozen=True)
@@ -80,19 +80,26 @@ class ForceDistribution(ABC):
         A, b, Jd, bd, mu = s.base_jacobian_t, s.base_rhs, s.joint_jacobian_t, s.joint_rhs, s.friction
         bounds = self.normal_force_bounds(s)
         weights = self.normal_force_weights(s)
-        f, ok = batched_kkt(A, b, Jd, bd, mu, bounds, weights)
+        f, ok = range_space_qp(A, b, Jd, bd, mu, bounds, weights)
         redo = np.flatnonzero(~ok)
-        if redo.size:
-            f[redo], ok[redo] = batched_qp(
-                A[redo],
-                b[redo],
-                Jd[redo],
-                bd[redo],
-                mu,
-                initial_forces=f[redo],
-                fz_max=None if bounds is None else bounds[redo],
-                fz_weight=None if weights is None else weights[redo],
+        if redo.size:  # rare: the full KKT systems (LU), then proxsuite
+            f[redo], ok[redo] = batched_kkt(
+                A[redo], b[redo], Jd[redo], bd[redo], mu,
+                None if bounds is None else bounds[redo],
+                None if weights is None else weights[redo],
             )
+            again = redo[~ok[redo]]
+            if again.size:
+                f[again], ok[again] = batched_qp(
+                    A[again],
+                    b[again],
+                    Jd[again],
+                    bd[again],
+                    mu,
+                    initial_forces=f[again],
+                    fz_max=None if bounds is None else bounds[again],
+                    fz_weight=None if weights is None else weights[again],
+                )
         solver = QPSolver()
         for i in np.flatnonzero(~ok):
             one = split_forces(
