@@ -29,9 +29,9 @@ from heubr_gait.contacts import contact_timing
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
 from heubr_gait.force_split import METHOD_NAME
-from heubr_gait.model import load
+from heubr_gait.model import shared
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
-from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
+from heubr_gait.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
 from heubr_gait.planning import PlannedCycle
 
 DEFAULT_FRICTION = 0.8
@@ -110,7 +110,7 @@ class CycleDynamics:
 
     def eom_residual(self, robot: pin.RobotWrapper | None = None) -> np.ndarray:
         """(N, 11) residual ``M a + h - S^T tau - sum J^T f`` recomputed from scratch [N, N m]."""
-        robot = robot or load()
+        robot = robot or shared()
         model, data = robot.model, robot.data
         fids = [model.getFrameId(n) for n in CONTACT_NAMES]
         out = np.zeros((len(self.t), model.nv))
@@ -166,6 +166,39 @@ def contact_patterns(contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return contacts[first], np.asarray(group).reshape(-1)
 
 
+@dataclass(frozen=True)
+class _ModelConstants:
+    """What the per-sample terms need of a model besides the samples, read once per model."""
+
+    model: pin.Model  # held so that its id is not reused while the entry lives
+    fingerprint: tuple[int, int, float]
+    tree: PlanarTree
+    pool: pin.ModelPool
+    weight_n: float
+
+
+_MODEL_CONSTANTS: dict[int, _ModelConstants] = {}
+_MAX_CACHED_MODELS = 16
+
+
+def _model_constants(model: pin.Model) -> _ModelConstants:
+    """The model's planar tree, a one-thread model pool and its weight, cached per model object.
+
+    The entry is re-read when the model's joint or frame count or its total mass changed since.
+    """
+    mass = float(pin.computeTotalMass(model))
+    fingerprint = (int(model.njoints), int(model.nframes), mass)
+    hit = _MODEL_CONSTANTS.get(id(model))
+    if hit is not None and hit.model is model and hit.fingerprint == fingerprint:
+        return hit
+    if len(_MODEL_CONSTANTS) >= _MAX_CACHED_MODELS:
+        _MODEL_CONSTANTS.pop(next(iter(_MODEL_CONSTANTS)))
+    tree = planar_tree(model, CONTACT_NAMES)
+    entry = _ModelConstants(model, fingerprint, tree, pin.ModelPool(model, 1), mass * GRAVITY_MPS2)
+    _MODEL_CONSTANTS[id(model)] = entry
+    return entry
+
+
 def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> SampleTerms:
     """RNEA, contact Jacobians, contact points and COM at every sample.
 
@@ -177,13 +210,13 @@ def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.nd
     those on the ground.
     """
     model = robot.model
+    constants = _model_constants(model)
     q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     n = len(q)
     tau = np.zeros((model.nv, n), order="F")
     if n:
-        pool = pin.ModelPool(model, 1)
-        pin.rneaInParallel(1, pool, np.asfortranarray(q.T), np.asfortranarray(v.T), np.asfortranarray(a.T), tau)
-    kin = planar_kinematics(planar_tree(model, CONTACT_NAMES), q)
+        pin.rneaInParallel(1, constants.pool, q.T, v.T, a.T, tau)
+    kin = planar_kinematics(constants.tree, q)
     return SampleTerms(tau_full=tau.T.copy(), jacobians=kin.jacobians, points=kin.points, com=kin.com)
 
 
@@ -296,10 +329,10 @@ def inverse_dynamics(
             "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
         )
     method = force_distribution(force_split)
-    robot = robot or load()
+    robot = robot or shared()
     terms = sample_terms(robot, q, v, a)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
-    weight = float(pin.computeTotalMass(robot.model)) * GRAVITY_MPS2
+    weight = _model_constants(robot.model).weight_n
     forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
     tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
     zmp = zmp_from_base_wrench(q, terms.tau_full)

@@ -20,6 +20,7 @@ from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 
 BASE_NAMES: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
 NQ = 11
+_SHARED: dict[tuple[str, bool], tuple[tuple[int, int], RobotWrapper]] = {}
 
 
 def default_urdf_path() -> Path:
@@ -89,6 +90,32 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
     expected = list(JOINT_NAMES) if fixed_base else ["root_joint", *JOINT_NAMES]
     if names != expected:
         raise ModelLoadError(str(path), f"joint order {names} differs from the expected {expected}")
+    return robot
+
+
+def shared(urdf_path: str | Path | None = None, fixed_base: bool = False) -> RobotWrapper:
+    """:func:`load`'s wrapper of ``urdf_path``, loaded once per process and shared by every later call.
+
+    The cache is keyed on the file's resolved path (and ``fixed_base``): another path gives another model,
+    and a file rewritten since (new modification time or size) is loaded again. This is what the analysis
+    functions use when no robot is passed (``heubr_gait.cycle_dynamics(cycle)``), so a process loads
+    HEUBR_1 once; treat the shared wrapper as read-only (``load`` gives a private one to modify).
+
+    Raises:
+        ModelLoadError: as :func:`load`.
+    """
+    path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
+    try:
+        resolved = path.resolve()
+        stat = resolved.stat()
+    except OSError:
+        return load(path, fixed_base)  # raises ModelLoadError with the reason
+    key, stamp = (str(resolved), bool(fixed_base)), (stat.st_mtime_ns, stat.st_size)
+    hit = _SHARED.get(key)
+    if hit is not None and hit[0] == stamp:
+        return hit[1]
+    robot = load(resolved, fixed_base)
+    _SHARED[key] = (stamp, robot)
     return robot
 
 
