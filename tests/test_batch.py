@@ -107,3 +107,16 @@ def test_the_batch_api_refuses_what_the_single_calls_refuse():
         hg.cycle_dynamics_batch([cycle], friction=0.0)
     with pytest.raises(hg.InvalidParameter):
         hg.cycle_dynamics_batch([cycle], force_split="nope")
+
+
+def test_plan_cycles_raises_the_error_of_the_first_candidate_that_plan_cycle_refuses():
+    gait, params = PRESETS["C_D0.5"]
+    unreachable = dataclasses.replace(params, H=1.2)  # a leg too short for this hip height
+    with pytest.raises(hg.UnreachableStance) as single:
+        hg.plan_cycle(gait, unreachable, dt=SEARCH_DT)
+    other_alpha = dataclasses.replace(params, alpha=0.5)  # not the robot's: refused before planning
+    with pytest.raises(hg.UnreachableStance) as batch:
+        hg.plan_cycles(gait, [params, unreachable, other_alpha], dt=SEARCH_DT)
+    assert str(batch.value) == str(single.value)
+    with pytest.raises(hg.InvalidParameter, match="alpha"):
+        hg.plan_cycles(gait, [params, other_alpha, unreachable], dt=SEARCH_DT)

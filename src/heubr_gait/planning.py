@@ -24,9 +24,11 @@ the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
   accelerations from the derivatives of the constraint ``hip + thigh + shank =
   ankle`` (no finite differences).
 
-Every piece is a cubic spline (scipy); a piece that must start and end with a
+Every piece is a cubic spline; a piece that must start and end with a
 given velocity *and* acceleration gets one extra knot near each end, whose
-value is solved for (:meth:`Pieces.c2`). So position, velocity and
+value is solved for (:meth:`~heubr_gait.splines.Pieces.c2`; the planner builds
+the same splines with :class:`~heubr_gait.splines.BatchPieces`, for many
+candidate cycles at once: :func:`plan_cycles`). So position, velocity and
 acceleration are continuous everywhere, at every contact event and across the
 seam between cycles (C2, as the paper asks); only the jerk jumps.
 :attr:`PlannedCycle.discontinuities` is empty.
@@ -42,15 +44,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contacts_at, phase_at, support_interval
-from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
+from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.inputs import check_samples_per_cycle
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
-from heubr_gait.splines import Pieces, Traj, const_traj
+from heubr_gait.splines import BatchPieces, batch_const, batch_periodic
 
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
@@ -140,7 +141,7 @@ def _select(mask: np.ndarray, x: _FootState, y: _FootState) -> _FootState:
     def sel(u: tuple[np.ndarray, ...], w: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         out = []
         for ui, wi in zip(u, w, strict=True):
-            m = mask if ui.ndim == 1 else mask[:, None]
+            m = mask if ui.ndim == mask.ndim else mask[..., None]
             out.append(np.where(m, ui, wi))
         return out[0], out[1], out[2]
 
@@ -155,102 +156,125 @@ def _leg_ik(
     The thigh points from the hip along ``w(th_t) = (-sin th_t, -cos th_t)``, the
     shank from the knee along ``w(th_s)``; ``l_thigh w(th_t) + l_shank w(th_s) =
     ankle - hip`` is differentiated once and twice and solved for the rates.
+    Arrays ``(..., 2)`` in, ``(...)`` out.
     """
     d, dv, da = (ankle[i] - hip[i] for i in range(3))
-    L = np.hypot(d[:, 0], d[:, 1])
-    phi = np.arctan2(-d[:, 0], -d[:, 1])
+    L = np.hypot(d[..., 0], d[..., 1])
+    phi = np.arctan2(-d[..., 0], -d[..., 1])
     a3 = np.arccos(np.clip((l_thigh**2 + L**2 - l_shank**2) / (2 * l_thigh * L), -1.0, 1.0))
     a2 = np.arccos(np.clip((l_shank**2 + L**2 - l_thigh**2) / (2 * l_shank * L), -1.0, 1.0))
     tt, ts = phi - a3, phi + a2
     # J = [l_thigh w'(tt), l_shank w'(ts)], w'(th) = (-cos th, sin th)
-    j00, j10 = -l_thigh * np.cos(tt), l_thigh * np.sin(tt)
-    j01, j11 = -l_shank * np.cos(ts), l_shank * np.sin(ts)
+    ct, st, cs, ss = np.cos(tt), np.sin(tt), np.cos(ts), np.sin(ts)
+    j00, j10 = -l_thigh * ct, l_thigh * st
+    j01, j11 = -l_shank * cs, l_shank * ss
     det = j00 * j11 - j01 * j10
 
     def solve(rx: np.ndarray, rz: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return (j11 * rx - j01 * rz) / det, (-j10 * rx + j00 * rz) / det
 
-    tt_v, ts_v = solve(dv[:, 0], dv[:, 1])
+    tt_v, ts_v = solve(dv[..., 0], dv[..., 1])
     # J qdd = d'' + l_thigh w(tt) tt'^2 + l_shank w(ts) ts'^2, w(th) = (-sin th, -cos th)
-    rx = da[:, 0] - l_thigh * np.sin(tt) * tt_v**2 - l_shank * np.sin(ts) * ts_v**2
-    rz = da[:, 1] - l_thigh * np.cos(tt) * tt_v**2 - l_shank * np.cos(ts) * ts_v**2
+    rx = da[..., 0] - l_thigh * st * tt_v**2 - l_shank * ss * ts_v**2
+    rz = da[..., 1] - l_thigh * ct * tt_v**2 - l_shank * cs * ts_v**2
     tt_a, ts_a = solve(rx, rz)
     return (tt, tt_v, tt_a), (ts, ts_v, ts_a)
 
 
-# ---------------------------------------------------------------- the plan
-class _CyclePlan:
-    """All trajectories of one cycle ``[0, Tc]`` (left leads), built once."""
+def _check_parameters(gait: str, params: GaitParameters, robot: RobotParameters) -> None:
+    """The planner's own checks of one candidate's parameters against the robot and the gait."""
+    if abs(params.alpha - robot.alpha) > 1e-12:
+        raise InvalidParameter("alpha", params.alpha, f"must equal the robot's alpha = {robot.alpha} rad")
+    if abs(params.ball_alpha - robot.alpha_ball) > 1e-12:
+        raise InvalidParameter(
+            "alpha_ball", params.ball_alpha, f"must equal the robot's ankle-ball angle = {robot.alpha_ball} rad"
+        )
+    if gait == "C" and params.is_paper_order and params.foot_flat_fraction != 1.0:
+        raise InvalidParameter(
+            "foot_flat_fraction",
+            params.foot_flat_fraction,
+            "gait C in the paper's event order needs 1: Table I has C's toe still flat at Th and the text "
+            "moves the rear pivot to the tip when the front foot is flat, so the front foot is flat at Th; "
+            "set event_order = 'legacy' for another value",
+        )
 
-    def __init__(self, gait: str, params: GaitParameters, robot: RobotParameters) -> None:
+
+# ---------------------------------------------------------------- the plan
+class _BatchPlan:
+    """All trajectories of ``P`` candidate cycles ``[0, Tc]`` of one gait (left leads), built together.
+
+    Every trajectory is a :class:`~heubr_gait.splines.BatchTraj` (one row per candidate) and every method
+    takes cycle times ``s`` of shape (P, N), one row per candidate, and returns arrays with that leading
+    shape. One candidate is a batch of one (:class:`_CyclePlan`).
+    """
+
+    def __init__(self, gait: str, params: Sequence[GaitParameters], robot: RobotParameters) -> None:
         self.gait = check_gait(gait)
-        if abs(params.alpha - robot.alpha) > 1e-12:
-            raise InvalidParameter("alpha", params.alpha, f"must equal the robot's alpha = {robot.alpha} rad")
-        if abs(params.ball_alpha - robot.alpha_ball) > 1e-12:
-            raise InvalidParameter(
-                "alpha_ball", params.ball_alpha, f"must equal the robot's ankle-ball angle = {robot.alpha_ball} rad"
-            )
-        if gait == "C" and params.is_paper_order and params.foot_flat_fraction != 1.0:
-            raise InvalidParameter(
-                "foot_flat_fraction",
-                params.foot_flat_fraction,
-                "gait C in the paper's event order needs 1: Table I has C's toe still flat at Th and the text "
-                "moves the rear pivot to the tip when the front foot is flat, so the front foot is flat at Th; "
-                "set event_order = 'legacy' for another value",
-            )
-        self.p, self.robot = params, robot
-        p, r = params, robot
+        for p in params:
+            _check_parameters(gait, p, robot)
+        self.params, self.robot = tuple(params), robot
+        P = self.size = len(params)
+
+        def arr(name: str) -> np.ndarray:
+            return np.array([float(getattr(p, name)) for p in params])
+
+        r = robot
         c, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe  # c: heel -> ankle, cf: ankle -> ball
-        D, Tc, Td, Th = p.D, p.Tc, p.Td, p.th
+        D, Tc, Td, Th = arr("D"), arr("Tc"), arr("Td"), arr("th")
+        self.D, self.Tc, self.Td = D, Tc, Td
         a, a_ball = r.alpha_heel, r.alpha_ball  # bars ankle-heel (front foot) and ankle-ball (rear foot)
         toe_up = gait in ("B", "C")
-        self.rho_strike = (a - math.pi / 2 - p.varphi1) if toe_up else 0.0  # front foot pitch at heel strike
-        t_ff = p.t_foot_flat if toe_up else 0.0
-        t_ho = p.t_heel_off if toe_up else Td
+        zero = np.zeros(P)
+        self.rho_strike = (a - math.pi / 2 - arr("varphi1")) if toe_up else zero  # front foot pitch at strike
+        t_ff = arr("t_foot_flat") if toe_up else zero
+        t_ho = arr("t_heel_off") if toe_up else Td
         self.t_ff, self.t_ho = t_ff, t_ho
 
         # hip: periodic cubic splines through eqs. (3)-(4)
-        knots = [0.0, Th, Td, Tc]
-        xh = [-D + c + p.x_h1, -D + c + D / 2, c - p.x_h3, c + p.x_h1]
+        x_h1, x_h3, H = arr("x_h1"), arr("x_h3"), arr("H")
+        knots = [zero, Th, Td, Tc]
+        xh = [-D + c + x_h1, -D + c + D / 2, c - x_h3, c + x_h1]
         resid = [xh[i] - D * knots[i] / Tc for i in range(4)]
         resid[3] = resid[0]
-        self.hip_x_resid = CubicSpline(knots, resid, bc_type="periodic")
-        zh = [p.H, p.mu * p.H, p.H, p.H]
-        self.hip_z = CubicSpline(knots, zh, bc_type="periodic")
+        self.hip_x_resid = batch_periodic(knots, resid, P)
+        self.hip_z = batch_periodic(knots, [H, arr("mu") * H, H, H], P)
 
+        rest = (0.0, 0.0)
         # front (left) foot: rotates about the heel at the origin until flat, then flat
-        self.rho_left = (
-            Pieces(0.0).c2([0.0, t_ff], [self.rho_strike, 0.0], (0.0, 0.0), (0.0, 0.0)).const(Tc + 1.0, 0.0).build()
-            if toe_up
-            else const_traj(0.0)
-        )
+        if toe_up:
+            self.rho_left = (
+                BatchPieces(0.0, P).c2([0.0, t_ff], [self.rho_strike, 0.0], rest, rest).const(Tc + 1.0, 0.0).build()
+            )
+        else:
+            self.rho_left = batch_const(0.0, P)
         # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-cf, h)
-        self.rear_tip = np.array([-D + c + cf + l8, 0.0])
-        rho_psi = math.pi / 2 - a_ball - p.psi1
-        rho_phi = math.pi / 2 - a_ball - p.phi1
+        self.rear_tip = np.stack([-D + c + cf + l8, zero], axis=-1)[:, None, :]
+        rho_psi = math.pi / 2 - a_ball - arr("psi1")
+        rho_phi = math.pi / 2 - a_ball - arr("phi1")
         if toe_up:
             self.rho_rear = (
-                Pieces(0.0).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], (0.0, 0.0), (0.0, 0.0))
-            ).build()
+                BatchPieces(0.0, P).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], rest, rest).build()
+            )
         else:
-            self.rho_rear = const_traj(0.0)
+            self.rho_rear = batch_const(0.0, P)
         if gait == "C":
-            sigma_gamma = -math.pi / 2 - p.gamma
-            t_bt = p.t_ball_to_tip  # the toe leaves the ground here: foot and toe then turn about the tip
-            rest = (0.0, 0.0)
-            self.sigma_rear = Pieces(0.0).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
+            sigma_gamma = -math.pi / 2 - arr("gamma")
+            t_bt = arr("t_ball_to_tip")  # the toe leaves the ground here: foot and toe then turn about the tip
+            self.sigma_rear = (
+                BatchPieces(0.0, P).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
+            )
         elif gait == "B":
             self.sigma_rear = self.rho_rear  # toe locked to the foot
         else:
-            self.sigma_rear = const_traj(0.0)
+            self.sigma_rear = batch_const(0.0, P)
 
         # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
         # The swing splines move the heel (the point that lands first), not the ankle.
-        lo = self._rear_stance(np.array([Td]))
-        rho0, rhov0, rhoa0 = (float(x[0]) for x in lo.rho)
-        tau0, tauv0, taua0 = (float(lo.sigma[i][0] - lo.rho[i][0]) for i in range(3))
+        lo = self._rear_stance(Td[:, None])
+        rho0, rhov0, rhoa0 = (x[:, 0] for x in lo.rho)
+        tau0, tauv0, taua0 = (lo.sigma[i][:, 0] - lo.rho[i][:, 0] for i in range(3))
         heel_off = _rotating(lo.rho, -c, -h)
-        (hx0, hz0), (hvx0, hvz0), (hax0, haz0) = (lo.ankle[i][0] + heel_off[i][0] for i in range(3))
+        (hx0, hz0), (hvx0, hvz0), (hax0, haz0) = ((lo.ankle[i][:, 0] + heel_off[i][:, 0]).T for i in range(3))
         tm = 0.5 * (Td + Tc)
         self.t_mid = tm
         # Every swing spline starts with the lift-off state (position, velocity, acceleration: C2) and ends at
@@ -258,16 +282,25 @@ class _CyclePlan:
         # rises rest to rest to the mid-swing height, where the foot is flat; from there the heel (the point
         # that lands first) descends to the ground, so neither the lowest point of the first half nor that of
         # the second is left to chance.
-        self.swing_x = Pieces(Td).c2([Td, Tc], [hx0, D], (hvx0, hax0), (0.0, 0.0)).build()
-        sw = [Td, tm, Tc]
+        self.swing_x = BatchPieces(Td, P).c2([Td, Tc], [hx0, D], (hvx0, hax0), rest).build()
         # foot and toe pitch: to flat at mid-swing (at rest there), then to the heel-strike pitch
-        rest = (0.0, 0.0)
         self.swing_rho = (
-            Pieces(Td).c2([Td, tm], [rho0, 0.0], (rhov0, rhoa0), rest).c2([tm, Tc], [0.0, self.rho_strike], rest, rest)
-        ).build()
-        self.swing_tau = Pieces(Td).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
-        tip_z0 = float(hz0 + self._heel_to_tip_z(np.array([Td]))[0][0])  # the tip is the last point on the ground
-        self.sole_mid, self.swing_tip_z, self.swing_heel_z = self._swing_height(sw, tip_z0)
+            BatchPieces(Td, P)
+            .c2([Td, tm], [rho0, 0.0], (rhov0, rhoa0), rest)
+            .c2([tm, Tc], [0.0, self.rho_strike], rest, rest)
+            .build()
+        )
+        self.swing_tau = BatchPieces(Td, P).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
+        tip_z0 = hz0 + self._heel_to_tip_z(Td[:, None])[0][:, 0]  # the tip is the last point on the ground
+        # The mid-swing sole height (clearance) and the tip's (first half) and heel's (second half) z: both
+        # halves rest to rest, and at mid-swing the foot is flat with its pitch at rest, so heel and tip hand
+        # over at equal height, velocity and acceleration.
+        mid = arr("clearance")
+        off = self._heel_to_tip_z(tm[:, None])
+        self.sole_mid = mid
+        self.swing_tip_z = BatchPieces(Td, P).c2([Td, tm], [tip_z0, mid], rest, rest).build()
+        heel_start = (-off[1][:, 0], -off[2][:, 0])
+        self.swing_heel_z = BatchPieces(tm, P).c2([tm, Tc], [mid - off[0][:, 0], 0.0], heel_start, rest).build()
 
     def _heel_to_tip_z(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """z of tip minus heel of the swing foot [m], with its derivatives: ``R(rho)(2c, 0) + R(sigma)(l8, 0)``."""
@@ -277,21 +310,6 @@ class _CyclePlan:
         sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
         foot, toe = _rotating(rho, r.heel_back + r.ball_front, 0.0), _rotating(sigma, r.l_toe, 0.0)
         return foot[0][..., 1] + toe[0][..., 1], foot[1][..., 1] + toe[1][..., 1], foot[2][..., 1] + toe[2][..., 1]
-
-    def _swing_height(self, sw: list[float], tip_z0: float) -> tuple[float, Traj, Traj]:
-        """The mid-swing sole height (``clearance``) [m] and the tip's (first half) and heel's (second half) z.
-
-        Both halves are rest-to-rest pieces (the tip rises from the ground, the heel descends to it), and
-        at mid-swing the foot is flat with its pitch at rest, so heel and tip hand over at equal height,
-        velocity and acceleration.
-        """
-        Td, tm, Tc = sw
-        mid = self.p.clearance
-        off = self._heel_to_tip_z(np.array([tm]))
-        tip = Pieces(Td).c2([Td, tm], [tip_z0, mid], (0.0, 0.0), (0.0, 0.0)).build()
-        heel_start = (-float(off[1][0]), -float(off[2][0]))
-        heel = Pieces(tm).c2([tm, Tc], [mid - float(off[0][0]), 0.0], heel_start, (0.0, 0.0)).build()
-        return mid, tip, heel
 
     # --- feet over [0, Tc] with the left leading
     def _rear_stance(self, s: np.ndarray) -> _FootState:
@@ -307,7 +325,7 @@ class _CyclePlan:
         x, rho, tau = self.swing_x(s), self.swing_rho(s), self.swing_tau(s)
         off = self._heel_to_tip_z(s)
         tip_z, heel_z = self.swing_tip_z(s), self.swing_heel_z(s)
-        first = s < self.t_mid
+        first = s < self.t_mid[:, None]
         z = tuple(np.where(first, tip_z[i] - off[i], heel_z[i]) for i in range(3))
         heel_to_ankle = _rotating(rho, r.heel_back, r.ankle_height)
         ankle = tuple(np.stack([x[i], z[i]], axis=-1) + heel_to_ankle[i] for i in range(3))
@@ -321,60 +339,144 @@ class _CyclePlan:
         return _FootState((ankle[0], ankle[1], ankle[2]), rho, rho)
 
     def right_foot(self, s: np.ndarray) -> _FootState:
-        return _select(s < self.p.Td, self._rear_stance(s), self._swing(s))
+        return _select(s < self.Td[:, None], self._rear_stance(s), self._swing(s))
 
     def hip(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D, Tc = self.p.D, self.p.Tc
-        x = (self.hip_x_resid(s) + D * s / Tc, self.hip_x_resid(s, 1) + D / Tc, self.hip_x_resid(s, 2))
-        z = (self.hip_z(s), self.hip_z(s, 1), self.hip_z(s, 2))
+        D, Tc = self.D[:, None], self.Tc[:, None]
+        xr = self.hip_x_resid(s)
+        x = (xr[0] + D * s / Tc, xr[1] + D / Tc, xr[2])
+        z = self.hip_z(s)
         return (
             np.stack([x[0], z[0]], axis=-1),
             np.stack([x[1], z[1]], axis=-1),
             np.stack([x[2], z[2]], axis=-1),
         )
 
-    def state(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q, v, a ``(N, 11)`` at cycle times ``s`` in ``[0, Tc]`` (left leads)."""
+    def evaluate(self, s: np.ndarray) -> _Evaluation:
+        """Hip and both feet at ``s`` (P, N), each trajectory evaluated once."""
+        return _Evaluation(self.hip(s), self.left_foot(s), self.right_foot(s))
+
+    def state(self, s: np.ndarray, ev: _Evaluation | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, v, a (P, N, 11) at cycle times ``s`` (P, N) in ``[0, Tc]`` (left leads)."""
         r = self.robot
-        hip = self.hip(s)
-        n = s.shape[0]
-        q, v, a = np.zeros((n, 11)), np.zeros((n, 11)), np.zeros((n, 11))
+        ev = ev or self.evaluate(s)
+        hip = ev.hip
+        q, v, a = (np.zeros(s.shape + (11,)) for _ in range(3))
         for out, i in ((q, 0), (v, 1), (a, 2)):
-            out[:, 0:2] = hip[i]
-        for col, foot in ((3, self.left_foot(s)), (7, self.right_foot(s))):
+            out[..., 0:2] = hip[i]
+        for col, foot in ((3, ev.left), (7, ev.right)):
             thigh, shank = _leg_ik(hip, foot.ankle, r.l_thigh, r.l_shank)
             for out, i in ((q, 0), (v, 1), (a, 2)):
-                out[:, col] = thigh[i]  # hip joint (trunk upright)
-                out[:, col + 1] = shank[i] - thigh[i]  # knee
-                out[:, col + 2] = foot.rho[i] - shank[i]  # ankle
-                out[:, col + 3] = foot.sigma[i] - foot.rho[i]  # toe
+                out[..., col] = thigh[i]  # hip joint (trunk upright)
+                out[..., col + 1] = shank[i] - thigh[i]  # knee
+                out[..., col + 2] = foot.rho[i] - shank[i]  # ankle
+                out[..., col + 3] = foot.sigma[i] - foot.rho[i]  # toe
         return q, v, a
 
-    def points(self, s: np.ndarray) -> np.ndarray:
-        """Contact points (x, z) ``(N, 6, 2)`` at cycle times ``s``."""
-        return np.concatenate([self.left_foot(s).points(self.robot), self.right_foot(s).points(self.robot)], axis=1)
+    def points(self, s: np.ndarray, ev: _Evaluation | None = None) -> np.ndarray:
+        """Contact points (x, z) (P, N, 6, 2) at cycle times ``s`` (P, N)."""
+        ev = ev or self.evaluate(s)
+        return np.concatenate([ev.left.points(self.robot), ev.right.points(self.robot)], axis=-2)
 
-    def check(self, s: np.ndarray) -> None:
-        """Raise if a leg cannot reach or a foot point is below the ground at some ``s``."""
-        r, p = self.robot, self.p
-        available = p.max_leg_extension * r.leg_length
+    def failures(self, s: np.ndarray, ev: _Evaluation | None = None) -> list[HeubrGaitError | None]:
+        """Per candidate, the error :meth:`check` raises for it at ``s`` (P, N), or None."""
+        r = self.robot
+        ev = ev or self.evaluate(s)
+        available = np.array([p.max_leg_extension for p in self.params]) * r.leg_length
         shortest = abs(r.l_thigh - r.l_shank) + 1e-6
-        hip = self.hip(s)[0]
-        for leg, foot in (("left", self.left_foot(s)), ("right", self.right_foot(s))):
-            L = np.hypot(*(foot.ankle[0] - hip).T)
-            bad = np.flatnonzero((L > available) | (L < shortest) | ~np.isfinite(L))
-            if bad.size:
-                i = int(bad[np.argmax(L[bad])])
-                raise UnreachableStance(self.gait, float(s[i]), leg, float(L[i]), available)
-        z = self.points(s)[..., 1]
-        bad_i, bad_k = np.nonzero(~(z >= -GROUND_TOLERANCE_M))
-        if bad_i.size:
-            i, k = int(bad_i[0]), int(bad_k[0])
-            raise GroundPenetration(self.gait, float(s[i]), CONTACT_NAMES[k], float(z[i, k]))
+        hip = ev.hip[0]
+        out: list[HeubrGaitError | None] = [None] * self.size
+        reach = []
+        for foot in (ev.left, ev.right):
+            d = foot.ankle[0] - hip
+            L = np.hypot(d[..., 0], d[..., 1])
+            reach.append((L, (L > available[:, None]) | (L < shortest) | ~np.isfinite(L)))
+        z = self.points(s, ev)[..., 1]
+        below = ~(z >= -GROUND_TOLERANCE_M)
+        for k in np.flatnonzero(reach[0][1].any(axis=1) | reach[1][1].any(axis=1) | below.any(axis=(1, 2))):
+            for leg, (L, bad_mask) in zip(("left", "right"), reach, strict=True):
+                bad = np.flatnonzero(bad_mask[k])
+                if bad.size:
+                    i = int(bad[np.argmax(L[k, bad])])
+                    out[k] = UnreachableStance(self.gait, float(s[k, i]), leg, float(L[k, i]), float(available[k]))
+                    break
+            if out[k] is None:
+                bad_i, bad_c = np.nonzero(below[k])
+                i, c = int(bad_i[0]), int(bad_c[0])
+                out[k] = GroundPenetration(self.gait, float(s[k, i]), CONTACT_NAMES[c], float(z[k, i, c]))
+        return out
+
+    def check(self, s: np.ndarray, ev: _Evaluation | None = None) -> None:
+        """Raise (for the first failing candidate) if a leg cannot reach or a foot point is below the ground."""
+        for error in self.failures(s, ev):
+            if error is not None:
+                raise error
 
     def discontinuities(self) -> tuple[float, ...]:
         """None: every piece is C2 and hands over with equal velocity and acceleration (jerks jump)."""
         return ()
+
+
+@dataclass(frozen=True)
+class _Evaluation:
+    """Hip (p, v, a) and both feet of a batch at some cycle times."""
+
+    hip: tuple[np.ndarray, np.ndarray, np.ndarray]
+    left: _FootState
+    right: _FootState
+
+
+def _head(x: tuple[np.ndarray, ...], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The first ``n`` samples of each candidate of a (p, v, a) triple."""
+    return x[0][:, :n], x[1][:, :n], x[2][:, :n]
+
+
+def _head_foot(foot: _FootState, n: int) -> _FootState:
+    return _FootState(_head(foot.ankle, n), _head(foot.rho, n), _head(foot.sigma, n))
+
+
+def _squeeze(foot: _FootState) -> _FootState:
+    def one(x: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        return x[0][0], x[1][0], x[2][0]
+
+    return _FootState(one(foot.ankle), one(foot.rho), one(foot.sigma))
+
+
+class _CyclePlan:
+    """All trajectories of one cycle ``[0, Tc]`` (left leads): a :class:`_BatchPlan` of one candidate.
+
+    Its methods take cycle times ``s`` of shape (N,) and return arrays without the candidate axis.
+    """
+
+    def __init__(self, gait: str, params: GaitParameters, robot: RobotParameters) -> None:
+        self.batch = _BatchPlan(gait, [params], robot)
+        self.gait, self.p, self.robot = self.batch.gait, params, robot
+
+    def left_foot(self, s: np.ndarray) -> _FootState:
+        return _squeeze(self.batch.left_foot(np.asarray(s, dtype=float)[None]))
+
+    def right_foot(self, s: np.ndarray) -> _FootState:
+        return _squeeze(self.batch.right_foot(np.asarray(s, dtype=float)[None]))
+
+    def hip(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        hip = self.batch.hip(np.asarray(s, dtype=float)[None])
+        return hip[0][0], hip[1][0], hip[2][0]
+
+    def state(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """q, v, a ``(N, 11)`` at cycle times ``s`` in ``[0, Tc]`` (left leads)."""
+        q, v, a = self.batch.state(np.asarray(s, dtype=float)[None])
+        return q[0], v[0], a[0]
+
+    def points(self, s: np.ndarray) -> np.ndarray:
+        """Contact points (x, z) ``(N, 6, 2)`` at cycle times ``s``."""
+        return self.batch.points(np.asarray(s, dtype=float)[None])[0]
+
+    def check(self, s: np.ndarray) -> None:
+        """Raise if a leg cannot reach or a foot point is below the ground at some ``s``."""
+        self.batch.check(np.asarray(s, dtype=float)[None])
+
+    def discontinuities(self) -> tuple[float, ...]:
+        return self.batch.discontinuities()
 
 
 # ---------------------------------------------------------------- public functions
@@ -382,6 +484,62 @@ def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
     n_float = params.Tc / dt
     n = round(n_float) if abs(n_float - round(n_float)) < 1e-9 else math.ceil(n_float)
     return np.arange(n) * dt
+
+
+def _check_step(params: GaitParameters, dt: float | None) -> float:
+    step = params.dt if dt is None else dt
+    if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step < params.Tc:
+        raise InvalidParameter("dt", step, f"0 < dt < Tc = {params.Tc} s")
+    check_samples_per_cycle(params.Tc, float(step))  # before anything is allocated
+    return float(step)
+
+
+def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float], robot: RobotParameters) -> list:
+    """The planned cycles of candidates with the same number of samples, or the errors that stop them.
+
+    One :class:`_BatchPlan` for all; every trajectory is evaluated once, on each candidate's samples and
+    its check grid together. Returns, per candidate, a :class:`PlannedCycle` or the error
+    :func:`plan_cycle` raises for it.
+    """
+    plan = _BatchPlan(gait, params, robot)
+    t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
+    grid = np.stack([np.linspace(0.0, p.Tc, _CHECK_SAMPLES) for p in params])
+    s = np.concatenate([t, grid], axis=1)
+    ev = plan.evaluate(s)
+    errors = plan.failures(s, ev)
+    n = t.shape[1]
+    sampled = _Evaluation(_head(ev.hip, n), _head_foot(ev.left, n), _head_foot(ev.right, n))
+    failing = any(e is not None for e in errors)  # their states are dropped: no warnings from them
+    with np.errstate(divide="ignore" if failing else "warn", invalid="ignore" if failing else "warn"):
+        q, v, a = plan.state(t, sampled)
+        points = plan.points(t, sampled)
+    locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
+    out: list = []
+    for k, p in enumerate(params):
+        if errors[k] is not None:
+            out.append(errors[k])
+            continue
+        tk = t[k]
+        contacts = contacts_at(gait, p, tk)
+        lo, hi = support_interval(points[k, ..., 0], contacts)
+        out.append(
+            PlannedCycle(
+                gait=gait,
+                params=p,
+                t=readonly_copy(tk),
+                q=readonly_copy(q[k]),
+                v=readonly_copy(v[k]),
+                a=readonly_copy(a[k]),
+                phase=readonly_copy(phase_at(p, tk)),
+                contacts=readonly_copy(contacts),
+                support_min_x=readonly_copy(lo),
+                support_max_x=readonly_copy(hi),
+                discontinuities=plan.discontinuities(),
+                locked_joints=locked,
+                contact_positions=readonly_copy(points[k]),
+            )
+        )
+    return out
 
 
 def plan_cycle(
@@ -402,32 +560,11 @@ def plan_cycle(
         GroundPenetration: a foot point would go below the ground.
     """
     check_gait(gait)
-    step = params.dt if dt is None else dt
-    if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step < params.Tc:
-        raise InvalidParameter("dt", step, f"0 < dt < Tc = {params.Tc} s")
-    check_samples_per_cycle(params.Tc, float(step))  # before anything is allocated
-    plan = _CyclePlan(gait, params, robot)
-    t = _sample_times(params, float(step))
-    plan.check(np.concatenate([t, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)]))
-    q, v, a = plan.state(t)
-    points = plan.points(t)
-    contacts = contacts_at(gait, params, t)
-    lo, hi = support_interval(points[..., 0], contacts)
-    return PlannedCycle(
-        gait=gait,
-        params=params,
-        t=readonly_copy(t),
-        q=readonly_copy(q),
-        v=readonly_copy(v),
-        a=readonly_copy(a),
-        phase=readonly_copy(phase_at(params, t)),
-        contacts=readonly_copy(contacts),
-        support_min_x=readonly_copy(lo),
-        support_max_x=readonly_copy(hi),
-        discontinuities=plan.discontinuities(),
-        locked_joints=("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else (),
-        contact_positions=readonly_copy(points),
-    )
+    step = _check_step(params, dt)
+    result = _planned(gait, [params], [step], robot)[0]
+    if isinstance(result, HeubrGaitError):
+        raise result
+    return result
 
 
 def plan_cycles(
@@ -435,8 +572,10 @@ def plan_cycles(
 ) -> list[PlannedCycle]:
     """:func:`plan_cycle` of many candidate parameter sets of one gait, in order.
 
-    Equal to ``[plan_cycle(gait, p, dt, robot) for p in params_list]`` (tested); meant for searches that
-    evaluate many candidates. An error of any candidate is raised as :func:`plan_cycle` raises it.
+    Equal to ``[plan_cycle(gait, p, dt, robot) for p in params_list]`` (tested), and faster for a search:
+    the candidates with the same number of samples are planned as one batch (their spline pieces solved
+    together, every trajectory evaluated once for all of them). The first candidate that
+    :func:`plan_cycle` would refuse raises its error.
 
     Args:
         gait: ``"A"``, ``"B"`` or ``"C"``.
@@ -445,7 +584,27 @@ def plan_cycles(
         robot: the robot's geometry.
     """
     check_gait(gait)
-    return [plan_cycle(gait, params, dt=dt, robot=robot) for params in params_list]
+    params_list = list(params_list)
+    steps = []
+    for j, p in enumerate(params_list):
+        try:
+            steps.append(_check_step(p, dt))
+            _check_parameters(gait, p, robot)
+        except HeubrGaitError:
+            plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first
+            raise
+    groups: dict[int, list[int]] = {}
+    for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
+        groups.setdefault(len(_sample_times(p, step)), []).append(k)
+    results: list = [None] * len(params_list)
+    for members in groups.values():
+        planned = _planned(gait, [params_list[k] for k in members], [steps[k] for k in members], robot)
+        for k, r in zip(members, planned, strict=True):
+            results[k] = r
+    for r in results:
+        if isinstance(r, HeubrGaitError):
+            raise r
+    return results
 
 
 def _periodic(params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

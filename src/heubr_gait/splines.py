@@ -9,6 +9,8 @@ of free value near each end, solved for, supplies the second. The planner
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
@@ -109,3 +111,185 @@ def const_traj(value: float) -> Traj:
 
 
 # ---------------------------------------------------------------- planar kinematics
+
+
+# ---------------------------------------------------------------- many trajectories at once
+def _as_batch(x: object, size: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(x, dtype=float), (size,))
+
+
+class BatchTraj:
+    """``P`` scalar piecewise cubics with the same number of pieces, evaluated together.
+
+    ``x`` (P, m + 1) breakpoints (non-decreasing; a piece of zero length is never used), ``c`` (P, 4, m) the
+    coefficients of each piece in ``s - x_i``, highest power first (scipy's ``PPoly`` layout). Outside
+    ``[x_0, x_m]`` the first and last pieces extend, as ``PPoly`` extrapolates.
+    """
+
+    def __init__(self, x: np.ndarray, c: np.ndarray) -> None:
+        self.x, self.c = x, c
+        self._d1 = c[:, :3] * np.array([3.0, 2.0, 1.0])[None, :, None]
+        self._d2 = self._d1[:, :2] * np.array([2.0, 1.0])[None, :, None]
+
+    def _locate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Piece index (P, N) of every ``s`` (P, N) and the offset ``s - x_i``."""
+        inner = self.x[:, 1:-1]
+        if inner.shape[1]:
+            idx = (s[:, :, None] >= inner[:, None, :]).sum(axis=2)
+        else:
+            idx = np.zeros(s.shape, dtype=np.intp)
+        return idx, s - np.take_along_axis(self.x, idx, axis=1)
+
+    def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Position, first and second derivative at ``s`` (P, N), each (P, N)."""
+        idx, h = self._locate(s)
+        c = [np.take_along_axis(self.c[:, k], idx, axis=1) for k in range(4)]
+        p = ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
+        d1 = self._d1
+        v = (np.take_along_axis(d1[:, 0], idx, axis=1) * h + np.take_along_axis(d1[:, 1], idx, axis=1)) * h + c[2]
+        a = np.take_along_axis(self._d2[:, 0], idx, axis=1) * h + np.take_along_axis(self._d2[:, 1], idx, axis=1)
+        return p, v, a
+
+
+def _spline_coefficients(t: np.ndarray, y: np.ndarray, slopes: np.ndarray) -> np.ndarray:
+    """(P, 4, n - 1) cubic coefficients (highest power first) from knots, values and slopes, each (P, n)."""
+    h = np.diff(t, axis=1)
+    m = np.diff(y, axis=1) / h
+    s0, s1 = slopes[:, :-1], slopes[:, 1:]
+    cubic = (s0 + s1 - 2.0 * m) / h**2
+    return np.stack([cubic, (m - s0) / h - cubic * h, s0, y[:, :-1]], axis=1)
+
+
+class BatchPieces:
+    """Builder of ``P`` scalar piecewise cubics from contiguous pieces, :class:`Pieces` for many at once.
+
+    Every argument is a number or a (P,) array (one value per trajectory); the trajectories share the
+    sequence of pieces. The C2 pieces solve, per trajectory, one linear system for the knots' slopes and
+    the extra knots' values together (the same spline :meth:`Pieces.c2` builds with scipy).
+    """
+
+    def __init__(self, t0: object, size: int) -> None:
+        self.size = size
+        self.x: list[np.ndarray] = [_as_batch(t0, size)]
+        self.c: list[np.ndarray] = []
+
+    def const(self, t1: object, value: object) -> BatchPieces:
+        zero = np.zeros(self.size)
+        self.c.append(np.stack([zero, zero, zero, _as_batch(value, self.size)], axis=1))
+        self.x.append(np.maximum(_as_batch(t1, self.size), self.x[-1]))
+        return self
+
+    def c2(
+        self,
+        knots: Sequence[object],
+        values: Sequence[object],
+        start: tuple[object, object],
+        end: tuple[object, object] | None = None,
+    ) -> BatchPieces:
+        """:meth:`Pieces.c2` for every trajectory: through ``knots`` with ``start = (v0, a0)`` and
+        ``end = (v1, a1)`` (``None``: a zero second derivative at the end); the first knot is the current end."""
+        P = self.size
+        kn = [_as_batch(k, P) for k in knots]
+        f = C2_KNOT_FRACTION
+        ts = [kn[0], kn[0] + f * (kn[1] - kn[0])] + kn[1:-1]
+        if end is not None:
+            ts.append(kn[-1] - f * (kn[-1] - kn[-2]))
+        ts.append(kn[-1])
+        t = np.stack(ts, axis=1)
+        n = t.shape[1]
+        extra = [1] + ([n - 2] if end is not None else [])
+        known = [i for i in range(n) if i not in extra]
+        ne = len(extra)
+        h = np.diff(t, axis=1)
+        # unknowns: the n slopes, then the extra knots' values; y = Y0 + sum_e Ye u_e
+        M = np.zeros((P, n + ne, n + ne))
+        rhs = np.zeros((P, n + ne))
+        y_known = np.zeros((P, n))
+        y_known[:, known] = np.stack([_as_batch(v, P) for v in values], axis=1)
+        ycol = {e: n + j for j, e in enumerate(extra)}
+
+        def add_y(row: int, i: int, coef: np.ndarray) -> None:
+            """Adds ``coef * y_i`` to the left side of ``row`` (moved to the right side if ``y_i`` is known)."""
+            if i in ycol:
+                M[:, row, ycol[i]] += coef
+            else:
+                rhs[:, row] -= coef * y_known[:, i]
+
+        v0, a0 = (_as_batch(x, P) for x in start)
+        M[:, 0, 0] = 1.0
+        rhs[:, 0] = v0
+        for j in range(1, n - 1):  # second derivative continuous at inner knot j
+            hl, hr = h[:, j - 1], h[:, j]
+            M[:, j, j - 1] = 1.0 / hl
+            M[:, j, j] = 2.0 * (1.0 / hl + 1.0 / hr)
+            M[:, j, j + 1] = 1.0 / hr
+            add_y(j, j - 1, 3.0 / hl**2)
+            add_y(j, j, -3.0 / hl**2 + 3.0 / hr**2)
+            add_y(j, j + 1, -3.0 / hr**2)
+        last, hl = n - 1, h[:, n - 2]
+        if end is not None:
+            v1, a1 = (_as_batch(x, P) for x in end)
+            M[:, last, last] = 1.0
+            rhs[:, last] = v1
+        else:  # p''(end) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = 0
+            M[:, last, last - 1] = 2.0 / hl
+            M[:, last, last] = 4.0 / hl
+            add_y(last, last, -6.0 / hl**2)
+            add_y(last, last - 1, 6.0 / hl**2)
+        # p''(t0) = 2 (3 (y1 - y0) / h - 2 s0 - s1) / h = a0
+        h0 = h[:, 0]
+        row = n
+        M[:, row, 0] = -4.0 / h0
+        M[:, row, 1] = -2.0 / h0
+        add_y(row, 1, 6.0 / h0**2)
+        add_y(row, 0, -6.0 / h0**2)
+        rhs[:, row] += a0
+        if end is not None:  # p''(t1) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = a1
+            row = n + 1
+            M[:, row, last - 1] = 2.0 / hl
+            M[:, row, last] = 4.0 / hl
+            add_y(row, last, -6.0 / hl**2)
+            add_y(row, last - 1, 6.0 / hl**2)
+            rhs[:, row] += a1
+        sol = np.linalg.solve(M, rhs[..., None])[..., 0]
+        y = y_known.copy()
+        for e, col in ycol.items():
+            y[:, e] = sol[:, col]
+        coeffs = _spline_coefficients(t, y, sol[:, :n])
+        for i in range(n - 1):
+            self.c.append(coeffs[:, :, i])
+            self.x.append(t[:, i + 1])
+        return self
+
+    def build(self) -> BatchTraj:
+        if not self.c:
+            self.const(self.x[0] + 1.0, 0.0)
+        return BatchTraj(np.stack(self.x, axis=1), np.stack(self.c, axis=2))
+
+
+def batch_const(value: object, size: int) -> BatchTraj:
+    """``P`` constant trajectories."""
+    return BatchPieces(0.0, size).const(1.0, value).build()
+
+
+def batch_periodic(knots: Sequence[object], values: Sequence[object], size: int) -> BatchTraj:
+    """``P`` periodic cubic splines through ``knots`` (the last value must equal the first), as scipy's
+    ``CubicSpline(knots, values, bc_type="periodic")``."""
+    t = np.stack([_as_batch(k, size) for k in knots], axis=1)
+    y = np.stack([_as_batch(v, size) for v in values], axis=1)
+    n = t.shape[1]
+    r = n - 1  # unknown slopes s_0 .. s_{n-2}; s_{n-1} = s_0
+    h = np.diff(t, axis=1)
+    m = np.diff(y, axis=1) / h
+    M = np.zeros((size, r, r))
+    rhs = np.zeros((size, r))
+    for j in range(r):  # second derivative continuous at knot j (knot 0 is knot n-1)
+        jl = (j - 1) % r
+        hl, hr = h[:, jl], h[:, j]
+        M[:, j, jl] += 1.0 / hl
+        M[:, j, j] += 2.0 * (1.0 / hl + 1.0 / hr)
+        M[:, j, (j + 1) % r] += 1.0 / hr
+        rhs[:, j] = 3.0 * (m[:, jl] / hl + m[:, j] / hr)
+    s = np.linalg.solve(M, rhs[..., None])[..., 0]
+    slopes = np.concatenate([s, s[:, :1]], axis=1)
+    return BatchTraj(t, _spline_coefficients(t, y, slopes))
