@@ -120,3 +120,18 @@ def test_plan_cycles_raises_the_error_of_the_first_candidate_that_plan_cycle_ref
     assert str(batch.value) == str(single.value)
     with pytest.raises(hg.InvalidParameter, match="alpha"):
         hg.plan_cycles(gait, [params, other_alpha, unreachable], dt=SEARCH_DT)
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_the_planners_position_only_evaluation_equals_its_full_evaluation(name):
+    from heubr_gait.planning import _BatchPlan
+
+    gait, candidates = _candidates(name, 3)
+    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    s = np.stack([np.linspace(0.0, p.Tc, 997) for p in candidates])
+    hip, left, right, points = plan.positions(s)
+    ev = plan.evaluate(s)
+    np.testing.assert_array_equal(hip, ev.hip[0])
+    np.testing.assert_array_equal(left, ev.left.ankle[0])
+    np.testing.assert_array_equal(right, ev.right.ankle[0])
+    np.testing.assert_array_equal(points, plan.points(s, ev))

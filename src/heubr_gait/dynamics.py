@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from heubr_gait.arrays import readonly_copy
 from heubr_gait.contacts import contact_timing
+from heubr_gait.contacts import contact_timing as contact_timing_of
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
 from heubr_gait.force_split import METHOD_NAME
@@ -231,43 +232,48 @@ def split_all(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Force split of every sample: (N, 6, 2) forces [N] and (N,) validity.
 
-    Samples with the same contact set form a :class:`~heubr_gait.force_distributions.Stretch`, split at once
-    by ``distribution`` (default: the minimum-torque split). ``contact_timing`` is ``(since_on, until_off)``,
-    each (N, 6) [s] (:func:`heubr_gait.contacts.contact_timing`), and ``weight_n`` the robot's weight [N]:
-    a distribution that ramps forces needs both.
+    Samples with the same number of contact points on the ground form a
+    :class:`~heubr_gait.force_distributions.Stretch` (their QPs have one shape), split at once by
+    ``distribution`` (default: the minimum-torque split); each sample's split depends on that sample alone.
+    ``contact_timing`` is ``(since_on, until_off)``, each (N, 6) [s] (:func:`heubr_gait.contacts.contact_timing`),
+    and ``weight_n`` the robot's weight [N]: a distribution that ramps forces needs both.
     """
     method = distribution or force_distribution("min-torque")
     n = len(contacts)
     if contact_timing is None:
         if method.needs_contact_timing:
             raise InvalidParameter(
-                "contact_timing", None, f"the {method.name!r} force split needs each contact's touchdown and "
-                "lift-off times: use cycle_dynamics, or pass contact_timing (heubr_gait.contacts.contact_timing)"
+                "contact_timing",
+                None,
+                f"the {method.name!r} force split needs each contact's touchdown and "
+                "lift-off times: use cycle_dynamics, or pass contact_timing (heubr_gait.contacts.contact_timing)",
             )
         contact_timing = (np.full((n, 6), np.inf), np.full((n, 6), np.inf))
     if method.needs_contact_timing and not weight_n > 0:
         raise InvalidParameter("weight_n", weight_n, f"the {method.name!r} force split needs the robot's weight > 0 N")
     since, until = contact_timing
+    contacts = np.asarray(contacts, dtype=bool)
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
-    patterns, group = contact_patterns(contacts)
-    for g, pattern in enumerate(patterns):
-        ks = np.flatnonzero(group == g)
-        on = np.flatnonzero(pattern)
-        nc = len(on)
-        Jt = terms.jacobians[ks][:, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)
+    counts = contacts.sum(axis=1)
+    for nc in np.unique(counts):
+        # every sample with nc points on the ground, whatever they are: its QP has the same shape
+        ks = np.flatnonzero(counts == nc)
+        on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)  # (K, nc) the points on the ground, in order
+        rows = ks[:, None]
+        Jt = terms.jacobians[rows, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)
         stretch = Stretch(
             base_jacobian_t=Jt[:, :3, :],
             base_rhs=terms.tau_full[ks, :3],
             joint_jacobian_t=Jt[:, driving, :],
             joint_rhs=terms.tau_full[ks][:, driving],
             friction=friction,
-            since_on=since[ks][:, on],
-            until_off=until[ks][:, on],
+            since_on=since[rows, on],
+            until_off=until[rows, on],
             weight_n=weight_n,
         )
         f, ok = method.split(stretch)
-        forces[ks[:, None], on[None, :]] = f.reshape(len(ks), nc, 2)
+        forces[rows, on] = f.reshape(len(ks), nc, 2)
         valid[ks] = ok
     return forces, valid
 
@@ -283,6 +289,99 @@ def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
     """
     fx, fz, nb = tau_full[:, 0], tau_full[:, 1], tau_full[:, 2]
     return q[:, 0] - (q[:, 1] * fx + nb) / fz
+
+
+def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...], friction: float) -> np.ndarray:
+    """:func:`inverse_dynamics`'s input checks; returns ``contacts`` as a bool array."""
+    if not (np.isfinite(friction) and friction > 0):
+        raise InvalidParameter("friction", friction, "must be a finite number > 0")
+    unknown = set(locked_joints) - set(JOINT_NAMES)
+    if unknown:
+        raise InvalidParameter("locked_joints", sorted(unknown), f"must be among {list(JOINT_NAMES)}")
+    contacts = np.asarray(contacts, dtype=bool)
+    no_contact = np.flatnonzero(~contacts.any(axis=1))
+    if no_contact.size:
+        raise InvalidParameter(
+            "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
+        )
+    return contacts
+
+
+@dataclass(frozen=True)
+class _Samples:
+    """The arrays of :class:`CycleDynamics` for a run of samples (one motion, or several concatenated)."""
+
+    tau: np.ndarray
+    forces: np.ndarray
+    zmp: np.ndarray
+    cop: np.ndarray
+    com: np.ndarray
+    valid: np.ndarray
+
+
+def _analyse(
+    robot: pin.RobotWrapper,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    contacts: np.ndarray,
+    locked_joints: tuple[str, ...],
+    friction: float,
+    method: ForceDistribution,
+    contact_timing: tuple[np.ndarray, np.ndarray] | None,
+) -> _Samples:
+    """Torques, forces, ZMP, CoP and COM of every sample; each sample on its own (they may be many motions)."""
+    terms = sample_terms(robot, q, v, a)
+    driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
+    weight = _model_constants(robot.model).weight_n
+    forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
+    tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
+    zmp = zmp_from_base_wrench(np.asarray(q), terms.tau_full)
+    fz = forces[:, :, 1].sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cop = np.where(
+            fz > 0, (forces[:, :, 1] * terms.points[:, :, 0]).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan
+        )
+    return _Samples(tau=tau, forces=forces, zmp=zmp, cop=cop, com=terms.com, valid=valid)
+
+
+def _result(
+    t: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    a: np.ndarray,
+    contacts: np.ndarray,
+    support_min_x: np.ndarray,
+    support_max_x: np.ndarray,
+    samples: _Samples,
+    rows: slice,
+    locked_joints: tuple[str, ...],
+    friction: float,
+    method: ForceDistribution,
+) -> CycleDynamics:
+    smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
+    zmp = samples.zmp[rows]
+    margin = np.minimum(zmp - smin, smax - zmp)
+    return CycleDynamics(
+        t=readonly_copy(t),
+        q=readonly_copy(q),
+        v=readonly_copy(v),
+        a=readonly_copy(a),
+        tau=readonly_copy(samples.tau[rows]),
+        contact_forces=readonly_copy(samples.forces[rows]),
+        contacts=readonly_copy(contacts),
+        zmp_x=readonly_copy(zmp),
+        cop_x=readonly_copy(samples.cop[rows]),
+        com=readonly_copy(samples.com[rows]),
+        support_min_x=readonly_copy(smin),
+        support_max_x=readonly_copy(smax),
+        margin_m=readonly_copy(margin),
+        valid=readonly_copy(samples.valid[rows]),
+        locked_joints=tuple(locked_joints),
+        friction=friction,
+        method=method.description,
+        force_distribution=method.name,
+    )
 
 
 def inverse_dynamics(
@@ -307,6 +406,8 @@ def inverse_dynamics(
         support_min_x, support_max_x: (N,) support interval [m].
         locked_joints: joints left out of the torque objective (locked toes).
         friction: Coulomb coefficient, > 0.
+        robot: the Pinocchio model; the committed HEUBR_1, loaded once per process
+            (:func:`heubr_gait.model.shared`), by default.
         force_split: the force distribution, by name (``"min-torque"``, ``"smooth"``) or as an object.
             ``"min-torque"`` by default here: a bare motion has no contact schedule to ramp over
             (:func:`cycle_dynamics` of a planned cycle defaults to the package default, ``"smooth"``).
@@ -317,52 +418,12 @@ def inverse_dynamics(
         InvalidParameter: friction not positive, a sample with no contact on the ground, an unknown force
             split, or a force split that needs ``contact_timing`` without it.
     """
-    if not (np.isfinite(friction) and friction > 0):
-        raise InvalidParameter("friction", friction, "must be a finite number > 0")
-    unknown = set(locked_joints) - set(JOINT_NAMES)
-    if unknown:
-        raise InvalidParameter("locked_joints", sorted(unknown), f"must be among {list(JOINT_NAMES)}")
-    contacts = np.asarray(contacts, dtype=bool)
-    no_contact = np.flatnonzero(~contacts.any(axis=1))
-    if no_contact.size:
-        raise InvalidParameter(
-            "contacts", f"none at t = {float(t[no_contact[0]]):.4f} s", "at least one point must be on the ground"
-        )
+    contacts = _check_motion(t, contacts, locked_joints, friction)
     method = force_distribution(force_split)
     robot = robot or shared()
-    terms = sample_terms(robot, q, v, a)
-    driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
-    weight = _model_constants(robot.model).weight_n
-    forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
-    tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
-    zmp = zmp_from_base_wrench(q, terms.tau_full)
-    fz = forces[:, :, 1].sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cop = np.where(
-            fz > 0, (forces[:, :, 1] * terms.points[:, :, 0]).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan
-        )
-    com = terms.com
-    smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
-    margin = np.minimum(zmp - smin, smax - zmp)
-    return CycleDynamics(
-        t=readonly_copy(t),
-        q=readonly_copy(q),
-        v=readonly_copy(v),
-        a=readonly_copy(a),
-        tau=readonly_copy(tau),
-        contact_forces=readonly_copy(forces),
-        contacts=readonly_copy(contacts),
-        zmp_x=readonly_copy(zmp),
-        cop_x=readonly_copy(cop),
-        com=readonly_copy(com),
-        support_min_x=readonly_copy(smin),
-        support_max_x=readonly_copy(smax),
-        margin_m=readonly_copy(margin),
-        valid=readonly_copy(valid),
-        locked_joints=tuple(locked_joints),
-        friction=friction,
-        method=method.description,
-        force_distribution=method.name,
+    samples = _analyse(robot, q, v, a, contacts, locked_joints, friction, method, contact_timing)
+    return _result(
+        t, q, v, a, contacts, support_min_x, support_max_x, samples, slice(None), locked_joints, friction, method
     )
 
 
@@ -400,7 +461,52 @@ def cycle_dynamics_batch(
     """:func:`cycle_dynamics` of many planned cycles, in order.
 
     Equal to ``[cycle_dynamics(c, friction, robot, force_split) for c in cycles]`` (tested: torques to
-    1e-6 N m where the split is unique, ZMP to 1e-9 m); meant for searches that evaluate many candidates.
+    1e-6 N m where the split is unique, ZMP to 1e-9 m), and faster for a search: the samples of all the
+    cycles with the same locked joints are analysed together, as one motion (one RNEA pass, one planar
+    kinematics pass, and one force split per contact pattern over all of them); each sample's split depends
+    on that sample alone. The first cycle that :func:`cycle_dynamics` would refuse raises its error.
     """
     method = force_distribution(force_split)
-    return [cycle_dynamics(c, friction=friction, robot=robot, force_split=method) for c in cycles]
+    cycles = list(cycles)
+    contacts = [_check_motion(c.t, c.contacts, tuple(c.locked_joints), friction) for c in cycles]
+    robot = robot or shared()
+    groups: dict[tuple[str, ...], list[int]] = {}
+    for k, c in enumerate(cycles):
+        groups.setdefault(tuple(c.locked_joints), []).append(k)
+    out: list[CycleDynamics | None] = [None] * len(cycles)
+    for locked, members in groups.items():
+        part = [cycles[k] for k in members]
+        timing = None
+        if method.needs_contact_timing:
+            pairs = [contact_timing_of(c.gait, c.params, c.t) for c in part]
+            timing = (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
+        samples = _analyse(
+            robot,
+            np.concatenate([c.q for c in part]),
+            np.concatenate([c.v for c in part]),
+            np.concatenate([c.a for c in part]),
+            np.concatenate([contacts[k] for k in members]),
+            locked,
+            friction,
+            method,
+            timing,
+        )
+        start = 0
+        for k, c in zip(members, part, strict=True):
+            rows = slice(start, start + len(c.t))
+            start = rows.stop
+            out[k] = _result(
+                c.t,
+                c.q,
+                c.v,
+                c.a,
+                contacts[k],
+                c.support_min_x,
+                c.support_max_x,
+                samples,
+                rows,
+                locked,
+                friction,
+                method,
+            )
+    return [r for r in out if r is not None]

@@ -316,7 +316,7 @@ def _objective_terms(
     if fz_weight is not None:
         z = np.arange(1, n2, 2)
         H[:, z, z] += scale[:, None] * np.asarray(fz_weight, dtype=float)
-    return H, -np.einsum("kij,kj->ki", Jdt, bd)
+    return H, -(Jdt @ bd[..., None])[..., 0]
 
 
 def batched_kkt(
@@ -407,20 +407,21 @@ def range_space_qp(
         Linv = _cholesky_inverse_factor(H)
     except np.linalg.LinAlgError:
         return f, ok
-    u0 = -np.einsum("kji,kj->ki", Linv, np.einsum("kij,kj->ki", Linv, g))  # -H^{-1} g
+    LinvT = Linv.transpose(0, 2, 1)
+    u0 = -(LinvT @ (Linv @ g[..., None]))[..., 0]  # -H^{-1} g
     WA = Linv @ A.transpose(0, 2, 1)  # L^{-1} A^T (K, 2n, m)
-    rA = b - np.einsum("kij,kj->ki", A, u0)  # residual of the base rows at u0
+    rA = b - (A @ u0[..., None])[..., 0]  # residual of the base rows at u0
 
     def solve(ks: np.ndarray | slice, held: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Forces (k, 2n), every inequality's slack (k, n_in), the held rows' multipliers (k, |held|)."""
-        Lk, uk = Linv[ks], u0[ks]
+        Lk, uk = LinvT[ks], u0[ks]
         if held.size:
-            Wr = np.concatenate([WA[ks], Lk @ C[held].T], axis=2)
+            Wr = np.concatenate([WA[ks], Linv[ks] @ C[held].T], axis=2)
             rr = np.concatenate([rA[ks], d[ks][:, held] - uk @ C[held].T], axis=1)
         else:
             Wr, rr = WA[ks], rA[ks]
         nu = np.linalg.solve(Wr.transpose(0, 2, 1) @ Wr, rr[..., None])
-        x = uk + np.einsum("kji,kj->ki", Lk, (Wr @ nu)[..., 0])
+        x = uk + (Lk @ (Wr @ nu))[..., 0]
         return x, x @ C.T - d[ks], nu[:, m:, 0]
 
     try:

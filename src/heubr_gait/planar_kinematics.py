@@ -95,16 +95,17 @@ def planar_kinematics(tree: PlanarTree, q: np.ndarray) -> PlanarKinematics:
     nf = len(tree.frame_joint)
     points = np.zeros((n, nf, 2))
     jac = np.zeros((n, nf, 2, tree.nv))
+    jac[:, :, 0, 0] = 1.0
+    jac[:, :, 1, 1] = 1.0
     for f, (j, offset) in enumerate(zip(tree.frame_joint, tree.frame_offsets, strict=True)):
         p = origin[j] + _rotate(pitch[j], offset)
         points[:, f] = p
-        jac[:, f, 0, 0] = 1.0
-        jac[:, f, 1, 1] = 1.0
-        for s in tree.supports[f]:
-            col = 2 if s == 1 else tree.idx_v[s]
-            rel = p - origin[s]
-            jac[:, f, 0, col] = rel[:, 1]
-            jac[:, f, 1, col] = -rel[:, 0]
+        supports = list(tree.supports[f])
+        if supports:
+            cols = [2 if s == 1 else tree.idx_v[s] for s in supports]
+            rel = p[:, None, :] - origin[supports].transpose(1, 0, 2)  # (N, supports, 2)
+            jac[:, f, 0, cols] = rel[:, :, 1]
+            jac[:, f, 1, cols] = -rel[:, :, 0]
     com = np.zeros((n, 2))
     for j in range(1, nj):
         com += tree.masses[j] * (origin[j] + _rotate(pitch[j], tree.levers[j]))

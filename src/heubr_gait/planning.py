@@ -352,6 +352,35 @@ class _BatchPlan:
             np.stack([x[2], z[2]], axis=-1),
         )
 
+    def positions(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Hip, left and right ankle (P, N, 2) and the contact points (P, N, 6, 2) at ``s`` (P, N) [m].
+
+        The positions of :meth:`evaluate` and :meth:`points` (the same operations, tested equal), without
+        the rates: what the reach and ground checks need on their grid.
+        """
+        r = self.robot
+        hip = np.stack(
+            [self.hip_x_resid.position(s) + self.D[:, None] * s / self.Tc[:, None], self.hip_z.position(s)], -1
+        )
+        rho_l = self.rho_left.position(s)
+        left_ankle = _rot(rho_l, r.heel_back, r.ankle_height)
+        rho, sigma = self.rho_rear.position(s), self.sigma_rear.position(s)
+        rear_ankle = self.rear_tip - _rot(sigma, r.l_toe, 0.0) + _rot(rho, -r.ball_front, r.ankle_height)
+        x, srho, stau = self.swing_x.position(s), self.swing_rho.position(s), self.swing_tau.position(s)
+        ssigma = srho + stau
+        off = _rot(srho, r.heel_back + r.ball_front, 0.0)[..., 1] + _rot(ssigma, r.l_toe, 0.0)[..., 1]
+        z = np.where(s < self.t_mid[:, None], self.swing_tip_z.position(s) - off, self.swing_heel_z.position(s))
+        swing_ankle = np.stack([x, z], axis=-1) + _rot(srho, r.heel_back, r.ankle_height)
+        stance = s < self.Td[:, None]
+        right_ankle = np.where(stance[..., None], rear_ankle, swing_ankle)
+        right_rho, right_sigma = np.where(stance, rho, srho), np.where(stance, sigma, ssigma)
+        cb, cf, h = r.heel_back, r.ball_front, r.ankle_height
+        points = []
+        for ankle, fr, fs in ((left_ankle, rho_l, rho_l), (right_ankle, right_rho, right_sigma)):
+            ball = ankle + _rot(fr, cf, -h)
+            points += [ankle + _rot(fr, -cb, -h), ball, ball + _rot(fs, r.l_toe, 0.0)]
+        return hip, left_ankle, right_ankle, np.stack(points, axis=-2)
+
     def evaluate(self, s: np.ndarray) -> _Evaluation:
         """Hip and both feet at ``s`` (P, N), each trajectory evaluated once."""
         return _Evaluation(self.hip(s), self.left_foot(s), self.right_foot(s))
@@ -378,20 +407,26 @@ class _BatchPlan:
         ev = ev or self.evaluate(s)
         return np.concatenate([ev.left.points(self.robot), ev.right.points(self.robot)], axis=-2)
 
-    def failures(self, s: np.ndarray, ev: _Evaluation | None = None) -> list[HeubrGaitError | None]:
-        """Per candidate, the error :meth:`check` raises for it at ``s`` (P, N), or None."""
+    def failures(
+        self,
+        s: np.ndarray,
+        positions: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
+    ) -> list[HeubrGaitError | None]:
+        """Per candidate, the error :meth:`check` raises for it at ``s`` (P, M), or None.
+
+        ``positions``: :meth:`positions` at ``s``, if known.
+        """
         r = self.robot
-        ev = ev or self.evaluate(s)
+        hip, left_ankle, right_ankle, points = positions if positions is not None else self.positions(s)
         available = np.array([p.max_leg_extension for p in self.params]) * r.leg_length
         shortest = abs(r.l_thigh - r.l_shank) + 1e-6
-        hip = ev.hip[0]
         out: list[HeubrGaitError | None] = [None] * self.size
         reach = []
-        for foot in (ev.left, ev.right):
-            d = foot.ankle[0] - hip
+        for ankle in (left_ankle, right_ankle):
+            d = ankle - hip
             L = np.hypot(d[..., 0], d[..., 1])
             reach.append((L, (L > available[:, None]) | (L < shortest) | ~np.isfinite(L)))
-        z = self.points(s, ev)[..., 1]
+        z = points[..., 1]
         below = ~(z >= -GROUND_TOLERANCE_M)
         for k in np.flatnonzero(reach[0][1].any(axis=1) | reach[1][1].any(axis=1) | below.any(axis=(1, 2))):
             for leg, (L, bad_mask) in zip(("left", "right"), reach, strict=True):
@@ -406,9 +441,9 @@ class _BatchPlan:
                 out[k] = GroundPenetration(self.gait, float(s[k, i]), CONTACT_NAMES[c], float(z[k, i, c]))
         return out
 
-    def check(self, s: np.ndarray, ev: _Evaluation | None = None) -> None:
+    def check(self, s: np.ndarray) -> None:
         """Raise (for the first failing candidate) if a leg cannot reach or a foot point is below the ground."""
-        for error in self.failures(s, ev):
+        for error in self.failures(s):
             if error is not None:
                 raise error
 
@@ -426,13 +461,31 @@ class _Evaluation:
     right: _FootState
 
 
-def _head(x: tuple[np.ndarray, ...], n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The first ``n`` samples of each candidate of a (p, v, a) triple."""
-    return x[0][:, :n], x[1][:, :n], x[2][:, :n]
+def _take(x: tuple[np.ndarray, ...], idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A (p, v, a) triple of arrays (P, W, ...) at the instants ``idx`` (P, N) of each row."""
+
+    def one(y: np.ndarray) -> np.ndarray:
+        return np.take_along_axis(y, idx if y.ndim == 2 else idx[..., None], axis=1)
+
+    return one(x[0]), one(x[1]), one(x[2])
 
 
-def _head_foot(foot: _FootState, n: int) -> _FootState:
-    return _FootState(_head(foot.ankle, n), _head(foot.rho, n), _head(foot.sigma, n))
+def _take_foot(foot: _FootState, idx: np.ndarray) -> _FootState:
+    return _FootState(_take(foot.ankle, idx), _take(foot.rho, idx), _take(foot.sigma, idx))
+
+
+def _distinct(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's distinct values ``u`` (P, W; short rows padded with their last value) and ``where`` (P, M)
+    with ``s = u[where]`` row by row."""
+    order = np.argsort(s, axis=1, kind="stable")
+    ss = np.take_along_axis(s, order, axis=1)
+    new = np.concatenate([np.ones((len(s), 1), dtype=bool), np.diff(ss, axis=1) != 0], axis=1)
+    rank = np.cumsum(new, axis=1) - 1
+    where = np.empty_like(rank)
+    np.put_along_axis(where, order, rank, axis=1)
+    u = np.repeat(ss[:, -1:], int(rank.max()) + 1, axis=1)
+    np.put_along_axis(u, rank, ss, axis=1)
+    return u, where
 
 
 def _squeeze(foot: _FootState) -> _FootState:
@@ -505,10 +558,22 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = np.stack([np.linspace(0.0, p.Tc, _CHECK_SAMPLES) for p in params])
     s = np.concatenate([t, grid], axis=1)
-    ev = plan.evaluate(s)
-    errors = plan.failures(s, ev)
     n = t.shape[1]
-    sampled = _Evaluation(_head(ev.hip, n), _head_foot(ev.left, n), _head_foot(ev.right, n))
+    if n > _CHECK_SAMPLES // 2:
+        # dense samples (1 ms) fall on the check grid: evaluate each distinct instant once (the same numbers)
+        u, where = _distinct(s)
+        ev = plan.evaluate(u)
+        at = where[:, :n]
+        sampled = _Evaluation(_take(ev.hip, at), _take_foot(ev.left, at), _take_foot(ev.right, at))
+        at_u = (ev.hip[0], ev.left.ankle[0], ev.right.ankle[0], plan.points(u, ev))
+        checked = tuple(np.take_along_axis(x, where.reshape(where.shape + (1,) * (x.ndim - 2)), axis=1) for x in at_u)
+    else:
+        # sparse samples: rates on the samples, positions only on the check grid
+        sampled = plan.evaluate(t)
+        on_grid = plan.positions(grid)
+        at_t = (sampled.hip[0], sampled.left.ankle[0], sampled.right.ankle[0], plan.points(t, sampled))
+        checked = tuple(np.concatenate([x, y], axis=1) for x, y in zip(at_t, on_grid, strict=True))
+    errors = plan.failures(s, checked)  # type: ignore[arg-type]
     failing = any(e is not None for e in errors)  # their states are dropped: no warnings from them
     with np.errstate(divide="ignore" if failing else "warn", invalid="ignore" if failing else "warn"):
         q, v, a = plan.state(t, sampled)

@@ -128,26 +128,34 @@ class BatchTraj:
 
     def __init__(self, x: np.ndarray, c: np.ndarray) -> None:
         self.x, self.c = x, c
-        self._d1 = c[:, :3] * np.array([3.0, 2.0, 1.0])[None, :, None]
-        self._d2 = self._d1[:, :2] * np.array([2.0, 1.0])[None, :, None]
+        P, m = c.shape[0], c.shape[2]
+        self._flat = [np.ascontiguousarray(c[:, k]).ravel() for k in range(4)]
+        self._row = (np.arange(P) * m)[:, None]
 
     def _locate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Piece index (P, N) of every ``s`` (P, N) and the offset ``s - x_i``."""
+        """Flat piece index (P, N) of every ``s`` (P, N) and the offset ``s - x_i``."""
         inner = self.x[:, 1:-1]
-        if inner.shape[1]:
-            idx = (s[:, :, None] >= inner[:, None, :]).sum(axis=2)
-        else:
+        if not inner.shape[1]:
             idx = np.zeros(s.shape, dtype=np.intp)
-        return idx, s - np.take_along_axis(self.x, idx, axis=1)
+        elif len(s) == 1:
+            idx = np.searchsorted(inner[0], s[0], side="right")[None]
+        else:
+            idx = (s[:, :, None] >= inner[:, None, :]).sum(axis=2)
+        return idx + self._row, s - np.take_along_axis(self.x, idx, axis=1)
+
+    def position(self, s: np.ndarray) -> np.ndarray:
+        """The value at ``s`` (P, N), as the first of :meth:`__call__`'s results."""
+        flat, h = self._locate(s)
+        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
+        return ((c0 * h + c1) * h + c2) * h + c3
 
     def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, first and second derivative at ``s`` (P, N), each (P, N)."""
-        idx, h = self._locate(s)
-        c = [np.take_along_axis(self.c[:, k], idx, axis=1) for k in range(4)]
-        p = ((c[0] * h + c[1]) * h + c[2]) * h + c[3]
-        d1 = self._d1
-        v = (np.take_along_axis(d1[:, 0], idx, axis=1) * h + np.take_along_axis(d1[:, 1], idx, axis=1)) * h + c[2]
-        a = np.take_along_axis(self._d2[:, 0], idx, axis=1) * h + np.take_along_axis(self._d2[:, 1], idx, axis=1)
+        flat, h = self._locate(s)
+        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
+        p = ((c0 * h + c1) * h + c2) * h + c3
+        v = (3.0 * c0 * h + 2.0 * c1) * h + c2
+        a = 6.0 * c0 * h + 2.0 * c1
         return p, v, a
 
 
