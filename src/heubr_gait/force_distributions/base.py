@@ -20,7 +20,8 @@ from heubr_gait.force_split import QPSolver, batched_kkt, batched_qp, range_spac
 
 @dataclass(frozen=True)
 class Stretch:
-    """Samples with one set of contact points on the ground, as the split QP needs them.
+    """Samples with the same number ``n`` of contact points on the ground, as the split QP needs them (the
+    points may differ from sample to sample: each sample's columns are its own points, in CONTACT_NAMES order).
 
     Attributes:
         base_jacobian_t: (K, 3, 2n) base rows of sum J_c^T (n contacts on the ground).
@@ -71,10 +72,11 @@ class ForceDistribution(ABC):
     def split(self, stretch: Stretch) -> tuple[np.ndarray, np.ndarray]:
         """(K, 2n) forces [N] (x, z per contact) and (K,) True where the split satisfies every constraint.
 
-        One batched KKT solve gives the equality-constrained optimum; the samples where it violates an
-        inequality go to the batched active-set QP; what that leaves (a singular system, no convergence,
-        or no feasible split) goes one by one to proxsuite, which decides whether a valid split exists.
-        A sample without one is flagged, never forced.
+        The batched range-space active set (:func:`~heubr_gait.force_split.range_space_qp`) solves almost
+        every sample; what it leaves (a singular system, no convergence) goes to the full KKT systems
+        (:func:`~heubr_gait.force_split.batched_kkt`, :func:`~heubr_gait.force_split.batched_qp`), and what
+        those leave one by one to proxsuite, which decides whether a valid split exists. A sample without
+        one is flagged, never forced.
         """
         s = stretch
         A, b, Jd, bd, mu = s.base_jacobian_t, s.base_rhs, s.joint_jacobian_t, s.joint_rhs, s.friction
@@ -84,7 +86,11 @@ class ForceDistribution(ABC):
         redo = np.flatnonzero(~ok)
         if redo.size:  # rare: the full KKT systems (LU), then proxsuite
             f[redo], ok[redo] = batched_kkt(
-                A[redo], b[redo], Jd[redo], bd[redo], mu,
+                A[redo],
+                b[redo],
+                Jd[redo],
+                bd[redo],
+                mu,
                 None if bounds is None else bounds[redo],
                 None if weights is None else weights[redo],
             )
