@@ -36,6 +36,8 @@ from heubr_gait.planar_kinematics import PlanarTree, planar_kinematics, planar_t
 from heubr_gait.planning import PlannedCycle
 
 DEFAULT_FRICTION = 0.8
+_SPLIT_CHUNK = 2048
+"""Samples split together at most (a 1 kHz cycle's groups are smaller; a batch's are cut)."""
 
 
 @dataclass(frozen=True)
@@ -256,9 +258,16 @@ def split_all(
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
     counts = contacts.sum(axis=1)
-    for nc in np.unique(counts):
-        # every sample with nc points on the ground, whatever they are: its QP has the same shape
-        ks = np.flatnonzero(counts == nc)
+    # every sample with nc points on the ground, whatever they are, has a QP of the same shape; a batch of
+    # many cycles is split in chunks that stay in the processor's caches
+    chunks = [
+        ks[i : i + _SPLIT_CHUNK]
+        for nc in np.unique(counts)
+        for ks in (np.flatnonzero(counts == nc),)
+        for i in range(0, len(ks), _SPLIT_CHUNK)
+    ]
+    for ks in chunks:
+        nc = int(counts[ks[0]])
         on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)  # (K, nc) the points on the ground, in order
         rows = ks[:, None]
         Jt = terms.jacobians[rows, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)

@@ -56,6 +56,7 @@ from heubr_gait.splines import BatchPieces, batch_const, batch_periodic
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
+_PLAN_CHUNK = 16  # candidates planned together at most (their arrays stay in the processor's caches)
 
 
 @dataclass(frozen=True)
@@ -108,6 +109,16 @@ def _rot_d(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
     """``dR_y/dtheta (vx, vz)``."""
     c, s = np.cos(theta), np.sin(theta)
     return np.stack([-vx * s + vz * c, -vx * c - vz * s], axis=-1)
+
+
+def _rot_x(c: np.ndarray, s: np.ndarray, vx: float, vz: float) -> np.ndarray:
+    """x of ``R_y(theta) (vx, vz)`` from ``cos theta``, ``sin theta`` (the operations of :func:`_rot`)."""
+    return vx * c + vz * s
+
+
+def _rot_z(c: np.ndarray, s: np.ndarray, vx: float, vz: float) -> np.ndarray:
+    """z of ``R_y(theta) (vx, vz)`` from ``cos theta``, ``sin theta`` (the operations of :func:`_rot`)."""
+    return -vx * s + vz * c
 
 
 def _rotating(th: tuple[np.ndarray, np.ndarray, np.ndarray], vx: float, vz: float) -> tuple[np.ndarray, ...]:
@@ -352,34 +363,41 @@ class _BatchPlan:
             np.stack([x[2], z[2]], axis=-1),
         )
 
-    def positions(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Hip, left and right ankle (P, N, 2) and the contact points (P, N, 6, 2) at ``s`` (P, N) [m].
+    def positions(self, s: np.ndarray) -> _Positions:
+        """What the reach and ground checks need at ``s`` (P, N): hip and ankles, the contact points' heights.
 
-        The positions of :meth:`evaluate` and :meth:`points` (the same operations, tested equal), without
-        the rates: what the reach and ground checks need on their grid.
+        The positions of :meth:`evaluate` and :meth:`points` by the same operations (tested equal to the
+        last bit), without the rates and the points' x, each angle's cosine and sine taken once.
         """
         r = self.robot
-        hip = np.stack(
-            [self.hip_x_resid.position(s) + self.D[:, None] * s / self.Tc[:, None], self.hip_z.position(s)], -1
-        )
+        cb, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe
+        hip_x = self.hip_x_resid.position(s) + self.D[:, None] * s / self.Tc[:, None]
+        hip_z = self.hip_z.position(s)
         rho_l = self.rho_left.position(s)
-        left_ankle = _rot(rho_l, r.heel_back, r.ankle_height)
+        cl, sl = np.cos(rho_l), np.sin(rho_l)
+        left = (_rot_x(cl, sl, cb, h), _rot_z(cl, sl, cb, h))
         rho, sigma = self.rho_rear.position(s), self.sigma_rear.position(s)
-        rear_ankle = self.rear_tip - _rot(sigma, r.l_toe, 0.0) + _rot(rho, -r.ball_front, r.ankle_height)
+        cr, sr, cs, ss = np.cos(rho), np.sin(rho), np.cos(sigma), np.sin(sigma)
+        tip = self.rear_tip
+        rear = (
+            tip[..., 0] - _rot_x(cs, ss, l8, 0.0) + _rot_x(cr, sr, -cf, h),
+            tip[..., 1] - _rot_z(cs, ss, l8, 0.0) + _rot_z(cr, sr, -cf, h),
+        )
         x, srho, stau = self.swing_x.position(s), self.swing_rho.position(s), self.swing_tau.position(s)
         ssigma = srho + stau
-        off = _rot(srho, r.heel_back + r.ball_front, 0.0)[..., 1] + _rot(ssigma, r.l_toe, 0.0)[..., 1]
+        cw, sw, cws, sws = np.cos(srho), np.sin(srho), np.cos(ssigma), np.sin(ssigma)
+        off = _rot_z(cw, sw, cb + cf, 0.0) + _rot_z(cws, sws, l8, 0.0)
         z = np.where(s < self.t_mid[:, None], self.swing_tip_z.position(s) - off, self.swing_heel_z.position(s))
-        swing_ankle = np.stack([x, z], axis=-1) + _rot(srho, r.heel_back, r.ankle_height)
+        swing = (x + _rot_x(cw, sw, cb, h), z + _rot_z(cw, sw, cb, h))
         stance = s < self.Td[:, None]
-        right_ankle = np.where(stance[..., None], rear_ankle, swing_ankle)
-        right_rho, right_sigma = np.where(stance, rho, srho), np.where(stance, sigma, ssigma)
-        cb, cf, h = r.heel_back, r.ball_front, r.ankle_height
-        points = []
-        for ankle, fr, fs in ((left_ankle, rho_l, rho_l), (right_ankle, right_rho, right_sigma)):
-            ball = ankle + _rot(fr, cf, -h)
-            points += [ankle + _rot(fr, -cb, -h), ball, ball + _rot(fs, r.l_toe, 0.0)]
-        return hip, left_ankle, right_ankle, np.stack(points, axis=-2)
+        right = (np.where(stance, rear[0], swing[0]), np.where(stance, rear[1], swing[1]))
+        c_rho, s_rho = np.where(stance, cr, cw), np.where(stance, sr, sw)
+        c_sig, s_sig = np.where(stance, cs, cws), np.where(stance, ss, sws)
+        heights = []
+        for az, (c1, s1), (c2, s2) in ((left[1], (cl, sl), (cl, sl)), (right[1], (c_rho, s_rho), (c_sig, s_sig))):
+            ball = az + _rot_z(c1, s1, cf, -h)
+            heights += [az + _rot_z(c1, s1, -cb, -h), ball, ball + _rot_z(c2, s2, l8, 0.0)]
+        return _Positions((hip_x, hip_z), left, right, np.stack(heights, axis=-1))
 
     def evaluate(self, s: np.ndarray) -> _Evaluation:
         """Hip and both feet at ``s`` (P, N), each trajectory evaluated once."""
@@ -407,26 +425,21 @@ class _BatchPlan:
         ev = ev or self.evaluate(s)
         return np.concatenate([ev.left.points(self.robot), ev.right.points(self.robot)], axis=-2)
 
-    def failures(
-        self,
-        s: np.ndarray,
-        positions: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None = None,
-    ) -> list[HeubrGaitError | None]:
+    def failures(self, s: np.ndarray, positions: _Positions | None = None) -> list[HeubrGaitError | None]:
         """Per candidate, the error :meth:`check` raises for it at ``s`` (P, M), or None.
 
         ``positions``: :meth:`positions` at ``s``, if known.
         """
         r = self.robot
-        hip, left_ankle, right_ankle, points = positions if positions is not None else self.positions(s)
+        at = positions if positions is not None else self.positions(s)
         available = np.array([p.max_leg_extension for p in self.params]) * r.leg_length
         shortest = abs(r.l_thigh - r.l_shank) + 1e-6
         out: list[HeubrGaitError | None] = [None] * self.size
         reach = []
-        for ankle in (left_ankle, right_ankle):
-            d = ankle - hip
-            L = np.hypot(d[..., 0], d[..., 1])
+        for ankle in (at.left, at.right):
+            L = np.hypot(ankle[0] - at.hip[0], ankle[1] - at.hip[1])
             reach.append((L, (L > available[:, None]) | (L < shortest) | ~np.isfinite(L)))
-        z = points[..., 1]
+        z = at.points_z
         below = ~(z >= -GROUND_TOLERANCE_M)
         for k in np.flatnonzero(reach[0][1].any(axis=1) | reach[1][1].any(axis=1) | below.any(axis=(1, 2))):
             for leg, (L, bad_mask) in zip(("left", "right"), reach, strict=True):
@@ -459,6 +472,48 @@ class _Evaluation:
     hip: tuple[np.ndarray, np.ndarray, np.ndarray]
     left: _FootState
     right: _FootState
+
+
+@dataclass(frozen=True)
+class _Positions:
+    """Hip, left and right ankle as (x, z) pairs of (P, N) arrays, and the contact points' z (P, N, 6) [m]."""
+
+    hip: tuple[np.ndarray, np.ndarray]
+    left: tuple[np.ndarray, np.ndarray]
+    right: tuple[np.ndarray, np.ndarray]
+    points_z: np.ndarray
+
+    def at(self, where: np.ndarray) -> _Positions:
+        """The positions at the instants ``where`` (P, M) of each row."""
+
+        def take(x: np.ndarray) -> np.ndarray:
+            return np.take_along_axis(x, where if x.ndim == 2 else where[..., None], axis=1)
+
+        def pair(p: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+            return take(p[0]), take(p[1])
+
+        return _Positions(pair(self.hip), pair(self.left), pair(self.right), take(self.points_z))
+
+    @staticmethod
+    def concatenate(a: _Positions, b: _Positions) -> _Positions:
+        def pair(p: tuple[np.ndarray, np.ndarray], q: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+            return np.concatenate([p[0], q[0]], axis=1), np.concatenate([p[1], q[1]], axis=1)
+
+        return _Positions(
+            pair(a.hip, b.hip),
+            pair(a.left, b.left),
+            pair(a.right, b.right),
+            np.concatenate([a.points_z, b.points_z], axis=1),
+        )
+
+    @staticmethod
+    def of(plan: _BatchPlan, s: np.ndarray, ev: _Evaluation) -> _Positions:
+        """The positions of a full evaluation ``ev`` at ``s``."""
+
+        def pair(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            return x[..., 0], x[..., 1]
+
+        return _Positions(pair(ev.hip[0]), pair(ev.left.ankle[0]), pair(ev.right.ankle[0]), plan.points(s, ev)[..., 1])
 
 
 def _take(x: tuple[np.ndarray, ...], idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -565,15 +620,12 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
         ev = plan.evaluate(u)
         at = where[:, :n]
         sampled = _Evaluation(_take(ev.hip, at), _take_foot(ev.left, at), _take_foot(ev.right, at))
-        at_u = (ev.hip[0], ev.left.ankle[0], ev.right.ankle[0], plan.points(u, ev))
-        checked = tuple(np.take_along_axis(x, where.reshape(where.shape + (1,) * (x.ndim - 2)), axis=1) for x in at_u)
+        checked = _Positions.of(plan, u, ev).at(where)
     else:
         # sparse samples: rates on the samples, positions only on the check grid
         sampled = plan.evaluate(t)
-        on_grid = plan.positions(grid)
-        at_t = (sampled.hip[0], sampled.left.ankle[0], sampled.right.ankle[0], plan.points(t, sampled))
-        checked = tuple(np.concatenate([x, y], axis=1) for x, y in zip(at_t, on_grid, strict=True))
-    errors = plan.failures(s, checked)  # type: ignore[arg-type]
+        checked = _Positions.concatenate(_Positions.of(plan, t, sampled), plan.positions(grid))
+    errors = plan.failures(s, checked)
     failing = any(e is not None for e in errors)  # their states are dropped: no warnings from them
     with np.errstate(divide="ignore" if failing else "warn", invalid="ignore" if failing else "warn"):
         q, v, a = plan.state(t, sampled)
@@ -662,10 +714,12 @@ def plan_cycles(
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
         groups.setdefault(len(_sample_times(p, step)), []).append(k)
     results: list = [None] * len(params_list)
-    for members in groups.values():
-        planned = _planned(gait, [params_list[k] for k in members], [steps[k] for k in members], robot)
-        for k, r in zip(members, planned, strict=True):
-            results[k] = r
+    for same_length in groups.values():
+        for i in range(0, len(same_length), _PLAN_CHUNK):
+            members = same_length[i : i + _PLAN_CHUNK]
+            planned = _planned(gait, [params_list[k] for k in members], [steps[k] for k in members], robot)
+            for k, r in zip(members, planned, strict=True):
+                results[k] = r
     for r in results:
         if isinstance(r, HeubrGaitError):
             raise r
