@@ -137,10 +137,8 @@ class BatchTraj:
         inner = self.x[:, 1:-1]
         if not inner.shape[1]:
             idx = np.zeros(s.shape, dtype=np.intp)
-        elif len(s) == 1:
-            idx = np.searchsorted(inner[0], s[0], side="right")[None]
-        else:
-            idx = (s[:, :, None] >= inner[:, None, :]).sum(axis=2)
+        else:  # the number of inner breakpoints <= s, row by row
+            idx = np.stack([np.searchsorted(inner[k], s[k], side="right") for k in range(len(s))])
         return idx + self._row, s - np.take_along_axis(self.x, idx, axis=1)
 
     def position(self, s: np.ndarray) -> np.ndarray:
