@@ -16,6 +16,7 @@ bound                                   value        what it limits
 :data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
 :data:`MAX_GRID_VALUES`                 200          values of one ``--D`` or ``--Tc`` list or range
 :data:`MAX_JOBS`                        64           ``--jobs``
+:data:`MAX_FRONTIER_EVALUATIONS`        2 000 000    coarse evaluations one frontier sweep could need at most
 ======================================  ===========  ==============================================
 
 Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names)
@@ -53,6 +54,10 @@ MAX_GRID_VALUES = 200
 """Most values of one ``--D`` or ``--Tc`` of the envelope."""
 MAX_JOBS = 64
 """Most local worker processes of the envelope."""
+MAX_FRONTIER_EVALUATIONS = 2_000_000
+"""Most coarse evaluations a frontier sweep (frontier and sensitivity) may need in the worst case."""
+FRONTIER_RESOLUTION_RANGE = (0.001, 0.1)
+"""The frontier's resolution in D [m]."""
 FRICTION_RANGE = (0.0, 10.0)
 """Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
 FPS_RANGE = (1.0, 240.0)
@@ -210,6 +215,30 @@ def check_envelope_grid(D: Iterable[float], Tc: Iterable[float], gaits: Iterable
             f"gaits x D x Tc = {len(gaits)} x {len(D)} x {len(Tc)} = {n} > {MAX_ENVELOPE_POINTS}",
             fix="use fewer --D or --Tc values or fewer --gaits",
         )
+
+
+def check_frontier_budget(
+    n_tc: int, n_gaits: int, n_variants: int, searches_per_entry: int, evaluations_per_search: int, refine: int
+) -> int:
+    """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond
+    :data:`MAX_FRONTIER_EVALUATIONS`.
+
+    ``n_tc`` cycle times (plus ``2 refine`` refined ones) per gait and per sensitivity variant, each
+    entry at most ``searches_per_entry`` point searches of at most ``evaluations_per_search``.
+    """
+    if n_tc < 1:
+        raise InvalidParameter("--Tc", [], "the frontier needs at least one cycle time", fix="give --Tc")
+    entries = (n_tc + 2 * refine) * n_gaits * (1 + n_variants)
+    n = entries * searches_per_entry * evaluations_per_search
+    if n > MAX_FRONTIER_EVALUATIONS:
+        raise TooMuchWork(
+            "evaluations",
+            n,
+            f"(Tc + refined) x gaits x (1 + sensitivity runs) x searches x evaluations = {entries} x "
+            f"{searches_per_entry} x {evaluations_per_search} = {n} > {MAX_FRONTIER_EVALUATIONS}",
+            fix="use fewer --Tc values, a coarser --resolution, fewer --gaits or --sensitivity limits",
+        )
+    return n
 
 
 # ---------------------------------------------------------------- input files

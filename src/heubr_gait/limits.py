@@ -344,3 +344,65 @@ def check_case_result(result: Any, limits: Limits) -> LimitCheck:
     """:func:`check_limits` of a :class:`~heubr_gait.comparison.CaseResult`."""
     cyc, dyn = result.cycle, result.dynamics
     return check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
+
+
+# ---------------------------------------------------------------- scaled limits (sensitivity)
+JOINT_KINDS: tuple[str, ...] = ("hip", "knee", "ankle", "toe")
+"""The joint kinds; a scaled limit applies to both sides' joints of a kind."""
+JOINT_QUANTITIES: tuple[str, ...] = ("position", "velocity", "effort")
+OTHER_LIMITS: tuple[str, ...] = ("zmp margin", "friction")
+
+
+def limit_names(kinds: tuple[str, ...] = JOINT_KINDS) -> tuple[str, ...]:
+    """Names of the limits :func:`scaled_limits` scales: ``"<kind>_joint <quantity>"`` for each joint kind
+    of ``kinds`` and each quantity, then ``"zmp margin"`` and ``"friction"``."""
+    return tuple(f"{k}_joint {q}" for k in kinds for q in JOINT_QUANTITIES) + OTHER_LIMITS
+
+
+def limit_group(name: str) -> tuple[str, ...]:
+    """The :class:`LimitCheck` usage keys a scaled limit ``name`` covers (both sides of a joint kind)."""
+    if name in OTHER_LIMITS:
+        return (name,)
+    kind, quantity = name.split(" ")
+    return (f"left_{kind} {quantity}", f"right_{kind} {quantity}")
+
+
+def is_tighter(name: str, scale: float) -> bool:
+    """True when scaling limit ``name`` by ``scale`` makes it stricter (a smaller range, velocity,
+    effort or friction; a larger ZMP margin)."""
+    return scale > 1.0 if name == "zmp margin" else scale < 1.0
+
+
+def scaled_limits(limits: Limits, name: str, scale: float) -> Limits:
+    """``limits`` with one limit scaled by ``scale``.
+
+    ``name``: ``"<kind>_joint position"`` (the range of both joints of that kind about its middle),
+    ``"<kind>_joint velocity"``, ``"<kind>_joint effort"``, ``"zmp margin"`` (the least margin) or
+    ``"friction"`` (:func:`limit_names`).
+
+    Raises:
+        InvalidParameter: an unknown name (the message lists them) or a scale that is not a finite
+            number > 0.
+    """
+    if name not in limit_names():
+        raise InvalidParameter("limit", name, f"must be one of {list(limit_names())}")
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not (math.isfinite(scale) and scale > 0):
+        raise InvalidParameter("scale", scale, "must be a finite number > 0")
+    note = f" with {name} x {scale:g}"
+    if name == "zmp margin":
+        return limits.replace(min_zmp_margin_m=limits.min_zmp_margin_m * scale, source=limits.source + note)
+    if name == "friction":
+        return limits.replace(friction=limits.friction * scale, source=limits.source + note)
+    kind, quantity = name.split(" ")
+    joints = dict(limits.joints)
+    for side in ("left", "right"):
+        j = f"{side}_{kind}"
+        lim = joints[j]
+        if quantity == "position":
+            mid, half = 0.5 * (lim.upper_rad + lim.lower_rad), 0.5 * (lim.upper_rad - lim.lower_rad)
+            joints[j] = dataclasses.replace(lim, lower_rad=mid - half * scale, upper_rad=mid + half * scale)
+        elif quantity == "velocity":
+            joints[j] = dataclasses.replace(lim, velocity_radps=lim.velocity_radps * scale)
+        else:
+            joints[j] = dataclasses.replace(lim, effort_nm=lim.effort_nm * scale)
+    return limits.replace(joints=joints, source=limits.source + note)

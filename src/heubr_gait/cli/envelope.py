@@ -1,14 +1,15 @@
-"""``envelope``: the step and speed envelope of gaits A, B and C under one set of joint limits.
+"""``envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
-For each gait, every (D, Tc) of a grid is searched for a cycle that is
-reachable, stable with the ZMP margin and within every limit
+For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of
+D), the top speed refined in Tc, and the frontier again with each assumed limit scaled
 (:mod:`heubr_gait.envelope`). Writes into ``DIR`` (default ``out/envelope``)::
 
     envelope.json  envelope.md  envelope.png
 
-and keeps a per-row cache in ``DIR/.cache`` (a rerun with the same inputs and
-code is instant). Rows run in parallel on this machine's cores, or on a Dask
-cluster with ``--scheduler ADDRESS``; both give identical results.
+and keeps a cache in ``DIR/.cache`` (a rerun with the same inputs and code is instant). The units
+(a gait's frontier, a sensitivity run) run in parallel on this machine's cores, or on a Dask
+cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` runs the fixed
+grid sweep of issue 6 at those step lengths instead (no frontier).
 
 Exit status: 0 done; 2 bad command line, grid or limit file; 3 the Dask
 scheduler cannot be reached. The output folder is locked for the run (a second
@@ -31,7 +32,7 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.cli.common import OneLineParser, add_force_split_arguments, fail, int_in_range, run_main
-from heubr_gait.inputs import MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
+from heubr_gait.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "envelope"
@@ -92,15 +93,42 @@ def build_parser() -> argparse.ArgumentParser:
         dest="D",
         type=_values,
         metavar="VALUES",
-        help="step lengths [m] in (0, 5]: START:STOP:STEP or a comma list of at most 200 values (default 0.2:0.8:0.05)",
+        help="run the fixed grid sweep (issue 6) at these step lengths [m] in (0, 5] instead of the frontier: "
+        "START:STOP:STEP or a comma list of at most 200 values",
     )
     parser.add_argument(
         "--Tc",
         dest="Tc",
         type=_values,
         metavar="VALUES",
-        help="cycle times [s] in [0.1, 10]: START:STOP:STEP or a comma list of at most 200 values "
-        "(default 0.8,1,1.25,1.5,2,2.5,3); at most 1000 (gait, D, Tc) points per sweep",
+        help="cycle times [s] in [0.1, 10] of the frontier: START:STOP:STEP or a comma list of at most 200 "
+        "values (default 0.6,0.8,1,1.25,1.5,2,2.5,3; --quick 0.6,1,2,3; scaled by sqrt(k) for another robot)",
+    )
+    parser.add_argument(
+        "--resolution",
+        type=float_in_range(*FRONTIER_RESOLUTION_RANGE, "m"),
+        default=0.01,
+        metavar="M",
+        help="the frontier's resolution in D [m], 0.001 to 0.1 (default 0.01)",
+    )
+    parser.add_argument(
+        "--sensitivity",
+        metavar="LIMITS",
+        help="comma list of the limits to scale ('toe_joint velocity', ..., 'zmp margin', 'friction'), 'none', "
+        "or 'all' (default: every assumed limit; --quick: toe velocity and effort, ankle position, ZMP margin)",
+    )
+    parser.add_argument(
+        "--scales",
+        type=_values,
+        default=(0.5, 1.5),
+        metavar="VALUES",
+        help="scales of each limit of the sensitivity, finite and > 0 (default 0.5,1.5)",
+    )
+    parser.add_argument(
+        "--sensitivity-all-tc",
+        action="store_true",
+        help="re-run the sensitivity at every frontier Tc (default: the reference Tc and the top speed's "
+        "neighbourhood)",
     )
     parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
     parser.add_argument(
@@ -114,7 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="coarse grid (D 0.2,0.4,0.6,0.8; Tc 1,2,3; scaled for another robot) and a lighter search, for CI",
+        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the coarse grid "
+        "sweep of issue 6",
     )
     parser.add_argument(
         "--limits",
@@ -172,17 +201,6 @@ def run(args: argparse.Namespace) -> int:
     with folder:
         # Every input is validated, and the work bounded, before anything is computed.
         settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
-        box = search_box(
-            args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
-        )
-        args.reference_Tc = box.reference_Tc
-        grid = Grid(
-            args.D if args.D is not None else box.D,
-            args.Tc if args.Tc is not None else box.Tc,
-            args.gaits,
-        )
-        settings = box.settings
-        check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
         limits = load_limits(args.limits, robot=args.robot)
         changes = {}
         if args.min_margin is not None:
@@ -193,11 +211,114 @@ def run(args: argparse.Namespace) -> int:
             limits = limits.replace(**changes)
         if args.cache_dir is not None:
             check_cache_dir(args.cache_dir)
+        if args.D is None:
+            return _frontier(args, limits, settings, out)
+        box = search_box(
+            args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
+        )
+        args.reference_Tc = box.reference_Tc
+        grid = Grid(args.D, args.Tc if args.Tc is not None else box.Tc, args.gaits)
+        settings = box.settings
+        check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
         return _sweep(args, grid, limits, settings, out)
 
 
+def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
+    from heubr_gait.envelope import default_sensitivity
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.limits import limit_names
+
+    text = args.sensitivity
+    if text is None:
+        return default_sensitivity(args.robot, args.quick)
+    text = text.strip()
+    if text == "none":
+        return ()
+    if text == "all":
+        return limit_names()
+    names = tuple(x.strip() for x in text.split(",") if x.strip())
+    for name in names:
+        if name not in limit_names():
+            raise InvalidParameter("--sensitivity", name, f"must be among {list(limit_names())}, 'all' or 'none'")
+    return names
+
+
+def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -> int:
+    from heubr_gait.envelope import (
+        DEFAULT_FRONTIER_TC,
+        QUICK_BRACKET,
+        QUICK_FRONTIER_TC,
+        BracketSettings,
+        FrontierPlan,
+        run_frontier,
+        search_box,
+    )
+    from heubr_gait.envelope.report import envelope_markdown, write_figure
+    from heubr_gait.files import write_atomic
+    from heubr_gait.inputs import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
+
+    box = search_box(args.robot, (), QUICK_FRONTIER_TC if args.quick else DEFAULT_FRONTIER_TC, settings)
+    settings = box.settings
+    tcs = args.Tc if args.Tc is not None else box.Tc
+    for x in tcs:
+        if not ENVELOPE_TC_RANGE[0] <= x <= ENVELOPE_TC_RANGE[1]:
+            from heubr_gait.exceptions import InvalidParameter
+
+            raise InvalidParameter(
+                "--Tc", x, f"{ENVELOPE_TC_RANGE[0]:g} <= Tc <= {ENVELOPE_TC_RANGE[1]:g} s", fix="drop it from --Tc"
+            )
+        check_samples_per_cycle(x, settings.confirm_dt, field="confirm_dt")
+    plan = FrontierPlan(
+        tuple(tcs),
+        args.gaits,
+        _sensitivity_limits(args),
+        tuple(args.scales),
+        bool(args.sensitivity_all_tc),
+        box.reference_Tc,
+    )
+    bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
+    bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
+    per_search = len(args.gaits) and (3 + settings.population * (settings.generations + 1))
+    check_frontier_budget(
+        len(plan.Tc), len(plan.gaits), len(plan.variants), bracket.max_searches(), per_search, bracket.refine_rounds
+    )
+    cache = None if args.no_cache else (args.cache_dir or out / ".cache")
+    start = time.perf_counter()
+    say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
+        else None  # fmt: skip
+    env = run_frontier(
+        plan,
+        limits,
+        settings,
+        bracket,
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        cache_dir=cache,
+        on_unit=say,
+        robot_name=args.robot.name,
+    )
+    wall = time.perf_counter() - start
+    write_figure(env, out / "envelope.png")
+    write_atomic(out / "envelope.md", envelope_markdown(env, "envelope.png", wall))
+    data = env.to_dict()
+    data["model"] = args.robot.report_model()
+    data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
+    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    if not args.quiet:
+        for g, f in env.gaits.items():
+            top = f.top_speed()
+            print(
+                f"gait {g}: longest step at Tc = {env.reference_Tc:g} s {f.max_D_at(env.reference_Tc)}, top speed "
+                + (f"{top.speed_mps:.3f} m/s ({top.max_D_m} m, {top.Tc:g} s)" if top else "none"),
+                file=sys.stderr,
+            )
+        print(f"done in {wall:.0f} s: {out / 'envelope.md'}", file=sys.stderr)
+    return EXIT_OK
+
+
 def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out: Path) -> int:
-    from heubr_gait.envelope import envelope_markdown, run_envelope, write_figure
+    from heubr_gait.envelope import run_envelope
+    from heubr_gait.envelope.grid_report import envelope_markdown, write_figure
     from heubr_gait.files import write_atomic
 
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")

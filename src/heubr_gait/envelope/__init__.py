@@ -1,0 +1,107 @@
+"""The step and speed envelope of gaits A, B and C under one set of limits: the frontier.
+
+One module per concept:
+
+- :mod:`~heubr_gait.envelope.space`: the free parameters, their box, the search settings;
+- :mod:`~heubr_gait.envelope.evaluation`: one candidate's merit (batched, and through ``run_case``);
+- :mod:`~heubr_gait.envelope.point`: the search of one ``(gait, D, Tc)`` (differential evolution);
+- :mod:`~heubr_gait.envelope.frontier`: the longest feasible step per Tc by bracketing, the top speed;
+- :mod:`~heubr_gait.envelope.sensitivity`: the frontier with one assumed limit scaled;
+- :mod:`~heubr_gait.envelope.sweep`: every gait and sensitivity run, scheduled (processes, Dask) and cached;
+- :mod:`~heubr_gait.envelope.report`: the verdict, envelope.md and the figure;
+- :mod:`~heubr_gait.envelope.grid` and :mod:`~heubr_gait.envelope.grid_report`: the fixed-grid sweep
+  of issue 6 (``--D VALUES``, and ``compare_robots``' quick envelope).
+"""
+
+from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
+from heubr_gait.envelope.frontier import (
+    RESOLUTION_M,
+    SEARCH_BOUND,
+    BracketSettings,
+    FrontierEntry,
+    GaitFrontier,
+    frontier_entry,
+    gait_frontier,
+)
+from heubr_gait.envelope.grid import (
+    DEFAULT_D,
+    DEFAULT_TC,
+    QUICK_D,
+    QUICK_TC,
+    Envelope,
+    Grid,
+    repair_holes,
+    run_envelope,
+    search_point,
+    sweep_row,
+)
+from heubr_gait.envelope.point import PointResult, search_feasible
+from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
+from heubr_gait.envelope.space import (
+    FREE_PARAMETERS,
+    QUICK_SETTINGS,
+    REFERENCE_TC,
+    SearchBox,
+    SearchSettings,
+    SearchSpace,
+    search_box,
+    tightened,
+)
+from heubr_gait.envelope.sweep import (
+    DEFAULT_FRONTIER_TC,
+    QUICK_BRACKET,
+    QUICK_FRONTIER_TC,
+    FrontierEnvelope,
+    FrontierPlan,
+    SchedulerUnavailable,
+    assumed_limits,
+    code_version,
+    default_sensitivity,
+    run_frontier,
+)
+
+__all__ = [
+    "DEFAULT_D",
+    "DEFAULT_FRONTIER_TC",
+    "DEFAULT_SCALES",
+    "DEFAULT_TC",
+    "FREE_PARAMETERS",
+    "QUICK_BRACKET",
+    "QUICK_D",
+    "QUICK_FRONTIER_TC",
+    "QUICK_SETTINGS",
+    "QUICK_TC",
+    "REFERENCE_TC",
+    "RESOLUTION_M",
+    "SEARCH_BOUND",
+    "BracketSettings",
+    "Envelope",
+    "Evaluation",
+    "FrontierEntry",
+    "FrontierEnvelope",
+    "FrontierPlan",
+    "GaitFrontier",
+    "Grid",
+    "PointResult",
+    "SchedulerUnavailable",
+    "SearchBox",
+    "SearchSettings",
+    "SearchSpace",
+    "assumed_limits",
+    "code_version",
+    "default_sensitivity",
+    "evaluate",
+    "evaluate_batch",
+    "frontier_entry",
+    "gait_frontier",
+    "repair_holes",
+    "run_envelope",
+    "run_frontier",
+    "search_box",
+    "search_feasible",
+    "search_point",
+    "sensitivity_frontier",
+    "sensitivity_tcs",
+    "sweep_row",
+    "tightened",
+]

@@ -1,0 +1,346 @@
+"""The frontier of one gait: the longest feasible step at each cycle time, found by bracketing.
+
+For one gait and one cycle time ``Tc``, :func:`frontier_entry` finds the longest step ``D`` that
+:func:`heubr_gait.envelope.point.search_feasible` can make feasible, to ``resolution`` (1 cm),
+without a fixed grid of ``D``: from a start (the neighbouring frontier point's ``D``) it extends
+``D`` by a doubling step until the search finds no feasible cycle (or goes down the same way
+when the start is infeasible), then bisects the bracket until it is one resolution wide. Every
+search starts from the parameters of the nearest feasible step found so far and of the
+neighbouring frontier point (warm starts). The entry's **binding limit** is what stops the search
+one resolution beyond the frontier point: the most violated limit of its best candidate, or
+``"search bound"`` (``at_search_bound``) when the frontier point is the top of the search range.
+
+:func:`gait_frontier` walks the cycle times outward from the reference cycle time (the paper's
+2 s), each entry warm-started from the previous one, then refines the top speed ``D / Tc`` in
+``Tc`` (geometric midpoints around the best entry, ``refine_rounds`` times). Monotonicity: a
+feasible ``D`` with an infeasible shorter ``D`` at the same ``Tc`` (among the bracket's searches
+and a probe ``probe_m`` below the frontier point) is a search failure, reported per entry.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from heubr_gait.envelope.point import PointResult, search_feasible
+from heubr_gait.envelope.space import SearchSettings
+from heubr_gait.limits import Limits
+
+RESOLUTION_M = 0.01
+"""The frontier's resolution in D [m]: the step 1 cm longer than a frontier point is infeasible."""
+D_SEARCH_RANGE_M = (0.05, 1.5)
+"""The range of D the bracket may search [m] (HEUBR_1; scaled by the leg ratio for another robot)."""
+FIRST_STEP_M = 0.04
+"""The first step of the extension (or of the way down) [m]; it doubles until the bracket closes."""
+PROBE_M = 0.10
+"""A monotonicity probe this far below the frontier point [m] (0: no probe)."""
+SEARCH_BOUND = "search bound"
+
+
+@dataclass(frozen=True)
+class FrontierEntry:
+    """The frontier of one gait at one cycle time.
+
+    Attributes:
+        gait, Tc [s]: where.
+        max_D_m: the longest feasible step found [m], confirmed at 1 ms; None if none down to the
+            bottom of the search range.
+        binding: the limit that stops a step one resolution longer (``"search bound"`` at the top
+            of the range; the binding of the bottom search when none is feasible).
+        at_search_bound: the search range, not a limit, stopped it.
+        point: the search of the frontier point (feasible), or None.
+        beyond: the search one resolution beyond (infeasible), or None at the search bound.
+        searches: every point searched for this entry, in order (monotonicity probes included).
+        probes: the step lengths [m] searched as monotonicity probes.
+        refined: a cycle time added by the top-speed refinement.
+        reused: (sensitivity) taken from the base frontier without a new search, and why.
+    """
+
+    gait: str
+    Tc: float
+    max_D_m: float | None
+    binding: str | None
+    at_search_bound: bool
+    point: PointResult | None
+    beyond: PointResult | None
+    searches: tuple[PointResult, ...] = ()
+    probes: tuple[float, ...] = ()
+    refined: bool = False
+    reused: str = ""
+
+    @property
+    def speed_mps(self) -> float | None:
+        """``max_D_m / Tc`` [m/s]."""
+        return None if self.max_D_m is None else self.max_D_m / self.Tc
+
+    @property
+    def evaluations(self) -> int:
+        """Coarse evaluations spent on this entry."""
+        return sum(p.evaluations for p in self.searches)
+
+    def monotonicity_failures(self) -> list[dict[str, float]]:
+        """Pairs (a feasible D, an infeasible shorter D) among this entry's searches [m]."""
+        feasible = [p.D for p in self.searches if p.feasible]
+        out = []
+        for p in self.searches:
+            if not p.feasible:
+                longer = [d for d in feasible if d > p.D + 1e-9]
+                if longer:
+                    out.append({"infeasible_D_m": p.D, "feasible_D_m": max(longer)})
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready form (one frontier entry of envelope.json)."""
+        p = self.point
+        return {
+            "Tc": self.Tc,
+            "max_D_m": self.max_D_m,
+            "speed_mps": self.speed_mps,
+            "binding": self.binding,
+            "at_search_bound": self.at_search_bound,
+            "params": p.params if p is not None else None,
+            "peak_load": p.to_dict()["peak_load"] if p is not None else None,
+            "min_zmp_margin_m": p.to_dict()["min_zmp_margin_m"] if p is not None else None,
+            "usage": p.usage if p is not None else {},
+            "beyond": self.beyond.to_dict() if self.beyond is not None else None,
+            "point": p.to_dict() if p is not None else None,
+            "searched_D_m": [s.D for s in self.searches],
+            "searched_feasible": [s.feasible for s in self.searches],
+            "probes_D_m": list(self.probes),
+            "monotonicity_failures": self.monotonicity_failures(),
+            "evaluations": self.evaluations,
+            "refined": self.refined,
+            "reused": self.reused,
+            "searches": [s.to_dict() for s in self.searches],
+        }
+
+    @classmethod
+    def from_dict(cls, gait: str, d: dict[str, Any]) -> FrontierEntry:
+        """Inverse of :meth:`to_dict`."""
+
+        def pr(x: dict[str, Any] | None) -> PointResult | None:
+            return None if x is None else PointResult.from_dict(gait, x)
+
+        return cls(
+            gait,
+            d["Tc"],
+            d["max_D_m"],
+            d["binding"],
+            d["at_search_bound"],
+            pr(d["point"]),
+            pr(d["beyond"]),
+            tuple(PointResult.from_dict(gait, s) for s in d["searches"]),
+            tuple(d["probes_D_m"]),
+            d["refined"],
+            d["reused"],
+        )
+
+
+@dataclass(frozen=True)
+class BracketSettings:
+    """The bracket's resolution and range (every field enters the cache key).
+
+    Attributes:
+        resolution_m: width of the final bracket [m].
+        D_range_m: the smallest and largest D searched [m].
+        first_step_m: first extension step [m] (doubling).
+        probe_m: a monotonicity probe this far below the frontier point [m] (0: none).
+        refine_rounds: top-speed refinement rounds in Tc (gait frontier only).
+    """
+
+    resolution_m: float = RESOLUTION_M
+    D_range_m: tuple[float, float] = D_SEARCH_RANGE_M
+    first_step_m: float = FIRST_STEP_M
+    probe_m: float = PROBE_M
+    refine_rounds: int = 2
+
+    def scaled(self, k: float) -> BracketSettings:
+        """The lengths times the leg ratio ``k`` (the resolution stays 1 cm)."""
+        lo, hi = self.D_range_m
+        return BracketSettings(
+            self.resolution_m, (round(lo * k, 4), round(hi * k, 4)), round(self.first_step_m * k, 4),
+            round(self.probe_m * k, 4), self.refine_rounds,
+        )  # fmt: skip
+
+    def max_searches(self) -> int:
+        """An upper bound of the point searches of one entry (extension or descent, bisection, probe)."""
+        lo, hi = self.D_range_m
+        n = max(1.0, (hi - lo) / self.resolution_m)
+        span = max(1.0, (hi - lo) / self.first_step_m)
+        return 1 + (math.ceil(math.log2(span)) + 1) + math.ceil(math.log2(n)) + (1 if self.probe_m > 0 else 0)
+
+
+def frontier_entry(
+    gait: str,
+    Tc: float,
+    limits: Limits,
+    settings: SearchSettings,
+    bracket: BracketSettings,
+    start_D: float,
+    warm: Sequence[Sequence[float]] = (),
+    robot: Any = None,
+    known_feasible: PointResult | None = None,
+    refined: bool = False,
+) -> FrontierEntry:
+    """The longest feasible step at ``Tc`` by bracketing (module docstring).
+
+    Args:
+        start_D: where the bracket starts [m] (the neighbouring entry's frontier).
+        warm: box points to start every search from as well (the neighbour's best).
+        known_feasible: a point already known feasible under ``limits`` (sensitivity with a looser
+            limit: the base frontier point); the bracket extends from it without searching it again.
+    """
+    res = bracket.resolution_m
+    k_lo, k_hi = math.ceil(bracket.D_range_m[0] / res - 1e-9), math.floor(bracket.D_range_m[1] / res + 1e-9)
+    step0 = max(1, round(bracket.first_step_m / res))
+    done: dict[int, PointResult] = {}
+    order: list[PointResult] = []
+
+    def search(k: int) -> PointResult:
+        if k not in done:
+            feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
+            nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
+            starts = [done[j].u for j in nearest] + [list(w) for w in warm]
+            p = search_feasible(gait, round(k * res, 6), Tc, limits, settings, warm=starts, robot=robot)  # type: ignore[arg-type]
+            done[k] = p
+            order.append(p)
+        return done[k]
+
+    if known_feasible is not None:
+        k0 = min(max(round(known_feasible.D / res), k_lo), k_hi)
+        done[k0] = known_feasible
+    else:
+        k0 = min(max(round(start_D / res), k_lo), k_hi)
+    lo: int | None
+    hi: int | None
+    if search(k0).feasible:
+        lo, hi, step = k0, None, step0
+        while hi is None and lo < k_hi:
+            k = min(lo + step, k_hi)
+            if search(k).feasible:
+                lo, step = k, 2 * step
+            else:
+                hi = k
+    else:
+        lo, hi, step = None, k0, step0
+        while lo is None and hi > k_lo:
+            k = max(hi - step, k_lo)
+            if search(k).feasible:
+                lo = k
+            else:
+                hi, step = k, 2 * step
+    while lo is not None and hi is not None and hi - lo > 1:
+        mid = (lo + hi) // 2
+        if search(mid).feasible:
+            lo = mid
+        else:
+            hi = mid
+    probes: list[float] = []
+    if lo is not None and bracket.probe_m > 0:
+        kp = lo - max(1, round(bracket.probe_m / res))
+        if kp >= k_lo and kp not in done:
+            probes.append(round(kp * res, 6))
+            search(kp)
+    if lo is None:  # nothing feasible down to the bottom of the range
+        bottom = done[k_lo] if k_lo in done else done[hi]  # type: ignore[index]
+        return FrontierEntry(gait, Tc, None, bottom.binding, False, None, bottom, tuple(order), tuple(probes), refined)
+    point = done[lo]
+    if hi is None:  # feasible at the top of the range
+        return FrontierEntry(gait, Tc, point.D, SEARCH_BOUND, True, point, None, tuple(order), tuple(probes), refined)
+    beyond = done[hi]
+    return FrontierEntry(gait, Tc, point.D, beyond.binding, False, point, beyond, tuple(order), tuple(probes), refined)
+
+
+def walk_order(Tcs: Sequence[float], reference_Tc: float) -> list[tuple[float, float | None]]:
+    """The cycle times in the order the frontier walks them, each with the one it warm-starts from.
+
+    The nearest to ``reference_Tc`` first (no neighbour), then the shorter ones downwards, then the
+    longer ones upwards.
+    """
+    ts = sorted(set(Tcs))
+    i0 = min(range(len(ts)), key=lambda i: (abs(ts[i] - reference_Tc), ts[i]))
+    out: list[tuple[float, float | None]] = [(ts[i0], None)]
+    out += [(ts[i], ts[i + 1]) for i in range(i0 - 1, -1, -1)]
+    out += [(ts[i], ts[i - 1]) for i in range(i0 + 1, len(ts))]
+    return out
+
+
+def gait_frontier(
+    gait: str,
+    Tcs: Sequence[float],
+    limits: Limits,
+    settings: SearchSettings,
+    bracket: BracketSettings,
+    reference_Tc: float,
+    robot_name: str = "heubr1",
+    start_D: float | None = None,
+) -> list[FrontierEntry]:
+    """The frontier of one gait over ``Tcs`` (walked from ``reference_Tc``), then the top-speed refinement.
+
+    ``robot_name``: the robot, built here (in the worker) from its name. ``start_D``: where the first
+    bracket starts [m] (default the gait's default step on that robot). Entries sorted by Tc.
+    """
+    from heubr_gait.envelope.space import SearchSpace
+    from heubr_gait.robots import robot as robot_named
+
+    robot = robot_named(robot_name)
+    entries: dict[float, FrontierEntry] = {}
+    first = SearchSpace(gait, 1.0, reference_Tc, settings, robot)
+    default_D = start_D if start_D is not None else first._defaults.D
+
+    def run(tc: float, neighbour: float | None, refined: bool = False) -> None:
+        if neighbour is None:
+            d0, warm = default_D, [list(SearchSpace(gait, default_D, tc, settings, robot).default_point())]
+        else:
+            n = entries[neighbour]
+            d0 = n.max_D_m if n.max_D_m is not None else default_D
+            warm = [list(n.point.u)] if n.point is not None and n.point.u is not None else []
+        entries[tc] = frontier_entry(gait, tc, limits, settings, bracket, d0, warm, robot, refined=refined)
+
+    for tc, neighbour in walk_order(Tcs, reference_Tc):
+        run(tc, neighbour)
+    for _ in range(bracket.refine_rounds):
+        ts = sorted(entries)
+        speeds = [entries[t].speed_mps or 0.0 for t in ts]
+        if not any(speeds):
+            break
+        i = max(range(len(ts)), key=lambda j: (speeds[j], -ts[j]))
+        for j in (i - 1, i + 1):
+            if 0 <= j < len(ts):
+                tc = round(math.sqrt(ts[i] * ts[j]), 3)
+                if all(abs(tc - t) > 5e-3 for t in entries):
+                    run(tc, ts[i], refined=True)
+    return [entries[t] for t in sorted(entries)]
+
+
+@dataclass(frozen=True)
+class GaitFrontier:
+    """A gait's frontier entries (sorted by Tc) and what follows from them."""
+
+    gait: str
+    entries: tuple[FrontierEntry, ...] = field(default_factory=tuple)
+
+    def at(self, Tc: float) -> FrontierEntry | None:
+        """The entry at cycle time ``Tc`` [s] (None if there is none)."""
+        return next((e for e in self.entries if abs(e.Tc - Tc) < 1e-9), None)
+
+    def max_D_at(self, Tc: float) -> float | None:
+        """The longest feasible step at ``Tc`` [m]."""
+        e = self.at(Tc)
+        return e.max_D_m if e is not None else None
+
+    def max_D(self) -> float | None:
+        """The longest feasible step at any Tc [m]."""
+        ds = [e.max_D_m for e in self.entries if e.max_D_m is not None]
+        return max(ds) if ds else None
+
+    def top_speed(self) -> FrontierEntry | None:
+        """The entry of the highest speed (ties: the longer step)."""
+        ok = [e for e in self.entries if e.max_D_m is not None]
+        return max(ok, key=lambda e: (round(e.speed_mps or 0.0, 12), e.max_D_m)) if ok else None
+
+    def monotonicity_failures(self) -> list[dict[str, float]]:
+        """Every entry's monotonicity failures, with its Tc."""
+        return [{"Tc": e.Tc, **f} for e in self.entries for f in e.monotonicity_failures()]

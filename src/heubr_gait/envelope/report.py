@@ -1,0 +1,306 @@
+"""The frontier's reports: the verdict in words, envelope.md and the figure."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from heubr_gait.envelope.space import FREE_PARAMETERS
+from heubr_gait.envelope.sweep import FrontierEnvelope
+from heubr_gait.limits import Limits
+
+GAIT_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
+LITERATURE = (
+    "For comparison, the literature: the humanoid H6 walked about 80 % faster with toe joints "
+    "(Nishiwaki et al. 2002); a 2026 active-toe biped study reports 17.5 % lower cost of transport at "
+    "1.33 m/s (Kim et al., arXiv 2606.19699)."
+)
+
+
+def limits_sentence(limits: Limits) -> str:
+    """The limits in one sentence (for the verdict)."""
+    kinds: dict[str, str] = {}
+    for name, lim in limits.joints.items():
+        kind = name.split("_", 1)[1].replace("_joint", "")
+        text = f"{kind} [{lim.lower_rad:g}, {lim.upper_rad:g}] rad, {lim.velocity_radps:g} rad/s, {lim.effort_nm:g} N m"
+        kinds.setdefault(kind, text)
+        if kinds[kind] != text:
+            kinds[kind] = f"{name}: {text}"  # the two sides differ
+    return (
+        "; ".join(kinds.values())
+        + f"; ZMP at least {limits.min_zmp_margin_m * 1000:g} mm inside the support; friction {limits.friction:g}"
+    )
+
+
+def _m(x: float | None) -> str:
+    return "none" if x is None else f"{x:.2f} m"
+
+
+def _v(x: float | None) -> str:
+    return "none" if x is None else f"{x:.3f} m/s"
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{x:+.0f} %"
+
+
+def _robot_title(name: str) -> str:
+    from heubr_gait.robots import robot
+
+    return robot(name).title
+
+
+def sensitivity_movers(env: FrontierEnvelope, threshold_pct: float = 5.0) -> list[dict[str, Any]]:
+    """The scaled limits that move a verdict figure (C vs A or B, step or speed) by more than ``threshold_pct``
+    points, or flip its sign, largest move first."""
+    base = env.verdict()
+    out = []
+    for run in env.sensitivity:
+        v = env.verdict(run.gaits)
+        for key, b in base.items():
+            for fig in ("step_gain_pct", "speed_gain_pct"):
+                x0, x1 = b.get(fig), v.get(key, {}).get(fig)
+                if x0 is None or x1 is None:
+                    if x0 != x1:
+                        out.append({"limit": run.limit, "scale": run.scale, "versus": key, "figure": fig,
+                                    "base": x0, "scaled": x1, "move": float("inf")})  # fmt: skip
+                    continue
+                if abs(x1 - x0) > threshold_pct or (x0 > 0) != (x1 > 0):
+                    out.append({"limit": run.limit, "scale": run.scale, "versus": key, "figure": fig,
+                                "base": x0, "scaled": x1, "move": x1 - x0})  # fmt: skip
+    return sorted(out, key=lambda r: -abs(r["move"]))
+
+
+def verdict_text(env: FrontierEnvelope) -> str:
+    """The verdict paragraph: step and top speed of C against A and B, the binding limits, what would change it."""
+    v = env.verdict()
+    if not v:
+        return "The verdict needs gait C and at least one of A, B in the sweep."
+    ref = env.reference_Tc
+    parts = []
+    for other in ("A", "B"):
+        key = f"C_vs_{other}"
+        if key not in v:
+            continue
+        r = v[key]
+        at = r["max_speed_at"]
+
+        def where(g: str, at: dict[str, Any] = at) -> str:
+            return f" ({at[g]['D']:.2f} m in {at[g]['Tc']:g} s)" if at.get(g) else ""
+
+        parts.append(
+            f"against gait {other}: longest step at Tc = {ref:g} s {_m(r['max_D_at_Tc2_m']['C'])} (C) vs "
+            f"{_m(r['max_D_at_Tc2_m'][other])} ({other}), **{_pct(r['step_gain_pct'])}**; top speed "
+            f"{_v(r['max_speed_mps']['C'])}{where('C')} vs {_v(r['max_speed_mps'][other])}{where(other)}, "
+            f"**{_pct(r['speed_gain_pct'])}**"
+        )
+    binds = []
+    for g, f in env.gaits.items():
+        e, top = f.at(ref), f.top_speed()
+        binds.append(
+            f"{g}: {e.binding if e else 'n/a'} at Tc = {ref:g} s, {top.binding if top else 'n/a'} at its top speed"
+        )
+    movers = sensitivity_movers(env)
+    if env.sensitivity:
+        if movers:
+            seen: list[str] = []
+            for m in movers:
+                text = f"{m['limit']} x {m['scale']:g} ({m['versus'].replace('_', ' ')} {m['figure'].split('_')[0]} " \
+                       f"{_pct(m['base'])} -> {_pct(m['scaled'])})"  # fmt: skip
+                if text not in seen:
+                    seen.append(text)
+            change = "The assumed limits that move it by more than 5 points: " + "; ".join(seen[:6]) + "."
+        else:
+            change = "No assumed limit scaled by " + ", ".join(f"{s:g}" for s in env.plan.scales) + \
+                     " moves any of these figures by more than 5 points."  # fmt: skip
+    else:
+        change = "No sensitivity run (--no-sensitivity)."
+    return (
+        "Under the same limits (" + limits_sentence(env.limits) + "), on the frontier (the longest feasible step "
+        f"to {env.bracket.resolution_m * 100:g} cm at each of {len(env.plan.Tc)} cycle times "
+        f"{env.plan.Tc[0]:g}-{env.plan.Tc[-1]:g} s, the top speed refined in Tc), gait C (driven toe) does "
+        + "; ".join(parts)
+        + ". Binding limits: "
+        + "; ".join(binds)
+        + ". "
+        + change
+        + " "
+        + LITERATURE
+        + " The frontier is what the search found (a lower bound), every frontier point confirmed at 1 ms."
+    )
+
+
+def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
+    """Three panels on ``axes`` (returned): the frontier D(Tc), the speed D/Tc along it, and the sensitivity of
+    C's speed gain over A and B to each scaled limit."""
+    ax_d, ax_v, ax_s = axes
+    for g, f in env.gaits.items():
+        color, marker = GAIT_STYLE.get(g, ("k", "x"))
+        ok = [e for e in f.entries if e.max_D_m is not None]
+        ax_d.plot([e.Tc for e in ok], [e.max_D_m for e in ok], color=color, marker=marker, label=f"gait {g}")
+        ax_v.plot([e.Tc for e in ok], [e.speed_mps for e in ok], color=color, marker=marker, label=f"gait {g}")
+        bound = [e for e in ok if e.at_search_bound]
+        if bound:
+            ax_d.scatter([e.Tc for e in bound], [e.max_D_m for e in bound], s=90, facecolors="none", edgecolors="k")
+    ax_d.set_xlabel("cycle time Tc [s]")
+    ax_d.set_ylabel("longest feasible step D [m]")
+    ax_d.set_title("Frontier (1 cm)")
+    ax_v.set_xlabel("cycle time Tc [s]")
+    ax_v.set_ylabel("speed D / Tc [m/s]")
+    ax_v.set_title("Speed along the frontier")
+    for ax in (ax_d, ax_v):
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    base = env.verdict()
+    labels, rows = [], []
+    for run in env.sensitivity:
+        v = env.verdict(run.gaits)
+        labels.append(f"{run.limit} x{run.scale:g}")
+        rows.append([v.get(k, {}).get("speed_gain_pct") for k in ("C_vs_A", "C_vs_B")])
+    if rows:
+        import numpy as np
+
+        y = np.arange(len(rows))
+        for j, (key, color) in enumerate((("C_vs_A", "tab:blue"), ("C_vs_B", "tab:orange"))):
+            vals = [np.nan if r[j] is None else r[j] for r in rows]
+            ax_s.barh(y + 0.2 * (1 - 2 * j), vals, height=0.4, color=color, label=key.replace("_", " "))
+            b = base.get(key, {}).get("speed_gain_pct")
+            if b is not None:
+                ax_s.axvline(b, color=color, ls="--", lw=1)
+        ax_s.set_yticks(y)
+        ax_s.set_yticklabels(labels, fontsize=6)
+        ax_s.legend(fontsize=8)
+    ax_s.set_xlabel("C's top-speed gain [%] (dashed: base limits)")
+    ax_s.set_title("Sensitivity to the assumed limits")
+    ax_s.grid(True, alpha=0.3)
+    return axes
+
+
+def write_figure(env: FrontierEnvelope, path: Any) -> Any:
+    """Write the frontier figure (PNG, Agg, no display) and return the path."""
+    from pathlib import Path
+
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from heubr_gait.files import write_figure as write_png
+
+    n = max(1, len(env.sensitivity))
+    fig = Figure(figsize=(15, max(4.8, 0.18 * n + 1.5)), dpi=110)
+    FigureCanvasAgg(fig)
+    plot_frontier(env, fig.subplots(1, 3))
+    fig.tight_layout()
+    return write_png(fig, Path(path))
+
+
+def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png", wall_s: float | None = None) -> str:
+    """envelope.md: verdict, frontier tables, sensitivity table, limits and search."""
+    ref = env.reference_Tc
+    out = [f"# Step and speed frontier of gaits A, B and C: {_robot_title(env.robot)}\n"]
+    out.append("## Verdict\n")
+    out.append(verdict_text(env) + "\n")
+    out.append("## Summary\n")
+    out.append(f"| gait | longest step at Tc = {ref:g} s | longest step (any Tc) | top speed (D, Tc) | binding there |")
+    out.append("|---|---|---|---|---|")
+    for g, f in env.gaits.items():
+        top = f.top_speed()
+        t = f"{top.speed_mps:.3f} m/s ({top.max_D_m:.2f} m, {top.Tc:g} s)" if top else "none feasible"
+        out.append(f"| {g} | {_m(f.max_D_at(ref))} | {_m(f.max_D())} | {t} | {top.binding if top else 'n/a'} |")
+    out.append("")
+    fails = env.monotonicity_failures()
+    n_fail = sum(len(x) for x in fails.values())
+    out.append(
+        f"Monotonicity (a feasible D with an infeasible shorter D at the same Tc, a search failure): {n_fail} "
+        + ("failures." if n_fail != 1 else "failure.")
+        + "".join(
+            f" {g}: " + ", ".join(f"Tc {x['Tc']:g} s D {x['infeasible_D_m']:g} m" for x in v) + "."
+            for g, v in fails.items()
+            if v
+        )  # fmt: skip
+        + "\n"
+    )
+    if figure:
+        out.append(f"![frontier]({figure})\n")
+    out.append("## Frontier\n")
+    out.append("Per cycle time: the longest feasible step [m], the speed [m/s] and the limit that stops a step "
+               "1 cm longer (\\* a cycle time added by the top-speed refinement).\n")  # fmt: skip
+    for g, f in env.gaits.items():
+        out.append(f"### Gait {g}\n")
+        out.append("| Tc [s] | max D [m] | speed [m/s] | binding | peak load | evaluations |")
+        out.append("|---|---|---|---|---|---|")
+        for e in f.entries:
+            pl = e.point.peak_load if e.point is not None else None
+            star = "\\*" if e.refined else ""
+            out.append(
+                f"| {e.Tc:g}{star} | {_m(e.max_D_m).replace(' m', '')} | "
+                f"{'none' if e.speed_mps is None else f'{e.speed_mps:.3f}'} | {e.binding} | "
+                f"{'n/a' if pl is None else f'{pl:.2f}'} | {e.evaluations} |"
+            )
+        out.append("")
+    if env.sensitivity:
+        out.append("## Sensitivity to the assumed limits\n")
+        out.append(
+            "Each assumed limit scaled (both joints of a kind; a range about its middle), the frontier re-run at "
+            + "; ".join(f"{g}: " + ", ".join(f"{t:g}" for t in ts) + " s" for g, ts in env.sensitivity_tc.items())
+            + " (the reference cycle time and the top speed's neighbourhood). Step: longest step at "
+            f"Tc = {ref:g} s; speed: the top speed over those cycle times; gains of C in %.\n"
+        )
+        gs = list(env.gaits)
+        out.append(
+            "| limit | scale | "
+            + " | ".join(f"step {g} [m]" for g in gs)
+            + " | "
+            + " | ".join(f"speed {g} [m/s]" for g in gs)
+            + " | C vs A step | C vs A speed | C vs B step | C vs B speed | re-searched |"
+        )
+        out.append("|---" * (2 + 2 * len(gs) + 5) + "|")
+        base = env.verdict()
+
+        def row(name: str, scale: str, gaits: dict[str, Any], v: dict[str, Any], n: str) -> str:
+            cells = [_m(gaits[g].max_D_at(ref)).replace(" m", "") for g in gs]
+            for g in gs:
+                t = gaits[g].top_speed()
+                cells.append("none" if t is None else f"{t.speed_mps:.3f}")
+            for key in ("C_vs_A", "C_vs_B"):
+                for fig in ("step_gain_pct", "speed_gain_pct"):
+                    cells.append(_pct(v.get(key, {}).get(fig)))
+            return f"| {name} | {scale} | " + " | ".join(cells) + f" | {n} |"
+
+        base_gaits = {g: _restricted(env.gaits[g], env.sensitivity_tc.get(g, [])) for g in gs}
+        out.append(row("(as assumed)", "1", base_gaits, env.verdict(base_gaits), "-"))
+        _ = base
+        for run in env.sensitivity:
+            n = sum(1 for f in run.gaits.values() for e in f.entries if not e.reused)
+            out.append(row(run.limit, f"{run.scale:g}", run.gaits, env.verdict(run.gaits), str(n)))
+        out.append("")
+    out.append("## Limits (the same for every gait)\n")
+    out.append("| joint | lower [rad] | upper [rad] | velocity [rad/s] | effort [N m] |")
+    out.append("|---|---|---|---|---|")
+    for name, lim in env.limits.joints.items():
+        out.append(f"| `{name}` | {lim.lower_rad:g} | {lim.upper_rad:g} | {lim.velocity_radps:g} | {lim.effort_nm:g} |")
+    out.append(
+        f"\nLeast ZMP margin {env.limits.min_zmp_margin_m * 1000:g} mm; friction coefficient "
+        f"{env.limits.friction:g}; source: {env.limits.source}. A locked toe (gaits A and B) counts "
+        "only its position: its torque is a structural reaction.\n"
+    )
+    s, b = env.settings, env.bracket
+    out.append("## Search\n")
+    out.append(
+        "Free parameters: " + "; ".join(f"{k}: {', '.join(FREE_PARAMETERS[k])}" for k in env.gaits) + ". "
+        f"Per Tc the longest D by bracketing (first step {b.first_step_m:g} m, doubling; bisection to "
+        f"{b.resolution_m:g} m; D in {b.D_range_m[0]:g}-{b.D_range_m[1]:g} m); at each D the warm starts, then "
+        f"differential evolution (scipy, vectorized; population {s.population}, at most {s.generations} "
+        f"generations) at dt = {s.search_dt * 1000:g} ms with every limit tightened by {s.safety * 100:g} % and "
+        f"{s.margin_safety_m * 1000:g} mm more ZMP margin, stopped at the first candidate that holds; up to "
+        f"{s.n_confirm} candidates confirmed by `run_case` at {s.confirm_dt * 1000:g} ms against the limits as "
+        f"stated. Top speed refined in Tc ({b.refine_rounds} rounds); a monotonicity probe {b.probe_m:g} m below "
+        "each frontier point.\n"
+    )
+    if wall_s is not None:
+        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
+    return "\n".join(out) + "\n"
+
+
+def _restricted(f: Any, tcs: list[float]) -> Any:
+    from heubr_gait.envelope.frontier import GaitFrontier
+
+    return GaitFrontier(f.gait, tuple(e for e in f.entries if any(abs(e.Tc - t) < 1e-9 for t in tcs)))

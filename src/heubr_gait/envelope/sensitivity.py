@@ -1,0 +1,109 @@
+"""Sensitivity of the frontier to the limits we assumed.
+
+HEUBR_1's limits are our assumptions (``docs/model.md``), and so are the toe's of every reduced
+robot, the least ZMP margin and the friction coefficient. :func:`sensitivity_frontier` re-runs a
+gait's frontier with one limit scaled (:func:`heubr_gait.limits.scaled_limits`: both joints of a
+kind, the range about its middle; scales such as 0.5 and 1.5) at the cycle times of
+:func:`sensitivity_tcs`, starting from the base frontier. An entry is re-searched only when the
+scaled limit can change it, and taken over unchanged otherwise (``reused`` says why):
+
+- a **tighter** limit: the base frontier point is confirmed again at 1 ms under the scaled limits
+  (``run_case``); if it still holds, the step one resolution beyond is still infeasible (a
+  stricter limit never makes a candidate feasible), so the entry is unchanged; else the bracket
+  is searched again downwards from it;
+- a **looser** limit: the base point stays feasible; the entry is searched again upwards from it
+  when the scaled limit is among those the best candidate one resolution beyond violates (or the
+  base entry had nothing feasible and the scaled limit is violated at the bottom), and unchanged
+  otherwise. This second rule is a pruning heuristic: another candidate could be freed by the
+  looser limit; we accept that and say so in the docs.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from heubr_gait.envelope.evaluation import evaluate
+from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, frontier_entry
+from heubr_gait.envelope.point import PointResult
+from heubr_gait.envelope.space import SearchSettings, SearchSpace
+from heubr_gait.limits import Limits, is_tighter, limit_group, scaled_limits
+
+DEFAULT_SCALES: tuple[float, ...] = (0.5, 1.5)
+"""The scales of each assumed limit."""
+
+
+def sensitivity_tcs(base: Sequence[FrontierEntry], reference_Tc: float, full: bool = False) -> list[float]:
+    """The cycle times [s] the sensitivity re-runs for one gait: every base entry's if ``full``, else the
+    reference cycle time, the base's top-speed entry and its two neighbours in Tc."""
+    ts = sorted(e.Tc for e in base)
+    if full or not ts:
+        return ts
+    ok = [e for e in base if e.max_D_m is not None]
+    keep = {min(ts, key=lambda t: abs(t - reference_Tc))}
+    if ok:
+        top = max(ok, key=lambda e: (round(e.speed_mps or 0.0, 12), e.max_D_m))
+        i = ts.index(top.Tc)
+        keep |= {ts[j] for j in (i - 1, i, i + 1) if 0 <= j < len(ts)}
+    return sorted(keep)
+
+
+def sensitivity_frontier(
+    gait: str,
+    base: Sequence[FrontierEntry],
+    Tcs: Sequence[float],
+    limits: Limits,
+    limit: str,
+    scale: float,
+    settings: SearchSettings,
+    bracket: BracketSettings,
+    robot_name: str = "heubr1",
+) -> list[FrontierEntry]:
+    """The frontier of ``gait`` at ``Tcs`` with ``limit`` scaled by ``scale`` (module docstring)."""
+    from heubr_gait.robots import robot as robot_named
+
+    robot = robot_named(robot_name)
+    scaled = scaled_limits(limits, limit, scale)
+    group = set(limit_group(limit))
+    tighter = is_tighter(limit, scale)
+    out = []
+    for e in base:
+        if not any(abs(e.Tc - t) < 1e-9 for t in Tcs):
+            continue
+        warm = [list(e.point.u)] if e.point is not None and e.point.u is not None else []
+        start = e.max_D_m if e.max_D_m is not None else bracket.D_range_m[0]
+        if tighter:
+            if e.point is None:
+                out.append(_reused(e, "nothing feasible under the base limits; a tighter limit frees nothing"))
+                continue
+            space = SearchSpace(gait, e.point.D, e.Tc, settings, robot)
+            ev = evaluate(gait, space.params(e.point.u), scaled, settings.confirm_dt, robot, settings.force_split)
+            if ev.feasible:
+                out.append(_reused(e, "the base frontier point holds the tighter limit at 1 ms", ev.check))
+                continue
+            out.append(frontier_entry(gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined))
+        else:
+            stop = e.beyond if e.beyond is not None else (e.searches[-1] if e.point is None and e.searches else None)
+            if e.at_search_bound or stop is None or not group & set(stop.violated):
+                out.append(_reused(e, "the looser limit is not what the best candidate beyond the frontier violates"))
+                continue
+            out.append(
+                frontier_entry(
+                    gait, e.Tc, scaled, settings, bracket, start, warm, robot, known_feasible=e.point, refined=e.refined
+                )
+            )
+    return out
+
+
+def _reused(e: FrontierEntry, why: str, check: object = None) -> FrontierEntry:
+    point = e.point
+    if point is not None and check is not None:
+        from dataclasses import replace
+
+        point = replace(
+            point,
+            peak_load=check.peak_load,  # type: ignore[attr-defined]
+            usage=dict(check.worst(4)),  # type: ignore[attr-defined]
+            min_zmp_margin_m=check.min_zmp_margin_m,  # type: ignore[attr-defined]
+        )
+    assert point is None or isinstance(point, PointResult)
+    return FrontierEntry(e.gait, e.Tc, e.max_D_m, e.binding, e.at_search_bound, point, e.beyond, (), (), e.refined, why)

@@ -1,0 +1,487 @@
+"""The frontier sweep: every gait's frontier and the sensitivity runs, scheduled and cached.
+
+The units of work are one gait's frontier (:func:`heubr_gait.envelope.frontier.gait_frontier`)
+and one (gait, scaled limit) sensitivity run (:func:`heubr_gait.envelope.sensitivity.sensitivity_frontier`),
+which starts from that gait's frontier. Each is deterministic (its results depend on its inputs
+only), so local processes (``jobs``) and a Dask cluster (``scheduler``) give identical results. A
+gait's sensitivity runs are submitted as soon as its frontier is done. Each unit is cached in
+``cache_dir/<kind>-<sha256>.json``; the key hashes every input, the robot's URDF and the source of
+every module of the package but the report writers (:func:`code_version`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, GaitFrontier, gait_frontier
+from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
+from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gait_params import check_gait
+from heubr_gait.limits import Limits, is_tighter, limit_names
+
+DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
+"""The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
+QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
+"""``--quick``'s cycle times [s]."""
+QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0)
+"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe."""
+
+
+class SchedulerUnavailable(Exception):
+    """The Dask scheduler cannot be reached."""
+
+
+@dataclass(frozen=True)
+class FrontierPlan:
+    """What one frontier sweep computes (validated; every field enters the cache keys).
+
+    Attributes:
+        Tc: the frontier's cycle times [s] (at least one).
+        gaits: the gaits.
+        sensitivity_limits: the limits scaled (:func:`heubr_gait.limits.limit_names`); empty: none.
+        scales: the scales of each (finite, > 0, not 1).
+        sensitivity_all_tc: re-run the sensitivity at every frontier cycle time (default: the
+            reference one and the top speed's neighbourhood, :func:`sensitivity_tcs`).
+        reference_Tc: the cycle time [s] of the longest-step comparison.
+    """
+
+    Tc: tuple[float, ...]
+    gaits: tuple[str, ...] = ("A", "B", "C")
+    sensitivity_limits: tuple[str, ...] = ()
+    scales: tuple[float, ...] = DEFAULT_SCALES
+    sensitivity_all_tc: bool = False
+    reference_Tc: float = REFERENCE_TC
+
+    def __post_init__(self) -> None:
+        import math
+
+        if len(self.Tc) == 0:
+            raise InvalidParameter("Tc", [], "the frontier needs at least one cycle time Tc [s]", fix="give --Tc")
+        for x in self.Tc:
+            if isinstance(x, bool) or not isinstance(x, (int, float)) or not (math.isfinite(x) and x > 0):
+                raise InvalidParameter("Tc", x, "every Tc must be a finite number > 0 s")
+        if len(set(self.Tc)) != len(self.Tc):
+            raise InvalidParameter("Tc", list(self.Tc), "Tc values must be distinct")
+        if not self.gaits:
+            raise InvalidParameter("gaits", [], "at least one of ['A', 'B', 'C']")
+        for g in self.gaits:
+            check_gait(g)
+        for name in self.sensitivity_limits:
+            if name not in limit_names():
+                raise InvalidParameter("--sensitivity", name, f"must be among {list(limit_names())}")
+        for s in self.scales:
+            if isinstance(s, bool) or not isinstance(s, (int, float)) or not (math.isfinite(s) and s > 0):
+                raise InvalidParameter("--scales", s, "every scale must be a finite number > 0")
+            if s == 1:
+                raise InvalidParameter("--scales", s, "a scale of 1 changes nothing; give scales != 1")
+        object.__setattr__(self, "Tc", tuple(sorted(float(x) for x in self.Tc)))
+
+    @property
+    def variants(self) -> list[tuple[str, float]]:
+        """Every (limit, scale) of the sensitivity."""
+        return [(name, float(s)) for name in self.sensitivity_limits for s in self.scales]
+
+
+def assumed_limits(robot: Any) -> tuple[str, ...]:
+    """The limits we assumed for ``robot``: every limit for HEUBR_1; the toe's, the ZMP margin and
+    friction for a robot whose other limits come from its URDF (``Robot.limits_source``)."""
+    if robot.name == "heubr1":
+        return limit_names()
+    return limit_names(("toe",))
+
+
+def code_version() -> str:
+    """SHA-256 of the package's source (but the report writers and the CLI) and of HEUBR_1's URDF."""
+    from heubr_gait.model import default_urdf_path
+
+    h = hashlib.sha256()
+    root = Path(__file__).resolve().parent.parent
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).as_posix()
+        if rel.startswith("cli/") or rel in ("envelope/report.py", "envelope/grid_report.py"):
+            continue
+        h.update(rel.encode())
+        h.update(path.read_bytes())
+    h.update(default_urdf_path().read_bytes())
+    return h.hexdigest()
+
+
+def robot_fingerprint(robot_name: str) -> str:
+    """SHA-256 of the robot's name and planar URDF (a unit of another robot is another unit)."""
+    from heubr_gait.robots import robot
+
+    return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
+
+
+def _frontier_task(
+    gait: str,
+    Tcs: Sequence[float],
+    limits: Limits,
+    settings: SearchSettings,
+    bracket: BracketSettings,
+    reference_Tc: float,
+    robot_name: str,
+) -> list[dict[str, Any]]:
+    entries = gait_frontier(gait, Tcs, limits, settings, bracket, reference_Tc, robot_name)
+    return [e.to_dict() for e in entries]
+
+
+def _sensitivity_task(
+    gait: str,
+    base: list[dict[str, Any]],
+    Tcs: Sequence[float],
+    limits: Limits,
+    limit: str,
+    scale: float,
+    settings: SearchSettings,
+    bracket: BracketSettings,
+    robot_name: str,
+) -> list[dict[str, Any]]:
+    entries = [FrontierEntry.from_dict(gait, d) for d in base]
+    out = sensitivity_frontier(gait, entries, Tcs, limits, limit, scale, settings, bracket, robot_name)
+    return [e.to_dict() for e in out]
+
+
+@dataclass(frozen=True)
+class SensitivityRun:
+    """The frontier with one limit scaled: per gait its entries at the sensitivity's cycle times."""
+
+    limit: str
+    scale: float
+    gaits: dict[str, GaitFrontier]
+
+    @property
+    def tighter(self) -> bool:
+        """The scaled limit is stricter than the base one."""
+        return is_tighter(self.limit, self.scale)
+
+
+@dataclass(frozen=True)
+class FrontierEnvelope:
+    """Results of a frontier sweep: each gait's frontier, the sensitivity runs, the verdicts."""
+
+    plan: FrontierPlan
+    limits: Limits
+    settings: SearchSettings
+    bracket: BracketSettings
+    gaits: dict[str, GaitFrontier]
+    sensitivity: tuple[SensitivityRun, ...] = ()
+    robot: str = "heubr1"
+    sensitivity_tc: dict[str, list[float]] = field(default_factory=dict)
+
+    @property
+    def reference_Tc(self) -> float:
+        """The cycle time of the longest-step comparison [s]."""
+        return self.plan.reference_Tc
+
+    def monotonicity_failures(self) -> dict[str, list[dict[str, float]]]:
+        """Per gait the search failures of its frontier (a feasible D with an infeasible shorter one)."""
+        return {g: f.monotonicity_failures() for g, f in self.gaits.items()}
+
+    def verdict(self, gaits: dict[str, GaitFrontier] | None = None) -> dict[str, Any]:
+        """Gait C against A and B: the longest step at the reference Tc and the top speed (None where undefined)."""
+        return verdict_of(gaits or self.gaits, self.reference_Tc)
+
+    def to_dict(self) -> dict[str, Any]:
+        """envelope.json as a dict (deterministic: no timings)."""
+        from heubr_gait.robots import robot as robot_named
+
+        r = robot_named(self.robot)
+        gaits: dict[str, Any] = {}
+        for g, f in self.gaits.items():
+            top = f.top_speed()
+            points = [s.to_dict() for e in f.entries for s in e.searches]
+            counts: dict[str, int] = {}
+            for e in f.entries:
+                counts[e.binding or "?"] = counts.get(e.binding or "?", 0) + 1
+            space = SearchSpace(g, 0.5, self.reference_Tc, self.settings, r)
+            gaits[g] = {
+                "free_parameters": list(FREE_PARAMETERS[g]),
+                "parameter_bounds": {k: list(v) for k, v in space.bounds().items()},
+                "frontier": [e.to_dict() for e in f.entries],
+                "max_D_m": f.max_D(),
+                "max_D_at_Tc2_m": f.max_D_at(self.reference_Tc),
+                "max_speed_mps": top.speed_mps if top else None,
+                "max_speed_at": {"D": top.max_D_m, "Tc": top.Tc} if top else None,
+                "max_speed_point": {"D": top.max_D_m, "Tc": top.Tc} if top else None,
+                "max_speed_binding": top.binding if top else None,
+                "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
+                "n_feasible": sum(p["feasible"] for p in points),
+                "monotonicity_failures": f.monotonicity_failures(),
+                "evaluations": sum(e.evaluations for e in f.entries),
+                "points": points,
+            }
+        return {
+            "robot": self.robot,
+            "reference_Tc_s": self.reference_Tc,
+            "limits": self.limits.to_dict(),
+            "frontier_Tc": list(self.plan.Tc),
+            "search": {
+                **self.settings.to_dict(),
+                "bracket": dataclasses.asdict(self.bracket),
+                "method": "per Tc, the longest feasible D by bracketing (extend D by a doubling step until no "
+                "feasible cycle is found, then bisect to the resolution); at each D, warm starts then "
+                "scipy.optimize.differential_evolution (vectorized, batched evaluation) on the free parameters "
+                "at search_dt with tightened limits, stopped at the first candidate that holds; the best "
+                "candidates confirmed by run_case at confirm_dt against the limits as stated",
+                "verdict_dt": self.settings.confirm_dt,
+            },
+            "gaits": gaits,
+            "verdict": self.verdict(),
+            "monotonicity_failures": sum(len(v) for v in self.monotonicity_failures().values()),
+            "sensitivity_Tc": self.sensitivity_tc,
+            "sensitivity": [self._sensitivity_record(s) for s in self.sensitivity],
+        }
+
+    def _sensitivity_record(self, s: SensitivityRun) -> dict[str, Any]:
+        ref = self.reference_Tc
+
+        def top(f: GaitFrontier) -> float | None:
+            e = f.top_speed()
+            return e.speed_mps if e else None
+
+        return {
+            "limit": s.limit,
+            "scale": s.scale,
+            "tighter": s.tighter,
+            "max_D_m": {g: f.max_D() for g, f in s.gaits.items()},
+            "max_D_at_Tc2_m": {g: f.max_D_at(ref) for g, f in s.gaits.items()},
+            "max_speed_mps": {g: top(f) for g, f in s.gaits.items()},
+            "binding_at_Tc2": {g: (f.at(ref).binding if f.at(ref) else None) for g, f in s.gaits.items()},
+            "re_searched": {g: sum(1 for e in f.entries if not e.reused) for g, f in s.gaits.items()},
+            "verdict": verdict_of(s.gaits, ref),
+            "frontier": {g: [e.to_dict() for e in f.entries] for g, f in s.gaits.items()},
+        }
+
+
+def verdict_of(gaits: dict[str, GaitFrontier], reference_Tc: float) -> dict[str, Any]:
+    """C against A and B from frontiers: step at ``reference_Tc`` and top speed, in numbers."""
+    out: dict[str, Any] = {}
+    if "C" not in gaits:
+        return out
+    for other in ("A", "B"):
+        if other not in gaits:
+            continue
+        c, o = gaits["C"], gaits[other]
+        dc, do = c.max_D_at(reference_Tc), o.max_D_at(reference_Tc)
+        tc, to = c.top_speed(), o.top_speed()
+        sc, so = (tc.speed_mps if tc else None), (to.speed_mps if to else None)
+        ec, eo = c.at(reference_Tc), o.at(reference_Tc)
+        out[f"C_vs_{other}"] = {
+            "max_D_at_Tc2_m": {"C": dc, other: do},
+            "step_gain_m": None if dc is None or do is None else dc - do,
+            "step_gain_pct": None if dc is None or not do else 100.0 * (dc / do - 1.0),
+            "max_speed_mps": {"C": sc, other: so},
+            "max_speed_at": {
+                "C": {"D": tc.max_D_m, "Tc": tc.Tc} if tc else None,
+                other: {"D": to.max_D_m, "Tc": to.Tc} if to else None,
+            },
+            "speed_gain_mps": None if sc is None or so is None else sc - so,
+            "speed_gain_pct": None if sc is None or not so else 100.0 * (sc / so - 1.0),
+            "binding_at_Tc2": {"C": ec.binding if ec else None, other: eo.binding if eo else None},
+            "binding_at_top_speed": {"C": tc.binding if tc else None, other: to.binding if to else None},
+        }
+    return out
+
+
+def _key(kind: str, payload: dict[str, Any], version: str, robot_name: str) -> str:
+    text = json.dumps(
+        {"kind": kind, **payload, "code": version, "robot": robot_fingerprint(robot_name)}, sort_keys=True, default=str
+    )
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def run_frontier(
+    plan: FrontierPlan,
+    limits: Limits,
+    settings: SearchSettings = SearchSettings(),  # noqa: B008
+    bracket: BracketSettings = BracketSettings(),  # noqa: B008
+    jobs: int | None = None,
+    scheduler: str | None = None,
+    cache_dir: Any = None,
+    on_unit: Callable[[str], None] | None = None,
+    robot_name: str = "heubr1",
+) -> FrontierEnvelope:
+    """Every gait's frontier, then its sensitivity runs, in parallel, with a per-unit cache.
+
+    Args:
+        plan: cycle times, gaits, sensitivity.
+        limits: the limits every gait must respect.
+        settings: search effort; bracket: resolution and range of D.
+        jobs: local worker processes (default the machine's cores); 1 runs in this process.
+        scheduler: address of a Dask distributed scheduler; if given the units run there.
+        cache_dir: folder of the cache (None: no cache).
+        on_unit: called with a short label when a unit is done (progress).
+        robot_name: the robot; workers get the name and build it.
+
+    Raises:
+        SchedulerUnavailable: the scheduler cannot be reached.
+    """
+    from heubr_gait.files import write_atomic
+
+    version = code_version()
+    cache = Path(cache_dir) if cache_dir is not None else None
+    base: dict[str, list[dict[str, Any]]] = {}
+    sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
+    stc: dict[str, list[float]] = {}
+
+    def cached(kind: str, payload: dict[str, Any]) -> tuple[Path | None, list[dict[str, Any]] | None]:
+        if cache is None:
+            return None, None
+        path = cache / f"{kind}-{_key(kind, payload, version, robot_name)}.json"
+        if path.is_file():
+            try:
+                return path, json.loads(path.read_text())["entries"]
+            except (OSError, ValueError, KeyError):
+                pass  # a damaged entry is recomputed
+        return path, None
+
+    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
+        if path is not None:
+            write_atomic(path, json.dumps({"entries": entries}) + "\n")
+
+    common = {"limits": limits.fingerprint(), "settings": settings.to_dict(), "bracket": dataclasses.asdict(bracket)}
+
+    def frontier_unit(g: str) -> tuple[tuple[Any, ...], dict[str, Any]]:
+        args = (g, plan.Tc, limits, settings, bracket, plan.reference_Tc, robot_name)
+        return args, {"gait": g, "Tc": list(plan.Tc), "reference_Tc": plan.reference_Tc, **common}
+
+    def sensitivity_units(g: str) -> list[tuple[tuple[str, float], tuple[Any, ...], dict[str, Any]]]:
+        tcs = sensitivity_tcs([FrontierEntry.from_dict(g, d) for d in base[g]], plan.reference_Tc,
+                              plan.sensitivity_all_tc)  # fmt: skip
+        stc[g] = tcs
+        out = []
+        for name, scale in plan.variants:
+            args = (g, base[g], tcs, limits, name, scale, settings, bracket, robot_name)
+            payload = {"gait": g, "base": base[g], "Tc": tcs, "limit": name, "scale": scale, **common}
+            out.append(((name, scale), args, payload))
+        return out
+
+    runner = _Runner(jobs, scheduler)
+    try:
+        pending: dict[Any, tuple[str, Any, Path | None]] = {}
+        for g in plan.gaits:
+            args, payload = frontier_unit(g)
+            path, hit = cached("frontier", payload)
+            if hit is not None:
+                base[g] = hit
+            else:
+                pending[runner.submit(_frontier_task, args)] = ("frontier", g, path)
+        ready = [g for g in plan.gaits if g in base]
+
+        def submit_sensitivity(g: str) -> None:
+            for (name, scale), args, payload in sensitivity_units(g):
+                path, hit = cached("sensitivity", payload)
+                if hit is not None:
+                    sens[(g, name, scale)] = hit
+                else:
+                    pending[runner.submit(_sensitivity_task, args)] = ("sensitivity", (g, name, scale), path)
+
+        for g in ready:
+            submit_sensitivity(g)
+            if on_unit:
+                on_unit(f"frontier {g} (cache)")
+        while pending:
+            fut, result = runner.next_done(list(pending))
+            kind, what, path = pending.pop(fut)
+            store(path, result)
+            if kind == "frontier":
+                base[what] = result
+                submit_sensitivity(what)
+                if on_unit:
+                    on_unit(f"frontier {what}")
+            else:
+                sens[what] = result
+                if on_unit:
+                    on_unit(f"sensitivity {what[0]} {what[1]} x {what[2]:g}")
+    finally:
+        runner.close()
+    gaits = {g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in base[g])) for g in plan.gaits}
+    for g in plan.gaits:
+        if g not in stc:
+            stc[g] = sensitivity_tcs(list(gaits[g].entries), plan.reference_Tc, plan.sensitivity_all_tc)
+    runs = tuple(
+        SensitivityRun(
+            name,
+            scale,
+            {
+                g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in sens[(g, name, scale)]))
+                for g in plan.gaits
+            },
+        )
+        for name, scale in plan.variants
+    )
+    return FrontierEnvelope(plan, limits, settings, bracket, gaits, runs, robot_name, stc)
+
+
+class _Runner:
+    """Submit units to local processes, this process (``jobs == 1``) or a Dask cluster, and collect them."""
+
+    def __init__(self, jobs: int | None, scheduler: str | None) -> None:
+        self.client: Any = None
+        self.pool: Any = None
+        self.inline: dict[int, Any] = {}
+        if scheduler is not None:
+            from distributed import Client
+
+            try:
+                self.client = Client(scheduler, timeout="10s")
+            except (OSError, TimeoutError, ValueError) as e:
+                raise SchedulerUnavailable(f"cannot connect to the Dask scheduler at {scheduler!r} ({e})") from e
+        else:
+            n = jobs or os.cpu_count() or 1
+            if n > 1:
+                from concurrent.futures import ProcessPoolExecutor
+
+                self.pool = ProcessPoolExecutor(max_workers=n)
+
+    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
+        if self.client is not None:
+            return self.client.submit(fn, *args, pure=False)
+        if self.pool is not None:
+            return self.pool.submit(fn, *args)
+        key = len(self.inline)
+        self.inline[key] = fn(*args)
+        return key
+
+    def next_done(self, futures: list[Any]) -> tuple[Any, Any]:
+        if self.client is not None:
+            from distributed import wait
+
+            done = wait(futures, return_when="FIRST_COMPLETED").done
+        elif self.pool is not None:
+            from concurrent.futures import FIRST_COMPLETED
+            from concurrent.futures import wait as cwait
+
+            done = cwait(futures, return_when=FIRST_COMPLETED).done
+        else:
+            key = futures[0]
+            return key, self.inline.pop(key)
+        # a deterministic choice among the done ones: the earliest submitted
+        fut = next(f for f in futures if f in done)
+        return fut, fut.result()
+
+    def close(self) -> None:
+        if self.client is not None:
+            self.client.close()
+        if self.pool is not None:
+            self.pool.shutdown()
+
+
+def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
+    """The limits the sensitivity scales by default: every assumed one (:func:`assumed_limits`); ``--quick``:
+    the toe's velocity and effort, the ankle's range and the ZMP margin (HEUBR_1), the toe's velocity and
+    effort and the ZMP margin (another robot)."""
+    if not quick:
+        return assumed_limits(robot)
+    if robot.name == "heubr1":
+        return ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
+    return ("toe_joint velocity", "toe_joint effort", "zmp margin")
