@@ -278,7 +278,7 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
-    per_search = len(args.gaits) and (3 + settings.population * (settings.generations + 1))
+    per_search = 3 + settings.population * (2 * settings.generations + 1)
     check_frontier_budget(
         len(plan.Tc), len(plan.gaits), len(plan.variants), bracket.max_searches(), per_search, bracket.refine_rounds
     )

@@ -19,6 +19,7 @@ and a probe ``probe_m`` below the frontier point) is a search failure, reported 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -203,7 +204,9 @@ def frontier_entry(
             feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
             nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
             starts = [done[j].u for j in nearest] + [list(w) for w in warm]
-            p = search_feasible(gait, round(k * res, 6), Tc, limits, settings, warm=starts, robot=robot)  # type: ignore[arg-type]
+            # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
+            effort = settings if nearest else dataclasses.replace(settings, generations=2 * settings.generations)
+            p = search_feasible(gait, round(k * res, 6), Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
             done[k] = p
             order.append(p)
         return done[k]

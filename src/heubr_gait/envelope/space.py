@@ -89,8 +89,8 @@ class SearchSettings:
     beta_range: tuple[float, float] = (0.15, 0.85)
     seed: int = 20240611
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
-    population: int = 12
-    generations: int = 4
+    population: int = 16
+    generations: int = 5
 
     def __post_init__(self) -> None:
         force_distribution(self.force_split)  # a known name
@@ -113,7 +113,7 @@ class SearchSettings:
         return dataclasses.asdict(self)
 
 
-QUICK_SETTINGS = SearchSettings(n_sobol=8, n_refine=1, maxfev=80, n_confirm=2, population=8, generations=2)
+QUICK_SETTINGS = SearchSettings(n_sobol=8, n_refine=1, maxfev=80, n_confirm=2, population=10, generations=3)
 """A lighter search for ``--quick``."""
 
 
