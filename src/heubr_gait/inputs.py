@@ -218,24 +218,32 @@ def check_envelope_grid(D: Iterable[float], Tc: Iterable[float], gaits: Iterable
 
 
 def check_frontier_budget(
-    n_tc: int, n_gaits: int, n_variants: int, searches_per_entry: int, evaluations_per_search: int, refine: int
+    n_tc: int,
+    n_gaits: int,
+    n_variants: int,
+    searches_per_entry: int,
+    evaluations_per_search: int,
+    refine: int,
+    sensitivity_tc: int | None = None,
 ) -> int:
     """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond
     :data:`MAX_FRONTIER_EVALUATIONS`.
 
-    ``n_tc`` cycle times (plus ``2 refine`` refined ones) per gait and per sensitivity variant, each
-    entry at most ``searches_per_entry`` point searches of at most ``evaluations_per_search``.
+    ``n_tc`` cycle times (plus ``2 refine`` refined ones) per gait, ``sensitivity_tc`` of them (all if
+    None) per sensitivity variant, each entry at most ``searches_per_entry`` point searches of at most
+    ``evaluations_per_search``.
     """
     if n_tc < 1:
         raise InvalidParameter("--Tc", [], "the frontier needs at least one cycle time", fix="give --Tc")
-    entries = (n_tc + 2 * refine) * n_gaits * (1 + n_variants)
+    per_gait = n_tc + 2 * refine
+    entries = n_gaits * (per_gait + n_variants * min(per_gait, sensitivity_tc or per_gait))
     n = entries * searches_per_entry * evaluations_per_search
     if n > MAX_FRONTIER_EVALUATIONS:
         raise TooMuchWork(
             "evaluations",
             n,
-            f"(Tc + refined) x gaits x (1 + sensitivity runs) x searches x evaluations = {entries} x "
-            f"{searches_per_entry} x {evaluations_per_search} = {n} > {MAX_FRONTIER_EVALUATIONS}",
+            f"frontier entries x searches x evaluations = {entries} x {searches_per_entry} x "
+            f"{evaluations_per_search} = {n} > {MAX_FRONTIER_EVALUATIONS}",
             fix="use fewer --Tc values, a coarser --resolution, fewer --gaits or --sensitivity limits",
         )
     return n

@@ -280,7 +280,13 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
     per_search = 3 + settings.population * (2 * settings.generations + 1)
     check_frontier_budget(
-        len(plan.Tc), len(plan.gaits), len(plan.variants), bracket.max_searches(), per_search, bracket.refine_rounds
+        len(plan.Tc),
+        len(plan.gaits),
+        len(plan.variants),
+        bracket.max_searches(),
+        per_search,
+        bracket.refine_rounds,
+        None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
     )
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
