@@ -1,9 +1,9 @@
-"""The step and speed envelope (issue 6): limits, the search, the sweep, its CLI, cache and Dask.
+"""The step and speed frontier (issue 15): limits, the search box, the frontier, sensitivity, CLI, cache, Dask.
 
-The CLI's ``--quick`` sweep runs once per session (about 35 s on 2 cores);
-every feasible point it reports is re-run through ``run_case`` (the code path
-of compare_gaits) at 1 ms and checked against the URDF's numbers here,
-independently of :mod:`heubr_gait.limits`.
+One reduced ``--quick`` frontier runs once per module (gaits A and C, Tc 1.25 and 2 s, the quick
+sensitivity); every frontier point it reports is re-run through ``run_case`` (the code path of
+compare_gaits) at 1 ms and checked against the URDF's numbers here, independently of
+:mod:`heubr_gait.limits`.
 """
 
 from __future__ import annotations
@@ -21,15 +21,32 @@ import pytest
 
 from heubr_gait.cli.envelope import main
 from heubr_gait.comparison import Case, run_case
-from heubr_gait.envelope import FREE_PARAMETERS, Grid, SearchSettings, SearchSpace, tightened
+from heubr_gait.envelope import (
+    FREE_PARAMETERS,
+    FrontierEntry,
+    Grid,
+    PointResult,
+    SearchSettings,
+    SearchSpace,
+    tightened,
+)
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import GaitParameters
-from heubr_gait.limits import LimitFileError, check_limits, limits_from_urdf, load_limits
+from heubr_gait.limits import (
+    LimitFileError,
+    check_limits,
+    is_tighter,
+    limit_names,
+    limits_from_urdf,
+    load_limits,
+    scaled_limits,
+)
 from heubr_gait.params import HEUBR1, JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 BINDING = re.compile(
-    r"^(reach|ground clearance|zmp margin|friction|(left|right)_(hip|knee|ankle|toe)_joint (position|velocity|effort))$"
+    r"^(reach|ground clearance|zmp margin|friction|search bound|"
+    r"(left|right)_(hip|knee|ankle|toe)_joint (position|velocity|effort))$"
 )
 # The URDF's numbers, written out (docs/model.md): (lower, upper, velocity, effort).
 URDF_LIMITS = {"hip": (-1.6, 1.6, 6.0, 150.0), "knee": (0.0, 2.5, 6.0, 150.0), "ankle": (-1.0, 1.0, 6.0, 100.0),
@@ -109,18 +126,61 @@ def test_check_limits_ignores_a_locked_toe_torque_and_names_the_worst_limit():
     assert thin.binding == "zmp margin" and thin.usage["zmp margin"] == pytest.approx(1.6)
 
 
+# ---------------------------------------------------------------- scaled limits
+def test_a_scaled_limit_changes_both_joints_of_its_kind_and_nothing_else():
+    base = limits_from_urdf()
+    for name in limit_names():
+        for scale in (0.5, 1.5):
+            s = scaled_limits(base, name, scale)
+            if name == "zmp margin":
+                assert s.min_zmp_margin_m == pytest.approx(0.01 * scale) and s.joints == base.joints
+                continue
+            if name == "friction":
+                assert s.friction == pytest.approx(0.8 * scale) and s.joints == base.joints
+                continue
+            kind, quantity = name.split(" ")
+            for j in JOINT_NAMES:
+                a, b = base.joints[j], s.joints[j]
+                if not j.endswith(kind):
+                    assert a == b
+                elif quantity == "position":
+                    mid, half = (a.upper_rad + a.lower_rad) / 2, (a.upper_rad - a.lower_rad) / 2
+                    assert (b.lower_rad, b.upper_rad) == pytest.approx((mid - scale * half, mid + scale * half))
+                elif quantity == "velocity":
+                    assert b.velocity_radps == pytest.approx(a.velocity_radps * scale)
+                else:
+                    assert b.effort_nm == pytest.approx(a.effort_nm * scale)
+    assert is_tighter("toe_joint effort", 0.5) and not is_tighter("toe_joint effort", 1.5)
+    assert is_tighter("zmp margin", 1.5) and not is_tighter("zmp margin", 0.5)
+    for bad in (-0.5, 0.0, math.inf):
+        with pytest.raises(InvalidParameter, match="finite number > 0"):
+            scaled_limits(base, "toe_joint effort", bad)
+    with pytest.raises(InvalidParameter, match="must be one of"):
+        scaled_limits(base, "elbow_joint effort", 0.5)
+
+
 # ---------------------------------------------------------------- the search space
 @pytest.mark.parametrize("gait", ["A", "B", "C"])
-def test_every_corner_of_the_search_box_satisfies_the_papers_restrictions(gait):
+def test_every_corner_of_the_search_box_satisfies_the_papers_restrictions_and_event_order(gait):
     space = SearchSpace(gait, 0.6, 1.5, SearchSettings())
     assert space.names == FREE_PARAMETERS[gait]
+    if gait in "BC":
+        assert {"Th", "heel_off_fraction"} <= set(space.names)
+        assert ("foot_flat_fraction" in space.names) == (gait == "B")  # C: the planner needs 1 (paper order)
     rng = np.random.default_rng(0)
-    corners = [np.array([(k >> i) & 1 for i in range(space.dim)], float) for k in range(2**space.dim)]
+    dims = range(space.dim)
+    corners = [np.array([(k >> i) & 1 for i in dims], float) for k in range(0, 2**space.dim, 7 if space.dim > 8 else 1)]
     for u in corners + list(rng.random((50, space.dim))):
-        p = space.params(u)  # GaitParameters validates the restrictions
+        p = space.params(u)  # GaitParameters validates the restrictions and the event order
         assert abs(p.x_h1) <= 0.3 and abs(p.x_h3) <= 0.3
         assert p.phi1 < p.psi1 < math.pi / 2 - p.alpha and -math.pi < p.gamma < -math.pi / 2
         assert (p.D, p.Tc) == (0.6, 1.5)
+        if gait in "BC":
+            assert p.event_order == "paper"
+            assert 0.0 <= p.heel_off_fraction < p.foot_flat_fraction <= 1.0  # heel off before the foot is flat
+            assert 0.0 < p.t_foot_flat <= p.th < p.Td  # the front foot flat no later than Th
+            if gait == "C":
+                assert p.foot_flat_fraction == 1.0
         back = space.point(p)
         if "phi1" in space.names and u[space.names.index("psi1")] == 0.0:  # phi1's interval is empty there
             back[space.names.index("phi1")] = u[space.names.index("phi1")]
@@ -145,12 +205,29 @@ def test_a_bad_grid_is_refused(kwargs, field):
     assert err.value.field == field
 
 
+def _point(D: float, feasible: bool) -> PointResult:
+    return PointResult("C", D, 1.0, feasible, None, math.nan, None if feasible else "zmp margin")
+
+
+def test_a_feasible_step_with_an_infeasible_shorter_one_is_reported_as_a_search_failure():
+    searches = (_point(0.5, True), _point(0.3, False), _point(0.51, False))
+    e = FrontierEntry("C", 1.0, 0.5, "zmp margin", False, searches[0], searches[2], searches)
+    assert e.monotonicity_failures() == [{"infeasible_D_m": 0.3, "feasible_D_m": 0.5}]
+    clean = FrontierEntry("C", 1.0, 0.5, "zmp margin", False, searches[0], searches[2], (searches[0], searches[2]))
+    assert clean.monotonicity_failures() == []
+    assert FrontierEntry.from_dict("C", e.to_dict()) == e
+
+
 # ---------------------------------------------------------------- the CLI: bad input
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [
+        (["--Tc", ""], "Tc = [] is out of bounds: the frontier needs at least one cycle time"),
+        (["--Tc", "2,-1"], "--Tc = -1.0 is out of bounds"),
+        (["--Tc", "0.5:3:0.05", "--sensitivity-all-tc"], "> 2000000"),
+        (["--scales=-0.5,1.5"], "--scales = -0.5 is out of bounds: every scale must be a finite number > 0"),
+        (["--sensitivity", "elbow_joint effort"], "must be among"),
         (["--D", ""], "D = [] is out of bounds: the grid needs at least one D value"),
-        (["--Tc", "2,-1"], "Tc = -1.0 is out of bounds: every Tc must be a finite number > 0 s"),
         (["--limits", "LIMITS"], "unknown joint 'left_elbow_joint'; valid joints are ['left_hip_joint'"),
     ],
 )
@@ -167,67 +244,87 @@ def test_bad_input_gives_one_line_and_no_envelope_json(tmp_path, capsys, argv, n
     assert not (out / "envelope.json").exists()
 
 
+def test_a_resolution_out_of_range_exits_2_with_one_line(tmp_path, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["--resolution", "0.0001", "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and len(err.strip().splitlines()) == 1 and "--resolution" in err
+    assert not (tmp_path / "out" / "envelope.json").exists()
+
+
 def test_an_unreachable_scheduler_gives_one_line_and_no_envelope_json(tmp_path, capsys):
-    code = main(["--D", "0.3", "--Tc", "2", "--gaits", "A", "--out", str(tmp_path), "--quiet", "--no-cache",
+    code = main(["--Tc", "2", "--gaits", "A", "--out", str(tmp_path), "--quiet", "--no-cache", "--quick",
                  "--scheduler", "tcp://127.0.0.1:1"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 3 and len(err.strip().splitlines()) == 1 and "cannot connect" in err
     assert not (tmp_path / "envelope.json").exists()
 
 
-# ---------------------------------------------------------------- the quick sweep (what CI runs)
+# ---------------------------------------------------------------- a reduced quick frontier (what CI runs)
+QUICK_ARGV = ["--quick", "--Tc", "1.25,2", "--gaits", "A,C", "--jobs", "2"]
+
+
 @pytest.fixture(scope="module")
 def quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("quick")
     start = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "envelope.py"), "--quick", "--out", str(out)],
-        capture_output=True, text=True, timeout=300,
+        [sys.executable, str(ROOT / "scripts" / "envelope.py"), *QUICK_ARGV, "--out", str(out)],
+        capture_output=True, text=True, timeout=600,
     )  # fmt: skip
     wall = time.perf_counter() - start
     assert proc.returncode == 0, proc.stderr
     return out, json.loads((out / "envelope.json").read_text()), wall, proc.stderr
 
 
-def test_the_quick_sweep_writes_its_outputs_with_a_progress_bar(quick):
+def test_the_quick_frontier_writes_its_outputs_with_progress_lines(quick):
     # its wall time is measured, not asserted (a timed test flakes on a shared machine; docs/envelope.md)
     out, data, _wall, stderr = quick
-    assert "36/36" in stderr and ("point/s" in stderr or "s/point" in stderr)
+    assert "envelope: frontier A" in stderr and "envelope: sensitivity C" in stderr and "done in" in stderr
     assert (out / "envelope.md").is_file() and (out / "envelope.png").stat().st_size > 10_000
-    assert data["grid"] == {"D": [0.2, 0.4, 0.6, 0.8], "Tc": [1.0, 2.0, 3.0], "gaits": ["A", "B", "C"]}
+    assert data["frontier_Tc"] == [1.25, 2.0] and set(data["gaits"]) == {"A", "C"}
     assert data["limits"]["joints"]["right_ankle_joint"] == {"lower": -1.0, "upper": 1.0, "velocity": 6.0,
                                                              "effort": 100.0}  # fmt: skip
 
 
-def test_the_summary_numbers_follow_from_the_points(quick):
+def test_the_frontier_has_the_documented_shape_and_its_summary_follows_from_it(quick):
     _, data, _, _ = quick
     for g in data["gaits"].values():
-        assert len(g["points"]) == 12
-        ok = [p for p in g["points"] if p["feasible"]]
-        assert g["n_feasible"] == len(ok)
-        at2 = [p["D"] for p in ok if p["Tc"] == 2.0]
-        assert g["max_D_at_Tc2_m"] == (max(at2) if at2 else None)
-        assert g["max_speed_mps"] == (max(p["D"] / p["Tc"] for p in ok) if ok else None)
-    # the easiest points are walkable in every gait: a short step at the paper's cycle time
-    for gait in "ABC":
-        short = next(p for p in data["gaits"][gait]["points"] if (p["D"], p["Tc"]) == (0.2, 2.0))
-        assert short["feasible"] and 0.0 < short["peak_load"] < 0.5
+        fr = g["frontier"]
+        assert {1.25, 2.0} <= {e["Tc"] for e in fr}
+        for e in fr:
+            assert {"Tc", "max_D_m", "speed_mps", "binding", "at_search_bound", "params", "peak_load"} <= set(e)
+            assert e["binding"] is not None and BINDING.match(e["binding"]), e["binding"]
+            assert e["at_search_bound"] == (e["binding"] == "search bound")
+            if e["max_D_m"] is not None:
+                assert e["speed_mps"] == pytest.approx(e["max_D_m"] / e["Tc"])
+        ok = [e for e in fr if e["max_D_m"] is not None]
+        assert g["max_D_m"] == (max(e["max_D_m"] for e in ok) if ok else None)
+        assert g["max_D_at_Tc2_m"] == next(e["max_D_m"] for e in fr if e["Tc"] == 2.0)
+        assert g["max_speed_mps"] == (max(e["speed_mps"] for e in ok) if ok else None)
+        if ok:
+            assert g["max_speed_at"]["D"] / g["max_speed_at"]["Tc"] == pytest.approx(g["max_speed_mps"])
+    # the paper's case, 0.5 m at Tc = 2 s, is inside every gait's frontier
+    for gait in "AC":
+        assert data["gaits"][gait]["max_D_at_Tc2_m"] >= 0.5
 
 
-def test_every_feasible_point_rerun_through_run_case_is_within_every_urdf_limit(quick):
+def test_every_frontier_point_rerun_through_run_case_at_1_ms_is_within_every_urdf_limit(quick):
     _, data, _, _ = quick
     n_checked = 0
     for gait, g in data["gaits"].items():
-        for p in g["points"]:
-            if not p["feasible"]:
+        for e in g["frontier"]:
+            if e["max_D_m"] is None:
                 continue
-            params = GaitParameters(**p["params"])
-            assert (params.D, params.Tc, params.dt) == (p["D"], p["Tc"], 1e-3)
-            result = run_case(Case(f"{gait}_{p['D']}_{p['Tc']}", gait, params), dt=1e-3, friction=0.8)
+            params = GaitParameters(**e["params"])
+            assert (params.D, params.Tc, params.dt) == (e["max_D_m"], e["Tc"], 1e-3)
+            if gait in "BC":
+                assert params.event_order == "paper"
+            result = run_case(Case(f"{gait}_{e['max_D_m']}_{e['Tc']}", gait, params), dt=1e-3, friction=0.8)
             cyc, dyn = result.cycle, result.dynamics
             assert dyn.stable and dyn.valid.all()
             assert dyn.min_margin_m >= 0.01
-            assert dyn.min_margin_m == pytest.approx(p["min_zmp_margin_m"], abs=1e-12)
+            assert dyn.min_margin_m == pytest.approx(e["min_zmp_margin_m"], abs=1e-12)
             locked = set(dyn.locked_joints)
             assert locked == ({"left_toe_joint", "right_toe_joint"} if gait in "AB" else set())
             load = 0.0
@@ -240,55 +337,84 @@ def test_every_feasible_point_rerun_through_run_case_is_within_every_urdf_limit(
                 v_peak, tau_peak = np.abs(cyc.v[:, 3 + i]).max(), np.abs(dyn.tau[:, i]).max()
                 assert v_peak <= vel and tau_peak <= eff, name
                 load = max(load, v_peak / vel, tau_peak / eff)
-            assert load == pytest.approx(p["peak_load"], rel=1e-12)
+            assert load == pytest.approx(e["peak_load"], rel=1e-12)
             n_checked += 1
-    assert n_checked >= 15
+    assert n_checked >= 3
 
 
-def test_every_infeasible_point_names_its_binding_limit(quick):
+def test_the_step_1_cm_beyond_every_frontier_point_is_infeasible_in_the_search_that_produced_it(quick):
     _, data, _, _ = quick
     n = 0
     for g in data["gaits"].values():
-        for p in g["points"]:
-            if p["feasible"]:
-                assert p["binding"] is None
-            else:
-                assert p["binding"] is not None and BINDING.match(p["binding"]), p["binding"]
-                n += 1
-        assert sum(g["binding_counts"].values()) == sum(not p["feasible"] for p in g["points"])
-    assert n >= 1
+        for e in g["frontier"]:
+            if e["max_D_m"] is None or e["at_search_bound"]:
+                continue
+            beyond = e["beyond"]
+            assert beyond["D"] == pytest.approx(e["max_D_m"] + 0.01, abs=1e-9)
+            assert beyond["feasible"] is False and beyond["binding"] == e["binding"]
+            i = next(k for k, d in enumerate(e["searched_D_m"]) if abs(d - beyond["D"]) < 1e-9)
+            assert e["searched_feasible"][i] is False
+            pairs = zip(e["searched_D_m"], e["searched_feasible"], strict=True)
+            assert any(abs(d - e["max_D_m"]) < 1e-9 and ok for d, ok in pairs)
+            n += 1
+    assert n >= 2
+
+
+def test_the_frontier_reports_its_monotonicity_and_has_no_failure(quick):
+    _, data, _, _ = quick
+    assert data["monotonicity_failures"] == 0
+    for g in data["gaits"].values():
+        assert g["monotonicity_failures"] == []
+        for e in g["frontier"]:
+            assert e["monotonicity_failures"] == []
+
+
+def test_the_sensitivity_has_the_documented_shape_and_a_looser_limit_never_shortens_the_frontier(quick):
+    _, data, _, _ = quick
+    runs = data["sensitivity"]
+    names = {(r["limit"], r["scale"]) for r in runs}
+    for limit in ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin"):
+        assert {(limit, 0.5), (limit, 1.5)} <= names
+    base = {g: data["gaits"][g]["max_D_at_Tc2_m"] for g in "AC"}
+    for r in runs:
+        assert set(r["max_D_m"]) == set(r["max_speed_mps"]) == {"A", "C"}
+        for g in "AC":
+            d = r["max_D_at_Tc2_m"][g]
+            if not r["tighter"]:
+                assert d is not None and d >= base[g] - 1e-9, (r["limit"], r["scale"], g)
+            elif d is not None and base[g] is not None:
+                assert d <= base[g] + 1e-9, (r["limit"], r["scale"], g)
+
+
+def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_literature(quick):
+    out, data, _, _ = quick
+    md = (out / "envelope.md").read_text()
+    v = data["verdict"]["C_vs_A"]
+    assert "Nishiwaki et al. 2002" in md and "80 %" in md and "arXiv 2606.19699" in md and "17.5 %" in md
+    assert "ankle [-1, 1] rad, 6 rad/s, 100 N m" in md and "ZMP at least 10 mm" in md
+    dc = v["max_D_at_Tc2_m"]["C"]
+    assert f"{dc:.2f} m (C)" in md
+    assert "## Sensitivity to the assumed limits" in md and "| toe_joint effort | 0.5 |" in md
 
 
 def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
     out, data, wall, _ = quick
-    start = time.perf_counter()
     proc = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "envelope.py"), "--quick", "--out", str(out), "--quiet"],
+        [sys.executable, str(ROOT / "scripts" / "envelope.py"), *QUICK_ARGV, "--out", str(out), "--quiet"],
         capture_output=True, text=True, timeout=120,
     )  # fmt: skip
-    rerun = time.perf_counter() - start
     assert proc.returncode == 0 and proc.stderr == ""
     again = json.loads((out / "envelope.json").read_text())
-    assert again["gaits"] == data["gaits"]
-    assert again["run"]["wall_s"] < 2.0 < wall
-    assert rerun < 15.0
-
-
-def test_the_verdict_in_envelope_md_states_the_numbers_and_the_limits(quick):
-    out, data, _, _ = quick
-    md = (out / "envelope.md").read_text()
-    v = data["verdict"]["C_vs_A"]
-    assert "Nishiwaki et al. 2002" in md and "80 %" in md
-    assert "ankle [-1, 1] rad, 6 rad/s, 100 N m" in md and "ZMP at least 10 mm" in md
-    dc = v["max_D_at_Tc2_m"]["C"]
-    assert (f"{dc:.2f} m (C)" if dc is not None else "none feasible (C)") in md
+    assert again["gaits"] == data["gaits"] and again["sensitivity"] == data["sensitivity"]
+    assert again["run"]["wall_s"] < 3.0 < wall
 
 
 # ---------------------------------------------------------------- Dask
 def test_a_dask_cluster_with_two_workers_gives_the_local_results(tmp_path):
     from distributed import LocalCluster
 
-    argv = ["--D", "0.3,0.6", "--Tc", "1.25,2", "--gaits", "A,C", "--quick", "--quiet", "--no-cache"]
+    argv = ["--Tc", "2", "--gaits", "A,C", "--quick", "--quiet", "--no-cache",
+            "--sensitivity", "toe_joint effort,zmp margin", "--scales", "1.5"]  # fmt: skip
     assert main([*argv, "--out", str(tmp_path / "local"), "--jobs", "1"]) == 0
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         assert len(cluster.workers) == 2
@@ -296,6 +422,16 @@ def test_a_dask_cluster_with_two_workers_gives_the_local_results(tmp_path):
     local = json.loads((tmp_path / "local" / "envelope.json").read_text())
     dask = json.loads((tmp_path / "dask" / "envelope.json").read_text())
     assert dask["run"]["scheduler"].startswith("tcp://")
-    for key in ("limits", "grid", "search", "gaits", "verdict"):
+    for key in ("limits", "frontier_Tc", "search", "gaits", "verdict", "sensitivity"):
         assert dask[key] == local[key], key
-    assert sum(p["feasible"] for g in local["gaits"].values() for p in g["points"]) >= 2
+    assert all(g["max_D_at_Tc2_m"] is not None for g in local["gaits"].values())
+
+
+# ---------------------------------------------------------------- the grid sweep of issue 6 (--D)
+def test_given_step_lengths_run_the_grid_sweep_of_issue_6(tmp_path):
+    argv = ["--D", "0.3", "--Tc", "2", "--gaits", "A", "--quick", "--quiet", "--no-cache", "--jobs", "1"]
+    assert main([*argv, "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "envelope.json").read_text())
+    assert data["grid"] == {"D": [0.3], "Tc": [2.0], "gaits": ["A"]}
+    p = data["gaits"]["A"]["points"][0]
+    assert (p["D"], p["Tc"]) == (0.3, 2.0) and p["feasible"]

@@ -184,6 +184,7 @@ def frontier_entry(
     robot: Any = None,
     known_feasible: PointResult | None = None,
     refined: bool = False,
+    neighbour: FrontierEntry | None = None,
 ) -> FrontierEntry:
     """The longest feasible step at ``Tc`` by bracketing (module docstring).
 
@@ -192,7 +193,10 @@ def frontier_entry(
         warm: box points to start every search from as well (the neighbour's best).
         known_feasible: a point already known feasible under ``limits`` (sensitivity with a looser
             limit: the base frontier point); the bracket extends from it without searching it again.
+        neighbour: the neighbouring entry; each search also starts from the parameters of its feasible
+            search nearest in D (so a bracket that goes down finds the neighbour's shorter steps).
     """
+    from_neighbour = [(p.D, p.u) for p in (neighbour.searches if neighbour else ()) if p.feasible and p.u]
     res = bracket.resolution_m
     k_lo, k_hi = math.ceil(bracket.D_range_m[0] / res - 1e-9), math.floor(bracket.D_range_m[1] / res + 1e-9)
     step0 = max(1, round(bracket.first_step_m / res))
@@ -204,6 +208,8 @@ def frontier_entry(
             feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
             nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
             starts = [done[j].u for j in nearest] + [list(w) for w in warm]
+            if from_neighbour:
+                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - k * res), -du[0]))[1])
             # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
             effort = settings if nearest else dataclasses.replace(settings, generations=2 * settings.generations)
             p = search_feasible(gait, round(k * res, 6), Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
@@ -300,7 +306,10 @@ def gait_frontier(
             n = entries[neighbour]
             d0 = n.max_D_m if n.max_D_m is not None else default_D
             warm = [list(n.point.u)] if n.point is not None and n.point.u is not None else []
-        entries[tc] = frontier_entry(gait, tc, limits, settings, bracket, d0, warm, robot, refined=refined)
+        entries[tc] = frontier_entry(
+            gait, tc, limits, settings, bracket, d0, warm, robot, refined=refined,
+            neighbour=entries[neighbour] if neighbour is not None else None,
+        )  # fmt: skip
 
     for tc, neighbour in walk_order(Tcs, reference_Tc):
         run(tc, neighbour)

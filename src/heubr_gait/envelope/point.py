@@ -47,7 +47,8 @@ NEAR_SPREAD = 0.08
 """Half the optimiser's first population that is not a warm start is the best warm start plus a normal
 spread of this standard deviation in the unit box; the other half a scrambled-Sobol sample of the box."""
 N_VIOLATED = 1
-"""``PointResult.violated`` is the union of the limits the best this-many candidates violate (the best one: what stops it)."""
+"""``PointResult.violated`` is the union of the limits the best this-many candidates violate (1: what stops
+the best one)."""
 
 
 @dataclass(frozen=True)

@@ -80,7 +80,11 @@ def sensitivity_frontier(
             if ev.feasible:
                 out.append(_reused(e, "the base frontier point holds the tighter limit at 1 ms", ev.check))
                 continue
-            out.append(frontier_entry(gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined))
+            out.append(
+                frontier_entry(
+                    gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined, neighbour=e
+                )
+            )
         else:
             stop = e.beyond if e.beyond is not None else (e.searches[-1] if e.point is None and e.searches else None)
             if e.at_search_bound or stop is None or not group & set(stop.violated):
@@ -88,7 +92,17 @@ def sensitivity_frontier(
                 continue
             out.append(
                 frontier_entry(
-                    gait, e.Tc, scaled, settings, bracket, start, warm, robot, known_feasible=e.point, refined=e.refined
+                    gait,
+                    e.Tc,
+                    scaled,
+                    settings,
+                    bracket,
+                    start,
+                    warm,
+                    robot,
+                    known_feasible=e.point,
+                    refined=e.refined,
+                    neighbour=e,
                 )
             )
     return out
