@@ -107,3 +107,31 @@ def test_the_batch_api_refuses_what_the_single_calls_refuse():
         hg.cycle_dynamics_batch([cycle], friction=0.0)
     with pytest.raises(hg.InvalidParameter):
         hg.cycle_dynamics_batch([cycle], force_split="nope")
+
+
+def test_plan_cycles_raises_the_error_of_the_first_candidate_that_plan_cycle_refuses():
+    gait, params = PRESETS["C_D0.5"]
+    unreachable = dataclasses.replace(params, H=1.2)  # a leg too short for this hip height
+    with pytest.raises(hg.UnreachableStance) as single:
+        hg.plan_cycle(gait, unreachable, dt=SEARCH_DT)
+    other_alpha = dataclasses.replace(params, alpha=0.5)  # not the robot's: refused before planning
+    with pytest.raises(hg.UnreachableStance) as batch:
+        hg.plan_cycles(gait, [params, unreachable, other_alpha], dt=SEARCH_DT)
+    assert str(batch.value) == str(single.value)
+    with pytest.raises(hg.InvalidParameter, match="alpha"):
+        hg.plan_cycles(gait, [params, other_alpha, unreachable], dt=SEARCH_DT)
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_the_planners_position_only_evaluation_equals_its_full_evaluation(name):
+    from heubr_gait.planning import _BatchPlan
+
+    gait, candidates = _candidates(name, 3)
+    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    s = np.stack([np.linspace(0.0, p.Tc, 997) for p in candidates])
+    hip, left, right, points = plan.positions(s)
+    ev = plan.evaluate(s)
+    np.testing.assert_array_equal(hip, ev.hip[0])
+    np.testing.assert_array_equal(left, ev.left.ankle[0])
+    np.testing.assert_array_equal(right, ev.right.ankle[0])
+    np.testing.assert_array_equal(points, plan.points(s, ev))
