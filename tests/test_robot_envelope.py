@@ -164,3 +164,25 @@ def test_talos_on_a_dask_worker_gives_the_local_result(talos_run, tmp_path):
     dask = json.loads((tmp_path / "envelope.json").read_text())
     for key in ("robot", "limits", "grid", "search", "gaits", "verdict"):
         assert dask[key] == local[key], key
+
+
+def test_the_sensitivity_of_a_robot_with_real_limits_scales_only_what_we_assumed():
+    from heubr_gait.envelope import assumed_limits, default_sensitivity
+    from heubr_gait.limits import limit_names
+
+    talos = robot("talos")
+    assert assumed_limits(robot("heubr1")) == limit_names()  # every limit of HEUBR_1 is ours
+    assert assumed_limits(talos) == (
+        "toe_joint position", "toe_joint velocity", "toe_joint effort", "zmp margin", "friction",
+    )  # fmt: skip
+    assert default_sensitivity(talos, quick=False) == assumed_limits(talos)
+    assert set(default_sensitivity(talos, quick=True)) <= set(assumed_limits(talos))
+
+
+def test_the_frontier_search_range_scales_with_the_leg():
+    from heubr_gait.envelope import BracketSettings
+
+    k = 0.705
+    b = BracketSettings().scaled(k)
+    assert b.D_range_m == (round(0.05 * k, 4), round(1.5 * k, 4)) and b.resolution_m == 0.01
+    assert b.first_step_m == round(0.04 * k, 4)

@@ -31,6 +31,7 @@ from heubr_gait.envelope.grid import (
     Envelope,
     Grid,
     repair_holes,
+    row_key,
     run_envelope,
     search_point,
     sweep_row,
@@ -57,6 +58,7 @@ from heubr_gait.envelope.sweep import (
     assumed_limits,
     code_version,
     default_sensitivity,
+    robot_fingerprint,
     run_frontier,
 )
 
@@ -95,6 +97,8 @@ __all__ = [
     "frontier_entry",
     "gait_frontier",
     "repair_holes",
+    "robot_fingerprint",
+    "row_key",
     "run_envelope",
     "run_frontier",
     "search_box",

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 from heubr_gait.envelope.evaluation import evaluate
 from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, frontier_entry
 from heubr_gait.envelope.point import PointResult
@@ -72,11 +74,13 @@ def sensitivity_frontier(
         warm = [list(e.point.u)] if e.point is not None and e.point.u is not None else []
         start = e.max_D_m if e.max_D_m is not None else bracket.D_range_m[0]
         if tighter:
-            if e.point is None:
+            if e.point is None or e.point.u is None:
                 out.append(_reused(e, "nothing feasible under the base limits; a tighter limit frees nothing"))
                 continue
             space = SearchSpace(gait, e.point.D, e.Tc, settings, robot)
-            ev = evaluate(gait, space.params(e.point.u), scaled, settings.confirm_dt, robot, settings.force_split)
+            ev = evaluate(
+                gait, space.params(np.asarray(e.point.u)), scaled, settings.confirm_dt, robot, settings.force_split
+            )
             if ev.feasible:
                 out.append(_reused(e, "the base frontier point holds the tighter limit at 1 ms", ev.check))
                 continue

@@ -255,11 +255,16 @@ class FrontierEnvelope:
             "max_D_m": {g: f.max_D() for g, f in s.gaits.items()},
             "max_D_at_Tc2_m": {g: f.max_D_at(ref) for g, f in s.gaits.items()},
             "max_speed_mps": {g: top(f) for g, f in s.gaits.items()},
-            "binding_at_Tc2": {g: (f.at(ref).binding if f.at(ref) else None) for g, f in s.gaits.items()},
+            "binding_at_Tc2": {g: _binding_at(f, ref) for g, f in s.gaits.items()},
             "re_searched": {g: sum(1 for e in f.entries if not e.reused) for g, f in s.gaits.items()},
             "verdict": verdict_of(s.gaits, ref),
             "frontier": {g: [e.to_dict() for e in f.entries] for g, f in s.gaits.items()},
         }
+
+
+def _binding_at(f: GaitFrontier, Tc: float) -> str | None:
+    e = f.at(Tc)
+    return e.binding if e is not None else None
 
 
 def verdict_of(gaits: dict[str, GaitFrontier], reference_Tc: float) -> dict[str, Any]:
