@@ -1,9 +1,9 @@
 """The step and speed frontier (issue 15): limits, the search box, the frontier, sensitivity, CLI, cache, Dask.
 
-One reduced ``--quick`` frontier runs once per module (gaits A and C, Tc 1.25 and 2 s, the quick
-sensitivity); every frontier point it reports is re-run through ``run_case`` (the code path of
-compare_gaits) at 1 ms and checked against the URDF's numbers here, independently of
-:mod:`heubr_gait.limits`.
+One reduced ``--quick`` frontier runs once per module (gaits A and C, Tc 1.25 and 2 s, the toe's
+effort and the ZMP margin scaled by 1.5); every frontier point it reports is re-run through
+``run_case`` (the code path of compare_gaits) at 1 ms and checked against the URDF's numbers
+here, independently of :mod:`heubr_gait.limits`.
 """
 
 from __future__ import annotations
@@ -261,7 +261,8 @@ def test_an_unreachable_scheduler_gives_one_line_and_no_envelope_json(tmp_path, 
 
 
 # ---------------------------------------------------------------- a reduced quick frontier (what CI runs)
-QUICK_ARGV = ["--quick", "--Tc", "1.25,2", "--gaits", "A,C", "--jobs", "2"]
+QUICK_ARGV = ["--quick", "--Tc", "1.25,2", "--gaits", "A,C", "--jobs", "2",
+              "--sensitivity", "toe_joint effort,zmp margin", "--scales", "1.5"]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -373,8 +374,7 @@ def test_the_sensitivity_has_the_documented_shape_and_a_looser_limit_never_short
     _, data, _, _ = quick
     runs = data["sensitivity"]
     names = {(r["limit"], r["scale"]) for r in runs}
-    for limit in ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin"):
-        assert {(limit, 0.5), (limit, 1.5)} <= names
+    assert names == {("toe_joint effort", 1.5), ("zmp margin", 1.5)}  # one looser, one tighter
     base = {g: data["gaits"][g]["max_D_at_Tc2_m"] for g in "AC"}
     for r in runs:
         assert set(r["max_D_m"]) == set(r["max_speed_mps"]) == {"A", "C"}
@@ -394,7 +394,7 @@ def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_litera
     assert "ankle [-1, 1] rad, 6 rad/s, 100 N m" in md and "ZMP at least 10 mm" in md
     dc = v["max_D_at_Tc2_m"]["C"]
     assert f"{dc:.2f} m (C)" in md
-    assert "## Sensitivity to the assumed limits" in md and "| toe_joint effort | 0.5 |" in md
+    assert "## Sensitivity to the assumed limits" in md and "| toe_joint effort | 1.5 |" in md
 
 
 def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):

@@ -434,6 +434,7 @@ class _Runner:
         self.client: Any = None
         self.pool: Any = None
         self.inline: dict[int, Any] = {}
+        self.n_inline = 0
         if scheduler is not None:
             from distributed import Client
 
@@ -453,7 +454,8 @@ class _Runner:
             return self.client.submit(fn, *args, pure=False)
         if self.pool is not None:
             return self.pool.submit(fn, *args)
-        key = len(self.inline)
+        key = self.n_inline  # a new key for every unit (results are popped when collected)
+        self.n_inline += 1
         self.inline[key] = fn(*args)
         return key
 
