@@ -38,7 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 import heubr_gait as hg
-from heubr_gait import planning
+from heubr_gait import leg_geometry
 from heubr_gait.dynamics import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
 from heubr_gait.force_split import _inequalities, cone_inequalities, inequality_bounds
 from heubr_gait.force_split import _objective_terms as objective_terms
@@ -204,7 +204,7 @@ def main(argv: list[str] | None = None) -> int:
 
     stages = {
         "planning": lambda: plan_cycle(gait, params),
-        "inverse kinematics": lambda: planning._leg_ik(hip, ankle, HEUBR1.l_thigh, HEUBR1.l_shank),
+        "inverse kinematics": lambda: leg_geometry._leg_ik(hip, ankle, HEUBR1.l_thigh, HEUBR1.l_shank),
         "inverse dynamics": lambda: sample_terms(robot, cycle.q, cycle.v, cycle.a),
         "force split": lambda: split_all(terms, contacts, driving, 0.8),
         "zmp": lambda: zmp_from_base_wrench(np.asarray(cycle.q), terms.tau_full),
