@@ -205,6 +205,47 @@ def _equality_optimum(H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray
     return f, np.all(np.isfinite(f), axis=1)
 
 
+def _first_violated_per_contact(slack: np.ndarray) -> np.ndarray:
+    """Starting working set: of each contact's inequality rows that ``slack`` (``(k, n_in)`` [N]) violates,
+    the first (usually the optimal set; saves the first solve and most changes)."""
+    violated = (slack < -FEASIBILITY_TOL_N).reshape(
+        slack.shape[0], slack.shape[1] // ROWS_PER_CONTACT, ROWS_PER_CONTACT
+    )
+    return (violated & (np.cumsum(violated, axis=2) == 1)).reshape(slack.shape)
+
+
+def _active_set_step(
+    todo: np.ndarray,
+    x: np.ndarray,
+    slack: np.ndarray,
+    dual: np.ndarray,
+    bad: np.ndarray,
+    working: np.ndarray,
+    f: np.ndarray,
+    ok: np.ndarray,
+) -> np.ndarray:
+    """One primal-dual active-set step for the samples ``todo`` (shared by both batched solvers).
+
+    ``x``, ``slack`` (inf on working rows) and ``dual`` (inf off them) are the solutions of the samples'
+    current working sets, ``bad`` marks failed solves. A sample that is primal and dual feasible is done
+    (``f``, ``ok`` set); otherwise its most violated inequality enters ``working``, or, if only a multiplier
+    is negative, its most negative one leaves. Returns the samples still to solve.
+    """
+    rows = np.arange(todo.size)
+    worst_primal = slack.argmin(axis=1)
+    worst_dual = dual.argmin(axis=1)
+    primal_bad = slack[rows, worst_primal] < -FEASIBILITY_TOL_N
+    dual_bad = dual[rows, worst_dual] < -1e-9
+    done = ~primal_bad & ~dual_bad & ~bad
+    f[todo[done]] = x[done]
+    ok[todo[done]] = True
+    add = primal_bad & ~bad
+    drop = ~primal_bad & dual_bad & ~bad
+    working[todo[add], worst_primal[add]] = True
+    working[todo[drop], worst_dual[drop]] = False
+    return todo[add | drop]
+
+
 def batched_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -254,8 +295,7 @@ def batched_qp(
     else:
         # Start from the inequalities the equality-constrained optimum violates, at most one per contact
         # (usually the optimal set): saves the first solve and most changes.
-        violated = (initial_forces @ C.T - d < -FEASIBILITY_TOL_N).reshape(K, -1, ROWS_PER_CONTACT)
-        working = (violated & (np.cumsum(violated, axis=2) == 1)).reshape(K, n_in)
+        working = _first_violated_per_contact(initial_forces @ C.T - d)
     todo = np.arange(K)
     eye_in = np.eye(n_in)
     for _ in range(max_changes + 1):
@@ -281,19 +321,7 @@ def batched_qp(
         x, lam = sol[:, :n2], sol[:, n2 + m :]
         slack = np.where(w, np.inf, np.nan_to_num(x, nan=0.0) @ C.T - d[todo])
         dual = np.where(w, np.nan_to_num(lam, nan=0.0), np.inf)
-        worst_primal = slack.argmin(axis=1)
-        worst_dual = dual.argmin(axis=1)
-        rows = np.arange(todo.size)
-        primal_bad = slack[rows, worst_primal] < -FEASIBILITY_TOL_N
-        dual_bad = dual[rows, worst_dual] < -1e-9
-        done = ~primal_bad & ~dual_bad & ~singular
-        f[todo[done]] = x[done]
-        ok[todo[done]] = True
-        add = primal_bad & ~singular
-        drop = ~primal_bad & dual_bad & ~singular
-        working[todo[add], worst_primal[add]] = True
-        working[todo[drop], worst_dual[drop]] = False
-        todo = todo[add | drop]
+        todo = _active_set_step(todo, x, slack, dual, singular, working, f, ok)
     residual = np.linalg.norm(np.einsum("kij,kj->ki", A, f) - b, axis=1)
     ok &= residual <= 1e-8
     return f, ok
@@ -433,9 +461,8 @@ def range_space_qp(
     f[feasible] = x[feasible]
     ok[feasible] = True
     todo = np.flatnonzero(~feasible & finite)
-    violated = (slack[todo] < -FEASIBILITY_TOL_N).reshape(todo.size, n2 // 2, ROWS_PER_CONTACT)
     working = np.zeros((K, n_in), dtype=bool)
-    working[todo] = (violated & (np.cumsum(violated, axis=2) == 1)).reshape(todo.size, n_in)
+    working[todo] = _first_violated_per_contact(slack[todo])
     bits = 1 << np.arange(n_in, dtype=np.int64)
     for _ in range(max_changes + 1):
         if todo.size == 0:
@@ -463,19 +490,7 @@ def range_space_qp(
             dual[:, held] = nu
             dual_all[sel] = dual
         bad |= ~np.all(np.isfinite(x_all), axis=1)
-        rows_i = np.arange(todo.size)
-        worst_primal = slack_all.argmin(axis=1)
-        worst_dual = dual_all.argmin(axis=1)
-        primal_bad = slack_all[rows_i, worst_primal] < -FEASIBILITY_TOL_N
-        dual_bad = dual_all[rows_i, worst_dual] < -1e-9
-        done = ~primal_bad & ~dual_bad & ~bad
-        f[todo[done]] = x_all[done]
-        ok[todo[done]] = True
-        add = primal_bad & ~bad
-        drop = ~primal_bad & dual_bad & ~bad
-        working[todo[add], worst_primal[add]] = True
-        working[todo[drop], worst_dual[drop]] = False
-        todo = todo[add | drop]
+        todo = _active_set_step(todo, x_all, slack_all, dual_all, bad, working, f, ok)
     # Project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve.
     done_i = np.flatnonzero(ok)
     if done_i.size:
