@@ -55,9 +55,7 @@ def test_a_case_file_with_the_reversed_order_exits_2_naming_the_fields(
 
 def test_a_legacy_case_is_flagged_in_the_report(tmp_path: Path) -> None:
     cases = tmp_path / "cases.toml"
-    cases.write_text(
-        '[C_old]\ngait = "C"\nfoot_flat_fraction = 0.5\nheel_off_fraction = 0.7\nevent_order = "legacy"\n'
-    )
+    cases.write_text('[C_old]\ngait = "C"\nfoot_flat_fraction = 0.5\nheel_off_fraction = 0.7\nevent_order = "legacy"\n')
     out = tmp_path / "o"
     args = ["--out", str(out), "--cases", str(cases), "--quiet", "--no-figures", "--no-animation", "--dt", "0.01"]
     assert compare_main(args) == 0

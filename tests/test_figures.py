@@ -126,7 +126,6 @@ def test_each_png_is_valid_wide_and_not_blank(written, index):
     assert colours is not None and len(colours) > 20
 
 
-
 def _labels_have_units(fig: Figure) -> None:
     for ax in fig.axes:
         for label in (ax.get_xlabel(), ax.get_ylabel()):

@@ -267,9 +267,21 @@ def test_the_derivation_is_cached() -> None:
 
 def test_other_parameters_are_derived_anew_and_still_match_pinocchio_on_their_own_urdf(tmp_path: Path) -> None:
     other = RobotParameters(
-        l_toe=0.06, l_toe_com=0.02, l_foot=0.22, l_shank=0.45, l_shank_com=0.2, l_thigh=0.55,
-        l_thigh_com=0.3, l_trunk=0.3, l_trunk_com=0.12, m_toe=0.4, m_foot=1.3, m_shank=3.5,
-        m_thigh=5.5, m_trunk=7.0, alpha=0.5,
+        l_toe=0.06,
+        l_toe_com=0.02,
+        l_foot=0.22,
+        l_shank=0.45,
+        l_shank_com=0.2,
+        l_thigh=0.55,
+        l_thigh_com=0.3,
+        l_trunk=0.3,
+        l_trunk_com=0.12,
+        m_toe=0.4,
+        m_foot=1.3,
+        m_shank=3.5,
+        m_thigh=5.5,
+        m_trunk=7.0,
+        alpha=0.5,
     )
     robot = load(write_urdf(tmp_path / "other.urdf", other))
     a_map, b_map = pinocchio_from_paper_matrix(other.alpha)

@@ -121,9 +121,7 @@ class AnimationTrack:
             try:
                 value = np.array(getattr(self, field_name), dtype=float)
             except (TypeError, ValueError) as e:
-                raise InvalidConfiguration(
-                    f"track {self.name!r}: {field_name} is not a numeric array ({e})"
-                ) from e
+                raise InvalidConfiguration(f"track {self.name!r}: {field_name} is not a numeric array ({e})") from e
             arrays[field_name] = value
         n = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
         if n < 1:
@@ -137,8 +135,7 @@ class AnimationTrack:
         for field_name in ("zmp_x", "support_min_x", "support_max_x"):
             if arrays[field_name].shape != (n,):
                 raise InvalidConfiguration(
-                    f"track {self.name!r}: {field_name} must have shape ({n},) like t, "
-                    f"got {arrays[field_name].shape}"
+                    f"track {self.name!r}: {field_name} must have shape ({n},) like t, got {arrays[field_name].shape}"
                 )
         for field_name, value in arrays.items():
             if not np.all(np.isfinite(value)):
@@ -271,16 +268,20 @@ def _schedule(tracks: Sequence[AnimationTrack], fps: float, pause_s: float) -> l
         indices = track.sample_indices(fps)
         for i in indices:
             frames.append(
-                _Frame(number, k, track.q[i], float(track.zmp_x[i]),
-                       float(track.support_min_x[i]), float(track.support_max_x[i]))
+                _Frame(
+                    number,
+                    k,
+                    track.q[i],
+                    float(track.zmp_x[i]),
+                    float(track.support_min_x[i]),
+                    float(track.support_max_x[i]),
+                )
             )
             number += 1.0
         if hold:
             last = frames[-1]
             number += hold - 1
-            frames.append(
-                _Frame(number, k, last.q, last.zmp_x, last.support_min_x, last.support_max_x)
-            )
+            frames.append(_Frame(number, k, last.q, last.zmp_x, last.support_min_x, last.support_max_x))
             number += 1.0
     return frames
 
@@ -330,9 +331,7 @@ def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
     half_width = 0.5 * max(x_span, 0.0) + 0.6
     half_height = 1.1
     distance = max(half_height, half_width / MIN_ASPECT) / math.tan(0.5 * CAMERA_VERTICAL_FOV_RAD)
-    viewer["/Cameras/default/rotated/<object>"].set_property(
-        "position", [0.0, CAMERA_HEIGHT_ABOVE_TARGET_M, distance]
-    )
+    viewer["/Cameras/default/rotated/<object>"].set_property("position", [0.0, CAMERA_HEIGHT_ABOVE_TARGET_M, distance])
 
 
 def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_center: float, fps: float) -> Any:

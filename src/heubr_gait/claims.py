@@ -382,7 +382,7 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
 
 
 def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str) -> list[Claim]:
-    """"Larger walking step and quicker walking speed" (C against A and B) from an envelope result.
+    """ "Larger walking step and quicker walking speed" (C against A and B) from an envelope result.
 
     Step: the longest feasible step at the paper's ``Tc = 2 s``; speed: the
     highest feasible speed; both under one set of joint limits for every gait
@@ -401,7 +401,17 @@ def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str
             evidence = f"envelope ({source}): C {s:.3g} {unit} vs {other} {r:.3g} {unit} ({100 * rel:+.1f} %)"
             holds = bool(rel > TIE_TOLERANCE)
             claims.append(
-                Claim(text.format(o=other), holds, evidence, "gait C", f"gait {other}", "all", quantity, "larger",
-                      "cycle", float(rel))  # fmt: skip
+                Claim(
+                    text.format(o=other),
+                    holds,
+                    evidence,
+                    "gait C",
+                    f"gait {other}",
+                    "all",
+                    quantity,
+                    "larger",
+                    "cycle",
+                    float(rel),
+                )  # fmt: skip
             )
     return claims

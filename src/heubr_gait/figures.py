@@ -458,8 +458,7 @@ def fig8_velocities(results: Sequence[CaseResult]) -> Figure:
         results,
         lambda r: np.asarray(r.cycle.v)[:, 3:11],
         "angular velocity [rad/s]",
-        "Fig. 8  Joint angular velocities (left solid, right dashed)\n"
-        + RIGHT_LEG_SIGN_NOTE,
+        "Fig. 8  Joint angular velocities (left solid, right dashed)\n" + RIGHT_LEG_SIGN_NOTE,
         locked_mode="omit",
     )
 
@@ -470,8 +469,7 @@ def fig9_torques(results: Sequence[CaseResult]) -> Figure:
         results,
         lambda r: np.asarray(r.dynamics.tau),
         "torque [N m]",
-        "Fig. 9  Joint torques, parent on child (left solid, right dashed)\n"
-        + RIGHT_LEG_SIGN_NOTE,
+        "Fig. 9  Joint torques, parent on child (left solid, right dashed)\n" + RIGHT_LEG_SIGN_NOTE,
         locked_mode="reaction",
     )
 

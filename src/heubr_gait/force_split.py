@@ -33,6 +33,8 @@ import numpy as np
 import proxsuite
 from scipy.optimize import linprog
 
+from heubr_gait.compiled.split_qp import split_qp
+
 METHOD_NAME = (
     "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, friction cone"
 )
@@ -41,6 +43,8 @@ _EPS = 1e-6
 NO_BOUND_N = 1e9
 """An upper bound on a normal force this large [N] is no bound (kept finite for the solvers)."""
 ROWS_PER_CONTACT = 4
+_DUAL_TOL = 1e-9
+"""A held inequality whose multiplier is below minus this leaves the working set."""
 
 
 @dataclass(frozen=True)
@@ -235,7 +239,7 @@ def _active_set_step(
     worst_primal = slack.argmin(axis=1)
     worst_dual = dual.argmin(axis=1)
     primal_bad = slack[rows, worst_primal] < -FEASIBILITY_TOL_N
-    dual_bad = dual[rows, worst_dual] < -1e-9
+    dual_bad = dual[rows, worst_dual] < -_DUAL_TOL
     done = ~primal_bad & ~dual_bad & ~bad
     f[todo[done]] = x[done]
     ok[todo[done]] = True
@@ -377,19 +381,6 @@ def batched_kkt(
     return f, ok
 
 
-def _cholesky_inverse_factor(H: np.ndarray) -> np.ndarray:
-    """``L^{-1}`` (K, n, n) of the batched Cholesky factors ``H = L L^T``, by forward substitution over rows."""
-    L = np.linalg.cholesky(H)
-    K, n, _ = H.shape
-    inv = np.zeros_like(H)
-    diag = np.diagonal(L, axis1=1, axis2=2)
-    for i in range(n):
-        row = -np.einsum("kj,kjc->kc", L[:, i, :i], inv[:, :i, :]) if i else np.zeros((K, n))
-        row[:, i] += 1.0
-        inv[:, i, :] = row / diag[:, i : i + 1]
-    return inv
-
-
 def range_space_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -400,20 +391,19 @@ def range_space_qp(
     fz_weight: np.ndarray | None = None,
     max_changes: int = 24,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``.
+    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``,
+    one compiled loop per sample (:func:`heubr_gait.compiled.split_qp.split_qp`).
 
-    The objective's Hessian ``H = L L^T`` is factored once per sample (one batched Cholesky). With
-    ``W = L^{-1} [A; C]^T`` a working set's KKT system reduces to the small Gram system
-    ``W_R^T W_R nu = r_R`` of its rows ``R`` (the three base rows and the inequalities held as equalities),
-    solved in one batched call for all the samples that share a working set (the contact pattern and the
-    active set are constant over long stretches, so there are few). Samples start from the
-    equality-constrained optimum (no inequality held; done where it violates none), then hold the
-    inequalities it violates (at most one per contact, usually the optimal set), then add the most violated
-    inequality or drop the one with the most negative multiplier until primal and dual feasible: with ``H``
-    positive definite that is the QP's unique optimum, the same one :func:`batched_qp` and proxsuite find.
-    The forces are finally projected onto the base rows (minimum-norm correction, removing the rounding of
-    the range-space solve) and checked. Samples that do not finish in ``max_changes`` changes, or whose
-    factorisation fails, come back with ``ok = False`` for the caller to solve otherwise.
+    The objective's Hessian ``H = L L^T`` is factored once per sample. With ``W = L^{-1} [A; C]^T`` a working
+    set's KKT system reduces to the small Gram system ``W_R^T W_R nu = r_R`` of its rows ``R`` (the three base
+    rows and the inequalities held as equalities). Samples start from the equality-constrained optimum (no
+    inequality held; done where it violates none), then hold the inequalities it violates (at most one per
+    contact, usually the optimal set), then add the most violated inequality or drop the one with the most
+    negative multiplier until primal and dual feasible: with ``H`` positive definite that is the QP's unique
+    optimum, the same one :func:`batched_qp` and proxsuite find (tested). The forces are finally projected
+    onto the base rows (minimum-norm correction, removing the rounding of the range-space solve) and checked.
+    Samples that do not finish in ``max_changes`` changes, or whose factorisation fails, come back with
+    ``ok = False`` for the caller to solve otherwise.
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving); ``fz_max`` (K, n) [N] or None,
         ``fz_weight`` (K, n) or None (:func:`_objective_terms`).
@@ -423,83 +413,23 @@ def range_space_qp(
         and with ``|A f - b| <= 1e-8``.
     """
     K, m, n2 = A.shape
-    f = np.zeros((K, n2))
-    ok = np.zeros(K, dtype=bool)
     if K == 0 or n2 < m:
-        return f, ok
-    n_in = ROWS_PER_CONTACT * (n2 // 2)
-    C = _inequalities(n2 // 2, mu_friction)
-    d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
-    H, g = _objective_terms(A, Jd, bd, fz_weight)
-    try:
-        Linv = _cholesky_inverse_factor(H)
-    except np.linalg.LinAlgError:
-        return f, ok
-    LinvT = Linv.transpose(0, 2, 1)
-    u0 = -(LinvT @ (Linv @ g[..., None]))[..., 0]  # -H^{-1} g
-    WA = Linv @ A.transpose(0, 2, 1)  # L^{-1} A^T (K, 2n, m)
-    rA = b - (A @ u0[..., None])[..., 0]  # residual of the base rows at u0
-
-    def solve(ks: np.ndarray | slice, held: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Forces (k, 2n), every inequality's slack (k, n_in), the held rows' multipliers (k, |held|)."""
-        Lk, uk = LinvT[ks], u0[ks]
-        if held.size:
-            Wr = np.concatenate([WA[ks], Linv[ks] @ C[held].T], axis=2)
-            rr = np.concatenate([rA[ks], d[ks][:, held] - uk @ C[held].T], axis=1)
-        else:
-            Wr, rr = WA[ks], rA[ks]
-        nu = np.linalg.solve(Wr.transpose(0, 2, 1) @ Wr, rr[..., None])
-        x = uk + (Lk @ (Wr @ nu))[..., 0]
-        return x, x @ C.T - d[ks], nu[:, m:, 0]
-
-    try:
-        x, slack, _ = solve(slice(None), np.zeros(0, dtype=int))
-    except np.linalg.LinAlgError:
-        return f, ok
-    finite = np.all(np.isfinite(x), axis=1)
-    feasible = finite & (slack.min(axis=1) >= -FEASIBILITY_TOL_N)
-    f[feasible] = x[feasible]
-    ok[feasible] = True
-    todo = np.flatnonzero(~feasible & finite)
-    working = np.zeros((K, n_in), dtype=bool)
-    working[todo] = _first_violated_per_contact(slack[todo])
-    bits = 1 << np.arange(n_in, dtype=np.int64)
-    for _ in range(max_changes + 1):
-        if todo.size == 0:
-            break
-        codes = working[todo].astype(np.int64) @ bits
-        order = np.argsort(codes, kind="stable")
-        starts = np.flatnonzero(np.diff(codes[order], prepend=-1))
-        ends = np.append(starts[1:], order.size)
-        x_all = np.zeros((todo.size, n2))
-        slack_all = np.zeros((todo.size, n_in))
-        dual_all = np.full((todo.size, n_in), np.inf)
-        bad = np.zeros(todo.size, dtype=bool)
-        for s0, s1 in zip(starts, ends, strict=True):
-            sel = order[s0:s1]
-            ks = todo[sel]
-            held = np.flatnonzero(working[ks[0]])
-            try:
-                x, slack, nu = solve(ks, held)
-            except np.linalg.LinAlgError:
-                bad[sel] = True
-                continue
-            x_all[sel] = x
-            slack_all[sel] = np.where(working[ks], np.inf, slack)
-            dual = np.full((len(ks), n_in), np.inf)
-            dual[:, held] = nu
-            dual_all[sel] = dual
-        bad |= ~np.all(np.isfinite(x_all), axis=1)
-        todo = _active_set_step(todo, x_all, slack_all, dual_all, bad, working, f, ok)
-    # Project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve.
-    done_i = np.flatnonzero(ok)
-    if done_i.size:
-        Ad, fd = A[done_i], f[done_i]
-        res = b[done_i] - np.einsum("kij,kj->ki", Ad, fd)
-        lam = np.linalg.solve(Ad @ Ad.transpose(0, 2, 1), res[..., None])
-        fd = fd + (Ad.transpose(0, 2, 1) @ lam)[..., 0]
-        f[done_i] = fd
-        worst = (fd @ C.T - d[done_i]).min(axis=1)
-        residual = np.linalg.norm(np.einsum("kij,kj->ki", Ad, fd) - b[done_i], axis=1)
-        ok[done_i] = (worst >= -FEASIBILITY_TOL_N) & (residual <= 1e-8)
-    return f, ok
+        return np.zeros((K, n2)), np.zeros(K, dtype=bool)
+    n = n2 // 2
+    C = _inequalities(n, mu_friction)
+    d = inequality_bounds(np.full((K, n), np.inf) if fz_max is None else fz_max)
+    weights = np.zeros((K, n)) if fz_weight is None else np.asarray(fz_weight, dtype=float)
+    A, b, Jd, bd, C, d, weights = (np.ascontiguousarray(x, dtype=float) for x in (A, b, Jd, bd, C, d, weights))
+    return split_qp(  # type: ignore[no-any-return]
+        A,
+        b,
+        Jd,
+        bd,
+        C,
+        d,
+        weights,
+        _EPS,
+        FEASIBILITY_TOL_N,
+        _DUAL_TOL,
+        int(max_changes),
+    )

@@ -4,7 +4,8 @@ Pinocchio's Python calls cost about a microsecond each, so per-sample loops over
 frames dominate the inverse dynamics of a cycle. Here the tree of the planar
 model (composite base PX+PZ+RY, revolute joints about +y, fixed contact frames)
 is read once from the ``pin.Model`` (joint placements, frame placements,
-supports, inertias) and evaluated with numpy over all samples: joint origins,
+supports, inertias) and evaluated over all samples in one compiled loop
+(:mod:`heubr_gait.compiled.planar`): joint origins,
 contact points, their Jacobians (x and z rows, local world aligned) and the
 centre of mass. ``tests/test_planar_kinematics.py`` checks every output against
 Pinocchio's own ``oMf``, ``getFrameJacobian`` and ``centerOfMass`` to 1e-12.
@@ -22,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from heubr_gait.compiled.planar import planar_points
 from heubr_gait.exceptions import InvalidConfiguration
 
 
@@ -38,6 +40,7 @@ class PlanarTree:
     masses: np.ndarray  # (njoints,) [kg]
     levers: np.ndarray  # (njoints, 2) COM of each joint's body in its frame [m]
     nv: int
+    supported: np.ndarray  # (nframes, njoints) bool: the joint supports the frame (the supports as a mask)
 
 
 def planar_tree(model: pin.Model, frame_names: tuple[str, ...]) -> PlanarTree:
@@ -61,13 +64,11 @@ def planar_tree(model: pin.Model, frame_names: tuple[str, ...]) -> PlanarTree:
         masses=np.array([inertia.mass for inertia in model.inertias]),
         levers=np.array([[inertia.lever[0], inertia.lever[2]] for inertia in model.inertias]),
         nv=model.nv,
+        supported=np.array(
+            [[j in model.supports[model.frames[f].parentJoint] and j > 0 for j in range(model.njoints)] for f in fids],
+            dtype=bool,
+        ).reshape(len(fids), model.njoints),
     )
-
-
-def _rotate(theta: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(N, 2) world vectors of the body vector ``b`` (2,) rotated by ``theta`` (N,) about +y."""
-    c, s = np.cos(theta), np.sin(theta)
-    return np.stack([b[0] * c + b[1] * s, -b[0] * s + b[1] * c], axis=-1)
 
 
 @dataclass(frozen=True)
@@ -81,33 +82,16 @@ class PlanarKinematics:
 
 def planar_kinematics(tree: PlanarTree, q: np.ndarray) -> PlanarKinematics:
     """Frame points, their Jacobians and the COM at every row of ``q`` (N, 11)."""
-    q = np.asarray(q, dtype=float)
-    n = len(q)
-    nj = len(tree.parents)
-    origin = np.zeros((nj, n, 2))
-    pitch = np.zeros((nj, n))
-    origin[1] = q[:, 0:2]  # base: PX, PZ, then RY at the trunk origin
-    pitch[1] = q[:, 2]
-    for j in range(2, nj):
-        p = tree.parents[j]
-        origin[j] = origin[p] + _rotate(pitch[p], tree.offsets[j])
-        pitch[j] = pitch[p] + q[:, tree.idx_v[j]]
-    nf = len(tree.frame_joint)
-    points = np.zeros((n, nf, 2))
-    jac = np.zeros((n, nf, 2, tree.nv))
-    jac[:, :, 0, 0] = 1.0
-    jac[:, :, 1, 1] = 1.0
-    for f, (j, offset) in enumerate(zip(tree.frame_joint, tree.frame_offsets, strict=True)):
-        p = origin[j] + _rotate(pitch[j], offset)
-        points[:, f] = p
-        supports = list(tree.supports[f])
-        if supports:
-            cols = [2 if s == 1 else tree.idx_v[s] for s in supports]
-            rel = p[:, None, :] - origin[supports].transpose(1, 0, 2)  # (N, supports, 2)
-            jac[:, f, 0, cols] = rel[:, :, 1]
-            jac[:, f, 1, cols] = -rel[:, :, 0]
-    com = np.zeros((n, 2))
-    for j in range(1, nj):
-        com += tree.masses[j] * (origin[j] + _rotate(pitch[j], tree.levers[j]))
-    com /= tree.masses[1:].sum()
+    points, jac, com = planar_points(
+        np.ascontiguousarray(q, dtype=float).reshape(-1, tree.nv),
+        np.array(tree.parents, dtype=np.int64),
+        np.ascontiguousarray(tree.offsets, dtype=float),
+        np.array(tree.idx_v, dtype=np.int64),
+        np.array(tree.frame_joint, dtype=np.int64),
+        np.ascontiguousarray(tree.frame_offsets, dtype=float).reshape(-1, 2),
+        tree.supported,
+        np.ascontiguousarray(tree.masses, dtype=float),
+        np.ascontiguousarray(tree.levers, dtype=float),
+        tree.nv,
+    )
     return PlanarKinematics(points=points, jacobians=jac, com=com)

@@ -14,6 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
+from heubr_gait.compiled.ppoly import ppoly_values
+
 C2_KNOT_FRACTION = 0.1
 """Where the extra knots of a C2 piece sit: this fraction into its first (and last) interval. Near the ends
 the piece is close to a cubic Hermite curve (peak acceleration about 6 x displacement / duration^2) with short
@@ -127,33 +129,21 @@ class BatchTraj:
     """
 
     def __init__(self, x: np.ndarray, c: np.ndarray) -> None:
-        self.x, self.c = x, c
-        P, m = c.shape[0], c.shape[2]
-        self._flat = [np.ascontiguousarray(c[:, k]).ravel() for k in range(4)]
-        self._row = (np.arange(P) * m)[:, None]
+        self.x, self.c = np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(c, dtype=float)
 
-    def _locate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Flat piece index (P, N) of every ``s`` (P, N) and the offset ``s - x_i``."""
-        inner = self.x[:, 1:-1]
-        if not inner.shape[1]:
-            idx = np.zeros(s.shape, dtype=np.intp)
-        else:  # the number of inner breakpoints <= s, row by row
-            idx = np.stack([np.searchsorted(inner[k], s[k], side="right") for k in range(len(s))])
-        return idx + self._row, s - np.take_along_axis(self.x, idx, axis=1)
+    def _values(self, s: np.ndarray, derivatives: bool) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        shape = s.shape
+        flat = np.ascontiguousarray(s).reshape(self.c.shape[0], -1)
+        return ppoly_values(self.x, self.c, flat, derivatives).reshape((3,) + shape)
 
     def position(self, s: np.ndarray) -> np.ndarray:
         """The value at ``s`` (P, N), as the first of :meth:`__call__`'s results."""
-        flat, h = self._locate(s)
-        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
-        return ((c0 * h + c1) * h + c2) * h + c3
+        return self._values(s, False)[0]
 
     def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, first and second derivative at ``s`` (P, N), each (P, N)."""
-        flat, h = self._locate(s)
-        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
-        p = ((c0 * h + c1) * h + c2) * h + c3
-        v = (3.0 * c0 * h + 2.0 * c1) * h + c2
-        a = 6.0 * c0 * h + 2.0 * c1
+        p, v, a = self._values(s, True)
         return p, v, a
 
 

@@ -147,7 +147,9 @@ def force_split_from_args(args: argparse.Namespace):
     if args.transition_s is not None:
         if args.force_split != "smooth":
             raise InvalidParameter(
-                "--transition-s", args.transition_s, f"only the smooth split has one, not {args.force_split!r}",
+                "--transition-s",
+                args.transition_s,
+                f"only the smooth split has one, not {args.force_split!r}",
                 fix="add --force-split smooth or drop --transition-s",
             )
         return force_distribution("smooth", transition_s=args.transition_s)

@@ -1,0 +1,326 @@
+"""The force split's QP for many samples, one compiled primal-dual active set per sample.
+
+Per sample ``k`` (forces ``f`` of ``n`` contact points, ``2n`` unknowns [N])::
+
+    minimise    1/2 f^T H f + g^T f,   H = Jd^T Jd + eps s I (+ s w_c on each f_z,c^2),  g = -Jd^T bd
+    subject to  A f = b            (the 3 base rows)
+                C f >= d           (4 rows per contact: f_z >= 0, the friction cone, -f_z >= -fz_max)
+
+with ``s = max(1, trace(Jd^T Jd + ...)/2n)`` as :func:`heubr_gait.force_split._objective_terms` builds it.
+The method is the range-space active set of :func:`heubr_gait.force_split.range_space_qp`: ``H = L L^T``
+(Cholesky), ``u0 = -H^{-1} g``; a working set ``R`` (the base rows and the inequalities held as equalities)
+gives ``W = L^{-1} [A; C_R]^T``, the Gram system ``W^T W nu = r`` and ``f = u0 + L^{-T} W nu``. Start: the
+equality-constrained optimum (no inequality held); if it violates some, hold the first violated row of each
+contact; then add the most violated row, or drop the held row with the most negative multiplier, until
+primal and dual feasible (``H`` positive definite: the QP's unique optimum). Finally ``f`` is projected onto
+the base rows (minimum-norm correction) and checked.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+_SINGULAR = 0.0
+"""A pivot of exactly this magnitude makes a system singular (as LAPACK's ``gesv`` reports it)."""
+
+
+@njit(cache=True)
+def _lu_solve(G: np.ndarray, r: np.ndarray, n: int) -> bool:
+    """Solve ``G[:n, :n] x = r[:n]`` in place (``r`` becomes ``x``) by LU with partial pivoting; False if singular."""
+    for col in range(n):
+        piv = col
+        big = abs(G[col, col])
+        for i in range(col + 1, n):
+            if abs(G[i, col]) > big:
+                big = abs(G[i, col])
+                piv = i
+        if big == _SINGULAR:
+            return False
+        if piv != col:
+            for j in range(n):
+                tmp = G[col, j]
+                G[col, j] = G[piv, j]
+                G[piv, j] = tmp
+            tmp = r[col]
+            r[col] = r[piv]
+            r[piv] = tmp
+        for i in range(col + 1, n):
+            factor = G[i, col] / G[col, col]
+            if factor != 0.0:
+                for j in range(col + 1, n):
+                    G[i, j] -= factor * G[col, j]
+                r[i] -= factor * r[col]
+    for i in range(n - 1, -1, -1):
+        acc = r[i]
+        for j in range(i + 1, n):
+            acc -= G[i, j] * r[j]
+        r[i] = acc / G[i, i]
+    return True
+
+
+@njit(cache=True)
+def _cholesky(H: np.ndarray, L: np.ndarray, n: int) -> bool:
+    """``L`` lower triangular with ``H = L L^T``; False if ``H`` is not positive definite."""
+    for i in range(n):
+        for j in range(i + 1):
+            acc = H[i, j]
+            for p in range(j):
+                acc -= L[i, p] * L[j, p]
+            if i == j:
+                if not acc > 0.0:
+                    return False
+                L[i, i] = np.sqrt(acc)
+            else:
+                L[i, j] = acc / L[j, j]
+        for j in range(i + 1, n):
+            L[i, j] = 0.0
+    return True
+
+
+@njit(cache=True)
+def _forward(L: np.ndarray, x: np.ndarray, n: int) -> None:
+    """``x <- L^{-1} x`` in place."""
+    for i in range(n):
+        acc = x[i]
+        for j in range(i):
+            acc -= L[i, j] * x[j]
+        x[i] = acc / L[i, i]
+
+
+@njit(cache=True)
+def _backward(L: np.ndarray, x: np.ndarray, n: int) -> None:
+    """``x <- L^{-T} x`` in place."""
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for j in range(i + 1, n):
+            acc -= L[j, i] * x[j]
+        x[i] = acc / L[i, i]
+
+
+@njit(cache=True)
+def _solve_held(
+    WA: np.ndarray,
+    WC: np.ndarray,
+    rA: np.ndarray,
+    rC: np.ndarray,
+    L: np.ndarray,
+    u0: np.ndarray,
+    held: np.ndarray,
+    nh: int,
+    x: np.ndarray,
+    nu: np.ndarray,
+    G: np.ndarray,
+    y: np.ndarray,
+) -> bool:
+    """Forces ``x`` and multipliers ``nu`` (base rows first, then ``held[:nh]``) of one working set."""
+    n2, m = WA.shape
+    nr = m + nh
+    for i in range(nr):
+        for j in range(i, nr):
+            acc = 0.0
+            for p in range(n2):
+                wi = WA[p, i] if i < m else WC[p, held[i - m]]
+                wj = WA[p, j] if j < m else WC[p, held[j - m]]
+                acc += wi * wj
+            G[i, j] = acc
+            G[j, i] = acc
+        nu[i] = rA[i] if i < m else rC[held[i - m]]
+    if not _lu_solve(G, nu, nr):
+        return False
+    for p in range(n2):
+        acc = 0.0
+        for i in range(nr):
+            acc += (WA[p, i] if i < m else WC[p, held[i - m]]) * nu[i]
+        y[p] = acc
+    _backward(L, y, n2)
+    for p in range(n2):
+        x[p] = u0[p] + y[p]
+        if not np.isfinite(x[p]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def split_qp(
+    A: np.ndarray,
+    b: np.ndarray,
+    Jd: np.ndarray,
+    bd: np.ndarray,
+    C: np.ndarray,
+    d: np.ndarray,
+    fz_weight: np.ndarray,
+    eps: float,
+    feasibility_tol: float,
+    dual_tol: float,
+    max_changes: int,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(K, 2n) forces [N] and (K,) True where they are the QP optimum, feasible to ``feasibility_tol`` and with
+    ``|A f - b| <= 1e-8``.
+
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n), d (K, 4n);
+        fz_weight (K, n) extra relative weights on the normal forces' squares (zeros: none); ``eps`` the
+        relative regularisation; at most ``max_changes`` changes of the working set after its start.
+    """
+    K, m, n2 = A.shape
+    nd = Jd.shape[1]
+    n_in = C.shape[0]
+    f = np.zeros((K, n2))
+    ok = np.zeros(K, dtype=np.bool_)
+    if n2 < m:
+        return f, ok
+    H = np.empty((n2, n2))
+    L = np.empty((n2, n2))
+    Linv = np.empty((n2, n2))
+    u0 = np.empty(n2)
+    WA = np.empty((n2, m))
+    WC = np.empty((n2, n_in))
+    rA = np.empty(m)
+    rC = np.empty(n_in)
+    col = np.empty(n2)
+    x = np.empty(n2)
+    y = np.empty(n2)
+    nu = np.empty(m + n_in)
+    G = np.empty((m + n_in, m + n_in))
+    slack = np.empty(n_in)
+    held = np.empty(n_in, dtype=np.int64)
+    working = np.zeros(n_in, dtype=np.bool_)
+    AAt = np.empty((m, m))
+    res = np.empty(m)
+    for k in range(K):
+        # the objective
+        trace = 0.0
+        for i in range(n2):
+            for j in range(i, n2):
+                acc = 0.0
+                for r in range(nd):
+                    acc += Jd[k, r, i] * Jd[k, r, j]
+                H[i, j] = acc
+                H[j, i] = acc
+            trace += H[i, i]
+            acc = 0.0
+            for r in range(nd):
+                acc += Jd[k, r, i] * bd[k, r]
+            u0[i] = acc  # -g
+        scale = max(1.0, trace / n2)
+        for i in range(n2):
+            H[i, i] += eps * scale
+        for c in range(n2 // 2):
+            H[2 * c + 1, 2 * c + 1] += scale * fz_weight[k, c]
+        if not _cholesky(H, L, n2):
+            continue
+        _forward(L, u0, n2)
+        _backward(L, u0, n2)  # u0 = -H^{-1} g
+        # L^{-1}, column by column (lower triangular), then W = L^{-1} [A; C]^T from it; C is sparse
+        for j in range(n2):
+            for p in range(n2):
+                col[p] = 1.0 if p == j else 0.0
+            _forward(L, col, n2)
+            for p in range(n2):
+                Linv[p, j] = col[p]
+        for i in range(m):
+            acc = b[k, i]
+            for p in range(n2):
+                acc -= A[k, i, p] * u0[p]
+                WA[p, i] = 0.0
+            rA[i] = acc
+            for j in range(n2):
+                a_ij = A[k, i, j]
+                if a_ij != 0.0:
+                    for p in range(j, n2):
+                        WA[p, i] += Linv[p, j] * a_ij
+        for i in range(n_in):
+            acc = d[k, i]
+            for p in range(n2):
+                acc -= C[i, p] * u0[p]
+                WC[p, i] = 0.0
+            rC[i] = acc
+            for j in range(n2):
+                c_ij = C[i, j]
+                if c_ij != 0.0:
+                    for p in range(j, n2):
+                        WC[p, i] += Linv[p, j] * c_ij
+        # the equality-constrained optimum, then the working sets
+        nh = 0
+        for i in range(n_in):
+            working[i] = False
+        done = False
+        for it in range(max_changes + 2):
+            if not _solve_held(WA, WC, rA, rC, L, u0, held, nh, x, nu, G, y):
+                break
+            worst_primal, worst_slack = -1, np.inf
+            for i in range(n_in):
+                acc = -d[k, i]
+                for p in range(n2):
+                    acc += C[i, p] * x[p]
+                slack[i] = acc
+                if not working[i] and acc < worst_slack:
+                    worst_slack, worst_primal = acc, i
+            if it == 0:
+                if worst_slack >= -feasibility_tol:
+                    done = True
+                    break
+                # hold the first violated row of each contact (usually the optimal set)
+                for c in range(n_in // 4):
+                    for r in range(4):
+                        if slack[4 * c + r] < -feasibility_tol:
+                            working[4 * c + r] = True
+                            break
+                nh = 0
+                for i in range(n_in):
+                    if working[i]:
+                        held[nh] = i
+                        nh += 1
+                continue
+            worst_dual, worst_nu = -1, np.inf
+            for h in range(nh):
+                if nu[m + h] < worst_nu:
+                    worst_nu, worst_dual = nu[m + h], h
+            primal_bad = worst_slack < -feasibility_tol
+            dual_bad = worst_nu < -dual_tol
+            if not primal_bad and not dual_bad:
+                done = True
+                break
+            if primal_bad:
+                working[worst_primal] = True
+            else:
+                working[held[worst_dual]] = False
+            nh = 0
+            for i in range(n_in):
+                if working[i]:
+                    held[nh] = i
+                    nh += 1
+        if not done:
+            continue
+        # project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve
+        for i in range(m):
+            acc = b[k, i]
+            for p in range(n2):
+                acc -= A[k, i, p] * x[p]
+            res[i] = acc
+            for j in range(m):
+                acc2 = 0.0
+                for p in range(n2):
+                    acc2 += A[k, i, p] * A[k, j, p]
+                AAt[i, j] = acc2
+        if not _lu_solve(AAt, res, m):
+            continue
+        for p in range(n2):
+            acc = x[p]
+            for i in range(m):
+                acc += A[k, i, p] * res[i]
+            f[k, p] = acc
+        worst = np.inf
+        for i in range(n_in):
+            acc = -d[k, i]
+            for p in range(n2):
+                acc += C[i, p] * f[k, p]
+            worst = min(worst, acc)
+        norm2 = 0.0
+        for i in range(m):
+            acc = -b[k, i]
+            for p in range(n2):
+                acc += A[k, i, p] * f[k, p]
+            norm2 += acc * acc
+        ok[k] = worst >= -feasibility_tol and np.sqrt(norm2) <= 1e-8
+    return f, ok
