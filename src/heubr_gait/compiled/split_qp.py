@@ -142,6 +142,31 @@ def _solve_held(
 
 
 @njit(cache=True)
+def _rows_hold(
+    A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, held: np.ndarray, nh: int, x: np.ndarray
+) -> bool:
+    """True if ``x`` satisfies the base rows and the held rows as equalities to ``1e-7`` of their scale.
+
+    A nearly singular Gram system (a working set that is nearly dependent) solves to rounding noise that
+    can look feasible; this catches it, and the sample goes to the caller's fallbacks.
+    """
+    m, n2 = A.shape
+    scale = 1.0
+    for i in range(m):
+        scale = max(scale, abs(b[i]))
+    for h in range(nh):
+        scale = max(scale, abs(d[held[h]]))
+    for i in range(m + nh):
+        acc = 0.0
+        for p in range(n2):
+            acc += (A[i, p] if i < m else C[held[i - m], p]) * x[p]
+        target = b[i] if i < m else d[held[i - m]]
+        if not abs(acc - target) <= 1e-7 * scale:
+            return False
+    return True
+
+
+@njit(cache=True)
 def split_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -246,7 +271,9 @@ def split_qp(
             working[i] = False
         done = False
         for it in range(max_changes + 2):
-            if not _solve_held(WA, WC, rA, rC, L, u0, held, nh, x, nu, G, y):
+            if m + nh > n2 or not _solve_held(WA, WC, rA, rC, L, u0, held, nh, x, nu, G, y):
+                break  # more rows held than unknowns (dependent), or a singular system: the fallbacks decide
+            if not _rows_hold(A[k], b[k], C, d[k], held, nh, x):
                 break
             worst_primal, worst_slack = -1, np.inf
             for i in range(n_in):
