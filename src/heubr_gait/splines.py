@@ -14,7 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
-from heubr_gait.compiled.ppoly import ppoly_values
+from heubr_gait.compiled.ppoly import c2_spline, ppoly_values
 
 C2_KNOT_FRACTION = 0.1
 """Where the extra knots of a C2 piece sit: this fraction into its first (and last) interval. Near the ends
@@ -193,65 +193,12 @@ class BatchPieces:
         ts.append(kn[-1])
         t = np.stack(ts, axis=1)
         n = t.shape[1]
-        extra = [1] + ([n - 2] if end is not None else [])
-        known = [i for i in range(n) if i not in extra]
-        ne = len(extra)
-        h = np.diff(t, axis=1)
-        # unknowns: the n slopes, then the extra knots' values; y = Y0 + sum_e Ye u_e
-        M = np.zeros((P, n + ne, n + ne))
-        rhs = np.zeros((P, n + ne))
+        known = [i for i in range(n) if i not in (1, n - 2 if end is not None else 1)]
         y_known = np.zeros((P, n))
         y_known[:, known] = np.stack([_as_batch(v, P) for v in values], axis=1)
-        ycol = {e: n + j for j, e in enumerate(extra)}
-
-        def add_y(row: int, i: int, coef: np.ndarray) -> None:
-            """Adds ``coef * y_i`` to the left side of ``row`` (moved to the right side if ``y_i`` is known)."""
-            if i in ycol:
-                M[:, row, ycol[i]] += coef
-            else:
-                rhs[:, row] -= coef * y_known[:, i]
-
-        v0, a0 = (_as_batch(x, P) for x in start)
-        M[:, 0, 0] = 1.0
-        rhs[:, 0] = v0
-        for j in range(1, n - 1):  # second derivative continuous at inner knot j
-            hl, hr = h[:, j - 1], h[:, j]
-            M[:, j, j - 1] = 1.0 / hl
-            M[:, j, j] = 2.0 * (1.0 / hl + 1.0 / hr)
-            M[:, j, j + 1] = 1.0 / hr
-            add_y(j, j - 1, 3.0 / hl**2)
-            add_y(j, j, -3.0 / hl**2 + 3.0 / hr**2)
-            add_y(j, j + 1, -3.0 / hr**2)
-        last, hl = n - 1, h[:, n - 2]
-        if end is not None:
-            v1, a1 = (_as_batch(x, P) for x in end)
-            M[:, last, last] = 1.0
-            rhs[:, last] = v1
-        else:  # p''(end) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = 0
-            M[:, last, last - 1] = 2.0 / hl
-            M[:, last, last] = 4.0 / hl
-            add_y(last, last, -6.0 / hl**2)
-            add_y(last, last - 1, 6.0 / hl**2)
-        # p''(t0) = 2 (3 (y1 - y0) / h - 2 s0 - s1) / h = a0
-        h0 = h[:, 0]
-        row = n
-        M[:, row, 0] = -4.0 / h0
-        M[:, row, 1] = -2.0 / h0
-        add_y(row, 1, 6.0 / h0**2)
-        add_y(row, 0, -6.0 / h0**2)
-        rhs[:, row] += a0
-        if end is not None:  # p''(t1) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = a1
-            row = n + 1
-            M[:, row, last - 1] = 2.0 / hl
-            M[:, row, last] = 4.0 / hl
-            add_y(row, last, -6.0 / hl**2)
-            add_y(row, last - 1, 6.0 / hl**2)
-            rhs[:, row] += a1
-        sol = np.linalg.solve(M, rhs[..., None])[..., 0]
-        y = y_known.copy()
-        for e, col in ycol.items():
-            y[:, e] = sol[:, col]
-        coeffs = _spline_coefficients(t, y, sol[:, :n])
+        v0, a0 = (np.ascontiguousarray(_as_batch(x, P)) for x in start)
+        v1, a1 = (np.ascontiguousarray(_as_batch(x, P)) for x in (end if end is not None else (0.0, 0.0)))
+        _, coeffs = c2_spline(np.ascontiguousarray(t), y_known, end is not None, v0, a0, v1, a1)
         for i in range(n - 1):
             self.c.append(coeffs[:, :, i])
             self.x.append(t[:, i + 1])

@@ -21,84 +21,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-_SINGULAR = 0.0
-"""A pivot of exactly this magnitude makes a system singular (as LAPACK's ``gesv`` reports it)."""
+from heubr_gait.compiled.linalg import backward, cholesky, forward, lu_solve
 
 
-@njit(cache=True)
-def _lu_solve(G: np.ndarray, r: np.ndarray, n: int) -> bool:
-    """Solve ``G[:n, :n] x = r[:n]`` in place (``r`` becomes ``x``) by LU with partial pivoting; False if singular."""
-    for col in range(n):
-        piv = col
-        big = abs(G[col, col])
-        for i in range(col + 1, n):
-            if abs(G[i, col]) > big:
-                big = abs(G[i, col])
-                piv = i
-        if big == _SINGULAR:
-            return False
-        if piv != col:
-            for j in range(n):
-                tmp = G[col, j]
-                G[col, j] = G[piv, j]
-                G[piv, j] = tmp
-            tmp = r[col]
-            r[col] = r[piv]
-            r[piv] = tmp
-        for i in range(col + 1, n):
-            factor = G[i, col] / G[col, col]
-            if factor != 0.0:
-                for j in range(col + 1, n):
-                    G[i, j] -= factor * G[col, j]
-                r[i] -= factor * r[col]
-    for i in range(n - 1, -1, -1):
-        acc = r[i]
-        for j in range(i + 1, n):
-            acc -= G[i, j] * r[j]
-        r[i] = acc / G[i, i]
-    return True
-
-
-@njit(cache=True)
-def _cholesky(H: np.ndarray, L: np.ndarray, n: int) -> bool:
-    """``L`` lower triangular with ``H = L L^T``; False if ``H`` is not positive definite."""
-    for i in range(n):
-        for j in range(i + 1):
-            acc = H[i, j]
-            for p in range(j):
-                acc -= L[i, p] * L[j, p]
-            if i == j:
-                if not acc > 0.0:
-                    return False
-                L[i, i] = np.sqrt(acc)
-            else:
-                L[i, j] = acc / L[j, j]
-        for j in range(i + 1, n):
-            L[i, j] = 0.0
-    return True
-
-
-@njit(cache=True)
-def _forward(L: np.ndarray, x: np.ndarray, n: int) -> None:
-    """``x <- L^{-1} x`` in place."""
-    for i in range(n):
-        acc = x[i]
-        for j in range(i):
-            acc -= L[i, j] * x[j]
-        x[i] = acc / L[i, i]
-
-
-@njit(cache=True)
-def _backward(L: np.ndarray, x: np.ndarray, n: int) -> None:
-    """``x <- L^{-T} x`` in place."""
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for j in range(i + 1, n):
-            acc -= L[j, i] * x[j]
-        x[i] = acc / L[i, i]
-
-
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _solve_held(
     WA: np.ndarray,
     WC: np.ndarray,
@@ -126,14 +52,14 @@ def _solve_held(
             G[i, j] = acc
             G[j, i] = acc
         nu[i] = rA[i] if i < m else rC[held[i - m]]
-    if not _lu_solve(G, nu, nr):
+    if not lu_solve(G, nu, nr):
         return False
     for p in range(n2):
         acc = 0.0
         for i in range(nr):
             acc += (WA[p, i] if i < m else WC[p, held[i - m]]) * nu[i]
         y[p] = acc
-    _backward(L, y, n2)
+    backward(L, y, n2)
     for p in range(n2):
         x[p] = u0[p] + y[p]
         if not np.isfinite(x[p]):
@@ -141,7 +67,7 @@ def _solve_held(
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _rows_hold(
     A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, held: np.ndarray, nh: int, x: np.ndarray
 ) -> bool:
@@ -166,7 +92,7 @@ def _rows_hold(
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def split_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -232,15 +158,15 @@ def split_qp(
             H[i, i] += eps * scale
         for c in range(n2 // 2):
             H[2 * c + 1, 2 * c + 1] += scale * fz_weight[k, c]
-        if not _cholesky(H, L, n2):
+        if not cholesky(H, L, n2):
             continue
-        _forward(L, u0, n2)
-        _backward(L, u0, n2)  # u0 = -H^{-1} g
+        forward(L, u0, n2)
+        backward(L, u0, n2)  # u0 = -H^{-1} g
         # L^{-1}, column by column (lower triangular), then W = L^{-1} [A; C]^T from it; C is sparse
         for j in range(n2):
             for p in range(n2):
                 col[p] = 1.0 if p == j else 0.0
-            _forward(L, col, n2)
+            forward(L, col, n2)
             for p in range(n2):
                 Linv[p, j] = col[p]
         for i in range(m):
@@ -330,7 +256,7 @@ def split_qp(
                 for p in range(n2):
                     acc2 += A[k, i, p] * A[k, j, p]
                 AAt[i, j] = acc2
-        if not _lu_solve(AAt, res, m):
+        if not lu_solve(AAt, res, m):
             continue
         for p in range(n2):
             acc = x[p]
