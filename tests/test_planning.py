@@ -389,3 +389,19 @@ def test_every_admissible_draw_plans_a_valid_cycle_or_raises_a_documented_error(
     events = tuple(sorted(set(event_times(gait, params).values())))  # C2 there: the jerk jumps
     ev, ea = finite_difference_errors(gait, params, np.linspace(0.0, params.Tc, 101), events)
     assert ev < 1e-4 and ea < 1e-3
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_contacts_are_the_points_of_each_foots_mode(name):
+    """contacts_at (read from the intervals) against modes_at (the mode names) at every 1 ms and each event."""
+    from heubr_gait.contacts import _POINTS_ON_GROUND, modes_at
+
+    gait, params = PRESETS[name]
+    t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
+    t = t[t < params.Tc]
+    modes = modes_at(gait, params, t)
+    expected = np.array(
+        [_POINTS_ON_GROUND[left] + _POINTS_ON_GROUND[right] for left, right in zip(modes["left"], modes["right"])]
+    )
+    np.testing.assert_array_equal(contacts_at(gait, params, t), expected)
+    assert expected.any(axis=1).all() and (~expected).any()

@@ -114,14 +114,15 @@ def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.n
 
 
 def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
-    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order."""
-    modes = modes_at(gait, params, t)
+    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order.
+
+    The points of each foot's mode at ``t`` (:func:`modes_at`, read from the intervals directly).
+    """
     t = np.asarray(t, dtype=float)
     out = np.zeros(t.shape + (len(CONTACT_NAMES),), dtype=bool)
-    for k, side in enumerate(("left", "right")):
-        for mode, flags in _POINTS_ON_GROUND.items():
-            mask = modes[side] == mode
-            out[mask, 3 * k : 3 * k + 3] = flags
+    for k, intervals in enumerate(foot_modes(gait, params).values()):  # left, then right
+        for m in intervals:
+            out[(t >= m.start_s) & (t < m.end_s), 3 * k : 3 * k + 3] = _POINTS_ON_GROUND[m.mode]
     return out
 
 

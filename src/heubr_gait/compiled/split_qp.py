@@ -136,6 +136,7 @@ def split_qp(
     slack = np.empty(n_in)
     held = np.empty(n_in, dtype=np.int64)
     working = np.zeros(n_in, dtype=np.bool_)
+    wc_ready = np.zeros(n_in, dtype=np.bool_)
     AAt = np.empty((m, m))
     res = np.empty(m)
     for k in range(K):
@@ -181,22 +182,27 @@ def split_qp(
                     for p in range(j, n2):
                         WA[p, i] += Linv[p, j] * a_ij
         for i in range(n_in):
-            acc = d[k, i]
-            for p in range(n2):
-                acc -= C[i, p] * u0[p]
-                WC[p, i] = 0.0
-            rC[i] = acc
-            for j in range(n2):
-                c_ij = C[i, j]
-                if c_ij != 0.0:
-                    for p in range(j, n2):
-                        WC[p, i] += Linv[p, j] * c_ij
+            wc_ready[i] = False  # an inequality's column of W is made when it is first held
         # the equality-constrained optimum, then the working sets
         nh = 0
         for i in range(n_in):
             working[i] = False
         done = False
         for it in range(max_changes + 2):
+            for h in range(nh):
+                i = held[h]
+                if not wc_ready[i]:
+                    wc_ready[i] = True
+                    acc = d[k, i]
+                    for p in range(n2):
+                        acc -= C[i, p] * u0[p]
+                        WC[p, i] = 0.0
+                    rC[i] = acc
+                    for j in range(n2):
+                        c_ij = C[i, j]
+                        if c_ij != 0.0:
+                            for p in range(j, n2):
+                                WC[p, i] += Linv[p, j] * c_ij
             if m + nh > n2 or not _solve_held(WA, WC, rA, rC, L, u0, held, nh, x, nu, G, y):
                 break  # more rows held than unknowns (dependent), or a singular system: the fallbacks decide
             if not _rows_hold(A[k], b[k], C, d[k], held, nh, x):
