@@ -400,8 +400,7 @@ def test_contacts_are_the_points_of_each_foots_mode(name):
     t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
     t = t[t < params.Tc]
     modes = modes_at(gait, params, t)
-    expected = np.array(
-        [_POINTS_ON_GROUND[left] + _POINTS_ON_GROUND[right] for left, right in zip(modes["left"], modes["right"])]
-    )
+    pairs = zip(modes["left"], modes["right"], strict=True)
+    expected = np.array([_POINTS_ON_GROUND[left] + _POINTS_ON_GROUND[right] for left, right in pairs])
     np.testing.assert_array_equal(contacts_at(gait, params, t), expected)
     assert expected.any(axis=1).all() and (~expected).any()
