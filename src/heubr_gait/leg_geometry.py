@@ -14,16 +14,24 @@ import numpy as np
 from heubr_gait.params import RobotParameters
 
 
+def _pair(x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """``np.stack([x, z], axis=-1)`` for two arrays of one shape, without stack's generic checks."""
+    out = np.empty(np.shape(x) + (2,))
+    out[..., 0] = x
+    out[..., 1] = z
+    return out
+
+
 def _rot(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
     """``R_y(theta) (vx, vz)`` in (x, z), shape ``theta.shape + (2,)``."""
     c, s = np.cos(theta), np.sin(theta)
-    return np.stack([vx * c + vz * s, -vx * s + vz * c], axis=-1)
+    return _pair(vx * c + vz * s, -vx * s + vz * c)
 
 
 def _rot_d(theta: np.ndarray, vx: float, vz: float) -> np.ndarray:
     """``dR_y/dtheta (vx, vz)``."""
     c, s = np.cos(theta), np.sin(theta)
-    return np.stack([-vx * s + vz * c, -vx * c - vz * s], axis=-1)
+    return _pair(-vx * s + vz * c, -vx * c - vz * s)
 
 
 def _rot_x(c: np.ndarray, s: np.ndarray, vx: float, vz: float) -> np.ndarray:

@@ -16,7 +16,7 @@ import numpy as np
 
 from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
-from heubr_gait.leg_geometry import _FootState, _leg_ik, _rot_x, _rot_z, _rotating, _select
+from heubr_gait.leg_geometry import _FootState, _leg_ik, _pair, _rot_x, _rot_z, _rotating, _select
 from heubr_gait.params import CONTACT_NAMES, RobotParameters
 from heubr_gait.splines import BatchPieces, batch_const, batch_periodic
 
@@ -171,7 +171,7 @@ class _BatchPlan:
         first = s < self.t_mid[:, None]
         z = tuple(np.where(first, tip_z[i] - off[i], heel_z[i]) for i in range(3))
         heel_to_ankle = _rotating(rho, r.heel_back, r.ankle_height)
-        ankle = tuple(np.stack([x[i], z[i]], axis=-1) + heel_to_ankle[i] for i in range(3))
+        ankle = tuple(_pair(x[i], z[i]) + heel_to_ankle[i] for i in range(3))
         sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
         return _FootState((ankle[0], ankle[1], ankle[2]), rho, sigma)
 
@@ -190,9 +190,9 @@ class _BatchPlan:
         x = (xr[0] + D * s / Tc, xr[1] + D / Tc, xr[2])
         z = self.hip_z(s)
         return (
-            np.stack([x[0], z[0]], axis=-1),
-            np.stack([x[1], z[1]], axis=-1),
-            np.stack([x[2], z[2]], axis=-1),
+            _pair(x[0], z[0]),
+            _pair(x[1], z[1]),
+            _pair(x[2], z[2]),
         )
 
     def positions(self, s: np.ndarray) -> _Positions:
@@ -319,7 +319,7 @@ class _Positions:
         """The positions at the instants ``where`` (P, M) of each row."""
 
         def take(x: np.ndarray) -> np.ndarray:
-            return np.take_along_axis(x, where if x.ndim == 2 else where[..., None], axis=1)
+            return _along_rows(x, where)
 
         def pair(p: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
             return take(p[0]), take(p[1])
@@ -348,11 +348,17 @@ class _Positions:
         return _Positions(pair(ev.hip[0]), pair(ev.left.ankle[0]), pair(ev.right.ankle[0]), plan.points(s, ev)[..., 1])
 
 
+def _along_rows(x: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """``x`` (P, W, ...) at the instants ``idx`` (P, N) of each row: ``np.take_along_axis`` on axis 1, by fancy
+    indexing (the same elements, without its generic index building)."""
+    return x[np.arange(len(idx))[:, None], idx]
+
+
 def _take(x: tuple[np.ndarray, ...], idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A (p, v, a) triple of arrays (P, W, ...) at the instants ``idx`` (P, N) of each row."""
 
     def one(y: np.ndarray) -> np.ndarray:
-        return np.take_along_axis(y, idx if y.ndim == 2 else idx[..., None], axis=1)
+        return _along_rows(y, idx)
 
     return one(x[0]), one(x[1]), one(x[2])
 

@@ -117,6 +117,11 @@ def const_traj(value: float) -> Traj:
 
 # ---------------------------------------------------------------- many trajectories at once
 def _as_batch(x: object, size: int) -> np.ndarray:
+    """``x`` (a number or a (size,) array) as a (size,) float array (read-only where broadcast)."""
+    if isinstance(x, (float, int)):
+        return np.full(size, float(x))
+    if isinstance(x, np.ndarray) and x.shape == (size,) and x.dtype == np.float64:
+        return x
     return np.broadcast_to(np.asarray(x, dtype=float), (size,))
 
 
