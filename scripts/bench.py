@@ -6,7 +6,7 @@ Stages of one cycle (median of ``--repeat`` runs, one core):
   planning           plan_cycle (spline pieces, pivots, leg IK, analytic derivatives)
   inverse kinematics the leg IK on the cycle's hip/ankle trajectories (inside planning)
   inverse dynamics   one Pinocchio pass per sample: RNEA, contact Jacobians, COM
-  force split        range-space active set (batched), older batched KKT / proxsuite as fallbacks
+  force split        range-space active set, compiled per sample (numba); batched KKT / proxsuite as fallbacks
   zmp                ZMP from the base wrench
   whole cycle        plan_cycle + cycle_dynamics
 and the baseline: a per-sample Python loop over the same Pinocchio calls (RNEA, joint Jacobians, frame
@@ -127,6 +127,8 @@ from heubr_gait.gait_params import PRESETS
 from heubr_gait.model import shared
 gait, params = PRESETS[sys.argv[1]]
 robot = shared()
+if sys.argv[-1] == "warm":  # the compiled kernels loaded first (numba's runtime: once per process)
+    hg.cycle_dynamics_batch(hg.plan_cycles(gait, [params], dt=0.05))
 def status_kb(key):
     with open("/proc/self/status") as f:
         for line in f:
@@ -139,22 +141,23 @@ base = status_kb("VmRSS")
 if sys.argv[2] == "cycle":
     hg.cycle_dynamics(hg.plan_cycle(gait, params))
 else:
-    count, dt = int(sys.argv[3]), float(sys.argv[4])
+    count, dt = int(sys.argv[3]), float(sys.argv[4])  # sys.argv[5]: warm or cold
     cands = [dataclasses.replace(params, x_h1=params.x_h1 + 0.01 * ((i + 0.5) / count - 0.5)) for i in range(count)]
     hg.cycle_dynamics_batch(hg.plan_cycles(gait, cands, dt=dt))
 print(max(0, status_kb("VmHWM") - base) / 1024.0)
 """
 
 
-def peak_memory_mb(case: str, what: str, *extra: str) -> float:
+def peak_memory_mb(case: str, what: str, *extra: str, warm: bool = False) -> float:
     """Peak RSS over the baseline (after imports and the model load) of one computation, in a fresh interpreter.
 
     Linux: the peak (``VmHWM``) is reset to the current resident set just before the computation
-    (``/proc/self/clear_refs``), so it is the computation's own peak, not the imports'.
+    (``/proc/self/clear_refs``), so it is the computation's own peak, not the imports'. ``warm``: a small
+    computation runs first, so that the compiled kernels (numba's runtime, loaded on first use) are in the
+    baseline; cold, the figure includes loading them.
     """
-    out = subprocess.run(
-        [sys.executable, "-c", _MEMORY_SCRIPT, case, what, *extra], capture_output=True, text=True, check=True
-    )
+    argv = [sys.executable, "-c", _MEMORY_SCRIPT, case, what, *extra, "warm" if warm else "cold"]
+    out = subprocess.run(argv, capture_output=True, text=True, check=True)
     return float(out.stdout.strip().splitlines()[-1])
 
 
@@ -266,9 +269,12 @@ def main(argv: list[str] | None = None) -> int:
 
     memory = {}
     if not args.no_memory:
+        batch_args = (str(args.candidates), str(args.batch_dt))
         memory = {
             "one_cycle_1khz_mb": peak_memory_mb(args.case, "cycle"),
-            "batch_mb": peak_memory_mb(args.case, "batch", str(args.candidates), str(args.batch_dt)),
+            "batch_mb": peak_memory_mb(args.case, "batch", *batch_args),
+            "one_cycle_1khz_warm_mb": peak_memory_mb(args.case, "cycle", warm=True),
+            "batch_warm_mb": peak_memory_mb(args.case, "batch", *batch_args, warm=True),
         }
 
     whole = figures["whole cycle"]
@@ -328,8 +334,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     if memory:
         print(
-            f"peak memory over the interpreter's baseline: one 1 kHz cycle {memory['one_cycle_1khz_mb']:.1f} MB, "
-            f"batch of {args.candidates} {memory['batch_mb']:.1f} MB"
+            f"peak memory over the interpreter's baseline, first computation of a process (the compiled kernels "
+            f"loaded by it): one 1 kHz cycle {memory['one_cycle_1khz_mb']:.1f} MB, batch of {args.candidates} "
+            f"{memory['batch_mb']:.1f} MB; with the kernels already loaded: one 1 kHz cycle "
+            f"{memory['one_cycle_1khz_warm_mb']:.1f} MB, batch {memory['batch_warm_mb']:.1f} MB"
         )
     labels = {
         "whole_cycle_at_most_10_ms": "whole cycle <= 10 ms median",

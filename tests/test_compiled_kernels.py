@@ -153,3 +153,21 @@ def test_compiled_piecewise_cubics_equal_scipy_ppoly():
         np.testing.assert_allclose(v[i], pp.derivative(1)(s[i]), rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(a[i], pp.derivative(2)(s[i]), rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(traj.position(s), p)
+
+
+def test_the_cone_certificate_agrees_with_the_feasibility_lp():
+    """outside_every_cone proves infeasibility (never claims it for a feasible wrench), checked by HiGHS."""
+    from heubr_gait.force_split import outside_every_cone, split_exists
+
+    rng = np.random.default_rng(11)
+    mu, n, K = 0.8, 3, 120
+    A, b_inside, _, _, _, _ = _random_split_problems(rng, K, n, mu, False, False)
+    b_random = rng.normal(scale=300.0, size=(K, 3))
+    C = _inequalities(n, mu)
+    d = inequality_bounds(np.full(n, np.inf))
+    assert not outside_every_cone(A, b_inside, mu).any()
+    certified = outside_every_cone(A, b_random, mu)
+    lp = np.array([split_exists(A[k], b_random[k], C, d) for k in range(K)])
+    assert not (certified & lp).any()  # a certificate is never wrong
+    assert (certified == ~lp).mean() > 0.95  # and it decides almost every random wrench the LP decides
+    assert certified.sum() > 10

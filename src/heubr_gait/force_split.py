@@ -31,7 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import proxsuite
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
 
 from heubr_gait.compiled.split_qp import split_qp
 
@@ -128,8 +128,44 @@ class QPSolver:
         return np.array(qp.results.x, dtype=float)
 
 
-def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray) -> bool:
-    """True if some forces satisfy ``A f = b`` and ``C f >= d`` (a feasibility LP, scipy's HiGHS)."""
+CONE_CERTIFICATE_TOL = 1e-6
+"""A base wrench farther than this (relative to ``1 + |b|``) from every cone combination has no split."""
+
+
+def _cone_edges(n: int, mu: float) -> np.ndarray:
+    """(2n, 2n) the edges ``(mu, 1)`` and ``(-mu, 1)`` of each contact's friction cone, as columns."""
+    edges = np.zeros((2 * n, 2 * n))
+    for c in range(n):
+        edges[2 * c, 2 * c], edges[2 * c, 2 * c + 1] = mu, -mu
+        edges[2 * c + 1, 2 * c : 2 * c + 2] = 1.0
+    return edges
+
+
+def outside_every_cone(A: np.ndarray, b: np.ndarray, mu: float) -> np.ndarray:
+    """True where no forces inside the friction cones (upper bounds ignored) give ``A f = b``: a certificate.
+
+    ``A`` (..., 3, 2n), ``b`` (..., 3). Each contact's cone ``f_z >= 0, |f_x| <= mu f_z`` is the set of
+    nonnegative combinations of its two edges ``(mu, 1)`` and ``(-mu, 1)``, so a split exists only if ``b`` is
+    a nonnegative combination of the columns ``A e`` (a nonnegative least-squares problem, scipy's ``nnls``,
+    per sample). A residual above :data:`CONE_CERTIFICATE_TOL` proves that no split exists, bounds or not; a
+    smaller one proves nothing.
+    """
+    A, b = np.asarray(A, dtype=float), np.asarray(b, dtype=float)
+    G = (A @ _cone_edges(A.shape[-1] // 2, mu)).reshape(-1, A.shape[-2], A.shape[-1])
+    rhs = b.reshape(-1, b.shape[-1])
+    residual = np.array([nnls(Gk, bk)[1] for Gk, bk in zip(G, rhs, strict=True)])
+    return (residual > CONE_CERTIFICATE_TOL * (1.0 + np.linalg.norm(rhs, axis=1))).reshape(b.shape[:-1])
+
+
+def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, mu: float | None = None) -> bool:
+    """True if some forces satisfy ``A f = b`` and ``C f >= d`` (a feasibility LP, scipy's HiGHS).
+
+    With the friction coefficient ``mu`` (``C`` the rows of :func:`_inequalities`), a base wrench outside
+    every cone combination is refused first without the LP (:func:`outside_every_cone`: the same answer,
+    about a hundred times cheaper).
+    """
+    if mu is not None and bool(outside_every_cone(A, b, mu)):
+        return False
     res = linprog(
         np.zeros(A.shape[1]),
         A_ub=-C,
@@ -151,6 +187,7 @@ def split_forces(
     solver: QPSolver | None = None,
     fz_max: np.ndarray | None = None,
     fz_weight: np.ndarray | None = None,
+    no_split: bool = False,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -163,6 +200,8 @@ def split_forces(
         solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
         fz_max: (n,) upper bounds of the normal forces [N]; None: none.
         fz_weight: (n,) extra relative weights on the normal forces' squares (see :func:`_objective_terms`).
+        no_split: True if the caller has proven that no split exists (:func:`outside_every_cone`): the
+            feasibility LP and the QP are skipped, the result is flagged invalid as they would have left it.
     """
     A, b = base_jacobian_t, base_rhs
     n = A.shape[1] // 2
@@ -176,7 +215,7 @@ def split_forces(
     used_qp = False
     if not kkt_ok or np.min(C @ f - d) < -FEASIBILITY_TOL_N:
         used_qp = True
-        if split_exists(A, b, C, d):
+        if not no_split and split_exists(A, b, C, d, mu_friction):
             x = (solver or QPSolver()).solve(H, g, A, b, C, d)
             if x is not None:
                 f = x

@@ -15,7 +15,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heubr_gait.force_split import QPSolver, batched_kkt, batched_qp, range_space_qp, split_forces
+from heubr_gait.force_split import (
+    QPSolver,
+    batched_kkt,
+    batched_qp,
+    outside_every_cone,
+    range_space_qp,
+    split_forces,
+)
 
 
 @dataclass(frozen=True)
@@ -75,8 +82,10 @@ class ForceDistribution(ABC):
         The batched range-space active set (:func:`~heubr_gait.force_split.range_space_qp`) solves almost
         every sample; what it leaves (a singular system, no convergence) goes to the full KKT systems
         (:func:`~heubr_gait.force_split.batched_kkt`, :func:`~heubr_gait.force_split.batched_qp`), and what
-        those leave one by one to proxsuite, which decides whether a valid split exists. A sample without
-        one is flagged, never forced.
+        those leave one by one to proxsuite, which decides whether a valid split exists. A sample whose base
+        wrench lies outside every combination of the friction cones (:func:`~heubr_gait.force_split.outside_every_cone`,
+        a certificate) skips the KKT fallbacks, which cannot solve it. A sample without a split is flagged,
+        never forced.
         """
         s = stretch
         A, b, Jd, bd, mu = s.base_jacobian_t, s.base_rhs, s.joint_jacobian_t, s.joint_rhs, s.friction
@@ -84,6 +93,10 @@ class ForceDistribution(ABC):
         weights = self.normal_force_weights(s)
         f, ok = range_space_qp(A, b, Jd, bd, mu, bounds, weights)
         redo = np.flatnonzero(~ok)
+        hopeless = np.zeros(len(ok), dtype=bool)  # proven to have no split: straight to split_forces' answer
+        if redo.size:
+            hopeless[redo] = outside_every_cone(A[redo], b[redo], mu)
+            redo = redo[~hopeless[redo]]
         if redo.size:  # rare: the full KKT systems (LU), then proxsuite
             f[redo], ok[redo] = batched_kkt(
                 A[redo],
@@ -117,6 +130,7 @@ class ForceDistribution(ABC):
                 solver,
                 None if bounds is None else bounds[i],
                 None if weights is None else weights[i],
+                no_split=bool(hopeless[i]),
             )
             f[i] = one.forces.reshape(-1)
             ok[i] = one.valid
