@@ -171,3 +171,24 @@ def test_the_cone_certificate_agrees_with_the_feasibility_lp():
     assert not (certified & lp).any()  # a certificate is never wrong
     assert (certified == ~lp).mean() > 0.95  # and it decides almost every random wrench the LP decides
     assert certified.sum() > 10
+
+
+@pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
+def test_compiled_contact_timing_equals_the_interval_masks(name):
+    """contact_timing (compiled, per instant) against the same arithmetic per interval with boolean masks."""
+    from heubr_gait.contacts import _on_intervals, contact_timing, event_times
+    from heubr_gait.gait_params import PRESETS
+
+    gait, params = PRESETS[name]
+    t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
+    since, until = contact_timing(gait, params, t)
+    ref_since, ref_until = np.zeros((len(t), 6)), np.zeros((len(t), 6))
+    lo, hi = -params.Tc, 2.0 * params.Tc
+    for c, spans in enumerate(_on_intervals(gait, params)):
+        for a, b in spans:
+            inside = (t >= a) & (t < b)
+            ref_since[inside, c] = np.inf if a <= lo + 1e-12 else t[inside] - a
+            ref_until[inside, c] = np.inf if b >= hi - 1e-12 else b - t[inside]
+    np.testing.assert_array_equal(since, ref_since)
+    np.testing.assert_array_equal(until, ref_until)
+    assert np.isfinite(since).any() and (since > 0).any() and (until == 0).any()

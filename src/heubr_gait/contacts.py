@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heubr_gait.compiled.contact_timing import contact_timing_at
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.params import CONTACT_NAMES
 
@@ -193,12 +194,16 @@ def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np
     :func:`contacts_at`); just before a lift-off ``until_off`` tends to 0.
     """
     t = np.asarray(t, dtype=float)
-    since = np.zeros(t.shape + (len(CONTACT_NAMES),))
-    until = np.zeros_like(since)
-    lo, hi = -params.Tc, 2.0 * params.Tc
-    for c, spans in enumerate(_on_intervals(gait, params)):
-        for a, b in spans:
-            inside = (t >= a) & (t < b)
-            since[inside, c] = np.inf if a <= lo + 1e-12 else t[inside] - a
-            until[inside, c] = np.inf if b >= hi - 1e-12 else b - t[inside]
-    return since, until
+    spans = _on_intervals(gait, params)
+    width = max(1, max(len(x) for x in spans))
+    starts = np.zeros((len(spans), width))
+    ends = np.zeros((len(spans), width))
+    for c, intervals in enumerate(spans):
+        for j, (a, b) in enumerate(intervals):
+            starts[c, j], ends[c, j] = a, b
+    counts = np.array([len(x) for x in spans], dtype=np.int64)
+    since, until = contact_timing_at(
+        np.ascontiguousarray(t.reshape(-1)), starts, ends, counts, -params.Tc, 2.0 * params.Tc
+    )
+    shape = t.shape + (len(CONTACT_NAMES),)
+    return since.reshape(shape), until.reshape(shape)

@@ -6,7 +6,11 @@ Each module holds one kernel and is called by the module that owns the concept:
   (called by :mod:`heubr_gait.force_split`);
 - :mod:`heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM per sample
   (called by :mod:`heubr_gait.planar_kinematics`);
-- :mod:`heubr_gait.compiled.ppoly`: locating and evaluating piecewise cubics (called by :mod:`heubr_gait.splines`).
+- :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
+  (called by :mod:`heubr_gait.splines`);
+- :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
+  (called by :mod:`heubr_gait.contacts`);
+- :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
 
 Why: the profile of a 1 kHz cycle (``docs/dynamics.md``) was dominated by numpy's fixed cost per call on
 arrays of a few elements (a batched active set of 8 unknowns issues dozens of calls per iteration); a

@@ -1,0 +1,37 @@
+"""Time since touchdown and until lift-off of every contact point at many instants, in one loop.
+
+The arithmetic of :func:`heubr_gait.contacts.contact_timing` (``t - a`` and ``b - t`` for the ground interval
+``[a, b)`` that holds ``t``; ``inf`` for an interval that reaches past the cycles considered; 0 off the ground),
+done per instant instead of per interval with boolean masks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def contact_timing_at(
+    t: np.ndarray, starts: np.ndarray, ends: np.ndarray, counts: np.ndarray, lo: float, hi: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(since_on, until_off)`` (N, C) [s] at the times ``t`` (N,) [s].
+
+    Args: starts, ends (C, S) [s] each contact's ground intervals ``[a, b)`` (the first ``counts[c]`` of row
+        c, in any order, not overlapping); ``lo``, ``hi`` [s] the ends of the time span the intervals cover
+        (an interval starting at ``lo`` or ending at ``hi``, to 1e-12 s, reaches past it: ``inf``).
+    """
+    n = t.shape[0]
+    nc = starts.shape[0]
+    since = np.zeros((n, nc))
+    until = np.zeros((n, nc))
+    for c in range(nc):
+        for j in range(counts[c]):
+            a, b = starts[c, j], ends[c, j]
+            open_start = a <= lo + 1e-12
+            open_end = b >= hi - 1e-12
+            for k in range(n):
+                if t[k] >= a and t[k] < b:
+                    since[k, c] = np.inf if open_start else t[k] - a
+                    until[k, c] = np.inf if open_end else b - t[k]
+    return since, until
