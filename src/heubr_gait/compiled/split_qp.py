@@ -93,6 +93,35 @@ def _rows_hold(
 
 
 @njit(cache=True, error_model="numpy")
+def _snap_fixed_contacts(working: np.ndarray, d: np.ndarray, mu: float, x: np.ndarray, fixed: np.ndarray) -> None:
+    """A contact with two of its rows held has its force fixed by them: set it exactly (``fixed[c]`` True).
+
+    Rows per contact: ``f_z >= 0``, ``mu f_z - f_x >= 0``, ``mu f_z + f_x >= 0``, ``-f_z >= -fz_max``. Two of
+    the first three held fix the force at zero; the bound with a cone row fixes it on that cone edge at
+    ``fz_max``. The contact's other rows then hold exactly, so they are not candidates to enter the working
+    set (they would make it dependent: rounding of the solve, about 1e-9 N, can show them violated).
+    """
+    for c in range(fixed.shape[0]):
+        r = 4 * c
+        count = 0
+        for j in range(4):
+            if working[r + j]:
+                count += 1
+        fixed[c] = False
+        if count < 2:
+            continue
+        if working[r + 3] and not working[r]:  # on the bound, and on a cone edge
+            fz = -d[r + 3]
+            x[2 * c + 1] = fz
+            x[2 * c] = mu * fz if working[r + 1] else -mu * fz
+            fixed[c] = True
+        elif not working[r + 3]:  # two of f_z >= 0 and the cone's edges: no force
+            x[2 * c] = 0.0
+            x[2 * c + 1] = 0.0
+            fixed[c] = True
+
+
+@njit(cache=True, error_model="numpy")
 def split_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -137,6 +166,8 @@ def split_qp(
     held = np.empty(n_in, dtype=np.int64)
     working = np.zeros(n_in, dtype=np.bool_)
     wc_ready = np.zeros(n_in, dtype=np.bool_)
+    fixed = np.zeros(n_in // 4, dtype=np.bool_)
+    mu = C[1, 1]  # the row mu f_z - f_x >= 0 of the first contact
     AAt = np.empty((m, m))
     res = np.empty(m)
     for k in range(K):
@@ -207,13 +238,14 @@ def split_qp(
                 break  # more rows held than unknowns (dependent), or a singular system: the fallbacks decide
             if not _rows_hold(A[k], b[k], C, d[k], held, nh, x):
                 break
+            _snap_fixed_contacts(working, d[k], mu, x, fixed)
             worst_primal, worst_slack = -1, np.inf
             for i in range(n_in):
                 acc = -d[k, i]
                 for p in range(n2):
                     acc += C[i, p] * x[p]
                 slack[i] = acc
-                if not working[i] and acc < worst_slack:
+                if not working[i] and not fixed[i // 4] and acc < worst_slack:
                     worst_slack, worst_primal = acc, i
             if it == 0:
                 if worst_slack >= -feasibility_tol:
@@ -230,6 +262,16 @@ def split_qp(
                     if working[i]:
                         held[nh] = i
                         nh += 1
+                # no more rows than free directions (2n - 3): else keep the most violated ones only
+                while nh > n2 - m:
+                    least, least_i = np.inf, -1
+                    for h in range(nh):
+                        if -slack[held[h]] < least:
+                            least, least_i = -slack[held[h]], h
+                    working[held[least_i]] = False
+                    for h in range(least_i, nh - 1):
+                        held[h] = held[h + 1]
+                    nh -= 1
                 continue
             worst_dual, worst_nu = -1, np.inf
             for h in range(nh):
@@ -240,9 +282,9 @@ def split_qp(
             if not primal_bad and not dual_bad:
                 done = True
                 break
-            if primal_bad:
-                working[worst_primal] = True
-            else:
+            if primal_bad and (m + nh < n2 or not dual_bad):
+                working[worst_primal] = True  # (a full working set with no negative multiplier: fails next)
+            else:  # a negative multiplier, or a full working set: drop first
                 working[held[worst_dual]] = False
             nh = 0
             for i in range(n_in):
