@@ -15,13 +15,13 @@ locked toe (gaits A and B) is not a driving joint: its torque is a structural
 reaction and is left out of the objective. ``eps`` (1e-6 relative) only makes
 the minimiser unique where several points of one rigid foot share a load.
 
-Solver: first the equality-constrained optimum (one KKT solve); if it already
-satisfies the unilateral and friction constraints it is the QP's solution.
-Otherwise a batched active-set method (:func:`batched_qp`) solves the QP for
-many samples at once; what it leaves goes to a feasibility LP (scipy HiGHS)
-and, if a split exists, to proxsuite's dense QP. The result
-is projected back onto the equality (so the base rows hold to rounding) and
-checked; a sample with no split inside the cone (ZMP outside the support) is
+Solver: a range-space primal-dual active set per sample, compiled (:func:`range_space_qp`,
+:mod:`heubr_gait.compiled.split_qp`); it accepts a sample only where the QP's optimality conditions hold.
+A sample whose base wrench lies outside every combination of the friction cones is proven splitless by a
+nonnegative least-squares certificate (:func:`outside_every_cone`). What is left goes to the full KKT
+systems (:func:`batched_kkt`, :func:`batched_qp`), then one by one to a feasibility LP (scipy HiGHS) and,
+if a split exists, to proxsuite's dense QP. The result is projected back onto the equality (so the base rows
+hold to rounding) and checked; a sample with no split inside the cone (ZMP outside the support) is
 flagged, never forced.
 """
 
