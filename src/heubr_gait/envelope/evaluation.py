@@ -18,11 +18,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from heubr_gait.comparison import Case, run_case
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.gait_params import GaitParameters
 from heubr_gait.limits import LimitCheck, Limits, check_limits
+from heubr_gait.params import JOINT_NAMES
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,66 @@ def evaluate(
     return _ranked(check_case_result(result, limits))
 
 
+SCREENED = "screened: effort and friction not evaluated (a position, velocity or the ZMP margin already fails)"
+"""The ``detail`` of a candidate the screen rejected before the force split (:func:`evaluate_batch`)."""
+
+
+def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robot_params: Any) -> list[Any]:
+    """Per candidate its :class:`~heubr_gait.planning.PlannedCycle` or the planning error that stops it.
+
+    The candidates of one search point share ``D``, ``Tc`` and ``dt``, so they have the same samples: one
+    batched pass of the planner's per-candidate helper (``planning._planned``, the pass ``plan_cycles``
+    runs, which returns the errors instead of raising the first; same cycles). Without that helper (or for
+    candidates of different lengths): ``plan_cycles`` on the whole population, one candidate at a time if
+    one fails.
+    """
+    from heubr_gait import planning
+
+    params_list = list(params_list)
+    planned = getattr(planning, "_planned", None)
+    if planned is not None and params_list and len({p.Tc for p in params_list}) == 1:
+        try:
+            return list(planned(gait, params_list, [dt] * len(params_list), robot_params))
+        except TypeError:  # the helper's signature changed: the public route below
+            pass
+    try:
+        return list(planning.plan_cycles(gait, params_list, dt=dt, robot=robot_params))
+    except (UnreachableStance, GroundPenetration):
+        pass
+    out: list[Any] = []
+    for p in params_list:
+        try:
+            out.append(planning.plan_cycles(gait, [p], dt=dt, robot=robot_params)[0])
+        except (UnreachableStance, GroundPenetration) as e:
+            out.append(e)
+    return out
+
+
+def _screen(cycles: Sequence[Any], limits: Limits, robot: Any) -> list[LimitCheck]:
+    """The limits that need no force split, per planned cycle: positions, velocities, the ZMP margin.
+
+    The ZMP comes from the base rows of ``M a + h`` (:func:`heubr_gait.dynamics.zmp_from_base_wrench`,
+    the ZMP ``cycle_dynamics`` reports), so these usages are the full check's; effort (which needs the
+    split's torques) is set to 0 and every sample counted as having a split (friction 0). A cycle whose
+    screen already fails is infeasible whatever the split gives.
+    """
+    from heubr_gait.dynamics import sample_terms, zmp_from_base_wrench
+
+    q = np.concatenate([c.q for c in cycles])
+    terms = sample_terms(robot.wrapper, q, np.concatenate([c.v for c in cycles]), np.concatenate([c.a for c in cycles]))
+    zmp = zmp_from_base_wrench(q, terms.tau_full)
+    out, start = [], 0
+    for c in cycles:
+        rows = slice(start, start + len(c.t))
+        start = rows.stop
+        z = zmp[rows]
+        margin = np.minimum(z - np.asarray(c.support_min_x), np.asarray(c.support_max_x) - z)
+        n = len(c.t)
+        tau = np.zeros((n, len(JOINT_NAMES)))
+        out.append(check_limits(c.q, c.v, tau, margin, np.ones(n, bool), tuple(c.locked_joints), limits))
+    return out
+
+
 def evaluate_batch(
     gait: str,
     params_list: Sequence[GaitParameters],
@@ -93,28 +156,41 @@ def evaluate_batch(
     dt: float,
     robot: Any = None,
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
+    screen: bool = True,
 ) -> list[Evaluation]:
     """Rank many candidates of one gait at once (the batched planner and dynamics), in order.
 
-    A candidate that cannot be planned gets its own ``"reach"`` / ``"ground clearance"`` merit; the
-    others are analysed in one :func:`~heubr_gait.dynamics.cycle_dynamics_batch` call.
+    A candidate that cannot be planned gets its own ``"reach"`` / ``"ground clearance"`` merit. With
+    ``screen`` the limits that need no force split (joint positions and velocities, the ZMP margin,
+    :func:`_screen`) are checked first, and a candidate that fails one of them is ranked on those alone
+    (``detail`` :data:`SCREENED`; its merit's violation leaves out effort and friction): it is
+    infeasible whatever the split, and the split is what costs (a sample without a valid split is
+    solved one at a time). The others are analysed in one
+    :func:`~heubr_gait.dynamics.cycle_dynamics_batch` call.
     """
     from heubr_gait.dynamics import cycle_dynamics_batch
-    from heubr_gait.planning import plan_cycles
     from heubr_gait.robots import robot as robot_named
 
     robot = robot or robot_named()
     out: list[Evaluation | None] = [None] * len(params_list)
-    try:
-        cycles = plan_cycles(gait, list(params_list), dt=dt, robot=robot.params)
-        planned = list(enumerate(cycles))
-    except (UnreachableStance, GroundPenetration):  # find which ones, one at a time
-        planned = []
-        for i, p in enumerate(params_list):
-            try:
-                planned.append((i, plan_cycles(gait, [p], dt=dt, robot=robot.params)[0]))
-            except (UnreachableStance, GroundPenetration) as e:
-                out[i] = _unplanned(e)
+    planned = []
+    for i, r in enumerate(_plan_each(gait, params_list, dt, robot.params)):
+        if isinstance(r, (UnreachableStance, GroundPenetration)):
+            out[i] = _unplanned(r)
+        elif isinstance(r, Exception):
+            raise r
+        else:
+            planned.append((i, r))
+    if planned and screen:
+        checks = _screen([c for _, c in planned], limits, robot)
+        kept = []
+        for (i, cyc), check in zip(planned, checks, strict=True):
+            if check.feasible:
+                kept.append((i, cyc))
+            else:
+                ev = _ranked(check)
+                out[i] = Evaluation(ev.merit, check, None, SCREENED)
+        planned = kept
     if planned:
         dyns = cycle_dynamics_batch(
             [c for _, c in planned], friction=limits.friction, robot=robot.wrapper, force_split=force_split
