@@ -35,6 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heubr_gait.compiled.contact_timing import contact_timing_at
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.params import CONTACT_NAMES
 
@@ -114,14 +115,15 @@ def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.n
 
 
 def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
-    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order."""
-    modes = modes_at(gait, params, t)
+    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order.
+
+    The points of each foot's mode at ``t`` (:func:`modes_at`, read from the intervals directly).
+    """
     t = np.asarray(t, dtype=float)
     out = np.zeros(t.shape + (len(CONTACT_NAMES),), dtype=bool)
-    for k, side in enumerate(("left", "right")):
-        for mode, flags in _POINTS_ON_GROUND.items():
-            mask = modes[side] == mode
-            out[mask, 3 * k : 3 * k + 3] = flags
+    for k, intervals in enumerate(foot_modes(gait, params).values()):  # left, then right
+        for m in intervals:
+            out[(t >= m.start_s) & (t < m.end_s), 3 * k : 3 * k + 3] = _POINTS_ON_GROUND[m.mode]
     return out
 
 
@@ -192,12 +194,16 @@ def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np
     :func:`contacts_at`); just before a lift-off ``until_off`` tends to 0.
     """
     t = np.asarray(t, dtype=float)
-    since = np.zeros(t.shape + (len(CONTACT_NAMES),))
-    until = np.zeros_like(since)
-    lo, hi = -params.Tc, 2.0 * params.Tc
-    for c, spans in enumerate(_on_intervals(gait, params)):
-        for a, b in spans:
-            inside = (t >= a) & (t < b)
-            since[inside, c] = np.inf if a <= lo + 1e-12 else t[inside] - a
-            until[inside, c] = np.inf if b >= hi - 1e-12 else b - t[inside]
-    return since, until
+    spans = _on_intervals(gait, params)
+    width = max(1, max(len(x) for x in spans))
+    starts = np.zeros((len(spans), width))
+    ends = np.zeros((len(spans), width))
+    for c, intervals in enumerate(spans):
+        for j, (a, b) in enumerate(intervals):
+            starts[c, j], ends[c, j] = a, b
+    counts = np.array([len(x) for x in spans], dtype=np.int64)
+    since, until = contact_timing_at(
+        np.ascontiguousarray(t.reshape(-1)), starts, ends, counts, -params.Tc, 2.0 * params.Tc
+    )
+    shape = t.shape + (len(CONTACT_NAMES),)
+    return since.reshape(shape), until.reshape(shape)

@@ -31,7 +31,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import proxsuite
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
+
+from heubr_gait.compiled.split_qp import split_qp
 
 METHOD_NAME = (
     "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, friction cone"
@@ -41,6 +43,8 @@ _EPS = 1e-6
 NO_BOUND_N = 1e9
 """An upper bound on a normal force this large [N] is no bound (kept finite for the solvers)."""
 ROWS_PER_CONTACT = 4
+_DUAL_TOL = 1e-9
+"""A held inequality whose multiplier is below minus this leaves the working set."""
 
 
 @dataclass(frozen=True)
@@ -124,8 +128,44 @@ class QPSolver:
         return np.array(qp.results.x, dtype=float)
 
 
-def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray) -> bool:
-    """True if some forces satisfy ``A f = b`` and ``C f >= d`` (a feasibility LP, scipy's HiGHS)."""
+CONE_CERTIFICATE_TOL = 1e-6
+"""A base wrench farther than this (relative to ``1 + |b|``) from every cone combination has no split."""
+
+
+def _cone_edges(n: int, mu: float) -> np.ndarray:
+    """(2n, 2n) the edges ``(mu, 1)`` and ``(-mu, 1)`` of each contact's friction cone, as columns."""
+    edges = np.zeros((2 * n, 2 * n))
+    for c in range(n):
+        edges[2 * c, 2 * c], edges[2 * c, 2 * c + 1] = mu, -mu
+        edges[2 * c + 1, 2 * c : 2 * c + 2] = 1.0
+    return edges
+
+
+def outside_every_cone(A: np.ndarray, b: np.ndarray, mu: float) -> np.ndarray:
+    """True where no forces inside the friction cones (upper bounds ignored) give ``A f = b``: a certificate.
+
+    ``A`` (..., 3, 2n), ``b`` (..., 3). Each contact's cone ``f_z >= 0, |f_x| <= mu f_z`` is the set of
+    nonnegative combinations of its two edges ``(mu, 1)`` and ``(-mu, 1)``, so a split exists only if ``b`` is
+    a nonnegative combination of the columns ``A e`` (a nonnegative least-squares problem, scipy's ``nnls``,
+    per sample). A residual above :data:`CONE_CERTIFICATE_TOL` proves that no split exists, bounds or not; a
+    smaller one proves nothing.
+    """
+    A, b = np.asarray(A, dtype=float), np.asarray(b, dtype=float)
+    G = (A @ _cone_edges(A.shape[-1] // 2, mu)).reshape(-1, A.shape[-2], A.shape[-1])
+    rhs = b.reshape(-1, b.shape[-1])
+    residual = np.array([nnls(Gk, bk)[1] for Gk, bk in zip(G, rhs, strict=True)])
+    return (residual > CONE_CERTIFICATE_TOL * (1.0 + np.linalg.norm(rhs, axis=1))).reshape(b.shape[:-1])
+
+
+def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, mu: float | None = None) -> bool:
+    """True if some forces satisfy ``A f = b`` and ``C f >= d`` (a feasibility LP, scipy's HiGHS).
+
+    With the friction coefficient ``mu`` (``C`` the rows of :func:`_inequalities`), a base wrench outside
+    every cone combination is refused first without the LP (:func:`outside_every_cone`: the same answer,
+    about a hundred times cheaper).
+    """
+    if mu is not None and bool(outside_every_cone(A, b, mu)):
+        return False
     res = linprog(
         np.zeros(A.shape[1]),
         A_ub=-C,
@@ -147,6 +187,7 @@ def split_forces(
     solver: QPSolver | None = None,
     fz_max: np.ndarray | None = None,
     fz_weight: np.ndarray | None = None,
+    no_split: bool = False,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -159,6 +200,8 @@ def split_forces(
         solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
         fz_max: (n,) upper bounds of the normal forces [N]; None: none.
         fz_weight: (n,) extra relative weights on the normal forces' squares (see :func:`_objective_terms`).
+        no_split: True if the caller has proven that no split exists (:func:`outside_every_cone`): the
+            feasibility LP and the QP are skipped, the result is flagged invalid as they would have left it.
     """
     A, b = base_jacobian_t, base_rhs
     n = A.shape[1] // 2
@@ -172,7 +215,7 @@ def split_forces(
     used_qp = False
     if not kkt_ok or np.min(C @ f - d) < -FEASIBILITY_TOL_N:
         used_qp = True
-        if split_exists(A, b, C, d):
+        if not no_split and split_exists(A, b, C, d, mu_friction):
             x = (solver or QPSolver()).solve(H, g, A, b, C, d)
             if x is not None:
                 f = x
@@ -235,7 +278,7 @@ def _active_set_step(
     worst_primal = slack.argmin(axis=1)
     worst_dual = dual.argmin(axis=1)
     primal_bad = slack[rows, worst_primal] < -FEASIBILITY_TOL_N
-    dual_bad = dual[rows, worst_dual] < -1e-9
+    dual_bad = dual[rows, worst_dual] < -_DUAL_TOL
     done = ~primal_bad & ~dual_bad & ~bad
     f[todo[done]] = x[done]
     ok[todo[done]] = True
@@ -377,19 +420,6 @@ def batched_kkt(
     return f, ok
 
 
-def _cholesky_inverse_factor(H: np.ndarray) -> np.ndarray:
-    """``L^{-1}`` (K, n, n) of the batched Cholesky factors ``H = L L^T``, by forward substitution over rows."""
-    L = np.linalg.cholesky(H)
-    K, n, _ = H.shape
-    inv = np.zeros_like(H)
-    diag = np.diagonal(L, axis1=1, axis2=2)
-    for i in range(n):
-        row = -np.einsum("kj,kjc->kc", L[:, i, :i], inv[:, :i, :]) if i else np.zeros((K, n))
-        row[:, i] += 1.0
-        inv[:, i, :] = row / diag[:, i : i + 1]
-    return inv
-
-
 def range_space_qp(
     A: np.ndarray,
     b: np.ndarray,
@@ -400,20 +430,19 @@ def range_space_qp(
     fz_weight: np.ndarray | None = None,
     max_changes: int = 24,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``.
+    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``,
+    one compiled loop per sample (:func:`heubr_gait.compiled.split_qp.split_qp`).
 
-    The objective's Hessian ``H = L L^T`` is factored once per sample (one batched Cholesky). With
-    ``W = L^{-1} [A; C]^T`` a working set's KKT system reduces to the small Gram system
-    ``W_R^T W_R nu = r_R`` of its rows ``R`` (the three base rows and the inequalities held as equalities),
-    solved in one batched call for all the samples that share a working set (the contact pattern and the
-    active set are constant over long stretches, so there are few). Samples start from the
-    equality-constrained optimum (no inequality held; done where it violates none), then hold the
-    inequalities it violates (at most one per contact, usually the optimal set), then add the most violated
-    inequality or drop the one with the most negative multiplier until primal and dual feasible: with ``H``
-    positive definite that is the QP's unique optimum, the same one :func:`batched_qp` and proxsuite find.
-    The forces are finally projected onto the base rows (minimum-norm correction, removing the rounding of
-    the range-space solve) and checked. Samples that do not finish in ``max_changes`` changes, or whose
-    factorisation fails, come back with ``ok = False`` for the caller to solve otherwise.
+    The objective's Hessian ``H = L L^T`` is factored once per sample. With ``W = L^{-1} [A; C]^T`` a working
+    set's KKT system reduces to the small Gram system ``W_R^T W_R nu = r_R`` of its rows ``R`` (the three base
+    rows and the inequalities held as equalities). Samples start from the equality-constrained optimum (no
+    inequality held; done where it violates none), then hold the inequalities it violates (at most one per
+    contact, usually the optimal set), then add the most violated inequality or drop the one with the most
+    negative multiplier until primal and dual feasible: with ``H`` positive definite that is the QP's unique
+    optimum, the same one :func:`batched_qp` and proxsuite find (tested). The forces are finally projected
+    onto the base rows (minimum-norm correction, removing the rounding of the range-space solve) and checked.
+    Samples that do not finish in ``max_changes`` changes, or whose factorisation fails, come back with
+    ``ok = False`` for the caller to solve otherwise.
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving); ``fz_max`` (K, n) [N] or None,
         ``fz_weight`` (K, n) or None (:func:`_objective_terms`).
@@ -423,83 +452,23 @@ def range_space_qp(
         and with ``|A f - b| <= 1e-8``.
     """
     K, m, n2 = A.shape
-    f = np.zeros((K, n2))
-    ok = np.zeros(K, dtype=bool)
     if K == 0 or n2 < m:
-        return f, ok
-    n_in = ROWS_PER_CONTACT * (n2 // 2)
-    C = _inequalities(n2 // 2, mu_friction)
-    d = inequality_bounds(np.full((K, n2 // 2), np.inf) if fz_max is None else fz_max)
-    H, g = _objective_terms(A, Jd, bd, fz_weight)
-    try:
-        Linv = _cholesky_inverse_factor(H)
-    except np.linalg.LinAlgError:
-        return f, ok
-    LinvT = Linv.transpose(0, 2, 1)
-    u0 = -(LinvT @ (Linv @ g[..., None]))[..., 0]  # -H^{-1} g
-    WA = Linv @ A.transpose(0, 2, 1)  # L^{-1} A^T (K, 2n, m)
-    rA = b - (A @ u0[..., None])[..., 0]  # residual of the base rows at u0
-
-    def solve(ks: np.ndarray | slice, held: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Forces (k, 2n), every inequality's slack (k, n_in), the held rows' multipliers (k, |held|)."""
-        Lk, uk = LinvT[ks], u0[ks]
-        if held.size:
-            Wr = np.concatenate([WA[ks], Linv[ks] @ C[held].T], axis=2)
-            rr = np.concatenate([rA[ks], d[ks][:, held] - uk @ C[held].T], axis=1)
-        else:
-            Wr, rr = WA[ks], rA[ks]
-        nu = np.linalg.solve(Wr.transpose(0, 2, 1) @ Wr, rr[..., None])
-        x = uk + (Lk @ (Wr @ nu))[..., 0]
-        return x, x @ C.T - d[ks], nu[:, m:, 0]
-
-    try:
-        x, slack, _ = solve(slice(None), np.zeros(0, dtype=int))
-    except np.linalg.LinAlgError:
-        return f, ok
-    finite = np.all(np.isfinite(x), axis=1)
-    feasible = finite & (slack.min(axis=1) >= -FEASIBILITY_TOL_N)
-    f[feasible] = x[feasible]
-    ok[feasible] = True
-    todo = np.flatnonzero(~feasible & finite)
-    working = np.zeros((K, n_in), dtype=bool)
-    working[todo] = _first_violated_per_contact(slack[todo])
-    bits = 1 << np.arange(n_in, dtype=np.int64)
-    for _ in range(max_changes + 1):
-        if todo.size == 0:
-            break
-        codes = working[todo].astype(np.int64) @ bits
-        order = np.argsort(codes, kind="stable")
-        starts = np.flatnonzero(np.diff(codes[order], prepend=-1))
-        ends = np.append(starts[1:], order.size)
-        x_all = np.zeros((todo.size, n2))
-        slack_all = np.zeros((todo.size, n_in))
-        dual_all = np.full((todo.size, n_in), np.inf)
-        bad = np.zeros(todo.size, dtype=bool)
-        for s0, s1 in zip(starts, ends, strict=True):
-            sel = order[s0:s1]
-            ks = todo[sel]
-            held = np.flatnonzero(working[ks[0]])
-            try:
-                x, slack, nu = solve(ks, held)
-            except np.linalg.LinAlgError:
-                bad[sel] = True
-                continue
-            x_all[sel] = x
-            slack_all[sel] = np.where(working[ks], np.inf, slack)
-            dual = np.full((len(ks), n_in), np.inf)
-            dual[:, held] = nu
-            dual_all[sel] = dual
-        bad |= ~np.all(np.isfinite(x_all), axis=1)
-        todo = _active_set_step(todo, x_all, slack_all, dual_all, bad, working, f, ok)
-    # Project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve.
-    done_i = np.flatnonzero(ok)
-    if done_i.size:
-        Ad, fd = A[done_i], f[done_i]
-        res = b[done_i] - np.einsum("kij,kj->ki", Ad, fd)
-        lam = np.linalg.solve(Ad @ Ad.transpose(0, 2, 1), res[..., None])
-        fd = fd + (Ad.transpose(0, 2, 1) @ lam)[..., 0]
-        f[done_i] = fd
-        worst = (fd @ C.T - d[done_i]).min(axis=1)
-        residual = np.linalg.norm(np.einsum("kij,kj->ki", Ad, fd) - b[done_i], axis=1)
-        ok[done_i] = (worst >= -FEASIBILITY_TOL_N) & (residual <= 1e-8)
-    return f, ok
+        return np.zeros((K, n2)), np.zeros(K, dtype=bool)
+    n = n2 // 2
+    C = _inequalities(n, mu_friction)
+    d = inequality_bounds(np.full((K, n), np.inf) if fz_max is None else fz_max)
+    weights = np.zeros((K, n)) if fz_weight is None else np.asarray(fz_weight, dtype=float)
+    A, b, Jd, bd, C, d, weights = (np.ascontiguousarray(x, dtype=float) for x in (A, b, Jd, bd, C, d, weights))
+    return split_qp(  # type: ignore[no-any-return]
+        A,
+        b,
+        Jd,
+        bd,
+        C,
+        d,
+        weights,
+        _EPS,
+        FEASIBILITY_TOL_N,
+        _DUAL_TOL,
+        int(max_changes),
+    )

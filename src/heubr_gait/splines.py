@@ -14,6 +14,8 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.interpolate import CubicSpline, PPoly
 
+from heubr_gait.compiled.ppoly import c2_spline, ppoly_values
+
 C2_KNOT_FRACTION = 0.1
 """Where the extra knots of a C2 piece sit: this fraction into its first (and last) interval. Near the ends
 the piece is close to a cubic Hermite curve (peak acceleration about 6 x displacement / duration^2) with short
@@ -115,6 +117,11 @@ def const_traj(value: float) -> Traj:
 
 # ---------------------------------------------------------------- many trajectories at once
 def _as_batch(x: object, size: int) -> np.ndarray:
+    """``x`` (a number or a (size,) array) as a (size,) float array (read-only where broadcast)."""
+    if isinstance(x, (float, int)):
+        return np.full(size, float(x))
+    if isinstance(x, np.ndarray) and x.shape == (size,) and x.dtype == np.float64:
+        return x
     return np.broadcast_to(np.asarray(x, dtype=float), (size,))
 
 
@@ -127,33 +134,21 @@ class BatchTraj:
     """
 
     def __init__(self, x: np.ndarray, c: np.ndarray) -> None:
-        self.x, self.c = x, c
-        P, m = c.shape[0], c.shape[2]
-        self._flat = [np.ascontiguousarray(c[:, k]).ravel() for k in range(4)]
-        self._row = (np.arange(P) * m)[:, None]
+        self.x, self.c = np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(c, dtype=float)
 
-    def _locate(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Flat piece index (P, N) of every ``s`` (P, N) and the offset ``s - x_i``."""
-        inner = self.x[:, 1:-1]
-        if not inner.shape[1]:
-            idx = np.zeros(s.shape, dtype=np.intp)
-        else:  # the number of inner breakpoints <= s, row by row
-            idx = np.stack([np.searchsorted(inner[k], s[k], side="right") for k in range(len(s))])
-        return idx + self._row, s - np.take_along_axis(self.x, idx, axis=1)
+    def _values(self, s: np.ndarray, derivatives: bool) -> np.ndarray:
+        s = np.asarray(s, dtype=float)
+        shape = s.shape
+        flat = np.ascontiguousarray(s).reshape(self.c.shape[0], -1)
+        return ppoly_values(self.x, self.c, flat, derivatives).reshape((3,) + shape)
 
     def position(self, s: np.ndarray) -> np.ndarray:
         """The value at ``s`` (P, N), as the first of :meth:`__call__`'s results."""
-        flat, h = self._locate(s)
-        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
-        return ((c0 * h + c1) * h + c2) * h + c3
+        return self._values(s, False)[0]
 
     def __call__(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Position, first and second derivative at ``s`` (P, N), each (P, N)."""
-        flat, h = self._locate(s)
-        c0, c1, c2, c3 = (np.take(c, flat) for c in self._flat)
-        p = ((c0 * h + c1) * h + c2) * h + c3
-        v = (3.0 * c0 * h + 2.0 * c1) * h + c2
-        a = 6.0 * c0 * h + 2.0 * c1
+        p, v, a = self._values(s, True)
         return p, v, a
 
 
@@ -203,65 +198,12 @@ class BatchPieces:
         ts.append(kn[-1])
         t = np.stack(ts, axis=1)
         n = t.shape[1]
-        extra = [1] + ([n - 2] if end is not None else [])
-        known = [i for i in range(n) if i not in extra]
-        ne = len(extra)
-        h = np.diff(t, axis=1)
-        # unknowns: the n slopes, then the extra knots' values; y = Y0 + sum_e Ye u_e
-        M = np.zeros((P, n + ne, n + ne))
-        rhs = np.zeros((P, n + ne))
+        known = [i for i in range(n) if i not in (1, n - 2 if end is not None else 1)]
         y_known = np.zeros((P, n))
         y_known[:, known] = np.stack([_as_batch(v, P) for v in values], axis=1)
-        ycol = {e: n + j for j, e in enumerate(extra)}
-
-        def add_y(row: int, i: int, coef: np.ndarray) -> None:
-            """Adds ``coef * y_i`` to the left side of ``row`` (moved to the right side if ``y_i`` is known)."""
-            if i in ycol:
-                M[:, row, ycol[i]] += coef
-            else:
-                rhs[:, row] -= coef * y_known[:, i]
-
-        v0, a0 = (_as_batch(x, P) for x in start)
-        M[:, 0, 0] = 1.0
-        rhs[:, 0] = v0
-        for j in range(1, n - 1):  # second derivative continuous at inner knot j
-            hl, hr = h[:, j - 1], h[:, j]
-            M[:, j, j - 1] = 1.0 / hl
-            M[:, j, j] = 2.0 * (1.0 / hl + 1.0 / hr)
-            M[:, j, j + 1] = 1.0 / hr
-            add_y(j, j - 1, 3.0 / hl**2)
-            add_y(j, j, -3.0 / hl**2 + 3.0 / hr**2)
-            add_y(j, j + 1, -3.0 / hr**2)
-        last, hl = n - 1, h[:, n - 2]
-        if end is not None:
-            v1, a1 = (_as_batch(x, P) for x in end)
-            M[:, last, last] = 1.0
-            rhs[:, last] = v1
-        else:  # p''(end) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = 0
-            M[:, last, last - 1] = 2.0 / hl
-            M[:, last, last] = 4.0 / hl
-            add_y(last, last, -6.0 / hl**2)
-            add_y(last, last - 1, 6.0 / hl**2)
-        # p''(t0) = 2 (3 (y1 - y0) / h - 2 s0 - s1) / h = a0
-        h0 = h[:, 0]
-        row = n
-        M[:, row, 0] = -4.0 / h0
-        M[:, row, 1] = -2.0 / h0
-        add_y(row, 1, 6.0 / h0**2)
-        add_y(row, 0, -6.0 / h0**2)
-        rhs[:, row] += a0
-        if end is not None:  # p''(t1) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = a1
-            row = n + 1
-            M[:, row, last - 1] = 2.0 / hl
-            M[:, row, last] = 4.0 / hl
-            add_y(row, last, -6.0 / hl**2)
-            add_y(row, last - 1, 6.0 / hl**2)
-            rhs[:, row] += a1
-        sol = np.linalg.solve(M, rhs[..., None])[..., 0]
-        y = y_known.copy()
-        for e, col in ycol.items():
-            y[:, e] = sol[:, col]
-        coeffs = _spline_coefficients(t, y, sol[:, :n])
+        v0, a0 = (np.ascontiguousarray(_as_batch(x, P)) for x in start)
+        v1, a1 = (np.ascontiguousarray(_as_batch(x, P)) for x in (end if end is not None else (0.0, 0.0)))
+        _, coeffs = c2_spline(np.ascontiguousarray(t), y_known, end is not None, v0, a0, v1, a1)
         for i in range(n - 1):
             self.c.append(coeffs[:, :, i])
             self.x.append(t[:, i + 1])
