@@ -384,6 +384,15 @@ def test_the_sensitivity_has_the_documented_shape_and_a_looser_limit_never_short
                 assert d is not None and d >= base[g] - 1e-9, (r["limit"], r["scale"], g)
             elif d is not None and base[g] is not None:
                 assert d <= base[g] + 1e-9, (r["limit"], r["scale"], g)
+            frontier = {e["Tc"]: e for e in data["gaits"][g]["frontier"]}
+            for e in r["frontier"][g]:
+                assert isinstance(e["re_searched"], bool) and e["reason"], (r["limit"], g, e["Tc"])
+                if not e["re_searched"]:  # taken over: the base entry's step, no search of its own
+                    assert e["max_D_m"] == frontier[e["Tc"]]["max_D_m"] and e["searches"] == []
+                else:
+                    assert e["searches"] and e["probes_D_m"] == []  # no monotonicity probe in a re-search
+                    if r["tighter"] and e["max_D_m"] is not None:  # capped below the base step beyond
+                        assert e["max_D_m"] <= frontier[e["Tc"]]["max_D_m"] + 1e-9
 
 
 def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_literature(quick):

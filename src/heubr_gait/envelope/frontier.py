@@ -57,6 +57,7 @@ class FrontierEntry:
         probes: the step lengths [m] searched as monotonicity probes.
         refined: a cycle time added by the top-speed refinement.
         reused: (sensitivity) taken from the base frontier without a new search, and why.
+        reason: (sensitivity) why the entry was searched again under the scaled limit.
     """
 
     gait: str
@@ -70,6 +71,7 @@ class FrontierEntry:
     probes: tuple[float, ...] = ()
     refined: bool = False
     reused: str = ""
+    reason: str = ""
 
     @property
     def speed_mps(self) -> float | None:
@@ -114,6 +116,7 @@ class FrontierEntry:
             "evaluations": self.evaluations,
             "refined": self.refined,
             "reused": self.reused,
+            "reason": self.reason,
             "searches": [s.to_dict() for s in self.searches],
         }
 
@@ -136,6 +139,7 @@ class FrontierEntry:
             tuple(d["probes_D_m"]),
             d["refined"],
             d["reused"],
+            d.get("reason", ""),
         )
 
 
@@ -185,6 +189,7 @@ def frontier_entry(
     known_feasible: PointResult | None = None,
     refined: bool = False,
     neighbour: FrontierEntry | None = None,
+    known_infeasible: PointResult | None = None,
 ) -> FrontierEntry:
     """The longest feasible step at ``Tc`` by bracketing (module docstring).
 
@@ -195,6 +200,9 @@ def frontier_entry(
             limit: the base frontier point); the bracket extends from it without searching it again.
         neighbour: the neighbouring entry; each search also starts from the parameters of its feasible
             search nearest in D (so a bracket that goes down finds the neighbour's shorter steps).
+        known_infeasible: a step known infeasible under ``limits`` (sensitivity with a tighter limit: the
+            base entry's step beyond, infeasible under the looser base limits); the bracket never goes
+            above it and takes it as its infeasible end without searching it again.
     """
     from_neighbour = [(p.D, p.u) for p in (neighbour.searches if neighbour else ()) if p.feasible and p.u]
     res = bracket.resolution_m
@@ -202,6 +210,11 @@ def frontier_entry(
     step0 = max(1, round(bracket.first_step_m / res))
     done: dict[int, PointResult] = {}
     order: list[PointResult] = []
+    if known_infeasible is not None:
+        k_cap = round(known_infeasible.D / res)
+        if k_lo < k_cap <= k_hi:
+            k_hi = k_cap
+            done[k_cap] = known_infeasible
 
     def search(k: int) -> PointResult:
         if k not in done:

@@ -202,6 +202,16 @@ def search_feasible(
                 raise _Found
             return m
 
+        history = [float(np.min(m0))]
+
+        def stalled(intermediate_result: Any) -> bool:
+            """True (stop) when the best merit has not improved for ``stall_generations`` generations."""
+            history.append(min(history[-1], float(intermediate_result.fun)))
+            n = settings.stall_generations
+            if n <= 0 or len(history) <= n:
+                return False
+            return history[-1] > history[-1 - n] * (1.0 - settings.stall_improvement)
+
         try:
             differential_evolution(
                 objective,
@@ -213,6 +223,7 @@ def search_feasible(
                 polish=False,
                 tol=0.0,
                 rng=point_seed(gait, D, Tc, settings.seed + 1),
+                callback=stalled,
             )
         except _Found:
             pass

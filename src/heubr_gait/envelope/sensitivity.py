@@ -4,22 +4,28 @@ HEUBR_1's limits are our assumptions (``docs/model.md``), and so are the toe's o
 robot, the least ZMP margin and the friction coefficient. :func:`sensitivity_frontier` re-runs a
 gait's frontier with one limit scaled (:func:`heubr_gait.limits.scaled_limits`: both joints of a
 kind, the range about its middle; scales such as 0.5 and 1.5) at the cycle times of
-:func:`sensitivity_tcs`, starting from the base frontier. An entry is re-searched only when the
-scaled limit can change it, and taken over unchanged otherwise (``reused`` says why):
+:func:`sensitivity_tcs`, starting from the base frontier. An entry is searched again only when the
+scaled limit can change it, and taken over unchanged otherwise (``reused`` says why, ``reason`` why
+an entry was searched again):
 
 - a **tighter** limit: the base frontier point is confirmed again at 1 ms under the scaled limits
-  (``run_case``); if it still holds, the step one resolution beyond is still infeasible (a
-  stricter limit never makes a candidate feasible), so the entry is unchanged; else the bracket
-  is searched again downwards from it;
+  (``run_case``); if it still holds, the entry is unchanged (exact: the feasible set only shrinks, so
+  the point stays feasible and the step beyond, which the search found infeasible under the looser
+  limits, stays so). Else the bracket is searched again downwards from it, capped at the base
+  entry's step beyond (a tighter limit cannot raise the frontier);
 - a **looser** limit: the base point stays feasible; the entry is searched again upwards from it
   when the scaled limit is among those the best candidate one resolution beyond violates (or the
   base entry had nothing feasible and the scaled limit is violated at the bottom), and unchanged
   otherwise. This second rule is a pruning heuristic: another candidate could be freed by the
   looser limit; we accept that and say so in the docs.
+
+The re-searched brackets run without the monotonicity probe (the monotonicity failures are counted
+on the base frontier only).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
@@ -67,6 +73,7 @@ def sensitivity_frontier(
     scaled = scaled_limits(limits, limit, scale)
     group = set(limit_group(limit))
     tighter = is_tighter(limit, scale)
+    bracket = dataclasses.replace(bracket, probe_m=0.0, refine_rounds=0)
     out = []
     for e in base:
         if not any(abs(e.Tc - t) < 1e-9 for t in Tcs):
@@ -84,31 +91,25 @@ def sensitivity_frontier(
             if ev.feasible:
                 out.append(_reused(e, "the base frontier point holds the tighter limit at 1 ms", ev.check))
                 continue
-            out.append(
-                frontier_entry(
-                    gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined, neighbour=e
-                )
-            )
+            why = f"the base frontier point fails the tighter limit at 1 ms ({ev.binding})"
+            entry = frontier_entry(
+                gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined, neighbour=e,
+                known_infeasible=e.beyond,
+            )  # fmt: skip
+            out.append(dataclasses.replace(entry, reason=why))
         else:
             stop = e.beyond if e.beyond is not None else (e.searches[-1] if e.point is None and e.searches else None)
             if e.at_search_bound or stop is None or not group & set(stop.violated):
                 out.append(_reused(e, "the looser limit is not what the best candidate beyond the frontier violates"))
                 continue
-            out.append(
-                frontier_entry(
-                    gait,
-                    e.Tc,
-                    scaled,
-                    settings,
-                    bracket,
-                    start,
-                    warm,
-                    robot,
-                    known_feasible=e.point,
-                    refined=e.refined,
-                    neighbour=e,
-                )
-            )
+            where = "one resolution beyond the frontier" if e.point is not None else "at the bottom of the range"
+            hit = ", ".join(sorted(group & set(stop.violated)))
+            why = f"the best candidate {where} violates the looser limit ({hit})"
+            entry = frontier_entry(
+                gait, e.Tc, scaled, settings, bracket, start, warm, robot, known_feasible=e.point,
+                refined=e.refined, neighbour=e,
+            )  # fmt: skip
+            out.append(dataclasses.replace(entry, reason=why))
     return out
 
 

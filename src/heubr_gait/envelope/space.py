@@ -73,6 +73,10 @@ class SearchSettings:
         force_split: the force distribution of every evaluation (``heubr_gait.force_distributions``).
         population: members of the differential-evolution population (frontier search).
         generations: generations of differential evolution at most, per step length (frontier search).
+        stall_generations: differential evolution stops early when its best merit has not improved by
+            ``stall_improvement`` (relative) for this many generations in a row and nothing holds yet
+            (0: never); the search of a step that is infeasible costs that much less.
+        stall_improvement: the relative improvement of the best merit that counts as progress.
     """
 
     search_dt: float = 0.01
@@ -91,6 +95,8 @@ class SearchSettings:
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
     population: int = 16
     generations: int = 5
+    stall_generations: int = 3
+    stall_improvement: float = 0.01
 
     def __post_init__(self) -> None:
         force_distribution(self.force_split)  # a known name
@@ -98,7 +104,7 @@ class SearchSettings:
             raise InvalidParameter("search_dt/confirm_dt", (self.search_dt, self.confirm_dt), "must be in (0, 1) s")
         if not 0 <= self.safety < 0.5:
             raise InvalidParameter("safety", self.safety, "0 <= safety < 0.5")
-        for name in ("n_sobol", "n_refine", "maxfev", "n_confirm", "generations"):
+        for name in ("n_sobol", "n_refine", "maxfev", "n_confirm", "generations", "stall_generations"):
             if getattr(self, name) < 0:
                 raise InvalidParameter(name, getattr(self, name), "must be >= 0")
         if self.population < 5:

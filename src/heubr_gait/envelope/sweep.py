@@ -258,7 +258,10 @@ class FrontierEnvelope:
             "binding_at_Tc2": {g: _binding_at(f, ref) for g, f in s.gaits.items()},
             "re_searched": {g: sum(1 for e in f.entries if not e.reused) for g, f in s.gaits.items()},
             "verdict": verdict_of(s.gaits, ref),
-            "frontier": {g: [e.to_dict() for e in f.entries] for g, f in s.gaits.items()},
+            "frontier": {
+                g: [{**e.to_dict(), "re_searched": not e.reused, "reason": e.reused or e.reason} for e in f.entries]
+                for g, f in s.gaits.items()
+            },
         }
 
 
