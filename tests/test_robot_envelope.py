@@ -177,6 +177,10 @@ def test_the_sensitivity_of_a_robot_with_real_limits_scales_only_what_we_assumed
     )  # fmt: skip
     assert default_sensitivity(talos, quick=False) == assumed_limits(talos)
     assert set(default_sensitivity(talos, quick=True)) <= set(assumed_limits(talos))
+    # HEUBR_1's default is the issue's list (every assumed limit is --sensitivity all)
+    assert default_sensitivity(robot("heubr1"), quick=False) == (
+        "toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin",
+    )  # fmt: skip
 
 
 def test_the_frontier_search_range_scales_with_the_leg():

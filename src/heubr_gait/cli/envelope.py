@@ -115,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--sensitivity",
         metavar="LIMITS",
         help="comma list of the limits to scale ('toe_joint velocity', ..., 'zmp margin', 'friction'), 'none', "
-        "or 'all' (default: every assumed limit; --quick: toe velocity and effort, ankle position, ZMP margin)",
+        "or 'all' (every limit; default for HEUBR_1: toe velocity and effort, ankle position, ZMP margin; for "
+        "another robot: every limit assumed for it, --quick its toe velocity and effort and the ZMP margin)",
     )
     parser.add_argument(
         "--scales",

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from heubr_gait.envelope.point import PointResult, search_feasible
-from heubr_gait.envelope.space import SearchSettings
+from heubr_gait.envelope.space import SearchSettings, same_hip_positions
 from heubr_gait.limits import Limits
 
 RESOLUTION_M = 0.01
@@ -220,12 +220,15 @@ def frontier_entry(
         if k not in done:
             feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
             nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
+            D = round(k * res, 6)
             starts = [done[j].u for j in nearest] + [list(w) for w in warm]
             if from_neighbour:
-                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - k * res), -du[0]))[1])
+                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - D), -du[0]))[1])
+            # the nearest feasible step's parameters again with its hip positions in metres (not scaled by D)
+            starts += [same_hip_positions(gait, done[j].u, done[j].D, D) for j in nearest]  # type: ignore[arg-type]
             # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
             effort = settings if nearest else dataclasses.replace(settings, generations=2 * settings.generations)
-            p = search_feasible(gait, round(k * res, 6), Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
+            p = search_feasible(gait, D, Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
             done[k] = p
             order.append(p)
         return done[k]

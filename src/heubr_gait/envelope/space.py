@@ -75,7 +75,7 @@ class SearchSettings:
         generations: generations of differential evolution at most, per step length (frontier search).
         stall_generations: differential evolution stops early when its best merit has not improved by
             ``stall_improvement`` (relative) for this many generations in a row and nothing holds yet
-            (0: never); the search of a step that is infeasible costs that much less.
+            (0: never, the default search; ``--quick`` 3); the search of an infeasible step costs less.
         stall_improvement: the relative improvement of the best merit that counts as progress.
     """
 
@@ -95,7 +95,7 @@ class SearchSettings:
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
     population: int = 16
     generations: int = 5
-    stall_generations: int = 3
+    stall_generations: int = 0
     stall_improvement: float = 0.01
 
     def __post_init__(self) -> None:
@@ -119,7 +119,9 @@ class SearchSettings:
         return dataclasses.asdict(self)
 
 
-QUICK_SETTINGS = SearchSettings(n_sobol=8, n_refine=1, maxfev=80, n_confirm=2, population=10, generations=3)
+QUICK_SETTINGS = SearchSettings(
+    n_sobol=8, n_refine=1, maxfev=80, n_confirm=2, population=10, generations=3, stall_generations=3
+)
 """A lighter search for ``--quick``."""
 
 
@@ -231,6 +233,20 @@ class SearchSpace:
         d = self._defaults
         scale = self.D / d.D
         return self.point(d.replace(D=self.D, x_h1=d.x_h1 * scale, x_h3=d.x_h3 * scale))
+
+
+def same_hip_positions(gait: str, u: Sequence[float], D_from: float, D_to: float) -> list[float]:
+    """Box point ``u`` found at step ``D_from`` moved to step ``D_to`` with the same hip positions in metres.
+
+    ``x_h1, x_h3`` span ``[-D/2, D/2]``, so the same box point at another ``D`` moves the hip by ``D``'s
+    ratio; this start keeps ``x_h1, x_h3`` [m] (clipped into the new box) and every other coordinate
+    (fractions and angles, which do not depend on ``D``).
+    """
+    out = [float(x) for x in u]
+    for i, name in enumerate(FREE_PARAMETERS[check_gait(gait)]):
+        if name in ("x_h1", "x_h3") and D_to > 0:
+            out[i] = float(np.clip(0.5 + (out[i] - 0.5) * D_from / D_to, 0.0, 1.0))
+    return out
 
 
 def _robot_defaults(gait: str, robot: Any) -> GaitParameters:

@@ -486,12 +486,17 @@ class _Runner:
             self.pool.shutdown()
 
 
+ISSUE_SENSITIVITY: tuple[str, ...] = ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
+"""The default sensitivity of HEUBR_1 (the issue's list): the toe's velocity and effort, the ankle's range, the ZMP
+margin. ``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`; 28 runs per gait, several minutes)."""
+
+
 def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
-    """The limits the sensitivity scales by default: every assumed one (:func:`assumed_limits`); ``--quick``:
-    the toe's velocity and effort, the ankle's range and the ZMP margin (HEUBR_1), the toe's velocity and
-    effort and the ZMP margin (another robot)."""
+    """The limits the sensitivity scales by default: :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
+    for every assumed limit); for another robot every limit we assumed for it (:func:`assumed_limits`: the toe's,
+    the ZMP margin and friction), with ``--quick`` the toe's velocity and effort and the ZMP margin."""
+    if robot.name == "heubr1":
+        return ISSUE_SENSITIVITY
     if not quick:
         return assumed_limits(robot)
-    if robot.name == "heubr1":
-        return ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
     return ("toe_joint velocity", "toe_joint effort", "zmp margin")
