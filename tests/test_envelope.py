@@ -8,6 +8,7 @@ here, independently of :mod:`heubr_gait.limits`.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import re
@@ -216,6 +217,38 @@ def test_a_feasible_step_with_an_infeasible_shorter_one_is_reported_as_a_search_
     clean = FrontierEntry("C", 1.0, 0.5, "zmp margin", False, searches[0], searches[2], (searches[0], searches[2]))
     assert clean.monotonicity_failures() == []
     assert FrontierEntry.from_dict("C", e.to_dict()) == e
+
+
+def test_the_repair_pass_replaces_a_short_entry_by_a_longer_bracket_from_its_neighbour_and_keeps_the_misses():
+    from heubr_gait.envelope.frontier import BracketSettings, _repair
+
+    def entry(tc, d, searched):
+        searches = tuple(dataclasses.replace(_point(x, ok), Tc=tc, evaluations=10) for x, ok in searched)
+        point = next((p for p in searches if p.feasible and p.D == d), None)
+        return FrontierEntry("C", tc, d, "zmp margin", False, point, searches[-1], searches)
+
+    entries = {1.0: entry(1.0, 0.2, [(0.7, False), (0.3, False), (0.2, True)]), 1.25: entry(1.25, 0.7, [(0.7, True)])}
+    calls = []
+
+    def run(tc, neighbour, refined=False):  # the bracket again, from the neighbour: finds 0.6 m
+        calls.append((tc, neighbour))
+        entries[tc] = entry(tc, 0.6, [(0.7, False), (0.6, True), (0.61, False)])
+
+    _repair(entries, run, BracketSettings())
+    assert calls == [(1.0, 1.25)]  # 0.6 m is still 10 cm short of 0.7 m, but a pair is tried once
+    e = entries[1.0]
+    assert e.max_D_m == 0.6 and e.first_attempt["max_D_m"] == 0.2
+    assert e.repaired_misses() == [{"infeasible_D_m": 0.3, "feasible_D_m": 0.6}]  # 0.7 is above, no miss
+    assert e.evaluations == 60  # the first attempt's 3 searches and the repair's 3, 10 evaluations each
+    assert FrontierEntry.from_dict("C", e.to_dict()) == e
+
+    # a repair that finds nothing longer keeps the first attempt and counts what it spent
+    entries = {1.0: entry(1.0, 0.2, [(0.2, True)]), 1.25: entry(1.25, 0.7, [(0.7, True)])}
+    _repair(entries, lambda tc, n, refined=False: entries.__setitem__(tc, entry(tc, 0.1, [(0.1, True)])),
+            BracketSettings())  # fmt: skip
+    kept = entries[1.0]
+    assert kept.max_D_m == 0.2 and kept.repair_attempts[0]["max_D_m"] == 0.1 and kept.first_attempt is None
+    assert kept.evaluations == 20 and kept.repaired_misses() == []
 
 
 # ---------------------------------------------------------------- the CLI: bad input

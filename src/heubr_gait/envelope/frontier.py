@@ -37,6 +37,8 @@ FIRST_STEP_M = 0.04
 """The first step of the extension (or of the way down) [m]; it doubles until the bracket closes."""
 PROBE_M = 0.10
 """A monotonicity probe this far below the frontier point [m] (0: no probe)."""
+REPAIR_DROP_M = 0.05
+"""The repair pass searches an entry again from a neighbouring cycle time whose frontier is this much longer [m]."""
 SEARCH_BOUND = "search bound"
 
 
@@ -58,6 +60,9 @@ class FrontierEntry:
         refined: a cycle time added by the top-speed refinement.
         reused: (sensitivity) taken from the base frontier without a new search, and why.
         reason: (sensitivity) why the entry was searched again under the scaled limit.
+        first_attempt: (repair pass) the entry's first bracket, replaced by a longer step found from a
+            neighbouring cycle time: its ``max_D_m``, searched steps, feasibility and evaluations.
+        repair_attempts: (repair pass) brackets from a neighbour that found no longer step (same summary).
     """
 
     gait: str
@@ -72,6 +77,8 @@ class FrontierEntry:
     refined: bool = False
     reused: str = ""
     reason: str = ""
+    first_attempt: dict[str, Any] | None = None
+    repair_attempts: tuple[dict[str, Any], ...] = ()
 
     @property
     def speed_mps(self) -> float | None:
@@ -80,8 +87,21 @@ class FrontierEntry:
 
     @property
     def evaluations(self) -> int:
-        """Coarse evaluations spent on this entry."""
-        return sum(p.evaluations for p in self.searches)
+        """Coarse evaluations spent on this entry (a replaced first attempt's included)."""
+        first = self.first_attempt["evaluations"] if self.first_attempt else 0
+        first += sum(a["evaluations"] for a in self.repair_attempts)
+        return first + sum(p.evaluations for p in self.searches)
+
+    def repaired_misses(self) -> list[dict[str, float]]:
+        """The steps [m] the replaced first attempt found infeasible below the repaired frontier: search misses."""
+        if not self.first_attempt or self.max_D_m is None:
+            return []
+        fa = self.first_attempt
+        return [
+            {"infeasible_D_m": d, "feasible_D_m": self.max_D_m}
+            for d, ok in zip(fa["searched_D_m"], fa["searched_feasible"], strict=True)
+            if not ok and d < self.max_D_m - 1e-9
+        ]
 
     def monotonicity_failures(self) -> list[dict[str, float]]:
         """Pairs (a feasible D, an infeasible shorter D) among this entry's searches [m]."""
@@ -117,6 +137,9 @@ class FrontierEntry:
             "refined": self.refined,
             "reused": self.reused,
             "reason": self.reason,
+            "first_attempt": self.first_attempt,
+            "repair_attempts": list(self.repair_attempts),
+            "repaired_misses": self.repaired_misses(),
             "searches": [s.to_dict() for s in self.searches],
         }
 
@@ -140,6 +163,8 @@ class FrontierEntry:
             d["refined"],
             d["reused"],
             d.get("reason", ""),
+            d.get("first_attempt"),
+            tuple(d.get("repair_attempts", ())),
         )
 
 
@@ -153,6 +178,7 @@ class BracketSettings:
         first_step_m: first extension step [m] (doubling).
         probe_m: a monotonicity probe this far below the frontier point [m] (0: none).
         refine_rounds: top-speed refinement rounds in Tc (gait frontier only).
+        repair: run the repair pass after the walk (gait frontier only; :func:`gait_frontier`).
     """
 
     resolution_m: float = RESOLUTION_M
@@ -160,13 +186,14 @@ class BracketSettings:
     first_step_m: float = FIRST_STEP_M
     probe_m: float = PROBE_M
     refine_rounds: int = 2
+    repair: bool = True
 
     def scaled(self, k: float) -> BracketSettings:
         """The lengths times the leg ratio ``k`` (the resolution stays 1 cm)."""
         lo, hi = self.D_range_m
         return BracketSettings(
             self.resolution_m, (round(lo * k, 4), round(hi * k, 4)), round(self.first_step_m * k, 4),
-            round(self.probe_m * k, 4), self.refine_rounds,
+            round(self.probe_m * k, 4), self.refine_rounds, self.repair,
         )  # fmt: skip
 
     def max_searches(self) -> int:
@@ -278,6 +305,16 @@ def frontier_entry(
     return FrontierEntry(gait, Tc, point.D, beyond.binding, False, point, beyond, tuple(order), tuple(probes), refined)
 
 
+def _summary(e: FrontierEntry) -> dict[str, Any]:
+    """A bracket in a few numbers: its frontier [m], the steps it searched [m], which were feasible, its evaluations."""
+    return {
+        "max_D_m": e.max_D_m,
+        "searched_D_m": [p.D for p in e.searches],
+        "searched_feasible": [p.feasible for p in e.searches],
+        "evaluations": e.evaluations,
+    }
+
+
 def walk_order(Tcs: Sequence[float], reference_Tc: float) -> list[tuple[float, float | None]]:
     """The cycle times in the order the frontier walks them, each with the one it warm-starts from.
 
@@ -340,7 +377,42 @@ def gait_frontier(
                 tc = round(math.sqrt(ts[i] * ts[j]), 3)
                 if all(abs(tc - t) > 5e-3 for t in entries):
                     run(tc, ts[i], refined=True)
+    if bracket.repair:
+        _repair(entries, run, bracket)
     return [entries[t] for t in sorted(entries)]
+
+
+def _repair(entries: dict[float, FrontierEntry], run: Any, bracket: BracketSettings) -> None:
+    """The repair pass: an entry whose frontier is ``REPAIR_DROP_M`` (times the leg ratio) shorter than a
+    neighbouring cycle time's is bracketed again from that neighbour (its step, its parameters); the longer
+    result replaces it, the first attempt kept in ``first_attempt`` (its infeasible shorter steps are search
+    misses, ``repaired_misses``). Each (entry, neighbour) pair is tried once, best neighbour first."""
+    drop = REPAIR_DROP_M * bracket.first_step_m / FIRST_STEP_M
+    tried: set[tuple[float, float]] = set()
+    while True:
+        ts = sorted(entries)
+        todo: tuple[float, float, float] | None = None  # (gap, entry Tc, neighbour Tc)
+        for i, t in enumerate(ts):
+            mine = entries[t].max_D_m or 0.0
+            for j in (i - 1, i + 1):
+                if not 0 <= j < len(ts) or (t, ts[j]) in tried:
+                    continue
+                n = entries[ts[j]]
+                if n.max_D_m is not None and n.point is not None and n.max_D_m - mine > drop + 1e-9:
+                    gap = n.max_D_m - mine
+                    if todo is None or gap > todo[0] + 1e-12:
+                        todo = (gap, t, ts[j])
+        if todo is None:
+            return
+        _, t, tn = todo
+        tried.add((t, tn))
+        first = entries[t]
+        run(t, tn, first.refined)
+        again = entries[t]
+        if (again.max_D_m or 0.0) > (first.max_D_m or 0.0) + 1e-9:
+            entries[t] = dataclasses.replace(again, first_attempt=_summary(first))
+        else:  # the first attempt stays; what the repair spent is counted with it
+            entries[t] = dataclasses.replace(first, repair_attempts=(*first.repair_attempts, _summary(again)))
 
 
 @dataclass(frozen=True)
@@ -372,3 +444,7 @@ class GaitFrontier:
     def monotonicity_failures(self) -> list[dict[str, float]]:
         """Every entry's monotonicity failures, with its Tc."""
         return [{"Tc": e.Tc, **f} for e in self.entries for f in e.monotonicity_failures()]
+
+    def repaired_misses(self) -> list[dict[str, float]]:
+        """Every repaired entry's first-attempt misses (infeasible steps below its repaired frontier), with its Tc."""
+        return [{"Tc": e.Tc, **f} for e in self.entries for f in e.repaired_misses()]

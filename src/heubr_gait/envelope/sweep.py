@@ -31,8 +31,8 @@ DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.
 """The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
 QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
 """``--quick``'s cycle times [s]."""
-QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0)
-"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe."""
+QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0, repair=False)
+"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe, no repair pass."""
 
 
 class SchedulerUnavailable(Exception):
@@ -216,6 +216,8 @@ class FrontierEnvelope:
                 "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
                 "n_feasible": sum(p["feasible"] for p in points),
                 "monotonicity_failures": f.monotonicity_failures(),
+                "repaired_entries": [e.Tc for e in f.entries if e.first_attempt is not None],
+                "repaired_misses": f.repaired_misses(),
                 "evaluations": sum(e.evaluations for e in f.entries),
                 "points": points,
             }
@@ -237,6 +239,7 @@ class FrontierEnvelope:
             "gaits": gaits,
             "verdict": self.verdict(),
             "monotonicity_failures": sum(len(v) for v in self.monotonicity_failures().values()),
+            "repaired_misses": sum(len(f.repaired_misses()) for f in self.gaits.values()),
             "sensitivity_Tc": self.sensitivity_tc,
             "sensitivity": [self._sensitivity_record(s) for s in self.sensitivity],
         }
