@@ -218,6 +218,15 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
         )  # fmt: skip
         + "\n"
     )
+    repaired = {g: [e.Tc for e in f.entries if e.first_attempt is not None] for g, f in env.gaits.items()}
+    if any(repaired.values()):
+        misses = sum(len(f.repaired_misses()) for f in env.gaits.values())
+        out.append(
+            "Repair pass (an entry 5 cm shorter than a neighbouring cycle time's, bracketed again from it): "
+            + "; ".join(f"{g} at Tc {', '.join(f'{t:g}' for t in ts)} s" for g, ts in repaired.items() if ts)
+            + f" found longer steps; their first attempts had {misses} infeasible steps below the repaired "
+            "frontier (search misses, `repaired_misses` in envelope.json).\n"
+        )
     if figure:
         out.append(f"![frontier]({figure})\n")
     out.append("## Frontier\n")
@@ -293,7 +302,8 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
         f"{s.margin_safety_m * 1000:g} mm more ZMP margin, stopped at the first candidate that holds; up to "
         f"{s.n_confirm} candidates confirmed by `run_case` at {s.confirm_dt * 1000:g} ms against the limits as "
         f"stated. Top speed refined in Tc ({b.refine_rounds} rounds); a monotonicity probe {b.probe_m:g} m below "
-        "each frontier point.\n"
+        f"each frontier point; repair pass {'on' if b.repair else 'off'}. Before the force split every candidate "
+        "is screened on the limits that need none (positions, velocities, the ZMP margin).\n"
     )
     if wall_s is not None:
         out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
