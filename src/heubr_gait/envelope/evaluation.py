@@ -9,7 +9,10 @@ gives the same cycles and torques as ``run_case`` (tested by ``tests/test_batch.
 The merit (lower is better): the peak normalised load (max over driving joints of |tau|/effort and
 |v|/velocity limit) when every limit holds, so a feasible candidate has merit <= 1;
 ``1 + 49 V / (1 + V)`` when some limit fails (``V`` the summed violations); ``100 +`` the shortfall
-in cm when the cycle cannot be planned (the leg cannot reach, a foot enters the ground).
+in cm when the cycle cannot be planned (the leg cannot reach, a foot enters the ground). In
+:func:`evaluate_batch` a candidate that already fails a limit that needs no force split (a joint's
+position or velocity, the ZMP margin) is ranked on those limits alone, without the split (``detail``
+:data:`SCREENED`): infeasible either way, and the split is what costs.
 """
 
 from __future__ import annotations
