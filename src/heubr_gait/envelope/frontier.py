@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from heubr_gait.envelope.point import PointResult, search_feasible
-from heubr_gait.envelope.space import SearchSettings
+from heubr_gait.envelope.space import SearchSettings, same_hip_positions
 from heubr_gait.limits import Limits
 
 RESOLUTION_M = 0.01
@@ -37,6 +37,8 @@ FIRST_STEP_M = 0.04
 """The first step of the extension (or of the way down) [m]; it doubles until the bracket closes."""
 PROBE_M = 0.10
 """A monotonicity probe this far below the frontier point [m] (0: no probe)."""
+REPAIR_DROP_M = 0.05
+"""The repair pass searches an entry again from a neighbouring cycle time whose frontier is this much longer [m]."""
 SEARCH_BOUND = "search bound"
 
 
@@ -57,6 +59,10 @@ class FrontierEntry:
         probes: the step lengths [m] searched as monotonicity probes.
         refined: a cycle time added by the top-speed refinement.
         reused: (sensitivity) taken from the base frontier without a new search, and why.
+        reason: (sensitivity) why the entry was searched again under the scaled limit.
+        first_attempt: (repair pass) the entry's first bracket, replaced by a longer step found from a
+            neighbouring cycle time: its ``max_D_m``, searched steps, feasibility and evaluations.
+        repair_attempts: (repair pass) brackets from a neighbour that found no longer step (same summary).
     """
 
     gait: str
@@ -70,6 +76,9 @@ class FrontierEntry:
     probes: tuple[float, ...] = ()
     refined: bool = False
     reused: str = ""
+    reason: str = ""
+    first_attempt: dict[str, Any] | None = None
+    repair_attempts: tuple[dict[str, Any], ...] = ()
 
     @property
     def speed_mps(self) -> float | None:
@@ -78,8 +87,21 @@ class FrontierEntry:
 
     @property
     def evaluations(self) -> int:
-        """Coarse evaluations spent on this entry."""
-        return sum(p.evaluations for p in self.searches)
+        """Coarse evaluations spent on this entry (a replaced first attempt's included)."""
+        first = self.first_attempt["evaluations"] if self.first_attempt else 0
+        first += sum(a["evaluations"] for a in self.repair_attempts)
+        return first + sum(p.evaluations for p in self.searches)
+
+    def repaired_misses(self) -> list[dict[str, float]]:
+        """The steps [m] the replaced first attempt found infeasible below the repaired frontier: search misses."""
+        if not self.first_attempt or self.max_D_m is None:
+            return []
+        fa = self.first_attempt
+        return [
+            {"infeasible_D_m": d, "feasible_D_m": self.max_D_m}
+            for d, ok in zip(fa["searched_D_m"], fa["searched_feasible"], strict=True)
+            if not ok and d < self.max_D_m - 1e-9
+        ]
 
     def monotonicity_failures(self) -> list[dict[str, float]]:
         """Pairs (a feasible D, an infeasible shorter D) among this entry's searches [m]."""
@@ -114,6 +136,10 @@ class FrontierEntry:
             "evaluations": self.evaluations,
             "refined": self.refined,
             "reused": self.reused,
+            "reason": self.reason,
+            "first_attempt": self.first_attempt,
+            "repair_attempts": list(self.repair_attempts),
+            "repaired_misses": self.repaired_misses(),
             "searches": [s.to_dict() for s in self.searches],
         }
 
@@ -136,6 +162,9 @@ class FrontierEntry:
             tuple(d["probes_D_m"]),
             d["refined"],
             d["reused"],
+            d.get("reason", ""),
+            d.get("first_attempt"),
+            tuple(d.get("repair_attempts", ())),
         )
 
 
@@ -149,6 +178,7 @@ class BracketSettings:
         first_step_m: first extension step [m] (doubling).
         probe_m: a monotonicity probe this far below the frontier point [m] (0: none).
         refine_rounds: top-speed refinement rounds in Tc (gait frontier only).
+        repair: run the repair pass after the walk (gait frontier only; :func:`gait_frontier`).
     """
 
     resolution_m: float = RESOLUTION_M
@@ -156,13 +186,14 @@ class BracketSettings:
     first_step_m: float = FIRST_STEP_M
     probe_m: float = PROBE_M
     refine_rounds: int = 2
+    repair: bool = True
 
     def scaled(self, k: float) -> BracketSettings:
         """The lengths times the leg ratio ``k`` (the resolution stays 1 cm)."""
         lo, hi = self.D_range_m
         return BracketSettings(
             self.resolution_m, (round(lo * k, 4), round(hi * k, 4)), round(self.first_step_m * k, 4),
-            round(self.probe_m * k, 4), self.refine_rounds,
+            round(self.probe_m * k, 4), self.refine_rounds, self.repair,
         )  # fmt: skip
 
     def max_searches(self) -> int:
@@ -185,6 +216,7 @@ def frontier_entry(
     known_feasible: PointResult | None = None,
     refined: bool = False,
     neighbour: FrontierEntry | None = None,
+    known_infeasible: PointResult | None = None,
 ) -> FrontierEntry:
     """The longest feasible step at ``Tc`` by bracketing (module docstring).
 
@@ -195,6 +227,9 @@ def frontier_entry(
             limit: the base frontier point); the bracket extends from it without searching it again.
         neighbour: the neighbouring entry; each search also starts from the parameters of its feasible
             search nearest in D (so a bracket that goes down finds the neighbour's shorter steps).
+        known_infeasible: a step known infeasible under ``limits`` (sensitivity with a tighter limit: the
+            base entry's step beyond, infeasible under the looser base limits); the bracket never goes
+            above it and takes it as its infeasible end without searching it again.
     """
     from_neighbour = [(p.D, p.u) for p in (neighbour.searches if neighbour else ()) if p.feasible and p.u]
     res = bracket.resolution_m
@@ -202,17 +237,25 @@ def frontier_entry(
     step0 = max(1, round(bracket.first_step_m / res))
     done: dict[int, PointResult] = {}
     order: list[PointResult] = []
+    if known_infeasible is not None:
+        k_cap = round(known_infeasible.D / res)
+        if k_lo < k_cap <= k_hi:
+            k_hi = k_cap
+            done[k_cap] = known_infeasible
 
     def search(k: int) -> PointResult:
         if k not in done:
             feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
             nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
+            D = round(k * res, 6)
             starts = [done[j].u for j in nearest] + [list(w) for w in warm]
             if from_neighbour:
-                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - k * res), -du[0]))[1])
+                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - D), -du[0]))[1])
+            # the nearest feasible step's parameters again with its hip positions in metres (not scaled by D)
+            starts += [same_hip_positions(gait, done[j].u, done[j].D, D) for j in nearest]  # type: ignore[arg-type]
             # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
             effort = settings if nearest else dataclasses.replace(settings, generations=2 * settings.generations)
-            p = search_feasible(gait, round(k * res, 6), Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
+            p = search_feasible(gait, D, Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
             done[k] = p
             order.append(p)
         return done[k]
@@ -260,6 +303,16 @@ def frontier_entry(
         return FrontierEntry(gait, Tc, point.D, SEARCH_BOUND, True, point, None, tuple(order), tuple(probes), refined)
     beyond = done[hi]
     return FrontierEntry(gait, Tc, point.D, beyond.binding, False, point, beyond, tuple(order), tuple(probes), refined)
+
+
+def _summary(e: FrontierEntry) -> dict[str, Any]:
+    """A bracket in a few numbers: its frontier [m], the steps it searched [m], which were feasible, its evaluations."""
+    return {
+        "max_D_m": e.max_D_m,
+        "searched_D_m": [p.D for p in e.searches],
+        "searched_feasible": [p.feasible for p in e.searches],
+        "evaluations": e.evaluations,
+    }
 
 
 def walk_order(Tcs: Sequence[float], reference_Tc: float) -> list[tuple[float, float | None]]:
@@ -324,7 +377,42 @@ def gait_frontier(
                 tc = round(math.sqrt(ts[i] * ts[j]), 3)
                 if all(abs(tc - t) > 5e-3 for t in entries):
                     run(tc, ts[i], refined=True)
+    if bracket.repair:
+        _repair(entries, run, bracket)
     return [entries[t] for t in sorted(entries)]
+
+
+def _repair(entries: dict[float, FrontierEntry], run: Any, bracket: BracketSettings) -> None:
+    """The repair pass: an entry whose frontier is ``REPAIR_DROP_M`` (times the leg ratio) shorter than a
+    neighbouring cycle time's is bracketed again from that neighbour (its step, its parameters); the longer
+    result replaces it, the first attempt kept in ``first_attempt`` (its infeasible shorter steps are search
+    misses, ``repaired_misses``). Each (entry, neighbour) pair is tried once, best neighbour first."""
+    drop = REPAIR_DROP_M * bracket.first_step_m / FIRST_STEP_M
+    tried: set[tuple[float, float]] = set()
+    while True:
+        ts = sorted(entries)
+        todo: tuple[float, float, float] | None = None  # (gap, entry Tc, neighbour Tc)
+        for i, t in enumerate(ts):
+            mine = entries[t].max_D_m or 0.0
+            for j in (i - 1, i + 1):
+                if not 0 <= j < len(ts) or (t, ts[j]) in tried:
+                    continue
+                n = entries[ts[j]]
+                if n.max_D_m is not None and n.point is not None and n.max_D_m - mine > drop + 1e-9:
+                    gap = n.max_D_m - mine
+                    if todo is None or gap > todo[0] + 1e-12:
+                        todo = (gap, t, ts[j])
+        if todo is None:
+            return
+        _, t, tn = todo
+        tried.add((t, tn))
+        first = entries[t]
+        run(t, tn, first.refined)
+        again = entries[t]
+        if (again.max_D_m or 0.0) > (first.max_D_m or 0.0) + 1e-9:
+            entries[t] = dataclasses.replace(again, first_attempt=_summary(first))
+        else:  # the first attempt stays; what the repair spent is counted with it
+            entries[t] = dataclasses.replace(first, repair_attempts=(*first.repair_attempts, _summary(again)))
 
 
 @dataclass(frozen=True)
@@ -356,3 +444,7 @@ class GaitFrontier:
     def monotonicity_failures(self) -> list[dict[str, float]]:
         """Every entry's monotonicity failures, with its Tc."""
         return [{"Tc": e.Tc, **f} for e in self.entries for f in e.monotonicity_failures()]
+
+    def repaired_misses(self) -> list[dict[str, float]]:
+        """Every repaired entry's first-attempt misses (infeasible steps below its repaired frontier), with its Tc."""
+        return [{"Tc": e.Tc, **f} for e in self.entries for f in e.repaired_misses()]

@@ -31,8 +31,8 @@ DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.
 """The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
 QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
 """``--quick``'s cycle times [s]."""
-QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0)
-"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe."""
+QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0, repair=False)
+"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe, no repair pass."""
 
 
 class SchedulerUnavailable(Exception):
@@ -216,6 +216,8 @@ class FrontierEnvelope:
                 "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
                 "n_feasible": sum(p["feasible"] for p in points),
                 "monotonicity_failures": f.monotonicity_failures(),
+                "repaired_entries": [e.Tc for e in f.entries if e.first_attempt is not None],
+                "repaired_misses": f.repaired_misses(),
                 "evaluations": sum(e.evaluations for e in f.entries),
                 "points": points,
             }
@@ -237,6 +239,7 @@ class FrontierEnvelope:
             "gaits": gaits,
             "verdict": self.verdict(),
             "monotonicity_failures": sum(len(v) for v in self.monotonicity_failures().values()),
+            "repaired_misses": sum(len(f.repaired_misses()) for f in self.gaits.values()),
             "sensitivity_Tc": self.sensitivity_tc,
             "sensitivity": [self._sensitivity_record(s) for s in self.sensitivity],
         }
@@ -258,7 +261,10 @@ class FrontierEnvelope:
             "binding_at_Tc2": {g: _binding_at(f, ref) for g, f in s.gaits.items()},
             "re_searched": {g: sum(1 for e in f.entries if not e.reused) for g, f in s.gaits.items()},
             "verdict": verdict_of(s.gaits, ref),
-            "frontier": {g: [e.to_dict() for e in f.entries] for g, f in s.gaits.items()},
+            "frontier": {
+                g: [{**e.to_dict(), "re_searched": not e.reused, "reason": e.reused or e.reason} for e in f.entries]
+                for g, f in s.gaits.items()
+            },
         }
 
 
@@ -483,12 +489,17 @@ class _Runner:
             self.pool.shutdown()
 
 
+ISSUE_SENSITIVITY: tuple[str, ...] = ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
+"""The default sensitivity of HEUBR_1 (the issue's list): the toe's velocity and effort, the ankle's range, the ZMP
+margin. ``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`; 28 runs per gait, several minutes)."""
+
+
 def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
-    """The limits the sensitivity scales by default: every assumed one (:func:`assumed_limits`); ``--quick``:
-    the toe's velocity and effort, the ankle's range and the ZMP margin (HEUBR_1), the toe's velocity and
-    effort and the ZMP margin (another robot)."""
+    """The limits the sensitivity scales by default: :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
+    for every assumed limit); for another robot every limit we assumed for it (:func:`assumed_limits`: the toe's,
+    the ZMP margin and friction), with ``--quick`` the toe's velocity and effort and the ZMP margin."""
+    if robot.name == "heubr1":
+        return ISSUE_SENSITIVITY
     if not quick:
         return assumed_limits(robot)
-    if robot.name == "heubr1":
-        return ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
     return ("toe_joint velocity", "toe_joint effort", "zmp margin")
