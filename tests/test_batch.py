@@ -135,3 +135,20 @@ def test_the_planners_position_only_evaluation_equals_its_full_evaluation(name):
     np.testing.assert_array_equal(np.stack(at.left, axis=-1), ev.left.ankle[0])
     np.testing.assert_array_equal(np.stack(at.right, axis=-1), ev.right.ankle[0])
     np.testing.assert_array_equal(at.points_z, plan.points(s, ev)[..., 1])
+
+
+def test_plan_cycles_can_return_each_candidates_planning_error_in_its_place():
+    gait, params = PRESETS["C_D0.5"]
+    unreachable = dataclasses.replace(params, H=1.2)
+    nearby = dataclasses.replace(params, x_h1=params.x_h1 + 0.003)
+    out = hg.plan_cycles(gait, [params, unreachable, nearby], dt=SEARCH_DT, errors="return")
+    assert isinstance(out[1], hg.UnreachableStance)
+    with pytest.raises(hg.UnreachableStance) as single:
+        hg.plan_cycle(gait, unreachable, dt=SEARCH_DT)
+    assert str(out[1]) == str(single.value)
+    for got, p in ((out[0], params), (out[2], nearby)):
+        np.testing.assert_array_equal(got.q, hg.plan_cycle(gait, p, dt=SEARCH_DT).q)
+    with pytest.raises(hg.InvalidParameter, match="alpha"):  # bad input still raises
+        hg.plan_cycles(gait, [params, dataclasses.replace(params, alpha=0.5)], dt=SEARCH_DT, errors="return")
+    with pytest.raises(hg.InvalidParameter, match="errors"):
+        hg.plan_cycles(gait, [params], errors="ignore")

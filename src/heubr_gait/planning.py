@@ -209,8 +209,12 @@ def plan_cycle(
 
 
 def plan_cycles(
-    gait: str, params_list: Sequence[GaitParameters], dt: float | None = None, robot: RobotParameters = HEUBR1
-) -> list[PlannedCycle]:
+    gait: str,
+    params_list: Sequence[GaitParameters],
+    dt: float | None = None,
+    robot: RobotParameters = HEUBR1,
+    errors: str = "raise",
+) -> list:
     """:func:`plan_cycle` of many candidate parameter sets of one gait, in order.
 
     Equal to ``[plan_cycle(gait, p, dt, robot) for p in params_list]`` (tested), and faster for a search:
@@ -223,8 +227,17 @@ def plan_cycles(
         params_list: the candidates' gait parameters.
         dt: sampling step [s]; ``None`` takes each candidate's ``params.dt``.
         robot: the robot's geometry.
+        errors: ``"raise"`` (default): the first candidate that cannot be planned (a leg cannot reach, a
+            foot enters the ground) raises its error; ``"return"``: its error takes its place in the list
+            (a search ranks it). Bad input (gait, ``dt``, parameters against the robot) raises either way.
+
+    Returns:
+        A list of :class:`PlannedCycle` (with ``errors="return"``, some may be
+        :class:`~heubr_gait.exceptions.HeubrGaitError` instances instead).
     """
     check_gait(gait)
+    if errors not in ("raise", "return"):
+        raise InvalidParameter("errors", errors, "must be 'raise' or 'return'")
     params_list = list(params_list)
     steps = []
     for j, p in enumerate(params_list):
@@ -232,7 +245,8 @@ def plan_cycles(
             steps.append(_check_step(p, dt))
             _check_parameters(gait, p, robot)
         except HeubrGaitError:
-            plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first
+            if errors == "raise":
+                plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first
             raise
     groups: dict[int, list[int]] = {}
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
@@ -244,9 +258,10 @@ def plan_cycles(
             planned = _planned(gait, [params_list[k] for k in members], [steps[k] for k in members], robot)
             for k, r in zip(members, planned, strict=True):
                 results[k] = r
-    for r in results:
-        if isinstance(r, HeubrGaitError):
-            raise r
+    if errors == "raise":
+        for r in results:
+            if isinstance(r, HeubrGaitError):
+                raise r
     return results
 
 

@@ -97,34 +97,11 @@ SCREENED = "screened: effort and friction not evaluated (a position, velocity or
 
 
 def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robot_params: Any) -> list[Any]:
-    """Per candidate its :class:`~heubr_gait.planning.PlannedCycle` or the planning error that stops it.
+    """Per candidate its :class:`~heubr_gait.planning.PlannedCycle` or the planning error that stops it
+    (``plan_cycles(..., errors="return")``: one batched pass, the same cycles)."""
+    from heubr_gait.planning import plan_cycles
 
-    The candidates of one search point share ``D``, ``Tc`` and ``dt``, so they have the same samples: one
-    batched pass of the planner's per-candidate helper (``planning._planned``, the pass ``plan_cycles``
-    runs, which returns the errors instead of raising the first; same cycles). Without that helper (or for
-    candidates of different lengths): ``plan_cycles`` on the whole population, one candidate at a time if
-    one fails.
-    """
-    from heubr_gait import planning
-
-    params_list = list(params_list)
-    planned = getattr(planning, "_planned", None)
-    if planned is not None and params_list and len({p.Tc for p in params_list}) == 1:
-        try:
-            return list(planned(gait, params_list, [dt] * len(params_list), robot_params))
-        except TypeError:  # the helper's signature changed: the public route below
-            pass
-    try:
-        return list(planning.plan_cycles(gait, params_list, dt=dt, robot=robot_params))
-    except (UnreachableStance, GroundPenetration):
-        pass
-    out: list[Any] = []
-    for p in params_list:
-        try:
-            out.append(planning.plan_cycles(gait, [p], dt=dt, robot=robot_params)[0])
-        except (UnreachableStance, GroundPenetration) as e:
-            out.append(e)
-    return out
+    return list(plan_cycles(gait, list(params_list), dt=dt, robot=robot_params, errors="return"))
 
 
 def _screen(cycles: Sequence[Any], limits: Limits, robot: Any) -> list[LimitCheck]:
