@@ -29,18 +29,18 @@ from heubr_gait.exceptions import InvalidConfiguration
 
 @dataclass(frozen=True)
 class PlanarTree:
-    """The planar model's tree, read once from a Pinocchio model with the planar base."""
+    """The planar model's tree, read once from a Pinocchio model with the planar base, as the compiled kernel
+    (:func:`heubr_gait.compiled.planar.planar_points`) takes it."""
 
-    parents: tuple[int, ...]  # parent joint of each joint (index 0 = universe)
+    parents: np.ndarray  # (njoints,) int64 parent joint of each joint (index 0 = universe)
     offsets: np.ndarray  # (njoints, 2) joint origin in its parent's frame (x, z) [m]
-    idx_v: tuple[int, ...]  # velocity index of each revolute joint (base: 0)
-    frame_joint: tuple[int, ...]  # parent joint of each requested frame
+    idx_v: np.ndarray  # (njoints,) int64 velocity index of each revolute joint (base: 0)
+    frame_joint: np.ndarray  # (nframes,) int64 parent joint of each requested frame
     frame_offsets: np.ndarray  # (nframes, 2) frame origin in its joint's frame [m]
-    supports: tuple[tuple[int, ...], ...]  # joints supporting each requested frame (without universe)
+    supported: np.ndarray  # (nframes, njoints) bool: the joint (> 0) supports the frame
     masses: np.ndarray  # (njoints,) [kg]
     levers: np.ndarray  # (njoints, 2) COM of each joint's body in its frame [m]
     nv: int
-    supported: np.ndarray  # (nframes, njoints) bool: the joint supports the frame (the supports as a mask)
 
 
 def planar_tree(model: pin.Model, frame_names: tuple[str, ...]) -> PlanarTree:
@@ -54,20 +54,22 @@ def planar_tree(model: pin.Model, frame_names: tuple[str, ...]) -> PlanarTree:
     for fid, name in zip(fids, frame_names, strict=True):
         if not np.allclose(model.frames[fid].placement.rotation, np.eye(3), atol=1e-12):
             raise InvalidConfiguration(f"frame {name} is rotated; planar_tree needs none")
+    nf = len(fids)
     return PlanarTree(
-        parents=tuple(int(p) for p in model.parents),
+        parents=np.array([int(p) for p in model.parents], dtype=np.int64),
         offsets=np.array([[p.translation[0], p.translation[2]] for p in model.jointPlacements]),
-        idx_v=tuple(int(model.joints[j].idx_v) for j in range(model.njoints)),
-        frame_joint=tuple(int(model.frames[f].parentJoint) for f in fids),
-        frame_offsets=np.array([[model.frames[f].placement.translation[i] for i in (0, 2)] for f in fids]),
-        supports=tuple(tuple(int(j) for j in model.supports[model.frames[f].parentJoint] if j > 0) for f in fids),
-        masses=np.array([inertia.mass for inertia in model.inertias]),
-        levers=np.array([[inertia.lever[0], inertia.lever[2]] for inertia in model.inertias]),
-        nv=model.nv,
+        idx_v=np.array([int(model.joints[j].idx_v) for j in range(model.njoints)], dtype=np.int64),
+        frame_joint=np.array([int(model.frames[f].parentJoint) for f in fids], dtype=np.int64),
+        frame_offsets=np.array([[model.frames[f].placement.translation[i] for i in (0, 2)] for f in fids]).reshape(
+            nf, 2
+        ),
         supported=np.array(
             [[j in model.supports[model.frames[f].parentJoint] and j > 0 for j in range(model.njoints)] for f in fids],
             dtype=bool,
-        ).reshape(len(fids), model.njoints),
+        ).reshape(nf, model.njoints),
+        masses=np.array([inertia.mass for inertia in model.inertias]),
+        levers=np.array([[inertia.lever[0], inertia.lever[2]] for inertia in model.inertias]),
+        nv=model.nv,
     )
 
 
@@ -82,16 +84,9 @@ class PlanarKinematics:
 
 def planar_kinematics(tree: PlanarTree, q: np.ndarray) -> PlanarKinematics:
     """Frame points, their Jacobians and the COM at every row of ``q`` (N, 11)."""
+    t = tree
+    q = np.ascontiguousarray(q, dtype=float).reshape(-1, t.nv)
     points, jac, com = planar_points(
-        np.ascontiguousarray(q, dtype=float).reshape(-1, tree.nv),
-        np.array(tree.parents, dtype=np.int64),
-        np.ascontiguousarray(tree.offsets, dtype=float),
-        np.array(tree.idx_v, dtype=np.int64),
-        np.array(tree.frame_joint, dtype=np.int64),
-        np.ascontiguousarray(tree.frame_offsets, dtype=float).reshape(-1, 2),
-        tree.supported,
-        np.ascontiguousarray(tree.masses, dtype=float),
-        np.ascontiguousarray(tree.levers, dtype=float),
-        tree.nv,
+        q, t.parents, t.offsets, t.idx_v, t.frame_joint, t.frame_offsets, t.supported, t.masses, t.levers, t.nv
     )
     return PlanarKinematics(points=points, jacobians=jac, com=com)
