@@ -187,7 +187,7 @@ def split_forces(
     solver: QPSolver | None = None,
     fz_max: np.ndarray | None = None,
     fz_weight: np.ndarray | None = None,
-    no_split: bool = False,
+    no_split: bool | None = None,
 ) -> ForceSplit:
     """Solve the split for one sample.
 
@@ -200,8 +200,10 @@ def split_forces(
         solver: a :class:`QPSolver` to reuse (warm start) across samples; a new one if None.
         fz_max: (n,) upper bounds of the normal forces [N]; None: none.
         fz_weight: (n,) extra relative weights on the normal forces' squares (see :func:`_objective_terms`).
-        no_split: True if the caller has proven that no split exists (:func:`outside_every_cone`): the
-            feasibility LP and the QP are skipped, the result is flagged invalid as they would have left it.
+        no_split: what the caller's certificate (:func:`outside_every_cone`) said, if it ran one. True: no
+            split exists, the feasibility LP and the QP are skipped and the result is flagged invalid as they
+            would have left it; False: the certificate proved nothing, the LP decides without running it
+            again; None (default): the certificate, then the LP.
     """
     A, b = base_jacobian_t, base_rhs
     n = A.shape[1] // 2
@@ -215,7 +217,7 @@ def split_forces(
     used_qp = False
     if not kkt_ok or np.min(C @ f - d) < -FEASIBILITY_TOL_N:
         used_qp = True
-        if not no_split and split_exists(A, b, C, d, mu_friction):
+        if not no_split and split_exists(A, b, C, d, mu_friction if no_split is None else None):
             x = (solver or QPSolver()).solve(H, g, A, b, C, d)
             if x is not None:
                 f = x
@@ -467,6 +469,7 @@ def range_space_qp(
         C,
         d,
         weights,
+        float(mu_friction),
         _EPS,
         FEASIBILITY_TOL_N,
         _DUAL_TOL,

@@ -93,6 +93,17 @@ def _rows_hold(
 
 
 @njit(cache=True, error_model="numpy")
+def _held_rows(working: np.ndarray, held: np.ndarray) -> int:
+    """Writes the indices of the ``working`` rows, in order, into ``held``; returns their number."""
+    nh = 0
+    for i in range(working.shape[0]):
+        if working[i]:
+            held[nh] = i
+            nh += 1
+    return nh
+
+
+@njit(cache=True, error_model="numpy")
 def _snap_fixed_contacts(working: np.ndarray, d: np.ndarray, mu: float, x: np.ndarray, fixed: np.ndarray) -> None:
     """A contact with two of its rows held has its force fixed by them: set it exactly (``fixed[c]`` True).
 
@@ -130,6 +141,7 @@ def split_qp(
     C: np.ndarray,
     d: np.ndarray,
     fz_weight: np.ndarray,
+    mu: float,
     eps: float,
     feasibility_tol: float,
     dual_tol: float,
@@ -138,7 +150,8 @@ def split_qp(
     """(K, 2n) forces [N] and (K,) True where they are the QP optimum, feasible to ``feasibility_tol`` and with
     ``|A f - b| <= 1e-8``.
 
-    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n), d (K, 4n);
+    Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n) the rows of
+        :func:`heubr_gait.force_split._inequalities` for the friction coefficient ``mu``, d (K, 4n);
         fz_weight (K, n) extra relative weights on the normal forces' squares (zeros: none); ``eps`` the
         relative regularisation; at most ``max_changes`` changes of the working set after its start.
     """
@@ -167,7 +180,6 @@ def split_qp(
     working = np.zeros(n_in, dtype=np.bool_)
     wc_ready = np.zeros(n_in, dtype=np.bool_)
     fixed = np.zeros(n_in // 4, dtype=np.bool_)
-    mu = C[1, 1]  # the row mu f_z - f_x >= 0 of the first contact
     AAt = np.empty((m, m))
     res = np.empty(m)
     for k in range(K):
@@ -257,11 +269,7 @@ def split_qp(
                         if slack[4 * c + r] < -feasibility_tol:
                             working[4 * c + r] = True
                             break
-                nh = 0
-                for i in range(n_in):
-                    if working[i]:
-                        held[nh] = i
-                        nh += 1
+                nh = _held_rows(working, held)
                 # no more rows than free directions (2n - 3): else keep the most violated ones only
                 while nh > n2 - m:
                     least, least_i = np.inf, -1
@@ -286,11 +294,7 @@ def split_qp(
                 working[worst_primal] = True  # (a full working set with no negative multiplier: fails next)
             else:  # a negative multiplier, or a full working set: drop first
                 working[held[worst_dual]] = False
-            nh = 0
-            for i in range(n_in):
-                if working[i]:
-                    held[nh] = i
-                    nh += 1
+            nh = _held_rows(working, held)
         if not done:
             continue
         # project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve
