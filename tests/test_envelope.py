@@ -477,3 +477,33 @@ def test_given_step_lengths_run_the_grid_sweep_of_issue_6(tmp_path):
     assert data["grid"] == {"D": [0.3], "Tc": [2.0], "gaits": ["A"]}
     p = data["gaits"]["A"]["points"][0]
     assert (p["D"], p["Tc"]) == (0.3, 2.0) and p["feasible"]
+
+
+@pytest.mark.parametrize("name", ["A_D0.3", "B_D0.5", "C_D0.5"])  # A_D0.5 exceeds the ankle's range
+def test_the_screen_before_the_split_changes_no_candidates_feasibility(name):
+    """evaluate_batch with and without the screen: the same feasible candidates, the same merits for those;
+    every screened candidate is infeasible in the full check too. Candidates around the preset and at
+    random in the box."""
+    from heubr_gait.envelope.evaluation import SCREENED, evaluate_batch
+    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.limits import load_limits
+
+    gait, preset = PRESETS[name]
+    space = SearchSpace(gait, preset.D, preset.Tc, SearchSettings())
+    rng = np.random.default_rng(5)
+    near = np.clip(space.point(preset) + rng.normal(scale=0.03, size=(16, space.dim)), 0.0, 1.0)
+    params = [space.params(u) for u in np.vstack([near, rng.random((16, space.dim))])]
+    limits = load_limits()
+    screened = evaluate_batch(gait, params, limits, 0.01, screen=True)
+    full = evaluate_batch(gait, params, limits, 0.01, screen=False)
+    counts = {"screened": 0, "feasible": 0}
+    for s, f in zip(screened, full, strict=True):
+        feasible = f.check is not None and f.check.feasible
+        assert (s.check is not None and s.check.feasible) == feasible
+        if s.detail == SCREENED:
+            counts["screened"] += 1
+            assert not feasible and s.merit > 1.0
+        elif feasible:
+            counts["feasible"] += 1
+            assert s.merit == f.merit
+    assert counts["screened"] > 0 and counts["feasible"] > 0, counts  # both paths exercised
