@@ -122,6 +122,53 @@ def test_the_compiled_split_solves_a_cycle_without_the_fallbacks(case):
     assert solved >= 0.99 * len(counts)
 
 
+@pytest.mark.parametrize("case", ["A_D0.5", "B_D0.5", "C_D0.5"])
+def test_the_warm_started_split_ends_at_the_cold_started_optimum_along_a_cycle(case):
+    """Each sample started from the previous sample's working set: the same optimum as from the cold start."""
+    import heubr_gait as hg
+    from heubr_gait.dynamics import sample_terms
+    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.params import JOINT_NAMES
+
+    gait, params = PRESETS[case]
+    cycle = hg.plan_cycle(gait, params)
+    driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in cycle.locked_joints])
+    terms = sample_terms(hg.model.shared(), cycle.q, cycle.v, cycle.a)
+    contacts = np.asarray(cycle.contacts)
+    counts = contacts.sum(axis=1)
+    for nc in np.unique(counts):
+        ks = np.flatnonzero(counts == nc)
+        on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)
+        Jt = terms.jacobians[ks[:, None], on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)
+        args = (Jt[:, :3], terms.tau_full[ks, :3], Jt[:, driving], terms.tau_full[ks][:, driving], 0.8)
+        f_warm, ok_warm = range_space_qp(*args, warm_start=True)
+        f_cold, ok_cold = range_space_qp(*args, warm_start=False)
+        np.testing.assert_array_equal(ok_warm, ok_cold)
+        assert ok_warm.mean() >= 0.99
+        # the same working set gives the same numbers; a degenerate optimum may end in another accepted set,
+        # which differs by the tolerances (1e-9 N) only
+        assert np.abs(f_warm - f_cold).max() <= 1e-7
+
+
+@pytest.mark.parametrize("n", [2, 3, 4])
+def test_a_wrong_warm_start_falls_back_to_the_cold_start(n):
+    """Unrelated random problems in a row: each guess is another problem's set, mostly wrong; the results are
+    still each problem's optimum (the cold start's), and the same samples are accepted."""
+    rng = np.random.default_rng(40 + n)
+    A, b, Jd, bd, fz_max, weights = _random_split_problems(rng, 80, n, 0.8, True, False)
+    f_warm, ok_warm = range_space_qp(A, b, Jd, bd, 0.8, fz_max, weights, warm_start=True)
+    f_cold, ok_cold = range_space_qp(A, b, Jd, bd, 0.8, fz_max, weights, warm_start=False)
+    assert ok_cold.sum() >= 20
+    both = ok_warm & ok_cold
+    assert both.sum() >= 0.9 * ok_cold.sum()
+    assert np.abs(f_warm[both] - f_cold[both]).max() <= 1e-6 * (1.0 + np.abs(f_cold[both]).max())
+    C = _inequalities(n, 0.8)
+    d = inequality_bounds(fz_max)
+    for k in np.flatnonzero(ok_warm):  # whatever the start, an accepted split is feasible and exact
+        assert np.linalg.norm(A[k] @ f_warm[k] - b[k]) <= 1e-8
+        assert np.min(C @ f_warm[k] - d[k]) >= -FEASIBILITY_TOL_N
+
+
 def test_the_compiled_split_refuses_a_load_outside_the_cone():
     rng = np.random.default_rng(7)
     A, b, Jd, bd, _, _ = _random_split_problems(rng, 20, 2, 0.8, False, False)

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.arrays import readonly_copy
+from heubr_gait.compiled.stretch import gather_stretch, points_on_ground
 from heubr_gait.contacts import contact_timing
 from heubr_gait.contacts import contact_timing as contact_timing_of
 from heubr_gait.exceptions import InvalidParameter
@@ -266,16 +267,19 @@ def split_all(
         for ks in (np.flatnonzero(counts == nc),)
         for i in range(0, len(ks), _SPLIT_CHUNK)
     ]
+    jacobians = np.ascontiguousarray(terms.jacobians, dtype=float)
+    tau_full = np.ascontiguousarray(terms.tau_full, dtype=float)
+    driving = np.ascontiguousarray(driving, dtype=np.int64)
     for ks in chunks:
         nc = int(counts[ks[0]])
-        on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)  # (K, nc) the points on the ground, in order
+        on = points_on_ground(contacts, ks, nc)  # (K, nc) the points on the ground, in order
         rows = ks[:, None]
-        Jt = terms.jacobians[rows, on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)  # (K, 11, 2nc)
+        A, b, Jd, bd = gather_stretch(jacobians, tau_full, ks, on, driving)
         stretch = Stretch(
-            base_jacobian_t=Jt[:, :3, :],
-            base_rhs=terms.tau_full[ks, :3],
-            joint_jacobian_t=Jt[:, driving, :],
-            joint_rhs=terms.tau_full[ks][:, driving],
+            base_jacobian_t=A,
+            base_rhs=b,
+            joint_jacobian_t=Jd,
+            joint_rhs=bd,
             friction=friction,
             since_on=since[rows, on],
             until_off=until[rows, on],

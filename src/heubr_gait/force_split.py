@@ -431,6 +431,7 @@ def range_space_qp(
     fz_max: np.ndarray | None = None,
     fz_weight: np.ndarray | None = None,
     max_changes: int = 24,
+    warm_start: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``,
     one compiled loop per sample (:func:`heubr_gait.compiled.split_qp.split_qp`).
@@ -444,7 +445,10 @@ def range_space_qp(
     optimum, the same one :func:`batched_qp` and proxsuite find (tested). The forces are finally projected
     onto the base rows (minimum-norm correction, removing the rounding of the range-space solve) and checked.
     Samples that do not finish in ``max_changes`` changes, or whose factorisation fails, come back with
-    ``ok = False`` for the caller to solve otherwise.
+    ``ok = False`` for the caller to solve otherwise. With ``warm_start`` (default) each sample first tries
+    the working set that solved the sample before it (consecutive samples of a motion mostly share it: one
+    solve instead of two or three) and starts cold where that guess fails; the optimum is the same (tested;
+    a degenerate optimum may end in another accepted set, within the 1e-9 N tolerances).
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving); ``fz_max`` (K, n) [N] or None,
         ``fz_weight`` (K, n) or None (:func:`_objective_terms`).
@@ -474,4 +478,5 @@ def range_space_qp(
         FEASIBILITY_TOL_N,
         _DUAL_TOL,
         int(max_changes),
+        bool(warm_start),
     )

@@ -3,7 +3,9 @@
 Each module holds one kernel and is called by the module that owns the concept:
 
 - :mod:`heubr_gait.compiled.split_qp`: the force split's QP, one primal-dual active set per sample
-  (called by :mod:`heubr_gait.force_split`);
+  (called by :mod:`heubr_gait.force_split`), warm-started from the previous sample's working set;
+- :mod:`heubr_gait.compiled.stretch`: the split's per-sample arrays gathered from the motion's terms in one
+  pass (called by :mod:`heubr_gait.dynamics`);
 - :mod:`heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM per sample
   (called by :mod:`heubr_gait.planar_kinematics`);
 - :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics

@@ -14,6 +14,15 @@ equality-constrained optimum (no inequality held); if it violates some, hold the
 contact; then add the most violated row, or drop the held row with the most negative multiplier, until
 primal and dual feasible (``H`` positive definite: the QP's unique optimum). Finally ``f`` is projected onto
 the base rows (minimum-norm correction) and checked.
+
+Warm start: consecutive samples of a motion mostly share their optimal working set, so a sample starts from
+the set that solved the sample before it; where that guess does not lead to the optimum within the allowed
+changes (or its system is singular), the sample is solved again from the cold start above. Either start ends
+at the QP's unique optimum; only where the optimum's set is degenerate (a row active with a zero multiplier)
+can two accepted sets differ, and then by the tolerances (about 1e-9 N).
+
+Storage: ``W`` is kept transposed (one row per constraint, contiguous) and ``C``'s rows, each touching one
+contact's two columns, are used over their non-zero span only.
 """
 
 from __future__ import annotations
@@ -21,45 +30,85 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from heubr_gait.compiled.linalg import backward, cholesky, forward, lu_solve
+from heubr_gait.compiled.linalg import cholesky, lu_solve
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _forward(L: np.ndarray, inv_diag: np.ndarray, x: np.ndarray, start: int, n: int) -> None:
+    """``x <- L^{-1} x`` in place for ``x`` zero before ``start`` (``inv_diag`` = 1 / diag(L))."""
+    for i in range(start, n):
+        acc = x[i]
+        for j in range(start, i):
+            acc -= L[i, j] * x[j]
+        x[i] = acc * inv_diag[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _forward_row(L: np.ndarray, inv_diag: np.ndarray, X: np.ndarray, r: int, start: int, n: int) -> None:
+    """``X[r] <- L^{-1} X[r]`` in place for a row zero before ``start`` (no view of the row is made: numba
+    counts references of views, which costs more than these few operations)."""
+    for i in range(start, n):
+        acc = X[r, i]
+        for j in range(start, i):
+            acc -= L[i, j] * X[r, j]
+        X[r, i] = acc * inv_diag[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _backward(L: np.ndarray, inv_diag: np.ndarray, x: np.ndarray, n: int) -> None:
+    """``x <- L^{-T} x`` in place."""
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for j in range(i + 1, n):
+            acc -= L[j, i] * x[j]
+        x[i] = acc * inv_diag[i]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _solve_held(
-    WA: np.ndarray,
-    WC: np.ndarray,
+    WAt: np.ndarray,
+    WCt: np.ndarray,
     rA: np.ndarray,
     rC: np.ndarray,
     L: np.ndarray,
+    inv_diag: np.ndarray,
     u0: np.ndarray,
     held: np.ndarray,
     nh: int,
     x: np.ndarray,
     nu: np.ndarray,
     G: np.ndarray,
+    Wr: np.ndarray,
     y: np.ndarray,
 ) -> bool:
     """Forces ``x`` and multipliers ``nu`` (base rows first, then ``held[:nh]``) of one working set."""
-    n2, m = WA.shape
+    m, n2 = WAt.shape
     nr = m + nh
+    for i in range(m):
+        for p in range(n2):
+            Wr[i, p] = WAt[i, p]
+        nu[i] = rA[i]
+    for h in range(nh):
+        row = held[h]
+        for p in range(n2):
+            Wr[m + h, p] = WCt[row, p]
+        nu[m + h] = rC[row]
     for i in range(nr):
         for j in range(i, nr):
             acc = 0.0
             for p in range(n2):
-                wi = WA[p, i] if i < m else WC[p, held[i - m]]
-                wj = WA[p, j] if j < m else WC[p, held[j - m]]
-                acc += wi * wj
+                acc += Wr[i, p] * Wr[j, p]
             G[i, j] = acc
             G[j, i] = acc
-        nu[i] = rA[i] if i < m else rC[held[i - m]]
     if not lu_solve(G, nu, nr):
         return False
     for p in range(n2):
-        acc = 0.0
-        for i in range(nr):
-            acc += (WA[p, i] if i < m else WC[p, held[i - m]]) * nu[i]
-        y[p] = acc
-    backward(L, y, n2)
+        y[p] = 0.0
+    for i in range(nr):
+        w = nu[i]
+        for p in range(n2):
+            y[p] += Wr[i, p] * w
+    _backward(L, inv_diag, y, n2)
     for p in range(n2):
         x[p] = u0[p] + y[p]
         if not np.isfinite(x[p]):
@@ -67,9 +116,25 @@ def _solve_held(
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
+def _row_times(C: np.ndarray, span: np.ndarray, i: int, x: np.ndarray) -> float:
+    """``C[i] @ x`` over the row's non-zero span."""
+    acc = 0.0
+    for p in range(span[i, 0], span[i, 1]):
+        acc += C[i, p] * x[p]
+    return acc
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _rows_hold(
-    A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, held: np.ndarray, nh: int, x: np.ndarray
+    A: np.ndarray,
+    b: np.ndarray,
+    C: np.ndarray,
+    span: np.ndarray,
+    d: np.ndarray,
+    held: np.ndarray,
+    nh: int,
+    x: np.ndarray,
 ) -> bool:
     """True if ``x`` satisfies the base rows and the held rows as equalities to ``1e-7`` of their scale.
 
@@ -82,17 +147,20 @@ def _rows_hold(
         scale = max(scale, abs(b[i]))
     for h in range(nh):
         scale = max(scale, abs(d[held[h]]))
-    for i in range(m + nh):
+    for i in range(m):
         acc = 0.0
         for p in range(n2):
-            acc += (A[i, p] if i < m else C[held[i - m], p]) * x[p]
-        target = b[i] if i < m else d[held[i - m]]
-        if not abs(acc - target) <= 1e-7 * scale:
+            acc += A[i, p] * x[p]
+        if not abs(acc - b[i]) <= 1e-7 * scale:
+            return False
+    for h in range(nh):
+        i = held[h]
+        if not abs(_row_times(C, span, i, x) - d[i]) <= 1e-7 * scale:
             return False
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _held_rows(working: np.ndarray, held: np.ndarray) -> int:
     """Writes the indices of the ``working`` rows, in order, into ``held``; returns their number."""
     nh = 0
@@ -103,7 +171,7 @@ def _held_rows(working: np.ndarray, held: np.ndarray) -> int:
     return nh
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _snap_fixed_contacts(working: np.ndarray, d: np.ndarray, mu: float, x: np.ndarray, fixed: np.ndarray) -> None:
     """A contact with two of its rows held has its force fixed by them: set it exactly (``fixed[c]`` True).
 
@@ -132,6 +200,241 @@ def _snap_fixed_contacts(working: np.ndarray, d: np.ndarray, mu: float, x: np.nd
             fixed[c] = True
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _prepare(
+    k: int,
+    A: np.ndarray,
+    b: np.ndarray,
+    Jd: np.ndarray,
+    bd: np.ndarray,
+    fz_weight: np.ndarray,
+    eps: float,
+    H: np.ndarray,
+    L: np.ndarray,
+    inv_diag: np.ndarray,
+    u0: np.ndarray,
+    WAt: np.ndarray,
+    rA: np.ndarray,
+) -> bool:
+    """One sample's objective ``H = L L^T``, ``u0 = -H^{-1} g``, ``W_A^T = (L^{-1} A^T)^T`` and ``r_A = b - A u0``.
+
+    Sample ``k`` of ``A`` (K, 3, 2n), ``b`` (K, 3), ``Jd`` (K, n_driving, 2n), ``bd`` (K, n_driving),
+    ``fz_weight`` (K, n). False if ``H`` is not positive definite.
+    """
+    m, n2 = A.shape[1], A.shape[2]
+    nd = Jd.shape[1]
+    trace = 0.0
+    for i in range(n2):  # H = Jd^T Jd and -g = Jd^T bd
+        for j in range(i, n2):
+            acc = 0.0
+            for r in range(nd):
+                acc += Jd[k, r, i] * Jd[k, r, j]
+            H[i, j] = acc
+            H[j, i] = acc
+        trace += H[i, i]
+        acc = 0.0
+        for r in range(nd):
+            acc += Jd[k, r, i] * bd[k, r]
+        u0[i] = acc
+    scale = max(1.0, trace / n2)
+    for i in range(n2):
+        H[i, i] += eps * scale
+    for c in range(n2 // 2):
+        H[2 * c + 1, 2 * c + 1] += scale * fz_weight[k, c]
+    if not cholesky(H, L, n2):
+        return False
+    for i in range(n2):
+        inv_diag[i] = 1.0 / L[i, i]
+    _forward(L, inv_diag, u0, 0, n2)
+    _backward(L, inv_diag, u0, n2)  # u0 = -H^{-1} g
+    for i in range(m):
+        acc = b[k, i]
+        for p in range(n2):
+            acc -= A[k, i, p] * u0[p]
+            WAt[i, p] = A[k, i, p]
+        rA[i] = acc
+        _forward_row(L, inv_diag, WAt, i, 0, n2)
+    return True
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _inequality_row(
+    C: np.ndarray,
+    span: np.ndarray,
+    d: np.ndarray,
+    i: int,
+    L: np.ndarray,
+    inv_diag: np.ndarray,
+    u0: np.ndarray,
+    WCt: np.ndarray,
+    rC: np.ndarray,
+) -> None:
+    """Row ``i`` of ``W_C^T`` (``L^{-1} C_i^T``) and ``r_C[i] = d_i - C_i u0`` (the solve starts at the row's
+    first non-zero)."""
+    n2 = C.shape[1]
+    lo = span[i, 0]
+    for p in range(n2):
+        WCt[i, p] = C[i, p] if p >= lo else 0.0
+    rC[i] = d[i] - _row_times(C, span, i, u0)
+    _forward_row(L, inv_diag, WCt, i, lo, n2)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _active_set(
+    A: np.ndarray,
+    b: np.ndarray,
+    C: np.ndarray,
+    span: np.ndarray,
+    d: np.ndarray,
+    mu: float,
+    L: np.ndarray,
+    inv_diag: np.ndarray,
+    u0: np.ndarray,
+    WAt: np.ndarray,
+    rA: np.ndarray,
+    WCt: np.ndarray,
+    rC: np.ndarray,
+    wc_ready: np.ndarray,
+    working: np.ndarray,
+    held: np.ndarray,
+    nh: int,
+    cold: bool,
+    x: np.ndarray,
+    nu: np.ndarray,
+    G: np.ndarray,
+    Wr: np.ndarray,
+    y: np.ndarray,
+    slack: np.ndarray,
+    fixed: np.ndarray,
+    feasibility_tol: float,
+    dual_tol: float,
+    max_changes: int,
+) -> bool:
+    """The working sets of one sample from ``working`` (``held[:nh]`` its rows) until primal and dual feasible.
+
+    ``cold``: the start holds no inequality (the equality-constrained optimum); if it violates some, the first
+    violated row of each contact is held next. Else the start is a guess (the previous sample's optimal set).
+    True with ``x`` the optimum and ``working`` its set; False where a system is singular or dependent, a
+    solve does not hold its rows, or ``max_changes`` changes did not finish.
+    """
+    m, n2 = A.shape
+    n_in = C.shape[0]
+    for it in range(max_changes + 2):
+        for h in range(nh):
+            i = held[h]
+            if not wc_ready[i]:
+                wc_ready[i] = True
+                _inequality_row(C, span, d, i, L, inv_diag, u0, WCt, rC)
+        if m + nh > n2 or not _solve_held(WAt, WCt, rA, rC, L, inv_diag, u0, held, nh, x, nu, G, Wr, y):
+            return False  # more rows held than unknowns (dependent), or a singular system: the fallbacks decide
+        if not _rows_hold(A, b, C, span, d, held, nh, x):
+            return False
+        _snap_fixed_contacts(working, d, mu, x, fixed)
+        worst_primal, worst_slack = -1, np.inf
+        for i in range(n_in):
+            acc = _row_times(C, span, i, x) - d[i]
+            slack[i] = acc
+            if not working[i] and not fixed[i // 4] and acc < worst_slack:
+                worst_slack, worst_primal = acc, i
+        if cold and it == 0:
+            if worst_slack >= -feasibility_tol:
+                return True
+            # hold the first violated row of each contact (usually the optimal set)
+            for c in range(n_in // 4):
+                for r in range(4):
+                    if slack[4 * c + r] < -feasibility_tol:
+                        working[4 * c + r] = True
+                        break
+            nh = _held_rows(working, held)
+            # no more rows than free directions (2n - 3): else keep the most violated ones only
+            while nh > n2 - m:
+                least, least_i = np.inf, -1
+                for h in range(nh):
+                    if -slack[held[h]] < least:
+                        least, least_i = -slack[held[h]], h
+                working[held[least_i]] = False
+                for h in range(least_i, nh - 1):
+                    held[h] = held[h + 1]
+                nh -= 1
+            continue
+        worst_dual, worst_nu = -1, np.inf
+        for h in range(nh):
+            if nu[m + h] < worst_nu:
+                worst_nu, worst_dual = nu[m + h], h
+        primal_bad = worst_slack < -feasibility_tol
+        dual_bad = worst_nu < -dual_tol
+        if not primal_bad and not dual_bad:
+            return True
+        if primal_bad and (m + nh < n2 or not dual_bad):
+            working[worst_primal] = True  # (a full working set with no negative multiplier: fails next)
+        else:  # a negative multiplier, or a full working set: drop first
+            working[held[worst_dual]] = False
+        nh = _held_rows(working, held)
+    return False
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _project_and_check(
+    A: np.ndarray,
+    b: np.ndarray,
+    C: np.ndarray,
+    span: np.ndarray,
+    d: np.ndarray,
+    x: np.ndarray,
+    f: np.ndarray,
+    AAt: np.ndarray,
+    res: np.ndarray,
+    feasibility_tol: float,
+) -> bool:
+    """``f`` = ``x`` projected onto the base rows (minimum-norm correction: removes the rounding of the
+    range-space solve); True if it is feasible to ``feasibility_tol`` and ``|A f - b| <= 1e-8``."""
+    m, n2 = A.shape
+    n_in = C.shape[0]
+    for i in range(m):
+        acc = b[i]
+        for p in range(n2):
+            acc -= A[i, p] * x[p]
+        res[i] = acc
+        for j in range(m):
+            acc2 = 0.0
+            for p in range(n2):
+                acc2 += A[i, p] * A[j, p]
+            AAt[i, j] = acc2
+    if not lu_solve(AAt, res, m):
+        return False
+    for p in range(n2):
+        acc = x[p]
+        for i in range(m):
+            acc += A[i, p] * res[i]
+        f[p] = acc
+    worst = np.inf
+    for i in range(n_in):
+        worst = min(worst, _row_times(C, span, i, f) - d[i])
+    norm2 = 0.0
+    for i in range(m):
+        acc = -b[i]
+        for p in range(n2):
+            acc += A[i, p] * f[p]
+        norm2 += acc * acc
+    return bool(worst >= -feasibility_tol and np.sqrt(norm2) <= 1e-8)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _row_spans(C: np.ndarray) -> np.ndarray:
+    """(rows, 2) the first non-zero column of each row of ``C`` and one past its last (0, 0: an empty row)."""
+    n_in, n2 = C.shape
+    span = np.zeros((n_in, 2), dtype=np.int64)
+    for i in range(n_in):
+        lo, hi = n2, 0
+        for p in range(n2):
+            if C[i, p] != 0.0:
+                lo = min(lo, p)
+                hi = p + 1
+        if hi > 0:
+            span[i, 0], span[i, 1] = lo, hi
+    return span
+
+
 @njit(cache=True, error_model="numpy")
 def split_qp(
     A: np.ndarray,
@@ -146,6 +449,7 @@ def split_qp(
     feasibility_tol: float,
     dual_tol: float,
     max_changes: int,
+    warm_start: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(K, 2n) forces [N] and (K,) True where they are the QP optimum, feasible to ``feasibility_tol`` and with
     ``|A f - b| <= 1e-8``.
@@ -153,24 +457,26 @@ def split_qp(
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n) the rows of
         :func:`heubr_gait.force_split._inequalities` for the friction coefficient ``mu``, d (K, 4n);
         fz_weight (K, n) extra relative weights on the normal forces' squares (zeros: none); ``eps`` the
-        relative regularisation; at most ``max_changes`` changes of the working set after its start.
+        relative regularisation; at most ``max_changes`` changes of the working set after its start;
+        ``warm_start``: start each sample from the working set that solved the sample before it (consecutive
+        samples of a motion mostly share it), from the cold start where that guess fails.
     """
     K, m, n2 = A.shape
-    nd = Jd.shape[1]
     n_in = C.shape[0]
     f = np.zeros((K, n2))
     ok = np.zeros(K, dtype=np.bool_)
     if n2 < m:
         return f, ok
+    span = _row_spans(C)
     H = np.empty((n2, n2))
     L = np.empty((n2, n2))
-    Linv = np.empty((n2, n2))
+    inv_diag = np.empty(n2)
     u0 = np.empty(n2)
-    WA = np.empty((n2, m))
-    WC = np.empty((n2, n_in))
+    WAt = np.empty((m, n2))
+    WCt = np.empty((n_in, n2))
+    Wr = np.empty((m + n_in, n2))
     rA = np.empty(m)
     rC = np.empty(n_in)
-    col = np.empty(n2)
     x = np.empty(n2)
     y = np.empty(n2)
     nu = np.empty(m + n_in)
@@ -182,150 +488,28 @@ def split_qp(
     fixed = np.zeros(n_in // 4, dtype=np.bool_)
     AAt = np.empty((m, m))
     res = np.empty(m)
+    guess = False  # True while ``working`` holds the set that solved the previous sample
     for k in range(K):
-        # the objective
-        trace = 0.0
-        for i in range(n2):
-            for j in range(i, n2):
-                acc = 0.0
-                for r in range(nd):
-                    acc += Jd[k, r, i] * Jd[k, r, j]
-                H[i, j] = acc
-                H[j, i] = acc
-            trace += H[i, i]
-            acc = 0.0
-            for r in range(nd):
-                acc += Jd[k, r, i] * bd[k, r]
-            u0[i] = acc  # -g
-        scale = max(1.0, trace / n2)
-        for i in range(n2):
-            H[i, i] += eps * scale
-        for c in range(n2 // 2):
-            H[2 * c + 1, 2 * c + 1] += scale * fz_weight[k, c]
-        if not cholesky(H, L, n2):
+        if not _prepare(k, A, b, Jd, bd, fz_weight, eps, H, L, inv_diag, u0, WAt, rA):
+            guess = False
             continue
-        forward(L, u0, n2)
-        backward(L, u0, n2)  # u0 = -H^{-1} g
-        # L^{-1}, column by column (lower triangular), then W = L^{-1} [A; C]^T from it; C is sparse
-        for j in range(n2):
-            for p in range(n2):
-                col[p] = 1.0 if p == j else 0.0
-            forward(L, col, n2)
-            for p in range(n2):
-                Linv[p, j] = col[p]
-        for i in range(m):
-            acc = b[k, i]
-            for p in range(n2):
-                acc -= A[k, i, p] * u0[p]
-                WA[p, i] = 0.0
-            rA[i] = acc
-            for j in range(n2):
-                a_ij = A[k, i, j]
-                if a_ij != 0.0:
-                    for p in range(j, n2):
-                        WA[p, i] += Linv[p, j] * a_ij
         for i in range(n_in):
-            wc_ready[i] = False  # an inequality's column of W is made when it is first held
-        # the equality-constrained optimum, then the working sets
-        nh = 0
-        for i in range(n_in):
-            working[i] = False
+            wc_ready[i] = False  # an inequality's row of W^T is made when it is first held
         done = False
-        for it in range(max_changes + 2):
-            for h in range(nh):
-                i = held[h]
-                if not wc_ready[i]:
-                    wc_ready[i] = True
-                    acc = d[k, i]
-                    for p in range(n2):
-                        acc -= C[i, p] * u0[p]
-                        WC[p, i] = 0.0
-                    rC[i] = acc
-                    for j in range(n2):
-                        c_ij = C[i, j]
-                        if c_ij != 0.0:
-                            for p in range(j, n2):
-                                WC[p, i] += Linv[p, j] * c_ij
-            if m + nh > n2 or not _solve_held(WA, WC, rA, rC, L, u0, held, nh, x, nu, G, y):
-                break  # more rows held than unknowns (dependent), or a singular system: the fallbacks decide
-            if not _rows_hold(A[k], b[k], C, d[k], held, nh, x):
-                break
-            _snap_fixed_contacts(working, d[k], mu, x, fixed)
-            worst_primal, worst_slack = -1, np.inf
-            for i in range(n_in):
-                acc = -d[k, i]
-                for p in range(n2):
-                    acc += C[i, p] * x[p]
-                slack[i] = acc
-                if not working[i] and not fixed[i // 4] and acc < worst_slack:
-                    worst_slack, worst_primal = acc, i
-            if it == 0:
-                if worst_slack >= -feasibility_tol:
-                    done = True
-                    break
-                # hold the first violated row of each contact (usually the optimal set)
-                for c in range(n_in // 4):
-                    for r in range(4):
-                        if slack[4 * c + r] < -feasibility_tol:
-                            working[4 * c + r] = True
-                            break
-                nh = _held_rows(working, held)
-                # no more rows than free directions (2n - 3): else keep the most violated ones only
-                while nh > n2 - m:
-                    least, least_i = np.inf, -1
-                    for h in range(nh):
-                        if -slack[held[h]] < least:
-                            least, least_i = -slack[held[h]], h
-                    working[held[least_i]] = False
-                    for h in range(least_i, nh - 1):
-                        held[h] = held[h + 1]
-                    nh -= 1
-                continue
-            worst_dual, worst_nu = -1, np.inf
-            for h in range(nh):
-                if nu[m + h] < worst_nu:
-                    worst_nu, worst_dual = nu[m + h], h
-            primal_bad = worst_slack < -feasibility_tol
-            dual_bad = worst_nu < -dual_tol
-            if not primal_bad and not dual_bad:
-                done = True
-                break
-            if primal_bad and (m + nh < n2 or not dual_bad):
-                working[worst_primal] = True  # (a full working set with no negative multiplier: fails next)
-            else:  # a negative multiplier, or a full working set: drop first
-                working[held[worst_dual]] = False
+        if guess:
             nh = _held_rows(working, held)
+            if nh > 0:  # (an empty guess is the cold start)
+                done = _active_set(
+                    A[k], b[k], C, span, d[k], mu, L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready, working, held,
+                    nh, False, x, nu, G, Wr, y, slack, fixed, feasibility_tol, dual_tol, max_changes,
+                )  # fmt: skip
         if not done:
-            continue
-        # project onto the base rows (minimum-norm correction): removes the rounding of the range-space solve
-        for i in range(m):
-            acc = b[k, i]
-            for p in range(n2):
-                acc -= A[k, i, p] * x[p]
-            res[i] = acc
-            for j in range(m):
-                acc2 = 0.0
-                for p in range(n2):
-                    acc2 += A[k, i, p] * A[k, j, p]
-                AAt[i, j] = acc2
-        if not lu_solve(AAt, res, m):
-            continue
-        for p in range(n2):
-            acc = x[p]
-            for i in range(m):
-                acc += A[k, i, p] * res[i]
-            f[k, p] = acc
-        worst = np.inf
-        for i in range(n_in):
-            acc = -d[k, i]
-            for p in range(n2):
-                acc += C[i, p] * f[k, p]
-            worst = min(worst, acc)
-        norm2 = 0.0
-        for i in range(m):
-            acc = -b[k, i]
-            for p in range(n2):
-                acc += A[k, i, p] * f[k, p]
-            norm2 += acc * acc
-        ok[k] = worst >= -feasibility_tol and np.sqrt(norm2) <= 1e-8
+            for i in range(n_in):
+                working[i] = False
+            done = _active_set(
+                A[k], b[k], C, span, d[k], mu, L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready, working, held,
+                0, True, x, nu, G, Wr, y, slack, fixed, feasibility_tol, dual_tol, max_changes,
+            )  # fmt: skip
+        ok[k] = done and _project_and_check(A[k], b[k], C, span, d[k], x, f[k], AAt, res, feasibility_tol)
+        guess = warm_start and ok[k]
     return f, ok
