@@ -152,3 +152,61 @@ def test_plan_cycles_can_return_each_candidates_planning_error_in_its_place():
         hg.plan_cycles(gait, [params, dataclasses.replace(params, alpha=0.5)], dt=SEARCH_DT, errors="return")
     with pytest.raises(hg.InvalidParameter, match="errors"):
         hg.plan_cycles(gait, [params], errors="ignore")
+
+
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
+    """The planner's compiled pass (joint state, contact points, check positions) against the numpy
+    trajectories, feet and leg inverse kinematics it replaces in plan_cycle, at instants that include the
+    contact events and the mid-swing switch; stance/swing and tip/heel branches are both exercised."""
+    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled, _Positions
+
+    gait, candidates = _candidates(name, 5)
+    candidates.append(dataclasses.replace(candidates[0], Tc=1.3))  # other event times in the batch
+    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    s = np.stack([np.sort(np.r_[np.linspace(0.0, p.Tc, 1601), p.Td, p.th, 0.5 * (p.Td + p.Tc)]) for p in candidates])
+    got = _evaluate_compiled(plan, s)
+    ev = plan.evaluate(s)
+    q, v, a = plan.state(s, ev)
+    scale = {"q": 1e-12, "v": 1e-11, "a": 1e-9}  # rad, rad/s, rad/s^2: rounding of libm's against numpy's
+    for key, ref, mine in (("q", q, got.q), ("v", v, got.v), ("a", a, got.a)):
+        assert np.abs(mine - ref).max() <= scale[key] * (1.0 + np.abs(ref).max()), key
+    np.testing.assert_allclose(got.points, plan.points(s, ev), rtol=0, atol=1e-14)
+    want = _Positions.of(plan, s, ev)
+    pairs = ((got.positions.hip, want.hip), (got.positions.left, want.left), (got.positions.right, want.right))
+    for mine, ref in pairs:
+        np.testing.assert_allclose(np.stack(mine, -1), np.stack(ref, -1), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(got.positions.points_z, want.points_z, rtol=0, atol=1e-14)
+    swing = s >= plan.Td[:, None]
+    assert swing.any() and (~swing).any()
+
+
+def test_the_compiled_evaluation_flags_what_the_numpy_one_flags():
+    """A candidate the leg cannot reach gives the same planning error whichever evaluation checks it."""
+    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled, _Positions
+
+    gait, params = PRESETS["C_D0.5"]
+    candidates = [params, dataclasses.replace(params, H=1.2), dataclasses.replace(params, H=1.05)]
+    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    s = np.stack([np.linspace(0.0, p.Tc, 2001) for p in candidates])
+    ours = plan.failures(s, _evaluate_compiled(plan, s).positions)
+    ref = plan.failures(s, _Positions.of(plan, s, plan.evaluate(s)))
+    assert ours[0] is None and isinstance(ours[1], hg.UnreachableStance)
+    assert [type(e) for e in ours] == [type(e) for e in ref]
+    assert [str(e) for e in ours] == [str(e) for e in ref]
+
+
+def test_a_1khz_plan_reports_a_failing_candidate_as_the_numpy_check_of_every_instant_does():
+    """At 1 kHz the check runs on the distinct instants first; a failure is reported as the check of every
+    instant (samples, then the grid) in order reports it: same instant, leg and length."""
+    from heubr_gait.planning import _CHECK_SAMPLES, _sample_times
+    from heubr_gait.planning_batch import _BatchPlan, _Positions
+
+    gait, params = PRESETS["C_D0.5"]
+    for bad in (dataclasses.replace(params, H=1.2), dataclasses.replace(params, H=1.1, Tc=1.7)):
+        with pytest.raises(hg.UnreachableStance) as got:
+            hg.plan_cycle(gait, bad)
+        plan = _BatchPlan(gait, [bad], hg.HEUBR1)
+        s = np.concatenate([_sample_times(bad, 0.001), np.linspace(0.0, bad.Tc, _CHECK_SAMPLES)])[None]
+        (ref,) = plan.failures(s, _Positions.of(plan, s, plan.evaluate(s)))
+        assert str(got.value) == str(ref)

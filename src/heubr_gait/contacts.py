@@ -144,8 +144,15 @@ def support_interval(contact_x: np.ndarray, contacts: np.ndarray) -> tuple[np.nd
         ``(min_x, max_x)``, each ``(N,)``; NaN where no point is on the ground
         (never happens in a planned cycle: one foot always supports).
     """
-    lo = np.where(contacts, contact_x, np.inf).min(axis=-1)
-    hi = np.where(contacts, contact_x, -np.inf).max(axis=-1)
+    contact_x = np.asarray(contact_x, dtype=float)
+    contacts = np.asarray(contacts, dtype=bool)
+    # column by column: numpy's reductions over a last axis of six are slower than six whole-column steps
+    lo = np.full(contacts.shape[:-1], np.inf)
+    hi = np.full(contacts.shape[:-1], -np.inf)
+    for c in range(contacts.shape[-1]):
+        on, x = contacts[..., c], contact_x[..., c]
+        np.minimum(lo, np.where(on, x, np.inf), out=lo)
+        np.maximum(hi, np.where(on, x, -np.inf), out=hi)
     none = ~contacts.any(axis=-1)
     lo = np.where(none, np.nan, lo)
     hi = np.where(none, np.nan, hi)

@@ -62,10 +62,8 @@ from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
     _check_parameters,
     _CyclePlan,
     _distinct,
-    _Evaluation,
+    _evaluate_compiled,
     _Positions,
-    _take,
-    _take_foot,
 )
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
@@ -138,22 +136,23 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     grid = np.stack([np.linspace(0.0, p.Tc, _CHECK_SAMPLES) for p in params])
     s = np.concatenate([t, grid], axis=1)
     n = t.shape[1]
+    # the joint state, contact points and check positions by the compiled evaluation (equal to the numpy
+    # one, _BatchPlan.state / points / positions, to rounding: tested)
     if n > _CHECK_SAMPLES // 2:
         # dense samples (1 ms) fall on the check grid: evaluate each distinct instant once (the same numbers)
         u, where = _distinct(s)
-        ev = plan.evaluate(u)
-        at = where[:, :n]
-        sampled = _Evaluation(_take(ev.hip, at), _take_foot(ev.left, at), _take_foot(ev.right, at))
-        checked = _Positions.of(plan, u, ev).at(where)
+        ev = _evaluate_compiled(plan, u)
+        q, v, a, points = ev.at(where[:, :n])
+        # every instant of s is one of u, so the same candidates fail on both; a failing one is reported at
+        # the instants of s, in their order, as the sparse path reports it
+        errors = plan.failures(u, ev.positions)
+        if any(e is not None for e in errors):
+            errors = plan.failures(s, ev.positions.at(where))
     else:
         # sparse samples: rates on the samples, positions only on the check grid
-        sampled = plan.evaluate(t)
-        checked = _Positions.concatenate(_Positions.of(plan, t, sampled), plan.positions(grid))
-    errors = plan.failures(s, checked)
-    failing = any(e is not None for e in errors)  # their states are dropped: no warnings from them
-    with np.errstate(divide="ignore" if failing else "warn", invalid="ignore" if failing else "warn"):
-        q, v, a = plan.state(t, sampled)
-        points = plan.points(t, sampled)
+        ev = _evaluate_compiled(plan, t)
+        q, v, a, points = ev.q, ev.v, ev.a, ev.points
+        errors = plan.failures(s, _Positions.concatenate(ev.positions, plan.positions(grid)))
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     out: list = []
     for k, p in enumerate(params):

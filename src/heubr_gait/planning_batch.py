@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from heubr_gait.compiled.plan_eval import TRAJECTORIES, evaluate_plan, pack_trajectories
 from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.leg_geometry import _FootState, _leg_ik, _pair, _rot_x, _rot_z, _rotating, _select
@@ -354,19 +355,6 @@ def _along_rows(x: np.ndarray, idx: np.ndarray) -> np.ndarray:
     return x[np.arange(len(idx))[:, None], idx]
 
 
-def _take(x: tuple[np.ndarray, ...], idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A (p, v, a) triple of arrays (P, W, ...) at the instants ``idx`` (P, N) of each row."""
-
-    def one(y: np.ndarray) -> np.ndarray:
-        return _along_rows(y, idx)
-
-    return one(x[0]), one(x[1]), one(x[2])
-
-
-def _take_foot(foot: _FootState, idx: np.ndarray) -> _FootState:
-    return _FootState(_take(foot.ankle, idx), _take(foot.rho, idx), _take(foot.sigma, idx))
-
-
 def _distinct(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Each row's distinct values ``u`` (P, W; short rows padded with their last value) and ``where`` (P, M)
     with ``s = u[where]`` row by row."""
@@ -426,3 +414,58 @@ class _CyclePlan:
 
 
 # ---------------------------------------------------------------- public functions
+
+
+@dataclass(frozen=True)
+class _Compiled:
+    """The joint state, contact points and check positions of a batch at some cycle times (P, N), from the
+    compiled evaluation (:mod:`heubr_gait.compiled.plan_eval`).
+
+    Attributes:
+        q, v, a: (P, N, 11) as :meth:`_BatchPlan.state` [m, rad and their rates].
+        points: (P, N, 6, 2) as :meth:`_BatchPlan.points` [m].
+        positions: the hip, ankles and contact points' heights, as :meth:`_Positions.of` [m].
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    points: np.ndarray
+    positions: _Positions
+
+    def at(self, where: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``q, v, a, points`` at the instants ``where`` (P, M) of each row."""
+        return (
+            _along_rows(self.q, where),
+            _along_rows(self.v, where),
+            _along_rows(self.a, where),
+            _along_rows(self.points, where),
+        )
+
+
+def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
+    """:meth:`_BatchPlan.state`, :meth:`_BatchPlan.points` and :meth:`_Positions.of` at ``s`` (P, N) in one
+    compiled pass (equal to the numpy evaluation to rounding, tested)."""
+    r = plan.robot
+    X, Cc, pieces = pack_trajectories([getattr(plan, name) for name in TRAJECTORIES])
+    geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
+    q, v, a, points, pos = evaluate_plan(
+        X,
+        Cc,
+        pieces,
+        plan.D,
+        plan.Tc,
+        plan.Td,
+        plan.t_mid,
+        np.ascontiguousarray(plan.rear_tip[:, 0, 0]),
+        np.ascontiguousarray(plan.rear_tip[:, 0, 1]),
+        geometry,
+        np.ascontiguousarray(s, dtype=float),
+    )
+    positions = _Positions(
+        (pos[..., 0, 0], pos[..., 0, 1]),
+        (pos[..., 1, 0], pos[..., 1, 1]),
+        (pos[..., 2, 0], pos[..., 2, 1]),
+        points[..., 1],
+    )
+    return _Compiled(q, v, a, points, positions)

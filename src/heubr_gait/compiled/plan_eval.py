@@ -1,0 +1,160 @@
+"""The planned cycle's joint state and contact points at many instants, one compiled pass per sample.
+
+What :meth:`heubr_gait.planning_batch._BatchPlan.state` and :meth:`~heubr_gait.planning_batch._BatchPlan.points`
+compute from the plan's piecewise cubics with numpy (kept as the reference; the two agree to rounding,
+tested): the hip, the front (left) foot turning about its heel, the rear (right) foot in double support
+(turning about its tip, the toe about the ball) and in swing (heel x, tip then heel height, pitch), each
+with its first and second time derivative; then each leg's inverse kinematics
+(:func:`heubr_gait.compiled.leg_ik.leg_sample`) and the six contact points. Only the branch a sample needs
+(stance or swing, first or second half of the swing) is evaluated.
+
+Trajectories come packed (:func:`pack_trajectories`): ``X`` (T, P, W + 1) breakpoints and ``Cc`` (T, P, 4, W)
+coefficients of ``T`` piecewise cubics of ``P`` candidates, ``pieces`` (T,) each one's number of pieces, in
+the order of :data:`TRAJECTORIES`. Lengths [m], angles [rad], times [s].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from heubr_gait.compiled.leg_ik import leg_sample
+from heubr_gait.compiled.ppoly import _piece
+
+TRAJECTORIES = (
+    "hip_x_resid",
+    "hip_z",
+    "rho_left",
+    "rho_rear",
+    "sigma_rear",
+    "swing_x",
+    "swing_rho",
+    "swing_tau",
+    "swing_tip_z",
+    "swing_heel_z",
+)
+"""The plan's trajectories, in the packed order."""
+_HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HEEL = range(10)
+
+
+def pack_trajectories(trajs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.splines.BatchTraj` objects; short
+    ones padded with their last breakpoint (never reached: the piece search stops at each one's own count)."""
+    width = max(t.c.shape[2] for t in trajs)
+    P = trajs[0].c.shape[0]
+    X = np.empty((len(trajs), P, width + 1))
+    Cc = np.zeros((len(trajs), P, 4, width))
+    pieces = np.empty(len(trajs), dtype=np.int64)
+    for i, t in enumerate(trajs):
+        m = t.c.shape[2]
+        X[i, :, : m + 1] = t.x
+        X[i, :, m + 1 :] = t.x[:, -1:]
+        Cc[i, :, :, :m] = t.c
+        pieces[i] = m
+    return X, Cc, pieces
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _traj(X: np.ndarray, Cc: np.ndarray, pieces: np.ndarray, i: int, row: int, s: float) -> tuple:
+    """Value, first and second derivative of trajectory ``i`` of candidate ``row`` at ``s``."""
+    k = _piece(X[i], row, pieces[i], s)
+    h = s - X[i, row, k]
+    c0, c1, c2, c3 = Cc[i, row, 0, k], Cc[i, row, 1, k], Cc[i, row, 2, k], Cc[i, row, 3, k]
+    return ((c0 * h + c1) * h + c2) * h + c3, (3.0 * c0 * h + 2.0 * c1) * h + c2, 6.0 * c0 * h + 2.0 * c1
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _rotating(p: float, v: float, a: float, vx: float, vz: float) -> tuple:
+    """(x, z) of ``R(theta) (vx, vz)`` and of its first and second derivative, for theta (p, v, a)."""
+    c, s = np.cos(p), np.sin(p)
+    rx, rz = vx * c + vz * s, -vx * s + vz * c
+    dx, dz = -vx * s + vz * c, -vx * c - vz * s
+    return rx, rz, v * dx, v * dz, a * dx - v**2 * rx, a * dz - v**2 * rz
+
+
+@njit(cache=True, error_model="numpy")
+def evaluate_plan(
+    X: np.ndarray,
+    Cc: np.ndarray,
+    pieces: np.ndarray,
+    D: np.ndarray,
+    Tc: np.ndarray,
+    Td: np.ndarray,
+    t_mid: np.ndarray,
+    rear_tip_x: np.ndarray,
+    rear_tip_z: np.ndarray,
+    geometry: np.ndarray,
+    s: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``q, v, a`` (P, N, 11), the contact points (P, N, 6, 2) and the hip and ankles' (x, z) (P, N, 3, 2).
+
+    ``D, Tc, Td, t_mid, rear_tip_x, rear_tip_z`` (P,) per candidate: step [m], cycle, lift-off and mid-swing
+    times [s], the rear toe tip in double support [m]; ``geometry`` = (heel_back, ball_front, ankle_height,
+    l_toe, l_thigh, l_shank) [m]; ``s`` (P, N) cycle times [s]. Positions: hip, left ankle, right ankle.
+    """
+    P, N = s.shape
+    cb, cf, h, l8, lt, ls = geometry[0], geometry[1], geometry[2], geometry[3], geometry[4], geometry[5]
+    q = np.zeros((P, N, 11))
+    v = np.zeros((P, N, 11))
+    a = np.zeros((P, N, 11))
+    points = np.empty((P, N, 6, 2))
+    positions = np.empty((P, N, 3, 2))
+    for row in range(P):
+        slope = D[row] / Tc[row]
+        for j in range(N):
+            t = s[row, j]
+            # hip: the periodic residual plus the mean advance
+            xr, xrv, xra = _traj(X, Cc, pieces, _HIP_X, row, t)
+            hz, hzv, hza = _traj(X, Cc, pieces, _HIP_Z, row, t)
+            hx, hxv, hxa = xr + D[row] * t / Tc[row], xrv + slope, xra
+            q[row, j, 0], q[row, j, 1] = hx, hz
+            v[row, j, 0], v[row, j, 1] = hxv, hzv
+            a[row, j, 0], a[row, j, 1] = hxa, hza
+            # front (left) foot: turns about its heel at the origin
+            rl, rlv, rla = _traj(X, Cc, pieces, _RHO_L, row, t)
+            lx, lz, lvx, lvz, lax, laz = _rotating(rl, rlv, rla, cb, h)
+            # rear (right) foot: stance before lift-off, swing after
+            if t < Td[row]:
+                rr, rrv, rra = _traj(X, Cc, pieces, _RHO_R, row, t)
+                sr, srv, sra = _traj(X, Cc, pieces, _SIG_R, row, t)
+                tpx, tpz, tpvx, tpvz, tpax, tpaz = _rotating(sr, srv, sra, l8, 0.0)
+                fpx, fpz, fpvx, fpvz, fpax, fpaz = _rotating(rr, rrv, rra, -cf, h)
+                rx, rz = rear_tip_x[row] - tpx + fpx, rear_tip_z[row] - tpz + fpz
+                rvx, rvz, rax, raz = fpvx - tpvx, fpvz - tpvz, fpax - tpax, fpaz - tpaz
+            else:
+                wx, wxv, wxa = _traj(X, Cc, pieces, _SW_X, row, t)
+                rr, rrv, rra = _traj(X, Cc, pieces, _SW_RHO, row, t)
+                ta, tav, taa = _traj(X, Cc, pieces, _SW_TAU, row, t)
+                sr, srv, sra = rr + ta, rrv + tav, rra + taa
+                if t < t_mid[row]:  # the tip rises: the heel's height from it
+                    fo = _rotating(rr, rrv, rra, cb + cf, 0.0)
+                    to = _rotating(sr, srv, sra, l8, 0.0)
+                    tz, tzv, tza = _traj(X, Cc, pieces, _SW_TIP, row, t)
+                    wz, wzv, wza = tz - (fo[1] + to[1]), tzv - (fo[3] + to[3]), tza - (fo[5] + to[5])
+                else:  # the heel descends
+                    wz, wzv, wza = _traj(X, Cc, pieces, _SW_HEEL, row, t)
+                hax, haz, havx, havz, haax, haaz = _rotating(rr, rrv, rra, cb, h)
+                rx, rz, rvx, rvz, rax, raz = wx + hax, wz + haz, wxv + havx, wzv + havz, wxa + haax, wza + haaz
+            positions[row, j, 0, 0], positions[row, j, 0, 1] = hx, hz
+            positions[row, j, 1, 0], positions[row, j, 1, 1] = lx, lz
+            positions[row, j, 2, 0], positions[row, j, 2, 1] = rx, rz
+            for col, ax, az, avx, avz, aax, aaz, fr, frv, fra, fs, fsv, fsa in (
+                (3, lx, lz, lvx, lvz, lax, laz, rl, rlv, rla, rl, rlv, rla),
+                (7, rx, rz, rvx, rvz, rax, raz, rr, rrv, rra, sr, srv, sra),
+            ):
+                leg_sample(
+                    hx, hz, hxv, hzv, hxa, hza, ax, az, avx, avz, aax, aaz,
+                    fr, frv, fra, fs, fsv, fsa, lt, ls, q, v, a, row, j, col,
+                )  # fmt: skip
+            # contact points: heel, ball, tip of the left foot, then of the right
+            for foot, ax, az, fr, fs in ((0, lx, lz, rl, rl), (1, rx, rz, rr, sr)):
+                c, sn = np.cos(fr), np.sin(fr)
+                hx_, hz_ = -cb * c + -h * sn, cb * sn + -h * c
+                bx, bz = cf * c + -h * sn, -cf * sn + -h * c
+                cs, ss = np.cos(fs), np.sin(fs)
+                base = 3 * foot
+                points[row, j, base, 0], points[row, j, base, 1] = ax + hx_, az + hz_
+                points[row, j, base + 1, 0], points[row, j, base + 1, 1] = ax + bx, az + bz
+                points[row, j, base + 2, 0] = (ax + bx) + l8 * cs
+                points[row, j, base + 2, 1] = (az + bz) + -l8 * ss
+    return q, v, a, points, positions
