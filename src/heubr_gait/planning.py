@@ -67,6 +67,7 @@ from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
     _take,
     _take_foot,
 )
+from heubr_gait.planning_check import failures as compiled_failures
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _PLAN_CHUNK = 16  # candidates planned together at most (their arrays stay in the processor's caches)
@@ -145,11 +146,12 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
         at = where[:, :n]
         sampled = _Evaluation(_take(ev.hip, at), _take_foot(ev.left, at), _take_foot(ev.right, at))
         checked = _Positions.of(plan, u, ev).at(where)
+        errors = plan.failures(s, checked)
     else:
-        # sparse samples: rates on the samples, positions only on the check grid
+        # sparse samples: rates on the samples; the reach and ground check (samples and grid) compiled, the
+        # positions evaluated and checked instant by instant (the same numbers as plan.positions)
         sampled = plan.evaluate(t)
-        checked = _Positions.concatenate(_Positions.of(plan, t, sampled), plan.positions(grid))
-    errors = plan.failures(s, checked)
+        errors = compiled_failures(plan, s)
     failing = any(e is not None for e in errors)  # their states are dropped: no warnings from them
     with np.errstate(divide="ignore" if failing else "warn", invalid="ignore" if failing else "warn"):
         q, v, a = plan.state(t, sampled)
@@ -284,7 +286,9 @@ def plan_state(
     """
     check_gait(gait)
     plan = _CyclePlan(gait, params, robot)
-    plan.check(np.linspace(0.0, params.Tc, _CHECK_SAMPLES))
+    for error in compiled_failures(plan.batch, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)[None]):
+        if error is not None:
+            raise error
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k, s = _periodic(params, tt)
     q, v, a = plan.state(s)
