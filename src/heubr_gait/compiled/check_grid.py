@@ -21,8 +21,6 @@ import math
 import numpy as np
 from numba import njit
 
-from heubr_gait.compiled.ppoly import _piece
-
 TRAJECTORIES = (
     "hip_x_resid",
     "hip_z",
@@ -40,15 +38,39 @@ TRAJECTORIES = (
 _HIP_X, _HIP_Z, _RHO_LEFT, _RHO_REAR, _SIGMA_REAR, _SWING_X, _SWING_RHO, _SWING_TAU, _TIP_Z, _HEEL_Z = range(10)
 POSITION_COLUMNS = 12
 """Columns of :func:`grid_positions`: hip x, z; left ankle x, z; right ankle x, z; the six contacts' z [m]."""
+_MARGIN = 1e-9
+"""Relative margin on the squared reach: a square strictly between ``shortest**2 (1 + margin)`` and
+``limit**2 (1 - margin)`` is a good reach whatever the rounding of the squares, their sum and ``hypot`` (a few
+1e-16 relative), so its ``hypot`` is not taken (only bad reaches' values are reported)."""
 
 
 @njit(cache=True, error_model="numpy")
-def _value(xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, j: int, row: int, t: float) -> float:
-    """Trajectory ``j``'s value at ``t`` in row ``row`` (``ppoly_values``' arithmetic)."""
-    x = xs[j]
-    k = _piece(x, row, ms[j], t)
-    h = t - x[row, k]
+def _value(xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, cursor: np.ndarray, j: int, row: int, t: float) -> float:
+    """Trajectory ``j``'s value at ``t`` in row ``row`` (``ppoly_values``' arithmetic).
+
+    The piece is ``_piece``'s (the number of inner breakpoints ``<= t``), found by moving ``cursor[j]`` (the
+    piece of the previous instant; the instants mostly increase) rather than by a binary search.
+    """
+    m = ms[j]
+    if t != t:  # NaN: no breakpoint is <= it, as in _piece
+        k = 0
+    else:
+        k = cursor[j]
+        while k > 0 and xs[j, row, k] > t:
+            k -= 1
+        while k < m - 1 and xs[j, row, k + 1] <= t:
+            k += 1
+        cursor[j] = k
+    h = t - xs[j, row, k]
     return ((cs[j, row, 0, k] * h + cs[j, row, 1, k]) * h + cs[j, row, 2, k]) * h + cs[j, row, 3, k]
+
+
+@njit(cache=True, error_model="numpy")
+def _cos_sin(a: float) -> tuple[float, float]:
+    """``cos a``, ``sin a``; at ``a = 0`` (the feet are flat most of the cycle) exactly theirs, 1 and ``a``."""
+    if a == 0.0:
+        return 1.0, a
+    return math.cos(a), math.sin(a)
 
 
 @njit(cache=True, error_model="numpy")
@@ -62,52 +84,95 @@ def _rot_z(c: float, s: float, vx: float, vz: float) -> float:
 
 
 @njit(cache=True, error_model="numpy")
-def _positions_at(
+def _heights(
+    z: float, c: float, s: float, c_toe: float, s_toe: float, cb: float, cf: float, h: float, l8: float
+) -> tuple[float, float, float]:
+    """A foot's heel, ball and tip heights [m] from its ankle's ``z`` [m], the cosine and sine of its pitch
+    and of its toe's pitch, and the robot's ``heel_back``, ``ball_front``, ``ankle_height``, ``l_toe`` [m]."""
+    ball = z + _rot_z(c, s, cf, -h)
+    return z + _rot_z(c, s, -cb, -h), ball, ball + _rot_z(c_toe, s_toe, l8, 0.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _scan(
     xs: np.ndarray,
     cs: np.ndarray,
     ms: np.ndarray,
     times: np.ndarray,
     geometry: np.ndarray,
-    row: int,
-    t: float,
-    out: np.ndarray,
-) -> None:
-    """The :data:`POSITION_COLUMNS` positions of row ``row`` at ``t`` into ``out``.
-
-    ``times`` (5, P): ``D``, ``Tc``, ``Td``, ``t_mid`` [m, s, s, s] and the rear tip's x [m] (its z is 0).
-    """
+    available: np.ndarray,
+    shortest: float,
+    tolerance: float,
+    s: np.ndarray,
+    positions: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`check_grid`, and the positions into ``positions`` (P, N, :data:`POSITION_COLUMNS`) unless it is
+    empty. One loop body (a called function per instant, with its arrays' reference counts, cost 3x)."""
+    P, N = s.shape
+    keep = positions.shape[0] > 0
+    reach_at = np.full((P, 2), -1, dtype=np.int64)
+    reach = np.zeros((P, 2))
+    ground_at = np.full((P, 2), -1, dtype=np.int64)
+    ground_z = np.zeros(P)
+    cursor = np.zeros(len(ms), dtype=np.int64)  # each trajectory's piece at the row's previous instant
     cb, cf, h, l8 = geometry[0], geometry[1], geometry[2], geometry[3]
-    out[0] = _value(xs, cs, ms, _HIP_X, row, t) + times[0, row] * t / times[1, row]
-    out[1] = _value(xs, cs, ms, _HIP_Z, row, t)
-    rho_l = _value(xs, cs, ms, _RHO_LEFT, row, t)
-    cl, sl = math.cos(rho_l), math.sin(rho_l)
-    out[2] = _rot_x(cl, sl, cb, h)
-    left_z = _rot_z(cl, sl, cb, h)
-    out[3] = left_z
-    if t < times[2, row]:  # the right foot in stance
-        rho = _value(xs, cs, ms, _RHO_REAR, row, t)
-        sigma = _value(xs, cs, ms, _SIGMA_REAR, row, t)
-        c1, s1, c2, s2 = math.cos(rho), math.sin(rho), math.cos(sigma), math.sin(sigma)
-        out[4] = times[4, row] - _rot_x(c2, s2, l8, 0.0) + _rot_x(c1, s1, -cf, h)
-        right_z = 0.0 - _rot_z(c2, s2, l8, 0.0) + _rot_z(c1, s1, -cf, h)
-    else:  # swinging
-        x = _value(xs, cs, ms, _SWING_X, row, t)
-        srho = _value(xs, cs, ms, _SWING_RHO, row, t)
-        ssigma = srho + _value(xs, cs, ms, _SWING_TAU, row, t)
-        c1, s1, c2, s2 = math.cos(srho), math.sin(srho), math.cos(ssigma), math.sin(ssigma)
-        if t < times[3, row]:
-            off = _rot_z(c1, s1, cb + cf, 0.0) + _rot_z(c2, s2, l8, 0.0)
-            z = _value(xs, cs, ms, _TIP_Z, row, t) - off
-        else:
-            z = _value(xs, cs, ms, _HEEL_Z, row, t)
-        out[4] = x + _rot_x(c1, s1, cb, h)
-        right_z = z + _rot_z(c1, s1, cb, h)
-    out[5] = right_z
-    for first, z, c, sn, ct, st in ((6, left_z, cl, sl, cl, sl), (9, right_z, c1, s1, c2, s2)):
-        ball = z + _rot_z(c, sn, cf, -h)
-        out[first] = z + _rot_z(c, sn, -cb, -h)  # heel
-        out[first + 1] = ball
-        out[first + 2] = ball + _rot_z(ct, st, l8, 0.0)  # tip
+    for row in range(P):
+        cursor[:] = 0
+        limit = available[row]
+        # squared distances strictly inside these are inside [shortest, limit] whatever hypot's rounding
+        inner, outer = shortest * shortest * (1.0 + _MARGIN), limit * limit * (1.0 - _MARGIN)
+        for j in range(N):
+            t = s[row, j]
+            hip_x = _value(xs, cs, ms, cursor, _HIP_X, row, t) + times[0, row] * t / times[1, row]
+            hip_z = _value(xs, cs, ms, cursor, _HIP_Z, row, t)
+            rho_l = _value(xs, cs, ms, cursor, _RHO_LEFT, row, t)
+            cl, sl = _cos_sin(rho_l)
+            left_x = _rot_x(cl, sl, cb, h)
+            left_z = _rot_z(cl, sl, cb, h)
+            if t < times[2, row]:  # the right foot in stance
+                rho = _value(xs, cs, ms, cursor, _RHO_REAR, row, t)
+                sigma = _value(xs, cs, ms, cursor, _SIGMA_REAR, row, t)
+                (c1, s1), (c2, s2) = _cos_sin(rho), _cos_sin(sigma)
+                right_x = times[4, row] - _rot_x(c2, s2, l8, 0.0) + _rot_x(c1, s1, -cf, h)
+                right_z = 0.0 - _rot_z(c2, s2, l8, 0.0) + _rot_z(c1, s1, -cf, h)
+            else:  # swinging
+                x = _value(xs, cs, ms, cursor, _SWING_X, row, t)
+                srho = _value(xs, cs, ms, cursor, _SWING_RHO, row, t)
+                ssigma = srho + _value(xs, cs, ms, cursor, _SWING_TAU, row, t)
+                (c1, s1), (c2, s2) = _cos_sin(srho), _cos_sin(ssigma)
+                if t < times[3, row]:
+                    off = _rot_z(c1, s1, cb + cf, 0.0) + _rot_z(c2, s2, l8, 0.0)
+                    z = _value(xs, cs, ms, cursor, _TIP_Z, row, t) - off
+                else:
+                    z = _value(xs, cs, ms, cursor, _HEEL_Z, row, t)
+                right_x = x + _rot_x(c1, s1, cb, h)
+                right_z = z + _rot_z(c1, s1, cb, h)
+            lh, lb, lt = _heights(left_z, cl, sl, cl, sl, cb, cf, h, l8)
+            rh, rb, rt = _heights(right_z, c1, s1, c2, s2, cb, cf, h, l8)
+            if keep:
+                out = positions[row, j]
+                out[0], out[1], out[2], out[3], out[4], out[5] = hip_x, hip_z, left_x, left_z, right_x, right_z
+                out[6], out[7], out[8], out[9], out[10], out[11] = lh, lb, lt, rh, rb, rt
+            for leg in range(2):
+                dx, dz = (left_x, left_z) if leg == 0 else (right_x, right_z)
+                dx, dz = dx - hip_x, dz - hip_z
+                squared = dx * dx + dz * dz
+                if inner < squared < outer:
+                    continue  # a good reach, no need of its value
+                L = math.hypot(dx, dz)
+                if not (L > limit or L < shortest or not math.isfinite(L)):
+                    continue
+                best = reach_at[row, leg]
+                if best < 0 or (not math.isnan(reach[row, leg]) and (math.isnan(L) or L > reach[row, leg])):
+                    reach_at[row, leg] = j
+                    reach[row, leg] = L
+            if ground_at[row, 0] < 0:
+                for c, z in enumerate((lh, lb, lt, rh, rb, rt)):
+                    if not (z >= -tolerance):
+                        ground_at[row, 0], ground_at[row, 1] = j, c
+                        ground_z[row] = z
+                        break
+    return reach_at, reach, ground_at, ground_z
 
 
 @njit(cache=True, error_model="numpy")
@@ -117,9 +182,7 @@ def grid_positions(
     """(P, N, :data:`POSITION_COLUMNS`) positions [m] at the instants ``s`` (P, N) [s] (for the tests)."""
     P, N = s.shape
     out = np.empty((P, N, POSITION_COLUMNS))
-    for row in range(P):
-        for j in range(N):
-            _positions_at(xs, cs, ms, times, geometry, row, s[row, j], out[row, j])
+    _scan(xs, cs, ms, times, geometry, np.ones(P), 0.0, 0.0, s, out)
     return out
 
 
@@ -143,29 +206,8 @@ def check_grid(
     ``np.argmax`` takes it; -1 if none), ``reach`` (P, 2) the distance there [m], ``ground_at`` (P, 2) the
     first (instant, contact) below the ground in row-major order (-1, -1 if none) and ``ground_z`` (P,) its
     z [m].
+
+    ``xs``, ``cs``, ``ms``: the packed trajectories; ``times`` (5, P): ``D``, ``Tc``, ``Td``, ``t_mid``
+    [m, s, s, s] and the rear tip's x [m] (its z is 0); ``geometry``: the robot's lengths (module docstring).
     """
-    P, N = s.shape
-    reach_at = np.full((P, 2), -1, dtype=np.int64)
-    reach = np.zeros((P, 2))
-    ground_at = np.full((P, 2), -1, dtype=np.int64)
-    ground_z = np.zeros(P)
-    at = np.empty(POSITION_COLUMNS)
-    for row in range(P):
-        limit = available[row]
-        for j in range(N):
-            _positions_at(xs, cs, ms, times, geometry, row, s[row, j], at)
-            for leg in range(2):
-                L = math.hypot(at[2 + 2 * leg] - at[0], at[3 + 2 * leg] - at[1])
-                if not (L > limit or L < shortest or not math.isfinite(L)):
-                    continue
-                best = reach_at[row, leg]
-                if best < 0 or (not math.isnan(reach[row, leg]) and (math.isnan(L) or L > reach[row, leg])):
-                    reach_at[row, leg] = j
-                    reach[row, leg] = L
-            if ground_at[row, 0] < 0:
-                for c in range(6):
-                    if not (at[6 + c] >= -tolerance):
-                        ground_at[row, 0], ground_at[row, 1] = j, c
-                        ground_z[row] = at[6 + c]
-                        break
-    return reach_at, reach, ground_at, ground_z
+    return _scan(xs, cs, ms, times, geometry, available, shortest, tolerance, s, np.empty((0, 0, POSITION_COLUMNS)))
