@@ -192,3 +192,128 @@ def test_compiled_contact_timing_equals_the_interval_masks(name):
     np.testing.assert_array_equal(since, ref_since)
     np.testing.assert_array_equal(until, ref_until)
     assert np.isfinite(since).any() and (since > 0).any() and (until == 0).any()
+
+
+# ---------------------------------------------------------------- the planner's reach and ground check
+def _perturbed_candidates(name: str, count: int, seed: int) -> tuple[str, list]:
+    """The preset and ``count`` random draws around it (the ranges of test_planning's property test, D and H
+    widened): many have a leg that cannot reach, some a foot point below the ground."""
+    import math
+
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.params import HEUBR1
+
+    gait, base = PRESETS[name]
+    rng = np.random.default_rng(seed)
+    a = HEUBR1.alpha
+    out = [base, base.replace(psi1=1.09, phi1=-0.4, heel_off_fraction=0.3)]  # B: the rear ball dips
+    while len(out) < count:
+        D = base.D * rng.uniform(0.5, 1.6)
+        psi1 = rng.uniform(0.2, math.pi / 2 - a - 1e-3)
+        try:
+            out.append(
+                base.replace(
+                    D=D,
+                    H=base.H * rng.uniform(0.85, 1.15),
+                    x_h1=rng.uniform(-0.5, 0.5) * D,
+                    x_h3=rng.uniform(-0.5, 0.5) * D,
+                    beta=rng.uniform(0.15, 0.85),
+                    psi1=psi1,
+                    phi1=rng.uniform(-a + 1e-3, psi1 - 1e-3),
+                    varphi1=rng.uniform(a - math.pi / 2 + 1e-3, -1e-3),
+                    gamma=rng.uniform(-math.pi + 1e-3, -math.pi / 2 - 1e-3),
+                    clearance=rng.uniform(0.005, 0.1),
+                    heel_off_fraction=rng.uniform(0.0, 0.99 * base.foot_flat_fraction),
+                    dt=0.01,
+                )
+            )
+        except InvalidParameter:
+            continue
+    return gait, out
+
+
+def _check_instants(candidates: list, shuffle_seed: int | None = None) -> np.ndarray:
+    """The instants the planner checks at dt = 10 ms: the samples, then the 2001-instant grid over [0, Tc];
+    with ``shuffle_seed``, each row in a random order (the kernel's piece cursor must not rely on order)."""
+    from heubr_gait.planning import _CHECK_SAMPLES, _sample_times
+
+    n = min(len(_sample_times(p, 0.01)) for p in candidates)
+    s = np.stack(
+        [np.concatenate([_sample_times(p, 0.01)[:n], np.linspace(0.0, p.Tc, _CHECK_SAMPLES)]) for p in candidates]
+    )
+    if shuffle_seed is not None:
+        s = np.random.default_rng(shuffle_seed).permuted(s, axis=1)
+    return s
+
+
+def _same_error(a, b) -> bool:
+    """Same type, message and attributes (compared by repr: exact for floats, and NaN equals NaN)."""
+    return type(a) is type(b) and (a is None or (str(a) == str(b) and repr(vars(a)) == repr(vars(b))))
+
+
+@pytest.mark.parametrize("shuffle", [None, 7])
+def test_the_compiled_check_gives_the_errors_of_failures_on_positions(shuffle):
+    """planning_check.failures against _BatchPlan.failures(s, positions(s)) on the presets of A, B, C and
+    random draws around them: the same error (type, message, every attribute) or None for every candidate."""
+    from collections import Counter
+
+    from heubr_gait import planning_check
+    from heubr_gait.params import HEUBR1
+    from heubr_gait.planning_batch import _BatchPlan
+
+    kinds: Counter = Counter()
+    for k, name in enumerate(["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]):
+        gait, candidates = _perturbed_candidates(name, 48, seed=k)
+        plan = _BatchPlan(gait, candidates, HEUBR1)
+        s = _check_instants(candidates, shuffle)
+        expected = plan.failures(s, plan.positions(s))
+        got = planning_check.failures(plan, s)
+        for i, (e, g) in enumerate(zip(expected, got, strict=True)):
+            assert _same_error(e, g), (name, i, e, g)
+        kinds.update((type(e).__name__, getattr(e, "leg", None)) for e in expected)
+    # every branch is exercised: both legs unreachable, a foot below the ground, and good candidates
+    assert kinds[("UnreachableStance", "left")] >= 10 and kinds[("UnreachableStance", "right")] >= 5
+    assert kinds[("GroundPenetration", None)] >= 2 and kinds[("NoneType", None)] >= 20
+
+
+def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
+    """An instant whose positions are NaN: a bad reach of NaN length, taken over any number as np.argmax does."""
+    from heubr_gait import planning_check
+    from heubr_gait.exceptions import UnreachableStance
+    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.params import HEUBR1
+    from heubr_gait.planning_batch import _BatchPlan
+
+    gait, params = PRESETS["C_D0.5"]
+    unreachable = params.replace(H=1.2)
+    plan = _BatchPlan(gait, [params, unreachable], HEUBR1)
+    s = _check_instants([params, unreachable])
+    s[:, 300] = np.nan
+    expected = plan.failures(s, plan.positions(s))
+    got = planning_check.failures(plan, s)
+    for e, g in zip(expected, got, strict=True):
+        assert isinstance(e, UnreachableStance) and np.isnan(e.time_s) and np.isnan(e.required_m)
+        assert _same_error(e, g), (e, g)
+
+
+@pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
+def test_the_compiled_checks_positions_equal_the_planners(name):
+    """The kernel's hip, ankles and contact heights against _BatchPlan.positions: equal to 1e-12 m (numba's
+    cos, sin and hypot may differ from numpy's in the last bit on some machines; on this one they agree)."""
+    from heubr_gait import planning_check
+    from heubr_gait.params import HEUBR1
+    from heubr_gait.planning_batch import _BatchPlan
+
+    gait, candidates = _perturbed_candidates(name, 24, seed=11)
+    plan = _BatchPlan(gait, candidates, HEUBR1)
+    for shuffle in (None, 3):
+        s = _check_instants(candidates, shuffle)
+        want, got = plan.positions(s), planning_check.positions(plan, s)
+        for a, b in ((want.hip, got.hip), (want.left, got.left), (want.right, got.right)):
+            for x, y in zip(a, b, strict=True):
+                assert x.shape == y.shape == s.shape
+                np.testing.assert_allclose(y, x, rtol=0, atol=1e-12)
+        assert got.points_z.shape == want.points_z.shape == s.shape + (6,)
+        np.testing.assert_allclose(got.points_z, want.points_z, rtol=0, atol=1e-12)
+        assert np.ptp(got.points_z) > 0.05 and np.ptp(got.hip[0]) > 0.1  # real motion, not constants

@@ -404,3 +404,44 @@ def test_contacts_are_the_points_of_each_foots_mode(name):
     expected = np.array([_POINTS_ON_GROUND[left] + _POINTS_ON_GROUND[right] for left, right in pairs])
     np.testing.assert_array_equal(contacts_at(gait, params, t), expected)
     assert expected.any(axis=1).all() and (~expected).any()
+
+
+# ------------------------------------------------------------------ the compiled check in the planner
+@pytest.mark.parametrize("name", PRESET_NAMES)
+def test_sparse_planning_refuses_exactly_the_candidates_the_numpy_check_refuses(name: str) -> None:
+    """plan_cycles at dt = 10 ms (the compiled reach and ground check) against _BatchPlan.failures on the
+    samples and the check grid (numpy): the same candidates refused, with the same errors (type, message)."""
+    import dataclasses
+
+    from heubr_gait.planning import _CHECK_SAMPLES, _BatchPlan, _sample_times, plan_cycles
+
+    gait, params = PRESETS[name]
+    candidates = [
+        dataclasses.replace(params, H=params.H + dh, x_h1=params.x_h1 + dx, psi1=psi1)
+        for dh in (-0.05, 0.0, 0.08, 0.25)
+        for dx in (-0.05, 0.0, 0.05)
+        for psi1 in (params.psi1, 1.09)
+    ]
+    got = plan_cycles(gait, candidates, dt=0.01, errors="return")
+    plan = _BatchPlan(gait, candidates, HEUBR1)
+    s = np.stack([np.concatenate([_sample_times(p, 0.01), np.linspace(0.0, p.Tc, _CHECK_SAMPLES)]) for p in candidates])
+    expected = plan.failures(s)
+    for e, g in zip(expected, got, strict=True):
+        if e is None:
+            assert isinstance(g, PlannedCycle)
+        else:
+            assert type(g) is type(e) and str(g) == str(e)
+    refused = sum(e is not None for e in expected)
+    assert 0 < refused < len(candidates)
+
+
+def test_plan_state_raises_the_error_of_the_numpy_check_on_the_grid() -> None:
+    from heubr_gait.planning import _CHECK_SAMPLES
+
+    gait, params = PRESETS["C_D0.5"]
+    unreachable = params.replace(H=1.2)
+    with pytest.raises(UnreachableStance) as info:
+        plan_state(gait, unreachable, 0.1)
+    grid = np.linspace(0.0, unreachable.Tc, _CHECK_SAMPLES)[None]
+    (expected,) = _CyclePlan(gait, unreachable, HEUBR1).batch.failures(grid)
+    assert isinstance(expected, UnreachableStance) and str(info.value) == str(expected)
