@@ -8,6 +8,9 @@ Each module holds one kernel and is called by the module that owns the concept:
   (called by :mod:`heubr_gait.planar_kinematics`);
 - :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
   (called by :mod:`heubr_gait.splines`);
+- :mod:`heubr_gait.compiled.check_grid`: the planner's reach and ground check, its positions evaluated and
+  checked instant by instant (called by :mod:`heubr_gait.planning_check`; bit-identical to the numpy check
+  where numba's ``cos``/``sin``/``hypot`` are numpy's, as on the machines tested);
 - :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
   (called by :mod:`heubr_gait.contacts`);
 - :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
