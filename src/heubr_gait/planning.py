@@ -63,8 +63,8 @@ from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
     _CyclePlan,
     _distinct,
     _evaluate_compiled,
-    _Positions,
 )
+from heubr_gait.planning_check import failures as compiled_failures
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _PLAN_CHUNK = 16  # candidates planned together at most (their arrays stay in the processor's caches)
@@ -149,10 +149,11 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
         if any(e is not None for e in errors):
             errors = plan.failures(s, ev.positions.at(where))
     else:
-        # sparse samples: rates on the samples, positions only on the check grid
+        # sparse samples: rates on the samples; the reach and ground check (samples and grid) compiled, the
+        # positions evaluated and checked instant by instant (the same numbers as plan.positions)
         ev = _evaluate_compiled(plan, t)
         q, v, a, points = ev.q, ev.v, ev.a, ev.points
-        errors = plan.failures(s, _Positions.concatenate(ev.positions, plan.positions(grid)))
+        errors = compiled_failures(plan, s)
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     out: list = []
     for k, p in enumerate(params):
@@ -283,7 +284,9 @@ def plan_state(
     """
     check_gait(gait)
     plan = _CyclePlan(gait, params, robot)
-    plan.check(np.linspace(0.0, params.Tc, _CHECK_SAMPLES))
+    for error in compiled_failures(plan.batch, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)[None]):
+        if error is not None:
+            raise error
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k, s = _periodic(params, tt)
     q, v, a = plan.state(s)

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heubr_gait.compiled.plan_eval import TRAJECTORIES, evaluate_plan, pack_trajectories
+from heubr_gait.compiled.check_grid import TRAJECTORIES
+from heubr_gait.compiled.plan_eval import evaluate_plan, pack_trajectories
 from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, InvalidParameter, UnreachableStance
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.leg_geometry import _FootState, _leg_ik, _pair, _rot_x, _rot_z, _rotating, _select
@@ -57,6 +58,7 @@ class _BatchPlan:
         for p in params:
             _check_parameters(gait, p, robot)
         self.params, self.robot = tuple(params), robot
+        self._packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         P = self.size = len(params)
 
         def arr(name: str) -> np.ndarray:
@@ -145,6 +147,14 @@ class _BatchPlan:
         self.swing_tip_z = BatchPieces(Td, P).c2([Td, tm], [tip_z0, mid], rest, rest).build()
         heel_start = (-off[1][:, 0], -off[2][:, 0])
         self.swing_heel_z = BatchPieces(tm, P).c2([tm, Tc], [mid - off[0][:, 0], 0.0], heel_start, rest).build()
+
+    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The trajectories packed for the compiled kernels, made once: breakpoints, coefficients and piece
+        counts (:func:`heubr_gait.compiled.plan_eval.pack_trajectories`, in
+        :data:`heubr_gait.compiled.check_grid.TRAJECTORIES` order)."""
+        if self._packed is None:
+            self._packed = pack_trajectories([getattr(self, name) for name in TRAJECTORIES])
+        return self._packed
 
     def _heel_to_tip_z(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """z of tip minus heel of the swing foot [m], with its derivatives: ``R(rho)(2c, 0) + R(sigma)(l8, 0)``."""
@@ -447,7 +457,7 @@ def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
     """:meth:`_BatchPlan.state`, :meth:`_BatchPlan.points` and :meth:`_Positions.of` at ``s`` (P, N) in one
     compiled pass (equal to the numpy evaluation to rounding, tested)."""
     r = plan.robot
-    X, Cc, pieces = pack_trajectories([getattr(plan, name) for name in TRAJECTORIES])
+    X, Cc, pieces = plan.packed()
     geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
     q, v, a, points, pos = evaluate_plan(
         X,

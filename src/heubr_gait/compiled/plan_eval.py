@@ -10,7 +10,8 @@ with its first and second time derivative; then each leg's inverse kinematics
 
 Trajectories come packed (:func:`pack_trajectories`): ``X`` (T, P, W + 1) breakpoints and ``Cc`` (T, P, 4, W)
 coefficients of ``T`` piecewise cubics of ``P`` candidates, ``pieces`` (T,) each one's number of pieces, in
-the order of :data:`TRAJECTORIES`. Lengths [m], angles [rad], times [s].
+the order of :data:`heubr_gait.compiled.check_grid.TRAJECTORIES` (shared with the check kernel).
+Lengths [m], angles [rad], times [s].
 """
 
 from __future__ import annotations
@@ -18,23 +19,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from heubr_gait.compiled.check_grid import TRAJECTORIES
 from heubr_gait.compiled.leg_ik import leg_sample
 from heubr_gait.compiled.ppoly import _piece
 
-TRAJECTORIES = (
-    "hip_x_resid",
-    "hip_z",
-    "rho_left",
-    "rho_rear",
-    "sigma_rear",
-    "swing_x",
-    "swing_rho",
-    "swing_tau",
-    "swing_tip_z",
-    "swing_heel_z",
-)
-"""The plan's trajectories, in the packed order."""
-_HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HEEL = range(10)
+_HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HEEL = range(len(TRAJECTORIES))
 
 
 def pack_trajectories(trajs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
