@@ -31,6 +31,7 @@ just leaving (zero height, zero velocity at that instant) is not reported.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -82,24 +83,36 @@ def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
 def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
     """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
     check_gait(gait)
-    Td, Tc = params.Td, params.Tc
+    left, right = _modes_of(gait, *_event_key(gait, params))
+    return {"left": left, "right": right}
+
+
+def _event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, float, float]:
+    """What the contact modes depend on: ``Tc``, ``Td``, and foot flat, heel off and ball-to-tip (0 where the
+    gait has no such event) [s]."""
+    if gait == "A":
+        return (params.Tc, params.Td, 0.0, 0.0, 0.0)
+    t_bt = params.t_ball_to_tip if gait == "C" else 0.0
+    return (params.Tc, params.Td, params.t_foot_flat, params.t_heel_off, t_bt)
+
+
+@functools.lru_cache(maxsize=64)
+def _modes_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[tuple[ModeInterval, ...], tuple[ModeInterval, ...]]:
+    """:func:`foot_modes` from the event times (kept for the last few: a search's candidates often share them)."""
     if gait == "A":
         left = [ModeInterval("flat", 0.0, Tc)]
         right = [ModeInterval("flat", 0.0, Td)]
     else:
-        t_ff, t_ho = params.t_foot_flat, params.t_heel_off
         left = [ModeInterval("heel", 0.0, t_ff), ModeInterval("flat", t_ff, Tc)]
         right = [ModeInterval("flat", 0.0, t_ho)]
         if gait == "B":
             right.append(ModeInterval("tip", t_ho, Td))
         else:
-            t_bt = params.t_ball_to_tip
             right += [ModeInterval("ball", t_ho, t_bt), ModeInterval("tip", t_bt, Td)]
     right.append(ModeInterval("swing", Td, Tc))
-    return {
-        "left": tuple(m for m in left if m.end_s > m.start_s),
-        "right": tuple(m for m in right if m.end_s > m.start_s),
-    }
+    return tuple(m for m in left if m.end_s > m.start_s), tuple(m for m in right if m.end_s > m.start_s)
 
 
 def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -166,12 +179,19 @@ def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, f
     the left foot does what the right does in it, and vice versa. Touching intervals are merged, so a point
     that stays down across the seam between cycles has one interval.
     """
-    Tc = params.Tc
-    modes = foot_modes(gait, params)
+    check_gait(gait)
+    return _intervals_of(params.Tc, _modes_of(gait, *_event_key(gait, params)))
+
+
+def _intervals_of(
+    Tc: float, modes: tuple[tuple[ModeInterval, ...], tuple[ModeInterval, ...]]
+) -> list[list[tuple[float, float]]]:
+    """:func:`_on_intervals` from the cycle time [s] and the (left, right) modes."""
+    by_side = {"left": modes[0], "right": modes[1]}
     per_foot: dict[str, list[list[tuple[float, float]]]] = {}
     for side in ("left", "right"):
         points: list[list[tuple[float, float]]] = [[], [], []]
-        for m in modes[side]:
+        for m in by_side[side]:
             for k, on in enumerate(_POINTS_ON_GROUND[m.mode]):
                 if on:
                     points[k].append((m.start_s, m.end_s))
@@ -192,6 +212,29 @@ def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, f
     return out
 
 
+def _interval_arrays(gait: str, params: GaitParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_on_intervals` as read-only arrays: starts, ends (6, W) [s] and counts (6,)."""
+    return _interval_arrays_of(check_gait(gait), *_event_key(gait, params))
+
+
+@functools.lru_cache(maxsize=64)
+def _interval_arrays_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_interval_arrays` from the event times (kept for the last few)."""
+    spans = _intervals_of(Tc, _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt))
+    width = max(1, max(len(x) for x in spans))
+    starts = np.zeros((len(spans), width))
+    ends = np.zeros((len(spans), width))
+    for c, intervals in enumerate(spans):
+        for j, (a, b) in enumerate(intervals):
+            starts[c, j], ends[c, j] = a, b
+    counts = np.array([len(x) for x in spans], dtype=np.int64)
+    for x in (starts, ends, counts):
+        x.setflags(write=False)
+    return starts, ends, counts
+
+
 def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For every contact point at times ``t`` in ``[0, Tc]``: time since it touched down and until it lifts off [s].
 
@@ -201,14 +244,7 @@ def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np
     :func:`contacts_at`); just before a lift-off ``until_off`` tends to 0.
     """
     t = np.asarray(t, dtype=float)
-    spans = _on_intervals(gait, params)
-    width = max(1, max(len(x) for x in spans))
-    starts = np.zeros((len(spans), width))
-    ends = np.zeros((len(spans), width))
-    for c, intervals in enumerate(spans):
-        for j, (a, b) in enumerate(intervals):
-            starts[c, j], ends[c, j] = a, b
-    counts = np.array([len(x) for x in spans], dtype=np.int64)
+    starts, ends, counts = _interval_arrays(gait, params)
     since, until = contact_timing_at(
         np.ascontiguousarray(t.reshape(-1)), starts, ends, counts, -params.Tc, 2.0 * params.Tc
     )

@@ -25,7 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.arrays import readonly_copy
-from heubr_gait.compiled.stretch import gather_stretch, points_on_ground
+from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
 from heubr_gait.contacts import contact_timing
 from heubr_gait.contacts import contact_timing as contact_timing_of
 from heubr_gait.exceptions import InvalidParameter
@@ -254,7 +254,7 @@ def split_all(
         contact_timing = (np.full((n, 6), np.inf), np.full((n, 6), np.inf))
     if method.needs_contact_timing and not weight_n > 0:
         raise InvalidParameter("weight_n", weight_n, f"the {method.name!r} force split needs the robot's weight > 0 N")
-    since, until = contact_timing
+    since, until = (np.ascontiguousarray(x, dtype=float) for x in contact_timing)
     contacts = np.asarray(contacts, dtype=bool)
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
@@ -273,7 +273,6 @@ def split_all(
     for ks in chunks:
         nc = int(counts[ks[0]])
         on = points_on_ground(contacts, ks, nc)  # (K, nc) the points on the ground, in order
-        rows = ks[:, None]
         A, b, Jd, bd = gather_stretch(jacobians, tau_full, ks, on, driving)
         stretch = Stretch(
             base_jacobian_t=A,
@@ -281,12 +280,12 @@ def split_all(
             joint_jacobian_t=Jd,
             joint_rhs=bd,
             friction=friction,
-            since_on=since[rows, on],
-            until_off=until[rows, on],
+            since_on=gather_points(since, ks, on),
+            until_off=gather_points(until, ks, on),
             weight_n=weight_n,
         )
         f, ok = method.split(stretch)
-        forces[rows, on] = f.reshape(len(ks), nc, 2)
+        scatter_forces(forces, ks, on, np.ascontiguousarray(f, dtype=float))
         valid[ks] = ok
     return forces, valid
 
@@ -348,7 +347,9 @@ def _analyse(
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
     weight = _model_constants(robot.model).weight_n
     forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
-    tau = terms.tau_full[:, 3:] - np.einsum("kcri,kcr->ki", terms.jacobians[:, :, :, 3:], forces)
+    tau = joint_torques(
+        np.ascontiguousarray(terms.tau_full, dtype=float), np.ascontiguousarray(terms.jacobians, dtype=float), forces, 3
+    )
     zmp = zmp_from_base_wrench(np.asarray(q), terms.tau_full)
     fz = forces[:, :, 1].sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):

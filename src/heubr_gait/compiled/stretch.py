@@ -7,8 +7,11 @@ order ``on`` (K, nc), and from the (N, 6, 2, nv) contact Jacobians (x and z rows
 - ``b`` (K, 3): the base rows of ``M a + h`` [N, N, N m];
 - ``Jd`` (K, n_driving, 2nc), ``bd`` (K, n_driving): the same for the driving joints' rows [N m].
 
-The numpy gathers it replaces (fancy indexing, a transpose and contiguous copies of each array) cost a
-1 kHz cycle more than the split of a sample itself; the values are the same elements, copied.
+Also the per-point timing at the points on the ground, the stretch's split scattered back into the
+(N, 6, 2) forces, and the joint torques the forces leave. The numpy gathers these replace (fancy indexing,
+a transpose and contiguous copies of each array, an einsum over a strided slice) cost a 1 kHz cycle about
+as much as the split itself; the values are the same elements, copied (the torques' sums in another
+order: equal to rounding).
 """
 
 from __future__ import annotations
@@ -58,3 +61,44 @@ def gather_stretch(
                 Jd[r, i, 2 * j] = jacobians[k, c, 0, dof]
                 Jd[r, i, 2 * j + 1] = jacobians[k, c, 1, dof]
     return A, b, Jd, bd
+
+
+@njit(cache=True, error_model="numpy")
+def gather_points(values: np.ndarray, ks: np.ndarray, on: np.ndarray) -> np.ndarray:
+    """(K, nc) ``values[ks[r], on[r, j]]``: a per-point (N, 6) array at each sample's points on the ground."""
+    K, nc = on.shape
+    out = np.empty((K, nc))
+    for r in range(K):
+        for j in range(nc):
+            out[r, j] = values[ks[r], on[r, j]]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def scatter_forces(forces: np.ndarray, ks: np.ndarray, on: np.ndarray, f: np.ndarray) -> None:
+    """``forces[ks[r], on[r, j]] = f[r, 2j : 2j + 2]``: a stretch's split (K, 2nc) into the (N, 6, 2) forces [N]."""
+    K, nc = on.shape
+    for r in range(K):
+        for j in range(nc):
+            forces[ks[r], on[r, j], 0] = f[r, 2 * j]
+            forces[ks[r], on[r, j], 1] = f[r, 2 * j + 1]
+
+
+@njit(cache=True, error_model="numpy")
+def joint_torques(tau_full: np.ndarray, jacobians: np.ndarray, forces: np.ndarray, first: int) -> np.ndarray:
+    """(N, nv - first) joint rows of ``M a + h - sum_c J_c^T f_c`` [N m]: the torques the split forces leave.
+
+    ``tau_full`` (N, nv), ``jacobians`` (N, 6, 2, nv) the contact frames' x and z rows, ``forces`` (N, 6, 2) [N]
+    (zero at the points off the ground); ``first`` the first joint row (3: after the planar base).
+    """
+    N, n_c, _, nv = jacobians.shape
+    out = np.empty((N, nv - first))
+    for k in range(N):
+        for i in range(first, nv):
+            acc = tau_full[k, i]
+            for c in range(n_c):
+                fx, fz = forces[k, c, 0], forces[k, c, 1]
+                if fx != 0.0 or fz != 0.0:
+                    acc -= jacobians[k, c, 0, i] * fx + jacobians[k, c, 1, i] * fz
+            out[k, i - first] = acc
+    return out
