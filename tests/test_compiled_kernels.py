@@ -364,3 +364,23 @@ def test_the_compiled_checks_positions_equal_the_planners(name):
         assert got.points_z.shape == want.points_z.shape == s.shape + (6,)
         np.testing.assert_allclose(got.points_z, want.points_z, rtol=0, atol=1e-12)
         assert np.ptp(got.points_z) > 0.05 and np.ptp(got.hip[0]) > 0.1  # real motion, not constants
+
+
+def test_contacts_at_equals_the_modes_assigned_one_by_one():
+    """The compiled membership of each foot's modes against numpy masks assigned mode by mode."""
+    from heubr_gait.contacts import _POINTS_ON_GROUND, contacts_at, foot_modes
+    from heubr_gait.gait_params import PRESETS
+
+    rng = np.random.default_rng(11)
+    for gait, params in PRESETS.values():
+        events = [m.start_s for ms in foot_modes(gait, params).values() for m in ms]
+        t = np.concatenate([np.linspace(0.0, params.Tc, 2001), events, rng.uniform(-0.5, params.Tc + 0.5, 300)])
+        t = t.reshape(-1, 7) if t.size % 7 == 0 else t  # leading shapes are kept
+        ref = np.zeros(t.shape + (6,), dtype=bool)
+        for k, intervals in enumerate(foot_modes(gait, params).values()):
+            for m in intervals:
+                ref[(t >= m.start_s) & (t < m.end_s), 3 * k : 3 * k + 3] = _POINTS_ON_GROUND[m.mode]
+        got = contacts_at(gait, params, t)
+        assert got.shape == ref.shape
+        np.testing.assert_array_equal(got, ref)
+        assert got.any() and not got.all()

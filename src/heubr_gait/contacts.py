@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heubr_gait.compiled.contact_timing import contact_timing_at
+from heubr_gait.compiled.contact_timing import contact_timing_at, contacts_in_modes
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.params import CONTACT_NAMES
 
@@ -130,14 +130,33 @@ def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.n
 def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
     """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order.
 
-    The points of each foot's mode at ``t`` (:func:`modes_at`, read from the intervals directly).
+    The points of each foot's mode at ``t`` (:func:`modes_at`, read from the intervals directly, in one
+    compiled pass: :func:`heubr_gait.compiled.contact_timing.contacts_in_modes`).
     """
     t = np.asarray(t, dtype=float)
-    out = np.zeros(t.shape + (len(CONTACT_NAMES),), dtype=bool)
-    for k, intervals in enumerate(foot_modes(gait, params).values()):  # left, then right
-        for m in intervals:
-            out[(t >= m.start_s) & (t < m.end_s), 3 * k : 3 * k + 3] = _POINTS_ON_GROUND[m.mode]
-    return out
+    starts, ends, patterns, counts = _mode_arrays_of(check_gait(gait), *_event_key(gait, params))
+    out = contacts_in_modes(np.ascontiguousarray(t.reshape(-1)), starts, ends, patterns, counts)
+    return out.reshape(t.shape + (len(CONTACT_NAMES),))
+
+
+@functools.lru_cache(maxsize=64)
+def _mode_arrays_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`foot_modes` (left, right) as read-only arrays: starts, ends (2, M) [s], the points on the ground
+    (2, M, 3) and each foot's number of modes (2,)."""
+    modes = _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt)
+    width = max(len(m) for m in modes)
+    starts, ends = np.zeros((2, width)), np.zeros((2, width))
+    patterns = np.zeros((2, width, 3), dtype=bool)
+    for f, intervals in enumerate(modes):
+        for j, m in enumerate(intervals):
+            starts[f, j], ends[f, j] = m.start_s, m.end_s
+            patterns[f, j] = _POINTS_ON_GROUND[m.mode]
+    counts = np.array([len(m) for m in modes], dtype=np.int64)
+    for x in (starts, ends, patterns, counts):
+        x.setflags(write=False)
+    return starts, ends, patterns, counts
 
 
 def phase_at(params: GaitParameters, t: np.ndarray) -> np.ndarray:

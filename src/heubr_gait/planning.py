@@ -67,7 +67,9 @@ from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
 from heubr_gait.planning_check import failures as compiled_failures
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
-_PLAN_CHUNK = 16  # candidates planned together at most (their arrays stay in the processor's caches)
+_PLAN_CHUNK_SAMPLES = 1 << 15
+"""Samples of the candidates planned together at most (their states, 3 x 11 x 8 bytes a sample, stay in the
+processor's caches; the check grid is checked instant by instant and takes no memory)."""
 
 
 @dataclass(frozen=True)
@@ -155,14 +157,14 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
         q, v, a, points = ev.q, ev.v, ev.a, ev.points
         errors = compiled_failures(plan, s)
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
+    contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
+    support_lo, support_hi = support_interval(points[..., 0], contacts)  # all candidates at once
     out: list = []
     for k, p in enumerate(params):
         if errors[k] is not None:
             out.append(errors[k])
             continue
         tk = t[k]
-        contacts = contacts_at(gait, p, tk)
-        lo, hi = support_interval(points[k, ..., 0], contacts)
         out.append(
             PlannedCycle(
                 gait=gait,
@@ -172,9 +174,9 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
                 v=readonly_copy(v[k]),
                 a=readonly_copy(a[k]),
                 phase=readonly_copy(phase_at(p, tk)),
-                contacts=readonly_copy(contacts),
-                support_min_x=readonly_copy(lo),
-                support_max_x=readonly_copy(hi),
+                contacts=readonly_copy(contacts[k]),
+                support_min_x=readonly_copy(support_lo[k]),
+                support_max_x=readonly_copy(support_hi[k]),
                 discontinuities=plan.discontinuities(),
                 locked_joints=locked,
                 contact_positions=readonly_copy(points[k]),
@@ -252,9 +254,10 @@ def plan_cycles(
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
         groups.setdefault(len(_sample_times(p, step)), []).append(k)
     results: list = [None] * len(params_list)
-    for same_length in groups.values():
-        for i in range(0, len(same_length), _PLAN_CHUNK):
-            members = same_length[i : i + _PLAN_CHUNK]
+    for n_samples, same_length in groups.items():
+        chunk = max(1, _PLAN_CHUNK_SAMPLES // n_samples)
+        for i in range(0, len(same_length), chunk):
+            members = same_length[i : i + chunk]
             planned = _planned(gait, [params_list[k] for k in members], [steps[k] for k in members], robot)
             for k, r in zip(members, planned, strict=True):
                 results[k] = r

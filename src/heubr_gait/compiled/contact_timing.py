@@ -35,3 +35,26 @@ def contact_timing_at(
                     since[k, c] = np.inf if open_start else t[k] - a
                     until[k, c] = np.inf if open_end else b - t[k]
     return since, until
+
+
+@njit(cache=True, error_model="numpy")
+def contacts_in_modes(
+    t: np.ndarray, starts: np.ndarray, ends: np.ndarray, patterns: np.ndarray, counts: np.ndarray
+) -> np.ndarray:
+    """(N, 3F) which points of ``F`` feet (three each) are on the ground at the times ``t`` (N,) [s].
+
+    Args: starts, ends (F, M) [s] each foot's contact modes ``[a, b)`` (the first ``counts[f]`` of row f, in
+        order), patterns (F, M, 3) bool the points each mode has on the ground. A time in no mode has no
+        point on the ground; where modes overlap the later one holds (as assigning them in order does).
+    """
+    n = t.shape[0]
+    n_feet = starts.shape[0]
+    out = np.zeros((n, 3 * n_feet), dtype=np.bool_)
+    for f in range(n_feet):
+        for j in range(counts[f]):
+            a, b = starts[f, j], ends[f, j]
+            for i in range(n):
+                if t[i] >= a and t[i] < b:
+                    for p in range(3):
+                        out[i, 3 * f + p] = patterns[f, j, p]
+    return out
