@@ -49,17 +49,15 @@ def gather_stretch(
         k = ks[r]
         for i in range(3):
             b[r, i] = tau_full[k, i]
-            for j in range(nc):
-                c = on[r, j]
-                A[r, i, 2 * j] = jacobians[k, c, 0, i]
-                A[r, i, 2 * j + 1] = jacobians[k, c, 1, i]
         for i in range(nd):
-            dof = driving[i]
-            bd[r, i] = tau_full[k, dof]
-            for j in range(nc):
-                c = on[r, j]
-                Jd[r, i, 2 * j] = jacobians[k, c, 0, dof]
-                Jd[r, i, 2 * j + 1] = jacobians[k, c, 1, dof]
+            bd[r, i] = tau_full[k, driving[i]]
+        for j in range(nc):  # each point's two Jacobian rows are read along their contiguous columns
+            c = on[r, j]
+            for axis in range(2):
+                for i in range(3):
+                    A[r, i, 2 * j + axis] = jacobians[k, c, axis, i]
+                for i in range(nd):
+                    Jd[r, i, 2 * j + axis] = jacobians[k, c, axis, driving[i]]
     return A, b, Jd, bd
 
 
@@ -95,10 +93,10 @@ def joint_torques(tau_full: np.ndarray, jacobians: np.ndarray, forces: np.ndarra
     out = np.empty((N, nv - first))
     for k in range(N):
         for i in range(first, nv):
-            acc = tau_full[k, i]
-            for c in range(n_c):
-                fx, fz = forces[k, c, 0], forces[k, c, 1]
-                if fx != 0.0 or fz != 0.0:
-                    acc -= jacobians[k, c, 0, i] * fx + jacobians[k, c, 1, i] * fz
-            out[k, i - first] = acc
+            out[k, i - first] = tau_full[k, i]
+        for c in range(n_c):  # the points on the ground; each Jacobian row read along its columns
+            fx, fz = forces[k, c, 0], forces[k, c, 1]
+            if fx != 0.0 or fz != 0.0:
+                for i in range(first, nv):
+                    out[k, i - first] -= jacobians[k, c, 0, i] * fx + jacobians[k, c, 1, i] * fz
     return out
