@@ -156,10 +156,10 @@ def test_plan_cycles_can_return_each_candidates_planning_error_in_its_place():
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
-    """The planner's compiled pass (joint state, contact points, check positions) against the numpy
-    trajectories, feet and leg inverse kinematics it replaces in plan_cycle, at instants that include the
-    contact events and the mid-swing switch; stance/swing and tip/heel branches are both exercised."""
-    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled, _Positions
+    """The planner's compiled pass (joint state, contact points) against the numpy trajectories, feet and leg
+    inverse kinematics it replaces in plan_cycle, at instants that include the contact events and the
+    mid-swing switch; stance/swing and tip/heel branches are both exercised."""
+    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled
 
     gait, candidates = _candidates(name, 5)
     candidates.append(dataclasses.replace(candidates[0], Tc=1.3))  # other event times in the batch
@@ -172,28 +172,10 @@ def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
     for key, ref, mine in (("q", q, got.q), ("v", v, got.v), ("a", a, got.a)):
         assert np.abs(mine - ref).max() <= scale[key] * (1.0 + np.abs(ref).max()), key
     np.testing.assert_allclose(got.points, plan.points(s, ev), rtol=0, atol=1e-14)
-    want = _Positions.of(plan, s, ev)
-    pairs = ((got.positions.hip, want.hip), (got.positions.left, want.left), (got.positions.right, want.right))
-    for mine, ref in pairs:
-        np.testing.assert_allclose(np.stack(mine, -1), np.stack(ref, -1), rtol=0, atol=1e-14)
-    np.testing.assert_allclose(got.positions.points_z, want.points_z, rtol=0, atol=1e-14)
     swing = s >= plan.Td[:, None]
     assert swing.any() and (~swing).any()
-
-
-def test_the_compiled_evaluation_flags_what_the_numpy_one_flags():
-    """A candidate the leg cannot reach gives the same planning error whichever evaluation checks it."""
-    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled, _Positions
-
-    gait, params = PRESETS["C_D0.5"]
-    candidates = [params, dataclasses.replace(params, H=1.2), dataclasses.replace(params, H=1.05)]
-    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
-    s = np.stack([np.linspace(0.0, p.Tc, 2001) for p in candidates])
-    ours = plan.failures(s, _evaluate_compiled(plan, s).positions)
-    ref = plan.failures(s, _Positions.of(plan, s, plan.evaluate(s)))
-    assert ours[0] is None and isinstance(ours[1], hg.UnreachableStance)
-    assert [type(e) for e in ours] == [type(e) for e in ref]
-    assert [str(e) for e in ours] == [str(e) for e in ref]
+    first_half = swing & (s < plan.t_mid[:, None])
+    assert first_half.any() and (swing & ~first_half).any()
 
 
 def test_a_1khz_plan_reports_a_failing_candidate_as_the_numpy_check_of_every_instant_does():

@@ -61,7 +61,6 @@ from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
     _BatchPlan,
     _check_parameters,
     _CyclePlan,
-    _distinct,
     _evaluate_compiled,
 )
 from heubr_gait.planning_check import failures as compiled_failures
@@ -137,25 +136,12 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = np.stack([np.linspace(0.0, p.Tc, _CHECK_SAMPLES) for p in params])
     s = np.concatenate([t, grid], axis=1)
-    n = t.shape[1]
-    # the joint state, contact points and check positions by the compiled evaluation (equal to the numpy
-    # one, _BatchPlan.state / points / positions, to rounding: tested)
-    if n > _CHECK_SAMPLES // 2:
-        # dense samples (1 ms) fall on the check grid: evaluate each distinct instant once (the same numbers)
-        u, where = _distinct(s)
-        ev = _evaluate_compiled(plan, u)
-        q, v, a, points = ev.at(where[:, :n])
-        # every instant of s is one of u, so the same candidates fail on both; a failing one is reported at
-        # the instants of s, in their order, as the sparse path reports it
-        errors = plan.failures(u, ev.positions)
-        if any(e is not None for e in errors):
-            errors = plan.failures(s, ev.positions.at(where))
-    else:
-        # sparse samples: rates on the samples; the reach and ground check (samples and grid) compiled, the
-        # positions evaluated and checked instant by instant (the same numbers as plan.positions)
-        ev = _evaluate_compiled(plan, t)
-        q, v, a, points = ev.q, ev.v, ev.a, ev.points
-        errors = compiled_failures(plan, s)
+    # the joint state and contact points on the samples by the compiled evaluation (equal to the numpy one,
+    # _BatchPlan.state / points, to rounding: tested); the reach and ground check on the samples and the
+    # grid, compiled, instant by instant (the same numbers as _BatchPlan.positions / failures)
+    ev = _evaluate_compiled(plan, t)
+    q, v, a, points = ev.q, ev.v, ev.a, ev.points
+    errors = compiled_failures(plan, s)
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
     support_lo, support_hi = support_interval(points[..., 0], contacts)  # all candidates at once

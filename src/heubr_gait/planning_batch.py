@@ -326,29 +326,6 @@ class _Positions:
     right: tuple[np.ndarray, np.ndarray]
     points_z: np.ndarray
 
-    def at(self, where: np.ndarray) -> _Positions:
-        """The positions at the instants ``where`` (P, M) of each row."""
-
-        def take(x: np.ndarray) -> np.ndarray:
-            return _along_rows(x, where)
-
-        def pair(p: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-            return take(p[0]), take(p[1])
-
-        return _Positions(pair(self.hip), pair(self.left), pair(self.right), take(self.points_z))
-
-    @staticmethod
-    def concatenate(a: _Positions, b: _Positions) -> _Positions:
-        def pair(p: tuple[np.ndarray, np.ndarray], q: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-            return np.concatenate([p[0], q[0]], axis=1), np.concatenate([p[1], q[1]], axis=1)
-
-        return _Positions(
-            pair(a.hip, b.hip),
-            pair(a.left, b.left),
-            pair(a.right, b.right),
-            np.concatenate([a.points_z, b.points_z], axis=1),
-        )
-
     @staticmethod
     def of(plan: _BatchPlan, s: np.ndarray, ev: _Evaluation) -> _Positions:
         """The positions of a full evaluation ``ev`` at ``s``."""
@@ -357,26 +334,6 @@ class _Positions:
             return x[..., 0], x[..., 1]
 
         return _Positions(pair(ev.hip[0]), pair(ev.left.ankle[0]), pair(ev.right.ankle[0]), plan.points(s, ev)[..., 1])
-
-
-def _along_rows(x: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """``x`` (P, W, ...) at the instants ``idx`` (P, N) of each row: ``np.take_along_axis`` on axis 1, by fancy
-    indexing (the same elements, without its generic index building)."""
-    return x[np.arange(len(idx))[:, None], idx]
-
-
-def _distinct(s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Each row's distinct values ``u`` (P, W; short rows padded with their last value) and ``where`` (P, M)
-    with ``s = u[where]`` row by row."""
-    order = np.argsort(s, axis=1, kind="stable")
-    ss = np.take_along_axis(s, order, axis=1)
-    new = np.concatenate([np.ones((len(s), 1), dtype=bool), np.diff(ss, axis=1) != 0], axis=1)
-    rank = np.cumsum(new, axis=1) - 1
-    where = np.empty_like(rank)
-    np.put_along_axis(where, order, rank, axis=1)
-    u = np.repeat(ss[:, -1:], int(rank.max()) + 1, axis=1)
-    np.put_along_axis(u, rank, ss, axis=1)
-    return u, where
 
 
 def _squeeze(foot: _FootState) -> _FootState:
@@ -428,38 +385,27 @@ class _CyclePlan:
 
 @dataclass(frozen=True)
 class _Compiled:
-    """The joint state, contact points and check positions of a batch at some cycle times (P, N), from the
-    compiled evaluation (:mod:`heubr_gait.compiled.plan_eval`).
+    """The joint state and contact points of a batch at some cycle times (P, N), from the compiled
+    evaluation (:mod:`heubr_gait.compiled.plan_eval`).
 
     Attributes:
         q, v, a: (P, N, 11) as :meth:`_BatchPlan.state` [m, rad and their rates].
         points: (P, N, 6, 2) as :meth:`_BatchPlan.points` [m].
-        positions: the hip, ankles and contact points' heights, as :meth:`_Positions.of` [m].
     """
 
     q: np.ndarray
     v: np.ndarray
     a: np.ndarray
     points: np.ndarray
-    positions: _Positions
-
-    def at(self, where: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``q, v, a, points`` at the instants ``where`` (P, M) of each row."""
-        return (
-            _along_rows(self.q, where),
-            _along_rows(self.v, where),
-            _along_rows(self.a, where),
-            _along_rows(self.points, where),
-        )
 
 
 def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
-    """:meth:`_BatchPlan.state`, :meth:`_BatchPlan.points` and :meth:`_Positions.of` at ``s`` (P, N) in one
-    compiled pass (equal to the numpy evaluation to rounding, tested)."""
+    """:meth:`_BatchPlan.state` and :meth:`_BatchPlan.points` at ``s`` (P, N) in one compiled pass (equal to
+    the numpy evaluation to rounding, tested)."""
     r = plan.robot
     X, Cc, pieces = plan.packed()
     geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
-    q, v, a, points, pos = evaluate_plan(
+    q, v, a, points = evaluate_plan(
         X,
         Cc,
         pieces,
@@ -472,10 +418,4 @@ def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
         geometry,
         np.ascontiguousarray(s, dtype=float),
     )
-    positions = _Positions(
-        (pos[..., 0, 0], pos[..., 0, 1]),
-        (pos[..., 1, 0], pos[..., 1, 1]),
-        (pos[..., 2, 0], pos[..., 2, 1]),
-        points[..., 1],
-    )
-    return _Compiled(q, v, a, points, positions)
+    return _Compiled(q, v, a, points)

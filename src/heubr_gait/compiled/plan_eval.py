@@ -74,12 +74,12 @@ def evaluate_plan(
     rear_tip_z: np.ndarray,
     geometry: np.ndarray,
     s: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``q, v, a`` (P, N, 11), the contact points (P, N, 6, 2) and the hip and ankles' (x, z) (P, N, 3, 2).
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``q, v, a`` (P, N, 11) and the contact points (P, N, 6, 2).
 
     ``D, Tc, Td, t_mid, rear_tip_x, rear_tip_z`` (P,) per candidate: step [m], cycle, lift-off and mid-swing
     times [s], the rear toe tip in double support [m]; ``geometry`` = (heel_back, ball_front, ankle_height,
-    l_toe, l_thigh, l_shank) [m]; ``s`` (P, N) cycle times [s]. Positions: hip, left ankle, right ankle.
+    l_toe, l_thigh, l_shank) [m]; ``s`` (P, N) cycle times [s].
     """
     P, N = s.shape
     cb, cf, h, l8, lt, ls = geometry[0], geometry[1], geometry[2], geometry[3], geometry[4], geometry[5]
@@ -87,7 +87,6 @@ def evaluate_plan(
     v = np.zeros((P, N, 11))
     a = np.zeros((P, N, 11))
     points = np.empty((P, N, 6, 2))
-    positions = np.empty((P, N, 3, 2))
     for row in range(P):
         slope = D[row] / Tc[row]
         for j in range(N):
@@ -124,9 +123,6 @@ def evaluate_plan(
                     wz, wzv, wza = _traj(X, Cc, pieces, _SW_HEEL, row, t)
                 hax, haz, havx, havz, haax, haaz = _rotating(rr, rrv, rra, cb, h)
                 rx, rz, rvx, rvz, rax, raz = wx + hax, wz + haz, wxv + havx, wzv + havz, wxa + haax, wza + haaz
-            positions[row, j, 0, 0], positions[row, j, 0, 1] = hx, hz
-            positions[row, j, 1, 0], positions[row, j, 1, 1] = lx, lz
-            positions[row, j, 2, 0], positions[row, j, 2, 1] = rx, rz
             for col, ax, az, avx, avz, aax, aaz, fr, frv, fra, fs, fsv, fsa in (
                 (3, lx, lz, lvx, lvz, lax, laz, rl, rlv, rla, rl, rlv, rla),
                 (7, rx, rz, rvx, rvz, rax, raz, rr, rrv, rra, sr, srv, sra),
@@ -146,4 +142,4 @@ def evaluate_plan(
                 points[row, j, base + 1, 0], points[row, j, base + 1, 1] = ax + bx, az + bz
                 points[row, j, base + 2, 0] = (ax + bx) + l8 * cs
                 points[row, j, base + 2, 1] = (az + bz) + -l8 * ss
-    return q, v, a, points, positions
+    return q, v, a, points
