@@ -112,3 +112,25 @@ def test_bad_friction_and_empty_contact_sets_name_the_problem():
         held_still(q, friction=-0.1)
     with pytest.raises(InvalidParameter, match="at least one point"):
         held_still(q, contacts=np.zeros(6, bool))
+
+
+def test_results_never_alias_a_callers_writable_arrays():
+    """inverse_dynamics of a caller's own (writable) arrays copies them; a planned cycle's read-only arrays
+    are passed on to the dynamics unchanged (no copy needed: neither can be written)."""
+    import heubr_gait as hg
+    from heubr_gait.gait_params import PRESETS
+
+    gait, params = PRESETS["A_D0.5"]
+    cycle = hg.plan_cycle(gait, params, dt=0.01)
+    q = np.array(cycle.q)  # the caller's own, writable
+    dyn = hg.inverse_dynamics(
+        cycle.t, q, np.array(cycle.v), np.array(cycle.a), np.array(cycle.contacts), np.array(cycle.support_min_x),
+        np.array(cycle.support_max_x), locked_joints=cycle.locked_joints,
+    )  # fmt: skip
+    assert not np.shares_memory(dyn.q, q)
+    q[:] = 0.0
+    np.testing.assert_array_equal(dyn.q, cycle.q)
+    for name in ("t", "q", "v", "a", "tau", "contact_forces", "zmp_x", "margin_m", "support_min_x", "valid"):
+        assert not getattr(dyn, name).flags.writeable, name
+    shared = hg.cycle_dynamics(cycle)
+    assert shared.q is cycle.q and shared.contacts is cycle.contacts

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from heubr_gait.arrays import readonly_copy
+from heubr_gait.arrays import readonly, readonly_copy
 from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
 from heubr_gait.contacts import contact_timing
 from heubr_gait.contacts import contact_timing as contact_timing_of
@@ -310,7 +310,8 @@ def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str,
     unknown = set(locked_joints) - set(JOINT_NAMES)
     if unknown:
         raise InvalidParameter("locked_joints", sorted(unknown), f"must be among {list(JOINT_NAMES)}")
-    contacts = np.asarray(contacts, dtype=bool)
+    if not (isinstance(contacts, np.ndarray) and contacts.dtype == np.bool_):
+        contacts = np.asarray(contacts, dtype=bool)  # (numpy makes a view even of a bool array)
     no_contact = np.flatnonzero(~contacts.any(axis=1))
     if no_contact.size:
         raise InvalidParameter(
@@ -377,18 +378,18 @@ def _result(
     zmp = samples.zmp[rows]
     margin = np.minimum(zmp - smin, smax - zmp)
     return CycleDynamics(
-        t=readonly_copy(t),
-        q=readonly_copy(q),
-        v=readonly_copy(v),
-        a=readonly_copy(a),
+        t=readonly(t),
+        q=readonly(q),
+        v=readonly(v),
+        a=readonly(a),
         tau=readonly_copy(samples.tau[rows]),
         contact_forces=readonly_copy(samples.forces[rows]),
-        contacts=readonly_copy(contacts),
+        contacts=readonly(contacts),
         zmp_x=readonly_copy(zmp),
         cop_x=readonly_copy(samples.cop[rows]),
         com=readonly_copy(samples.com[rows]),
-        support_min_x=readonly_copy(smin),
-        support_max_x=readonly_copy(smax),
+        support_min_x=readonly(smin),
+        support_max_x=readonly(smax),
         margin_m=readonly_copy(margin),
         valid=readonly_copy(samples.valid[rows]),
         locked_joints=tuple(locked_joints),

@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from heubr_gait.compiled.linalg import cholesky, lu_solve
+from heubr_gait.compiled.linalg import cholesky, lu_solve, spd_solve
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -94,13 +94,12 @@ def _solve_held(
             Wr[m + h, p] = WCt[row, p]
         nu[m + h] = rC[row]
     for i in range(nr):
-        for j in range(i, nr):
+        for j in range(i + 1):  # the lower triangle (spd_solve reads no more)
             acc = 0.0
             for p in range(n2):
                 acc += Wr[i, p] * Wr[j, p]
             G[i, j] = acc
-            G[j, i] = acc
-    if not lu_solve(G, nu, nr):
+    if not spd_solve(G, nu, nr):  # the Gram matrix of independent rows is positive definite
         return False
     for p in range(n2):
         y[p] = 0.0
