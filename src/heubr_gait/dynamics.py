@@ -39,6 +39,9 @@ from heubr_gait.planning import PlannedCycle
 DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
 """Samples split together at most (a 1 kHz cycle's groups are smaller; a batch's are cut)."""
+_BATCH_SAMPLES = 4096
+"""Samples of a batch analysed together at most (whole cycles; their Jacobians, 1 kB a sample, stay in the
+processor's caches and their memory is reused from one run to the next)."""
 
 
 @dataclass(frozen=True)
@@ -489,7 +492,18 @@ def cycle_dynamics_batch(
     for k, c in enumerate(cycles):
         groups.setdefault(tuple(c.locked_joints), []).append(k)
     out: list[CycleDynamics | None] = [None] * len(cycles)
-    for locked, members in groups.items():
+    pieces = []  # cycles with the same locked joints, cut into runs of at most _BATCH_SAMPLES samples
+    for locked, same in groups.items():
+        run: list[int] = []
+        size = 0
+        for k in same:
+            if run and size + len(cycles[k].t) > _BATCH_SAMPLES:
+                pieces.append((locked, run))
+                run, size = [], 0
+            run.append(k)
+            size += len(cycles[k].t)
+        pieces.append((locked, run))
+    for locked, members in pieces:
         part = [cycles[k] for k in members]
         timing = None
         if method.needs_contact_timing:
