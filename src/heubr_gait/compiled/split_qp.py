@@ -208,6 +208,7 @@ def _prepare(
     bd: np.ndarray,
     fz_weight: np.ndarray,
     eps: float,
+    JdT: np.ndarray,
     H: np.ndarray,
     L: np.ndarray,
     inv_diag: np.ndarray,
@@ -222,18 +223,21 @@ def _prepare(
     """
     m, n2 = A.shape[1], A.shape[2]
     nd = Jd.shape[1]
+    for r in range(nd):  # Jd^T, its columns as contiguous rows: the products below run along them
+        for i in range(n2):
+            JdT[i, r] = Jd[k, r, i]
     trace = 0.0
     for i in range(n2):  # H = Jd^T Jd and -g = Jd^T bd
         for j in range(i, n2):
             acc = 0.0
             for r in range(nd):
-                acc += Jd[k, r, i] * Jd[k, r, j]
+                acc += JdT[i, r] * JdT[j, r]
             H[i, j] = acc
             H[j, i] = acc
         trace += H[i, i]
         acc = 0.0
         for r in range(nd):
-            acc += Jd[k, r, i] * bd[k, r]
+            acc += JdT[i, r] * bd[k, r]
         u0[i] = acc
     scale = max(1.0, trace / n2)
     for i in range(n2):
@@ -467,6 +471,7 @@ def split_qp(
     if n2 < m:
         return f, ok
     span = _row_spans(C)
+    JdT = np.empty((n2, Jd.shape[1]))
     H = np.empty((n2, n2))
     L = np.empty((n2, n2))
     inv_diag = np.empty(n2)
@@ -489,7 +494,7 @@ def split_qp(
     res = np.empty(m)
     guess = False  # True while ``working`` holds the set that solved the previous sample
     for k in range(K):
-        if not _prepare(k, A, b, Jd, bd, fz_weight, eps, H, L, inv_diag, u0, WAt, rA):
+        if not _prepare(k, A, b, Jd, bd, fz_weight, eps, JdT, H, L, inv_diag, u0, WAt, rA):
             guess = False
             continue
         for i in range(n_in):
