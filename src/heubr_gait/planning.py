@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.arrays import readonly_copy
-from heubr_gait.contacts import contacts_at, phase_at, support_interval
+from heubr_gait.contacts import contacts_at, support_interval
 from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
     GroundPenetration,
     HeubrGaitError,
@@ -111,6 +111,14 @@ class PlannedCycle:
         return int(self.t.shape[0])
 
 
+def _check_grid(Tc: np.ndarray) -> np.ndarray:
+    """(P, _CHECK_SAMPLES) ``np.linspace(0, Tc, _CHECK_SAMPLES)`` of each cycle time ``Tc`` (P,) [s], by
+    linspace's own arithmetic (``k * (Tc / (n - 1))``, the last instant ``Tc`` exactly): the same numbers."""
+    grid = np.arange(_CHECK_SAMPLES, dtype=float)[None, :] * (Tc / (_CHECK_SAMPLES - 1))[:, None]
+    grid[:, -1] = Tc
+    return grid
+
+
 def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
     n_float = params.Tc / dt
     n = round(n_float) if abs(n_float - round(n_float)) < 1e-9 else math.ceil(n_float)
@@ -134,7 +142,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     """
     plan = _BatchPlan(gait, params, robot)
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
-    grid = np.stack([np.linspace(0.0, p.Tc, _CHECK_SAMPLES) for p in params])
+    grid = _check_grid(np.array([p.Tc for p in params]))
     s = np.concatenate([t, grid], axis=1)
     # the joint state and contact points on the samples by the compiled evaluation (equal to the numpy one,
     # _BatchPlan.state / points, to rounding: tested); the reach and ground check on the samples and the
@@ -145,6 +153,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
     support_lo, support_hi = support_interval(points[..., 0], contacts)  # all candidates at once
+    phases = np.where(t < np.array([p.Td for p in params])[:, None], "DS", "SS")  # contacts.phase_at, row by row
     out: list = []
     for k, p in enumerate(params):
         if errors[k] is not None:
@@ -159,7 +168,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
                 q=readonly_copy(q[k]),
                 v=readonly_copy(v[k]),
                 a=readonly_copy(a[k]),
-                phase=readonly_copy(phase_at(p, tk)),
+                phase=readonly_copy(phases[k]),
                 contacts=readonly_copy(contacts[k]),
                 support_min_x=readonly_copy(support_lo[k]),
                 support_max_x=readonly_copy(support_hi[k]),
