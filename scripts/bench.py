@@ -2,7 +2,8 @@
 """Time each stage of one planned cycle at 1 kHz, the whole cycle against a straightforward loop, and a batch of
 candidate cycles against one-at-a-time calls; say whether each target of issue 14 is met.
 
-Stages of one cycle (median of ``--repeat`` runs, one core):
+Stages of one cycle (after a warm-up round, the median of 3 x ``--repeat`` runs in three rounds over all the
+stages, one core):
   planning           plan_cycle (spline pieces, pivots, leg IK, analytic derivatives)
   inverse kinematics the leg IK on the cycle's hip/ankle trajectories (inside planning)
   inverse dynamics   one Pinocchio pass per sample: RNEA, contact Jacobians, COM
@@ -54,13 +55,21 @@ TARGET_BATCH_PER_CANDIDATE_S = 0.001
 TARGET_BATCH_RATIO = 10.0
 
 
-def median_time(fn: Callable[[], object], repeat: int) -> float:
+STAGE_ROUNDS = 3
+
+
+def run_times(fn: Callable[[], object], repeat: int) -> list[float]:
+    """``repeat`` wall-clock times of ``fn()`` [s]."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+    return times
+
+
+def median_time(fn: Callable[[], object], repeat: int) -> float:
+    return statistics.median(run_times(fn, repeat))
 
 
 def straightforward_cycle(cycle, robot, friction: float = 0.8) -> np.ndarray:
@@ -173,7 +182,9 @@ def verdict(ok: bool) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--case", default="C_D0.5", choices=sorted(PRESETS), help="preset to time (default C_D0.5)")
-    parser.add_argument("--repeat", type=int, default=7, help="runs per stage; the median is reported (default 7)")
+    parser.add_argument(
+        "--repeat", type=int, default=7, help="runs per stage in each of three rounds; the median is shown (default 7)"
+    )
     parser.add_argument("--candidates", type=int, default=64, help="candidates in the batch (default 64)")
     parser.add_argument("--batch-dt", type=float, default=0.01, help="the batch's sampling step [s] (default 0.01)")
     parser.add_argument("--no-memory", action="store_true", help="skip the peak-memory measurements")
@@ -219,9 +230,17 @@ def main(argv: list[str] | None = None) -> int:
     stages["inverse dynamics of the planned cycle (ours)"] = lambda: cycle_dynamics(
         cycle, robot=robot, force_split="min-torque"
     )
-    for fn in stages.values():  # warm every cache once (the shared model, per-model constants)
-        fn()
-    figures = {name: median_time(fn, args.repeat) for name, fn in stages.items()}
+    # a first round unrecorded (every cache warm: the shared model, per-model constants, the memory
+    # allocator's reuse of the arrays' blocks, as in a search's thousands of calls), then each stage timed in
+    # three rounds spread over the stages' run, the median over all its runs: a few seconds of a slow spell
+    # on a shared machine then move every stage alike instead of one
+    runs: dict[str, list[float]] = {name: [] for name in stages}
+    for round_ in range(1 + STAGE_ROUNDS):
+        for name, fn in stages.items():
+            times = run_times(fn, args.repeat)
+            if round_:
+                runs[name] += times
+    figures = {name: statistics.median(times) for name, times in runs.items()}
     baseline_runs = max(1, min(args.repeat, 3))
     loop = median_time(lambda: straightforward_cycle(cycle, robot), baseline_runs)
     figures["inverse dynamics, straightforward loop (qpsolvers)"] = loop
@@ -314,7 +333,8 @@ def main(argv: list[str] | None = None) -> int:
         }
         print(json.dumps(summary, indent=2))
         return 0
-    print(f"case {args.case}: {n} samples at dt = {cycle.t[1] - cycle.t[0]:.4g} s, median of {args.repeat} runs")
+    step = cycle.t[1] - cycle.t[0]
+    print(f"case {args.case}: {n} samples at dt = {step:.4g} s, median of {STAGE_ROUNDS} x {args.repeat} runs")
     print(f"{'stage':52s} {'per cycle [ms]':>15s} {'per sample [us]':>16s}")
     for name, seconds in figures.items():
         print(f"{name:52s} {seconds * 1e3:15.2f} {seconds / n * 1e6:16.2f}")
