@@ -134,3 +134,38 @@ def test_results_never_alias_a_callers_writable_arrays():
         assert not getattr(dyn, name).flags.writeable, name
     shared = hg.cycle_dynamics(cycle)
     assert shared.q is cycle.q and shared.contacts is cycle.contacts
+
+
+def test_readonly_shares_only_what_nothing_can_write_and_no_larger_array():
+    from heubr_gait.arrays import readonly
+
+    owned = np.arange(12.0)
+    owned.setflags(write=False)
+    assert readonly(owned) is owned
+    whole_view = owned.reshape(3, 4)
+    assert readonly(whole_view) is whole_view  # all of a read-only array: as safe as it
+    part = owned[:6]
+    assert readonly(part) is not part and readonly(part).base is None  # a part is copied
+    writable = np.arange(4.0)
+    got = readonly(writable)
+    assert got is not writable and not got.flags.writeable
+    writable[0] = 99.0
+    assert got[0] == 0.0
+
+
+def test_a_batchs_cycles_and_dynamics_keep_no_larger_array_alive():
+    import heubr_gait as hg
+    from heubr_gait.gait_params import PRESETS
+
+    gait, params = PRESETS["C_D0.5"]
+    cycles = hg.plan_cycles(gait, [params, params.replace(x_h1=params.x_h1 + 0.002)], dt=0.01)
+    dyns = hg.cycle_dynamics_batch(cycles)
+    for obj in (*cycles, *dyns):
+        for name in ("q", "v", "a", "contacts"):
+            x = getattr(obj, name)
+            assert not x.flags.writeable
+            assert x.base is None or x.base.nbytes == x.nbytes, name
+    for d in dyns:
+        for name in ("tau", "contact_forces", "zmp_x", "margin_m", "valid"):
+            x = getattr(d, name)
+            assert not x.flags.writeable and (x.base is None or x.base.nbytes == x.nbytes), name

@@ -13,15 +13,20 @@ def readonly_copy(x: object, dtype: type | None = None) -> np.ndarray:
 
 
 def readonly(x: object, dtype: type | None = None) -> np.ndarray:
-    """``x`` itself if it is already a read-only, C-contiguous array that owns its data (as the arrays of the
-    result objects are: nothing writes to it without re-enabling writes on purpose), else
-    :func:`readonly_copy`. For passing one result's arrays on to another without copying them."""
-    if (
-        isinstance(x, np.ndarray)
-        and not x.flags.writeable
-        and x.flags.owndata
-        and x.flags.c_contiguous
-        and (dtype is None or x.dtype == dtype)
-    ):
-        return x
+    """``x`` itself if nothing can write to it (a read-only, C-contiguous array that owns its data, or a
+    read-only view of all of such an array), else :func:`readonly_copy`. For passing one result's arrays on
+    to another, or an array made for a result, without copying it. A view of part of an array is copied
+    (a result must not keep a larger array alive)."""
+    if isinstance(x, np.ndarray) and not x.flags.writeable and x.flags.c_contiguous:
+        if dtype is None or x.dtype == dtype:
+            base = x.base
+            if x.flags.owndata:
+                return x
+            if (
+                isinstance(base, np.ndarray)
+                and base.flags.owndata
+                and not base.flags.writeable
+                and base.nbytes == x.nbytes
+            ):
+                return x
     return readonly_copy(x, dtype)

@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from heubr_gait.arrays import readonly, readonly_copy
+from heubr_gait.arrays import readonly
 from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
 from heubr_gait.contacts import contact_timing
 from heubr_gait.contacts import contact_timing as contact_timing_of
@@ -224,7 +224,8 @@ def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.nd
     if n:
         pin.rneaInParallel(1, constants.pool, q.T, v.T, a.T, tau)
     kin = planar_kinematics(constants.tree, q)
-    return SampleTerms(tau_full=tau.T.copy(), jacobians=kin.jacobians, points=kin.points, com=kin.com)
+    # tau is (nv, N) in column order: its transpose is the (N, nv) array in row order, no copy needed
+    return SampleTerms(tau_full=tau.T, jacobians=kin.jacobians, points=kin.points, com=kin.com)
 
 
 def split_all(
@@ -360,7 +361,10 @@ def _analyse(
         cop = np.where(
             fz > 0, (forces[:, :, 1] * terms.points[:, :, 0]).sum(axis=1) / np.where(fz > 0, fz, 1.0), np.nan
         )
-    return _Samples(tau=tau, forces=forces, zmp=zmp, cop=cop, com=terms.com, valid=valid)
+    out = _Samples(tau=tau, forces=forces, zmp=zmp, cop=cop, com=terms.com, valid=valid)
+    for x in (out.tau, out.forces, out.zmp, out.cop, out.com, out.valid):
+        x.setflags(write=False)  # made here, referenced by nothing else: a result of all the samples takes them
+    return out
 
 
 def _result(
@@ -380,21 +384,22 @@ def _result(
     smin, smax = np.asarray(support_min_x, float), np.asarray(support_max_x, float)
     zmp = samples.zmp[rows]
     margin = np.minimum(zmp - smin, smax - zmp)
+    margin.setflags(write=False)
     return CycleDynamics(
         t=readonly(t),
         q=readonly(q),
         v=readonly(v),
         a=readonly(a),
-        tau=readonly_copy(samples.tau[rows]),
-        contact_forces=readonly_copy(samples.forces[rows]),
+        tau=readonly(samples.tau[rows]),
+        contact_forces=readonly(samples.forces[rows]),
         contacts=readonly(contacts),
-        zmp_x=readonly_copy(zmp),
-        cop_x=readonly_copy(samples.cop[rows]),
-        com=readonly_copy(samples.com[rows]),
+        zmp_x=readonly(zmp),
+        cop_x=readonly(samples.cop[rows]),
+        com=readonly(samples.com[rows]),
         support_min_x=readonly(smin),
         support_max_x=readonly(smax),
-        margin_m=readonly_copy(margin),
-        valid=readonly_copy(samples.valid[rows]),
+        margin_m=readonly(margin),
+        valid=readonly(samples.valid[rows]),
         locked_joints=tuple(locked_joints),
         friction=friction,
         method=method.description,

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from heubr_gait.arrays import readonly_copy
+from heubr_gait.arrays import readonly, readonly_copy
 from heubr_gait.contacts import contacts_at, support_interval
 from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
     GroundPenetration,
@@ -149,6 +149,8 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     # grid, compiled, instant by instant (the same numbers as _BatchPlan.positions / failures)
     ev = _evaluate_compiled(plan, t)
     q, v, a, points = ev.q, ev.v, ev.a, ev.points
+    for x in (q, v, a, points):
+        x.setflags(write=False)  # made here: a batch of one hands them to its cycle as they are
     errors = compiled_failures(plan, s)
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
@@ -165,16 +167,16 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
                 gait=gait,
                 params=p,
                 t=readonly_copy(tk),
-                q=readonly_copy(q[k]),
-                v=readonly_copy(v[k]),
-                a=readonly_copy(a[k]),
+                q=readonly(q[k]),
+                v=readonly(v[k]),
+                a=readonly(a[k]),
                 phase=readonly_copy(phases[k]),
                 contacts=readonly_copy(contacts[k]),
                 support_min_x=readonly_copy(support_lo[k]),
                 support_max_x=readonly_copy(support_hi[k]),
                 discontinuities=plan.discontinuities(),
                 locked_joints=locked,
-                contact_positions=readonly_copy(points[k]),
+                contact_positions=readonly(points[k]),
             )
         )
     return out
