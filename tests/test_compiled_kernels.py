@@ -98,9 +98,9 @@ def test_the_compiled_split_is_the_optimum_proxsuite_finds(n, bounded, weighted)
     assert active_somewhere > 5  # the test exercises the inequalities, not only the equality optimum
 
 
-@pytest.mark.parametrize("case", ["A_D0.5", "B_D0.5", "C_D0.5"])
-def test_the_compiled_split_solves_a_cycle_without_the_fallbacks(case):
-    """Every sample of the paper's cycles (2 to 6 points on the ground), the optimum checked by the cycle tests."""
+def _cycle_stretches(case: str):
+    """The split's QPs of a preset's 1 kHz cycle, one tuple ``(A, b, Jd, bd, mu)`` per number of points on the
+    ground (the numpy gathers, independent of the compiled ones), and the cycle's sample count."""
     import heubr_gait as hg
     from heubr_gait.dynamics import sample_terms
     from heubr_gait.gait_params import PRESETS
@@ -112,35 +112,28 @@ def test_the_compiled_split_solves_a_cycle_without_the_fallbacks(case):
     terms = sample_terms(hg.model.shared(), cycle.q, cycle.v, cycle.a)
     contacts = np.asarray(cycle.contacts)
     counts = contacts.sum(axis=1)
-    solved = 0
+    out = []
     for nc in np.unique(counts):
         ks = np.flatnonzero(counts == nc)
         on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)
         Jt = terms.jacobians[ks[:, None], on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)
-        f, ok = range_space_qp(Jt[:, :3], terms.tau_full[ks, :3], Jt[:, driving], terms.tau_full[ks][:, driving], 0.8)
-        solved += int(ok.sum())
-    assert solved >= 0.99 * len(counts)
+        out.append((Jt[:, :3], terms.tau_full[ks, :3], Jt[:, driving], terms.tau_full[ks][:, driving], 0.8))
+    return out, len(counts)
+
+
+@pytest.mark.parametrize("case", ["A_D0.5", "B_D0.5", "C_D0.5"])
+def test_the_compiled_split_solves_a_cycle_without_the_fallbacks(case):
+    """Every sample of the paper's cycles (2 to 6 points on the ground), the optimum checked by the cycle tests."""
+    stretches, n = _cycle_stretches(case)
+    solved = sum(int(range_space_qp(*args)[1].sum()) for args in stretches)
+    assert solved >= 0.99 * n
 
 
 @pytest.mark.parametrize("case", ["A_D0.5", "B_D0.5", "C_D0.5"])
 def test_the_warm_started_split_ends_at_the_cold_started_optimum_along_a_cycle(case):
     """Each sample started from the previous sample's working set: the same optimum as from the cold start."""
-    import heubr_gait as hg
-    from heubr_gait.dynamics import sample_terms
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.params import JOINT_NAMES
-
-    gait, params = PRESETS[case]
-    cycle = hg.plan_cycle(gait, params)
-    driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in cycle.locked_joints])
-    terms = sample_terms(hg.model.shared(), cycle.q, cycle.v, cycle.a)
-    contacts = np.asarray(cycle.contacts)
-    counts = contacts.sum(axis=1)
-    for nc in np.unique(counts):
-        ks = np.flatnonzero(counts == nc)
-        on = np.nonzero(contacts[ks])[1].reshape(len(ks), nc)
-        Jt = terms.jacobians[ks[:, None], on].reshape(len(ks), 2 * nc, -1).transpose(0, 2, 1)
-        args = (Jt[:, :3], terms.tau_full[ks, :3], Jt[:, driving], terms.tau_full[ks][:, driving], 0.8)
+    stretches, _ = _cycle_stretches(case)
+    for args in stretches:
         f_warm, ok_warm = range_space_qp(*args, warm_start=True)
         f_cold, ok_cold = range_space_qp(*args, warm_start=False)
         np.testing.assert_array_equal(ok_warm, ok_cold)
@@ -148,6 +141,22 @@ def test_the_warm_started_split_ends_at_the_cold_started_optimum_along_a_cycle(c
         # the same working set gives the same numbers; a degenerate optimum may end in another accepted set,
         # which differs by the tolerances (1e-9 N) only
         assert np.abs(f_warm - f_cold).max() <= 1e-7
+
+
+def test_the_positive_definite_solve_equals_numpys_and_refuses_an_indefinite_matrix():
+    from heubr_gait.compiled.linalg import spd_solve
+
+    rng = np.random.default_rng(3)
+    for n in (1, 3, 7):
+        M = rng.normal(size=(n, n))
+        G = M @ M.T + 0.1 * np.eye(n)
+        r = rng.normal(size=n)
+        ref = np.linalg.solve(G, r)
+        work, x = np.tril(G).copy(), r.copy()  # the lower triangle is all it reads
+        assert spd_solve(work, x, n)
+        np.testing.assert_allclose(x, ref, rtol=1e-10, atol=1e-12)
+    indefinite = np.diag([1.0, -1.0, 2.0])
+    assert not spd_solve(indefinite.copy(), np.ones(3), 3)
 
 
 @pytest.mark.parametrize("n", [2, 3, 4])

@@ -87,27 +87,11 @@ def backward(L: np.ndarray, x: np.ndarray, n: int) -> None:
 
 @njit(cache=True, error_model="numpy")
 def spd_solve(G: np.ndarray, r: np.ndarray, n: int) -> bool:
-    """Solve ``G[:n, :n] x = r[:n]`` in place for a symmetric positive definite ``G`` (its lower triangle is
-    overwritten by the Cholesky factor, ``r`` becomes ``x``); False if ``G`` is not positive definite."""
-    for i in range(n):
-        for j in range(i + 1):
-            acc = G[i, j]
-            for p in range(j):
-                acc -= G[i, p] * G[j, p]
-            if i == j:
-                if not acc > 0.0:
-                    return False
-                G[i, i] = np.sqrt(acc)
-            else:
-                G[i, j] = acc / G[j, j]
-    for i in range(n):
-        acc = r[i]
-        for j in range(i):
-            acc -= G[i, j] * r[j]
-        r[i] = acc / G[i, i]
-    for i in range(n - 1, -1, -1):
-        acc = r[i]
-        for j in range(i + 1, n):
-            acc -= G[j, i] * r[j]
-        r[i] = acc / G[i, i]
+    """Solve ``G[:n, :n] x = r[:n]`` in place for a symmetric positive definite ``G`` given by its lower
+    triangle (overwritten by the Cholesky factor, in place: :func:`cholesky` reads each entry before it
+    writes it); ``r`` becomes ``x``. False if ``G`` is not positive definite."""
+    if not cholesky(G, G, n):
+        return False
+    forward(G, r, n)
+    backward(G, r, n)
     return True
