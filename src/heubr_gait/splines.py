@@ -116,6 +116,20 @@ def const_traj(value: float) -> Traj:
 
 
 # ---------------------------------------------------------------- many trajectories at once
+def _stacked(arrays: Sequence[np.ndarray], axis: int) -> np.ndarray:
+    """``np.stack(arrays, axis=axis)`` for arrays of one shape, ``axis`` 1 or the last new one, by assigning
+    each into its place (the same numbers, without stack's generic checks: the spline pieces are built from
+    dozens of small ones)."""
+    first = np.asarray(arrays[0])
+    shape = first.shape[:axis] + (len(arrays),) + first.shape[axis:]
+    out = np.empty(shape, dtype=np.result_type(*arrays))
+    index: list = [slice(None)] * len(shape)
+    for i, x in enumerate(arrays):
+        index[axis] = i
+        out[tuple(index)] = x
+    return out
+
+
 def _as_batch(x: object, size: int) -> np.ndarray:
     """``x`` (a number or a (size,) array) as a (size,) float array (read-only where broadcast)."""
     if isinstance(x, (float, int)):
@@ -158,7 +172,7 @@ def _spline_coefficients(t: np.ndarray, y: np.ndarray, slopes: np.ndarray) -> np
     m = np.diff(y, axis=1) / h
     s0, s1 = slopes[:, :-1], slopes[:, 1:]
     cubic = (s0 + s1 - 2.0 * m) / h**2
-    return np.stack([cubic, (m - s0) / h - cubic * h, s0, y[:, :-1]], axis=1)
+    return _stacked([cubic, (m - s0) / h - cubic * h, s0, y[:, :-1]], 1)
 
 
 class BatchPieces:
@@ -176,7 +190,7 @@ class BatchPieces:
 
     def const(self, t1: object, value: object) -> BatchPieces:
         zero = np.zeros(self.size)
-        self.c.append(np.stack([zero, zero, zero, _as_batch(value, self.size)], axis=1))
+        self.c.append(_stacked([zero, zero, zero, _as_batch(value, self.size)], 1))
         self.x.append(np.maximum(_as_batch(t1, self.size), self.x[-1]))
         return self
 
@@ -196,11 +210,12 @@ class BatchPieces:
         if end is not None:
             ts.append(kn[-1] - f * (kn[-1] - kn[-2]))
         ts.append(kn[-1])
-        t = np.stack(ts, axis=1)
+        t = _stacked(ts, 1)
         n = t.shape[1]
         known = [i for i in range(n) if i not in (1, n - 2 if end is not None else 1)]
         y_known = np.zeros((P, n))
-        y_known[:, known] = np.stack([_as_batch(v, P) for v in values], axis=1)
+        for i, v in zip(known, values, strict=True):
+            y_known[:, i] = _as_batch(v, P)
         v0, a0 = (np.ascontiguousarray(_as_batch(x, P)) for x in start)
         v1, a1 = (np.ascontiguousarray(_as_batch(x, P)) for x in (end if end is not None else (0.0, 0.0)))
         _, coeffs = c2_spline(np.ascontiguousarray(t), y_known, end is not None, v0, a0, v1, a1)
@@ -212,7 +227,7 @@ class BatchPieces:
     def build(self) -> BatchTraj:
         if not self.c:
             self.const(self.x[0] + 1.0, 0.0)
-        return BatchTraj(np.stack(self.x, axis=1), np.stack(self.c, axis=2))
+        return BatchTraj(_stacked(self.x, 1), _stacked(self.c, 2))
 
 
 def batch_const(value: object, size: int) -> BatchTraj:
@@ -223,8 +238,8 @@ def batch_const(value: object, size: int) -> BatchTraj:
 def batch_periodic(knots: Sequence[object], values: Sequence[object], size: int) -> BatchTraj:
     """``P`` periodic cubic splines through ``knots`` (the last value must equal the first), as scipy's
     ``CubicSpline(knots, values, bc_type="periodic")``."""
-    t = np.stack([_as_batch(k, size) for k in knots], axis=1)
-    y = np.stack([_as_batch(v, size) for v in values], axis=1)
+    t = _stacked([_as_batch(k, size) for k in knots], 1)
+    y = _stacked([_as_batch(v, size) for v in values], 1)
     n = t.shape[1]
     r = n - 1  # unknown slopes s_0 .. s_{n-2}; s_{n-1} = s_0
     h = np.diff(t, axis=1)
