@@ -136,9 +136,9 @@ def _check_step(params: GaitParameters, dt: float | None) -> float:
 def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float], robot: RobotParameters) -> list:
     """The planned cycles of candidates with the same number of samples, or the errors that stop them.
 
-    One :class:`_BatchPlan` for all; every trajectory is evaluated once, on each candidate's samples and
-    its check grid together. Returns, per candidate, a :class:`PlannedCycle` or the error
-    :func:`plan_cycle` raises for it.
+    One :class:`_BatchPlan` for all; the joint state and contact points on each candidate's samples in one
+    compiled pass, the reach and ground check on its samples and its check grid in another. Returns, per
+    candidate, a :class:`PlannedCycle` or the error :func:`plan_cycle` raises for it.
     """
     plan = _BatchPlan(gait, params, robot)
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])

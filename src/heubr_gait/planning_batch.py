@@ -1,9 +1,12 @@
 """The batched planner behind :func:`~heubr_gait.planning.plan_cycle` and :func:`~heubr_gait.planning.plan_cycles`.
 
 Builds every trajectory of ``P`` candidate cycles of one gait together (the spline pieces with
-:class:`~heubr_gait.splines.BatchPieces`), evaluates them on the samples and on the check grid, and
-checks reach and ground penetration. Internal: the public API and the planned cycle are in
-:mod:`heubr_gait.planning`; the leg geometry in :mod:`heubr_gait.leg_geometry`.
+:class:`~heubr_gait.splines.BatchPieces`). The planner evaluates them with the compiled pass
+(:func:`_evaluate_compiled`, :mod:`heubr_gait.compiled.plan_eval`) and checks reach and ground penetration
+with :mod:`heubr_gait.planning_check`; the numpy evaluation here (:meth:`_BatchPlan.state`, ``points``,
+``positions``, ``failures``) is their reference (tested equal) and serves :func:`~heubr_gait.planning.plan_state`
+and the knots. Internal: the public API and the planned cycle are in :mod:`heubr_gait.planning`; the leg
+geometry in :mod:`heubr_gait.leg_geometry`.
 """
 
 from __future__ import annotations
