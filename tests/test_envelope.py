@@ -448,7 +448,10 @@ def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
     assert proc.returncode == 0 and proc.stderr == ""
     again = json.loads((out / "envelope.json").read_text())
     assert again["gaits"] == data["gaits"] and again["sensitivity"] == data["sensitivity"]
-    assert again["run"]["wall_s"] < 3.0 < wall
+    # the rerun reads every unit from the cache: its own wall time (imports excluded, as the first run's
+    # ``run.wall_s``) is a small part of the first run's, however fast the search itself has become
+    assert any((out / ".cache").iterdir())
+    assert again["run"]["wall_s"] < 0.25 * data["run"]["wall_s"] and data["run"]["wall_s"] < wall
 
 
 # ---------------------------------------------------------------- Dask
