@@ -18,6 +18,7 @@ paper). They agree wherever the split is valid.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -206,7 +207,9 @@ def _model_constants(model: pin.Model) -> _ModelConstants:
     return entry
 
 
-def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> SampleTerms:
+def sample_terms(
+    robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
+) -> SampleTerms:
     """RNEA, contact Jacobians, contact points and COM at every sample.
 
     RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
@@ -214,7 +217,8 @@ def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.nd
     :mod:`heubr_gait.planar_kinematics`, vectorised over the samples on
     Pinocchio's model tree (tested equal to ``oMf``, ``getFrameJacobian`` and
     ``centerOfMass``). Every contact frame is evaluated; the force split uses
-    those on the ground.
+    those on the ground. (``_scratch``, internal: the Jacobians go into this thread's reusable buffer, valid
+    until the next such call; :func:`inverse_dynamics` uses them only within its own call.)
     """
     model = robot.model
     constants = _model_constants(model)
@@ -223,9 +227,27 @@ def sample_terms(robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.nd
     tau = np.zeros((model.nv, n), order="F")
     if n:
         pin.rneaInParallel(1, constants.pool, q.T, v.T, a.T, tau)
-    kin = planar_kinematics(constants.tree, q)
+    kin = planar_kinematics(constants.tree, q, _jacobian_scratch(n, constants.tree) if _scratch else None)
     # tau is (nv, N) in column order: its transpose is the (N, nv) array in row order, no copy needed
     return SampleTerms(tau_full=tau.T, jacobians=kin.jacobians, points=kin.points, com=kin.com)
+
+
+_SCRATCH = threading.local()
+
+
+def _jacobian_scratch(n: int, tree: PlanarTree) -> np.ndarray | None:
+    """This thread's reusable (n, F, 2, nv) buffer for the contact Jacobians of at most :data:`_BATCH_SAMPLES`
+    samples (None beyond: a new array). Reused instead of a new 1 kB a sample on every call: a new array of a
+    megabyte or more is fresh memory from the system each time (the allocator gives it back between calls),
+    which cost a 1 kHz cycle about 1 ms."""
+    if n > _BATCH_SAMPLES:
+        return None
+    shape = (len(tree.frame_joint), 2, tree.nv)
+    buffer = getattr(_SCRATCH, "jacobians", None)
+    if buffer is None or buffer.shape[1:] != shape or buffer.shape[0] < n:
+        buffer = np.empty((_BATCH_SAMPLES, *shape))
+        _SCRATCH.jacobians = buffer
+    return buffer[:n]
 
 
 def split_all(
@@ -348,7 +370,7 @@ def _analyse(
     contact_timing: tuple[np.ndarray, np.ndarray] | None,
 ) -> _Samples:
     """Torques, forces, ZMP, CoP and COM of every sample; each sample on its own (they may be many motions)."""
-    terms = sample_terms(robot, q, v, a)
+    terms = sample_terms(robot, q, v, a, _scratch=True)  # its Jacobians are used within this call only
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
     weight = _model_constants(robot.model).weight_n
     forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)

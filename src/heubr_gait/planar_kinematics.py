@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.compiled.planar import planar_points
-from heubr_gait.exceptions import InvalidConfiguration
+from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 
 
 @dataclass(frozen=True)
@@ -82,11 +82,32 @@ class PlanarKinematics:
     com: np.ndarray
 
 
-def planar_kinematics(tree: PlanarTree, q: np.ndarray) -> PlanarKinematics:
-    """Frame points, their Jacobians and the COM at every row of ``q`` (N, 11)."""
+def planar_kinematics(tree: PlanarTree, q: np.ndarray, jacobians: np.ndarray | None = None) -> PlanarKinematics:
+    """Frame points, their Jacobians and the COM at every row of ``q`` (N, 11).
+
+    ``jacobians``: an (N, F, 2, nv) float array to write the Jacobians into (every entry is written), or None
+    for a new one.
+    """
     t = tree
     q = np.ascontiguousarray(q, dtype=float).reshape(-1, t.nv)
-    points, jac, com = planar_points(
-        q, t.parents, t.offsets, t.idx_v, t.frame_joint, t.frame_offsets, t.supported, t.masses, t.levers, t.nv
+    shape = (len(q), len(t.frame_joint), 2, t.nv)
+    if jacobians is None:
+        jacobians = np.empty(shape)
+    elif jacobians.shape != shape or jacobians.dtype != np.float64 or not jacobians.flags.c_contiguous:
+        raise InvalidParameter(
+            "jacobians", f"{jacobians.dtype} {jacobians.shape}", f"must be C-contiguous float64 of shape {shape}"
+        )
+    points, com = planar_points(
+        q,
+        t.parents,
+        t.offsets,
+        t.idx_v,
+        t.frame_joint,
+        t.frame_offsets,
+        t.supported,
+        t.masses,
+        t.levers,
+        t.nv,
+        jacobians,
     )
-    return PlanarKinematics(points=points, jacobians=jac, com=com)
+    return PlanarKinematics(points=points, jacobians=jacobians, com=com)

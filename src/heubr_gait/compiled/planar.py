@@ -24,8 +24,10 @@ def planar_points(
     masses: np.ndarray,
     levers: np.ndarray,
     nv: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points (N, F, 2) [m], Jacobians (N, F, 2, nv) (x and z rows, local world aligned) and COM (N, 2) [m].
+    jac: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Points (N, F, 2) [m] and COM (N, 2) [m]; the Jacobians (x and z rows, local world aligned) into ``jac``
+    (N, F, 2, nv), every entry written (zero where a joint does not support the frame).
 
     Args: q (N, nv) configurations; parents (nj,) parent joint of each joint (0: universe); offsets (nj, 2)
         joint origins in the parent's frame [m]; idx_v (nj,) velocity index of each joint; frame_joint (F,)
@@ -36,7 +38,6 @@ def planar_points(
     nj = parents.shape[0]
     nf = frame_joint.shape[0]
     points = np.zeros((n, nf, 2))
-    jac = np.zeros((n, nf, 2, nv))
     com = np.zeros((n, 2))
     origin = np.zeros((nj, 2))
     pitch = np.zeros(nj)
@@ -68,6 +69,9 @@ def planar_points(
             pz = origin[j, 1] + (-bx * s + bz * c)
             points[k, f, 0] = px
             points[k, f, 1] = pz
+            for col in range(nv):
+                jac[k, f, 0, col] = 0.0
+                jac[k, f, 1, col] = 0.0
             jac[k, f, 0, 0] = 1.0
             jac[k, f, 1, 1] = 1.0
             for sj in range(1, nj):
@@ -84,4 +88,4 @@ def planar_points(
             cz += masses[j] * (origin[j, 1] + (-bx * s + bz * c))
         com[k, 0] = cx / total
         com[k, 1] = cz / total
-    return points, jac, com
+    return points, com
