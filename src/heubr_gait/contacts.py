@@ -83,13 +83,13 @@ def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
 def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
     """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
     check_gait(gait)
-    left, right = _modes_of(gait, *_event_key(gait, params))
+    left, right = _modes_of(gait, *event_key(gait, params))
     return {"left": left, "right": right}
 
 
-def _event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, float, float]:
-    """What the contact modes depend on: ``Tc``, ``Td``, and foot flat, heel off and ball-to-tip (0 where the
-    gait has no such event) [s]."""
+def event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, float, float]:
+    """What the contact modes (and so the contacts and their timing) depend on: ``Tc``, ``Td``, and foot flat,
+    heel off and ball-to-tip (0 where the gait has no such event) [s]."""
     if gait == "A":
         return (params.Tc, params.Td, 0.0, 0.0, 0.0)
     t_bt = params.t_ball_to_tip if gait == "C" else 0.0
@@ -134,7 +134,7 @@ def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
     compiled pass: :func:`heubr_gait.compiled.contact_timing.contacts_in_modes`).
     """
     t = np.asarray(t, dtype=float)
-    starts, ends, patterns, counts = _mode_arrays_of(check_gait(gait), *_event_key(gait, params))
+    starts, ends, patterns, counts = _mode_arrays_of(check_gait(gait), *event_key(gait, params))
     out = contacts_in_modes(np.ascontiguousarray(t.reshape(-1)), starts, ends, patterns, counts)
     return out.reshape(t.shape + (len(CONTACT_NAMES),))
 
@@ -199,7 +199,7 @@ def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, f
     that stays down across the seam between cycles has one interval.
     """
     check_gait(gait)
-    return _intervals_of(params.Tc, _modes_of(gait, *_event_key(gait, params)))
+    return _intervals_of(params.Tc, _modes_of(gait, *event_key(gait, params)))
 
 
 def _intervals_of(
@@ -233,7 +233,7 @@ def _intervals_of(
 
 def _interval_arrays(gait: str, params: GaitParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_on_intervals` as read-only arrays: starts, ends (6, W) [s] and counts (6,)."""
-    return _interval_arrays_of(check_gait(gait), *_event_key(gait, params))
+    return _interval_arrays_of(check_gait(gait), *event_key(gait, params))
 
 
 @functools.lru_cache(maxsize=64)

@@ -27,7 +27,7 @@ import pinocchio as pin
 
 from heubr_gait.arrays import readonly
 from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
-from heubr_gait.contacts import contact_timing
+from heubr_gait.contacts import contact_timing, event_key
 from heubr_gait.contacts import contact_timing as contact_timing_of
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
@@ -497,6 +497,19 @@ def cycle_dynamics(
     )
 
 
+def _timings(cycles: Sequence[PlannedCycle]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`heubr_gait.contacts.contact_timing` of each cycle, computed once for cycles with the same gait,
+    event times and sample times (a search's candidates that differ only in the hip or the swing)."""
+    done: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+    out = []
+    for c in cycles:
+        key = (c.gait, event_key(c.gait, c.params), c.t.tobytes())
+        if key not in done:
+            done[key] = contact_timing_of(c.gait, c.params, c.t)
+        out.append(done[key])
+    return out
+
+
 def cycle_dynamics_batch(
     cycles: Sequence[PlannedCycle],
     friction: float = DEFAULT_FRICTION,
@@ -534,7 +547,7 @@ def cycle_dynamics_batch(
         part = [cycles[k] for k in members]
         timing = None
         if method.needs_contact_timing:
-            pairs = [contact_timing_of(c.gait, c.params, c.t) for c in part]
+            pairs = _timings(part)
             timing = (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
         samples = _analyse(
             robot,
