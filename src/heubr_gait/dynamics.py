@@ -284,12 +284,13 @@ def split_all(
     contacts = np.asarray(contacts, dtype=bool)
     forces = np.zeros((n, 6, 2))
     valid = np.zeros(n, dtype=bool)
-    counts = contacts.sum(axis=1)
+    # points on the ground per sample (a small integer product: numpy's sum over six booleans is slower)
+    counts = np.ascontiguousarray(contacts).view(np.uint8) @ np.ones(contacts.shape[1], dtype=np.uint8)
     # every sample with nc points on the ground, whatever they are, has a QP of the same shape; a batch of
     # many cycles is split in chunks that stay in the processor's caches
     chunks = [
         ks[i : i + _SPLIT_CHUNK]
-        for nc in np.unique(counts)
+        for nc in np.flatnonzero(np.bincount(counts))
         for ks in (np.flatnonzero(counts == nc),)
         for i in range(0, len(ks), _SPLIT_CHUNK)
     ]
