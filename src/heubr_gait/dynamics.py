@@ -258,6 +258,7 @@ def split_all(
     distribution: ForceDistribution | None = None,
     contact_timing: tuple[np.ndarray, np.ndarray] | None = None,
     weight_n: float = math.nan,
+    instants: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Force split of every sample: (N, 6, 2) forces [N] and (N,) validity.
 
@@ -266,6 +267,11 @@ def split_all(
     ``distribution`` (default: the minimum-torque split); each sample's split depends on that sample alone.
     ``contact_timing`` is ``(since_on, until_off)``, each (N, 6) [s] (:func:`heubr_gait.contacts.contact_timing`),
     and ``weight_n`` the robot's weight [N]: a distribution that ramps forces needs both.
+
+    ``instants`` (N,) int, for samples of several motions concatenated: each sample's index in its own
+    motion; the samples of a stretch are then split instant by instant across the motions (the split starts
+    each sample from the working set of the one before, and the same instant of nearby candidates mostly
+    shares it). Each sample's split is its own QP's optimum whatever the order.
     """
     method = distribution or force_distribution("min-torque")
     n = len(contacts)
@@ -291,7 +297,7 @@ def split_all(
     chunks = [
         ks[i : i + _SPLIT_CHUNK]
         for nc in np.flatnonzero(np.bincount(counts))
-        for ks in (np.flatnonzero(counts == nc),)
+        for ks in (_in_order(np.flatnonzero(counts == nc), instants),)
         for i in range(0, len(ks), _SPLIT_CHUNK)
     ]
     jacobians = np.ascontiguousarray(terms.jacobians, dtype=float)
@@ -315,6 +321,12 @@ def split_all(
         scatter_forces(forces, ks, on, np.ascontiguousarray(f, dtype=float))
         valid[ks] = ok
     return forces, valid
+
+
+def _in_order(ks: np.ndarray, instants: np.ndarray | None) -> np.ndarray:
+    """The samples ``ks`` by their instant in their own motion (stable: motions in order within an instant),
+    or as they are: the same instant of nearby candidates is the best warm start of the split."""
+    return ks if instants is None else ks[np.argsort(instants[ks], kind="stable")]
 
 
 def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
@@ -369,12 +381,13 @@ def _analyse(
     friction: float,
     method: ForceDistribution,
     contact_timing: tuple[np.ndarray, np.ndarray] | None,
+    instants: np.ndarray | None = None,
 ) -> _Samples:
     """Torques, forces, ZMP, CoP and COM of every sample; each sample on its own (they may be many motions)."""
     terms = sample_terms(robot, q, v, a, _scratch=True)  # its Jacobians are used within this call only
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in locked_joints])
     weight = _model_constants(robot.model).weight_n
-    forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight)
+    forces, valid = split_all(terms, contacts, driving, friction, method, contact_timing, weight, instants)
     tau = joint_torques(
         np.ascontiguousarray(terms.tau_full, dtype=float), np.ascontiguousarray(terms.jacobians, dtype=float), forces, 3
     )
@@ -560,6 +573,7 @@ def cycle_dynamics_batch(
             friction,
             method,
             timing,
+            np.concatenate([np.arange(len(c.t)) for c in part]),
         )
         start = 0
         for k, c in zip(members, part, strict=True):
