@@ -237,15 +237,15 @@ _SCRATCH = threading.local()
 
 def _jacobian_scratch(n: int, tree: PlanarTree) -> np.ndarray | None:
     """This thread's reusable (n, F, 2, nv) buffer for the contact Jacobians of at most :data:`_BATCH_SAMPLES`
-    samples (None beyond: a new array). Reused instead of a new 1 kB a sample on every call: a new array of a
-    megabyte or more is fresh memory from the system each time (the allocator gives it back between calls),
-    which cost a 1 kHz cycle about 1 ms."""
+    samples (None beyond: a new array; 4.3 MB at most). Reused instead of a new 1 kB a sample on every call: a
+    new array of a megabyte or more is fresh memory from the system each time (the allocator gives it back
+    between calls), which cost a 1 kHz cycle about 1 ms."""
     if n > _BATCH_SAMPLES:
         return None
     shape = (len(tree.frame_joint), 2, tree.nv)
     buffer = getattr(_SCRATCH, "jacobians", None)
     if buffer is None or buffer.shape[1:] != shape or buffer.shape[0] < n:
-        buffer = np.empty((_BATCH_SAMPLES, *shape))
+        buffer = np.empty((n, *shape))  # grown to the most samples seen (at most _BATCH_SAMPLES)
         _SCRATCH.jacobians = buffer
     return buffer[:n]
 
