@@ -61,7 +61,7 @@ class _BatchPlan:
         for p in params:
             _check_parameters(gait, p, robot)
         self.params, self.robot = tuple(params), robot
-        self._packed: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._kernel_inputs: _KernelInputs | None = None
         P = self.size = len(params)
 
         def arr(name: str) -> np.ndarray:
@@ -151,13 +151,15 @@ class _BatchPlan:
         heel_start = (-off[1][:, 0], -off[2][:, 0])
         self.swing_heel_z = BatchPieces(tm, P).c2([tm, Tc], [mid - off[0][:, 0], 0.0], heel_start, rest).build()
 
-    def packed(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The trajectories packed for the compiled kernels, made once: breakpoints, coefficients and piece
-        counts (:func:`heubr_gait.compiled.plan_eval.pack_trajectories`, in
-        :data:`heubr_gait.compiled.check_grid.TRAJECTORIES` order)."""
-        if self._packed is None:
-            self._packed = pack_trajectories([getattr(self, name) for name in TRAJECTORIES])
-        return self._packed
+    def kernel_inputs(self) -> _KernelInputs:
+        """The plan as the compiled evaluation and check take it, made once (:class:`_KernelInputs`)."""
+        if self._kernel_inputs is None:
+            xs, cs, ms = pack_trajectories([getattr(self, name) for name in TRAJECTORIES])
+            times = np.ascontiguousarray(np.stack([self.D, self.Tc, self.Td, self.t_mid, self.rear_tip[:, 0, 0]]))
+            r = self.robot
+            geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
+            self._kernel_inputs = _KernelInputs(xs, cs, ms, times, geometry)
+        return self._kernel_inputs
 
     def _heel_to_tip_z(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """z of tip minus heel of the swing foot [m], with its derivatives: ``R(rho)(2c, 0) + R(sigma)(l8, 0)``."""
@@ -387,6 +389,23 @@ class _CyclePlan:
 
 
 @dataclass(frozen=True)
+class _KernelInputs:
+    """A plan as the compiled kernels take it (:mod:`heubr_gait.compiled.plan_eval`, ``check_grid``).
+
+    ``xs`` (10, P, M + 1) breakpoints [s], ``cs`` (10, P, 4, M) coefficients, ``ms`` (10,) piece counts of the
+    trajectories in :data:`heubr_gait.compiled.check_grid.TRAJECTORIES` order; ``times`` (5, P) ``D`` [m],
+    ``Tc``, ``Td``, ``t_mid`` [s] and the rear tip's x [m]; ``geometry`` (6,) the robot's ``heel_back``,
+    ``ball_front``, ``ankle_height``, ``l_toe``, ``l_thigh``, ``l_shank`` [m].
+    """
+
+    xs: np.ndarray
+    cs: np.ndarray
+    ms: np.ndarray
+    times: np.ndarray
+    geometry: np.ndarray
+
+
+@dataclass(frozen=True)
 class _Compiled:
     """The joint state and contact points of a batch at some cycle times (P, N), from the compiled
     evaluation (:mod:`heubr_gait.compiled.plan_eval`).
@@ -405,20 +424,6 @@ class _Compiled:
 def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
     """:meth:`_BatchPlan.state` and :meth:`_BatchPlan.points` at ``s`` (P, N) in one compiled pass (equal to
     the numpy evaluation to rounding, tested)."""
-    r = plan.robot
-    X, Cc, pieces = plan.packed()
-    geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
-    q, v, a, points = evaluate_plan(
-        X,
-        Cc,
-        pieces,
-        plan.D,
-        plan.Tc,
-        plan.Td,
-        plan.t_mid,
-        np.ascontiguousarray(plan.rear_tip[:, 0, 0]),
-        np.ascontiguousarray(plan.rear_tip[:, 0, 1]),
-        geometry,
-        np.ascontiguousarray(s, dtype=float),
-    )
+    k = plan.kernel_inputs()
+    q, v, a, points = evaluate_plan(k.xs, k.cs, k.ms, k.times, k.geometry, np.ascontiguousarray(s, dtype=float))
     return _Compiled(q, v, a, points)

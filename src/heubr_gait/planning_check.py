@@ -9,8 +9,6 @@ positions as ``_BatchPlan.positions`` does (for the tests). Internal: the planne
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from heubr_gait.compiled.check_grid import check_grid, grid_positions
@@ -19,37 +17,13 @@ from heubr_gait.params import CONTACT_NAMES
 from heubr_gait.planning_batch import GROUND_TOLERANCE_M, _BatchPlan, _Positions
 
 
-@dataclass(frozen=True)
-class _Packed:
-    """A plan's trajectories and constants as the kernel takes them (see :mod:`heubr_gait.compiled.check_grid`).
-
-    ``xs`` (10, P, M + 1) breakpoints [s], ``cs`` (10, P, 4, M) coefficients, ``ms`` (10,) piece counts,
-    ``times`` (5, P) ``D`` [m], ``Tc``, ``Td``, ``t_mid`` [s] and the rear tip's x [m], ``geometry`` (4,) the
-    robot's ``heel_back``, ``ball_front``, ``ankle_height``, ``l_toe`` [m].
-    """
-
-    xs: np.ndarray
-    cs: np.ndarray
-    ms: np.ndarray
-    times: np.ndarray
-    geometry: np.ndarray
-
-
-def _pack(plan: _BatchPlan) -> _Packed:
-    xs, cs, ms = plan.packed()
-    times = np.stack([plan.D, plan.Tc, plan.Td, plan.t_mid, plan.rear_tip[:, 0, 0]])
-    r = plan.robot
-    geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe], dtype=float)
-    return _Packed(xs, cs, ms, np.ascontiguousarray(times, dtype=float), geometry)
-
-
 def positions(plan: _BatchPlan, s: np.ndarray) -> _Positions:
     """``plan.positions(s)`` by the kernel: hip, ankles and contact heights at ``s`` (P, N) [s].
 
     Equal to numpy's to the last bit where numba's ``cos``/``sin`` are the C library's, as numpy's are on
     the machines this was tested on (the tests allow 1e-12 m).
     """
-    p = _pack(plan)
+    p = plan.kernel_inputs()
     at = grid_positions(p.xs, p.cs, p.ms, p.times, p.geometry, np.ascontiguousarray(s, dtype=float))
     return _Positions((at[..., 0], at[..., 1]), (at[..., 2], at[..., 3]), (at[..., 4], at[..., 5]), at[..., 6:])
 
@@ -64,7 +38,7 @@ def failures(plan: _BatchPlan, s: np.ndarray) -> list[HeubrGaitError | None]:
     s = np.ascontiguousarray(s, dtype=float)
     available = np.array([p.max_leg_extension for p in plan.params]) * r.leg_length
     shortest = abs(r.l_thigh - r.l_shank) + 1e-6
-    p = _pack(plan)
+    p = plan.kernel_inputs()
     reach_at, reach, ground_at, ground_z = check_grid(
         p.xs, p.cs, p.ms, p.times, p.geometry, available, shortest, GROUND_TOLERANCE_M, s
     )

@@ -63,23 +63,14 @@ def _rotating(p: float, v: float, a: float, vx: float, vz: float) -> tuple:
 
 @njit(cache=True, error_model="numpy")
 def evaluate_plan(
-    X: np.ndarray,
-    Cc: np.ndarray,
-    pieces: np.ndarray,
-    D: np.ndarray,
-    Tc: np.ndarray,
-    Td: np.ndarray,
-    t_mid: np.ndarray,
-    rear_tip_x: np.ndarray,
-    rear_tip_z: np.ndarray,
-    geometry: np.ndarray,
-    s: np.ndarray,
+    X: np.ndarray, Cc: np.ndarray, pieces: np.ndarray, times: np.ndarray, geometry: np.ndarray, s: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``q, v, a`` (P, N, 11) and the contact points (P, N, 6, 2).
 
-    ``D, Tc, Td, t_mid, rear_tip_x, rear_tip_z`` (P,) per candidate: step [m], cycle, lift-off and mid-swing
-    times [s], the rear toe tip in double support [m]; ``geometry`` = (heel_back, ball_front, ankle_height,
-    l_toe, l_thigh, l_shank) [m]; ``s`` (P, N) cycle times [s].
+    ``times`` (5, P) per candidate, as :func:`heubr_gait.compiled.check_grid.check_grid` takes them: step
+    ``D`` [m], cycle, lift-off and mid-swing times [s] and the rear toe tip's x in double support [m] (its z is
+    0: on the ground); ``geometry`` = (heel_back, ball_front, ankle_height, l_toe, l_thigh, l_shank) [m] (the
+    check reads the first four); ``s`` (P, N) cycle times [s].
     """
     P, N = s.shape
     cb, cf, h, l8, lt, ls = geometry[0], geometry[1], geometry[2], geometry[3], geometry[4], geometry[5]
@@ -88,13 +79,14 @@ def evaluate_plan(
     a = np.zeros((P, N, 11))
     points = np.empty((P, N, 6, 2))
     for row in range(P):
-        slope = D[row] / Tc[row]
+        D, Tc, Td, t_mid, tip_x = times[0, row], times[1, row], times[2, row], times[3, row], times[4, row]
+        slope = D / Tc
         for j in range(N):
             t = s[row, j]
             # hip: the periodic residual plus the mean advance
             xr, xrv, xra = _traj(X, Cc, pieces, _HIP_X, row, t)
             hz, hzv, hza = _traj(X, Cc, pieces, _HIP_Z, row, t)
-            hx, hxv, hxa = xr + D[row] * t / Tc[row], xrv + slope, xra
+            hx, hxv, hxa = xr + D * t / Tc, xrv + slope, xra
             q[row, j, 0], q[row, j, 1] = hx, hz
             v[row, j, 0], v[row, j, 1] = hxv, hzv
             a[row, j, 0], a[row, j, 1] = hxa, hza
@@ -102,19 +94,19 @@ def evaluate_plan(
             rl, rlv, rla = _traj(X, Cc, pieces, _RHO_L, row, t)
             lx, lz, lvx, lvz, lax, laz = _rotating(rl, rlv, rla, cb, h)
             # rear (right) foot: stance before lift-off, swing after
-            if t < Td[row]:
+            if t < Td:
                 rr, rrv, rra = _traj(X, Cc, pieces, _RHO_R, row, t)
                 sr, srv, sra = _traj(X, Cc, pieces, _SIG_R, row, t)
                 tpx, tpz, tpvx, tpvz, tpax, tpaz = _rotating(sr, srv, sra, l8, 0.0)
                 fpx, fpz, fpvx, fpvz, fpax, fpaz = _rotating(rr, rrv, rra, -cf, h)
-                rx, rz = rear_tip_x[row] - tpx + fpx, rear_tip_z[row] - tpz + fpz
+                rx, rz = tip_x - tpx + fpx, 0.0 - tpz + fpz
                 rvx, rvz, rax, raz = fpvx - tpvx, fpvz - tpvz, fpax - tpax, fpaz - tpaz
             else:
                 wx, wxv, wxa = _traj(X, Cc, pieces, _SW_X, row, t)
                 rr, rrv, rra = _traj(X, Cc, pieces, _SW_RHO, row, t)
                 ta, tav, taa = _traj(X, Cc, pieces, _SW_TAU, row, t)
                 sr, srv, sra = rr + ta, rrv + tav, rra + taa
-                if t < t_mid[row]:  # the tip rises: the heel's height from it
+                if t < t_mid:  # the tip rises: the heel's height from it
                     fo = _rotating(rr, rrv, rra, cb + cf, 0.0)
                     to = _rotating(sr, srv, sra, l8, 0.0)
                     tz, tzv, tza = _traj(X, Cc, pieces, _SW_TIP, row, t)
