@@ -119,10 +119,14 @@ def _check_grid(Tc: np.ndarray) -> np.ndarray:
     return grid
 
 
-def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
+def _sample_count(params: GaitParameters, dt: float) -> int:
+    """Samples ``k dt`` in ``[0, Tc)`` (``Tc / dt`` within 1e-9 of an integer counts as that integer)."""
     n_float = params.Tc / dt
-    n = round(n_float) if abs(n_float - round(n_float)) < 1e-9 else math.ceil(n_float)
-    return np.arange(n) * dt
+    return round(n_float) if abs(n_float - round(n_float)) < 1e-9 else math.ceil(n_float)
+
+
+def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
+    return np.arange(_sample_count(params, dt)) * dt
 
 
 def _check_step(params: GaitParameters, dt: float | None) -> float:
@@ -249,7 +253,7 @@ def plan_cycles(
             raise
     groups: dict[int, list[int]] = {}
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
-        groups.setdefault(len(_sample_times(p, step)), []).append(k)
+        groups.setdefault(_sample_count(p, step), []).append(k)
     results: list = [None] * len(params_list)
     for n_samples, same_length in groups.items():
         chunk = max(1, _PLAN_CHUNK_SAMPLES // n_samples)
@@ -284,7 +288,7 @@ def plan_state(
     """
     check_gait(gait)
     plan = _CyclePlan(gait, params, robot)
-    for error in compiled_failures(plan.batch, np.linspace(0.0, params.Tc, _CHECK_SAMPLES)[None]):
+    for error in compiled_failures(plan.batch, _check_grid(np.array([params.Tc]))):
         if error is not None:
             raise error
     tt = np.atleast_1d(np.asarray(t, dtype=float))

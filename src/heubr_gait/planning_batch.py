@@ -302,12 +302,6 @@ class _BatchPlan:
                 out[k] = GroundPenetration(self.gait, float(s[k, i]), CONTACT_NAMES[c], float(z[k, i, c]))
         return out
 
-    def check(self, s: np.ndarray) -> None:
-        """Raise (for the first failing candidate) if a leg cannot reach or a foot point is below the ground."""
-        for error in self.failures(s):
-            if error is not None:
-                raise error
-
     def discontinuities(self) -> tuple[float, ...]:
         """None: every piece is C2 and hands over with equal velocity and acceleration (jerks jump)."""
         return ()
@@ -376,10 +370,6 @@ class _CyclePlan:
     def points(self, s: np.ndarray) -> np.ndarray:
         """Contact points (x, z) ``(N, 6, 2)`` at cycle times ``s``."""
         return self.batch.points(np.asarray(s, dtype=float)[None])[0]
-
-    def check(self, s: np.ndarray) -> None:
-        """Raise if a leg cannot reach or a foot point is below the ground at some ``s``."""
-        self.batch.check(np.asarray(s, dtype=float)[None])
 
     def discontinuities(self) -> tuple[float, ...]:
         return self.batch.discontinuities()
