@@ -557,12 +557,12 @@ def cycle_dynamics_batch(
             run.append(k)
             size += len(cycles[k].t)
         pieces.append((locked, run))
+    pairs = _timings(cycles) if method.needs_contact_timing else []  # shared across the runs below
     for locked, members in pieces:
         part = [cycles[k] for k in members]
         timing = None
-        if method.needs_contact_timing:
-            pairs = _timings(part)
-            timing = (np.concatenate([p[0] for p in pairs]), np.concatenate([p[1] for p in pairs]))
+        if pairs:
+            timing = (np.concatenate([pairs[k][0] for k in members]), np.concatenate([pairs[k][1] for k in members]))
         samples = _analyse(
             robot,
             np.concatenate([c.q for c in part]),
