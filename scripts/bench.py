@@ -5,7 +5,8 @@ candidate cycles against one-at-a-time calls; say whether each target of issue 1
 Stages of one cycle (after a warm-up round, the median of 3 x ``--repeat`` runs in three rounds over all the
 stages, one core):
   planning           plan_cycle (spline pieces, pivots, leg IK, analytic derivatives)
-  inverse kinematics the leg IK on the cycle's hip/ankle trajectories (inside planning)
+  inverse kinematics the numpy leg IK on the cycle's hip/ankle trajectories (the reference of the planner's
+                     compiled pass, which does the IK inline)
   inverse dynamics   one Pinocchio pass per sample: RNEA, contact Jacobians, COM
   force split        range-space active set, compiled per sample (numba); batched KKT / proxsuite as fallbacks
   zmp                ZMP from the base wrench
