@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter
+from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork
 from heubr_gait.files import write_atomic
 
 logger = logging.getLogger(__name__)
@@ -174,6 +174,36 @@ class AnimationTrack:
         n_frames = int(math.floor(self.duration_s * fps + 1e-9)) + 1
         times = self.t[0] + np.arange(n_frames) / fps
         return np.clip(np.searchsorted(self.t, times + 1e-12, side="right") - 1, 0, len(self.t) - 1)
+
+
+MAX_ANIMATION_FRAMES = 20_000
+"""Most frames of one animation page, the pauses included (about 2 kB of HTML and 15 kB of memory each)."""
+
+
+def animation_frames(durations_s: Sequence[float], fps: float, pause_s: float = PAUSE_BETWEEN_CASES_S) -> int:
+    """The frames of a page playing tracks of these durations [s] at ``fps``, each held ``pause_s`` [s] at its end."""
+    _check_fps(fps)
+    hold = max(0, round(pause_s * fps))
+    return sum(int(math.floor(d * fps + 1e-9)) + 1 + hold for d in durations_s)
+
+
+def check_animation_frames(
+    durations_s: Sequence[float], fps: float, pause_s: float = PAUSE_BETWEEN_CASES_S, field: str = "--fps"
+) -> int:
+    """The frame count of :func:`animation_frames`, or :class:`TooMuchWork` above :data:`MAX_ANIMATION_FRAMES`.
+
+    Called before any case is computed: the page's size is bounded before the work.
+    """
+    n = animation_frames(durations_s, fps, pause_s)
+    if n > MAX_ANIMATION_FRAMES:
+        raise TooMuchWork(
+            field,
+            fps,
+            f"the animation would have {n} frames (cases x cycle time x fps, with the pauses) > "
+            f"{MAX_ANIMATION_FRAMES}",
+            fix="lower --fps, use fewer or shorter cases, or add --no-animation",
+        )
+    return n
 
 
 def _check_fps(fps: float) -> None:
@@ -410,6 +440,7 @@ def build_animation_html(
         warnings.simplefilter("ignore", DeprecationWarning)  # see meshcat_viewer()
         from pinocchio.visualize import MeshcatVisualizer
 
+    check_animation_frames([track.duration_s for track in tracks], fps, pause_s, field="fps")
     frames = _schedule(tracks, fps, pause_s)
     x_min, x_max = _x_range(tracks)
     x_center = 0.5 * (x_min + x_max)

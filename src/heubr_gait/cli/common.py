@@ -1,40 +1,52 @@
-"""Pieces shared by the command-line tools: the parser, exit codes, error mapping, progress lines.
+"""Pieces shared by the command-line tools: the parser, exit codes, error mapping, signals, progress lines.
 
 What comes from outside is validated in :mod:`heubr_gait.inputs` (numbers, case
 files, bounds); outputs go through :mod:`heubr_gait.files` (atomic writes, the
-output folder's lock).
+output folder's ownership, lock and publishing).
+
+Exit status of every command: 0 done; 1 the run failed for an outside reason (a
+full disk, a killed worker process); 2 bad command line, parameters or output
+folder; 3 a case cannot be walked; 130 (Ctrl-C) and 143 (SIGTERM) interrupted.
+Whatever the status, the previous outputs are kept unless the run succeeded.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import BrokenExecutor
 from contextlib import contextmanager
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
-from heubr_gait.files import publish
+from heubr_gait.files import published_path
 from heubr_gait.inputs import int_in_range, nonnegative_float, positive_float
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 2, 3
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
 __all__ = [
     "EXIT_BAD_INPUT",
     "EXIT_CANNOT_WALK",
+    "EXIT_FAILED",
     "EXIT_OK",
+    "Interrupted",
     "OneLineParser",
     "Progress",
+    "add_standard_arguments",
     "exit_code",
     "fail",
     "for_case",
     "int_in_range",
     "nonnegative_float",
+    "out_folder",
     "positive_float",
-    "publish_staged",
     "run_main",
+    "version",
 ]
 
 
@@ -62,6 +74,32 @@ class Progress:
         return time.perf_counter() - self.start
 
 
+def version() -> str:
+    """The installed package's version (``importlib.metadata``), else ``heubr_gait.__version__``, else "unknown"."""
+    from importlib.metadata import PackageNotFoundError
+    from importlib.metadata import version as installed
+
+    try:
+        return installed("heubr_gait")
+    except PackageNotFoundError:
+        import heubr_gait
+
+        return str(getattr(heubr_gait, "__version__", "unknown"))
+
+
+def add_standard_arguments(parser: argparse.ArgumentParser, quiet: str = "no progress lines on stderr") -> None:
+    """``--version`` (``heubr_gait X.Y.Z``) and ``-q/--quiet``, the same on every command."""
+    parser.add_argument("--version", action="version", version=f"heubr_gait {version()}")
+    parser.add_argument("-q", "--quiet", action="store_true", help=quiet)
+
+
+def out_folder(text: str) -> Path:
+    """``--out DIR``: a non-empty path (an empty one would be the current folder)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"{text!r} is not a folder name; name one, for example --out out")
+    return Path(text)
+
+
 def fail(prog: str, code: int, message: str) -> int:
     """Print the error as one line on stderr (whitespace runs collapsed) and return the exit code."""
     print(f"{prog}: error: {' '.join(message.split())}", file=sys.stderr)
@@ -73,15 +111,67 @@ def exit_code(error: HeubrGaitError) -> int:
     return EXIT_CANNOT_WALK if isinstance(error, PlanningFailure) else EXIT_BAD_INPUT
 
 
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived during a run (a BaseException: nothing on the way catches it by mistake)."""
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(f"signal {signum}")
+        self.signum = signum
+
+
+@contextmanager
+def _signals() -> Iterator[None]:
+    """Turn SIGINT and SIGTERM into :class:`Interrupted` for the run, so that its clean-up runs.
+
+    A worker process forked during the run inherits the handler: there SIGINT
+    (a Ctrl-C reaches the whole process group) is ignored and SIGTERM ends the
+    worker at once; the run itself ends its workers before it unwinds.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    main_pid = os.getpid()
+
+    def handler(signum: int, frame: Any) -> None:
+        if os.getpid() != main_pid:
+            if signum == signal.SIGTERM:
+                os._exit(128 + signum)
+            return
+        import multiprocessing
+
+        for child in multiprocessing.active_children():
+            child.terminate()
+        raise Interrupted(signum)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
 def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status."""
     try:
-        return run(args)
+        with _signals():
+            return run(args)
+    except Interrupted as e:
+        print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
+        return 128 + e.signum
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
+        return 128 + signal.SIGINT
     except HeubrGaitError as e:
         return fail(prog, exit_code(e), str(e))
+    except BrokenExecutor:
+        reason = "a worker process died (killed, or out of memory); previous outputs kept; run again"
+        return fail(prog, EXIT_FAILED, reason)
     except OSError as e:  # a full disk, a folder made read-only during the run, ...
-        where = f"{e.filename}: " if e.filename else ""
-        return fail(prog, EXIT_BAD_INPUT, f"{where}{e.strerror or e}")
+        where = f"cannot write {published_path(e.filename)!r}: " if e.filename else ""
+        return fail(prog, EXIT_FAILED, f"{where}{e.strerror or e}; previous outputs kept")
 
 
 @contextmanager
@@ -95,16 +185,6 @@ def for_case(name: str) -> Iterator[None]:
         raise
     except PlanningFailure as e:
         raise CaseCannotWalk(name, str(e)) from e
-
-
-def publish_staged(stage: Path, out: Path, last: str) -> None:
-    """Move every item of the staging folder ``stage`` into ``out``, replacing old ones, ``last`` at the end.
-
-    Outputs are built in a staging folder so that a failed run leaves nothing
-    that looks complete; the file named ``last`` (the report) appears only once
-    everything else is in place (:func:`heubr_gait.files.publish`).
-    """
-    publish(stage, out, last)
 
 
 def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool = True) -> None:

@@ -5,21 +5,21 @@ C_D0.5) and writes into ``out/``::
 
     report.json  report.md  <case>/timeseries.csv  figures/*.png  animation.html
 
-Exit status: 0 done; 2 bad command line or parameters; 3 a case cannot be
-walked. On failure nothing that looks like a complete report is left: the
-outputs are staged in a temporary folder and moved into place at the end,
-``report.json`` last. The output folder is locked for the run
-(:class:`heubr_gait.files.OutputFolder`): a second run into it is refused
-("in use", exit 2). Case names are checked (:mod:`heubr_gait.inputs`) and
-every case folder is a child of the output folder.
+Exit status: 0 done; 1 the run failed for an outside reason (a full disk, ...);
+2 bad command line, parameters or output folder; 3 a case cannot be walked;
+130/143 interrupted. Every input is checked before the output folder is
+touched; the outputs are staged and moved into place only when the run
+succeeds, ``report.json`` last, so a failed run keeps the previous outputs.
+The output folder follows :class:`heubr_gait.files.OutputFolder`'s rules (it
+holds only what this command wrote, listed in its manifest; a second run into
+it is refused, "in use"). Case names are checked (:mod:`heubr_gait.inputs`)
+and every case folder is a child of the output folder.
 """
 
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
-import tempfile
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,16 +32,17 @@ from heubr_gait.cli.common import (
     Progress,
     add_force_split_arguments,
     add_robot_arguments,
+    add_standard_arguments,
     for_case,
     force_split_from_args,
+    out_folder,
     positive_float,
-    publish_staged,
     robot_from_args,
     run_main,
 )
 from heubr_gait.inputs import fps_arg, friction_arg
 
-PROG = "compare_gaits"
+PROG = "heubr-compare-gaits"
 REPORTS = ("report.json", "report.md")
 
 
@@ -54,7 +55,12 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit status: 0 done, 2 bad command line or parameters, 3 a case cannot be walked.",
     )
     parser.add_argument(
-        "--out", type=Path, default=Path("out"), metavar="DIR", help="output folder (default: out/); created if missing"
+        "--out",
+        type=out_folder,
+        default=Path("out"),
+        metavar="DIR",
+        help="output folder (default: out/); created if missing; a folder holding other files is refused "
+        "(docs/outputs.md)",
     )
     parser.add_argument(
         "--cases",
@@ -96,7 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--envelope",
         type=Path,
         metavar="FILE",
-        help="an envelope.json written by scripts/envelope.py: adds the paper's 'larger walking step and quicker "
+        help="an envelope.json written by heubr-envelope: adds the paper's 'larger walking step and quicker "
         "walking speed' claims (C against A and B) to the report",
     )
     parser.add_argument(
@@ -106,7 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
         "the paper's four cases, about 5 s)",
     )
     add_robot_arguments(parser)  # the robustness is measured for heubr1 only
-    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_standard_arguments(parser)
     return parser
 
 
@@ -118,92 +124,95 @@ def run(args: argparse.Namespace) -> int:
 
     args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
-    # The lock is held for the whole run; a report from an earlier run would look
-    # complete after this run fails, so it is removed first (even if the input is bad).
-    with OutputFolder(out, REPORTS):
-        # Every input is validated, and the work bounded, before anything is computed.
-        defaults = {"dt": args.dt}
-        if args.cases:
-            cases = load_cases(args.cases, defaults=defaults)
-        elif args.robot.name == "heubr1":
-            cases = paper_cases(defaults)
-        else:  # the paper's cases scaled to the robot's leg (docs/robots.md)
-            cases = scaled_paper_cases(args.robot, defaults)
-        total = 0
-        for case in cases:
-            case_folder(out, case.name)
-            with for_case(case.name):
-                total += check_samples_per_cycle(case.params.Tc, case.params.dt)
-        check_total(
-            "samples",
-            total,
-            MAX_SAMPLES_PER_RUN,
-            "the samples of all cases of one run",
-            "use a coarser --dt or fewer cases",
-        )
-        if args.envelope is not None:  # a bad envelope file fails before any work
-            from heubr_gait.claims import load_envelope_gaits
+    # Every input is validated, and the work bounded, before the output folder is touched.
+    defaults = {"dt": args.dt}
+    if args.cases:
+        cases = load_cases(args.cases, defaults=defaults)
+    elif args.robot.name == "heubr1":
+        cases = paper_cases(defaults)
+    else:  # the paper's cases scaled to the robot's leg (docs/robots.md)
+        cases = scaled_paper_cases(args.robot, defaults)
+    total = 0
+    for case in cases:
+        case_folder(out, case.name)
+        with for_case(case.name):
+            total += check_samples_per_cycle(case.params.Tc, case.params.dt)
+    check_total(
+        "samples",
+        total,
+        MAX_SAMPLES_PER_RUN,
+        "the samples of all cases of one run",
+        "use a coarser --dt or fewer cases",
+    )
+    if not args.no_animation:
+        from heubr_gait.animation import check_animation_frames
 
-            load_envelope_gaits(args.envelope)
-        args.split = force_split_from_args(args)
-        return _compute(args, cases, out)
+        check_animation_frames([case.params.Tc for case in cases], args.fps)
+    if args.envelope is not None:  # a bad envelope file fails before any work
+        from heubr_gait.claims import load_envelope_gaits
+
+        load_envelope_gaits(args.envelope)
+    args.split = force_split_from_args(args)
+    names = [*REPORTS, *(case.name for case in cases)]
+    names += [] if args.no_figures else ["figures"]
+    names += [] if args.no_animation else ["animation.html"]
+    names += [] if args.robot.has_committed_urdf else [args.robot.urdf_file]
+    with OutputFolder(out, PROG, names) as folder:  # locked for the run; nothing replaced until it succeeds
+        return _compute(args, cases, folder)
 
 
-def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
+def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     from heubr_gait.comparison import run_case
     from heubr_gait.files import write_atomic
     from heubr_gait.inputs import case_folder
     from heubr_gait.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
-    stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
-    try:
-        robot = args.robot
-        if not robot.has_committed_urdf:  # a toe split of the user's: its planar URDF goes with the report
-            robot = robot.with_urdf_in(stage)
-        results = []
-        for case in cases:
-            progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")
-            with for_case(case.name):
-                # Sampled at the case's own dt, which is what report.json states for it.
-                result = run_case(case, dt=case.params.dt, friction=args.friction, robot=robot, force_split=args.split)
-            dyn = result.dynamics
-            progress(
-                f"{case.name}: {'stable' if dyn.stable else 'UNSTABLE'}, min ZMP margin "
-                f"{dyn.min_margin_m * 1000:.1f} mm, {dyn.n_invalid} invalid splits"
+    out, stage = folder.path, folder.stage
+    robot = args.robot
+    if not robot.has_committed_urdf:  # a toe split of the user's: its planar URDF goes with the report
+        robot = robot.with_urdf_in(stage)
+    results = []
+    for case in cases:
+        progress(f"{case.name}: planning gait {case.gait} and inverse dynamics (dt = {case.params.dt:g} s)")
+        with for_case(case.name):
+            # Sampled at the case's own dt, which is what report.json states for it.
+            result = run_case(case, dt=case.params.dt, friction=args.friction, robot=robot, force_split=args.split)
+        dyn = result.dynamics
+        progress(
+            f"{case.name}: {'stable' if dyn.stable else 'UNSTABLE'}, min ZMP margin "
+            f"{dyn.min_margin_m * 1000:.1f} mm, {dyn.n_invalid} invalid splits"
+        )
+        write_atomic(case_folder(stage, case.name) / "timeseries.csv", timeseries_text(result))
+        results.append(result)
+    figure_paths: list[str] = []
+    if not args.no_figures:
+        progress("figures")
+        from heubr_gait.figures import write_figures
+
+        figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures")]
+    if not args.no_animation:
+        progress("animation.html")
+        from heubr_gait.animation import AnimationTrack, write_animation_html
+
+        tracks = [
+            AnimationTrack(
+                r.case.name,
+                r.cycle.t,
+                r.cycle.q,
+                r.dynamics.zmp_x,
+                r.dynamics.support_min_x,
+                r.dynamics.support_max_x,
             )
-            write_atomic(case_folder(stage, case.name) / "timeseries.csv", timeseries_text(result))
-            results.append(result)
-        figure_paths: list[str] = []
-        if not args.no_figures:
-            progress("figures")
-            from heubr_gait.figures import write_figures
-
-            figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures")]
-        if not args.no_animation:
-            progress("animation.html")
-            from heubr_gait.animation import AnimationTrack, write_animation_html
-
-            tracks = [
-                AnimationTrack(
-                    r.case.name,
-                    r.cycle.t,
-                    r.cycle.q,
-                    r.dynamics.zmp_x,
-                    r.dynamics.support_min_x,
-                    r.dynamics.support_max_x,
-                )
-                for r in results
-            ]
-            write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
-        claims, robustness = _claims(results, args, robot, progress)
-        progress("report")
-        write_report(stage, results, args.friction, figure_paths, claims, robustness)
-        # Move into place, report.json last.
-        publish_staged(stage, out, last="report.json")
-        progress(f"done: {out / 'report.md'}")
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+            for r in results
+        ]
+        write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
+    claims, robustness = _claims(results, args, robot, progress)
+    progress("report")
+    write_report(stage, results, args.friction, figure_paths, claims, robustness)
+    # Move into place, report.json last.
+    folder.publish(last="report.json")
+    progress(f"done: {out / 'report.md'}")
     if args.serve:
         _serve(results, robot)
     return EXIT_OK

@@ -9,14 +9,16 @@ D), the top speed refined in Tc, and the frontier again with each assumed limit 
 and keeps a cache in ``DIR/.cache`` (a rerun with the same inputs and code is instant). The units
 (a gait's frontier, a sensitivity run) run in parallel on this machine's cores, or on a Dask
 cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` runs the fixed
-grid sweep of issue 6 at those step lengths instead (no frontier).
+grid sweep at those step lengths instead (no frontier).
 
-Exit status: 0 done; 2 bad command line, grid or limit file; 3 the Dask
-scheduler cannot be reached. The output folder is locked for the run (a second
-run into it is refused, "in use", exit 2). On failure no envelope.json is left:
-an old one is removed first, the inputs are validated and the sweep bounded
-(:mod:`heubr_gait.inputs`) before any work, and the new files are written
-atomically, envelope.json last.
+Exit status: 0 done; 1 the run failed for an outside reason (a killed worker
+process, a full disk); 2 bad command line, grid, limit file or output folder;
+3 the Dask scheduler cannot be reached; 130/143 interrupted. The inputs are
+validated and the sweep bounded (:mod:`heubr_gait.inputs`) before the output
+folder is touched; the output folder follows
+:class:`heubr_gait.files.OutputFolder`'s rules (locked for the run, a second
+run refused, "in use"); the new files are staged and moved into place only when
+the run succeeds, envelope.json last, so a failed run keeps the previous ones.
 """
 
 from __future__ import annotations
@@ -31,12 +33,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.cli.common import OneLineParser, add_force_split_arguments, fail, int_in_range, run_main
+from heubr_gait.cli.common import (
+    OneLineParser,
+    add_force_split_arguments,
+    add_standard_arguments,
+    fail,
+    int_in_range,
+    out_folder,
+    run_main,
+)
 from heubr_gait.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
-PROG = "envelope"
-REPORTS = ("envelope.json", "envelope.md")
+PROG = "heubr-envelope"
+REPORTS = ("envelope.json", "envelope.md", "envelope.png")
 
 
 def _values(text: str) -> tuple[float, ...]:
@@ -83,17 +93,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--out",
-        type=Path,
+        type=out_folder,
         default=Path("out/envelope"),
         metavar="DIR",
-        help="output folder (default out/envelope); created if missing",
+        help="output folder (default out/envelope); created if missing; a folder holding other files is refused "
+        "(docs/outputs.md)",
     )
     parser.add_argument(
         "--D",
         dest="D",
         type=_values,
         metavar="VALUES",
-        help="run the fixed grid sweep (issue 6) at these step lengths [m] in (0, 5] instead of the frontier: "
+        help="run the fixed grid sweep at these step lengths [m] in (0, 5] instead of the frontier: "
         "START:STOP:STEP or a comma list of at most 200 values",
     )
     parser.add_argument(
@@ -144,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--quick",
         action="store_true",
         help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the coarse grid "
-        "sweep of issue 6",
+        "sweep",
     )
     parser.add_argument(
         "--limits",
@@ -176,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--cache-dir", type=Path, metavar="DIR", help="per-row cache (default DIR/.cache)")
     parser.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     add_force_split_arguments(parser, transition=False)
-    parser.add_argument("--quiet", action="store_true", help="no progress bar on stderr")
+    add_standard_arguments(parser, "no progress on stderr")
     return parser
 
 
@@ -198,30 +209,31 @@ def run(args: argparse.Namespace) -> int:
 
     args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
     out: Path = args.out
-    folder = OutputFolder(out, REPORTS)  # locked for the run; old reports removed even if the input is bad
-    with folder:
-        # Every input is validated, and the work bounded, before anything is computed.
-        settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
-        limits = load_limits(args.limits, robot=args.robot)
-        changes = {}
-        if args.min_margin is not None:
-            changes["min_zmp_margin_m"] = args.min_margin
-        if args.friction is not None:
-            changes["friction"] = args.friction
-        if changes:
-            limits = limits.replace(**changes)
-        if args.cache_dir is not None:
-            check_cache_dir(args.cache_dir)
-        if args.D is None:
-            return _frontier(args, limits, settings, out)
-        box = search_box(
-            args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
-        )
-        args.reference_Tc = box.reference_Tc
-        grid = Grid(args.D, args.Tc if args.Tc is not None else box.Tc, args.gaits)
-        settings = box.settings
-        check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
-        return _sweep(args, grid, limits, settings, out)
+    # Every input is validated, and the work bounded, before the output folder is touched.
+    settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)
+    limits = load_limits(args.limits, robot=args.robot)
+    changes = {}
+    if args.min_margin is not None:
+        changes["min_zmp_margin_m"] = args.min_margin
+    if args.friction is not None:
+        changes["friction"] = args.friction
+    if changes:
+        limits = limits.replace(**changes)
+    if args.cache_dir is not None:
+        check_cache_dir(args.cache_dir)
+    if args.D is None:
+        planned = _frontier_plan(args, settings)
+        with OutputFolder(out, PROG, REPORTS) as folder:
+            return _frontier(args, limits, planned, folder)
+    box = search_box(
+        args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
+    )
+    args.reference_Tc = box.reference_Tc
+    grid = Grid(args.D, args.Tc if args.Tc is not None else box.Tc, args.gaits)
+    settings = box.settings
+    check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
+    with OutputFolder(out, PROG, REPORTS) as folder:
+        return _sweep(args, grid, limits, settings, folder)
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
@@ -244,18 +256,16 @@ def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
     return names
 
 
-def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -> int:
+def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, Any]:
+    """The frontier's plan, search settings and bracket, validated and bounded (before any work)."""
     from heubr_gait.envelope import (
         DEFAULT_FRONTIER_TC,
         QUICK_BRACKET,
         QUICK_FRONTIER_TC,
         BracketSettings,
         FrontierPlan,
-        run_frontier,
         search_box,
     )
-    from heubr_gait.envelope.report import envelope_markdown, write_figure
-    from heubr_gait.files import write_atomic
     from heubr_gait.inputs import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
 
     box = search_box(args.robot, (), QUICK_FRONTIER_TC if args.quick else DEFAULT_FRONTIER_TC, settings)
@@ -289,6 +299,16 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
         bracket.refine_rounds,
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
     )
+    return plan, settings, bracket
+
+
+def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
+    from heubr_gait.envelope import run_frontier
+    from heubr_gait.envelope.report import envelope_markdown, write_figure
+    from heubr_gait.files import write_atomic
+
+    plan, settings, bracket = planned
+    out, stage = folder.path, folder.stage
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
     say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
@@ -305,12 +325,13 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
         robot_name=args.robot.name,
     )
     wall = time.perf_counter() - start
-    write_figure(env, out / "envelope.png")
-    write_atomic(out / "envelope.md", envelope_markdown(env, "envelope.png", wall))
+    write_figure(env, stage / "envelope.png")
+    write_atomic(stage / "envelope.md", envelope_markdown(env, "envelope.png", wall))
     data = env.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(stage / "envelope.json", json.dumps(data, indent=1) + "\n")
+    folder.publish(last="envelope.json")
     if not args.quiet:
         for g, f in env.gaits.items():
             top = f.top_speed()
@@ -323,11 +344,12 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
     return EXIT_OK
 
 
-def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out: Path) -> int:
+def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
     from heubr_gait.envelope import run_envelope
     from heubr_gait.envelope.grid_report import envelope_markdown, write_figure
     from heubr_gait.files import write_atomic
 
+    out, stage = folder.path, folder.stage
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
 
     start = time.perf_counter()
@@ -352,12 +374,13 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out:
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    write_figure(envelope, out / "envelope.png")
-    write_atomic(out / "envelope.md", envelope_markdown(envelope, "envelope.png", wall))
+    write_figure(envelope, stage / "envelope.png")
+    write_atomic(stage / "envelope.md", envelope_markdown(envelope, "envelope.png", wall))
     data = envelope.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(stage / "envelope.json", json.dumps(data, indent=1) + "\n")
+    folder.publish(last="envelope.json")
     if not args.quiet:
         for g in grid.gaits:
             best = envelope.max_speed(g)

@@ -5,10 +5,11 @@ Writes into ``DIR`` (default ``out/robots``)::
     robots.json  robots.md  robots.png
 
 (:mod:`heubr_gait.robot_comparison`). The envelopes' per-row cache is
-``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 2 bad
-command line (an unknown robot: one line listing the known ones). The output
-folder is locked for the run; an old ``robots.json`` is removed first, the new
-files are written atomically, ``robots.json`` last.
+``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 1 the
+run failed for an outside reason; 2 bad command line (an unknown robot: one
+line listing the known ones) or output folder; 130/143 interrupted. The output
+folder follows :class:`heubr_gait.files.OutputFolder`'s rules; the new files
+are staged and moved into place only when the run succeeds, ``robots.json`` last.
 """
 
 from __future__ import annotations
@@ -19,12 +20,21 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from heubr_gait.cli.common import EXIT_OK, OneLineParser, Progress, add_force_split_arguments, for_case, run_main
+from heubr_gait.cli.common import (
+    EXIT_OK,
+    OneLineParser,
+    Progress,
+    add_force_split_arguments,
+    add_standard_arguments,
+    for_case,
+    out_folder,
+    run_main,
+)
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
 
 PROG = "compare_robots"
-REPORTS = ("robots.json", "robots.md")
+REPORTS = ("robots.json", "robots.md", "robots.png")
 
 
 def _names(text: str) -> tuple[str, ...]:
@@ -37,12 +47,19 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog=PROG,
         description="What would an actively driven toe buy each robot, under its own actuators? For every robot "
-        "(HEUBR_1, Talos, G1): the paper's four cases scaled to its leg through compare_gaits' code path, and "
+        "(HEUBR_1, Talos, G1): the paper's four cases scaled to its leg through heubr-compare-gaits' code path, and "
         "the --quick step and speed envelope under its own URDF's limits; writes robots.json, robots.md and "
         "robots.png.",
         epilog="Exit status: 0 done, 2 bad command line (an unknown robot lists the known ones).",
     )
-    parser.add_argument("--out", type=Path, default=Path("out/robots"), metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--out",
+        type=out_folder,
+        default=Path("out/robots"),
+        metavar="DIR",
+        help="output folder (default out/robots); created if missing; a folder holding other files is refused "
+        "(docs/outputs.md)",
+    )
     parser.add_argument(
         "--robots",
         type=_names,
@@ -72,7 +89,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--no-cache", action="store_true", help="neither read nor write the envelopes' cache")
     add_force_split_arguments(parser, transition=False)
-    parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    add_standard_arguments(parser)
     return parser
 
 
@@ -107,16 +124,18 @@ def run(args: argparse.Namespace) -> int:
         gaits=grid.gaits,
     )
     out: Path = args.out
-    with OutputFolder(out, REPORTS):
+    with OutputFolder(out, PROG, REPORTS) as folder:
         progress = Progress(args.quiet)
         data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else out / ".cache",
                               progress=progress)  # fmt: skip
         wall = progress.elapsed_s
         data["run"] = {"wall_s": wall}
         progress("robots.png")
-        write_robots_figure(data, out / "robots.png")
-        write_atomic(out / "robots.md", robots_markdown(data, "robots.png", wall))
-        write_atomic(out / "robots.json", json.dumps(data, indent=1) + "\n")
+        stage = folder.stage
+        write_robots_figure(data, stage / "robots.png")
+        write_atomic(stage / "robots.md", robots_markdown(data, "robots.png", wall))
+        write_atomic(stage / "robots.json", json.dumps(data, indent=1) + "\n")
+        folder.publish(last="robots.json")
         progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
     return EXIT_OK
 

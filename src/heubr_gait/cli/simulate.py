@@ -15,11 +15,15 @@ With no arguments it runs the paper's four cases and writes into ``out/simulatio
   case after case.
 
 Exit status: 0 done (whether or not every case walked: the report says);
-2 bad command line or parameters; 3 a case cannot be planned. Outputs are
-staged in a temporary folder and moved into place at the end,
-``simulation.json`` last; the output folder is locked for the run. A case file
-may not give ``dt`` here (the steps are ``--sim-step`` and ``--replay-step``),
-and the work per case is bounded (:mod:`heubr_gait.inputs`).
+1 the run failed for an outside reason (a full disk, ...); 2 bad command line,
+parameters or output folder; 3 a case cannot be planned; 130/143 interrupted.
+Every input is checked before the output folder is touched; outputs are staged
+and moved into place only when the run succeeds, ``simulation.json`` last. The
+output folder follows :class:`heubr_gait.files.OutputFolder`'s rules: it may
+hold heubr-compare-gaits' outputs, but a name that is another command's (its
+``figures/``) is refused. A case file may not give ``dt`` here (the steps are
+``--sim-step`` and ``--replay-step``), and the work per case is bounded
+(:mod:`heubr_gait.inputs`).
 """
 
 from __future__ import annotations
@@ -27,8 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import shutil
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -40,16 +42,17 @@ from heubr_gait.cli.common import (
     OneLineParser,
     Progress,
     add_force_split_arguments,
+    add_standard_arguments,
     for_case,
     force_split_from_args,
     int_in_range,
-    publish_staged,
+    out_folder,
     run_main,
 )
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
 
-PROG = "simulate"
+PROG = "heubr-simulate"
 REPORTS = ("simulation.json", "simulation.md")
 REFUSED_FIELDS = {"dt": "a simulation is sampled at --sim-step and --replay-step, a case's dt would be ignored"}
 
@@ -63,12 +66,19 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit status: 0 done (the report says which cases walked), 2 bad command line or parameters, "
         "3 a case cannot be planned.",
     )
-    parser.add_argument("--out", type=Path, default=Path("out/simulation"), metavar="DIR", help="output folder")
+    parser.add_argument(
+        "--out",
+        type=out_folder,
+        default=Path("out/simulation"),
+        metavar="DIR",
+        help="output folder (default out/simulation); created if missing; a folder holding other files is refused "
+        "(docs/outputs.md)",
+    )
     parser.add_argument(
         "--cases",
         type=Path,
         metavar="FILE",
-        help="TOML case file as for compare_gaits (a case may not give dt here); default: the paper's cases "
+        help="TOML case file as for heubr-compare-gaits (a case may not give dt here); default: the paper's cases "
         "(scaled to the robot's leg for another robot than heubr1, docs/robots.md)",
     )
     parser.add_argument(
@@ -106,7 +116,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--fps", type=fps_arg, default=30.0, help="frames per second of the page, 1 to 240")
     parser.add_argument("--no-animation", action="store_true", help="skip simulation.html")
     parser.add_argument("--no-figures", action="store_true", help="skip figures/*.png")
-    parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    add_standard_arguments(parser)
     return parser
 
 
@@ -364,12 +374,17 @@ def run(args: argparse.Namespace) -> int:
     )
     force_split_from_args(args)  # --transition-s only with the smooth split
     out: Path = args.out
-    with OutputFolder(out, REPORTS):  # locked for the run; old reports removed even if the input is bad
-        cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else scaled_paper_cases(args.robot)
-        for case in cases:
-            with for_case(case.name):
-                check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
-        return _simulate(args, cases, settings, out)
+    cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else scaled_paper_cases(args.robot)
+    for case in cases:
+        with for_case(case.name):
+            check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
+    if not args.no_animation:
+        from heubr_gait.animation import check_animation_frames
+
+        check_animation_frames([settings.cycles * case.params.Tc for case in cases], args.fps)
+    names = [*REPORTS, *([] if args.no_figures else ["figures"]), *([] if args.no_animation else ["simulation.html"])]
+    with OutputFolder(out, PROG, names) as folder:  # locked for the run; nothing replaced until it succeeds
+        return _simulate(args, cases, settings, folder)
 
 
 def check_bounds(Tc: float, cycles: int, sim_step: float, replay_step: float) -> None:
@@ -419,96 +434,93 @@ def _params_record(params: Any) -> dict[str, Any]:
     return record
 
 
-def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -> int:
+def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any) -> int:
     from heubr_gait.files import write_atomic
     from heubr_gait.replay import replay_cycle
     from heubr_gait.simulation import simulate_case
 
     progress = Progress(args.quiet)
-    stage = Path(tempfile.mkdtemp(prefix=".simulate-", dir=out))
-    try:
-        robot = args.robot
-        records, runs = [], []
-        for case in cases:
-            with for_case(case.name):
-                progress(f"{case.name}: strict replay (RK4, {args.replay_step:g} s)")
-                rep = replay_cycle(
-                    case.gait,
-                    case.params,
-                    step_s=args.replay_step,
-                    friction=args.friction,
-                    robot=robot,
-                    force_split=settings.distribution(),
-                )
-                progress(f"{case.name}: replay max joint error {rep.max_abs_joint_error_rad:.2e} rad")
-                progress(f"{case.name}: MuJoCo, {settings.cycles} cycles")
-                sim = simulate_case(case.name, case.gait, case.params, settings, robot=robot)
-            diagnosis = None
-            if sim.fell:
-                progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
-                import dataclasses
-
-                diag_settings = dataclasses.replace(settings, enforce_joint_limits=False)
-                with for_case(case.name):
-                    diagnosis = simulate_case(case.name, case.gait, case.params, diag_settings, robot=robot)
-            mj = sim.to_dict()
-            mj["verdict"] = mujoco_verdict(sim, diagnosis)
-            if diagnosis is not None:
-                mj["diagnosis_without_joint_limits"] = {
-                    k: v for k, v in diagnosis.to_dict().items() if k not in ("settings", "pd_gains")
-                }
-            progress(f"{case.name}: {mj['verdict']}")
-            other_split = "min-torque" if settings.force_split == "smooth" else "smooth"
-            progress(f"{case.name}: MuJoCo with the {other_split!r} force split, for comparison")
+    out, stage = folder.path, folder.stage
+    robot = args.robot
+    records, runs = [], []
+    for case in cases:
+        with for_case(case.name):
+            progress(f"{case.name}: strict replay (RK4, {args.replay_step:g} s)")
+            rep = replay_cycle(
+                case.gait,
+                case.params,
+                step_s=args.replay_step,
+                friction=args.friction,
+                robot=robot,
+                force_split=settings.distribution(),
+            )
+            progress(f"{case.name}: replay max joint error {rep.max_abs_joint_error_rad:.2e} rad")
+            progress(f"{case.name}: MuJoCo, {settings.cycles} cycles")
+            sim = simulate_case(case.name, case.gait, case.params, settings, robot=robot)
+        diagnosis = None
+        if sim.fell:
+            progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
             import dataclasses
 
+            diag_settings = dataclasses.replace(settings, enforce_joint_limits=False)
             with for_case(case.name):
-                other_settings = dataclasses.replace(settings, force_split=other_split)
-                other = simulate_case(case.name, case.gait, case.params, other_settings, robot=robot)
-            records.append(
-                {
-                    "name": case.name,
-                    "gait": case.gait,
-                    "params": _params_record(case.params),
-                    "replay": rep.to_dict(),
-                    "mujoco": mj,
-                    "by_force_split": {
-                        settings.force_split: _tracking(sim),
-                        other_split: _tracking(other),
-                    },
-                }
-            )
-            runs.append(sim)
-        figure_paths: list[str] = []
-        if not args.no_figures:
-            progress("figures")
-            figure_paths = [f"figures/{p.name}" for p in write_figures(runs, stage / "figures")]
-        if not args.no_animation:
-            progress("simulation.html")
-            write_side_by_side_html(stage / "simulation.html", runs, robot, fps=args.fps)
-        report = {
-            "model": {**robot.report_model(), "title": robot.title},
-            "settings": {
-                "replay_step_s": args.replay_step,
-                "sim_step_s": settings.timestep_s,
-                "cycles": settings.cycles,
-                "kp": settings.kp,
-                "kd": settings.kd,
-                "toe_gain_scale": settings.toe_gain_scale,
-                "friction": settings.friction,
-                "force_split": settings.force_split,
-                "force_distribution": settings.distribution().description,
-            },
-            "cases": records,
-            "figures": figure_paths,
-            "runtime_s": progress.elapsed_s,
-        }
-        write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
-        write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
-        publish_staged(stage, out, last="simulation.json")
-        progress(f"done: {out / 'simulation.md'}")
-    finally:
-        shutil.rmtree(stage, ignore_errors=True)
+                diagnosis = simulate_case(case.name, case.gait, case.params, diag_settings, robot=robot)
+        mj = sim.to_dict()
+        mj["verdict"] = mujoco_verdict(sim, diagnosis)
+        if diagnosis is not None:
+            mj["diagnosis_without_joint_limits"] = {
+                k: v for k, v in diagnosis.to_dict().items() if k not in ("settings", "pd_gains")
+            }
+        progress(f"{case.name}: {mj['verdict']}")
+        other_split = "min-torque" if settings.force_split == "smooth" else "smooth"
+        progress(f"{case.name}: MuJoCo with the {other_split!r} force split, for comparison")
+        import dataclasses
+
+        with for_case(case.name):
+            other_settings = dataclasses.replace(settings, force_split=other_split)
+            other = simulate_case(case.name, case.gait, case.params, other_settings, robot=robot)
+        records.append(
+            {
+                "name": case.name,
+                "gait": case.gait,
+                "params": _params_record(case.params),
+                "replay": rep.to_dict(),
+                "mujoco": mj,
+                "by_force_split": {
+                    settings.force_split: _tracking(sim),
+                    other_split: _tracking(other),
+                },
+            }
+        )
+        runs.append(sim)
+    figure_paths: list[str] = []
+    if not args.no_figures:
+        progress("figures")
+        figure_paths = [f"figures/{p.name}" for p in write_figures(runs, stage / "figures")]
+    if not args.no_animation:
+        progress("simulation.html")
+        write_side_by_side_html(stage / "simulation.html", runs, robot, fps=args.fps)
+    report = {
+        "model": {**robot.report_model(), "title": robot.title},
+        "settings": {
+            "replay_step_s": args.replay_step,
+            "sim_step_s": settings.timestep_s,
+            "cycles": settings.cycles,
+            "kp": settings.kp,
+            "kd": settings.kd,
+            "toe_gain_scale": settings.toe_gain_scale,
+            "friction": settings.friction,
+            "force_split": settings.force_split,
+            "force_distribution": settings.distribution().description,
+        },
+        "cases": records,
+        "figures": figure_paths,
+        "runtime_s": progress.elapsed_s,
+    }
+    write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
+    write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
+    folder.publish(last="simulation.json")
+    progress(f"done: {out / 'simulation.md'}")
     return EXIT_OK
 
 

@@ -1,0 +1,131 @@
+"""``heubr-make-urdf``: write a robot's planar URDF, HEUBR_1's from :mod:`heubr_gait.params`, the others from
+their reduction.
+
+``--out FILE`` names a regular file (replaced atomically) or a new path; a
+folder, a device, a FIFO, a link or an empty path is refused in one line. With
+no ``--out`` the file goes to the repository's ``robots/`` folder, which only a
+source checkout has: an installed package needs ``--out``.
+
+Exit status: 0 written; 2 bad command line, robot, toe split or output path.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import stat
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from heubr_gait.cli.common import (
+    EXIT_BAD_INPUT,
+    EXIT_OK,
+    OneLineParser,
+    add_robot_arguments,
+    add_standard_arguments,
+    fail,
+    robot_from_args,
+)
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, OutputError
+
+PROG = "heubr-make-urdf"
+
+
+def source_checkout() -> Path | None:
+    """The repository holding this package's source (``src/heubr_gait``, ``pyproject.toml``, ``robots/``), if any."""
+    package = Path(__file__).resolve().parents[1]
+    root = package.parents[1]
+    if package.parent.name == "src" and (root / "pyproject.toml").is_file() and (root / "robots").is_dir():
+        return root
+    return None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = OneLineParser(
+        prog=PROG,
+        description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.params, Talos' and G1's from their "
+        "reduction (with the toe split of the options below).",
+        epilog="Exit status: 0 written, 2 bad command line, robot, toe split or output path.",
+    )
+    add_robot_arguments(parser)
+    parser.add_argument(
+        "--out",
+        metavar="FILE",
+        default=None,
+        help="output URDF file: a new path or a regular file, replaced atomically (default, in a source checkout "
+        "only: robots/<robot>_sagittal.urdf; required with a toe option, which makes a URDF other than the "
+        "committed one)",
+    )
+    add_standard_arguments(parser, "print nothing (the path written is printed otherwise)")
+    return parser
+
+
+def output_path(text: str | None, robot) -> Path:
+    """Where to write: ``--out`` if it is a regular file or a new path, else the checkout's committed URDF.
+
+    Raises:
+        OutputError: an empty path, or something other than a regular file at it, or a folder missing above it.
+        InvalidParameter: no ``--out`` with a custom toe split, or outside a source checkout.
+    """
+    if text is None:
+        if not robot.has_committed_urdf:
+            raise InvalidParameter(
+                "--out",
+                None,
+                "a toe split other than the default would overwrite the committed URDF",
+                fix="give --out FILE",
+            )
+        root = source_checkout()
+        if root is None:
+            raise InvalidParameter(
+                "--out", None, "the default robots/ folder exists only in a source checkout", fix="give --out FILE"
+            )
+        return root / robot.urdf_relative_path
+    if not text.strip():
+        raise OutputError(text, "is empty; name a file, for example --out robot.urdf")
+    path = Path(text)
+    try:
+        st = os.lstat(path)
+    except FileNotFoundError:
+        st = None
+    except OSError as e:
+        raise OutputError(text, f"cannot be examined ({e.strerror or e}); name another file") from e
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        kind = (
+            "a folder"
+            if stat.S_ISDIR(st.st_mode)
+            else "a symbolic link"
+            if stat.S_ISLNK(st.st_mode)
+            else "a FIFO"
+            if stat.S_ISFIFO(st.st_mode)
+            else "a device"
+            if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+            else "not a regular file"
+        )
+        raise OutputError(text, f"is {kind}; name a regular file or a new path (only regular files are written)")
+    if not path.parent.is_dir():
+        raise OutputError(text, f"its folder {str(path.parent)!r} does not exist; create it first")
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from heubr_gait.files import write_atomic
+
+    args = build_parser().parse_args(argv)
+    try:
+        r = robot_from_args(args)
+        path = output_path(args.out, r)
+        text = r.urdf_text()
+        write_atomic(path, text)
+    except HeubrGaitError as e:
+        return fail(PROG, EXIT_BAD_INPUT, str(e))
+    except OSError as e:
+        return fail(PROG, EXIT_BAD_INPUT, f"cannot write {str(e.filename or args.out)!r}: {e.strerror or e}")
+    if not args.quiet:
+        print(path)
+    return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())
