@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from heubr_gait.cli.compare import main
+from heubr_gait.files import manifest_name
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -77,7 +78,11 @@ def test_the_run_writes_every_output_file(small_run):
     assert {p.name for p in (small_run / "figures").iterdir()} == FIGURES
     for case in ("A_D0.3", "C_short"):
         assert (small_run / case / "timeseries.csv").is_file()
-    assert not [p for p in small_run.rglob("*") if p.name.startswith(".")]
+    # nothing hidden but the manifest, which lists every file the run wrote
+    assert [p.name for p in small_run.rglob("*") if p.name.startswith(".")] == [manifest_name("heubr-compare-gaits")]
+    listed = json.loads((small_run / manifest_name("heubr-compare-gaits")).read_text())["files"]
+    assert listed == sorted(p.relative_to(small_run).as_posix() for p in small_run.rglob("*")
+                            if p.is_file() and not p.name.startswith("."))  # fmt: skip
 
 
 def test_the_time_series_have_the_documented_columns_and_a_uniform_step(small_run):
@@ -147,12 +152,14 @@ def test_help_explains_every_option():
         ('["x"\ngait = "A"\n', 2, ["not valid TOML"]),
     ],
 )
-def test_bad_input_exits_with_one_line_and_leaves_no_report(tmp_path, toml, code, fragments):
+def test_bad_input_exits_with_one_line_and_keeps_the_previous_report(tmp_path, toml, code, fragments):
     cases = tmp_path / "bad.toml"
     cases.write_text(toml)
     out = tmp_path / "out"
     out.mkdir()
-    (out / "report.json").write_text("{}")  # a stale report from an earlier run must not survive
+    (out / "report.json").write_text("{}")  # an earlier run's report: a failed run leaves it as it was
+    manifest = out / manifest_name("heubr-compare-gaits")
+    manifest.write_text(json.dumps({"command": "heubr-compare-gaits", "files": ["report.json"]}))
     result = run_script("--cases", str(cases), "--out", str(out), "--quiet")
     assert result.returncode == code, result.stderr
     lines = result.stderr.strip().splitlines()
@@ -160,8 +167,8 @@ def test_bad_input_exits_with_one_line_and_leaves_no_report(tmp_path, toml, code
     assert "Traceback" not in result.stderr
     for fragment in fragments:
         assert fragment in lines[0]
-    assert not (out / "report.json").exists() and not (out / "report.md").exists()
-    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    assert (out / "report.json").read_text() == "{}" and not (out / "report.md").exists()
+    assert [p for p in out.rglob("*") if p.name.startswith(".")] == [manifest]
 
 
 def test_a_bad_command_line_exits_2():

@@ -272,7 +272,7 @@ def test_bad_input_gives_one_line_and_no_envelope_json(tmp_path, capsys, argv, n
     code = main([*argv, "--out", str(out), "--quiet"])
     err = capsys.readouterr().err
     assert code == 2
-    assert len(err.strip().splitlines()) == 1 and err.startswith("envelope: error: ")
+    assert len(err.strip().splitlines()) == 1 and err.startswith("heubr-envelope: error: ")
     assert needle in err
     assert not (out / "envelope.json").exists()
 

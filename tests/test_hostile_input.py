@@ -22,7 +22,7 @@ import pytest
 
 from heubr_gait.cli import compare, envelope, simulate
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, PlanningFailure, TooMuchWork, UnreachableStance
-from heubr_gait.files import LOCK_NAME, OutputFolder, publish, write_atomic
+from heubr_gait.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name, write_atomic
 from heubr_gait.gait_params import PRESETS, gait_parameters
 from heubr_gait.inputs import (
     MAX_SAMPLES_PER_CYCLE,
@@ -36,6 +36,7 @@ from heubr_gait.planning import plan_cycle
 ROOT = Path(__file__).resolve().parents[1]
 REPORTS = {"compare": "report.json", "simulate": "simulation.json", "envelope": "envelope.json"}
 MAINS = {"compare": compare.main, "simulate": simulate.main, "envelope": envelope.main}
+PROGS = {"compare": "heubr-compare-gaits", "simulate": "heubr-simulate", "envelope": "heubr-envelope"}
 FAST = ("--quiet", "--no-figures", "--no-animation")
 A_SMALL = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n'
 GROUND = 'gait = "B"\npsi1 = 1.09\nphi1 = -0.4\nheel_off_fraction = 0.3\n'  # the rear heel dips 18 um after heel-off
@@ -43,6 +44,18 @@ GROUND = 'gait = "B"\npsi1 = 1.09\nphi1 = -0.4\nheel_off_fraction = 0.3\n'  # th
 
 def snapshot(root: Path) -> set[Path]:
     return {p for p in root.rglob("*")}
+
+
+def earlier_output(out: Path, tool: str, *files: str) -> None:
+    """Mark ``files`` of ``out`` as written by an earlier run of ``tool`` (its manifest lists them)."""
+    prog = PROGS[tool]
+    (out / manifest_name(prog)).write_text(json.dumps({"command": prog, "files": list(files)}))
+
+
+def not_ours(out: Path) -> list[Path]:
+    """Hidden files in ``out`` other than the commands' manifests: staging folders, locks, temporary files."""
+    manifests = {manifest_name(p) for p in PROGS.values()}
+    return [p for p in out.rglob("*") if p.name.startswith(".") and p.name not in manifests]
 
 
 def run_main(tool: str, argv: list[str]) -> tuple[int, str]:
@@ -61,18 +74,15 @@ def assert_refused(tool: str, code: int, stderr: str, expected: int, fragments: 
     lines = stderr.strip().splitlines()
     assert len(lines) == 1, stderr
     assert "Traceback" not in stderr
-    assert lines[0].startswith(f"{tool}") and "error:" in lines[0]
+    assert lines[0].startswith(PROGS[tool]) and "error:" in lines[0]
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
-    if lines[0].endswith("(see --help)"):
-        # The command line itself cannot be parsed: --out is not touched at all (a stale report is left as it was).
-        report = out / REPORTS[tool]
-        assert not report.exists() or report.read_text() == "{}"
-    else:
-        assert not (out / REPORTS[tool]).exists()
+    # A refused run changes nothing: an earlier run's report is left as it was.
+    report = out / REPORTS[tool]
+    assert not report.exists() or report.read_text() == "{}"
     assert not (out / LOCK_NAME).exists()
     if out.is_dir():
-        assert not [p for p in out.rglob("*") if p.name.startswith(".compare") or p.name.startswith(".simulate")]
+        assert not [p for p in out.rglob("*") if p.name.startswith(STAGE_PREFIX)]
 
 
 @pytest.fixture
@@ -80,8 +90,9 @@ def sandbox(tmp_path: Path) -> Path:
     """A folder with ``out/`` holding a stale report, and the files written outside it watched."""
     out = tmp_path / "out"
     out.mkdir()
-    for name in REPORTS.values():
-        (out / name).write_text("{}")  # stale reports of an earlier run must not survive a refused run
+    for tool, name in REPORTS.items():
+        (out / name).write_text("{}")  # an earlier run's report: a refused run leaves it as it was
+        earlier_output(out, tool, name)
     return tmp_path
 
 
@@ -160,6 +171,7 @@ def test_old_outputs_that_are_links_are_replaced_and_their_targets_left_alone(tm
     out.mkdir()
     (out / "A1").symlink_to(outside, target_is_directory=True)
     (out / "report.json").symlink_to(victim)
+    earlier_output(out, "compare", "A1/timeseries.csv", "report.json")  # names an earlier run wrote
     cases = tmp_path / "cases.toml"
     cases.write_text(f'["A1"]\n{A_SMALL}')
     code, stderr = run_main("compare", ["--out", str(out), "--cases", str(cases), *FAST, "--dt", "0.02"])
@@ -341,7 +353,9 @@ def test_an_out_that_is_not_a_usable_folder_is_refused(tmp_path, tool):
     out = tmp_path / "out"
     (out / REPORTS[tool]).mkdir(parents=True)
     code, stderr = run_main(tool, ["--out", str(out), *extra])
-    assert code == 2 and f"holds a folder named '{REPORTS[tool]}'" in stderr and len(stderr.splitlines()) == 1
+    assert code == 2 and len(stderr.splitlines()) == 1
+    assert f"holds files heubr_gait did not write ('{REPORTS[tool]}')" in stderr
+    assert sorted(p.name for p in out.iterdir()) == [REPORTS[tool]]
 
 
 def test_refused_runs_of_the_scripts_take_seconds_and_print_one_line(tmp_path):
@@ -403,6 +417,7 @@ def test_a_run_into_a_folder_another_run_holds_is_refused_and_touches_nothing(tm
     out = tmp_path / "out"
     out.mkdir()
     (out / "report.json").write_text('{"theirs": true}')
+    earlier_output(out, "compare", "report.json")
     fd = os.open(out / LOCK_NAME, os.O_RDWR | os.O_CREAT)
     try:
         fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
@@ -413,7 +428,7 @@ def test_a_run_into_a_folder_another_run_holds_is_refused_and_touches_nothing(tm
             assert code == 2 and "in use" in stderr and len(stderr.strip().splitlines()) == 1, stderr
             assert time.perf_counter() - start < 5.0
         assert (out / "report.json").read_text() == '{"theirs": true}'  # the other run's output is left alone
-        assert sorted(p.name for p in out.iterdir()) == [LOCK_NAME, "report.json"]
+        assert sorted(p.name for p in out.iterdir()) == [manifest_name(PROGS["compare"]), LOCK_NAME, "report.json"]
     finally:
         os.close(fd)
 
@@ -462,18 +477,22 @@ def test_two_runs_started_at_once_into_one_folder_leave_one_complete_output(tmp_
     report = _consistent(out)
     dts = {c["params"]["dt"] for c in report["cases"]}
     assert len(dts) == 1  # every case of the folder comes from the same run
-    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    assert not not_ours(out)
 
 
-def test_publish_replaces_old_outputs_atomically(tmp_path):
-    stage, out = tmp_path / "stage", tmp_path / "out"
-    write_atomic(stage / "c" / "timeseries.csv", "new\n")
-    write_atomic(stage / "report.json", b"{}\n")
+def test_publish_replaces_old_outputs_atomically_and_removes_only_its_own(tmp_path):
+    out = tmp_path / "out"
     write_atomic(out / "c" / "stale.csv", "old\n")
-    publish(stage, out, last="report.json")
+    write_atomic(out / "c" / "users.csv", "mine\n")
+    earlier_output(out, "compare", "c/stale.csv")
+    with OutputFolder(out, PROGS["compare"], ["c", "report.json"]) as folder:
+        write_atomic(folder.stage / "c" / "timeseries.csv", "new\n")
+        write_atomic(folder.stage / "report.json", b"{}\n")
+        folder.publish(last="report.json")
     assert (out / "c" / "timeseries.csv").read_text() == "new\n" and not (out / "c" / "stale.csv").exists()
+    assert (out / "c" / "users.csv").read_text() == "mine\n"  # not listed in the manifest: not ours to remove
     assert (out / "report.json").read_bytes() == b"{}\n" and oct((out / "report.json").stat().st_mode)[-3:] == "644"
-    assert not [p for p in tmp_path.rglob(".*")]
+    assert not not_ours(out)
 
 
 def test_simulate_states_the_parameters_it_used_and_writes_its_figures_atomically(tmp_path):
@@ -489,4 +508,4 @@ def test_simulate_states_the_parameters_it_used_and_writes_its_figures_atomicall
     assert (params["D"], params["H"], params["Tc"], params["x_h3"]) == (0.3, 1.0, 1.5, 0.0) and "dt" not in params
     assert report["figures"] == ["figures/A1_mujoco.png"]
     assert (out / "figures" / "A1_mujoco.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+    assert not not_ours(out)

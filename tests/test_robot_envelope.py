@@ -103,7 +103,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     code = main(["--robot", "atlas", "--out", str(out), "--quick"])
     err = capsys.readouterr().err
     assert code == 2
-    assert err.count("\n") == 1 and err.startswith("envelope: error: ")
+    assert err.count("\n") == 1 and err.startswith("heubr-envelope: error: ")
     assert "'atlas'" in err and "heubr1, talos, g1" in err
     assert not out.exists()
 

@@ -48,7 +48,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     out = tmp_path / "out"
     assert main(["--robot", "asimo", "--out", str(out), *COARSE]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("simulate: error: ")
+    assert err.count("\n") == 1 and err.startswith("heubr-simulate: error: ")
     assert "'asimo'" in err and "heubr1, talos, g1" in err
     assert not out.exists()
 
