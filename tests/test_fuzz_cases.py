@@ -157,4 +157,4 @@ def test_random_case_files_run_and_match_their_inputs_or_exit_2_or_3_with_one_li
             lines = err.getvalue().strip().splitlines()
             assert len(lines) == 1 and lines[0].startswith("heubr-compare-gaits: error: "), err.getvalue()
             assert not (out / "report.json").exists()
-        assert not [p for p in out.rglob("*") if p.name.startswith(".")]
+        assert [p.name for p in out.rglob("*") if p.name.startswith(".")] in ([], [".heubr_gait-compare-gaits.json"])

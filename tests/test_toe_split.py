@@ -198,4 +198,4 @@ def test_compare_gaits_with_a_toe_split_writes_its_urdf_beside_the_report(tmp_pa
     assert model["toe"]["ball_fraction"] == 0.8 and model["toe"]["toe_velocity_radps"] == 7.5
     expected = robot("g1", ToeSplit(ball_fraction=0.8, toe_velocity_radps=7.5)).urdf_text()
     assert (out / "g1_sagittal.urdf").read_text() == expected
-    assert not [p for p in out.iterdir() if p.name.startswith(".compare_gaits-")]  # no stage left
+    assert not [p for p in out.iterdir() if p.name.startswith(".heubr_gait-stage.")]  # no stage left
