@@ -390,9 +390,10 @@ def test_a_lock_left_held_by_an_orphan_of_a_dead_run_is_taken_over(previous, cas
     assert not (previous / LOCK_NAME).exists()
 
 
-def test_a_damaged_manifest_is_refused_and_left_alone(previous, cases):
+@pytest.mark.parametrize("listed", ["../../escape", "/etc/passwd", LOCK_NAME, ".heubr_gait-simulate.json", "a//b"])
+def test_a_damaged_manifest_is_refused_and_left_alone(previous, cases, listed):
     manifest = previous / manifest_name("heubr-compare-gaits")
-    manifest.write_text(json.dumps({"command": "heubr-compare-gaits", "files": ["../../escape"]}))
+    manifest.write_text(json.dumps({"command": "heubr-compare-gaits", "files": ["report.json", listed]}))
     before = digest(previous)
     code, err = in_process("heubr-compare-gaits", ["--out", str(previous), "--cases", str(cases), *SMALL])
     assert code == 2

@@ -132,6 +132,8 @@ def _safe_relative(text: object) -> bool:
     if not isinstance(text, str) or not text or len(text) > 1000 or "\x00" in text or "\\" in text:
         return False
     parts = text.split("/")
+    if _infrastructure(parts[0]) or parts[0] == CACHE_NAME:  # never the lock, a manifest, a staging folder
+        return False
     return all(part not in ("", ".", "..") for part in parts) and not PurePosixPath(text).is_absolute()
 
 

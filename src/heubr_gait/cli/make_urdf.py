@@ -6,7 +6,8 @@ folder, a device, a FIFO, a link or an empty path is refused in one line. With
 no ``--out`` the file goes to the repository's ``robots/`` folder, which only a
 source checkout has: an installed package needs ``--out``.
 
-Exit status: 0 written; 2 bad command line, robot, toe split or output path.
+Exit status: 0 written; 1 the file could not be written (a full disk, ...); 2 bad command line, robot,
+toe split or output path.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from pathlib import Path
 
 from heubr_gait.cli.common import (
     EXIT_BAD_INPUT,
+    EXIT_FAILED,
     EXIT_OK,
     OneLineParser,
     add_robot_arguments,
@@ -46,7 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.params, Talos' and G1's from their "
         "reduction (with the toe split of the options below).",
-        epilog="Exit status: 0 written, 2 bad command line, robot, toe split or output path.",
+        epilog="Exit status: 0 written, 1 the file could not be written, 2 bad command line, robot, toe split or "
+        "output path.",
     )
     add_robot_arguments(parser)
     parser.add_argument(
@@ -121,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HeubrGaitError as e:
         return fail(PROG, EXIT_BAD_INPUT, str(e))
     except OSError as e:
-        return fail(PROG, EXIT_BAD_INPUT, f"cannot write {str(e.filename or args.out)!r}: {e.strerror or e}")
+        return fail(PROG, EXIT_FAILED, f"cannot write {str(e.filename or args.out)!r}: {e.strerror or e}")
     if not args.quiet:
         print(path)
     return EXIT_OK
