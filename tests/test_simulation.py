@@ -123,7 +123,7 @@ def test_cli_writes_json_md_figures_and_reports_what_it_measured(tmp_path):
     assert (out / "figures" / "A_D0.3_mujoco.png").stat().st_size > 10_000
     md = (out / "simulation.md").read_text()
     assert "A_D0.3" in md and "feedforward share" in md.lower()
-    assert not list(out.glob(".simulate-*"))
+    assert not list(out.glob(".heubr_gait-stage.*"))
 
 
 def test_cli_rejects_bad_arguments_with_exit_2(tmp_path, capsys):
