@@ -408,12 +408,17 @@ class OutputFolder:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as e:
                 holder = _read_pid(fd)
+                try:
+                    same = os.path.samestat(os.fstat(fd), os.lstat(lock))
+                except FileNotFoundError:
+                    same = False
                 os.close(fd)
                 if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                     if holder is not None and not _alive(holder):
                         # The run that wrote it is gone; a process it left (a worker) still holds the file.
-                        with contextlib.suppress(FileNotFoundError):
-                            lock.unlink()
+                        if same:
+                            with contextlib.suppress(FileNotFoundError):
+                                lock.unlink()
                         continue
                     who = f"process {holder}" if holder is not None else "another process"
                     reason = f"in use by another run ({who} holds {LOCK_NAME}); wait for it or use another --out"
