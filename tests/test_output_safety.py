@@ -288,6 +288,24 @@ def test_an_interrupted_compare_run_exits_in_one_line_and_keeps_the_previous_out
     assert digest(previous) == before
 
 
+def test_a_signal_during_the_final_moves_waits_for_them(previous, cases, monkeypatch):
+    """The folder holds the old outputs or the new ones, never a mix; the line says which."""
+    place = OutputFolder._place
+
+    def place_and_signal(self, rel, old):
+        os.kill(os.getpid(), signal.SIGTERM)  # blocked until the moves are done
+        return place(self, rel, old)
+
+    monkeypatch.setattr(OutputFolder, "_place", place_and_signal)
+    cases.write_text(f'["B1"]\n{CASE}')
+    code, err = in_process("heubr-compare-gaits", ["--out", str(previous), "--cases", str(cases), *SMALL])
+    assert code == 143
+    assert one_line(err) == "heubr-compare-gaits: interrupted; the new outputs are complete"
+    assert json.loads((previous / "report.json").read_text())["cases"][0]["name"] == "B1"
+    assert (previous / "B1" / "timeseries.csv").is_file() and not (previous / "A1").exists()
+    assert not staging(previous) and not (previous / LOCK_NAME).exists()
+
+
 def _envelope_folder(tmp_path: Path) -> Path:
     """An envelope output folder as an earlier run left it (its manifest and its report)."""
     out = tmp_path / "env"

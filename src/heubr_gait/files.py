@@ -89,6 +89,34 @@ def write_figure(fig: Any, path: str | Path, **savefig: Any) -> Path:
     return write_atomic(path, buf.getvalue())
 
 
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM arrived during a run (a BaseException: nothing on the way catches it by mistake).
+
+    Attributes:
+        signum: the signal's number.
+        outputs_published: it came while the new outputs were moved into place, which were completed first.
+    """
+
+    def __init__(self, signum: int, outputs_published: bool = False) -> None:
+        super().__init__(f"signal {signum}")
+        self.signum = signum
+        self.outputs_published = outputs_published
+
+
+_moving = False
+_pending: int | None = None
+
+
+def interrupt(signum: int) -> None:
+    """What a signal handler calls: raise :class:`Interrupted`, or, while :meth:`OutputFolder.publish` moves
+    the outputs into place, hold the signal until the moves are done (publish raises it then)."""
+    global _pending
+    if _moving:
+        _pending = signum
+        return
+    raise Interrupted(signum)
+
+
 def manifest_name(command: str) -> str:
     """The manifest file of ``command`` (``heubr-compare-gaits`` -> ``.heubr_gait-compare-gaits.json``)."""
     key = command.removeprefix("heubr-")
@@ -352,17 +380,27 @@ class OutputFolder:
         new = sorted(_files_under(stage))
         self._check({f.split("/")[0] for f in new})
         old = set(self.own_files())
-        self._write_manifest(old | set(new))  # a publish cut short still lists everything it may have moved
-        for rel in new:
-            if rel != last:
-                self._place(rel, old)
-        gone = sorted(old - set(new))
-        for rel in gone:
-            _discard(out, rel)
-        _prune(out, gone)
-        if last in new:
-            self._place(last, old)
-        self._write_manifest(new)
+        # Ctrl-C and SIGTERM wait until the moves are done (interrupt()): the folder holds the old outputs or
+        # the new ones, never a mix.
+        global _moving, _pending
+        _moving, done = True, False
+        try:
+            self._write_manifest(old | set(new))  # a publish cut short still lists everything it may have moved
+            for rel in new:
+                if rel != last:
+                    self._place(rel, old)
+            gone = sorted(old - set(new))
+            for rel in gone:
+                _discard(out, rel)
+            _prune(out, gone)
+            if last in new:
+                self._place(last, old)
+            self._write_manifest(new)
+            done = True
+        finally:
+            _moving, signum, _pending = False, _pending, None
+            if signum is not None:
+                raise Interrupted(signum, outputs_published=done)
 
     def _place(self, rel: str, old: set[str]) -> None:
         out = self.path

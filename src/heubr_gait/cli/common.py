@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
-from heubr_gait.files import published_path
+from heubr_gait.files import Interrupted, interrupt, published_path
 from heubr_gait.inputs import int_in_range, nonnegative_float, positive_float
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
@@ -111,14 +111,6 @@ def exit_code(error: HeubrGaitError) -> int:
     return EXIT_CANNOT_WALK if isinstance(error, PlanningFailure) else EXIT_BAD_INPUT
 
 
-class Interrupted(BaseException):
-    """SIGINT or SIGTERM arrived during a run (a BaseException: nothing on the way catches it by mistake)."""
-
-    def __init__(self, signum: int) -> None:
-        super().__init__(f"signal {signum}")
-        self.signum = signum
-
-
 @contextmanager
 def _signals() -> Iterator[None]:
     """Turn SIGINT and SIGTERM into :class:`Interrupted` for the run, so that its clean-up runs.
@@ -143,7 +135,7 @@ def _signals() -> Iterator[None]:
 
         for child in multiprocessing.active_children():
             child.terminate()
-        raise Interrupted(signum)
+        interrupt(signum)
 
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
     try:
@@ -159,7 +151,10 @@ def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse
         with _signals():
             return run(args)
     except Interrupted as e:
-        print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
+        if e.outputs_published:  # it came while the new outputs were being moved into place
+            print(f"{prog}: interrupted; the new outputs are complete", file=sys.stderr)
+        else:
+            print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
         return 128 + e.signum
     except KeyboardInterrupt:
         print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
