@@ -1,4 +1,4 @@
-"""``compare_gaits``: the paper's section IV comparison, its figures, time series and an offline animation.
+"""``heubr-compare-gaits``: the paper's section IV comparison, its figures, time series and an offline animation.
 
 With no arguments it runs the paper's four cases (A_D0.3, A_D0.5, B_D0.5,
 C_D0.5) and writes into ``out/``::

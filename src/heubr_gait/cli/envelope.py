@@ -1,4 +1,4 @@
-"""``envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
+"""``heubr-envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
 For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of
 D), the top speed refined in Tc, and the frontier again with each assumed limit scaled

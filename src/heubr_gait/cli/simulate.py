@@ -1,4 +1,4 @@
-"""``simulate``: the planned torques drive physics: a strict replay (Pinocchio) and a walk in MuJoCo.
+"""``heubr-simulate``: the planned torques drive physics: a strict replay (Pinocchio) and a walk in MuJoCo.
 
 With no arguments it runs the paper's four cases and writes into ``out/simulation``::
 
