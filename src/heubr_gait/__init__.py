@@ -1,4 +1,16 @@
-"""heubr_gait: gait analysis of biped robots with actively driven toe joints (HEUBR_1)."""
+"""heubr_gait: gait analysis of biped robots with actively driven toe joints (HEUBR_1).
+
+Plan a cycle (:func:`plan_cycle`), analyse it (:func:`cycle_dynamics`, or :func:`run_case` for both),
+check it against the joint limits (:func:`check_case_result` with :func:`limits_from_urdf`) and search
+a feasible one (:func:`search_feasible`); ``docs/tutorial.md`` walks through them.
+"""
+
+from __future__ import annotations
+
+import importlib
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as _distribution_version
+from typing import TYPE_CHECKING, Any
 
 from heubr_gait.comparison import Case, CaseResult, run_case
 from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics
@@ -16,16 +28,56 @@ from heubr_gait.exceptions import (
     UnreachableStance,
 )
 from heubr_gait.gait_params import PRESETS, GaitParameters, gait_parameters
+from heubr_gait.limits import LimitCheck, Limits, check_case_result, limits_from_urdf, load_limits
 from heubr_gait.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
 from heubr_gait.planning import PlannedCycle, plan_cycle, plan_cycles
+from heubr_gait.robots import Robot, robot, robot_names
+
+if TYPE_CHECKING:
+    from heubr_gait.animation import AnimationTrack, write_animation_html
+    from heubr_gait.envelope.point import DEFAULT_SEARCH, PointResult, search_feasible
+    from heubr_gait.envelope.space import SearchSettings
+
+_FALLBACK_VERSION = "0.1.0"
+"""The version when the package is run from a source tree without being installed (pyproject's)."""
+try:
+    __version__: str = _distribution_version("heubr_gait")
+except PackageNotFoundError:  # pragma: no cover - run from a source tree that is not installed
+    __version__ = _FALLBACK_VERSION
+
+_LAZY: dict[str, str] = {
+    "AnimationTrack": "heubr_gait.animation",
+    "DEFAULT_SEARCH": "heubr_gait.envelope.point",
+    "PointResult": "heubr_gait.envelope.point",
+    "SearchSettings": "heubr_gait.envelope.space",
+    "search_feasible": "heubr_gait.envelope.point",
+    "write_animation_html": "heubr_gait.animation",
+}
+"""Names imported on first use (their modules load scipy's optimisers or meshcat)."""
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'heubr_gait' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
+    "AnimationTrack",
     "CONTACT_NAMES",
     "Case",
     "CaseCannotWalk",
     "CaseResult",
     "CycleDynamics",
+    "DEFAULT_SEARCH",
     "GaitParameters",
     "GroundPenetration",
     "HEUBR1",
@@ -35,23 +87,36 @@ __all__ = [
     "JOINT_NAMES",
     "JointLimit",
     "LINK_NAMES",
+    "LimitCheck",
+    "Limits",
     "ModelLoadError",
     "OutputError",
     "OutputFolderInUse",
     "PRESETS",
     "PlannedCycle",
     "PlanningFailure",
+    "PointResult",
+    "Robot",
     "RobotParameters",
+    "SearchSettings",
     "TooMuchWork",
     "UnreachableStance",
+    "__version__",
+    "check_case_result",
     "cycle_dynamics",
     "cycle_dynamics_batch",
     "default_urdf_path",
     "gait_parameters",
     "inverse_dynamics",
+    "limits_from_urdf",
     "load",
+    "load_limits",
     "plan_cycle",
     "plan_cycles",
     "planar_root_joint",
+    "robot",
+    "robot_names",
     "run_case",
+    "search_feasible",
+    "write_animation_html",
 ]

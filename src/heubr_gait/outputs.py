@@ -194,7 +194,7 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
             rel = c["relative_difference"]
             diff = "" if rel is None else f"{100 * rel:+.1f} %"
             rob = c["robustness"]
-            robust = "" if not rob else f"{100 * rob['holds_fraction']:.0f} % of {rob['sets']}"
+            robust = "" if not rob else f"{_sets_holding(rob)} of {rob['sets']} sets"
             versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
             by = c.get("by_force_distribution") or {}
             splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
@@ -208,9 +208,120 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
     if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
         out.append(
             "The paper's last claim, a *larger walking step and quicker walking speed* under the same joint limits, "
-            "is a question for the envelope: run `scripts/envelope.py --out DIR` and pass "
+            "is a question for the envelope: run `heubr-envelope --out DIR` and pass "
             "`--envelope DIR/envelope.json` to add it here (method and last results: docs/envelope.md).\n"
         )
+    return out
+
+
+_NOTHING_TO_COMPARE = (
+    "Nothing to compare: the paper's comparisons are between its cases, found by name (A_D0.3, A_D0.5, "
+    "B_D0.5, C_D0.5; a run without `--cases` has all four)."
+)
+_KIND_WORDS = {"rear_knee": "rear knee", "rear_ankle": "rear ankle"}
+
+
+def _sets_holding(robustness: dict[str, Any]) -> int:
+    """How many of the admissible parameter sets a claim holds in (its robustness as a count)."""
+    return round(robustness["holds_fraction"] * robustness["sets"])
+
+
+def _what(claim: dict[str, Any]) -> str:
+    """A claim's compared figure in a few words, e.g. ``"knee torque"``, ``"ankle angular velocity"``."""
+    kind = _KIND_WORDS.get(claim["joint"], claim["joint"])
+    word = {"angle": "angle", "velocity": "angular velocity", "torque": "torque"}.get(claim["quantity"])
+    return f"{kind} {word}" if word else claim["claim"]
+
+
+def _figures(claims: Sequence[dict[str, Any]]) -> str:
+    """``"knee torque -41.2 %, ankle angle -20.2 %"``: the claims' figures, the largest change first."""
+    ranked = sorted(claims, key=lambda c: -abs(c["relative_difference"] or 0.0))
+    return ", ".join(f"{_what(c)} {100 * (c['relative_difference'] or 0.0):+.1f} %" for c in ranked)
+
+
+def _pair_line(claims: Sequence[dict[str, Any]], title: str, extra: str = "") -> str:
+    """One line of the answer: the claims between two cases, those that hold and those that do not."""
+    held = [c for c in claims if c["holds"] is True and c["quantity"] not in ("same_angles", "smoothness")]
+    failed = [c for c in claims if c["holds"] is not True and c["quantity"] not in ("same_angles", "smoothness")]
+    parts = []
+    same = next((c for c in claims if c["quantity"] == "same_angles"), None)
+    if same is not None:
+        rel = abs(100 * (same["relative_difference"] or 0.0))
+        parts.append(
+            f"joint angles within {rel:.1f} %" if same["holds"] is True else f"joint angles differ by {rel:.1f} %"
+        )
+    if held:
+        parts.append(f"{_figures(held)} (as the paper says)")
+    if failed:
+        parts.append(f"{_figures(failed)} (the paper says {failed[0]['expected']}: does not hold)")
+    smooth = next((c for c in claims if c["quantity"] == "smoothness"), None)
+    if smooth is not None:
+        parts.append(f"a smoother rear ankle velocity: {_verdict(smooth['holds']).replace('*', '')}")
+    return f"- **{title}:** " + "; ".join(parts) + extra + "."
+
+
+def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: str) -> str:
+    by_name = {c["name"]: c for c in report["cases"]}
+    if subject not in by_name or reference not in by_name:
+        return ""
+    s, r = (by_name[n]["energy"]["cost_of_transport"] for n in (subject, reference))
+    return f"; cost of transport {100 * (s / r - 1):+.1f} %"
+
+
+def answer_markdown(report: dict[str, Any]) -> list[str]:
+    """The plain answer that opens report.md: what the driven toe changes (gait C against A and B, in %),
+    what does not hold, the headline count and the force split it holds under (a few lines)."""
+    out = ["## The answer\n"]
+    ds = [c for c in report["claims"] if c["window"] == "double_support"]
+    if not ds:
+        names = ", ".join(c["name"] for c in report["cases"]) or "none"
+        return [*out, f"{_NOTHING_TO_COMPARE} This run's cases: {names}.\n"]
+    split = report.get("force_split") or report["force_distribution"]
+    out.append(
+        f"Peak values over double support (the phase the paper analyses), with the `{split}` force split and "
+        f"friction coefficient {report['friction_coefficient']}:\n"
+    )
+
+    def between(subject: str, reference: str) -> list[dict[str, Any]]:
+        return [c for c in ds if c["subject"] == subject and c["reference"] == reference]
+
+    c_vs_a, c_vs_b, a_vs_a = between("C_D0.5", "A_D0.5"), between("C_D0.5", "B_D0.5"), between("A_D0.5", "A_D0.3")
+    if c_vs_a:
+        extra = _cost_of_transport_change(report, "C_D0.5", "A_D0.5")
+        out.append(_pair_line(c_vs_a, "The driven toe (gait C) against flat feet (gait A) at D = 0.5 m", extra))
+    else:
+        out.append("- The driven toe's effect against flat feet is not measured: it needs the cases A_D0.5 and C_D0.5.")
+    if c_vs_b:
+        extra = _cost_of_transport_change(report, "C_D0.5", "B_D0.5")
+        out.append(_pair_line(c_vs_b, "Against a heel-off gait without the toe's drive (gait B)", extra))
+    if a_vs_a:
+        out.append(_pair_line(a_vs_a, "Gait A at D = 0.5 m against 0.3 m"))
+    held, total = sum(c["holds"] is True for c in ds), len(ds)
+    whole = [c for c in report["claims"] if c["window"] == "cycle" and c["quantity"] not in ("step", "speed")]
+    stable = sum(c["stable"] for c in report["cases"])
+    out.append(
+        f"- **{held} of {total} of the paper's comparisons hold** "
+        f"({sum(c['holds'] is True for c in whole)} of {len(whole)} over the whole cycle); "
+        f"{stable} of {len(report['cases'])} cases are ZMP-stable."
+    )
+    others = sorted({m for c in report["claims"] for m in (c.get("by_force_distribution") or {}) if m != split})
+    if others:
+        flips = [c for c in ds if depends_on_force_split(c)]
+        if not flips:
+            out.append(f"- Under the {', '.join(f'`{m}`' for m in others)} force split every verdict is the same.")
+        for c in flips:
+            by = c["by_force_distribution"]
+            parts = ", ".join(
+                f"`{m}`: {_verdict(v['holds']).replace('*', '')}"
+                + ("" if v["relative_difference"] is None else f" ({100 * v['relative_difference']:+.1f} %)")
+                for m, v in by.items()
+            )
+            out.append(f"- Depends on the force split: {c['claim']} ({parts}).")
+    for c in report["claims"]:
+        if c["quantity"] in ("step", "speed"):
+            rel = "" if c["relative_difference"] is None else f" ({100 * c['relative_difference']:+.1f} %)"
+            out.append(f"- {c['claim'][0].upper()}{c['claim'][1:]}: {_verdict(c['holds']).replace('*', '')}{rel}.")
+    out.append("")
     return out
 
 
@@ -229,8 +340,9 @@ def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) ->
 
 
 def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figures: Sequence[str] = ()) -> str:
-    """report.md: the tables, the verdicts and the claims."""
+    """report.md: the plain answer (:func:`answer_markdown`), then the tables, the verdicts and the claims."""
     out = ["# Gait comparison (section IV of the paper, reproduced)\n"]
+    out.extend(answer_markdown(report))
     out.append(
         f"Model: `{report['model']['urdf']}`, total mass {report['model']['total_mass_kg']:.3f} kg. "
         f"Force split: {report['force_distribution']}, friction coefficient {report['friction_coefficient']}.\n"
@@ -280,12 +392,12 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     rob = report.get("robustness")
     if rob:
         out.append(
-            f"Robustness: the fraction of {rob['sets']} admissible parameter sets at the paper's stated values "
-            f"({rob['source']}) in which the claim holds, evaluated at dt = {rob['dt_s'] * 1000:g} ms.\n"
+            f"Robustness: in how many of {rob['sets']} admissible parameter sets at the paper's stated values "
+            f"({rob['source']}) the claim holds, evaluated at dt = {rob['dt_s'] * 1000:g} ms.\n"
         )
     out.extend(_claims_markdown(report))
     if not report["claims"]:
-        out.append("- (the cases given allow none of the paper's comparisons)")
+        out.append(f"- {_NOTHING_TO_COMPARE}\n")
     flips = [c for c in report["claims"] if depends_on_force_split(c)]
     if any(c.get("by_force_distribution") for c in report["claims"]):
         out.append("### Verdicts that depend on the force split\n")
@@ -301,10 +413,11 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
             out.append(f"- {c['claim']} ({c['window'].replace('_', ' ')}): {parts}")
         out.append("")
     head = report["headline"]
-    out.append(
-        f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
-        "(the phase the paper analyses).\n"
-    )
+    if head["claims"]:
+        out.append(
+            f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
+            "(the phase the paper analyses).\n"
+        )
     if figures:
         out.append("## Figures\n")
         out.extend(f"![{Path(f).stem}]({f})" for f in figures)

@@ -123,7 +123,7 @@ class FrontierEntry:
             "speed_mps": self.speed_mps,
             "binding": self.binding,
             "at_search_bound": self.at_search_bound,
-            "params": p.params if p is not None else None,
+            "params": p.params_dict() if p is not None else None,
             "peak_load": p.to_dict()["peak_load"] if p is not None else None,
             "min_zmp_margin_m": p.to_dict()["min_zmp_margin_m"] if p is not None else None,
             "usage": p.usage if p is not None else {},

@@ -21,7 +21,7 @@ from scipy.optimize import minimize
 from scipy.stats import qmc
 
 from heubr_gait.envelope.evaluation import Evaluation, evaluate
-from heubr_gait.envelope.point import PointResult, _distinct, params_record, point_seed
+from heubr_gait.envelope.point import PointResult, _distinct, point_seed
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace, tightened
 from heubr_gait.envelope.sweep import SchedulerUnavailable, code_version, robot_fingerprint
 from heubr_gait.exceptions import InvalidParameter
@@ -83,7 +83,7 @@ def search_point(
             space.D,
             space.Tc,
             False,
-            params_record(space.params(best_u)),
+            space.params(best_u),
             math.nan,
             best.binding,
             {},
@@ -115,7 +115,7 @@ def _result(
         space.D,
         space.Tc,
         feasible,
-        params_record(space.params(u)),
+        space.params(u),
         check.peak_load if check is not None else math.nan,
         None if feasible else ev.binding,
         usage,

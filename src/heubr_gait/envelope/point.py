@@ -49,6 +49,10 @@ spread of this standard deviation in the unit box; the other half a scrambled-So
 N_VIOLATED = 1
 """``PointResult.violated`` is the union of the limits the best this-many candidates violate (1: what stops
 the best one)."""
+DEFAULT_SEARCH = SearchSettings(population=30, generations=15)
+"""The settings of :func:`search_feasible` when none are given: a larger population and more generations
+than :class:`SearchSettings`' defaults (the envelope's per-step effort), so that a single search finds the
+feasible points of the paper's step range, e.g. gait C at D = 0.45 m, Tc = 1.6 s."""
 
 
 @dataclass(frozen=True)
@@ -58,7 +62,9 @@ class PointResult:
     Attributes:
         gait, D [m], Tc [s]: the point.
         feasible: the confirmed (``confirm_dt``) verdict.
-        params: the chosen parameters (feasible: the confirmed ones; else the best candidate), or None.
+        params: the chosen :class:`~heubr_gait.gait_params.GaitParameters` (feasible: the confirmed ones;
+            else the best candidate), or None; ready for :class:`~heubr_gait.comparison.Case` and
+            :func:`~heubr_gait.planning.plan_cycle` (``dt`` is ``confirm_dt``).
         peak_load: their peak normalised load at ``confirm_dt`` (NaN if not planned).
         binding: None when feasible, else the limit that binds.
         usage: the limits most used at the reported point (name -> ratio).
@@ -74,7 +80,7 @@ class PointResult:
     D: float
     Tc: float
     feasible: bool
-    params: dict[str, Any] | None
+    params: GaitParameters | None
     peak_load: float
     binding: str | None
     usage: dict[str, float] = field(default_factory=dict)
@@ -90,6 +96,10 @@ class PointResult:
         """Walking speed D / Tc [m/s]."""
         return self.D / self.Tc
 
+    def params_dict(self) -> dict[str, Any] | None:
+        """``params`` as a JSON-ready dict (every field; ``Th`` None means Td / 2), or None."""
+        return None if self.params is None else params_record(self.params)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form (a point of envelope.json)."""
         return {
@@ -97,7 +107,7 @@ class PointResult:
             "Tc": self.Tc,
             "speed_mps": self.speed_mps,
             "feasible": self.feasible,
-            "params": self.params,
+            "params": self.params_dict(),
             "peak_load": None if not math.isfinite(self.peak_load) else self.peak_load,
             "binding": self.binding,
             "usage": self.usage,
@@ -117,7 +127,7 @@ class PointResult:
             D=d["D"],
             Tc=d["Tc"],
             feasible=d["feasible"],
-            params=d["params"],
+            params=None if d["params"] is None else GaitParameters(**d["params"]),
             peak_load=math.nan if d["peak_load"] is None else d["peak_load"],
             binding=d["binding"],
             usage=d["usage"],
@@ -148,8 +158,8 @@ def search_feasible(
     gait: str,
     D: float,
     Tc: float,
-    limits: Limits,
-    settings: SearchSettings = SearchSettings(),  # noqa: B008 - frozen, immutable
+    limits: Limits | None = None,
+    settings: SearchSettings | None = None,
     warm: Sequence[Sequence[float]] = (),
     robot: Any = None,
 ) -> PointResult:
@@ -158,14 +168,22 @@ def search_feasible(
     Args:
         gait: ``"A"``, ``"B"`` or ``"C"``.
         D: step length [m]; Tc: cycle time [s].
-        limits: the limits every gait must respect.
-        settings: search effort and safety factors (``population``, ``generations``).
+        limits: the limits every gait must respect (None: the robot's URDF limits,
+            :func:`heubr_gait.limits.limits_from_urdf`).
+        settings: search effort and safety factors (``population``, ``generations``; None:
+            :data:`DEFAULT_SEARCH`).
         warm: box points to start from (the neighbour's best first).
-        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None).
+        robot: the :class:`~heubr_gait.robots.Robot` or its name (HEUBR_1 if None).
+
+    Returns:
+        The verdict; ``params`` is a :class:`~heubr_gait.gait_params.GaitParameters` at ``confirm_dt``.
     """
+    from heubr_gait.limits import limits_from_urdf
     from heubr_gait.robots import robot as robot_named
 
-    robot = robot or robot_named()
+    robot = robot_named(robot) if isinstance(robot, str) else (robot or robot_named())
+    limits = limits if limits is not None else limits_from_urdf(robot=robot)
+    settings = settings if settings is not None else DEFAULT_SEARCH
     space = SearchSpace(gait, D, Tc, settings, robot)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)
     seen: dict[bytes, tuple[np.ndarray, Evaluation]] = {}
@@ -273,7 +291,7 @@ def _result(
         space.D,
         space.Tc,
         feasible,
-        params_record(space.params(u)),
+        space.params(u),
         check.peak_load if check is not None else math.nan,
         None if feasible else ev.binding,
         dict(check.worst(4)) if check is not None else {},
