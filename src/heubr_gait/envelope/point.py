@@ -36,7 +36,7 @@ from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
-from heubr_gait.envelope.space import SearchSettings, SearchSpace, tightened
+from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
 from heubr_gait.gait_params import GaitParameters
 from heubr_gait.limits import Limits
 
@@ -171,7 +171,7 @@ def search_feasible(
         limits: the limits every gait must respect (None: the robot's URDF limits,
             :func:`heubr_gait.limits.limits_from_urdf`).
         settings: search effort and safety factors (``population``, ``generations``; None:
-            :data:`DEFAULT_SEARCH`).
+            :data:`DEFAULT_SEARCH`, its H range scaled to the robot's leg).
         warm: box points to start from (the neighbour's best first).
         robot: the :class:`~heubr_gait.robots.Robot` or its name (HEUBR_1 if None).
 
@@ -183,7 +183,7 @@ def search_feasible(
 
     robot = robot_named(robot) if isinstance(robot, str) else (robot or robot_named())
     limits = limits if limits is not None else limits_from_urdf(robot=robot)
-    settings = settings if settings is not None else DEFAULT_SEARCH
+    settings = settings if settings is not None else search_box(robot, (), (), DEFAULT_SEARCH).settings
     space = SearchSpace(gait, D, Tc, settings, robot)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)
     seen: dict[bytes, tuple[np.ndarray, Evaluation]] = {}

@@ -1,0 +1,98 @@
+"""report.md opens with the plain answer; robustness as counts of sets; nothing to compare without the paper's cases."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+import heubr_gait as hg
+from heubr_gait.claims import attach_force_split_verdicts, evaluate_claims
+from heubr_gait.comparison import with_force_split
+from heubr_gait.outputs import answer_markdown, report_dict, report_markdown
+
+DT = 0.01
+
+
+@pytest.fixture(scope="module")
+def paper_results() -> list[hg.CaseResult]:
+    return [hg.run_case(hg.Case(name, gait, params), dt=DT) for name, (gait, params) in hg.PRESETS.items()]
+
+
+def _report(results: list[hg.CaseResult], robustness_sets: int | None = None) -> dict:
+    by_name = {r.case.name: r for r in results}
+    claims = evaluate_claims(by_name)
+    sharp = evaluate_claims({n: with_force_split(r, "min-torque") for n, r in by_name.items()})
+    claims = attach_force_split_verdicts(claims, {"smooth": claims, "min-torque": sharp})
+    if robustness_sets:
+        claims = [c.with_robustness(robustness_sets, 11 / robustness_sets) for c in claims]
+    robustness = {"sets": robustness_sets, "source": "test", "dt_s": DT} if robustness_sets else None
+    return report_dict(results, 0.8, claims, robustness)
+
+
+def _section(text: str, heading: str) -> list[str]:
+    body = text.split(f"## {heading}\n", 1)[1].split("\n## ", 1)[0]
+    return [line for line in body.splitlines() if line.strip()]
+
+
+def test_the_report_opens_with_the_answer_before_any_table(paper_results):
+    report = _report(paper_results)
+    text = report_markdown(report, paper_results)
+    assert text.index("## The answer") < text.index("## Cases and stability") < text.index("| case |")
+    lines = _section(text, "The answer")
+    assert 5 <= len(lines) <= 8, lines
+
+
+def test_the_answer_states_the_toes_changes_in_percent_as_the_claims_compute_them(paper_results):
+    report = _report(paper_results)
+    answer = "\n".join(answer_markdown(report))
+    c_vs_a = [
+        c for c in report["claims"]
+        if c["window"] == "double_support" and (c["subject"], c["reference"]) == ("C_D0.5", "A_D0.5")
+    ]  # fmt: skip
+    assert len(c_vs_a) == 5
+    line = next(x for x in answer.splitlines() if "gait C" in x and "gait A" in x)
+    for c in c_vs_a:
+        assert f"{100 * c['relative_difference']:+.1f} %" in line
+    knee = next(c for c in c_vs_a if (c["joint"], c["quantity"]) == ("knee", "torque"))
+    assert knee["holds"] is True and knee["relative_difference"] < -0.3  # the toe saves knee torque
+    held = sum(c["holds"] is True for c in report["claims"] if c["window"] == "double_support")
+    assert f"**{held} of 18 of the paper's comparisons hold**" in answer
+    assert "`smooth` force split" in answer and "friction coefficient 0.8" in answer
+    failed = [c for c in c_vs_a if c["holds"] is not True]
+    if failed:
+        assert "does not hold" in line
+
+
+def test_the_answer_names_the_verdicts_that_depend_on_the_force_split(paper_results):
+    report = _report(paper_results)
+    answer = "\n".join(answer_markdown(report))
+    flips = [c for c in report["claims"] if c["window"] == "double_support" and len(
+        {str(v["holds"]) for v in c["by_force_distribution"].values()}) > 1]  # fmt: skip
+    for c in flips:
+        assert f"Depends on the force split: {c['claim']}" in answer
+    if not flips:
+        assert "every verdict is the same" in answer
+
+
+def test_robustness_is_a_count_of_sets_not_a_percentage(paper_results):
+    text = report_markdown(_report(paper_results, robustness_sets=32), paper_results)
+    assert "| 11 of 32 sets |" in text
+    assert not re.search(r"\d+ % of 32", text)
+    assert "in how many of 32 admissible parameter sets" in text
+
+
+def test_a_run_without_the_papers_cases_says_there_is_nothing_to_compare():
+    gait, params = hg.PRESETS["C_D0.5"]
+    results = [hg.run_case(hg.Case("mine", gait, params.replace(D=0.45, Tc=1.6)), dt=DT)]
+    text = report_markdown(report_dict(results, 0.8), results)
+    assert "Nothing to compare" in _section(text, "The answer")[0] and "This run's cases: mine." in text
+    assert "Headline" not in text and "0 of 0" not in text
+    assert "## Cases and stability" in text  # the tables are still there
+
+
+def test_a_run_with_gait_a_only_says_the_toes_effect_is_not_measured(paper_results):
+    results = paper_results[:2]  # A_D0.3 and A_D0.5
+    answer = "\n".join(answer_markdown(_report(results)))
+    assert "not measured: it needs the cases A_D0.5 and C_D0.5" in answer
+    assert "Gait A at D = 0.5 m against 0.3 m" in answer
