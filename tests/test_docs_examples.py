@@ -54,7 +54,8 @@ def test_the_readme_quickstart_runs_and_ends_in_a_feasible_gait_of_ones_own():
     start = time.perf_counter()
     exec(compile(code, "README.md quickstart", "exec"), namespace)  # noqa: S102 - the README's own code
     assert time.perf_counter() - start < BUDGET_S
-    found, result = namespace["found"], namespace["result"]
+    found, result, first = namespace["found"], namespace["result"], namespace["first"]
+    assert hg.check_case_result(first, hg.limits_from_urdf()).binding == "zmp margin"  # as its comment says
     assert isinstance(found, hg.PointResult) and found.feasible
     assert isinstance(result, hg.CaseResult) and result.case.params == found.params
     assert (found.D, found.Tc) == (result.case.params.D, result.case.params.Tc) == (0.45, 1.6)
