@@ -96,3 +96,21 @@ def test_a_run_with_gait_a_only_says_the_toes_effect_is_not_measured(paper_resul
     answer = "\n".join(answer_markdown(_report(results)))
     assert "not measured: it needs the cases A_D0.5 and C_D0.5" in answer
     assert "Gait A at D = 0.5 m against 0.3 m" in answer
+
+
+def test_the_answer_states_the_envelopes_step_and_speed_verdicts_when_given(paper_results):
+    from heubr_gait.claims import envelope_claims
+
+    gaits = {
+        "A": {"max_D_at_Tc2_m": 0.62, "max_speed_mps": 0.87},
+        "B": {"max_D_at_Tc2_m": 0.86, "max_speed_mps": 0.61},
+        "C": {"max_D_at_Tc2_m": 0.87, "max_speed_mps": 0.62},
+    }
+    by_name = {r.case.name: r for r in paper_results}
+    claims = evaluate_claims(by_name) + envelope_claims(gaits, "test")
+    answer = "\n".join(answer_markdown(report_dict(paper_results, 0.8, claims)))
+    assert "- Gait C realises a larger walking step than gait A (Tc = 2 s): holds (+40.3 %)." in answer
+    assert "- Gait C realises a quicker walking speed than gait A: does not hold (-28.7 %)." in answer
+    whole = [c for c in claims if c.window == "cycle" and c.quantity not in ("step", "speed")]
+    assert len(whole) == 18  # the envelope's claims are stated on their own, not counted with the 18
+    assert f"({sum(c.holds is True for c in whole)} of 18 over the whole cycle)" in answer
