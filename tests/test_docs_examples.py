@@ -9,12 +9,22 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 import heubr_gait as hg
 from heubr_gait.animation import find_remote_fetches
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = ROOT / "examples" / "tutorial.py"
-BUDGET_S = 60.0  # each must finish well within a minute on a 2-core machine
+BUDGET_S = 60.0  # each must finish well within a minute on a 2-core machine, the kernels compiled
+
+
+@pytest.fixture(scope="module", autouse=True)
+def compiled_kernels() -> None:
+    """Compile (or load from numba's disk cache) every kernel the two use, so the budget times their own work:
+    a first run on a machine compiles them once, in about half a minute."""
+    hg.check_case_result(hg.run_case(hg.Case("warm", *hg.PRESETS["C_D0.5"]), dt=0.01), hg.limits_from_urdf())
+    hg.search_feasible("C", 0.5, 2.0)
 
 
 def readme_quickstart() -> str:
