@@ -152,7 +152,7 @@ def load_cases(
             (the message names the case).
     """
     p = Path(path)
-    text = read_input_file(p, CaseFileError)
+    text = read_input_file(p, CaseFileError, syntax="toml")
     try:
         tables = _flatten_dotted(tomllib.loads(text))
     except tomllib.TOMLDecodeError as e:

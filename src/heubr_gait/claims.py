@@ -352,13 +352,20 @@ class EnvelopeFileError(HeubrGaitError):
 def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
     """Per gait ``{"max_D_at_Tc2_m", "max_speed_mps"}`` from an ``envelope.json``.
 
+    Each number is null (no feasible point) or within what an envelope can find: ``0 < max_D_at_Tc2_m <= 5`` m
+    (:data:`heubr_gait.inputs.ENVELOPE_D_RANGE`), ``0 < max_speed_mps <= 50`` m/s (the longest step over the
+    shortest cycle time, :data:`heubr_gait.inputs.ENVELOPE_TC_RANGE`).
+
     Raises:
-        EnvelopeFileError: missing, not JSON, or without ``gaits.A/B/C`` and those two numbers.
+        EnvelopeFileError: missing, not JSON, without ``gaits.A/B/C`` and those two numbers, or a number
+            out of those bounds.
     """
-    from heubr_gait.inputs import read_input_file
+    from heubr_gait.inputs import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE, read_input_file
+
+    upper = {"max_D_at_Tc2_m": ENVELOPE_D_RANGE[1], "max_speed_mps": ENVELOPE_D_RANGE[1] / ENVELOPE_TC_RANGE[0]}
 
     p = Path(path)
-    text = read_input_file(p, EnvelopeFileError)
+    text = read_input_file(p, EnvelopeFileError, syntax="json")
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError) as e:
@@ -374,8 +381,14 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
         values: dict[str, float | None] = {}
         for key in ("max_D_at_Tc2_m", "max_speed_mps"):
             v = entry.get(key)
-            if v is not None and (isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v)):
-                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {v!r} is not a finite number or null")
+            try:
+                x = None if v is None or isinstance(v, bool) or not isinstance(v, (int, float)) else float(v)
+            except OverflowError:  # an integer of hundreds of digits
+                x = None
+            if v is not None and (x is None or not math.isfinite(x)):
+                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {str(v)[:40]} is not a finite number or null")
+            if x is not None and not 0 < x <= upper[key]:
+                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {x!r} is out of bounds: 0 < {key} <= {upper[key]:g}")
             values[key] = None if v is None else float(v)
         out[g] = values
     return out

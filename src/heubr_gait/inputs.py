@@ -11,6 +11,8 @@ bound                                   value        what it limits
 :data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
 :data:`MAX_CASES`                       100          cases in one case file
 :data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
+:data:`MAX_NESTING_DEPTH`               32           nesting of a case, limit or envelope file
+:data:`MAX_KEY_CHARS`                   256          characters of a key in those files
 :data:`MAX_SIM_STEPS_PER_CASE`          500 000      MuJoCo steps ``cycles * Tc / sim_step``
 :data:`MAX_REPLAY_STEPS_PER_CASE`       100 000      replay RK4 steps ``Tc / replay_step``
 :data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
@@ -44,6 +46,10 @@ MAX_CASES = 100
 """Most cases in one case file."""
 MAX_INPUT_FILE_BYTES = 1_000_000
 """Largest case file or limit file [bytes]."""
+MAX_NESTING_DEPTH = 32
+"""Most levels of tables, arrays and dotted keys in a case, limit or envelope file (counted on the text)."""
+MAX_KEY_CHARS = 256
+"""Longest key in a case, limit or envelope file [characters]."""
 MAX_SIM_STEPS_PER_CASE = 500_000
 """Most MuJoCo steps of one case, ``cycles * Tc / sim_step``."""
 MAX_REPLAY_STEPS_PER_CASE = 100_000
@@ -60,6 +66,8 @@ FRONTIER_RESOLUTION_RANGE = (0.001, 0.1)
 """The frontier's resolution in D [m]."""
 FRICTION_RANGE = (0.0, 10.0)
 """Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
+ZMP_MARGIN_RANGE = (0.0, 0.1)
+"""Admissible least ZMP margin of a limit file or ``--min-margin``, ``0 <= margin <= 0.1`` [m]."""
 FPS_RANGE = (1.0, 240.0)
 """Admissible frames per second of an animation."""
 MIN_STEP_S = 1e-5
@@ -250,11 +258,132 @@ def check_frontier_budget(
 
 
 # ---------------------------------------------------------------- input files
-def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError]) -> str:
-    """The text of a case or limit file, refusing anything but a readable regular UTF-8 file of bounded size.
+_TOML_TOKEN = re.compile(
+    r'"""(?:\\.|[^\\])*?"{3,5}'  # multi-line basic string
+    r"|'''.*?'{3,5}"  # multi-line literal string
+    r'|"(?:[^"\\\n]|\\.)*"'  # basic string
+    r"|'[^'\n]*'"  # literal string
+    r"|#[^\n]*"  # comment
+    r"|[A-Za-z0-9_\-]+"  # a bare key, or a number, date or word in a value
+    r"|[\[\]{},=.\n]",
+    re.S,
+)
+_JSON_TOKEN = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}:,]')
+
+
+def _too_deep(depth: int) -> str:
+    return (
+        f"nested too deeply: {depth} levels of tables, arrays or dotted keys, more than the bound "
+        f"{MAX_NESTING_DEPTH}; flatten the nesting"
+    )
+
+
+def _key_chars(token: str) -> int:
+    return len(token) - 2 if token[0] in "\"'" else len(token)
+
+
+def _too_long(token: str) -> str | None:
+    n = _key_chars(token)
+    if n <= MAX_KEY_CHARS:
+        return None
+    return f"has a key of {n} characters, more than the bound {MAX_KEY_CHARS}; shorten it"
+
+
+def _toml_shape(text: str) -> str | None:
+    """Why a TOML text is nested too deeply or has too long a key (counted on its tokens), or None.
+
+    The depth of a value is the number of tables and arrays around it: the root table, one per dotted
+    part of its table header (``[a.b]``) and of its key (``x.y = 1``), one per enclosing inline table
+    or array.
+    """
+    deepest = 1
+    header = 0  # tables below the root of the current [header]
+    in_header = False
+    key_mode = True  # reading a key (before '=') rather than a value
+    dots = 0  # dots of the key or header being read
+    level = 1  # tables around the key being read
+    stack: list[tuple[str, int]] = []  # the open inline tables and arrays, each with the level outside it
+    for m in _TOML_TOKEN.finditer(text):
+        tok = m.group()
+        c = tok[0]
+        if c == "#":
+            continue
+        if c == "\n":
+            if not stack:
+                key_mode, dots, level = True, 0, 1 + header
+            continue
+        if in_header:
+            if c == "]":
+                in_header, header = False, dots + 1
+                key_mode, dots, level = True, 0, 1 + header
+            elif c == ".":
+                dots += 1
+                deepest = max(deepest, dots + 2)
+            elif c != "[" and _too_long(tok):
+                return _too_long(tok)
+            continue
+        if key_mode:
+            if c == "[" and not stack:
+                in_header, dots = True, 0
+            elif c == ".":
+                dots += 1
+                deepest = max(deepest, level + dots)
+            elif c == "=":
+                key_mode, level, dots = False, level + dots, 0
+            elif c == "}" and stack:  # an empty inline table
+                level = stack.pop()[1]
+                key_mode = False
+            elif c not in ",]{[" and _too_long(tok):
+                return _too_long(tok)
+            continue
+        if c in "[{":
+            stack.append((c, level))
+            level += 1
+            deepest = max(deepest, level)
+            key_mode, dots = c == "{", 0
+        elif c in "]}" and stack:
+            level = stack.pop()[1]
+        elif c == "," and stack and stack[-1][0] == "{":
+            key_mode, dots, level = True, 0, stack[-1][1] + 1
+    return _too_deep(deepest) if deepest > MAX_NESTING_DEPTH else None
+
+
+def _json_shape(text: str) -> str | None:
+    """Why a JSON text is nested too deeply or has too long a key (counted on its tokens), or None."""
+    depth = deepest = 0
+    last = ""
+    for m in _JSON_TOKEN.finditer(text):
+        tok = m.group()
+        if tok in ("[", "{"):
+            depth += 1
+            deepest = max(deepest, depth)
+        elif tok in ("]", "}"):
+            depth -= 1
+        elif tok == ":" and last.startswith('"') and _too_long(last):
+            return _too_long(last)
+        last = tok
+    return _too_deep(deepest) if deepest > MAX_NESTING_DEPTH else None
+
+
+def check_text_shape(text: str, syntax: str) -> str | None:
+    """Why an input text (``syntax``: ``"toml"`` or ``"json"``) would be too much work for its parser, or None.
+
+    Counted on the text before a parser runs (a parser's time and memory may grow with the square of the
+    depth): at most :data:`MAX_NESTING_DEPTH` levels of nesting, keys of at most :data:`MAX_KEY_CHARS`
+    characters.
+    """
+    return _json_shape(text) if syntax == "json" else _toml_shape(text)
+
+
+def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError], syntax: str | None = None) -> str:
+    """The text of a case, limit or envelope file, refusing anything but a readable regular UTF-8 file of
+    bounded size and shape.
 
     ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
-    A device (``/dev/zero``), a FIFO or a folder is refused before it is read.
+    A device (``/dev/zero``), a FIFO or a folder is refused before it is read; a text nested more than
+    :data:`MAX_NESTING_DEPTH` levels or with a key longer than :data:`MAX_KEY_CHARS` characters
+    (:func:`check_text_shape`) before it is parsed. ``syntax``: ``"toml"`` or ``"json"``; by default
+    ``"json"`` for a ``.json`` file, else ``"toml"``.
     """
     p = Path(path)
     try:
@@ -278,9 +407,13 @@ def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError
     if len(raw) > MAX_INPUT_FILE_BYTES:
         raise error(str(p), f"is more than the bound {MAX_INPUT_FILE_BYTES} bytes; split it")
     try:
-        return raw.decode("utf-8")
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise error(str(p), f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
+    problem = check_text_shape(text, syntax or ("json" if p.suffix.lower() == ".json" else "toml"))
+    if problem:
+        raise error(str(p), problem)
+    return text
 
 
 def check_cache_dir(path: Path) -> Path:

@@ -214,9 +214,17 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         except InvalidParameter as e:
             raise LimitFileError(path, f"joints.{name}: {e}") from e
     changes: dict[str, Any] = {"joints": joints, "source": f"{base.source} + {path}"}
-    for key in ("min_zmp_margin_m", "friction"):
+    from heubr_gait.inputs import FRICTION_RANGE, ZMP_MARGIN_RANGE
+
+    (m_lo, m_hi), (f_lo, f_hi) = ZMP_MARGIN_RANGE, FRICTION_RANGE
+    for key, ok, bound in (
+        ("min_zmp_margin_m", lambda x: m_lo <= x <= m_hi, f"{m_lo:g} <= min_zmp_margin_m <= {m_hi:g} m"),
+        ("friction", lambda x: f_lo < x <= f_hi, f"{f_lo:g} < friction <= {f_hi:g}"),
+    ):
         if key in data:
             changes[key] = _number(path, key, data[key])
+            if not ok(changes[key]):
+                raise LimitFileError(path, f"{key} = {shown(data[key])} is out of bounds: {bound}; give one in range")
     try:
         return base.replace(**changes)
     except InvalidParameter as e:

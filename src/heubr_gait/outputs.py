@@ -10,7 +10,6 @@ from __future__ import annotations
 import csv
 import dataclasses
 import io
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -24,6 +23,7 @@ from heubr_gait.contacts import modes_at
 from heubr_gait.energy import energy, max_torque_step_nm
 from heubr_gait.files import write_atomic
 from heubr_gait.force_split import METHOD_NAME
+from heubr_gait.jsonio import dumps_strict
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 from heubr_gait.robots import robot as robot_named
 
@@ -322,5 +322,5 @@ def write_report(
     """Write report.json and report.md (atomically) and return the report dict."""
     report = report_dict(results, friction, claims, robustness)
     write_atomic(out_dir / "report.md", report_markdown(report, results, figures))
-    write_atomic(out_dir / "report.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
+    write_atomic(out_dir / "report.json", dumps_strict(report, indent=2) + "\n")
     return report

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 import time
@@ -33,6 +32,7 @@ from typing import Any
 
 from heubr_gait.cli.common import OneLineParser, add_force_split_arguments, fail, int_in_range, run_main
 from heubr_gait.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
+from heubr_gait.jsonio import dumps_strict
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "envelope"
@@ -310,7 +310,7 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
     data = env.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(out / "envelope.json", dumps_strict(data, indent=1) + "\n")
     if not args.quiet:
         for g, f in env.gaits.items():
             top = f.top_speed()
@@ -357,7 +357,7 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, out:
     data = envelope.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(out / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(out / "envelope.json", dumps_strict(data, indent=1) + "\n")
     if not args.quiet:
         for g in grid.gaits:
             best = envelope.max_speed(g)

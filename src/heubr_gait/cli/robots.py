@@ -14,7 +14,6 @@ files are written atomically, ``robots.json`` last.
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -22,6 +21,7 @@ from pathlib import Path
 from heubr_gait.cli.common import EXIT_OK, OneLineParser, Progress, add_force_split_arguments, for_case, run_main
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
+from heubr_gait.jsonio import dumps_strict
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md")
@@ -116,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
         progress("robots.png")
         write_robots_figure(data, out / "robots.png")
         write_atomic(out / "robots.md", robots_markdown(data, "robots.png", wall))
-        write_atomic(out / "robots.json", json.dumps(data, indent=1) + "\n")
+        write_atomic(out / "robots.json", dumps_strict(data, indent=1) + "\n")
         progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
     return EXIT_OK
 

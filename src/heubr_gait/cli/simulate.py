@@ -25,7 +25,6 @@ and the work per case is bounded (:mod:`heubr_gait.inputs`).
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import shutil
 import tempfile
@@ -48,6 +47,7 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
+from heubr_gait.jsonio import dumps_strict
 
 PROG = "simulate"
 REPORTS = ("simulation.json", "simulation.md")
@@ -504,7 +504,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -
             "runtime_s": progress.elapsed_s,
         }
         write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
-        write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
+        write_atomic(stage / "simulation.json", dumps_strict(report, indent=2) + "\n")
         publish_staged(stage, out, last="simulation.json")
         progress(f"done: {out / 'simulation.md'}")
     finally:

@@ -23,9 +23,10 @@ from scipy.stats import qmc
 from heubr_gait.envelope.evaluation import Evaluation, evaluate
 from heubr_gait.envelope.point import PointResult, _distinct, params_record, point_seed
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace, tightened
-from heubr_gait.envelope.sweep import SchedulerUnavailable, code_version, robot_fingerprint
+from heubr_gait.envelope.sweep import POINT_RECORD, CacheReader, SchedulerUnavailable, code_version, robot_fingerprint
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import check_gait
+from heubr_gait.jsonio import dumps_strict
 from heubr_gait.limits import Limits
 
 
@@ -372,7 +373,6 @@ def run_envelope(
     Raises:
         SchedulerUnavailable: the scheduler cannot be reached.
     """
-    import json
     import os
     from pathlib import Path
 
@@ -383,23 +383,22 @@ def run_envelope(
     results: dict[tuple[str, float], list[dict]] = {}
     cache = Path(cache_dir) if cache_dir is not None else None
     todo = []
+    reader = CacheReader()
     for gait, tc in rows:
         key = row_key(gait, tc, grid.D, limits, settings, version, robot_name)
         path = cache / f"row-{key}.json" if cache else None
-        if path is not None and path.is_file():
-            try:
-                results[(gait, tc)] = json.loads(path.read_text())["points"]
-                if on_row:
-                    on_row(len(grid.D))
-                continue
-            except (OSError, ValueError, KeyError):
-                pass  # a damaged cache entry is recomputed
+        hit = reader.read(path, "points", POINT_RECORD, size=len(grid.D)) if path is not None else None
+        if hit is not None:
+            results[(gait, tc)] = hit
+            if on_row:
+                on_row(len(grid.D))
+            continue
         todo.append((gait, tc, path))
 
     def store(gait: str, tc: float, path: Any, points: list[dict]) -> None:
         results[(gait, tc)] = points
         if path is not None:
-            write_atomic(path, json.dumps({"gait": gait, "Tc": tc, "points": points}) + "\n")
+            write_atomic(path, dumps_strict({"gait": gait, "Tc": tc, "points": points}) + "\n")
         if on_row:
             on_row(len(points))
 
@@ -510,11 +509,8 @@ def repair_holes(
     ).hexdigest()
     path = Path(cache_dir) / f"repair-{key}.json" if cache_dir is not None else None
     repaired: list[dict[str, Any]] | None = None
-    if path is not None and path.is_file():
-        try:
-            repaired = json.loads(path.read_text())["points"]
-        except (OSError, ValueError, KeyError):
-            repaired = None
+    if path is not None:
+        repaired = CacheReader().read(path, "points", POINT_RECORD, size=len(tasks))
     if repaired is None:
         n_jobs = jobs or os.cpu_count() or 1
         if n_jobs == 1:
@@ -528,7 +524,7 @@ def repair_holes(
                 ]
                 repaired = [f.result() for f in futures]
         if path is not None:
-            write_atomic(path, json.dumps({"points": repaired}) + "\n")
+            write_atomic(path, dumps_strict({"points": repaired}) + "\n")
     out = {g: list(pts) for g, pts in points.items()}
     for (g, D, Tc, _), record in zip(tasks, repaired, strict=True):
         if not record["feasible"]:

@@ -15,6 +15,7 @@ import dataclasses
 import hashlib
 import json
 import os
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -25,6 +26,7 @@ from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gait_params import check_gait
+from heubr_gait.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
 from heubr_gait.limits import Limits, is_tighter, limit_names
 
 DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
@@ -33,6 +35,72 @@ QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
 """``--quick``'s cycle times [s]."""
 QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0, repair=False)
 """``--quick``'s bracket: one top-speed refinement round, no monotonicity probe, no repair pass."""
+
+
+POINT_RECORD: dict[str, Any] = {
+    "D": POSITIVE,
+    "Tc": POSITIVE,
+    "feasible": bool,
+    "params": (None, {str: (None, str, FINITE)}),
+    "peak_load": (None, FINITE),
+    "binding": (None, str),
+    "usage": {str: FINITE},
+    "min_zmp_margin_m": (None, FINITE),
+    "evaluations": int,
+    "confirmations": int,
+    "u": (None, [FINITE]),
+    "detail": Opt(str),
+    "violated": Opt([str]),
+}
+"""What a cached point (:meth:`~heubr_gait.envelope.point.PointResult.to_dict`) must hold to be used."""
+_ATTEMPT_RECORD: dict[str, Any] = {
+    "max_D_m": (None, FINITE),
+    "searched_D_m": [FINITE],
+    "searched_feasible": [bool],
+    "evaluations": int,
+}
+ENTRY_RECORD: dict[str, Any] = {
+    "Tc": POSITIVE,
+    "max_D_m": (None, FINITE),
+    "binding": (None, str),
+    "at_search_bound": bool,
+    "point": (None, POINT_RECORD),
+    "beyond": (None, POINT_RECORD),
+    "searches": [POINT_RECORD],
+    "probes_D_m": [FINITE],
+    "refined": bool,
+    "reused": str,
+    "reason": Opt(str),
+    "first_attempt": Opt((None, _ATTEMPT_RECORD)),
+    "repair_attempts": Opt([_ATTEMPT_RECORD]),
+}
+"""What a cached frontier entry (:meth:`~heubr_gait.envelope.frontier.FrontierEntry.to_dict`) must hold."""
+
+
+class CacheReader:
+    """Reads cache entries as untrusted input: one that is unreadable, not strict JSON or not of the
+    expected structure counts as missing (it is recomputed and overwritten); the first such entry of a
+    run prints one warning line on stderr, the others none."""
+
+    def __init__(self) -> None:
+        self.warned = False
+
+    def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
+        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema`` (of
+        ``size`` values if given), else None."""
+        if not path.is_file():
+            return None
+        try:
+            data = loads_strict(path.read_text(encoding="utf-8"))
+        except (OSError, ValueError, RecursionError):
+            data = None
+        value: Any = data.get(key) if isinstance(data, dict) else None
+        if conforms(value, [schema]) and (size is None or len(value) == size):
+            return value
+        if not self.warned:
+            self.warned = True
+            print(f"warning: ignoring a damaged cache entry {str(path)!r}; recomputing it", file=sys.stderr)
+        return None
 
 
 class SchedulerUnavailable(Exception):
@@ -340,6 +408,7 @@ def run_frontier(
 
     version = code_version()
     cache = Path(cache_dir) if cache_dir is not None else None
+    reader = CacheReader()
     base: dict[str, list[dict[str, Any]]] = {}
     sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
     stc: dict[str, list[float]] = {}
@@ -348,16 +417,11 @@ def run_frontier(
         if cache is None:
             return None, None
         path = cache / f"{kind}-{_key(kind, payload, version, robot_name)}.json"
-        if path.is_file():
-            try:
-                return path, json.loads(path.read_text())["entries"]
-            except (OSError, ValueError, KeyError):
-                pass  # a damaged entry is recomputed
-        return path, None
+        return path, reader.read(path, "entries", ENTRY_RECORD)
 
     def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
         if path is not None:
-            write_atomic(path, json.dumps({"entries": entries}) + "\n")
+            write_atomic(path, dumps_strict({"entries": entries}) + "\n")
 
     common = {"limits": limits.fingerprint(), "settings": settings.to_dict(), "bracket": dataclasses.asdict(bracket)}
 

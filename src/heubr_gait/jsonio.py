@@ -1,0 +1,112 @@
+"""Strict JSON: what the package writes, and the structure check of what it reads back from a cache.
+
+:func:`dumps_strict` writes every non-finite float (NaN, +-Infinity, which are not JSON) as ``null``
+and numpy scalars and arrays as plain numbers and lists, so every output parses with
+:func:`loads_strict` (``json.loads`` refusing ``NaN`` and ``Infinity``). A ``null`` where a number is
+expected means "no value" (for example no ZMP where no normal force acts); a report states why next to
+it where a reason can be given.
+
+:func:`conforms` checks a parsed value against a small schema (see its docstring): a cache entry that
+does not conform is treated as missing.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from typing import Any
+
+FINITE = "finite"
+"""Schema of a finite real number (an int or a float, not a bool)."""
+POSITIVE = "positive"
+"""Schema of a finite real number > 0."""
+
+
+def _clean(value: Any) -> Any:
+    """``value`` with non-finite floats as None and numpy values as Python ones (recursively)."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, (str, int, bool)) or value is None:
+        return value
+    if isinstance(value, Mapping):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    tolist = getattr(value, "tolist", None)  # a numpy scalar or array
+    if callable(tolist):
+        return _clean(tolist())
+    return value
+
+
+def dumps_strict(value: Any, **kwargs: Any) -> str:
+    """``json.dumps(value, **kwargs)`` with NaN and +-Infinity written as ``null`` (the text is strict JSON).
+
+    Raises:
+        ValueError: never for non-finite floats; ``allow_nan`` is forced off, so anything left that is not
+            JSON fails loudly instead of being written.
+    """
+    kwargs["allow_nan"] = False
+    return json.dumps(_clean(value), **kwargs)
+
+
+def _refuse_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not JSON")
+
+
+def loads_strict(text: str | bytes) -> Any:
+    """``json.loads`` refusing ``NaN``, ``Infinity`` and ``-Infinity`` (``ValueError``)."""
+    return json.loads(text, parse_constant=_refuse_constant)
+
+
+class Opt:
+    """Schema of a dict key that may be absent (its value, when present, must match ``schema``)."""
+
+    def __init__(self, schema: Any) -> None:
+        self.schema = schema
+
+
+def conforms(value: Any, schema: Any) -> bool:
+    """True if ``value`` (parsed JSON) matches ``schema``.
+
+    A schema is :data:`FINITE` (a finite real number), :data:`POSITIVE` (one > 0), ``int`` (not a
+    bool), ``bool``, ``str``, ``None`` (the value None), ``object`` (anything), a tuple (any of its
+    schemas), a one-element list ``[s]`` (a list of values matching ``s``), ``{str: s}`` (an object
+    whose every value matches ``s``), or a dict of keys to schemas (an object with at least these keys;
+    :class:`Opt` marks one that may be absent).
+    """
+    if schema is object:
+        return True
+    if schema is None:
+        return value is None
+    if schema in (FINITE, POSITIVE):
+        if not isinstance(value, (int, float)) or isinstance(value, bool):
+            return False
+        try:
+            x = float(value)
+        except OverflowError:  # an integer of hundreds of digits
+            return False
+        return math.isfinite(x) and (schema == FINITE or x > 0)
+    if schema is bool:
+        return isinstance(value, bool)
+    if schema is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if schema is str:
+        return isinstance(value, str)
+    if isinstance(schema, tuple):
+        return any(conforms(value, s) for s in schema)
+    if isinstance(schema, list):
+        return isinstance(value, list) and all(conforms(v, schema[0]) for v in value)
+    if isinstance(schema, dict):
+        if not isinstance(value, dict):
+            return False
+        if len(schema) == 1 and str in schema:
+            return all(isinstance(k, str) and conforms(v, schema[str]) for k, v in value.items())
+        for key, sub in schema.items():
+            if isinstance(sub, Opt):
+                if key in value and not conforms(value[key], sub.schema):
+                    return False
+            elif key not in value or not conforms(value[key], sub):
+                return False
+        return True
+    raise TypeError(f"not a schema: {schema!r}")
