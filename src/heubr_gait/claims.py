@@ -388,8 +388,9 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
             if v is not None and (x is None or not math.isfinite(x)):
                 raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {str(v)[:40]} is not a finite number or null")
             if x is not None and not 0 < x <= upper[key]:
-                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {x!r} is out of bounds: 0 < {key} <= {upper[key]:g}")
-            values[key] = None if v is None else float(v)
+                bound = f"0 < {key} <= {upper[key]:g}"
+                raise EnvelopeFileError(str(p), f"gaits.{g}.{key} = {x!r} is out of bounds: {bound}")
+            values[key] = x
         out[g] = values
     return out
 
