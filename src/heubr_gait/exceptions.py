@@ -108,6 +108,28 @@ class GroundPenetration(PlanningFailure):
         )
 
 
+class HipBelowFoot(PlanningFailure):
+    """The planned hip is not above a foot point: the legs would fold through it (for example H far too low).
+
+    Attributes:
+        gait: the gait letter.
+        time_s: the first instant found [s].
+        point: the contact point's name (CONTACT_NAMES).
+        hip_z_m: the hip's height there [m]; point_z_m: the point's [m].
+    """
+
+    def __init__(self, gait: str, time_s: float, point: str, hip_z_m: float, point_z_m: float) -> None:
+        self.gait = gait
+        self.time_s = time_s
+        self.point = point
+        self.hip_z_m = hip_z_m
+        self.point_z_m = point_z_m
+        super().__init__(
+            f"gait {gait}: at t = {time_s:.4f} s the hip is at z = {hip_z_m:.4g} m, not above the {point} "
+            f"(z = {point_z_m:.4g} m): no leg can stand like that; raise H (and mu)"
+        )
+
+
 class CaseCannotWalk(PlanningFailure):
     """A gait case cannot be walked (for example the leg cannot reach); the message names the case."""
 

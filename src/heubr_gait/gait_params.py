@@ -43,10 +43,19 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidParameter, shown
 from heubr_gait.params import HEUBR1
 
 GAITS: tuple[str, str, str] = ("A", "B", "C")
+CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
+    "D": (0.0, 5.0, "m"),
+    "H": (0.0, 5.0, "m"),
+    "Tc": (0.0, 100.0, "s"),
+    "clearance": (0.0, 1.0, "m"),
+}
+"""Fields with a physical upper bound (exclusive lower, inclusive upper, unit), for a case file and the API."""
+MIN_TC_S = 0.1
+"""Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 """``event_order`` values: the paper's (section II, Table I) and this package's earlier one."""
 
@@ -117,6 +126,11 @@ class GaitParameters:
         _positive(self, "Tc", "s")
         _positive(self, "clearance", "m")
         _positive(self, "alpha", "rad")
+        for name, (lo, hi, unit) in CASE_FIELD_RANGES.items():
+            if not lo < getattr(self, name) <= hi:
+                raise InvalidParameter(name, getattr(self, name), f"{lo:g} < {name} <= {hi:g} {unit}")
+        if not self.Tc >= MIN_TC_S:
+            raise InvalidParameter("Tc", self.Tc, f"Tc >= {MIN_TC_S:g} s (a shorter walking cycle is not physical)")
         if not self.alpha < math.pi / 2:
             raise InvalidParameter("alpha", self.alpha, "must be < pi/2 rad")
         if not 0.0 < self.beta < 1.0:
@@ -140,6 +154,8 @@ class GaitParameters:
         a = self.ball_alpha  # the rear foot turns about its ball: its bar is ankle-ball
         if not self.psi1 < math.pi / 2 - a:
             raise InvalidParameter("psi1", self.psi1, f"psi1 < pi/2 - alpha = {math.pi / 2 - a:.6g} rad")
+        if not self.psi1 > -a:
+            raise InvalidParameter("psi1", self.psi1, f"psi1 > -alpha = {-a:.6g} rad (foot past vertical)")
         if not self.phi1 < self.psi1:
             raise InvalidParameter("phi1", self.phi1, f"phi1 < psi1 = {self.psi1} rad")
         # Physical: the rear foot may not turn past vertical (its ankle would pass over the pivot).
@@ -236,7 +252,31 @@ def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> Gai
     for name in overrides:
         if name not in valid:
             raise InvalidParameter(str(name), overrides[name], f"unknown field; valid fields are {list(valid)}")
-    return dataclasses.replace(base, **overrides)  # type: ignore[arg-type]
+    try:
+        return dataclasses.replace(base, **overrides)  # type: ignore[arg-type]
+    except InvalidParameter as e:
+        raise _blame_given(base, overrides, e) from e
+
+
+def _blame_given(base: GaitParameters, overrides: Mapping[str, object], error: InvalidParameter) -> InvalidParameter:
+    """``error`` restated on a field of ``overrides`` when it names a field that was not given (a restriction
+    between two fields, such as ``phi1 < psi1``, broken by the given one)."""
+    if error.field in overrides or not overrides:
+        return error
+    culprit = next(iter(overrides))
+    for name, value in overrides.items():  # the first given field that breaks a restriction on its own
+        try:
+            dataclasses.replace(base, **{name: value})  # type: ignore[arg-type]
+        except InvalidParameter:
+            culprit = name
+            break
+    return InvalidParameter(
+        culprit,
+        overrides[culprit],
+        f"it leaves {error.field} = {shown(error.value)} (not given) out of bounds: {error.bound}",
+        where=error.where,
+        fix=f"change {culprit}, or give {error.field} too",
+    )
 
 
 # --- the paper's cases (section IV) ---

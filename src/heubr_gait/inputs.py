@@ -36,7 +36,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
-from heubr_gait.gait_params import EVENT_ORDERS
+from heubr_gait.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -72,13 +72,6 @@ FPS_RANGE = (1.0, 240.0)
 """Admissible frames per second of an animation."""
 MIN_STEP_S = 1e-5
 """Least simulation or replay step [s]."""
-CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
-    "D": (0.0, 5.0, "m"),
-    "H": (0.0, 5.0, "m"),
-    "Tc": (0.0, 100.0, "s"),
-    "clearance": (0.0, 1.0, "m"),
-}
-"""Case-file fields with a physical upper bound (exclusive lower, inclusive upper, unit)."""
 
 CASE_NAME_RULE = "1 to 64 of letters, digits, '_', '.', '-', not starting with '.' or '-'"
 _CASE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", re.ASCII)

@@ -50,12 +50,13 @@ from heubr_gait.contacts import contacts_at, support_interval
 from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
     GroundPenetration,
     HeubrGaitError,
+    HipBelowFoot,
     InvalidParameter,
     UnreachableStance,
 )
 from heubr_gait.gait_params import GaitParameters, check_gait
 from heubr_gait.inputs import check_samples_per_cycle
-from heubr_gait.params import HEUBR1, RobotParameters
+from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
 from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
     _BatchPlan,
@@ -137,6 +138,21 @@ def _check_step(params: GaitParameters, dt: float | None) -> float:
     return float(step)
 
 
+def _hip_above_feet(
+    gait: str, t: np.ndarray, q: np.ndarray, points: np.ndarray, errors: list[HeubrGaitError | None]
+) -> None:
+    """Put a :class:`HipBelowFoot` in ``errors`` for each candidate still without one whose hip (``q[..., 1]``)
+    is not above every contact point (``points`` (P, N, 6, 2)) at some sample."""
+    highest = points[..., 1].max(axis=2)  # (P, N)
+    bad = ~(q[..., 1] > highest)
+    for k in np.flatnonzero(bad.any(axis=1)):
+        if errors[k] is None:
+            i = int(np.argmax(bad[k]))
+            c = int(np.argmax(points[k, i, :, 1]))
+            hip, point = float(q[k, i, 1]), float(points[k, i, c, 1])
+            errors[k] = HipBelowFoot(gait, float(t[k, i]), CONTACT_NAMES[c], hip, point)
+
+
 def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float], robot: RobotParameters) -> list:
     """The planned cycles of candidates with the same number of samples, or the errors that stop them.
 
@@ -160,6 +176,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
     support_lo, support_hi = support_interval(points[..., 0], contacts)  # all candidates at once
     phases = np.where(t < np.array([p.Td for p in params])[:, None], "DS", "SS")  # contacts.phase_at, row by row
+    _hip_above_feet(gait, t, q, points, errors)
     out: list = []
     for k, p in enumerate(params):
         if errors[k] is not None:
