@@ -19,19 +19,23 @@ from __future__ import annotations
 
 import math
 import threading
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
+from heubr_gait.arguments import friction as check_friction
+from heubr_gait.arguments import motion, pinocchio_robot
 from heubr_gait.arrays import readonly
 from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
 from heubr_gait.contacts import contact_timing, event_key
 from heubr_gait.contacts import contact_timing as contact_timing_of
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
 from heubr_gait.force_split import METHOD_NAME
+from heubr_gait.inputs import check_batch_samples, check_batch_size
 from heubr_gait.model import shared
 from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
@@ -115,6 +119,22 @@ class CycleDynamics:
     def driving_joints(self) -> tuple[str, ...]:
         """Joints whose torque is a driving torque."""
         return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
+
+    def limit_check(self, limits: Any = None) -> Any:
+        """How much of every limit the motion uses: a :class:`heubr_gait.limits.LimitCheck` (``feasible``,
+        ``binding``, ``usage`` by limit, ``worst()``).
+
+        ``limits``: a :class:`heubr_gait.limits.Limits`, a robot's name (the limits of its URDF), or None for
+        HEUBR_1's. The friction limit counts the samples this result found without a valid split (at its own
+        ``friction``).
+        """
+        from heubr_gait.limits import Limits, check_limits, limits_from_urdf
+
+        if limits is None or isinstance(limits, str):
+            limits = limits_from_urdf(robot=limits)
+        elif not isinstance(limits, Limits):
+            raise InvalidParameter("limits", limits, "must be a Limits, a robot's name or None (HEUBR_1's)")
+        return check_limits(self.q, self.v, self.tau, self.margin_m, self.valid, self.locked_joints, limits)
 
     def eom_residual(self, robot: pin.RobotWrapper | None = None) -> np.ndarray:
         """(N, 11) residual ``M a + h - S^T tau - sum J^T f`` recomputed from scratch [N, N m]."""
@@ -342,15 +362,14 @@ def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
     return q[:, 0] - (q[:, 1] * fx + nb) / fz
 
 
-def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...], friction: float) -> np.ndarray:
-    """:func:`inverse_dynamics`'s input checks; returns ``contacts`` as a bool array."""
-    if not (np.isfinite(friction) and friction > 0):
-        raise InvalidParameter("friction", friction, "must be a finite number > 0")
+def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...]) -> np.ndarray:
+    """:func:`inverse_dynamics`'s checks of the joints and contacts (the arrays' shapes and types are checked
+    by :func:`heubr_gait.arguments.motion`); returns ``contacts``."""
+    if isinstance(locked_joints, str) or not all(isinstance(j, str) for j in locked_joints):
+        raise InvalidParameter("locked_joints", locked_joints, f"must be a tuple of names among {list(JOINT_NAMES)}")
     unknown = set(locked_joints) - set(JOINT_NAMES)
     if unknown:
         raise InvalidParameter("locked_joints", sorted(unknown), f"must be among {list(JOINT_NAMES)}")
-    if not (isinstance(contacts, np.ndarray) and contacts.dtype == np.bool_):
-        contacts = np.asarray(contacts, dtype=bool)  # (numpy makes a view even of a bool array)
     no_contact = np.flatnonzero(~contacts.any(axis=1))
     if no_contact.size:
         raise InvalidParameter(
@@ -474,12 +493,20 @@ def inverse_dynamics(
             :func:`cycle_dynamics` computes it from the plan).
 
     Raises:
-        InvalidParameter: friction not positive, a sample with no contact on the ground, an unknown force
-            split, or a force split that needs ``contact_timing`` without it.
+        InvalidParameter: friction outside ``(0, 10]`` (as ``--friction``), a sample with no contact on the
+            ground, an unknown force split, a force split that needs ``contact_timing`` without it, or a
+            ``robot`` that is not a model.
+        InvalidConfiguration: an array of the wrong shape or dtype, not finite, ``t`` negative or not
+            increasing, ``contacts`` not bool of 6 columns, ``support_min_x > support_max_x``
+            (:func:`heubr_gait.arguments.motion`).
     """
-    contacts = _check_motion(t, contacts, locked_joints, friction)
+    friction = check_friction(friction)
+    robot = pinocchio_robot(robot) or shared()
+    contacts = motion(t, q, v, a, contacts, support_min_x, support_max_x, robot.model.nq, robot.model.nv)
+    contacts = _check_motion(t, contacts, tuple(locked_joints))
     method = force_distribution(force_split)
-    robot = robot or shared()
+    if contact_timing is not None:
+        _check_timing(contact_timing, contacts.shape)
     samples = _analyse(robot, q, v, a, contacts, locked_joints, friction, method, contact_timing)
     return _result(
         t, q, v, a, contacts, support_min_x, support_max_x, samples, slice(None), locked_joints, friction, method
@@ -492,7 +519,15 @@ def cycle_dynamics(
     robot: pin.RobotWrapper | None = None,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> CycleDynamics:
-    """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.PlannedCycle` (with its contact timing)."""
+    """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.PlannedCycle` (with its contact timing).
+
+    ``robot``: the Pinocchio model, a :class:`~heubr_gait.robots.base.Robot` or its name; HEUBR_1 by default.
+    The result's :meth:`CycleDynamics.limit_check` says how much of every joint limit the motion uses.
+
+    Raises:
+        InvalidParameter: ``cycle`` is not a PlannedCycle, or a bad friction, force split or robot.
+    """
+    _check_cycle("cycle", cycle)
     method = force_distribution(force_split)
     timing = contact_timing(cycle.gait, cycle.params, cycle.t) if method.needs_contact_timing else None
     return inverse_dynamics(
@@ -509,6 +544,22 @@ def cycle_dynamics(
         force_split=method,
         contact_timing=timing,
     )
+
+
+def _check_cycle(name: str, cycle: object) -> None:
+    if not isinstance(cycle, PlannedCycle):
+        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
+
+
+def _check_timing(timing: object, shape: tuple[int, ...]) -> None:
+    if not (isinstance(timing, tuple) and len(timing) == 2):
+        raise InvalidConfiguration("contact_timing must be a pair (since_on, until_off) of (N, 6) arrays [s]")
+    for name, x in zip(("since_on", "until_off"), timing, strict=True):
+        x = np.asarray(x)
+        if x.shape != shape or not np.issubdtype(x.dtype, np.floating) or np.isnan(x).any():
+            raise InvalidConfiguration(
+                f"contact_timing's {name} has shape {x.shape} and dtype {x.dtype}: must be {shape} floats, no NaN"
+            )
 
 
 def _timings(cycles: Sequence[PlannedCycle]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -537,11 +588,29 @@ def cycle_dynamics_batch(
     cycles with the same locked joints are analysed together, as one motion (one RNEA pass, one planar
     kinematics pass, and one force split per contact pattern over all of them); each sample's split depends
     on that sample alone. The first cycle that :func:`cycle_dynamics` would refuse raises its error.
+
+    Raises:
+        TooMuchWork: more than :data:`heubr_gait.inputs.MAX_BATCH_CANDIDATES` cycles or
+            :data:`heubr_gait.inputs.MAX_BATCH_SAMPLES` samples in all (a call stays under about 1 GB); call
+            it on chunks of the list.
     """
-    method = force_distribution(force_split)
+    if isinstance(cycles, PlannedCycle) or not isinstance(cycles, Iterable):
+        raise InvalidParameter("cycles", cycles, "must be a list of PlannedCycle")
     cycles = list(cycles)
-    contacts = [_check_motion(c.t, c.contacts, tuple(c.locked_joints), friction) for c in cycles]
-    robot = robot or shared()
+    check_batch_size("cycles", len(cycles))
+    for k, c in enumerate(cycles):
+        _check_cycle(f"cycles[{k}]", c)
+    check_batch_samples("cycles", sum(len(c.t) for c in cycles))
+    friction = check_friction(friction)
+    method = force_distribution(force_split)
+    robot = pinocchio_robot(robot) or shared()
+    nq, nv = robot.model.nq, robot.model.nv
+    contacts = [
+        _check_motion(
+            c.t, motion(c.t, c.q, c.v, c.a, c.contacts, c.support_min_x, c.support_max_x, nq, nv), c.locked_joints
+        )
+        for c in cycles
+    ]
     groups: dict[tuple[str, ...], list[int]] = {}
     for k, c in enumerate(cycles):
         groups.setdefault(tuple(c.locked_joints), []).append(k)

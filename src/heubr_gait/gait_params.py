@@ -39,9 +39,12 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from heubr_gait.exceptions import InvalidParameter, shown
 from heubr_gait.params import HEUBR1
@@ -58,6 +61,14 @@ MIN_TC_S = 0.1
 """Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 """``event_order`` values: the paper's (section II, Table I) and this package's earlier one."""
+
+
+def as_float(value: numbers.Real) -> float:
+    """``value`` as a Python float; a numpy float narrower than 64 bits as the decimal it prints as
+    (``np.float32(0.01)`` is 0.01, not 0.009999999776). Raises OverflowError for an integer too large."""
+    if isinstance(value, np.floating) and value.dtype.itemsize < 8:
+        return float(str(value))
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -116,11 +127,15 @@ class GaitParameters:
             value = getattr(self, f.name)
             if (f.name in ("Th", "alpha_ball") and value is None) or f.name == "event_order":
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
                 raise InvalidParameter(f.name, value, "must be a real number")
-            if not math.isfinite(value):
+            try:
+                x = as_float(value)
+            except OverflowError as e:
+                raise InvalidParameter(f.name, value, "must be a finite real number") from e
+            if not math.isfinite(x):
                 raise InvalidParameter(f.name, value, "must be finite")
-            object.__setattr__(self, f.name, float(value))
+            object.__setattr__(self, f.name, x)
         _positive(self, "D", "m")
         _positive(self, "H", "m")
         _positive(self, "Tc", "s")
@@ -309,6 +324,20 @@ def defaults_for(gait: str) -> GaitParameters:
 
 
 def gait_parameters(gait: str, overrides: Mapping[str, object] | None = None) -> GaitParameters:
-    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives)."""
+    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives).
+
+    Raises:
+        InvalidParameter: as a case file: an unknown field, a field ``gait`` does not use (it would be
+            ignored: ``gamma`` for gait B), or a value out of bounds.
+    """
+    from heubr_gait.inputs import UNUSED_FIELDS
+
     base = defaults_for(gait)
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise InvalidParameter("overrides", overrides, "must be a dict of field name -> value")
+    for name, value in (overrides or {}).items():
+        if name in UNUSED_FIELDS[gait]:
+            raise InvalidParameter(
+                name, value, f"gait {gait} does not use {name} (it would be ignored)", fix=f"remove {name}"
+            )
     return with_overrides(base, overrides or {})

@@ -10,6 +10,8 @@ bound                                   value        what it limits
 :data:`MAX_SAMPLES_PER_CYCLE`           100 000      ``Tc / dt`` of one planned cycle (any caller)
 :data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
 :data:`MAX_CASES`                       100          cases in one case file
+:data:`MAX_BATCH_CANDIDATES`            4 096        candidates of one ``plan_cycles`` or ``cycle_dynamics_batch``
+:data:`MAX_BATCH_SAMPLES`               1 000 000    samples over those candidates (about 650 MB)
 :data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
 :data:`MAX_NESTING_DEPTH`               32           nesting of a case, limit or envelope file
 :data:`MAX_KEY_CHARS`                   256          characters of a key in those files
@@ -42,6 +44,12 @@ MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
 MAX_SAMPLES_PER_RUN = 400_000
 """Most samples over every case of one ``compare_gaits`` run (about 750 MB of CSV)."""
+MAX_BATCH_CANDIDATES = 4_096
+"""Most candidates of one :func:`~heubr_gait.planning.plan_cycles` or
+:func:`~heubr_gait.dynamics.cycle_dynamics_batch` call."""
+MAX_BATCH_SAMPLES = 1_000_000
+"""Most samples over the candidates of one batch call (cycles and their dynamics take about 650 bytes a
+sample: about 650 MB)."""
 MAX_CASES = 100
 """Most cases in one case file."""
 MAX_INPUT_FILE_BYTES = 1_000_000
@@ -182,6 +190,25 @@ def check_samples_per_cycle(Tc: float, dt: float, field: str = "dt", where: str 
             fix=f"use {field} >= {Tc / MAX_SAMPLES_PER_CYCLE:.3g} s",
         )
     return math.ceil(n - 1e-9)
+
+
+def check_batch_size(field: str, n: int) -> None:
+    """Raise :class:`TooMuchWork` if a batch call is given more than :data:`MAX_BATCH_CANDIDATES` items."""
+    if n > MAX_BATCH_CANDIDATES:
+        raise TooMuchWork(
+            field, n, f"at most {MAX_BATCH_CANDIDATES} candidates per call", fix="call it on chunks of the list"
+        )
+
+
+def check_batch_samples(field: str, n: int) -> None:
+    """Raise :class:`TooMuchWork` if a batch call's candidates have more than :data:`MAX_BATCH_SAMPLES` samples."""
+    if n > MAX_BATCH_SAMPLES:
+        raise TooMuchWork(
+            f"samples of {field}",
+            n,
+            f"at most {MAX_BATCH_SAMPLES} samples over the candidates of one call",
+            fix="call it on chunks of the list, or use a larger dt",
+        )
 
 
 def check_total(field: str, total: float, bound: int, what: str, fix: str) -> None:

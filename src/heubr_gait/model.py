@@ -8,6 +8,7 @@ then the 8 revolute joints in :data:`~heubr_gait.params.JOINT_NAMES` order.
 
 from __future__ import annotations
 
+import os
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -15,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
-from heubr_gait.exceptions import ModelLoadError
+from heubr_gait.exceptions import InvalidParameter, ModelLoadError
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
 
 BASE_NAMES: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
@@ -75,6 +76,10 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
     Raises:
         ModelLoadError: the file is missing, not XML, or not a HEUBR_1 URDF.
     """
+    if urdf_path is not None and not isinstance(urdf_path, (str, os.PathLike)):
+        raise InvalidParameter("urdf_path", urdf_path, "must be a path (str or os.PathLike) or None")
+    if not isinstance(fixed_base, (bool, np.bool_)):
+        raise InvalidParameter("fixed_base", fixed_base, "must be True or False")
     path = Path(urdf_path) if urdf_path is not None else default_urdf_path()
     _check_urdf_file(path)
     try:

@@ -40,11 +40,13 @@ The paper's knots are reproduced independently by :func:`knot_positions`
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from heubr_gait.arguments import real, robot_parameters
 from heubr_gait.arrays import readonly, readonly_copy
 from heubr_gait.contacts import contacts_at, support_interval
 from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
@@ -54,8 +56,8 @@ from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, Unreachab
     InvalidParameter,
     UnreachableStance,
 )
-from heubr_gait.gait_params import GaitParameters, check_gait
-from heubr_gait.inputs import check_samples_per_cycle
+from heubr_gait.gait_params import PRESETS, GaitParameters, check_gait, gait_parameters
+from heubr_gait.inputs import check_batch_samples, check_batch_size, check_samples_per_cycle
 from heubr_gait.params import CONTACT_NAMES, HEUBR1, RobotParameters
 from heubr_gait.planning_batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
@@ -130,12 +132,36 @@ def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
     return np.arange(_sample_count(params, dt)) * dt
 
 
-def _check_step(params: GaitParameters, dt: float | None) -> float:
-    step = params.dt if dt is None else dt
-    if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step < params.Tc:
-        raise InvalidParameter("dt", step, f"0 < dt < Tc = {params.Tc} s")
-    check_samples_per_cycle(params.Tc, float(step))  # before anything is allocated
-    return float(step)
+def _check_step(params: GaitParameters, dt: object) -> float:
+    step = params.dt if dt is None else real("dt", dt)
+    if not 0.0 < step < params.Tc:
+        raise InvalidParameter("dt", dt, f"0 < dt < Tc = {params.Tc} s")
+    check_samples_per_cycle(params.Tc, step)  # before anything is allocated
+    return step
+
+
+def _gait_and_params(gait: object, params: object) -> tuple[str, GaitParameters]:
+    """The gait letter and parameters of :func:`plan_cycle`'s first two arguments (see there)."""
+    if isinstance(gait, tuple) and len(gait) == 2 and params is None:  # an entry of PRESETS
+        gait, params = gait
+    if isinstance(gait, str) and gait in PRESETS:
+        if params is not None:
+            raise InvalidParameter(
+                "params", params, f"must be None with the preset {gait!r}", fix=f"pass {gait[0]!r} and the parameters"
+            )
+        gait, params = PRESETS[gait]
+    if gait not in ("A", "B", "C"):
+        raise InvalidParameter("gait", gait, f"must be 'A', 'B', 'C' or a preset name {sorted(PRESETS)}")
+    if isinstance(params, Mapping):
+        params = gait_parameters(str(gait), params)
+    if not isinstance(params, GaitParameters):
+        raise InvalidParameter(
+            "params",
+            params,
+            "must be a GaitParameters or a dict of its fields",
+            fix=f"pass for example gait_parameters({gait!r}, {{'D': 0.4}}) or a preset name such as 'C_D0.5'",
+        )
+    return str(gait), params
 
 
 def _hip_above_feet(
@@ -204,23 +230,31 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
 
 
 def plan_cycle(
-    gait: str, params: GaitParameters, dt: float | None = None, robot: RobotParameters = HEUBR1
+    gait: str | tuple[str, GaitParameters],
+    params: GaitParameters | Mapping[str, object] | None = None,
+    dt: float | None = None,
+    robot: RobotParameters | str | Any = HEUBR1,
 ) -> PlannedCycle:
     """Plan one walking cycle of gait ``gait`` and sample it at ``t = k dt`` over ``[0, Tc)``.
 
     Args:
-        gait: ``"A"``, ``"B"`` or ``"C"``.
-        params: the gait parameters.
-        dt: sampling step [s]; ``None`` takes ``params.dt`` (1 ms by default).
-        robot: the robot's geometry.
+        gait: ``"A"``, ``"B"`` or ``"C"``; or a preset's name (``"C_D0.5"``, :data:`heubr_gait.PRESETS`) or
+            entry ``(gait, params)``, with ``params`` None.
+        params: the gait parameters, or a dict of the fields that differ from the gait's defaults (refused,
+            as in a case file, if the gait does not use one). Fields a gait does not use are ignored.
+        dt: sampling step [s] (any real number type); ``None`` takes ``params.dt`` (1 ms by default).
+        robot: the robot's geometry, a :class:`~heubr_gait.robots.base.Robot` or its name (``"talos"``).
 
     Raises:
-        InvalidParameter: unknown gait, bad ``dt``, or ``params.alpha`` differs from the robot's;
-            ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds ``heubr_gait.inputs.MAX_SAMPLES_PER_CYCLE``.
+        InvalidParameter: unknown gait or preset, parameters of the wrong type, bad ``dt``, or ``params.alpha``
+            differs from the robot's; ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds
+            ``heubr_gait.inputs.MAX_SAMPLES_PER_CYCLE``.
         UnreachableStance: a leg would have to be longer than ``max_leg_extension`` of its length.
         GroundPenetration: a foot point would go below the ground.
+        HipBelowFoot: the hip would not be above the feet.
     """
-    check_gait(gait)
+    gait, params = _gait_and_params(gait, params)
+    robot = robot_parameters(robot)
     step = _check_step(params, dt)
     result = _planned(gait, [params], [step], robot)[0]
     if isinstance(result, HeubrGaitError):
@@ -232,7 +266,7 @@ def plan_cycles(
     gait: str,
     params_list: Sequence[GaitParameters],
     dt: float | None = None,
-    robot: RobotParameters = HEUBR1,
+    robot: RobotParameters | str | Any = HEUBR1,
     errors: str = "raise",
 ) -> list:
     """:func:`plan_cycle` of many candidate parameter sets of one gait, in order.
@@ -254,20 +288,32 @@ def plan_cycles(
     Returns:
         A list of :class:`PlannedCycle` (with ``errors="return"``, some may be
         :class:`~heubr_gait.exceptions.HeubrGaitError` instances instead).
+
+    Raises:
+        TooMuchWork: more than :data:`heubr_gait.inputs.MAX_BATCH_CANDIDATES` candidates, or more than
+            :data:`heubr_gait.inputs.MAX_BATCH_SAMPLES` samples in all (a call then stays under about
+            1 GB with its dynamics); call it on chunks of the list.
     """
     check_gait(gait)
+    robot = robot_parameters(robot)
     if errors not in ("raise", "return"):
         raise InvalidParameter("errors", errors, "must be 'raise' or 'return'")
+    if isinstance(params_list, (str, bytes, GaitParameters)) or not isinstance(params_list, Iterable):
+        raise InvalidParameter("params_list", params_list, "must be a list of GaitParameters")
     params_list = list(params_list)
+    check_batch_size("params_list", len(params_list))
     steps = []
     for j, p in enumerate(params_list):
         try:
+            if not isinstance(p, GaitParameters):
+                raise InvalidParameter(f"params_list[{j}]", p, "must be a GaitParameters")
             steps.append(_check_step(p, dt))
             _check_parameters(gait, p, robot)
         except HeubrGaitError:
             if errors == "raise":
                 plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first
             raise
+    check_batch_samples("params_list", sum(_sample_count(p, s) for p, s in zip(params_list, steps, strict=True)))
     groups: dict[int, list[int]] = {}
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
         groups.setdefault(_sample_count(p, step), []).append(k)
