@@ -423,7 +423,9 @@ def run_envelope(
         g: sorted((PointResult.from_dict(g, d) for tc in grid.Tc for d in results[(g, tc)]), key=lambda p: (p.D, p.Tc))
         for g in grid.gaits
     }
-    points = repair_holes(points, grid, limits, settings, version, jobs=jobs, cache_dir=cache, robot_name=robot_name)
+    points = repair_holes(
+        points, grid, limits, settings, version, jobs=jobs, cache_dir=cache, robot_name=robot_name, reader=reader
+    )
     return Envelope(grid, limits, settings, points, robot_name, reference_Tc)
 
 
@@ -462,8 +464,11 @@ def repair_holes(
     jobs: int | None = None,
     cache_dir: Any = None,
     robot_name: str = "heubr1",
+    reader: CacheReader | None = None,
 ) -> dict[str, list[PointResult]]:
     """One second pass over the infeasible points that have a feasible neighbour on the grid.
+
+    ``reader``: the run's cache reader (it warns once per run about damaged entries).
 
     The row sweep warm-starts only along D; a point can be missed although its
     neighbour in Tc (or the next D) is feasible with parameters that would do.
@@ -510,7 +515,7 @@ def repair_holes(
     path = Path(cache_dir) / f"repair-{key}.json" if cache_dir is not None else None
     repaired: list[dict[str, Any]] | None = None
     if path is not None:
-        repaired = CacheReader().read(path, "points", POINT_RECORD, size=len(tasks))
+        repaired = (reader or CacheReader()).read(path, "points", POINT_RECORD, size=len(tasks))
     if repaired is None:
         n_jobs = jobs or os.cpu_count() or 1
         if n_jobs == 1:
