@@ -219,11 +219,13 @@ def test_a_cache_entry_of_the_wrong_types_or_size_counts_as_missing(tmp_path, ca
     capsys.readouterr()
 
 
-def test_a_rerun_over_a_damaged_row_cache_recomputes_it_and_gives_the_same_envelope(tmp_path):
+def test_a_rerun_over_a_damaged_row_cache_recomputes_it_and_gives_the_same_strict_envelope(tmp_path):
     argv = ["--quick", "--D", "0.3", "--Tc", "2", "--gaits", "A", "--jobs", "1", "--quiet", "--out", str(tmp_path)]
     assert run("envelope", argv) == (0, "")
-    first = loads_strict((tmp_path / "envelope.json").read_text())
+    first = loads_strict((tmp_path / "envelope.json").read_text())  # the writers' JSON is strict
     (row,) = (tmp_path / ".cache").glob("row-*.json")
+    for path in (tmp_path / ".cache").glob("*.json"):
+        loads_strict(path.read_text())
     for damaged in ("[]", "null", '"str"', "1e999", '{"points": [{"D": []}]}'):
         row.write_text(damaged)
         code, stderr = run("envelope", argv)
@@ -264,6 +266,18 @@ def test_the_report_of_a_compare_run_is_strict_json(tmp_path):
     assert not re.search(r"\b(NaN|Infinity)\b", text)
     report = loads_strict(text)
     assert [c["name"] for c in report["cases"]] == ["a", "c"]
+
+
+def test_the_report_writer_writes_non_finite_values_as_null(tmp_path, monkeypatch):
+    from heubr_gait import outputs
+
+    report = {"cases": [{"least_margin_m": math.nan, "peak": math.inf, "cop": np.array([np.nan, 0.1])}]}
+    monkeypatch.setattr(outputs, "report_dict", lambda *a, **k: report)
+    monkeypatch.setattr(outputs, "report_markdown", lambda *a, **k: "# report\n")
+    outputs.write_report(tmp_path, [], 0.8)
+    assert loads_strict((tmp_path / "report.json").read_text()) == {
+        "cases": [{"least_margin_m": None, "peak": None, "cop": [None, 0.1]}]
+    }
 
 
 def test_a_limit_file_margin_or_friction_beyond_the_command_lines_bounds_is_refused(tmp_path):
