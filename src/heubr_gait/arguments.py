@@ -149,3 +149,24 @@ def motion(
         )
     return c
 
+
+
+def planned_cycle(name: str, cycle: object) -> None:
+    """Raise :class:`InvalidParameter` unless ``cycle`` is a :class:`~heubr_gait.planning.PlannedCycle`."""
+    from heubr_gait.planning import PlannedCycle
+
+    if not isinstance(cycle, PlannedCycle):
+        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
+
+
+def contact_timing(timing: object, shape: tuple[int, ...]) -> None:
+    """Raise :class:`InvalidConfiguration` unless ``timing`` is ``(since_on, until_off)``, two float arrays of
+    ``shape`` (N, 6) [s] without NaN."""
+    if not (isinstance(timing, tuple) and len(timing) == 2):
+        raise InvalidConfiguration("contact_timing must be a pair (since_on, until_off) of (N, 6) arrays [s]")
+    for name, x in zip(("since_on", "until_off"), timing, strict=True):
+        x = np.asarray(x)
+        if x.shape != shape or not np.issubdtype(x.dtype, np.floating) or np.isnan(x).any():
+            raise InvalidConfiguration(
+                f"contact_timing's {name} has shape {x.shape} and dtype {x.dtype}: must be {shape} floats, no NaN"
+            )

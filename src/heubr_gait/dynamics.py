@@ -26,13 +26,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from heubr_gait.arguments import contact_timing as check_contact_timing
 from heubr_gait.arguments import friction as check_friction
-from heubr_gait.arguments import motion, pinocchio_robot
+from heubr_gait.arguments import motion, pinocchio_robot, planned_cycle
 from heubr_gait.arrays import readonly
 from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_torques, points_on_ground, scatter_forces
 from heubr_gait.contacts import contact_timing, event_key
 from heubr_gait.contacts import contact_timing as contact_timing_of
-from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
 from heubr_gait.force_split import METHOD_NAME
 from heubr_gait.inputs import check_batch_samples, check_batch_size
@@ -506,7 +507,7 @@ def inverse_dynamics(
     contacts = _check_motion(t, contacts, tuple(locked_joints))
     method = force_distribution(force_split)
     if contact_timing is not None:
-        _check_timing(contact_timing, contacts.shape)
+        check_contact_timing(contact_timing, contacts.shape)
     samples = _analyse(robot, q, v, a, contacts, locked_joints, friction, method, contact_timing)
     return _result(
         t, q, v, a, contacts, support_min_x, support_max_x, samples, slice(None), locked_joints, friction, method
@@ -527,7 +528,7 @@ def cycle_dynamics(
     Raises:
         InvalidParameter: ``cycle`` is not a PlannedCycle, or a bad friction, force split or robot.
     """
-    _check_cycle("cycle", cycle)
+    planned_cycle("cycle", cycle)
     method = force_distribution(force_split)
     timing = contact_timing(cycle.gait, cycle.params, cycle.t) if method.needs_contact_timing else None
     return inverse_dynamics(
@@ -544,22 +545,6 @@ def cycle_dynamics(
         force_split=method,
         contact_timing=timing,
     )
-
-
-def _check_cycle(name: str, cycle: object) -> None:
-    if not isinstance(cycle, PlannedCycle):
-        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
-
-
-def _check_timing(timing: object, shape: tuple[int, ...]) -> None:
-    if not (isinstance(timing, tuple) and len(timing) == 2):
-        raise InvalidConfiguration("contact_timing must be a pair (since_on, until_off) of (N, 6) arrays [s]")
-    for name, x in zip(("since_on", "until_off"), timing, strict=True):
-        x = np.asarray(x)
-        if x.shape != shape or not np.issubdtype(x.dtype, np.floating) or np.isnan(x).any():
-            raise InvalidConfiguration(
-                f"contact_timing's {name} has shape {x.shape} and dtype {x.dtype}: must be {shape} floats, no NaN"
-            )
 
 
 def _timings(cycles: Sequence[PlannedCycle]) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -599,7 +584,7 @@ def cycle_dynamics_batch(
     cycles = list(cycles)
     check_batch_size("cycles", len(cycles))
     for k, c in enumerate(cycles):
-        _check_cycle(f"cycles[{k}]", c)
+        planned_cycle(f"cycles[{k}]", c)
     check_batch_samples("cycles", sum(len(c.t) for c in cycles))
     friction = check_friction(friction)
     method = force_distribution(force_split)
