@@ -364,3 +364,30 @@ def test_a_hip_below_a_foot_point_raises_hip_below_foot_in_the_api(H):
     assert e.value.hip_z_m <= e.value.point_z_m
     cycle = plan_cycle(gait, params, dt=0.02)  # the paper's case: the hip well above every foot point
     assert (cycle.q[:, 1] - cycle.contact_positions[..., 1].max(axis=1)).min() > 0.5
+
+
+EXTREMES = [
+    {"beta": 1e-300}, {"beta": 1 - 1e-16}, {"Th": 1e-300}, {"Th": 0.999999999}, {"D": 1e-300, "x_h1": 0.0, "x_h3": 0.0},
+    {"D": 5.0},
+    {"H": 5.0}, {"clearance": 1e-300}, {"clearance": 1.0}, {"Tc": 100.0, "dt": 0.01}, {"mu": 0.0},
+    {"max_leg_extension": 1e-300}, {"heel_off_fraction": 1e-300},
+    {"foot_flat_fraction": 1e-300, "event_order": "legacy"},
+]  # fmt: skip
+
+
+@pytest.mark.parametrize("gait", ["A", "C"])
+@pytest.mark.parametrize("change", EXTREMES, ids=[str(c) for c in EXTREMES])
+def test_extreme_valid_parameters_end_in_a_result_or_our_error_and_never_in_a_numpy_warning(gait, change):
+    from heubr_gait.exceptions import HeubrGaitError, PhaseTooShort
+
+    params = PRESETS["C_D0.5"][1].replace(**change)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            cycle = plan_cycle(gait, params, dt=change.get("dt", 0.002))
+        except HeubrGaitError as e:
+            assert "nan" not in str(e), str(e)
+            if "foot_flat_fraction" in change and gait == "C":
+                assert isinstance(e, PhaseTooShort) and "lengthen it" in str(e)
+            return
+        assert np.isfinite(cycle.q).all()

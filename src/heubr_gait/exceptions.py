@@ -108,6 +108,23 @@ class GroundPenetration(PlanningFailure):
         )
 
 
+class PhaseTooShort(PlanningFailure):
+    """The planned motion is not finite: a phase of the cycle is too short for its cubic pieces.
+
+    Attributes:
+        gait: the gait letter.
+        time_s: the first instant found [s].
+    """
+
+    def __init__(self, gait: str, time_s: float) -> None:
+        self.gait = gait
+        self.time_s = time_s
+        super().__init__(
+            f"gait {gait}: at t = {time_s:.4f} s the planned motion is not finite: a phase of the cycle is too "
+            "short for its cubic pieces; lengthen it (Th, beta, foot_flat_fraction, heel_off_fraction)"
+        )
+
+
 class HipBelowFoot(PlanningFailure):
     """The planned hip is not above a foot point: the legs would fold through it (for example H far too low).
 

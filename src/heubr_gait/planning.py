@@ -186,7 +186,9 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     compiled pass, the reach and ground check on its samples and its check grid in another. Returns, per
     candidate, a :class:`PlannedCycle` or the error :func:`plan_cycle` raises for it.
     """
-    plan = _BatchPlan(gait, params, robot)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        # a phase far too short overflows its spline pieces: the check below reports it (PhaseTooShort)
+        plan = _BatchPlan(gait, params, robot)
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = _check_grid(np.array([p.Tc for p in params]))
     s = np.concatenate([t, grid], axis=1)

@@ -9,10 +9,12 @@ positions as ``_BatchPlan.positions`` does (for the tests). Internal: the planne
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from heubr_gait.compiled.check_grid import check_grid, grid_positions
-from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, UnreachableStance
+from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, PhaseTooShort, UnreachableStance
 from heubr_gait.params import CONTACT_NAMES
 from heubr_gait.planning_batch import GROUND_TOLERANCE_M, _BatchPlan, _Positions
 
@@ -47,7 +49,13 @@ def failures(plan: _BatchPlan, s: np.ndarray) -> list[HeubrGaitError | None]:
         for leg, name in enumerate(("left", "right")):
             i = int(reach_at[k, leg])
             if i >= 0:
-                out[k] = UnreachableStance(plan.gait, float(s[k, i]), name, float(reach[k, leg]), float(available[k]))
+                L = float(reach[k, leg])
+                at = float(s[k, i])
+                out[k] = (
+                    UnreachableStance(plan.gait, at, name, L, float(available[k]))
+                    if math.isfinite(L)
+                    else PhaseTooShort(plan.gait, at)
+                )
                 break
         if out[k] is None:
             i, c = int(ground_at[k, 0]), int(ground_at[k, 1])
