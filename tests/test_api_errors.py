@@ -170,10 +170,12 @@ def _bad_motions(m: dict[str, np.ndarray]) -> list[tuple[str, dict[str, object],
         ("t of another length", {"t": m["t"][:-1]}, "q has shape"),
         ("t None", {"t": None}, "t = None"),
         ("support of another shape", {"support_min_x": m["support_min_x"][:, None]}, "support_min_x has shape"),
+        ("a ragged q", {"q": [[0.0] * 11, [0.0] * 3]}, "q is not an array"),
+        ("a ragged contacts list", {"contacts": [[True] * 6, [True]]}, "contacts is not an array"),
     ]
 
 
-@pytest.mark.parametrize("case", range(15))
+@pytest.mark.parametrize("case", range(17))
 def test_inverse_dynamics_refuses_wrong_arrays_with_invalid_configuration(cycle, case):
     m = motion_of(cycle)
     name, change, fragment = _bad_motions(m)[case]

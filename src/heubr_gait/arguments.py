@@ -85,7 +85,10 @@ def _array(name: str, value: object, shape: tuple[int | None, ...], what: str) -
     """``value`` as an array (no copy of an array) of ``shape`` (None: any length) with finite real entries."""
     if value is None:
         raise InvalidConfiguration(f"{name} = None: must be {what}")
-    x = value if isinstance(value, np.ndarray) else np.asarray(value)
+    try:
+        x = value if isinstance(value, np.ndarray) else np.asarray(value)
+    except (ValueError, TypeError) as e:  # a ragged list
+        raise InvalidConfiguration(f"{name} is not an array: must be {what} ({e})") from e
     if x.dtype == np.bool_ or not (np.issubdtype(x.dtype, np.floating) or np.issubdtype(x.dtype, np.integer)):
         raise InvalidConfiguration(f"{name} has dtype {x.dtype}: must be {what} of real numbers")
     if x.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, x.shape, strict=False)):
@@ -131,7 +134,10 @@ def motion(
     _array("q", q, (n, nq), "a configuration array")
     _array("v", v, (n, nv), "a velocity array")
     _array("a", a, (n, nv), "an acceleration array")
-    c = contacts if isinstance(contacts, np.ndarray) else np.asarray(contacts)
+    try:
+        c = contacts if isinstance(contacts, np.ndarray) else np.asarray(contacts)
+    except (ValueError, TypeError) as e:
+        raise InvalidConfiguration(f"contacts is not an array: must be (N, 6) bool ({e})") from e
     if c.dtype != np.bool_:
         raise InvalidConfiguration(f"contacts has dtype {c.dtype}: must be bool (True where a point is on the ground)")
     if c.shape != (n, len(CONTACT_NAMES)):
