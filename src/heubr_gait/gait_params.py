@@ -31,6 +31,10 @@ What the paper leaves out and we add (see ``docs/gaits.md``):
 - ``max_leg_extension``: the largest hip-ankle distance as a fraction of the
   straight leg (a straight knee is a kinematic singularity).
 
+Physical bounds, the same for a case file and the Python API (:data:`CASE_FIELD_RANGES`):
+``0 < D, H <= 5`` m, ``0.1 <= Tc <= 100`` s (:data:`MIN_TC_S`), ``0 < clearance <= 1`` m. Numbers may be
+of any real type (numpy's included).
+
 Angles of Table I that a gait does not use (all four in gait A, ``gamma`` in
 gait B) are still validated but have no effect.
 """
