@@ -31,6 +31,10 @@ What the paper leaves out and we add (see ``docs/gaits.md``):
 - ``max_leg_extension``: the largest hip-ankle distance as a fraction of the
   straight leg (a straight knee is a kinematic singularity).
 
+Physical bounds, the same for a case file and the Python API (:data:`CASE_FIELD_RANGES`):
+``0 < D, H <= 5`` m, ``0.1 <= Tc <= 100`` s (:data:`MIN_TC_S`), ``0 < clearance <= 1`` m. Numbers may be
+of any real type (numpy's included).
+
 Angles of Table I that a gait does not use (all four in gait A, ``gamma`` in
 gait B) are still validated but have no effect.
 """
@@ -39,16 +43,36 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from heubr_gait.exceptions import InvalidParameter
+import numpy as np
+
+from heubr_gait.exceptions import InvalidParameter, shown
 from heubr_gait.params import HEUBR1
 
 GAITS: tuple[str, str, str] = ("A", "B", "C")
+CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
+    "D": (0.0, 5.0, "m"),
+    "H": (0.0, 5.0, "m"),
+    "Tc": (0.0, 100.0, "s"),
+    "clearance": (0.0, 1.0, "m"),
+}
+"""Fields with a physical upper bound (exclusive lower, inclusive upper, unit), for a case file and the API."""
+MIN_TC_S = 0.1
+"""Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 """``event_order`` values: the paper's (section II, Table I) and this package's earlier one."""
+
+
+def as_float(value: numbers.Real) -> float:
+    """``value`` as a Python float; a numpy float narrower than 64 bits as the decimal it prints as
+    (``np.float32(0.01)`` is 0.01, not 0.009999999776). Raises OverflowError for an integer too large."""
+    if isinstance(value, np.floating) and value.dtype.itemsize < 8:
+        return float(str(value))
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -107,16 +131,25 @@ class GaitParameters:
             value = getattr(self, f.name)
             if (f.name in ("Th", "alpha_ball") and value is None) or f.name == "event_order":
                 continue
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
                 raise InvalidParameter(f.name, value, "must be a real number")
-            if not math.isfinite(value):
+            try:
+                x = as_float(value)
+            except OverflowError as e:
+                raise InvalidParameter(f.name, value, "must be a finite real number") from e
+            if not math.isfinite(x):
                 raise InvalidParameter(f.name, value, "must be finite")
-            object.__setattr__(self, f.name, float(value))
+            object.__setattr__(self, f.name, x)
         _positive(self, "D", "m")
         _positive(self, "H", "m")
         _positive(self, "Tc", "s")
         _positive(self, "clearance", "m")
         _positive(self, "alpha", "rad")
+        for name, (lo, hi, unit) in CASE_FIELD_RANGES.items():
+            if not lo < getattr(self, name) <= hi:
+                raise InvalidParameter(name, getattr(self, name), f"{lo:g} < {name} <= {hi:g} {unit}")
+        if not self.Tc >= MIN_TC_S:
+            raise InvalidParameter("Tc", self.Tc, f"Tc >= {MIN_TC_S:g} s (a shorter walking cycle is not physical)")
         if not self.alpha < math.pi / 2:
             raise InvalidParameter("alpha", self.alpha, "must be < pi/2 rad")
         if not 0.0 < self.beta < 1.0:
@@ -140,6 +173,8 @@ class GaitParameters:
         a = self.ball_alpha  # the rear foot turns about its ball: its bar is ankle-ball
         if not self.psi1 < math.pi / 2 - a:
             raise InvalidParameter("psi1", self.psi1, f"psi1 < pi/2 - alpha = {math.pi / 2 - a:.6g} rad")
+        if not self.psi1 > -a:
+            raise InvalidParameter("psi1", self.psi1, f"psi1 > -alpha = {-a:.6g} rad (foot past vertical)")
         if not self.phi1 < self.psi1:
             raise InvalidParameter("phi1", self.phi1, f"phi1 < psi1 = {self.psi1} rad")
         # Physical: the rear foot may not turn past vertical (its ankle would pass over the pivot).
@@ -236,7 +271,31 @@ def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> Gai
     for name in overrides:
         if name not in valid:
             raise InvalidParameter(str(name), overrides[name], f"unknown field; valid fields are {list(valid)}")
-    return dataclasses.replace(base, **overrides)  # type: ignore[arg-type]
+    try:
+        return dataclasses.replace(base, **overrides)  # type: ignore[arg-type]
+    except InvalidParameter as e:
+        raise _blame_given(base, overrides, e) from e
+
+
+def _blame_given(base: GaitParameters, overrides: Mapping[str, object], error: InvalidParameter) -> InvalidParameter:
+    """``error`` restated on a field of ``overrides`` when it names a field that was not given (a restriction
+    between two fields, such as ``phi1 < psi1``, broken by the given one)."""
+    if error.field in overrides or not overrides:
+        return error
+    culprit = next(iter(overrides))
+    for name, value in overrides.items():  # the first given field that breaks a restriction on its own
+        try:
+            dataclasses.replace(base, **{name: value})  # type: ignore[arg-type]
+        except InvalidParameter:
+            culprit = name
+            break
+    return InvalidParameter(
+        culprit,
+        overrides[culprit],
+        f"it leaves {error.field} = {shown(error.value)} (not given) out of bounds: {error.bound}",
+        where=error.where,
+        fix=f"change {culprit}, or give {error.field} too",
+    )
 
 
 # --- the paper's cases (section IV) ---
@@ -269,6 +328,20 @@ def defaults_for(gait: str) -> GaitParameters:
 
 
 def gait_parameters(gait: str, overrides: Mapping[str, object] | None = None) -> GaitParameters:
-    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives)."""
+    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives).
+
+    Raises:
+        InvalidParameter: as a case file: an unknown field, a field ``gait`` does not use (it would be
+            ignored: ``gamma`` for gait B), or a value out of bounds.
+    """
+    from heubr_gait.inputs import UNUSED_FIELDS
+
     base = defaults_for(gait)
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise InvalidParameter("overrides", overrides, "must be a dict of field name -> value")
+    for name, value in (overrides or {}).items():
+        if name in UNUSED_FIELDS[gait]:
+            raise InvalidParameter(
+                name, value, f"gait {gait} does not use {name} (it would be ignored)", fix=f"remove {name}"
+            )
     return with_overrides(base, overrides or {})

@@ -10,7 +10,11 @@ bound                                   value        what it limits
 :data:`MAX_SAMPLES_PER_CYCLE`           100 000      ``Tc / dt`` of one planned cycle (any caller)
 :data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
 :data:`MAX_CASES`                       100          cases in one case file
+:data:`MAX_BATCH_CANDIDATES`            4 096        candidates of one ``plan_cycles`` or ``cycle_dynamics_batch``
+:data:`MAX_BATCH_SAMPLES`               1 000 000    samples over those candidates (about 650 MB)
 :data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
+:data:`MAX_NESTING_DEPTH`               32           nesting of a case, limit or envelope file
+:data:`MAX_KEY_CHARS`                   256          characters of a key in those files
 :data:`MAX_SIM_STEPS_PER_CASE`          500 000      MuJoCo steps ``cycles * Tc / sim_step``
 :data:`MAX_REPLAY_STEPS_PER_CASE`       100 000      replay RK4 steps ``Tc / replay_step``
 :data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
@@ -34,12 +38,21 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
-from heubr_gait.gait_params import EVENT_ORDERS
+from heubr_gait.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS
+from heubr_gait.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
+from heubr_gait.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
+from heubr_gait.text_shape import check_text_shape
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
 MAX_SAMPLES_PER_RUN = 400_000
 """Most samples over every case of one ``compare_gaits`` run (about 750 MB of CSV)."""
+MAX_BATCH_CANDIDATES = 4_096
+"""Most candidates of one :func:`~heubr_gait.planning.plan_cycles` or
+:func:`~heubr_gait.dynamics.cycle_dynamics_batch` call."""
+MAX_BATCH_SAMPLES = 1_000_000
+"""Most samples over the candidates of one batch call (cycles and their dynamics take about 650 bytes a
+sample: about 650 MB)."""
 MAX_CASES = 100
 """Most cases in one case file."""
 MAX_INPUT_FILE_BYTES = 1_000_000
@@ -60,17 +73,12 @@ FRONTIER_RESOLUTION_RANGE = (0.001, 0.1)
 """The frontier's resolution in D [m]."""
 FRICTION_RANGE = (0.0, 10.0)
 """Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
+ZMP_MARGIN_RANGE = (0.0, 0.1)
+"""Admissible least ZMP margin of a limit file or ``--min-margin``, ``0 <= margin <= 0.1`` [m]."""
 FPS_RANGE = (1.0, 240.0)
 """Admissible frames per second of an animation."""
 MIN_STEP_S = 1e-5
 """Least simulation or replay step [s]."""
-CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
-    "D": (0.0, 5.0, "m"),
-    "H": (0.0, 5.0, "m"),
-    "Tc": (0.0, 100.0, "s"),
-    "clearance": (0.0, 1.0, "m"),
-}
-"""Case-file fields with a physical upper bound (exclusive lower, inclusive upper, unit)."""
 
 CASE_NAME_RULE = "1 to 64 of letters, digits, '_', '.', '-', not starting with '.' or '-'"
 _CASE_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", re.ASCII)
@@ -183,6 +191,25 @@ def check_samples_per_cycle(Tc: float, dt: float, field: str = "dt", where: str 
     return math.ceil(n - 1e-9)
 
 
+def check_batch_size(field: str, n: int) -> None:
+    """Raise :class:`TooMuchWork` if a batch call is given more than :data:`MAX_BATCH_CANDIDATES` items."""
+    if n > MAX_BATCH_CANDIDATES:
+        raise TooMuchWork(
+            field, n, f"at most {MAX_BATCH_CANDIDATES} candidates per call", fix="call it on chunks of the list"
+        )
+
+
+def check_batch_samples(field: str, n: int) -> None:
+    """Raise :class:`TooMuchWork` if a batch call's candidates have more than :data:`MAX_BATCH_SAMPLES` samples."""
+    if n > MAX_BATCH_SAMPLES:
+        raise TooMuchWork(
+            f"samples of {field}",
+            n,
+            f"at most {MAX_BATCH_SAMPLES} samples over the candidates of one call",
+            fix="call it on chunks of the list, or use a larger dt",
+        )
+
+
 def check_total(field: str, total: float, bound: int, what: str, fix: str) -> None:
     """Raise :class:`TooMuchWork` if ``total`` exceeds ``bound`` (``what`` says what is counted)."""
     if not total <= bound:
@@ -250,11 +277,15 @@ def check_frontier_budget(
 
 
 # ---------------------------------------------------------------- input files
-def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError]) -> str:
-    """The text of a case or limit file, refusing anything but a readable regular UTF-8 file of bounded size.
+def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError], syntax: str | None = None) -> str:
+    """The text of a case, limit or envelope file, refusing anything but a readable regular UTF-8 file of
+    bounded size and shape.
 
     ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
-    A device (``/dev/zero``), a FIFO or a folder is refused before it is read.
+    A device (``/dev/zero``), a FIFO or a folder is refused before it is read; a text nested more than
+    :data:`MAX_NESTING_DEPTH` levels or with a key longer than :data:`MAX_KEY_CHARS` characters
+    (:func:`check_text_shape`) before it is parsed. ``syntax``: ``"toml"`` or ``"json"``; by default
+    ``"json"`` for a ``.json`` file, else ``"toml"``.
     """
     p = Path(path)
     try:
@@ -278,9 +309,13 @@ def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError
     if len(raw) > MAX_INPUT_FILE_BYTES:
         raise error(str(p), f"is more than the bound {MAX_INPUT_FILE_BYTES} bytes; split it")
     try:
-        return raw.decode("utf-8")
+        text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
         raise error(str(p), f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
+    problem = check_text_shape(text, syntax or ("json" if p.suffix.lower() == ".json" else "toml"))
+    if problem:
+        raise error(str(p), problem)
+    return text
 
 
 def check_cache_dir(path: Path) -> Path:

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import math
 import sys
 import time
@@ -43,6 +42,7 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
+from heubr_gait.jsonio import dumps_strict
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
@@ -330,7 +330,7 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     data = env.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(stage / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(stage / "envelope.json", dumps_strict(data, indent=1) + "\n")
     folder.publish(last="envelope.json")
     if not args.quiet:
         for g, f in env.gaits.items():
@@ -379,7 +379,7 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fold
     data = envelope.to_dict()
     data["model"] = args.robot.report_model()
     data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(stage / "envelope.json", json.dumps(data, indent=1) + "\n")
+    write_atomic(stage / "envelope.json", dumps_strict(data, indent=1) + "\n")
     folder.publish(last="envelope.json")
     if not args.quiet:
         for g in grid.gaits:

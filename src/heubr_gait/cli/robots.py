@@ -15,7 +15,6 @@ are staged and moved into place only when the run succeeds, ``robots.json`` last
 from __future__ import annotations
 
 import argparse
-import json
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,6 +31,7 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
+from heubr_gait.jsonio import dumps_strict
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md", "robots.png")
@@ -134,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
         stage = folder.stage
         write_robots_figure(data, stage / "robots.png")
         write_atomic(stage / "robots.md", robots_markdown(data, "robots.png", wall))
-        write_atomic(stage / "robots.json", json.dumps(data, indent=1) + "\n")
+        write_atomic(stage / "robots.json", dumps_strict(data, indent=1) + "\n")
         folder.publish(last="robots.json")
         progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
     return EXIT_OK

@@ -29,7 +29,6 @@ hold heubr-compare-gaits' outputs, but a name that is another command's (its
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -51,6 +50,7 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
+from heubr_gait.jsonio import dumps_strict
 
 PROG = "heubr-simulate"
 REPORTS = ("simulation.json", "simulation.md")
@@ -518,7 +518,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
         "runtime_s": progress.elapsed_s,
     }
     write_atomic(stage / "simulation.md", report_markdown(report, figure_paths))
-    write_atomic(stage / "simulation.json", json.dumps(report, indent=2, allow_nan=True) + "\n")
+    write_atomic(stage / "simulation.json", dumps_strict(report, indent=2) + "\n")
     folder.publish(last="simulation.json")
     progress(f"done: {out / 'simulation.md'}")
     return EXIT_OK
