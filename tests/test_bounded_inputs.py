@@ -177,7 +177,7 @@ def test_a_key_longer_than_the_bound_is_refused_in_a_case_file(tmp_path):
 
 # ---------------------------------------------------------------- caches are untrusted input
 def _point_record() -> dict:
-    p = PointResult("A", 0.3, 2.0, True, {"D": 0.3, "Th": None, "event_order": "paper"}, 0.5, None,
+    p = PointResult("A", 0.3, 2.0, True, gait_parameters("A", {"D": 0.3}), 0.5, None,
                     {"left_knee_joint effort": 0.4}, 0.02, 12, 1, (0.1, 0.2), "", ())  # fmt: skip
     return json.loads(dumps_strict(p.to_dict()))
 
