@@ -36,7 +36,10 @@ TRAJECTORIES = (
 )
 """The packed trajectories' order (the attributes of ``_BatchPlan`` of these names)."""
 
-_HIP_X, _HIP_Z, _RHO_LEFT, _RHO_REAR, _SIGMA_REAR, _SWING_X, _SWING_RHO, _SWING_TAU, _TIP_Z, _HEEL_Z = range(10)
+# int64 scalars, not Python ints: numba compiles a call with an int constant once per value (a literal type)
+_HIP_X, _HIP_Z, _RHO_LEFT, _RHO_REAR, _SIGMA_REAR, _SWING_X, _SWING_RHO, _SWING_TAU, _TIP_Z, _HEEL_Z = (
+    np.int64(i) for i in range(10)
+)
 POSITION_COLUMNS = 12
 """Columns of :func:`grid_positions`: hip x, z; left ankle x, z; right ankle x, z; the six contacts' z [m]."""
 _MARGIN = 1e-9
