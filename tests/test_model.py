@@ -23,7 +23,7 @@ from heubr_gait.paper_coords import (
     paper_from_velocity,
     velocity_from_paper,
 )
-from heubr_gait.urdf import urdf_text
+from heubr_gait.urdf import urdf_differences, urdf_text
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "robots" / "heubr1_sagittal.urdf"
@@ -35,7 +35,8 @@ def random_joint_angles(rng: np.random.Generator) -> np.ndarray:
 
 
 def test_committed_urdf_is_the_generator_output():
-    assert URDF.read_text() == urdf_text(), "robots/heubr1_sagittal.urdf drifted: run scripts/make_urdf.py"
+    differences = urdf_differences(urdf_text(), heubr_gait.default_urdf_path().read_text())
+    assert differences == [], f"heubr1_sagittal.urdf drifted: run scripts/make_urdf.py: {differences[:5]}"
 
 
 def test_pinocchio_total_mass_is_27_kg():

@@ -17,9 +17,10 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 
+from heubr_gait.model import packaged_urdf_path
 from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots import robot
-from heubr_gait.urdf import robot_urdf_text, urdf_text
+from heubr_gait.urdf import robot_urdf_text, urdf_differences, urdf_text
 
 ROOT = Path(__file__).resolve().parents[1]
 REDUCED = ("talos", "g1")
@@ -28,13 +29,42 @@ MASS_KG = {"talos": 90.272192, "g1": 33.34114202}  # sums of <mass> over the 3D 
 
 @pytest.mark.parametrize("name", REDUCED)
 def test_committed_urdf_is_the_generator_output(name):
-    path = ROOT / "robots" / f"{name}_sagittal.urdf"
+    path = packaged_urdf_path(f"{name}_sagittal.urdf")
     assert robot(name).urdf_path() == path
-    assert path.read_text() == robot_urdf_text(name), f"{path.name} drifted: run scripts/make_urdf.py --robot {name}"
+    differences = urdf_differences(robot_urdf_text(name), path.read_text())
+    assert differences == [], f"{path.name} drifted: run scripts/make_urdf.py --robot {name}: {differences[:5]}"
 
 
 def test_heubr1_urdf_is_still_written_by_its_own_generator():
-    assert robot_urdf_text("heubr1") == urdf_text() == (ROOT / "robots" / "heubr1_sagittal.urdf").read_text()
+    assert robot_urdf_text("heubr1") == urdf_text()
+    assert urdf_differences(urdf_text(), packaged_urdf_path("heubr1_sagittal.urdf").read_text()) == []
+
+
+def test_a_urdf_equals_itself_with_its_numbers_changed_in_the_last_bits():
+    text = robot_urdf_text("talos")
+    assert "5.146099853939408" in text
+    assert urdf_differences(text, text.replace("5.146099853939408", "5.146099853939412")) == []  # 8e-16
+    assert urdf_differences(text, text.replace('rpy="0 0 0"', 'rpy="0 0 1e-320"', 1)) == []
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "where"),
+    [
+        ("5.146099853939408", "5.146099853949408", "@ixx"),  # 2e-12
+        ('<mass value="63.64635199999998"/>', '<mass value="63.64635199999998 1"/>', "@value"),
+        ('name="left_hip_joint"', 'name="left_hip_Joint"', "left_hip"),
+        ('ixy="0"', 'ixy="0" ixz2="0"', "attributes"),
+        ("<collision>", "<collision><box/>", "child elements"),
+        ('type="revolute"', 'type="continuous"', "@type"),
+    ],
+)
+def test_a_urdf_differs_from_itself_with_a_number_off_by_1e_12_or_a_name_attribute_or_element_changed(
+    old, new, where
+):
+    text = robot_urdf_text("talos")
+    assert old in text
+    differences = urdf_differences(text, text.replace(old, new, 1))
+    assert len(differences) >= 1 and where in differences[0], differences
 
 
 def test_make_urdf_refuses_an_unknown_robot_in_one_line(tmp_path):

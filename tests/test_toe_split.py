@@ -18,6 +18,7 @@ from heubr_gait.model import planar_root_joint
 from heubr_gait.params import JOINT_NAMES
 from heubr_gait.robots import robot
 from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
+from heubr_gait.urdf import urdf_differences
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -60,7 +61,7 @@ def test_the_default_split_is_heubr1s_ratio_and_the_committed_urdf():
     for name in ("talos", "g1"):
         assert robot(name, ToeSplit()) is robot(name)
         assert robot(name).has_committed_urdf
-        assert robot(name).urdf_text() == (ROOT / "robots" / f"{name}_sagittal.urdf").read_text()
+        assert urdf_differences(robot(name).urdf_text(), robot(name).urdf_path().read_text()) == []
 
 
 def test_the_toe_limits_are_parameters_and_default_to_the_ankles():

@@ -8,6 +8,7 @@ then the 8 revolute joints in :data:`~heubr_gait.params.JOINT_NAMES` order.
 
 from __future__ import annotations
 
+import importlib.resources
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -23,18 +24,24 @@ NQ = 11
 _SHARED: dict[tuple[str, bool], tuple[tuple[int, int], RobotWrapper]] = {}
 
 
-def default_urdf_path() -> Path:
-    """Path of the committed ``robots/heubr1_sagittal.urdf``.
+def packaged_urdf_path(file_name: str) -> Path:
+    """Path of a planar URDF the package ships (``heubr_gait/data/robots/<file_name>``, the same bytes as the
+    repository's ``robots/<file_name>``).
 
-    Looked up next to the source tree (editable install) and, for a wheel
-    install, in the package's data directory.
+    Raises:
+        ModelLoadError: the file is not there, or the package is not installed as files on disk.
     """
-    here = Path(__file__).resolve()
-    candidates = [here.parents[2] / "robots" / "heubr1_sagittal.urdf", here.parent / "data" / "heubr1_sagittal.urdf"]
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
-    raise ModelLoadError(str(candidates[0]), "file not found; run scripts/make_urdf.py to write it")
+    resource = importlib.resources.files("heubr_gait") / "data" / "robots" / file_name
+    if not isinstance(resource, Path):
+        raise ModelLoadError(str(resource), "the package is not installed as files on disk; install it with pip")
+    if not resource.is_file():
+        raise ModelLoadError(str(resource), "file not found; reinstall heubr_gait (its wheel ships the planar URDFs)")
+    return resource
+
+
+def default_urdf_path() -> Path:
+    """Path of HEUBR_1's planar URDF, ``heubr1_sagittal.urdf``, as the package ships it."""
+    return packaged_urdf_path("heubr1_sagittal.urdf")
 
 
 def _check_urdf_file(path: Path) -> None:
@@ -68,7 +75,7 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
     """Load HEUBR_1 as a Pinocchio ``RobotWrapper``.
 
     Args:
-        urdf_path: the URDF file; the committed ``robots/heubr1_sagittal.urdf`` by default.
+        urdf_path: the URDF file; HEUBR_1's planar URDF (:func:`default_urdf_path`) by default.
         fixed_base: if True the trunk is fixed to the world (nq = 8); otherwise a
             planar floating base PX+PZ+RY comes first (nq = 11).
 

@@ -49,7 +49,9 @@ _MARGIN = 1e-9
 
 
 @njit(cache=True, error_model="numpy")
-def _value(xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, cursor: np.ndarray, j: int, row: int, t: float) -> float:
+def _value(
+    xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, cursor: np.ndarray, j: int | np.int64, row: int, t: float
+) -> float:
     """Trajectory ``j``'s value at ``t`` in row ``row`` (``ppoly_values``' arithmetic).
 
     The piece is ``_piece``'s (the number of inner breakpoints ``<= t``), found by moving ``cursor[j]`` (the

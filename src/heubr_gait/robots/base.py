@@ -12,13 +12,10 @@ import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
 from heubr_gait.exceptions import ModelLoadError
-from heubr_gait.model import BASE_NAMES, load
+from heubr_gait.model import BASE_NAMES, load, packaged_urdf_path
 from heubr_gait.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
 from heubr_gait.robots.toe import ToeSplit
-
-_ROOT = Path(__file__).resolve().parents[3]
-_DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 @dataclass(frozen=True)
@@ -85,8 +82,8 @@ class Robot:
         return replace(self, urdf_dir=Path(folder))
 
     def urdf_path(self) -> Path:
-        """The committed planar URDF (source tree, else the package's data folder), or the one written by
-        :meth:`with_urdf_in`.
+        """The committed planar URDF as the package ships it (:func:`heubr_gait.model.packaged_urdf_path`), or
+        the one written by :meth:`with_urdf_in`.
 
         Raises:
             ModelLoadError: none exists.
@@ -101,11 +98,7 @@ class Robot:
                 self.urdf_file,
                 "a toe split other than the default has no committed URDF; call Robot.with_urdf_in(folder) first",
             )
-        candidates = [_ROOT / self.urdf_relative_path, _DATA / self.urdf_file]
-        for candidate in candidates:
-            if candidate.is_file():
-                return candidate
-        raise ModelLoadError(str(candidates[0]), f"file not found; run scripts/make_urdf.py --robot {self.name}")
+        return packaged_urdf_path(self.urdf_file)
 
     def load(self, fixed_base: bool = False) -> RobotWrapper:
         """A new Pinocchio wrapper of its planar URDF (:func:`heubr_gait.model.load`): nq = 11 (8 fixed)."""
