@@ -23,6 +23,48 @@ loop compiled once does the same arithmetic without it. The kernels compute what
 replaced computed, by the same algorithm (tested against Pinocchio, scipy, proxsuite and the numpy
 versions' invariants in ``tests/``); results agree to rounding, not bit for bit (different summation order).
 
-Compiled code is cached on disk (numba's ``cache=True``, beside the sources or in numba's user cache), so
-only the first run on a machine pays the compilation (a few seconds).
+Compiled code is cached on disk (numba's ``cache=True`` through :func:`heubr_gait.compiled.cache.njit`, in
+the folder :data:`heubr_gait.compiled.cache.CACHE` chose, which falls back to a temporary folder or to no
+cache rather than fail), so only the first run on a machine pays the compilation
+(:func:`cold_start_message` says so).
 """
+
+from __future__ import annotations
+
+from typing import Any
+
+from heubr_gait.compiled.cache import CACHE, CachePlan, njit
+
+__all__ = ["CACHE", "CachePlan", "cold_start_message", "njit"]
+
+COLD_START_S = 25
+"""About how long the first run compiles the kernels on a 2-core x86-64 machine [s] (docs/performance.md)."""
+
+
+def _every_run_kernels() -> tuple[Any, ...]:
+    """The kernels every planning + dynamics run compiles first."""
+    from heubr_gait.compiled.check_grid import check_grid
+    from heubr_gait.compiled.plan_eval import evaluate_plan
+    from heubr_gait.compiled.planar import planar_points
+    from heubr_gait.compiled.ppoly import c2_spline, ppoly_values
+    from heubr_gait.compiled.split_qp import split_qp
+    from heubr_gait.compiled.stretch import gather_stretch
+
+    return (check_grid, evaluate_plan, planar_points, c2_spline, ppoly_values, split_qp, gather_stretch)
+
+
+def _is_cached(kernel: Any) -> bool:
+    """Whether numba's cache holds a compiled version of ``kernel`` for its current source."""
+    try:
+        return bool(kernel._cache._cache_file._load_index())
+    except (AttributeError, OSError, EOFError, ValueError):  # no cache (uncached plan) or an unreadable index
+        return False
+
+
+def cold_start_message() -> str | None:
+    """One line saying that this run compiles the kernels first, or ``None`` when they are all cached."""
+    if CACHE.folder is None:
+        return f"compiling numerical kernels, about {COLD_START_S} s (no writable cache: every run compiles them)"
+    if all(_is_cached(k) for k in _every_run_kernels()):
+        return None
+    return f"compiling numerical kernels once, about {COLD_START_S} s; later runs reuse them"

@@ -20,7 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 TRAJECTORIES = (
     "hip_x_resid",

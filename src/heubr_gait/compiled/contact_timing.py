@@ -8,7 +8,8 @@ done per instant instead of per interval with boolean masks.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 
 @njit(cache=True, error_model="numpy")

@@ -11,7 +11,8 @@ forward). Positions in metres, angles in radians, rates per second and per secon
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 
 @njit(cache=True, error_model="numpy")

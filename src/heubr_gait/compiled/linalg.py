@@ -6,7 +6,8 @@ Sizes are passed explicitly (``n``) so that one work array serves systems of sev
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 _SINGULAR = 0.0
 """A pivot of exactly this magnitude makes a system singular (as LAPACK's ``gesv`` reports it)."""

@@ -17,8 +17,8 @@ Lengths [m], angles [rad], times [s].
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.check_grid import TRAJECTORIES
 from heubr_gait.compiled.leg_ik import leg_sample
 from heubr_gait.compiled.ppoly import _piece

@@ -9,7 +9,8 @@ revolute joint about +y at origin ``o`` for a point ``p`` is ``(p_z - o_z, -(p_x
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 
 @njit(cache=True, error_model="numpy")

@@ -9,8 +9,8 @@ and the last piece extend beyond ``[x_0, x_m]`` as ``PPoly`` extrapolates.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.linalg import lu_solve
 
 

@@ -28,8 +28,8 @@ contact's two columns, are used over their non-zero span only.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.linalg import cholesky, lu_solve, spd_solve
 
 

@@ -17,7 +17,8 @@ order: equal to rounding).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 
 @njit(cache=True, error_model="numpy")
