@@ -151,11 +151,14 @@ def run(args: argparse.Namespace) -> int:
 
 def _compute(args: argparse.Namespace, cases: list, out: Path) -> int:
     from heubr_gait.comparison import run_case
+    from heubr_gait.compiled import cold_start_message
     from heubr_gait.files import write_atomic
     from heubr_gait.inputs import case_folder
     from heubr_gait.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
+    if (note := cold_start_message()) is not None:
+        progress(note)
     stage = Path(tempfile.mkdtemp(prefix=".compare_gaits-", dir=out))
     try:
         robot = args.robot

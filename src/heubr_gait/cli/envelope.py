@@ -293,6 +293,10 @@ def _frontier(args: argparse.Namespace, limits: Any, settings: Any, out: Path) -
     start = time.perf_counter()
     say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
         else None  # fmt: skip
+    from heubr_gait.compiled import cold_start_message
+
+    if say is not None and (note := cold_start_message()) is not None:
+        say(note)
     env = run_frontier(
         plan,
         limits,

@@ -420,11 +420,14 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, out: Path) -> int:
+    from heubr_gait.compiled import cold_start_message
     from heubr_gait.files import write_atomic
     from heubr_gait.replay import replay_cycle
     from heubr_gait.simulation import simulate_case
 
     progress = Progress(args.quiet)
+    if (note := cold_start_message()) is not None:
+        progress(note)
     stage = Path(tempfile.mkdtemp(prefix=".simulate-", dir=out))
     try:
         robot = args.robot
