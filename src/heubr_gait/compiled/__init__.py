@@ -31,6 +31,7 @@ cache rather than fail), so only the first run on a machine pays the compilation
 
 from __future__ import annotations
 
+import pickle
 from typing import Any
 
 from heubr_gait.compiled.cache import CACHE, CachePlan, njit
@@ -38,7 +39,7 @@ from heubr_gait.compiled.cache import CACHE, CachePlan, njit
 __all__ = ["CACHE", "CachePlan", "cold_start_message", "njit"]
 
 COLD_START_S = 25
-"""About how long the first run compiles the kernels on a 2-core x86-64 machine [s] (docs/performance.md)."""
+"""The compilation time :func:`cold_start_message` announces [s] (``docs/performance.md`` has measured ones)."""
 
 
 def _every_run_kernels() -> tuple[Any, ...]:
@@ -57,7 +58,7 @@ def _is_cached(kernel: Any) -> bool:
     """Whether numba's cache holds a compiled version of ``kernel`` for its current source."""
     try:
         return bool(kernel._cache._cache_file._load_index())
-    except (AttributeError, OSError, EOFError, ValueError):  # no cache (uncached plan) or an unreadable index
+    except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):  # no cache, or a broken index
         return False
 
 
