@@ -47,6 +47,13 @@ def test_a_urdf_equals_itself_with_its_numbers_changed_in_the_last_bits():
     assert urdf_differences(text, text.replace('rpy="0 0 0"', 'rpy="0 0 1e-320"', 1)) == []
 
 
+def test_a_comment_inside_the_robot_is_compared_and_the_header_before_it_is_not():
+    inner = '<robot name="r"><!-- {} --><link name="x"/></robot>'
+    expected = ["/robot[@name='r']/comment: text 'b' instead of 'a'"]
+    assert urdf_differences(inner.format("a"), inner.format("b")) == expected
+    assert urdf_differences("<!-- a -->" + inner.format("c"), "<!-- b -->" + inner.format("c")) == []
+
+
 @pytest.mark.parametrize(
     ("old", "new", "where"),
     [

@@ -268,7 +268,8 @@ def _same_value(expected: str, actual: str, rel: float) -> bool:
 
 
 def _element_differences(e: ET.Element, a: ET.Element, where: str, rel: float, out: list[str]) -> None:
-    here = f"{where}/{e.tag}" + (f"[@name='{e.get('name')}']" if e.get("name") is not None else "")
+    tag = "comment" if e.tag is ET.Comment else e.tag
+    here = f"{where}/{tag}" + (f"[@name='{e.get('name')}']" if e.get("name") is not None else "")
     if e.tag != a.tag:
         out.append(f"{here}: element <{a.tag}> instead of <{e.tag}>")
         return
@@ -294,10 +295,10 @@ def _parse_with_comments(text: str) -> ET.Element:
 def urdf_differences(expected: str, actual: str, rel: float = 1e-12) -> list[str]:
     """Where the URDF text ``actual`` differs from ``expected``, one line each (empty: the same URDF).
 
-    Compares the XML structure: the same elements and comments in the same order, the same attribute names
-    and the same text, exactly; an attribute of numbers (``xyz="0.1 0 -0.2"``) may differ by ``rel``
-    relative in each number (the last bits of a float computed by another numpy or CPU). Layout between
-    elements and the XML declaration are not compared.
+    Compares the XML structure of ``<robot>``: the same elements and comments in the same order, the same
+    attribute names and the same text, exactly; an attribute of numbers (``xyz="0.1 0 -0.2"``) may differ by
+    ``rel`` relative in each number (the last bits of a float computed by another numpy or CPU). Layout
+    between elements, the XML declaration and the comments before ``<robot>`` are not compared.
     """
     out: list[str] = []
     _element_differences(_parse_with_comments(expected), _parse_with_comments(actual), "", rel, out)
