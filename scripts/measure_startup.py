@@ -174,6 +174,13 @@ def render(m: dict) -> str:
         "without the inlining saves about 2 s of the first run but makes every force split 15 % slower, so it "
         "stays inlined.",
         "",
+        f"The target ({TARGET_RATIO}x) needs the compilation under about "
+        f"{(TARGET_RATIO - 1) * m['warm_s']:.0f} s; it is {compile_total:.0f} s, more than half of it one kernel "
+        "whose compile time only a restructuring of the force split's solver could cut (not done: the results "
+        "must stay bit for bit). What was cheap is done: the trajectory evaluation of the planner's check is "
+        "compiled once instead of once per trajectory, the job compiles no kernel it does not call, and no "
+        "plotting or simulation package is imported before it is used.",
+        "",
         "Imports (`python -X importtime -c \"import heubr_gait\"`, cumulative): "
         + ", ".join(f"{name} {secs:.2f} s" for name, secs in m["imports"])
         + ". matplotlib, mujoco, dask and sympy are imported only by the commands that use them.",
