@@ -163,11 +163,14 @@ def run(args: argparse.Namespace) -> int:
 
 def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     from heubr_gait.comparison import run_case
+    from heubr_gait.compiled import cold_start_message
     from heubr_gait.files import write_atomic
     from heubr_gait.inputs import case_folder
     from heubr_gait.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
+    if (note := cold_start_message()) is not None:
+        progress(note)
     out, stage = folder.path, folder.stage
     robot = args.robot
     if not robot.has_committed_urdf:  # a toe split of the user's: its planar URDF goes with the report

@@ -20,7 +20,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from heubr_gait.compiled.cache import njit
 
 TRAJECTORIES = (
     "hip_x_resid",
@@ -36,7 +37,10 @@ TRAJECTORIES = (
 )
 """The packed trajectories' order (the attributes of ``_BatchPlan`` of these names)."""
 
-_HIP_X, _HIP_Z, _RHO_LEFT, _RHO_REAR, _SIGMA_REAR, _SWING_X, _SWING_RHO, _SWING_TAU, _TIP_Z, _HEEL_Z = range(10)
+# int64 scalars, not Python ints: numba compiles a call with an int constant once per value (a literal type)
+_HIP_X, _HIP_Z, _RHO_LEFT, _RHO_REAR, _SIGMA_REAR, _SWING_X, _SWING_RHO, _SWING_TAU, _TIP_Z, _HEEL_Z = (
+    np.int64(i) for i in range(10)
+)
 POSITION_COLUMNS = 12
 """Columns of :func:`grid_positions`: hip x, z; left ankle x, z; right ankle x, z; the six contacts' z [m]."""
 _MARGIN = 1e-9
@@ -46,7 +50,9 @@ _MARGIN = 1e-9
 
 
 @njit(cache=True, error_model="numpy")
-def _value(xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, cursor: np.ndarray, j: int, row: int, t: float) -> float:
+def _value(
+    xs: np.ndarray, cs: np.ndarray, ms: np.ndarray, cursor: np.ndarray, j: int | np.int64, row: int, t: float
+) -> float:
     """Trajectory ``j``'s value at ``t`` in row ``row`` (``ppoly_values``' arithmetic).
 
     The piece is ``_piece``'s (the number of inner breakpoints ``<= t``), found by moving ``cursor[j]`` (the
