@@ -145,9 +145,30 @@ def _signals() -> Iterator[None]:
             signal.signal(s, h)
 
 
+def _matplotlib_config_folder() -> None:
+    """Give matplotlib a private temporary folder (``MPLCONFIGDIR``) when its own is not writable.
+
+    matplotlib would otherwise make one itself and warn in several lines on every run (a read-only HOME);
+    numba's cache fallback already says in one line that the home folder cannot be written.
+    """
+    if os.environ.get("MPLCONFIGDIR"):
+        return
+    from heubr_gait.compiled.cache import private_temp_folder, writable
+
+    home = Path(os.environ.get("HOME") or Path.home())
+    config = Path(os.environ.get("XDG_CONFIG_HOME") or home / ".config") / "matplotlib"
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "matplotlib"
+    if writable(config) and writable(cache):
+        return
+    folder = private_temp_folder("heubr_gait-matplotlib")
+    if folder is not None:
+        os.environ["MPLCONFIGDIR"] = str(folder)
+
+
 def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status."""
     try:
+        _matplotlib_config_folder()
         with _signals():
             return run(args)
     except Interrupted as e:

@@ -57,8 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="output URDF file: a new path or a regular file, replaced atomically (default, in a source checkout "
-        "only: robots/<robot>_sagittal.urdf; required with a toe option, which makes a URDF other than the "
-        "committed one)",
+        "only: robots/<robot>_sagittal.urdf and the package's copy in src/heubr_gait/data/robots/; required "
+        "with a toe option, which makes a URDF other than the committed one)",
     )
     add_standard_arguments(parser, "print nothing (the path written is printed otherwise)")
     return parser
@@ -121,6 +121,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         path = output_path(args.out, r)
         text = r.urdf_text()
         write_atomic(path, text)
+        root = source_checkout()
+        if args.out is None and root is not None:  # the package's copy, which a wheel carries, stays equal
+            write_atomic(root / "src" / "heubr_gait" / "data" / r.urdf_relative_path, text)
     except HeubrGaitError as e:
         return fail(PROG, EXIT_BAD_INPUT, str(e))
     except OSError as e:

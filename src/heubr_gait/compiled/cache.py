@@ -64,6 +64,14 @@ def _private(folder: Path) -> bool:
     return not hasattr(os, "getuid") or st.st_uid == os.getuid()
 
 
+def private_temp_folder(name: str) -> Path | None:
+    """A folder ``<temp>/<name>-<uid>`` of this user only (mode 0700), made if missing; None if it cannot be."""
+    temp_root = Path(tempfile.gettempdir())
+    uid = os.getuid() if hasattr(os, "getuid") else os.getpid()
+    folder = temp_root / f"{name}-{uid}"
+    return folder if writable(temp_root) and _private(folder) and writable(folder) else None
+
+
 def choose(env_folder: str, beside_sources: Path, user_cache: Path, temp_root: Path) -> CachePlan:
     """The cache plan for numba's folders (``env_folder`` is ``NUMBA_CACHE_DIR``, ``""`` if unset).
 
