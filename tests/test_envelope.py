@@ -441,6 +441,11 @@ def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_litera
 
 def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
     out, data, wall, _ = quick
+
+    def cache_files() -> dict[str, tuple[int, int]]:
+        return {f.name: (f.stat().st_ino, f.stat().st_mtime_ns) for f in (out / ".cache").iterdir()}
+
+    before = cache_files()
     proc = subprocess.run(
         [sys.executable, str(ROOT / "scripts" / "envelope.py"), *QUICK_ARGV, "--out", str(out), "--quiet"],
         capture_output=True, text=True, timeout=120,
@@ -448,10 +453,10 @@ def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
     assert proc.returncode == 0 and proc.stderr == ""
     again = json.loads((out / "envelope.json").read_text())
     assert again["gaits"] == data["gaits"] and again["sensitivity"] == data["sensitivity"]
-    # the rerun reads every unit from the cache: its own wall time (imports excluded, as the first run's
-    # ``run.wall_s``) is a small part of the first run's, however fast the search itself has become
-    assert any((out / ".cache").iterdir())
-    assert again["run"]["wall_s"] < 0.25 * data["run"]["wall_s"] and data["run"]["wall_s"] < wall
+    # the rerun reads every unit from the cache: no entry is recomputed (each would be written anew: another
+    # file, another time stamp) and none is added
+    assert before and cache_files() == before
+    assert data["run"]["wall_s"] < wall
 
 
 # ---------------------------------------------------------------- Dask
