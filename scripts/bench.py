@@ -40,14 +40,14 @@ import numpy as np
 import pinocchio as pin
 
 import heubr_gait as hg
-from heubr_gait import leg_geometry
-from heubr_gait.dynamics import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
-from heubr_gait.force_split import _inequalities, cone_inequalities, inequality_bounds
-from heubr_gait.force_split import _objective_terms as objective_terms
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import load
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
-from heubr_gait.planning import plan_cycle
+from heubr_gait.dynamics.force_split import _inequalities, cone_inequalities, inequality_bounds
+from heubr_gait.dynamics.force_split import _objective_terms as objective_terms
+from heubr_gait.dynamics.inverse import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
+from heubr_gait.planning import leg_geometry
+from heubr_gait.planning.cycle import plan_cycle
+from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots.model import load
+from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 
 TARGET_CYCLE_S = 0.010
 TARGET_CYCLE_RATIO = 20.0
@@ -133,8 +133,8 @@ def proxsuite_batch_split(terms, contacts: np.ndarray, driving: np.ndarray, fric
 _MEMORY_SCRIPT = """
 import dataclasses, sys
 import heubr_gait as hg
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import shared
+from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots.model import shared
 gait, params = PRESETS[sys.argv[1]]
 robot = shared()
 if sys.argv[-1] == "warm":  # the compiled kernels loaded first (numba's runtime: once per process)

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from heubr_gait.plotting import draw_ground, draw_stick_figure, stick_points  # noqa: E402
+from heubr_gait.viz.plotting import draw_ground, draw_stick_figure, stick_points  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
     ax.set_aspect("equal")
     ax.set_xlim(-0.4, 0.6)
     fig.tight_layout()
-    from heubr_gait.files import write_figure
+    from heubr_gait.io.files import write_figure
 
     write_figure(fig, args.out, dpi=110)
     print(args.out)

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Draw the admissible parameter sets at the paper's stated values (the B/C presets and the robustness sample).
 
-Deterministic (fixed seeds; see ``heubr_gait.parameter_sets``). Writes
+Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
 ``--check`` compares a fresh draw with the committed file instead (exit 1 on a
 difference). About 2 minutes on one core.
@@ -13,9 +13,9 @@ import argparse
 import sys
 from pathlib import Path
 
+from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
-from heubr_gait.outputs import write_atomic
-from heubr_gait.parameter_sets import DEFAULT_PATH, draw_parameter_sets, dumps
+from heubr_gait.io.outputs import write_atomic
 
 
 def build_parser() -> argparse.ArgumentParser:

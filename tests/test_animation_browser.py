@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import heubr_gait.animation as animation
-from heubr_gait.animation import AnimationTrack, find_remote_fetches, meshcat_viewer, write_animation_html
+import heubr_gait.viz.animation as animation
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+from heubr_gait.viz.animation import AnimationTrack, find_remote_fetches, meshcat_viewer, write_animation_html
 
 CHROMIUM = Path("/usr/bin/chromium")
 CHROMIUM_ARGS = [

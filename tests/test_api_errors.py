@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.inputs import MAX_BATCH_CANDIDATES, MAX_BATCH_SAMPLES, UNUSED_FIELDS
-from heubr_gait.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.io.inputs import MAX_BATCH_CANDIDATES, MAX_BATCH_SAMPLES, UNUSED_FIELDS
 
 DT = 0.02
 
@@ -69,7 +69,7 @@ def test_plan_cycle_takes_a_preset_name_or_entry_or_a_dict_of_fields():
 
 
 def test_plan_cycle_takes_a_robots_name():
-    from heubr_gait.cases import scaled_parameters
+    from heubr_gait.analysis.cases import scaled_parameters
     from heubr_gait.robots import robot
 
     talos = robot("talos")
@@ -93,7 +93,7 @@ def test_numpy_scalars_are_accepted_as_the_numbers_they_print_as():
 
 
 def test_the_api_refuses_what_a_case_file_refuses_with_the_same_exception_type(tmp_path):
-    from heubr_gait.cases import load_cases
+    from heubr_gait.analysis.cases import load_cases
 
     for gait, fields in UNUSED_FIELDS.items():
         for name in fields:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.gait_params import PRESETS
+from heubr_gait.planning.gait_params import PRESETS
 
 SEARCH_DT = 0.01
 
@@ -124,7 +124,7 @@ def test_plan_cycles_raises_the_error_of_the_first_candidate_that_plan_cycle_ref
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_the_planners_position_only_evaluation_equals_its_full_evaluation(name):
-    from heubr_gait.planning import _BatchPlan
+    from heubr_gait.planning.cycle import _BatchPlan
 
     gait, candidates = _candidates(name, 3)
     plan = _BatchPlan(gait, candidates, hg.HEUBR1)
@@ -159,7 +159,7 @@ def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
     """The planner's compiled pass (joint state, contact points) against the numpy trajectories, feet and leg
     inverse kinematics it replaces in plan_cycle, at instants that include the contact events and the
     mid-swing switch; stance/swing and tip/heel branches are both exercised."""
-    from heubr_gait.planning_batch import _BatchPlan, _evaluate_compiled
+    from heubr_gait.planning.batch import _BatchPlan, _evaluate_compiled
 
     gait, candidates = _candidates(name, 5)
     candidates.append(dataclasses.replace(candidates[0], Tc=1.3))  # other event times in the batch
@@ -181,8 +181,8 @@ def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
 def test_a_1khz_plan_reports_a_failing_candidate_as_the_numpy_check_of_every_instant_does():
     """At 1 kHz the check runs on the distinct instants first; a failure is reported as the check of every
     instant (samples, then the grid) in order reports it: same instant, leg and length."""
-    from heubr_gait.planning import _CHECK_SAMPLES, _sample_times
-    from heubr_gait.planning_batch import _BatchPlan, _Positions
+    from heubr_gait.planning.batch import _BatchPlan, _Positions
+    from heubr_gait.planning.cycle import _CHECK_SAMPLES, _sample_times
 
     gait, params = PRESETS["C_D0.5"]
     for bad in (dataclasses.replace(params, H=1.2), dataclasses.replace(params, H=1.1, Tc=1.7)):

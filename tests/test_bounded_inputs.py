@@ -29,10 +29,10 @@ from heubr_gait.cli import compare, envelope
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.sweep import ENTRY_RECORD, POINT_RECORD, CacheReader
 from heubr_gait.exceptions import HipBelowFoot, InvalidParameter
-from heubr_gait.gait_params import PRESETS, gait_parameters
-from heubr_gait.inputs import MAX_KEY_CHARS, MAX_NESTING_DEPTH, check_text_shape
-from heubr_gait.jsonio import conforms, dumps_strict, loads_strict
-from heubr_gait.planning import plan_cycle
+from heubr_gait.io.inputs import MAX_KEY_CHARS, MAX_NESTING_DEPTH, check_text_shape
+from heubr_gait.io.jsonio import conforms, dumps_strict, loads_strict
+from heubr_gait.planning.cycle import plan_cycle
+from heubr_gait.planning.gait_params import PRESETS, gait_parameters
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -269,7 +269,7 @@ def test_the_report_of_a_compare_run_is_strict_json(tmp_path):
 
 
 def test_the_report_writer_writes_non_finite_values_as_null(tmp_path, monkeypatch):
-    from heubr_gait import outputs
+    from heubr_gait.io import outputs
 
     report = {"cases": [{"least_margin_m": math.nan, "peak": math.inf, "cop": np.array([np.nan, 0.1])}]}
     monkeypatch.setattr(outputs, "report_dict", lambda *a, **k: report)
@@ -308,7 +308,7 @@ def test_an_envelope_file_number_out_of_what_an_envelope_can_find_is_refused(tmp
 
 
 def test_speeds_of_an_envelope_file_are_bounded_too(tmp_path):
-    from heubr_gait.claims import EnvelopeFileError, load_envelope_gaits
+    from heubr_gait.analysis.claims import EnvelopeFileError, load_envelope_gaits
 
     gaits = {g: {"max_D_at_Tc2_m": 0.4, "max_speed_mps": 0.3} for g in "ABC"}
     path = tmp_path / "env.json"

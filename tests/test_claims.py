@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heubr_gait.claims import SAME_TOLERANCE, TIE_TOLERANCE, Claim, attach_robustness, headline_count
+from heubr_gait.analysis.claims import SAME_TOLERANCE, TIE_TOLERANCE, Claim, attach_robustness, headline_count
 from heubr_gait.cli.compare import main as compare_main
 
 KINDS = ("hip", "knee", "ankle")

@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from heubr_gait.cli.compare import main
-from heubr_gait.files import manifest_name
-from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES
+from heubr_gait.io.files import manifest_name
+from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPT = ROOT / "scripts" / "compare_gaits.py"
@@ -178,9 +178,9 @@ def test_a_bad_command_line_exits_2():
 
 
 def test_limit_violations_name_the_joint_and_match_the_cycle_and_the_urdf_limits():
-    from heubr_gait.comparison import Case, run_case
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.params import HEUBR1
+    from heubr_gait.analysis.comparison import Case, run_case
+    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots.params import HEUBR1
 
     result = run_case(Case("A_D0.5", *PRESETS["A_D0.5"]))
     violations = result.limit_violations()

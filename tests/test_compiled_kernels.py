@@ -8,15 +8,15 @@ import proxsuite
 import pytest
 from scipy.interpolate import PPoly
 
-from heubr_gait.force_distributions.base import ForceDistribution, Stretch
-from heubr_gait.force_split import (
+from heubr_gait.dynamics.distributions.base import ForceDistribution, Stretch
+from heubr_gait.dynamics.force_split import (
     FEASIBILITY_TOL_N,
     _inequalities,
     _objective_terms,
     inequality_bounds,
     range_space_qp,
 )
-from heubr_gait.splines import BatchTraj
+from heubr_gait.planning.splines import BatchTraj
 
 
 class _Bounded(ForceDistribution):
@@ -102,14 +102,14 @@ def _cycle_stretches(case: str):
     """The split's QPs of a preset's 1 kHz cycle, one tuple ``(A, b, Jd, bd, mu)`` per number of points on the
     ground (the numpy gathers, independent of the compiled ones), and the cycle's sample count."""
     import heubr_gait as hg
-    from heubr_gait.dynamics import sample_terms
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.params import JOINT_NAMES
+    from heubr_gait.dynamics.inverse import sample_terms
+    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots.params import JOINT_NAMES
 
     gait, params = PRESETS[case]
     cycle = hg.plan_cycle(gait, params)
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in cycle.locked_joints])
-    terms = sample_terms(hg.model.shared(), cycle.q, cycle.v, cycle.a)
+    terms = sample_terms(hg.robots.model.shared(), cycle.q, cycle.v, cycle.a)
     contacts = np.asarray(cycle.contacts)
     counts = contacts.sum(axis=1)
     out = []
@@ -213,7 +213,7 @@ def test_compiled_piecewise_cubics_equal_scipy_ppoly():
 
 def test_the_cone_certificate_agrees_with_the_feasibility_lp():
     """outside_every_cone proves infeasibility (never claims it for a feasible wrench), checked by HiGHS."""
-    from heubr_gait.force_split import outside_every_cone, split_exists
+    from heubr_gait.dynamics.force_split import outside_every_cone, split_exists
 
     rng = np.random.default_rng(11)
     mu, n, K = 0.8, 3, 120
@@ -232,8 +232,8 @@ def test_the_cone_certificate_agrees_with_the_feasibility_lp():
 @pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
 def test_compiled_contact_timing_equals_the_interval_masks(name):
     """contact_timing (compiled, per instant) against the same arithmetic per interval with boolean masks."""
-    from heubr_gait.contacts import _on_intervals, contact_timing, event_times
-    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.planning.contacts import _on_intervals, contact_timing, event_times
+    from heubr_gait.planning.gait_params import PRESETS
 
     gait, params = PRESETS[name]
     t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
@@ -257,8 +257,8 @@ def _perturbed_candidates(name: str, count: int, seed: int) -> tuple[str, list]:
     import math
 
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.params import HEUBR1
+    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots.params import HEUBR1
 
     gait, base = PRESETS[name]
     rng = np.random.default_rng(seed)
@@ -292,7 +292,7 @@ def _perturbed_candidates(name: str, count: int, seed: int) -> tuple[str, list]:
 def _check_instants(candidates: list, shuffle_seed: int | None = None) -> np.ndarray:
     """The instants the planner checks at dt = 10 ms: the samples, then the 2001-instant grid over [0, Tc];
     with ``shuffle_seed``, each row in a random order (the kernel's piece cursor must not rely on order)."""
-    from heubr_gait.planning import _CHECK_SAMPLES, _sample_times
+    from heubr_gait.planning.cycle import _CHECK_SAMPLES, _sample_times
 
     n = min(len(_sample_times(p, 0.01)) for p in candidates)
     s = np.stack(
@@ -314,9 +314,9 @@ def test_the_compiled_check_gives_the_errors_of_failures_on_positions(shuffle):
     random draws around them: the same error (type, message, every attribute) or None for every candidate."""
     from collections import Counter
 
-    from heubr_gait import planning_check
-    from heubr_gait.params import HEUBR1
-    from heubr_gait.planning_batch import _BatchPlan
+    from heubr_gait.planning import check as planning_check
+    from heubr_gait.planning.batch import _BatchPlan
+    from heubr_gait.robots.params import HEUBR1
 
     kinds: Counter = Counter()
     for k, name in enumerate(["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]):
@@ -336,11 +336,11 @@ def test_the_compiled_check_gives_the_errors_of_failures_on_positions(shuffle):
 def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
     """An instant whose positions are NaN: numpy's reference finds a bad reach of NaN length there (taken over any
     number as np.argmax does); the compiled check reports the same instant as a motion that is not finite."""
-    from heubr_gait import planning_check
     from heubr_gait.exceptions import PhaseTooShort, UnreachableStance
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.params import HEUBR1
-    from heubr_gait.planning_batch import _BatchPlan
+    from heubr_gait.planning import check as planning_check
+    from heubr_gait.planning.batch import _BatchPlan
+    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots.params import HEUBR1
 
     gait, params = PRESETS["C_D0.5"]
     unreachable = params.replace(H=1.2)
@@ -358,9 +358,9 @@ def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
 def test_the_compiled_checks_positions_equal_the_planners(name):
     """The kernel's hip, ankles and contact heights against _BatchPlan.positions: equal to 1e-12 m (numba's
     cos, sin and hypot may differ from numpy's in the last bit on some machines; on this one they agree)."""
-    from heubr_gait import planning_check
-    from heubr_gait.params import HEUBR1
-    from heubr_gait.planning_batch import _BatchPlan
+    from heubr_gait.planning import check as planning_check
+    from heubr_gait.planning.batch import _BatchPlan
+    from heubr_gait.robots.params import HEUBR1
 
     gait, candidates = _perturbed_candidates(name, 24, seed=11)
     plan = _BatchPlan(gait, candidates, HEUBR1)
@@ -378,8 +378,8 @@ def test_the_compiled_checks_positions_equal_the_planners(name):
 
 def test_contacts_at_equals_the_modes_assigned_one_by_one():
     """The compiled membership of each foot's modes against numpy masks assigned mode by mode."""
-    from heubr_gait.contacts import _POINTS_ON_GROUND, contacts_at, foot_modes
-    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.planning.contacts import _POINTS_ON_GROUND, contacts_at, foot_modes
+    from heubr_gait.planning.gait_params import PRESETS
 
     rng = np.random.default_rng(11)
     for gait, params in PRESETS.values():

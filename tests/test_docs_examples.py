@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.animation import find_remote_fetches
+from heubr_gait.viz.animation import find_remote_fetches
 
 ROOT = Path(__file__).resolve().parents[1]
 TUTORIAL = ROOT / "examples" / "tutorial.py"

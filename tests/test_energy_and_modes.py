@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from heubr_gait.cli.compare import main as compare_main
-from heubr_gait.params import HEUBR1, JOINT_NAMES
+from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
 
 MODES = {"flat", "heel", "ball_tip", "tip", "swing"}
 

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from heubr_gait.cli.compare import main as compare_main
-from heubr_gait.contacts import event_times
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import PRESETS, GaitParameters
+from heubr_gait.planning.contacts import event_times
+from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 
 
 @pytest.mark.parametrize("name", ["B_D0.5", "C_D0.5"])
@@ -65,7 +65,7 @@ def test_a_legacy_case_is_flagged_in_the_report(tmp_path: Path) -> None:
 
 
 def test_gait_c_in_the_papers_order_has_the_front_foot_flat_exactly_at_th() -> None:
-    from heubr_gait.planning import plan_cycle
+    from heubr_gait.planning.cycle import plan_cycle
 
     early = PRESETS["C_D0.5"][1].replace(foot_flat_fraction=0.8, heel_off_fraction=0.5, psi1=0.8)
     with pytest.raises(InvalidParameter) as info:

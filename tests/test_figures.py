@@ -13,9 +13,9 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from heubr_gait import figures
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.params import JOINT_NAMES
+from heubr_gait.robots.params import JOINT_NAMES
+from heubr_gait.viz import figures
 
 UNIT_IN_BRACKETS = re.compile(r"\[[^\]]+\]")
 FOOT_ON_GROUND_Z = 1.0 + 0.2 * np.sin(0.4636)  # hip height with straight legs and flat feet [m]

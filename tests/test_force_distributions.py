@@ -6,14 +6,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heubr_gait.contacts import contact_timing
-from heubr_gait.dynamics import cycle_dynamics
-from heubr_gait.energy import max_torque_step_nm
+from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, SmoothTransfer, force_distribution
+from heubr_gait.dynamics.energy import max_torque_step_nm
+from heubr_gait.dynamics.inverse import cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.force_distributions import FORCE_DISTRIBUTIONS, SmoothTransfer, force_distribution
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import load
-from heubr_gait.planning import plan_cycle
+from heubr_gait.planning.contacts import contact_timing
+from heubr_gait.planning.cycle import plan_cycle
+from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots.model import load
 
 ROBOT = load()
 CASES = sorted(PRESETS)
@@ -92,7 +92,7 @@ def test_an_unknown_method_is_refused_listing_the_known_ones():
 
 
 def test_inverse_dynamics_refuses_the_smooth_split_without_contact_timing():
-    from heubr_gait.dynamics import inverse_dynamics
+    from heubr_gait.dynamics.inverse import inverse_dynamics
 
     c = CYCLES["A_D0.3"]
     with pytest.raises(InvalidParameter) as info:

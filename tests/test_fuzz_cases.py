@@ -19,8 +19,8 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from heubr_gait.cli.compare import main
-from heubr_gait.gait_params import field_names
-from heubr_gait.params import JOINT_NAMES
+from heubr_gait.planning.gait_params import field_names
+from heubr_gait.robots.params import JOINT_NAMES
 
 CLI_DT = 0.02
 GOOD_RANGES = {

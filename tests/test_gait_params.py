@@ -8,7 +8,7 @@ import math
 import pytest
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import (
+from heubr_gait.planning.gait_params import (
     PRESETS,
     GaitParameters,
     defaults_for,

@@ -1,7 +1,7 @@
-"""The hand-derived 9-link model (heubr_gait.lagrange9) against Pinocchio on the URDF.
+"""The hand-derived 9-link model (heubr_gait.robots.lagrange9) against Pinocchio on the URDF.
 
 Pinocchio works in q = A p + b, v = A pdot, a = A pddot
-(heubr_gait.paper_coords.pinocchio_from_paper_matrix); its generalised forces
+(heubr_gait.robots.paper_coords.pinocchio_from_paper_matrix); its generalised forces
 map to the paper's coordinates as A^T f_pin and its mass matrix as A^T M A.
 """
 
@@ -14,12 +14,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from heubr_gait import lagrange9 as hand
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.model import load
-from heubr_gait.paper_coords import bar_angles_zero, pinocchio_from_paper_matrix
-from heubr_gait.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotParameters
-from heubr_gait.urdf import write_urdf
+from heubr_gait.robots import lagrange9 as hand
+from heubr_gait.robots.model import load
+from heubr_gait.robots.paper_coords import bar_angles_zero, pinocchio_from_paper_matrix
+from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotParameters
+from heubr_gait.robots.urdf import write_urdf
 
 N_STATES = 200
 SEED = 20240905

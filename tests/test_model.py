@@ -14,7 +14,7 @@ import pytest
 
 import heubr_gait
 from heubr_gait import CONTACT_NAMES, HEUBR1, JOINT_NAMES, ModelLoadError, load
-from heubr_gait.paper_coords import (
+from heubr_gait.robots.paper_coords import (
     bar_angles_zero,
     configuration_from_paper,
     eq1_matrices,
@@ -23,7 +23,7 @@ from heubr_gait.paper_coords import (
     paper_from_velocity,
     velocity_from_paper,
 )
-from heubr_gait.urdf import urdf_differences, urdf_text
+from heubr_gait.robots.urdf import urdf_differences, urdf_text
 
 ROOT = Path(__file__).resolve().parents[1]
 URDF = ROOT / "robots" / "heubr1_sagittal.urdf"

@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait import dynamics, model
-from heubr_gait.gait_params import PRESETS
+from heubr_gait.dynamics import inverse as dynamics
+from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots import model
 
 
 def test_the_shared_model_is_loaded_once_per_file():

@@ -24,9 +24,9 @@ from pathlib import Path
 
 import pytest
 
-from heubr_gait.animation import MAX_ANIMATION_FRAMES, animation_frames
 from heubr_gait.cli import compare, envelope, make_urdf, robots, simulate
-from heubr_gait.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name
+from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name
+from heubr_gait.viz.animation import MAX_ANIMATION_FRAMES, animation_frames
 
 ROOT = Path(__file__).resolve().parents[1]
 MAINS = {

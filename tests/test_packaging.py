@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from heubr_gait.model import default_urdf_path, packaged_urdf_path
 from heubr_gait.robots import robot, robot_names
+from heubr_gait.robots.model import default_urdf_path, packaged_urdf_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGED = ROOT / "src" / "heubr_gait" / "data" / "robots"

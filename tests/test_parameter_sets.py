@@ -7,10 +7,9 @@ import math
 
 import pytest
 
-from heubr_gait.comparison import Case, run_case
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.limits import check_case_result, load_limits
-from heubr_gait.parameter_sets import (
+from heubr_gait.analysis.comparison import Case, run_case
+from heubr_gait.analysis.limits import check_case_result, load_limits
+from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     DEFAULT_PATH,
     PAPER_STATED_BC,
@@ -19,6 +18,7 @@ from heubr_gait.parameter_sets import (
     dumps,
     load_parameter_sets,
 )
+from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 
 SETS = load_parameter_sets()

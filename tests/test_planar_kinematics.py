@@ -8,7 +8,7 @@ import pytest
 
 import heubr_gait as hg
 from heubr_gait.exceptions import InvalidConfiguration
-from heubr_gait.planar_kinematics import planar_kinematics, planar_tree
+from heubr_gait.robots.planar_kinematics import planar_kinematics, planar_tree
 
 ROBOT = hg.load()
 FRAMES = hg.CONTACT_NAMES + ("left_ankle_joint", "right_knee_joint", "trunk")
@@ -37,14 +37,14 @@ def test_a_model_without_the_planar_base_is_rejected():
 
 def test_the_jacobians_written_into_a_given_array_equal_a_new_one_and_a_bad_one_is_refused():
     import heubr_gait as hg
-    from heubr_gait.dynamics import _model_constants
+    from heubr_gait.dynamics.inverse import _model_constants
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.gait_params import PRESETS
-    from heubr_gait.planar_kinematics import planar_kinematics
+    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots.planar_kinematics import planar_kinematics
 
     gait, params = PRESETS["C_D0.5"]
     cycle = hg.plan_cycle(gait, params, dt=0.01)
-    tree = _model_constants(hg.model.shared().model).tree
+    tree = _model_constants(hg.robots.model.shared().model).tree
     fresh = planar_kinematics(tree, cycle.q)
     out = np.full_like(fresh.jacobians, np.nan)  # every entry must be written, zeros included
     given = planar_kinematics(tree, cycle.q, out)
@@ -56,10 +56,10 @@ def test_the_jacobians_written_into_a_given_array_equal_a_new_one_and_a_bad_one_
 
 def test_the_dynamics_reusable_jacobian_buffer_leaves_earlier_results_intact():
     import heubr_gait as hg
-    from heubr_gait.dynamics import sample_terms
-    from heubr_gait.gait_params import PRESETS
+    from heubr_gait.dynamics.inverse import sample_terms
+    from heubr_gait.planning.gait_params import PRESETS
 
-    robot = hg.model.shared()
+    robot = hg.robots.model.shared()
     gait, params = PRESETS["C_D0.5"]
     c1 = hg.plan_cycle(gait, params, dt=0.01)
     c2 = hg.plan_cycle("A", PRESETS["A_D0.5"][1], dt=0.005)

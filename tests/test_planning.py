@@ -11,11 +11,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import heubr_gait
-from heubr_gait.contacts import contacts_at, event_times, foot_modes
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
-from heubr_gait.gait_params import PRESETS, GaitParameters
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
-from heubr_gait.planning import (
+from heubr_gait.planning.contacts import contacts_at, event_times, foot_modes
+from heubr_gait.planning.cycle import (
     GroundPenetration,
     PlannedCycle,
     _CyclePlan,
@@ -26,6 +24,8 @@ from heubr_gait.planning import (
     plan_state,
     planned_knots,
 )
+from heubr_gait.planning.gait_params import PRESETS, GaitParameters
+from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 
 PRESET_NAMES = sorted(PRESETS)
 FD_STEP = 2e-7  # the error of a central difference across a spline knot (a jump in jerk) is O(h)
@@ -394,7 +394,7 @@ def test_every_admissible_draw_plans_a_valid_cycle_or_raises_a_documented_error(
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_contacts_are_the_points_of_each_foots_mode(name):
     """contacts_at (read from the intervals) against modes_at (the mode names) at every 1 ms and each event."""
-    from heubr_gait.contacts import _POINTS_ON_GROUND, modes_at
+    from heubr_gait.planning.contacts import _POINTS_ON_GROUND, modes_at
 
     gait, params = PRESETS[name]
     t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
@@ -413,7 +413,7 @@ def test_sparse_planning_refuses_exactly_the_candidates_the_numpy_check_refuses(
     samples and the check grid (numpy): the same candidates refused, with the same errors (type, message)."""
     import dataclasses
 
-    from heubr_gait.planning import _CHECK_SAMPLES, _BatchPlan, _sample_times, plan_cycles
+    from heubr_gait.planning.cycle import _CHECK_SAMPLES, _BatchPlan, _sample_times, plan_cycles
 
     gait, params = PRESETS[name]
     candidates = [
@@ -436,7 +436,7 @@ def test_sparse_planning_refuses_exactly_the_candidates_the_numpy_check_refuses(
 
 
 def test_plan_state_raises_the_error_of_the_numpy_check_on_the_grid() -> None:
-    from heubr_gait.planning import _CHECK_SAMPLES
+    from heubr_gait.planning.cycle import _CHECK_SAMPLES
 
     gait, params = PRESETS["C_D0.5"]
     unreachable = params.replace(H=1.2)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heubr_gait.cases import paper_cases
-from heubr_gait.contacts import contacts_at
-from heubr_gait.dynamics import inverse_dynamics
+from heubr_gait.analysis.cases import paper_cases
+from heubr_gait.dynamics.inverse import inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.planning import plan_cycle, plan_state
-from heubr_gait.replay import ConstrainedDynamics, replay_cycle
+from heubr_gait.planning.contacts import contacts_at
+from heubr_gait.planning.cycle import plan_cycle, plan_state
+from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot as robot_named
+from heubr_gait.simulation.replay import ConstrainedDynamics, replay_cycle
 
 STEP_S = 5e-4  # RK4's error is O(h^4): C's toe, which comes to rest at toe-off, needs 0.5 ms for 1e-4 rad
 TOLERANCE_RAD = 1e-4

@@ -7,9 +7,9 @@ import re
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.claims import attach_force_split_verdicts, evaluate_claims
-from heubr_gait.comparison import with_force_split
-from heubr_gait.outputs import answer_markdown, report_dict, report_markdown
+from heubr_gait.analysis.claims import attach_force_split_verdicts, evaluate_claims
+from heubr_gait.analysis.comparison import with_force_split
+from heubr_gait.io.outputs import answer_markdown, report_dict, report_markdown
 
 DT = 0.01
 
@@ -99,7 +99,7 @@ def test_a_run_with_gait_a_only_says_the_toes_effect_is_not_measured(paper_resul
 
 
 def test_the_answer_states_the_envelopes_step_and_speed_verdicts_when_given(paper_results):
-    from heubr_gait.claims import envelope_claims
+    from heubr_gait.analysis.claims import envelope_claims
 
     gaits = {
         "A": {"max_D_at_Tc2_m": 0.62, "max_speed_mps": 0.87},

@@ -12,12 +12,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from heubr_gait.cases import scaled_paper_cases
-from heubr_gait.comparison import run_case
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.params import CONTACT_NAMES, HEUBR1
-from heubr_gait.planning import plan_cycle
+from heubr_gait.analysis.cases import scaled_paper_cases
+from heubr_gait.analysis.comparison import run_case
+from heubr_gait.planning.cycle import plan_cycle
+from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
+from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -78,7 +78,7 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
     dyn = result.dynamics
     assert dyn.valid.any()
     assert np.abs(dyn.cop_x[dyn.valid] - dyn.zmp_x[dyn.valid]).max() < 1e-6
-    from heubr_gait.dynamics import zmp_from_momentum_rate
+    from heubr_gait.dynamics.inverse import zmp_from_momentum_rate
 
     for k in range(0, len(dyn.t), 37):
         centroidal = zmp_from_momentum_rate(r.model, r.data, dyn.q[k], dyn.v[k], dyn.a[k])

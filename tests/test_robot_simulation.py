@@ -11,10 +11,10 @@ import pytest
 
 from heubr_gait.cli.simulate import main
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.model import load
+from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
-from heubr_gait.simulation import SimulationSettings, build_mujoco_model, simulate_case
+from heubr_gait.robots.model import load
+from heubr_gait.simulation.mujoco import SimulationSettings, build_mujoco_model, simulate_case
 
 COARSE = ["--cycles", "1", "--sim-step", "0.002", "--replay-step", "0.001", "--no-animation", "--no-figures"]
 

@@ -17,10 +17,10 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 
-from heubr_gait.model import packaged_urdf_path
-from heubr_gait.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots import robot
-from heubr_gait.urdf import robot_urdf_text, urdf_differences, urdf_text
+from heubr_gait.robots.model import packaged_urdf_path
+from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
+from heubr_gait.robots.urdf import robot_urdf_text, urdf_differences, urdf_text
 
 ROOT = Path(__file__).resolve().parents[1]
 REDUCED = ("talos", "g1")

@@ -8,12 +8,12 @@ import pinocchio as pin
 import pytest
 
 from heubr_gait.exceptions import UnknownRobot
-from heubr_gait.model import planar_root_joint
-from heubr_gait.params import JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots import robot, robot_names
+from heubr_gait.robots.model import planar_root_joint
+from heubr_gait.robots.params import JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots.reduction import TOE_FRACTION, load_3d
 from heubr_gait.robots.toe import ToeSplit
-from heubr_gait.urdf import sagittal_urdf_text
+from heubr_gait.robots.urdf import sagittal_urdf_text
 
 REDUCED = ("talos", "g1")
 SAGITTAL_NO_TOE = tuple(j for j in JOINT_NAMES if not j.endswith("_toe_joint"))

@@ -18,10 +18,10 @@ import pytest
 
 from heubr_gait.cli.simulate import EXIT_BAD_INPUT, EXIT_OK, main
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import PRESETS
-from heubr_gait.planning import plan_state
+from heubr_gait.planning.cycle import plan_state
+from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot as robot_named
-from heubr_gait.simulation import SimulationSettings, build_mujoco_model, simulate_case
+from heubr_gait.simulation.mujoco import SimulationSettings, build_mujoco_model, simulate_case
 
 SETTINGS = SimulationSettings()
 WALKING = ["A_D0.3", "B_D0.5", "C_D0.5"]
@@ -135,8 +135,8 @@ def test_cli_rejects_bad_arguments_with_exit_2(tmp_path, capsys):
 
 
 def test_side_by_side_page_is_offline_and_holds_the_planned_and_simulated_robots(runs, robot, tmp_path):
-    from heubr_gait.animation import find_remote_fetches
     from heubr_gait.cli.simulate import write_side_by_side_html
+    from heubr_gait.viz.animation import find_remote_fetches
 
     path = write_side_by_side_html(tmp_path / "simulation.html", [runs["C_D0.5"]], robot, fps=10.0)
     html = path.read_text()

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heubr_gait.splines import Pieces
+from heubr_gait.planning.splines import Pieces
 
 
 @pytest.mark.parametrize(

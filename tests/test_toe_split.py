@@ -14,11 +14,11 @@ import pinocchio as pin
 import pytest
 
 from heubr_gait.exceptions import InvalidParameter, ModelLoadError, ReductionError
-from heubr_gait.model import planar_root_joint
-from heubr_gait.params import JOINT_NAMES
 from heubr_gait.robots import robot
+from heubr_gait.robots.model import planar_root_joint
+from heubr_gait.robots.params import JOINT_NAMES
 from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
-from heubr_gait.urdf import urdf_differences
+from heubr_gait.robots.urdf import urdf_differences
 
 ROOT = Path(__file__).resolve().parents[1]
 

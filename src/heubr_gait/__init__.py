@@ -12,8 +12,9 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.comparison import Case, CaseResult, run_case
-from heubr_gait.dynamics import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics
+from heubr_gait.analysis.comparison import Case, CaseResult, run_case
+from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, limits_from_urdf, load_limits
+from heubr_gait.dynamics.inverse import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics
 from heubr_gait.exceptions import (
     CaseCannotWalk,
     GroundPenetration,
@@ -27,17 +28,16 @@ from heubr_gait.exceptions import (
     TooMuchWork,
     UnreachableStance,
 )
-from heubr_gait.gait_params import PRESETS, GaitParameters, gait_parameters
-from heubr_gait.limits import LimitCheck, Limits, check_case_result, limits_from_urdf, load_limits
-from heubr_gait.model import default_urdf_path, load, planar_root_joint
-from heubr_gait.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
-from heubr_gait.planning import PlannedCycle, plan_cycle, plan_cycles
+from heubr_gait.planning.cycle import PlannedCycle, plan_cycle, plan_cycles
+from heubr_gait.planning.gait_params import PRESETS, GaitParameters, gait_parameters
 from heubr_gait.robots import Robot, robot, robot_names
+from heubr_gait.robots.model import default_urdf_path, load, planar_root_joint
+from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
 
 if TYPE_CHECKING:
-    from heubr_gait.animation import AnimationTrack, write_animation_html
     from heubr_gait.envelope.point import DEFAULT_SEARCH, PointResult, search_feasible
     from heubr_gait.envelope.space import SearchSettings
+    from heubr_gait.viz.animation import AnimationTrack, write_animation_html
 
 _FALLBACK_VERSION = "0.1.0"
 """The version when the package is run from a source tree without being installed (pyproject's)."""
@@ -47,12 +47,12 @@ except PackageNotFoundError:  # pragma: no cover - run from a source tree that i
     __version__ = _FALLBACK_VERSION
 
 _LAZY: dict[str, str] = {
-    "AnimationTrack": "heubr_gait.animation",
+    "AnimationTrack": "heubr_gait.viz.animation",
     "DEFAULT_SEARCH": "heubr_gait.envelope.point",
     "PointResult": "heubr_gait.envelope.point",
     "SearchSettings": "heubr_gait.envelope.space",
     "search_feasible": "heubr_gait.envelope.point",
-    "write_animation_html": "heubr_gait.animation",
+    "write_animation_html": "heubr_gait.viz.animation",
 }
 """Names imported on first use (their modules load scipy's optimisers or meshcat)."""
 

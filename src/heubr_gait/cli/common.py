@@ -1,7 +1,7 @@
 """Pieces shared by the command-line tools: the parser, exit codes, error mapping, signals, progress lines.
 
-What comes from outside is validated in :mod:`heubr_gait.inputs` (numbers, case
-files, bounds); outputs go through :mod:`heubr_gait.files` (atomic writes, the
+What comes from outside is validated in :mod:`heubr_gait.io.inputs` (numbers, case
+files, bounds); outputs go through :mod:`heubr_gait.io.files` (atomic writes, the
 output folder's ownership, lock and publishing).
 
 Exit status of every command: 0 done; 1 the run failed for an outside reason (a
@@ -24,8 +24,8 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
-from heubr_gait.files import Interrupted, interrupt, published_path
-from heubr_gait.inputs import int_in_range, nonnegative_float, positive_float
+from heubr_gait.io.files import Interrupted, interrupt, published_path
+from heubr_gait.io.inputs import int_in_range, nonnegative_float, positive_float
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
@@ -206,9 +206,9 @@ def for_case(name: str) -> Iterator[None]:
 def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool = True) -> None:
     """``--force-split {min-torque,smooth}`` and (if ``transition``) ``--transition-s S``, the smooth split's
     transition time."""
-    from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
-    from heubr_gait.force_distributions.smooth import MAX_TRANSITION_S
-    from heubr_gait.inputs import float_in_range
+    from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
+    from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
+    from heubr_gait.io.inputs import float_in_range
 
     parser.add_argument(
         "--force-split",
@@ -232,13 +232,13 @@ def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool 
 
 
 def force_split_from_args(args: argparse.Namespace):
-    """The :class:`~heubr_gait.force_distributions.ForceDistribution` the command line asks for.
+    """The :class:`~heubr_gait.dynamics.distributions.ForceDistribution` the command line asks for.
 
     Raises:
         InvalidParameter: ``--transition-s`` with a split that has no transition.
     """
+    from heubr_gait.dynamics.distributions import force_distribution
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.force_distributions import force_distribution
 
     if args.transition_s is not None:
         if args.force_split != "smooth":
@@ -255,7 +255,7 @@ def force_split_from_args(args: argparse.Namespace):
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     """``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1):
     ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``, ``--toe-effort``."""
-    from heubr_gait.inputs import finite_float
+    from heubr_gait.io.inputs import finite_float
     from heubr_gait.robots import DEFAULT_ROBOT, robot_names
     from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD
 

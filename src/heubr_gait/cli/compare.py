@@ -10,9 +10,9 @@ Exit status: 0 done; 1 the run failed for an outside reason (a full disk, ...);
 130/143 interrupted. Every input is checked before the output folder is
 touched; the outputs are staged and moved into place only when the run
 succeeds, ``report.json`` last, so a failed run keeps the previous outputs.
-The output folder follows :class:`heubr_gait.files.OutputFolder`'s rules (it
+The output folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules (it
 holds only what this command wrote, listed in its manifest; a second run into
-it is refused, "in use"). Case names are checked (:mod:`heubr_gait.inputs`)
+it is refused, "in use"). Case names are checked (:mod:`heubr_gait.io.inputs`)
 and every case folder is a child of the output folder.
 """
 
@@ -40,7 +40,7 @@ from heubr_gait.cli.common import (
     robot_from_args,
     run_main,
 )
-from heubr_gait.inputs import fps_arg, friction_arg
+from heubr_gait.io.inputs import fps_arg, friction_arg
 
 PROG = "heubr-compare-gaits"
 REPORTS = ("report.json", "report.md")
@@ -118,9 +118,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
-    from heubr_gait.cases import load_cases, paper_cases, scaled_paper_cases
-    from heubr_gait.files import OutputFolder
-    from heubr_gait.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
+    from heubr_gait.analysis.cases import load_cases, paper_cases, scaled_paper_cases
+    from heubr_gait.io.files import OutputFolder
+    from heubr_gait.io.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
 
     args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
@@ -145,11 +145,11 @@ def run(args: argparse.Namespace) -> int:
         "use a coarser --dt or fewer cases",
     )
     if not args.no_animation:
-        from heubr_gait.animation import check_animation_frames
+        from heubr_gait.viz.animation import check_animation_frames
 
         check_animation_frames([case.params.Tc for case in cases], args.fps)
     if args.envelope is not None:  # a bad envelope file fails before any work
-        from heubr_gait.claims import load_envelope_gaits
+        from heubr_gait.analysis.claims import load_envelope_gaits
 
         load_envelope_gaits(args.envelope)
     args.split = force_split_from_args(args)
@@ -162,11 +162,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _compute(args: argparse.Namespace, cases: list, folder) -> int:
-    from heubr_gait.comparison import run_case
+    from heubr_gait.analysis.comparison import run_case
     from heubr_gait.compiled import cold_start_message
-    from heubr_gait.files import write_atomic
-    from heubr_gait.inputs import case_folder
-    from heubr_gait.outputs import timeseries_text, write_report
+    from heubr_gait.io.files import write_atomic
+    from heubr_gait.io.inputs import case_folder
+    from heubr_gait.io.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
     if (note := cold_start_message()) is not None:
@@ -191,12 +191,12 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     figure_paths: list[str] = []
     if not args.no_figures:
         progress("figures")
-        from heubr_gait.figures import write_figures
+        from heubr_gait.viz.figures import write_figures
 
         figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures")]
     if not args.no_animation:
         progress("animation.html")
-        from heubr_gait.animation import AnimationTrack, write_animation_html
+        from heubr_gait.viz.animation import AnimationTrack, write_animation_html
 
         tracks = [
             AnimationTrack(
@@ -223,9 +223,9 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
 
 def _claims(results, args: argparse.Namespace, robot, progress: Progress):
     """The claims of ``results`` (also under the other force split), with their robustness for the paper's cases."""
-    from heubr_gait.claims import attach_force_split_verdicts, attach_robustness, evaluate_claims
-    from heubr_gait.comparison import with_force_split
-    from heubr_gait.force_distributions import FORCE_DISTRIBUTIONS, force_distribution
+    from heubr_gait.analysis.claims import attach_force_split_verdicts, attach_robustness, evaluate_claims
+    from heubr_gait.analysis.comparison import with_force_split
+    from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, force_distribution
 
     claims = evaluate_claims({r.case.name: r for r in results})
     verdicts = {args.split.name: claims}
@@ -235,13 +235,13 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
         verdicts[other] = evaluate_claims({r.case.name: with_force_split(r, method) for r in results})
     claims = attach_force_split_verdicts(claims, verdicts)
     if args.envelope is not None:
-        from heubr_gait.claims import envelope_claims, load_envelope_gaits
+        from heubr_gait.analysis.claims import envelope_claims, load_envelope_gaits
 
         claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
     if args.cases or args.no_robustness or robot.name != "heubr1":  # the admissible sets are HEUBR_1's
         return claims, None
-    from heubr_gait.parameter_sets import load_parameter_sets
-    from heubr_gait.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
+    from heubr_gait.analysis.parameter_sets import load_parameter_sets
+    from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
 
     sets = load_parameter_sets()
     progress(f"robustness: the claims over {sets.n_sets} admissible parameter sets at {ROBUSTNESS_DT_S * 1000:g} ms")

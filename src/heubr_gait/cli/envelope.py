@@ -14,9 +14,9 @@ grid sweep at those step lengths instead (no frontier).
 Exit status: 0 done; 1 the run failed for an outside reason (a killed worker
 process, a full disk); 2 bad command line, grid, limit file or output folder;
 3 the Dask scheduler cannot be reached; 130/143 interrupted. The inputs are
-validated and the sweep bounded (:mod:`heubr_gait.inputs`) before the output
+validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output
 folder is touched; the output folder follows
-:class:`heubr_gait.files.OutputFolder`'s rules (locked for the run, a second
+:class:`heubr_gait.io.files.OutputFolder`'s rules (locked for the run, a second
 run refused, "in use"); the new files are staged and moved into place only when
 the run succeeds, envelope.json last, so a failed run keeps the previous ones.
 """
@@ -41,8 +41,8 @@ from heubr_gait.cli.common import (
     out_folder,
     run_main,
 )
-from heubr_gait.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
-from heubr_gait.jsonio import dumps_strict
+from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
+from heubr_gait.io.jsonio import dumps_strict
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
@@ -192,6 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope import (
         DEFAULT_D,
         DEFAULT_TC,
@@ -202,9 +203,8 @@ def run(args: argparse.Namespace) -> int:
         SearchSettings,
         search_box,
     )
-    from heubr_gait.files import OutputFolder
-    from heubr_gait.inputs import check_cache_dir, check_envelope_grid
-    from heubr_gait.limits import load_limits
+    from heubr_gait.io.files import OutputFolder
+    from heubr_gait.io.inputs import check_cache_dir, check_envelope_grid
     from heubr_gait.robots import robot
 
     args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
@@ -237,9 +237,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
+    from heubr_gait.analysis.limits import limit_names
     from heubr_gait.envelope import default_sensitivity
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.limits import limit_names
 
     text = args.sensitivity
     if text is None:
@@ -266,7 +266,7 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         FrontierPlan,
         search_box,
     )
-    from heubr_gait.inputs import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
+    from heubr_gait.io.inputs import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
 
     box = search_box(args.robot, (), QUICK_FRONTIER_TC if args.quick else DEFAULT_FRONTIER_TC, settings)
     settings = box.settings
@@ -305,7 +305,7 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
     from heubr_gait.envelope import run_frontier
     from heubr_gait.envelope.report import envelope_markdown, write_figure
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     plan, settings, bracket = planned
     out, stage = folder.path, folder.stage
@@ -351,7 +351,7 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
 def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
     from heubr_gait.envelope import run_envelope
     from heubr_gait.envelope.grid_report import envelope_markdown, write_figure
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     out, stage = folder.path, folder.stage
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")

@@ -1,4 +1,4 @@
-"""``heubr-make-urdf``: write a robot's planar URDF, HEUBR_1's from :mod:`heubr_gait.params`, the others from
+"""``heubr-make-urdf``: write a robot's planar URDF, HEUBR_1's from :mod:`heubr_gait.robots.params`, the others from
 their reduction.
 
 ``--out FILE`` names a regular file (replaced atomically) or a new path; a
@@ -46,7 +46,7 @@ def source_checkout() -> Path | None:
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog=PROG,
-        description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.params, Talos' and G1's from their "
+        description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.robots.params, Talos' and G1's from their "
         "reduction (with the toe split of the options below).",
         epilog="Exit status: 0 written, 1 the file could not be written, 2 bad command line, robot, toe split or "
         "output path.",
@@ -113,7 +113,7 @@ def output_path(text: str | None, robot) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     args = build_parser().parse_args(argv)
     try:

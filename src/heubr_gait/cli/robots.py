@@ -4,11 +4,11 @@ Writes into ``DIR`` (default ``out/robots``)::
 
     robots.json  robots.md  robots.png
 
-(:mod:`heubr_gait.robot_comparison`). The envelopes' per-row cache is
+(:mod:`heubr_gait.analysis.robot_comparison`). The envelopes' per-row cache is
 ``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 1 the
 run failed for an outside reason; 2 bad command line (an unknown robot: one
 line listing the known ones) or output folder; 130/143 interrupted. The output
-folder follows :class:`heubr_gait.files.OutputFolder`'s rules; the new files
+folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules; the new files
 are staged and moved into place only when the run succeeds, ``robots.json`` last.
 """
 
@@ -30,8 +30,8 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.cli.envelope import _gaits, _values
-from heubr_gait.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
-from heubr_gait.jsonio import dumps_strict
+from heubr_gait.io.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
+from heubr_gait.io.jsonio import dumps_strict
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md", "robots.png")
@@ -94,17 +94,17 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    from heubr_gait.cases import scaled_paper_cases
-    from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid
-    from heubr_gait.files import OutputFolder, write_atomic
-    from heubr_gait.inputs import check_envelope_grid, check_samples_per_cycle
-    from heubr_gait.robot_comparison import (
+    from heubr_gait.analysis.cases import scaled_paper_cases
+    from heubr_gait.analysis.robot_comparison import (
         ComparisonSettings,
         check_robot_names,
         compare_robots,
         robots_markdown,
         write_robots_figure,
     )
+    from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid
+    from heubr_gait.io.files import OutputFolder, write_atomic
+    from heubr_gait.io.inputs import check_envelope_grid, check_samples_per_cycle
     from heubr_gait.robots import robot
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched

@@ -4,9 +4,9 @@ With no arguments it runs the paper's four cases and writes into ``out/simulatio
 
     simulation.json  simulation.md  figures/<case>_mujoco.png  simulation.html
 
-- replay: :func:`heubr_gait.replay.replay_cycle` (rigid contacts of the plan,
+- replay: :func:`heubr_gait.simulation.replay.replay_cycle` (rigid contacts of the plan,
   plan torques, RK4, restart at each contact phase);
-- MuJoCo: :func:`heubr_gait.simulation.simulate_case` (engine contacts,
+- MuJoCo: :func:`heubr_gait.simulation.mujoco.simulate_case` (engine contacts,
   feedforward plus a small joint PD, several cycles). A case that falls is
   re-run once with the joint limits off, to tell whether a limit is the cause;
   that diagnostic run is reported as such, never as the result;
@@ -19,11 +19,11 @@ Exit status: 0 done (whether or not every case walked: the report says);
 parameters or output folder; 3 a case cannot be planned; 130/143 interrupted.
 Every input is checked before the output folder is touched; outputs are staged
 and moved into place only when the run succeeds, ``simulation.json`` last. The
-output folder follows :class:`heubr_gait.files.OutputFolder`'s rules: it may
+output folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules: it may
 hold heubr-compare-gaits' outputs, but a name that is another command's (its
 ``figures/``) is refused. A case file may not give ``dt`` here (the steps are
 ``--sim-step`` and ``--replay-step``), and the work per case is bounded
-(:mod:`heubr_gait.inputs`).
+(:mod:`heubr_gait.io.inputs`).
 """
 
 from __future__ import annotations
@@ -49,8 +49,8 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.exceptions import HeubrGaitError
-from heubr_gait.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
-from heubr_gait.jsonio import dumps_strict
+from heubr_gait.io.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
+from heubr_gait.io.jsonio import dumps_strict
 
 PROG = "heubr-simulate"
 REPORTS = ("simulation.json", "simulation.md")
@@ -153,7 +153,7 @@ def plot_case(run: Any, fig: Any) -> Any:
     """Planned versus simulated joint angles, torques and ZMP of one MuJoCo run, on ``fig`` (3 axes)."""
     import numpy as np
 
-    from heubr_gait.params import JOINT_NAMES
+    from heubr_gait.robots.params import JOINT_NAMES
 
     axes = fig.subplots(3, 1, sharex=True)
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
@@ -192,7 +192,7 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
     """``folder/<case>_mujoco.png`` for every run."""
     from matplotlib.figure import Figure
 
-    from heubr_gait.files import write_figure
+    from heubr_gait.io.files import write_figure
 
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -211,8 +211,8 @@ def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Any, fps: fl
 
     import numpy as np
 
-    from heubr_gait.animation import find_remote_fetches, meshcat_viewer
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
+    from heubr_gait.viz.animation import find_remote_fetches, meshcat_viewer
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
@@ -355,10 +355,10 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
-    from heubr_gait.cases import load_cases, scaled_paper_cases
-    from heubr_gait.files import OutputFolder
+    from heubr_gait.analysis.cases import load_cases, scaled_paper_cases
+    from heubr_gait.io.files import OutputFolder
     from heubr_gait.robots import robot
-    from heubr_gait.simulation import SimulationSettings
+    from heubr_gait.simulation.mujoco import SimulationSettings
 
     args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
 
@@ -379,7 +379,7 @@ def run(args: argparse.Namespace) -> int:
         with for_case(case.name):
             check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
     if not args.no_animation:
-        from heubr_gait.animation import check_animation_frames
+        from heubr_gait.viz.animation import check_animation_frames
 
         check_animation_frames([settings.cycles * case.params.Tc for case in cases], args.fps)
     names = [*REPORTS, *([] if args.no_figures else ["figures"]), *([] if args.no_animation else ["simulation.html"])]
@@ -390,7 +390,7 @@ def run(args: argparse.Namespace) -> int:
 def check_bounds(Tc: float, cycles: int, sim_step: float, replay_step: float) -> None:
     """Refuse a case whose simulation or replay would exceed the documented bounds (before any work)."""
     from heubr_gait.exceptions import TooMuchWork
-    from heubr_gait.inputs import MAX_REPLAY_STEPS_PER_CASE, MAX_SIM_STEPS_PER_CASE, check_samples_per_cycle
+    from heubr_gait.io.inputs import MAX_REPLAY_STEPS_PER_CASE, MAX_SIM_STEPS_PER_CASE, check_samples_per_cycle
 
     check_samples_per_cycle(Tc, sim_step, field="--sim-step")
     steps = cycles * Tc / sim_step
@@ -436,9 +436,9 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any) -> int:
     from heubr_gait.compiled import cold_start_message
-    from heubr_gait.files import write_atomic
-    from heubr_gait.replay import replay_cycle
-    from heubr_gait.simulation import simulate_case
+    from heubr_gait.io.files import write_atomic
+    from heubr_gait.simulation.mujoco import simulate_case
+    from heubr_gait.simulation.replay import replay_cycle
 
     progress = Progress(args.quiet)
     if (note := cold_start_message()) is not None:

@@ -3,18 +3,18 @@
 Each module holds one kernel and is called by the module that owns the concept:
 
 - :mod:`heubr_gait.compiled.split_qp`: the force split's QP, one primal-dual active set per sample
-  (called by :mod:`heubr_gait.force_split`), warm-started from the previous sample's working set;
+  (called by :mod:`heubr_gait.dynamics.force_split`), warm-started from the previous sample's working set;
 - :mod:`heubr_gait.compiled.stretch`: the split's per-sample arrays gathered from the motion's terms in one
-  pass (called by :mod:`heubr_gait.dynamics`);
+  pass (called by :mod:`heubr_gait.dynamics.inverse`);
 - :mod:`heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM per sample
-  (called by :mod:`heubr_gait.planar_kinematics`);
+  (called by :mod:`heubr_gait.robots.planar_kinematics`);
 - :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
-  (called by :mod:`heubr_gait.splines`);
+  (called by :mod:`heubr_gait.planning.splines`);
 - :mod:`heubr_gait.compiled.check_grid`: the planner's reach and ground check, its positions evaluated and
-  checked instant by instant (called by :mod:`heubr_gait.planning_check`; bit-identical to the numpy check
+  checked instant by instant (called by :mod:`heubr_gait.planning.check`; bit-identical to the numpy check
   where numba's ``cos``/``sin``/``hypot`` are numpy's, as on the machines tested);
 - :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
-  (called by :mod:`heubr_gait.contacts`);
+  (called by :mod:`heubr_gait.planning.contacts`);
 - :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
 
 Why: the profile of a 1 kHz cycle (``docs/dynamics.md``) was dominated by numpy's fixed cost per call on

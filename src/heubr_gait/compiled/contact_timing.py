@@ -1,6 +1,6 @@
 """Time since touchdown and until lift-off of every contact point at many instants, in one loop.
 
-The arithmetic of :func:`heubr_gait.contacts.contact_timing` (``t - a`` and ``b - t`` for the ground interval
+The arithmetic of :func:`heubr_gait.planning.contacts.contact_timing` (``t - a`` and ``b - t`` for the ground interval
 ``[a, b)`` that holds ``t``; ``inf`` for an interval that reaches past the cycles considered; 0 off the ground),
 done per instant instead of per interval with boolean masks.
 """

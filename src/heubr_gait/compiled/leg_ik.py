@@ -1,6 +1,6 @@
 """The leg's inverse kinematics with its rates, and the joint state it gives, per sample.
 
-The arithmetic of :func:`heubr_gait.leg_geometry._leg_ik` (kept as the numpy reference; the two agree to
+The arithmetic of :func:`heubr_gait.planning.leg_geometry._leg_ik` (kept as the numpy reference; the two agree to
 rounding, tested), one sample at a time, writing the hip, knee, ankle and toe angles and their first and
 second derivatives straight into the configuration arrays: the thigh points from the hip along
 ``w(th_t) = (-sin th_t, -cos th_t)``, the shank from the knee along ``w(th_s)``, and ``l_thigh w(th_t) +

@@ -1,6 +1,6 @@
 """The planned cycle's joint state and contact points at many instants, one compiled pass per sample.
 
-What :meth:`heubr_gait.planning_batch._BatchPlan.state` and :meth:`~heubr_gait.planning_batch._BatchPlan.points`
+What :meth:`heubr_gait.planning.batch._BatchPlan.state` and :meth:`~heubr_gait.planning.batch._BatchPlan.points`
 compute from the plan's piecewise cubics with numpy (kept as the reference; the two agree to rounding,
 tested): the hip, the front (left) foot turning about its heel, the rear (right) foot in double support
 (turning about its tip, the toe about the ball) and in swing (heel x, tip then heel height, pitch), each
@@ -27,7 +27,7 @@ _HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HE
 
 
 def pack_trajectories(trajs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.splines.BatchTraj` objects; short
+    """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.planning.splines.BatchTraj` objects; short
     ones padded with their last breakpoint (never reached: the piece search stops at each one's own count)."""
     width = max(t.c.shape[2] for t in trajs)
     P = trajs[0].c.shape[0]

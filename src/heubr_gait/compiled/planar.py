@@ -1,6 +1,6 @@
 """Sagittal forward kinematics of a planar tree, per sample: frame points, their Jacobians, the COM.
 
-The tree (:class:`heubr_gait.planar_kinematics.PlanarTree`) is a composite base PX+PZ+RY (joint 1) followed
+The tree (:class:`heubr_gait.robots.planar_kinematics.PlanarTree`) is a composite base PX+PZ+RY (joint 1) followed
 by revolute joints about +y with unrotated placements. A rotation of ``theta`` about +y maps a body vector
 ``(bx, bz)`` to ``(bx cos theta + bz sin theta, -bx sin theta + bz cos theta)``; the Jacobian column of a
 revolute joint about +y at origin ``o`` for a point ``p`` is ``(p_z - o_z, -(p_x - o_x))``.

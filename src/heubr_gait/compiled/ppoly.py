@@ -1,6 +1,6 @@
 """Piecewise cubics, one per row: the C2 pieces built, and every piece located and evaluated at many times.
 
-Layout as :class:`heubr_gait.splines.BatchTraj` (scipy's ``PPoly`` per row): breakpoints ``x`` (P, m + 1),
+Layout as :class:`heubr_gait.planning.splines.BatchTraj` (scipy's ``PPoly`` per row): breakpoints ``x`` (P, m + 1),
 coefficients ``c`` (P, 4, m) in powers of ``s - x_i``, highest first. The piece of ``s`` is the number of inner
 breakpoints ``x_1 .. x_{m-1}`` that are ``<= s`` (numpy's ``searchsorted(..., side="right")``), so the first
 and the last piece extend beyond ``[x_0, x_m]`` as ``PPoly`` extrapolates.

@@ -6,8 +6,8 @@ Per sample ``k`` (forces ``f`` of ``n`` contact points, ``2n`` unknowns [N])::
     subject to  A f = b            (the 3 base rows)
                 C f >= d           (4 rows per contact: f_z >= 0, the friction cone, -f_z >= -fz_max)
 
-with ``s = max(1, trace(Jd^T Jd + ...)/2n)`` as :func:`heubr_gait.force_split._objective_terms` builds it.
-The method is the range-space active set of :func:`heubr_gait.force_split.range_space_qp`: ``H = L L^T``
+with ``s = max(1, trace(Jd^T Jd + ...)/2n)`` as :func:`heubr_gait.dynamics.force_split._objective_terms` builds it.
+The method is the range-space active set of :func:`heubr_gait.dynamics.force_split.range_space_qp`: ``H = L L^T``
 (Cholesky), ``u0 = -H^{-1} g``; a working set ``R`` (the base rows and the inequalities held as equalities)
 gives ``W = L^{-1} [A; C_R]^T``, the Gram system ``W^T W nu = r`` and ``f = u0 + L^{-T} W nu``. Start: the
 equality-constrained optimum (no inequality held); if it violates some, hold the first violated row of each
@@ -458,7 +458,7 @@ def split_qp(
     ``|A f - b| <= 1e-8``.
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n) the rows of
-        :func:`heubr_gait.force_split._inequalities` for the friction coefficient ``mu``, d (K, 4n);
+        :func:`heubr_gait.dynamics.force_split._inequalities` for the friction coefficient ``mu``, d (K, 4n);
         fz_weight (K, n) extra relative weights on the normal forces' squares (zeros: none); ``eps`` the
         relative regularisation; at most ``max_changes`` changes of the working set after its start;
         ``warm_start``: start each sample from the working set that solved the sample before it (consecutive

@@ -1,9 +1,9 @@
 """One candidate's merit: plan it, analyse it, check it against the limits.
 
-:func:`evaluate` runs one candidate through :func:`heubr_gait.comparison.run_case`, the code path of
+:func:`evaluate` runs one candidate through :func:`heubr_gait.analysis.comparison.run_case`, the code path of
 ``compare_gaits`` (the confirmation at 1 ms, the reported verdict). :func:`evaluate_batch` ranks a
 whole population of candidates of one gait at once with the batched API
-(:func:`heubr_gait.planning.plan_cycles`, :func:`heubr_gait.dynamics.cycle_dynamics_batch`), which
+(:func:`heubr_gait.planning.cycle.plan_cycles`, :func:`heubr_gait.dynamics.inverse.cycle_dynamics_batch`), which
 gives the same cycles and torques as ``run_case`` (tested by ``tests/test_batch.py``).
 
 The merit (lower is better): the peak normalised load (max over driving joints of |tau|/effort and
@@ -23,12 +23,12 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.comparison import Case, run_case
+from heubr_gait.analysis.comparison import Case, run_case
+from heubr_gait.analysis.limits import LimitCheck, Limits, check_limits
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
-from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION
-from heubr_gait.gait_params import GaitParameters
-from heubr_gait.limits import LimitCheck, Limits, check_limits
-from heubr_gait.params import JOINT_NAMES
+from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.robots.params import JOINT_NAMES
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def evaluate(
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> Evaluation:
     """Plan and analyse one candidate by ``run_case`` (the comparison's code path) and rank it."""
-    from heubr_gait.limits import check_case_result
+    from heubr_gait.analysis.limits import check_case_result
 
     try:
         case = Case(f"{gait}_candidate", gait, params)
@@ -97,9 +97,9 @@ SCREENED = "screened: effort and friction not evaluated (a position, velocity or
 
 
 def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robot_params: Any) -> list[Any]:
-    """Per candidate its :class:`~heubr_gait.planning.PlannedCycle` or the planning error that stops it
+    """Per candidate its :class:`~heubr_gait.planning.cycle.PlannedCycle` or the planning error that stops it
     (``plan_cycles(..., errors="return")``: one batched pass, the same cycles)."""
-    from heubr_gait.planning import plan_cycles
+    from heubr_gait.planning.cycle import plan_cycles
 
     return list(plan_cycles(gait, list(params_list), dt=dt, robot=robot_params, errors="return"))
 
@@ -107,12 +107,12 @@ def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robo
 def _screen(cycles: Sequence[Any], limits: Limits, robot: Any) -> list[LimitCheck]:
     """The limits that need no force split, per planned cycle: positions, velocities, the ZMP margin.
 
-    The ZMP comes from the base rows of ``M a + h`` (:func:`heubr_gait.dynamics.zmp_from_base_wrench`,
+    The ZMP comes from the base rows of ``M a + h`` (:func:`heubr_gait.dynamics.inverse.zmp_from_base_wrench`,
     the ZMP ``cycle_dynamics`` reports), so these usages are the full check's; effort (which needs the
     split's torques) is set to 0 and every sample counted as having a split (friction 0). A cycle whose
     screen already fails is infeasible whatever the split gives.
     """
-    from heubr_gait.dynamics import sample_terms, zmp_from_base_wrench
+    from heubr_gait.dynamics.inverse import sample_terms, zmp_from_base_wrench
 
     q = np.concatenate([c.q for c in cycles])
     terms = sample_terms(robot.wrapper, q, np.concatenate([c.v for c in cycles]), np.concatenate([c.a for c in cycles]))
@@ -146,9 +146,9 @@ def evaluate_batch(
     (``detail`` :data:`SCREENED`; its merit's violation leaves out effort and friction): it is
     infeasible whatever the split, and the split is what costs (a sample without a valid split is
     solved one at a time). The others are analysed in one
-    :func:`~heubr_gait.dynamics.cycle_dynamics_batch` call.
+    :func:`~heubr_gait.dynamics.inverse.cycle_dynamics_batch` call.
     """
-    from heubr_gait.dynamics import cycle_dynamics_batch
+    from heubr_gait.dynamics.inverse import cycle_dynamics_batch
     from heubr_gait.robots import robot as robot_named
 
     robot = robot or robot_named()

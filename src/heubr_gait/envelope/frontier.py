@@ -25,9 +25,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.space import SearchSettings, same_hip_positions
-from heubr_gait.limits import Limits
 
 RESOLUTION_M = 0.01
 """The frontier's resolution in D [m]: the step 1 cm longer than a frontier point is infeasible."""

@@ -1,7 +1,7 @@
 """The grid sweep of issue 6: a verdict at every (gait, D, Tc) of a fixed grid.
 
 Kept for ``scripts/envelope.py --D VALUES`` (the verdict at given step lengths) and for
-``compare_robots``' quick envelope (:mod:`heubr_gait.robot_comparison`). The frontier
+``compare_robots``' quick envelope (:mod:`heubr_gait.analysis.robot_comparison`). The frontier
 (:mod:`heubr_gait.envelope.frontier`) is what the envelope reports by default: a grid caps the
 answer at its top value. Search at one point: multi-start local search (gait defaults, the
 previous D's best, a scrambled-Sobol sample; Nelder-Mead from the best starts), the best
@@ -20,14 +20,14 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
+from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate
 from heubr_gait.envelope.point import PointResult, _distinct, point_seed
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace, tightened
 from heubr_gait.envelope.sweep import POINT_RECORD, CacheReader, SchedulerUnavailable, code_version, robot_fingerprint
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import check_gait
-from heubr_gait.jsonio import dumps_strict
-from heubr_gait.limits import Limits
+from heubr_gait.io.jsonio import dumps_strict
+from heubr_gait.planning.gait_params import check_gait
 
 
 def search_point(
@@ -376,7 +376,7 @@ def run_envelope(
     import os
     from pathlib import Path
 
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     version = code_version()
     rows = grid.rows
@@ -483,7 +483,7 @@ def repair_holes(
     import os
     from pathlib import Path
 
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     tasks: list[tuple[str, float, float, list[list[float]]]] = []
     for g, pts in points.items():

@@ -57,7 +57,7 @@ def write_figure(envelope: Envelope, path: Any) -> Any:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from heubr_gait.files import write_figure
+    from heubr_gait.io.files import write_figure
 
     fig = Figure(figsize=(7.5, 5.0), dpi=120)
     FigureCanvasAgg(fig)

@@ -2,7 +2,7 @@
 
 :func:`search_feasible` looks for gait parameters (the free parameters of
 :mod:`heubr_gait.envelope.space`) that give a cycle that is reachable, clear of the ground,
-ZMP-stable with the required margin and within every joint limit (:mod:`heubr_gait.limits`):
+ZMP-stable with the required margin and within every joint limit (:mod:`heubr_gait.analysis.limits`):
 
 1. the warm starts (the neighbouring frontier point's parameters, the nearest feasible step of
    the same bracket) and the gait's defaults are ranked first, in one batch; if one of them holds
@@ -14,7 +14,7 @@ ZMP-stable with the required margin and within every joint limit (:mod:`heubr_ga
    soon as a candidate holds every tightened limit, or after ``generations`` generations;
 3. the merit is evaluated at a coarse step (``search_dt``, 10 ms) with every limit tightened by
    ``safety`` and ``margin_safety_m`` more ZMP margin (a coarse grid misses peaks between samples);
-4. the best candidates that hold are confirmed in turn by :func:`heubr_gait.comparison.run_case`
+4. the best candidates that hold are confirmed in turn by :func:`heubr_gait.analysis.comparison.run_case`
    at ``confirm_dt`` (1 ms) against the limits as stated, the comparison's code path: the first
    that holds makes the point feasible. A best candidate that only just fails the tightened limits
    is confirmed too (it may hold the real ones).
@@ -35,10 +35,10 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
+from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
-from heubr_gait.gait_params import GaitParameters
-from heubr_gait.limits import Limits
+from heubr_gait.planning.gait_params import GaitParameters
 
 NEAR_MERIT = 2.0
 """An infeasible search's best candidate is still confirmed at 1 ms when its merit is below this
@@ -62,9 +62,9 @@ class PointResult:
     Attributes:
         gait, D [m], Tc [s]: the point.
         feasible: the confirmed (``confirm_dt``) verdict.
-        params: the chosen :class:`~heubr_gait.gait_params.GaitParameters` (feasible: the confirmed ones;
-            else the best candidate), or None; ready for :class:`~heubr_gait.comparison.Case` and
-            :func:`~heubr_gait.planning.plan_cycle` (``dt`` is ``confirm_dt``).
+        params: the chosen :class:`~heubr_gait.planning.gait_params.GaitParameters` (feasible: the confirmed ones;
+            else the best candidate), or None; ready for :class:`~heubr_gait.analysis.comparison.Case` and
+            :func:`~heubr_gait.planning.cycle.plan_cycle` (``dt`` is ``confirm_dt``).
         peak_load: their peak normalised load at ``confirm_dt`` (NaN if not planned).
         binding: None when feasible, else the limit that binds.
         usage: the limits most used at the reported point (name -> ratio).
@@ -169,16 +169,16 @@ def search_feasible(
         gait: ``"A"``, ``"B"`` or ``"C"``.
         D: step length [m]; Tc: cycle time [s].
         limits: the limits every gait must respect (None: the robot's URDF limits,
-            :func:`heubr_gait.limits.limits_from_urdf`).
+            :func:`heubr_gait.analysis.limits.limits_from_urdf`).
         settings: search effort and safety factors (``population``, ``generations``; None:
             :data:`DEFAULT_SEARCH`, its H range scaled to the robot's leg).
         warm: box points to start from (the neighbour's best first).
         robot: the :class:`~heubr_gait.robots.Robot` or its name (HEUBR_1 if None).
 
     Returns:
-        The verdict; ``params`` is a :class:`~heubr_gait.gait_params.GaitParameters` at ``confirm_dt``.
+        The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
     """
-    from heubr_gait.limits import limits_from_urdf
+    from heubr_gait.analysis.limits import limits_from_urdf
     from heubr_gait.robots import robot as robot_named
 
     robot = robot_named(robot) if isinstance(robot, str) else (robot or robot_named())

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
-from heubr_gait.limits import Limits
 
 GAIT_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
 LITERATURE = (
@@ -182,7 +182,7 @@ def write_figure(env: FrontierEnvelope, path: Any) -> Any:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from heubr_gait.files import write_figure as write_png
+    from heubr_gait.io.files import write_figure as write_png
 
     n = max(1, len(env.sensitivity))
     fig = Figure(figsize=(15, max(4.8, 0.18 * n + 1.5)), dpi=110)

@@ -1,6 +1,6 @@
 """The search box of one gait at one ``(D, Tc)``: free parameters, their bounds, the settings.
 
-Every point of the unit box ``[0, 1]^n`` maps to a valid :class:`~heubr_gait.gait_params.GaitParameters`
+Every point of the unit box ``[0, 1]^n`` maps to a valid :class:`~heubr_gait.planning.gait_params.GaitParameters`
 inside the paper's restrictions (section III) and, for gaits B and C, inside the paper's event
 order (``event_order == "paper"``: ``0 <= heel_off_fraction < foot_flat_fraction <= 1``, the
 front foot flat no later than ``Th``).
@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from heubr_gait.analysis.limits import Limits
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.force_distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
-from heubr_gait.gait_params import GaitParameters, check_gait, defaults_for
-from heubr_gait.limits import Limits
+from heubr_gait.planning.gait_params import GaitParameters, check_gait, defaults_for
 
 FREE_PARAMETERS: dict[str, tuple[str, ...]] = {
     "A": ("H", "mu", "x_h1", "x_h3", "beta"),
@@ -70,7 +70,7 @@ class SearchSettings:
         mu_range: bounds of mu (the hip's dip at Th).
         beta_range: bounds of beta = Td / Tc.
         seed: seed of the Sobol samples and of the optimiser.
-        force_split: the force distribution of every evaluation (``heubr_gait.force_distributions``).
+        force_split: the force distribution of every evaluation (``heubr_gait.dynamics.distributions``).
         population: members of the differential-evolution population (frontier search).
         generations: generations of differential evolution at most, per step length (frontier search).
         stall_generations: differential evolution stops early when its best merit has not improved by
@@ -137,7 +137,7 @@ class SearchSpace:
     (the paper's event order). Every point of the box is a valid :class:`GaitParameters`.
 
     On another robot (``robot``, a :class:`~heubr_gait.robots.Robot`) the fixed parameters are
-    the gait's defaults scaled to it (:func:`heubr_gait.cases.scaled_parameters`), ``alpha`` is
+    the gait's defaults scaled to it (:func:`heubr_gait.analysis.cases.scaled_parameters`), ``alpha`` is
     its heel bar's angle and the rear foot's bounds (``psi1``, ``phi1``) use its ball bar's
     (``alpha_ball``); the H range is the settings' (scaled by :func:`search_box`).
     """
@@ -250,10 +250,11 @@ def same_hip_positions(gait: str, u: Sequence[float], D_from: float, D_to: float
 
 
 def _robot_defaults(gait: str, robot: Any) -> GaitParameters:
-    """The gait's defaults on ``robot`` (HEUBR_1's if None; scaled by :func:`heubr_gait.cases.scaled_parameters`)."""
+    """The gait's defaults on ``robot`` (HEUBR_1's if None; scaled by
+    :func:`heubr_gait.analysis.cases.scaled_parameters`)."""
     if robot is None or robot.name == "heubr1":
         return defaults_for(gait)
-    from heubr_gait.cases import scaled_parameters
+    from heubr_gait.analysis.cases import scaled_parameters
 
     return scaled_parameters(defaults_for(gait), robot)
 
@@ -284,7 +285,7 @@ class SearchBox:
     """The default grid and H range of one robot, scaled from HEUBR_1's by its leg length.
 
     With ``k`` = the robot's hip-to-ankle leg length over HEUBR_1's
-    (:func:`heubr_gait.cases.leg_ratio`; Talos 0.705, G1 0.637): step lengths ``D`` and the
+    (:func:`heubr_gait.analysis.cases.leg_ratio`; Talos 0.705, G1 0.637): step lengths ``D`` and the
     hip height range ``H_range`` times ``k``, cycle times ``Tc`` and the reference cycle time
     times ``sqrt(k)`` (the same Froude number, as the scaled paper cases), each rounded to
     :data:`GRID_DIGITS` decimals; ``mu`` and ``beta`` (ratios) and the angle bounds (from the
@@ -304,7 +305,7 @@ class SearchBox:
 
 def search_box(robot: Any, D: Sequence[float], Tc: Sequence[float], settings: SearchSettings) -> SearchBox:
     """HEUBR_1's grid ``D`` [m], ``Tc`` [s] and ``settings.H_range`` [m] scaled to ``robot`` (:class:`SearchBox`)."""
-    from heubr_gait.cases import leg_ratio
+    from heubr_gait.analysis.cases import leg_ratio
 
     if robot.name == "heubr1":
         return SearchBox(tuple(D), tuple(Tc), settings, REFERENCE_TC)

@@ -21,13 +21,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
 from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, GaitFrontier, gait_frontier
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gait_params import check_gait
-from heubr_gait.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
-from heubr_gait.limits import Limits, is_tighter, limit_names
+from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
+from heubr_gait.planning.gait_params import check_gait
 
 DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 """The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
@@ -114,7 +114,7 @@ class FrontierPlan:
     Attributes:
         Tc: the frontier's cycle times [s] (at least one).
         gaits: the gaits.
-        sensitivity_limits: the limits scaled (:func:`heubr_gait.limits.limit_names`); empty: none.
+        sensitivity_limits: the limits scaled (:func:`heubr_gait.analysis.limits.limit_names`); empty: none.
         scales: the scales of each (finite, > 0, not 1).
         sensitivity_all_tc: re-run the sensitivity at every frontier cycle time (default: the
             reference one and the top speed's neighbourhood, :func:`sensitivity_tcs`).
@@ -168,7 +168,7 @@ def assumed_limits(robot: Any) -> tuple[str, ...]:
 
 def code_version() -> str:
     """SHA-256 of the package's source (but the report writers and the CLI) and of HEUBR_1's URDF."""
-    from heubr_gait.model import default_urdf_path
+    from heubr_gait.robots.model import default_urdf_path
 
     h = hashlib.sha256()
     root = Path(__file__).resolve().parent.parent
@@ -404,7 +404,7 @@ def run_frontier(
     Raises:
         SchedulerUnavailable: the scheduler cannot be reached.
     """
-    from heubr_gait.files import write_atomic
+    from heubr_gait.io.files import write_atomic
 
     version = code_version()
     cache = Path(cache_dir) if cache_dir is not None else None

@@ -12,8 +12,8 @@ import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
 from heubr_gait.exceptions import ModelLoadError
-from heubr_gait.model import BASE_NAMES, load, packaged_urdf_path
-from heubr_gait.params import JOINT_NAMES, JointLimit, RobotParameters
+from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path
+from heubr_gait.robots.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
 from heubr_gait.robots.toe import ToeSplit
 
@@ -67,7 +67,7 @@ class Robot:
 
     def urdf_text(self) -> str:
         """Its planar URDF as text (HEUBR_1's from its parameters, a humanoid's from its reduction)."""
-        from heubr_gait.urdf import sagittal_urdf_text, urdf_text
+        from heubr_gait.robots.urdf import sagittal_urdf_text, urdf_text
 
         return urdf_text(self.params) if self.reduce is None else sagittal_urdf_text(self.reduce())
 
@@ -76,13 +76,13 @@ class Robot:
 
         For a toe split other than the default, which has no committed URDF.
         """
-        from heubr_gait.files import write_atomic
+        from heubr_gait.io.files import write_atomic
 
         write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
         return replace(self, urdf_dir=Path(folder))
 
     def urdf_path(self) -> Path:
-        """The committed planar URDF as the package ships it (:func:`heubr_gait.model.packaged_urdf_path`), or
+        """The committed planar URDF as the package ships it (:func:`heubr_gait.robots.model.packaged_urdf_path`), or
         the one written by :meth:`with_urdf_in`.
 
         Raises:
@@ -101,7 +101,7 @@ class Robot:
         return packaged_urdf_path(self.urdf_file)
 
     def load(self, fixed_base: bool = False) -> RobotWrapper:
-        """A new Pinocchio wrapper of its planar URDF (:func:`heubr_gait.model.load`): nq = 11 (8 fixed)."""
+        """A new Pinocchio wrapper of its planar URDF (:func:`heubr_gait.robots.model.load`): nq = 11 (8 fixed)."""
         return load(self.urdf_path(), fixed_base=fixed_base)
 
     @cached_property

@@ -41,7 +41,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
-from heubr_gait.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
+from heubr_gait.robots.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 
 AXIS_TOLERANCE = 1e-12
@@ -111,7 +111,7 @@ class SagittalModel:
     Attributes:
         name: short robot name (``"talos"``).
         source_urdf: the 3D URDF it was reduced from.
-        links: :data:`~heubr_gait.params.LINK_NAMES` -> mass properties in the link frame.
+        links: :data:`~heubr_gait.robots.params.LINK_NAMES` -> mass properties in the link frame.
         joint_origins: joint name -> origin (x, y, z) of the child frame in the parent frame [m].
         contacts: contact name (``left_heel`` ...) -> (x, z) in its parent link frame (foot or toe) [m].
         joint_limits: joint name -> limits (the robot's own, or assumed for the toes).

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.params import HEUBR1, JointLimit
+from heubr_gait.robots.params import HEUBR1, JointLimit
 
 HEUBR1_TOE_LENGTH_FRACTION: float = HEUBR1.l_toe / (2.0 * HEUBR1.half_sole + HEUBR1.l_toe)
 """HEUBR_1's toe length over its whole sole length, ``l_toe / (sole + l_toe)`` (0.1226)."""

@@ -1,0 +1,1 @@
+"""The paper's analysis: cases, comparison, claims, robustness, limits, the robots compared."""

@@ -1,0 +1,185 @@
+"""Gait cases: the paper's four presets, or a TOML file of cases.
+
+A case file has one table per case, named by the case, with ``gait`` (``A``,
+``B`` or ``C``) and any subset of the gait parameters; the rest take the
+defaults of that gait (:func:`heubr_gait.planning.gait_params.gait_parameters`)::
+
+    ["C_long"]      # quote names with dots; [A_D0.3] also works (dotted keys are joined back)
+    gait = "C"
+    D = 0.6
+    Tc = 1.8
+
+Case files are untrusted input (:mod:`heubr_gait.io.inputs`): a case name becomes a
+folder name and must follow :data:`heubr_gait.io.inputs.CASE_NAME_RULE`; every field
+is honoured exactly or refused (unknown fields, fields the gait does not use,
+values that are not finite numbers); the file's size and number of cases are bounded.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from heubr_gait.analysis.comparison import Case
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
+from heubr_gait.io.inputs import MAX_CASES, check_case_fields, check_case_name, check_unique_names, read_input_file
+from heubr_gait.planning.gait_params import PRESETS, check_gait, gait_parameters
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PAPER_CASES: tuple[str, ...] = ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5")
+
+
+class CaseFileError(HeubrGaitError):
+    """A case file cannot be read or has no cases."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"case file {path!r}: {reason}")
+
+
+def paper_cases(defaults: Mapping[str, object] | None = None) -> list[Case]:
+    """The paper's four cases of section IV, with the fields ``defaults`` changed (for example ``{"dt": 0.002}``)."""
+    cases = []
+    for name in PAPER_CASES:
+        gait, params = PRESETS[name]
+        cases.append(Case(name, gait, params.replace(**(defaults or {}))))
+    return cases
+
+
+LENGTH_FIELDS: tuple[str, ...] = ("D", "H", "x_h1", "x_h3", "clearance")
+"""The gait parameters that scale with the leg length [m]."""
+
+
+def scaled_paper_cases(robot: Any, defaults: Mapping[str, object] | None = None) -> list[Case]:
+    """The paper's four cases scaled to another robot (a :class:`heubr_gait.robots.Robot`).
+
+    Lengths (:data:`LENGTH_FIELDS`) scale by ``k = leg / leg_HEUBR_1`` (hip-to-ankle, knee
+    straight), ``Tc`` by ``sqrt(k)`` (the same Froude number), so fractions and ``dt`` stay.
+    The foot keeps HEUBR_1's pitch at every knot: the bar angles of Table I are moved by the
+    difference of the foot angles, ``varphi1 += alpha_heel - alpha``, ``psi1`` and ``phi1``
+    ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. For HEUBR_1 they are the
+    paper's cases exactly.
+    """
+    cases = []
+    for name in PAPER_CASES:
+        gait, params = PRESETS[name]
+        cases.append(Case(name, gait, scaled_parameters(params, robot).replace(**(defaults or {}))))
+    return cases
+
+
+def leg_ratio(robot: Any) -> float:
+    """``k``: the robot's hip-to-ankle leg length over HEUBR_1's (1.0 for HEUBR_1 itself)."""
+    from heubr_gait.robots.params import HEUBR1
+
+    return float(robot.params.leg_length / HEUBR1.leg_length)
+
+
+def scaled_parameters(params: Any, robot: Any) -> Any:
+    """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
+
+    Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the
+    bar angles moved to the robot's foot; ``params`` itself for HEUBR_1.
+    """
+    from heubr_gait.robots.params import HEUBR1
+
+    if robot.name == "heubr1":
+        return params
+    geometry = robot.params
+    k = leg_ratio(robot)
+    changes: dict[str, object] = {f: getattr(params, f) * k for f in LENGTH_FIELDS}
+    changes["Tc"] = params.Tc * math.sqrt(k)
+    changes["alpha"] = geometry.alpha
+    changes["alpha_ball"] = geometry.alpha_ball
+    if params.Th is not None:
+        changes["Th"] = params.Th * math.sqrt(k)
+    changes["varphi1"] = params.varphi1 + geometry.alpha_heel - HEUBR1.alpha
+    changes["psi1"] = params.psi1 + HEUBR1.alpha - geometry.alpha_ball
+    changes["phi1"] = params.phi1 + HEUBR1.alpha - geometry.alpha_ball
+    return params.replace(**changes)
+
+
+def _flatten_dotted(data: dict, prefix: str = "", out: dict | None = None) -> dict:
+    """Undo TOML's dotted-key nesting: ``[A_D0.3]`` is read as table ``A_D0`` holding ``3``.
+
+    Raises:
+        InvalidParameter: two tables give the same case name (``[A_D0.3]`` and ``["A_D0.3"]``).
+    """
+    out = {} if out is None else out
+    for key, value in data.items():
+        name = f"{prefix}.{key}" if prefix else str(key)
+        if (
+            isinstance(value, dict)
+            and "gait" not in value
+            and value
+            and all(isinstance(v, dict) for v in value.values())
+        ):
+            if len(name) > 64:  # longer than any valid name: stop descending (and refuse it below)
+                out[name] = value
+                continue
+            _flatten_dotted(value, name, out)
+        elif name in out:
+            raise InvalidParameter("case name", name, "given twice", fix="rename one of the two cases")
+        else:
+            out[name] = value
+    return out
+
+
+def load_cases(
+    path: str | Path, defaults: Mapping[str, object] | None = None, refused: Mapping[str, str] | None = None
+) -> list[Case]:
+    """Read a TOML case file.
+
+    Args:
+        path: the file (at most :data:`heubr_gait.io.inputs.MAX_INPUT_FILE_BYTES` bytes, a regular file).
+        defaults: fields every case takes unless it gives its own (for example the command line's ``dt``).
+        refused: fields a case may not give, name -> why (see :func:`heubr_gait.io.inputs.check_case_fields`).
+
+    Every field of a case is honoured exactly or refused: unknown fields, fields the
+    gait does not use, values that are not finite numbers are refused.
+
+    Raises:
+        CaseFileError: the file is missing, not a regular file, too large, not TOML, or has no case tables.
+        InvalidParameter: a case has an unsafe or duplicate name, an unknown gait or field or a
+            value out of bounds, or the file has more than :data:`heubr_gait.io.inputs.MAX_CASES` cases
+            (the message names the case).
+    """
+    p = Path(path)
+    text = read_input_file(p, CaseFileError, syntax="toml")
+    try:
+        tables = _flatten_dotted(tomllib.loads(text))
+    except tomllib.TOMLDecodeError as e:
+        raise CaseFileError(str(p), f"not valid TOML ({e})") from e
+    except RecursionError as e:
+        raise CaseFileError(str(p), "tables nested too deeply") from e
+    except ValueError as e:  # for example an integer of more than 4300 digits
+        raise CaseFileError(str(p), f"not valid ({shown(str(e))})") from e
+    if len(tables) > MAX_CASES:
+        raise TooMuchWork("cases", len(tables), f"at most {MAX_CASES} cases per file", fix="split the file")
+    cases = []
+    for name, table in tables.items():
+        check_case_name(name)
+        if not isinstance(table, dict):
+            raise CaseFileError(str(p), f"top-level key {shown(name)} must be a table [name] of a case")
+        fields = dict(table)
+        if "gait" not in fields:
+            raise InvalidParameter("gait", None, "every case needs gait = 'A', 'B' or 'C'", where=f"case {name}")
+        gait = fields.pop("gait")
+        try:
+            check_gait(gait)
+            check_case_fields(str(gait), fields, refused)
+            params = gait_parameters(str(gait), {**(defaults or {}), **fields})
+        except InvalidParameter as e:
+            raise e.at(f"case {name}") from e
+        cases.append(Case(name, str(gait), params))
+    check_unique_names(c.name for c in cases)
+    if not cases:
+        raise CaseFileError(str(p), "no cases: add a table such as [my_case] with gait = 'C'")
+    return cases

@@ -1,0 +1,168 @@
+"""Section IV of the paper: run gait cases and tabulate their peaks.
+
+A case is a gait letter and its parameters. :func:`run_case` plans the cycle
+(:mod:`heubr_gait.planning.cycle`) and computes its inverse dynamics
+(:mod:`heubr_gait.dynamics.inverse`). The paper's comparisons are stated by
+:mod:`heubr_gait.analysis.claims`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
+from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
+from heubr_gait.robots import Robot
+from heubr_gait.robots import robot as robot_named
+from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+
+JOINT_SLICE = robot_named().joint_slice
+"""Where the joints are in ``q`` and ``v`` (every robot of the family: after the 3 base coordinates)."""
+
+
+@dataclass(frozen=True)
+class Case:
+    """One gait case: a name, a gait letter and its parameters (a ``GaitParameters``)."""
+
+    name: str
+    gait: str
+    params: Any
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """A case planned and analysed, on ``robot`` (HEUBR_1 unless told)."""
+
+    case: Case
+    cycle: PlannedCycle
+    dynamics: CycleDynamics
+    robot: Robot = field(default_factory=robot_named)
+
+    @property
+    def peak_abs(self) -> dict[str, dict[str, float]]:
+        """Peak |angle| [rad], |velocity| [rad/s], |torque| [N m] per joint over the cycle."""
+        q = np.abs(self.cycle.q[:, JOINT_SLICE]).max(axis=0)
+        v = np.abs(self.cycle.v[:, JOINT_SLICE]).max(axis=0)
+        tau = np.abs(self.dynamics.tau).max(axis=0)
+        return {
+            "angle": dict(zip(JOINT_NAMES, map(float, q), strict=True)),
+            "velocity": dict(zip(JOINT_NAMES, map(float, v), strict=True)),
+            "torque": dict(zip(JOINT_NAMES, map(float, tau), strict=True)),
+        }
+
+    def peak_of_kind(self, quantity: str, kind: str) -> float:
+        """Peak of ``quantity`` ('angle', 'velocity', 'torque') over both joints of ``kind`` ('ankle', 'knee')."""
+        peaks = self.peak_abs[quantity]
+        return max(peaks[f"left_{kind}_joint"], peaks[f"right_{kind}_joint"])
+
+    def limit_violations(self, robot: Robot | None = None) -> list[dict[str, Any]]:
+        """Where the cycle leaves the robot's joint limits (its URDF's, or assumed: ``Robot.limits_source``).
+
+        Position for every joint; velocity and effort for the driving joints only
+        (a locked toe's torque is a structural reaction, not a driving torque).
+        """
+        out: list[dict[str, Any]] = []
+        robot = robot or self.robot
+        q, v, tau = self.cycle.q[:, robot.joint_slice], self.cycle.v[:, robot.joint_slice], self.dynamics.tau
+        for i, joint in enumerate(JOINT_NAMES):
+            lim = robot.joint_limits[joint]
+            lo, hi = float(q[:, i].min()), float(q[:, i].max())
+            if lo < lim.lower_rad:
+                out.append({"joint": joint, "quantity": "position", "value": lo, "limit": lim.lower_rad, "unit": "rad"})
+            if hi > lim.upper_rad:
+                out.append({"joint": joint, "quantity": "position", "value": hi, "limit": lim.upper_rad, "unit": "rad"})
+            if joint in self.dynamics.locked_joints:
+                continue
+            peak_v, peak_tau = float(np.abs(v[:, i]).max()), float(np.abs(tau[:, i]).max())
+            if peak_v > lim.velocity_radps:
+                out.append(
+                    {
+                        "joint": joint,
+                        "quantity": "velocity",
+                        "value": peak_v,
+                        "limit": lim.velocity_radps,
+                        "unit": "rad/s",
+                    }
+                )
+            if peak_tau > lim.effort_nm:
+                out.append(
+                    {"joint": joint, "quantity": "effort", "value": peak_tau, "limit": lim.effort_nm, "unit": "N m"}
+                )
+        return out
+
+    @property
+    def double_support(self) -> np.ndarray:
+        """(N,) bool mask of the double-support samples."""
+        return np.asarray(self.cycle.phase) == "DS"
+
+
+def run_case(
+    case: Case,
+    dt: float | None = None,
+    friction: float = DEFAULT_FRICTION,
+    robot: Robot | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> CaseResult:
+    """Plan and analyse one case on ``robot`` (:func:`heubr_gait.robots.robot`; HEUBR_1 by default).
+
+    ``dt`` [s]: ``None`` takes the case's own ``params.dt``.
+
+    Raises:
+        InvalidParameter: ``robot`` is not a :class:`~heubr_gait.robots.Robot`; the planner's errors.
+    """
+    robot = robot or robot_named()
+    if not isinstance(robot, Robot):
+        raise InvalidParameter(
+            "robot", type(robot).__name__, "must be a heubr_gait.robots.Robot", fix="use robot(name)"
+        )
+    cycle = plan_cycle(case.gait, case.params, dt=dt, robot=robot.params)
+    dynamics = cycle_dynamics(cycle, friction=friction, robot=robot.wrapper, force_split=force_split)
+    return CaseResult(case=case, cycle=cycle, dynamics=dynamics, robot=robot)
+
+
+def with_force_split(result: CaseResult, force_split: str | ForceDistribution) -> CaseResult:
+    """The same planned cycle, on the same robot, analysed with another force distribution."""
+    dyn = cycle_dynamics(
+        result.cycle, friction=result.dynamics.friction, robot=result.robot.wrapper, force_split=force_split
+    )
+    return CaseResult(case=result.case, cycle=result.cycle, dynamics=dyn, robot=result.robot)
+
+
+def hip_least_forward_velocity(result: CaseResult) -> dict[str, float]:
+    """The hip's least forward velocity over the cycle and when (``{"v_mps", "t_s"}``) [m/s, s].
+
+    Negative means the hip moves backwards (eq. (3) read literally with negative
+    ``x_h1, x_h3``, or the periodic spline's overshoot).
+    """
+    vx = result.cycle.v[:, 0]
+    k = int(np.argmin(vx))
+    return {"v_mps": float(vx[k]), "t_s": float(result.cycle.t[k])}
+
+
+def rear_foot_at_knots(result: CaseResult) -> dict[str, dict[str, float]]:
+    """The rear (right) foot at ``Th`` and ``Td``: heel height [m], foot pitch [rad], toe joint angle [rad].
+
+    Exact instants (not the nearest sample), from the planner. The foot pitch is
+    positive heel up; the toe joint angle is the toe's pitch relative to the
+    foot (0 flat; negative when the foot rolls over a flat toe, as in gait C).
+    """
+    gait, p, geometry = result.case.gait, result.case.params, result.robot.params
+    out = {}
+    for label, t in (("Th", p.th), ("Td", p.Td)):
+        q = plan_state(gait, p, t, robot=geometry)[0]
+        points = contact_points_in_world(gait, p, t, robot=geometry)
+        ankle_pitch_world = q[JOINT_SLICE][JOINT_NAMES.index("right_hip_joint")]
+        for j in ("right_knee_joint", "right_ankle_joint"):
+            ankle_pitch_world += q[JOINT_SLICE][JOINT_NAMES.index(j)]
+        out[label] = {
+            "t_s": float(t),
+            "heel_height_m": float(points[CONTACT_NAMES.index("right_heel"), 1]),
+            "foot_pitch_rad": float(ankle_pitch_world + q[2]),
+            "toe_joint_rad": float(q[JOINT_SLICE][JOINT_NAMES.index("right_toe_joint")]),
+        }
+    return out

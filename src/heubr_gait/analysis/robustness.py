@@ -1,0 +1,54 @@
+"""How robust each claim is: the fraction of admissible parameter sets in which it holds.
+
+The paper underdetermines its parameters (for gaits B and C only D, H, Tc,
+beta, mu and alpha survive), so a verdict at one preset may hinge on the
+preset. :func:`claims_over_sets` re-evaluates every claim of
+:func:`heubr_gait.analysis.claims.evaluate_claims` for each set of the committed sample
+(:mod:`heubr_gait.analysis.parameter_sets`); :func:`heubr_gait.analysis.claims.attach_robustness`
+then gives each claim ``{"sets": N, "holds_fraction": f}``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from heubr_gait.analysis.claims import Claim, evaluate_claims
+from heubr_gait.analysis.comparison import run_case
+from heubr_gait.analysis.parameter_sets import ParameterSets, paper_cases_for_set
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
+
+ROBUSTNESS_DT_S = 2e-3
+"""Sampling step of the robustness evaluation [s] (the preset's own claims use the run's step)."""
+
+
+def claims_over_sets(
+    sets: ParameterSets,
+    dt: float = ROBUSTNESS_DT_S,
+    friction: float = 0.8,
+    robot: Any = None,
+    progress: Callable[[str], None] | None = None,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> list[list[Claim]]:
+    """The claims of the four paper cases for each parameter set of ``sets``."""
+    per_set = []
+    for i in range(sets.n_sets):
+        results = {
+            c.name: run_case(c, dt=dt, friction=friction, robot=robot, force_split=force_split)
+            for c in paper_cases_for_set(sets, i)
+        }
+        per_set.append(evaluate_claims(results))
+        if progress and (i + 1) % 8 == 0:
+            progress(f"robustness: {i + 1} of {sets.n_sets} parameter sets")
+    return per_set
+
+
+def robustness_info(sets: ParameterSets, dt: float) -> dict[str, Any]:
+    """The report's ``"robustness"`` block: what the fractions were measured over."""
+    return {
+        "sets": sets.n_sets,
+        "source": "heubr_gait/data/parameter_sets.json (scripts/sample_parameter_sets.py)",
+        "selection": "feasible sets found by the seeded B/C search, spread by farthest-point selection; "
+        "gait A: Th and clearance from a seeded Sobol sample, stable sets kept",
+        "dt_s": dt,
+    }

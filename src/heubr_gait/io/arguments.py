@@ -1,0 +1,178 @@
+"""The Python API's argument checks: types, shapes, finiteness, order and the command line's bounds.
+
+Each check raises one of the package's exceptions naming the argument, the value and the bound:
+:class:`~heubr_gait.exceptions.InvalidParameter` for a number or an object of the wrong kind,
+:class:`~heubr_gait.exceptions.InvalidConfiguration` for an array of the wrong shape, type or order, or
+with a value that is not finite. numpy scalars count as the numbers they hold.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from typing import Any
+
+import numpy as np
+
+from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+from heubr_gait.io.inputs import FRICTION_RANGE
+from heubr_gait.planning.gait_params import as_float
+from heubr_gait.robots.params import CONTACT_NAMES, RobotParameters
+
+
+def real(name: str, value: object) -> float:
+    """``value`` as a float if it is a finite real number (a Python or numpy int or float, not a bool;
+    :func:`heubr_gait.planning.gait_params.as_float`)."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise InvalidParameter(name, value, "must be a finite real number")
+    try:
+        x = as_float(value)
+    except OverflowError as e:
+        raise InvalidParameter(name, value, "must be a finite real number") from e
+    if not math.isfinite(x):
+        raise InvalidParameter(name, value, "must be finite")
+    return x
+
+
+def friction(value: object) -> float:
+    """The Coulomb coefficient ``value``, in :data:`heubr_gait.io.inputs.FRICTION_RANGE` (as ``--friction``)."""
+    x = real("friction", value)
+    lo, hi = FRICTION_RANGE
+    if not lo < x <= hi:
+        raise InvalidParameter("friction", value, f"{lo:g} < friction <= {hi:g} (as --friction)")
+    return x
+
+
+def _robot_object(robot: str) -> Any:
+    from heubr_gait.robots import robot as robot_named
+
+    return robot_named(robot)
+
+
+def robot_parameters(robot: object) -> RobotParameters:
+    """The planner's geometry of ``robot``: a :class:`~heubr_gait.robots.params.RobotParameters`, a
+    :class:`~heubr_gait.robots.base.Robot` or a robot's name (``"heubr1"``, ``"talos"``, ``"g1"``)."""
+    if isinstance(robot, RobotParameters):
+        return robot
+    if isinstance(robot, str):
+        return _robot_object(robot).params
+    params = getattr(robot, "params", None)
+    if isinstance(params, RobotParameters):
+        return params
+    raise InvalidParameter(
+        "robot", robot, "must be a RobotParameters, a Robot or a robot's name", fix="pass for example robot='talos'"
+    )
+
+
+def pinocchio_robot(robot: object) -> Any:
+    """The Pinocchio ``RobotWrapper`` of ``robot`` (a wrapper, a Robot or a robot's name), or None for None."""
+    import pinocchio as pin
+
+    if robot is None or isinstance(robot, pin.RobotWrapper):
+        return robot
+    if isinstance(robot, str):
+        return _robot_object(robot).wrapper
+    from heubr_gait.robots.base import Robot
+
+    if isinstance(robot, Robot):
+        return robot.wrapper
+    raise InvalidParameter(
+        "robot", robot, "must be a Pinocchio RobotWrapper, a Robot or a robot's name", fix="pass for example 'talos'"
+    )
+
+
+def _array(name: str, value: object, shape: tuple[int | None, ...], what: str) -> np.ndarray:
+    """``value`` as an array (no copy of an array) of ``shape`` (None: any length) with finite real entries."""
+    if value is None:
+        raise InvalidConfiguration(f"{name} = None: must be {what}")
+    try:
+        x = value if isinstance(value, np.ndarray) else np.asarray(value)
+    except (ValueError, TypeError) as e:  # a ragged list
+        raise InvalidConfiguration(f"{name} is not an array: must be {what} ({e})") from e
+    if x.dtype == np.bool_ or not (np.issubdtype(x.dtype, np.floating) or np.issubdtype(x.dtype, np.integer)):
+        raise InvalidConfiguration(f"{name} has dtype {x.dtype}: must be {what} of real numbers")
+    if x.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, x.shape, strict=False)):
+        wanted = "(" + ", ".join("N" if n is None else str(n) for n in shape) + ("," if len(shape) == 1 else "") + ")"
+        raise InvalidConfiguration(f"{name} has shape {x.shape}: must be {what} of shape {wanted}")
+    if not np.isfinite(x).all():
+        bad = np.argwhere(~np.isfinite(x))[0]
+        raise InvalidConfiguration(f"{name}{list(bad.tolist())} = {x[tuple(bad)]}: must be finite")
+    return x
+
+
+def motion(
+    t: object,
+    q: object,
+    v: object,
+    a: object,
+    contacts: object,
+    support_min_x: object,
+    support_max_x: object,
+    nq: int,
+    nv: int,
+) -> np.ndarray:
+    """Check a motion's arrays (see :func:`heubr_gait.dynamics.inverse.inverse_dynamics`); returns ``contacts``.
+
+    ``t`` (N,) finite, ``>= 0`` and increasing [s], N >= 1; ``q`` (N, nq), ``v`` and ``a`` (N, nv) finite;
+    ``contacts`` (N, 6) of dtype bool; ``support_min_x <= support_max_x`` (N,) finite [m].
+
+    Raises:
+        InvalidConfiguration: the first array that breaks a rule, named with its shape, dtype or value.
+    """
+    tt = _array("t", t, (None,), "an array of sample times [s]")
+    n = tt.shape[0]
+    if n == 0:
+        raise InvalidConfiguration("t is empty: a motion needs at least one sample")
+    if tt[0] < 0:
+        raise InvalidConfiguration(f"t[0] = {tt[0]} s: sample times must be >= 0 s")
+    steps = np.diff(tt)
+    if steps.size and not (steps > 0).all():
+        k = int(np.argmax(~(steps > 0)))
+        raise InvalidConfiguration(
+            f"t[{k + 1}] = {tt[k + 1]} s <= t[{k}] = {tt[k]} s: sample times must increase strictly"
+        )
+    _array("q", q, (n, nq), "a configuration array")
+    _array("v", v, (n, nv), "a velocity array")
+    _array("a", a, (n, nv), "an acceleration array")
+    try:
+        c = contacts if isinstance(contacts, np.ndarray) else np.asarray(contacts)
+    except (ValueError, TypeError) as e:
+        raise InvalidConfiguration(f"contacts is not an array: must be (N, 6) bool ({e})") from e
+    if c.dtype != np.bool_:
+        raise InvalidConfiguration(f"contacts has dtype {c.dtype}: must be bool (True where a point is on the ground)")
+    if c.shape != (n, len(CONTACT_NAMES)):
+        raise InvalidConfiguration(
+            f"contacts has shape {c.shape}: must be (N, {len(CONTACT_NAMES)}) = ({n}, {len(CONTACT_NAMES)}), "
+            f"one column per contact point {list(CONTACT_NAMES)}"
+        )
+    lo = _array("support_min_x", support_min_x, (n,), "an array of support bounds [m]")
+    hi = _array("support_max_x", support_max_x, (n,), "an array of support bounds [m]")
+    swapped = np.flatnonzero(lo > hi)
+    if swapped.size:
+        k = int(swapped[0])
+        raise InvalidConfiguration(
+            f"support_min_x[{k}] = {lo[k]} m > support_max_x[{k}] = {hi[k]} m: the bounds are swapped"
+        )
+    return c
+
+
+
+def planned_cycle(name: str, cycle: object) -> None:
+    """Raise :class:`InvalidParameter` unless ``cycle`` is a :class:`~heubr_gait.planning.cycle.PlannedCycle`."""
+    from heubr_gait.planning.cycle import PlannedCycle
+
+    if not isinstance(cycle, PlannedCycle):
+        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
+
+
+def contact_timing(timing: object, shape: tuple[int, ...]) -> None:
+    """Raise :class:`InvalidConfiguration` unless ``timing`` is ``(since_on, until_off)``, two float arrays of
+    ``shape`` (N, 6) [s] without NaN."""
+    if not (isinstance(timing, tuple) and len(timing) == 2):
+        raise InvalidConfiguration("contact_timing must be a pair (since_on, until_off) of (N, 6) arrays [s]")
+    for name, x in zip(("since_on", "until_off"), timing, strict=True):
+        x = np.asarray(x)
+        if x.shape != shape or not np.issubdtype(x.dtype, np.floating) or np.isnan(x).any():
+            raise InvalidConfiguration(
+                f"contact_timing's {name} has shape {x.shape} and dtype {x.dtype}: must be {shape} floats, no NaN"
+            )

@@ -1,0 +1,439 @@
+"""The files other programs read (``docs/outputs.md``): time series, report.json, report.md.
+
+Writers build the whole content in memory and write each file atomically
+(:func:`heubr_gait.io.files.write_atomic`, re-exported here), so a failed run
+never leaves a file that looks complete.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from heubr_gait.analysis.claims import Claim, depends_on_force_split, evaluate_claims, headline_count
+from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
+from heubr_gait.dynamics.energy import energy, max_torque_step_nm
+from heubr_gait.dynamics.force_split import METHOD_NAME
+from heubr_gait.io.files import write_atomic
+from heubr_gait.io.jsonio import dumps_strict
+from heubr_gait.planning.contacts import modes_at
+from heubr_gait.robots import robot as robot_named
+from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+
+BASE = ("base_x", "base_z", "base_pitch")
+
+
+def timeseries_columns() -> list[str]:
+    """Column names of ``timeseries.csv`` in order."""
+    cols = ["t", "phase", *BASE, *(f"q_{j}" for j in JOINT_NAMES)]
+    cols += [f"v_{n}" for n in (*BASE, *JOINT_NAMES)]
+    cols += [f"a_{n}" for n in (*BASE, *JOINT_NAMES)]
+    cols += [f"tau_{j}" for j in JOINT_NAMES]
+    cols += [f"f_{c}_{ax}" for c in CONTACT_NAMES for ax in ("x", "z")]
+    cols += ["zmp_x", "support_min_x", "support_max_x", "com_x", "com_z", "cop_x", "zmp_margin", "split_valid"]
+    cols += ["mode_left", "mode_right"]
+    return cols
+
+
+CSV_MODE_NAMES = {"flat": "flat", "heel": "heel", "ball": "ball_tip", "tip": "tip", "swing": "swing"}
+"""The contact modes of :mod:`heubr_gait.planning.contacts` as the CSV names them (``ball``: toe flat, foot
+rolling about the ball, so ball and tip are down)."""
+
+
+def timeseries_text(result: CaseResult) -> str:
+    """The CSV of one case as text (one row per sample)."""
+    cyc, dyn = result.cycle, result.dynamics
+    n = len(cyc.t)
+    numeric = np.column_stack(
+        [
+            cyc.q,
+            cyc.v,
+            cyc.a,
+            dyn.tau,
+            dyn.contact_forces.reshape(n, 12),
+            dyn.zmp_x,
+            dyn.support_min_x,
+            dyn.support_max_x,
+            dyn.com,
+            dyn.cop_x,
+            dyn.margin_m,
+        ]
+    )
+    modes = modes_at(cyc.gait, cyc.params, cyc.t)
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(timeseries_columns())
+    for k in range(n):
+        row = [repr(float(cyc.t[k])), str(cyc.phase[k])]
+        row += [repr(float(x)) for x in numeric[k]]
+        row.append("1" if dyn.valid[k] else "0")
+        row += [CSV_MODE_NAMES[str(modes["left"][k])], CSV_MODE_NAMES[str(modes["right"][k])]]
+        writer.writerow(row)
+    return buf.getvalue()
+
+
+def _params_dict(params: Any) -> dict[str, Any]:
+    out = dataclasses.asdict(params)
+    if getattr(params, "Th", "missing") is None and hasattr(params, "th"):
+        out["Th"] = params.th
+    return out
+
+
+def case_record(result: CaseResult) -> dict[str, Any]:
+    """The ``cases[]`` entry of report.json for one case."""
+    dyn = result.dynamics
+    return {
+        "name": result.case.name,
+        "gait": result.case.gait,
+        "params": _params_dict(result.case.params),
+        "stable": dyn.stable,
+        "min_zmp_margin_m": dyn.min_margin_m,
+        "t_min_zmp_margin_s": dyn.t_min_margin_s,
+        "invalid_split_samples": dyn.n_invalid,
+        "samples": len(dyn.t),
+        "peak_abs": result.peak_abs,
+        "locked_joints": list(dyn.locked_joints),
+        "driving_joints": list(dyn.driving_joints),
+        "max_zmp_disagreement_m": _zmp_disagreement(result),
+        "limit_violations": result.limit_violations(),
+        "force_distribution": dyn.force_distribution,
+        "energy": energy(result, result.robot.total_mass),
+        "max_torque_step_nm": max_torque_step_nm(result),
+        "event_order": result.case.params.event_order,
+        "paper_event_order": result.case.params.is_paper_order,
+        "hip_least_forward_velocity": hip_least_forward_velocity(result),
+        "rear_foot_at_knots": rear_foot_at_knots(result),
+        "timeseries": f"{result.case.name}/timeseries.csv",
+    }
+
+
+def _zmp_disagreement(result: CaseResult) -> float:
+    dyn = result.dynamics
+    ok = dyn.valid & np.isfinite(dyn.cop_x)
+    return float(np.max(np.abs(dyn.cop_x[ok] - dyn.zmp_x[ok]))) if ok.any() else math.nan
+
+
+def report_dict(
+    results: Sequence[CaseResult],
+    friction: float,
+    claims: Sequence[Claim] | None = None,
+    robustness: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """report.json as a dict.
+
+    Args:
+        results: the analysed cases.
+        friction: the friction coefficient of the force split.
+        claims: the claims (default: :func:`heubr_gait.analysis.claims.evaluate_claims` of ``results``,
+            without robustness).
+        robustness: how the robustness was measured (``None``: not measured).
+    """
+    if claims is None:
+        claims = evaluate_claims({r.case.name: r for r in results})
+    held, total = headline_count(claims)
+    return {
+        "model": (results[0].robot if results else robot_named()).report_model(),
+        "force_distribution": results[0].dynamics.method if results else METHOD_NAME,
+        "force_split": results[0].dynamics.force_distribution if results else None,
+        "friction_coefficient": friction,
+        "cases": [case_record(r) for r in results],
+        "headline": {"window": "double_support", "holds": held, "claims": total},
+        "robustness": robustness,
+        "claims": [c.to_dict() for c in claims],
+    }
+
+
+def _energy_markdown(report: dict[str, Any]) -> list[str]:
+    """Energy per case and the comparisons of energy between the paper's cases (C against A and B)."""
+    out = ["## Energy and torque continuity (driving joints, one cycle)\n"]
+    out.append("| case | positive work [J] | absolute work [J] | cost of transport | largest torque step [N m] |")
+    out.append("|---|---|---|---|---|")
+    by_name = {c["name"]: c for c in report["cases"]}
+    for c in report["cases"]:
+        e = c["energy"]
+        out.append(
+            f"| {c['name']} | {e['positive_work_J']:.2f} | {e['absolute_work_J']:.2f} | {e['cost_of_transport']:.3f} | "
+            f"{c['max_torque_step_nm']:.2f} |"
+        )
+    pairs = [
+        (a, b)
+        for a, b in (("C_D0.5", "A_D0.5"), ("C_D0.5", "B_D0.5"), ("B_D0.5", "A_D0.5"))
+        if a in by_name and b in by_name
+    ]
+    for a, b in pairs:
+        ca, cb = by_name[a]["energy"]["cost_of_transport"], by_name[b]["energy"]["cost_of_transport"]
+        out.append(f"- cost of transport {a} {ca:.3f} vs {b} {cb:.3f} ({100 * (ca / cb - 1):+.1f} %)")
+    out.append("")
+    return out
+
+
+def _verdict(holds: object) -> str:
+    return {True: "holds", False: "**does not hold**"}.get(holds, "ambiguous")  # type: ignore[call-overload]
+
+
+def _claims_markdown(report: dict[str, Any]) -> list[str]:
+    out = []
+    for window, title in (("double_support", "over double support (the headline)"), ("cycle", "over the whole cycle")):
+        claims = [c for c in report["claims"] if c["window"] == window]
+        if not claims:
+            continue
+        out.append(f"### The paper's comparisons {title}\n")
+        out.append(
+            "| claim | subject vs reference | difference | verdict | holds in admissible sets | "
+            "verdict by force split | evidence |"
+        )
+        out.append("|---|---|---|---|---|---|---|")
+        for c in claims:
+            rel = c["relative_difference"]
+            diff = "" if rel is None else f"{100 * rel:+.1f} %"
+            rob = c["robustness"]
+            robust = "" if not rob else f"{_sets_holding(rob)} of {rob['sets']} sets"
+            versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
+            by = c.get("by_force_distribution") or {}
+            splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
+            if depends_on_force_split(c):
+                splits = f"**depends** ({splits})"
+            out.append(
+                f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {splits} | {c['evidence']} |"
+            )
+        held = sum(c["holds"] is True for c in claims)
+        out.append(f"\n{held} of {len(claims)} comparisons hold {title}.\n")
+    if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
+        out.append(
+            "The paper's last claim, a *larger walking step and quicker walking speed* under the same joint limits, "
+            "is a question for the envelope: run `heubr-envelope --out DIR` and pass "
+            "`--envelope DIR/envelope.json` to add it here (method and last results: docs/envelope.md).\n"
+        )
+    return out
+
+
+_NOTHING_TO_COMPARE = (
+    "Nothing to compare: the paper's comparisons are between its cases, found by name (A_D0.3, A_D0.5, "
+    "B_D0.5, C_D0.5; a run without `--cases` has all four)."
+)
+_KIND_WORDS = {"rear_knee": "rear knee", "rear_ankle": "rear ankle"}
+
+
+def _sets_holding(robustness: dict[str, Any]) -> int:
+    """How many of the admissible parameter sets a claim holds in (its robustness as a count)."""
+    return round(robustness["holds_fraction"] * robustness["sets"])
+
+
+def _what(claim: dict[str, Any]) -> str:
+    """A claim's compared figure in a few words, e.g. ``"knee torque"``, ``"ankle angular velocity"``."""
+    kind = _KIND_WORDS.get(claim["joint"], claim["joint"])
+    word = {"angle": "angle", "velocity": "angular velocity", "torque": "torque"}.get(claim["quantity"])
+    return f"{kind} {word}" if word else claim["claim"]
+
+
+def _figures(claims: Sequence[dict[str, Any]]) -> str:
+    """``"knee torque -41.2 %, ankle angle -20.2 %"``: the claims' figures, the largest change first."""
+    ranked = sorted(claims, key=lambda c: -abs(c["relative_difference"] or 0.0))
+    return ", ".join(f"{_what(c)} {100 * (c['relative_difference'] or 0.0):+.1f} %" for c in ranked)
+
+
+def _pair_line(claims: Sequence[dict[str, Any]], title: str, extra: str = "") -> str:
+    """One line of the answer: the claims between two cases, those that hold and those that do not."""
+    held = [c for c in claims if c["holds"] is True and c["quantity"] not in ("same_angles", "smoothness")]
+    failed = [c for c in claims if c["holds"] is not True and c["quantity"] not in ("same_angles", "smoothness")]
+    parts = []
+    same = next((c for c in claims if c["quantity"] == "same_angles"), None)
+    if same is not None:
+        rel = abs(100 * (same["relative_difference"] or 0.0))
+        parts.append(
+            f"joint angles within {rel:.1f} %" if same["holds"] is True else f"joint angles differ by {rel:.1f} %"
+        )
+    if held:
+        parts.append(f"{_figures(held)} (as the paper says)")
+    if failed:
+        parts.append(f"{_figures(failed)} (the paper says {failed[0]['expected']}: does not hold)")
+    smooth = next((c for c in claims if c["quantity"] == "smoothness"), None)
+    if smooth is not None:
+        parts.append(f"a smoother rear ankle velocity: {_verdict(smooth['holds']).replace('*', '')}")
+    return f"- **{title}:** " + "; ".join(parts) + extra + "."
+
+
+def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: str) -> str:
+    by_name = {c["name"]: c for c in report["cases"]}
+    if subject not in by_name or reference not in by_name:
+        return ""
+    s, r = (by_name[n]["energy"]["cost_of_transport"] for n in (subject, reference))
+    return f"; cost of transport {100 * (s / r - 1):+.1f} %"
+
+
+def answer_markdown(report: dict[str, Any]) -> list[str]:
+    """The plain answer that opens report.md: what the driven toe changes (gait C against A and B, in %),
+    what does not hold, the headline count and the force split it holds under (a few lines)."""
+    out = ["## The answer\n"]
+    ds = [c for c in report["claims"] if c["window"] == "double_support"]
+    if not ds:
+        names = ", ".join(c["name"] for c in report["cases"]) or "none"
+        return [*out, f"{_NOTHING_TO_COMPARE} This run's cases: {names}.\n"]
+    split = report.get("force_split") or report["force_distribution"]
+    out.append(
+        f"Peak values over double support (the phase the paper analyses), with the `{split}` force split and "
+        f"friction coefficient {report['friction_coefficient']}:\n"
+    )
+
+    def between(subject: str, reference: str) -> list[dict[str, Any]]:
+        return [c for c in ds if c["subject"] == subject and c["reference"] == reference]
+
+    c_vs_a, c_vs_b, a_vs_a = between("C_D0.5", "A_D0.5"), between("C_D0.5", "B_D0.5"), between("A_D0.5", "A_D0.3")
+    if c_vs_a:
+        extra = _cost_of_transport_change(report, "C_D0.5", "A_D0.5")
+        out.append(_pair_line(c_vs_a, "The driven toe (gait C) against flat feet (gait A) at D = 0.5 m", extra))
+    else:
+        out.append("- The driven toe's effect against flat feet is not measured: it needs the cases A_D0.5 and C_D0.5.")
+    if c_vs_b:
+        extra = _cost_of_transport_change(report, "C_D0.5", "B_D0.5")
+        out.append(_pair_line(c_vs_b, "Against a heel-off gait without the toe's drive (gait B)", extra))
+    if a_vs_a:
+        out.append(_pair_line(a_vs_a, "Gait A at D = 0.5 m against 0.3 m"))
+    held, total = sum(c["holds"] is True for c in ds), len(ds)
+    whole = [c for c in report["claims"] if c["window"] == "cycle" and c["quantity"] not in ("step", "speed")]
+    stable = sum(c["stable"] for c in report["cases"])
+    out.append(
+        f"- **{held} of {total} of the paper's comparisons hold** "
+        f"({sum(c['holds'] is True for c in whole)} of {len(whole)} over the whole cycle); "
+        f"{stable} of {len(report['cases'])} cases are ZMP-stable."
+    )
+    others = sorted({m for c in report["claims"] for m in (c.get("by_force_distribution") or {}) if m != split})
+    if others:
+        flips = [c for c in ds if depends_on_force_split(c)]
+        if not flips:
+            out.append(f"- Under the {', '.join(f'`{m}`' for m in others)} force split every verdict is the same.")
+        for c in flips:
+            by = c["by_force_distribution"]
+            parts = ", ".join(
+                f"`{m}`: {_verdict(v['holds']).replace('*', '')}"
+                + ("" if v["relative_difference"] is None else f" ({100 * v['relative_difference']:+.1f} %)")
+                for m, v in by.items()
+            )
+            out.append(f"- Depends on the force split: {c['claim']} ({parts}).")
+    for c in report["claims"]:
+        if c["quantity"] in ("step", "speed"):
+            rel = "" if c["relative_difference"] is None else f" ({100 * c['relative_difference']:+.1f} %)"
+            out.append(f"- {c['claim'][0].upper()}{c['claim'][1:]}: {_verdict(c['holds']).replace('*', '')}{rel}.")
+    out.append("")
+    return out
+
+
+def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) -> str:
+    names = [r.case.name for r in results]
+    lines = [f"| joint | {' | '.join(names)} |", "|---" * (len(names) + 1) + "|"]
+    for j in JOINT_NAMES:
+        cells = []
+        for r in results:
+            value = format(r.peak_abs[quantity][j], fmt)
+            if quantity == "torque" and j in r.dynamics.locked_joints:
+                value += " (reaction, locked)"
+            cells.append(value)
+        lines.append(f"| `{j}` | {' | '.join(cells)} |")
+    return f"### Peak |{quantity}| [{unit}]\n\n" + "\n".join(lines) + "\n"
+
+
+def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figures: Sequence[str] = ()) -> str:
+    """report.md: the plain answer (:func:`answer_markdown`), then the tables, the verdicts and the claims."""
+    out = ["# Gait comparison (section IV of the paper, reproduced)\n"]
+    out.extend(answer_markdown(report))
+    out.append(
+        f"Model: `{report['model']['urdf']}`, total mass {report['model']['total_mass_kg']:.3f} kg. "
+        f"Force split: {report['force_distribution']}, friction coefficient {report['friction_coefficient']}.\n"
+    )
+    out.append("## Cases and stability\n")
+    out.append("| case | gait | D [m] | H [m] | Tc [s] | stable | min ZMP margin [m] | at t [s] | invalid splits |")
+    out.append("|---|---|---|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        p = c["params"]
+        out.append(
+            f"| {c['name']} | {c['gait']} | {p['D']:.3g} | {p['H']:.3g} | {p['Tc']:.3g} | "
+            f"{'yes' if c['stable'] else '**no**'} | {c['min_zmp_margin_m']:.4f} | {c['t_min_zmp_margin_s']:.3f} | "
+            f"{c['invalid_split_samples']} / {c['samples']} |"
+        )
+    out.append("")
+    out.append("### Joint limits (our assumptions, docs/model.md; locked toes: position only)\n")
+    for c in report["cases"]:
+        if not c["limit_violations"]:
+            out.append(f"- {c['name']}: within every limit.")
+        for v in c["limit_violations"]:
+            out.append(
+                f"- {c['name']}: `{v['joint']}` {v['quantity']} reaches {v['value']:.3f} {v['unit']}, "
+                f"beyond its limit {v['limit']:.3f} {v['unit']}."
+            )
+    out.append("")
+    out.append(_table(results, "angle", "rad", ".4f"))
+    out.append(_table(results, "velocity", "rad/s", ".4f"))
+    out.append(_table(results, "torque", "N m", ".3f"))
+    out.extend(_energy_markdown(report))
+    out.append("## Event order, the rear foot at Th and Td, and the hip's forward velocity\n")
+    out.append(
+        "| case | event order | rear heel at Th [m] | rear toe joint at Th [rad] | rear heel at Td [m] | "
+        "rear toe joint at Td [rad] | hip's least forward velocity [m/s] (at t [s]) |"
+    )
+    out.append("|---|---|---|---|---|---|---|")
+    for c in report["cases"]:
+        k = c["rear_foot_at_knots"]
+        hip = c["hip_least_forward_velocity"]
+        order = "paper" if c["paper_event_order"] else "**legacy (not the paper's)**"
+        out.append(
+            f"| {c['name']} | {order} | {k['Th']['heel_height_m']:.4f} | {k['Th']['toe_joint_rad']:+.4f} | "
+            f"{k['Td']['heel_height_m']:.4f} | {k['Td']['toe_joint_rad']:+.4f} | "
+            f"{hip['v_mps']:+.4f} ({hip['t_s']:.3f}) |"
+        )
+    out.append("")
+    out.append("## The paper's comparisons, with our numbers\n")
+    rob = report.get("robustness")
+    if rob:
+        out.append(
+            f"Robustness: in how many of {rob['sets']} admissible parameter sets at the paper's stated values "
+            f"({rob['source']}) the claim holds, evaluated at dt = {rob['dt_s'] * 1000:g} ms.\n"
+        )
+    out.extend(_claims_markdown(report))
+    if not report["claims"]:
+        out.append(f"- {_NOTHING_TO_COMPARE}\n")
+    flips = [c for c in report["claims"] if depends_on_force_split(c)]
+    if any(c.get("by_force_distribution") for c in report["claims"]):
+        out.append("### Verdicts that depend on the force split\n")
+        if not flips:
+            out.append("- none: every verdict is the same under every force split.")
+        for c in flips:
+            parts = ", ".join(
+                f"{m}: {_verdict(v['holds'])} ({100 * v['relative_difference']:+.1f} %)"
+                if v["relative_difference"] is not None
+                else f"{m}: {_verdict(v['holds'])}"
+                for m, v in c["by_force_distribution"].items()
+            )
+            out.append(f"- {c['claim']} ({c['window'].replace('_', ' ')}): {parts}")
+        out.append("")
+    head = report["headline"]
+    if head["claims"]:
+        out.append(
+            f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
+            "(the phase the paper analyses).\n"
+        )
+    if figures:
+        out.append("## Figures\n")
+        out.extend(f"![{Path(f).stem}]({f})" for f in figures)
+    return "\n".join(out) + "\n"
+
+
+def write_report(
+    out_dir: Path,
+    results: Sequence[CaseResult],
+    friction: float,
+    figures: Sequence[str] = (),
+    claims: Sequence[Claim] | None = None,
+    robustness: dict[str, Any] | None = None,
+) -> dict:
+    """Write report.json and report.md (atomically) and return the report dict."""
+    report = report_dict(results, friction, claims, robustness)
+    write_atomic(out_dir / "report.md", report_markdown(report, results, figures))
+    write_atomic(out_dir / "report.json", dumps_strict(report, indent=2) + "\n")
+    return report

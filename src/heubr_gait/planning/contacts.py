@@ -1,0 +1,271 @@
+"""Contact phases of gaits A, B and C over one cycle ``[0, Tc)``.
+
+In ``[0, Tc)`` the left foot leads (front) and the right trails (rear). Each
+foot is in one of these contact modes (the pivot is the point it rotates about):
+
+=============  ========================  =====================================
+mode           points on the ground      motion
+=============  ========================  =====================================
+``flat``       heel, ball, tip           at rest, sole and toe on the ground
+``heel``       heel                      rotates about the heel (toes up)
+``ball``       ball, tip                 rotates about the ball, toe flat
+``tip``        tip                       rotates about the tip
+``swing``      none                      in the air
+=============  ========================  =====================================
+
+Front (left) foot: gait A ``flat`` all cycle; B and C ``heel`` on
+``[0, t_ff)`` then ``flat`` (``t_ff = foot_flat_fraction * Th``).
+
+Rear (right) foot: ``flat`` on ``[0, t_ho)`` (``t_ho = heel_off_fraction * Th``
+in B and C, ``Td`` in A), then B ``tip`` on ``[t_ho, Td)`` (foot and toe
+locked); C ``ball`` on ``[t_ho, t_bt)`` then ``tip`` on ``[t_bt, Td)``, with the
+ball-to-tip switch ``t_bt`` when the front foot is flat (the paper's order,
+``t_bt = t_ff``; ``Th`` in the legacy order); then
+``swing`` on ``[Td, Tc)``. Double support (``DS``) is ``[0, Td)``, single
+support (``SS``) ``[Td, Tc)``.
+
+Intervals are half open: at an instant where the mode changes, the new mode is
+reported. A point reported on the ground is on the ground; a point that is
+just leaving (zero height, zero velocity at that instant) is not reported.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+
+from heubr_gait.compiled.contact_timing import contact_timing_at, contacts_in_modes
+from heubr_gait.planning.gait_params import GaitParameters, check_gait
+from heubr_gait.robots.params import CONTACT_NAMES
+
+MODES: tuple[str, ...] = ("flat", "heel", "ball", "tip", "swing")
+_POINTS_ON_GROUND: dict[str, tuple[bool, bool, bool]] = {
+    "flat": (True, True, True),
+    "heel": (True, False, False),
+    "ball": (False, True, True),
+    "tip": (False, False, True),
+    "swing": (False, False, False),
+}
+
+
+@dataclass(frozen=True)
+class ModeInterval:
+    """A foot's contact mode on ``[start_s, end_s)``."""
+
+    mode: str
+    start_s: float
+    end_s: float
+
+
+def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
+    """The instants [s] of the cycle where contact modes change, by name.
+
+    ``heel_strike`` (0), ``foot_flat`` (front foot flat), ``heel_off`` (rear
+    heel lifts), ``ball_to_tip`` (gait C, rear pivot moves to the tip),
+    ``toe_off`` (``Td``, the rear foot lifts), ``end`` (``Tc``). Events a gait
+    does not have are left out.
+    """
+    check_gait(gait)
+    Td = params.Td
+    events = {"heel_strike": 0.0}
+    if gait in ("B", "C"):
+        events["foot_flat"] = params.t_foot_flat
+        events["heel_off"] = params.t_heel_off
+    if gait == "C":
+        events["ball_to_tip"] = params.t_ball_to_tip
+    events["toe_off"] = Td
+    events["end"] = params.Tc
+    return events
+
+
+def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
+    """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
+    check_gait(gait)
+    left, right = _modes_of(gait, *event_key(gait, params))
+    return {"left": left, "right": right}
+
+
+def event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, float, float]:
+    """What the contact modes (and so the contacts and their timing) depend on: ``Tc``, ``Td``, and foot flat,
+    heel off and ball-to-tip (0 where the gait has no such event) [s]."""
+    if gait == "A":
+        return (params.Tc, params.Td, 0.0, 0.0, 0.0)
+    t_bt = params.t_ball_to_tip if gait == "C" else 0.0
+    return (params.Tc, params.Td, params.t_foot_flat, params.t_heel_off, t_bt)
+
+
+@functools.lru_cache(maxsize=64)
+def _modes_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[tuple[ModeInterval, ...], tuple[ModeInterval, ...]]:
+    """:func:`foot_modes` from the event times (kept for the last few: a search's candidates often share them)."""
+    if gait == "A":
+        left = [ModeInterval("flat", 0.0, Tc)]
+        right = [ModeInterval("flat", 0.0, Td)]
+    else:
+        left = [ModeInterval("heel", 0.0, t_ff), ModeInterval("flat", t_ff, Tc)]
+        right = [ModeInterval("flat", 0.0, t_ho)]
+        if gait == "B":
+            right.append(ModeInterval("tip", t_ho, Td))
+        else:
+            right += [ModeInterval("ball", t_ho, t_bt), ModeInterval("tip", t_bt, Td)]
+    right.append(ModeInterval("swing", Td, Tc))
+    return tuple(m for m in left if m.end_s > m.start_s), tuple(m for m in right if m.end_s > m.start_s)
+
+
+def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.ndarray]:
+    """The mode names (str arrays) of the ``left`` and ``right`` foot at times ``t`` in ``[0, Tc)``."""
+    t = np.asarray(t, dtype=float)
+    out: dict[str, np.ndarray] = {}
+    for side, intervals in foot_modes(gait, params).items():
+        modes = np.full(t.shape, "swing", dtype="<U5")
+        for m in intervals:
+            modes[(t >= m.start_s) & (t < m.end_s)] = m.mode
+        out[side] = modes
+    return out
+
+
+def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
+    """Which contact points are on the ground at ``t``: bool array ``(..., 6)`` in CONTACT_NAMES order.
+
+    The points of each foot's mode at ``t`` (:func:`modes_at`, read from the intervals directly, in one
+    compiled pass: :func:`heubr_gait.compiled.contact_timing.contacts_in_modes`).
+    """
+    t = np.asarray(t, dtype=float)
+    starts, ends, patterns, counts = _mode_arrays_of(check_gait(gait), *event_key(gait, params))
+    out = contacts_in_modes(np.ascontiguousarray(t.reshape(-1)), starts, ends, patterns, counts)
+    return out.reshape(t.shape + (len(CONTACT_NAMES),))
+
+
+@functools.lru_cache(maxsize=64)
+def _mode_arrays_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`foot_modes` (left, right) as read-only arrays: starts, ends (2, M) [s], the points on the ground
+    (2, M, 3) and each foot's number of modes (2,)."""
+    modes = _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt)
+    width = max(len(m) for m in modes)
+    starts, ends = np.zeros((2, width)), np.zeros((2, width))
+    patterns = np.zeros((2, width, 3), dtype=bool)
+    for f, intervals in enumerate(modes):
+        for j, m in enumerate(intervals):
+            starts[f, j], ends[f, j] = m.start_s, m.end_s
+            patterns[f, j] = _POINTS_ON_GROUND[m.mode]
+    counts = np.array([len(m) for m in modes], dtype=np.int64)
+    for x in (starts, ends, patterns, counts):
+        x.setflags(write=False)
+    return starts, ends, patterns, counts
+
+
+def phase_at(params: GaitParameters, t: np.ndarray) -> np.ndarray:
+    """``"DS"`` on ``[0, Td)`` and ``"SS"`` on ``[Td, Tc)``, as a str array."""
+    t = np.asarray(t, dtype=float)
+    return np.where(t < params.Td, "DS", "SS")
+
+
+def support_interval(contact_x: np.ndarray, contacts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Extreme x [m] of the points on the ground.
+
+    Args:
+        contact_x: ``(N, 6)`` x of the contact points in the world [m].
+        contacts: ``(N, 6)`` bool, which are on the ground.
+
+    Returns:
+        ``(min_x, max_x)``, each ``(N,)``; NaN where no point is on the ground
+        (never happens in a planned cycle: one foot always supports).
+    """
+    contact_x = np.asarray(contact_x, dtype=float)
+    contacts = np.asarray(contacts, dtype=bool)
+    # column by column: numpy's reductions over a last axis of six are slower than six whole-column steps
+    lo = np.full(contacts.shape[:-1], np.inf)
+    hi = np.full(contacts.shape[:-1], -np.inf)
+    for c in range(contacts.shape[-1]):
+        on, x = contacts[..., c], contact_x[..., c]
+        np.minimum(lo, np.where(on, x, np.inf), out=lo)
+        np.maximum(hi, np.where(on, x, -np.inf), out=hi)
+    none = ~contacts.any(axis=-1)
+    lo = np.where(none, np.nan, lo)
+    hi = np.where(none, np.nan, hi)
+    return lo, hi
+
+
+def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, float]]]:
+    """Per contact point (CONTACT_NAMES order), its ground intervals over three cycles ``[-Tc, 2 Tc)``.
+
+    The gait is periodic with the legs swapped every cycle: in the cycles before and after ``[0, Tc)``
+    the left foot does what the right does in it, and vice versa. Touching intervals are merged, so a point
+    that stays down across the seam between cycles has one interval.
+    """
+    check_gait(gait)
+    return _intervals_of(params.Tc, _modes_of(gait, *event_key(gait, params)))
+
+
+def _intervals_of(
+    Tc: float, modes: tuple[tuple[ModeInterval, ...], tuple[ModeInterval, ...]]
+) -> list[list[tuple[float, float]]]:
+    """:func:`_on_intervals` from the cycle time [s] and the (left, right) modes."""
+    by_side = {"left": modes[0], "right": modes[1]}
+    per_foot: dict[str, list[list[tuple[float, float]]]] = {}
+    for side in ("left", "right"):
+        points: list[list[tuple[float, float]]] = [[], [], []]
+        for m in by_side[side]:
+            for k, on in enumerate(_POINTS_ON_GROUND[m.mode]):
+                if on:
+                    points[k].append((m.start_s, m.end_s))
+        per_foot[side] = points
+    out = []
+    for side, other in (("left", "right"), ("right", "left")):
+        for k in range(3):
+            spans = [(a - Tc, b - Tc) for a, b in per_foot[other][k]]
+            spans += per_foot[side][k]
+            spans += [(a + Tc, b + Tc) for a, b in per_foot[other][k]]
+            merged: list[tuple[float, float]] = []
+            for a, b in sorted(spans):
+                if merged and a <= merged[-1][1] + 1e-12:
+                    merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+                else:
+                    merged.append((a, b))
+            out.append(merged)
+    return out
+
+
+def _interval_arrays(gait: str, params: GaitParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_on_intervals` as read-only arrays: starts, ends (6, W) [s] and counts (6,)."""
+    return _interval_arrays_of(check_gait(gait), *event_key(gait, params))
+
+
+@functools.lru_cache(maxsize=64)
+def _interval_arrays_of(
+    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_interval_arrays` from the event times (kept for the last few)."""
+    spans = _intervals_of(Tc, _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt))
+    width = max(1, max(len(x) for x in spans))
+    starts = np.zeros((len(spans), width))
+    ends = np.zeros((len(spans), width))
+    for c, intervals in enumerate(spans):
+        for j, (a, b) in enumerate(intervals):
+            starts[c, j], ends[c, j] = a, b
+    counts = np.array([len(x) for x in spans], dtype=np.int64)
+    for x in (starts, ends, counts):
+        x.setflags(write=False)
+    return starts, ends, counts
+
+
+def contact_timing(gait: str, params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For every contact point at times ``t`` in ``[0, Tc]``: time since it touched down and until it lifts off [s].
+
+    Returns ``(since_on, until_off)``, each ``(N, 6)`` in CONTACT_NAMES order; both 0 where the point is off
+    the ground, ``inf`` where its ground interval reaches past the three cycles considered (never for the
+    paper's gaits). At a touchdown instant ``since_on`` is 0 (the new mode is reported, as in
+    :func:`contacts_at`); just before a lift-off ``until_off`` tends to 0.
+    """
+    t = np.asarray(t, dtype=float)
+    starts, ends, counts = _interval_arrays(gait, params)
+    since, until = contact_timing_at(
+        np.ascontiguousarray(t.reshape(-1)), starts, ends, counts, -params.Tc, 2.0 * params.Tc
+    )
+    shape = t.shape + (len(CONTACT_NAMES),)
+    return since.reshape(shape), until.reshape(shape)

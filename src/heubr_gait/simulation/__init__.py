@@ -1,0 +1,1 @@
+"""Closing the loop: strict replay of the planned torques and MuJoCo walking."""

@@ -1,0 +1,388 @@
+"""Strict replay: the planned torques integrated through Pinocchio's rigid-contact forward dynamics.
+
+This checks that the plan's torques and its contact handling agree *over
+time*, not only sample by sample. Over each contact phase ``[t0, t1)`` of a
+cycle (the contact set is constant there; every declared acceleration
+discontinuity is a phase start):
+
+- the contact points the phase puts on the ground are bilateral point
+  contacts in x and z (``docs/conventions.md``: a point on the ground neither slips
+  nor sinks);
+- the input is the plan's joint torque ``tau(t)`` (:func:`heubr_gait.dynamics.inverse.inverse_dynamics`
+  of :func:`heubr_gait.planning.cycle.plan_state`) evaluated *exactly* at every
+  Runge-Kutta stage time, not interpolated; the locked toes of gaits A and B
+  are held by a joint constraint (zero toe acceleration), as the plan assumes:
+  driving them by the plan's reaction torque instead is consistent at each
+  sample but open-loop unstable (``lock_toes=False`` shows it);
+- the state starts from the plan's state at ``t0`` and is integrated with
+  classical RK4 at a fixed step (``step_s``, shortened so that whole steps
+  fill the phase);
+- the acceleration solves the KKT system of the constrained dynamics
+  ``[M J^T; J 0][a; -f] = [S^T tau - h; -Jdot v]`` by the Schur complement
+  ``J M^-1 J^T`` with a least-squares solve: a flat foot puts three points
+  (six rows) on three degrees of freedom plus the toe, so ``J`` is rank
+  deficient; the acceleration is unique all the same, the forces are the
+  minimum-norm ones.
+
+No constraint stabilisation (Baumgarte) is used by default; the drift of the
+contact points off their planned places is measured and reported instead
+(``baumgarte_rate_hz`` turns it on if asked).
+
+The error reported is the joint-angle difference ``q_sim - q_plan`` at every
+step time of every phase.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import cho_factor, cho_solve
+
+from heubr_gait.arrays import readonly_copy
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, force_distribution
+from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, inverse_dynamics
+from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.planning.contacts import contact_timing, contacts_at, event_times
+from heubr_gait.planning.cycle import plan_state
+from heubr_gait.planning.gait_params import GaitParameters, check_gait
+from heubr_gait.robots import as_robot
+from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+
+DEFAULT_STEP_S = 1e-3
+"""RK4 step of the strict replay [s]."""
+_LEFT_LIMIT_S = 1e-9
+"""The last stage of a phase evaluates the plan this much before ``t1``, on the phase's own pieces [s]."""
+_RCOND = 1e-10
+
+
+@dataclass(frozen=True)
+class ReplayPhase:
+    """One contact phase replayed.
+
+    Attributes:
+        start_s, end_s: the phase ``[start_s, end_s)`` [s].
+        contacts: (6,) bool, the points held on the ground (CONTACT_NAMES order).
+        restart_is_declared_discontinuity: the phase starts at an instant the plan declares discontinuous.
+        steps: number of RK4 steps; ``step_s`` the step used [s].
+        max_abs_joint_error_rad: largest ``|q_sim - q_plan|`` over the 8 joints and the phase [rad].
+        max_abs_base_position_error_m: largest base x or z error [m].
+        max_abs_base_pitch_error_rad: largest base pitch error [rad].
+        max_contact_drift_m: largest distance a held point moved from its place at ``start_s`` [m].
+        max_force_error_n: largest difference between the replay's contact forces and the plan's
+            (summed per foot, where the split is not unique) [N].
+    """
+
+    start_s: float
+    end_s: float
+    contacts: tuple[bool, ...]
+    restart_is_declared_discontinuity: bool
+    steps: int
+    step_s: float
+    max_abs_joint_error_rad: float
+    max_abs_base_position_error_m: float
+    max_abs_base_pitch_error_rad: float
+    max_contact_drift_m: float
+    max_force_error_n: float
+
+    @property
+    def contact_names(self) -> tuple[str, ...]:
+        """Names of the points held on the ground."""
+        return tuple(n for n, on in zip(CONTACT_NAMES, self.contacts, strict=True) if on)
+
+
+@dataclass(frozen=True)
+class ReplayResult:
+    """A whole cycle replayed phase by phase (arrays read-only, ``M`` step times over all phases).
+
+    Attributes:
+        gait: the gait letter; params: its parameters.
+        step_s: the requested RK4 step [s] (each phase uses at most this).
+        t: (M,) step times [s] (each phase's start included, its end excluded).
+        q_sim, q_plan: (M, 11) simulated and planned configurations.
+        joint_error_rad: (M, 8) ``q_sim - q_plan`` of the joints [rad].
+        phases: the phases in time order.
+        baumgarte_rate_hz: the constraint stabilisation used (0: none).
+        locked_by_constraint: the locked toes held by a joint constraint (else driven by the plan's reaction).
+    """
+
+    gait: str
+    params: GaitParameters
+    step_s: float
+    t: np.ndarray
+    q_sim: np.ndarray
+    q_plan: np.ndarray
+    joint_error_rad: np.ndarray
+    phases: tuple[ReplayPhase, ...]
+    baumgarte_rate_hz: float
+    locked_by_constraint: tuple[str, ...] = ()
+
+    @property
+    def max_abs_joint_error_rad(self) -> float:
+        """Largest joint error over the cycle [rad]."""
+        return max(p.max_abs_joint_error_rad for p in self.phases)
+
+    @property
+    def horizon_s(self) -> float:
+        """Time span replayed [s] (the whole cycle)."""
+        return float(self.phases[-1].end_s - self.phases[0].start_s)
+
+    @property
+    def longest_phase_s(self) -> float:
+        """Longest stretch integrated without a restart [s]."""
+        return max(p.end_s - p.start_s for p in self.phases)
+
+    def worst_joint(self) -> tuple[str, float]:
+        """(name, time [s]) of the largest joint error."""
+        k, j = np.unravel_index(int(np.argmax(np.abs(self.joint_error_rad))), self.joint_error_rad.shape)
+        return JOINT_NAMES[int(j)], float(self.t[int(k)])
+
+    def to_dict(self) -> dict[str, object]:
+        """The ``replay`` record of simulation.json."""
+        joint, when = self.worst_joint()
+        return {
+            "max_abs_joint_error_rad": self.max_abs_joint_error_rad,
+            "horizon_s": self.horizon_s,
+            "step_s": self.step_s,
+            "integrator": "RK4, plan torques evaluated at every stage",
+            "restarts": "at the start of every contact phase, from the planned state",
+            "baumgarte_rate_hz": self.baumgarte_rate_hz,
+            "locked_toes": "joint constraint" if self.locked_by_constraint else "plan reaction torque as input",
+            "worst_joint": joint,
+            "worst_time_s": when,
+            "longest_phase_s": self.longest_phase_s,
+            "max_contact_drift_m": max(p.max_contact_drift_m for p in self.phases),
+            "max_force_error_n": max(p.max_force_error_n for p in self.phases),
+            "phases": [
+                {
+                    "start_s": p.start_s,
+                    "end_s": p.end_s,
+                    "contacts": list(p.contact_names),
+                    "declared_discontinuity": p.restart_is_declared_discontinuity,
+                    "steps": p.steps,
+                    "step_s": p.step_s,
+                    "max_abs_joint_error_rad": p.max_abs_joint_error_rad,
+                    "max_abs_base_position_error_m": p.max_abs_base_position_error_m,
+                    "max_abs_base_pitch_error_rad": p.max_abs_base_pitch_error_rad,
+                    "max_contact_drift_m": p.max_contact_drift_m,
+                    "max_force_error_n": p.max_force_error_n,
+                }
+                for p in self.phases
+            ],
+        }
+
+
+class ConstrainedDynamics:
+    """Forward dynamics of the planar HEUBR_1 with a set of contact points held by bilateral x-z constraints.
+
+    Args:
+        robot: the planar-base Pinocchio model (``heubr_gait.load()``).
+        contacts: (6,) bool, which of CONTACT_NAMES are held.
+        anchors: (6, 2) where the held points must stay (x, z) [m]; only used with Baumgarte.
+        baumgarte_rate_hz: ``omega / 2 pi`` of a critically damped constraint correction; 0 for none.
+    """
+
+    def __init__(
+        self,
+        robot: pin.RobotWrapper,
+        contacts: np.ndarray,
+        anchors: np.ndarray | None = None,
+        baumgarte_rate_hz: float = 0.0,
+        locked_joints: tuple[str, ...] = (),
+    ) -> None:
+        self.model = robot.model
+        self.locked = [3 + JOINT_NAMES.index(j) for j in locked_joints]
+        self.data = self.model.createData()
+        self.fids = [self.model.getFrameId(CONTACT_NAMES[c]) for c in np.flatnonzero(contacts)]
+        self.anchors = None if anchors is None else np.asarray(anchors, float)[np.asarray(contacts, bool)]
+        self.omega = 2.0 * math.pi * baumgarte_rate_hz
+        self._lock_rows = np.zeros((len(self.locked), self.model.nv))
+        for r, i in enumerate(self.locked):
+            self._lock_rows[r, i] = 1.0
+        self._zero = np.zeros(self.model.nv)
+
+    def points(self, q: np.ndarray) -> np.ndarray:
+        """(n_held, 2) world (x, z) of the held points [m]."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        return np.array([self.data.oMf[f].translation[[0, 2]] for f in self.fids])
+
+    def acceleration(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(a (11,), f (n_held, 2))``: constrained acceleration and the ground forces on the robot [N].
+
+        ``tau``: (8,) joint torques [N m]; the base is unactuated.
+        """
+        model, data = self.model, self.data
+        M = pin.crba(model, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        h = pin.nonLinearEffects(model, data, q, v)
+        rhs = -h
+        rhs[3:] += tau
+        fac = cho_factor(M)
+        a_free = cho_solve(fac, rhs)
+        pin.forwardKinematics(model, data, q, v, self._zero)
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        world = pin.LOCAL_WORLD_ALIGNED
+        J = np.vstack([pin.getFrameJacobian(model, data, f, world)[[0, 2], :] for f in self.fids])
+        drift = np.concatenate(
+            [pin.getFrameClassicalAcceleration(model, data, f, world).linear[[0, 2]] for f in self.fids]
+        )
+        target = -drift
+        if self.omega > 0.0 and self.anchors is not None:
+            pos = np.concatenate([data.oMf[f].translation[[0, 2]] for f in self.fids])
+            target -= 2.0 * self.omega * (J @ v) + self.omega**2 * (pos - self.anchors.reshape(-1))
+        if self.locked:  # a locked joint: its acceleration is zero (its velocity is zero from the start)
+            J = np.vstack([J, self._lock_rows])
+            target = np.concatenate([target, np.zeros(len(self.locked))])
+        minv_jt = cho_solve(fac, J.T)
+        schur = J @ minv_jt
+        lam = np.linalg.lstsq(schur, target - J @ a_free, rcond=_RCOND)[0]
+        nf = 2 * len(self.fids)
+        return a_free + minv_jt @ lam, lam[:nf].reshape(-1, 2)
+
+
+def _phases(gait: str, params: GaitParameters) -> list[tuple[float, float]]:
+    times = sorted({t for t in event_times(gait, params).values() if 0.0 <= t <= params.Tc})
+    return [(a, b) for a, b in zip(times[:-1], times[1:], strict=True) if b > a]
+
+
+def _declared(gait: str, params: GaitParameters) -> set[float]:
+    ev = event_times(gait, params)
+    return {ev[n] for n in ("heel_strike", "foot_flat", "heel_off", "toe_off") if n in ev}
+
+
+def replay_cycle(
+    gait: str,
+    params: GaitParameters,
+    step_s: float = DEFAULT_STEP_S,
+    friction: float = DEFAULT_FRICTION,
+    robot: Any = None,
+    baumgarte_rate_hz: float = 0.0,
+    lock_toes: bool = True,
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
+) -> ReplayResult:
+    """Replay one planned cycle ``[0, Tc)`` phase by phase (see the module docstring).
+
+    Args:
+        gait: ``"A"``, ``"B"`` or ``"C"``; params: the gait parameters.
+        step_s: RK4 step [s], in (0, 0.01].
+        friction: Coulomb coefficient of the plan's force split.
+        force_split: the plan's force distribution (name or object).
+        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 by default): its foot geometry plans
+            the cycle, its planar-base model replays it.
+        baumgarte_rate_hz: constraint stabilisation, 0 (default) for none.
+        lock_toes: gaits A and B: hold the locked toes by a joint constraint (default). If False
+            they get the plan's reaction torque as an input instead; that is consistent at every
+            sample but open-loop unstable: in B_D0.5, with the rear foot on its tip alone, the
+            toe drifts 0.17 rad from the plan within 0.65 s (measured, step 1 ms).
+
+    Raises:
+        InvalidParameter: bad gait, step or Baumgarte rate; planning errors as in
+            :func:`heubr_gait.planning.cycle.plan_state`.
+    """
+    check_gait(gait)
+    if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0.0 < step_s <= 0.01:
+        raise InvalidParameter("step_s", step_s, "0 < step_s <= 0.01 s")
+    if not (math.isfinite(baumgarte_rate_hz) and baumgarte_rate_hz >= 0.0):
+        raise InvalidParameter("baumgarte_rate_hz", baumgarte_rate_hz, "must be a finite number >= 0 Hz")
+    method = force_distribution(force_split)
+    robot = as_robot(robot)
+    geometry, wrapper = robot.params, robot.wrapper
+    locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
+    declared = _declared(gait, params)
+    all_t, all_sim, all_plan, phases = [], [], [], []
+    for t0, t1 in _phases(gait, params):
+        n = max(1, math.ceil((t1 - t0) / step_s - 1e-9))
+        h = (t1 - t0) / n
+        stage_t = t0 + 0.5 * h * np.arange(2 * n + 1)
+        eval_t = stage_t.copy()
+        eval_t[-1] = t1 - _LEFT_LIMIT_S
+        contact_set = contacts_at(gait, params, np.array([0.5 * (t0 + t1)]))[0]
+        cset = np.broadcast_to(contact_set, (len(eval_t), 6))
+        q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=geometry)
+        zeros = np.zeros(len(eval_t))
+        timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
+        dyn = inverse_dynamics(
+            eval_t,
+            q_p,
+            v_p,
+            a_p,
+            cset,
+            zeros,
+            zeros,
+            locked_joints=locked,
+            friction=friction,
+            robot=wrapper,
+            force_split=method,
+            contact_timing=timing,
+        )
+        tau = dyn.tau
+        fd = ConstrainedDynamics(wrapper, contact_set)
+        anchors = np.zeros((6, 2))
+        anchors[contact_set] = fd.points(q_p[0])
+        fd = ConstrainedDynamics(wrapper, contact_set, anchors, baumgarte_rate_hz, locked if lock_toes else ())
+        q, v = q_p[0].copy(), v_p[0].copy()
+        sim_q = np.empty((n, 11))
+        force_err = 0.0
+        left = contact_set[:3]
+        right = contact_set[3:]
+        for k in range(n):
+            sim_q[k] = q
+            i = 2 * k
+            a1, f1 = fd.acceleration(q, v, tau[i])
+            # forces summed per foot: the split among a foot's points is not unique
+            plan_f = dyn.contact_forces[i]
+            sim_f = np.zeros((6, 2))
+            sim_f[contact_set] = f1
+            for side in (left, right):
+                sl = slice(0, 3) if side is left else slice(3, 6)
+                force_err = max(force_err, float(np.abs(sim_f[sl].sum(0) - plan_f[sl].sum(0)).max()))
+            q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
+            a2, _ = fd.acceleration(q2, v2, tau[i + 1])
+            q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * a2
+            a3, _ = fd.acceleration(q3, v3, tau[i + 1])
+            q4, v4 = q + h * v3, v + h * a3
+            a4, _ = fd.acceleration(q4, v4, tau[i + 2])
+            q = q + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+        plan_q = q_p[0 : 2 * n : 2]
+        err = sim_q - plan_q
+        drift = max(float(np.abs(fd.points(sim_q[k]) - anchors[contact_set]).max()) for k in range(n))
+        # the state at t1 (end of the phase) against the plan's left limit
+        end_err = q - q_p[-1]
+        phases.append(
+            ReplayPhase(
+                start_s=float(t0),
+                end_s=float(t1),
+                contacts=tuple(bool(c) for c in contact_set),
+                restart_is_declared_discontinuity=t0 in declared,
+                steps=n,
+                step_s=float(h),
+                max_abs_joint_error_rad=max(float(np.abs(err[:, 3:]).max()), float(np.abs(end_err[3:]).max())),
+                max_abs_base_position_error_m=max(float(np.abs(err[:, :2]).max()), float(np.abs(end_err[:2]).max())),
+                max_abs_base_pitch_error_rad=max(float(np.abs(err[:, 2]).max()), float(abs(end_err[2]))),
+                max_contact_drift_m=max(drift, float(np.abs(fd.points(q) - anchors[contact_set]).max())),
+                max_force_error_n=force_err,
+            )
+        )
+        all_t.append(stage_t[0 : 2 * n : 2])
+        all_sim.append(sim_q)
+        all_plan.append(plan_q)
+    t_all = np.concatenate(all_t)
+    q_sim = np.concatenate(all_sim)
+    q_plan = np.concatenate(all_plan)
+    return ReplayResult(
+        gait=gait,
+        params=params,
+        step_s=float(step_s),
+        t=readonly_copy(t_all),
+        q_sim=readonly_copy(q_sim),
+        q_plan=readonly_copy(q_plan),
+        joint_error_rad=readonly_copy(q_sim[:, 3:] - q_plan[:, 3:]),
+        phases=tuple(phases),
+        baumgarte_rate_hz=float(baumgarte_rate_hz),
+        locked_by_constraint=locked if lock_toes else (),
+    )

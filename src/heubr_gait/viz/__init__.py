@@ -1,0 +1,1 @@
+"""Pictures: the paper's figures, plotting helpers and the offline meshcat page."""

@@ -1,0 +1,510 @@
+"""One self-contained meshcat page that plays the walking cases one after another.
+
+Each case is an :class:`AnimationTrack` (the robot's configuration, the ZMP and
+the support interval over one cycle). :func:`write_animation_html` starts a
+meshcat server (a local subprocess, no browser), records the robot
+(``pinocchio.visualize.MeshcatVisualizer`` with the URDF's box visuals), a
+flat box on the floor from ``support_min_x`` to ``support_max_x`` and a sphere
+at the ZMP as a meshcat animation, sets a side camera, and writes
+``viewer.static_html()``: the JS bundle is inlined and every scene command is a
+``data:`` URL, so the page opens from disk with no server and no network.
+
+The cases play in the order given, each followed by a short pause on its last
+pose; a row of small cubes above the robot tells which case is playing (the
+k-th cube is large during the k-th case). The scene has no text.
+
+World frame as in ``docs/conventions.md``: x forward, z up, the sagittal plane is y = 0.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import math
+import os
+import re
+import time
+import warnings
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork
+from heubr_gait.io.files import write_atomic
+
+logger = logging.getLogger(__name__)
+
+NQ = 11
+"""Configuration size of the planar-base model: (base_x, base_z, base_pitch, 8 joints)."""
+
+SCENE_NODE = "walk"
+"""Parent of everything animated, shifted so the camera sees the walk (see ``_add_static_scene``)."""
+ROBOT_NODE = "heubr1"
+SUPPORT_NODE = "support_interval"
+ZMP_NODE = "zmp"
+CASE_NODE = "case_indicator"
+
+SUPPORT_THICKNESS_M = 0.004
+SUPPORT_DEPTH_M = 0.4
+"""Extent of the support box along y [m]: it covers both feet (y = +-0.1 m) and the ZMP sphere."""
+MIN_SUPPORT_WIDTH_M = 1e-3
+"""A support interval of zero length is drawn this wide, so the box never degenerates [m]."""
+ZMP_RADIUS_M = 0.03
+ZMP_Y_M = -0.17
+"""The ZMP sphere sits on the camera's side of the feet so that a foot never hides it [m]."""
+CASE_CUBE_M = 0.06
+CASE_CUBE_Z_M = 1.55
+CASE_CUBE_SPACING_M = 0.1
+CASE_CUBE_IDLE_SCALE = 0.35
+
+SUPPORT_COLOR = 0x2CA02C
+ZMP_COLOR = 0xD62728
+CASE_COLOR = 0x444444
+BACKGROUND_RGB = (1.0, 1.0, 1.0)
+"""Uniform background (top and bottom of meshcat's gradient alike), RGB in [0, 1]."""
+
+CAMERA_TARGET_Z_M = 0.75
+"""The camera aims at this height above the floor, over the middle of the walk [m]."""
+CAMERA_HEIGHT_ABOVE_TARGET_M = 0.3
+MIN_ASPECT = 4.0 / 3.0
+"""The whole walk fits a window at least this wide for its height."""
+CAMERA_VERTICAL_FOV_RAD = math.radians(75.0)
+"""meshcat's default perspective camera."""
+
+PAUSE_BETWEEN_CASES_S = 0.5
+
+_REMOTE_PATTERNS: tuple[re.Pattern[str], ...] = tuple(
+    re.compile(p, re.IGNORECASE)
+    for p in (
+        r"<(?:script|link|img|iframe|source|video|audio|embed|object)\b[^>]*?\b(?:src|href|data)\s*=\s*[\"']?\s*(?:https?:)?//",
+        r"\bfetch\s*\(\s*[\"'`]\s*(?:https?:)?//",
+        r"\burl\s*\(\s*[\"']?\s*(?:https?:)?//",
+        r"@import\s+[\"']?\s*(?:https?:)?//",
+        r"\bimport\s*\(\s*[\"'`]\s*(?:https?:)?//",
+        r"\bnew\s+(?:WebSocket|EventSource|Worker)\s*\(\s*[\"'`]\s*(?:wss?:|https?:)?//",
+    )
+)
+
+
+@dataclass(frozen=True)
+class AnimationTrack:
+    """One walking case to animate, sampled at increasing times.
+
+    Attributes:
+        name: the case's name, e.g. ``"A_D0.3"``.
+        t: sample times [s], shape (N,), strictly increasing.
+        q: configurations, shape (N, 11): ``(base_x [m], base_z [m], base_pitch [rad],
+            8 joints [rad])`` in the order of :func:`heubr_gait.robots.model.coordinate_names`.
+        zmp_x: ZMP [m], shape (N,).
+        support_min_x: rear end of the support interval [m], shape (N,).
+        support_max_x: front end of the support interval [m], shape (N,), >= ``support_min_x``.
+
+    The arrays are copied and stored read-only.
+    """
+
+    name: str
+    t: np.ndarray
+    q: np.ndarray
+    zmp_x: np.ndarray
+    support_min_x: np.ndarray
+    support_max_x: np.ndarray
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameter("name", self.name, "must be a non-empty string")
+        arrays: dict[str, np.ndarray] = {}
+        for field_name in ("t", "q", "zmp_x", "support_min_x", "support_max_x"):
+            try:
+                value = np.array(getattr(self, field_name), dtype=float)
+            except (TypeError, ValueError) as e:
+                raise InvalidConfiguration(f"track {self.name!r}: {field_name} is not a numeric array ({e})") from e
+            arrays[field_name] = value
+        n = arrays["t"].shape[0] if arrays["t"].ndim == 1 else -1
+        if n < 1:
+            raise InvalidConfiguration(
+                f"track {self.name!r}: t must have shape (N,) with N >= 1, got {arrays['t'].shape}"
+            )
+        if arrays["q"].shape != (n, NQ):
+            raise InvalidConfiguration(
+                f"track {self.name!r}: q must have shape (N, {NQ}) = ({n}, {NQ}), got {arrays['q'].shape}"
+            )
+        for field_name in ("zmp_x", "support_min_x", "support_max_x"):
+            if arrays[field_name].shape != (n,):
+                raise InvalidConfiguration(
+                    f"track {self.name!r}: {field_name} must have shape ({n},) like t, got {arrays[field_name].shape}"
+                )
+        for field_name, value in arrays.items():
+            if not np.all(np.isfinite(value)):
+                bad = np.argwhere(~np.isfinite(value))[0].tolist()
+                raise InvalidConfiguration(f"track {self.name!r}: {field_name}{bad} is not finite")
+        if n > 1 and not np.all(np.diff(arrays["t"]) > 0):
+            i = int(np.argmax(~(np.diff(arrays["t"]) > 0)))
+            raise InvalidConfiguration(
+                f"track {self.name!r}: t must increase strictly; t[{i}] = {arrays['t'][i]} "
+                f">= t[{i + 1}] = {arrays['t'][i + 1]}"
+            )
+        reversed_ = arrays["support_max_x"] < arrays["support_min_x"]
+        if np.any(reversed_):
+            i = int(np.argmax(reversed_))
+            raise InvalidConfiguration(
+                f"track {self.name!r}: support_max_x[{i}] = {arrays['support_max_x'][i]} < "
+                f"support_min_x[{i}] = {arrays['support_min_x'][i]}"
+            )
+        for field_name, value in arrays.items():
+            value.setflags(write=False)
+            object.__setattr__(self, field_name, value)
+
+    @property
+    def duration_s(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    def sample_indices(self, fps: float) -> np.ndarray:
+        """Indices of the samples shown at ``fps`` frames per second.
+
+        Frame k shows the last sample at or before ``t[0] + k / fps``, for every
+        such time up to ``t[-1]``: the data are subsampled, not interpolated, so
+        a jump of the support interval stays a jump.
+        """
+        _check_fps(fps)
+        n_frames = int(math.floor(self.duration_s * fps + 1e-9)) + 1
+        times = self.t[0] + np.arange(n_frames) / fps
+        return np.clip(np.searchsorted(self.t, times + 1e-12, side="right") - 1, 0, len(self.t) - 1)
+
+
+MAX_ANIMATION_FRAMES = 20_000
+"""Most frames of one animation page, the pauses included (about 2 kB of HTML and 15 kB of memory each)."""
+
+
+def animation_frames(durations_s: Sequence[float], fps: float, pause_s: float = PAUSE_BETWEEN_CASES_S) -> int:
+    """The frames of a page playing tracks of these durations [s] at ``fps``, each held ``pause_s`` [s] at its end."""
+    _check_fps(fps)
+    hold = max(0, round(pause_s * fps))
+    return sum(int(math.floor(d * fps + 1e-9)) + 1 + hold for d in durations_s)
+
+
+def check_animation_frames(
+    durations_s: Sequence[float], fps: float, pause_s: float = PAUSE_BETWEEN_CASES_S, field: str = "--fps"
+) -> int:
+    """The frame count of :func:`animation_frames`, or :class:`TooMuchWork` above :data:`MAX_ANIMATION_FRAMES`.
+
+    Called before any case is computed: the page's size is bounded before the work.
+    """
+    n = animation_frames(durations_s, fps, pause_s)
+    if n > MAX_ANIMATION_FRAMES:
+        raise TooMuchWork(
+            field,
+            fps,
+            f"the animation would have {n} frames (cases x cycle time x fps, with the pauses) > "
+            f"{MAX_ANIMATION_FRAMES}",
+            fix="lower --fps, use fewer or shorter cases, or add --no-animation",
+        )
+    return n
+
+
+def _check_fps(fps: float) -> None:
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and 1.0 <= fps <= 240.0):
+        raise InvalidParameter("fps", fps, "must be a number in [1, 240] frames per second")
+
+
+def find_remote_fetches(html: str) -> list[str]:
+    """Snippets of ``html`` that would fetch something over the network.
+
+    Looks for script/link/img/... ``src``/``href`` attributes, ``fetch``,
+    CSS ``url()``/``@import``, dynamic ``import()`` and sockets whose address is
+    ``http(s)://`` or protocol-relative ``//``. XML namespace strings such as
+    ``"http://www.w3.org/1999/xhtml"`` (in three.js) fetch nothing and are not reported.
+    """
+    hits: list[str] = []
+    for pattern in _REMOTE_PATTERNS:
+        for m in pattern.finditer(html):
+            hits.append(html[m.start() : min(len(html), m.end() + 60)])
+    return hits
+
+
+@contextlib.contextmanager
+def meshcat_viewer() -> Iterator[Any]:
+    """A ``meshcat.Visualizer`` with its own server subprocess, killed on exit.
+
+    No browser is opened. The server is killed (and its pipes and the ZMQ
+    socket closed) when the block ends, normally or by an exception; meshcat
+    also registers an ``atexit`` kill of its own.
+
+    Raises:
+        HeubrGaitError: the meshcat server could not be started.
+    """
+    with warnings.catch_warnings():
+        # meshcat 0.3.2 imports zmq.eventloop.ioloop, deprecated since pyzmq 17.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+
+    start = time.perf_counter()
+    try:
+        # meshcat prints the server's URL on stdout; nobody is meant to open it.
+        with contextlib.redirect_stdout(io.StringIO()):
+            viewer = meshcat.Visualizer()
+    except (RuntimeError, OSError) as e:
+        raise HeubrGaitError(
+            f"cannot start the meshcat server ({e}); check that meshcat, pyzmq and tornado are installed "
+            "(pip install 'meshcat>=0.3.2,<0.4') and that local TCP ports 6000-7100 can be bound"
+        ) from e
+    logger.debug("meshcat server started in %.3f s", time.perf_counter() - start)
+    try:
+        yield viewer
+    finally:
+        _shutdown(viewer)
+
+
+def _shutdown(viewer: Any) -> None:
+    window = viewer.window
+    socket = getattr(window, "zmq_socket", None)
+    if socket is not None:
+        socket.close(linger=0)
+    proc = getattr(window, "server_proc", None)
+    if proc is None:
+        return
+    if proc.poll() is None:
+        proc.kill()
+    try:
+        proc.wait(timeout=10)
+    finally:
+        for pipe in (proc.stdout, proc.stderr):
+            if pipe is not None:
+                pipe.close()
+
+
+@dataclass(frozen=True)
+class _Frame:
+    """One key of the animation: the meshcat frame number and what it shows."""
+
+    number: float
+    case_index: int
+    q: np.ndarray
+    zmp_x: float
+    support_min_x: float
+    support_max_x: float
+
+
+def _schedule(tracks: Sequence[AnimationTrack], fps: float, pause_s: float) -> list[_Frame]:
+    """Keys of the whole animation: case after case, each held ``pause_s`` on its last pose."""
+    hold = max(0, round(pause_s * fps))
+    frames: list[_Frame] = []
+    number = 0.0
+    for k, track in enumerate(tracks):
+        indices = track.sample_indices(fps)
+        for i in indices:
+            frames.append(
+                _Frame(
+                    number,
+                    k,
+                    track.q[i],
+                    float(track.zmp_x[i]),
+                    float(track.support_min_x[i]),
+                    float(track.support_max_x[i]),
+                )
+            )
+            number += 1.0
+        if hold:
+            last = frames[-1]
+            number += hold - 1
+            frames.append(_Frame(number, k, last.q, last.zmp_x, last.support_min_x, last.support_max_x))
+            number += 1.0
+    return frames
+
+
+def _translation(x: float, y: float, z: float) -> np.ndarray:
+    matrix = np.eye(4)
+    matrix[:3, 3] = (x, y, z)
+    return matrix
+
+
+def _x_range(tracks: Sequence[AnimationTrack]) -> tuple[float, float]:
+    lows = [min(float(tr.q[:, 0].min()), float(tr.support_min_x.min()), float(tr.zmp_x.min())) for tr in tracks]
+    highs = [max(float(tr.q[:, 0].max()), float(tr.support_max_x.max()), float(tr.zmp_x.max())) for tr in tracks]
+    return min(lows), max(highs)
+
+
+def _case_cube_x(k: int, n: int, x_center: float) -> float:
+    return x_center + (k - 0.5 * (n - 1)) * CASE_CUBE_SPACING_M
+
+
+def _add_markers(scene: Any, n_cases: int) -> None:
+    """The support box, the ZMP sphere and one cube per case, under ``scene``."""
+    import meshcat.geometry as mg
+
+    scene[SUPPORT_NODE].set_object(
+        mg.Box([1.0, SUPPORT_DEPTH_M, SUPPORT_THICKNESS_M]), mg.MeshLambertMaterial(color=SUPPORT_COLOR)
+    )
+    scene[ZMP_NODE].set_object(mg.Sphere(ZMP_RADIUS_M), mg.MeshLambertMaterial(color=ZMP_COLOR))
+    for k in range(n_cases):
+        scene[f"{CASE_NODE}/{k}"].set_object(mg.Box([CASE_CUBE_M] * 3), mg.MeshLambertMaterial(color=CASE_COLOR))
+
+
+def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
+    """Uniform background, the floor grid under the walk and the side camera."""
+    for key in ("top_color", "bottom_color"):
+        viewer["/Background"].set_property(key, list(BACKGROUND_RGB))
+    # Side view: the camera on the -y side looking along +y, x to the right, z up.
+    # meshcat 0.3.2's orbit controls always aim at the world origin, so the
+    # scene (robot, markers and meshcat's floor grid) is shifted to put the
+    # middle of the walk there, and the camera stays at a fixed place. Its
+    # object sits under /Cameras/default/rotated, which turns three.js's y-up
+    # into meshcat's z-up: world (x, y, z) = rotated (x, z, -y).
+    shift = _translation(-x_center, 0.0, -CAMERA_TARGET_Z_M)
+    viewer[SCENE_NODE].set_transform(shift)
+    viewer["/Grid"].set_transform(shift)  # the group above the grid object, which meshcat already lays flat
+    viewer["/Axes"].set_property("visible", False)
+    half_width = 0.5 * max(x_span, 0.0) + 0.6
+    half_height = 1.1
+    distance = max(half_height, half_width / MIN_ASPECT) / math.tan(0.5 * CAMERA_VERTICAL_FOV_RAD)
+    viewer["/Cameras/default/rotated/<object>"].set_property("position", [0.0, CAMERA_HEIGHT_ABOVE_TARGET_M, distance])
+
+
+def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_center: float, fps: float) -> Any:
+    """The meshcat ``Animation`` of every key, also leaving the scene at the first key."""
+    import meshcat.animation
+
+    def show(target: Any, frame: _Frame, animated: bool) -> None:
+        # A static set_transform also sets the scale (three.js decomposes the
+        # matrix), so the static scale goes into the matrix; an animation key
+        # takes position and quaternion from the matrix and the scale as its own track.
+        viz.viewer = target
+        viz.display(frame.q)
+        width = max(frame.support_max_x - frame.support_min_x, MIN_SUPPORT_WIDTH_M)
+        middle = 0.5 * (frame.support_min_x + frame.support_max_x)
+        support = _translation(middle, 0.0, 0.5 * SUPPORT_THICKNESS_M)
+        target[ZMP_NODE].set_transform(_translation(frame.zmp_x, ZMP_Y_M, SUPPORT_THICKNESS_M + ZMP_RADIUS_M))
+        if animated:
+            target[SUPPORT_NODE].set_transform(support)
+            target[SUPPORT_NODE].set_property("scale", "vector3", [width, 1.0, 1.0])
+        else:
+            target[SUPPORT_NODE].set_transform(support @ np.diag([width, 1.0, 1.0, 1.0]))
+        for k in range(n_cases):
+            s = 1.0 if k == frame.case_index else CASE_CUBE_IDLE_SCALE
+            node = target[f"{CASE_NODE}/{k}"]
+            if animated:
+                node.set_property("scale", "vector3", [s, s, s])
+            else:
+                cube = _translation(_case_cube_x(k, n_cases, x_center), 0.0, CASE_CUBE_Z_M)
+                node.set_transform(cube @ np.diag([s, s, s, 1.0]))
+
+    anim = meshcat.animation.Animation(default_framerate=fps)
+    try:
+        show(viewer, frames[0], animated=False)
+        for frame in frames:
+            with anim.at_frame(viewer, frame.number) as target:
+                show(target, frame, animated=True)
+    finally:
+        viz.viewer = viewer
+    return anim
+
+
+def build_animation_html(
+    tracks: Sequence[AnimationTrack],
+    fps: float = 30.0,
+    robot: Any = None,
+    loop: bool = True,
+    pause_s: float = PAUSE_BETWEEN_CASES_S,
+) -> str:
+    """The self-contained page of :func:`write_animation_html`, as text.
+
+    Raises:
+        InvalidParameter: no track, a track that is not an ``AnimationTrack``,
+            ``fps`` outside [1, 240], ``pause_s`` outside [0, 10] s, or a robot whose nq is not 11.
+        HeubrGaitError: the meshcat server could not be started, or the page it
+            returned would fetch something over the network.
+    """
+    _check_fps(fps)
+    tracks = list(tracks)
+    if not tracks:
+        raise InvalidParameter("tracks", tracks, "must hold at least one AnimationTrack")
+    for i, track in enumerate(tracks):
+        if not isinstance(track, AnimationTrack):
+            raise InvalidParameter(f"tracks[{i}]", type(track).__name__, "must be an AnimationTrack")
+    if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= 10.0):
+        raise InvalidParameter("pause_s", pause_s, "must be in [0, 10] s")
+    if robot is None:
+        from heubr_gait.robots.model import load
+
+        robot = load()
+    if robot.model.nq != NQ:
+        raise InvalidParameter(
+            "robot.model.nq", robot.model.nq, f"must be {NQ}: load the robot with a planar base (heubr_gait.load())"
+        )
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)  # see meshcat_viewer()
+        from pinocchio.visualize import MeshcatVisualizer
+
+    check_animation_frames([track.duration_s for track in tracks], fps, pause_s, field="fps")
+    frames = _schedule(tracks, fps, pause_s)
+    x_min, x_max = _x_range(tracks)
+    x_center = 0.5 * (x_min + x_max)
+    with meshcat_viewer() as viewer:
+        _add_static_scene(viewer, x_center, x_max - x_min)
+        scene = viewer[SCENE_NODE]
+        _add_markers(scene, len(tracks))
+        viz = MeshcatVisualizer(robot.model, None, robot.visual_model)
+        viz.initViewer(viewer=scene, open=False)
+        viz.loadViewerModel(rootNodeName=ROBOT_NODE)
+        anim = _record(scene, viz, frames, len(tracks), x_center, fps)
+        viewer.set_animation(anim, play=True, repetitions=math.inf if loop else 1)
+        html: str = viewer.static_html()
+    remote = find_remote_fetches(html)
+    if remote:
+        raise HeubrGaitError(
+            f"the meshcat page would fetch {len(remote)} remote resource(s) and not open offline, "
+            f"first: {remote[0]!r}; check the installed meshcat (expected 0.3.x, whose static_html inlines its bundle)"
+        )
+    return html
+
+
+def write_animation_html(
+    path: str | os.PathLike[str],
+    tracks: Sequence[AnimationTrack],
+    fps: float = 30.0,
+    robot: Any = None,
+    loop: bool = True,
+    pause_s: float = PAUSE_BETWEEN_CASES_S,
+) -> Path:
+    """Write one self-contained HTML page in which the robot walks each case in turn.
+
+    The page holds meshcat's JS bundle and the whole scene inline: it opens from
+    disk with no server and no network. Per case, the robot (URDF visuals), the
+    support interval (a thin green box on the floor from ``support_min_x`` to
+    ``support_max_x``) and the ZMP (a red sphere on the floor) are animated at
+    ``fps``; the cases play in order, each held ``pause_s`` on its last pose, and
+    the whole repeats if ``loop``. The camera looks at the sagittal plane from
+    the side (x to the right, z up). A small cube per case above the robot, the
+    playing case's one large, tells which case is shown.
+
+    The file is written to a temporary file in the same directory and renamed
+    over ``path``: a failed run leaves no half page and keeps an older page.
+
+    Args:
+        path: output file, e.g. ``DIR/animation.html``; its directory must exist.
+        tracks: the cases, in playing order.
+        fps: frames per second of the animation, in [1, 240]; the tracks are subsampled to it.
+        robot: a Pinocchio ``RobotWrapper`` with the planar base (nq = 11); ``heubr_gait.load()`` by default.
+        loop: repeat the animation forever (else play it once).
+        pause_s: hold on the last pose of each case [s].
+
+    Returns:
+        The path written.
+
+    Raises:
+        InvalidParameter: see :func:`build_animation_html`, or the directory of ``path`` does not exist.
+        HeubrGaitError: the meshcat server could not be started, or the page would not open offline.
+    """
+    out = Path(path)
+    if not out.parent.is_dir():
+        raise InvalidParameter("path", str(out), f"its directory {str(out.parent)!r} must exist")
+    start = time.perf_counter()
+    html = build_animation_html(tracks, fps=fps, robot=robot, loop=loop, pause_s=pause_s)
+    write_atomic(out, html)
+    logger.debug("wrote %s (%d bytes) in %.3f s", out, len(html), time.perf_counter() - start)
+    return out
