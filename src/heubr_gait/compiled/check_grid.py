@@ -1,12 +1,10 @@
 """The planner's reach and ground check on many instants, the positions evaluated and checked in one pass.
 
-For each candidate row and each instant ``s`` this computes what ``_BatchPlan.positions`` computes (hip,
-both ankles, the six contact points' heights; the right foot in stance while ``s < Td``, else swinging, its
-height from the tip while ``s < t_mid``, else from the heel) by the same operations in the same order, and
-checks it as ``_BatchPlan.failures`` does, keeping per row only what the error needs: for each leg the
-instant of its longest bad reach, and the first instant and contact below the ground. No (P, N) array is
-made. The numbers equal numpy's to the last bit where numba's ``cos``, ``sin`` and ``hypot`` are the ones
-numpy calls (the C library's on the machines this was tested on; the tests allow 1e-12 m).
+For each candidate row and each instant ``s`` this evaluates the hip, both ankles and the six contact
+points' heights (the right foot in stance while ``s < Td``, else swinging, its height from the tip while
+``s < t_mid``, else from the heel; the feet by :mod:`heubr_gait.compiled.foot`, as the plan's evaluation
+does) and checks them, keeping per row only what the error needs: for each leg the instant of its longest
+bad reach, and the first instant and contact below the ground. No (P, N) array is made.
 
 The trajectories come packed (:data:`TRAJECTORIES` order): breakpoints ``xs`` (10, P, M + 1) and coefficients
 ``cs`` (10, P, 4, M), the layout of :mod:`heubr_gait.compiled.ppoly` with each trajectory's own piece count
@@ -22,6 +20,7 @@ import math
 import numpy as np
 
 from heubr_gait.compiled.cache import njit
+from heubr_gait.compiled.foot import contact_points, cos_sin, front_ankle, heel_ankle, heel_to_tip_z, stance_ankle
 
 TRAJECTORIES = (
     "hip_x_resid",
@@ -72,32 +71,14 @@ def _value(
     return ((cs[j, row, 0, k] * h + cs[j, row, 1, k]) * h + cs[j, row, 2, k]) * h + cs[j, row, 3, k]
 
 
-@njit(cache=True, error_model="numpy")
-def _cos_sin(a: float) -> tuple[float, float]:
-    """``cos a``, ``sin a``; at ``a = 0`` (the feet are flat most of the cycle) exactly theirs, 1 and ``a``."""
-    if a == 0.0:
-        return 1.0, a
-    return math.cos(a), math.sin(a)
-
-
-@njit(cache=True, error_model="numpy")
-def _rot_x(c: float, s: float, vx: float, vz: float) -> float:
-    return vx * c + vz * s
-
-
-@njit(cache=True, error_model="numpy")
-def _rot_z(c: float, s: float, vx: float, vz: float) -> float:
-    return -vx * s + vz * c
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _heights(
-    z: float, c: float, s: float, c_toe: float, s_toe: float, cb: float, cf: float, h: float, l8: float
+    ax: float, az: float, c: float, s: float, c_toe: float, s_toe: float, cb: float, cf: float, h: float, l8: float
 ) -> tuple[float, float, float]:
-    """A foot's heel, ball and tip heights [m] from its ankle's ``z`` [m], the cosine and sine of its pitch
-    and of its toe's pitch, and the robot's ``heel_back``, ``ball_front``, ``ankle_height``, ``l_toe`` [m]."""
-    ball = z + _rot_z(c, s, cf, -h)
-    return z + _rot_z(c, s, -cb, -h), ball, ball + _rot_z(c_toe, s_toe, l8, 0.0)
+    """A foot's heel, ball and tip heights [m] from its ankle (``ax``, ``az``) [m], the cosine and sine of its
+    pitch and of its toe's pitch, and the robot's lengths (:func:`heubr_gait.compiled.foot.contact_points`)."""
+    pts = contact_points(ax, az, c, s, c_toe, s_toe, cb, cf, h, l8)
+    return pts[1], pts[3], pts[5]
 
 
 @njit(cache=True, error_model="numpy")
@@ -133,29 +114,26 @@ def _scan(
             hip_x = _value(xs, cs, ms, cursor, _HIP_X, row, t) + times[0, row] * t / times[1, row]
             hip_z = _value(xs, cs, ms, cursor, _HIP_Z, row, t)
             rho_l = _value(xs, cs, ms, cursor, _RHO_LEFT, row, t)
-            cl, sl = _cos_sin(rho_l)
-            left_x = _rot_x(cl, sl, cb, h)
-            left_z = _rot_z(cl, sl, cb, h)
+            cl, sl = cos_sin(rho_l)
+            left_x, left_z = front_ankle(cl, sl, 0.0, 0.0, cb, h)[:2]
             if t < times[2, row]:  # the right foot in stance
                 rho = _value(xs, cs, ms, cursor, _RHO_REAR, row, t)
                 sigma = _value(xs, cs, ms, cursor, _SIGMA_REAR, row, t)
-                (c1, s1), (c2, s2) = _cos_sin(rho), _cos_sin(sigma)
-                right_x = times[4, row] - _rot_x(c2, s2, l8, 0.0) + _rot_x(c1, s1, -cf, h)
-                right_z = 0.0 - _rot_z(c2, s2, l8, 0.0) + _rot_z(c1, s1, -cf, h)
+                (c1, s1), (c2, s2) = cos_sin(rho), cos_sin(sigma)
+                right_x, right_z = stance_ankle(c1, s1, 0.0, 0.0, c2, s2, 0.0, 0.0, times[4, row], cf, h, l8)[:2]
             else:  # swinging
                 x = _value(xs, cs, ms, cursor, _SWING_X, row, t)
                 srho = _value(xs, cs, ms, cursor, _SWING_RHO, row, t)
                 ssigma = srho + _value(xs, cs, ms, cursor, _SWING_TAU, row, t)
-                (c1, s1), (c2, s2) = _cos_sin(srho), _cos_sin(ssigma)
+                (c1, s1), (c2, s2) = cos_sin(srho), cos_sin(ssigma)
                 if t < times[3, row]:
-                    off = _rot_z(c1, s1, cb + cf, 0.0) + _rot_z(c2, s2, l8, 0.0)
+                    off = heel_to_tip_z(c1, s1, 0.0, 0.0, c2, s2, 0.0, 0.0, cb, cf, l8)[0]
                     z = _value(xs, cs, ms, cursor, _TIP_Z, row, t) - off
                 else:
                     z = _value(xs, cs, ms, cursor, _HEEL_Z, row, t)
-                right_x = x + _rot_x(c1, s1, cb, h)
-                right_z = z + _rot_z(c1, s1, cb, h)
-            lh, lb, lt = _heights(left_z, cl, sl, cl, sl, cb, cf, h, l8)
-            rh, rb, rt = _heights(right_z, c1, s1, c2, s2, cb, cf, h, l8)
+                right_x, right_z = heel_ankle(c1, s1, 0.0, 0.0, x, 0.0, 0.0, z, 0.0, 0.0, cb, h)[:2]
+            lh, lb, lt = _heights(left_x, left_z, cl, sl, cl, sl, cb, cf, h, l8)
+            rh, rb, rt = _heights(right_x, right_z, c1, s1, c2, s2, cb, cf, h, l8)
             if keep:
                 out = positions[row, j]
                 out[0], out[1], out[2], out[3], out[4], out[5] = hip_x, hip_z, left_x, left_z, right_x, right_z

@@ -1,10 +1,9 @@
 """The planned cycle's joint state and contact points at many instants, one compiled pass per sample.
 
-What :meth:`heubr_gait.planning.batch._BatchPlan.state` and :meth:`~heubr_gait.planning.batch._BatchPlan.points`
-compute from the plan's piecewise cubics with numpy (kept as the reference; the two agree to rounding,
-tested): the hip, the front (left) foot turning about its heel, the rear (right) foot in double support
-(turning about its tip, the toe about the ball) and in swing (heel x, tip then heel height, pitch), each
-with its first and second time derivative; then each leg's inverse kinematics
+From the plan's piecewise cubics: the hip, the front (left) foot turning about its heel, the rear (right)
+foot in double support (turning about its tip, the toe about the ball) and in swing (heel x, tip then heel
+height, pitch), each with its first and second time derivative (the feet by
+:mod:`heubr_gait.compiled.foot`); then each leg's inverse kinematics
 (:func:`heubr_gait.compiled.leg_ik.leg_sample`) and the six contact points. Only the branch a sample needs
 (stance or swing, first or second half of the swing) is evaluated.
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.check_grid import TRAJECTORIES
+from heubr_gait.compiled.foot import contact_points, cos_sin, front_ankle, heel_ankle, heel_to_tip_z, stance_ankle
 from heubr_gait.compiled.leg_ik import leg_sample
 from heubr_gait.compiled.ppoly import _piece
 
@@ -50,15 +50,6 @@ def _traj(X: np.ndarray, Cc: np.ndarray, pieces: np.ndarray, i: int, row: int, s
     h = s - X[i, row, k]
     c0, c1, c2, c3 = Cc[i, row, 0, k], Cc[i, row, 1, k], Cc[i, row, 2, k], Cc[i, row, 3, k]
     return ((c0 * h + c1) * h + c2) * h + c3, (3.0 * c0 * h + 2.0 * c1) * h + c2, 6.0 * c0 * h + 2.0 * c1
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def _rotating(p: float, v: float, a: float, vx: float, vz: float) -> tuple:
-    """(x, z) of ``R(theta) (vx, vz)`` and of its first and second derivative, for theta (p, v, a)."""
-    c, s = np.cos(p), np.sin(p)
-    rx, rz = vx * c + vz * s, -vx * s + vz * c
-    dx, dz = -vx * s + vz * c, -vx * c - vz * s
-    return rx, rz, v * dx, v * dz, a * dx - v**2 * rx, a * dz - v**2 * rz
 
 
 @njit(cache=True, error_model="numpy")
@@ -92,29 +83,27 @@ def evaluate_plan(
             a[row, j, 0], a[row, j, 1] = hxa, hza
             # front (left) foot: turns about its heel at the origin
             rl, rlv, rla = _traj(X, Cc, pieces, _RHO_L, row, t)
-            lx, lz, lvx, lvz, lax, laz = _rotating(rl, rlv, rla, cb, h)
+            cl, sl = cos_sin(rl)
+            lx, lz, lvx, lvz, lax, laz = front_ankle(cl, sl, rlv, rla, cb, h)
             # rear (right) foot: stance before lift-off, swing after
             if t < Td:
                 rr, rrv, rra = _traj(X, Cc, pieces, _RHO_R, row, t)
                 sr, srv, sra = _traj(X, Cc, pieces, _SIG_R, row, t)
-                tpx, tpz, tpvx, tpvz, tpax, tpaz = _rotating(sr, srv, sra, l8, 0.0)
-                fpx, fpz, fpvx, fpvz, fpax, fpaz = _rotating(rr, rrv, rra, -cf, h)
-                rx, rz = tip_x - tpx + fpx, 0.0 - tpz + fpz
-                rvx, rvz, rax, raz = fpvx - tpvx, fpvz - tpvz, fpax - tpax, fpaz - tpaz
+                (cr, s_r), (cs, ss) = cos_sin(rr), cos_sin(sr)
+                rx, rz, rvx, rvz, rax, raz = stance_ankle(cr, s_r, rrv, rra, cs, ss, srv, sra, tip_x, cf, h, l8)
             else:
                 wx, wxv, wxa = _traj(X, Cc, pieces, _SW_X, row, t)
                 rr, rrv, rra = _traj(X, Cc, pieces, _SW_RHO, row, t)
                 ta, tav, taa = _traj(X, Cc, pieces, _SW_TAU, row, t)
                 sr, srv, sra = rr + ta, rrv + tav, rra + taa
+                (cr, s_r), (cs, ss) = cos_sin(rr), cos_sin(sr)
                 if t < t_mid:  # the tip rises: the heel's height from it
-                    fo = _rotating(rr, rrv, rra, cb + cf, 0.0)
-                    to = _rotating(sr, srv, sra, l8, 0.0)
+                    oz, ozv, oza = heel_to_tip_z(cr, s_r, rrv, rra, cs, ss, srv, sra, cb, cf, l8)
                     tz, tzv, tza = _traj(X, Cc, pieces, _SW_TIP, row, t)
-                    wz, wzv, wza = tz - (fo[1] + to[1]), tzv - (fo[3] + to[3]), tza - (fo[5] + to[5])
+                    wz, wzv, wza = tz - oz, tzv - ozv, tza - oza
                 else:  # the heel descends
                     wz, wzv, wza = _traj(X, Cc, pieces, _SW_HEEL, row, t)
-                hax, haz, havx, havz, haax, haaz = _rotating(rr, rrv, rra, cb, h)
-                rx, rz, rvx, rvz, rax, raz = wx + hax, wz + haz, wxv + havx, wzv + havz, wxa + haax, wza + haaz
+                rx, rz, rvx, rvz, rax, raz = heel_ankle(cr, s_r, rrv, rra, wx, wxv, wxa, wz, wzv, wza, cb, h)
             for col, ax, az, avx, avz, aax, aaz, fr, frv, fra, fs, fsv, fsa in (
                 (3, lx, lz, lvx, lvz, lax, laz, rl, rlv, rla, rl, rlv, rla),
                 (7, rx, rz, rvx, rvz, rax, raz, rr, rrv, rra, sr, srv, sra),
@@ -124,14 +113,9 @@ def evaluate_plan(
                     fr, frv, fra, fs, fsv, fsa, lt, ls, q, v, a, row, j, col,
                 )  # fmt: skip
             # contact points: heel, ball, tip of the left foot, then of the right
-            for foot, ax, az, fr, fs in ((0, lx, lz, rl, rl), (1, rx, rz, rr, sr)):
-                c, sn = np.cos(fr), np.sin(fr)
-                hx_, hz_ = -cb * c + -h * sn, cb * sn + -h * c
-                bx, bz = cf * c + -h * sn, -cf * sn + -h * c
-                cs, ss = np.cos(fs), np.sin(fs)
-                base = 3 * foot
-                points[row, j, base, 0], points[row, j, base, 1] = ax + hx_, az + hz_
-                points[row, j, base + 1, 0], points[row, j, base + 1, 1] = ax + bx, az + bz
-                points[row, j, base + 2, 0] = (ax + bx) + l8 * cs
-                points[row, j, base + 2, 1] = (az + bz) + -l8 * ss
+            for base, ax, az, c1, s1, c2, s2 in ((0, lx, lz, cl, sl, cl, sl), (3, rx, rz, cr, s_r, cs, ss)):
+                hx_, hz_, bx, bz, tx, tz_ = contact_points(ax, az, c1, s1, c2, s2, cb, cf, h, l8)
+                points[row, j, base, 0], points[row, j, base, 1] = hx_, hz_
+                points[row, j, base + 1, 0], points[row, j, base + 1, 1] = bx, bz
+                points[row, j, base + 2, 0], points[row, j, base + 2, 1] = tx, tz_
     return q, v, a, points
