@@ -5,8 +5,8 @@ candidate cycles against one-at-a-time calls; say whether each target of issue 1
 Stages of one cycle (after a warm-up round, the median of 3 x ``--repeat`` runs in three rounds over all the
 stages, one core):
   planning           plan_cycle (spline pieces, pivots, leg IK, analytic derivatives)
-  inverse kinematics the numpy leg IK on the cycle's hip/ankle trajectories (the reference of the planner's
-                     compiled pass, which does the IK inline)
+  plan evaluation    the planner's compiled pass on the cycle's samples: hip, feet, leg IK with its rates,
+                     contact points (part of planning)
   inverse dynamics   one Pinocchio pass per sample: RNEA, contact Jacobians, COM
   force split        range-space active set, compiled per sample (numba); batched KKT / proxsuite as fallbacks
   zmp                ZMP from the base wrench
@@ -43,7 +43,7 @@ import heubr_gait as hg
 from heubr_gait.dynamics.force_split import _inequalities, cone_inequalities, inequality_bounds
 from heubr_gait.dynamics.force_split import _objective_terms as objective_terms
 from heubr_gait.dynamics.inverse import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
-from heubr_gait.planning import leg_geometry
+from heubr_gait.planning.batch import _BatchPlan, _evaluate_compiled
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots.model import load
@@ -204,22 +204,11 @@ def main(argv: list[str] | None = None) -> int:
     driving = np.array([3 + i for i, j in enumerate(JOINT_NAMES) if j not in cycle.locked_joints])
     contacts = np.asarray(cycle.contacts)
 
-    # Leg IK inputs: hip and left ankle trajectories of this cycle (positions, velocities, accelerations).
-    model, data = robot.model, robot.data
-    ankle_id = model.getFrameId("left_ankle_joint")
-    ank = np.zeros((3, n, 2))
-    for k in range(n):
-        pin.forwardKinematics(model, data, cycle.q[k], cycle.v[k], cycle.a[k])
-        pin.updateFramePlacements(model, data)
-        ank[0, k] = data.oMf[ankle_id].translation[[0, 2]]
-        ank[1, k] = pin.getFrameVelocity(model, data, ankle_id, pin.LOCAL_WORLD_ALIGNED).linear[[0, 2]]
-        ank[2, k] = pin.getFrameClassicalAcceleration(model, data, ankle_id, pin.LOCAL_WORLD_ALIGNED).linear[[0, 2]]
-    hip = (cycle.q[:, :2].copy(), cycle.v[:, :2].copy(), cycle.a[:, :2].copy())
-    ankle = (ank[0], ank[1], ank[2])
-
+    plan = _BatchPlan(gait, [params], HEUBR1)
+    samples = cycle.t[None]
     stages = {
         "planning": lambda: plan_cycle(gait, params),
-        "inverse kinematics": lambda: leg_geometry._leg_ik(hip, ankle, HEUBR1.l_thigh, HEUBR1.l_shank),
+        "plan evaluation": lambda: _evaluate_compiled(plan, samples),
         "inverse dynamics": lambda: sample_terms(robot, cycle.q, cycle.v, cycle.a),
         "force split": lambda: split_all(terms, contacts, driving, 0.8),
         "zmp": lambda: zmp_from_base_wrench(np.asarray(cycle.q), terms.tau_full),

@@ -124,10 +124,10 @@ def test_plan_cycles_raises_the_error_of_the_first_candidate_that_plan_cycle_ref
 
 @pytest.mark.parametrize("name", sorted(PRESETS))
 def test_the_planners_position_only_evaluation_equals_its_full_evaluation(name):
-    from heubr_gait.planning.cycle import _BatchPlan
+    from reference_planner import ReferencePlan
 
     gait, candidates = _candidates(name, 3)
-    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    plan = ReferencePlan(gait, candidates, hg.HEUBR1)
     s = np.stack([np.linspace(0.0, p.Tc, 997) for p in candidates])
     at = plan.positions(s)
     ev = plan.evaluate(s)
@@ -159,11 +159,12 @@ def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
     """The planner's compiled pass (joint state, contact points) against the numpy trajectories, feet and leg
     inverse kinematics it replaces in plan_cycle, at instants that include the contact events and the
     mid-swing switch; stance/swing and tip/heel branches are both exercised."""
-    from heubr_gait.planning.batch import _BatchPlan, _evaluate_compiled
+    from heubr_gait.planning.batch import _evaluate_compiled
+    from reference_planner import ReferencePlan
 
     gait, candidates = _candidates(name, 5)
     candidates.append(dataclasses.replace(candidates[0], Tc=1.3))  # other event times in the batch
-    plan = _BatchPlan(gait, candidates, hg.HEUBR1)
+    plan = ReferencePlan(gait, candidates, hg.HEUBR1)
     s = np.stack([np.sort(np.r_[np.linspace(0.0, p.Tc, 1601), p.Td, p.th, 0.5 * (p.Td + p.Tc)]) for p in candidates])
     got = _evaluate_compiled(plan, s)
     ev = plan.evaluate(s)
@@ -181,14 +182,14 @@ def test_the_compiled_evaluation_equals_the_numpy_evaluation(name):
 def test_a_1khz_plan_reports_a_failing_candidate_as_the_numpy_check_of_every_instant_does():
     """At 1 kHz the check runs on the distinct instants first; a failure is reported as the check of every
     instant (samples, then the grid) in order reports it: same instant, leg and length."""
-    from heubr_gait.planning.batch import _BatchPlan, _Positions
     from heubr_gait.planning.cycle import _CHECK_SAMPLES, _sample_times
+    from reference_planner import ReferencePlan
 
     gait, params = PRESETS["C_D0.5"]
     for bad in (dataclasses.replace(params, H=1.2), dataclasses.replace(params, H=1.1, Tc=1.7)):
         with pytest.raises(hg.UnreachableStance) as got:
             hg.plan_cycle(gait, bad)
-        plan = _BatchPlan(gait, [bad], hg.HEUBR1)
+        plan = ReferencePlan(gait, [bad], hg.HEUBR1)
         s = np.concatenate([_sample_times(bad, 0.001), np.linspace(0.0, bad.Tc, _CHECK_SAMPLES)])[None]
-        (ref,) = plan.failures(s, _Positions.of(plan, s, plan.evaluate(s)))
+        (ref,) = plan.failures(s, plan.positions_of(s, plan.evaluate(s)))
         assert str(got.value) == str(ref)

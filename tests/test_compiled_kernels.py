@@ -310,18 +310,19 @@ def _same_error(a, b) -> bool:
 
 @pytest.mark.parametrize("shuffle", [None, 7])
 def test_the_compiled_check_gives_the_errors_of_failures_on_positions(shuffle):
-    """planning_check.failures against _BatchPlan.failures(s, positions(s)) on the presets of A, B, C and
-    random draws around them: the same error (type, message, every attribute) or None for every candidate."""
+    """planning_check.failures against the numpy reference's failures(s, positions(s)) on the presets of A, B,
+    C and random draws around them: the same error (type, message, every attribute) or None for every
+    candidate."""
     from collections import Counter
 
     from heubr_gait.planning import check as planning_check
-    from heubr_gait.planning.batch import _BatchPlan
     from heubr_gait.robots.params import HEUBR1
+    from reference_planner import ReferencePlan
 
     kinds: Counter = Counter()
     for k, name in enumerate(["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]):
         gait, candidates = _perturbed_candidates(name, 48, seed=k)
-        plan = _BatchPlan(gait, candidates, HEUBR1)
+        plan = ReferencePlan(gait, candidates, HEUBR1)
         s = _check_instants(candidates, shuffle)
         expected = plan.failures(s, plan.positions(s))
         got = planning_check.failures(plan, s)
@@ -338,13 +339,13 @@ def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
     number as np.argmax does); the compiled check reports the same instant as a motion that is not finite."""
     from heubr_gait.exceptions import PhaseTooShort, UnreachableStance
     from heubr_gait.planning import check as planning_check
-    from heubr_gait.planning.batch import _BatchPlan
     from heubr_gait.planning.gait_params import PRESETS
     from heubr_gait.robots.params import HEUBR1
+    from reference_planner import ReferencePlan
 
     gait, params = PRESETS["C_D0.5"]
     unreachable = params.replace(H=1.2)
-    plan = _BatchPlan(gait, [params, unreachable], HEUBR1)
+    plan = ReferencePlan(gait, [params, unreachable], HEUBR1)
     s = _check_instants([params, unreachable])
     s[:, 300] = np.nan
     expected = plan.failures(s, plan.positions(s))
@@ -356,14 +357,15 @@ def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
 
 @pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
 def test_the_compiled_checks_positions_equal_the_planners(name):
-    """The kernel's hip, ankles and contact heights against _BatchPlan.positions: equal to 1e-12 m (numba's
-    cos, sin and hypot may differ from numpy's in the last bit on some machines; on this one they agree)."""
+    """The kernel's hip, ankles and contact heights against the numpy reference's positions: equal to 1e-12 m
+    (numba's cos, sin and hypot may differ from numpy's in the last bit on some machines; on this one they
+    agree)."""
     from heubr_gait.planning import check as planning_check
-    from heubr_gait.planning.batch import _BatchPlan
     from heubr_gait.robots.params import HEUBR1
+    from reference_planner import ReferencePlan
 
     gait, candidates = _perturbed_candidates(name, 24, seed=11)
-    plan = _BatchPlan(gait, candidates, HEUBR1)
+    plan = ReferencePlan(gait, candidates, HEUBR1)
     for shuffle in (None, 3):
         s = _check_instants(candidates, shuffle)
         want, got = plan.positions(s), planning_check.positions(plan, s)

@@ -16,7 +16,6 @@ from heubr_gait.planning.contacts import contacts_at, event_times, foot_modes
 from heubr_gait.planning.cycle import (
     GroundPenetration,
     PlannedCycle,
-    _CyclePlan,
     contact_points_in_world,
     knot_positions,
     knot_times,
@@ -26,6 +25,7 @@ from heubr_gait.planning.cycle import (
 )
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
+from reference_planner import CyclePlan, ReferencePlan
 
 PRESET_NAMES = sorted(PRESETS)
 FD_STEP = 2e-7  # the error of a central difference across a spline knot (a jump in jerk) is O(h)
@@ -52,7 +52,7 @@ def max_contact_slip(cycle: PlannedCycle) -> float:
 
 def periodicity_error(gait: str, params: GaitParameters) -> float:
     """|state at Tc (end of the cycle's own pieces) - state at 0 with legs swapped and shifted by D|."""
-    plan = _CyclePlan(gait, params, HEUBR1)
+    plan = CyclePlan(gait, params, HEUBR1)
     q0, v0, a0 = plan.state(np.array([0.0]))
     q1, v1, _ = plan.state(np.array([params.Tc]))
     swapped_q = np.concatenate([q0[0, :3], q0[0, 7:11], q0[0, 3:7]])
@@ -104,7 +104,7 @@ def test_the_sampled_hip_hits_its_knots_at_the_sample_instants(name: str, cycles
 
 def test_gait_c_rear_toe_reaches_gamma_and_gait_b_rear_toe_stays_locked() -> None:
     _, params = PRESETS["C_D0.5"]
-    plan = _CyclePlan("C", params, HEUBR1)
+    plan = CyclePlan("C", params, HEUBR1)
     sigma = plan.right_foot(np.array([params.Td]))
     q83 = -math.pi / 2 - float(sigma.sigma[0][0])  # bar angle of the toe
     assert q83 == pytest.approx(params.gamma, abs=1e-12)
@@ -409,11 +409,11 @@ def test_contacts_are_the_points_of_each_foots_mode(name):
 # ------------------------------------------------------------------ the compiled check in the planner
 @pytest.mark.parametrize("name", PRESET_NAMES)
 def test_sparse_planning_refuses_exactly_the_candidates_the_numpy_check_refuses(name: str) -> None:
-    """plan_cycles at dt = 10 ms (the compiled reach and ground check) against _BatchPlan.failures on the
-    samples and the check grid (numpy): the same candidates refused, with the same errors (type, message)."""
+    """plan_cycles at dt = 10 ms (the compiled reach and ground check) against the numpy reference's failures
+    on the samples and the check grid: the same candidates refused, with the same errors (type, message)."""
     import dataclasses
 
-    from heubr_gait.planning.cycle import _CHECK_SAMPLES, _BatchPlan, _sample_times, plan_cycles
+    from heubr_gait.planning.cycle import _CHECK_SAMPLES, _sample_times, plan_cycles
 
     gait, params = PRESETS[name]
     candidates = [
@@ -423,7 +423,7 @@ def test_sparse_planning_refuses_exactly_the_candidates_the_numpy_check_refuses(
         for psi1 in (params.psi1, 1.09)
     ]
     got = plan_cycles(gait, candidates, dt=0.01, errors="return")
-    plan = _BatchPlan(gait, candidates, HEUBR1)
+    plan = ReferencePlan(gait, candidates, HEUBR1)
     s = np.stack([np.concatenate([_sample_times(p, 0.01), np.linspace(0.0, p.Tc, _CHECK_SAMPLES)]) for p in candidates])
     expected = plan.failures(s)
     for e, g in zip(expected, got, strict=True):
@@ -443,5 +443,5 @@ def test_plan_state_raises_the_error_of_the_numpy_check_on_the_grid() -> None:
     with pytest.raises(UnreachableStance) as info:
         plan_state(gait, unreachable, 0.1)
     grid = np.linspace(0.0, unreachable.Tc, _CHECK_SAMPLES)[None]
-    (expected,) = _CyclePlan(gait, unreachable, HEUBR1).batch.failures(grid)
+    (expected,) = CyclePlan(gait, unreachable, HEUBR1).batch.failures(grid)
     assert isinstance(expected, UnreachableStance) and str(info.value) == str(expected)

@@ -10,9 +10,12 @@ Each module holds one kernel and is called by the module that owns the concept:
   (called by :mod:`heubr_gait.robots.planar_kinematics`);
 - :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
   (called by :mod:`heubr_gait.planning.splines`);
+- :mod:`heubr_gait.compiled.plan_eval`: the planned cycle's joint state and contact points, and the feet at
+  lift-off and mid-swing that the swing starts from (called by :mod:`heubr_gait.planning.batch`);
 - :mod:`heubr_gait.compiled.check_grid`: the planner's reach and ground check, its positions evaluated and
-  checked instant by instant (called by :mod:`heubr_gait.planning.check`; bit-identical to the numpy check
-  where numba's ``cos``/``sin``/``hypot`` are numpy's, as on the machines tested);
+  checked instant by instant (called by :mod:`heubr_gait.planning.check`);
+- :mod:`heubr_gait.compiled.foot` and :mod:`~heubr_gait.compiled.leg_ik`: the feet's and the legs' geometry
+  both planner kernels inline;
 - :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
   (called by :mod:`heubr_gait.planning.contacts`);
 - :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
@@ -45,13 +48,23 @@ COLD_START_S = 25
 def _every_run_kernels() -> tuple[Any, ...]:
     """The kernels every planning + dynamics run compiles first."""
     from heubr_gait.compiled.check_grid import check_grid
-    from heubr_gait.compiled.plan_eval import evaluate_plan
+    from heubr_gait.compiled.plan_eval import evaluate_plan, stance_heel, swing_heel_to_tip_z
     from heubr_gait.compiled.planar import planar_points
     from heubr_gait.compiled.ppoly import c2_spline, ppoly_values
     from heubr_gait.compiled.split_qp import split_qp
     from heubr_gait.compiled.stretch import gather_stretch
 
-    return (check_grid, evaluate_plan, planar_points, c2_spline, ppoly_values, split_qp, gather_stretch)
+    return (
+        check_grid,
+        evaluate_plan,
+        stance_heel,
+        swing_heel_to_tip_z,
+        planar_points,
+        c2_spline,
+        ppoly_values,
+        split_qp,
+        gather_stretch,
+    )
 
 
 def _is_cached(kernel: Any) -> bool:

@@ -1,11 +1,10 @@
 """The leg's inverse kinematics with its rates, and the joint state it gives, per sample.
 
-The arithmetic of :func:`heubr_gait.planning.leg_geometry._leg_ik` (kept as the numpy reference; the two agree to
-rounding, tested), one sample at a time, writing the hip, knee, ankle and toe angles and their first and
-second derivatives straight into the configuration arrays: the thigh points from the hip along
-``w(th_t) = (-sin th_t, -cos th_t)``, the shank from the knee along ``w(th_s)``, and ``l_thigh w(th_t) +
-l_shank w(th_s) = ankle - hip`` is differentiated once and twice and solved for the rates (knee bent
-forward). Positions in metres, angles in radians, rates per second and per second squared.
+One sample at a time, writing the hip, knee, ankle and toe angles and their first and second derivatives
+straight into the configuration arrays: the thigh points from the hip along ``w(th_t) = (-sin th_t, -cos
+th_t)``, the shank from the knee along ``w(th_s)``, and ``l_thigh w(th_t) + l_shank w(th_s) = ankle - hip`` is
+differentiated once and twice and solved for the rates (knee bent forward). Positions in metres, angles in
+radians, rates per second and per second squared.
 """
 
 from __future__ import annotations

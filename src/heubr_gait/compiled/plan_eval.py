@@ -19,7 +19,15 @@ import numpy as np
 
 from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.check_grid import TRAJECTORIES
-from heubr_gait.compiled.foot import contact_points, cos_sin, front_ankle, heel_ankle, heel_to_tip_z, stance_ankle
+from heubr_gait.compiled.foot import (
+    contact_points,
+    cos_sin,
+    front_ankle,
+    heel_ankle,
+    heel_to_tip_z,
+    stance_ankle,
+    turning,
+)
 from heubr_gait.compiled.leg_ik import leg_sample
 from heubr_gait.compiled.ppoly import _piece
 
@@ -119,3 +127,36 @@ def evaluate_plan(
                 points[row, j, base + 1, 0], points[row, j, base + 1, 1] = bx, bz
                 points[row, j, base + 2, 0], points[row, j, base + 2, 1] = tx, tz_
     return q, v, a, points
+
+
+@njit(cache=True, error_model="numpy")
+def stance_heel(rho: np.ndarray, sigma: np.ndarray, tip_x: np.ndarray, geometry: np.ndarray) -> np.ndarray:
+    """The rear foot's heel in double support: (6, P) x, z, their rates and accelerations [m, m/s, m/s^2].
+
+    ``rho``, ``sigma`` (3, P): the foot's and the toe's pitch with rates and accelerations [rad, rad/s,
+    rad/s^2]; ``tip_x`` (P,) the toe tip's x [m] (its z is 0); ``geometry`` as :func:`evaluate_plan` takes it.
+    """
+    cb, cf, h, l8 = geometry[0], geometry[1], geometry[2], geometry[3]
+    out = np.empty((6, rho.shape[1]))
+    for k in range(rho.shape[1]):
+        (cr, sr), (cs, ss) = cos_sin(rho[0, k]), cos_sin(sigma[0, k])
+        ankle = stance_ankle(cr, sr, rho[1, k], rho[2, k], cs, ss, sigma[1, k], sigma[2, k], tip_x[k], cf, h, l8)
+        heel = turning(cr, sr, rho[1, k], rho[2, k], -cb, -h)
+        for i in range(6):
+            out[i, k] = ankle[i] + heel[i]
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def swing_heel_to_tip_z(rho: np.ndarray, tau: np.ndarray, geometry: np.ndarray) -> np.ndarray:
+    """(3, P) z of the swing foot's tip minus its heel [m] with its rate and acceleration, from the foot's pitch
+    ``rho`` and the toe's pitch relative to it ``tau`` (3, P) [rad, rad/s, rad/s^2]."""
+    cb, cf, l8 = geometry[0], geometry[1], geometry[3]
+    out = np.empty((3, rho.shape[1]))
+    for k in range(rho.shape[1]):
+        sigma = rho[0, k] + tau[0, k], rho[1, k] + tau[1, k], rho[2, k] + tau[2, k]
+        (cr, sr), (cs, ss) = cos_sin(rho[0, k]), cos_sin(sigma[0])
+        out[0, k], out[1, k], out[2, k] = heel_to_tip_z(
+            cr, sr, rho[1, k], rho[2, k], cs, ss, sigma[1], sigma[2], cb, cf, l8
+        )
+    return out

@@ -2,12 +2,10 @@
 :func:`~heubr_gait.planning.cycle.plan_cycles`.
 
 Builds every trajectory of ``P`` candidate cycles of one gait together (the spline pieces with
-:class:`~heubr_gait.planning.splines.BatchPieces`). The planner evaluates them with the compiled pass
-(:func:`_evaluate_compiled`, :mod:`heubr_gait.compiled.plan_eval`) and checks reach and ground penetration
-with :mod:`heubr_gait.planning.check`; the numpy evaluation here (:meth:`_BatchPlan.state`, ``points``,
-``positions``, ``failures``) is their reference (tested equal) and serves :func:`~heubr_gait.planning.cycle.plan_state`
-and the knots. Internal: the public API and the planned cycle are in :mod:`heubr_gait.planning.cycle`; the leg
-geometry in :mod:`heubr_gait.planning.leg_geometry`.
+:class:`~heubr_gait.planning.splines.BatchPieces`); the feet's geometry at lift-off and mid-swing, the
+evaluation (:func:`_evaluate_compiled`) and the reach and ground check (:mod:`heubr_gait.planning.check`)
+are the compiled kernels' (:mod:`heubr_gait.compiled.plan_eval`, :mod:`heubr_gait.compiled.check_grid`).
+Internal: the public API and the planned cycle are in :mod:`heubr_gait.planning.cycle`.
 """
 
 from __future__ import annotations
@@ -19,12 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.compiled.check_grid import TRAJECTORIES
-from heubr_gait.compiled.plan_eval import evaluate_plan, pack_trajectories
-from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.compiled.plan_eval import evaluate_plan, pack_trajectories, stance_heel, swing_heel_to_tip_z
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters, check_gait
-from heubr_gait.planning.leg_geometry import _FootState, _leg_ik, _pair, _rot_x, _rot_z, _rotating, _select
-from heubr_gait.planning.splines import BatchPieces, batch_const, batch_periodic
-from heubr_gait.robots.params import CONTACT_NAMES, RobotParameters
+from heubr_gait.planning.splines import BatchPieces, BatchTraj, batch_const, batch_periodic
+from heubr_gait.robots.params import RobotParameters
 
 GROUND_TOLERANCE_M = 1e-9
 """A foot point may be at most this far below the ground [m]."""
@@ -52,9 +49,9 @@ def _check_parameters(gait: str, params: GaitParameters, robot: RobotParameters)
 class _BatchPlan:
     """All trajectories of ``P`` candidate cycles ``[0, Tc]`` of one gait (left leads), built together.
 
-    Every trajectory is a :class:`~heubr_gait.planning.splines.BatchTraj` (one row per candidate) and every method
-    takes cycle times ``s`` of shape (P, N), one row per candidate, and returns arrays with that leading
-    shape. One candidate is a batch of one (:class:`_CyclePlan`).
+    Every trajectory is a :class:`~heubr_gait.planning.splines.BatchTraj` (one row per candidate), named as in
+    :data:`~heubr_gait.compiled.check_grid.TRAJECTORIES`; one candidate is a batch of one. The compiled
+    kernels evaluate it (:meth:`kernel_inputs`).
     """
 
     def __init__(self, gait: str, params: Sequence[GaitParameters], robot: RobotParameters) -> None:
@@ -70,6 +67,7 @@ class _BatchPlan:
 
         r = robot
         c, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe  # c: heel -> ankle, cf: ankle -> ball
+        self.geometry = np.array([c, cf, h, l8, r.l_thigh, r.l_shank])
         D, Tc, Td, Th = arr("D"), arr("Tc"), arr("Td"), arr("th")
         self.D, self.Tc, self.Td = D, Tc, Td
         a, a_ball = r.alpha_heel, r.alpha_ball  # bars ankle-heel (front foot) and ankle-ball (rear foot)
@@ -97,8 +95,8 @@ class _BatchPlan:
             )
         else:
             self.rho_left = batch_const(0.0, P)
-        # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-cf, h)
-        self.rear_tip = np.stack([-D + c + cf + l8, zero], axis=-1)[:, None, :]
+        # rear (right) foot in double support: ankle = tip - R(sigma)(l8, 0) + R(rho)(-cf, h), the tip at z = 0
+        self.rear_tip_x = -D + c + cf + l8
         rho_psi = math.pi / 2 - a_ball - arr("psi1")
         rho_phi = math.pi / 2 - a_ball - arr("phi1")
         if toe_up:
@@ -120,11 +118,10 @@ class _BatchPlan:
 
         # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
         # The swing splines move the heel (the point that lands first), not the ankle.
-        lo = self._rear_stance(Td[:, None])
-        rho0, rhov0, rhoa0 = (x[:, 0] for x in lo.rho)
-        tau0, tauv0, taua0 = (lo.sigma[i][:, 0] - lo.rho[i][:, 0] for i in range(3))
-        heel_off = _rotating(lo.rho, -c, -h)
-        (hx0, hz0), (hvx0, hvz0), (hax0, haz0) = ((lo.ankle[i][:, 0] + heel_off[i][:, 0]).T for i in range(3))
+        rho_lo, sigma_lo = _angles(self.rho_rear, Td), _angles(self.sigma_rear, Td)
+        rho0, rhov0, rhoa0 = rho_lo
+        tau0, tauv0, taua0 = sigma_lo - rho_lo
+        hx0, hz0, hvx0, hvz0, hax0, haz0 = stance_heel(rho_lo, sigma_lo, self.rear_tip_x, self.geometry)
         tm = 0.5 * (Td + Tc)
         self.t_mid = tm
         # Every swing spline starts with the lift-off state (position, velocity, acceleration: C2) and ends at
@@ -141,180 +138,38 @@ class _BatchPlan:
             .build()
         )
         self.swing_tau = BatchPieces(Td, P).c2([Td, tm], [tau0, 0.0], (tauv0, taua0), rest).const(Tc, 0.0).build()
-        tip_z0 = hz0 + self._heel_to_tip_z(Td[:, None])[0][:, 0]  # the tip is the last point on the ground
+        tip_z0 = hz0 + self._heel_to_tip_z(Td)[0]  # the tip is the last point on the ground
         # The mid-swing sole height (clearance) and the tip's (first half) and heel's (second half) z: both
         # halves rest to rest, and at mid-swing the foot is flat with its pitch at rest, so heel and tip hand
         # over at equal height, velocity and acceleration.
         mid = arr("clearance")
-        off = self._heel_to_tip_z(tm[:, None])
+        off = self._heel_to_tip_z(tm)
         self.sole_mid = mid
         self.swing_tip_z = BatchPieces(Td, P).c2([Td, tm], [tip_z0, mid], rest, rest).build()
-        heel_start = (-off[1][:, 0], -off[2][:, 0])
-        self.swing_heel_z = BatchPieces(tm, P).c2([tm, Tc], [mid - off[0][:, 0], 0.0], heel_start, rest).build()
+        heel_start = (-off[1], -off[2])
+        self.swing_heel_z = BatchPieces(tm, P).c2([tm, Tc], [mid - off[0], 0.0], heel_start, rest).build()
 
     def kernel_inputs(self) -> _KernelInputs:
         """The plan as the compiled evaluation and check take it, made once (:class:`_KernelInputs`)."""
         if self._kernel_inputs is None:
             xs, cs, ms = pack_trajectories([getattr(self, name) for name in TRAJECTORIES])
-            times = np.ascontiguousarray(np.stack([self.D, self.Tc, self.Td, self.t_mid, self.rear_tip[:, 0, 0]]))
-            r = self.robot
-            geometry = np.array([r.heel_back, r.ball_front, r.ankle_height, r.l_toe, r.l_thigh, r.l_shank])
-            self._kernel_inputs = _KernelInputs(xs, cs, ms, times, geometry)
+            times = np.ascontiguousarray(np.stack([self.D, self.Tc, self.Td, self.t_mid, self.rear_tip_x]))
+            self._kernel_inputs = _KernelInputs(xs, cs, ms, times, self.geometry)
         return self._kernel_inputs
 
-    def _heel_to_tip_z(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """z of tip minus heel of the swing foot [m], with its derivatives: ``R(rho)(2c, 0) + R(sigma)(l8, 0)``."""
-        r = self.robot
-        rho = self.swing_rho(s)
-        tau = self.swing_tau(s)
-        sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
-        foot, toe = _rotating(rho, r.heel_back + r.ball_front, 0.0), _rotating(sigma, r.l_toe, 0.0)
-        return foot[0][..., 1] + toe[0][..., 1], foot[1][..., 1] + toe[1][..., 1], foot[2][..., 1] + toe[2][..., 1]
-
-    # --- feet over [0, Tc] with the left leading
-    def _rear_stance(self, s: np.ndarray) -> _FootState:
-        r = self.robot
-        rho, sigma = self.rho_rear(s), self.sigma_rear(s)
-        tp = _rotating(sigma, r.l_toe, 0.0)
-        fp = _rotating(rho, -r.ball_front, r.ankle_height)
-        ankle = (self.rear_tip - tp[0] + fp[0], fp[1] - tp[1], fp[2] - tp[2])
-        return _FootState(ankle, rho, sigma)
-
-    def _swing(self, s: np.ndarray) -> _FootState:
-        r = self.robot
-        x, rho, tau = self.swing_x(s), self.swing_rho(s), self.swing_tau(s)
-        off = self._heel_to_tip_z(s)
-        tip_z, heel_z = self.swing_tip_z(s), self.swing_heel_z(s)
-        first = s < self.t_mid[:, None]
-        z = tuple(np.where(first, tip_z[i] - off[i], heel_z[i]) for i in range(3))
-        heel_to_ankle = _rotating(rho, r.heel_back, r.ankle_height)
-        ankle = tuple(_pair(x[i], z[i]) + heel_to_ankle[i] for i in range(3))
-        sigma = (rho[0] + tau[0], rho[1] + tau[1], rho[2] + tau[2])
-        return _FootState((ankle[0], ankle[1], ankle[2]), rho, sigma)
-
-    def left_foot(self, s: np.ndarray) -> _FootState:
-        r = self.robot
-        rho = self.rho_left(s)
-        ankle = _rotating(rho, r.heel_back, r.ankle_height)  # about the heel at the origin
-        return _FootState((ankle[0], ankle[1], ankle[2]), rho, rho)
-
-    def right_foot(self, s: np.ndarray) -> _FootState:
-        return _select(s < self.Td[:, None], self._rear_stance(s), self._swing(s))
-
-    def hip(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D, Tc = self.D[:, None], self.Tc[:, None]
-        xr = self.hip_x_resid(s)
-        x = (xr[0] + D * s / Tc, xr[1] + D / Tc, xr[2])
-        z = self.hip_z(s)
-        return (
-            _pair(x[0], z[0]),
-            _pair(x[1], z[1]),
-            _pair(x[2], z[2]),
-        )
-
-    def positions(self, s: np.ndarray) -> _Positions:
-        """What the reach and ground checks need at ``s`` (P, N): hip and ankles, the contact points' heights.
-
-        The positions of :meth:`evaluate` and :meth:`points` by the same operations (tested equal to the
-        last bit), without the rates and the points' x, each angle's cosine and sine taken once.
-        """
-        r = self.robot
-        cb, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe
-        hip_x = self.hip_x_resid.position(s) + self.D[:, None] * s / self.Tc[:, None]
-        hip_z = self.hip_z.position(s)
-        rho_l = self.rho_left.position(s)
-        cl, sl = np.cos(rho_l), np.sin(rho_l)
-        left = (_rot_x(cl, sl, cb, h), _rot_z(cl, sl, cb, h))
-        rho, sigma = self.rho_rear.position(s), self.sigma_rear.position(s)
-        cr, sr, cs, ss = np.cos(rho), np.sin(rho), np.cos(sigma), np.sin(sigma)
-        tip = self.rear_tip
-        rear = (
-            tip[..., 0] - _rot_x(cs, ss, l8, 0.0) + _rot_x(cr, sr, -cf, h),
-            tip[..., 1] - _rot_z(cs, ss, l8, 0.0) + _rot_z(cr, sr, -cf, h),
-        )
-        x, srho, stau = self.swing_x.position(s), self.swing_rho.position(s), self.swing_tau.position(s)
-        ssigma = srho + stau
-        cw, sw, cws, sws = np.cos(srho), np.sin(srho), np.cos(ssigma), np.sin(ssigma)
-        off = _rot_z(cw, sw, cb + cf, 0.0) + _rot_z(cws, sws, l8, 0.0)
-        z = np.where(s < self.t_mid[:, None], self.swing_tip_z.position(s) - off, self.swing_heel_z.position(s))
-        swing = (x + _rot_x(cw, sw, cb, h), z + _rot_z(cw, sw, cb, h))
-        stance = s < self.Td[:, None]
-        right = (np.where(stance, rear[0], swing[0]), np.where(stance, rear[1], swing[1]))
-        c_rho, s_rho = np.where(stance, cr, cw), np.where(stance, sr, sw)
-        c_sig, s_sig = np.where(stance, cs, cws), np.where(stance, ss, sws)
-        heights = []
-        for az, (c1, s1), (c2, s2) in ((left[1], (cl, sl), (cl, sl)), (right[1], (c_rho, s_rho), (c_sig, s_sig))):
-            ball = az + _rot_z(c1, s1, cf, -h)
-            heights += [az + _rot_z(c1, s1, -cb, -h), ball, ball + _rot_z(c2, s2, l8, 0.0)]
-        return _Positions((hip_x, hip_z), left, right, np.stack(heights, axis=-1))
-
-    def evaluate(self, s: np.ndarray) -> _Evaluation:
-        """Hip and both feet at ``s`` (P, N), each trajectory evaluated once."""
-        return _Evaluation(self.hip(s), self.left_foot(s), self.right_foot(s))
-
-    def state(self, s: np.ndarray, ev: _Evaluation | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q, v, a (P, N, 11) at cycle times ``s`` (P, N) in ``[0, Tc]`` (left leads)."""
-        r = self.robot
-        ev = ev or self.evaluate(s)
-        hip = ev.hip
-        q, v, a = (np.zeros(s.shape + (11,)) for _ in range(3))
-        for out, i in ((q, 0), (v, 1), (a, 2)):
-            out[..., 0:2] = hip[i]
-        for col, foot in ((3, ev.left), (7, ev.right)):
-            thigh, shank = _leg_ik(hip, foot.ankle, r.l_thigh, r.l_shank)
-            for out, i in ((q, 0), (v, 1), (a, 2)):
-                out[..., col] = thigh[i]  # hip joint (trunk upright)
-                out[..., col + 1] = shank[i] - thigh[i]  # knee
-                out[..., col + 2] = foot.rho[i] - shank[i]  # ankle
-                out[..., col + 3] = foot.sigma[i] - foot.rho[i]  # toe
-        return q, v, a
-
-    def points(self, s: np.ndarray, ev: _Evaluation | None = None) -> np.ndarray:
-        """Contact points (x, z) (P, N, 6, 2) at cycle times ``s`` (P, N)."""
-        ev = ev or self.evaluate(s)
-        return np.concatenate([ev.left.points(self.robot), ev.right.points(self.robot)], axis=-2)
-
-    def failures(self, s: np.ndarray, positions: _Positions | None = None) -> list[HeubrGaitError | None]:
-        """Per candidate, the error :meth:`check` raises for it at ``s`` (P, M), or None.
-
-        ``positions``: :meth:`positions` at ``s``, if known.
-        """
-        r = self.robot
-        at = positions if positions is not None else self.positions(s)
-        available = np.array([p.max_leg_extension for p in self.params]) * r.leg_length
-        shortest = abs(r.l_thigh - r.l_shank) + 1e-6
-        out: list[HeubrGaitError | None] = [None] * self.size
-        reach = []
-        for ankle in (at.left, at.right):
-            L = np.hypot(ankle[0] - at.hip[0], ankle[1] - at.hip[1])
-            reach.append((L, (L > available[:, None]) | (L < shortest) | ~np.isfinite(L)))
-        z = at.points_z
-        below = ~(z >= -GROUND_TOLERANCE_M)
-        for k in np.flatnonzero(reach[0][1].any(axis=1) | reach[1][1].any(axis=1) | below.any(axis=(1, 2))):
-            for leg, (L, bad_mask) in zip(("left", "right"), reach, strict=True):
-                bad = np.flatnonzero(bad_mask[k])
-                if bad.size:
-                    i = int(bad[np.argmax(L[k, bad])])
-                    out[k] = UnreachableStance(self.gait, float(s[k, i]), leg, float(L[k, i]), float(available[k]))
-                    break
-            if out[k] is None:
-                bad_i, bad_c = np.nonzero(below[k])
-                i, c = int(bad_i[0]), int(bad_c[0])
-                out[k] = GroundPenetration(self.gait, float(s[k, i]), CONTACT_NAMES[c], float(z[k, i, c]))
-        return out
+    def _heel_to_tip_z(self, s: np.ndarray) -> np.ndarray:
+        """(3, P) z of tip minus heel of the swing foot [m] at ``s`` (P,) [s], with its rate and acceleration."""
+        return swing_heel_to_tip_z(_angles(self.swing_rho, s), _angles(self.swing_tau, s), self.geometry)
 
     def discontinuities(self) -> tuple[float, ...]:
         """None: every piece is C2 and hands over with equal velocity and acceleration (jerks jump)."""
         return ()
 
 
-@dataclass(frozen=True)
-class _Evaluation:
-    """Hip (p, v, a) and both feet of a batch at some cycle times."""
-
-    hip: tuple[np.ndarray, np.ndarray, np.ndarray]
-    left: _FootState
-    right: _FootState
+def _angles(traj: BatchTraj, s: np.ndarray) -> np.ndarray:
+    """(3, P) value, rate and acceleration of ``traj`` at one instant per candidate ``s`` (P,) [s]."""
+    p, v, a = traj(s[:, None])
+    return np.stack([p[:, 0], v[:, 0], a[:, 0]])
 
 
 @dataclass(frozen=True)
@@ -325,55 +180,6 @@ class _Positions:
     left: tuple[np.ndarray, np.ndarray]
     right: tuple[np.ndarray, np.ndarray]
     points_z: np.ndarray
-
-    @staticmethod
-    def of(plan: _BatchPlan, s: np.ndarray, ev: _Evaluation) -> _Positions:
-        """The positions of a full evaluation ``ev`` at ``s``."""
-
-        def pair(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return x[..., 0], x[..., 1]
-
-        return _Positions(pair(ev.hip[0]), pair(ev.left.ankle[0]), pair(ev.right.ankle[0]), plan.points(s, ev)[..., 1])
-
-
-def _squeeze(foot: _FootState) -> _FootState:
-    def one(x: tuple[np.ndarray, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        return x[0][0], x[1][0], x[2][0]
-
-    return _FootState(one(foot.ankle), one(foot.rho), one(foot.sigma))
-
-
-class _CyclePlan:
-    """All trajectories of one cycle ``[0, Tc]`` (left leads): a :class:`_BatchPlan` of one candidate.
-
-    Its methods take cycle times ``s`` of shape (N,) and return arrays without the candidate axis.
-    """
-
-    def __init__(self, gait: str, params: GaitParameters, robot: RobotParameters) -> None:
-        self.batch = _BatchPlan(gait, [params], robot)
-        self.gait, self.p, self.robot = self.batch.gait, params, robot
-
-    def left_foot(self, s: np.ndarray) -> _FootState:
-        return _squeeze(self.batch.left_foot(np.asarray(s, dtype=float)[None]))
-
-    def right_foot(self, s: np.ndarray) -> _FootState:
-        return _squeeze(self.batch.right_foot(np.asarray(s, dtype=float)[None]))
-
-    def hip(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        hip = self.batch.hip(np.asarray(s, dtype=float)[None])
-        return hip[0][0], hip[1][0], hip[2][0]
-
-    def state(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """q, v, a ``(N, 11)`` at cycle times ``s`` in ``[0, Tc]`` (left leads)."""
-        q, v, a = self.batch.state(np.asarray(s, dtype=float)[None])
-        return q[0], v[0], a[0]
-
-    def points(self, s: np.ndarray) -> np.ndarray:
-        """Contact points (x, z) ``(N, 6, 2)`` at cycle times ``s``."""
-        return self.batch.points(np.asarray(s, dtype=float)[None])[0]
-
-    def discontinuities(self) -> tuple[float, ...]:
-        return self.batch.discontinuities()
 
 
 # ---------------------------------------------------------------- public functions
@@ -402,8 +208,8 @@ class _Compiled:
     evaluation (:mod:`heubr_gait.compiled.plan_eval`).
 
     Attributes:
-        q, v, a: (P, N, 11) as :meth:`_BatchPlan.state` [m, rad and their rates].
-        points: (P, N, 6, 2) as :meth:`_BatchPlan.points` [m].
+        q, v, a: (P, N, 11) configuration, velocity, acceleration [m, rad and their rates].
+        points: (P, N, 6, 2) contact points (x, z) in :data:`~heubr_gait.robots.params.CONTACT_NAMES` order [m].
     """
 
     q: np.ndarray
@@ -413,8 +219,7 @@ class _Compiled:
 
 
 def _evaluate_compiled(plan: _BatchPlan, s: np.ndarray) -> _Compiled:
-    """:meth:`_BatchPlan.state` and :meth:`_BatchPlan.points` at ``s`` (P, N) in one compiled pass (equal to
-    the numpy evaluation to rounding, tested)."""
+    """The joint state and contact points of ``plan`` at cycle times ``s`` (P, N) [s] in one compiled pass."""
     k = plan.kernel_inputs()
     q, v, a, points = evaluate_plan(k.xs, k.cs, k.ms, k.times, k.geometry, np.ascontiguousarray(s, dtype=float))
     return _Compiled(q, v, a, points)

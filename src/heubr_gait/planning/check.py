@@ -1,9 +1,9 @@
 """The planner's reach and ground check of a batch by the compiled kernel, without (P, N) position arrays.
 
-:func:`failures` returns what ``_BatchPlan.failures(s)`` returns (the same errors, to the last printed
-digit: the same instant, leg or contact and value), with the positions evaluated and checked instant by
-instant in :func:`heubr_gait.compiled.check_grid.check_grid`; :func:`positions` gives that kernel's
-positions as ``_BatchPlan.positions`` does (for the tests). Internal: the planner
+:func:`failures` gives each candidate's planning error (the first bad reach of a leg, else the first contact
+below the ground), the positions evaluated and checked instant by instant in
+:func:`heubr_gait.compiled.check_grid.check_grid`; :func:`positions` gives that kernel's positions (the
+knots of :func:`heubr_gait.planning.cycle.planned_knots`). Internal: the planner
 (:mod:`heubr_gait.planning.cycle`) calls it on its sparse samples and the check grid.
 """
 
@@ -20,21 +20,18 @@ from heubr_gait.robots.params import CONTACT_NAMES
 
 
 def positions(plan: _BatchPlan, s: np.ndarray) -> _Positions:
-    """``plan.positions(s)`` by the kernel: hip, ankles and contact heights at ``s`` (P, N) [s].
-
-    Equal to numpy's to the last bit where numba's ``cos``/``sin`` are the C library's, as numpy's are on
-    the machines this was tested on (the tests allow 1e-12 m).
-    """
+    """Hip, ankles and contact heights of ``plan`` at cycle times ``s`` (P, N) [s], by the check's kernel."""
     p = plan.kernel_inputs()
     at = grid_positions(p.xs, p.cs, p.ms, p.times, p.geometry, np.ascontiguousarray(s, dtype=float))
     return _Positions((at[..., 0], at[..., 1]), (at[..., 2], at[..., 3]), (at[..., 4], at[..., 5]), at[..., 6:])
 
 
 def failures(plan: _BatchPlan, s: np.ndarray) -> list[HeubrGaitError | None]:
-    """Per candidate, the error ``plan.failures(s)`` gives at ``s`` (P, N) [s], or None.
+    """Per candidate, its planning error at cycle times ``s`` (P, N) [s], or None.
 
-    The precedence is that of ``_BatchPlan.failures``: the left leg's reach, then the right's (each at its
-    longest bad reach), then the first (instant, contact) below the ground.
+    The left leg's reach, then the right's (each at its longest bad reach: :class:`UnreachableStance`, or
+    :class:`PhaseTooShort` where the motion is not finite), then the first (instant, contact) below the
+    ground (:class:`GroundPenetration`, beyond :data:`GROUND_TOLERANCE_M`).
     """
     r = plan.robot
     s = np.ascontiguousarray(s, dtype=float)

@@ -60,10 +60,10 @@ from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
     GROUND_TOLERANCE_M,
     _BatchPlan,
     _check_parameters,
-    _CyclePlan,
     _evaluate_compiled,
 )
 from heubr_gait.planning.check import failures as compiled_failures
+from heubr_gait.planning.check import positions as compiled_positions
 from heubr_gait.planning.contacts import contacts_at, support_interval
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters, check_gait, gait_parameters
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
@@ -352,13 +352,14 @@ def plan_state(
     :func:`plan_cycle` (same errors).
     """
     check_gait(gait)
-    plan = _CyclePlan(gait, params, robot)
-    for error in compiled_failures(plan.batch, _check_grid(np.array([params.Tc]))):
+    plan = _BatchPlan(gait, [params], robot)
+    for error in compiled_failures(plan, _check_grid(np.array([params.Tc]))):
         if error is not None:
             raise error
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k, s = _periodic(params, tt)
-    q, v, a = plan.state(s)
+    ev = _evaluate_compiled(plan, s[None])
+    q, v, a = ev.q[0], ev.v[0], ev.a[0]
     odd = (k % 2) == 1
     for x in (q, v, a):
         left = x[odd, 3:7].copy()
@@ -379,10 +380,10 @@ def contact_points_in_world(
     against Pinocchio's frames).
     """
     check_gait(gait)
-    plan = _CyclePlan(gait, params, robot)
+    plan = _BatchPlan(gait, [params], robot)
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k, s = _periodic(params, tt)
-    pts = plan.points(s)
+    pts = _evaluate_compiled(plan, s[None]).points[0]
     odd = (k % 2) == 1
     left = pts[odd, 0:3].copy()
     pts[odd, 0:3] = pts[odd, 3:6]
@@ -448,10 +449,8 @@ def knot_positions(gait: str, params: GaitParameters, robot: RobotParameters = H
 
 def planned_knots(gait: str, params: GaitParameters, robot: RobotParameters = HEUBR1) -> dict[str, np.ndarray]:
     """The planner's hip, rear (right) and front (left) ankle at :func:`knot_times`, each ``(4, 2)`` [m]."""
-    plan = _CyclePlan(gait, params, robot)
-    s = np.array(knot_times(params))
+    at = compiled_positions(_BatchPlan(gait, [params], robot), np.array([knot_times(params)]))
     return {
-        "hip": plan.hip(s)[0],
-        "rear_ankle": plan.right_foot(s).ankle[0],
-        "front_ankle": plan.left_foot(s).ankle[0],
+        key: np.stack([x[0], z[0]], axis=-1)
+        for key, (x, z) in (("hip", at.hip), ("rear_ankle", at.right), ("front_ankle", at.left))
     }
