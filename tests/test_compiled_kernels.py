@@ -396,3 +396,76 @@ def test_contacts_at_equals_the_modes_assigned_one_by_one():
         assert got.shape == ref.shape
         np.testing.assert_array_equal(got, ref)
         assert got.any() and not got.all()
+
+
+_MUTATION_SCRIPT = """
+import sys
+import numpy as np
+from heubr_gait.compiled import foot
+if sys.argv[1] == "mutated":  # a sign slip in the rotation every foot helper of both kernels uses
+    foot.rot_z = lambda c, s, vx, vz: vx * s + vz * c
+from heubr_gait.planning import check
+from heubr_gait.planning.batch import _evaluate_compiled
+from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots.params import HEUBR1
+from reference_planner import ReferencePlan
+for name in sorted(PRESETS):
+    gait, p = PRESETS[name]
+    plan = ReferencePlan(gait, [p], HEUBR1)
+    s = np.linspace(0.0, p.Tc, 301)[None]
+    ev = plan.evaluate(s)
+    q, _, _ = plan.state(s, ev)
+    got = _evaluate_compiled(plan, s)
+    evaluation = max(np.abs(got.q - q).max(), np.abs(got.points - plan.points(s, ev)).max())
+    want, mine = plan.positions(s), check.positions(plan, s)
+    checked = max(np.abs(x - y).max() for x, y in zip((*mine.left, *mine.right, mine.points_z),
+                                                      (*want.left, *want.right, want.points_z)))
+    print(name, evaluation, checked)
+"""
+
+
+@pytest.mark.parametrize("variant", ["as shipped", "mutated"])
+def test_a_sign_slip_in_the_shared_foot_rotation_is_caught_against_the_numpy_reference_in_both_kernels(variant):
+    """The kernels run as Python (numba disabled) with ``compiled.foot.rot_z``'s sign slipped: the plan's
+    evaluation and the check's positions then both leave the numpy reference by more than 1 mm in gaits B and
+    C, whose feet turn (gait A's stay flat, where the slipped term is 0), while as shipped both stay within
+    1e-12 (m, rad) on every gait."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
+    mode = "mutated" if variant == "mutated" else "shipped"
+    run = subprocess.run(
+        [sys.executable, "-c", _MUTATION_SCRIPT, mode], env=env, capture_output=True, text=True, check=False
+    )
+    assert run.returncode == 0, run.stderr[-2000:]
+    rows = [line.split() for line in run.stdout.splitlines()]
+    assert [r[0] for r in rows] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]  # every preset
+    for name, evaluation, checked in rows:
+        if variant == "mutated" and not name.startswith("A"):
+            assert float(evaluation) > 1e-3 and float(checked) > 1e-3, (name, evaluation, checked)
+        else:
+            assert float(evaluation) <= 1e-12 and float(checked) <= 1e-12, (name, evaluation, checked)
+
+
+@pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
+def test_the_swing_starts_and_hands_over_where_the_numpy_reference_puts_the_foot(name):
+    """The swing splines start from the compiled lift-off heel (``stance_heel``) and switch from the tip to
+    the heel at mid-swing by the compiled heel-to-tip height (``swing_heel_to_tip_z``): evaluated with numpy,
+    the swing's ankle at ``Td`` equals the stance's and the tip's height minus the offset equals the heel's at
+    ``t_mid``, to 1e-12 m (1e-11 m/s, 1e-10 m/s^2), on the preset and draws around it."""
+    from heubr_gait.robots.params import HEUBR1
+    from reference_planner import ReferencePlan
+
+    gait, candidates = _perturbed_candidates(name, 16, seed=5)
+    plan = ReferencePlan(gait, candidates, HEUBR1)
+    td, tm = plan.Td[:, None], plan.t_mid[:, None]
+    stance, swing = plan.rear_stance(td), plan.swing(td)
+    offset, tip, heel = plan.heel_to_tip_z(tm), plan.swing_tip_z(tm), plan.swing_heel_z(tm)
+    for i, tol in enumerate((1e-12, 1e-11, 1e-10)):
+        np.testing.assert_allclose(swing.ankle[i], stance.ankle[i], rtol=0, atol=tol)
+        np.testing.assert_allclose(tip[i] - offset[i], heel[i], rtol=0, atol=tol)
+    assert np.abs(stance.ankle[0]).max() > 0.1  # not zeros
+    if gait != "A":  # B's and C's rear feet lift off pitched (A's flat): the rotations count
+        assert np.abs(stance.rho[0]).min() > 0.5 and np.abs(plan.heel_to_tip_z(td)[0]).min() > 0.1

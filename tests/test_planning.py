@@ -445,3 +445,18 @@ def test_plan_state_raises_the_error_of_the_numpy_check_on_the_grid() -> None:
     grid = np.linspace(0.0, unreachable.Tc, _CHECK_SAMPLES)[None]
     (expected,) = CyclePlan(gait, unreachable, HEUBR1).batch.failures(grid)
     assert isinstance(expected, UnreachableStance) and str(info.value) == str(expected)
+
+
+@pytest.mark.parametrize("name", PRESET_NAMES)
+def test_plan_state_at_the_samples_is_the_planned_cycle_to_the_last_bit(name: str) -> None:
+    """plan_state, contact_points_in_world and planned_knots take plan_cycle's compiled path: at the samples
+    of the 10 ms cycle they give its q, v, a and contact points bit for bit, and the knots' hip is
+    plan_state's."""
+    gait, params = PRESETS[name]
+    cycle = plan_cycle(gait, params, dt=0.01)
+    q, v, a = plan_state(gait, params, cycle.t)
+    for mine, planned in ((q, cycle.q), (v, cycle.v), (a, cycle.a)):
+        np.testing.assert_array_equal(mine, planned)
+    np.testing.assert_array_equal(contact_points_in_world(gait, params, cycle.t), cycle.contact_positions)
+    knots = np.array(knot_times(params)[:3])  # in [0, Tc): plan_state's cycle, not the next one's
+    np.testing.assert_array_equal(planned_knots(gait, params)["hip"][:3], plan_state(gait, params, knots)[0][:, :2])
