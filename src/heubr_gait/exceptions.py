@@ -31,6 +31,16 @@ class ModelLoadError(HeubrGaitError):
         super().__init__(f"cannot load robot model {path!r}: {reason}")
 
 
+class MissingDependency(HeubrGaitError):
+    """An optional package a module needs is not installed (the module names it and the install command)."""
+
+    def __init__(self, package: str, needed_by: str, fix: str) -> None:
+        self.package = package
+        self.needed_by = needed_by
+        self.fix = fix
+        super().__init__(f"{needed_by} needs {package}, which is not installed; {fix}")
+
+
 class InvalidParameter(HeubrGaitError):
     """A user parameter is outside its admissible range.
 

@@ -80,13 +80,7 @@ def conforms(value: Any, schema: Any) -> bool:
     if schema is None:
         return value is None
     if schema in (FINITE, POSITIVE):
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
-            return False
-        try:
-            x = float(value)
-        except OverflowError:  # an integer of hundreds of digits
-            return False
-        return math.isfinite(x) and (schema == FINITE or x > 0)
+        return _conforms_number(value, positive=schema == POSITIVE)
     if schema is bool:
         return isinstance(value, bool)
     if schema is int:
@@ -98,15 +92,31 @@ def conforms(value: Any, schema: Any) -> bool:
     if isinstance(schema, list):
         return isinstance(value, list) and all(conforms(v, schema[0]) for v in value)
     if isinstance(schema, dict):
-        if not isinstance(value, dict):
-            return False
-        if len(schema) == 1 and str in schema:
-            return all(isinstance(k, str) and conforms(v, schema[str]) for k, v in value.items())
-        for key, sub in schema.items():
-            if isinstance(sub, Opt):
-                if key in value and not conforms(value[key], sub.schema):
-                    return False
-            elif key not in value or not conforms(value[key], sub):
-                return False
-        return True
+        return _conforms_object(value, schema)
     raise TypeError(f"not a schema: {schema!r}")
+
+
+def _conforms_number(value: Any, positive: bool) -> bool:
+    """True if ``value`` is a finite real number (not a bool), and > 0 when ``positive``."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        x = float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        return False
+    return math.isfinite(x) and (not positive or x > 0)
+
+
+def _conforms_object(value: Any, schema: dict[Any, Any]) -> bool:
+    """True if ``value`` is an object matching the dict schema ``schema`` (see :func:`conforms`)."""
+    if not isinstance(value, dict):
+        return False
+    if len(schema) == 1 and str in schema:
+        return all(isinstance(k, str) and conforms(v, schema[str]) for k, v in value.items())
+    for key, sub in schema.items():
+        if isinstance(sub, Opt):
+            if key in value and not conforms(value[key], sub.schema):
+                return False
+        elif key not in value or not conforms(value[key], sub):
+            return False
+    return True

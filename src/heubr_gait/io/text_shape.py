@@ -9,6 +9,7 @@ refuses more than :data:`MAX_NESTING_DEPTH` levels or a key longer than :data:`M
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass, field
 
 MAX_NESTING_DEPTH = 32
 """Most levels of tables, arrays and dotted keys in a case, limit or envelope file (counted on the text)."""
@@ -47,6 +48,64 @@ def _too_long(token: str) -> str | None:
     return f"has a key of {n} characters, more than the bound {MAX_KEY_CHARS}; shorten it"
 
 
+@dataclass
+class _TomlScan:
+    """The state of :func:`_toml_shape` between two tokens of a TOML text."""
+
+    deepest: int = 1
+    header: int = 0  # tables below the root of the current [header]
+    in_header: bool = False
+    key_mode: bool = True  # reading a key (before '=') rather than a value
+    dots: int = 0  # dots of the key or header being read
+    level: int = 1  # tables around the key being read
+    # the open inline tables and arrays, each with the level outside it
+    stack: list[tuple[str, int]] = field(default_factory=list)
+
+    def new_line(self) -> None:
+        if not self.stack:
+            self.key_mode, self.dots, self.level = True, 0, 1 + self.header
+
+    def header_token(self, tok: str) -> str | None:
+        c = tok[0]
+        if c == "]":
+            self.in_header, self.header = False, self.dots + 1
+            self.key_mode, self.dots, self.level = True, 0, 1 + self.header
+        elif c == ".":
+            self.dots += 1
+            self.deepest = max(self.deepest, self.dots + 2)
+        elif c != "[":
+            return _too_long(tok)
+        return None
+
+    def key_token(self, tok: str) -> str | None:
+        c = tok[0]
+        if c == "[" and not self.stack:
+            self.in_header, self.dots = True, 0
+        elif c == ".":
+            self.dots += 1
+            self.deepest = max(self.deepest, self.level + self.dots)
+        elif c == "=":
+            self.key_mode, self.level, self.dots = False, self.level + self.dots, 0
+        elif c == "}" and self.stack:  # an empty inline table
+            self.level = self.stack.pop()[1]
+            self.key_mode = False
+        elif c not in ",]{[":
+            return _too_long(tok)
+        return None
+
+    def value_token(self, tok: str) -> None:
+        c = tok[0]
+        if c in "[{":
+            self.stack.append((c, self.level))
+            self.level += 1
+            self.deepest = max(self.deepest, self.level)
+            self.key_mode, self.dots = c == "{", 0
+        elif c in "]}" and self.stack:
+            self.level = self.stack.pop()[1]
+        elif c == "," and self.stack and self.stack[-1][0] == "{":
+            self.key_mode, self.dots, self.level = True, 0, self.stack[-1][1] + 1
+
+
 def _toml_shape(text: str) -> str | None:
     """Why a TOML text is nested too deeply or has too long a key (counted on its tokens), or None.
 
@@ -54,56 +113,24 @@ def _toml_shape(text: str) -> str | None:
     part of its table header (``[a.b]``) and of its key (``x.y = 1``), one per enclosing inline table
     or array.
     """
-    deepest = 1
-    header = 0  # tables below the root of the current [header]
-    in_header = False
-    key_mode = True  # reading a key (before '=') rather than a value
-    dots = 0  # dots of the key or header being read
-    level = 1  # tables around the key being read
-    stack: list[tuple[str, int]] = []  # the open inline tables and arrays, each with the level outside it
+    scan = _TomlScan()
     for m in _TOML_TOKEN.finditer(text):
         tok = m.group()
-        c = tok[0]
-        if c == "#":
+        if tok[0] == "#":
             continue
-        if c == "\n":
-            if not stack:
-                key_mode, dots, level = True, 0, 1 + header
+        if tok[0] == "\n":
+            scan.new_line()
             continue
-        if in_header:
-            if c == "]":
-                in_header, header = False, dots + 1
-                key_mode, dots, level = True, 0, 1 + header
-            elif c == ".":
-                dots += 1
-                deepest = max(deepest, dots + 2)
-            elif c != "[" and _too_long(tok):
-                return _too_long(tok)
-            continue
-        if key_mode:
-            if c == "[" and not stack:
-                in_header, dots = True, 0
-            elif c == ".":
-                dots += 1
-                deepest = max(deepest, level + dots)
-            elif c == "=":
-                key_mode, level, dots = False, level + dots, 0
-            elif c == "}" and stack:  # an empty inline table
-                level = stack.pop()[1]
-                key_mode = False
-            elif c not in ",]{[" and _too_long(tok):
-                return _too_long(tok)
-            continue
-        if c in "[{":
-            stack.append((c, level))
-            level += 1
-            deepest = max(deepest, level)
-            key_mode, dots = c == "{", 0
-        elif c in "]}" and stack:
-            level = stack.pop()[1]
-        elif c == "," and stack and stack[-1][0] == "{":
-            key_mode, dots, level = True, 0, stack[-1][1] + 1
-    return _too_deep(deepest) if deepest > MAX_NESTING_DEPTH else None
+        if scan.in_header:
+            problem = scan.header_token(tok)
+        elif scan.key_mode:
+            problem = scan.key_token(tok)
+        else:
+            problem = None
+            scan.value_token(tok)
+        if problem is not None:
+            return problem
+    return _too_deep(scan.deepest) if scan.deepest > MAX_NESTING_DEPTH else None
 
 
 def _json_shape(text: str) -> str | None:

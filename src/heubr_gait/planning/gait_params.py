@@ -125,6 +125,13 @@ class GaitParameters:
     alpha_ball: float | None = None
 
     def __post_init__(self) -> None:
+        self._check_numbers()
+        self._check_times_and_steps()
+        self._check_angles()
+        self._check_fractions()
+
+    def _check_numbers(self) -> None:
+        """``event_order`` known; the other fields finite reals, stored as floats (``Th``, ``alpha_ball``: or None)."""
         if self.event_order not in EVENT_ORDERS:
             raise InvalidParameter("event_order", self.event_order, f"must be one of {list(EVENT_ORDERS)}")
         for f in dataclasses.fields(self):
@@ -140,6 +147,9 @@ class GaitParameters:
             if not math.isfinite(x):
                 raise InvalidParameter(f.name, value, "must be finite")
             object.__setattr__(self, f.name, x)
+
+    def _check_times_and_steps(self) -> None:
+        """The lengths [m], times [s] and friction within their bounds."""
         _positive(self, "D", "m")
         _positive(self, "H", "m")
         _positive(self, "Tc", "s")
@@ -165,6 +175,9 @@ class GaitParameters:
             value = getattr(self, name)
             if not abs(value) <= 0.5 * self.D:
                 raise InvalidParameter(name, value, f"|{name}| <= 0.5*D = {0.5 * self.D} m")
+
+    def _check_angles(self) -> None:
+        """The foot and leg angles [rad] within the paper's restrictions."""
         a = self.alpha
         if not a - math.pi / 2 < self.varphi1 < 0.0:
             raise InvalidParameter("varphi1", self.varphi1, f"alpha - pi/2 = {a - math.pi / 2:.6g} < varphi1 < 0 rad")
@@ -182,6 +195,9 @@ class GaitParameters:
             raise InvalidParameter("phi1", self.phi1, f"phi1 > -alpha = {-a:.6g} rad (foot past vertical)")
         if not -math.pi < self.gamma < -math.pi / 2:
             raise InvalidParameter("gamma", self.gamma, "-pi < gamma < -pi/2 rad")
+
+    def _check_fractions(self) -> None:
+        """The event fractions and the leg-extension bound in (0, 1), in the event order's sequence."""
         if not 0.0 < self.foot_flat_fraction <= 1.0:
             raise InvalidParameter("foot_flat_fraction", self.foot_flat_fraction, "0 < foot_flat_fraction <= 1")
         if not 0.0 <= self.heel_off_fraction < 1.0:

@@ -1,88 +1,17 @@
-"""The paper's 9-link sagittal model written by hand from its energies (eq. 2 and eq. 9).
+"""The paper's 9-link sagittal model written by hand from its energies (eq. 2 and eq. 9), with sympy.
 
-This module imports no rigid-body library. It writes the position of every
-link's centre of mass (COM) and of every contact point as an explicit function
-of the paper's coordinates, builds the kinetic and potential energies from
-them with :mod:`sympy`, derives the Lagrange equations symbolically and turns
-the result into numpy functions with :func:`sympy.lambdify` (common
-subexpressions eliminated). The derivation runs once per distinct set of
-numeric :class:`~heubr_gait.robots.params.RobotParameters` and is cached; it takes a
-few seconds.
+An independent reference for the tests; it imports no rigid-body library. Needs the test extra
+(``pip install -e ".[test]"``, for sympy); importing it without sympy raises :class:`MissingDependency`.
 
-Coordinates
------------
-``p = (x_h, z_h, q0, ..., q8)``: the hip point in the world [m] and the nine
-absolute bar angles of the paper [rad], as in :mod:`heubr_gait.robots.paper_coords`.
-Bar ``i`` points along ``u_i = (-sin q_i, cos q_i)`` in (x, z); bars 0-3 are
-the left leg (toe, foot, shank, thigh), 4 the trunk, 5-8 the right leg (thigh,
-shank, foot, toe). Bar 1 runs heel -> ankle, bar 7 ball -> ankle, bars 0 and 8
-ball -> tip.
-
-Geometry (all from :class:`~heubr_gait.robots.params.RobotParameters`)
-----------------------------------------------------------------
-With ``H = (x_h, z_h)``, for the left leg (the right leg uses bars 5, 6, 7, 8)::
-
-    knee  K = H - l_thigh u3          thigh COM  H - l_thigh_com u3
-    ankle A = K - l_shank u2          shank COM  K - l_shank_com u2
-    trunk COM H + l_trunk_com u4
-
-The foot is a rigid body whose frame sits at the ankle with pitch
-``phi_L = -(q1 - (alpha - pi/2))`` (left) or ``phi_R = -(q7 - (pi/2 - alpha))``
-(right) about +y. A body point ``(bx, bz)`` of a frame with pitch ``phi`` is at
-``x = bx cos(phi) + bz sin(phi)``, ``z = -bx sin(phi) + bz cos(phi)`` relative
-to the frame origin. The foot COM, the heel and the ball are the foot-frame
-points ``foot_com_in_foot``, ``heel_in_foot`` and ``ball_in_foot``; the toe COM
-is ``ball + l_toe_com u0`` and the tip ``ball + l_toe u0`` (``u8`` on the right).
-
-Each link's pitch about +y (:func:`link_pitch`) is ``-q_i`` for bars 2-6,
-``phi_L`` and ``phi_R`` for the feet and ``-q_i - pi/2`` for the toes, so every
-link's angular velocity about +y is ``-qdot_i``.
-
-Derivation (what the code does, in this order)
-----------------------------------------------
-1. ``r_i(p)``, the COM of bar ``i``, symbolically as above; ``J_i = dr_i/dp``
-   (2 x 11).
-2. Kinetic energy ``T = sum_i [ m_i |J_i pdot|^2 / 2 + I_i qdot_i^2 / 2 ]``,
-   with ``I_i`` the pitch inertia about the COM
-   (:attr:`~heubr_gait.robots.params.RobotParameters.pitch_inertias`) and the angular
-   velocity ``-qdot_i`` (its sign drops out of the square). Potential energy
-   ``V = g sum_i m_i z_i`` with ``g`` = :data:`~heubr_gait.robots.params.GRAVITY_MPS2`.
-3. ``M(p)`` = the Hessian of ``T`` with respect to ``pdot``.
-4. The Euler-Lagrange equations ``d/dt(dT/dpdot) - dT/dp + dV/dp = tau``:
-   with the momentum ``pi = dT/dpdot``,
-   ``d/dt pi = (dpi/dpdot) pddot + (dpi/dp) pdot = M pddot + (dpi/dp) pdot``, so
-   ``C(p, pdot) pdot = (dpi/dp) pdot - dT/dp`` (one vector, quadratic in
-   ``pdot``) and ``G(p) = dV/dp``.
-5. ``tau = M pddot + C + G`` is eq. (2) without the contact term: the
-   generalised forces conjugate to ``p`` (forces [N] on ``x_h, z_h``, moments
-   [N m] on ``q_i``). With contact forces ``f_c`` acting ON the robot at the
-   contact points, ``tau_act = M pddot + C + G - sum_c J_c^T f_c`` where
-   ``J_c = d(x_c, z_c)/dp`` (:func:`contact_jacobian`).
-6. COM accelerations for the ZMP: ``rdd_i = J_i pddot + d(J_i pdot)/dp pdot``
-   (the symbolic second time derivative of ``r_i``).
-
-ZMP of eq. (9) and its sign
----------------------------
-:func:`zmp_eq9` evaluates eq. (9) in the standard form (``docs/conventions.md``)::
-
-    x_zmp = [sum m_i (zdd_i + g) x_i - sum m_i xdd_i z_i - sum I_i thetadd_i]
-            / sum m_i (zdd_i + g)
-
-where ``thetadd_i`` must be the link's angular acceleration about **+y**, i.e.
-``thetadd_i = -qddot_i``: this follows from the rate of the total angular
-momentum about the world origin, ``dL_y/dt = sum m_i (z_i xdd_i - x_i zdd_i)
-+ sum I_i omegadot_y,i``, set equal to the moments of gravity and of the
-ground force at ``(x_zmp, 0)``. In the paper's bar angles the inertial term
-is therefore ``+ sum I_i qddot_i`` in the numerator. The test
-``tests/test_lagrange9_vs_pinocchio.py`` confirms this sign against Pinocchio's
-centroidal momentum rate (the other sign fails it).
-
-Arrays: every function takes ``p`` (and ``pdot``, ``pddot``) of shape ``(11,)``
-or, for a batch, ``(n, 11)``; batches are evaluated sample by sample and
-stacked on a leading axis.
-
-:mod:`sympy` is needed at run time by this module (it is imported on the first
-derivation only).
+Coordinates ``p = (x_h, z_h, q0, ..., q8)``: the hip point in the world [m] and the paper's nine
+absolute bar angles [rad] (:mod:`heubr_gait.robots.paper_coords`); bars 0-3 are the left leg (toe,
+foot, shank, thigh), 4 the trunk, 5-8 the right leg. From the links' COM positions it builds
+``T`` and ``V``, derives ``M = d2T/dpdot2``, ``C pdot = (dpi/dp) pdot - dT/dp`` and ``G = dV/dp``
+symbolically and lambdifies them, once per distinct :class:`~heubr_gait.robots.params.RobotParameters`
+(cached). ``tau = M pddot + C + G`` are the generalised forces conjugate to ``p`` (forces [N] on
+``x_h, z_h``, moments [N m] on ``q_i``); :func:`zmp_eq9` gives eq. (9)'s ZMP [m]. Every function
+takes ``p`` (and ``pdot``, ``pddot``) of shape ``(11,)`` or a batch ``(n, 11)``.
+The geometry and the derivation step by step: ``docs/model.md``.
 """
 
 from __future__ import annotations
@@ -97,8 +26,13 @@ from typing import Any
 import numpy as np
 
 from heubr_gait.arrays import readonly_copy
-from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter, MissingDependency
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotParameters
+
+try:
+    import sympy as sp
+except ImportError as error:  # the test extra is not installed
+    raise MissingDependency("sympy", "heubr_gait.robots.lagrange9", 'pip install -e ".[test]"') from error
 
 __all__ = [
     "BAR_LINKS",
@@ -202,8 +136,6 @@ def hand_model(params: RobotParameters = HEUBR1) -> HandModel:
 
 @functools.lru_cache(maxsize=8)
 def _derive(key: tuple[float, ...]) -> HandModel:
-    import sympy as sp
-
     start = time.perf_counter()
     fields: dict[str, Any] = dict(zip(_NUMERIC_FIELDS, key, strict=True))
     prm = RobotParameters(**fields)
