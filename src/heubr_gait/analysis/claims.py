@@ -1,35 +1,13 @@
 """The paper's comparisons of section IV as structured, checkable claims.
 
-Every comparison is evaluated over two windows:
-
-- ``"double_support"``: the samples of ``[0, Td)``, the phase the paper analyses
-  ("this paper analyses the three different gaits during double-support
-  phase"); these are the headline;
-- ``"cycle"``: the whole cycle ``[0, Tc)`` (both legs; one cycle covers a whole
-  stride of one leg because the legs swap at ``Tc``), a second view in which
-  the swing leg of single support counts too.
-
-Definitions (``docs/comparison.md``):
-
-- peak |angle|, |velocity|, |torque| of a joint kind (``ankle``, ``knee``): the
-  maximum over the two legs of the maximum over the window; ``rear_knee`` and
-  ``rear_ankle``: the right leg only, which trails (supports at the rear) in
-  double support;
-- ``relative_difference``: ``(subject - reference) / reference`` of the
-  compared figure; "smaller" holds when it is below ``-TIE_TOLERANCE`` (1 %),
-  "larger" when above ``+TIE_TOLERANCE``; a smaller difference is a tie;
-- ``same_angles`` (gait C vs B, "angle of every joint ... much same"): the
-  peak |angle| of every hip, knee and ankle joint (the toe is locked in B)
-  within :data:`SAME_TOLERANCE` of B's; the figure is the largest relative
-  difference, and the largest pointwise difference ``max_t |q_C - q_B|`` is
-  given beside it;
-- ``smoothness`` of the rear ankle's angular velocity: four measures of
-  roughness (:func:`roughness_measures`), each smaller meaning smoother; the
-  claim holds when all four are smaller in C, fails when none is, and is
-  ``"ambiguous"`` when they disagree; its figure is the relative difference
-  of the integrated squared jerk;
-- ``stability``: the ZMP inside the support with a valid force split at every
-  sample of the window; the figure is the least ZMP margin [m].
+Every comparison is evaluated over two windows: ``"double_support"``, the samples of ``[0, Td)``, the
+phase the paper analyses (the headline), and ``"cycle"``, the whole cycle ``[0, Tc)``, where the swing
+leg of single support counts too. A claim compares peak |angle| [rad], |velocity| [rad/s] or |torque|
+[N m] of a joint kind between two cases by their relative difference ``(subject - reference) /
+reference`` (a tie within :data:`TIE_TOLERANCE`), or asks for the same angles (within
+:data:`SAME_TOLERANCE`), a smoother rear ankle (four roughness measures, :func:`roughness_measures`;
+``"ambiguous"`` when they disagree) or stability (the ZMP inside the support with a valid force split
+at every sample; the figure is the least margin [m]). The definitions in full: ``docs/comparison.md``.
 """
 
 from __future__ import annotations

@@ -1,55 +1,15 @@
 """Admissible parameter sets at the paper's stated values: the search behind the B and C presets, and the sample
 over which :mod:`heubr_gait.analysis.robustness` asks whether each claim holds.
 
-The paper states, for gaits B and C, only ``D = 0.5 m``, ``H = 0.95 m``,
-``Tc = 2 s``, ``beta = 0.5``, ``mu = 1`` and ``alpha = 0.4636``; the values of
-``varphi1, psi1, phi1, gamma`` and of the hip knots ``x_h1, x_h3`` were lost,
-and the moment the rear heel lifts is never given. For gait A it states every
-parameter of eqs. (3)-(8), and leaves open only what we add (``Th``, the
-swing ``clearance``).
-
-**B and C** share every value the paper gives one symbol for (Table I:
-``varphi1``, ``psi1``, ``phi1``) and the hip knots and the heel-off moment;
-only ``gamma`` (C's toe at ``Td``) is C's own. The search box
-(:class:`BCSearch`), inside the paper's restrictions and its event order
-(front foot flat at ``Th``, ``foot_flat_fraction = 1``, as Table I reads;
-``Th = Td / 2``):
-
-=====================  =====================================================
-``x_h1``, ``x_h3``     ``[-D/2, D/2]``
-``varphi1``            ``(alpha - pi/2, 0)``
-rear foot pitch at Th  ``[min_rear_pitch_at_Th, pi/2 - alpha + alpha_edge)``;
-                       ``psi1 = pi/2 - alpha - pitch``
-``phi1``               a fraction of the way from ``-alpha`` to ``psi1``
-``gamma``              ``(-pi, -pi/2)``
-``heel_off_fraction``  ``[0, 0.98]`` (the heel lifts before the front foot is flat)
-=====================  =====================================================
-
-A set is *feasible* when both B and C can be planned (legs reach, no foot
-point below the ground), are ZMP-stable with the least margin of
-:data:`heubr_gait.analysis.limits.DEFAULT_MIN_ZMP_MARGIN_M`, have a valid force split
-inside the friction cone at every sample and stay within every joint limit of
-the URDF (:func:`heubr_gait.analysis.limits.check_case_result`).
-
-The search (:func:`search_bc`) is ``scipy.optimize.differential_evolution``
-(Sobol initial population, fixed seed) on the cycle at a coarse step
-(``search_dt``) with the limits tightened a little (a coarse grid misses the
-peaks between its samples); its criterion is the **largest least ZMP margin
-of the two gaits** within every limit. Every candidate it evaluated that is
-feasible is kept; the best one, confirmed at 1 ms with the untightened limits,
-is the preset; the robustness sample is a spread-out subset of the others
-(greedy farthest-point selection in the unit box, starting at the preset),
-each confirmed at 1 ms. They cover the feasible region the search found, not
-the feasible region uniformly: state it where the fraction is quoted.
-
-**Gait A** (``A_D0.3``, ``A_D0.5``): the sets vary ``Th`` in ``[0.3, 0.7] Td``
-and ``clearance`` in ``[0.02, 0.08] m`` (scrambled Sobol, fixed seed); a set is
-kept when both A cases can be planned and are ZMP-stable (the paper's own A
-values leave the URDF's assumed ankle range at D = 0.5 m, ``docs/comparison.md``,
-so A is not asked to stay within the joint limits).
-
-``scripts/sample_parameter_sets.py`` runs :func:`draw_parameter_sets` and writes
-:data:`DEFAULT_PATH`; a test reruns it and compares.
+For B and C the paper states only ``D``, ``H``, ``Tc``, ``beta``, ``mu`` and ``alpha``. :func:`search_bc`
+chooses the rest (``x_h1``, ``x_h3``, ``varphi1``, ``psi1``, ``phi1``, ``gamma``, ``heel_off_fraction``)
+in the box :class:`BCSearch` inside the paper's restrictions and event order, by
+``scipy.optimize.differential_evolution`` (seeded) for the largest least ZMP margin [m] of the two gaits
+within every URDF joint limit (:func:`heubr_gait.analysis.limits.check_case_result`). The best feasible
+candidate, confirmed at 1 ms, is the preset; a spread-out subset of the other feasible candidates is the
+robustness sample. Gait A's sets vary ``Th`` in ``[0.3, 0.7] Td`` and ``clearance`` in ``[0.02, 0.08]`` m.
+:func:`draw_parameter_sets` makes both (``scripts/sample_parameter_sets.py`` writes :data:`DEFAULT_PATH`);
+:func:`load_parameter_sets` reads them. The box, the criterion and the result: ``docs/gaits.md``.
 """
 
 from __future__ import annotations

@@ -1,19 +1,13 @@
 """``heubr-compare-gaits``: the paper's section IV comparison, its figures, time series and an offline animation.
 
-With no arguments it runs the paper's four cases (A_D0.3, A_D0.5, B_D0.5,
-C_D0.5) and writes into ``out/``::
+With no arguments it runs the paper's four cases (A_D0.3, A_D0.5, B_D0.5, C_D0.5) and writes into ``out/``::
 
     report.json  report.md  <case>/timeseries.csv  figures/*.png  animation.html
 
-Exit status: 0 done; 1 the run failed for an outside reason (a full disk, ...);
-2 bad command line, parameters or output folder; 3 a case cannot be walked;
-130/143 interrupted. Every input is checked before the output folder is
-touched; the outputs are staged and moved into place only when the run
-succeeds, ``report.json`` last, so a failed run keeps the previous outputs.
-The output folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules (it
-holds only what this command wrote, listed in its manifest; a second run into
-it is refused, "in use"). Case names are checked (:mod:`heubr_gait.io.inputs`)
-and every case folder is a child of the output folder.
+Exit status as every command's (:mod:`heubr_gait.cli.common`): 0 done, 1 an outside failure, 2 bad input,
+3 a case cannot be walked, 130/143 interrupted. Every input is checked before the output folder is
+touched; the outputs are staged and published only when the run succeeds, ``report.json`` last, under
+:class:`heubr_gait.io.files.OutputFolder`'s rules (``docs/outputs.md``).
 """
 
 from __future__ import annotations

@@ -2,31 +2,19 @@
 
 Each module holds one kernel and is called by the module that owns the concept:
 
-- :mod:`heubr_gait.compiled.split_qp`: the force split's QP, one primal-dual active set per sample
-  (called by :mod:`heubr_gait.dynamics.force_split`), warm-started from the previous sample's working set;
-- :mod:`heubr_gait.compiled.stretch`: the split's per-sample arrays gathered from the motion's terms in one
-  pass (called by :mod:`heubr_gait.dynamics.inverse`);
-- :mod:`heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM per sample
-  (called by :mod:`heubr_gait.robots.planar_kinematics`);
-- :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
-  (called by :mod:`heubr_gait.planning.splines`);
-- :mod:`heubr_gait.compiled.check_grid`: the planner's reach and ground check, its positions evaluated and
-  checked instant by instant (called by :mod:`heubr_gait.planning.check`; bit-identical to the numpy check
-  where numba's ``cos``/``sin``/``hypot`` are numpy's, as on the machines tested);
-- :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
-  (called by :mod:`heubr_gait.planning.contacts`);
-- :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
+- :mod:`~heubr_gait.compiled.split_qp`: the force split's QP, a warm-started primal-dual active set per
+  sample (:mod:`heubr_gait.dynamics.force_split`); :mod:`~heubr_gait.compiled.stretch`: its per-sample
+  arrays gathered from the motion's terms (:mod:`heubr_gait.dynamics.inverse`);
+- :mod:`~heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM
+  (:mod:`heubr_gait.robots.planar_kinematics`);
+- :mod:`~heubr_gait.compiled.ppoly`: piecewise cubics built and evaluated (:mod:`heubr_gait.planning.splines`);
+- :mod:`~heubr_gait.compiled.check_grid`, ``plan_eval``, ``leg_ik``: the planner's positions, leg IK and
+  its reach and ground check (:mod:`heubr_gait.planning`); :mod:`~heubr_gait.compiled.contact_timing`:
+  each contact's time since touchdown and until lift-off (:mod:`heubr_gait.planning.contacts`);
+- :mod:`~heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
 
-Why: the profile of a 1 kHz cycle (``docs/dynamics.md``) was dominated by numpy's fixed cost per call on
-arrays of a few elements (a batched active set of 8 unknowns issues dozens of calls per iteration); a
-loop compiled once does the same arithmetic without it. The kernels compute what the numpy code they
-replaced computed, by the same algorithm (tested against Pinocchio, scipy, proxsuite and the numpy
-versions' invariants in ``tests/``); results agree to rounding, not bit for bit (different summation order).
-
-Compiled code is cached on disk (numba's ``cache=True`` through :func:`heubr_gait.compiled.cache.njit`, in
-the folder :data:`heubr_gait.compiled.cache.CACHE` chose, which falls back to a temporary folder or to no
-cache rather than fail), so only the first run on a machine pays the compilation
-(:func:`cold_start_message` says so).
+Kernels are cached on disk in the folder :data:`heubr_gait.compiled.cache.CACHE` chose (with fallbacks),
+so only the first run on a machine compiles them (:func:`cold_start_message` says so).
 """
 
 from __future__ import annotations

@@ -8,10 +8,7 @@ order ``on`` (K, nc), and from the (N, 6, 2, nv) contact Jacobians (x and z rows
 - ``Jd`` (K, n_driving, 2nc), ``bd`` (K, n_driving): the same for the driving joints' rows [N m].
 
 Also the per-point timing at the points on the ground, the stretch's split scattered back into the
-(N, 6, 2) forces, and the joint torques the forces leave. The numpy gathers these replace (fancy indexing,
-a transpose and contiguous copies of each array, an einsum over a strided slice) cost a 1 kHz cycle about
-as much as the split itself; the values are the same elements, copied (the torques' sums in another
-order: equal to rounding).
+(N, 6, 2) forces [N], and the joint torques [N m] the forces leave.
 """
 
 from __future__ import annotations

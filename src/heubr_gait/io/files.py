@@ -1,28 +1,14 @@
 """Every output file goes through here: the one atomic writer, the output folder's ownership, lock and publishing.
 
-- :func:`write_atomic` writes text or bytes to a temporary file in the target's
-  folder, flushes it to disk and renames it over the target (``os.replace``),
-  so a reader sees the old file or the complete new one, never a part;
-  :func:`write_figure` does the same for a matplotlib figure;
-- :class:`OutputFolder` holds an output folder (``--out``) for one run of one
-  command. The rules (docs/outputs.md, "Output folder rules"):
-
-  * a command writes only into a new folder, an empty one, or one that
-    heubr_gait wrote (it holds a manifest ``DIR/.heubr_gait-<command>.json``
-    listing the files that command wrote); any other non-empty folder is refused;
-  * it writes only names that are absent or its own (listed in its manifest):
-    a name another command or the user owns is refused before any work;
-  * it removes only files its manifest lists, and a folder only once empty;
-  * the outputs are built in a staging folder ``DIR/.heubr_gait-stage.<command>.<pid>.*``
-    and moved into place only when the run succeeds (:meth:`OutputFolder.publish`),
-    the report last; a failed, refused or interrupted run leaves the previous
-    outputs as they were;
-  * the lock ``DIR/.heubr_gait.lock`` (``fcntl.flock``, naming the process)
-    is held for the whole run; a second run is refused with :class:`OutputFolderInUse`.
-    The next run removes a killed run's staging folder (its process is gone).
-
-Nothing here follows a symbolic link inside the output folder: an old output
-that is a link is replaced by the new file, the place it points to is left alone.
+:func:`write_atomic` writes text or bytes to a temporary file in the target's folder, flushes it and
+renames it over the target, so a reader sees the old file or the complete new one; :func:`write_figure`
+does the same for a matplotlib figure. :class:`OutputFolder` holds an output folder (``--out``) for one
+run of one command, by the rules of ``docs/outputs.md`` ("Output folder rules"): it writes only into a
+new, empty or heubr_gait-written folder (a manifest ``DIR/.heubr_gait-<command>.json`` lists what the
+command wrote), only names that are absent or its own, and removes only what its manifest lists; the
+outputs are built in a staging folder and published only when the run succeeds (:meth:`OutputFolder.publish`),
+the report last; the lock ``DIR/.heubr_gait.lock`` is held for the whole run (a second run is refused
+with :class:`OutputFolderInUse`). Nothing here follows a symbolic link inside the output folder.
 """
 
 from __future__ import annotations

@@ -1,32 +1,16 @@
-"""Contact phases of gaits A, B and C over one cycle ``[0, Tc)``.
+"""Contact phases of gaits A, B and C over one cycle ``[0, Tc)``: which foot points are on the ground, when.
 
-In ``[0, Tc)`` the left foot leads (front) and the right trails (rear). Each
-foot is in one of these contact modes (the pivot is the point it rotates about):
+In ``[0, Tc)`` the left foot leads (front) and the right trails (rear). Each foot is in one mode:
+``flat`` (heel, ball and tip on the ground), ``heel`` (rotating about the heel), ``ball`` (about the
+ball, ball and tip on the ground), ``tip`` (about the tip) or ``swing``. Front foot: A ``flat``; B and C
+``heel`` on ``[0, t_ff)``, then ``flat``. Rear foot: ``flat`` on ``[0, t_ho)``, then B ``tip`` on
+``[t_ho, Td)``, C ``ball`` on ``[t_ho, t_bt)`` and ``tip`` on ``[t_bt, Td)``; ``swing`` on ``[Td, Tc)``.
+Times [s]: ``t_ff = foot_flat_fraction * Th``; ``t_ho = heel_off_fraction * Th`` (B, C; ``Td`` in A);
+``t_bt = t_ff`` in the paper's event order, ``Th`` in the legacy one. Double support (``DS``) is
+``[0, Td)``, single support (``SS``) ``[Td, Tc)``.
 
-=============  ========================  =====================================
-mode           points on the ground      motion
-=============  ========================  =====================================
-``flat``       heel, ball, tip           at rest, sole and toe on the ground
-``heel``       heel                      rotates about the heel (toes up)
-``ball``       ball, tip                 rotates about the ball, toe flat
-``tip``        tip                       rotates about the tip
-``swing``      none                      in the air
-=============  ========================  =====================================
-
-Front (left) foot: gait A ``flat`` all cycle; B and C ``heel`` on
-``[0, t_ff)`` then ``flat`` (``t_ff = foot_flat_fraction * Th``).
-
-Rear (right) foot: ``flat`` on ``[0, t_ho)`` (``t_ho = heel_off_fraction * Th``
-in B and C, ``Td`` in A), then B ``tip`` on ``[t_ho, Td)`` (foot and toe
-locked); C ``ball`` on ``[t_ho, t_bt)`` then ``tip`` on ``[t_bt, Td)``, with the
-ball-to-tip switch ``t_bt`` when the front foot is flat (the paper's order,
-``t_bt = t_ff``; ``Th`` in the legacy order); then
-``swing`` on ``[Td, Tc)``. Double support (``DS``) is ``[0, Td)``, single
-support (``SS``) ``[Td, Tc)``.
-
-Intervals are half open: at an instant where the mode changes, the new mode is
-reported. A point reported on the ground is on the ground; a point that is
-just leaving (zero height, zero velocity at that instant) is not reported.
+Intervals are half open: at an instant where the mode changes, the new mode is reported; a point just
+leaving the ground (zero height and velocity) is not reported on it. Table and event order: ``docs/gaits.md``.
 """
 
 from __future__ import annotations

@@ -1,42 +1,18 @@
-"""Gait parameters of section III and the paper's four cases as presets.
+"""Gait parameters of section III (:class:`GaitParameters`) and the paper's four cases as presets (:data:`PRESETS`).
 
-The paper's adjustable parameters are ``D, H, Tc, beta, mu, alpha, Th, x_h1,
-x_h3, varphi1, psi1, phi1, gamma`` with the restrictions of section III
+The paper's parameters: step ``D`` [m], hip height ``H`` [m], cycle time ``Tc`` [s], double-support
+ratio ``beta``, ``mu``, foot angle ``alpha`` [rad], hip knots ``x_h1``, ``x_h3`` [m] and the foot and
+toe angles ``varphi1``, ``psi1``, ``phi1``, ``gamma`` [rad], with the restrictions of section III
+(``gamma`` read as ``-pi < gamma < -pi/2``: ``docs/conventions.md``). What the paper leaves out and we
+add (``docs/gaits.md``): the middle knot ``Th`` [s] (``None``: ``Td / 2``), the swing ``clearance`` [m],
+the sampling step ``dt`` [s], ``foot_flat_fraction`` and ``heel_off_fraction`` (B and C: the front foot
+flat and the rear heel off at these fractions of ``Th``), ``event_order`` (``"paper"``, the order of
+section II and Table I, or ``"legacy"``, not the paper's, flagged in reports), ``max_leg_extension``
+(the largest hip-ankle distance over the straight leg) and ``alpha_ball`` [rad] (the ankle-ball bar).
 
-- ``|x_h1| <= 0.5 D``, ``|x_h3| <= 0.5 D``, ``0 < beta < 1``, ``0 <= mu <= 1``,
-- ``alpha - pi/2 < varphi1 < 0`` (front foot at heel strike, toes up),
-- ``phi1 < psi1 < pi/2 - alpha`` (rear foot at ``Th`` and at ``Td``, heel up),
-- ``-pi < gamma < -pi/2`` (rear toe at ``Td`` in gait C; printed reversed in the
-  paper, read the other way round: ``docs/conventions.md``).
-
-What the paper leaves out and we add (see ``docs/gaits.md``):
-
-- ``Th`` [s]: the middle knot of double support; ``None`` means ``Td / 2``;
-- ``clearance`` [m]: least height of the flat swing foot's sole at mid-swing
-  (the planner raises it where a lower knot would let the heel dip into the ground);
-- ``dt`` [s]: the sampling step of :func:`heubr_gait.planning.cycle.plan_cycle`;
-- ``foot_flat_fraction``: gaits B and C, the front foot is flat at
-  ``foot_flat_fraction * Th`` (Table I has it flat at ``Th``: default 1);
-- ``heel_off_fraction``: gaits B and C, the rear heel leaves the ground at
-  ``heel_off_fraction * Th`` (Table I asks it lifted at ``Th``);
-- ``event_order``: ``"paper"`` (default) is the order of the paper's section II
-  and Table I: the rear heel leaves the ground at or after the front heel
-  strike and *before* the front foot is flat, and the front foot is flat no
-  later than ``Th`` (``0 <= heel_off_fraction < foot_flat_fraction <= 1``); in
-  gait C the rear foot rolls about the ball until the front foot is flat, then
-  foot and toe turn about the tip. ``"legacy"`` is this package's earlier
-  order, not the paper's (any ``foot_flat_fraction`` in ``(0, 1]`` and
-  ``heel_off_fraction`` in ``[0, 1)``, so the front foot may be flat before
-  the rear heel lifts; gait C's ball-to-tip switch at ``Th``); reports flag it;
-- ``max_leg_extension``: the largest hip-ankle distance as a fraction of the
-  straight leg (a straight knee is a kinematic singularity).
-
-Physical bounds, the same for a case file and the Python API (:data:`CASE_FIELD_RANGES`):
-``0 < D, H <= 5`` m, ``0.1 <= Tc <= 100`` s (:data:`MIN_TC_S`), ``0 < clearance <= 1`` m. Numbers may be
-of any real type (numpy's included).
-
-Angles of Table I that a gait does not use (all four in gait A, ``gamma`` in
-gait B) are still validated but have no effect.
+Physical bounds, the same for a case file and the Python API (:data:`CASE_FIELD_RANGES`): ``0 < D, H
+<= 5`` m, ``0.1 <= Tc <= 100`` s (:data:`MIN_TC_S`), ``0 < clearance <= 1`` m; any real number type is
+accepted. Angles a gait does not use (all four in A, ``gamma`` in B) are validated but have no effect.
 """
 
 from __future__ import annotations

@@ -1,42 +1,16 @@
-"""The paper's coordinates: hip position and the nine absolute bar angles q0..q8.
+"""The paper's coordinates: hip position and the nine absolute bar angles q0..q8, and eq. (1) to joint angles.
 
-Bar ``i`` points along ``(-sin q_i, cos q_i)`` in (x, z): its angle is measured
-from the vertical, a rotation of ``-q_i`` about +y. In the analysed cycle the
-left leg leads, so bars 0-3 are the left (front) leg and 5-8 the right (rear):
+Bar ``i`` points along ``(-sin q_i, cos q_i)`` in (x, z): its angle [rad] is measured from the vertical,
+a rotation of ``-q_i`` about +y. Bars 0-3 are the left (front) leg's toe, foot, shank and thigh, 4 the
+trunk, 5-8 the right (rear) leg's thigh, shank, foot and toe; bar 1 runs heel -> ankle, bar 7 ball ->
+ankle, the toes ball -> tip (the table of bars: ``docs/model.md``).
 
-=====  ==============  ===================  ===================
-bar    link            points from -> to     zero-config angle
-=====  ==============  ===================  ===================
-0      left_toe        ball -> tip           -pi/2
-1      left_foot       heel -> ankle         alpha - pi/2
-2      left_shank      ankle -> knee         0
-3      left_thigh      knee -> hip           0
-4      trunk           hip -> up             0
-5      right_thigh     knee -> hip           0
-6      right_shank     ankle -> knee         0
-7      right_foot      ball -> ankle         pi/2 - alpha
-8      right_toe       ball -> tip           -pi/2
-=====  ==============  ===================  ===================
-
-The paper's hand coordinates are ``p = (x_h, z_h, q0, ..., q8)`` (11 numbers);
-Pinocchio's configuration ``q = (base_x, base_z, base_pitch, 8 joints)`` is the
-affine image ``q = A p + b`` (see :func:`pinocchio_from_paper_matrix`).
-
-Eq. (1), ``theta = Q q + Q'``, written out in our joint order and sign
-convention (a joint angle is the child's pitch minus the parent's pitch about
-+y, zero in the zero configuration)::
-
-    left_hip    = q4 - q3
-    left_knee   = q3 - q2
-    left_ankle  = q2 - q1 + alpha - pi/2
-    left_toe    = q1 - q0 - alpha
-    right_hip   = q4 - q5
-    right_knee  = q5 - q6
-    right_ankle = q6 - q7 + pi/2 - alpha
-    right_toe   = q7 - q8 + alpha - pi
-
-and the trunk pitch is ``-q4``. The paper's printed Q and Q' are garbled (rows
-of unequal length, seven offsets for eight joints); this is their meaning.
+The paper's hand coordinates are ``p = (x_h [m], z_h [m], q0, ..., q8)`` (11 numbers); Pinocchio's
+configuration ``q = (base_x, base_z, base_pitch, 8 joints)`` is the affine image ``q = A p + b``
+(:func:`pinocchio_from_paper_matrix`). Eq. (1), ``theta = Q q + Q'`` (:func:`eq1_matrices`), gives each
+joint angle as the child's pitch minus the parent's about +y, zero in the zero configuration, for
+example ``left_knee = q3 - q2``; the paper's printed Q and Q' are garbled, ``docs/model.md`` writes
+them out.
 """
 
 from __future__ import annotations

@@ -1,14 +1,11 @@
 """Vectorised sagittal forward kinematics on Pinocchio's model tree, for many samples at once.
 
-Pinocchio's Python calls cost about a microsecond each, so per-sample loops over
-frames dominate the inverse dynamics of a cycle. Here the tree of the planar
-model (composite base PX+PZ+RY, revolute joints about +y, fixed contact frames)
-is read once from the ``pin.Model`` (joint placements, frame placements,
-supports, inertias) and evaluated over all samples in one compiled loop
-(:mod:`heubr_gait.compiled.planar`): joint origins,
-contact points, their Jacobians (x and z rows, local world aligned) and the
-centre of mass. ``tests/test_planar_kinematics.py`` checks every output against
-Pinocchio's own ``oMf``, ``getFrameJacobian`` and ``centerOfMass`` to 1e-12.
+The tree of the planar model (composite base PX+PZ+RY, revolute joints about +y, fixed contact frames)
+is read once from the ``pin.Model`` (:func:`planar_tree`: joint placements, frame placements, supports,
+inertias) and evaluated over all samples in one compiled loop (:func:`planar_kinematics`, through
+:mod:`heubr_gait.compiled.planar`): joint origins and contact points [m], their Jacobians (x and z
+rows, local world aligned) and the centre of mass [m], equal to Pinocchio's ``oMf``,
+``getFrameJacobian`` and ``centerOfMass`` to rounding.
 
 A rotation of ``theta`` about +y maps a body vector (bx, bz) to the world as
 ``x = bx cos(theta) + bz sin(theta)``, ``z = -bx sin(theta) + bz cos(theta)``; the

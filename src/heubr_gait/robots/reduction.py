@@ -1,32 +1,17 @@
-"""The sagittal reduction of a 3D humanoid to the 9-link model of HEUBR_1.
+"""The sagittal reduction of a 3D humanoid to the 9-link model of HEUBR_1 (:func:`reduce_humanoid`).
 
-What is kept, what is locked and what is assumed:
+- **Sagittal joints**: on each leg's chain from the root to the foot, the revolute joints whose axis is
+  +y at the nominal pose (every joint at 0) are the hip, the knee and the ankle; there must be exactly
+  three (an axis along -y is refused). Every other joint is locked at 0.
+- **Lumping**: each body goes to the sagittal link of the nearest sagittal joint above it, a body below
+  none to the trunk; masses [kg], COMs [m] and inertia tensors [kg m^2] are summed in the world at the
+  nominal pose, so the planar model's dynamics equal the 3D model's with the other joints locked.
+- **Frames**: x forward, z up, link frames unrotated at the nominal pose at their parent joint's axis,
+  the trunk's at the hip point; COMs keep x and z, inertias keep the diagonal about the COM.
+- **The toe** (Talos and G1 have none): the sole is split at a ball point and the front part hinged as
+  the toe, by a :class:`~heubr_gait.robots.toe.ToeSplit` (HEUBR_1's proportions by default).
 
-- **Sagittal joints.** On each leg's chain from the root body to the foot body,
-  the revolute joints whose axis in the world is +y at the nominal pose (every
-  joint at 0) are, in order from the root, the hip, the knee and the ankle. There
-  must be exactly three; an axis along -y is refused (it would flip the robot's
-  own sign convention). Every other joint (hip yaw and roll, ankle roll, waist,
-  arms, head, grippers) is locked at 0.
-- **Lumping.** Each body of the 3D model (Pinocchio's, fixed links already
-  merged) goes to the sagittal link of the nearest sagittal joint above it: the
-  hip to the thigh, the knee to the shank, the ankle to the foot, none to the
-  trunk. Masses, COMs and the full inertia tensors are summed in the world at the
-  nominal pose (parallel-axis theorem). Rotating about +y only, the planar
-  model's dynamics then equal those of the 3D model with the other joints locked,
-  exactly (``tests/test_robots.py`` checks M, h, g and the COM to 1e-9).
-- **Frames.** x forward, z up, every sagittal link frame unrotated at the
-  nominal pose, at its parent joint's axis; the trunk frame at the hip point (the
-  midpoint of the two hip axes projected on the sagittal plane). COMs keep their
-  x and z; their lateral position is dropped (it does not enter the sagittal
-  dynamics), and so are the products of inertia: the diagonal of the tensor about the COM is kept.
-- **The toe** (which Talos and G1 do not have): the sole is split at a ball point,
-  by default HEUBR_1's ratio (the toe is the front :data:`TOE_FRACTION`,
-  ``l_toe / (sole + l_toe)``, of the sole); the toe carries, by default, the same
-  fraction of the foot's mass (a sole of uniform density along x), as a thin rod
-  on the sole line; the foot keeps the rest, so that foot + toe at toe angle 0 is
-  the 3D foot exactly. Its limits are assumed. All of it is a parameter,
-  :class:`~heubr_gait.robots.toe.ToeSplit`.
+Every rule and assumption in full: ``docs/robots.md``.
 """
 
 from __future__ import annotations

@@ -1,25 +1,18 @@
 """The toe we give a humanoid that has none: where the sole is split, how much mass the toe takes, its limits.
 
-Talos and G1 have a rigid foot. The reduction (:mod:`heubr_gait.robots.reduction`)
-splits the sole at a *ball point* and hinges the front part as the toe link:
+The reduction (:mod:`heubr_gait.robots.reduction`) splits a rigid foot's sole at a *ball point* and
+hinges the front part as the toe link, by a :class:`ToeSplit`:
 
-- ``ball_fraction``: the ball's distance from the heel over the sole's length
-  (heel = 0, front = 1). Default ``1 - l_toe / (sole + l_toe)`` of HEUBR_1,
-  0.8774: the toe is the front 12.26 % of the sole, as on the paper's robot.
-- ``toe_mass_fraction``: the toe's share of the 3D foot's mass. Default (None):
-  the uniform-density rule, the toe's share of the sole's length
-  (``1 - ball_fraction``). Foot + toe at toe angle 0 is the 3D foot exactly,
-  whatever the split.
-- The toe joint's limits, all assumed (the robots have no toe joint):
-  range ``+-toe_range_rad`` (default 1.2 rad, HEUBR_1's assumption), velocity
-  ``toe_velocity_radps`` (default: the robot's own ankle pitch velocity limit),
-  effort ``toe_effort_nm`` (default: half the robot's own ankle pitch effort
-  limit, HEUBR_1's 50 / 100 N m).
+- ``ball_fraction``: the ball's distance from the heel over the sole's length (heel 0, front 1);
+  default HEUBR_1's proportion, ``1 - l_toe / (sole + l_toe)``;
+- ``toe_mass_fraction``: the toe's share of the 3D foot's mass; default (None) its share of the sole's
+  length (uniform density). Foot + toe at toe angle 0 is the 3D foot exactly, whatever the split;
+- the toe joint's assumed limits: range ``+-toe_range_rad`` [rad] (default HEUBR_1's 1.2), velocity
+  ``toe_velocity_radps`` [rad/s] (default the robot's ankle pitch limit), effort ``toe_effort_nm``
+  [N m] (default half the robot's ankle pitch effort, as HEUBR_1's 50 of 100 N m).
 
-Every value is checked when the split is made (:class:`ToeSplit`) and, for the
-mass rule, when it meets the foot it splits (:meth:`ToeSplit.toe_mass`): a rule
-that would leave the toe or the foot without positive mass is refused with
-:class:`~heubr_gait.exceptions.InvalidParameter`.
+Every value is checked when the split is made and, for the mass rule, when it meets the foot it
+splits (:meth:`ToeSplit.toe_mass`): a toe or foot without positive mass is refused (InvalidParameter).
 """
 
 from __future__ import annotations

@@ -1,19 +1,14 @@
 """One self-contained meshcat page that plays the walking cases one after another.
 
-Each case is an :class:`AnimationTrack` (the robot's configuration, the ZMP and
-the support interval over one cycle). :func:`write_animation_html` starts a
-meshcat server (a local subprocess, no browser), records the robot
-(``pinocchio.visualize.MeshcatVisualizer`` with the URDF's box visuals), a
-flat box on the floor from ``support_min_x`` to ``support_max_x`` and a sphere
-at the ZMP as a meshcat animation, sets a side camera, and writes
-``viewer.static_html()``: the JS bundle is inlined and every scene command is a
-``data:`` URL, so the page opens from disk with no server and no network.
+Each case is an :class:`AnimationTrack` (the robot's configuration, the ZMP x [m] and the support
+interval [m] over one cycle). :func:`write_animation_html` records, in a local meshcat server, the
+robot (the URDF's box visuals), a flat box on the floor over the support interval and a sphere at the
+ZMP, sets a side camera, and writes ``viewer.static_html()``: the JS bundle is inlined and every scene
+command is a ``data:`` URL, so the page opens from disk with no server and no network.
 
-The cases play in the order given, each followed by a short pause on its last
-pose; a row of small cubes above the robot tells which case is playing (the
-k-th cube is large during the k-th case). The scene has no text.
-
-World frame as in ``docs/conventions.md``: x forward, z up, the sagittal plane is y = 0.
+The cases play in the order given, each followed by a short pause on its last pose; a row of small
+cubes above the robot tells which case is playing (the k-th cube is large during the k-th case). The
+scene has no text. World frame as in ``docs/conventions.md``: x forward, z up, the sagittal plane y = 0.
 """
 
 from __future__ import annotations

@@ -1,28 +1,18 @@
 """The paper's figures 4, 6, 7, 8 and 9 redrawn from our cases.
 
-Every ``fig*`` function takes a sequence of :class:`~heubr_gait.analysis.comparison.CaseResult`
-and returns a :class:`matplotlib.figure.Figure` built with the object API (no
-``pyplot``, so no global figure registry and nothing to leak; nothing is ever
-shown). :func:`write_figures` saves them as PNG files under the names fixed by
-``docs/outputs.md``.
+Every ``fig*`` function takes a sequence of :class:`~heubr_gait.analysis.comparison.CaseResult` and
+returns a :class:`matplotlib.figure.Figure` built with the object API (no ``pyplot``: nothing shown,
+nothing leaked); :func:`write_figures` saves them as PNG files under the names of ``docs/outputs.md``.
 
-- Fig. 4, :func:`fig4_support_area`: the support interval over one cycle, one
-  panel per gait, x [m] relative to the front heel at t = 0 on the horizontal
-  axis and t [s] upwards as in the paper.
-- Fig. 6, :func:`fig6_zmp`: the ZMP x [m] over t [s] inside the support
-  interval, one panel per case; samples outside the support or with no valid
-  force split in red; the smallest margin annotated.
-- Fig. 7, :func:`fig7_stick_figures`: stick figures every ~0.1 s, earlier
-  poses fainter.
-- Figs. 8 and 9, :func:`fig8_velocities`, :func:`fig9_torques`: angular
-  velocities [rad/s] and torques [N m] of the hip, knee, ankle and toe of both
-  legs (left solid, right dashed). A locked joint has no velocity (Fig. 8 omits
-  it with a note); its torque is a structural reaction (Fig. 9 draws it thin and
-  grey as "reaction (locked)").
+- Fig. 4, :func:`fig4_support_area`: the support interval x [m] (from the front heel at t = 0) over t [s];
+- Fig. 6, :func:`fig6_zmp`: the ZMP x [m] inside the support interval over t [s], samples outside it or
+  with no valid force split in red, the smallest margin annotated;
+- Fig. 7, :func:`fig7_stick_figures`: stick figures every ~0.1 s, earlier poses fainter;
+- Figs. 8 and 9, :func:`fig8_velocities`, :func:`fig9_torques`: joint velocities [rad/s] and torques
+  [N m] of both legs (left solid, right dashed); a locked joint has no velocity (Fig. 8 omits it) and
+  its torque is a reaction (Fig. 9 draws it thin and grey).
 
-Double support (``phase == 'DS'``) is shaded light grey in every time plot.
-Figures with one panel per case lay the panels out on a grid (1 to 6 cases on
-at most 3 columns; more cases add rows).
+Double support is shaded light grey in every time plot; panels per case lie on at most 3 columns.
 """
 
 from __future__ import annotations
