@@ -258,6 +258,7 @@ WEBGL_JS = """
 N_MESHES_JS = "() => { let n = 0; viewer.scene.traverse(o => { if (o.isMesh) n += 1; }); return n; }"
 
 
+@pytest.mark.browser
 def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     sync_playwright = _browser_or_skip()
     console_errors: list[str] = []

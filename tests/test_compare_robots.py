@@ -43,6 +43,7 @@ def g1(tmp_path_factory):
     )
 
 
+@pytest.mark.slow
 def test_writes_the_three_files_with_progress_lines(g1):
     out, data, _, stderr = g1
     assert {p.name for p in out.iterdir()} >= {"robots.json", "robots.md", "robots.png"}
@@ -53,6 +54,7 @@ def test_writes_the_three_files_with_progress_lines(g1):
     assert "| G1 | 0.637 | C_D0.5 |" in md and "![robots](robots.png)" in md
 
 
+@pytest.mark.slow
 def test_the_case_numbers_are_compare_gaits_report_numbers(g1):
     _, data, report, _ = g1
     assert report["model"]["robot"] == "g1"
@@ -75,6 +77,7 @@ def test_the_case_numbers_are_compare_gaits_report_numbers(g1):
     assert vs["knee_torque_pct"] == pytest.approx(100 * (c["peak_knee_torque_nm"] / a["peak_knee_torque_nm"] - 1))
 
 
+@pytest.mark.slow
 def test_the_envelope_is_the_envelope_commands_for_the_same_robot_and_grid(g1, tmp_path):
     _, data, _, _ = g1
     env = data["robots"][0]["envelope"]

@@ -36,6 +36,7 @@ def readme_quickstart() -> str:
     return match.group(1)
 
 
+@pytest.mark.slow
 def test_the_tutorial_runs_in_a_fresh_folder_and_writes_a_feasible_gait_a_plot_and_the_page(tmp_path):
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT / "src"), env.get("PYTHONPATH")) if p)

@@ -285,6 +285,7 @@ def test_a_resolution_out_of_range_exits_2_with_one_line(tmp_path, capsys):
     assert not (tmp_path / "out" / "envelope.json").exists()
 
 
+@pytest.mark.slow
 def test_an_unreachable_scheduler_gives_one_line_and_no_envelope_json(tmp_path, capsys):
     code = main(["--Tc", "2", "--gaits", "A", "--out", str(tmp_path), "--quiet", "--no-cache", "--quick",
                  "--scheduler", "tcp://127.0.0.1:1"])  # fmt: skip
@@ -311,6 +312,7 @@ def quick(tmp_path_factory):
     return out, json.loads((out / "envelope.json").read_text()), wall, proc.stderr
 
 
+@pytest.mark.slow
 def test_the_quick_frontier_writes_its_outputs_with_progress_lines(quick):
     # its wall time is measured, not asserted (a timed test flakes on a shared machine; docs/envelope.md)
     out, data, _wall, stderr = quick
@@ -321,6 +323,7 @@ def test_the_quick_frontier_writes_its_outputs_with_progress_lines(quick):
                                                              "effort": 100.0}  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_frontier_has_the_documented_shape_and_its_summary_follows_from_it(quick):
     _, data, _, _ = quick
     for g in data["gaits"].values():
@@ -343,6 +346,7 @@ def test_the_frontier_has_the_documented_shape_and_its_summary_follows_from_it(q
         assert data["gaits"][gait]["max_D_at_Tc2_m"] >= 0.5
 
 
+@pytest.mark.slow
 def test_every_frontier_point_rerun_through_run_case_at_1_ms_is_within_every_urdf_limit(quick):
     _, data, _, _ = quick
     n_checked = 0
@@ -376,6 +380,7 @@ def test_every_frontier_point_rerun_through_run_case_at_1_ms_is_within_every_urd
     assert n_checked >= 3
 
 
+@pytest.mark.slow
 def test_the_step_1_cm_beyond_every_frontier_point_is_infeasible_in_the_search_that_produced_it(quick):
     _, data, _, _ = quick
     n = 0
@@ -394,6 +399,7 @@ def test_the_step_1_cm_beyond_every_frontier_point_is_infeasible_in_the_search_t
     assert n >= 2
 
 
+@pytest.mark.slow
 def test_the_frontier_reports_its_monotonicity_and_has_no_failure(quick):
     _, data, _, _ = quick
     assert data["monotonicity_failures"] == 0
@@ -403,6 +409,7 @@ def test_the_frontier_reports_its_monotonicity_and_has_no_failure(quick):
             assert e["monotonicity_failures"] == []
 
 
+@pytest.mark.slow
 def test_the_sensitivity_has_the_documented_shape_and_a_looser_limit_never_shortens_the_frontier(quick):
     _, data, _, _ = quick
     runs = data["sensitivity"]
@@ -428,6 +435,7 @@ def test_the_sensitivity_has_the_documented_shape_and_a_looser_limit_never_short
                         assert e["max_D_m"] <= frontier[e["Tc"]]["max_D_m"] + 1e-9
 
 
+@pytest.mark.slow
 def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_literature(quick):
     out, data, _, _ = quick
     md = (out / "envelope.md").read_text()
@@ -439,6 +447,7 @@ def test_the_verdict_in_envelope_md_states_the_numbers_the_limits_and_the_litera
     assert "## Sensitivity to the assumed limits" in md and "| toe_joint effort | 1.5 |" in md
 
 
+@pytest.mark.slow
 def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
     out, data, wall, _ = quick
 
@@ -460,6 +469,7 @@ def test_a_rerun_with_the_same_inputs_comes_from_the_cache(quick):
 
 
 # ---------------------------------------------------------------- Dask
+@pytest.mark.slow
 def test_a_dask_cluster_with_two_workers_gives_the_local_results(tmp_path):
     from distributed import LocalCluster
 

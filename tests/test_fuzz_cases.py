@@ -15,12 +15,15 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from heubr_gait.cli.compare import main
 from heubr_gait.planning.gait_params import field_names
 from heubr_gait.robots.params import JOINT_NAMES
+
+pytestmark = pytest.mark.slow  # its one test runs the command on many random case files
 
 CLI_DT = 0.02
 GOOD_RANGES = {

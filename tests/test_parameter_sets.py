@@ -67,6 +67,7 @@ def test_sampled_bc_sets_are_feasible_for_both_gaits_at_1_ms(i: int) -> None:
         assert check.feasible, (gait, i, check.worst())
 
 
+@pytest.mark.slow
 def test_rerunning_the_search_reproduces_the_committed_file() -> None:
     # the same seeds and settings give the same presets and the same sample (about 3 minutes)
     assert dumps(draw_parameter_sets(BCSearch(**DATA["search"]), robot("heubr1"))) == DEFAULT_PATH.read_text()

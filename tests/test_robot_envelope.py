@@ -119,6 +119,7 @@ def test_the_row_cache_key_names_the_robot():
     )
 
 
+@pytest.mark.slow
 def test_talos_envelope_points_rerun_on_talos_are_within_its_urdf_limits(talos_run):
     _, data = talos_run
     assert data["robot"] == "talos" and data["model"]["robot"] == "talos"
@@ -154,6 +155,7 @@ def test_talos_envelope_points_rerun_on_talos_are_within_its_urdf_limits(talos_r
     assert n >= 1
 
 
+@pytest.mark.slow
 def test_talos_on_a_dask_worker_gives_the_local_result(talos_run, tmp_path):
     from distributed import LocalCluster
 

@@ -53,6 +53,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_talos_runs_the_scaled_paper_cases_end_to_end(tmp_path):
     assert main(["--robot", "talos", "--out", str(tmp_path), "--quiet", *COARSE]) == 0
     report = json.loads((tmp_path / "simulation.json").read_text())
