@@ -219,6 +219,7 @@ def test_a_cache_entry_of_the_wrong_types_or_size_counts_as_missing(tmp_path, ca
     capsys.readouterr()
 
 
+@pytest.mark.slow
 def test_a_rerun_over_a_damaged_row_cache_recomputes_it_and_gives_the_same_strict_envelope(tmp_path):
     argv = ["--quick", "--D", "0.3", "--Tc", "2", "--gaits", "A", "--jobs", "1", "--quiet", "--out", str(tmp_path)]
     assert run("envelope", argv) == (0, "")

@@ -72,6 +72,7 @@ def small_run(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_the_run_writes_every_output_file(small_run):
     assert (small_run / "report.json").is_file() and (small_run / "report.md").is_file()
     assert (small_run / "animation.html").stat().st_size > 100_000
@@ -85,6 +86,7 @@ def test_the_run_writes_every_output_file(small_run):
                             if p.is_file() and not p.name.startswith("."))  # fmt: skip
 
 
+@pytest.mark.slow
 def test_the_time_series_have_the_documented_columns_and_a_uniform_step(small_run):
     header, cols, phase = read_csv(small_run / "C_short" / "timeseries.csv")
     assert header[: len(REQUIRED_COLUMNS)] == REQUIRED_COLUMNS
@@ -94,6 +96,7 @@ def test_the_time_series_have_the_documented_columns_and_a_uniform_step(small_ru
     assert set(phase) == {"DS", "SS"}
 
 
+@pytest.mark.slow
 def test_the_report_numbers_equal_those_recomputed_from_the_csv(small_run):
     report = json.loads((small_run / "report.json").read_text())
     assert report["model"]["total_mass_kg"] == pytest.approx(27.0)
@@ -114,6 +117,7 @@ def test_the_report_numbers_equal_those_recomputed_from_the_csv(small_run):
     assert report["cases"][1]["locked_joints"] == []
 
 
+@pytest.mark.slow
 def test_the_markdown_report_states_the_tables_verdicts_and_method(small_run):
     text = (small_run / "report.md").read_text()
     for heading in ("Peak |angle| [rad]", "Peak |velocity| [rad/s]", "Peak |torque| [N m]", "min ZMP margin"):

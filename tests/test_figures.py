@@ -110,6 +110,7 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[Path], float
     return paths, time.perf_counter() - start
 
 
+@pytest.mark.slow
 def test_write_figures_writes_the_five_named_pngs(written):
     paths, _ = written
     assert [p.name for p in paths] == list(figures.FIGURE_FILES)
@@ -117,6 +118,7 @@ def test_write_figures_writes_the_five_named_pngs(written):
 
 
 @pytest.mark.parametrize("index", range(5))
+@pytest.mark.slow
 def test_each_png_is_valid_wide_and_not_blank(written, index):
     path = written[0][index]
     with Image.open(path) as im:

@@ -358,6 +358,7 @@ def test_an_out_that_is_not_a_usable_folder_is_refused(tmp_path, tool):
     assert sorted(p.name for p in out.iterdir()) == [REPORTS[tool]]
 
 
+@pytest.mark.slow
 def test_refused_runs_of_the_scripts_take_seconds_and_print_one_line(tmp_path):
     """The examples of the issue, as a user runs them: measured at about 1 to 2 s each here (imports included)."""
     runs = [
@@ -455,6 +456,7 @@ def _consistent(out: Path) -> dict:
     return report
 
 
+@pytest.mark.slow
 def test_two_runs_started_at_once_into_one_folder_leave_one_complete_output(tmp_path):
     out = tmp_path / "out"
     cases = tmp_path / "cases.toml"

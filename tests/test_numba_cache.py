@@ -99,6 +99,7 @@ def read_only_copy(tmp_path, blocked) -> tuple[Path, dict[str, str]]:
     return src, env
 
 
+@pytest.mark.slow
 def test_an_import_with_no_writable_cache_folder_caches_in_the_temporary_folder_with_one_line(read_only_copy):
     src, env = read_only_copy
     code = (

@@ -318,6 +318,7 @@ def _envelope_folder(tmp_path: Path) -> Path:
 
 
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+@pytest.mark.slow
 def test_an_interrupted_envelope_run_ends_its_workers_and_keeps_the_previous_outputs(tmp_path, signum, code):
     out = _envelope_folder(tmp_path)
     before = digest(out)
@@ -452,6 +453,7 @@ def test_make_urdf_outside_a_source_checkout_requires_out(monkeypatch, tmp_path)
 
 # ---------------------------------------------------------------- conventions of every command
 @pytest.mark.parametrize("tool", list(MODULES))
+@pytest.mark.slow
 def test_every_command_has_version_quiet_and_its_entry_point_name(tool):
     result = subprocess.run([sys.executable, "-m", MODULES[tool], "--version"], capture_output=True, text=True)
     assert result.returncode == 0 and result.stdout.startswith("heubr_gait ") and result.stdout.count(".") >= 2

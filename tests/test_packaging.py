@@ -61,6 +61,7 @@ def wheel(tmp_path_factory) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_the_wheel_holds_the_planar_urdfs_and_no_compiled_cache(wheel):
     names = zipfile.ZipFile(wheel).namelist()
     for name in URDFS:
@@ -69,6 +70,7 @@ def test_the_wheel_holds_the_planar_urdfs_and_no_compiled_cache(wheel):
     assert not [n for n in names if n.endswith((".nbi", ".nbc", ".pyc"))]
 
 
+@pytest.mark.slow
 def test_an_install_of_the_wheel_outside_the_checkout_loads_every_robot(wheel, tmp_path):
     target = tmp_path / "site"
     subprocess.run(

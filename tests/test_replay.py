@@ -29,6 +29,7 @@ def replays(robot):
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
+@pytest.mark.slow
 def test_replay_keeps_every_joint_within_1e_4_rad_of_the_plan_over_the_whole_cycle(replays, name):
     r = replays[name]
     assert r.horizon_s == pytest.approx(PRESETS[name][1].Tc)
@@ -42,6 +43,7 @@ def test_replay_keeps_every_joint_within_1e_4_rad_of_the_plan_over_the_whole_cyc
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
+@pytest.mark.slow
 def test_replay_restarts_at_every_declared_discontinuity_and_the_held_points_stay_put(replays, name):
     gait, params = PRESETS[name]
     r = replays[name]
@@ -71,6 +73,7 @@ def test_constrained_dynamics_at_a_planned_sample_gives_the_planned_acceleration
         assert np.abs(f.sum(axis=0) - dyn.contact_forces[k].sum(axis=0)).max() < 1e-8
 
 
+@pytest.mark.slow
 def test_locked_toe_driven_by_its_reaction_torque_drifts_off_in_gait_b(robot, replays):
     # Why the replay locks toes by a constraint: the reaction torque as an open-loop input is unstable.
     gait, params = PRESETS["B_D0.5"]

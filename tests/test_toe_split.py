@@ -178,6 +178,7 @@ def test_compare_gaits_refuses_a_bad_toe_split_with_one_line_and_writes_nothing(
     assert sorted(p.name for p in tmp_path.iterdir()) in ([], ["out"])
 
 
+@pytest.mark.slow
 def test_make_urdf_refuses_to_overwrite_the_committed_urdf_with_a_custom_split(tmp_path):
     committed = (ROOT / "robots" / "g1_sagittal.urdf").read_bytes()
     result = _run("make_urdf.py", ["--robot", "g1", "--ball-fraction", "0.8"])
@@ -188,6 +189,7 @@ def test_make_urdf_refuses_to_overwrite_the_committed_urdf_with_a_custom_split(t
     assert (tmp_path / "g.urdf").read_text() == robot("g1", ToeSplit(ball_fraction=0.8)).urdf_text()
 
 
+@pytest.mark.slow
 def test_compare_gaits_with_a_toe_split_writes_its_urdf_beside_the_report(tmp_path):
     out = tmp_path / "out"
     argv = ["--out", str(out), "--quiet", "--no-figures", "--no-animation", "--robot", "g1"]
