@@ -13,8 +13,7 @@ Each module holds one kernel and is called by the module that owns the concept:
   each contact's time since touchdown and until lift-off (:mod:`heubr_gait.planning.contacts`);
 - :mod:`~heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
 
-Kernels are cached on disk in the folder :data:`heubr_gait.compiled.cache.CACHE` chose (with fallbacks),
-so only the first run on a machine compiles them (:func:`cold_start_message` says so).
+Kernels are cached on disk (:data:`heubr_gait.compiled.cache.CACHE`): only a machine's first run compiles them.
 """
 
 from __future__ import annotations
