@@ -2,34 +2,19 @@
 
 Each module holds one kernel and is called by the module that owns the concept:
 
-- :mod:`heubr_gait.compiled.split_qp`: the force split's QP, one primal-dual active set per sample
-  (called by :mod:`heubr_gait.dynamics.force_split`), warm-started from the previous sample's working set;
-- :mod:`heubr_gait.compiled.stretch`: the split's per-sample arrays gathered from the motion's terms in one
-  pass (called by :mod:`heubr_gait.dynamics.inverse`);
-- :mod:`heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM per sample
-  (called by :mod:`heubr_gait.robots.planar_kinematics`);
-- :mod:`heubr_gait.compiled.ppoly`: building the C2 pieces and locating and evaluating piecewise cubics
-  (called by :mod:`heubr_gait.planning.splines`);
-- :mod:`heubr_gait.compiled.plan_eval`: the planned cycle's joint state and contact points, and the feet at
-  lift-off and mid-swing that the swing starts from (called by :mod:`heubr_gait.planning.batch`);
-- :mod:`heubr_gait.compiled.check_grid`: the planner's reach and ground check, its positions evaluated and
-  checked instant by instant (called by :mod:`heubr_gait.planning.check`);
-- :mod:`heubr_gait.compiled.foot` and :mod:`~heubr_gait.compiled.leg_ik`: the feet's and the legs' geometry
-  both planner kernels inline;
-- :mod:`heubr_gait.compiled.contact_timing`: each contact's time since touchdown and until lift-off
-  (called by :mod:`heubr_gait.planning.contacts`);
-- :mod:`heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
+- :mod:`~heubr_gait.compiled.split_qp`: the force split's QP, a warm-started primal-dual active set per
+  sample (:mod:`heubr_gait.dynamics.force_split`); :mod:`~heubr_gait.compiled.stretch`: its per-sample
+  arrays gathered from the motion's terms (:mod:`heubr_gait.dynamics.inverse`);
+- :mod:`~heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM
+  (:mod:`heubr_gait.robots.planar_kinematics`);
+- :mod:`~heubr_gait.compiled.ppoly`: piecewise cubics built and evaluated (:mod:`heubr_gait.planning.splines`);
+- :mod:`~heubr_gait.compiled.plan_eval`, ``check_grid``: the planned joint state and contact points, and the
+  reach and ground check, both on the one set of foot and leg helpers of ``foot`` and ``leg_ik``
+  (:mod:`heubr_gait.planning`); :mod:`~heubr_gait.compiled.contact_timing`: each contact's time since
+  touchdown and until lift-off (:mod:`heubr_gait.planning.contacts`);
+- :mod:`~heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
 
-Why: the profile of a 1 kHz cycle (``docs/dynamics.md``) was dominated by numpy's fixed cost per call on
-arrays of a few elements (a batched active set of 8 unknowns issues dozens of calls per iteration); a
-loop compiled once does the same arithmetic without it. The kernels compute what the numpy code they
-replaced computed, by the same algorithm (tested against Pinocchio, scipy, proxsuite and the numpy
-versions' invariants in ``tests/``); results agree to rounding, not bit for bit (different summation order).
-
-Compiled code is cached on disk (numba's ``cache=True`` through :func:`heubr_gait.compiled.cache.njit`, in
-the folder :data:`heubr_gait.compiled.cache.CACHE` chose, which falls back to a temporary folder or to no
-cache rather than fail), so only the first run on a machine pays the compilation
-(:func:`cold_start_message` says so).
+Kernels are cached on disk (:data:`heubr_gait.compiled.cache.CACHE`): only a machine's first run compiles them.
 """
 
 from __future__ import annotations
