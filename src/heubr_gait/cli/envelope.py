@@ -154,8 +154,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the coarse grid "
-        "sweep",
+        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the coarse grid sweep",
     )
     parser.add_argument(
         "--limits",
@@ -225,9 +224,7 @@ def run(args: argparse.Namespace) -> int:
         planned = _frontier_plan(args, settings)
         with OutputFolder(out, PROG, REPORTS) as folder:
             return _frontier(args, limits, planned, folder)
-    box = search_box(
-        args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings
-    )
+    box = search_box(args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings)
     args.reference_Tc = box.reference_Tc
     grid = Grid(args.D, args.Tc if args.Tc is not None else box.Tc, args.gaits)
     settings = box.settings
@@ -303,7 +300,7 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
 
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
-    from heubr_gait.envelope import run_frontier
+    from heubr_gait.envelope import FrontierSearch, RunOptions, run_frontier
     from heubr_gait.envelope.report import envelope_markdown, write_figure
     from heubr_gait.io.files import write_atomic
 
@@ -319,14 +316,8 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
         say(note)
     env = run_frontier(
         plan,
-        limits,
-        settings,
-        bracket,
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        cache_dir=cache,
-        on_unit=say,
-        robot_name=args.robot.name,
+        FrontierSearch(limits, settings, bracket, args.robot.name),
+        RunOptions(jobs=args.jobs, scheduler=args.scheduler, cache_dir=cache, on_unit=say),
     )
     wall = time.perf_counter() - start
     write_figure(env, stage / "envelope.png")

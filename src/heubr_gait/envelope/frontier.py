@@ -204,105 +204,173 @@ class BracketSettings:
         return 1 + (math.ceil(math.log2(span)) + 1) + math.ceil(math.log2(n)) + (1 if self.probe_m > 0 else 0)
 
 
-def frontier_entry(
-    gait: str,
-    Tc: float,
-    limits: Limits,
-    settings: SearchSettings,
-    bracket: BracketSettings,
-    start_D: float,
-    warm: Sequence[Sequence[float]] = (),
-    robot: Any = None,
-    known_feasible: PointResult | None = None,
-    refined: bool = False,
-    neighbour: FrontierEntry | None = None,
-    known_infeasible: PointResult | None = None,
-) -> FrontierEntry:
-    """The longest feasible step at ``Tc`` by bracketing (module docstring).
+@dataclass(frozen=True)
+class FrontierSearch:
+    """What every bracket of a sweep searches with (picklable: the robot travels by name).
 
-    Args:
+    Attributes:
+        limits: the limits every searched cycle must respect.
+        settings: the effort of each point search.
+        bracket: the bracket's resolution and range.
+        robot_name: the robot (:func:`heubr_gait.robots.robot`).
+    """
+
+    limits: Limits
+    settings: SearchSettings
+    bracket: BracketSettings = BracketSettings()  # noqa: RUF009 - frozen, immutable
+    robot_name: str = "heubr1"
+
+    @property
+    def robot(self) -> Any:
+        """The :class:`~heubr_gait.robots.Robot` (one instance per name)."""
+        from heubr_gait.robots import robot
+
+        return robot(self.robot_name)
+
+
+@dataclass(frozen=True)
+class EntryStart:
+    """Where one bracket starts and what it already knows.
+
+    Attributes:
         start_D: where the bracket starts [m] (the neighbouring entry's frontier).
         warm: box points to start every search from as well (the neighbour's best).
-        known_feasible: a point already known feasible under ``limits`` (sensitivity with a looser
-            limit: the base frontier point); the bracket extends from it without searching it again.
         neighbour: the neighbouring entry; each search also starts from the parameters of its feasible
             search nearest in D (so a bracket that goes down finds the neighbour's shorter steps).
-        known_infeasible: a step known infeasible under ``limits`` (sensitivity with a tighter limit: the
-            base entry's step beyond, infeasible under the looser base limits); the bracket never goes
-            above it and takes it as its infeasible end without searching it again.
+        known_feasible: a point already known feasible under the limits (sensitivity with a looser
+            limit: the base frontier point); the bracket extends from it without searching it again.
+        known_infeasible: a step known infeasible under the limits (sensitivity with a tighter limit: the
+            base entry's step beyond); the bracket never goes above it and takes it as its infeasible end.
+        refined: the entry is a cycle time added by the top-speed refinement.
     """
-    from_neighbour = [(p.D, p.u) for p in (neighbour.searches if neighbour else ()) if p.feasible and p.u]
-    res = bracket.resolution_m
-    k_lo, k_hi = math.ceil(bracket.D_range_m[0] / res - 1e-9), math.floor(bracket.D_range_m[1] / res + 1e-9)
-    step0 = max(1, round(bracket.first_step_m / res))
-    done: dict[int, PointResult] = {}
-    order: list[PointResult] = []
-    if known_infeasible is not None:
-        k_cap = round(known_infeasible.D / res)
-        if k_lo < k_cap <= k_hi:
-            k_hi = k_cap
-            done[k_cap] = known_infeasible
 
-    def search(k: int) -> PointResult:
-        if k not in done:
-            feasible_ks = [j for j, p in done.items() if p.feasible and p.u is not None]
-            nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
-            D = round(k * res, 6)
-            starts = [done[j].u for j in nearest] + [list(w) for w in warm]
-            if from_neighbour:
-                starts.append(min(from_neighbour, key=lambda du: (abs(du[0] - D), -du[0]))[1])
-            # the nearest feasible step's parameters again with its hip positions in metres (not scaled by D)
-            starts += [same_hip_positions(gait, done[j].u, done[j].D, D) for j in nearest]  # type: ignore[arg-type]
-            # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
-            effort = settings if nearest else dataclasses.replace(settings, generations=2 * settings.generations)
-            p = search_feasible(gait, D, Tc, limits, effort, warm=starts, robot=robot)  # type: ignore[arg-type]
-            done[k] = p
-            order.append(p)
-        return done[k]
+    start_D: float
+    warm: tuple[tuple[float, ...], ...] = ()
+    neighbour: FrontierEntry | None = None
+    known_feasible: PointResult | None = None
+    known_infeasible: PointResult | None = None
+    refined: bool = False
 
-    if known_feasible is not None:
-        k0 = min(max(round(known_feasible.D / res), k_lo), k_hi)
-        done[k0] = known_feasible
-    else:
-        k0 = min(max(round(start_D / res), k_lo), k_hi)
+
+@dataclass(frozen=True)
+class Bracket:
+    """The bracketing state on the lattice ``D = k * resolution``.
+
+    Attributes:
+        lo: the longest feasible index found (None: none yet).
+        hi: the shortest infeasible index above ``lo`` (None: none yet).
+        step: the next extension (or descent) step in lattice units; it doubles.
+    """
+
     lo: int | None
     hi: int | None
-    if search(k0).feasible:
-        lo, hi, step = k0, None, step0
-        while hi is None and lo < k_hi:
-            k = min(lo + step, k_hi)
-            if search(k).feasible:
-                lo, step = k, 2 * step
-            else:
-                hi = k
-    else:
-        lo, hi, step = None, k0, step0
-        while lo is None and hi > k_lo:
-            k = max(hi - step, k_lo)
-            if search(k).feasible:
-                lo = k
-            else:
-                hi, step = k, 2 * step
-    while lo is not None and hi is not None and hi - lo > 1:
-        mid = (lo + hi) // 2
-        if search(mid).feasible:
-            lo = mid
-        else:
-            hi = mid
-    probes: list[float] = []
-    if lo is not None and bracket.probe_m > 0:
-        kp = lo - max(1, round(bracket.probe_m / res))
-        if kp >= k_lo and kp not in done:
-            probes.append(round(kp * res, 6))
-            search(kp)
-    if lo is None:  # nothing feasible down to the bottom of the range
-        bottom = done[k_lo] if k_lo in done else done[hi]  # type: ignore[index]
-        return FrontierEntry(gait, Tc, None, bottom.binding, False, None, bottom, tuple(order), tuple(probes), refined)
-    point = done[lo]
-    if hi is None:  # feasible at the top of the range
-        return FrontierEntry(gait, Tc, point.D, SEARCH_BOUND, True, point, None, tuple(order), tuple(probes), refined)
-    beyond = done[hi]
-    return FrontierEntry(gait, Tc, point.D, beyond.binding, False, point, beyond, tuple(order), tuple(probes), refined)
+    step: int
+
+    @property
+    def closed(self) -> bool:
+        """Both ends known and one resolution apart (or no feasible end below an infeasible one)."""
+        return self.lo is None or self.hi is None or self.hi - self.lo <= 1
+
+
+class _Lattice:
+    """The point searches of one bracket by lattice index ``k`` (``D = k * resolution``), each run once."""
+
+    def __init__(self, search: FrontierSearch, gait: str, Tc: float, start: EntryStart) -> None:
+        b = search.bracket
+        self.search, self.gait, self.Tc, self.res = search, gait, Tc, b.resolution_m
+        self.k_lo = math.ceil(b.D_range_m[0] / self.res - 1e-9)
+        self.k_hi = math.floor(b.D_range_m[1] / self.res + 1e-9)
+        self.step0 = max(1, round(b.first_step_m / self.res))
+        self.warm = [list(w) for w in start.warm]
+        n = start.neighbour
+        self.from_neighbour = [(p.D, p.u) for p in (n.searches if n else ()) if p.feasible and p.u]
+        self.done: dict[int, PointResult] = {}
+        self.order: list[PointResult] = []
+        if start.known_infeasible is not None:
+            k_cap = round(start.known_infeasible.D / self.res)
+            if self.k_lo < k_cap <= self.k_hi:
+                self.k_hi = k_cap
+                self.done[k_cap] = start.known_infeasible
+
+    def first(self, start: EntryStart) -> int:
+        """The bracket's first index (a known feasible point is taken as searched)."""
+        D = start.known_feasible.D if start.known_feasible is not None else start.start_D
+        k0 = min(max(round(D / self.res), self.k_lo), self.k_hi)
+        if start.known_feasible is not None:
+            self.done[k0] = start.known_feasible
+        return k0
+
+    def __call__(self, k: int) -> PointResult:
+        """The search at index ``k``, warm-started from the nearest feasible step and the neighbour."""
+        if k not in self.done:
+            s = self.search
+            feasible_ks = [j for j, p in self.done.items() if p.feasible and p.u is not None]
+            nearest = sorted(feasible_ks, key=lambda j: (abs(j - k), -j))[:1]
+            D = round(k * self.res, 6)
+            starts = [self.done[j].u for j in nearest] + self.warm
+            if self.from_neighbour:
+                starts.append(min(self.from_neighbour, key=lambda du: (abs(du[0] - D), -du[0]))[1])
+            # the nearest feasible step's parameters again with its hip positions in metres (not scaled by D)
+            starts += [same_hip_positions(self.gait, self.done[j].u, self.done[j].D, D) for j in nearest]  # type: ignore[arg-type]
+            # until a feasible step is found in this bracket, search twice as long (nothing to warm-start from)
+            effort = s.settings if nearest else dataclasses.replace(s.settings, generations=2 * s.settings.generations)
+            p = search_feasible(self.gait, D, self.Tc, s.limits, effort, warm=starts, robot=s.robot)  # type: ignore[arg-type]
+            self.done[k] = p
+            self.order.append(p)
+        return self.done[k]
+
+
+def _extend(at: _Lattice, k0: int) -> Bracket:
+    """From ``k0`` up by a doubling step until a search fails (feasible start), or down until one holds."""
+    if at(k0).feasible:
+        b = Bracket(k0, None, at.step0)
+        while b.hi is None and b.lo is not None and b.lo < at.k_hi:
+            k = min(b.lo + b.step, at.k_hi)
+            b = Bracket(k, None, 2 * b.step) if at(k).feasible else Bracket(b.lo, k, b.step)
+        return b
+    b = Bracket(None, k0, at.step0)
+    while b.lo is None and b.hi is not None and b.hi > at.k_lo:
+        k = max(b.hi - b.step, at.k_lo)
+        b = Bracket(k, b.hi, b.step) if at(k).feasible else Bracket(None, k, 2 * b.step)
+    return b
+
+
+def _bisect(at: _Lattice, b: Bracket) -> Bracket:
+    """Halve the bracket until it is one resolution wide."""
+    while not b.closed:
+        assert b.lo is not None and b.hi is not None
+        mid = (b.lo + b.hi) // 2
+        b = dataclasses.replace(b, lo=mid) if at(mid).feasible else dataclasses.replace(b, hi=mid)
+    return b
+
+
+def _probe(at: _Lattice, b: Bracket) -> tuple[float, ...]:
+    """The monotonicity probe ``probe_m`` below the frontier point, searched if new; its D [m]."""
+    probe_m = at.search.bracket.probe_m
+    if b.lo is None or probe_m <= 0:
+        return ()
+    kp = b.lo - max(1, round(probe_m / at.res))
+    if kp < at.k_lo or kp in at.done:
+        return ()
+    at(kp)
+    return (round(kp * at.res, 6),)
+
+
+def frontier_entry(search: FrontierSearch, gait: str, Tc: float, start: EntryStart) -> FrontierEntry:
+    """The longest feasible step of ``gait`` at ``Tc`` [s] by bracketing (module docstring)."""
+    at = _Lattice(search, gait, Tc, start)
+    b = _bisect(at, _extend(at, at.first(start)))
+    probes = _probe(at, b)
+    order, refined = tuple(at.order), start.refined
+    if b.lo is None:  # nothing feasible down to the bottom of the range
+        assert b.hi is not None
+        bottom = at.done[at.k_lo] if at.k_lo in at.done else at.done[b.hi]
+        return FrontierEntry(gait, Tc, None, bottom.binding, False, None, bottom, order, probes, refined)
+    point = at.done[b.lo]
+    if b.hi is None:  # feasible at the top of the range
+        return FrontierEntry(gait, Tc, point.D, SEARCH_BOUND, True, point, None, order, probes, refined)
+    beyond = at.done[b.hi]
+    return FrontierEntry(gait, Tc, point.D, beyond.binding, False, point, beyond, order, probes, refined)
 
 
 def _summary(e: FrontierEntry) -> dict[str, Any]:
@@ -330,39 +398,30 @@ def walk_order(Tcs: Sequence[float], reference_Tc: float) -> list[tuple[float, f
 
 
 def gait_frontier(
-    gait: str,
-    Tcs: Sequence[float],
-    limits: Limits,
-    settings: SearchSettings,
-    bracket: BracketSettings,
-    reference_Tc: float,
-    robot_name: str = "heubr1",
-    start_D: float | None = None,
+    search: FrontierSearch, gait: str, Tcs: Sequence[float], reference_Tc: float, start_D: float | None = None
 ) -> list[FrontierEntry]:
-    """The frontier of one gait over ``Tcs`` (walked from ``reference_Tc``), then the top-speed refinement.
+    """The frontier of one gait over ``Tcs`` [s] (walked from ``reference_Tc``), then the top-speed refinement.
 
-    ``robot_name``: the robot, built here (in the worker) from its name. ``start_D``: where the first
-    bracket starts [m] (default the gait's default step on that robot). Entries sorted by Tc.
+    ``start_D``: where the first bracket starts [m] (default the gait's default step on the robot).
+    Entries sorted by Tc.
     """
     from heubr_gait.envelope.space import SearchSpace
-    from heubr_gait.robots import robot as robot_named
 
-    robot = robot_named(robot_name)
+    robot, settings, bracket = search.robot, search.settings, search.bracket
     entries: dict[float, FrontierEntry] = {}
     first = SearchSpace(gait, 1.0, reference_Tc, settings, robot)
     default_D = start_D if start_D is not None else first._defaults.D
 
     def run(tc: float, neighbour: float | None, refined: bool = False) -> None:
         if neighbour is None:
-            d0, warm = default_D, [list(SearchSpace(gait, default_D, tc, settings, robot).default_point())]
+            point = SearchSpace(gait, default_D, tc, settings, robot).default_point()
+            start = EntryStart(default_D, (tuple(point),), refined=refined)
         else:
             n = entries[neighbour]
             d0 = n.max_D_m if n.max_D_m is not None else default_D
-            warm = [list(n.point.u)] if n.point is not None and n.point.u is not None else []
-        entries[tc] = frontier_entry(
-            gait, tc, limits, settings, bracket, d0, warm, robot, refined=refined,
-            neighbour=entries[neighbour] if neighbour is not None else None,
-        )  # fmt: skip
+            warm = (tuple(n.point.u),) if n.point is not None and n.point.u is not None else ()
+            start = EntryStart(d0, warm, n, refined=refined)
+        entries[tc] = frontier_entry(search, gait, tc, start)
 
     for tc, neighbour in walk_order(Tcs, reference_Tc):
         run(tc, neighbour)

@@ -30,11 +30,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from heubr_gait.analysis.limits import Limits, is_tighter, limit_group, scaled_limits
+from heubr_gait.analysis.limits import is_tighter, limit_group, scaled_limits
 from heubr_gait.envelope.evaluation import evaluate
-from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, frontier_entry
+from heubr_gait.envelope.frontier import EntryStart, FrontierEntry, FrontierSearch, frontier_entry
 from heubr_gait.envelope.point import PointResult
-from heubr_gait.envelope.space import SearchSettings, SearchSpace
+from heubr_gait.envelope.space import SearchSpace
 
 DEFAULT_SCALES: tuple[float, ...] = (0.5, 1.5)
 """The scales of each assumed limit."""
@@ -56,29 +56,21 @@ def sensitivity_tcs(base: Sequence[FrontierEntry], reference_Tc: float, full: bo
 
 
 def sensitivity_frontier(
-    gait: str,
-    base: Sequence[FrontierEntry],
-    Tcs: Sequence[float],
-    limits: Limits,
-    limit: str,
-    scale: float,
-    settings: SearchSettings,
-    bracket: BracketSettings,
-    robot_name: str = "heubr1",
+    search: FrontierSearch, gait: str, base: Sequence[FrontierEntry], Tcs: Sequence[float], limit: str, scale: float
 ) -> list[FrontierEntry]:
-    """The frontier of ``gait`` at ``Tcs`` with ``limit`` scaled by ``scale`` (module docstring)."""
-    from heubr_gait.robots import robot as robot_named
-
-    robot = robot_named(robot_name)
-    scaled = scaled_limits(limits, limit, scale)
+    """The frontier of ``gait`` at ``Tcs`` [s] with ``limit`` of ``search.limits`` scaled by ``scale``
+    (module docstring)."""
+    robot, settings = search.robot, search.settings
+    scaled = scaled_limits(search.limits, limit, scale)
     group = set(limit_group(limit))
     tighter = is_tighter(limit, scale)
-    bracket = dataclasses.replace(bracket, probe_m=0.0, refine_rounds=0)
+    bracket = dataclasses.replace(search.bracket, probe_m=0.0, refine_rounds=0)
+    rescaled = dataclasses.replace(search, limits=scaled, bracket=bracket)
     out = []
     for e in base:
         if not any(abs(e.Tc - t) < 1e-9 for t in Tcs):
             continue
-        warm = [list(e.point.u)] if e.point is not None and e.point.u is not None else []
+        warm = (tuple(e.point.u),) if e.point is not None and e.point.u is not None else ()
         start = e.max_D_m if e.max_D_m is not None else bracket.D_range_m[0]
         if tighter:
             if e.point is None or e.point.u is None:
@@ -93,9 +85,8 @@ def sensitivity_frontier(
                 continue
             why = f"the base frontier point fails the tighter limit at 1 ms ({ev.binding})"
             entry = frontier_entry(
-                gait, e.Tc, scaled, settings, bracket, start, warm, robot, refined=e.refined, neighbour=e,
-                known_infeasible=e.beyond,
-            )  # fmt: skip
+                rescaled, gait, e.Tc, EntryStart(start, warm, e, known_infeasible=e.beyond, refined=e.refined)
+            )
             out.append(dataclasses.replace(entry, reason=why))
         else:
             stop = e.beyond if e.beyond is not None else (e.searches[-1] if e.point is None and e.searches else None)
@@ -106,9 +97,8 @@ def sensitivity_frontier(
             hit = ", ".join(sorted(group & set(stop.violated)))
             why = f"the best candidate {where} violates the looser limit ({hit})"
             entry = frontier_entry(
-                gait, e.Tc, scaled, settings, bracket, start, warm, robot, known_feasible=e.point,
-                refined=e.refined, neighbour=e,
-            )  # fmt: skip
+                rescaled, gait, e.Tc, EntryStart(start, warm, e, known_feasible=e.point, refined=e.refined)
+            )
             out.append(dataclasses.replace(entry, reason=why))
     return out
 

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
-from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, GaitFrontier, gait_frontier
+from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, FrontierSearch, GaitFrontier, gait_frontier
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
 from heubr_gait.exceptions import InvalidParameter
@@ -190,32 +190,16 @@ def robot_fingerprint(robot_name: str) -> str:
 
 
 def _frontier_task(
-    gait: str,
-    Tcs: Sequence[float],
-    limits: Limits,
-    settings: SearchSettings,
-    bracket: BracketSettings,
-    reference_Tc: float,
-    robot_name: str,
+    search: FrontierSearch, gait: str, Tcs: Sequence[float], reference_Tc: float
 ) -> list[dict[str, Any]]:
-    entries = gait_frontier(gait, Tcs, limits, settings, bracket, reference_Tc, robot_name)
-    return [e.to_dict() for e in entries]
+    return [e.to_dict() for e in gait_frontier(search, gait, Tcs, reference_Tc)]
 
 
 def _sensitivity_task(
-    gait: str,
-    base: list[dict[str, Any]],
-    Tcs: Sequence[float],
-    limits: Limits,
-    limit: str,
-    scale: float,
-    settings: SearchSettings,
-    bracket: BracketSettings,
-    robot_name: str,
+    search: FrontierSearch, gait: str, base: list[dict[str, Any]], Tcs: Sequence[float], limit: str, scale: float
 ) -> list[dict[str, Any]]:
     entries = [FrontierEntry.from_dict(gait, d) for d in base]
-    out = sensitivity_frontier(gait, entries, Tcs, limits, limit, scale, settings, bracket, robot_name)
-    return [e.to_dict() for e in out]
+    return [e.to_dict() for e in sensitivity_frontier(search, gait, entries, Tcs, limit, scale)]
 
 
 @dataclass(frozen=True)
@@ -378,123 +362,171 @@ def _key(kind: str, payload: dict[str, Any], version: str, robot_name: str) -> s
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def run_frontier(
-    plan: FrontierPlan,
-    limits: Limits,
-    settings: SearchSettings = SearchSettings(),  # noqa: B008
-    bracket: BracketSettings = BracketSettings(),  # noqa: B008
-    jobs: int | None = None,
-    scheduler: str | None = None,
-    cache_dir: Any = None,
-    on_unit: Callable[[str], None] | None = None,
-    robot_name: str = "heubr1",
-) -> FrontierEnvelope:
-    """Every gait's frontier, then its sensitivity runs, in parallel, with a per-unit cache.
+@dataclass(frozen=True)
+class RunOptions:
+    """How a sweep runs (none of it changes a result).
 
-    Args:
-        plan: cycle times, gaits, sensitivity.
-        limits: the limits every gait must respect.
-        settings: search effort; bracket: resolution and range of D.
+    Attributes:
         jobs: local worker processes (default the machine's cores); 1 runs in this process.
         scheduler: address of a Dask distributed scheduler; if given the units run there.
         cache_dir: folder of the cache (None: no cache).
         on_unit: called with a short label when a unit is done (progress).
-        robot_name: the robot; workers get the name and build it.
+    """
+
+    jobs: int | None = None
+    scheduler: str | None = None
+    cache_dir: Any = None
+    on_unit: Callable[[str], None] | None = None
+
+
+@dataclass(frozen=True)
+class _Unit:
+    """One unit of work: its kind, what it computes, the task and its arguments, its cache payload."""
+
+    kind: str
+    what: Any
+    task: Callable[..., list[dict[str, Any]]]
+    args: tuple[Any, ...]
+    payload: dict[str, Any]
+
+    @property
+    def label(self) -> str:
+        if self.kind == "frontier":
+            return f"frontier {self.what}"
+        return f"sensitivity {self.what[0]} {self.what[1]} x {self.what[2]:g}"
+
+
+class UnitCache:
+    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input."""
+
+    def __init__(self, cache_dir: Any, robot_name: str) -> None:
+        self.dir = Path(cache_dir) if cache_dir is not None else None
+        self.version = code_version() if self.dir is not None else ""
+        self.robot_name = robot_name
+        self.reader = CacheReader()
+
+    def lookup(self, kind: str, payload: dict[str, Any]) -> tuple[Path | None, list[dict[str, Any]] | None]:
+        """The unit's cache file and its entries (None: not cached, or damaged)."""
+        if self.dir is None:
+            return None, None
+        path = self.dir / f"{kind}-{_key(kind, payload, self.version, self.robot_name)}.json"
+        return path, self.reader.read(path, "entries", ENTRY_RECORD)
+
+    @staticmethod
+    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
+        """Write a unit's entries to its cache file (atomically; None: no cache)."""
+        from heubr_gait.io.files import write_atomic
+
+        if path is not None:
+            write_atomic(path, dumps_strict({"entries": entries}) + "\n")
+
+
+class _Sweep:
+    """The units of one frontier sweep: submitted, collected, cached; a gait's sensitivity after its frontier."""
+
+    def __init__(self, plan: FrontierPlan, search: FrontierSearch, options: RunOptions) -> None:
+        self.plan, self.search, self.options = plan, search, options
+        self.cache = UnitCache(options.cache_dir, search.robot_name)
+        self.base: dict[str, list[dict[str, Any]]] = {}
+        self.sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
+        self.stc: dict[str, list[float]] = {}
+        self.pending: dict[Any, tuple[_Unit, Path | None]] = {}
+        s = search
+        self.common = {"limits": s.limits.fingerprint(), "settings": s.settings.to_dict(),
+                       "bracket": dataclasses.asdict(s.bracket)}  # fmt: skip
+
+    def frontier_unit(self, g: str) -> _Unit:
+        p = self.plan
+        payload = {"gait": g, "Tc": list(p.Tc), "reference_Tc": p.reference_Tc, **self.common}
+        return _Unit("frontier", g, _frontier_task, (self.search, g, p.Tc, p.reference_Tc), payload)
+
+    def sensitivity_units(self, g: str) -> list[_Unit]:
+        p, base = self.plan, self.base[g]
+        tcs = sensitivity_tcs([FrontierEntry.from_dict(g, d) for d in base], p.reference_Tc, p.sensitivity_all_tc)
+        self.stc[g] = tcs
+        return [
+            _Unit(
+                "sensitivity",
+                (g, name, scale),
+                _sensitivity_task,
+                (self.search, g, base, tcs, name, scale),
+                {"gait": g, "base": base, "Tc": tcs, "limit": name, "scale": scale, **self.common},
+            )  # fmt: skip
+            for name, scale in p.variants
+        ]
+
+    def offer(self, unit: _Unit, runner: _Runner) -> bool:
+        """Take the unit from the cache (True) or submit it (False)."""
+        path, hit = self.cache.lookup(unit.kind, unit.payload)
+        if hit is not None:
+            self.record(unit, hit)
+            return True
+        self.pending[runner.submit(unit.task, unit.args)] = (unit, path)
+        return False
+
+    def record(self, unit: _Unit, entries: list[dict[str, Any]]) -> None:
+        if unit.kind == "frontier":
+            self.base[unit.what] = entries
+        else:
+            self.sens[unit.what] = entries
+
+    def say(self, label: str) -> None:
+        if self.options.on_unit is not None:
+            self.options.on_unit(label)
+
+    def run(self, runner: _Runner) -> None:
+        """Every unit: the frontiers, each gait's sensitivity as soon as its frontier is known."""
+        cached = [g for g in self.plan.gaits if self.offer(self.frontier_unit(g), runner)]
+        for g in cached:
+            for unit in self.sensitivity_units(g):
+                self.offer(unit, runner)
+            self.say(f"frontier {g} (cache)")
+        while self.pending:
+            fut, result = runner.next_done(list(self.pending))
+            unit, path = self.pending.pop(fut)
+            self.cache.store(path, result)
+            self.record(unit, result)
+            if unit.kind == "frontier":
+                for sensitivity in self.sensitivity_units(unit.what):
+                    self.offer(sensitivity, runner)
+            self.say(unit.label)
+
+    def envelope(self) -> FrontierEnvelope:
+        """The results as a :class:`FrontierEnvelope`."""
+        p, s = self.plan, self.search
+
+        def frontier(g: str, entries: list[dict[str, Any]]) -> GaitFrontier:
+            return GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in entries))
+
+        gaits = {g: frontier(g, self.base[g]) for g in p.gaits}
+        for g in p.gaits:
+            if g not in self.stc:
+                self.stc[g] = sensitivity_tcs(list(gaits[g].entries), p.reference_Tc, p.sensitivity_all_tc)
+        runs = tuple(
+            SensitivityRun(name, scale, {g: frontier(g, self.sens[(g, name, scale)]) for g in p.gaits})
+            for name, scale in p.variants
+        )
+        return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, self.stc)
+
+
+def run_frontier(plan: FrontierPlan, search: FrontierSearch, options: RunOptions = RunOptions()) -> FrontierEnvelope:  # noqa: B008
+    """Every gait's frontier, then its sensitivity runs, in parallel, with a per-unit cache.
+
+    Args:
+        plan: cycle times, gaits, sensitivity.
+        search: the limits, the search effort, the bracket and the robot (workers get its name).
+        options: processes or a Dask scheduler, the cache, the progress callback.
 
     Raises:
         SchedulerUnavailable: the scheduler cannot be reached.
     """
-    from heubr_gait.io.files import write_atomic
-
-    version = code_version()
-    cache = Path(cache_dir) if cache_dir is not None else None
-    reader = CacheReader()
-    base: dict[str, list[dict[str, Any]]] = {}
-    sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
-    stc: dict[str, list[float]] = {}
-
-    def cached(kind: str, payload: dict[str, Any]) -> tuple[Path | None, list[dict[str, Any]] | None]:
-        if cache is None:
-            return None, None
-        path = cache / f"{kind}-{_key(kind, payload, version, robot_name)}.json"
-        return path, reader.read(path, "entries", ENTRY_RECORD)
-
-    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
-        if path is not None:
-            write_atomic(path, dumps_strict({"entries": entries}) + "\n")
-
-    common = {"limits": limits.fingerprint(), "settings": settings.to_dict(), "bracket": dataclasses.asdict(bracket)}
-
-    def frontier_unit(g: str) -> tuple[tuple[Any, ...], dict[str, Any]]:
-        args = (g, plan.Tc, limits, settings, bracket, plan.reference_Tc, robot_name)
-        return args, {"gait": g, "Tc": list(plan.Tc), "reference_Tc": plan.reference_Tc, **common}
-
-    def sensitivity_units(g: str) -> list[tuple[tuple[str, float], tuple[Any, ...], dict[str, Any]]]:
-        tcs = sensitivity_tcs([FrontierEntry.from_dict(g, d) for d in base[g]], plan.reference_Tc,
-                              plan.sensitivity_all_tc)  # fmt: skip
-        stc[g] = tcs
-        out = []
-        for name, scale in plan.variants:
-            args = (g, base[g], tcs, limits, name, scale, settings, bracket, robot_name)
-            payload = {"gait": g, "base": base[g], "Tc": tcs, "limit": name, "scale": scale, **common}
-            out.append(((name, scale), args, payload))
-        return out
-
-    runner = _Runner(jobs, scheduler)
+    sweep = _Sweep(plan, search, options)
+    runner = _Runner(options.jobs, options.scheduler)
     try:
-        pending: dict[Any, tuple[str, Any, Path | None]] = {}
-        for g in plan.gaits:
-            args, payload = frontier_unit(g)
-            path, hit = cached("frontier", payload)
-            if hit is not None:
-                base[g] = hit
-            else:
-                pending[runner.submit(_frontier_task, args)] = ("frontier", g, path)
-        ready = [g for g in plan.gaits if g in base]
-
-        def submit_sensitivity(g: str) -> None:
-            for (name, scale), args, payload in sensitivity_units(g):
-                path, hit = cached("sensitivity", payload)
-                if hit is not None:
-                    sens[(g, name, scale)] = hit
-                else:
-                    pending[runner.submit(_sensitivity_task, args)] = ("sensitivity", (g, name, scale), path)
-
-        for g in ready:
-            submit_sensitivity(g)
-            if on_unit:
-                on_unit(f"frontier {g} (cache)")
-        while pending:
-            fut, result = runner.next_done(list(pending))
-            kind, what, path = pending.pop(fut)
-            store(path, result)
-            if kind == "frontier":
-                base[what] = result
-                submit_sensitivity(what)
-                if on_unit:
-                    on_unit(f"frontier {what}")
-            else:
-                sens[what] = result
-                if on_unit:
-                    on_unit(f"sensitivity {what[0]} {what[1]} x {what[2]:g}")
+        sweep.run(runner)
     finally:
         runner.close()
-    gaits = {g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in base[g])) for g in plan.gaits}
-    for g in plan.gaits:
-        if g not in stc:
-            stc[g] = sensitivity_tcs(list(gaits[g].entries), plan.reference_Tc, plan.sensitivity_all_tc)
-    runs = tuple(
-        SensitivityRun(
-            name,
-            scale,
-            {
-                g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in sens[(g, name, scale)]))
-                for g in plan.gaits
-            },
-        )
-        for name, scale in plan.variants
-    )
-    return FrontierEnvelope(plan, limits, settings, bracket, gaits, runs, robot_name, stc)
+    return sweep.envelope()
 
 
 class _Runner:
