@@ -1,4 +1,4 @@
-"""``compare_robots`` at a reduced setting (G1, a one-point envelope), checked against compare_gaits and envelope."""
+"""``compare_robots`` at a reduced setting (G1, a one-Tc frontier), checked against compare_gaits and envelope."""
 
 from __future__ import annotations
 
@@ -14,8 +14,8 @@ from heubr_gait.cli.envelope import main as envelope_main
 from heubr_gait.cli.robots import main
 
 ROOT = Path(__file__).resolve().parents[1]
-# HEUBR_1's D = 0.4 m, Tc = 2 s, scaled to G1 (k = 0.6366): 0.2546 m, 1.5958 s
-REDUCED = ["--robots", "g1", "--envelope-D", "0.4", "--envelope-Tc", "2", "--gaits", "A,C", "--no-cache", "--jobs", "2"]
+# HEUBR_1's Tc = 2 s, scaled to G1 (k = 0.6366): 1.5958 s
+REDUCED = ["--robots", "g1", "--envelope-Tc", "2", "--gaits", "A,C", "--no-cache", "--jobs", "2"]
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +47,11 @@ def test_writes_the_three_files_with_progress_lines(g1):
     out, data, _, stderr = g1
     assert {p.name for p in out.iterdir()} >= {"robots.json", "robots.md", "robots.png"}
     assert (out / "robots.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "g1 C_D0.5: " in stderr and "g1: envelope, 2 points" in stderr and "done in" in stderr
+    assert (
+        "g1 C_D0.5: " in stderr
+        and "g1: envelope, the frontier of 2 gaits at 1 cycle times" in stderr
+        and "done in" in stderr
+    )
     assert [r["name"] for r in data["robots"]] == ["g1"]
     md = (out / "robots.md").read_text()
     assert "| G1 | 0.637 | C_D0.5 |" in md and "![robots](robots.png)" in md
@@ -75,21 +79,27 @@ def test_the_case_numbers_are_compare_gaits_report_numbers(g1):
     assert vs["knee_torque_pct"] == pytest.approx(100 * (c["peak_knee_torque_nm"] / a["peak_knee_torque_nm"] - 1))
 
 
-def test_the_envelope_is_the_envelope_commands_for_the_same_robot_and_grid(g1, tmp_path):
+def test_the_envelope_is_the_frontier_of_the_envelope_command_for_the_same_robot_and_cycle_time(g1, tmp_path):
     _, data, _, _ = g1
     env = data["robots"][0]["envelope"]
     k = data["robots"][0]["scale_k"]
-    assert env["grid"]["D"] == [round(0.4 * k, 4)] and env["grid"]["Tc"] == [round(2 * math.sqrt(k), 4)]
-    argv = ["--robot", "g1", "--quick", "--D", str(env["grid"]["D"][0]), "--Tc", str(env["grid"]["Tc"][0])]
+    tc = round(2 * math.sqrt(k), 4)
+    assert env["method"] == "frontier" and env["frontier_Tc"] == [tc] and env["reference_Tc_s"] == tc
+    argv = ["--robot", "g1", "--quick", "--Tc", str(tc), "--sensitivity", "none"]
     assert envelope_main([*argv, "--gaits", "A,C", "--no-cache", "--quiet", "--jobs", "2", "--out", str(tmp_path)]) == 0
     direct = json.loads((tmp_path / "envelope.json").read_text())
     assert env["limits"] == direct["limits"]
+    assert env["bracket"] == direct["search"]["bracket"] and env["verdict"] == direct["verdict"]
     for g in ("A", "C"):
         mine, theirs = env["gaits"][g], direct["gaits"][g]
         assert mine["max_speed_mps"] == theirs["max_speed_mps"] and mine["max_D_m"] == theirs["max_D_m"]
-        assert mine["binding_counts"] == theirs["binding_counts"]
-        if mine["max_speed_mps"] is not None:
-            assert mine["max_speed_mps"] == pytest.approx(env["grid"]["D"][0] / env["grid"]["Tc"][0])
+        assert mine["binding"] == theirs["max_speed_binding"] and mine["binding_counts"] == theirs["binding_counts"]
+        assert mine["n_feasible"] == theirs["n_feasible"] and mine["n_points"] == len(theirs["points"])
+        assert mine["max_D_m"] is not None  # the frontier finds a feasible step for both gaits on G1
+        assert mine["max_speed_mps"] == pytest.approx(mine["max_D_m"] / tc)
+        assert mine["frontier"] == [
+            {k: e[k] for k in ("Tc", "max_D_m", "speed_mps", "binding")} for e in theirs["frontier"]
+        ]
     assert env["limits"]["joints"]["left_knee_joint"]["effort"] == 139.0  # g1_29dof_rev_1_0.urdf's left_knee_joint
 
 
@@ -98,7 +108,7 @@ def test_the_envelope_is_the_envelope_commands_for_the_same_robot_and_grid(g1, t
     [
         (["--robots", "g1,atlas"], "robot = 'atlas' is out of bounds: must be one of heubr1, talos, g1"),
         (["--robots", "g1,g1"], "a robot is named twice"),
-        (["--envelope-D", "0.4,-1"], "every D must be a finite number > 0 m"),
+        (["--envelope-Tc", "2,-1"], "every Tc must be a finite number > 0 s"),
         (["--gaits", "A,X"], "gaits are a comma list of A, B, C"),
         (["--robots", "g1", "--dt", "5"], "dt = 5.0 is out of bounds: 0 < dt < Tc = 1.5957"),
         (["--robots", "g1", "--dt", "1e-9"], "1.6e+09 samples per cycle > 100000"),

@@ -33,6 +33,7 @@ from heubr_gait.analysis.limits import (
 from heubr_gait.cli.envelope import main
 from heubr_gait.envelope import (
     FREE_PARAMETERS,
+    QUICK_SETTINGS,
     FrontierEntry,
     Grid,
     PointResult,
@@ -477,14 +478,24 @@ def test_a_dask_cluster_with_two_workers_gives_the_local_results(tmp_path):
     assert all(g["max_D_at_Tc2_m"] is not None for g in local["gaits"].values())
 
 
-# ---------------------------------------------------------------- the grid sweep of issue 6 (--D)
-def test_given_step_lengths_run_the_grid_sweep_of_issue_6(tmp_path):
-    argv = ["--D", "0.3", "--Tc", "2", "--gaits", "A", "--quick", "--quiet", "--no-cache", "--jobs", "1"]
+# ---------------------------------------------------------------- given points (--D)
+def test_given_step_lengths_are_searched_by_the_frontiers_point_search(tmp_path):
+    from heubr_gait.envelope import search_feasible
+
+    argv = ["--D", "0.3,0.35", "--Tc", "2", "--gaits", "A", "--quick", "--quiet", "--no-cache", "--jobs", "1"]
     assert main([*argv, "--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "envelope.json").read_text())
-    assert data["grid"] == {"D": [0.3], "Tc": [2.0], "gaits": ["A"]}
-    p = data["gaits"]["A"]["points"][0]
-    assert (p["D"], p["Tc"]) == (0.3, 2.0) and p["feasible"]
+    assert data["grid"] == {"D": [0.3, 0.35], "Tc": [2.0], "gaits": ["A"]}
+    assert "differential_evolution" in data["search"]["method"]
+    first, second = data["gaits"]["A"]["points"]
+    assert (first["D"], first["Tc"], second["D"]) == (0.3, 2.0, 0.35) and first["feasible"] and second["feasible"]
+    # the row's first point: the point search itself, twice the generations (nothing to warm-start from yet)
+    effort = dataclasses.replace(QUICK_SETTINGS, generations=2 * QUICK_SETTINGS.generations)
+    assert first == search_feasible("A", 0.3, 2.0, limits_from_urdf(), effort).to_dict()
+    g = data["gaits"]["A"]
+    assert g["n_feasible"] == 2 and g["max_D_at_Tc2_m"] == 0.35 and g["max_speed_point"] == {"D": 0.35, "Tc": 2.0}
+    assert g["binding_counts"] == {} and data["verdict"] == {}
+    assert "at given points" in (tmp_path / "envelope.md").read_text()
 
 
 @pytest.mark.parametrize("name", ["A_D0.3", "B_D0.5", "C_D0.5"])  # A_D0.5 exceeds the ankle's range

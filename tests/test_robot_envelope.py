@@ -110,12 +110,14 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
 
 def test_the_row_cache_key_names_the_robot():
     from heubr_gait.analysis.limits import limits_from_urdf
+    from heubr_gait.envelope import FrontierSearch
 
     limits, version = limits_from_urdf(), code_version()
-    keys = {row_key("C", 2.0, (0.3,), limits, QUICK_SETTINGS, version, n) for n in ("heubr1", "talos", "g1")}
+    keys = {row_key(FrontierSearch(limits, QUICK_SETTINGS, robot_name=n), "C", 2.0, (0.3,), version)
+            for n in ("heubr1", "talos", "g1")}  # fmt: skip
     assert len(keys) == 3
-    assert row_key("C", 2.0, (0.3,), limits, QUICK_SETTINGS, version) == row_key(
-        "C", 2.0, (0.3,), limits, QUICK_SETTINGS, version, "heubr1"
+    assert row_key(FrontierSearch(limits, QUICK_SETTINGS), "C", 2.0, (0.3,), version) == row_key(
+        FrontierSearch(limits, QUICK_SETTINGS, robot_name="heubr1"), "C", 2.0, (0.3,), version
     )
 
 

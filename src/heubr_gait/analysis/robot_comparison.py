@@ -8,13 +8,13 @@ For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
   every number here is the one ``compare_gaits --robot NAME`` reports: peak knee torque [N m]
   and peak ankle angle [rad] over both legs, the cost of transport (``energy``), stability and
   the least ZMP margin [m];
-- the ``--quick`` envelope (:mod:`heubr_gait.envelope`) under its own limits (its URDF's,
-  :func:`heubr_gait.analysis.limits.limits_from_urdf`), the grid and the H range scaled by its leg
-  (:func:`heubr_gait.envelope.search_box`): longest step [m] and top speed [m/s] per gait, and
-  the limit that binds most often at the infeasible points.
+- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its own
+  limits (its URDF's, :func:`heubr_gait.analysis.limits.limits_from_urdf`), the cycle times, the H
+  range and the bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest step [m]
+  and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
 
-:func:`compare_robots` returns the JSON-ready summary; :func:`robots_markdown` and
-:func:`write_robots_figure` render it.
+:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes
+robots.json, robots.md and robots.png.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from typing import Any
 
 from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
-from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid, run_envelope, search_box
+from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS
 
 GAITS: tuple[str, ...] = ("A", "B", "C")
 CASE_DT_S = 1e-3
@@ -44,8 +44,7 @@ class ComparisonSettings:
         dt: sampling step of the scaled paper cases [s].
         friction: Coulomb coefficient of the force split.
         force_split: the force distribution (``heubr_gait.dynamics.distributions``).
-        envelope_D: HEUBR_1's envelope step lengths [m], scaled per robot (default ``--quick``'s).
-        envelope_Tc: HEUBR_1's envelope cycle times [s], scaled per robot (default ``--quick``'s).
+        envelope_Tc: HEUBR_1's frontier cycle times [s], scaled by ``sqrt(k)`` per robot (default ``--quick``'s).
         gaits: the envelope's gaits.
     """
 
@@ -53,8 +52,7 @@ class ComparisonSettings:
     dt: float = CASE_DT_S
     friction: float = DEFAULT_FRICTION
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
-    envelope_D: tuple[float, ...] = QUICK_D
-    envelope_Tc: tuple[float, ...] = QUICK_TC
+    envelope_Tc: tuple[float, ...] = QUICK_FRONTIER_TC
     gaits: tuple[str, ...] = GAITS
 
 
@@ -113,51 +111,75 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
     }
 
 
+def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
+    """The ``--quick`` frontier of one robot (no sensitivity), its cycle times, H range and bracket scaled by
+    its leg (:func:`heubr_gait.envelope.search_box`), under its own URDF's limits: the plan and the search.
+
+    Raises:
+        InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
+    """
+    from heubr_gait.envelope import QUICK_BRACKET, FrontierPlan, FrontierSearch, search_box
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.io.inputs import ENVELOPE_TC_RANGE, check_samples_per_cycle
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    quick = dataclasses.replace(QUICK_SETTINGS, force_split=settings.force_split)
+    box = search_box(r, (), settings.envelope_Tc, quick)
+    plan = FrontierPlan(box.Tc, settings.gaits, (), reference_Tc=box.reference_Tc)  # validated
+    lo, hi = ENVELOPE_TC_RANGE
+    for tc in plan.Tc:
+        if not lo <= tc <= hi:
+            raise InvalidParameter("--envelope-Tc", tc, f"{lo:g} <= Tc <= {hi:g} s on {r.title}", fix="drop it")
+        check_samples_per_cycle(tc, box.settings.confirm_dt, field="confirm_dt")
+    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    return plan, FrontierSearch(limits, box.settings, QUICK_BRACKET.scaled(box.scale_k), name)
+
+
+def _gait_summary(f: Any, reference_Tc: float) -> dict[str, Any]:
+    """One gait's frontier in the few numbers robots.json keeps (the binding limit: at the top speed)."""
+    top = f.top_speed()
+    counts: dict[str, int] = {}
+    for e in f.entries:
+        counts[e.binding or "?"] = counts.get(e.binding or "?", 0) + 1
+    at_ref = f.at(reference_Tc)
+    points = [p for e in f.entries for p in e.searches]
+    return {
+        "n_feasible": sum(p.feasible for p in points),
+        "n_points": len(points),
+        "max_D_m": f.max_D(),
+        "max_D_at_reference_Tc_m": f.max_D_at(reference_Tc),
+        "max_speed_mps": top.speed_mps if top else None,
+        "max_speed_point": {"D": top.max_D_m, "Tc": top.Tc} if top else None,
+        "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
+        "binding": top.binding if top else (f.entries[0].binding if f.entries else None),
+        "binding_at_reference_Tc": at_ref.binding if at_ref is not None else None,
+        "frontier": [
+            {"Tc": e.Tc, "max_D_m": e.max_D_m, "speed_mps": e.speed_mps, "binding": e.binding} for e in f.entries
+        ],  # fmt: skip
+    }
+
+
 def robot_envelope(
     name: str,
     settings: ComparisonSettings,
     jobs: int | None = None,
     cache_dir: Path | None = None,
-    on_row: Callable[[int], None] | None = None,
+    on_unit: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """The ``--quick`` envelope of one robot under its own URDF's limits, its search box scaled by its leg."""
-    from heubr_gait.robots import robot
+    """The ``--quick`` frontier of one robot under its own URDF's limits (:func:`envelope_plan`), summarised."""
+    from heubr_gait.envelope import RunOptions, run_frontier
 
-    r = robot(name)
-    quick = dataclasses.replace(QUICK_SETTINGS, force_split=settings.force_split)
-    box = search_box(r, settings.envelope_D, settings.envelope_Tc, quick)
-    limits = limits_from_urdf(robot=r, friction=settings.friction)
-    grid = Grid(box.D, box.Tc, settings.gaits)
-    env = run_envelope(
-        grid,
-        limits,
-        box.settings,
-        jobs=jobs,
-        cache_dir=cache_dir,
-        on_row=on_row,
-        robot_name=name,
-        reference_Tc=box.reference_Tc,
-    )
-    gaits: dict[str, Any] = {}
-    for g in grid.gaits:
-        best = env.max_speed(g)
-        counts = env.binding_counts(g)
-        gaits[g] = {
-            "n_feasible": len(env.feasible(g)),
-            "n_points": len(env.points[g]),
-            "max_D_m": env.max_D(g),
-            "max_D_at_reference_Tc_m": env.max_D_at(g),
-            "max_speed_mps": best.speed_mps if best else None,
-            "max_speed_point": {"D": best.D, "Tc": best.Tc} if best else None,
-            "binding_counts": counts,
-            "binding": next(iter(counts), None),
-        }
+    plan, search = envelope_plan(name, settings)
+    env = run_frontier(plan, search, RunOptions(jobs=jobs, cache_dir=cache_dir, on_unit=on_unit))
     return {
-        "grid": {"D": list(grid.D), "Tc": list(grid.Tc), "gaits": list(grid.gaits)},
-        "reference_Tc_s": box.reference_Tc,
-        "H_range_m": list(box.settings.H_range),
-        "limits": limits.to_dict(),
-        "gaits": gaits,
+        "method": "frontier",
+        "frontier_Tc": list(plan.Tc),
+        "reference_Tc_s": plan.reference_Tc,
+        "H_range_m": list(search.settings.H_range),
+        "bracket": dataclasses.asdict(search.bracket),
+        "limits": search.limits.to_dict(),
+        "gaits": {g: _gait_summary(f, plan.reference_Tc) for g, f in env.gaits.items()},
         "verdict": env.verdict(),
     }
 
@@ -179,22 +201,16 @@ def compare_robots(
                 f"{name} {c['name']}: {'stable' if c['stable'] else 'UNSTABLE'}, knee {c['peak_knee_torque_nm']:.1f} "
                 f"N m, ankle {c['peak_ankle_angle_rad']:.3f} rad, cost of transport {c['cost_of_transport']:.3f}"
             )
-        n_points = len(settings.gaits) * len(settings.envelope_D) * len(settings.envelope_Tc)
-        say(f"{name}: envelope, {n_points} points")
-        done = [0]
-
-        def on_row(n: int, name: str = name, done: list[int] = done, total: int = n_points) -> None:
-            done[0] += n
-            say(f"{name}: envelope {done[0]}/{total} points")
-
+        say(f"{name}: envelope, the frontier of {len(settings.gaits)} gaits at {len(settings.envelope_Tc)} cycle times")
         entry["envelope"] = robot_envelope(
-            name, settings, jobs=jobs, cache_dir=None if cache_dir is None else cache_dir / name, on_row=on_row
+            name,
+            settings,
+            jobs=jobs,
+            cache_dir=None if cache_dir is None else cache_dir / name,
+            on_unit=lambda label, name=name: say(f"{name}: envelope {label}"),  # type: ignore[misc]
         )
         for g, e in entry["envelope"]["gaits"].items():
-            say(
-                f"{name} gait {g}: {e['n_feasible']}/{e['n_points']} feasible, longest step {e['max_D_m']}, "
-                f"top speed {e['max_speed_mps']}, binding {e['binding']}"
-            )
+            say(f"{name} gait {g}: longest step {e['max_D_m']}, top speed {e['max_speed_mps']}, binding {e['binding']}")
         robots.append(entry)
     return {
         "settings": {
@@ -202,10 +218,10 @@ def compare_robots(
             "case_dt_s": settings.dt,
             "friction": settings.friction,
             "force_split": settings.force_split,
-            "envelope_D_heubr1_m": list(settings.envelope_D),
             "envelope_Tc_heubr1_s": list(settings.envelope_Tc),
             "envelope_gaits": list(settings.gaits),
             "envelope_search": QUICK_SETTINGS.to_dict() | {"force_split": settings.force_split},
+            "envelope_bracket_heubr1": dataclasses.asdict(QUICK_BRACKET),
         },
         "robots": robots,
     }
@@ -223,7 +239,8 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wal
     out.append(
         "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k); "
         "`compare_gaits --robot NAME` reports the same numbers) and the `--quick` envelope under its own "
-        "URDF's limits (the toe's assumed), its grid and H range scaled by k. Knee torque and ankle angle: "
+        "URDF's limits (the toe's assumed), its cycle times (by sqrt(k)), H range and step range scaled by k. "
+        "Knee torque and ankle angle: "
         "peaks over both legs; cost of transport: absolute joint work / (m g D).\n"
     )
     out.append("## The scaled paper cases\n")
@@ -248,32 +265,7 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wal
                 f"| {r['title']} | {other} | {_num(v['knee_torque_pct'], '+.0f', ' %')} | "
                 f"{_num(v['ankle_angle_pct'], '+.0f', ' %')} | {_num(v['cost_of_transport_pct'], '+.0f', ' %')} |"
             )
-    out.append("\n## The envelope (`--quick`, scaled)\n")
-    out.append(
-        "| robot | gait | feasible | longest step [m] | top speed [m/s] (D, Tc) | binding limit (infeasible points) |"
-    )
-    out.append("|---|---|---|---|---|---|")
-    for r in data["robots"]:
-        for g, e in r["envelope"]["gaits"].items():
-            top = (
-                f"{e['max_speed_mps']:.3f} ({e['max_speed_point']['D']:g} m, {e['max_speed_point']['Tc']:g} s)"
-                if e["max_speed_mps"] is not None
-                else "none feasible"
-            )
-            counts = ", ".join(f"{k} {n}" for k, n in e["binding_counts"].items()) or "none"
-            out.append(
-                f"| {r['title']} | {g} | {e['n_feasible']} / {e['n_points']} | {_num(e['max_D_m'], '.3f')} | "
-                f"{top} | {counts} |"
-            )
-    out.append("")
-    for r in data["robots"]:
-        env = r["envelope"]
-        out.append(
-            f"- {r['title']}: grid D {', '.join(f'{d:g}' for d in env['grid']['D'])} m, Tc "
-            f"{', '.join(f'{t:g}' for t in env['grid']['Tc'])} s, H {env['H_range_m'][0]:g}-{env['H_range_m'][1]:g} m; "
-            f"limits from `{r['model']['urdf']}`."
-        )
-    out.append("")
+    out += _envelope_section(data)
     if figure:
         out.append(f"![robots]({figure})\n")
     if wall_s is not None:
@@ -283,6 +275,50 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wal
 
 GAIT_COLORS = {"A": "tab:blue", "B": "tab:orange", "C": "tab:green"}
 CASE_COLORS = {"A_D0.3": "tab:cyan", "A_D0.5": "tab:blue", "B_D0.5": "tab:orange", "C_D0.5": "tab:green"}
+
+
+def _envelope_section(data: dict[str, Any]) -> list[str]:
+    """robots.md's envelope table: per robot and gait the frontier's longest step, top speed and binding limit."""
+    out = ["\n## The envelope (`--quick` frontier, scaled)\n"]
+    out.append(
+        "| robot | gait | longest step [m] | longest step at the reference Tc [m] | top speed [m/s] (D, Tc) | "
+        "binding limit at the top speed |"
+    )
+    out.append("|---|---|---|---|---|---|")
+    for r in data["robots"]:
+        env = r["envelope"]
+        for g, e in env["gaits"].items():
+            top = (
+                f"{e['max_speed_mps']:.3f} ({e['max_speed_point']['D']:g} m, {e['max_speed_point']['Tc']:g} s)"
+                if e["max_speed_mps"] is not None
+                else "none feasible"
+            )
+            out.append(
+                f"| {r['title']} | {g} | {_num(e['max_D_m'], '.3f')} | {_num(e['max_D_at_reference_Tc_m'], '.3f')} "
+                f"(Tc {env['reference_Tc_s']:g} s) | {top} | {e['binding'] or 'none'} |"
+            )
+    out.append("")
+    for r in data["robots"]:
+        env = r["envelope"]
+        lo, hi = env["bracket"]["D_range_m"]
+        out.append(
+            f"- {r['title']}: frontier Tc {', '.join(f'{t:g}' for t in env['frontier_Tc'])} s, D {lo:g}-{hi:g} m "
+            f"to {env['bracket']['resolution_m']:g} m, H {env['H_range_m'][0]:g}-{env['H_range_m'][1]:g} m; "
+            f"limits from `{r['model']['urdf']}`."
+        )
+    out.append("")
+    return out
+
+
+def write_robots_reports(data: dict[str, Any], stage: Path, wall_s: float) -> None:
+    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``,
+    the JSON last; ``wall_s``: the run's wall time [s]."""
+    from heubr_gait.io.files import write_atomic
+    from heubr_gait.io.jsonio import dumps_strict
+
+    write_robots_figure(data, stage / "robots.png")
+    write_atomic(stage / "robots.md", robots_markdown(data, "robots.png", wall_s))
+    write_atomic(stage / "robots.json", dumps_strict(data, indent=1) + "\n")
 
 
 def plot_robots(data: dict[str, Any], fig: Any) -> Any:
@@ -325,12 +361,12 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
                 label=f"gait {g}",
             )
         ax.set_xticks(x, titles)
-        ax.set_title(label + " (--quick envelope)", fontsize=9)
+        ax.set_title(label + " (--quick frontier)", fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
     axes[1][0].legend(fontsize=7)
     ax = axes[1][2]
     ax.axis("off")
-    lines = ["binding limit (most infeasible points)"]
+    lines = ["binding limit (at the top speed)"]
     for r in robots:
         lines.append(f"{r['title']}:")
         for g, e in r["envelope"]["gaits"].items():

@@ -8,8 +8,8 @@ D), the top speed refined in Tc, and the frontier again with each assumed limit 
 
 and keeps a cache in ``DIR/.cache`` (a rerun with the same inputs and code is instant). The units
 (a gait's frontier, a sensitivity run) run in parallel on this machine's cores, or on a Dask
-cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` runs the fixed
-grid sweep at those step lengths instead (no frontier).
+cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` gives the verdict
+at those step lengths instead (the same point search at every (D, Tc); no frontier).
 
 Exit status: 0 done; 1 the run failed for an outside reason (a killed worker
 process, a full disk); 2 bad command line, grid, limit file or output folder;
@@ -42,7 +42,6 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
-from heubr_gait.io.jsonio import dumps_strict
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
@@ -104,8 +103,8 @@ def build_parser() -> argparse.ArgumentParser:
         dest="D",
         type=_values,
         metavar="VALUES",
-        help="run the fixed grid sweep at these step lengths [m] in (0, 5] instead of the frontier: "
-        "START:STOP:STEP or a comma list of at most 200 values",
+        help="the verdict at these step lengths [m] in (0, 5] instead of the frontier (the frontier's point search "
+        "at every (D, Tc)): START:STOP:STEP or a comma list of at most 200 values",
     )
     parser.add_argument(
         "--Tc",
@@ -154,7 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the coarse grid sweep",
+        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the lighter search, "
+        "default Tc 1,2,3 s",
     )
     parser.add_argument(
         "--limits",
@@ -230,7 +230,7 @@ def run(args: argparse.Namespace) -> int:
     settings = box.settings
     check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
     with OutputFolder(out, PROG, REPORTS) as folder:
-        return _sweep(args, grid, limits, settings, folder)
+        return _points(args, grid, limits, settings, folder)
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
@@ -301,11 +301,10 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
     from heubr_gait.envelope import FrontierSearch, RunOptions, run_frontier
-    from heubr_gait.envelope.report import envelope_markdown, write_figure
-    from heubr_gait.io.files import write_atomic
+    from heubr_gait.envelope.report import write_reports
 
     plan, settings, bracket = planned
-    out, stage = folder.path, folder.stage
+    out = folder.path
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
     say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
@@ -320,12 +319,9 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
         RunOptions(jobs=args.jobs, scheduler=args.scheduler, cache_dir=cache, on_unit=say),
     )
     wall = time.perf_counter() - start
-    write_figure(env, stage / "envelope.png")
-    write_atomic(stage / "envelope.md", envelope_markdown(env, "envelope.png", wall))
-    data = env.to_dict()
-    data["model"] = args.robot.report_model()
-    data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(stage / "envelope.json", dumps_strict(data, indent=1) + "\n")
+    extra = {"model": args.robot.report_model(), "run": {"wall_s": wall, "scheduler": args.scheduler,
+             "quick": bool(args.quick)}}  # fmt: skip
+    write_reports(env, folder.stage, extra, wall)
     folder.publish(last="envelope.json")
     if not args.quiet:
         for g, f in env.gaits.items():
@@ -339,14 +335,12 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     return EXIT_OK
 
 
-def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
-    from heubr_gait.envelope import run_envelope
-    from heubr_gait.envelope.grid_report import envelope_markdown, write_figure
-    from heubr_gait.io.files import write_atomic
+def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
+    from heubr_gait.envelope import FrontierSearch, RunOptions, run_points
+    from heubr_gait.envelope.report import write_reports
 
-    out, stage = folder.path, folder.stage
+    out = folder.path
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
-
     start = time.perf_counter()
     bar = None
     if not args.quiet:
@@ -354,27 +348,17 @@ def _sweep(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fold
 
         bar = tqdm(total=grid.n_points, unit="point", desc=PROG, file=sys.stderr, smoothing=0.1)
     try:
-        envelope = run_envelope(
-            grid,
-            limits,
-            settings,
-            jobs=args.jobs,
-            scheduler=args.scheduler,
-            cache_dir=cache,
-            on_row=bar.update if bar is not None else None,
-            robot_name=args.robot.name,
-            reference_Tc=args.reference_Tc,
-        )
+        on_row = (lambda _label: bar.update(len(grid.D))) if bar is not None else None
+        options = RunOptions(jobs=args.jobs, scheduler=args.scheduler, cache_dir=cache, on_unit=on_row)
+        envelope = run_points(grid, FrontierSearch(limits, settings, robot_name=args.robot.name), options,
+                              args.reference_Tc)  # fmt: skip
     finally:
         if bar is not None:
             bar.close()
     wall = time.perf_counter() - start
-    write_figure(envelope, stage / "envelope.png")
-    write_atomic(stage / "envelope.md", envelope_markdown(envelope, "envelope.png", wall))
-    data = envelope.to_dict()
-    data["model"] = args.robot.report_model()
-    data["run"] = {"wall_s": wall, "scheduler": args.scheduler, "quick": bool(args.quick)}
-    write_atomic(stage / "envelope.json", dumps_strict(data, indent=1) + "\n")
+    extra = {"model": args.robot.report_model(), "run": {"wall_s": wall, "scheduler": args.scheduler,
+             "quick": bool(args.quick)}}  # fmt: skip
+    write_reports(envelope, folder.stage, extra, wall)
     folder.publish(last="envelope.json")
     if not args.quiet:
         for g in grid.gaits:

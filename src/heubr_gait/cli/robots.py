@@ -4,8 +4,8 @@ Writes into ``DIR`` (default ``out/robots``)::
 
     robots.json  robots.md  robots.png
 
-(:mod:`heubr_gait.analysis.robot_comparison`). The envelopes' per-row cache is
-``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 1 the
+(:mod:`heubr_gait.analysis.robot_comparison`). The envelopes' (the ``--quick``
+frontier's) cache is ``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 1 the
 run failed for an outside reason; 2 bad command line (an unknown robot: one
 line listing the known ones) or output folder; 130/143 interrupted. The output
 folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules; the new files
@@ -31,7 +31,6 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.io.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
-from heubr_gait.io.jsonio import dumps_strict
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md", "robots.png")
@@ -48,7 +47,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="What would an actively driven toe buy each robot, under its own actuators? For every robot "
         "(HEUBR_1, Talos, G1): the paper's four cases scaled to its leg through heubr-compare-gaits' code path, and "
-        "the --quick step and speed envelope under its own URDF's limits; writes robots.json, robots.md and "
+        "the --quick step and speed frontier under its own URDF's limits; writes robots.json, robots.md and "
         "robots.png.",
         epilog="Exit status: 0 done, 2 bad command line (an unknown robot lists the known ones).",
     )
@@ -72,16 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--friction", type=friction_arg, default=0.8, metavar="MU", help="friction (default 0.8)")
     parser.add_argument(
-        "--envelope-D",
-        type=_values,
-        metavar="VALUES",
-        help="HEUBR_1's envelope step lengths [m], scaled by each robot's leg (default --quick's 0.2,0.4,0.6,0.8)",
-    )
-    parser.add_argument(
         "--envelope-Tc",
         type=_values,
         metavar="VALUES",
-        help="HEUBR_1's envelope cycle times [s], scaled by sqrt(k) per robot (default --quick's 1,2,3)",
+        help="HEUBR_1's frontier cycle times [s], scaled by sqrt(k) per robot (default --quick's 0.6,1,2,3)",
     )
     parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="envelope gaits (default A,B,C)")
     parser.add_argument(
@@ -99,30 +92,28 @@ def run(args: argparse.Namespace) -> int:
         ComparisonSettings,
         check_robot_names,
         compare_robots,
-        robots_markdown,
-        write_robots_figure,
+        envelope_plan,
+        write_robots_reports,
     )
-    from heubr_gait.envelope import QUICK_D, QUICK_SETTINGS, QUICK_TC, Grid
-    from heubr_gait.io.files import OutputFolder, write_atomic
-    from heubr_gait.io.inputs import check_envelope_grid, check_samples_per_cycle
+    from heubr_gait.envelope import QUICK_FRONTIER_TC
+    from heubr_gait.io.files import OutputFolder
+    from heubr_gait.io.inputs import check_samples_per_cycle
     from heubr_gait.robots import robot
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
-    grid = Grid(args.envelope_D or QUICK_D, args.envelope_Tc or QUICK_TC, args.gaits)  # validated
-    check_envelope_grid(grid.D, grid.Tc, grid.gaits, QUICK_SETTINGS.confirm_dt)
-    for name in robots:  # every case with this dt: a valid case, and its samples bounded
-        for case in scaled_paper_cases(robot(name), {"dt": args.dt}):
-            with for_case(f"{case.name} ({name})"):
-                check_samples_per_cycle(case.params.Tc, args.dt, field="--dt")
     settings = ComparisonSettings(
         robots=robots,
         dt=args.dt,
         friction=args.friction,
         force_split=args.force_split,
-        envelope_D=grid.D,
-        envelope_Tc=grid.Tc,
-        gaits=grid.gaits,
+        envelope_Tc=tuple(args.envelope_Tc or QUICK_FRONTIER_TC),
+        gaits=args.gaits,
     )
+    for name in robots:  # every case with this dt: a valid case, and its samples bounded
+        for case in scaled_paper_cases(robot(name), {"dt": args.dt}):
+            with for_case(f"{case.name} ({name})"):
+                check_samples_per_cycle(case.params.Tc, args.dt, field="--dt")
+        envelope_plan(name, settings)  # the envelope's cycle times, validated
     out: Path = args.out
     with OutputFolder(out, PROG, REPORTS) as folder:
         progress = Progress(args.quiet)
@@ -131,10 +122,7 @@ def run(args: argparse.Namespace) -> int:
         wall = progress.elapsed_s
         data["run"] = {"wall_s": wall}
         progress("robots.png")
-        stage = folder.stage
-        write_robots_figure(data, stage / "robots.png")
-        write_atomic(stage / "robots.md", robots_markdown(data, "robots.png", wall))
-        write_atomic(stage / "robots.json", dumps_strict(data, indent=1) + "\n")
+        write_robots_reports(data, folder.stage, wall)
         folder.publish(last="robots.json")
         progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
     return EXIT_OK

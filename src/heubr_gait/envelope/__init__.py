@@ -8,9 +8,8 @@ One module per concept:
 - :mod:`~heubr_gait.envelope.frontier`: the longest feasible step per Tc by bracketing, the top speed;
 - :mod:`~heubr_gait.envelope.sensitivity`: the frontier with one assumed limit scaled;
 - :mod:`~heubr_gait.envelope.sweep`: every gait and sensitivity run, scheduled (processes, Dask) and cached;
-- :mod:`~heubr_gait.envelope.report`: the verdict, envelope.md and the figure;
-- :mod:`~heubr_gait.envelope.grid` and :mod:`~heubr_gait.envelope.grid_report`: the fixed-grid sweep
-  of issue 6 (``--D VALUES``, and ``compare_robots``' quick envelope).
+- :mod:`~heubr_gait.envelope.points`: given points (``--D VALUES``) by the same point search;
+- :mod:`~heubr_gait.envelope.report`: envelope.json, envelope.md and the figure of either.
 """
 
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
@@ -26,20 +25,18 @@ from heubr_gait.envelope.frontier import (
     frontier_entry,
     gait_frontier,
 )
-from heubr_gait.envelope.grid import (
+from heubr_gait.envelope.point import PointResult, search_feasible
+from heubr_gait.envelope.points import (
     DEFAULT_D,
     DEFAULT_TC,
     QUICK_D,
     QUICK_TC,
-    Envelope,
     Grid,
-    repair_holes,
+    PointsEnvelope,
     row_key,
-    run_envelope,
-    search_point,
-    sweep_row,
+    run_points,
+    search_row,
 )
-from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import (
     FREE_PARAMETERS,
@@ -83,7 +80,6 @@ __all__ = [
     "Bracket",
     "BracketSettings",
     "EntryStart",
-    "Envelope",
     "Evaluation",
     "FrontierEntry",
     "FrontierEnvelope",
@@ -92,6 +88,7 @@ __all__ = [
     "GaitFrontier",
     "Grid",
     "PointResult",
+    "PointsEnvelope",
     "RunOptions",
     "SchedulerUnavailable",
     "SearchBox",
@@ -104,16 +101,14 @@ __all__ = [
     "evaluate_batch",
     "frontier_entry",
     "gait_frontier",
-    "repair_holes",
     "robot_fingerprint",
     "row_key",
-    "run_envelope",
     "run_frontier",
+    "run_points",
     "search_box",
     "search_feasible",
-    "search_point",
+    "search_row",
     "sensitivity_frontier",
     "sensitivity_tcs",
-    "sweep_row",
     "tightened",
 ]

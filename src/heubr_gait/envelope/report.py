@@ -1,10 +1,18 @@
-"""The frontier's reports: the verdict in words, envelope.md and the figure."""
+"""envelope.json, envelope.md and envelope.png, the one writer of both kinds of run.
+
+:func:`write_reports` writes a run's three files: the frontier's (:class:`FrontierEnvelope`: the verdict
+in words, the frontier and sensitivity tables, three panels) or, for ``--D VALUES``, the given
+points' (:class:`~heubr_gait.envelope.points.PointsEnvelope`: the verdict on the grid, the table of
+every point, the feasible points against speed).
+"""
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from heubr_gait.analysis.limits import Limits
+from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
 
@@ -29,6 +37,21 @@ def limits_sentence(limits: Limits) -> str:
         "; ".join(kinds.values())
         + f"; ZMP at least {limits.min_zmp_margin_m * 1000:g} mm inside the support; friction {limits.friction:g}"
     )
+
+
+def limits_section(limits: Limits) -> list[str]:
+    """envelope.md's "Limits" section: the joint table, the ZMP margin, friction and the source."""
+    out = ["## Limits (the same for every gait)\n"]
+    out.append("| joint | lower [rad] | upper [rad] | velocity [rad/s] | effort [N m] |")
+    out.append("|---|---|---|---|---|")
+    for name, lim in limits.joints.items():
+        out.append(f"| `{name}` | {lim.lower_rad:g} | {lim.upper_rad:g} | {lim.velocity_radps:g} | {lim.effort_nm:g} |")
+    out.append(
+        f"\nLeast ZMP margin {limits.min_zmp_margin_m * 1000:g} mm; friction coefficient "
+        f"{limits.friction:g}; source: {limits.source}. A locked toe (gaits A and B) counts "
+        "only its position: its torque is a structural reaction.\n"
+    )
+    return out
 
 
 def _m(x: float | None) -> str:
@@ -281,16 +304,7 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
             n = sum(1 for f in run.gaits.values() for e in f.entries if not e.reused)
             out.append(row(run.limit, f"{run.scale:g}", run.gaits, env.verdict(run.gaits), str(n)))
         out.append("")
-    out.append("## Limits (the same for every gait)\n")
-    out.append("| joint | lower [rad] | upper [rad] | velocity [rad/s] | effort [N m] |")
-    out.append("|---|---|---|---|---|")
-    for name, lim in env.limits.joints.items():
-        out.append(f"| `{name}` | {lim.lower_rad:g} | {lim.upper_rad:g} | {lim.velocity_radps:g} | {lim.effort_nm:g} |")
-    out.append(
-        f"\nLeast ZMP margin {env.limits.min_zmp_margin_m * 1000:g} mm; friction coefficient "
-        f"{env.limits.friction:g}; source: {env.limits.source}. A locked toe (gaits A and B) counts "
-        "only its position: its torque is a structural reaction.\n"
-    )
+    out += limits_section(env.limits)
     s, b = env.settings, env.bracket
     out.append("## Search\n")
     out.append(
@@ -314,3 +328,146 @@ def _restricted(f: Any, tcs: list[float]) -> Any:
     from heubr_gait.envelope.frontier import GaitFrontier
 
     return GaitFrontier(f.gait, tuple(e for e in f.entries if any(abs(e.Tc - t) < 1e-9 for t in tcs)))
+
+
+def write_reports(env: FrontierEnvelope | PointsEnvelope, stage: Path, extra: dict[str, Any], wall_s: float) -> None:
+    """Write ``envelope.png``, ``envelope.md`` and ``envelope.json`` into ``stage``, the JSON last.
+
+    ``extra``: what the run adds to the JSON (``"model"``, ``"run"``); ``wall_s``: the run's wall time [s].
+    """
+    from heubr_gait.io.files import write_atomic
+    from heubr_gait.io.jsonio import dumps_strict
+
+    if isinstance(env, PointsEnvelope):
+        write_points_figure(env, stage / "envelope.png")
+        text = points_markdown(env, "envelope.png", wall_s)
+    else:
+        write_figure(env, stage / "envelope.png")
+        text = envelope_markdown(env, "envelope.png", wall_s)
+    write_atomic(stage / "envelope.md", text)
+    write_atomic(stage / "envelope.json", dumps_strict({**env.to_dict(), **extra}, indent=1) + "\n")
+
+
+# ---------------------------------------------------------------- given points (--D VALUES)
+def _fmt(x: float | None, unit: str, digits: int = 2) -> str:
+    return "none feasible" if x is None else f"{x:.{digits}f} {unit}"
+
+
+def plot_points(env: PointsEnvelope, ax: Any) -> Any:
+    """Feasible points of every gait, D [m] against walking speed D / Tc [m/s], on ``ax`` (returned).
+
+    Each gait's feasible points are markers and the upper edge of its region (the highest feasible
+    speed at each D) a line; points no gait makes feasible are grey dots.
+    """
+    shift = {"A": -0.008, "B": 0.0, "C": 0.008}
+    everything = [p for pts in env.points.values() for p in pts]
+    bad = [p for p in everything if not any(q.feasible for q in everything if q.D == p.D and q.Tc == p.Tc)]
+    if bad:
+        ax.scatter([p.D for p in bad], [p.speed_mps for p in bad], s=8, c="0.8", label="no gait feasible")
+    for g, pts in env.points.items():
+        color, marker = GAIT_STYLE.get(g, ("k", "x"))
+        ok = [p for p in pts if p.feasible]
+        ax.scatter([p.D + shift.get(g, 0) for p in ok], [p.speed_mps for p in ok], s=28, c=color, marker=marker,
+                   alpha=0.8, label=f"gait {g} feasible ({len(ok)})")  # fmt: skip
+        ds = sorted({p.D for p in ok})
+        ax.plot(ds, [max(p.speed_mps for p in ok if p.D == d) for d in ds], color=color, lw=1.5)
+    ax.set_xlabel("step length D [m]")
+    ax.set_ylabel("walking speed D / Tc [m/s]")
+    ax.set_title("Feasible step and speed under the same joint limits")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", fontsize=8)
+    return ax
+
+
+def write_points_figure(env: PointsEnvelope, path: Any) -> Any:
+    """Write the given points' figure (PNG, Agg, no display) and return the path."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from heubr_gait.io.files import write_figure as write_png
+
+    fig = Figure(figsize=(7.5, 5.0), dpi=120)
+    FigureCanvasAgg(fig)
+    plot_points(env, fig.add_subplot(1, 1, 1))
+    fig.tight_layout()
+    return write_png(fig, Path(path))
+
+
+def points_verdict_text(env: PointsEnvelope) -> str:
+    """The verdict on the given points: how much longer a step and faster a walk gait C allows than A and B."""
+    v = env.verdict()
+    if not v:
+        return "The verdict needs gait C and at least one of A, B."
+    parts = []
+    for other in ("A", "B"):
+        r = v.get(f"C_vs_{other}")
+        if r is None:
+            continue
+        dc, do = r["max_D_at_Tc2_m"]["C"], r["max_D_at_Tc2_m"][other]
+        sc, so = r["max_speed_mps"]["C"], r["max_speed_mps"][other]
+        parts.append(
+            f"against gait {other}: longest step at Tc = {env.reference_Tc:g} s {_fmt(dc, 'm')} (C) vs "
+            f"{_fmt(do, 'm')} ({other}), {_pct(r['step_gain_pct'])}; top speed {_fmt(sc, 'm/s')} (C) vs "
+            f"{_fmt(so, 'm/s')} ({other}), {_pct(r['speed_gain_pct'])}"
+        )
+    grid = env.grid
+    return (
+        "Under the same limits (" + limits_sentence(env.limits) + "), at the given points D "
+        f"{grid.D[0]:g}-{grid.D[-1]:g} m ({len(grid.D)} values), Tc {grid.Tc[0]:g}-{grid.Tc[-1]:g} s "
+        f"({len(grid.Tc)} values), gait C (driven toe) does " + "; ".join(parts) + ". " + LITERATURE + " What the "
+        "search found is a lower bound at these points (the frontier, without `--D`, finds the longest step to "
+        "1 cm), every feasible point confirmed at 1 ms."
+    )
+
+
+def points_markdown(env: PointsEnvelope, figure: str | None = "envelope.png", wall_s: float | None = None) -> str:
+    """envelope.md of given points: verdict, summary, limits, search and every point's verdict per gait."""
+    g = env.grid
+    out = [f"# Step and speed envelope of gaits A, B and C at given points: {_robot_title(env.robot)}\n"]
+    out += ["## Verdict\n", points_verdict_text(env) + "\n", "## Summary\n"]
+    out.append(f"| gait | feasible points | longest step at Tc = {env.reference_Tc:g} s | longest step "
+               "| top speed (D, Tc) |")  # fmt: skip
+    out.append("|---|---|---|---|---|")
+    for gait in g.gaits:
+        best = env.max_speed(gait)
+        top = f"{best.speed_mps:.3f} m/s ({best.D:g} m, {best.Tc:g} s)" if best else "none feasible"
+        out.append(f"| {gait} | {len(env.feasible(gait))} / {len(env.points[gait])} | "
+                   f"{_fmt(env.max_D_at(gait), 'm')} | {_fmt(env.max_D(gait), 'm')} | {top} |")  # fmt: skip
+    out.append("")
+    if figure:
+        out.append(f"![envelope]({figure})\n")
+    out += limits_section(env.limits)
+    s = env.settings
+    out.append("## Search\n")
+    out.append(
+        "Free parameters: " + "; ".join(f"{k}: {', '.join(FREE_PARAMETERS[k])}" for k in g.gaits) + ". "
+        "Per (gait, Tc) each D in turn, by the frontier's point search: warm starts (the nearest feasible D's "
+        f"parameters), then differential evolution (population {s.population}, at most {s.generations} "
+        f"generations, twice as many until the row has a feasible D) at dt = {s.search_dt * 1000:g} ms with "
+        f"every limit tightened by {s.safety * 100:g} % and {s.margin_safety_m * 1000:g} mm more ZMP margin; up "
+        f"to {s.n_confirm} candidates confirmed by `run_case` at {s.confirm_dt * 1000:g} ms against the limits "
+        "as stated. Peak load: max over driving joints of |tau|/effort and |v|/velocity limit.\n"
+    )
+    if wall_s is not None:
+        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
+    out.append("## Every point\n")
+    out.append("Cell: peak load of the chosen feasible cycle, or the binding limit of an infeasible point.\n")
+    for gait in g.gaits:
+        out += _points_table(env, gait)
+    return "\n".join(out) + "\n"
+
+
+def _points_table(env: PointsEnvelope, gait: str) -> list[str]:
+    g = env.grid
+    counts = ", ".join(f"{k} {n}" for k, n in env.binding_counts(gait).items()) or "none"
+    out = [f"### Gait {gait}\n\nBinding limits of the infeasible points: {counts}.\n"]
+    out.append("| D [m] \\ Tc [s] | " + " | ".join(f"{tc:g}" for tc in g.Tc) + " |")
+    out.append("|---" * (len(g.Tc) + 1) + "|")
+    by = {(p.D, p.Tc): p for p in env.points[gait]}
+    for d in g.D:
+        cells = [
+            f"**{by[(d, tc)].peak_load:.2f}**" if by[(d, tc)].feasible else str(by[(d, tc)].binding) for tc in g.Tc
+        ]
+        out.append(f"| {d:g} | " + " | ".join(cells) + " |")
+    out.append("")
+    return out

@@ -61,10 +61,8 @@ class SearchSettings:
         safety: the search asks at most ``1 - safety`` of every velocity and effort
             limit and of every joint's half range.
         margin_safety_m: the search asks this much more ZMP margin [m].
-        n_sobol: scrambled-Sobol starts of the grid sweep's local search (a power of 2).
-        n_refine: how many of the best starts Nelder-Mead refines (grid sweep).
-        maxfev: evaluations per local run (grid sweep).
-        local_method: ``"Nelder-Mead"`` or ``"Powell"`` (grid sweep).
+        n_sobol, n_refine, maxfev, local_method: settings of a local search no search uses; kept
+            because envelope.json's ``"search"`` lists them.
         n_confirm: candidates confirmed at ``confirm_dt`` at most.
         H_range: bounds of the hip height H [m].
         mu_range: bounds of mu (the hip's dip at Th).
