@@ -229,6 +229,21 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
         t = f"{top.speed_mps:.3f} m/s ({top.max_D_m:.2f} m, {top.Tc:g} s)" if top else "none feasible"
         out.append(f"| {g} | {_m(f.max_D_at(ref))} | {_m(f.max_D())} | {t} | {top.binding if top else 'n/a'} |")
     out.append("")
+    out += _search_checks(env)
+    if figure:
+        out.append(f"![frontier]({figure})\n")
+    out += _frontier_tables(env)
+    out += _sensitivity_table(env)
+    out += limits_section(env.limits)
+    out += _search_paragraph(env)
+    if wall_s is not None:
+        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
+    return "\n".join(out) + "\n"
+
+
+def _search_checks(env: FrontierEnvelope) -> list[str]:
+    """The monotonicity count and the repair pass of envelope.md's summary."""
+    out: list[str] = []
     fails = env.monotonicity_failures()
     n_fail = sum(len(x) for x in fails.values())
     out.append(
@@ -250,8 +265,12 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
             + f" found longer steps; their first attempts had {misses} infeasible steps below the repaired "
             "frontier (search misses, `repaired_misses` in envelope.json).\n"
         )
-    if figure:
-        out.append(f"![frontier]({figure})\n")
+    return out
+
+
+def _frontier_tables(env: FrontierEnvelope) -> list[str]:
+    """envelope.md's "Frontier" section: per gait and cycle time the step, speed and binding limit."""
+    out: list[str] = []
     out.append("## Frontier\n")
     out.append("Per cycle time: the longest feasible step [m], the speed [m/s] and the limit that stops a step "
                "1 cm longer (\\* a cycle time added by the top-speed refinement).\n")  # fmt: skip
@@ -268,6 +287,13 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
                 f"{'n/a' if pl is None else f'{pl:.2f}'} | {e.evaluations} |"
             )
         out.append("")
+    return out
+
+
+def _sensitivity_table(env: FrontierEnvelope) -> list[str]:
+    """envelope.md's sensitivity section (empty without a sensitivity)."""
+    out: list[str] = []
+    ref = env.reference_Tc
     if env.sensitivity:
         out.append("## Sensitivity to the assumed limits\n")
         out.append(
@@ -304,7 +330,12 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
             n = sum(1 for f in run.gaits.values() for e in f.entries if not e.reused)
             out.append(row(run.limit, f"{run.scale:g}", run.gaits, env.verdict(run.gaits), str(n)))
         out.append("")
-    out += limits_section(env.limits)
+    return out
+
+
+def _search_paragraph(env: FrontierEnvelope) -> list[str]:
+    """envelope.md's "Search" section: what was searched, how hard."""
+    out: list[str] = []
     s, b = env.settings, env.bracket
     out.append("## Search\n")
     out.append(
@@ -319,9 +350,7 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
         f"each frontier point; repair pass {'on' if b.repair else 'off'}. Before the force split every candidate "
         "is screened on the limits that need none (positions, velocities, the ZMP margin).\n"
     )
-    if wall_s is not None:
-        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
-    return "\n".join(out) + "\n"
+    return out
 
 
 def _restricted(f: Any, tcs: list[float]) -> Any:

@@ -506,7 +506,8 @@ class _Sweep:
             SensitivityRun(name, scale, {g: frontier(g, self.sens[(g, name, scale)]) for g in p.gaits})
             for name, scale in p.variants
         )
-        return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, self.stc)
+        stc = {g: self.stc[g] for g in p.gaits}  # in the plan's order, whichever frontier finished first
+        return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, stc)
 
 
 def run_frontier(plan: FrontierPlan, search: FrontierSearch, options: RunOptions = RunOptions()) -> FrontierEnvelope:  # noqa: B008
