@@ -252,6 +252,43 @@ def test_the_repair_pass_replaces_a_short_entry_by_a_longer_bracket_from_its_nei
     assert kept.evaluations == 20 and kept.repaired_misses() == []
 
 
+def _fake_search(calls, longest):
+    """A point search that finds every step up to ``longest`` [m] feasible, recording (D, generations)."""
+
+    def search(gait, D, Tc, limits, settings, warm=(), robot=None):
+        calls.append((D, settings.generations))
+        ok = D <= longest + 1e-9
+        return PointResult(gait, D, Tc, ok, None, math.nan, None if ok else "zmp margin", u=(0.5,) * 5)
+
+    return search
+
+
+def test_the_bracket_doubles_up_then_bisects_to_1_cm_and_probes_10_cm_below(monkeypatch):
+    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+
+    calls = []
+    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 0.63))
+    search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
+    e = frontier_entry(search, "A", 2.0, EntryStart(0.5))
+    assert [d for d, _ in calls] == [0.5, 0.54, 0.62, 0.78, 0.7, 0.66, 0.64, 0.63, 0.53]
+    g = QUICK_SETTINGS.generations
+    assert [n for _, n in calls] == [2 * g] + [g] * 8  # twice the generations until a step is feasible
+    assert (e.max_D_m, e.beyond.D, e.binding, e.at_search_bound, e.probes) == (0.63, 0.64, "zmp margin", False, (0.53,))
+    assert e.monotonicity_failures() == []
+
+
+def test_a_known_infeasible_step_caps_the_bracket_and_is_not_searched_again(monkeypatch):
+    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+
+    calls = []
+    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 1.0))
+    cap = PointResult("A", 0.6, 2.0, False, None, math.nan, "right_ankle_joint position")
+    search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
+    e = frontier_entry(search, "A", 2.0, EntryStart(0.5, known_infeasible=cap))
+    assert [d for d, _ in calls] == [0.5, 0.54, 0.57, 0.58, 0.59, 0.49]
+    assert e.max_D_m == 0.59 and e.beyond is cap and e.binding == "right_ankle_joint position"
+
+
 # ---------------------------------------------------------------- the CLI: bad input
 @pytest.mark.parametrize(
     ("argv", "needle"),
