@@ -455,7 +455,7 @@ class _Sweep:
             for name, scale in p.variants
         ]
 
-    def offer(self, unit: _Unit, runner: _Runner) -> bool:
+    def offer(self, unit: _Unit, runner: UnitRunner) -> bool:
         """Take the unit from the cache (True) or submit it (False)."""
         path, hit = self.cache.lookup(unit.kind, unit.payload)
         if hit is not None:
@@ -474,7 +474,7 @@ class _Sweep:
         if self.options.on_unit is not None:
             self.options.on_unit(label)
 
-    def run(self, runner: _Runner) -> None:
+    def run(self, runner: UnitRunner) -> None:
         """Every unit: the frontiers, each gait's sensitivity as soon as its frontier is known."""
         cached = [g for g in self.plan.gaits if self.offer(self.frontier_unit(g), runner)]
         for g in cached:
@@ -522,7 +522,7 @@ def run_frontier(plan: FrontierPlan, search: FrontierSearch, options: RunOptions
         SchedulerUnavailable: the scheduler cannot be reached.
     """
     sweep = _Sweep(plan, search, options)
-    runner = _Runner(options.jobs, options.scheduler)
+    runner = UnitRunner(options.jobs, options.scheduler)
     try:
         sweep.run(runner)
     finally:
@@ -530,7 +530,7 @@ def run_frontier(plan: FrontierPlan, search: FrontierSearch, options: RunOptions
     return sweep.envelope()
 
 
-class _Runner:
+class UnitRunner:
     """Submit units to local processes, this process (``jobs == 1``) or a Dask cluster, and collect them."""
 
     def __init__(self, jobs: int | None, scheduler: str | None) -> None:
