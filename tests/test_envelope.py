@@ -33,6 +33,7 @@ from heubr_gait.analysis.limits import (
 from heubr_gait.cli.envelope import main
 from heubr_gait.envelope import (
     FREE_PARAMETERS,
+    QUICK_SETTINGS,
     FrontierEntry,
     Grid,
     PointResult,
@@ -249,6 +250,43 @@ def test_the_repair_pass_replaces_a_short_entry_by_a_longer_bracket_from_its_nei
     kept = entries[1.0]
     assert kept.max_D_m == 0.2 and kept.repair_attempts[0]["max_D_m"] == 0.1 and kept.first_attempt is None
     assert kept.evaluations == 20 and kept.repaired_misses() == []
+
+
+def _fake_search(calls, longest):
+    """A point search that finds every step up to ``longest`` [m] feasible, recording (D, generations)."""
+
+    def search(gait, D, Tc, limits, settings, warm=(), robot=None):
+        calls.append((D, settings.generations))
+        ok = D <= longest + 1e-9
+        return PointResult(gait, D, Tc, ok, None, math.nan, None if ok else "zmp margin", u=(0.5,) * 5)
+
+    return search
+
+
+def test_the_bracket_doubles_up_then_bisects_to_1_cm_and_probes_10_cm_below(monkeypatch):
+    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+
+    calls = []
+    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 0.63))
+    search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
+    e = frontier_entry(search, "A", 2.0, EntryStart(0.5))
+    assert [d for d, _ in calls] == [0.5, 0.54, 0.62, 0.78, 0.7, 0.66, 0.64, 0.63, 0.53]
+    g = QUICK_SETTINGS.generations
+    assert [n for _, n in calls] == [2 * g] + [g] * 8  # twice the generations until a step is feasible
+    assert (e.max_D_m, e.beyond.D, e.binding, e.at_search_bound, e.probes) == (0.63, 0.64, "zmp margin", False, (0.53,))
+    assert e.monotonicity_failures() == []
+
+
+def test_a_known_infeasible_step_caps_the_bracket_and_is_not_searched_again(monkeypatch):
+    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+
+    calls = []
+    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 1.0))
+    cap = PointResult("A", 0.6, 2.0, False, None, math.nan, "right_ankle_joint position")
+    search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
+    e = frontier_entry(search, "A", 2.0, EntryStart(0.5, known_infeasible=cap))
+    assert [d for d, _ in calls] == [0.5, 0.54, 0.57, 0.58, 0.59, 0.49]
+    assert e.max_D_m == 0.59 and e.beyond is cap and e.binding == "right_ankle_joint position"
 
 
 # ---------------------------------------------------------------- the CLI: bad input
@@ -487,14 +525,24 @@ def test_a_dask_cluster_with_two_workers_gives_the_local_results(tmp_path):
     assert all(g["max_D_at_Tc2_m"] is not None for g in local["gaits"].values())
 
 
-# ---------------------------------------------------------------- the grid sweep of issue 6 (--D)
-def test_given_step_lengths_run_the_grid_sweep_of_issue_6(tmp_path):
-    argv = ["--D", "0.3", "--Tc", "2", "--gaits", "A", "--quick", "--quiet", "--no-cache", "--jobs", "1"]
+# ---------------------------------------------------------------- given points (--D)
+def test_given_step_lengths_are_searched_by_the_frontiers_point_search(tmp_path):
+    from heubr_gait.envelope import search_feasible
+
+    argv = ["--D", "0.3,0.35", "--Tc", "2", "--gaits", "A", "--quick", "--quiet", "--no-cache", "--jobs", "1"]
     assert main([*argv, "--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "envelope.json").read_text())
-    assert data["grid"] == {"D": [0.3], "Tc": [2.0], "gaits": ["A"]}
-    p = data["gaits"]["A"]["points"][0]
-    assert (p["D"], p["Tc"]) == (0.3, 2.0) and p["feasible"]
+    assert data["grid"] == {"D": [0.3, 0.35], "Tc": [2.0], "gaits": ["A"]}
+    assert "differential_evolution" in data["search"]["method"]
+    first, second = data["gaits"]["A"]["points"]
+    assert (first["D"], first["Tc"], second["D"]) == (0.3, 2.0, 0.35) and first["feasible"] and second["feasible"]
+    # the row's first point: the point search itself, twice the generations (nothing to warm-start from yet)
+    effort = dataclasses.replace(QUICK_SETTINGS, generations=2 * QUICK_SETTINGS.generations)
+    assert first == search_feasible("A", 0.3, 2.0, limits_from_urdf(), effort).to_dict()
+    g = data["gaits"]["A"]
+    assert g["n_feasible"] == 2 and g["max_D_at_Tc2_m"] == 0.35 and g["max_speed_point"] == {"D": 0.35, "Tc": 2.0}
+    assert g["binding_counts"] == {} and data["verdict"] == {}
+    assert "at given points" in (tmp_path / "envelope.md").read_text()
 
 
 @pytest.mark.parametrize("name", ["A_D0.3", "B_D0.5", "C_D0.5"])  # A_D0.5 exceeds the ankle's range
