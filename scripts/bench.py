@@ -46,7 +46,6 @@ from heubr_gait.dynamics.inverse import cycle_dynamics, sample_terms, split_all,
 from heubr_gait.planning import leg_geometry
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots.model import load
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 
 TARGET_CYCLE_S = 0.010
@@ -134,9 +133,8 @@ _MEMORY_SCRIPT = """
 import dataclasses, sys
 import heubr_gait as hg
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots.model import shared
 gait, params = PRESETS[sys.argv[1]]
-robot = shared()
+robot = hg.robot().wrapper  # the model the calls below use, loaded into the baseline
 if sys.argv[-1] == "warm":  # the compiled kernels loaded first (numba's runtime: once per process)
     hg.cycle_dynamics_batch(hg.plan_cycles(gait, [params], dt=0.05))
 def status_kb(key):
@@ -196,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.candidates < 1:
         parser.error(f"--candidates {args.candidates} must be >= 1")
 
-    robot = load()
+    robot = hg.robot()
     gait, params = PRESETS[args.case]
     cycle = plan_cycle(gait, params)
     n = len(cycle.t)

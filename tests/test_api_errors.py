@@ -39,8 +39,10 @@ def motion_of(cycle: hg.PlannedCycle) -> dict[str, np.ndarray]:
         ((None, None), {}, ("gait = None", "preset name")),
         (("C_D0.7",), {}, ("gait = 'C_D0.7'", "'C_D0.5'")),
         (("C_D0.5", hg.PRESETS["C_D0.5"][1]), {}, ("params", "must be None with the preset 'C_D0.5'")),
-        (("C_D0.5",), {"robot": 3}, ("robot = 3", "robot's name")),
+        (("C_D0.5",), {"robot": 3}, ("robot = 3", "must be a heubr_gait.Robot")),
         (("C_D0.5",), {"robot": "nao"}, ("robot = 'nao'", "heubr1")),
+        (("C_D0.5",), {"robot": "talos"}, ("robot = 'talos'", "not a name", 'robot=hg.robot("talos")')),
+        (("C_D0.5",), {"robot": hg.HEUBR1}, ("robot = RobotParameters(", "not its parameters", "not its .params")),
         (("C_D0.5",), {"dt": "0.01"}, ("dt = '0.01'", "finite real number")),
         (("C_D0.5",), {"dt": np.nan}, ("dt = nan", "finite")),
         (("C_D0.5",), {"dt": True}, ("dt = True", "real number")),
@@ -68,15 +70,17 @@ def test_plan_cycle_takes_a_preset_name_or_entry_or_a_dict_of_fields():
     assert custom.q[-1, 0] - custom.q[0, 0] == pytest.approx(0.4 * (1 - DT / params.Tc), abs=0.02)
 
 
-def test_plan_cycle_takes_a_robots_name():
+def test_plan_cycle_takes_a_robot_and_the_cycle_carries_it():
     from heubr_gait.analysis.cases import scaled_parameters
-    from heubr_gait.robots import robot
 
-    talos = robot("talos")
+    talos = hg.robot("talos")
     params = scaled_parameters(hg.PRESETS["C_D0.5"][1], talos)
-    by_name = hg.plan_cycle("C", params, dt=DT, robot="talos")
-    np.testing.assert_array_equal(by_name.q, hg.plan_cycle("C", params, dt=DT, robot=talos.params).q)
-    np.testing.assert_array_equal(by_name.q, hg.plan_cycle("C", params, dt=DT, robot=talos).q)
+    cycle = hg.plan_cycle("C", params, dt=DT, robot=talos)
+    assert cycle.robot is talos
+    assert hg.plan_cycle("C_D0.5", dt=DT).robot is hg.robot("heubr1")
+    assert cycle.q[0, 1] == pytest.approx(params.H, abs=1e-12)  # Talos's hip height, out of HEUBR_1's reach
+    with pytest.raises(hg.InvalidParameter, match="must equal the robot's alpha = 0.4636 rad"):
+        hg.plan_cycle("C", params, dt=DT)  # HEUBR_1's by default: its foot's alpha is not Talos's
 
 
 def test_numpy_scalars_are_accepted_as_the_numbers_they_print_as():
@@ -136,12 +140,12 @@ def test_friction_at_the_bound_and_as_a_numpy_scalar_is_accepted(cycle):
     np.testing.assert_array_equal(hg.cycle_dynamics(cycle, friction=np.float64(0.8)).tau, hg.cycle_dynamics(cycle).tau)
 
 
-def test_cycle_dynamics_takes_a_robots_name_or_a_robot(cycle):
-    from heubr_gait.robots import robot
-
+def test_cycle_dynamics_takes_the_cycles_own_robot_and_refuses_a_name(cycle):
     reference = hg.cycle_dynamics(cycle)
-    for r in ("heubr1", robot("heubr1")):
+    for r in (hg.robot("heubr1"), cycle.robot):
         np.testing.assert_array_equal(hg.cycle_dynamics(cycle, robot=r).tau, reference.tau)
+    with pytest.raises(hg.InvalidParameter, match=r'robot = \'heubr1\'.*robot=hg.robot\("heubr1"\)'):
+        hg.cycle_dynamics(cycle, robot="heubr1")
     with pytest.raises(hg.InvalidParameter, match="robot = 42"):
         hg.cycle_dynamics(cycle, robot=42)
 
@@ -270,6 +274,8 @@ def test_the_limit_check_of_a_result_equals_the_limits_modules_own():
     result = hg.run_case(hg.Case("c", *hg.PRESETS["C_D0.5"]), dt=DT)
     limits = limits_from_urdf()
     assert result.dynamics.limit_check(limits) == check_case_result(result, limits)
-    assert result.dynamics.limit_check("heubr1") == check_case_result(result, limits)
+    assert result.dynamics.limit_check(hg.robot("heubr1")) == check_case_result(result, limits)
     with pytest.raises(hg.InvalidParameter, match="limits = 5"):
         result.dynamics.limit_check(5)
+    with pytest.raises(hg.InvalidParameter, match="limits = 'heubr1'"):
+        result.dynamics.limit_check("heubr1")

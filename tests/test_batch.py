@@ -67,7 +67,7 @@ def test_plan_cycles_takes_each_candidates_own_dt_by_default():
 def test_cycle_dynamics_batch_equals_cycle_dynamics_one_at_a_time(name, force_split):
     gait, candidates = _candidates(name, 4)
     cycles = hg.plan_cycles(gait, candidates, dt=SEARCH_DT)
-    robot = hg.load()
+    robot = hg.robot()
     batch = hg.cycle_dynamics_batch(cycles, friction=0.7, robot=robot, force_split=force_split)
     assert len(batch) == len(cycles)
     for dyn, cycle in zip(batch, cycles, strict=True):

@@ -11,7 +11,7 @@ from heubr_gait.dynamics.inverse import inverse_dynamics, zmp_from_momentum_rate
 from heubr_gait.exceptions import InvalidParameter
 
 P = hg.HEUBR1
-ROBOT = hg.load()
+ROBOT = hg.robot()
 G = 9.81
 
 

@@ -14,7 +14,7 @@ from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import lagrange9
 from heubr_gait.robots.paper_coords import paper_from_configuration, paper_from_velocity, pinocchio_from_paper_matrix
 
-ROBOT = hg.load()
+ROBOT = hg.robot()
 CASES = sorted(PRESETS)
 
 

@@ -13,9 +13,9 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.contacts import contact_timing
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots.model import load
+from heubr_gait.robots import robot
 
-ROBOT = load()
+ROBOT = robot()
 CASES = sorted(PRESETS)
 CYCLES = {name: plan_cycle(*PRESETS[name]) for name in CASES}
 

@@ -53,7 +53,7 @@ def test_cycle_dynamics_without_a_robot_equals_the_call_with_a_loaded_robot():
     gait, params = PRESETS["C_D0.5"]
     cycle = hg.plan_cycle(gait, params, dt=0.01)
     without = hg.cycle_dynamics(cycle)
-    loaded = hg.cycle_dynamics(cycle, robot=hg.load())
+    loaded = hg.cycle_dynamics(cycle, robot=hg.robot())
     np.testing.assert_array_equal(without.tau, loaded.tau)
     np.testing.assert_array_equal(without.zmp_x, loaded.zmp_x)
 
@@ -64,9 +64,9 @@ def test_a_users_own_urdf_gives_its_own_dynamics(tmp_path):
     gait, params = PRESETS["A_D0.5"]
     cycle = hg.plan_cycle(gait, params, dt=0.01)
     default = hg.cycle_dynamics(cycle)
-    heavier = hg.cycle_dynamics(cycle, robot=model.shared(path))
+    heavier = hg.cycle_dynamics(hg.plan_cycle(gait, params, dt=0.01, robot=hg.robot().with_urdf(path)))
     assert not np.allclose(default.tau, heavier.tau)
-    again = hg.cycle_dynamics(cycle, robot=hg.load(path))
+    again = hg.cycle_dynamics(hg.plan_cycle(gait, params, dt=0.01, robot=hg.robot().with_urdf(path)))
     np.testing.assert_allclose(heavier.tau, again.tau, rtol=0, atol=1e-9)
 
 

@@ -59,7 +59,7 @@ def test_the_dynamics_reusable_jacobian_buffer_leaves_earlier_results_intact():
     from heubr_gait.dynamics.inverse import sample_terms
     from heubr_gait.planning.gait_params import PRESETS
 
-    robot = hg.robots.model.shared()
+    robot = hg.robot()
     gait, params = PRESETS["C_D0.5"]
     c1 = hg.plan_cycle(gait, params, dt=0.01)
     c2 = hg.plan_cycle("A", PRESETS["A_D0.5"][1], dt=0.005)

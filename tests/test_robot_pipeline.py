@@ -24,9 +24,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def test_heubr1_with_its_foot_given_explicitly_plans_the_same_to_1e12():
     # The new path (ankle anywhere above the sole) against HEUBR_1's derived triangle.
-    explicit = dataclasses.replace(
-        HEUBR1, heel_setback=HEUBR1.half_sole, ball_reach=HEUBR1.half_sole, sole_depth=HEUBR1.ankle_height
-    )
+    foot = {"heel_setback": HEUBR1.half_sole, "ball_reach": HEUBR1.half_sole, "sole_depth": HEUBR1.ankle_height}
+    explicit = dataclasses.replace(robot("heubr1"), params=dataclasses.replace(HEUBR1, **foot))
     for name in ("A_D0.3", "B_D0.5", "C_D0.5"):
         gait, params = PRESETS[name]
         a, b = plan_cycle(gait, params), plan_cycle(gait, params, robot=explicit)
@@ -49,7 +48,7 @@ def test_planned_contact_points_are_pinocchios_frames_of_the_planned_motion(name
     fids = [model.getFrameId(c) for c in CONTACT_NAMES]
     worst = 0.0
     for case in scaled_paper_cases(r, {"dt": 0.02}):
-        cycle = plan_cycle(case.gait, case.params, robot=r.params)
+        cycle = plan_cycle(case.gait, case.params, robot=r)
         for k in range(0, cycle.n_samples, 5):
             pin.framesForwardKinematics(model, data, cycle.q[k])
             pts = np.array([data.oMf[f].translation[[0, 2]] for f in fids])
@@ -73,7 +72,7 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
     for v in violations:
         lim = r.joint_limits[v["joint"]]
         assert v["limit"] in (lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm)
-    assert np.abs(result.dynamics.eom_residual(r.wrapper)).max() < 1e-6
+    assert np.abs(result.dynamics.eom_residual(r)).max() < 1e-6
     # the ZMP two ways: the centre of pressure of the split forces, and the centroidal momentum rate
     dyn = result.dynamics
     assert dyn.valid.any()

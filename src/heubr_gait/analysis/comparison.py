@@ -15,9 +15,8 @@ import numpy as np
 
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
-from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
-from heubr_gait.robots import Robot
+from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
@@ -115,21 +114,15 @@ def run_case(
     Raises:
         InvalidParameter: ``robot`` is not a :class:`~heubr_gait.robots.Robot`; the planner's errors.
     """
-    robot = robot or robot_named()
-    if not isinstance(robot, Robot):
-        raise InvalidParameter(
-            "robot", type(robot).__name__, "must be a heubr_gait.robots.Robot", fix="use robot(name)"
-        )
-    cycle = plan_cycle(case.gait, case.params, dt=dt, robot=robot.params)
-    dynamics = cycle_dynamics(cycle, friction=friction, robot=robot.wrapper, force_split=force_split)
+    robot = as_robot(robot)
+    cycle = plan_cycle(case.gait, case.params, dt=dt, robot=robot)
+    dynamics = cycle_dynamics(cycle, friction=friction, force_split=force_split)
     return CaseResult(case=case, cycle=cycle, dynamics=dynamics, robot=robot)
 
 
 def with_force_split(result: CaseResult, force_split: str | ForceDistribution) -> CaseResult:
     """The same planned cycle, on the same robot, analysed with another force distribution."""
-    dyn = cycle_dynamics(
-        result.cycle, friction=result.dynamics.friction, robot=result.robot.wrapper, force_split=force_split
-    )
+    dyn = cycle_dynamics(result.cycle, friction=result.dynamics.friction, force_split=force_split)
     return CaseResult(case=result.case, cycle=result.cycle, dynamics=dyn, robot=result.robot)
 
 

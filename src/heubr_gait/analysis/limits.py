@@ -28,13 +28,16 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, shown
 from heubr_gait.robots.model import BASE_NAMES
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -120,27 +123,25 @@ def limits_from_urdf(
     path: str | Path | None = None,
     min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
     friction: float = DEFAULT_FRICTION,
-    robot: Any = None,
+    robot: Robot | None = None,
 ) -> Limits:
     """The joint limits of a planar URDF of the 9-link family.
 
     Args:
         path: the URDF; default: the committed planar URDF of ``robot``.
         min_zmp_margin_m: least ZMP margin [m]; friction: Coulomb coefficient.
-        robot: a :class:`~heubr_gait.robots.Robot` or its name (default HEUBR_1), used when
-            ``path`` is None.
+        robot: a :class:`~heubr_gait.robots.Robot` (``hg.robot("g1")``; HEUBR_1 if None), whose URDF is
+            read when ``path`` is None.
 
     Raises:
         ModelLoadError: the file is missing, malformed, or a joint has no complete ``<limit>``.
-        UnknownRobot: ``robot`` is a name that is not a known robot.
+        InvalidParameter: ``robot`` is not a Robot (a name is refused, with the call that gives the robot).
     """
     from heubr_gait.exceptions import ModelLoadError
+    from heubr_gait.robots import as_robot
 
+    robot = as_robot(robot)
     if path is None:
-        from heubr_gait.robots import robot as robot_named
-
-        if robot is None or isinstance(robot, str):
-            robot = robot_named() if robot is None else robot_named(robot)
         path = robot.urdf_path()
     p = Path(path)
     try:
@@ -231,10 +232,10 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         raise LimitFileError(path, str(e)) from e
 
 
-def load_limits(path: str | Path | None = None, base: Limits | None = None, robot: Any = None) -> Limits:
+def load_limits(path: str | Path | None = None, base: Limits | None = None, robot: Robot | None = None) -> Limits:
     """The URDF's limits (or ``base``) overridden by a TOML (``.toml``) or JSON (``.json``) file.
 
-    ``robot`` (a :class:`~heubr_gait.robots.Robot` or its name; HEUBR_1 by default): whose
+    ``robot`` (a :class:`~heubr_gait.robots.Robot`; HEUBR_1 if None): whose
     URDF gives the limits when ``base`` is None.
 
     Raises:

@@ -21,7 +21,7 @@ import math
 import threading
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -33,14 +33,18 @@ from heubr_gait.dynamics.force_split import METHOD_NAME
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.arguments import contact_timing as check_contact_timing
 from heubr_gait.io.arguments import friction as check_friction
-from heubr_gait.io.arguments import motion, pinocchio_robot, planned_cycle
+from heubr_gait.io.arguments import motion, planned_cycle, same_robot
 from heubr_gait.io.inputs import check_batch_samples, check_batch_size
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
 from heubr_gait.planning.cycle import PlannedCycle
-from heubr_gait.robots.model import shared
+from heubr_gait.robots import Robot, as_robot
+from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.robots.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
+
+if TYPE_CHECKING:
+    from heubr_gait.analysis.limits import LimitCheck, Limits
 
 DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
@@ -70,6 +74,7 @@ class CycleDynamics:
         friction: Coulomb coefficient used.
         method: description of the force-split method.
         force_distribution: its name (:data:`heubr_gait.dynamics.distributions.FORCE_DISTRIBUTIONS`).
+        robot: the robot whose model gave these numbers (its limits are the default of :meth:`limit_check`).
     """
 
     t: np.ndarray
@@ -90,6 +95,7 @@ class CycleDynamics:
     friction: float
     method: str = field(default=METHOD_NAME)
     force_distribution: str = DEFAULT_FORCE_DISTRIBUTION
+    robot: Robot = field(default_factory=robot_named)
 
     @property
     def n_invalid(self) -> int:
@@ -121,26 +127,35 @@ class CycleDynamics:
         """Joints whose torque is a driving torque."""
         return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
 
-    def limit_check(self, limits: Any = None) -> Any:
+    def limit_check(self, limits: Limits | Robot | None = None) -> LimitCheck:
         """How much of every limit the motion uses: a :class:`heubr_gait.analysis.limits.LimitCheck` (``feasible``,
         ``binding``, ``usage`` by limit, ``worst()``).
 
-        ``limits``: a :class:`heubr_gait.analysis.limits.Limits`, a robot's name (the limits of its URDF), or None for
-        HEUBR_1's. The friction limit counts the samples this result found without a valid split (at its own
-        ``friction``).
+        ``limits``: a :class:`heubr_gait.analysis.limits.Limits`, or None (or :attr:`robot` itself) for the
+        limits of its robot's URDF. The friction limit counts the samples this result found without a valid
+        split (at its own ``friction``).
+
+        Raises:
+            InvalidParameter: ``limits`` is neither, or a robot other than :attr:`robot`.
         """
         from heubr_gait.analysis.limits import Limits, check_limits, limits_from_urdf
 
-        if limits is None or isinstance(limits, str):
-            limits = limits_from_urdf(robot=limits)
+        if limits is None or isinstance(limits, Robot):
+            limits = limits_from_urdf(robot=same_robot(self.robot, limits, "the motion was analysed"))
         elif not isinstance(limits, Limits):
-            raise InvalidParameter("limits", limits, "must be a Limits, a robot's name or None (HEUBR_1's)")
+            raise InvalidParameter(
+                "limits", limits, "must be a Limits or None (the limits of its robot's URDF)", fix="drop the argument"
+            )
         return check_limits(self.q, self.v, self.tau, self.margin_m, self.valid, self.locked_joints, limits)
 
-    def eom_residual(self, robot: pin.RobotWrapper | None = None) -> np.ndarray:
-        """(N, 11) residual ``M a + h - S^T tau - sum J^T f`` recomputed from scratch [N, N m]."""
-        robot = robot or shared()
-        model, data = robot.model, robot.data
+    def eom_residual(self, robot: Robot | None = None) -> np.ndarray:
+        """(N, 11) residual ``M a + h - S^T tau - sum J^T f`` recomputed from scratch with its robot's model [N, N m].
+
+        Raises:
+            InvalidParameter: ``robot`` is given and is not :attr:`robot`.
+        """
+        wrapper = same_robot(self.robot, robot, "the motion was analysed").wrapper
+        model, data = wrapper.model, wrapper.data
         fids = [model.getFrameId(n) for n in CONTACT_NAMES]
         out = np.zeros((len(self.t), model.nv))
         for k in range(len(self.t)):
@@ -426,6 +441,7 @@ def _analyse(
 
 
 def _result(
+    robot: Robot,
     t: np.ndarray,
     q: np.ndarray,
     v: np.ndarray,
@@ -462,6 +478,7 @@ def _result(
         friction=friction,
         method=method.description,
         force_distribution=method.name,
+        robot=robot,
     )
 
 
@@ -475,7 +492,7 @@ def inverse_dynamics(
     support_max_x: np.ndarray,
     locked_joints: tuple[str, ...] = (),
     friction: float = DEFAULT_FRICTION,
-    robot: pin.RobotWrapper | None = None,
+    robot: Robot | None = None,
     force_split: str | ForceDistribution = "min-torque",
     contact_timing: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> CycleDynamics:
@@ -487,8 +504,7 @@ def inverse_dynamics(
         support_min_x, support_max_x: (N,) support interval [m].
         locked_joints: joints left out of the torque objective (locked toes).
         friction: Coulomb coefficient, > 0.
-        robot: the Pinocchio model; the committed HEUBR_1, loaded once per process
-            (:func:`heubr_gait.robots.model.shared`), by default.
+        robot: the robot (``hg.robot("talos")``; HEUBR_1 if None), whose Pinocchio model is used.
         force_split: the force distribution, by name (``"min-torque"``, ``"smooth"``) or as an object.
             ``"min-torque"`` by default here: a bare motion has no contact schedule to ramp over
             (:func:`cycle_dynamics` of a planned cycle defaults to the package default, ``"smooth"``).
@@ -498,39 +514,42 @@ def inverse_dynamics(
     Raises:
         InvalidParameter: friction outside ``(0, 10]`` (as ``--friction``), a sample with no contact on the
             ground, an unknown force split, a force split that needs ``contact_timing`` without it, or a
-            ``robot`` that is not a model.
+            ``robot`` that is not a :class:`~heubr_gait.robots.base.Robot`.
         InvalidConfiguration: an array of the wrong shape or dtype, not finite, ``t`` negative or not
             increasing, ``contacts`` not bool of 6 columns, ``support_min_x > support_max_x``
             (:func:`heubr_gait.io.arguments.motion`).
     """
     friction = check_friction(friction)
-    robot = pinocchio_robot(robot) or shared()
+    robot = as_robot(robot)
     contacts = motion(t, q, v, a, contacts, support_min_x, support_max_x, robot.model.nq, robot.model.nv)
     contacts = _check_motion(t, contacts, tuple(locked_joints))
     method = force_distribution(force_split)
     if contact_timing is not None:
         check_contact_timing(contact_timing, contacts.shape)
-    samples = _analyse(robot, q, v, a, contacts, locked_joints, friction, method, contact_timing)
+    samples = _analyse(robot.wrapper, q, v, a, contacts, locked_joints, friction, method, contact_timing)
     return _result(
-        t, q, v, a, contacts, support_min_x, support_max_x, samples, slice(None), locked_joints, friction, method
+        robot, t, q, v, a, contacts, support_min_x, support_max_x, samples, slice(None), locked_joints, friction, method
     )
 
 
 def cycle_dynamics(
-    cycle,
+    cycle: PlannedCycle,
     friction: float = DEFAULT_FRICTION,
-    robot: pin.RobotWrapper | None = None,
+    robot: Robot | None = None,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> CycleDynamics:
     """:func:`inverse_dynamics` of a :class:`~heubr_gait.planning.cycle.PlannedCycle` (with its contact timing).
 
-    ``robot``: the Pinocchio model, a :class:`~heubr_gait.robots.base.Robot` or its name; HEUBR_1 by default.
-    The result's :meth:`CycleDynamics.limit_check` says how much of every joint limit the motion uses.
+    The cycle's robot (:attr:`~heubr_gait.planning.cycle.PlannedCycle.robot`) gives the model and the weight;
+    ``robot`` may name it again, never another. The result's :meth:`CycleDynamics.limit_check` says how much of
+    every joint limit of that robot the motion uses.
 
     Raises:
-        InvalidParameter: ``cycle`` is not a PlannedCycle, or a bad friction, force split or robot.
+        InvalidParameter: ``cycle`` is not a PlannedCycle, a bad friction or force split, or ``robot`` is not
+            the cycle's own (the message names both).
     """
     planned_cycle("cycle", cycle)
+    robot = same_robot(cycle.robot, robot)
     method = force_distribution(force_split)
     timing = contact_timing(cycle.gait, cycle.params, cycle.t) if method.needs_contact_timing else None
     return inverse_dynamics(
@@ -562,10 +581,26 @@ def _timings(cycles: Sequence[PlannedCycle]) -> list[tuple[np.ndarray, np.ndarra
     return out
 
 
+def _batch_robot(cycles: Sequence[PlannedCycle], robot: Robot | None) -> Robot:
+    """The one robot of ``cycles`` (``robot``, checked, if there are none), as :func:`cycle_dynamics_batch` takes it."""
+    if not cycles:
+        return as_robot(robot)
+    own = same_robot(cycles[0].robot, robot)
+    for k, c in enumerate(cycles):
+        if c.robot != own:
+            raise InvalidParameter(
+                f"cycles[{k}].robot",
+                c.robot,
+                f"cycles[0] was planned for {own.described()}: a batch is of one robot",
+                fix="call cycle_dynamics_batch once per robot",
+            )
+    return own
+
+
 def cycle_dynamics_batch(
     cycles: Sequence[PlannedCycle],
     friction: float = DEFAULT_FRICTION,
-    robot: pin.RobotWrapper | None = None,
+    robot: Robot | None = None,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> list[CycleDynamics]:
     """:func:`cycle_dynamics` of many planned cycles, in order.
@@ -577,6 +612,7 @@ def cycle_dynamics_batch(
     on that sample alone. The first cycle that :func:`cycle_dynamics` would refuse raises its error.
 
     Raises:
+        InvalidParameter: the cycles were planned for different robots, or ``robot`` is not theirs.
         TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` cycles or
             :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (a call stays under about 1 GB); call
             it on chunks of the list.
@@ -590,7 +626,7 @@ def cycle_dynamics_batch(
     check_batch_samples("cycles", sum(len(c.t) for c in cycles))
     friction = check_friction(friction)
     method = force_distribution(force_split)
-    robot = pinocchio_robot(robot) or shared()
+    robot = _batch_robot(cycles, robot)
     nq, nv = robot.model.nq, robot.model.nv
     contacts = [
         _check_motion(
@@ -620,7 +656,7 @@ def cycle_dynamics_batch(
         if pairs:
             timing = (np.concatenate([pairs[k][0] for k in members]), np.concatenate([pairs[k][1] for k in members]))
         samples = _analyse(
-            robot,
+            robot.wrapper,
             np.concatenate([c.q for c in part]),
             np.concatenate([c.v for c in part]),
             np.concatenate([c.a for c in part]),
@@ -636,6 +672,7 @@ def cycle_dynamics_batch(
             rows = slice(start, start + len(c.t))
             start = rows.stop
             out[k] = _result(
+                robot,
                 c.t,
                 c.q,
                 c.v,

@@ -154,7 +154,7 @@ def evaluate_batch(
     robot = robot or robot_named()
     out: list[Evaluation | None] = [None] * len(params_list)
     planned = []
-    for i, r in enumerate(_plan_each(gait, params_list, dt, robot.params)):
+    for i, r in enumerate(_plan_each(gait, params_list, dt, robot)):
         if isinstance(r, (UnreachableStance, GroundPenetration)):
             out[i] = _unplanned(r)
         elif isinstance(r, Exception):
@@ -173,7 +173,7 @@ def evaluate_batch(
         planned = kept
     if planned:
         dyns = cycle_dynamics_batch(
-            [c for _, c in planned], friction=limits.friction, robot=robot.wrapper, force_split=force_split
+            [c for _, c in planned], friction=limits.friction, robot=robot, force_split=force_split
         )
         for (i, cyc), dyn in zip(planned, dyns, strict=True):
             check = check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)

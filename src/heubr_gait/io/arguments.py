@@ -10,14 +10,17 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.io.inputs import FRICTION_RANGE
 from heubr_gait.planning.gait_params import as_float
-from heubr_gait.robots.params import CONTACT_NAMES, RobotParameters
+from heubr_gait.robots.params import CONTACT_NAMES
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 
 def real(name: str, value: object) -> float:
@@ -43,42 +46,26 @@ def friction(value: object) -> float:
     return x
 
 
-def _robot_object(robot: str) -> Any:
-    from heubr_gait.robots import robot as robot_named
+def same_robot(own: Robot, given: object, what: str = "the cycle was planned") -> Robot:
+    """``own``, the robot a cycle or a result carries, checked against the ``robot`` argument ``given``.
 
-    return robot_named(robot)
+    Raises:
+        InvalidParameter: ``given`` is a robot other than ``own`` (naming both), or not a Robot at all
+            (:func:`heubr_gait.robots.as_robot`).
+    """
+    from heubr_gait.robots import as_robot
 
-
-def robot_parameters(robot: object) -> RobotParameters:
-    """The planner's geometry of ``robot``: a :class:`~heubr_gait.robots.params.RobotParameters`, a
-    :class:`~heubr_gait.robots.base.Robot` or a robot's name (``"heubr1"``, ``"talos"``, ``"g1"``)."""
-    if isinstance(robot, RobotParameters):
-        return robot
-    if isinstance(robot, str):
-        return _robot_object(robot).params
-    params = getattr(robot, "params", None)
-    if isinstance(params, RobotParameters):
-        return params
-    raise InvalidParameter(
-        "robot", robot, "must be a RobotParameters, a Robot or a robot's name", fix="pass for example robot='talos'"
-    )
-
-
-def pinocchio_robot(robot: object) -> Any:
-    """The Pinocchio ``RobotWrapper`` of ``robot`` (a wrapper, a Robot or a robot's name), or None for None."""
-    import pinocchio as pin
-
-    if robot is None or isinstance(robot, pin.RobotWrapper):
-        return robot
-    if isinstance(robot, str):
-        return _robot_object(robot).wrapper
-    from heubr_gait.robots.base import Robot
-
-    if isinstance(robot, Robot):
-        return robot.wrapper
-    raise InvalidParameter(
-        "robot", robot, "must be a Pinocchio RobotWrapper, a Robot or a robot's name", fix="pass for example 'talos'"
-    )
+    if given is None or given is own:
+        return own
+    other = as_robot(given)
+    if other != own:
+        raise InvalidParameter(
+            "robot",
+            other,
+            f"{what} for {own.described()}, not {other.title}",
+            fix=f"drop robot= (it carries its robot), or plan with robot={other!r}",
+        )
+    return own
 
 
 def _array(name: str, value: object, shape: tuple[int | None, ...], what: str) -> np.ndarray:
@@ -154,7 +141,6 @@ def motion(
             f"support_min_x[{k}] = {lo[k]} m > support_max_x[{k}] = {hi[k]} m: the bounds are swapped"
         )
     return c
-
 
 
 def planned_cycle(name: str, cycle: object) -> None:

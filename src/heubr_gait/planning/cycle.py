@@ -42,7 +42,6 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -54,7 +53,7 @@ from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, Unreachab
     InvalidParameter,
     UnreachableStance,
 )
-from heubr_gait.io.arguments import real, robot_parameters
+from heubr_gait.io.arguments import real
 from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_samples_per_cycle
 from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
@@ -66,6 +65,7 @@ from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
 from heubr_gait.planning.check import failures as compiled_failures
 from heubr_gait.planning.contacts import contacts_at, support_interval
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters, check_gait, gait_parameters
+from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
@@ -92,6 +92,8 @@ class PlannedCycle:
         discontinuities: instants in ``[0, Tc)`` [s] where accelerations may jump (none: the plan is C2).
         locked_joints: the toe joints for gaits A and B (held at 0), ``()`` for C.
         contact_positions: ``(N, 6, 2)`` (x, z) of the contact points in the world [m].
+        robot: the robot it was planned for; its dynamics (:func:`heubr_gait.dynamics.inverse.cycle_dynamics`)
+            take this robot's model, weight and limits.
     """
 
     gait: str
@@ -107,6 +109,7 @@ class PlannedCycle:
     discontinuities: tuple[float, ...]
     locked_joints: tuple[str, ...]
     contact_positions: np.ndarray
+    robot: Robot
 
     @property
     def n_samples(self) -> int:
@@ -179,7 +182,7 @@ def _hip_above_feet(
             errors[k] = HipBelowFoot(gait, float(t[k, i]), CONTACT_NAMES[c], hip, point)
 
 
-def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float], robot: RobotParameters) -> list:
+def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float], robot: Robot) -> list:
     """The planned cycles of candidates with the same number of samples, or the errors that stop them.
 
     One :class:`_BatchPlan` for all; the joint state and contact points on each candidate's samples in one
@@ -188,7 +191,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     """
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         # a phase far too short overflows its spline pieces: the check below reports it (PhaseTooShort)
-        plan = _BatchPlan(gait, params, robot)
+        plan = _BatchPlan(gait, params, robot.params)
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = _check_grid(np.array([p.Tc for p in params]))
     s = np.concatenate([t, grid], axis=1)
@@ -226,6 +229,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
                 discontinuities=plan.discontinuities(),
                 locked_joints=locked,
                 contact_positions=readonly(points[k]),
+                robot=robot,
             )
         )
     return out
@@ -235,7 +239,7 @@ def plan_cycle(
     gait: str | tuple[str, GaitParameters],
     params: GaitParameters | Mapping[str, object] | None = None,
     dt: float | None = None,
-    robot: RobotParameters | str | Any = HEUBR1,
+    robot: Robot | None = None,
 ) -> PlannedCycle:
     """Plan one walking cycle of gait ``gait`` and sample it at ``t = k dt`` over ``[0, Tc)``.
 
@@ -245,18 +249,20 @@ def plan_cycle(
         params: the gait parameters, or a dict of the fields that differ from the gait's defaults (refused,
             as in a case file, if the gait does not use one). Fields a gait does not use are ignored.
         dt: sampling step [s] (any real number type); ``None`` takes ``params.dt`` (1 ms by default).
-        robot: the robot's geometry, a :class:`~heubr_gait.robots.base.Robot` or its name (``"talos"``).
+        robot: the robot (``hg.robot("talos")``; HEUBR_1 if None): its geometry plans the cycle, and the
+            cycle carries it (:attr:`PlannedCycle.robot`) into its dynamics.
 
     Raises:
-        InvalidParameter: unknown gait or preset, parameters of the wrong type, bad ``dt``, or ``params.alpha``
-            differs from the robot's; ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds
+        InvalidParameter: unknown gait or preset, parameters of the wrong type, bad ``dt``, ``robot`` not a
+            :class:`~heubr_gait.robots.base.Robot` (a name is refused), or ``params.alpha`` differs from the
+            robot's; ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds
             ``heubr_gait.io.inputs.MAX_SAMPLES_PER_CYCLE``.
         UnreachableStance: a leg would have to be longer than ``max_leg_extension`` of its length.
         GroundPenetration: a foot point would go below the ground.
         HipBelowFoot: the hip would not be above the feet.
     """
     gait, params = _gait_and_params(gait, params)
-    robot = robot_parameters(robot)
+    robot = as_robot(robot)
     step = _check_step(params, dt)
     result = _planned(gait, [params], [step], robot)[0]
     if isinstance(result, HeubrGaitError):
@@ -268,7 +274,7 @@ def plan_cycles(
     gait: str,
     params_list: Sequence[GaitParameters],
     dt: float | None = None,
-    robot: RobotParameters | str | Any = HEUBR1,
+    robot: Robot | None = None,
     errors: str = "raise",
 ) -> list:
     """:func:`plan_cycle` of many candidate parameter sets of one gait, in order.
@@ -282,7 +288,7 @@ def plan_cycles(
         gait: ``"A"``, ``"B"`` or ``"C"``.
         params_list: the candidates' gait parameters.
         dt: sampling step [s]; ``None`` takes each candidate's ``params.dt``.
-        robot: the robot's geometry.
+        robot: the robot (HEUBR_1 if None), carried by every cycle.
         errors: ``"raise"`` (default): the first candidate that cannot be planned (a leg cannot reach, a
             foot enters the ground) raises its error; ``"return"``: its error takes its place in the list
             (a search ranks it). Bad input (gait, ``dt``, parameters against the robot) raises either way.
@@ -297,7 +303,7 @@ def plan_cycles(
             1 GB with its dynamics); call it on chunks of the list.
     """
     check_gait(gait)
-    robot = robot_parameters(robot)
+    robot = as_robot(robot)
     if errors not in ("raise", "return"):
         raise InvalidParameter("errors", errors, "must be 'raise' or 'return'")
     if isinstance(params_list, (str, bytes, GaitParameters)) or not isinstance(params_list, Iterable):
@@ -310,7 +316,7 @@ def plan_cycles(
             if not isinstance(p, GaitParameters):
                 raise InvalidParameter(f"params_list[{j}]", p, "must be a GaitParameters")
             steps.append(_check_step(p, dt))
-            _check_parameters(gait, p, robot)
+            _check_parameters(gait, p, robot.params)
         except HeubrGaitError:
             if errors == "raise":
                 plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first

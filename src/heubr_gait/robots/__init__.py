@@ -12,6 +12,7 @@ from functools import cache
 from heubr_gait.exceptions import InvalidParameter, UnknownRobot
 from heubr_gait.robots import g1, heubr1, talos
 from heubr_gait.robots.base import Robot
+from heubr_gait.robots.params import RobotParameters
 from heubr_gait.robots.toe import ToeSplit
 
 _FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, "talos": talos.robot, "g1": g1.robot}
@@ -64,15 +65,30 @@ def as_robot(value: object = None) -> Robot:
     """``value`` if it is a :class:`Robot`, HEUBR_1's if None.
 
     Raises:
-        InvalidParameter: anything else (a bare Pinocchio wrapper has neither limits nor foot geometry).
+        InvalidParameter: anything else: a robot's name, its ``RobotParameters`` or a bare Pinocchio wrapper
+            (which has neither limits nor foot geometry), each with the call that gives the robot.
     """
     if value is None:
         return robot()
-    if not isinstance(value, Robot):
+    if isinstance(value, Robot):
+        return value
+    if isinstance(value, str):
+        known = value in _FACTORIES
+        fix = f'pass robot=hg.robot("{value}")' if known else f"pass robot=hg.robot(name), name in {list(_FACTORIES)}"
+        raise InvalidParameter("robot", value, "must be a heubr_gait.Robot, not a name", fix=fix)
+    if isinstance(value, RobotParameters):
         raise InvalidParameter(
-            "robot", type(value).__name__, "must be a heubr_gait.robots.Robot", fix="use heubr_gait.robots.robot(name)"
+            "robot",
+            value,
+            "must be a heubr_gait.Robot, not its parameters",
+            fix='pass the Robot itself, robot=hg.robot("talos") for example, not its .params',
         )
-    return value
+    raise InvalidParameter(
+        "robot",
+        value,
+        "must be a heubr_gait.Robot",
+        fix='pass robot=hg.robot("talos") for example; a URDF of your own: hg.robot(name).with_urdf(path)',
+    )
 
 
 __all__ = ["DEFAULT_ROBOT", "Robot", "ToeSplit", "as_robot", "robot", "robot_names"]

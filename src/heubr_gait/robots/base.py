@@ -11,14 +11,14 @@ from typing import Any
 import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
-from heubr_gait.exceptions import ModelLoadError
-from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path
+from heubr_gait.exceptions import HeubrGaitError, ModelLoadError
+from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path, shared
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
 from heubr_gait.robots.toe import ToeSplit
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class Robot:
     """A sagittal robot of the 9-link family: the one object the planner, the dynamics and the limits take.
 
@@ -37,7 +37,10 @@ class Robot:
             (``None`` for HEUBR_1, whose planar URDF is written from its parameters).
         toe: the toe split of a reduced humanoid (``None`` for HEUBR_1, whose toe is its own).
         urdf_dir: the folder its planar URDF was written to by :meth:`with_urdf_in` (a robot with a toe
-            split other than the default has no committed URDF), else ``None``.
+            split other than the default has no committed URDF) or read from by :meth:`with_urdf`, else ``None``.
+
+    Two robots are equal when every field but ``reduce`` is; a robot of :func:`heubr_gait.robots.robot`
+    pickles as its name, toe split and URDF location, and is rebuilt by ``robot(name, toe)`` on loading.
     """
 
     name: str
@@ -49,6 +52,42 @@ class Robot:
     reduce: Callable[[], SagittalModel] | None = None
     toe: ToeSplit | None = None
     urdf_dir: Path | None = None
+
+    def _fields(self) -> tuple[Any, ...]:
+        return (
+            self.name,
+            self.title,
+            self.urdf_file,
+            self.source,
+            self.params,
+            dict(self.limits_source),
+            self.toe,
+            self.urdf_dir,
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Robot):
+            return NotImplemented
+        return self is other or self._fields() == other._fields()
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.toe, self.urdf_dir, self.urdf_file))
+
+    def __repr__(self) -> str:
+        toe = "" if self.toe is None or self.toe.is_default else f", {self.toe}"
+        text = f"robot({self.name!r}{toe})"
+        return text if self.urdf_dir is None else f"{text}.with_urdf({str(self.urdf_dir / self.urdf_file)!r})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        """By name, toe split and URDF location when ``robot(name, toe)`` rebuilds it, else field by field."""
+        try:
+            named = _named(self.name, self.toe, self.urdf_dir, self.urdf_file)
+        except HeubrGaitError:  # not one of robot()'s: pickled field by field
+            named = None
+        if named == self:
+            return (_named, (self.name, self.toe, self.urdf_dir, self.urdf_file))
+        fields = (self.name, self.title, self.urdf_file, self.source, self.params, dict(self.limits_source))
+        return (Robot, (*fields, self.reduce, self.toe, self.urdf_dir))
 
     @property
     def joint_limits(self) -> Mapping[str, JointLimit]:
@@ -81,6 +120,13 @@ class Robot:
         write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
         return replace(self, urdf_dir=Path(folder))
 
+    def with_urdf(self, path: str | Path) -> Robot:
+        """The same robot (planner parameters, limits source) with its Pinocchio model read from the planar URDF
+        at ``path``: a variant of its own URDF (other masses, say), with the joints and contact frames of the family.
+        """
+        path = Path(path)
+        return replace(self, urdf_dir=path.parent, urdf_file=path.name)
+
     def urdf_path(self) -> Path:
         """The committed planar URDF as the package ships it (:func:`heubr_gait.robots.model.packaged_urdf_path`), or
         the one written by :meth:`with_urdf_in`.
@@ -106,8 +152,9 @@ class Robot:
 
     @cached_property
     def wrapper(self) -> RobotWrapper:
-        """Its planar-base Pinocchio wrapper, loaded once."""
-        return self.load()
+        """Its planar-base Pinocchio wrapper: the one of its URDF file that the process shares
+        (:func:`heubr_gait.robots.model.shared`; read-only, :meth:`load` gives a private one)."""
+        return shared(self.urdf_path())
 
     @property
     def model(self) -> pin.Model:
@@ -139,6 +186,10 @@ class Robot:
         """Where the joints are in ``q`` and ``v``: after the planar base (``slice(3, 11)``)."""
         return slice(len(BASE_NAMES), len(BASE_NAMES) + len(JOINT_NAMES))
 
+    def described(self) -> str:
+        """How an error names it: its title and how it was built (``"Talos, robot('talos')"``)."""
+        return f"{self.title}, {self!r}"
+
     def report_model(self) -> dict[str, Any]:
         """The ``model`` record of ``report.json``: robot, urdf, total mass [kg], limits source per joint."""
         record: dict[str, Any] = {
@@ -150,3 +201,11 @@ class Robot:
         if self.toe is not None:
             record["toe"] = self.toe.record()
         return record
+
+
+def _named(name: str, toe: ToeSplit | None, urdf_dir: Path | None, urdf_file: str) -> Robot:
+    """``robot(name, toe)``, its URDF read from ``urdf_dir / urdf_file`` if ``urdf_dir`` is given (unpickling)."""
+    from heubr_gait.robots import robot
+
+    rebuilt = robot(name, toe)
+    return rebuilt if urdf_dir is None else replace(rebuilt, urdf_dir=urdf_dir, urdf_file=urdf_file)

@@ -406,8 +406,8 @@ def simulate_case(
     mj = model if model is not None else build_mujoco_model(gait, s, robot=robot)
     data = mujoco.MjData(mj)
     dt = s.timestep_s
-    cycle = plan_cycle(gait, params, dt=dt, robot=robot.params)
-    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot.wrapper, force_split=s.distribution())
+    cycle = plan_cycle(gait, params, dt=dt, robot=robot)
+    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot, force_split=s.distribution())
     n_cycle = cycle.n_samples
     n_total = n_cycle * s.cycles
     t = np.arange(n_total) * dt

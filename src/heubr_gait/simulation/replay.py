@@ -315,7 +315,7 @@ def replay_cycle(
             zeros,
             locked_joints=locked,
             friction=friction,
-            robot=wrapper,
+            robot=robot,
             force_split=method,
             contact_timing=timing,
         )
