@@ -39,7 +39,7 @@ def motion_of(cycle: hg.PlannedCycle) -> dict[str, np.ndarray]:
         ((None, None), {}, ("gait = None", "preset name")),
         (("C_D0.7",), {}, ("gait = 'C_D0.7'", "'C_D0.5'")),
         (("C_D0.5", hg.PRESETS["C_D0.5"][1]), {}, ("params", "must be None with the preset 'C_D0.5'")),
-        (("C_D0.5",), {"robot": 3}, ("robot = 3", "must be a heubr_gait.Robot")),
+        (("C_D0.5",), {"robot": 3}, ("robot = 3", "must be a heubr_gait.robots.Robot")),
         (("C_D0.5",), {"robot": "nao"}, ("robot = 'nao'", "heubr1")),
         (("C_D0.5",), {"robot": "talos"}, ("robot = 'talos'", "not a name", 'robot=hg.robot("talos")')),
         (("C_D0.5",), {"robot": hg.HEUBR1}, ("robot = RobotParameters(", "not its parameters", "not its .params")),

@@ -61,7 +61,7 @@ def talos_run(tmp_path_factory):
 
 @pytest.mark.parametrize("name", ["talos", "g1"])
 def test_the_limits_are_the_robots_own_urdf_numbers(name):
-    limits = limits_from_urdf(robot=name)
+    limits = limits_from_urdf(robot=robot(name))
     source = _source_limits(name)
     assert len(source) == 6  # hip, knee, ankle pitch of both legs
     for joint, lim in limits.joints.items():

@@ -75,18 +75,18 @@ def as_robot(value: object = None) -> Robot:
     if isinstance(value, str):
         known = value in _FACTORIES
         fix = f'pass robot=hg.robot("{value}")' if known else f"pass robot=hg.robot(name), name in {list(_FACTORIES)}"
-        raise InvalidParameter("robot", value, "must be a heubr_gait.Robot, not a name", fix=fix)
+        raise InvalidParameter("robot", value, "must be a heubr_gait.robots.Robot, not a name", fix=fix)
     if isinstance(value, RobotParameters):
         raise InvalidParameter(
             "robot",
             value,
-            "must be a heubr_gait.Robot, not its parameters",
+            "must be a heubr_gait.robots.Robot, not its parameters",
             fix='pass the Robot itself, robot=hg.robot("talos") for example, not its .params',
         )
     raise InvalidParameter(
         "robot",
-        value,
-        "must be a heubr_gait.Robot",
+        value if isinstance(value, (int, float)) else type(value).__name__,
+        "must be a heubr_gait.robots.Robot",
         fix='pass robot=hg.robot("talos") for example; a URDF of your own: hg.robot(name).with_urdf(path)',
     )
 
