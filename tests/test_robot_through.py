@@ -89,6 +89,9 @@ def test_plan_cycles_and_run_case_carry_the_robot():
     assert [c.robot for c in cycles] == [talos, talos]
     result = hg.run_case(hg.Case("talos_C", gait, params), dt=0.02, robot=talos)
     assert result.cycle.robot is talos and result.dynamics.robot is talos
+    assert result.limit_violations() == result.limit_violations(talos)
+    with pytest.raises(hg.InvalidParameter, match="case was analysed for Talos"):
+        result.limit_violations(hg.robot("heubr1"))
     with pytest.raises(hg.InvalidParameter, match='robot=hg.robot\\("talos"\\)'):
         hg.plan_cycles(gait, [params], dt=0.02, robot="talos")
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
+from heubr_gait.io.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
@@ -64,9 +65,12 @@ class CaseResult:
 
         Position for every joint; velocity and effort for the driving joints only
         (a locked toe's torque is a structural reaction, not a driving torque).
+
+        Raises:
+            InvalidParameter: ``robot`` is given and is not the case's own.
         """
         out: list[dict[str, Any]] = []
-        robot = robot or self.robot
+        robot = same_robot(self.robot, robot, "the case was analysed")
         q, v, tau = self.cycle.q[:, robot.joint_slice], self.cycle.v[:, robot.joint_slice], self.dynamics.tau
         for i, joint in enumerate(JOINT_NAMES):
             lim = robot.joint_limits[joint]
