@@ -244,9 +244,10 @@ def _model_constants(model: pin.Model) -> _ModelConstants:
 
 
 def sample_terms(
-    robot: pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
+    robot: Robot | pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
 ) -> SampleTerms:
-    """RNEA, contact Jacobians, contact points and COM at every sample.
+    """RNEA, contact Jacobians, contact points and COM at every sample, with ``robot``'s model (a Robot or a
+    bare Pinocchio wrapper of the family: the rigid-body terms need only its ``model``).
 
     RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
     one thread: no per-sample Python call); points, Jacobians and COM come from
