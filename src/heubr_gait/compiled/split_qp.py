@@ -22,15 +22,84 @@ at the QP's unique optimum; only where the optimum's set is degenerate (a row ac
 can two accepted sets differ, and then by the tolerances (about 1e-9 N).
 
 Storage: ``W`` is kept transposed (one row per constraint, contiguous) and ``C``'s rows, each touching one
-contact's two columns, are used over their non-zero span only.
+contact's two columns, are used over their non-zero span only. The work arrays travel in named tuples
+(:class:`RangeSpace`, :class:`WorkingSet`, :class:`Scratch`), allocated once per call.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import numpy as np
 
 from heubr_gait.compiled.cache import njit
 from heubr_gait.compiled.linalg import cholesky, lu_solve, spd_solve
+
+
+class SampleQP(NamedTuple):
+    """One sample's constraints: base rows ``A f = b`` (3, 2n), (3,); ``C f >= d`` (4n, 2n), (4n,), with
+    ``span`` (4n, 2) each row's non-zero columns (:func:`_row_spans`) and ``mu`` the friction coefficient."""
+
+    A: np.ndarray
+    b: np.ndarray
+    C: np.ndarray
+    span: np.ndarray
+    d: np.ndarray
+    mu: float
+
+
+class RangeSpace(NamedTuple):
+    """One sample's objective in the range space of ``H = L L^T`` (work arrays, rewritten per sample).
+
+    ``L`` (2n, 2n) and ``inv_diag`` (2n,) = 1 / diag(L); ``u0`` (2n,) = -H^{-1} g; ``WAt`` (3, 2n) the base
+    rows' ``(L^{-1} A^T)^T`` and ``rA`` (3,) = b - A u0; ``WCt`` (4n, 2n) and ``rC`` (4n,) the same of the
+    inequalities, made when a row is first held (``wc_ready`` (4n,) bool).
+    """
+
+    L: np.ndarray
+    inv_diag: np.ndarray
+    u0: np.ndarray
+    WAt: np.ndarray
+    rA: np.ndarray
+    WCt: np.ndarray
+    rC: np.ndarray
+    wc_ready: np.ndarray
+
+
+class WorkingSet(NamedTuple):
+    """The inequalities held as equalities: ``working`` (4n,) bool, ``held`` (4n,) int their indices in order
+    (the first ``nh`` valid); kept from one sample to the next (the warm start)."""
+
+    working: np.ndarray
+    held: np.ndarray
+
+
+class Scratch(NamedTuple):
+    """Work arrays of one sample's solve: ``JdT`` (2n, n_driving), ``H`` (2n, 2n) the objective; ``x`` (2n,)
+    the forces of a working set, ``nu`` (3 + 4n,) its multipliers, ``G`` and ``Wr`` its Gram system and rows,
+    ``y`` (2n,); ``slack`` (4n,) = C x - d; ``fixed`` (n,) contacts whose force two held rows fix; ``AAt``
+    (3, 3) and ``res`` (3,) the final projection."""
+
+    JdT: np.ndarray
+    H: np.ndarray
+    x: np.ndarray
+    nu: np.ndarray
+    G: np.ndarray
+    Wr: np.ndarray
+    y: np.ndarray
+    slack: np.ndarray
+    fixed: np.ndarray
+    AAt: np.ndarray
+    res: np.ndarray
+
+
+class Limits(NamedTuple):
+    """``feasibility_tol`` [N] of the inequalities, ``dual_tol`` of the multipliers, at most ``max_changes``
+    changes of the working set after its start."""
+
+    feasibility_tol: float
+    dual_tol: float
+    max_changes: int
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -283,45 +352,77 @@ def _inequality_row(
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _active_set(
-    A: np.ndarray,
-    b: np.ndarray,
+def _worst_violation(
     C: np.ndarray,
     span: np.ndarray,
     d: np.ndarray,
-    mu: float,
-    L: np.ndarray,
-    inv_diag: np.ndarray,
-    u0: np.ndarray,
-    WAt: np.ndarray,
-    rA: np.ndarray,
-    WCt: np.ndarray,
-    rC: np.ndarray,
-    wc_ready: np.ndarray,
     working: np.ndarray,
-    held: np.ndarray,
-    nh: int,
-    cold: bool,
-    x: np.ndarray,
-    nu: np.ndarray,
-    G: np.ndarray,
-    Wr: np.ndarray,
-    y: np.ndarray,
-    slack: np.ndarray,
     fixed: np.ndarray,
-    feasibility_tol: float,
-    dual_tol: float,
-    max_changes: int,
+    x: np.ndarray,
+    slack: np.ndarray,
+) -> tuple[int, float]:
+    """``slack = C x - d``; (row, slack) of the most violated row neither held nor of a ``fixed`` contact
+    (-1, inf: none)."""
+    worst_primal, worst_slack = -1, np.inf
+    for i in range(C.shape[0]):
+        acc = _row_times(C, span, i, x) - d[i]
+        slack[i] = acc
+        if not working[i] and not fixed[i // 4] and acc < worst_slack:
+            worst_slack, worst_primal = acc, i
+    return worst_primal, worst_slack
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _hold_first_violated(
+    working: np.ndarray, held: np.ndarray, slack: np.ndarray, free: int, feasibility_tol: float
+) -> int:
+    """The cold start's second set: hold the first violated row of each contact (usually the optimal set),
+    at most ``free`` rows (the most violated ones); returns the number held."""
+    for c in range(slack.shape[0] // 4):
+        for r in range(4):
+            if slack[4 * c + r] < -feasibility_tol:
+                working[4 * c + r] = True
+                break
+    nh = _held_rows(working, held)
+    while nh > free:  # no more rows than free directions (2n - 3)
+        least, least_i = np.inf, -1
+        for h in range(nh):
+            if -slack[held[h]] < least:
+                least, least_i = -slack[held[h]], h
+        working[held[least_i]] = False
+        for h in range(least_i, nh - 1):
+            held[h] = held[h + 1]
+        nh -= 1
+    return nh
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _worst_multiplier(nu: np.ndarray, m: int, nh: int) -> tuple[int, float]:
+    """(index in ``held``, value) of the most negative multiplier of the held rows (-1, inf: none held)."""
+    worst_dual, worst_nu = -1, np.inf
+    for h in range(nh):
+        if nu[m + h] < worst_nu:
+            worst_nu, worst_dual = nu[m + h], h
+    return worst_dual, worst_nu
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _active_set(
+    qp: SampleQP, space: RangeSpace, ws: WorkingSet, nh: int, cold: bool, work: Scratch, limits: Limits
 ) -> bool:
-    """The working sets of one sample from ``working`` (``held[:nh]`` its rows) until primal and dual feasible.
+    """The working sets of one sample from ``ws`` (``ws.held[:nh]`` its rows) until primal and dual feasible.
 
     ``cold``: the start holds no inequality (the equality-constrained optimum); if it violates some, the first
     violated row of each contact is held next. Else the start is a guess (the previous sample's optimal set).
-    True with ``x`` the optimum and ``working`` its set; False where a system is singular or dependent, a
-    solve does not hold its rows, or ``max_changes`` changes did not finish.
+    True with ``work.x`` the optimum and ``ws`` its set; False where a system is singular or dependent, a
+    solve does not hold its rows, or ``limits.max_changes`` changes did not finish.
     """
+    A, b, C, span, d, mu = qp
+    L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready = space
+    working, held = ws
+    x, nu, G, Wr, y, slack, fixed = work.x, work.nu, work.G, work.Wr, work.y, work.slack, work.fixed
+    feasibility_tol, dual_tol, max_changes = limits
     m, n2 = A.shape
-    n_in = C.shape[0]
     for it in range(max_changes + 2):
         for h in range(nh):
             i = held[h]
@@ -333,37 +434,13 @@ def _active_set(
         if not _rows_hold(A, b, C, span, d, held, nh, x):
             return False
         _snap_fixed_contacts(working, d, mu, x, fixed)
-        worst_primal, worst_slack = -1, np.inf
-        for i in range(n_in):
-            acc = _row_times(C, span, i, x) - d[i]
-            slack[i] = acc
-            if not working[i] and not fixed[i // 4] and acc < worst_slack:
-                worst_slack, worst_primal = acc, i
+        worst_primal, worst_slack = _worst_violation(C, span, d, working, fixed, x, slack)
         if cold and it == 0:
             if worst_slack >= -feasibility_tol:
                 return True
-            # hold the first violated row of each contact (usually the optimal set)
-            for c in range(n_in // 4):
-                for r in range(4):
-                    if slack[4 * c + r] < -feasibility_tol:
-                        working[4 * c + r] = True
-                        break
-            nh = _held_rows(working, held)
-            # no more rows than free directions (2n - 3): else keep the most violated ones only
-            while nh > n2 - m:
-                least, least_i = np.inf, -1
-                for h in range(nh):
-                    if -slack[held[h]] < least:
-                        least, least_i = -slack[held[h]], h
-                working[held[least_i]] = False
-                for h in range(least_i, nh - 1):
-                    held[h] = held[h + 1]
-                nh -= 1
+            nh = _hold_first_violated(working, held, slack, n2 - m, feasibility_tol)
             continue
-        worst_dual, worst_nu = -1, np.inf
-        for h in range(nh):
-            if nu[m + h] < worst_nu:
-                worst_nu, worst_dual = nu[m + h], h
+        worst_dual, worst_nu = _worst_multiplier(nu, m, nh)
         primal_bad = worst_slack < -feasibility_tol
         dual_bad = worst_nu < -dual_tol
         if not primal_bad and not dual_bad:
@@ -438,6 +515,37 @@ def _row_spans(C: np.ndarray) -> np.ndarray:
     return span
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _work_arrays(m: int, n2: int, n_in: int, nd: int) -> tuple[RangeSpace, WorkingSet, Scratch]:
+    """The work arrays of :func:`split_qp` for ``m`` base rows, ``n2`` forces, ``n_in`` inequalities and
+    ``nd`` driving joints (allocated once per call, reused by every sample)."""
+    space = RangeSpace(
+        np.empty((n2, n2)),
+        np.empty(n2),
+        np.empty(n2),
+        np.empty((m, n2)),
+        np.empty(m),
+        np.empty((n_in, n2)),
+        np.empty(n_in),
+        np.zeros(n_in, dtype=np.bool_),
+    )
+    ws = WorkingSet(np.zeros(n_in, dtype=np.bool_), np.empty(n_in, dtype=np.int64))
+    work = Scratch(
+        np.empty((n2, nd)),
+        np.empty((n2, n2)),
+        np.empty(n2),
+        np.empty(m + n_in),
+        np.empty((m + n_in, m + n_in)),
+        np.empty((m + n_in, n2)),
+        np.empty(n2),
+        np.empty(n_in),
+        np.zeros(n_in // 4, dtype=np.bool_),
+        np.empty((m, m)),
+        np.empty(m),
+    )
+    return space, ws, work
+
+
 @njit(cache=True, error_model="numpy")
 def split_qp(
     A: np.ndarray,
@@ -471,49 +579,28 @@ def split_qp(
     if n2 < m:
         return f, ok
     span = _row_spans(C)
-    JdT = np.empty((n2, Jd.shape[1]))
-    H = np.empty((n2, n2))
-    L = np.empty((n2, n2))
-    inv_diag = np.empty(n2)
-    u0 = np.empty(n2)
-    WAt = np.empty((m, n2))
-    WCt = np.empty((n_in, n2))
-    Wr = np.empty((m + n_in, n2))
-    rA = np.empty(m)
-    rC = np.empty(n_in)
-    x = np.empty(n2)
-    y = np.empty(n2)
-    nu = np.empty(m + n_in)
-    G = np.empty((m + n_in, m + n_in))
-    slack = np.empty(n_in)
-    held = np.empty(n_in, dtype=np.int64)
-    working = np.zeros(n_in, dtype=np.bool_)
-    wc_ready = np.zeros(n_in, dtype=np.bool_)
-    fixed = np.zeros(n_in // 4, dtype=np.bool_)
-    AAt = np.empty((m, m))
-    res = np.empty(m)
-    guess = False  # True while ``working`` holds the set that solved the previous sample
+    limits = Limits(feasibility_tol, dual_tol, max_changes)
+    space, ws, work = _work_arrays(m, n2, n_in, Jd.shape[1])
+    L, inv_diag, u0, WAt, rA, wc_ready = space.L, space.inv_diag, space.u0, space.WAt, space.rA, space.wc_ready
+    working, held = ws
+    JdT, H, x, AAt, res = work.JdT, work.H, work.x, work.AAt, work.res
+    guess = False  # True while ``ws`` holds the set that solved the previous sample
     for k in range(K):
         if not _prepare(k, A, b, Jd, bd, fz_weight, eps, JdT, H, L, inv_diag, u0, WAt, rA):
             guess = False
             continue
         for i in range(n_in):
             wc_ready[i] = False  # an inequality's row of W^T is made when it is first held
+        qp = SampleQP(A[k], b[k], C, span, d[k], mu)
         done = False
         if guess:
             nh = _held_rows(working, held)
             if nh > 0:  # (an empty guess is the cold start)
-                done = _active_set(
-                    A[k], b[k], C, span, d[k], mu, L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready, working, held,
-                    nh, False, x, nu, G, Wr, y, slack, fixed, feasibility_tol, dual_tol, max_changes,
-                )  # fmt: skip
+                done = _active_set(qp, space, ws, nh, False, work, limits)
         if not done:
             for i in range(n_in):
                 working[i] = False
-            done = _active_set(
-                A[k], b[k], C, span, d[k], mu, L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready, working, held,
-                0, True, x, nu, G, Wr, y, slack, fixed, feasibility_tol, dual_tol, max_changes,
-            )  # fmt: skip
+            done = _active_set(qp, space, ws, 0, True, work, limits)
         ok[k] = done and _project_and_check(A[k], b[k], C, span, d[k], x, f[k], AAt, res, feasibility_tol)
         guess = warm_start and ok[k]
     return f, ok
