@@ -60,7 +60,7 @@ from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.cycle import plan_cycle, plan_state
 from heubr_gait.planning.gait_params import GaitParameters, check_gait
-from heubr_gait.robots import as_robot
+from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 BASE_JOINTS: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
@@ -139,7 +139,10 @@ class SimulationSettings:
 
 
 def build_mujoco_model(
-    gait: str, settings: SimulationSettings | None = None, urdf_path: str | Path | None = None, robot: Any = None
+    gait: str,
+    settings: SimulationSettings | None = None,
+    urdf_path: str | Path | None = None,
+    robot: Robot | None = None,
 ) -> mujoco.MjModel:
     """The robot's planar URDF with a planar base, contact spheres, a floor, motors and (A, B) locked toes.
 
@@ -361,7 +364,7 @@ def _swap(x: np.ndarray, half: int) -> np.ndarray:
     return out
 
 
-def toe_inertia_kgm2(robot: Any) -> float:
+def toe_inertia_kgm2(robot: Robot) -> float:
     """The left toe link's inertia about its joint axis [kg m^2] (Pinocchio, parallel-axis theorem)."""
     model = robot.model
     inertia = model.inertias[model.getJointId("left_toe_joint")]
@@ -369,7 +372,7 @@ def toe_inertia_kgm2(robot: Any) -> float:
     return float(inertia.inertia[1, 1] + inertia.mass * (c[0] ** 2 + c[2] ** 2))
 
 
-def toe_gain_scale(robot: Any, scale: float) -> float:
+def toe_gain_scale(robot: Robot, scale: float) -> float:
     """The toe PD's share of ``(kp, kd)`` on ``robot``: ``scale`` (HEUBR_1's) times its toe inertia over HEUBR_1's.
 
     The zero-order-hold PD is unstable for ``kd > 2 I / timestep`` (``SimulationSettings.toe_gain_scale``);
@@ -383,12 +386,230 @@ def toe_gain_scale(robot: Any, scale: float) -> float:
     return scale * toe_inertia_kgm2(robot) / toe_inertia_kgm2(robot_named("heubr1"))
 
 
+@dataclass(frozen=True)
+class PlannedWalk:
+    """The plan continued periodically over the walk, sampled at the simulation step (``N`` samples).
+
+    Attributes:
+        t: (N,) time [s].
+        q, v: (N, 11) planned configuration and velocity (:func:`heubr_gait.planning.cycle.plan_state`).
+        tau: (N, 8) planned joint torque [N m]; foot_force: (N, 2, 2) planned ground reaction per foot
+            (left, right) (f_x, f_z) [N]; zmp: (N,) planned ZMP [m] (legs swapped in odd cycles).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    foot_force: np.ndarray
+    zmp: np.ndarray
+
+
+def planned_walk(gait: str, params: GaitParameters, s: SimulationSettings, robot: Robot) -> PlannedWalk:
+    """Plan one cycle at ``s.timestep_s``, its dynamics with ``s``'s split, and continue it over ``s.cycles``.
+
+    Cycle ``k`` is cycle 0 shifted by ``k D``, with the legs' torques and forces swapped for odd ``k``.
+    """
+    dt = s.timestep_s
+    cycle = plan_cycle(gait, params, dt=dt, robot=robot.params)
+    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot.wrapper, force_split=s.distribution())
+    t = np.arange(cycle.n_samples * s.cycles) * dt
+    q_plan, v_plan, _ = plan_state(gait, params, t, robot=robot.params)
+    foot_f = np.stack([dyn.contact_forces[:, 0:3].sum(1), dyn.contact_forces[:, 3:6].sum(1)], axis=1)  # (n, 2, 2)
+    tau_c, f_c, z_c = [], [], []
+    for k in range(s.cycles):
+        odd = k % 2 == 1
+        tau_c.append(_swap(dyn.tau, 4) if odd else dyn.tau)
+        f_c.append(foot_f[:, ::-1] if odd else foot_f)
+        z_c.append(dyn.zmp_x + k * params.D)
+    return PlannedWalk(t, q_plan, v_plan, np.concatenate(tau_c), np.concatenate(f_c), np.concatenate(z_c))
+
+
+@dataclass(frozen=True)
+class JointControl:
+    """The joint PD and the limits it meets, per joint (JOINT_NAMES order, (8,) arrays).
+
+    Attributes:
+        driving: bool, joints driven by a motor (not the locked toes of gaits A and B).
+        actuated: indices of the driving joints (MuJoCo's actuator order).
+        kp, kd: PD gains [N m/rad], [N m s/rad] (the toes' scaled by ``toe_scale``).
+        effort: torque limit [N m]; lower, upper: position limits [rad].
+        toe_scale: the toe gains' scale applied (:func:`toe_gain_scale`).
+    """
+
+    driving: np.ndarray
+    actuated: np.ndarray
+    kp: np.ndarray
+    kd: np.ndarray
+    effort: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    toe_scale: float
+
+
+def joint_control(gait: str, s: SimulationSettings, robot: Robot) -> JointControl:
+    """The PD gains of ``s`` and ``robot``'s limits for ``gait``."""
+    driving = np.array([not (gait in ("A", "B") and j.endswith("toe_joint")) for j in JOINT_NAMES])
+    toe = np.array([j.endswith("toe_joint") for j in JOINT_NAMES])
+    toe_scale = toe_gain_scale(robot, s.toe_gain_scale)
+    limits = robot.joint_limits
+    return JointControl(
+        driving=driving,
+        actuated=np.flatnonzero(driving),
+        kp=np.where(toe, toe_scale * s.kp, s.kp),
+        kd=np.where(toe, toe_scale * s.kd, s.kd),
+        effort=np.array([limits[j].effort_nm for j in JOINT_NAMES]),
+        lower=np.array([limits[j].lower_rad for j in JOINT_NAMES]),
+        upper=np.array([limits[j].upper_rad for j in JOINT_NAMES]),
+        toe_scale=toe_scale,
+    )
+
+
+@dataclass(frozen=True)
+class _Trace:
+    """What the walk records per step (``N`` rows, filled up to the end of the walk) and per event."""
+
+    q_sim: np.ndarray
+    tau_ff: np.ndarray
+    tau_pd: np.ndarray
+    tau_applied: np.ndarray
+    foot_force: np.ndarray
+    cop: np.ndarray
+    slips: dict[tuple[str, int], SlipEvent] = field(default_factory=dict)
+    limit_hits: dict[str, float] = field(default_factory=dict)
+    saturated: dict[str, int] = field(default_factory=lambda: dict.fromkeys(JOINT_NAMES, 0))
+
+    @classmethod
+    def empty(cls, n: int) -> _Trace:
+        """A trace of ``n`` steps (zeros; the centre of pressure NaN)."""
+        z8 = np.zeros((n, 8))
+        return cls(np.zeros((n, 11)), z8, z8.copy(), z8.copy(), np.zeros((n, 2, 2)), np.full(n, np.nan))
+
+
+@dataclass(frozen=True)
+class _WalkEnd:
+    """How the walk ended: ``samples`` recorded; ``fell``, ``time_s`` [s] (NaN if not) and ``reason``."""
+
+    samples: int
+    fell: bool = False
+    time_s: float = math.nan
+    reason: str = ""
+
+
+@dataclass(frozen=True)
+class _ContactGeoms:
+    """MuJoCo ids: ``point`` contact sphere's geom -> its index in CONTACT_NAMES; ``floor`` the ground's."""
+
+    point: dict[int, int]
+    floor: int
+
+    @classmethod
+    def of(cls, mj: mujoco.MjModel) -> _ContactGeoms:
+        """The ids in ``mj`` (:func:`build_mujoco_model`'s names)."""
+        return cls({mj.geom(f"{c}_contact").id: i for i, c in enumerate(CONTACT_NAMES)}, mj.geom("floor").id)
+
+
+def _record_contacts(
+    mj: mujoco.MjModel,
+    data: mujoco.MjData,
+    geoms: _ContactGeoms,
+    s: SimulationSettings,
+    k: int,
+    t_k: float,
+    cycle_k: int,
+    trace: _Trace,
+) -> None:
+    """Step ``k``'s (time ``t_k`` [s], in cycle ``cycle_k``) ground reaction per foot, centre of pressure and
+    slips (the first per point and cycle)."""
+    geom_point, floor_id = geoms.point, geoms.floor
+    cforce = np.zeros(6)
+    vel6 = np.zeros(6)
+    fz_sum, fzx = 0.0, 0.0
+    for i in range(data.ncon):
+        con = data.contact[i]
+        g = con.geom2 if con.geom1 == floor_id else con.geom1
+        if g not in geom_point:
+            continue
+        mujoco.mj_contactForce(mj, data, i, cforce)
+        frame = con.frame.reshape(3, 3)
+        # mj_contactForce: the force of geom1 on geom2 in the contact frame (normal from geom1 to geom2)
+        f_on_geom2 = frame.T @ cforce[:3]
+        f_robot = f_on_geom2 if con.geom2 == g else -f_on_geom2
+        c = geom_point[g]
+        trace.foot_force[k, c // 3] += f_robot[[0, 2]]
+        fz_sum += f_robot[2]
+        fzx += f_robot[2] * con.pos[0]
+        mujoco.mj_objectVelocity(mj, data, mujoco.mjtObj.mjOBJ_GEOM, g, vel6, 0)
+        speed = float(abs(vel6[3]))
+        if speed > s.slip_speed_mps and f_robot[2] > s.slip_min_normal_n:
+            key = (CONTACT_NAMES[c], cycle_k)
+            if key not in trace.slips:
+                trace.slips[key] = SlipEvent(CONTACT_NAMES[c], t_k, speed)
+    if fz_sum > 1e-6:
+        trace.cop[k] = fzx / fz_sum
+
+
+def _fall_reason(q: np.ndarray, q_plan: np.ndarray, s: SimulationSettings) -> str:
+    """Why the robot at ``q`` has fallen by ``s``'s rule ("" if it has not)."""
+    if q[1] < s.fall_height_fraction * q_plan[1]:
+        return f"hip at z = {q[1]:.3f} m (plan {q_plan[1]:.3f} m)"
+    if abs(q[2]) > s.fall_pitch_rad:
+        return f"trunk pitch {q[2]:.3f} rad"
+    return ""
+
+
+def _command(data: mujoco.MjData, plan: PlannedWalk, control: JointControl, k: int, trace: _Trace) -> None:
+    """Step ``k``'s torques: the plan's plus the PD on the plan's error, clipped to the effort limit, into
+    ``data.ctrl``; recorded in ``trace`` (saturations counted)."""
+    qj, vj = data.qpos[3:].copy(), data.qvel[3:].copy()
+    driving, effort = control.driving, control.effort
+    ff = plan.tau[k]
+    pd = control.kp * (plan.q[k, 3:] - qj) + control.kd * (plan.v[k, 3:] - vj)
+    cmd = np.where(driving, ff + pd, 0.0)
+    applied = np.clip(cmd, -effort, effort)
+    for j in np.flatnonzero(driving & (np.abs(cmd) > effort)):
+        trace.saturated[JOINT_NAMES[j]] += 1
+    trace.tau_ff[k] = np.where(driving, ff, 0.0)
+    trace.tau_pd[k] = np.where(driving, pd, 0.0)
+    trace.tau_applied[k] = applied
+    data.ctrl[:] = applied[control.actuated]
+
+
+def _walk(
+    mj: mujoco.MjModel, plan: PlannedWalk, control: JointControl, s: SimulationSettings, tc_s: float
+) -> tuple[_Trace, _WalkEnd]:
+    """Step MuJoCo from the plan's first state along the plan until its end, a fall or a divergence."""
+    data = mujoco.MjData(mj)
+    geoms = _ContactGeoms.of(mj)
+    n = len(plan.t)
+    trace = _Trace.empty(n)
+    data.qpos[:] = plan.q[0]
+    data.qvel[:] = plan.v[0]
+    mujoco.mj_forward(mj, data)
+    for k in range(n):
+        t_k = float(plan.t[k])
+        q = data.qpos.copy()
+        trace.q_sim[k] = q
+        _record_contacts(mj, data, geoms, s, k, t_k, int(plan.t[k] // tc_s), trace)
+        at_limit = (q[3:] <= control.lower + 1e-3) | (q[3:] >= control.upper - 1e-3)
+        for j in np.flatnonzero(at_limit):
+            trace.limit_hits.setdefault(JOINT_NAMES[j], t_k)
+        reason = _fall_reason(q, plan.q[k], s)
+        if reason:
+            return trace, _WalkEnd(k + 1, True, t_k, reason)
+        _command(data, plan, control, k, trace)
+        mujoco.mj_step(mj, data)
+        if not np.all(np.isfinite(data.qpos)):
+            return trace, _WalkEnd(k + 1, True, t_k, "simulation diverged (non-finite state)")
+    return trace, _WalkEnd(n)
+
+
 def simulate_case(
     name: str,
     gait: str,
     params: GaitParameters,
     settings: SimulationSettings | None = None,
-    robot: Any = None,
+    robot: Robot | None = None,
     model: mujoco.MjModel | None = None,
 ) -> MujocoRun:
     """Walk ``settings.cycles`` cycles of a case in MuJoCo (see the module docstring).
@@ -404,135 +625,31 @@ def simulate_case(
     s = settings or SimulationSettings()
     robot = as_robot(robot)
     mj = model if model is not None else build_mujoco_model(gait, s, robot=robot)
-    data = mujoco.MjData(mj)
-    dt = s.timestep_s
-    cycle = plan_cycle(gait, params, dt=dt, robot=robot.params)
-    dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot.wrapper, force_split=s.distribution())
-    n_cycle = cycle.n_samples
-    n_total = n_cycle * s.cycles
-    t = np.arange(n_total) * dt
-    q_plan, v_plan, _ = plan_state(gait, params, t, robot=robot.params)
-    # periodic continuation of torques, per-foot forces and ZMP
-    foot_f = np.stack([dyn.contact_forces[:, 0:3].sum(1), dyn.contact_forces[:, 3:6].sum(1)], axis=1)  # (n, 2, 2)
-    tau_c, f_c, z_c = [], [], []
-    for k in range(s.cycles):
-        odd = k % 2 == 1
-        tau_c.append(_swap(dyn.tau, 4) if odd else dyn.tau)
-        f_c.append(foot_f[:, ::-1] if odd else foot_f)
-        z_c.append(dyn.zmp_x + k * params.D)
-    tau_plan = np.concatenate(tau_c)
-    force_plan = np.concatenate(f_c)
-    zmp_plan = np.concatenate(z_c)
-
-    driving = np.array([not (gait in ("A", "B") and j.endswith("toe_joint")) for j in JOINT_NAMES])
-    act_joint = np.flatnonzero(driving)
-    toe = np.array([j.endswith("toe_joint") for j in JOINT_NAMES])
-    toe_scale = toe_gain_scale(robot, s.toe_gain_scale)
-    kp = np.where(toe, toe_scale * s.kp, s.kp)
-    kd = np.where(toe, toe_scale * s.kd, s.kd)
-    limits = robot.joint_limits
-    effort = np.array([limits[j].effort_nm for j in JOINT_NAMES])
-    lower = np.array([limits[j].lower_rad for j in JOINT_NAMES])
-    upper = np.array([limits[j].upper_rad for j in JOINT_NAMES])
-    geom_point = {mj.geom(f"{c}_contact").id: i for i, c in enumerate(CONTACT_NAMES)}
-    floor_id = mj.geom("floor").id
-
-    data.qpos[:] = q_plan[0]
-    data.qvel[:] = v_plan[0]
-    mujoco.mj_forward(mj, data)
-
-    q_sim = np.zeros((n_total, 11))
-    tau_ff = np.zeros((n_total, 8))
-    tau_pd = np.zeros((n_total, 8))
-    tau_app = np.zeros((n_total, 8))
-    force_sim = np.zeros((n_total, 2, 2))
-    cop = np.full(n_total, np.nan)
-    slips: dict[tuple[str, int], SlipEvent] = {}
-    limit_hits: dict[str, float] = {}
-    saturated = dict.fromkeys(JOINT_NAMES, 0)
-    fell, fall_time, fall_reason = False, math.nan, ""
-    cforce = np.zeros(6)
-    vel6 = np.zeros(6)
-    n_done = n_total
-    for k in range(n_total):
-        qk, vk = data.qpos.copy(), data.qvel.copy()
-        q_sim[k] = qk
-        # contacts: forces per foot, centre of pressure, slip
-        fz_sum, fzx = 0.0, 0.0
-        for i in range(data.ncon):
-            con = data.contact[i]
-            g = con.geom2 if con.geom1 == floor_id else con.geom1
-            if g not in geom_point:
-                continue
-            mujoco.mj_contactForce(mj, data, i, cforce)
-            frame = con.frame.reshape(3, 3)
-            # mj_contactForce: the force of geom1 on geom2 in the contact frame (normal from geom1 to geom2)
-            f_on_geom2 = frame.T @ cforce[:3]
-            f_robot = f_on_geom2 if con.geom2 == g else -f_on_geom2
-            c = geom_point[g]
-            force_sim[k, c // 3] += f_robot[[0, 2]]
-            fz_sum += f_robot[2]
-            fzx += f_robot[2] * con.pos[0]
-            mujoco.mj_objectVelocity(mj, data, mujoco.mjtObj.mjOBJ_GEOM, g, vel6, 0)
-            speed = float(abs(vel6[3]))
-            if speed > s.slip_speed_mps and f_robot[2] > s.slip_min_normal_n:
-                key = (CONTACT_NAMES[c], int(t[k] // params.Tc))
-                if key not in slips:
-                    slips[key] = SlipEvent(CONTACT_NAMES[c], float(t[k]), speed)
-        if fz_sum > 1e-6:
-            cop[k] = fzx / fz_sum
-        # joint limits
-        qj = qk[3:]
-        at_limit = (qj <= lower + 1e-3) | (qj >= upper - 1e-3)
-        for j in np.flatnonzero(at_limit):
-            limit_hits.setdefault(JOINT_NAMES[j], float(t[k]))
-        # fall
-        if qk[1] < s.fall_height_fraction * q_plan[k, 1] or abs(qk[2]) > s.fall_pitch_rad:
-            fell, fall_time = True, float(t[k])
-            fall_reason = (
-                f"hip at z = {qk[1]:.3f} m (plan {q_plan[k, 1]:.3f} m)"
-                if qk[1] < s.fall_height_fraction * q_plan[k, 1]
-                else f"trunk pitch {qk[2]:.3f} rad"
-            )
-            n_done = k + 1
-            break
-        ff = tau_plan[k]
-        pd = kp * (q_plan[k, 3:] - qj) + kd * (v_plan[k, 3:] - vk[3:])
-        cmd = np.where(driving, ff + pd, 0.0)
-        applied = np.clip(cmd, -effort, effort)
-        for j in np.flatnonzero(driving & (np.abs(cmd) > effort)):
-            saturated[JOINT_NAMES[j]] += 1
-        tau_ff[k] = np.where(driving, ff, 0.0)
-        tau_pd[k] = np.where(driving, pd, 0.0)
-        tau_app[k] = applied
-        data.ctrl[:] = applied[act_joint]
-        mujoco.mj_step(mj, data)
-        if not np.all(np.isfinite(data.qpos)):
-            fell, fall_time, fall_reason = True, float(t[k]), "simulation diverged (non-finite state)"
-            n_done = k + 1
-            break
-    sl = slice(0, n_done)
+    plan = planned_walk(gait, params, s, robot)
+    control = joint_control(gait, s, robot)
+    trace, end = _walk(mj, plan, control, s, params.Tc)
+    sl = slice(0, end.samples)
     return MujocoRun(
         name=name,
         gait=gait,
         settings=s,
-        t=readonly_copy(t[sl]),
-        q_sim=readonly_copy(q_sim[sl]),
-        q_plan=readonly_copy(q_plan[sl]),
-        tau_ff=readonly_copy(tau_ff[sl]),
-        tau_pd=readonly_copy(tau_pd[sl]),
-        tau_applied=readonly_copy(tau_app[sl]),
-        driving=readonly_copy(driving),
-        foot_force_sim=readonly_copy(force_sim[sl]),
-        foot_force_plan=readonly_copy(force_plan[sl]),
-        cop_sim=readonly_copy(cop[sl]),
-        zmp_plan=readonly_copy(zmp_plan[sl]),
-        fell=fell,
-        fall_time_s=fall_time,
-        fall_reason=fall_reason,
+        t=readonly_copy(plan.t[sl]),
+        q_sim=readonly_copy(trace.q_sim[sl]),
+        q_plan=readonly_copy(plan.q[sl]),
+        tau_ff=readonly_copy(trace.tau_ff[sl]),
+        tau_pd=readonly_copy(trace.tau_pd[sl]),
+        tau_applied=readonly_copy(trace.tau_applied[sl]),
+        driving=readonly_copy(control.driving),
+        foot_force_sim=readonly_copy(trace.foot_force[sl]),
+        foot_force_plan=readonly_copy(plan.foot_force[sl]),
+        cop_sim=readonly_copy(trace.cop[sl]),
+        zmp_plan=readonly_copy(plan.zmp[sl]),
+        fell=end.fell,
+        fall_time_s=end.time_s,
+        fall_reason=end.reason,
         tc_s=params.Tc,
-        slips=tuple(sorted(slips.values(), key=lambda e: e.time_s)),
-        limit_hits=limit_hits,
-        saturated={k: v for k, v in saturated.items() if v},
-        toe_gain_scale=toe_scale,
+        slips=tuple(sorted(trace.slips.values(), key=lambda e: e.time_s)),
+        limit_hits=trace.limit_hits,
+        saturated={k: v for k, v in trace.saturated.items() if v},
+        toe_gain_scale=control.toe_scale,
     )

@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -49,7 +48,7 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.contacts import contact_timing, contacts_at, event_times
 from heubr_gait.planning.cycle import plan_state
 from heubr_gait.planning.gait_params import GaitParameters, check_gait
-from heubr_gait.robots import as_robot
+from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 DEFAULT_STEP_S = 1e-3
@@ -254,12 +253,178 @@ def _declared(gait: str, params: GaitParameters) -> set[float]:
     return {ev[n] for n in ("heel_strike", "foot_flat", "heel_off", "toe_off") if n in ev}
 
 
+@dataclass(frozen=True)
+class ReplaySettings:
+    """Settings of the strict replay (validated; :func:`replay_cycle`'s arguments).
+
+    Attributes:
+        step_s: RK4 step [s], in (0, 0.01].
+        friction: Coulomb coefficient of the plan's force split.
+        baumgarte_rate_hz: constraint stabilisation [Hz], 0 for none.
+        lock_toes: gaits A and B: hold the locked toes by a joint constraint (else the plan's reaction torque
+            drives them).
+        force_split: the plan's force distribution (name or object).
+    """
+
+    step_s: float = DEFAULT_STEP_S
+    friction: float = DEFAULT_FRICTION
+    baumgarte_rate_hz: float = 0.0
+    lock_toes: bool = True
+    force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION
+
+    def __post_init__(self) -> None:
+        step = self.step_s
+        if isinstance(step, bool) or not isinstance(step, (int, float)) or not 0.0 < step <= 0.01:
+            raise InvalidParameter("step_s", step, "0 < step_s <= 0.01 s")
+        if not (math.isfinite(self.baumgarte_rate_hz) and self.baumgarte_rate_hz >= 0.0):
+            raise InvalidParameter("baumgarte_rate_hz", self.baumgarte_rate_hz, "must be a finite number >= 0 Hz")
+        self.distribution()  # validates force_split
+
+    def distribution(self) -> ForceDistribution:
+        """The force distribution object (validated)."""
+        return force_distribution(self.force_split)
+
+
+@dataclass(frozen=True)
+class _PhasePlan:
+    """The plan over one phase ``[t0, t1)`` at the RK4 stage times (``2 steps + 1`` of them).
+
+    ``stage_t`` the stage times [s] (the last one evaluated just before ``t1``); ``contacts`` (6,) the
+    points held; ``q``, ``v`` (2 steps + 1, 11) the planned state; ``tau`` (.., 8) the planned torques
+    [N m]; ``contact_forces`` (.., 6, 2) the plan's forces [N].
+    """
+
+    t0: float
+    t1: float
+    steps: int
+    h: float
+    stage_t: np.ndarray
+    contacts: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    tau: np.ndarray
+    contact_forces: np.ndarray
+
+
+def _phase_plan(
+    gait: str,
+    params: GaitParameters,
+    phase: tuple[float, float],
+    settings: ReplaySettings,
+    method: ForceDistribution,
+    robot: Robot,
+    locked: tuple[str, ...],
+) -> _PhasePlan:
+    """The plan's state and inverse dynamics at the stage times of the phase ``(t0, t1)``."""
+    t0, t1 = phase
+    n = max(1, math.ceil((t1 - t0) / settings.step_s - 1e-9))
+    h = (t1 - t0) / n
+    stage_t = t0 + 0.5 * h * np.arange(2 * n + 1)
+    eval_t = stage_t.copy()
+    eval_t[-1] = t1 - _LEFT_LIMIT_S
+    contact_set = contacts_at(gait, params, np.array([0.5 * (t0 + t1)]))[0]
+    cset = np.broadcast_to(contact_set, (len(eval_t), 6))
+    q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=robot.params)
+    zeros = np.zeros(len(eval_t))
+    timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
+    dyn = inverse_dynamics(
+        eval_t,
+        q_p,
+        v_p,
+        a_p,
+        cset,
+        zeros,
+        zeros,
+        locked_joints=locked,
+        friction=settings.friction,
+        robot=robot.wrapper,
+        force_split=method,
+        contact_timing=timing,
+    )
+    return _PhasePlan(t0, t1, n, h, stage_t, contact_set, q_p, v_p, dyn.tau, dyn.contact_forces)
+
+
+def _held_dynamics(
+    robot: Robot, plan: _PhasePlan, settings: ReplaySettings, locked: tuple[str, ...]
+) -> tuple[ConstrainedDynamics, np.ndarray]:
+    """The phase's constrained dynamics and its anchors (6, 2): where the held points are at its start [m]."""
+    anchors = np.zeros((6, 2))
+    anchors[plan.contacts] = ConstrainedDynamics(robot.wrapper, plan.contacts).points(plan.q[0])
+    fd = ConstrainedDynamics(
+        robot.wrapper, plan.contacts, anchors, settings.baumgarte_rate_hz, locked if settings.lock_toes else ()
+    )
+    return fd, anchors
+
+
+def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, contacts: np.ndarray) -> float:
+    """``err`` or the largest per-foot difference of the summed forces ``f_sim`` (held points, 2) and
+    ``f_plan`` (6, 2) [N], if larger (the split among a foot's points is not unique)."""
+    sim_f = np.zeros((6, 2))
+    sim_f[contacts] = f_sim
+    for sl in (slice(0, 3), slice(3, 6)):
+        err = max(err, float(np.abs(sim_f[sl].sum(0) - f_plan[sl].sum(0)).max()))
+    return err
+
+
+def _integrate(fd: ConstrainedDynamics, plan: _PhasePlan) -> tuple[np.ndarray, np.ndarray, float]:
+    """RK4 over the phase from the plan's state at ``t0``: (steps, 11) the configuration at each step's start,
+    (11,) the one at ``t1``, and the largest foot force error [N]."""
+    h, tau = plan.h, plan.tau
+    q, v = plan.q[0].copy(), plan.v[0].copy()
+    sim_q = np.empty((plan.steps, 11))
+    force_err = 0.0
+    for k in range(plan.steps):
+        sim_q[k] = q
+        i = 2 * k
+        a1, f1 = fd.acceleration(q, v, tau[i])
+        force_err = _max_foot_force_error(force_err, f1, plan.contact_forces[i], plan.contacts)
+        q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
+        a2, _ = fd.acceleration(q2, v2, tau[i + 1])
+        q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * a2
+        a3, _ = fd.acceleration(q3, v3, tau[i + 1])
+        q4, v4 = q + h * v3, v + h * a3
+        a4, _ = fd.acceleration(q4, v4, tau[i + 2])
+        q = q + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
+        v = v + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
+    return sim_q, q, force_err
+
+
+def _phase_result(
+    plan: _PhasePlan,
+    fd: ConstrainedDynamics,
+    anchors: np.ndarray,
+    sim: tuple[np.ndarray, np.ndarray, float],
+    declared: bool,
+) -> ReplayPhase:
+    """The phase's errors: ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the
+    plan's left limit there."""
+    sim_q, q_end, force_err = sim
+    n = plan.steps
+    held = anchors[plan.contacts]
+    err = sim_q - plan.q[0 : 2 * n : 2]
+    drift = max(float(np.abs(fd.points(sim_q[k]) - held).max()) for k in range(n))
+    end_err = q_end - plan.q[-1]
+    return ReplayPhase(
+        start_s=float(plan.t0),
+        end_s=float(plan.t1),
+        contacts=tuple(bool(c) for c in plan.contacts),
+        restart_is_declared_discontinuity=declared,
+        steps=n,
+        step_s=float(plan.h),
+        max_abs_joint_error_rad=max(float(np.abs(err[:, 3:]).max()), float(np.abs(end_err[3:]).max())),
+        max_abs_base_position_error_m=max(float(np.abs(err[:, :2]).max()), float(np.abs(end_err[:2]).max())),
+        max_abs_base_pitch_error_rad=max(float(np.abs(err[:, 2]).max()), float(abs(end_err[2]))),
+        max_contact_drift_m=max(drift, float(np.abs(fd.points(q_end) - held).max())),
+        max_force_error_n=force_err,
+    )
+
+
 def replay_cycle(
     gait: str,
     params: GaitParameters,
     step_s: float = DEFAULT_STEP_S,
     friction: float = DEFAULT_FRICTION,
-    robot: Any = None,
+    robot: Robot | None = None,
     baumgarte_rate_hz: float = 0.0,
     lock_toes: bool = True,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
@@ -284,101 +449,27 @@ def replay_cycle(
             :func:`heubr_gait.planning.cycle.plan_state`.
     """
     check_gait(gait)
-    if isinstance(step_s, bool) or not isinstance(step_s, (int, float)) or not 0.0 < step_s <= 0.01:
-        raise InvalidParameter("step_s", step_s, "0 < step_s <= 0.01 s")
-    if not (math.isfinite(baumgarte_rate_hz) and baumgarte_rate_hz >= 0.0):
-        raise InvalidParameter("baumgarte_rate_hz", baumgarte_rate_hz, "must be a finite number >= 0 Hz")
-    method = force_distribution(force_split)
+    settings = ReplaySettings(step_s, friction, baumgarte_rate_hz, lock_toes, force_split)
+    method = settings.distribution()
     robot = as_robot(robot)
-    geometry, wrapper = robot.params, robot.wrapper
     locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
     declared = _declared(gait, params)
     all_t, all_sim, all_plan, phases = [], [], [], []
-    for t0, t1 in _phases(gait, params):
-        n = max(1, math.ceil((t1 - t0) / step_s - 1e-9))
-        h = (t1 - t0) / n
-        stage_t = t0 + 0.5 * h * np.arange(2 * n + 1)
-        eval_t = stage_t.copy()
-        eval_t[-1] = t1 - _LEFT_LIMIT_S
-        contact_set = contacts_at(gait, params, np.array([0.5 * (t0 + t1)]))[0]
-        cset = np.broadcast_to(contact_set, (len(eval_t), 6))
-        q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=geometry)
-        zeros = np.zeros(len(eval_t))
-        timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
-        dyn = inverse_dynamics(
-            eval_t,
-            q_p,
-            v_p,
-            a_p,
-            cset,
-            zeros,
-            zeros,
-            locked_joints=locked,
-            friction=friction,
-            robot=wrapper,
-            force_split=method,
-            contact_timing=timing,
-        )
-        tau = dyn.tau
-        fd = ConstrainedDynamics(wrapper, contact_set)
-        anchors = np.zeros((6, 2))
-        anchors[contact_set] = fd.points(q_p[0])
-        fd = ConstrainedDynamics(wrapper, contact_set, anchors, baumgarte_rate_hz, locked if lock_toes else ())
-        q, v = q_p[0].copy(), v_p[0].copy()
-        sim_q = np.empty((n, 11))
-        force_err = 0.0
-        left = contact_set[:3]
-        right = contact_set[3:]
-        for k in range(n):
-            sim_q[k] = q
-            i = 2 * k
-            a1, f1 = fd.acceleration(q, v, tau[i])
-            # forces summed per foot: the split among a foot's points is not unique
-            plan_f = dyn.contact_forces[i]
-            sim_f = np.zeros((6, 2))
-            sim_f[contact_set] = f1
-            for side in (left, right):
-                sl = slice(0, 3) if side is left else slice(3, 6)
-                force_err = max(force_err, float(np.abs(sim_f[sl].sum(0) - plan_f[sl].sum(0)).max()))
-            q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
-            a2, _ = fd.acceleration(q2, v2, tau[i + 1])
-            q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * a2
-            a3, _ = fd.acceleration(q3, v3, tau[i + 1])
-            q4, v4 = q + h * v3, v + h * a3
-            a4, _ = fd.acceleration(q4, v4, tau[i + 2])
-            q = q + h / 6.0 * (v + 2 * v2 + 2 * v3 + v4)
-            v = v + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-        plan_q = q_p[0 : 2 * n : 2]
-        err = sim_q - plan_q
-        drift = max(float(np.abs(fd.points(sim_q[k]) - anchors[contact_set]).max()) for k in range(n))
-        # the state at t1 (end of the phase) against the plan's left limit
-        end_err = q - q_p[-1]
-        phases.append(
-            ReplayPhase(
-                start_s=float(t0),
-                end_s=float(t1),
-                contacts=tuple(bool(c) for c in contact_set),
-                restart_is_declared_discontinuity=t0 in declared,
-                steps=n,
-                step_s=float(h),
-                max_abs_joint_error_rad=max(float(np.abs(err[:, 3:]).max()), float(np.abs(end_err[3:]).max())),
-                max_abs_base_position_error_m=max(float(np.abs(err[:, :2]).max()), float(np.abs(end_err[:2]).max())),
-                max_abs_base_pitch_error_rad=max(float(np.abs(err[:, 2]).max()), float(abs(end_err[2]))),
-                max_contact_drift_m=max(drift, float(np.abs(fd.points(q) - anchors[contact_set]).max())),
-                max_force_error_n=force_err,
-            )
-        )
-        all_t.append(stage_t[0 : 2 * n : 2])
-        all_sim.append(sim_q)
-        all_plan.append(plan_q)
-    t_all = np.concatenate(all_t)
+    for phase in _phases(gait, params):
+        plan = _phase_plan(gait, params, phase, settings, method, robot, locked)
+        fd, anchors = _held_dynamics(robot, plan, settings, locked)
+        sim = _integrate(fd, plan)
+        phases.append(_phase_result(plan, fd, anchors, sim, phase[0] in declared))
+        all_t.append(plan.stage_t[0 : 2 * plan.steps : 2])
+        all_sim.append(sim[0])
+        all_plan.append(plan.q[0 : 2 * plan.steps : 2])
     q_sim = np.concatenate(all_sim)
     q_plan = np.concatenate(all_plan)
     return ReplayResult(
         gait=gait,
         params=params,
         step_s=float(step_s),
-        t=readonly_copy(t_all),
+        t=readonly_copy(np.concatenate(all_t)),
         q_sim=readonly_copy(q_sim),
         q_plan=readonly_copy(q_plan),
         joint_error_rad=readonly_copy(q_sim[:, 3:] - q_plan[:, 3:]),
