@@ -22,8 +22,8 @@ at the QP's unique optimum; only where the optimum's set is degenerate (a row ac
 can two accepted sets differ, and then by the tolerances (about 1e-9 N).
 
 Storage: ``W`` is kept transposed (one row per constraint, contiguous) and ``C``'s rows, each touching one
-contact's two columns, are used over their non-zero span only. The work arrays travel in named tuples
-(:class:`RangeSpace`, :class:`WorkingSet`, :class:`Scratch`), allocated once per call.
+contact's two columns, are used over their non-zero span only. The work arrays are grouped in named tuples
+(:class:`SampleQP`, :class:`RangeSpace`, :class:`WorkingSet`, :class:`Scratch`), allocated once per call.
 """
 
 from __future__ import annotations
@@ -408,19 +408,32 @@ def _worst_multiplier(nu: np.ndarray, m: int, nh: int) -> tuple[int, float]:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _active_set(
-    qp: SampleQP, space: RangeSpace, ws: WorkingSet, nh: int, cold: bool, work: Scratch, limits: Limits
+    qp: SampleQP,
+    space: RangeSpace,
+    ws: WorkingSet,
+    nh: int,
+    cold: bool,
+    x: np.ndarray,
+    nu: np.ndarray,
+    G: np.ndarray,
+    Wr: np.ndarray,
+    y: np.ndarray,
+    slack: np.ndarray,
+    fixed: np.ndarray,
+    limits: Limits,
 ) -> bool:
     """The working sets of one sample from ``ws`` (``ws.held[:nh]`` its rows) until primal and dual feasible.
 
     ``cold``: the start holds no inequality (the equality-constrained optimum); if it violates some, the first
     violated row of each contact is held next. Else the start is a guess (the previous sample's optimal set).
-    True with ``work.x`` the optimum and ``ws`` its set; False where a system is singular or dependent, a
-    solve does not hold its rows, or ``limits.max_changes`` changes did not finish.
+    True with ``x`` the optimum and ``ws`` its set; False where a system is singular or dependent, a
+    solve does not hold its rows, or ``limits.max_changes`` changes did not finish. ``x`` ... ``fixed``: the
+    arrays of :class:`Scratch` the iterations use, passed one by one (each array taken out of a tuple costs
+    numba a reference count per call).
     """
     A, b, C, span, d, mu = qp
     L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready = space
     working, held = ws
-    x, nu, G, Wr, y, slack, fixed = work.x, work.nu, work.G, work.Wr, work.y, work.slack, work.fixed
     feasibility_tol, dual_tol, max_changes = limits
     m, n2 = A.shape
     for it in range(max_changes + 2):
@@ -584,6 +597,7 @@ def split_qp(
     L, inv_diag, u0, WAt, rA, wc_ready = space.L, space.inv_diag, space.u0, space.WAt, space.rA, space.wc_ready
     working, held = ws
     JdT, H, x, AAt, res = work.JdT, work.H, work.x, work.AAt, work.res
+    nu, G, Wr, y, slack, fixed = work.nu, work.G, work.Wr, work.y, work.slack, work.fixed
     guess = False  # True while ``ws`` holds the set that solved the previous sample
     for k in range(K):
         if not _prepare(k, A, b, Jd, bd, fz_weight, eps, JdT, H, L, inv_diag, u0, WAt, rA):
@@ -596,11 +610,11 @@ def split_qp(
         if guess:
             nh = _held_rows(working, held)
             if nh > 0:  # (an empty guess is the cold start)
-                done = _active_set(qp, space, ws, nh, False, work, limits)
+                done = _active_set(qp, space, ws, nh, False, x, nu, G, Wr, y, slack, fixed, limits)
         if not done:
             for i in range(n_in):
                 working[i] = False
-            done = _active_set(qp, space, ws, 0, True, work, limits)
+            done = _active_set(qp, space, ws, 0, True, x, nu, G, Wr, y, slack, fixed, limits)
         ok[k] = done and _project_and_check(A[k], b[k], C, span, d[k], x, f[k], AAt, res, feasibility_tol)
         guess = warm_start and ok[k]
     return f, ok
