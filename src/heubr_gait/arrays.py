@@ -13,10 +13,13 @@ def readonly_copy(x: object, dtype: type | None = None) -> np.ndarray:
 
 
 def readonly(x: object, dtype: type | None = None) -> np.ndarray:
-    """``x`` itself if nothing can write to it (a read-only, C-contiguous array that owns its data, or a
-    read-only view of all of such an array), else :func:`readonly_copy`. For passing one result's arrays on
+    """``x`` itself if nothing can write to it, else :func:`readonly_copy`.
+
+    Nothing can write to a read-only, C-contiguous array that owns its data, or to a read-only view of all of
+    such an array. For passing one result's arrays on
     to another, or an array made for a result, without copying it. A view of part of an array is copied
-    (a result must not keep a larger array alive)."""
+    (a result must not keep a larger array alive).
+    """
     if isinstance(x, np.ndarray) and not x.flags.writeable and x.flags.c_contiguous:
         if dtype is None or x.dtype == dtype:
             base = x.base

@@ -75,6 +75,7 @@ class TooMuchWork(InvalidParameter):
     """
 
     def at(self, where: str) -> TooMuchWork:
+        """The same error, located at ``where`` unless it already names a place."""
         return TooMuchWork(self.field, self.value, self.bound, where=self.where or where, fix=self.fix)
 
 

@@ -75,8 +75,11 @@ def _value(
 def _heights(
     ax: float, az: float, c: float, s: float, c_toe: float, s_toe: float, cb: float, cf: float, h: float, l8: float
 ) -> tuple[float, float, float]:
-    """A foot's heel, ball and tip heights [m] from its ankle (``ax``, ``az``) [m], the cosine and sine of its
-    pitch and of its toe's pitch, and the robot's lengths (:func:`heubr_gait.compiled.foot.contact_points`)."""
+    """A foot's heel, ball and tip heights [m] (:func:`heubr_gait.compiled.foot.contact_points`).
+
+    From its ankle (``ax``, ``az``) [m], the cosine and sine of its pitch and of its toe's pitch, and the
+    robot's lengths [m].
+    """
     pts = contact_points(ax, az, c, s, c_toe, s_toe, cb, cf, h, l8)
     return pts[1], pts[3], pts[5]
 
@@ -94,8 +97,10 @@ def _scan(
     s: np.ndarray,
     positions: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`check_grid`, and the positions into ``positions`` (P, N, :data:`POSITION_COLUMNS`) unless it is
-    empty. One loop body (a called function per instant, with its arrays' reference counts, cost 3x)."""
+    """:func:`check_grid`, and the positions into ``positions`` (P, N, :data:`POSITION_COLUMNS`) unless empty.
+
+    One loop body: a called function per instant would pay its arrays' reference counts.
+    """
     P, N = s.shape
     keep = positions.shape[0] > 0
     reach_at = np.full((P, 2), -1, dtype=np.int64)

@@ -88,9 +88,11 @@ def backward(L: np.ndarray, x: np.ndarray, n: int) -> None:
 
 @njit(cache=True, error_model="numpy")
 def spd_solve(G: np.ndarray, r: np.ndarray, n: int) -> bool:
-    """Solve ``G[:n, :n] x = r[:n]`` in place for a symmetric positive definite ``G`` given by its lower
-    triangle (overwritten by the Cholesky factor, in place: :func:`cholesky` reads each entry before it
-    writes it); ``r`` becomes ``x``. False if ``G`` is not positive definite."""
+    """Solve ``G[:n, :n] x = r[:n]`` in place for a symmetric positive definite ``G``; False if it is not.
+
+    ``G`` is given by its lower triangle (overwritten by the Cholesky factor, in place: :func:`cholesky` reads
+    each entry before it writes it); ``r`` becomes ``x``.
+    """
     if not cholesky(G, G, n):
         return False
     forward(G, r, n)

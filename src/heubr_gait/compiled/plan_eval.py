@@ -35,8 +35,10 @@ _HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HE
 
 
 def pack_trajectories(trajs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.planning.splines.BatchTraj` objects; short
-    ones padded with their last breakpoint (never reached: the piece search stops at each one's own count)."""
+    """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.planning.splines.BatchTraj` objects.
+
+    Short ones are padded with their last breakpoint (never reached: the piece search stops at each one's own count).
+    """
     width = max(t.c.shape[2] for t in trajs)
     P = trajs[0].c.shape[0]
     X = np.empty((len(trajs), P, width + 1))
@@ -149,8 +151,10 @@ def stance_heel(rho: np.ndarray, sigma: np.ndarray, tip_x: np.ndarray, geometry:
 
 @njit(cache=True, error_model="numpy")
 def swing_heel_to_tip_z(rho: np.ndarray, tau: np.ndarray, geometry: np.ndarray) -> np.ndarray:
-    """(3, P) z of the swing foot's tip minus its heel [m] with its rate and acceleration, from the foot's pitch
-    ``rho`` and the toe's pitch relative to it ``tau`` (3, P) [rad, rad/s, rad/s^2]."""
+    """(3, P) z of the swing foot's tip minus its heel [m] with its rate and acceleration.
+
+    From the foot's pitch ``rho`` and the toe's pitch relative to it ``tau`` (3, P) [rad, rad/s, rad/s^2].
+    """
     cb, cf, l8 = geometry[0], geometry[1], geometry[3]
     out = np.empty((3, rho.shape[1]))
     for k in range(rho.shape[1]):

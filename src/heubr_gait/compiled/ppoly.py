@@ -65,8 +65,10 @@ def c2_spline(
     v1: np.ndarray,
     a1: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per row, the cubic spline through the knots ``t`` (P, n) with the start velocity and acceleration
-    ``(v0, a0)`` and, if ``has_end``, the end ones ``(v1, a1)`` (else a zero end acceleration).
+    """Per row, the cubic spline through the knots ``t`` (P, n) with given end conditions.
+
+    The start velocity and acceleration are ``(v0, a0)`` and, if ``has_end``, the end ones ``(v1, a1)`` (else
+    a zero end acceleration).
 
     The values of knot 1 (and, with an end condition, knot n - 2) are free: they and the n slopes solve one
     linear system per row (slopes continuous in second derivative at the inner knots, the end conditions).

@@ -37,8 +37,10 @@ from heubr_gait.compiled.linalg import cholesky, lu_solve, spd_solve
 
 
 class SampleQP(NamedTuple):
-    """One sample's constraints: base rows ``A f = b`` (3, 2n), (3,); ``C f >= d`` (4n, 2n), (4n,), with
-    ``span`` (4n, 2) each row's non-zero columns (:func:`_row_spans`) and ``mu`` the friction coefficient."""
+    """One sample's constraints: base rows ``A f = b`` (3, 2n), (3,); ``C f >= d`` (4n, 2n), (4n,).
+
+    ``span`` (4n, 2) each row's non-zero columns (:func:`_row_spans`) and ``mu`` the friction coefficient.
+    """
 
     A: np.ndarray
     b: np.ndarray
@@ -67,18 +69,23 @@ class RangeSpace(NamedTuple):
 
 
 class WorkingSet(NamedTuple):
-    """The inequalities held as equalities: ``working`` (4n,) bool, ``held`` (4n,) int their indices in order
-    (the first ``nh`` valid); kept from one sample to the next (the warm start)."""
+    """The inequalities held as equalities: ``working`` (4n,) bool, ``held`` (4n,) int their indices.
+
+    ``held`` is in order, the first ``nh`` valid; kept from one sample to the next (the warm start).
+    """
 
     working: np.ndarray
     held: np.ndarray
 
 
 class Scratch(NamedTuple):
-    """Work arrays of one sample's solve: ``JdT`` (2n, n_driving), ``H`` (2n, 2n) the objective; ``x`` (2n,)
-    the forces of a working set, ``nu`` (3 + 4n,) its multipliers, ``G`` and ``Wr`` its Gram system and rows,
-    ``y`` (2n,); ``slack`` (4n,) = C x - d; ``fixed`` (n,) contacts whose force two held rows fix; ``AAt``
-    (3, 3) and ``res`` (3,) the final projection."""
+    """Work arrays of one sample's solve.
+
+    ``JdT`` (2n, n_driving), ``H`` (2n, 2n) the objective; ``x`` (2n,) the forces of a working set, ``nu``
+    (3 + 4n,) its multipliers, ``G`` and ``Wr`` its Gram system and rows, ``y`` (2n,); ``slack`` (4n,) =
+    C x - d; ``fixed`` (n,) contacts whose force two held rows fix; ``AAt`` (3, 3) and ``res`` (3,) the final
+    projection.
+    """
 
     JdT: np.ndarray
     H: np.ndarray
@@ -94,8 +101,11 @@ class Scratch(NamedTuple):
 
 
 class Limits(NamedTuple):
-    """``feasibility_tol`` [N] of the inequalities, ``dual_tol`` of the multipliers, at most ``max_changes``
-    changes of the working set after its start."""
+    """The active set's tolerances and iteration limit.
+
+    ``feasibility_tol`` [N] of the inequalities, ``dual_tol`` of the multipliers, at most ``max_changes``
+    changes of the working set after its start.
+    """
 
     feasibility_tol: float
     dual_tol: float
@@ -114,8 +124,10 @@ def _forward(L: np.ndarray, inv_diag: np.ndarray, x: np.ndarray, start: int, n: 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _forward_row(L: np.ndarray, inv_diag: np.ndarray, X: np.ndarray, r: int, start: int, n: int) -> None:
-    """``X[r] <- L^{-1} X[r]`` in place for a row zero before ``start`` (no view of the row is made: numba
-    counts references of views, which costs more than these few operations)."""
+    """``X[r] <- L^{-1} X[r]`` in place for a row zero before ``start``.
+
+    No view of the row is made: numba counts references of views.
+    """
     for i in range(start, n):
         acc = X[r, i]
         for j in range(start, i):
@@ -341,8 +353,10 @@ def _inequality_row(
     WCt: np.ndarray,
     rC: np.ndarray,
 ) -> None:
-    """Row ``i`` of ``W_C^T`` (``L^{-1} C_i^T``) and ``r_C[i] = d_i - C_i u0`` (the solve starts at the row's
-    first non-zero)."""
+    """Row ``i`` of ``W_C^T`` (``L^{-1} C_i^T``) and ``r_C[i] = d_i - C_i u0``.
+
+    The solve starts at the row's first non-zero.
+    """
     n2 = C.shape[1]
     lo = span[i, 0]
     for p in range(n2):
@@ -361,8 +375,10 @@ def _worst_violation(
     x: np.ndarray,
     slack: np.ndarray,
 ) -> tuple[int, float]:
-    """``slack = C x - d``; (row, slack) of the most violated row neither held nor of a ``fixed`` contact
-    (-1, inf: none)."""
+    """``slack = C x - d``; (row, slack) of the most violated row neither held nor of a ``fixed`` contact.
+
+    (-1, inf) if there is none.
+    """
     worst_primal, worst_slack = -1, np.inf
     for i in range(C.shape[0]):
         acc = _row_times(C, span, i, x) - d[i]
@@ -376,8 +392,10 @@ def _worst_violation(
 def _hold_first_violated(
     working: np.ndarray, held: np.ndarray, slack: np.ndarray, free: int, feasibility_tol: float
 ) -> int:
-    """The cold start's second set: hold the first violated row of each contact (usually the optimal set),
-    at most ``free`` rows (the most violated ones); returns the number held."""
+    """The cold start's second set: hold the first violated row of each contact; returns the number held.
+
+    Usually the optimal set; at most ``free`` rows (the most violated ones).
+    """
     for c in range(slack.shape[0] // 4):
         for r in range(4):
             if slack[4 * c + r] < -feasibility_tol:
@@ -428,8 +446,8 @@ def _active_set(
     violated row of each contact is held next. Else the start is a guess (the previous sample's optimal set).
     True with ``x`` the optimum and ``ws`` its set; False where a system is singular or dependent, a
     solve does not hold its rows, or ``limits.max_changes`` changes did not finish. ``x`` ... ``fixed``: the
-    arrays of :class:`Scratch` the iterations use, passed one by one (each array taken out of a tuple costs
-    numba a reference count per call).
+    arrays of :class:`Scratch` the iterations use, passed one by one (each array taken out of a tuple adds
+    a reference count per call).
     """
     A, b, C, span, d, mu = qp
     L, inv_diag, u0, WAt, rA, WCt, rC, wc_ready = space
@@ -479,8 +497,11 @@ def _project_and_check(
     res: np.ndarray,
     feasibility_tol: float,
 ) -> bool:
-    """``f`` = ``x`` projected onto the base rows (minimum-norm correction: removes the rounding of the
-    range-space solve); True if it is feasible to ``feasibility_tol`` and ``|A f - b| <= 1e-8``."""
+    """``f`` = ``x`` projected onto the base rows; True if it is feasible.
+
+    The minimum-norm correction removes the rounding of the range-space solve. Feasible: to ``feasibility_tol``
+    and ``|A f - b| <= 1e-8``.
+    """
     m, n2 = A.shape
     n_in = C.shape[0]
     for i in range(m):
@@ -530,8 +551,10 @@ def _row_spans(C: np.ndarray) -> np.ndarray:
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _work_arrays(m: int, n2: int, n_in: int, nd: int) -> tuple[RangeSpace, WorkingSet, Scratch]:
-    """The work arrays of :func:`split_qp` for ``m`` base rows, ``n2`` forces, ``n_in`` inequalities and
-    ``nd`` driving joints (allocated once per call, reused by every sample)."""
+    """The work arrays of :func:`split_qp`, allocated once per call and reused by every sample.
+
+    For ``m`` base rows, ``n2`` forces, ``n_in`` inequalities and ``nd`` driving joints.
+    """
     space = RangeSpace(
         np.empty((n2, n2)),
         np.empty(n2),
@@ -575,8 +598,9 @@ def split_qp(
     max_changes: int,
     warm_start: bool,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(K, 2n) forces [N] and (K,) True where they are the QP optimum, feasible to ``feasibility_tol`` and with
-    ``|A f - b| <= 1e-8``.
+    """(K, 2n) forces [N] and (K,) True where they are the QP optimum.
+
+    The optimum is feasible to ``feasibility_tol`` and has ``|A f - b| <= 1e-8``.
 
     Args: A (K, 3, 2n), b (K, 3), Jd (K, n_driving, 2n), bd (K, n_driving), C (4n, 2n) the rows of
         :func:`heubr_gait.dynamics.force_split._inequalities` for the friction coefficient ``mu``, d (K, 4n);

@@ -1,5 +1,6 @@
-"""The QP that splits the ground reaction between the contact points on the ground (one assembly for every
-force distribution of :mod:`heubr_gait.dynamics.distributions`).
+"""The QP that splits the ground reaction between the contact points on the ground.
+
+One assembly serves every force distribution of :mod:`heubr_gait.dynamics.distributions`.
 
 The motion fixes the total contact wrench (the three unactuated base rows of
 the equations of motion) but not how it is shared between the points on the
@@ -251,8 +252,10 @@ def _equality_optimum(H: np.ndarray, g: np.ndarray, A: np.ndarray, b: np.ndarray
 
 
 def _first_violated_per_contact(slack: np.ndarray) -> np.ndarray:
-    """Starting working set: of each contact's inequality rows that ``slack`` (``(k, n_in)`` [N]) violates,
-    the first (usually the optimal set; saves the first solve and most changes)."""
+    """Starting working set: the first of each contact's inequality rows that ``slack`` violates.
+
+    ``slack`` is ``(k, n_in)`` [N]. Usually the optimal set; saves the first solve and most changes.
+    """
     violated = (slack < -FEASIBILITY_TOL_N).reshape(
         slack.shape[0], slack.shape[1] // ROWS_PER_CONTACT, ROWS_PER_CONTACT
     )
@@ -433,8 +436,9 @@ def range_space_qp(
     max_changes: int = 24,
     warm_start: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``,
-    one compiled loop per sample (:func:`heubr_gait.compiled.split_qp.split_qp`).
+    """:func:`split_forces`'s QP for K samples at once: a primal-dual active set in the range space of ``H``.
+
+    One compiled loop per sample (:func:`heubr_gait.compiled.split_qp.split_qp`).
 
     The objective's Hessian ``H = L L^T`` is factored once per sample. With ``W = L^{-1} [A; C]^T`` a working
     set's KKT system reduces to the small Gram system ``W_R^T W_R nu = r_R`` of its rows ``R`` (the three base

@@ -50,8 +50,8 @@ DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
 """Samples split together at most (a 1 kHz cycle's groups are smaller; a batch's are cut)."""
 _BATCH_SAMPLES = 4096
-"""Samples of a batch analysed together at most (whole cycles; their Jacobians, 1 kB a sample, stay in the
-processor's caches and their memory is reused from one run to the next)."""
+"""Samples of a batch analysed together at most (whole cycles; their Jacobians stay in the processor's caches
+and their memory is reused from one run to the next)."""
 
 
 @dataclass(frozen=True)
@@ -128,8 +128,9 @@ class CycleDynamics:
         return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
 
     def limit_check(self, limits: Limits | Robot | None = None) -> LimitCheck:
-        """How much of every limit the motion uses: a :class:`heubr_gait.analysis.limits.LimitCheck` (``feasible``,
-        ``binding``, ``usage`` by limit, ``worst()``).
+        """How much of every limit the motion uses: a :class:`heubr_gait.analysis.limits.LimitCheck`.
+
+        The check has ``feasible``, ``binding``, ``usage`` by limit and ``worst()``.
 
         ``limits``: a :class:`heubr_gait.analysis.limits.Limits`, or None (or :attr:`robot` itself) for the
         limits of its robot's URDF. The friction limit counts the samples this result found without a valid
@@ -246,8 +247,10 @@ def _model_constants(model: pin.Model) -> _ModelConstants:
 def sample_terms(
     robot: Robot | pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
 ) -> SampleTerms:
-    """RNEA, contact Jacobians, contact points and COM at every sample, with ``robot``'s model (a Robot or a
-    bare Pinocchio wrapper of the family: the rigid-body terms need only its ``model``).
+    """RNEA, contact Jacobians, contact points and COM at every sample, with ``robot``'s model.
+
+    ``robot`` is a Robot or a bare Pinocchio wrapper of the family: the rigid-body terms need only its
+    ``model``.
 
     RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
     one thread: no per-sample Python call); points, Jacobians and COM come from
@@ -273,10 +276,12 @@ _SCRATCH = threading.local()
 
 
 def _jacobian_scratch(n: int, tree: PlanarTree) -> np.ndarray | None:
-    """This thread's reusable (n, F, 2, nv) buffer for the contact Jacobians of at most :data:`_BATCH_SAMPLES`
-    samples (None beyond: a new array; 4.3 MB at most). Reused instead of a new 1 kB a sample on every call: a
-    new array of a megabyte or more is fresh memory from the system each time (the allocator gives it back
-    between calls), which cost a 1 kHz cycle about 1 ms."""
+    """This thread's reusable (n, F, 2, nv) buffer for the contact Jacobians of ``n`` samples.
+
+    None beyond :data:`_BATCH_SAMPLES` samples (the caller makes a new array). Reused instead of a new array on
+    every call: a large new array is fresh memory from the system each time (the allocator gives it back
+    between calls).
+    """
     if n > _BATCH_SAMPLES:
         return None
     shape = (len(tree.frame_joint), 2, tree.nv)
@@ -363,8 +368,11 @@ def split_all(
 
 
 def _in_order(ks: np.ndarray, instants: np.ndarray | None) -> np.ndarray:
-    """The samples ``ks`` by their instant in their own motion (stable: motions in order within an instant),
-    or as they are: the same instant of nearby candidates is the best warm start of the split."""
+    """The samples ``ks`` by their instant in their own motion, or as they are if ``instants`` is None.
+
+    Stable: motions in order within an instant. The same instant of nearby candidates is the best warm start of
+    the split.
+    """
     return ks if instants is None else ks[np.argsort(instants[ks], kind="stable")]
 
 
@@ -382,8 +390,10 @@ def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
 
 
 def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...]) -> np.ndarray:
-    """:func:`inverse_dynamics`'s checks of the joints and contacts (the arrays' shapes and types are checked
-    by :func:`heubr_gait.io.arguments.motion`); returns ``contacts``."""
+    """:func:`inverse_dynamics`'s checks of the joints and contacts; returns ``contacts``.
+
+    The arrays' shapes and types are checked by :func:`heubr_gait.io.arguments.motion`.
+    """
     if isinstance(locked_joints, str) or not all(isinstance(j, str) for j in locked_joints):
         raise InvalidParameter("locked_joints", locked_joints, f"must be a tuple of names among {list(JOINT_NAMES)}")
     unknown = set(locked_joints) - set(JOINT_NAMES)
@@ -500,9 +510,13 @@ def inverse_dynamics(
     """Torques, contact forces and ZMP at every sample of a motion.
 
     Args:
-        t: (N,) times [s]; q, v, a: (N, 11) planar-base configuration and its derivatives.
+        t: (N,) times [s].
+        q: (N, 11) planar-base configuration [m, rad].
+        v: (N, 11) its velocity [m/s, rad/s].
+        a: (N, 11) its acceleration [m/s^2, rad/s^2].
         contacts: (N, 6) bool, which of CONTACT_NAMES are on the ground.
-        support_min_x, support_max_x: (N,) support interval [m].
+        support_min_x: (N,) rear end of the support interval [m].
+        support_max_x: (N,) front end of the support interval [m].
         locked_joints: joints left out of the torque objective (locked toes).
         friction: Coulomb coefficient, > 0.
         robot: the robot (``hg.robot("talos")``; HEUBR_1 if None), whose Pinocchio model is used.
@@ -570,8 +584,11 @@ def cycle_dynamics(
 
 
 def _timings(cycles: Sequence[PlannedCycle]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """:func:`heubr_gait.planning.contacts.contact_timing` of each cycle, computed once for cycles with the same gait,
-    event times and sample times (a search's candidates that differ only in the hip or the swing)."""
+    """:func:`heubr_gait.planning.contacts.contact_timing` of each cycle, computed once per distinct timing.
+
+    Cycles with the same gait, event times and sample times share it (a search's candidates that differ only
+    in the hip or the swing).
+    """
     done: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
     out = []
     for c in cycles:

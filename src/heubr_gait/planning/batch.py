@@ -1,5 +1,4 @@
-"""The batched planner behind :func:`~heubr_gait.planning.cycle.plan_cycle` and
-:func:`~heubr_gait.planning.cycle.plan_cycles`.
+"""The batched planner behind :func:`~heubr_gait.planning.cycle.plan_cycle` and ``plan_cycles``.
 
 Builds every trajectory of ``P`` candidate cycles of one gait together (the spline pieces with
 :class:`~heubr_gait.planning.splines.BatchPieces`); the feet's geometry at lift-off and mid-swing, the
@@ -204,8 +203,9 @@ class _KernelInputs:
 
 @dataclass(frozen=True)
 class _Compiled:
-    """The joint state and contact points of a batch at some cycle times (P, N), from the compiled
-    evaluation (:mod:`heubr_gait.compiled.plan_eval`).
+    """The joint state and contact points of a batch at some cycle times (P, N).
+
+    From the compiled evaluation (:mod:`heubr_gait.compiled.plan_eval`).
 
     Attributes:
         q, v, a: (P, N, 11) configuration, velocity, acceleration [m, rad and their rates].

@@ -72,8 +72,10 @@ def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterva
 
 
 def event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, float, float]:
-    """What the contact modes (and so the contacts and their timing) depend on: ``Tc``, ``Td``, and foot flat,
-    heel off and ball-to-tip (0 where the gait has no such event) [s]."""
+    """What the contact modes (and so the contacts and their timing) depend on [s].
+
+    ``Tc``, ``Td``, and foot flat, heel off and ball-to-tip (0 where the gait has no such event).
+    """
     if gait == "A":
         return (params.Tc, params.Td, 0.0, 0.0, 0.0)
     t_bt = params.t_ball_to_tip if gait == "C" else 0.0
@@ -127,8 +129,10 @@ def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
 def _mode_arrays_of(
     gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`foot_modes` (left, right) as read-only arrays: starts, ends (2, M) [s], the points on the ground
-    (2, M, 3) and each foot's number of modes (2,)."""
+    """:func:`foot_modes` (left, right) as read-only arrays.
+
+    Starts, ends (2, M) [s], the points on the ground (2, M, 3) and each foot's number of modes (2,).
+    """
     modes = _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt)
     width = max(len(m) for m in modes)
     starts, ends = np.zeros((2, width)), np.zeros((2, width))

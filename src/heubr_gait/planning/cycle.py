@@ -118,8 +118,10 @@ class PlannedCycle:
 
 
 def _check_grid(Tc: np.ndarray) -> np.ndarray:
-    """(P, _CHECK_SAMPLES) ``np.linspace(0, Tc, _CHECK_SAMPLES)`` of each cycle time ``Tc`` (P,) [s], by
-    linspace's own arithmetic (``k * (Tc / (n - 1))``, the last instant ``Tc`` exactly): the same numbers."""
+    """(P, _CHECK_SAMPLES) ``np.linspace(0, Tc, _CHECK_SAMPLES)`` of each cycle time ``Tc`` (P,) [s].
+
+    By linspace's own arithmetic (``k * (Tc / (n - 1))``, the last instant ``Tc`` exactly): the same numbers.
+    """
     grid = np.arange(_CHECK_SAMPLES, dtype=float)[None, :] * (Tc / (_CHECK_SAMPLES - 1))[:, None]
     grid[:, -1] = Tc
     return grid
@@ -170,8 +172,11 @@ def _gait_and_params(gait: object, params: object) -> tuple[str, GaitParameters]
 def _hip_above_feet(
     gait: str, t: np.ndarray, q: np.ndarray, points: np.ndarray, errors: list[HeubrGaitError | None]
 ) -> None:
-    """Put a :class:`HipBelowFoot` in ``errors`` for each candidate still without one whose hip (``q[..., 1]``)
-    is not above every contact point (``points`` (P, N, 6, 2)) at some sample."""
+    """Put a :class:`HipBelowFoot` in ``errors`` for each candidate whose hip is not above every contact point.
+
+    Only candidates still without an error; the hip is ``q[..., 1]``, the points ``points`` (P, N, 6, 2), at
+    every sample.
+    """
     highest = points[..., 1].max(axis=2)  # (P, N)
     bad = ~(q[..., 1] > highest)
     for k in np.flatnonzero(bad.any(axis=1)):

@@ -44,8 +44,10 @@ EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 
 
 def as_float(value: numbers.Real) -> float:
-    """``value`` as a Python float; a numpy float narrower than 64 bits as the decimal it prints as
-    (``np.float32(0.01)`` is 0.01, not 0.009999999776). Raises OverflowError for an integer too large."""
+    """``value`` as a Python float; a numpy float narrower than 64 bits as the decimal it prints as.
+
+    (``np.float32(0.01)`` is 0.01, not 0.009999999776). Raises OverflowError for an integer too large.
+    """
     if isinstance(value, np.floating) and value.dtype.itemsize < 8:
         return float(str(value))
     return float(value)
@@ -270,8 +272,10 @@ def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> Gai
 
 
 def _blame_given(base: GaitParameters, overrides: Mapping[str, object], error: InvalidParameter) -> InvalidParameter:
-    """``error`` restated on a field of ``overrides`` when it names a field that was not given (a restriction
-    between two fields, such as ``phi1 < psi1``, broken by the given one)."""
+    """``error`` restated on a field of ``overrides`` when it names a field that was not given.
+
+    That is a restriction between two fields, such as ``phi1 < psi1``, broken by the given one.
+    """
     if error.field in overrides or not overrides:
         return error
     culprit = next(iter(overrides))

@@ -35,6 +35,7 @@ class Pieces:
             self.x.append(t1)
 
     def const(self, t1: float, value: float) -> Pieces:
+        """A constant piece ``value`` from the current end to ``t1`` [s]."""
         self._append(t1, np.array([0.0, 0.0, 0.0, value]))
         return self
 
@@ -53,8 +54,10 @@ class Pieces:
         start: tuple[float, float],
         end: tuple[float, float] | None = None,
     ) -> Pieces:
-        """A cubic spline through ``knots`` that starts with velocity and acceleration ``start = (v0, a0)``
-        and ends with ``end = (v1, a1)`` (``None``: a zero second derivative at the end).
+        """A cubic spline through ``knots`` with start and end velocity and acceleration.
+
+        It starts with ``start = (v0, a0)`` and ends with ``end = (v1, a1)`` (``None``: a zero second
+        derivative at the end).
 
         A cubic spline takes one condition per end; the second is met by an extra knot of free value
         :data:`C2_KNOT_FRACTION` into the first (and the last) interval: the spline is linear in its values, so
@@ -63,6 +66,7 @@ class Pieces:
         return self.spline(*c2_knots(knots, values, start, end))
 
     def build(self) -> Traj:
+        """The trajectory of the pieces so far (a constant 0 if there are none)."""
         if not self.c:  # a single instant: constant 0 is never evaluated meaningfully
             self.const(self.x[0] + 1.0, 0.0)
         return Traj(PPoly(np.stack(self.c, axis=1), np.array(self.x)))
@@ -105,10 +109,12 @@ class Traj:
         self.d2 = pp.derivative(2)
 
     def __call__(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Value, first and second time derivative at the times ``t`` [s]."""
         return self.pp(t), self.d1(t), self.d2(t)
 
 
 def const_traj(value: float) -> Traj:
+    """A trajectory that is ``value`` at every time, with zero derivatives."""
     return Pieces(0.0).const(1.0, value).build()
 
 
@@ -117,9 +123,11 @@ def const_traj(value: float) -> Traj:
 
 # ---------------------------------------------------------------- many trajectories at once
 def _stacked(arrays: Sequence[np.ndarray], axis: int) -> np.ndarray:
-    """``np.stack(arrays, axis=axis)`` for arrays of one shape, ``axis`` 1 or the last new one, by assigning
-    each into its place (the same numbers, without stack's generic checks: the spline pieces are built from
-    dozens of small ones)."""
+    """``np.stack(arrays, axis=axis)`` for arrays of one shape, ``axis`` 1 or the last new one.
+
+    By assigning each into its place (the same numbers, without stack's generic checks: the spline pieces are built from
+    dozens of small ones).
+    """
     first = np.asarray(arrays[0])
     shape = first.shape[:axis] + (len(arrays),) + first.shape[axis:]
     out = np.empty(shape, dtype=np.result_type(*arrays))
@@ -189,6 +197,7 @@ class BatchPieces:
         self.c: list[np.ndarray] = []
 
     def const(self, t1: object, value: object) -> BatchPieces:
+        """A constant piece ``value`` (a number or (P,)) from the current end to ``t1`` [s] of every trajectory."""
         zero = np.zeros(self.size)
         self.c.append(_stacked([zero, zero, zero, _as_batch(value, self.size)], 1))
         self.x.append(np.maximum(_as_batch(t1, self.size), self.x[-1]))
@@ -201,8 +210,11 @@ class BatchPieces:
         start: tuple[object, object],
         end: tuple[object, object] | None = None,
     ) -> BatchPieces:
-        """:meth:`Pieces.c2` for every trajectory: through ``knots`` with ``start = (v0, a0)`` and
-        ``end = (v1, a1)`` (``None``: a zero second derivative at the end); the first knot is the current end."""
+        """:meth:`Pieces.c2` for every trajectory; the first knot is the current end.
+
+        Through ``knots`` with ``start = (v0, a0)`` and ``end = (v1, a1)`` (``None``: a zero second derivative
+        at the end).
+        """
         P = self.size
         kn = [_as_batch(k, P) for k in knots]
         f = C2_KNOT_FRACTION
@@ -225,6 +237,7 @@ class BatchPieces:
         return self
 
     def build(self) -> BatchTraj:
+        """The trajectories of the pieces so far (a constant 0 if there are none)."""
         if not self.c:
             self.const(self.x[0] + 1.0, 0.0)
         return BatchTraj(_stacked(self.x, 1), _stacked(self.c, 2))
@@ -236,8 +249,10 @@ def batch_const(value: object, size: int) -> BatchTraj:
 
 
 def batch_periodic(knots: Sequence[object], values: Sequence[object], size: int) -> BatchTraj:
-    """``P`` periodic cubic splines through ``knots`` (the last value must equal the first), as scipy's
-    ``CubicSpline(knots, values, bc_type="periodic")``."""
+    """``P`` periodic cubic splines through ``knots``, as scipy's ``CubicSpline(..., bc_type="periodic")``.
+
+    The last value must equal the first.
+    """
     t = _stacked([_as_batch(k, size) for k in knots], 1)
     y = _stacked([_as_batch(v, size) for v in values], 1)
     n = t.shape[1]

@@ -121,15 +121,17 @@ class Robot:
         return replace(self, urdf_dir=Path(folder))
 
     def with_urdf(self, path: str | Path) -> Robot:
-        """The same robot (planner parameters, limits source) with its Pinocchio model read from the planar URDF
-        at ``path``: a variant of its own URDF (other masses, say), with the joints and contact frames of the family.
+        """The same robot (planner parameters, limits source) with its model read from the planar URDF ``path``.
+
+        A variant of its own URDF (other masses, say), with the joints and contact frames of the family.
         """
         path = Path(path)
         return replace(self, urdf_dir=path.parent, urdf_file=path.name)
 
     def urdf_path(self) -> Path:
-        """The committed planar URDF as the package ships it (:func:`heubr_gait.robots.model.packaged_urdf_path`), or
-        the one written by :meth:`with_urdf_in`.
+        """The committed planar URDF as the package ships it, or the one written by :meth:`with_urdf_in`.
+
+        The shipped one is :func:`heubr_gait.robots.model.packaged_urdf_path`'s.
 
         Raises:
             ModelLoadError: none exists.
@@ -152,8 +154,10 @@ class Robot:
 
     @cached_property
     def wrapper(self) -> RobotWrapper:
-        """Its planar-base Pinocchio wrapper: the one of its URDF file that the process shares
-        (:func:`heubr_gait.robots.model.shared`; read-only, :meth:`load` gives a private one)."""
+        """Its planar-base Pinocchio wrapper: the one of its URDF file that the process shares.
+
+        From :func:`heubr_gait.robots.model.shared`; read-only, :meth:`load` gives a private one.
+        """
         return shared(self.urdf_path())
 
     @property

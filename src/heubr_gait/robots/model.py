@@ -26,8 +26,9 @@ _SHARED: dict[tuple[str, bool], tuple[tuple[int, int], RobotWrapper]] = {}
 
 
 def packaged_urdf_path(file_name: str) -> Path:
-    """Path of a planar URDF the package ships (``heubr_gait/data/robots/<file_name>``, the same bytes as the
-    repository's ``robots/<file_name>``).
+    """Path of a planar URDF the package ships (``heubr_gait/data/robots/<file_name>``).
+
+    The same bytes as the repository's ``robots/<file_name>``.
 
     Raises:
         ModelLoadError: the file is not there, or the package is not installed as files on disk.

@@ -26,8 +26,10 @@ from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 
 @dataclass(frozen=True)
 class PlanarTree:
-    """The planar model's tree, read once from a Pinocchio model with the planar base, as the compiled kernel
-    (:func:`heubr_gait.compiled.planar.planar_points`) takes it."""
+    """The planar model's tree, read once from a Pinocchio model with the planar base.
+
+    As the compiled kernel (:func:`heubr_gait.compiled.planar.planar_points`) takes it.
+    """
 
     parents: np.ndarray  # (njoints,) int64 parent joint of each joint (index 0 = universe)
     offsets: np.ndarray  # (njoints, 2) joint origin in its parent's frame (x, z) [m]

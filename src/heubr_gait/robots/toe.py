@@ -113,8 +113,11 @@ class ToeSplit:
 
     @property
     def toe_length_fraction(self) -> float:
-        """The toe's share of the sole length, ``1 - ball_fraction`` (for the default, HEUBR_1's ratio as
-        computed, so that the committed URDFs do not move by the rounding of ``1 - (1 - x)``)."""
+        """The toe's share of the sole length, ``1 - ball_fraction``.
+
+        For the default, HEUBR_1's ratio as computed, so that the committed URDFs do not move by the rounding of
+        ``1 - (1 - x)``.
+        """
         if self.ball_fraction == DEFAULT_BALL_FRACTION:
             return HEUBR1_TOE_LENGTH_FRACTION
         return 1.0 - self.ball_fraction

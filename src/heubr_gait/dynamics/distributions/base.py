@@ -27,8 +27,10 @@ from heubr_gait.dynamics.force_split import (
 
 @dataclass(frozen=True)
 class Stretch:
-    """Samples with the same number ``n`` of contact points on the ground, as the split QP needs them (the
-    points may differ from sample to sample: each sample's columns are its own points, in CONTACT_NAMES order).
+    """Samples with the same number ``n`` of contact points on the ground, as the split QP needs them.
+
+    The points may differ from sample to sample: each sample's columns are its own points, in CONTACT_NAMES
+    order.
 
     Attributes:
         base_jacobian_t: (K, 3, 2n) base rows of sum J_c^T (n contacts on the ground).

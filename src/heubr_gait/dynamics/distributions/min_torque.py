@@ -15,7 +15,9 @@ class MinTorque(ForceDistribution):
 
     @property
     def description(self) -> str:
+        """What the method does, in one line (reports name it)."""
         return METHOD_NAME
 
     def normal_force_bounds(self, stretch: Stretch) -> np.ndarray | None:
+        """None: no upper bound on the normal forces."""
         return None

@@ -1,6 +1,8 @@
-"""The smooth load transfer: normal forces ramp to zero before a contact lifts off and up from zero after it
-touches down, the way whole-body controllers add and remove contacts (TSID's contact transitions bound a
-contact's normal force by a maximum that they ramp over a transition time)."""
+"""The smooth load transfer: normal forces ramp to zero before lift-off and up from zero after touchdown.
+
+This is the way whole-body controllers add and remove contacts (TSID's contact transitions bound a
+contact's normal force by a maximum that they ramp over a transition time).
+"""
 
 from __future__ import annotations
 
@@ -12,8 +14,9 @@ from heubr_gait.dynamics.distributions.base import ForceDistribution, Stretch
 from heubr_gait.exceptions import InvalidParameter
 
 DEFAULT_TRANSITION_S = 0.2
-"""Default transition time [s]: a fifth of the paper's double support (Td = 1 s); with it no driving torque of
-the paper's four cases changes by more than 0.82 N m between two 1 ms samples (0.1 s: 1.3 N m)."""
+"""Default transition time [s]: a fifth of the paper's double support (Td = 1 s).
+
+``docs/dynamics.md`` gives the torque steps it leaves in the paper's four cases."""
 MAX_TRANSITION_S = 1.0
 BOUND_SCALE = 10.0
 """The bound on a normal force is ``BOUND_SCALE m g w``: it forces zero at w = 0 and never binds a contact that
@@ -62,6 +65,7 @@ class SmoothTransfer(ForceDistribution):
 
     @property
     def description(self) -> str:
+        """What the method does, with its transition time [s], in one line (reports name it)."""
         return (
             "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, "
             f"friction cone; contact transitions over {self.transition_s:g} s (each normal force <= 10 m g w(t) and "
@@ -72,8 +76,10 @@ class SmoothTransfer(ForceDistribution):
         return ramp(np.minimum(stretch.since_on, stretch.until_off) / self.transition_s)
 
     def normal_force_bounds(self, stretch: Stretch) -> np.ndarray:
+        """(K, n) upper bounds of the normal forces [N]: ``BOUND_SCALE m g w``, zero at touchdown and lift-off."""
         return BOUND_SCALE * stretch.weight_n * self._w(stretch)
 
     def normal_force_weights(self, stretch: Stretch) -> np.ndarray:
+        """(K, n) extra relative weights on the normal forces' squares: ``PENALTY (1/w - 1)``."""
         w = np.maximum(self._w(stretch), 1e-9)
         return PENALTY * (1.0 / w - 1.0)
