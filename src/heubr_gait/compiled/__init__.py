@@ -2,17 +2,13 @@
 
 Each module holds one kernel and is called by the module that owns the concept:
 
-- :mod:`~heubr_gait.compiled.split_qp`: the force split's QP, a warm-started primal-dual active set per
-  sample (:mod:`heubr_gait.dynamics.force_split`); :mod:`~heubr_gait.compiled.stretch`: its per-sample
-  arrays gathered from the motion's terms (:mod:`heubr_gait.dynamics.inverse`);
-- :mod:`~heubr_gait.compiled.planar`: sagittal forward kinematics, contact Jacobians and COM
-  (:mod:`heubr_gait.robots.planar_kinematics`);
+- :mod:`~heubr_gait.compiled.split_qp`: the force split's warm-started active set per sample
+  (:mod:`heubr_gait.dynamics.force_split`); ``stretch``: its per-sample arrays (:mod:`heubr_gait.dynamics.inverse`);
+- :mod:`~heubr_gait.compiled.planar`: sagittal kinematics, contact Jacobians, COM (:mod:`heubr_gait.robots`);
 - :mod:`~heubr_gait.compiled.ppoly`: piecewise cubics built and evaluated (:mod:`heubr_gait.planning.splines`);
-- :mod:`~heubr_gait.compiled.plan_eval`, ``check_grid``: the planned joint state and contact points, and the
-  reach and ground check, both on the one set of foot and leg helpers of ``foot`` and ``leg_ik``
-  (:mod:`heubr_gait.planning`); :mod:`~heubr_gait.compiled.contact_timing`: each contact's time since
-  touchdown and until lift-off (:mod:`heubr_gait.planning.contacts`);
-- :mod:`~heubr_gait.compiled.linalg`: the small dense solvers the kernels share.
+- ``plan_eval``, ``check_grid``: the planned joint state and contact points, and the reach and ground check, on
+  the shared foot and leg helpers of ``foot`` and ``leg_ik``; ``contact_timing``: each contact's time since
+  touchdown and until lift-off (:mod:`heubr_gait.planning`); ``linalg``: the small dense solvers.
 
 Kernels are cached on disk (:data:`heubr_gait.compiled.cache.CACHE`): only a machine's first run compiles them.
 """

@@ -6,24 +6,12 @@ Per sample ``k`` (forces ``f`` of ``n`` contact points, ``2n`` unknowns [N])::
     subject to  A f = b            (the 3 base rows)
                 C f >= d           (4 rows per contact: f_z >= 0, the friction cone, -f_z >= -fz_max)
 
-with ``s = max(1, trace(Jd^T Jd + ...)/2n)`` as :func:`heubr_gait.dynamics.force_split._objective_terms` builds it.
-The method is the range-space active set of :func:`heubr_gait.dynamics.force_split.range_space_qp`: ``H = L L^T``
-(Cholesky), ``u0 = -H^{-1} g``; a working set ``R`` (the base rows and the inequalities held as equalities)
-gives ``W = L^{-1} [A; C_R]^T``, the Gram system ``W^T W nu = r`` and ``f = u0 + L^{-T} W nu``. Start: the
-equality-constrained optimum (no inequality held); if it violates some, hold the first violated row of each
-contact; then add the most violated row, or drop the held row with the most negative multiplier, until
-primal and dual feasible (``H`` positive definite: the QP's unique optimum). Finally ``f`` is projected onto
-the base rows (minimum-norm correction) and checked.
-
-Warm start: consecutive samples of a motion mostly share their optimal working set, so a sample starts from
-the set that solved the sample before it; where that guess does not lead to the optimum within the allowed
-changes (or its system is singular), the sample is solved again from the cold start above. Either start ends
-at the QP's unique optimum; only where the optimum's set is degenerate (a row active with a zero multiplier)
-can two accepted sets differ, and then by the tolerances (about 1e-9 N).
-
-Storage: ``W`` is kept transposed (one row per constraint, contiguous) and ``C``'s rows, each touching one
-contact's two columns, are used over their non-zero span only. The work arrays are grouped in named tuples
-(:class:`SampleQP`, :class:`RangeSpace`, :class:`WorkingSet`, :class:`Scratch`), allocated once per call.
+with ``s = max(1, trace(Jd^T Jd + ...)/2n)`` (:func:`heubr_gait.dynamics.force_split._objective_terms`). The
+method is :func:`heubr_gait.dynamics.force_split.range_space_qp`'s: ``H = L L^T``, a working set ``R`` gives
+``W = L^{-1} [A; C_R]^T`` and the Gram system ``W^T W nu = r``. A sample starts from the set that solved the
+sample before it (warm start), else cold from the equality-constrained optimum; either start ends at the QP's
+unique optimum (two sets differ only where it is degenerate, by the tolerances, about 1e-9 N), then projected
+onto the base rows and checked. ``W`` is kept transposed; ``C``'s rows are used over their non-zero span.
 """
 
 from __future__ import annotations

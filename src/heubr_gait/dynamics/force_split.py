@@ -1,29 +1,18 @@
 """The QP that splits the ground reaction between the contact points on the ground.
 
-One assembly serves every force distribution of :mod:`heubr_gait.dynamics.distributions`.
-
-The motion fixes the total contact wrench (the three unactuated base rows of
-the equations of motion) but not how it is shared between the points on the
-ground. Per sample, the split minimises the driving joint torques::
+One assembly serves every force distribution of :mod:`heubr_gait.dynamics.distributions`. The motion fixes
+the total contact wrench (the three unactuated base rows) but not its share per point; per sample::
 
     minimise    sum_j tau_j(f)**2  +  eps * |f|**2        (j: driving joints)
     subject to  J_base^T f = tau_full[base]                 (3 base rows, exact)
                 f_z >= 0,   |f_x| <= mu_friction * f_z      (every contact)
                 f_z <= fz_max                               (every contact; +inf unless a method bounds it)
 
-with ``tau(f) = tau_full[joints] - J_joints^T f`` affine in the forces. A
-locked toe (gaits A and B) is not a driving joint: its torque is a structural
-reaction and is left out of the objective. ``eps`` (1e-6 relative) only makes
-the minimiser unique where several points of one rigid foot share a load.
-
-Solver: a range-space primal-dual active set per sample, compiled (:func:`range_space_qp`,
-:mod:`heubr_gait.compiled.split_qp`); it accepts a sample only where the QP's optimality conditions hold.
-A sample whose base wrench lies outside every combination of the friction cones is proven splitless by a
-nonnegative least-squares certificate (:func:`outside_every_cone`). What is left goes to the full KKT
-systems (:func:`batched_kkt`, :func:`batched_qp`), then one by one to a feasibility LP (scipy HiGHS) and,
-if a split exists, to proxsuite's dense QP. The result is projected back onto the equality (so the base rows
-hold to rounding) and checked; a sample with no split inside the cone (ZMP outside the support) is
-flagged, never forced.
+with ``tau(f) = tau_full[joints] - J_joints^T f``; a locked toe (gaits A and B) is left out of the objective;
+``eps`` (1e-6 relative) makes the minimiser unique. Solvers, in order (``docs/dynamics.md``): the compiled
+range-space active set (:func:`range_space_qp`), a no-split certificate (:func:`outside_every_cone`), the full
+KKT systems (:func:`batched_kkt`, :func:`batched_qp`), a feasibility LP (scipy HiGHS), proxsuite's dense QP.
+A sample with no split inside the cone (ZMP outside the support) is flagged, never forced.
 """
 
 from __future__ import annotations
@@ -98,7 +87,7 @@ class QPSolver:
     """proxsuite dense QPs ``min 1/2 x^T H x + g^T x, A x = b, C x >= 0``, one per problem size.
 
     Each solve after the first of its size is warm-started from the previous
-    result (consecutive samples are close), which cuts the cost several-fold.
+    result (consecutive samples are close).
     """
 
     def __init__(self) -> None:

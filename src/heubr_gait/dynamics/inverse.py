@@ -632,8 +632,8 @@ def cycle_dynamics_batch(
     Raises:
         InvalidParameter: the cycles were planned for different robots, or ``robot`` is not theirs.
         TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` cycles or
-            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (a call stays under about 1 GB); call
-            it on chunks of the list.
+            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory); call it on
+            chunks of the list.
     """
     if isinstance(cycles, PlannedCycle) or not isinstance(cycles, Iterable):
         raise InvalidParameter("cycles", cycles, "must be a list of PlannedCycle")

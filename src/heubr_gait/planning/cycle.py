@@ -1,40 +1,17 @@
 """Cubic-spline planning of one walking cycle of gaits A, B and C (section III of the paper).
 
-What is planned, in the world frame (x forward, z up, ground z = 0, origin at
-the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
+World frame: x forward, z up, ground z = 0, origin at the front (left) heel at ``t = 0``; the left leg leads
+in ``[0, Tc)``. Planned: the hip (trunk origin, upright) as a periodic cubic spline through the knots of
+eqs. (3)-(4); each foot as a pivot and angles (foot pitch ``rho``, toe pitch ``sigma`` about +y, positive
+turning +z towards +x), the ankle following from the pivot (:mod:`heubr_gait.planning.contacts`) so that the
+point on the ground stays still; the swing foot (right, ``[Td, Tc)``) from lift-off over the mid-swing
+height (at least ``clearance``) to the next heel strike; the legs by inverse kinematics (knee forward), with
+exact velocities and accelerations (no finite differences).
 
-- the hip (the trunk frame's origin): a periodic cubic spline through the knots
-  of eqs. (3)-(4) at ``0, Th, Td, Tc`` (x with its drift ``D t / Tc`` removed),
-  so it is C2 everywhere, also from one step to the next; the trunk is upright;
-- each foot as a pivot and angles: the foot pitch ``rho`` and the toe pitch
-  ``sigma`` about +y (positive turns +z towards +x; ``rho > 0`` lifts the heel,
-  ``rho < 0`` lifts the toes) are cubic pieces through the angles of Table I,
-  and the ankle follows from the point the foot rotates about (see
-  :mod:`heubr_gait.planning.contacts`), so that point stays exactly still; every
-  rotation starts and ends at rest with zero angular acceleration (the front
-  foot lowering about its heel, the rear foot rolling about the ball and the
-  tip, C's toe pushing off);
-- the swing foot (right, ``[Td, Tc)``): the heel's x from lift-off to the next
-  heel strike; the tip's height rising to the mid-swing height (at least
-  ``clearance``), where the foot is flat and its pitch at rest, then the heel's
-  height descending to the ground; foot and toe pitch to flat at mid-swing, then
-  to the heel-strike pitch. Each piece starts with the state where the previous
-  mode ends (position, velocity, acceleration) and ends at rest;
-- the legs by inverse kinematics (knee bent forward), with exact velocities and
-  accelerations from the derivatives of the constraint ``hip + thigh + shank =
-  ankle`` (no finite differences).
-
-Every piece is a cubic spline; a piece that must start and end with a
-given velocity *and* acceleration gets one extra knot near each end, whose
-value is solved for (:meth:`~heubr_gait.planning.splines.Pieces.c2`; the planner builds
-the same splines with :class:`~heubr_gait.planning.splines.BatchPieces`, for many
-candidate cycles at once: :func:`plan_cycles`). So position, velocity and
-acceleration are continuous everywhere, at every contact event and across the
-seam between cycles (C2, as the paper asks); only the jerk jumps.
-:attr:`PlannedCycle.discontinuities` is empty.
-
-The paper's knots are reproduced independently by :func:`knot_positions`
-(eqs. (3)-(8) as printed, with the fixes of ``docs/conventions.md``).
+Every piece is a cubic spline (:class:`~heubr_gait.planning.splines.Pieces`, batched as
+:class:`~heubr_gait.planning.splines.BatchPieces` by :func:`plan_cycles`), so position, velocity and
+acceleration are continuous everywhere, across the seam between cycles too (C2); only the jerk jumps.
+:func:`knot_positions` reproduces the paper's knots independently. ``docs/gaits.md`` gives the details.
 """
 
 from __future__ import annotations
@@ -46,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.arrays import readonly, readonly_copy
-from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
+from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported)
     GroundPenetration,
     HeubrGaitError,
     HipBelowFoot,
@@ -70,8 +47,8 @@ from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _PLAN_CHUNK_SAMPLES = 1 << 15
-"""Samples of the candidates planned together at most (their states, 3 x 11 x 8 bytes a sample, stay in the
-processor's caches; the check grid is checked instant by instant and takes no memory)."""
+"""Samples of the candidates planned together at most (their states stay in the processor's caches; the
+check grid is checked instant by instant and takes no memory)."""
 
 
 @dataclass(frozen=True)
@@ -304,8 +281,8 @@ def plan_cycles(
 
     Raises:
         TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` candidates, or more than
-            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (a call then stays under about
-            1 GB with its dynamics); call it on chunks of the list.
+            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory with its
+            dynamics); call it on chunks of the list.
     """
     check_gait(gait)
     robot = as_robot(robot)

@@ -40,7 +40,7 @@ CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
 MIN_TC_S = 0.1
 """Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
-"""``event_order`` values: the paper's (section II, Table I) and this package's earlier one."""
+"""``event_order`` values: the paper's (section II, Table I) and ``"legacy"``, not the paper's."""
 
 
 def as_float(value: numbers.Real) -> float:
