@@ -16,8 +16,8 @@ def readonly(x: object, dtype: type | None = None) -> np.ndarray:
     """``x`` itself if nothing can write to it, else :func:`readonly_copy`.
 
     Nothing can write to a read-only, C-contiguous array that owns its data, or to a read-only view of all of
-    such an array. For passing one result's arrays on
-    to another, or an array made for a result, without copying it. A view of part of an array is copied
+    such an array. For passing one result's arrays on to another, or an array made for a result, without
+    copying it. A view of part of an array is copied
     (a result must not keep a larger array alive).
     """
     if isinstance(x, np.ndarray) and not x.flags.writeable and x.flags.c_contiguous:

@@ -37,7 +37,8 @@ _HIP_X, _HIP_Z, _RHO_L, _RHO_R, _SIG_R, _SW_X, _SW_RHO, _SW_TAU, _SW_TIP, _SW_HE
 def pack_trajectories(trajs: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``X``, ``Cc``, ``pieces`` (module docstring) of :class:`~heubr_gait.planning.splines.BatchTraj` objects.
 
-    Short ones are padded with their last breakpoint (never reached: the piece search stops at each one's own count).
+    Short ones are padded with their last breakpoint (never reached: the piece search stops at each one's own
+    count).
     """
     width = max(t.c.shape[2] for t in trajs)
     P = trajs[0].c.shape[0]

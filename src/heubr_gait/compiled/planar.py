@@ -29,7 +29,8 @@ def planar_points(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Points (N, F, 2) [m] and COM (N, 2) [m]; the Jacobians into ``jac`` (N, F, 2, nv).
 
-    Jacobian rows x and z, local world aligned, every entry written (zero where a joint does not support the frame).
+    Jacobian rows x and z, local world aligned, every entry written (zero where a joint does not support the
+    frame).
 
     Args: q (N, nv) configurations; parents (nj,) parent joint of each joint (0: universe); offsets (nj, 2)
         joint origins in the parent's frame [m]; idx_v (nj,) velocity index of each joint; frame_joint (F,)

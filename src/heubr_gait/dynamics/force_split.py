@@ -152,7 +152,7 @@ def split_exists(A: np.ndarray, b: np.ndarray, C: np.ndarray, d: np.ndarray, mu:
 
     With the friction coefficient ``mu`` (``C`` the rows of :func:`_inequalities`), a base wrench outside
     every cone combination is refused first without the LP (:func:`outside_every_cone`: the same answer,
-    about a hundred times cheaper).
+    without the LP).
     """
     if mu is not None and bool(outside_every_cone(A, b, mu)):
         return False

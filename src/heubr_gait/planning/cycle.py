@@ -177,9 +177,9 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = _check_grid(np.array([p.Tc for p in params]))
     s = np.concatenate([t, grid], axis=1)
-    # the joint state and contact points on the samples by the compiled evaluation (equal to the numpy one,
-    # _BatchPlan.state / points, to rounding: tested); the reach and ground check on the samples and the
-    # grid, compiled, instant by instant (the same numbers as _BatchPlan.positions / failures)
+    # the joint state and contact points on the samples by the compiled evaluation; the reach and ground check
+    # on the samples and the grid, compiled, instant by instant (both tested against the numpy reference of
+    # tests/reference_planner.py)
     ev = _evaluate_compiled(plan, t)
     q, v, a, points = ev.q, ev.v, ev.a, ev.points
     for x in (q, v, a, points):

@@ -125,8 +125,8 @@ def const_traj(value: float) -> Traj:
 def _stacked(arrays: Sequence[np.ndarray], axis: int) -> np.ndarray:
     """``np.stack(arrays, axis=axis)`` for arrays of one shape, ``axis`` 1 or the last new one.
 
-    By assigning each into its place (the same numbers, without stack's generic checks: the spline pieces are built from
-    dozens of small ones).
+    By assigning each into its place (the same numbers, without stack's generic checks: the spline pieces are
+    built from dozens of small ones).
     """
     first = np.asarray(arrays[0])
     shape = first.shape[:axis] + (len(arrays),) + first.shape[axis:]
