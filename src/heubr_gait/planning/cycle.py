@@ -1,40 +1,17 @@
 """Cubic-spline planning of one walking cycle of gaits A, B and C (section III of the paper).
 
-What is planned, in the world frame (x forward, z up, ground z = 0, origin at
-the front (left) heel at ``t = 0``; the left leg leads in ``[0, Tc)``):
+World frame: x forward, z up, ground z = 0, origin at the front (left) heel at ``t = 0``; the left leg leads
+in ``[0, Tc)``. Planned: the hip (trunk origin, upright) as a periodic cubic spline through the knots of
+eqs. (3)-(4); each foot as a pivot and angles (foot pitch ``rho``, toe pitch ``sigma`` about +y, positive
+turning +z towards +x), the ankle following from the pivot (:mod:`heubr_gait.planning.contacts`) so that the
+point on the ground stays still; the swing foot (right, ``[Td, Tc)``) from lift-off over the mid-swing
+height (at least ``clearance``) to the next heel strike; the legs by inverse kinematics (knee forward), with
+exact velocities and accelerations (no finite differences).
 
-- the hip (the trunk frame's origin): a periodic cubic spline through the knots
-  of eqs. (3)-(4) at ``0, Th, Td, Tc`` (x with its drift ``D t / Tc`` removed),
-  so it is C2 everywhere, also from one step to the next; the trunk is upright;
-- each foot as a pivot and angles: the foot pitch ``rho`` and the toe pitch
-  ``sigma`` about +y (positive turns +z towards +x; ``rho > 0`` lifts the heel,
-  ``rho < 0`` lifts the toes) are cubic pieces through the angles of Table I,
-  and the ankle follows from the point the foot rotates about (see
-  :mod:`heubr_gait.planning.contacts`), so that point stays exactly still; every
-  rotation starts and ends at rest with zero angular acceleration (the front
-  foot lowering about its heel, the rear foot rolling about the ball and the
-  tip, C's toe pushing off);
-- the swing foot (right, ``[Td, Tc)``): the heel's x from lift-off to the next
-  heel strike; the tip's height rising to the mid-swing height (at least
-  ``clearance``), where the foot is flat and its pitch at rest, then the heel's
-  height descending to the ground; foot and toe pitch to flat at mid-swing, then
-  to the heel-strike pitch. Each piece starts with the state where the previous
-  mode ends (position, velocity, acceleration) and ends at rest;
-- the legs by inverse kinematics (knee bent forward), with exact velocities and
-  accelerations from the derivatives of the constraint ``hip + thigh + shank =
-  ankle`` (no finite differences).
-
-Every piece is a cubic spline; a piece that must start and end with a
-given velocity *and* acceleration gets one extra knot near each end, whose
-value is solved for (:meth:`~heubr_gait.planning.splines.Pieces.c2`; the planner builds
-the same splines with :class:`~heubr_gait.planning.splines.BatchPieces`, for many
-candidate cycles at once: :func:`plan_cycles`). So position, velocity and
-acceleration are continuous everywhere, at every contact event and across the
-seam between cycles (C2, as the paper asks); only the jerk jumps.
-:attr:`PlannedCycle.discontinuities` is empty.
-
-The paper's knots are reproduced independently by :func:`knot_positions`
-(eqs. (3)-(8) as printed, with the fixes of ``docs/conventions.md``).
+Every piece is a cubic spline (:class:`~heubr_gait.planning.splines.Pieces`, batched as
+:class:`~heubr_gait.planning.splines.BatchPieces` by :func:`plan_cycles`), so position, velocity and
+acceleration are continuous everywhere, across the seam between cycles too (C2); only the jerk jumps.
+:func:`knot_positions` reproduces the paper's knots independently. ``docs/gaits.md`` gives the details.
 """
 
 from __future__ import annotations
@@ -46,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.arrays import readonly, readonly_copy
-from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported, as before)
+from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, UnreachableStance: re-exported)
     GroundPenetration,
     HeubrGaitError,
     HipBelowFoot,
@@ -70,8 +47,8 @@ from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _PLAN_CHUNK_SAMPLES = 1 << 15
-"""Samples of the candidates planned together at most (their states, 3 x 11 x 8 bytes a sample, stay in the
-processor's caches; the check grid is checked instant by instant and takes no memory)."""
+"""Samples of the candidates planned together at most (their states stay in the processor's caches; the
+check grid is checked instant by instant and takes no memory)."""
 
 
 @dataclass(frozen=True)
@@ -118,8 +95,10 @@ class PlannedCycle:
 
 
 def _check_grid(Tc: np.ndarray) -> np.ndarray:
-    """(P, _CHECK_SAMPLES) ``np.linspace(0, Tc, _CHECK_SAMPLES)`` of each cycle time ``Tc`` (P,) [s], by
-    linspace's own arithmetic (``k * (Tc / (n - 1))``, the last instant ``Tc`` exactly): the same numbers."""
+    """(P, _CHECK_SAMPLES) ``np.linspace(0, Tc, _CHECK_SAMPLES)`` of each cycle time ``Tc`` (P,) [s].
+
+    By linspace's own arithmetic (``k * (Tc / (n - 1))``, the last instant ``Tc`` exactly): the same numbers.
+    """
     grid = np.arange(_CHECK_SAMPLES, dtype=float)[None, :] * (Tc / (_CHECK_SAMPLES - 1))[:, None]
     grid[:, -1] = Tc
     return grid
@@ -170,8 +149,11 @@ def _gait_and_params(gait: object, params: object) -> tuple[str, GaitParameters]
 def _hip_above_feet(
     gait: str, t: np.ndarray, q: np.ndarray, points: np.ndarray, errors: list[HeubrGaitError | None]
 ) -> None:
-    """Put a :class:`HipBelowFoot` in ``errors`` for each candidate still without one whose hip (``q[..., 1]``)
-    is not above every contact point (``points`` (P, N, 6, 2)) at some sample."""
+    """Put a :class:`HipBelowFoot` in ``errors`` for each candidate whose hip is not above every contact point.
+
+    Only candidates still without an error; the hip is ``q[..., 1]``, the points ``points`` (P, N, 6, 2), at
+    every sample.
+    """
     highest = points[..., 1].max(axis=2)  # (P, N)
     bad = ~(q[..., 1] > highest)
     for k in np.flatnonzero(bad.any(axis=1)):
@@ -195,9 +177,9 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     t = np.stack([_sample_times(p, dt) for p, dt in zip(params, steps, strict=True)])
     grid = _check_grid(np.array([p.Tc for p in params]))
     s = np.concatenate([t, grid], axis=1)
-    # the joint state and contact points on the samples by the compiled evaluation (equal to the numpy one,
-    # _BatchPlan.state / points, to rounding: tested); the reach and ground check on the samples and the
-    # grid, compiled, instant by instant (the same numbers as _BatchPlan.positions / failures)
+    # the joint state and contact points on the samples by the compiled evaluation; the reach and ground check
+    # on the samples and the grid, compiled, instant by instant (both tested against the numpy reference of
+    # tests/reference_planner.py)
     ev = _evaluate_compiled(plan, t)
     q, v, a, points = ev.q, ev.v, ev.a, ev.points
     for x in (q, v, a, points):
@@ -299,8 +281,8 @@ def plan_cycles(
 
     Raises:
         TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` candidates, or more than
-            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (a call then stays under about
-            1 GB with its dynamics); call it on chunks of the list.
+            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory with its
+            dynamics); call it on chunks of the list.
     """
     check_gait(gait)
     robot = as_robot(robot)
