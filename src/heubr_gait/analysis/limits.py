@@ -364,7 +364,8 @@ OTHER_LIMITS: tuple[str, ...] = ("zmp margin", "friction")
 
 def limit_names(kinds: tuple[str, ...] = JOINT_KINDS) -> tuple[str, ...]:
     """Names of the limits :func:`scaled_limits` scales: ``"<kind>_joint <quantity>"`` for each joint kind
-    of ``kinds`` and each quantity, then ``"zmp margin"`` and ``"friction"``."""
+    of ``kinds`` and each quantity, then ``"zmp margin"`` and ``"friction"``.
+    """
     return tuple(f"{k}_joint {q}" for k in kinds for q in JOINT_QUANTITIES) + OTHER_LIMITS
 
 
@@ -378,7 +379,8 @@ def limit_group(name: str) -> tuple[str, ...]:
 
 def is_tighter(name: str, scale: float) -> bool:
     """True when scaling limit ``name`` by ``scale`` makes it stricter (a smaller range, velocity,
-    effort or friction; a larger ZMP margin)."""
+    effort or friction; a larger ZMP margin).
+    """
     return scale > 1.0 if name == "zmp margin" else scale < 1.0
 
 

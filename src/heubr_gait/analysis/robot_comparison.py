@@ -312,7 +312,8 @@ def _envelope_section(data: dict[str, Any]) -> list[str]:
 
 def write_robots_reports(data: dict[str, Any], stage: Path, wall_s: float) -> None:
     """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``,
-    the JSON last; ``wall_s``: the run's wall time [s]."""
+    the JSON last; ``wall_s``: the run's wall time [s].
+    """
     from heubr_gait.io.files import write_atomic
     from heubr_gait.io.jsonio import dumps_strict
 

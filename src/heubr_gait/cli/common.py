@@ -205,7 +205,8 @@ def for_case(name: str) -> Iterator[None]:
 
 def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool = True) -> None:
     """``--force-split {min-torque,smooth}`` and (if ``transition``) ``--transition-s S``, the smooth split's
-    transition time."""
+    transition time.
+    """
     from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
     from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
     from heubr_gait.io.inputs import float_in_range
@@ -254,7 +255,8 @@ def force_split_from_args(args: argparse.Namespace):
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     """``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1):
-    ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``, ``--toe-effort``."""
+    ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``, ``--toe-effort``.
+    """
     from heubr_gait.io.inputs import finite_float
     from heubr_gait.robots import DEFAULT_ROBOT, robot_names
     from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD

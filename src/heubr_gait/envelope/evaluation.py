@@ -98,7 +98,8 @@ SCREENED = "screened: effort and friction not evaluated (a position, velocity or
 
 def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robot_params: Any) -> list[Any]:
     """Per candidate its :class:`~heubr_gait.planning.cycle.PlannedCycle` or the planning error that stops it
-    (``plan_cycles(..., errors="return")``: one batched pass, the same cycles)."""
+    (``plan_cycles(..., errors="return")``: one batched pass, the same cycles).
+    """
     from heubr_gait.planning.cycle import plan_cycles
 
     return list(plan_cycles(gait, list(params_list), dt=dt, robot=robot_params, errors="return"))

@@ -445,7 +445,8 @@ def _repair(entries: dict[float, FrontierEntry], run: Any, bracket: BracketSetti
     """The repair pass: an entry whose frontier is ``REPAIR_DROP_M`` (times the leg ratio) shorter than a
     neighbouring cycle time's is bracketed again from that neighbour (its step, its parameters); the longer
     result replaces it, the first attempt kept in ``first_attempt`` (its infeasible shorter steps are search
-    misses, ``repaired_misses``). Each (entry, neighbour) pair is tried once, best neighbour first."""
+    misses, ``repaired_misses``). Each (entry, neighbour) pair is tried once, best neighbour first.
+    """
     drop = REPAIR_DROP_M * bracket.first_step_m / FIRST_STEP_M
     tried: set[tuple[float, float]] = set()
     while True:

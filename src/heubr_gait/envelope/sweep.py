@@ -80,14 +80,16 @@ ENTRY_RECORD: dict[str, Any] = {
 class CacheReader:
     """Reads cache entries as untrusted input: one that is unreadable, not strict JSON or not of the
     expected structure counts as missing (it is recomputed and overwritten); the first such entry of a
-    run prints one warning line on stderr, the others none."""
+    run prints one warning line on stderr, the others none.
+    """
 
     def __init__(self) -> None:
         self.warned = False
 
     def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
         """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema`` (of
-        ``size`` values if given), else None."""
+        ``size`` values if given), else None.
+        """
         if not path.is_file():
             return None
         try:
@@ -160,7 +162,8 @@ class FrontierPlan:
 
 def assumed_limits(robot: Any) -> tuple[str, ...]:
     """The limits we assumed for ``robot``: every limit for HEUBR_1; the toe's, the ZMP margin and
-    friction for a robot whose other limits come from its URDF (``Robot.limits_source``)."""
+    friction for a robot whose other limits come from its URDF (``Robot.limits_source``).
+    """
     if robot.name == "heubr1":
         return limit_names()
     return limit_names(("toe",))
@@ -594,7 +597,8 @@ margin. ``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`
 def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
     """The limits the sensitivity scales by default: :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
     for every assumed limit); for another robot every limit we assumed for it (:func:`assumed_limits`: the toe's,
-    the ZMP margin and friction), with ``--quick`` the toe's velocity and effort and the ZMP margin."""
+    the ZMP margin and friction), with ``--quick`` the toe's velocity and effort and the ZMP margin.
+    """
     if robot.name == "heubr1":
         return ISSUE_SENSITIVITY
     if not quick:

@@ -95,7 +95,8 @@ _pending: int | None = None
 
 def interrupt(signum: int) -> None:
     """What a signal handler calls: raise :class:`Interrupted`, or, while :meth:`OutputFolder.publish` moves
-    the outputs into place, hold the signal until the moves are done (publish raises it then)."""
+    the outputs into place, hold the signal until the moves are done (publish raises it then).
+    """
     global _pending
     if _moving:
         _pending = signum

@@ -337,12 +337,12 @@ def _finite_float(text: str) -> float:
 
 
 def finite_float(text: str) -> float:
-    """argparse type: a finite number (its range is checked where it is used)."""
+    """An argparse type: a finite number (its range is checked where it is used)."""
     return _finite_float(text)
 
 
 def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
+    """An argparse type: a finite number > 0."""
     value = _finite_float(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number > 0")
@@ -350,7 +350,7 @@ def positive_float(text: str) -> float:
 
 
 def nonnegative_float(text: str) -> float:
-    """argparse type: a finite number >= 0."""
+    """An argparse type: a finite number >= 0."""
     value = _finite_float(text)
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number >= 0")
@@ -358,7 +358,7 @@ def nonnegative_float(text: str) -> float:
 
 
 def float_in_range(lower: float, upper: float, unit: str = "", lower_open: bool = False) -> Callable[[str], float]:
-    """argparse type factory: a finite number in ``[lower, upper]`` (``(lower, upper]`` if ``lower_open``)."""
+    """An argparse type factory: a finite number in ``[lower, upper]`` (``(lower, upper]`` if ``lower_open``)."""
     text_unit = f" {unit}" if unit else ""
     bound = f"{'(' if lower_open else '['}{lower:g}, {upper:g}]{text_unit}"
 
@@ -373,7 +373,7 @@ def float_in_range(lower: float, upper: float, unit: str = "", lower_open: bool 
 
 
 def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:
-    """argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
+    """An argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
 
     def parse(text: str) -> int:
         try:

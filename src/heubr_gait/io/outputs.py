@@ -270,7 +270,8 @@ def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: s
 
 def answer_markdown(report: dict[str, Any]) -> list[str]:
     """The plain answer that opens report.md: what the driven toe changes (gait C against A and B, in %),
-    what does not hold, the headline count and the force split it holds under (a few lines)."""
+    what does not hold, the headline count and the force split it holds under (a few lines).
+    """
     out = ["## The answer\n"]
     ds = [c for c in report["claims"] if c["window"] == "double_support"]
     if not ds:

@@ -520,7 +520,8 @@ def _record_contacts(
     trace: _Trace,
 ) -> None:
     """Step ``k``'s (time ``t_k`` [s], in cycle ``cycle_k``) ground reaction per foot, centre of pressure and
-    slips (the first per point and cycle)."""
+    slips (the first per point and cycle).
+    """
     geom_point, floor_id = geoms.point, geoms.floor
     cforce = np.zeros(6)
     vel6 = np.zeros(6)
@@ -560,7 +561,8 @@ def _fall_reason(q: np.ndarray, q_plan: np.ndarray, s: SimulationSettings) -> st
 
 def _command(data: mujoco.MjData, plan: PlannedWalk, control: JointControl, k: int, trace: _Trace) -> None:
     """Step ``k``'s torques: the plan's plus the PD on the plan's error, clipped to the effort limit, into
-    ``data.ctrl``; recorded in ``trace`` (saturations counted)."""
+    ``data.ctrl``; recorded in ``trace`` (saturations counted).
+    """
     qj, vj = data.qpos[3:].copy(), data.qvel[3:].copy()
     driving, effort = control.driving, control.effort
     ff = plan.tau[k]

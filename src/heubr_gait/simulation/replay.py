@@ -358,7 +358,8 @@ def _held_dynamics(
 
 def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, contacts: np.ndarray) -> float:
     """``err`` or the largest per-foot difference of the summed forces ``f_sim`` (held points, 2) and
-    ``f_plan`` (6, 2) [N], if larger (the split among a foot's points is not unique)."""
+    ``f_plan`` (6, 2) [N], if larger (the split among a foot's points is not unique).
+    """
     sim_f = np.zeros((6, 2))
     sim_f[contacts] = f_sim
     for sl in (slice(0, 3), slice(3, 6)):
@@ -368,7 +369,8 @@ def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, con
 
 def _integrate(fd: ConstrainedDynamics, plan: _PhasePlan) -> tuple[np.ndarray, np.ndarray, float]:
     """RK4 over the phase from the plan's state at ``t0``: (steps, 11) the configuration at each step's start,
-    (11,) the one at ``t1``, and the largest foot force error [N]."""
+    (11,) the one at ``t1``, and the largest foot force error [N].
+    """
     h, tau = plan.h, plan.tau
     q, v = plan.q[0].copy(), plan.v[0].copy()
     sim_q = np.empty((plan.steps, 11))
@@ -397,7 +399,8 @@ def _phase_result(
     declared: bool,
 ) -> ReplayPhase:
     """The phase's errors: ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the
-    plan's left limit there."""
+    plan's left limit there.
+    """
     sim_q, q_end, force_err = sim
     n = plan.steps
     held = anchors[plan.contacts]

@@ -167,7 +167,7 @@ def _locked(result: CaseResult) -> tuple[str, ...]:
 
 
 def _front_heel_x(q0: np.ndarray, robot: pin.RobotWrapper | None) -> float:
-    """x [m] of the heel further forward at configuration ``q0``."""
+    """The x [m] of the heel further forward at configuration ``q0``."""
     from heubr_gait.viz.plotting import stick_points
 
     pts = stick_points(np.asarray(q0, dtype=float), robot)
