@@ -25,6 +25,7 @@ D, TC = 0.45, 1.6  # our step [m] and cycle time [s]
 
 
 def main(out: Path) -> int:
+    """Run the tutorial's steps, writing its figures into the folder ``out``; 0 when done."""
     out.mkdir(parents=True, exist_ok=True)
 
     # 1. Plan a gait C of our own: gait C's defaults with our step, cycle time and a 10 ms step.

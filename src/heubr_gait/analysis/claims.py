@@ -374,7 +374,7 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
 
 
 def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str) -> list[Claim]:
-    """ "Larger walking step and quicker walking speed" (C against A and B) from an envelope result.
+    """The claim "larger walking step and quicker walking speed" (C against A and B) from an envelope result.
 
     Step: the longest feasible step at the paper's ``Tc = 2 s``; speed: the
     highest feasible speed; both under one set of joint limits for every gait

@@ -1,4 +1,4 @@
-""" "The same condition of joints": one set of limits that every gait must respect.
+"""One set of limits that every gait must respect ("the same condition of joints").
 
 :class:`Limits` holds, for each of the 8 joints, its position range, velocity
 limit and effort limit, read from the URDF's ``<limit lower upper velocity
@@ -129,7 +129,8 @@ def limits_from_urdf(
 
     Args:
         path: the URDF; default: the committed planar URDF of ``robot``.
-        min_zmp_margin_m: least ZMP margin [m]; friction: Coulomb coefficient.
+        min_zmp_margin_m: least ZMP margin [m].
+        friction: Coulomb coefficient.
         robot: a :class:`~heubr_gait.robots.Robot` (``hg.robot("g1")``; HEUBR_1 if None), whose URDF is
             read when ``path`` is None.
 
@@ -322,10 +323,13 @@ def check_limits(
     """Usage of every limit by a sampled motion.
 
     Args:
-        q, v: (N, 11) planar-base configuration and velocity [m, rad, /s].
+        q: (N, 11) planar-base configuration [m, rad].
+        v: (N, 11) planar-base velocity [m/s, rad/s].
         tau: (N, 8) joint torques [N m].
-        margin_m: (N,) ZMP margin [m]; valid: (N,) bool, a valid force split exists.
+        margin_m: (N,) ZMP margin [m].
+        valid: (N,) bool, a valid force split exists.
         locked_joints: joints whose torque is a reaction (not counted).
+        limits: the limits the motion is checked against.
     """
     q, v, tau = np.asarray(q)[:, _JOINT_SLICE], np.asarray(v)[:, _JOINT_SLICE], np.asarray(tau)
     usage: dict[str, float] = {}
@@ -363,8 +367,10 @@ OTHER_LIMITS: tuple[str, ...] = ("zmp margin", "friction")
 
 
 def limit_names(kinds: tuple[str, ...] = JOINT_KINDS) -> tuple[str, ...]:
-    """Names of the limits :func:`scaled_limits` scales: ``"<kind>_joint <quantity>"`` for each joint kind
-    of ``kinds`` and each quantity, then ``"zmp margin"`` and ``"friction"``.
+    """Names of the limits :func:`scaled_limits` scales.
+
+    ``"<kind>_joint <quantity>"`` for each joint kind of ``kinds`` and each quantity, then ``"zmp margin"`` and
+    ``"friction"``.
     """
     return tuple(f"{k}_joint {q}" for k in kinds for q in JOINT_QUANTITIES) + OTHER_LIMITS
 
@@ -378,8 +384,9 @@ def limit_group(name: str) -> tuple[str, ...]:
 
 
 def is_tighter(name: str, scale: float) -> bool:
-    """True when scaling limit ``name`` by ``scale`` makes it stricter (a smaller range, velocity,
-    effort or friction; a larger ZMP margin).
+    """True when scaling limit ``name`` by ``scale`` makes it stricter.
+
+    Stricter: a smaller range, velocity, effort or friction; a larger ZMP margin.
     """
     return scale > 1.0 if name == "zmp margin" else scale < 1.0
 

@@ -1,5 +1,6 @@
-"""Admissible parameter sets at the paper's stated values: the search behind the B and C presets, and the sample
-over which :mod:`heubr_gait.analysis.robustness` asks whether each claim holds.
+"""Admissible parameter sets at the paper's stated values: the B and C presets' search, the robustness sample.
+
+The sample is the one over which :mod:`heubr_gait.analysis.robustness` asks whether each claim holds.
 
 For B and C the paper states only ``D``, ``H``, ``Tc``, ``beta``, ``mu`` and ``alpha``. :func:`search_bc`
 chooses the rest (``x_h1``, ``x_h3``, ``varphi1``, ``psi1``, ``phi1``, ``gamma``, ``heel_off_fraction``)

@@ -112,8 +112,9 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
 
 
 def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
-    """The ``--quick`` frontier of one robot (no sensitivity), its cycle times, H range and bracket scaled by
-    its leg (:func:`heubr_gait.envelope.search_box`), under its own URDF's limits: the plan and the search.
+    """The ``--quick`` frontier of one robot (no sensitivity) under its own URDF's limits: the plan and the search.
+
+    Its cycle times, H range and bracket are scaled by its leg (:func:`heubr_gait.envelope.search_box`).
 
     Raises:
         InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
@@ -311,8 +312,9 @@ def _envelope_section(data: dict[str, Any]) -> list[str]:
 
 
 def write_robots_reports(data: dict[str, Any], stage: Path, wall_s: float) -> None:
-    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``,
-    the JSON last; ``wall_s``: the run's wall time [s].
+    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``.
+
+    The JSON is written last; ``wall_s``: the run's wall time [s].
     """
     from heubr_gait.io.files import write_atomic
     from heubr_gait.io.jsonio import dumps_strict

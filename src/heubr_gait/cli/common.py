@@ -54,6 +54,7 @@ class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose errors are one line on stderr (exit 2), like every other bad input."""
 
     def error(self, message: str) -> NoReturn:
+        """Exit 2 with ``message`` on one line of stderr."""
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
@@ -65,6 +66,7 @@ class Progress:
         self.start = time.perf_counter()
 
     def __call__(self, message: str) -> None:
+        """Print ``message`` after the elapsed time [s], unless quiet."""
         if not self.quiet:
             print(f"[{self.elapsed_s:6.1f} s] {message}", file=sys.stderr, flush=True)
 
@@ -204,8 +206,9 @@ def for_case(name: str) -> Iterator[None]:
 
 
 def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool = True) -> None:
-    """``--force-split {min-torque,smooth}`` and (if ``transition``) ``--transition-s S``, the smooth split's
-    transition time.
+    """Add ``--force-split {min-torque,smooth}`` and (if ``transition``) ``--transition-s S``.
+
+    ``--transition-s``: the smooth split's transition time [s].
     """
     from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
     from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
@@ -254,8 +257,10 @@ def force_split_from_args(args: argparse.Namespace):
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1):
-    ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``, ``--toe-effort``.
+    """Add ``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1).
+
+    The toe split: ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``,
+    ``--toe-effort``.
     """
     from heubr_gait.io.inputs import finite_float
     from heubr_gait.robots import DEFAULT_ROBOT, robot_names

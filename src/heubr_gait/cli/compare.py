@@ -41,6 +41,7 @@ REPORTS = ("report.json", "report.md")
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heubr-compare-gaits`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
         description="Reproduce section IV of the HEUBR_1 toe-joint gait paper: plan gaits A, B, C, compute "
@@ -111,6 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate every input, compute the cases and write the outputs into ``--out``; the exit status."""
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
     from heubr_gait.analysis.cases import load_cases, paper_cases, scaled_paper_cases
     from heubr_gait.io.files import OutputFolder
@@ -261,6 +263,7 @@ def _serve(results, robot) -> None:  # pragma: no cover - interactive
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heubr-compare-gaits``: parse ``argv`` (``sys.argv`` if None), run; the exit status."""
     args = build_parser().parse_args(argv)
     return run_main(PROG, run, args)
 

@@ -82,6 +82,7 @@ def _gaits(text: str) -> tuple[str, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heubr-envelope`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
         description="How much further and faster does the toe joint let a robot (HEUBR_1 by default) walk? "
@@ -191,6 +192,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate every input, sweep the frontiers and write the outputs into ``--out``; the exit status."""
     from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope import (
         DEFAULT_D,
@@ -383,6 +385,7 @@ def _run_or_no_scheduler(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heubr-envelope``: parse ``argv`` (``sys.argv`` if None), run; the exit status."""
     args = build_parser().parse_args(argv)
     return run_main(PROG, _run_or_no_scheduler, args)
 

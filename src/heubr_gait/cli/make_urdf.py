@@ -1,5 +1,6 @@
-"""``heubr-make-urdf``: write a robot's planar URDF, HEUBR_1's from :mod:`heubr_gait.robots.params`, the others from
-their reduction.
+"""``heubr-make-urdf``: write a robot's planar URDF.
+
+HEUBR_1's comes from :mod:`heubr_gait.robots.params`, the others' from their reduction.
 
 ``--out FILE`` names a regular file (replaced atomically) or a new path; a
 folder, a device, a FIFO, a link or an empty path is refused in one line. With
@@ -44,6 +45,7 @@ def source_checkout() -> Path | None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heubr-make-urdf`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
         description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.robots.params, Talos' and G1's from their "
@@ -113,6 +115,7 @@ def output_path(text: str | None, robot) -> Path:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heubr-make-urdf``: write the robot's URDF, print its path; the exit status."""
     from heubr_gait.io.files import write_atomic
 
     args = build_parser().parse_args(argv)

@@ -41,6 +41,7 @@ def _names(text: str) -> tuple[str, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``compare_robots`` command line (options, help, exit status)."""
     from heubr_gait.robots import robot_names
 
     parser = OneLineParser(
@@ -87,6 +88,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate every input, compare the robots and write the outputs into ``--out``; the exit status."""
     from heubr_gait.analysis.cases import scaled_paper_cases
     from heubr_gait.analysis.robot_comparison import (
         ComparisonSettings,
@@ -129,6 +131,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``compare_robots``: parse ``argv`` (``sys.argv`` if None), run; the exit status."""
     args = build_parser().parse_args(argv)
     return run_main(PROG, run, args)
 

@@ -58,6 +58,7 @@ REFUSED_FIELDS = {"dt": "a simulation is sampled at --sim-step and --replay-step
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heubr-simulate`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
         description="Drive physics with the planned torques: strict replay in Pinocchio's rigid-contact forward "
@@ -355,6 +356,7 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate every input, simulate the cases and write the outputs into ``--out``; the exit status."""
     from heubr_gait.analysis.cases import load_cases, scaled_paper_cases
     from heubr_gait.io.files import OutputFolder
     from heubr_gait.robots import robot
@@ -528,6 +530,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heubr-simulate``: parse ``argv`` (``sys.argv`` if None), run; the exit status."""
     args = build_parser().parse_args(argv)
     return run_main(PROG, run, args)
 

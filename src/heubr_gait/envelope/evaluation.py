@@ -97,8 +97,9 @@ SCREENED = "screened: effort and friction not evaluated (a position, velocity or
 
 
 def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robot_params: Any) -> list[Any]:
-    """Per candidate its :class:`~heubr_gait.planning.cycle.PlannedCycle` or the planning error that stops it
-    (``plan_cycles(..., errors="return")``: one batched pass, the same cycles).
+    """Per candidate its :class:`~heubr_gait.planning.cycle.PlannedCycle` or the planning error that stops it.
+
+    One batched pass (``plan_cycles(..., errors="return")``), the same cycles.
     """
     from heubr_gait.planning.cycle import plan_cycles
 

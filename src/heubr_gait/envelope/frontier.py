@@ -442,7 +442,9 @@ def gait_frontier(
 
 
 def _repair(entries: dict[float, FrontierEntry], run: Any, bracket: BracketSettings) -> None:
-    """The repair pass: an entry whose frontier is ``REPAIR_DROP_M`` (times the leg ratio) shorter than a
+    """The repair pass: re-bracket an entry much shorter than a neighbour's from that neighbour.
+
+    An entry whose frontier is ``REPAIR_DROP_M`` (times the leg ratio) shorter than a
     neighbouring cycle time's is bracketed again from that neighbour (its step, its parameters); the longer
     result replaces it, the first attempt kept in ``first_attempt`` (its infeasible shorter steps are search
     misses, ``repaired_misses``). Each (entry, neighbour) pair is tried once, best neighbour first.

@@ -167,7 +167,8 @@ def search_feasible(
 
     Args:
         gait: ``"A"``, ``"B"`` or ``"C"``.
-        D: step length [m]; Tc: cycle time [s].
+        D: step length [m].
+        Tc: cycle time [s].
         limits: the limits every gait must respect (None: the robot's URDF limits,
             :func:`heubr_gait.analysis.limits.limits_from_urdf`).
         settings: search effort and safety factors (``population``, ``generations``; None:

@@ -73,8 +73,9 @@ def _robot_title(name: str) -> str:
 
 
 def sensitivity_movers(env: FrontierEnvelope, threshold_pct: float = 5.0) -> list[dict[str, Any]]:
-    """The scaled limits that move a verdict figure (C vs A or B, step or speed) by more than ``threshold_pct``
-    points, or flip its sign, largest move first.
+    """The scaled limits that move a verdict figure by more than ``threshold_pct`` points, largest move first.
+
+    A verdict figure: C vs A or B, step or speed; a limit that flips its sign counts too.
     """
     base = env.verdict()
     out = []
@@ -154,8 +155,9 @@ def verdict_text(env: FrontierEnvelope) -> str:
 
 
 def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
-    """Three panels on ``axes`` (returned): the frontier D(Tc), the speed D/Tc along it, and the sensitivity of
-    C's speed gain over A and B to each scaled limit.
+    """Three panels on ``axes`` (returned): the frontier D(Tc), the speed D/Tc, the speed gain's sensitivity.
+
+    The sensitivity: that of C's speed gain over A and B to each scaled limit.
     """
     ax_d, ax_v, ax_s = axes
     for g, f in env.gaits.items():

@@ -41,8 +41,10 @@ DEFAULT_SCALES: tuple[float, ...] = (0.5, 1.5)
 
 
 def sensitivity_tcs(base: Sequence[FrontierEntry], reference_Tc: float, full: bool = False) -> list[float]:
-    """The cycle times [s] the sensitivity re-runs for one gait: every base entry's if ``full``, else the
-    reference cycle time, the base's top-speed entry and its two neighbours in Tc.
+    """The cycle times [s] the sensitivity re-runs for one gait.
+
+    Every base entry's if ``full``, else the reference cycle time, the base's top-speed entry and its two
+    neighbours in Tc.
     """
     ts = sorted(e.Tc for e in base)
     if full or not ts:
@@ -59,8 +61,9 @@ def sensitivity_tcs(base: Sequence[FrontierEntry], reference_Tc: float, full: bo
 def sensitivity_frontier(
     search: FrontierSearch, gait: str, base: Sequence[FrontierEntry], Tcs: Sequence[float], limit: str, scale: float
 ) -> list[FrontierEntry]:
-    """The frontier of ``gait`` at ``Tcs`` [s] with ``limit`` of ``search.limits`` scaled by ``scale``
-    (module docstring).
+    """The frontier of ``gait`` at ``Tcs`` [s] with ``limit`` of ``search.limits`` scaled by ``scale``.
+
+    How an entry is reused or searched again: the module docstring.
     """
     robot, settings = search.robot, search.settings
     scaled = scaled_limits(search.limits, limit, scale)

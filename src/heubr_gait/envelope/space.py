@@ -172,8 +172,9 @@ class SearchSpace:
         return len(self.names)
 
     def bounds(self) -> dict[str, tuple[float, float]]:
-        """The box of each free parameter in its own unit (``Th`` as ``Th / Td``, ``heel_off_fraction``
-        and ``phi1`` as fractions of their moving bounds), for the docs and envelope.json.
+        """The box of each free parameter in its own unit, for the docs and envelope.json.
+
+        ``Th`` as ``Th / Td``, ``heel_off_fraction`` and ``phi1`` as fractions of their moving bounds.
         """
         out = {n: self._linear[n] for n in self.names if n != "phi1"}
         if "phi1" in self.names:
@@ -249,8 +250,9 @@ def same_hip_positions(gait: str, u: Sequence[float], D_from: float, D_to: float
 
 
 def _robot_defaults(gait: str, robot: Any) -> GaitParameters:
-    """The gait's defaults on ``robot`` (HEUBR_1's if None; scaled by
-    :func:`heubr_gait.analysis.cases.scaled_parameters`).
+    """The gait's defaults on ``robot`` (HEUBR_1's if None).
+
+    Scaled by :func:`heubr_gait.analysis.cases.scaled_parameters`.
     """
     if robot is None or robot.name == "heubr1":
         return defaults_for(gait)

@@ -78,7 +78,9 @@ ENTRY_RECORD: dict[str, Any] = {
 
 
 class CacheReader:
-    """Reads cache entries as untrusted input: one that is unreadable, not strict JSON or not of the
+    """Reads cache entries as untrusted input.
+
+    An entry that is unreadable, not strict JSON or not of the
     expected structure counts as missing (it is recomputed and overwritten); the first such entry of a
     run prints one warning line on stderr, the others none.
     """
@@ -87,8 +89,9 @@ class CacheReader:
         self.warned = False
 
     def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
-        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema`` (of
-        ``size`` values if given), else None.
+        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
+
+        With ``size`` given, the list must hold ``size`` values.
         """
         if not path.is_file():
             return None
@@ -161,8 +164,10 @@ class FrontierPlan:
 
 
 def assumed_limits(robot: Any) -> tuple[str, ...]:
-    """The limits we assumed for ``robot``: every limit for HEUBR_1; the toe's, the ZMP margin and
-    friction for a robot whose other limits come from its URDF (``Robot.limits_source``).
+    """The limits we assumed for ``robot``.
+
+    Every limit for HEUBR_1; the toe's, the ZMP margin and friction for a robot whose other limits come from
+    its URDF (``Robot.limits_source``).
     """
     if robot.name == "heubr1":
         return limit_names()
@@ -556,6 +561,7 @@ class UnitRunner:
                 self.pool = ProcessPoolExecutor(max_workers=n)
 
     def submit(self, fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
+        """Start ``fn(*args)``; a future, or a key of the inline results when ``jobs == 1``."""
         if self.client is not None:
             return self.client.submit(fn, *args, pure=False)
         if self.pool is not None:
@@ -566,6 +572,7 @@ class UnitRunner:
         return key
 
     def next_done(self, futures: list[Any]) -> tuple[Any, Any]:
+        """The earliest submitted of ``futures`` that is done, and its result (waits for one)."""
         if self.client is not None:
             from distributed import wait
 
@@ -583,6 +590,7 @@ class UnitRunner:
         return fut, fut.result()
 
     def close(self) -> None:
+        """Close the Dask client or shut the process pool down."""
         if self.client is not None:
             self.client.close()
         if self.pool is not None:
@@ -595,7 +603,9 @@ margin. ``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`
 
 
 def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
-    """The limits the sensitivity scales by default: :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
+    """The limits the sensitivity scales by default.
+
+    :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
     for every assumed limit); for another robot every limit we assumed for it (:func:`assumed_limits`: the toe's,
     the ZMP margin and friction), with ``--quick`` the toe's velocity and effort and the ZMP margin.
     """

@@ -24,8 +24,9 @@ if TYPE_CHECKING:
 
 
 def real(name: str, value: object) -> float:
-    """``value`` as a float if it is a finite real number (a Python or numpy int or float, not a bool;
-    :func:`heubr_gait.planning.gait_params.as_float`).
+    """``value`` as a float if it is a finite real number.
+
+    A Python or numpy int or float, not a bool (:func:`heubr_gait.planning.gait_params.as_float`).
     """
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise InvalidParameter(name, value, "must be a finite real number")
@@ -153,8 +154,9 @@ def planned_cycle(name: str, cycle: object) -> None:
 
 
 def contact_timing(timing: object, shape: tuple[int, ...]) -> None:
-    """Raise :class:`InvalidConfiguration` unless ``timing`` is ``(since_on, until_off)``, two float arrays of
-    ``shape`` (N, 6) [s] without NaN.
+    """Raise :class:`InvalidConfiguration` unless ``timing`` is ``(since_on, until_off)``.
+
+    Two float arrays of ``shape`` (N, 6) [s] without NaN.
     """
     if not (isinstance(timing, tuple) and len(timing) == 2):
         raise InvalidConfiguration("contact_timing must be a pair (since_on, until_off) of (N, 6) arrays [s]")

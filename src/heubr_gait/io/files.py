@@ -94,8 +94,10 @@ _pending: int | None = None
 
 
 def interrupt(signum: int) -> None:
-    """What a signal handler calls: raise :class:`Interrupted`, or, while :meth:`OutputFolder.publish` moves
-    the outputs into place, hold the signal until the moves are done (publish raises it then).
+    """What a signal handler calls: raise :class:`Interrupted`, or hold the signal during a publish.
+
+    While :meth:`OutputFolder.publish` moves the outputs into place, the signal is held until the moves are
+    done (publish raises it then).
     """
     global _pending
     if _moving:

@@ -253,8 +253,9 @@ def check_frontier_budget(
     refine: int,
     sensitivity_tc: int | None = None,
 ) -> int:
-    """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond
-    :data:`MAX_FRONTIER_EVALUATIONS`.
+    """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond the bound.
+
+    The bound: :data:`MAX_FRONTIER_EVALUATIONS`.
 
     ``n_tc`` cycle times (plus ``2 refine`` refined ones) per gait, ``sensitivity_tc`` of them (all if
     None) per sensitivity variant, each entry at most ``searches_per_entry`` point searches of at most
@@ -278,8 +279,9 @@ def check_frontier_budget(
 
 # ---------------------------------------------------------------- input files
 def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError], syntax: str | None = None) -> str:
-    """The text of a case, limit or envelope file, refusing anything but a readable regular UTF-8 file of
-    bounded size and shape.
+    """The text of a case, limit or envelope file: a readable regular UTF-8 file of bounded size and shape.
+
+    Anything else is refused.
 
     ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
     A device (``/dev/zero``), a FIFO or a folder is refused before it is read; a text nested more than

@@ -269,8 +269,10 @@ def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: s
 
 
 def answer_markdown(report: dict[str, Any]) -> list[str]:
-    """The plain answer that opens report.md: what the driven toe changes (gait C against A and B, in %),
-    what does not hold, the headline count and the force split it holds under (a few lines).
+    """The plain answer that opens report.md (a few lines).
+
+    What the driven toe changes (gait C against A and B, in %), what does not hold, the headline count and
+    the force split it holds under.
     """
     out = ["## The answer\n"]
     ds = [c for c in report["claims"] if c["window"] == "double_support"]

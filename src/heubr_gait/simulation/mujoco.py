@@ -519,8 +519,9 @@ def _record_contacts(
     cycle_k: int,
     trace: _Trace,
 ) -> None:
-    """Step ``k``'s (time ``t_k`` [s], in cycle ``cycle_k``) ground reaction per foot, centre of pressure and
-    slips (the first per point and cycle).
+    """Step ``k``'s ground reaction per foot, centre of pressure and slips (the first per point and cycle).
+
+    Step ``k`` is at time ``t_k`` [s], in cycle ``cycle_k``.
     """
     geom_point, floor_id = geoms.point, geoms.floor
     cforce = np.zeros(6)
@@ -560,8 +561,9 @@ def _fall_reason(q: np.ndarray, q_plan: np.ndarray, s: SimulationSettings) -> st
 
 
 def _command(data: mujoco.MjData, plan: PlannedWalk, control: JointControl, k: int, trace: _Trace) -> None:
-    """Step ``k``'s torques: the plan's plus the PD on the plan's error, clipped to the effort limit, into
-    ``data.ctrl``; recorded in ``trace`` (saturations counted).
+    """Step ``k``'s torques [N m] into ``data.ctrl``: the plan's plus the PD on its error, clipped to the limit.
+
+    Recorded in ``trace`` (saturations counted); the limit is the effort limit.
     """
     qj, vj = data.qpos[3:].copy(), data.qvel[3:].copy()
     driving, effort = control.driving, control.effort

@@ -357,8 +357,10 @@ def _held_dynamics(
 
 
 def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, contacts: np.ndarray) -> float:
-    """``err`` or the largest per-foot difference of the summed forces ``f_sim`` (held points, 2) and
-    ``f_plan`` (6, 2) [N], if larger (the split among a foot's points is not unique).
+    """``err`` or, if larger, the largest per-foot difference of the summed forces ``f_sim`` and ``f_plan`` [N].
+
+    ``f_sim`` is (held points, 2), ``f_plan`` (6, 2); summed per foot because the split among a foot's points
+    is not unique.
     """
     sim_f = np.zeros((6, 2))
     sim_f[contacts] = f_sim
@@ -368,8 +370,10 @@ def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, con
 
 
 def _integrate(fd: ConstrainedDynamics, plan: _PhasePlan) -> tuple[np.ndarray, np.ndarray, float]:
-    """RK4 over the phase from the plan's state at ``t0``: (steps, 11) the configuration at each step's start,
-    (11,) the one at ``t1``, and the largest foot force error [N].
+    """RK4 over the phase from the plan's state at ``t0``.
+
+    Returns (steps, 11) the configuration at each step's start, (11,) the one at ``t1``, and the largest
+    foot force error [N].
     """
     h, tau = plan.h, plan.tau
     q, v = plan.q[0].copy(), plan.v[0].copy()
@@ -398,8 +402,9 @@ def _phase_result(
     sim: tuple[np.ndarray, np.ndarray, float],
     declared: bool,
 ) -> ReplayPhase:
-    """The phase's errors: ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the
-    plan's left limit there.
+    """The phase's errors.
+
+    ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the plan's left limit there.
     """
     sim_q, q_end, force_err = sim
     n = plan.steps
@@ -435,7 +440,8 @@ def replay_cycle(
     """Replay one planned cycle ``[0, Tc)`` phase by phase (see the module docstring).
 
     Args:
-        gait: ``"A"``, ``"B"`` or ``"C"``; params: the gait parameters.
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        params: the gait parameters.
         step_s: RK4 step [s], in (0, 0.01].
         friction: Coulomb coefficient of the plan's force split.
         force_split: the plan's force distribution (name or object).
@@ -444,8 +450,7 @@ def replay_cycle(
         baumgarte_rate_hz: constraint stabilisation, 0 (default) for none.
         lock_toes: gaits A and B: hold the locked toes by a joint constraint (default). If False
             they get the plan's reaction torque as an input instead; that is consistent at every
-            sample but open-loop unstable: in B_D0.5, with the rear foot on its tip alone, the
-            toe drifts 0.17 rad from the plan within 0.65 s (measured, step 1 ms).
+            sample but open-loop unstable (``docs/simulation.md``).
 
     Raises:
         InvalidParameter: bad gait, step or Baumgarte rate; planning errors as in
