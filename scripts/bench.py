@@ -1,28 +1,19 @@
 #!/usr/bin/env python3
-"""Time each stage of one planned cycle at 1 kHz, the whole cycle against a straightforward loop, and a batch of
-candidate cycles against one-at-a-time calls; say whether each target of issue 14 is met.
+"""Time each stage of one planned 1 kHz cycle, the whole cycle against a straightforward loop, and a batch of cycles.
 
-Stages of one cycle (after a warm-up round, the median of 3 x ``--repeat`` runs in three rounds over all the
-stages, one core):
+Stages of one cycle (after a warm-up round, the median of 3 x ``--repeat`` runs in three rounds, one core):
   planning           plan_cycle (spline pieces, pivots, leg IK, analytic derivatives)
-  plan evaluation    the planner's compiled pass on the cycle's samples: hip, feet, leg IK with its rates,
-                     contact points (part of planning)
+  plan evaluation    the planner's compiled pass on the cycle's samples (part of planning)
   inverse dynamics   one Pinocchio pass per sample: RNEA, contact Jacobians, COM
   force split        range-space active set, compiled per sample (numba); batched KKT / proxsuite as fallbacks
   zmp                ZMP from the base wrench
   whole cycle        plan_cycle + cycle_dynamics
-and the baseline: a per-sample Python loop over the same Pinocchio calls (RNEA, joint Jacobians, frame
-Jacobians, centroidal momentum rate for the ZMP) with a generic QP wrapper (qpsolvers -> proxqp) per sample.
+against a per-sample Python loop over the same Pinocchio calls with a generic QP wrapper (qpsolvers -> proxqp).
+Also: the public API without a robot against a loaded robot; ``--candidates`` candidates at ``--batch-dt``
+(plan_cycles + cycle_dynamics_batch) against one-at-a-time calls; proxsuite's BatchQP against our force split;
+the peak resident memory of one cycle and of the batch (fresh interpreters, Linux /proc).
 
-Also, measured in the same run:
-  - the public API with no robot passed against the call with a loaded robot (the model is loaded once);
-  - ``--candidates`` candidates of the case at ``--batch-dt`` (default 64 at 10 ms): plan_cycles +
-    cycle_dynamics_batch against as many one-at-a-time plan_cycle + cycle_dynamics calls;
-  - the force split of the whole cycle by proxsuite's BatchQP (solve_in_parallel, one thread) against ours;
-  - peak memory (resident set size over the interpreter's baseline after imports and the model load) of one
-    1 kHz cycle and of the batch, each the first computation of a fresh interpreter (Linux /proc).
-
-Prints times per sample and per cycle, the ratios, and whether each target is met.
+Prints times per sample and per cycle, the ratios, and whether each target is met (``docs/dynamics.md``).
 """
 
 from __future__ import annotations

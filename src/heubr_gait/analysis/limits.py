@@ -1,20 +1,17 @@
 """One set of limits that every gait must respect ("the same condition of joints").
 
-:class:`Limits` holds, for each of the 8 joints, its position range, velocity
-limit and effort limit, read from the URDF's ``<limit lower upper velocity
-effort>`` elements (:func:`limits_from_urdf`), plus a least ZMP margin and the
-ground's friction coefficient. :func:`load_limits` reads a TOML or JSON file
-that overrides some of them::
+:class:`Limits` holds, for each of the 8 joints, its position range, velocity limit and effort limit, read from
+the URDF's ``<limit lower upper velocity effort>`` elements (:func:`limits_from_urdf`), plus a least ZMP margin
+and the ground's friction coefficient. :func:`load_limits` reads a TOML or JSON file that overrides some of them::
 
     min_zmp_margin_m = 0.01      # [m]
     friction = 0.8               # Coulomb coefficient of the force split
     [joints.right_knee_joint]    # any of lower [rad], upper [rad], velocity [rad/s], effort [N m]
     effort = 120.0
 
-:func:`check_limits` tells whether an analysed cycle (a
-:class:`~heubr_gait.analysis.comparison.CaseResult`) is within them. A locked toe (gaits
-A and B) counts only its position: its torque is a structural reaction, not a
-driving torque, and its velocity is zero.
+:func:`check_limits` tells whether an analysed cycle (a :class:`~heubr_gait.analysis.comparison.CaseResult`)
+is within them. A locked toe (gaits A and B) counts only its position: its torque is a structural reaction,
+not a driving torque, and its velocity is zero.
 """
 
 from __future__ import annotations

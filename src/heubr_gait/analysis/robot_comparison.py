@@ -2,19 +2,17 @@
 
 For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
 
-- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's
-  are the paper's) through the comparison's code path: :func:`heubr_gait.analysis.comparison.run_case`
-  and the ``cases[]`` record of ``report.json`` (:func:`heubr_gait.io.outputs.case_record`), so
-  every number here is the one ``compare_gaits --robot NAME`` reports: peak knee torque [N m]
-  and peak ankle angle [rad] over both legs, the cost of transport (``energy``), stability and
-  the least ZMP margin [m];
-- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its own
-  limits (its URDF's, :func:`heubr_gait.analysis.limits.limits_from_urdf`), the cycle times, the H
-  range and the bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest step [m]
-  and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
+- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's are the
+  paper's) through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+  :func:`heubr_gait.io.outputs.case_record`), so every number is the one ``compare_gaits --robot NAME`` reports:
+  peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport (``energy``),
+  stability and the least ZMP margin [m];
+- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its URDF's limits,
+  its cycle times, H range and bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest
+  step [m] and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
 
-:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes
-robots.json, robots.md and robots.png.
+:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes robots.json,
+robots.md and robots.png.
 """
 
 from __future__ import annotations

@@ -1,24 +1,17 @@
 """``heubr-envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
-For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of
-D), the top speed refined in Tc, and the frontier again with each assumed limit scaled
-(:mod:`heubr_gait.envelope`). Writes into ``DIR`` (default ``out/envelope``)::
+For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of D), the top
+speed refined in Tc, and the frontier again with each assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
+into ``DIR`` (default ``out/envelope``) ``envelope.json``, ``envelope.md`` and ``envelope.png``, and keeps a
+cache in ``DIR/.cache`` (reused by a rerun with the same inputs and code). The units (a gait's frontier, a
+sensitivity run) run in parallel on this machine's cores, or on a Dask cluster with ``--scheduler ADDRESS``;
+both give identical results. ``--D VALUES`` gives the verdict at those step lengths instead (no frontier).
 
-    envelope.json  envelope.md  envelope.png
-
-and keeps a cache in ``DIR/.cache`` (a rerun with the same inputs and code is instant). The units
-(a gait's frontier, a sensitivity run) run in parallel on this machine's cores, or on a Dask
-cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` gives the verdict
-at those step lengths instead (the same point search at every (D, Tc); no frontier).
-
-Exit status: 0 done; 1 the run failed for an outside reason (a killed worker
-process, a full disk); 2 bad command line, grid, limit file or output folder;
-3 the Dask scheduler cannot be reached; 130/143 interrupted. The inputs are
-validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output
-folder is touched; the output folder follows
-:class:`heubr_gait.io.files.OutputFolder`'s rules (locked for the run, a second
-run refused, "in use"); the new files are staged and moved into place only when
-the run succeeds, envelope.json last, so a failed run keeps the previous ones.
+Exit status: 0 done; 1 the run failed for an outside reason (a killed worker process, a full disk); 2 bad
+command line, grid, limit file or output folder; 3 the Dask scheduler cannot be reached; 130/143 interrupted.
+The inputs are validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output folder is
+touched; the folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules (``docs/cli.md``: locked for the
+run, the new files staged and moved into place only when the run succeeds, envelope.json last).
 """
 
 from __future__ import annotations

@@ -4,26 +4,16 @@ With no arguments it runs the paper's four cases and writes into ``out/simulatio
 
     simulation.json  simulation.md  figures/<case>_mujoco.png  simulation.html
 
-- replay: :func:`heubr_gait.simulation.replay.replay_cycle` (rigid contacts of the plan,
-  plan torques, RK4, restart at each contact phase);
-- MuJoCo: :func:`heubr_gait.simulation.mujoco.simulate_case` (engine contacts,
-  feedforward plus a small joint PD, several cycles). A case that falls is
-  re-run once with the joint limits off, to tell whether a limit is the cause;
-  that diagnostic run is reported as such, never as the result;
-- ``simulation.html``: one self-contained meshcat page, the planned robot
-  (translucent grey) and the simulated one (URDF colours) in the same place,
-  case after case.
+- replay: :func:`heubr_gait.simulation.replay.replay_cycle` (the plan's rigid contacts and torques, RK4);
+- MuJoCo: :func:`heubr_gait.simulation.mujoco.simulate_case` (engine contacts, feedforward plus a small joint PD,
+  several cycles); a case that falls is re-run once with the joint limits off, to tell whether a limit is the
+  cause, and that run is reported as a diagnostic, never as the result;
+- ``simulation.html``: one meshcat page, the planned robot (translucent grey) and the simulated one.
 
-Exit status: 0 done (whether or not every case walked: the report says);
-1 the run failed for an outside reason (a full disk, ...); 2 bad command line,
-parameters or output folder; 3 a case cannot be planned; 130/143 interrupted.
-Every input is checked before the output folder is touched; outputs are staged
-and moved into place only when the run succeeds, ``simulation.json`` last. The
-output folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules: it may
-hold heubr-compare-gaits' outputs, but a name that is another command's (its
-``figures/``) is refused. A case file may not give ``dt`` here (the steps are
-``--sim-step`` and ``--replay-step``), and the work per case is bounded
-(:mod:`heubr_gait.io.inputs`).
+Exit status: 0 done (whether or not every case walked: the report says); 1 an outside failure (a full disk,
+...); 2 bad command line, parameters or output folder; 3 a case cannot be planned; 130/143 interrupted. Inputs
+are checked and the work per case bounded (:mod:`heubr_gait.io.inputs`; a case file may not give ``dt``) before
+the output folder is touched; the folder's rules: :class:`heubr_gait.io.files.OutputFolder`, ``docs/cli.md``.
 """
 
 from __future__ import annotations

@@ -1,20 +1,18 @@
 """The frontier of one gait: the longest feasible step at each cycle time, found by bracketing.
 
 For one gait and one cycle time ``Tc``, :func:`frontier_entry` finds the longest step ``D`` that
-:func:`heubr_gait.envelope.point.search_feasible` can make feasible, to ``resolution`` (1 cm),
-without a fixed grid of ``D``: from a start (the neighbouring frontier point's ``D``) it extends
-``D`` by a doubling step until the search finds no feasible cycle (or goes down the same way
-when the start is infeasible), then bisects the bracket until it is one resolution wide. Every
-search starts from the parameters of the nearest feasible step found so far and of the
-neighbouring frontier point (warm starts). The entry's **binding limit** is what stops the search
-one resolution beyond the frontier point: the most violated limit of its best candidate, or
-``"search bound"`` (``at_search_bound``) when the frontier point is the top of the search range.
+:func:`heubr_gait.envelope.point.search_feasible` can make feasible, to ``resolution`` (1 cm), without a fixed
+grid of ``D``: from a start (the neighbouring frontier point's ``D``) it extends ``D`` by a doubling step until
+the search finds no feasible cycle (or goes down the same way when the start is infeasible), then bisects the
+bracket until it is one resolution wide, each search warm-started from the nearest feasible step so far and the
+neighbouring frontier point. The entry's **binding limit** is what stops the search one resolution beyond the
+frontier point: the most violated limit of its best candidate, or ``"search bound"`` (``at_search_bound``).
 
-:func:`gait_frontier` walks the cycle times outward from the reference cycle time (the paper's
-2 s), each entry warm-started from the previous one, then refines the top speed ``D / Tc`` in
-``Tc`` (geometric midpoints around the best entry, ``refine_rounds`` times). Monotonicity: a
-feasible ``D`` with an infeasible shorter ``D`` at the same ``Tc`` (among the bracket's searches
-and a probe ``probe_m`` below the frontier point) is a search failure, reported per entry.
+:func:`gait_frontier` walks the cycle times outward from the reference cycle time (the paper's 2 s), each entry
+warm-started from the previous one, then refines the top speed ``D / Tc`` in ``Tc`` (geometric midpoints around
+the best entry, ``refine_rounds`` times). A feasible ``D`` with an infeasible shorter ``D`` at the same ``Tc``
+(among the bracket's searches and a probe ``probe_m`` below the frontier point) is a search failure, reported
+per entry. The method in full: ``docs/envelope.md``.
 """
 
 from __future__ import annotations

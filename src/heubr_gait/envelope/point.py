@@ -1,25 +1,19 @@
 """The search of one point: is a step ``D`` feasible at cycle time ``Tc`` for a gait?
 
-:func:`search_feasible` looks for gait parameters (the free parameters of
-:mod:`heubr_gait.envelope.space`) that give a cycle that is reachable, clear of the ground,
-ZMP-stable with the required margin and within every joint limit (:mod:`heubr_gait.analysis.limits`):
+:func:`search_feasible` looks for free parameters (:mod:`heubr_gait.envelope.space`) giving a cycle that is
+reachable, clear of the ground, ZMP-stable with the required margin and within every joint limit:
 
-1. the warm starts (the neighbouring frontier point's parameters, the nearest feasible step of
-   the same bracket) and the gait's defaults are ranked first, in one batch; if one of them holds
-   every (tightened) limit the search stops there;
-2. else a population-based global optimiser, ``scipy.optimize.differential_evolution`` with
-   ``vectorized=True`` (each generation is one batched evaluation,
-   :func:`heubr_gait.envelope.evaluation.evaluate_batch`), starts from a population made of the
-   best warm starts and a scrambled-Sobol sample (seed fixed from the gait, D, Tc), and stops as
-   soon as a candidate holds every tightened limit, or after ``generations`` generations;
-3. the merit is evaluated at a coarse step (``search_dt``, 10 ms) with every limit tightened by
-   ``safety`` and ``margin_safety_m`` more ZMP margin (a coarse grid misses peaks between samples);
-4. the best candidates that hold are confirmed in turn by :func:`heubr_gait.analysis.comparison.run_case`
-   at ``confirm_dt`` (1 ms) against the limits as stated, the comparison's code path: the first
-   that holds makes the point feasible. A best candidate that only just fails the tightened limits
-   is confirmed too (it may hold the real ones).
+1. the warm starts and the gait's defaults are ranked first, in one batch; one that holds every tightened
+   limit ends the search;
+2. else ``scipy.optimize.differential_evolution`` (``vectorized=True``: each generation is one batched
+   :func:`heubr_gait.envelope.evaluation.evaluate_batch`) runs from the best warm starts and a seeded
+   scrambled-Sobol sample, until a candidate holds every tightened limit or after ``generations``;
+3. the merit uses a coarse step (``search_dt``, 10 ms), every limit tightened by ``safety`` and the ZMP margin
+   by ``margin_safety_m`` (a coarse grid misses peaks between samples);
+4. the best candidates (a near miss too) are confirmed in turn at ``confirm_dt`` (1 ms) against the limits as
+   stated by :func:`heubr_gait.analysis.comparison.run_case`: the first that holds makes the point feasible.
 
-A point reported infeasible means the search found nothing: a lower bound, not a proof.
+A point reported infeasible means the search found nothing: a lower bound, not a proof (``docs/envelope.md``).
 """
 
 from __future__ import annotations

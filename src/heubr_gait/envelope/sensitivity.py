@@ -1,26 +1,18 @@
 """Sensitivity of the frontier to the limits we assumed.
 
-HEUBR_1's limits are our assumptions (``docs/model.md``), and so are the toe's of every reduced
-robot, the least ZMP margin and the friction coefficient. :func:`sensitivity_frontier` re-runs a
-gait's frontier with one limit scaled (:func:`heubr_gait.analysis.limits.scaled_limits`: both joints of a
-kind, the range about its middle; scales such as 0.5 and 1.5) at the cycle times of
-:func:`sensitivity_tcs`, starting from the base frontier. An entry is searched again only when the
-scaled limit can change it, and taken over unchanged otherwise (``reused`` says why, ``reason`` why
-an entry was searched again):
+HEUBR_1's limits are our assumptions (``docs/model.md``), and so are the toe's of every reduced robot, the
+least ZMP margin and the friction coefficient. :func:`sensitivity_frontier` re-runs a gait's frontier with one
+limit scaled (:func:`heubr_gait.analysis.limits.scaled_limits`: both joints of a kind, the range about its
+middle) at the cycle times of :func:`sensitivity_tcs`, starting from the base frontier. An entry is searched
+again only when the scaled limit can change it (``reused`` says why not, ``reason`` why):
 
-- a **tighter** limit: the base frontier point is confirmed again at 1 ms under the scaled limits
-  (``run_case``); if it still holds, the entry is unchanged (exact: the feasible set only shrinks, so
-  the point stays feasible and the step beyond, which the search found infeasible under the looser
-  limits, stays so). Else the bracket is searched again downwards from it, capped at the base
-  entry's step beyond (a tighter limit cannot raise the frontier);
-- a **looser** limit: the base point stays feasible; the entry is searched again upwards from it
-  when the scaled limit is among those the best candidate one resolution beyond violates (or the
-  base entry had nothing feasible and the scaled limit is violated at the bottom), and unchanged
-  otherwise. This second rule is a pruning heuristic: another candidate could be freed by the
-  looser limit; we accept that and say so in the docs.
+- a **tighter** limit: if the base frontier point still holds at 1 ms, the entry is unchanged (exact: the
+  feasible set only shrinks); else the bracket is searched again downwards, capped at the base entry's step
+  beyond;
+- a **looser** limit: the entry is searched again upwards when the scaled limit is among those the best
+  candidate one resolution beyond violates, and unchanged otherwise (a pruning heuristic, ``docs/envelope.md``).
 
-The re-searched brackets run without the monotonicity probe (the monotonicity failures are counted
-on the base frontier only).
+The re-searched brackets run without the monotonicity probe (its failures are counted on the base frontier).
 """
 
 from __future__ import annotations

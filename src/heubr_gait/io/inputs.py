@@ -1,30 +1,18 @@
 """The one place that validates what comes from outside: case names and fields, input files, numbers, bounds.
 
-Every check raises one of our exceptions (exit 2 in the command-line tools)
-whose message names the value, the bound and the fix. The resource bounds are
-checked before any work starts; they are documented in the README (options):
+Every check raises one of our exceptions (exit 2 in the command-line tools) whose message names the value, the
+bound and the fix. The resource bounds are module constants checked before any work starts, listed with their
+values in ``docs/cli.md`` (options and bounds):
 
-======================================  ===========  ==============================================
-bound                                   value        what it limits
-======================================  ===========  ==============================================
-:data:`MAX_SAMPLES_PER_CYCLE`           100 000      ``Tc / dt`` of one planned cycle (any caller)
-:data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
-:data:`MAX_CASES`                       100          cases in one case file
-:data:`MAX_BATCH_CANDIDATES`            4 096        candidates of one ``plan_cycles`` or ``cycle_dynamics_batch``
-:data:`MAX_BATCH_SAMPLES`               1 000 000    samples over those candidates (about 650 MB)
-:data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
-:data:`MAX_NESTING_DEPTH`               32           nesting of a case, limit or envelope file
-:data:`MAX_KEY_CHARS`                   256          characters of a key in those files
-:data:`MAX_SIM_STEPS_PER_CASE`          500 000      MuJoCo steps ``cycles * Tc / sim_step``
-:data:`MAX_REPLAY_STEPS_PER_CASE`       100 000      replay RK4 steps ``Tc / replay_step``
-:data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
-:data:`MAX_GRID_VALUES`                 200          values of one ``--D`` or ``--Tc`` list or range
-:data:`MAX_JOBS`                        64           ``--jobs``
-:data:`MAX_FRONTIER_EVALUATIONS`        2 000 000    coarse evaluations one frontier sweep could need at most
-======================================  ===========  ==============================================
+- samples: :data:`MAX_SAMPLES_PER_CYCLE` (``Tc / dt``), :data:`MAX_SAMPLES_PER_RUN` (a compare run),
+  :data:`MAX_BATCH_CANDIDATES` and :data:`MAX_BATCH_SAMPLES` (one ``plan_cycles`` or ``cycle_dynamics_batch``);
+- input files: :data:`MAX_CASES`, :data:`MAX_INPUT_FILE_BYTES`, :data:`MAX_NESTING_DEPTH`, :data:`MAX_KEY_CHARS`;
+- simulation: :data:`MAX_SIM_STEPS_PER_CASE` (``cycles * Tc / sim_step``), :data:`MAX_REPLAY_STEPS_PER_CASE`;
+- envelope: :data:`MAX_ENVELOPE_POINTS`, :data:`MAX_GRID_VALUES`, :data:`MAX_JOBS`,
+  :data:`MAX_FRONTIER_EVALUATIONS` (coarse evaluations one frontier sweep could need at most).
 
-Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names)
-and always resolved inside the output folder (:func:`case_folder`).
+Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names) and always resolved inside the
+output folder (:func:`case_folder`).
 """
 
 from __future__ import annotations

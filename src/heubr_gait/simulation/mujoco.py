@@ -1,42 +1,17 @@
 """Walking the plan in MuJoCo: planned torques as feedforward, a small joint PD loop, contacts found by the engine.
 
-The model is the committed URDF read by ``mujoco.MjSpec.from_file`` with a
-planar base added to the trunk (``docs/simulation.md``): slide x, slide z and
-hinge y, in that order, so that ``qpos = (base_x, base_z, base_pitch, 8 joints)``
-is Pinocchio's ``q``. What is added and why:
+The model is the committed URDF read by ``mujoco.MjSpec.from_file`` with a planar base added to the trunk
+(slide x, slide z, hinge y: ``qpos = (base_x, base_z, base_pitch, 8 joints)`` is Pinocchio's ``q``), a sphere of
+radius ``contact_radius_m`` on each contact point (its bottom the sole point when the foot is flat; the URDF's
+boxes do not collide), a ground plane at ``z = 0`` with the plan's friction, contacts stiffened to
+``contact_solref``, locked toes (gaits A and B) held by an equality constraint, and one motor per driving joint
+limited to the URDF's effort. The URDF's position limits stay in force: the report says which joint hit one.
 
-- **contacts**: the URDF's boxes do not collide; a sphere of radius
-  ``contact_radius_m`` sits on each contact point (``{side}_heel``, ``_ball``,
-  ``_tip``), its centre one radius above the point along the link's z, so that
-  its bottom is the sole point when the foot is flat. A ground plane at
-  ``z = 0``. Friction ``friction`` (0.8, :data:`heubr_gait.dynamics.inverse.DEFAULT_FRICTION`,
-  the plan's cone) on both; condim 3 (no torsional or rolling friction).
-  Contacts are stiffened from MuJoCo's default ``solref = (0.02, 1)`` to
-  ``contact_solref`` (time constant 4 ms, critically damped).
-- **locked toes** (gaits A and B): an equality constraint holds the toe joint at
-  0; its torque is the constraint's, not a driving torque.
-- **actuators**: one motor per driving joint, torque limited to the URDF's
-  effort limit. The URDF's position limits stay in force (MuJoCo joint limits):
-  a case whose plan leaves them is not walked as planned, and the report says
-  which joint hit its limit.
-
-The control at every step ``t_k`` (zero-order hold over the step) is
-``tau = tau_plan(t_k) + kp (q_plan - q) + kd (v_plan - v)`` on the driving
-joints, with ``tau_plan`` the plan's inverse-dynamics torque
-(:func:`heubr_gait.dynamics.inverse.cycle_dynamics` of :func:`heubr_gait.planning.cycle.plan_cycle`
-sampled at the simulation step). Later cycles continue the plan periodically:
-cycle ``k`` is cycle 0 shifted by ``k D`` with the legs swapped for odd ``k``
-(:func:`heubr_gait.planning.cycle.plan_state`; torques and forces swapped the same way).
-
-Measured per case (:class:`MujocoRun`): joint tracking error (RMS and max),
-base drift (hip x, z versus the plan), the feedforward share of the applied
-torque ``rms(ff) / (rms(ff) + rms(pd))`` over all driving joints and samples,
-the vertical and horizontal ground reaction per foot versus the plan, the
-centre of pressure versus the plan's ZMP, slips (a contact sphere touching the
-ground and moving faster than ``slip_speed_mps`` along it), joint-limit hits,
-saturated torques, and whether and why the robot fell (hip lower than
-``fall_height_fraction`` of the planned height, or trunk pitch beyond
-``fall_pitch_rad``).
+The control at every step ``t_k`` (zero-order hold) is ``tau = tau_plan(t_k) + kp (q_plan - q) + kd (v_plan - v)``
+on the driving joints, ``tau_plan`` [N m] the plan's inverse-dynamics torque; later cycles continue the plan
+periodically (:func:`heubr_gait.planning.cycle.plan_state`). Per case (:class:`MujocoRun`): tracking error,
+base drift, the feedforward share of the torque, ground reactions and centre of pressure against the plan,
+slips, joint-limit hits, saturations, and whether and why the robot fell. Details: ``docs/simulation.md``.
 """
 
 from __future__ import annotations

@@ -1,35 +1,19 @@
 """Strict replay: the planned torques integrated through Pinocchio's rigid-contact forward dynamics.
 
-This checks that the plan's torques and its contact handling agree *over
-time*, not only sample by sample. Over each contact phase ``[t0, t1)`` of a
-cycle (the contact set is constant there; every declared acceleration
-discontinuity is a phase start):
+This checks that the plan's torques and its contact handling agree *over time*, not only sample by sample.
+Over each contact phase ``[t0, t1)`` of a cycle (a constant contact set; every declared acceleration
+discontinuity starts a phase) the points on the ground are bilateral x-z point contacts (``docs/conventions.md``):
 
-- the contact points the phase puts on the ground are bilateral point
-  contacts in x and z (``docs/conventions.md``: a point on the ground neither slips
-  nor sinks);
-- the input is the plan's joint torque ``tau(t)`` (:func:`heubr_gait.dynamics.inverse.inverse_dynamics`
-  of :func:`heubr_gait.planning.cycle.plan_state`) evaluated *exactly* at every
-  Runge-Kutta stage time, not interpolated; the locked toes of gaits A and B
-  are held by a joint constraint (zero toe acceleration), as the plan assumes:
-  driving them by the plan's reaction torque instead is consistent at each
-  sample but open-loop unstable (``lock_toes=False`` shows it);
-- the state starts from the plan's state at ``t0`` and is integrated with
-  classical RK4 at a fixed step (``step_s``, shortened so that whole steps
-  fill the phase);
-- the acceleration solves the KKT system of the constrained dynamics
-  ``[M J^T; J 0][a; -f] = [S^T tau - h; -Jdot v]`` by the Schur complement
-  ``J M^-1 J^T`` with a least-squares solve: a flat foot puts three points
-  (six rows) on three degrees of freedom plus the toe, so ``J`` is rank
-  deficient; the acceleration is unique all the same, the forces are the
-  minimum-norm ones.
+- the input is the plan's joint torque ``tau(t)`` [N m] (:func:`heubr_gait.dynamics.inverse.inverse_dynamics` of
+  :func:`heubr_gait.planning.cycle.plan_state`) at every Runge-Kutta stage time, not interpolated; the locked
+  toes of gaits A and B are held by a joint constraint, as the plan assumes (``lock_toes``);
+- the state starts from the plan's at ``t0``; classical RK4 at a fixed step (``step_s``, shortened so that
+  whole steps fill the phase); the acceleration solves ``[M J^T; J 0][a; -f] = [S^T tau - h; -Jdot v]`` by the
+  Schur complement with a least-squares solve (a flat foot makes ``J`` rank deficient: the acceleration is
+  unique, the forces are the minimum-norm ones).
 
-No constraint stabilisation (Baumgarte) is used by default; the drift of the
-contact points off their planned places is measured and reported instead
-(``baumgarte_rate_hz`` turns it on if asked).
-
-The error reported is the joint-angle difference ``q_sim - q_plan`` at every
-step time of every phase.
+No Baumgarte stabilisation by default (``baumgarte_rate_hz``); reported: the contact points' drift and the
+joint-angle error ``q_sim - q_plan`` at every step time (``docs/simulation.md``).
 """
 
 from __future__ import annotations
