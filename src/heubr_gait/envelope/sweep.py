@@ -598,8 +598,10 @@ class UnitRunner:
 
 
 ISSUE_SENSITIVITY: tuple[str, ...] = ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
-"""The default sensitivity of HEUBR_1 (the issue's list): the toe's velocity and effort, the ankle's range, the ZMP
-margin. ``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`; 28 runs per gait, several minutes)."""
+"""The default sensitivity of HEUBR_1: the toe's velocity and effort, the ankle's range, the ZMP margin.
+
+``--sensitivity all`` scales every assumed limit (:func:`assumed_limits`; ``docs/envelope.md``).
+"""
 
 
 def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:

@@ -34,13 +34,12 @@ from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
 MAX_SAMPLES_PER_RUN = 400_000
-"""Most samples over every case of one ``compare_gaits`` run (about 750 MB of CSV)."""
+"""Most samples over every case of one ``compare_gaits`` run (it bounds the CSV written; ``docs/cli.md``)."""
 MAX_BATCH_CANDIDATES = 4_096
 """Most candidates of one :func:`~heubr_gait.planning.cycle.plan_cycles` or
 :func:`~heubr_gait.dynamics.inverse.cycle_dynamics_batch` call."""
 MAX_BATCH_SAMPLES = 1_000_000
-"""Most samples over the candidates of one batch call (cycles and their dynamics take about 650 bytes a
-sample: about 650 MB)."""
+"""Most samples over the candidates of one batch call (it bounds the memory of the cycles and their dynamics)."""
 MAX_CASES = 100
 """Most cases in one case file."""
 MAX_INPUT_FILE_BYTES = 1_000_000
