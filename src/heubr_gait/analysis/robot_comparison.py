@@ -2,19 +2,17 @@
 
 For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
 
-- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's
-  are the paper's) through the comparison's code path: :func:`heubr_gait.analysis.comparison.run_case`
-  and the ``cases[]`` record of ``report.json`` (:func:`heubr_gait.io.outputs.case_record`), so
-  every number here is the one ``compare_gaits --robot NAME`` reports: peak knee torque [N m]
-  and peak ankle angle [rad] over both legs, the cost of transport (``energy``), stability and
-  the least ZMP margin [m];
-- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its own
-  limits (its URDF's, :func:`heubr_gait.analysis.limits.limits_from_urdf`), the cycle times, the H
-  range and the bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest step [m]
-  and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
+- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's are the
+  paper's) through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+  :func:`heubr_gait.io.outputs.case_record`), so every number is the one ``compare_gaits --robot NAME`` reports:
+  peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport (``energy``),
+  stability and the least ZMP margin [m];
+- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its URDF's limits,
+  its cycle times, H range and bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest
+  step [m] and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
 
-:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes
-robots.json, robots.md and robots.png.
+:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes robots.json,
+robots.md and robots.png.
 """
 
 from __future__ import annotations
@@ -112,8 +110,9 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
 
 
 def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
-    """The ``--quick`` frontier of one robot (no sensitivity), its cycle times, H range and bracket scaled by
-    its leg (:func:`heubr_gait.envelope.search_box`), under its own URDF's limits: the plan and the search.
+    """The ``--quick`` frontier of one robot (no sensitivity) under its own URDF's limits: the plan and the search.
+
+    Its cycle times, H range and bracket are scaled by its leg (:func:`heubr_gait.envelope.search_box`).
 
     Raises:
         InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
@@ -311,8 +310,10 @@ def _envelope_section(data: dict[str, Any]) -> list[str]:
 
 
 def write_robots_reports(data: dict[str, Any], stage: Path, wall_s: float) -> None:
-    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``,
-    the JSON last; ``wall_s``: the run's wall time [s]."""
+    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``.
+
+    The JSON is written last; ``wall_s``: the run's wall time [s].
+    """
     from heubr_gait.io.files import write_atomic
     from heubr_gait.io.jsonio import dumps_strict
 

@@ -1,24 +1,17 @@
 """``heubr-envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
-For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of
-D), the top speed refined in Tc, and the frontier again with each assumed limit scaled
-(:mod:`heubr_gait.envelope`). Writes into ``DIR`` (default ``out/envelope``)::
+For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of D), the top
+speed refined in Tc, and the frontier again with each assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
+into ``DIR`` (default ``out/envelope``) ``envelope.json``, ``envelope.md`` and ``envelope.png``, and keeps a
+cache in ``DIR/.cache`` (reused by a rerun with the same inputs and code). The units (a gait's frontier, a
+sensitivity run) run in parallel on this machine's cores, or on a Dask cluster with ``--scheduler ADDRESS``;
+both give identical results. ``--D VALUES`` gives the verdict at those step lengths instead (no frontier).
 
-    envelope.json  envelope.md  envelope.png
-
-and keeps a cache in ``DIR/.cache`` (a rerun with the same inputs and code is instant). The units
-(a gait's frontier, a sensitivity run) run in parallel on this machine's cores, or on a Dask
-cluster with ``--scheduler ADDRESS``; both give identical results. ``--D VALUES`` gives the verdict
-at those step lengths instead (the same point search at every (D, Tc); no frontier).
-
-Exit status: 0 done; 1 the run failed for an outside reason (a killed worker
-process, a full disk); 2 bad command line, grid, limit file or output folder;
-3 the Dask scheduler cannot be reached; 130/143 interrupted. The inputs are
-validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output
-folder is touched; the output folder follows
-:class:`heubr_gait.io.files.OutputFolder`'s rules (locked for the run, a second
-run refused, "in use"); the new files are staged and moved into place only when
-the run succeeds, envelope.json last, so a failed run keeps the previous ones.
+Exit status: 0 done; 1 the run failed for an outside reason (a killed worker process, a full disk); 2 bad
+command line, grid, limit file or output folder; 3 the Dask scheduler cannot be reached; 130/143 interrupted.
+The inputs are validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output folder is
+touched; the folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules (``docs/cli.md``: locked for the
+run, the new files staged and moved into place only when the run succeeds, envelope.json last).
 """
 
 from __future__ import annotations
@@ -82,6 +75,7 @@ def _gaits(text: str) -> tuple[str, ...]:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The ``heubr-envelope`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
         description="How much further and faster does the toe joint let a robot (HEUBR_1 by default) walk? "
@@ -191,6 +185,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
+    """Validate every input, sweep the frontiers and write the outputs into ``--out``; the exit status."""
     from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope import (
         DEFAULT_D,
@@ -383,6 +378,7 @@ def _run_or_no_scheduler(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``heubr-envelope``: parse ``argv`` (``sys.argv`` if None), run; the exit status."""
     args = build_parser().parse_args(argv)
     return run_main(PROG, _run_or_no_scheduler, args)
 

@@ -1,30 +1,18 @@
 """The one place that validates what comes from outside: case names and fields, input files, numbers, bounds.
 
-Every check raises one of our exceptions (exit 2 in the command-line tools)
-whose message names the value, the bound and the fix. The resource bounds are
-checked before any work starts; they are documented in the README (options):
+Every check raises one of our exceptions (exit 2 in the command-line tools) whose message names the value, the
+bound and the fix. The resource bounds are module constants checked before any work starts, listed with their
+values in ``docs/cli.md`` (options and bounds):
 
-======================================  ===========  ==============================================
-bound                                   value        what it limits
-======================================  ===========  ==============================================
-:data:`MAX_SAMPLES_PER_CYCLE`           100 000      ``Tc / dt`` of one planned cycle (any caller)
-:data:`MAX_SAMPLES_PER_RUN`             400 000      sum over the cases of one compare run
-:data:`MAX_CASES`                       100          cases in one case file
-:data:`MAX_BATCH_CANDIDATES`            4 096        candidates of one ``plan_cycles`` or ``cycle_dynamics_batch``
-:data:`MAX_BATCH_SAMPLES`               1 000 000    samples over those candidates (about 650 MB)
-:data:`MAX_INPUT_FILE_BYTES`            1 000 000    size of a case file or a limit file
-:data:`MAX_NESTING_DEPTH`               32           nesting of a case, limit or envelope file
-:data:`MAX_KEY_CHARS`                   256          characters of a key in those files
-:data:`MAX_SIM_STEPS_PER_CASE`          500 000      MuJoCo steps ``cycles * Tc / sim_step``
-:data:`MAX_REPLAY_STEPS_PER_CASE`       100 000      replay RK4 steps ``Tc / replay_step``
-:data:`MAX_ENVELOPE_POINTS`             1 000        (gait, D, Tc) points of one envelope sweep
-:data:`MAX_GRID_VALUES`                 200          values of one ``--D`` or ``--Tc`` list or range
-:data:`MAX_JOBS`                        64           ``--jobs``
-:data:`MAX_FRONTIER_EVALUATIONS`        2 000 000    coarse evaluations one frontier sweep could need at most
-======================================  ===========  ==============================================
+- samples: :data:`MAX_SAMPLES_PER_CYCLE` (``Tc / dt``), :data:`MAX_SAMPLES_PER_RUN` (a compare run),
+  :data:`MAX_BATCH_CANDIDATES` and :data:`MAX_BATCH_SAMPLES` (one ``plan_cycles`` or ``cycle_dynamics_batch``);
+- input files: :data:`MAX_CASES`, :data:`MAX_INPUT_FILE_BYTES`, :data:`MAX_NESTING_DEPTH`, :data:`MAX_KEY_CHARS`;
+- simulation: :data:`MAX_SIM_STEPS_PER_CASE` (``cycles * Tc / sim_step``), :data:`MAX_REPLAY_STEPS_PER_CASE`;
+- envelope: :data:`MAX_ENVELOPE_POINTS`, :data:`MAX_GRID_VALUES`, :data:`MAX_JOBS`,
+  :data:`MAX_FRONTIER_EVALUATIONS` (coarse evaluations one frontier sweep could need at most).
 
-Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names)
-and always resolved inside the output folder (:func:`case_folder`).
+Case names are restricted to :data:`CASE_NAME_RULE` (they become folder names) and always resolved inside the
+output folder (:func:`case_folder`).
 """
 
 from __future__ import annotations
@@ -46,13 +34,12 @@ from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
 MAX_SAMPLES_PER_RUN = 400_000
-"""Most samples over every case of one ``compare_gaits`` run (about 750 MB of CSV)."""
+"""Most samples over every case of one ``compare_gaits`` run (it bounds the CSV written; ``docs/cli.md``)."""
 MAX_BATCH_CANDIDATES = 4_096
 """Most candidates of one :func:`~heubr_gait.planning.cycle.plan_cycles` or
 :func:`~heubr_gait.dynamics.inverse.cycle_dynamics_batch` call."""
 MAX_BATCH_SAMPLES = 1_000_000
-"""Most samples over the candidates of one batch call (cycles and their dynamics take about 650 bytes a
-sample: about 650 MB)."""
+"""Most samples over the candidates of one batch call (it bounds the memory of the cycles and their dynamics)."""
 MAX_CASES = 100
 """Most cases in one case file."""
 MAX_INPUT_FILE_BYTES = 1_000_000
@@ -253,8 +240,9 @@ def check_frontier_budget(
     refine: int,
     sensitivity_tc: int | None = None,
 ) -> int:
-    """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond
-    :data:`MAX_FRONTIER_EVALUATIONS`.
+    """The worst-case coarse evaluations of a frontier sweep; :class:`TooMuchWork` beyond the bound.
+
+    The bound: :data:`MAX_FRONTIER_EVALUATIONS`.
 
     ``n_tc`` cycle times (plus ``2 refine`` refined ones) per gait, ``sensitivity_tc`` of them (all if
     None) per sensitivity variant, each entry at most ``searches_per_entry`` point searches of at most
@@ -278,8 +266,9 @@ def check_frontier_budget(
 
 # ---------------------------------------------------------------- input files
 def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError], syntax: str | None = None) -> str:
-    """The text of a case, limit or envelope file, refusing anything but a readable regular UTF-8 file of
-    bounded size and shape.
+    """The text of a case, limit or envelope file: a readable regular UTF-8 file of bounded size and shape.
+
+    Anything else is refused.
 
     ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
     A device (``/dev/zero``), a FIFO or a folder is refused before it is read; a text nested more than
@@ -337,12 +326,12 @@ def _finite_float(text: str) -> float:
 
 
 def finite_float(text: str) -> float:
-    """argparse type: a finite number (its range is checked where it is used)."""
+    """An argparse type: a finite number (its range is checked where it is used)."""
     return _finite_float(text)
 
 
 def positive_float(text: str) -> float:
-    """argparse type: a finite number > 0."""
+    """An argparse type: a finite number > 0."""
     value = _finite_float(text)
     if not value > 0:
         raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number > 0")
@@ -350,7 +339,7 @@ def positive_float(text: str) -> float:
 
 
 def nonnegative_float(text: str) -> float:
-    """argparse type: a finite number >= 0."""
+    """An argparse type: a finite number >= 0."""
     value = _finite_float(text)
     if not value >= 0:
         raise argparse.ArgumentTypeError(f"{shown(text)} must be a finite number >= 0")
@@ -358,7 +347,7 @@ def nonnegative_float(text: str) -> float:
 
 
 def float_in_range(lower: float, upper: float, unit: str = "", lower_open: bool = False) -> Callable[[str], float]:
-    """argparse type factory: a finite number in ``[lower, upper]`` (``(lower, upper]`` if ``lower_open``)."""
+    """An argparse type factory: a finite number in ``[lower, upper]`` (``(lower, upper]`` if ``lower_open``)."""
     text_unit = f" {unit}" if unit else ""
     bound = f"{'(' if lower_open else '['}{lower:g}, {upper:g}]{text_unit}"
 
@@ -373,7 +362,7 @@ def float_in_range(lower: float, upper: float, unit: str = "", lower_open: bool 
 
 
 def int_in_range(lower: int, upper: int | None = None) -> Callable[[str], int]:
-    """argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
+    """An argparse type factory: an integer in ``[lower, upper]`` (no upper bound if None)."""
 
     def parse(text: str) -> int:
         try:

@@ -1,35 +1,19 @@
 """Strict replay: the planned torques integrated through Pinocchio's rigid-contact forward dynamics.
 
-This checks that the plan's torques and its contact handling agree *over
-time*, not only sample by sample. Over each contact phase ``[t0, t1)`` of a
-cycle (the contact set is constant there; every declared acceleration
-discontinuity is a phase start):
+This checks that the plan's torques and its contact handling agree *over time*, not only sample by sample.
+Over each contact phase ``[t0, t1)`` of a cycle (a constant contact set; every declared acceleration
+discontinuity starts a phase) the points on the ground are bilateral x-z point contacts (``docs/conventions.md``):
 
-- the contact points the phase puts on the ground are bilateral point
-  contacts in x and z (``docs/conventions.md``: a point on the ground neither slips
-  nor sinks);
-- the input is the plan's joint torque ``tau(t)`` (:func:`heubr_gait.dynamics.inverse.inverse_dynamics`
-  of :func:`heubr_gait.planning.cycle.plan_state`) evaluated *exactly* at every
-  Runge-Kutta stage time, not interpolated; the locked toes of gaits A and B
-  are held by a joint constraint (zero toe acceleration), as the plan assumes:
-  driving them by the plan's reaction torque instead is consistent at each
-  sample but open-loop unstable (``lock_toes=False`` shows it);
-- the state starts from the plan's state at ``t0`` and is integrated with
-  classical RK4 at a fixed step (``step_s``, shortened so that whole steps
-  fill the phase);
-- the acceleration solves the KKT system of the constrained dynamics
-  ``[M J^T; J 0][a; -f] = [S^T tau - h; -Jdot v]`` by the Schur complement
-  ``J M^-1 J^T`` with a least-squares solve: a flat foot puts three points
-  (six rows) on three degrees of freedom plus the toe, so ``J`` is rank
-  deficient; the acceleration is unique all the same, the forces are the
-  minimum-norm ones.
+- the input is the plan's joint torque ``tau(t)`` [N m] (:func:`heubr_gait.dynamics.inverse.inverse_dynamics` of
+  :func:`heubr_gait.planning.cycle.plan_state`) at every Runge-Kutta stage time, not interpolated; the locked
+  toes of gaits A and B are held by a joint constraint, as the plan assumes (``lock_toes``);
+- the state starts from the plan's at ``t0``; classical RK4 at a fixed step (``step_s``, shortened so that
+  whole steps fill the phase); the acceleration solves ``[M J^T; J 0][a; -f] = [S^T tau - h; -Jdot v]`` by the
+  Schur complement with a least-squares solve (a flat foot makes ``J`` rank deficient: the acceleration is
+  unique, the forces are the minimum-norm ones).
 
-No constraint stabilisation (Baumgarte) is used by default; the drift of the
-contact points off their planned places is measured and reported instead
-(``baumgarte_rate_hz`` turns it on if asked).
-
-The error reported is the joint-angle difference ``q_sim - q_plan`` at every
-step time of every phase.
+No Baumgarte stabilisation by default (``baumgarte_rate_hz``); reported: the contact points' drift and the
+joint-angle error ``q_sim - q_plan`` at every step time (``docs/simulation.md``).
 """
 
 from __future__ import annotations
@@ -357,8 +341,11 @@ def _held_dynamics(
 
 
 def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, contacts: np.ndarray) -> float:
-    """``err`` or the largest per-foot difference of the summed forces ``f_sim`` (held points, 2) and
-    ``f_plan`` (6, 2) [N], if larger (the split among a foot's points is not unique)."""
+    """``err`` or, if larger, the largest per-foot difference of the summed forces ``f_sim`` and ``f_plan`` [N].
+
+    ``f_sim`` is (held points, 2), ``f_plan`` (6, 2); summed per foot because the split among a foot's points
+    is not unique.
+    """
     sim_f = np.zeros((6, 2))
     sim_f[contacts] = f_sim
     for sl in (slice(0, 3), slice(3, 6)):
@@ -367,8 +354,11 @@ def _max_foot_force_error(err: float, f_sim: np.ndarray, f_plan: np.ndarray, con
 
 
 def _integrate(fd: ConstrainedDynamics, plan: _PhasePlan) -> tuple[np.ndarray, np.ndarray, float]:
-    """RK4 over the phase from the plan's state at ``t0``: (steps, 11) the configuration at each step's start,
-    (11,) the one at ``t1``, and the largest foot force error [N]."""
+    """RK4 over the phase from the plan's state at ``t0``.
+
+    Returns (steps, 11) the configuration at each step's start, (11,) the one at ``t1``, and the largest
+    foot force error [N].
+    """
     h, tau = plan.h, plan.tau
     q, v = plan.q[0].copy(), plan.v[0].copy()
     sim_q = np.empty((plan.steps, 11))
@@ -396,8 +386,10 @@ def _phase_result(
     sim: tuple[np.ndarray, np.ndarray, float],
     declared: bool,
 ) -> ReplayPhase:
-    """The phase's errors: ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the
-    plan's left limit there."""
+    """The phase's errors.
+
+    ``sim`` is :func:`_integrate`'s result; the state at ``t1`` is compared with the plan's left limit there.
+    """
     sim_q, q_end, force_err = sim
     n = plan.steps
     held = anchors[plan.contacts]
@@ -432,7 +424,8 @@ def replay_cycle(
     """Replay one planned cycle ``[0, Tc)`` phase by phase (see the module docstring).
 
     Args:
-        gait: ``"A"``, ``"B"`` or ``"C"``; params: the gait parameters.
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        params: the gait parameters.
         step_s: RK4 step [s], in (0, 0.01].
         friction: Coulomb coefficient of the plan's force split.
         force_split: the plan's force distribution (name or object).
@@ -441,8 +434,7 @@ def replay_cycle(
         baumgarte_rate_hz: constraint stabilisation, 0 (default) for none.
         lock_toes: gaits A and B: hold the locked toes by a joint constraint (default). If False
             they get the plan's reaction torque as an input instead; that is consistent at every
-            sample but open-loop unstable: in B_D0.5, with the rear foot on its tip alone, the
-            toe drifts 0.17 rad from the plan within 0.65 s (measured, step 1 ms).
+            sample but open-loop unstable (``docs/simulation.md``).
 
     Raises:
         InvalidParameter: bad gait, step or Baumgarte rate; planning errors as in
