@@ -86,7 +86,7 @@ def test_the_envelopes_lighter_per_step_settings_miss_c_at_045_m_in_16_s_where_t
 
 def test_the_default_search_on_another_robot_scales_its_hip_heights_to_the_leg():
     limits = hg.limits_from_urdf(robot=hg.robot("g1"))
-    found = hg.search_feasible("C", 0.3, 1.6, limits, robot="g1")
+    found = hg.search_feasible("C", 0.3, 1.6, limits, robot=hg.robot("g1"))
     assert found.feasible and found.params.H < 0.7  # below HEUBR_1's range: G1's leg is 0.637 m
     result = hg.run_case(hg.Case("g1_C", "C", found.params), robot=hg.robot("g1"))
     assert hg.check_case_result(result, limits).feasible

@@ -33,6 +33,7 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
 from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.robots.base import Robot
 
 NEAR_MERIT = 2.0
 """An infeasible search's best candidate is still confirmed at 1 ms when its merit is below this
@@ -155,7 +156,7 @@ def search_feasible(
     limits: Limits | None = None,
     settings: SearchSettings | None = None,
     warm: Sequence[Sequence[float]] = (),
-    robot: Any = None,
+    robot: Robot | None = None,
 ) -> PointResult:
     """Search the gait's free parameters at ``(D, Tc)`` for a cycle within every limit (module docstring).
 
@@ -168,15 +169,15 @@ def search_feasible(
         settings: search effort and safety factors (``population``, ``generations``; None:
             :data:`DEFAULT_SEARCH`, its H range scaled to the robot's leg).
         warm: box points to start from (the neighbour's best first).
-        robot: the :class:`~heubr_gait.robots.Robot` or its name (HEUBR_1 if None).
+        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None; a name is refused: ``hg.robot(name)``).
 
     Returns:
         The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
     """
     from heubr_gait.analysis.limits import limits_from_urdf
-    from heubr_gait.robots import robot as robot_named
+    from heubr_gait.robots import as_robot
 
-    robot = robot_named(robot) if isinstance(robot, str) else (robot or robot_named())
+    robot = as_robot(robot)
     limits = limits if limits is not None else limits_from_urdf(robot=robot)
     settings = settings if settings is not None else search_box(robot, (), (), DEFAULT_SEARCH).settings
     space = SearchSpace(gait, D, Tc, settings, robot)

@@ -24,12 +24,15 @@ import warnings
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork
 from heubr_gait.io.files import write_atomic
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 logger = logging.getLogger(__name__)
 
@@ -401,7 +404,7 @@ def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_cen
 def build_animation_html(
     tracks: Sequence[AnimationTrack],
     fps: float = 30.0,
-    robot: Any = None,
+    robot: Robot | None = None,
     loop: bool = True,
     pause_s: float = PAUSE_BETWEEN_CASES_S,
 ) -> str:
@@ -422,10 +425,9 @@ def build_animation_html(
             raise InvalidParameter(f"tracks[{i}]", type(track).__name__, "must be an AnimationTrack")
     if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= 10.0):
         raise InvalidParameter("pause_s", pause_s, "must be in [0, 10] s")
-    if robot is None:
-        from heubr_gait.robots.model import load
+    from heubr_gait.robots import as_robot
 
-        robot = load()
+    robot = as_robot(robot)
     if robot.model.nq != NQ:
         raise InvalidParameter(
             "robot.model.nq", robot.model.nq, f"must be {NQ}: load the robot with a planar base (heubr_gait.load())"
@@ -462,7 +464,7 @@ def write_animation_html(
     path: str | os.PathLike[str],
     tracks: Sequence[AnimationTrack],
     fps: float = 30.0,
-    robot: Any = None,
+    robot: Robot | None = None,
     loop: bool = True,
     pause_s: float = PAUSE_BETWEEN_CASES_S,
 ) -> Path:
@@ -484,7 +486,7 @@ def write_animation_html(
         path: output file, e.g. ``DIR/animation.html``; its directory must exist.
         tracks: the cases, in playing order.
         fps: frames per second of the animation, in [1, 240]; the tracks are subsampled to it.
-        robot: a Pinocchio ``RobotWrapper`` with the planar base (nq = 11); ``heubr_gait.load()`` by default.
+        robot: the :class:`~heubr_gait.robots.Robot` whose URDF visuals walk (HEUBR_1 by default).
         loop: repeat the animation forever (else play it once).
         pause_s: hold on the last pose of each case [s].
 
