@@ -1,13 +1,15 @@
-"""The paper's comparisons of section IV as structured, checkable claims.
+"""The paper's comparisons (abstract, section IV, conclusion) as structured, checkable claims.
 
-Every comparison is evaluated over two windows: ``"double_support"``, the samples of ``[0, Td)``, the
-phase the paper analyses (the headline), and ``"cycle"``, the whole cycle ``[0, Tc)``, where the swing
-leg of single support counts too. A claim compares peak |angle| [rad], |velocity| [rad/s] or |torque|
-[N m] of a joint kind between two cases by their relative difference ``(subject - reference) /
-reference`` (a tie within :data:`TIE_TOLERANCE`), or asks for the same angles (within
-:data:`SAME_TOLERANCE`), a smoother rear ankle (four roughness measures, :func:`roughness_measures`;
-``"ambiguous"`` when they disagree) or stability (the ZMP inside the support with a valid force split
-at every sample; the figure is the least margin [m]). The definitions in full: ``docs/comparison.md``.
+Windows: ``"double_support"``, the samples of ``[0, Td)``, the phase the paper analyses (the headline);
+``"cycle"``, the whole cycle ``[0, Tc)``; ``"rear_stance"``, the samples where the rear (right) foot is on
+the ground; ``"divergence"`` (B vs C), from the first sample where the two gaits' rear-foot contact modes
+differ (the rear heel-off) to the rear lift-off. A claim compares a figure of two cases, the peak or the RMS
+of |angle| [rad], |velocity| [rad/s] or |torque| [N m] of a joint kind, or a support area [m s] or width [m],
+by its relative difference ``(subject - reference) / reference``, sized by :func:`size_class` (a tie within
+:data:`TIE_TOLERANCE`, "much" from :data:`MUCH_THRESHOLD`); or asks for the same angles, a smoother rear
+ankle or stability. A rear-leg claim over a window that holds the rear leg's swing is not applicable
+(``holds`` None); a verdict that follows from the setup names its reason in ``by_construction``.
+The definitions in full: ``docs/comparison.md``.
 """
 
 from __future__ import annotations
@@ -23,19 +25,29 @@ import numpy as np
 
 from heubr_gait.analysis.comparison import JOINT_SLICE, CaseResult
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.planning.contacts import modes_at
 from heubr_gait.robots.params import JOINT_NAMES
 
 WINDOWS: tuple[str, str] = ("double_support", "cycle")
-"""Claim windows: the headline (double support) first."""
+"""The windows of every case's claims: the headline (double support) first."""
+REAR_WINDOWS: tuple[str, str] = ("rear_stance", "divergence")
+"""The further windows of the B vs C claims: the rear leg's stance, and where the two motions differ."""
 SAME_TOLERANCE = 0.20
 """"Much same": every compared peak within 20 % of the reference's."""
 TIE_TOLERANCE = 0.01
-"""A relative difference below 1 % is a tie: "smaller" and "larger" then do not hold (the two gaits often share
-a peak exactly, e.g. B and C before the rear heel lifts, where their motions are the same)."""
-UNITS = {"angle": "rad", "velocity": "rad/s", "torque": "N m"}
+"""A relative difference of at most 1 % is a tie: "smaller" and "larger" then do not hold (the two gaits often
+share a peak exactly, e.g. B and C before the rear heel lifts, where their motions are the same)."""
+MUCH_THRESHOLD = 0.10
+"""A relative difference of at least 10 % is "much"; between the tie and this it is "marginal". A claim that
+says "much smaller" or "much larger" holds only at size "much"."""
+UNITS = {"angle": "rad", "velocity": "rad/s", "torque": "N m", "support_area": "m s", "support_width": "m"}
 _WORDS = {"angle": "joint angle", "velocity": "angular velocity", "torque": "torque"}
-_SAME_JOINTS = tuple(j for j in JOINT_NAMES if "toe" not in j)
-_PEAK_CHECKS = (("angle", "ankle"), ("angle", "knee"), ("velocity", "ankle"), ("velocity", "knee"), ("torque", "knee"))
+_KINDS = ("ankle", "knee", "hip")
+_PEAK_CHECKS = (
+    ("angle", "ankle"), ("angle", "knee"), ("velocity", "ankle"), ("velocity", "knee"), ("torque", "knee"),
+    ("torque", "ankle"), ("angle", "hip"), ("velocity", "hip"), ("torque", "hip"),
+)  # fmt: skip
+_SWING_REASON = "the rear leg swings after Td; a rear-leg claim is evaluated over its stance (window rear_stance)"
 
 
 @dataclass(frozen=True)
@@ -44,24 +56,29 @@ class Claim:
 
     Attributes:
         claim: the comparison in words.
-        holds: True, False, or ``"ambiguous"`` (smoothness measures that disagree).
+        holds: True, False, ``"ambiguous"`` (smoothness measures that disagree), or None (not applicable).
         evidence: the numbers, in words.
         subject: the case the claim is about.
         reference: the case it is compared with (None for stability).
-        joint: ``"ankle"``, ``"knee"``, ``"rear_knee"``, ``"rear_ankle"`` or ``"all"``.
-        quantity: ``angle``, ``velocity``, ``torque``, ``smoothness``, ``stability``,
-            ``same_angles``, ``step`` or ``speed``.
+        joint: ``"ankle"``, ``"knee"``, ``"hip"``, ``"rear_knee"``, ``"rear_ankle"`` or ``"all"``.
+        quantity: ``angle``, ``velocity``, ``torque``, ``smoothness``, ``stability``, ``same_angles``,
+            ``support_area``, ``support_width``, ``step`` or ``speed``.
         expected: ``"smaller"``, ``"larger"``, ``"same"`` or ``"stable"``.
-        window: ``"double_support"`` or ``"cycle"``.
+        window: ``"double_support"``, ``"cycle"``, ``"rear_stance"`` or ``"divergence"``.
         relative_difference: ``(subject - reference) / reference`` of the compared figure (None for stability).
         robustness: ``{"sets": N, "holds_fraction": f}`` over admissible parameter sets, or None.
-        measures: per-measure figures (smoothness), or None.
+        measures: per-measure (smoothness) or per-joint (same angles) figures, or None.
         by_force_distribution: ``{method: {"holds": ..., "relative_difference": ...}}`` under every force
             split (:mod:`heubr_gait.dynamics.distributions`), or None.
+        statistic: ``"peak"`` (max over the window) or ``"rms"`` (root mean square over the window).
+        size: :func:`size_class` of the relative difference (``"much"``, ``"marginal"``, ``"tie"``), or None.
+        expected_size: ``"much"`` where the paper says "much smaller/larger" (then only that size holds).
+        by_construction: why the verdict follows from the setup, or None.
+        applicable: False where the window makes no sense for the claim (then ``holds`` is None).
     """
 
     claim: str
-    holds: bool | str
+    holds: bool | str | None
     evidence: str
     subject: str
     reference: str | None
@@ -73,11 +90,16 @@ class Claim:
     robustness: dict[str, Any] | None = None
     measures: dict[str, Any] | None = None
     by_force_distribution: dict[str, Any] | None = None
+    statistic: str = "peak"
+    size: str | None = None
+    expected_size: str | None = None
+    by_construction: str | None = None
+    applicable: bool = True
 
     @property
-    def key(self) -> tuple[str, str | None, str, str, str]:
+    def key(self) -> tuple[str, str | None, str, str, str, str]:
         """What identifies the comparison across parameter sets."""
-        return (self.subject, self.reference, self.joint, self.quantity, self.window)
+        return (self.subject, self.reference, self.joint, self.quantity, self.window, self.statistic)
 
     def with_robustness(self, sets: int, holds_fraction: float) -> Claim:
         """A copy with its robustness attached."""
@@ -88,13 +110,57 @@ class Claim:
         return asdict(self)
 
 
-def window_mask(result: CaseResult, window: str) -> np.ndarray:
-    """(N,) bool: the samples of ``window`` (``"double_support"`` or ``"cycle"``)."""
+def size_class(rel: float) -> str:
+    """``"tie"`` (|rel| <= :data:`TIE_TOLERANCE`), ``"marginal"`` (below :data:`MUCH_THRESHOLD`) or ``"much"``."""
+    a = abs(rel)
+    return "tie" if a <= TIE_TOLERANCE else ("marginal" if a < MUCH_THRESHOLD else "much")
+
+
+def verdict(rel: float, expected: str, expected_size: str | None = None) -> bool:
+    """Whether a relative difference ``rel`` holds as ``"smaller"``/``"larger"`` (and "much", if asked)."""
+    size = size_class(rel)
+    right_way = rel < 0 if expected == "smaller" else rel > 0
+    return bool(right_way and size != "tie" and (expected_size != "much" or size == "much"))
+
+
+def rear_modes(result: CaseResult) -> np.ndarray:
+    """(N,) str: the rear (right) foot's contact mode at each sample (:func:`heubr_gait.planning.contacts.modes_at`)."""
+    return np.asarray(modes_at(result.case.gait, result.case.params, result.cycle.t)["right"])
+
+
+def divergence_mask(subject: CaseResult, reference: CaseResult) -> np.ndarray | None:
+    """(N,) bool: from the first sample where the rear-foot modes differ to the subject's rear lift-off.
+
+    None when the two cases are not sampled alike (then the window makes no sense); all False when their
+    rear-foot modes never differ.
+    """
+    if len(subject.cycle.t) != len(reference.cycle.t) or not np.array_equal(subject.cycle.t, reference.cycle.t):
+        return None
+    ms, mr = rear_modes(subject), rear_modes(reference)
+    mask = np.zeros(len(ms), dtype=bool)
+    differ = np.flatnonzero(ms != mr)
+    if differ.size:
+        k0 = int(differ[0])
+        swing = np.flatnonzero(ms[k0:] == "swing")
+        mask[k0 : k0 + int(swing[0]) if swing.size else len(ms)] = True
+    return mask
+
+
+def window_mask(result: CaseResult, window: str, other: CaseResult | None = None) -> np.ndarray:
+    """(N,) bool: the samples of ``window`` (``"divergence"`` needs the ``other`` case it is against)."""
     if window == "double_support":
         return np.asarray(result.cycle.phase) == "DS"
     if window == "cycle":
         return np.ones(len(result.cycle.t), dtype=bool)
-    raise ValueError(f"unknown window {window!r}; valid: {list(WINDOWS)}")
+    if window == "rear_stance":
+        return rear_modes(result) != "swing"
+    if window == "divergence" and other is not None:
+        mask = divergence_mask(result, other)
+        if mask is not None:
+            return mask
+        raise ValueError("the divergence window needs two cases sampled alike")
+    raise ValueError(f"unknown window {window!r} (or 'divergence' without the other case); "
+                     f"valid: {[*WINDOWS, *REAR_WINDOWS]}")  # fmt: skip
 
 
 def _series(result: CaseResult, quantity: str, joint: str) -> np.ndarray:
@@ -118,8 +184,27 @@ def peak(result: CaseResult, quantity: str, kind: str, window: str) -> float:
     return max(_joint_peak(result, quantity, j, window) for j in joints_of(kind))
 
 
-def roughness_measures(result: CaseResult, joint: str, window: str) -> dict[str, float]:
-    """Roughness of a joint's angular velocity over ``window``; smaller is smoother.
+def figure_of(result: CaseResult, quantity: str, kind: str, mask: np.ndarray, statistic: str) -> tuple[float, float]:
+    """(figure, t [s]): the peak |quantity| (and when) or the largest RMS over the joints of ``kind`` in ``mask``.
+
+    The time is NaN for the RMS.
+    """
+    best, at = -1.0, math.nan
+    t = result.cycle.t[mask]
+    for j in joints_of(kind):
+        x = np.abs(_series(result, quantity, j)[mask])
+        if statistic == "peak":
+            k = int(np.argmax(x))
+            value, when = float(x[k]), float(t[k])
+        else:
+            value, when = float(np.sqrt(np.mean(x**2))), math.nan
+        if value > best:
+            best, at = value, when
+    return best, at
+
+
+def roughness_measures(result: CaseResult, joint: str, window: str, mask: np.ndarray | None = None) -> dict[str, float]:
+    """Roughness of a joint's angular velocity over ``window`` (or the samples of ``mask``); smaller is smoother.
 
     ``total_variation`` ``sum |v[k+1] - v[k]|`` [rad/s]; ``peak_acceleration``
     ``max |a|`` [rad/s^2]; ``largest_step`` ``max |v[k+1] - v[k]|`` [rad/s] (one
@@ -127,7 +212,7 @@ def roughness_measures(result: CaseResult, joint: str, window: str) -> dict[str,
     [rad^2/s^5] (a jump of the acceleration counts as ``(jump)^2 / dt``, so this
     measure depends on the sampling step).
     """
-    mask = window_mask(result, window)
+    mask = window_mask(result, window) if mask is None else mask
     i = 3 + JOINT_NAMES.index(joint)
     v, a = result.cycle.v[mask, i], result.cycle.a[mask, i]
     dt = float(result.cycle.t[1] - result.cycle.t[0])
@@ -145,29 +230,83 @@ def _rel(subject: float, reference: float) -> float:
     return (subject - reference) / reference if reference != 0 else math.copysign(math.inf, subject - reference)
 
 
+def _not_applicable(text: str, subject: str, reference: str, joint: str, quantity: str, expected: str,
+                    window: str, reason: str, statistic: str = "peak") -> Claim:  # fmt: skip
+    return Claim(text, None, f"not applicable: {reason}", subject, reference, joint, quantity, expected, window,
+                 None, statistic=statistic, applicable=False)  # fmt: skip
+
+
+def _limit_reason(
+    subject: CaseResult, reference: CaseResult, quantity: str, kind: str, mask_r: np.ndarray
+) -> str | None:
+    """Why a gait-A reference's figure follows from the setup: it leaves a limit the subject's search keeps."""
+    if reference.case.gait != "A" or subject.case.gait == "A" or quantity not in _WORDS:
+        return None
+    for j in joints_of(kind):
+        lim = reference.robot.joint_limits[j]
+        x = _series(reference, quantity, j)[mask_r]
+        if quantity == "angle":
+            lo, hi = float(x.min()), float(x.max())
+            if lo < lim.lower_rad or hi > lim.upper_rad:
+                value = lo if lo < lim.lower_rad else hi
+                return (f"A leaves the {kind} range B and C must keep: {reference.case.name} reaches {value:+.3f} rad "
+                        f"at `{j}`, beyond the robot's [{lim.lower_rad:+.3g}, {lim.upper_rad:+.3g}] rad that the "
+                        f"search of B and C holds to")  # fmt: skip
+        else:
+            bound = lim.velocity_radps if quantity == "velocity" else lim.effort_nm
+            value = float(np.max(np.abs(x)))
+            if value > bound:
+                return (f"A leaves the {kind} {quantity} limit B and C must keep: {reference.case.name} reaches "
+                        f"{value:.3f} {UNITS[quantity]} at `{j}`, beyond {bound:g}")  # fmt: skip
+    return None
+
+
+def _divergence_start(subject: CaseResult, reference: CaseResult) -> float | None:
+    mask = divergence_mask(subject, reference)
+    if mask is None or not mask.any():
+        return None
+    return float(subject.cycle.t[int(np.argmax(mask))])
+
+
+def _tie_reason(t_s: float, t_r: float, t0: float | None) -> str | None:
+    """Why a B vs C peak follows from the setup: both peaks fall before the two motions diverge."""
+    if t0 is None or math.isnan(t_s) or not (t_s < t0 and t_r < t0):
+        return None
+    return (f"both peaks fall before the gaits diverge at t = {t0:.3f} s (the rear heel-off; until then B and C "
+            f"move identically): at t = {t_s:.3f} s and {t_r:.3f} s, tie by construction")  # fmt: skip
+
+
 def _peak_claim(
-    subject: CaseResult, reference: CaseResult, quantity: str, kind: str, expected: str, window: str, text: str
-) -> Claim:
-    s, r = peak(subject, quantity, kind, window), peak(reference, quantity, kind, window)
+    subject: CaseResult, reference: CaseResult, quantity: str, kind: str, expected: str, window: str, text: str,
+    statistic: str = "peak", expected_size: str | None = None,
+) -> Claim:  # fmt: skip
+    ms = window_mask(subject, window, reference)
+    mr = window_mask(reference, window, subject)
+    (s, t_s), (r, t_r) = (
+        figure_of(subject, quantity, kind, ms, statistic),
+        figure_of(reference, quantity, kind, mr, statistic),
+    )
     rel = _rel(s, r)
-    holds = rel < -TIE_TOLERANCE if expected == "smaller" else rel > TIE_TOLERANCE
     unit = UNITS[quantity]
+    at = "" if statistic == "rms" else f" (at t = {t_s:.3f} s vs {t_r:.3f} s)"
     evidence = (
-        f"peak |{quantity}| {kind} over {window.replace('_', ' ')}: {subject.case.name} {s:.4g} {unit} vs "
-        f"{reference.case.name} {r:.4g} {unit} ({100 * rel:+.1f} %)"
+        f"{statistic} |{quantity}| {kind} over {_window_words(subject, window, ms)}: {subject.case.name} {s:.4g} "
+        f"{unit} vs {reference.case.name} {r:.4g} {unit} ({100 * rel:+.1f} %, {size_class(rel)}){at}"
     )
+    reason = _limit_reason(subject, reference, quantity, kind, mr)
+    if reason is None and {subject.case.gait, reference.case.gait} == {"B", "C"} and statistic == "peak":
+        reason = _tie_reason(t_s, t_r, _divergence_start(subject, reference))
     return Claim(
-        text,
-        bool(holds),
-        evidence,
-        subject.case.name,
-        reference.case.name,
-        kind,
-        quantity,
-        expected,
-        window,
-        float(rel),
-    )
+        text, verdict(rel, expected, expected_size), evidence, subject.case.name, reference.case.name, kind,
+        quantity, expected, window, float(rel), statistic=statistic, size=size_class(rel),
+        expected_size=expected_size, by_construction=reason,
+    )  # fmt: skip
+
+
+def _window_words(result: CaseResult, window: str, mask: np.ndarray) -> str:
+    t = result.cycle.t[mask]
+    span = f" [{t[0]:.3f}, {t[-1] + (result.cycle.t[1] - result.cycle.t[0]):.3f}) s" if t.size else " (no samples)"
+    return window.replace("_", " ") + span
 
 
 def _joint_peak(result: CaseResult, quantity: str, joint: str, window: str) -> float:
@@ -175,49 +314,49 @@ def _joint_peak(result: CaseResult, quantity: str, joint: str, window: str) -> f
 
 
 def _same_angles(c: CaseResult, b: CaseResult, window: str) -> Claim:
-    rels = {j: _rel(_joint_peak(c, "angle", j, window), _joint_peak(b, "angle", j, window)) for j in _SAME_JOINTS}
+    """Every joint's peak |angle| (the toe too) of C within :data:`SAME_TOLERANCE` of B's."""
+    mc, mb = window_mask(c, window, b), window_mask(b, window, c)
+    peaks = {j: (float(np.max(np.abs(_series(c, "angle", j)[mc]))), float(np.max(np.abs(_series(b, "angle", j)[mb]))))
+             for j in JOINT_NAMES}  # fmt: skip
+    measures: dict[str, Any] = {}
+    for j, (pc, pb) in peaks.items():
+        rel = _rel(pc, pb) if pb != 0 else None
+        measures[j] = {"subject": pc, "reference": pb, "relative_difference": rel}
+    moved = [j for j, m in measures.items() if m["relative_difference"] is None and m["subject"] > 0.0]
+    rels = {j: m["relative_difference"] for j, m in measures.items() if m["relative_difference"] is not None}
     worst = max(rels, key=lambda j: abs(rels[j]))
-    mc, mb = window_mask(c, window), window_mask(b, window)
+    holds = not moved and all(abs(x) <= SAME_TOLERANCE for x in rels.values())
     if len(c.cycle.t) == len(b.cycle.t):
-        diffs = {
-            j: float(np.max(np.abs(_series(c, "angle", j)[mc] - _series(b, "angle", j)[mb]))) for j in _SAME_JOINTS
-        }
+        diffs = {j: float(np.max(np.abs(_series(c, "angle", j)[mc] - _series(b, "angle", j)[mb]))) for j in JOINT_NAMES}
         jd = max(diffs, key=lambda j: diffs[j])
         pointwise = f"; largest pointwise difference {diffs[jd]:.3f} rad at `{jd}`"
     else:
         pointwise = ""
-    holds = all(abs(x) <= SAME_TOLERANCE for x in rels.values())
+    toe = "".join(f"; `{j}`: {c.case.name} {measures[j]['subject']:.3f} rad where {b.case.name} keeps 0 (locked)"
+                  for j in moved)  # fmt: skip
     evidence = (
-        f"peak |angle| over {window.replace('_', ' ')}, hip/knee/ankle joints: largest relative difference "
-        f"{100 * rels[worst]:+.1f} % at `{worst}` (tolerance {100 * SAME_TOLERANCE:.0f} %){pointwise}"
+        f"peak |angle| over {_window_words(c, window, mc)}, every joint: largest relative difference "
+        f"{100 * rels[worst]:+.1f} % at `{worst}` (tolerance {100 * SAME_TOLERANCE:.0f} %){toe}{pointwise}"
     )
-    text = "the angle of every joint is much the same in gait C and B"
-    return Claim(
-        text, bool(holds), evidence, c.case.name, b.case.name, "all", "same_angles", "same", window, float(rels[worst])
-    )
+    text = "the angle of every joint (the toe too) is much the same in gait C and B"
+    size = "much" if moved else size_class(rels[worst])
+    return Claim(text, bool(holds), evidence, c.case.name, b.case.name, "all", "same_angles", "same", window,
+                 float(rels[worst]), measures=measures, size=size)  # fmt: skip
 
 
 def _smoothness(c: CaseResult, b: CaseResult, window: str) -> Claim:
-    mc, mb = roughness_measures(c, "right_ankle_joint", window), roughness_measures(b, "right_ankle_joint", window)
+    mask_c, mask_b = window_mask(c, window, b), window_mask(b, window, c)
+    mc = roughness_measures(c, "right_ankle_joint", window, mask_c)
+    mb = roughness_measures(b, "right_ankle_joint", window, mask_b)
     measures = {k: {"subject": mc[k], "reference": mb[k], "relative_difference": _rel(mc[k], mb[k])} for k in mc}
     smaller = [measures[k]["relative_difference"] < -TIE_TOLERANCE for k in mc]
     holds: bool | str = True if all(smaller) else (False if not any(smaller) else "ambiguous")
     parts = ", ".join(f"{k.replace('_', ' ')} {100 * m['relative_difference']:+.1f} %" for k, m in measures.items())
-    evidence = f"rear ankle angular velocity over {window.replace('_', ' ')}, C vs B: {parts}"
+    evidence = f"rear ankle angular velocity over {_window_words(c, window, mask_c)}, C vs B: {parts}"
     text = "the change of the rear ankle's angular velocity is smoother in gait C than B"
-    return Claim(
-        text,
-        holds,
-        evidence,
-        c.case.name,
-        b.case.name,
-        "rear_ankle",
-        "smoothness",
-        "smaller",
-        window,
-        float(measures["integrated_squared_jerk"]["relative_difference"]),
-        measures=measures,
-    )
+    rel = float(measures["integrated_squared_jerk"]["relative_difference"])
+    return Claim(text, holds, evidence, c.case.name, b.case.name, "rear_ankle", "smoothness", "smaller", window,
+                 rel, measures=measures, size=size_class(rel))  # fmt: skip
 
 
 def _stability(result: CaseResult, window: str) -> Claim:
@@ -234,53 +373,125 @@ def _stability(result: CaseResult, window: str) -> Claim:
     return Claim(text, holds, evidence, result.case.name, None, "all", "stability", "stable", window, None)
 
 
-def evaluate_claims(results: Mapping[str, CaseResult]) -> list[Claim]:
-    """Every comparison of section IV that the cases present allow, in both windows (double support first).
+def support_width(result: CaseResult) -> np.ndarray:
+    """(N,) the support interval's width ``support_max_x - support_min_x`` at each sample [m]."""
+    return np.asarray(result.dynamics.support_max_x - result.dynamics.support_min_x)
 
-    The cases are found by name: ``A_D0.3``, ``A_D0.5``, ``B_D0.5``, ``C_D0.5``.
+
+def support_figure(result: CaseResult, quantity: str, mask: np.ndarray) -> float:
+    """``support_area``: the x-t area ``sum(width) dt`` over ``mask`` [m s]; ``support_width``: the mean width [m]."""
+    w = support_width(result)[mask]
+    if quantity == "support_area":
+        return float(np.sum(w) * float(result.cycle.t[1] - result.cycle.t[0]))
+    return float(np.mean(w))
+
+
+def _support_claim(subject: CaseResult, reference: CaseResult, quantity: str, window: str, text: str) -> Claim:
+    """Fig. 4: the subject's support lies inside the reference's (its area or mean width smaller)."""
+    ms, mr = window_mask(subject, window, reference), window_mask(reference, window, subject)
+    s, r = support_figure(subject, quantity, ms), support_figure(reference, quantity, mr)
+    rel = _rel(s, r)
+    ds, dr = subject.dynamics, reference.dynamics
+    inside = (ds.support_min_x[ms] >= dr.support_min_x[mr] - 1e-12) & (
+        ds.support_max_x[ms] <= dr.support_max_x[mr] + 1e-12
+    )
+    differ = np.flatnonzero(np.abs(support_width(subject)[ms] - support_width(reference)[mr]) > 1e-9)
+    detail = ""
+    if differ.size:
+        t = subject.cycle.t[ms][differ]
+        detail = (f"; where the widths differ, [{t[0]:.3f}, {t[-1]:.3f}] s, mean width {subject.case.name} "
+                  f"{np.mean(support_width(subject)[ms][differ]):.3f} m vs {reference.case.name} "
+                  f"{np.mean(support_width(reference)[mr][differ]):.3f} m")  # fmt: skip
+    what = "x-t area" if quantity == "support_area" else "mean width"
+    evidence = (
+        f"support {what} over {_window_words(subject, window, ms)}: {subject.case.name} {s:.4g} {UNITS[quantity]} vs "
+        f"{reference.case.name} {r:.4g} {UNITS[quantity]} ({100 * rel:+.1f} %, {size_class(rel)}); inside the "
+        f"reference's interval at {100 * inside.mean():.1f} % of the samples{detail}"
+    )
+    return Claim(text, verdict(rel, "smaller"), evidence, subject.case.name, reference.case.name, "all", quantity,
+                 "smaller", window, float(rel), size=size_class(rel))  # fmt: skip
+
+
+def _case_claims(results: Mapping[str, CaseResult], window: str) -> list[Claim]:
+    """Stability, A at 0.5 vs 0.3 m and C vs A over ``window`` (``"double_support"`` or ``"cycle"``)."""
+    claims = [_stability(results[n], window) for n in ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5") if n in results]
+    pairs = (
+        ("A_D0.5", "A_D0.3", "larger", "gait A at D = 0.5 m needs a much larger {q} at the {k} than at D = 0.3 m"),
+        ("C_D0.5", "A_D0.5", "smaller", "gait C needs a much smaller {q} at the {k} than gait A at D = 0.5 m"),
+    )
+    for subject, reference, expected, template in pairs:
+        if subject in results and reference in results:
+            for quantity, kind in _PEAK_CHECKS:
+                text = template.format(q=_WORDS[quantity], k=kind)
+                claims.append(_peak_claim(results[subject], results[reference], quantity, kind, expected, window,
+                                          text, expected_size="much"))  # fmt: skip
+    return claims
+
+
+_REAR = (
+    ("velocity", "rear_knee", "the rear supporting leg's knee angular velocity is smaller in gait C than B"),
+    ("torque", "rear_ankle", "the rear supporting leg's ankle torque is smaller in gait C than B"),
+)
+_AREA_TEXT = {
+    ("C_D0.5", "B_D0.5"): "Fig. 4: gait C's double-support area lies inside gait B's (a smaller x-t area)",
+    ("B_D0.5", "A_D0.5"): "Fig. 4: gait B's double-support area lies inside gait A's at the same step",
+}
+
+
+def _b_vs_c_claims(c: CaseResult, b: CaseResult, window: str) -> list[Claim]:
+    """The B vs C claims over ``window``; the rear-leg ones are not applicable over the whole cycle."""
+    claims = [] if window == "rear_stance" else [_same_angles(c, b, window)]
+    for quantity, kind, text in _REAR:
+        for statistic in ("peak", "rms") if window == "divergence" else ("peak",):
+            if window == "cycle":
+                claims.append(_not_applicable(text, c.case.name, b.case.name, kind, quantity, "smaller", window,
+                                              _SWING_REASON, statistic))  # fmt: skip
+            else:
+                claims.append(_peak_claim(c, b, quantity, kind, "smaller", window, text, statistic))
+    if window == "cycle":
+        text = "the change of the rear ankle's angular velocity is smoother in gait C than B"
+        claims.append(_not_applicable(text, c.case.name, b.case.name, "rear_ankle", "smoothness", "smaller", window,
+                                      _SWING_REASON))  # fmt: skip
+    else:
+        claims.append(_smoothness(c, b, window))
+    if window == "divergence":
+        text = "Fig. 4: where B and C differ, gait C's support interval lies inside gait B's (narrower)"
+        claims.append(_support_claim(c, b, "support_width", window, text))
+    return claims
+
+
+def _support_area_claims(results: Mapping[str, CaseResult], window: str) -> list[Claim]:
+    claims = []
+    for (subject, reference), text in _AREA_TEXT.items():
+        if subject in results and reference in results:
+            if window == "double_support":
+                claims.append(_support_claim(results[subject], results[reference], "support_area", window, text))
+            else:
+                reason = "the support area of Fig. 4 is the double-support x-t area (areas 2 and 3)"
+                claims.append(_not_applicable(text, subject, reference, "all", "support_area", "smaller", window,
+                                              reason))  # fmt: skip
+    return claims
+
+
+def evaluate_claims(results: Mapping[str, CaseResult]) -> list[Claim]:
+    """Every comparison of the paper that the cases present allow, window by window (double support first).
+
+    The cases are found by name: ``A_D0.3``, ``A_D0.5``, ``B_D0.5``, ``C_D0.5``. Double support and the whole
+    cycle carry every claim; the rear stance and the divergence window (B vs C) the rear-leg ones.
     """
     claims: list[Claim] = []
+    pair = "C_D0.5" in results and "B_D0.5" in results
     for window in WINDOWS:
-        for name in ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"):
-            if name in results:
-                claims.append(_stability(results[name], window))
-        pairs = (
-            ("A_D0.5", "A_D0.3", "larger", "gait A at D = 0.5 m needs a larger {q} at the {k} than at D = 0.3 m"),
-            ("C_D0.5", "A_D0.5", "smaller", "gait C needs a smaller {q} at the {k} than gait A at D = 0.5 m"),
-        )
-        for subject, reference, expected, template in pairs:
-            if subject in results and reference in results:
-                for quantity, kind in _PEAK_CHECKS:
-                    text = template.format(q=_WORDS[quantity], k=kind)
-                    claims.append(
-                        _peak_claim(results[subject], results[reference], quantity, kind, expected, window, text)
-                    )
-        if "B_D0.5" in results and "C_D0.5" in results:
-            b, c = results["B_D0.5"], results["C_D0.5"]
-            claims.append(_same_angles(c, b, window))
-            claims.append(
-                _peak_claim(
-                    c,
-                    b,
-                    "velocity",
-                    "rear_knee",
-                    "smaller",
-                    window,
-                    "the rear supporting leg's knee angular velocity is smaller in gait C than B",
-                )
-            )
-            claims.append(
-                _peak_claim(
-                    c,
-                    b,
-                    "torque",
-                    "rear_ankle",
-                    "smaller",
-                    window,
-                    "the rear supporting leg's ankle torque is smaller in gait C than B",
-                )
-            )
-            claims.append(_smoothness(c, b, window))
+        claims += _case_claims(results, window)
+        if pair:
+            claims += _b_vs_c_claims(results["C_D0.5"], results["B_D0.5"], window)
+        claims += _support_area_claims(results, window)
+    if pair:
+        c, b = results["C_D0.5"], results["B_D0.5"]
+        claims += _b_vs_c_claims(c, b, "rear_stance")
+        diverge = divergence_mask(c, b)
+        if diverge is not None and diverge.any():
+            claims += _b_vs_c_claims(c, b, "divergence")
     return claims
 
 
@@ -288,8 +499,9 @@ def attach_robustness(claims: Sequence[Claim], per_set: Sequence[Sequence[Claim]
     """``claims`` with ``robustness`` = the fraction of parameter sets (``per_set``) in which each holds (is True)."""
     out = []
     for claim in claims:
-        outcomes = [c.holds is True for claims_i in per_set for c in claims_i if c.key == claim.key]
-        out.append(claim.with_robustness(len(outcomes), sum(outcomes) / len(outcomes)) if outcomes else claim)
+        outcomes = [c.holds is True for claims_i in per_set for c in claims_i if c.key == claim.key and c.applicable]
+        usable = outcomes and claim.applicable
+        out.append(claim.with_robustness(len(outcomes), sum(outcomes) / len(outcomes)) if usable else claim)
     return out
 
 
@@ -313,9 +525,29 @@ def depends_on_force_split(claim: Claim | Mapping[str, Any]) -> bool:
 
 
 def headline_count(claims: Sequence[Claim], window: str = "double_support") -> tuple[int, int]:
-    """(how many hold, how many there are) among the claims of ``window``."""
-    mine = [c for c in claims if c.window == window]
+    """(how many hold, how many there are) among the applicable claims of ``window``."""
+    mine = [c for c in claims if c.window == window and c.applicable]
     return sum(c.holds is True for c in mine), len(mine)
+
+
+def headline(claims: Sequence[Claim], window: str = "double_support") -> dict[str, Any]:
+    """report.json's ``"headline"``: the counts of ``window`` (:func:`headline_count`) and their kinds.
+
+    ``by_construction``: applicable claims whose verdict follows from the setup; ``holds_on_merit``: the
+    held ones that do not; ``not_applicable``: the window's claims without a verdict.
+    """
+    held, total = headline_count(claims, window)
+    mine = [c for c in claims if c.window == window]
+    built = [c for c in mine if c.applicable and c.by_construction]
+    return {
+        "window": window,
+        "holds": held,
+        "claims": total,
+        "by_construction": len(built),
+        "holds_by_construction": sum(c.holds is True for c in built),
+        "holds_on_merit": held - sum(c.holds is True for c in built),
+        "not_applicable": sum(not c.applicable for c in mine),
+    }
 
 
 class EnvelopeFileError(HeubrGaitError):
@@ -404,6 +636,7 @@ def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str
                     "larger",
                     "cycle",
                     float(rel),
+                    size=size_class(rel),
                 )  # fmt: skip
             )
     return claims
