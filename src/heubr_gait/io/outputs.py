@@ -17,8 +17,15 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.analysis.claims import Claim, depends_on_force_split, evaluate_claims, headline_count
-from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocity, rear_foot_at_knots
+from heubr_gait.analysis.claims import (
+    MUCH_THRESHOLD,
+    TIE_TOLERANCE,
+    Claim,
+    depends_on_force_split,
+    evaluate_claims,
+    headline,
+)
+from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocity, params_used, rear_foot_at_knots
 from heubr_gait.dynamics.energy import energy, max_torque_step_nm
 from heubr_gait.dynamics.force_split import METHOD_NAME
 from heubr_gait.io.files import write_atomic
@@ -93,6 +100,7 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "name": result.case.name,
         "gait": result.case.gait,
         "params": _params_dict(result.case.params),
+        "params_used": list(params_used(result.case.gait)),
         "stable": dyn.stable,
         "min_zmp_margin_m": dyn.min_margin_m,
         "t_min_zmp_margin_s": dyn.t_min_margin_s,
@@ -137,14 +145,13 @@ def report_dict(
     """
     if claims is None:
         claims = evaluate_claims({r.case.name: r for r in results})
-    held, total = headline_count(claims)
     return {
         "model": (results[0].robot if results else robot_named()).report_model(),
         "force_distribution": results[0].dynamics.method if results else METHOD_NAME,
         "force_split": results[0].dynamics.force_distribution if results else None,
         "friction_coefficient": friction,
         "cases": [case_record(r) for r in results],
-        "headline": {"window": "double_support", "holds": held, "claims": total},
+        "headline": headline(claims),
         "robustness": robustness,
         "claims": [c.to_dict() for c in claims],
     }
@@ -175,36 +182,66 @@ def _energy_markdown(report: dict[str, Any]) -> list[str]:
 
 
 def _verdict(holds: object) -> str:
+    if holds is None:
+        return "not applicable"
     return {True: "holds", False: "**does not hold**"}.get(holds, "ambiguous")  # type: ignore[call-overload]
 
 
+WINDOW_TITLES = {
+    "double_support": "over double support [0, Td) (the headline)",
+    "cycle": "over the whole cycle [0, Tc) (the rear leg swings after Td: its claims are not applicable here)",
+    "rear_stance": "over the rear leg's stance (the samples with the rear foot on the ground)",
+    "divergence": "where B and C differ (window divergence: from the rear heel-off to the rear lift-off)",
+}
+"""report.md's label of each claim window."""
+SIZE_RULE = (
+    f"Size of a difference: **tie** at most {100 * TIE_TOLERANCE:g} %, **marginal** below {100 * MUCH_THRESHOLD:g} %, "
+    f"**much** from {100 * MUCH_THRESHOLD:g} %; a claim the paper states as *much* smaller or larger holds only at "
+    "size much. *By construction*: the verdict follows from the setup, not from the gaits (the reason is given)."
+)
+
+
+def _claim_row(c: dict[str, Any]) -> str:
+    rel = c["relative_difference"]
+    diff = "" if rel is None else f"{100 * rel:+.1f} %"
+    rob = c["robustness"]
+    robust = "" if not rob else f"{_sets_holding(rob)} of {rob['sets']} sets"
+    versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
+    by = c.get("by_force_distribution") or {}
+    splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
+    if depends_on_force_split(c):
+        splits = f"**depends** ({splits})"
+    size = c.get("size") or ""
+    if c.get("expected_size") == "much" and size:
+        size += " (paper: much)"
+    built = c.get("by_construction") or ""
+    return (
+        f"| {c['claim']} | {versus} | {c.get('statistic', 'peak')} | {diff} | {size} | {_verdict(c['holds'])} | "
+        f"{built} | {robust} | {splits} | {c['evidence']} |"
+    )
+
+
 def _claims_markdown(report: dict[str, Any]) -> list[str]:
-    out = []
-    for window, title in (("double_support", "over double support (the headline)"), ("cycle", "over the whole cycle")):
+    out = [SIZE_RULE + "\n"] if report["claims"] else []
+    for window, title in WINDOW_TITLES.items():
         claims = [c for c in report["claims"] if c["window"] == window]
         if not claims:
             continue
         out.append(f"### The paper's comparisons {title}\n")
         out.append(
-            "| claim | subject vs reference | difference | verdict | holds in admissible sets | "
-            "verdict by force split | evidence |"
+            "| claim | subject vs reference | figure | difference | size | verdict | by construction | "
+            "holds in admissible sets | verdict by force split | evidence |"
         )
-        out.append("|---|---|---|---|---|---|---|")
-        for c in claims:
-            rel = c["relative_difference"]
-            diff = "" if rel is None else f"{100 * rel:+.1f} %"
-            rob = c["robustness"]
-            robust = "" if not rob else f"{_sets_holding(rob)} of {rob['sets']} sets"
-            versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
-            by = c.get("by_force_distribution") or {}
-            splits = ", ".join(f"{m}: {_verdict(v['holds'])}" for m, v in by.items())
-            if depends_on_force_split(c):
-                splits = f"**depends** ({splits})"
-            out.append(
-                f"| {c['claim']} | {versus} | {diff} | {_verdict(c['holds'])} | {robust} | {splits} | {c['evidence']} |"
-            )
-        held = sum(c["holds"] is True for c in claims)
-        out.append(f"\n{held} of {len(claims)} comparisons hold {title}.\n")
+        out.append("|---|---|---|---|---|---|---|---|---|---|")
+        out.extend(_claim_row(c) for c in claims)
+        applicable = [c for c in claims if c.get("applicable", True)]
+        held = sum(c["holds"] is True for c in applicable)
+        built = sum(bool(c.get("by_construction")) for c in applicable)
+        na = len(claims) - len(applicable)
+        notes = [f"{built} by construction"] if built else []
+        notes += [f"{na} not applicable"] if na else []
+        note = f" ({'; '.join(notes)})" if notes else ""
+        out.append(f"\n{held} of {len(applicable)} comparisons hold {title}{note}.\n")
     if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
         out.append(
             "The paper's last claim, a *larger walking step and quicker walking speed* under the same joint limits, "
@@ -219,6 +256,13 @@ _NOTHING_TO_COMPARE = (
     "B_D0.5, C_D0.5; a run without `--cases` has all four)."
 )
 _KIND_WORDS = {"rear_knee": "rear knee", "rear_ankle": "rear ankle"}
+_QUANTITY_WORDS = {
+    "angle": "angle",
+    "velocity": "angular velocity",
+    "torque": "torque",
+    "support_area": "support area",
+    "support_width": "support width",
+}
 
 
 def _sets_holding(robustness: dict[str, Any]) -> int:
@@ -227,37 +271,108 @@ def _sets_holding(robustness: dict[str, Any]) -> int:
 
 
 def _what(claim: dict[str, Any]) -> str:
-    """A claim's compared figure in a few words, e.g. ``"knee torque"``, ``"ankle angular velocity"``."""
+    """A claim's compared figure in a few words, e.g. ``"knee torque"``, ``"rear ankle torque RMS"``."""
+    if claim["quantity"] in ("support_area", "support_width"):
+        return _QUANTITY_WORDS[claim["quantity"]]
     kind = _KIND_WORDS.get(claim["joint"], claim["joint"])
-    word = {"angle": "angle", "velocity": "angular velocity", "torque": "torque"}.get(claim["quantity"])
-    return f"{kind} {word}" if word else claim["claim"]
+    word = _QUANTITY_WORDS.get(claim["quantity"])
+    rms = " RMS" if claim.get("statistic") == "rms" else ""
+    return f"{kind} {word}{rms}" if word else claim["claim"]
 
 
-def _figures(claims: Sequence[dict[str, Any]]) -> str:
-    """``"knee torque -41.2 %, ankle angle -20.2 %"``: the claims' figures, the largest change first."""
+def _why_not(claim: dict[str, Any]) -> str:
+    """Why a comparison does not hold, in a word or two: wrong way, a tie, or marginal where the paper says much."""
+    rel, size = claim["relative_difference"] or 0.0, claim.get("size")
+    if size == "tie":
+        return "a tie"
+    if (rel < 0) != (claim["expected"] == "smaller"):
+        return "larger" if rel > 0 else "smaller"
+    return f"{size}, the paper says much {claim['expected']}"
+
+
+def _figure(c: dict[str, Any], why: bool = False) -> str:
+    rel = 100 * (c["relative_difference"] or 0.0)
+    note = _why_not(c) if why else c.get("size") or ""
+    return f"{_what(c)} {rel:+.1f} % ({note})"
+
+
+def _figures(claims: Sequence[dict[str, Any]], why: bool = False) -> str:
+    """``"knee torque -41.2 % (much), ankle angle -20.2 % (much)"``: the claims' figures, the largest change first."""
     ranked = sorted(claims, key=lambda c: -abs(c["relative_difference"] or 0.0))
-    return ", ".join(f"{_what(c)} {100 * (c['relative_difference'] or 0.0):+.1f} %" for c in ranked)
+    return ", ".join(_figure(c, why) for c in ranked)
 
 
 def _pair_line(claims: Sequence[dict[str, Any]], title: str, extra: str = "") -> str:
-    """One line of the answer: the claims between two cases, those that hold and those that do not."""
-    held = [c for c in claims if c["holds"] is True and c["quantity"] not in ("same_angles", "smoothness")]
-    failed = [c for c in claims if c["holds"] is not True and c["quantity"] not in ("same_angles", "smoothness")]
+    """One line of the answer: the peak claims between two cases, held on merit, by construction, not held."""
+    peaks = [c for c in claims if c["quantity"] in ("angle", "velocity", "torque") and c.get("applicable", True)]
+    held = [c for c in peaks if c["holds"] is True and not c.get("by_construction")]
+    built = [c for c in peaks if c["holds"] is True and c.get("by_construction")]
+    failed = [c for c in peaks if c["holds"] is not True]
     parts = []
-    same = next((c for c in claims if c["quantity"] == "same_angles"), None)
+    if held:
+        parts.append(f"holds: {_figures(held)}")
+    for c in built:
+        parts.append(f"holds by construction: {_figure(c)}, {c['by_construction'].split(':')[0]}")
+    if failed:
+        parts.append(f"does not hold (the paper says {failed[0]['expected']}): {_figures(failed, why=True)}")
+    return f"- **{title}:** " + "; ".join(parts) + extra + "."
+
+
+def _b_vs_c_line(report: dict[str, Any], extra: str) -> str | None:
+    """The answer's line on C against B: double support (ties by construction named) and where they differ."""
+    ds = _between(report, "C_D0.5", "B_D0.5", "double_support")
+    div = _between(report, "C_D0.5", "B_D0.5", "divergence")
+    if not ds:
+        return None
+    parts = []
+    same = next((c for c in ds if c["quantity"] == "same_angles"), None)
     if same is not None:
         rel = abs(100 * (same["relative_difference"] or 0.0))
-        parts.append(
-            f"joint angles within {rel:.1f} %" if same["holds"] is True else f"joint angles differ by {rel:.1f} %"
-        )
-    if held:
-        parts.append(f"{_figures(held)} (as the paper says)")
-    if failed:
-        parts.append(f"{_figures(failed)} (the paper says {failed[0]['expected']}: does not hold)")
-    smooth = next((c for c in claims if c["quantity"] == "smoothness"), None)
+        toe = same["size"] == "much" and abs(rel) < 100 * MUCH_THRESHOLD
+        if same["holds"] is True:
+            parts.append(f"joint angles the same (within {rel:.1f} %)")
+        elif toe:
+            parts.append(f"hip, knee and ankle angles within {rel:.1f} %, but C's toe bends where B's is locked")
+        else:
+            parts.append(f"joint angles differ by {rel:.1f} %")
+    for c in (c for c in ds if c["quantity"] in ("velocity", "torque")):
+        note = "tie by construction: both peaks before the rear heel-off" if c.get("by_construction") else c["size"]
+        parts.append(f"over double support {_what(c)} {100 * c['relative_difference']:+.1f} % ({note})")
+    rear = [c for c in div if c["quantity"] in ("velocity", "torque")]
+    if rear:
+        held = [c for c in rear if c["holds"] is True]
+        failed = [c for c in rear if c["holds"] is not True]
+        words = [f"{_figures(held)} hold" if held else "", f"{_figures(failed, why=True)} do not" if failed else ""]
+        parts.append(f"where they differ (rear heel-off to lift-off): {', '.join(w for w in words if w)}")
+    smooth = next((c for c in div or ds if c["quantity"] == "smoothness"), None)
     if smooth is not None:
         parts.append(f"a smoother rear ankle velocity: {_verdict(smooth['holds']).replace('*', '')}")
-    return f"- **{title}:** " + "; ".join(parts) + extra + "."
+    return "- **Against a heel-off gait without the toe's drive (gait B):** " + "; ".join(parts) + extra + "."
+
+
+def _support_line(report: dict[str, Any]) -> str | None:
+    """The answer's line on Fig. 4's support areas (C inside B inside A)."""
+    areas = [c for c in report["claims"] if c["quantity"] == "support_area" and c["window"] == "double_support"]
+    widths = [c for c in report["claims"] if c["quantity"] == "support_width"]
+    if not areas:
+        return None
+    parts = [
+        f"{c['subject'][0]}'s inside {c['reference'][0]}'s: {c['relative_difference'] * 100:+.1f} % "
+        f"({_verdict(c['holds']).replace('*', '')})"
+        for c in areas
+    ]
+    parts += [
+        f"where B and C differ C's mean support width {c['relative_difference'] * 100:+.1f} % "
+        f"({_verdict(c['holds']).replace('*', '')})"
+        for c in widths
+    ]
+    return "- **Fig. 4's support areas (double-support x-t area):** " + "; ".join(parts) + "."
+
+
+def _between(report: dict[str, Any], subject: str, reference: str, window: str) -> list[dict[str, Any]]:
+    return [
+        c for c in report["claims"] if c["window"] == window and c["subject"] == subject and c["reference"] == reference
+    ]
 
 
 def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: str) -> str:
@@ -268,11 +383,30 @@ def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: s
     return f"; cost of transport {100 * (s / r - 1):+.1f} %"
 
 
+def _force_split_lines(report: dict[str, Any], ds: Sequence[dict[str, Any]], split: str) -> list[str]:
+    others = sorted({m for c in report["claims"] for m in (c.get("by_force_distribution") or {}) if m != split})
+    if not others:
+        return []
+    flips = [c for c in ds if depends_on_force_split(c)]
+    if not flips:
+        return [f"- Under the {', '.join(f'`{m}`' for m in others)} force split every verdict is the same."]
+    items = []
+    for c in flips:
+        by = c["by_force_distribution"]
+        parts = ", ".join(
+            f"`{m}`: {_verdict(v['holds']).replace('*', '')}"
+            + ("" if v["relative_difference"] is None else f" ({100 * v['relative_difference']:+.1f} %)")
+            for m, v in by.items()
+        )
+        items.append(f"{c['claim']} ({parts})")
+    return ["- Depends on the force split: " + "; ".join(items) + "."]
+
+
 def answer_markdown(report: dict[str, Any]) -> list[str]:
     """The plain answer that opens report.md (a few lines).
 
-    What the driven toe changes (gait C against A and B, in %), what does not hold, the headline count and
-    the force split it holds under.
+    What the driven toe changes (gait C against A and B, in %, with each size), what does not hold and why,
+    Fig. 4's support areas, the headline count (and how much of it holds by construction) and the force split.
     """
     out = ["## The answer\n"]
     ds = [c for c in report["claims"] if c["window"] == "double_support"]
@@ -282,50 +416,47 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
     split = report.get("force_split") or report["force_distribution"]
     out.append(
         f"Peak values over double support (the phase the paper analyses), with the `{split}` force split and "
-        f"friction coefficient {report['friction_coefficient']}:\n"
+        f"friction coefficient {report['friction_coefficient']}; size: tie <= {100 * TIE_TOLERANCE:g} %, marginal "
+        f"< {100 * MUCH_THRESHOLD:g} %, much >= {100 * MUCH_THRESHOLD:g} % (the paper's *much smaller* needs much):\n"
     )
-
-    def between(subject: str, reference: str) -> list[dict[str, Any]]:
-        return [c for c in ds if c["subject"] == subject and c["reference"] == reference]
-
-    c_vs_a, c_vs_b, a_vs_a = between("C_D0.5", "A_D0.5"), between("C_D0.5", "B_D0.5"), between("A_D0.5", "A_D0.3")
+    c_vs_a, a_vs_a = (
+        _between(report, "C_D0.5", "A_D0.5", "double_support"),
+        _between(report, "A_D0.5", "A_D0.3", "double_support"),
+    )
     if c_vs_a:
         extra = _cost_of_transport_change(report, "C_D0.5", "A_D0.5")
         out.append(_pair_line(c_vs_a, "The driven toe (gait C) against flat feet (gait A) at D = 0.5 m", extra))
     else:
         out.append("- The driven toe's effect against flat feet is not measured: it needs the cases A_D0.5 and C_D0.5.")
-    if c_vs_b:
-        extra = _cost_of_transport_change(report, "C_D0.5", "B_D0.5")
-        out.append(_pair_line(c_vs_b, "Against a heel-off gait without the toe's drive (gait B)", extra))
+    b_line = _b_vs_c_line(report, _cost_of_transport_change(report, "C_D0.5", "B_D0.5"))
+    if b_line:
+        out.append(b_line)
     if a_vs_a:
         out.append(_pair_line(a_vs_a, "Gait A at D = 0.5 m against 0.3 m"))
-    held, total = sum(c["holds"] is True for c in ds), len(ds)
-    whole = [c for c in report["claims"] if c["window"] == "cycle" and c["quantity"] not in ("step", "speed")]
+    support = _support_line(report)
+    if support:
+        out.append(support)
+    head = headline([_as_claim(c) for c in report["claims"]])
+    whole = headline([_as_claim(c) for c in report["claims"] if c["quantity"] not in ("step", "speed")], "cycle")
     stable = sum(c["stable"] for c in report["cases"])
     out.append(
-        f"- **{held} of {total} of the paper's comparisons hold** "
-        f"({sum(c['holds'] is True for c in whole)} of {len(whole)} over the whole cycle); "
-        f"{stable} of {len(report['cases'])} cases are ZMP-stable."
+        f"- **{head['holds']} of {head['claims']} of the paper's comparisons hold** over double support, "
+        f"{head['holds_by_construction']} of them by construction ({whole['holds']} of {whole['claims']} over the "
+        f"whole cycle, {whole['not_applicable']} not applicable there); {stable} of {len(report['cases'])} cases "
+        "are ZMP-stable."
     )
-    others = sorted({m for c in report["claims"] for m in (c.get("by_force_distribution") or {}) if m != split})
-    if others:
-        flips = [c for c in ds if depends_on_force_split(c)]
-        if not flips:
-            out.append(f"- Under the {', '.join(f'`{m}`' for m in others)} force split every verdict is the same.")
-        for c in flips:
-            by = c["by_force_distribution"]
-            parts = ", ".join(
-                f"`{m}`: {_verdict(v['holds']).replace('*', '')}"
-                + ("" if v["relative_difference"] is None else f" ({100 * v['relative_difference']:+.1f} %)")
-                for m, v in by.items()
-            )
-            out.append(f"- Depends on the force split: {c['claim']} ({parts}).")
+    out.extend(_force_split_lines(report, ds, split))
     for c in report["claims"]:
         if c["quantity"] in ("step", "speed"):
             rel = "" if c["relative_difference"] is None else f" ({100 * c['relative_difference']:+.1f} %)"
             out.append(f"- {c['claim'][0].upper()}{c['claim'][1:]}: {_verdict(c['holds']).replace('*', '')}{rel}.")
     out.append("")
     return out
+
+
+def _as_claim(c: dict[str, Any]) -> Claim:
+    """A claims[] entry of report.json as a :class:`Claim` (its fields only)."""
+    return Claim(**{k: c[k] for k in Claim.__dataclass_fields__ if k in c})
 
 
 def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) -> str:
@@ -339,7 +470,19 @@ def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) ->
                 value += " (reaction, locked)"
             cells.append(value)
         lines.append(f"| `{j}` | {' | '.join(cells)} |")
-    return f"### Peak |{quantity}| [{unit}]\n\n" + "\n".join(lines) + "\n"
+    return f"### Peak |{quantity}| [{unit}] over the whole cycle [0, Tc)\n\n" + "\n".join(lines) + "\n"
+
+
+def _params_markdown(report: dict[str, Any]) -> list[str]:
+    """Each case's parameters, only those its gait uses (``params_used``; report.json keeps them all)."""
+    out = ["### Parameters (each case lists only the parameters its gait uses)\n"]
+    for c in report["cases"]:
+        used = c.get("params_used") or list(c["params"])
+        values = ", ".join(f"{k} = {c['params'][k]:.4g}" if isinstance(c["params"][k], float) else
+                           f"{k} = {c['params'][k]}" for k in used)  # fmt: skip
+        out.append(f"- {c['name']} (gait {c['gait']}): {values}")
+    out.append("")
+    return out
 
 
 def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figures: Sequence[str] = ()) -> str:
@@ -361,6 +504,7 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
             f"{c['invalid_split_samples']} / {c['samples']} |"
         )
     out.append("")
+    out.extend(_params_markdown(report))
     out.append("### Joint limits (our assumptions, docs/model.md; locked toes: position only)\n")
     for c in report["cases"]:
         if not c["limit_violations"]:
@@ -419,7 +563,7 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
     if head["claims"]:
         out.append(
             f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
-            "(the phase the paper analyses).\n"
+            f"(the phase the paper analyses; {head.get('holds_by_construction', 0)} of them by construction).\n"
         )
     if figures:
         out.append("## Figures\n")
