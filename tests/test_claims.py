@@ -9,7 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heubr_gait.analysis.claims import SAME_TOLERANCE, TIE_TOLERANCE, Claim, attach_robustness, headline_count
+from heubr_gait.analysis.claims import (
+    MUCH_THRESHOLD,
+    SAME_TOLERANCE,
+    TIE_TOLERANCE,
+    Claim,
+    attach_robustness,
+    headline_count,
+)
 from heubr_gait.cli.compare import main as compare_main
 
 KINDS = ("hip", "knee", "ankle")
@@ -35,6 +42,8 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, dict[
 
 
 def _mask(cols: dict[str, np.ndarray], window: str) -> np.ndarray:
+    if window == "rear_stance":
+        return cols["mode_right"] != "swing"
     return cols["phase"] == "DS" if window == "double_support" else np.ones(cols["t"].shape, bool)
 
 
@@ -55,22 +64,33 @@ def test_every_peak_claim_equals_the_peaks_of_the_csvs_in_its_window(run) -> Non
     report, series = run
     checked = 0
     for c in report["claims"]:
-        if c["quantity"] not in ("angle", "velocity", "torque"):
+        if c["quantity"] not in ("angle", "velocity", "torque") or c["window"] not in ("double_support", "cycle"):
+            continue
+        if not c["applicable"]:  # a rear-leg claim over the whole cycle: its swing would count
+            assert c["joint"].startswith("rear_") and c["window"] == "cycle" and c["holds"] is None
             continue
         s = _peak(series[c["subject"]], c["quantity"], c["joint"], c["window"])
         r = _peak(series[c["reference"]], c["quantity"], c["joint"], c["window"])
         rel = (s - r) / r
         assert c["relative_difference"] == pytest.approx(rel, rel=1e-12, abs=1e-15)
-        assert c["holds"] is bool(rel < -TIE_TOLERANCE if c["expected"] == "smaller" else rel > TIE_TOLERANCE)
+        much = c["expected_size"] != "much" or abs(rel) >= MUCH_THRESHOLD
+        assert c["holds"] is bool(
+            (rel < -TIE_TOLERANCE if c["expected"] == "smaller" else rel > TIE_TOLERANCE) and much
+        )
         checked += 1
-    assert checked == 2 * (5 + 5 + 2)  # A vs A, C vs A, and B vs C's two, in both windows
+    # A vs A and C vs A (ankle, knee, hip x angle, velocity, torque) in both windows; B vs C's two rear-leg peaks
+    # over double support (over the whole cycle they are not applicable)
+    assert checked == 2 * (9 + 9) + 2
 
 
 def test_smoothness_measures_equal_those_of_the_csvs(run) -> None:
     report, series = run
-    claims = [c for c in report["claims"] if c["quantity"] == "smoothness"]
-    assert {c["window"] for c in claims} == {"double_support", "cycle"}
+    claims = [c for c in report["claims"] if c["quantity"] == "smoothness" and c["window"] != "divergence"]
+    assert {c["window"] for c in claims} == {"double_support", "cycle", "rear_stance"}
     for c in claims:
+        if c["window"] == "cycle":  # the rear ankle swings after Td: not a rear-leg window
+            assert c["applicable"] is False and c["holds"] is None and c["measures"] is None
+            continue
         measured = {}
         for role in ("subject", "reference"):
             cols = series[c[role]]
@@ -106,9 +126,9 @@ def test_stability_claims_follow_the_margin_and_split_columns(run) -> None:
         assert f"{1000 * cols['zmp_margin'][m].min():.1f} mm" in c["evidence"]
 
 
-def test_same_angles_claim_uses_every_hip_knee_and_ankle(run) -> None:
+def test_same_angles_claim_uses_every_hip_knee_and_ankle_and_fails_on_the_toe_c_bends(run) -> None:
     report, series = run
-    for c in (c for c in report["claims"] if c["quantity"] == "same_angles"):
+    for c in (c for c in report["claims"] if c["quantity"] == "same_angles" and c["window"] != "divergence"):
         cs, bs = series[c["subject"]], series[c["reference"]]
         m = _mask(cs, c["window"])
         rels = []
@@ -119,23 +139,27 @@ def test_same_angles_claim_uses_every_hip_knee_and_ankle(run) -> None:
                 rels.append((pc - pb) / pb)
         worst = max(rels, key=abs)
         assert c["relative_difference"] == pytest.approx(worst, rel=1e-12)
-        assert c["holds"] is bool(max(abs(r) for r in rels) <= SAME_TOLERANCE)
+        toe = np.abs(cs["q_right_toe_joint"][m]).max()  # B keeps its toe locked at 0: C's bend is not "the same"
+        assert np.abs(bs["q_right_toe_joint"][m]).max() == 0.0 and toe > 0.28
+        assert max(abs(r) for r in rels) <= SAME_TOLERANCE and c["holds"] is False
 
 
 def test_claims_are_structured_and_the_headline_counts_double_support(run) -> None:
     report, _ = run
     keys = {"claim", "holds", "evidence", "subject", "reference", "joint", "quantity", "expected", "window",
-            "relative_difference", "robustness", "measures", "by_force_distribution"}  # fmt: skip
+            "relative_difference", "robustness", "measures", "by_force_distribution", "statistic", "size",
+            "expected_size", "by_construction", "applicable"}  # fmt: skip
     for c in report["claims"]:
         assert set(c) == keys
-        assert c["window"] in ("double_support", "cycle")
-        assert c["holds"] in (True, False, "ambiguous")
+        assert c["window"] in ("double_support", "cycle", "rear_stance", "divergence")
+        assert c["holds"] in (True, False, "ambiguous") if c["applicable"] else c["holds"] is None
     ds = [c for c in report["claims"] if c["window"] == "double_support"]
-    assert len(ds) == len(report["claims"]) // 2 == 18
-    assert report["headline"] == {
+    cycle = [c for c in report["claims"] if c["window"] == "cycle"]
+    assert len(ds) == len(cycle) == 28 and sum(c["applicable"] for c in cycle) == 23
+    assert {k: report["headline"][k] for k in ("window", "holds", "claims")} == {
         "window": "double_support",
         "holds": sum(c["holds"] is True for c in ds),
-        "claims": 18,
+        "claims": 28,
     }
 
 
@@ -144,6 +168,9 @@ def test_every_claim_of_the_paper_cases_carries_its_robustness(run) -> None:
     assert report["robustness"]["sets"] >= 30
     for c in report["claims"]:
         rob = c["robustness"]
+        if not c["applicable"]:
+            assert rob is None
+            continue
         assert rob["sets"] == report["robustness"]["sets"]
         assert 0.0 <= rob["holds_fraction"] <= 1.0
         # a fraction of N sets is a multiple of 1/N

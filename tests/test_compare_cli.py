@@ -130,10 +130,15 @@ def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert main(["--out", str(tmp_path), "--quiet", "--no-animation", "--no-figures", "--dt", "0.004"]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
     assert [c["name"] for c in report["cases"]] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
-    # 18 comparisons (4 stability, 5 + 5 peaks, 4 B vs C), each over double support and the whole cycle
-    assert len(report["claims"]) == 36
-    assert [c["window"] for c in report["claims"]] == ["double_support"] * 18 + ["cycle"] * 18
+    # 28 comparisons (4 stability, 9 + 9 peaks, 4 B vs C, 2 support areas), each over double support and the
+    # whole cycle (5 of them not applicable there), then B vs C over the rear stance (3) and the divergence (7)
+    assert len(report["claims"]) == 66
+    windows = ["double_support"] * 28 + ["cycle"] * 28 + ["rear_stance"] * 3 + ["divergence"] * 7
+    assert [c["window"] for c in report["claims"]] == windows
     for claim in report["claims"]:
+        if not claim["applicable"]:
+            assert claim["holds"] is None and claim["window"] == "cycle"
+            continue
         assert claim["holds"] in (True, False, "ambiguous") and any(ch.isdigit() for ch in claim["evidence"])
     assert all(c["stable"] for c in report["cases"])
 

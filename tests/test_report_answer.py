@@ -50,14 +50,19 @@ def test_the_answer_states_the_toes_changes_in_percent_as_the_claims_compute_the
         c for c in report["claims"]
         if c["window"] == "double_support" and (c["subject"], c["reference"]) == ("C_D0.5", "A_D0.5")
     ]  # fmt: skip
-    assert len(c_vs_a) == 5
+    assert len(c_vs_a) == 9  # ankle, knee and hip: angle, velocity and torque (the abstract names ankle torques)
     line = next(x for x in answer.splitlines() if "gait C" in x and "gait A" in x)
     for c in c_vs_a:
         assert f"{100 * c['relative_difference']:+.1f} %" in line
     knee = next(c for c in c_vs_a if (c["joint"], c["quantity"]) == ("knee", "torque"))
     assert knee["holds"] is True and knee["relative_difference"] < -0.3  # the toe saves knee torque
     held = sum(c["holds"] is True for c in report["claims"] if c["window"] == "double_support")
-    assert f"**{held} of 18 of the paper's comparisons hold**" in answer
+    assert f"**{held} of 28 of the paper's comparisons hold** over double support" in answer
+    ankle = next(c for c in c_vs_a if (c["joint"], c["quantity"]) == ("ankle", "angle"))
+    assert ankle["by_construction"] and "holds by construction: ankle angle" in line
+    knee_angle = next(c for c in c_vs_a if (c["joint"], c["quantity"]) == ("knee", "angle"))
+    assert knee_angle["size"] == "marginal" and knee_angle["holds"] is False  # -2.8 % is not "much smaller"
+    assert "knee angle -2.8 % (marginal, the paper says much smaller)" in line
     assert "`smooth` force split" in answer and "friction coefficient 0.8" in answer
     failed = [c for c in c_vs_a if c["holds"] is not True]
     if failed:
@@ -69,8 +74,10 @@ def test_the_answer_names_the_verdicts_that_depend_on_the_force_split(paper_resu
     answer = "\n".join(answer_markdown(report))
     flips = [c for c in report["claims"] if c["window"] == "double_support" and len(
         {str(v["holds"]) for v in c["by_force_distribution"].values()}) > 1]  # fmt: skip
+    depends = [x for x in answer.splitlines() if x.startswith("- Depends on the force split: ")]
+    assert len(depends) == (1 if flips else 0)  # one line, each verdict in it with its figure under each split
     for c in flips:
-        assert f"Depends on the force split: {c['claim']}" in answer
+        assert f"{c['claim']} (`smooth`: " in depends[0]
     if not flips:
         assert "every verdict is the same" in answer
 
@@ -111,6 +118,6 @@ def test_the_answer_states_the_envelopes_step_and_speed_verdicts_when_given(pape
     answer = "\n".join(answer_markdown(report_dict(paper_results, 0.8, claims)))
     assert "- Gait C realises a larger walking step than gait A (Tc = 2 s): holds (+40.3 %)." in answer
     assert "- Gait C realises a quicker walking speed than gait A: does not hold (-28.7 %)." in answer
-    whole = [c for c in claims if c.window == "cycle" and c.quantity not in ("step", "speed")]
-    assert len(whole) == 18  # the envelope's claims are stated on their own, not counted with the 18
-    assert f"({sum(c.holds is True for c in whole)} of 18 over the whole cycle)" in answer
+    whole = [c for c in claims if c.window == "cycle" and c.quantity not in ("step", "speed") and c.applicable]
+    assert len(whole) == 23  # the envelope's claims are stated on their own, not counted with the 23
+    assert f"({sum(c.holds is True for c in whole)} of 23 over the" in answer
