@@ -201,6 +201,17 @@ SIZE_RULE = (
 )
 
 
+_FIGURE_WORDS = {
+    "smoothness": "4 roughness measures",
+    "same_angles": "peak per joint",
+    "stability": "least ZMP margin",
+    "support_area": "x-t area",
+    "support_width": "mean width",
+    "step": "envelope",
+    "speed": "envelope",
+}
+
+
 def _claim_row(c: dict[str, Any]) -> str:
     rel = c["relative_difference"]
     diff = "" if rel is None else f"{100 * rel:+.1f} %"
@@ -215,10 +226,9 @@ def _claim_row(c: dict[str, Any]) -> str:
     if c.get("expected_size") == "much" and size:
         size += " (paper: much)"
     built = c.get("by_construction") or ""
-    return (
-        f"| {c['claim']} | {versus} | {c.get('statistic', 'peak')} | {diff} | {size} | {_verdict(c['holds'])} | "
-        f"{built} | {robust} | {splits} | {c['evidence']} |"
-    )
+    figure = _FIGURE_WORDS.get(c["quantity"], c.get("statistic", "peak"))
+    cells = (c["claim"], versus, figure, diff, size, _verdict(c["holds"]), built, robust, splits, c["evidence"])
+    return "| " + " | ".join(str(x).replace("|", "\\|") for x in cells) + " |"
 
 
 def _claims_markdown(report: dict[str, Any]) -> list[str]:
@@ -236,11 +246,13 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
         out.extend(_claim_row(c) for c in claims)
         applicable = [c for c in claims if c.get("applicable", True)]
         held = sum(c["holds"] is True for c in applicable)
-        built = sum(bool(c.get("by_construction")) for c in applicable)
+        built = [c for c in applicable if c.get("by_construction")]
         na = len(claims) - len(applicable)
-        notes = [f"{built} by construction"] if built else []
+        notes = (
+            [f"{len(built)} by construction, {sum(c['holds'] is True for c in built)} of them holding"] if built else []
+        )
         notes += [f"{na} not applicable"] if na else []
-        note = f" ({'; '.join(notes)})" if notes else ""
+        note = f"; {', '.join(notes)}" if notes else ""
         out.append(f"\n{held} of {len(applicable)} comparisons hold {title}{note}.\n")
     if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
         out.append(
