@@ -252,3 +252,17 @@ def test_the_report_labels_every_table_with_its_window_and_lists_only_the_parame
         for name in A_ONLY_UNUSED:
             assert (f"{name} = " in line) is (case["gait"] != "A" and not (name == "gamma" and case["gait"] == "B"))
         assert ("gamma" in case["params_used"]) is (case["gait"] == "C")
+
+
+def test_b_and_c_sampled_differently_have_no_divergence_window_and_still_give_their_claims() -> None:
+    import heubr_gait as hg
+    from heubr_gait.analysis.claims import evaluate_claims
+
+    b = hg.run_case(hg.Case("B_D0.5", *hg.PRESETS["B_D0.5"]), dt=0.01)
+    c = hg.run_case(hg.Case("C_D0.5", *hg.PRESETS["C_D0.5"]), dt=0.02)
+    claims = evaluate_claims({"B_D0.5": b, "C_D0.5": c})
+    assert {x.window for x in claims} == {"double_support", "cycle", "rear_stance"}
+    same = next(x for x in claims if x.quantity == "same_angles" and x.window == "double_support")
+    assert "pointwise" not in same.evidence and same.holds is False  # the toe still bends
+    rear = [x for x in claims if x.joint.startswith("rear_") and x.window == "rear_stance"]
+    assert len(rear) == 3 and all(x.applicable and x.by_construction is None for x in rear)

@@ -326,7 +326,7 @@ def _same_angles(c: CaseResult, b: CaseResult, window: str) -> Claim:
     rels = {j: m["relative_difference"] for j, m in measures.items() if m["relative_difference"] is not None}
     worst = max(rels, key=lambda j: abs(rels[j]))
     holds = not moved and all(abs(x) <= SAME_TOLERANCE for x in rels.values())
-    if len(c.cycle.t) == len(b.cycle.t):
+    if np.array_equal(c.cycle.t[mc], b.cycle.t[mb]):  # sampled alike: the pointwise difference
         diffs = {j: float(np.max(np.abs(_series(c, "angle", j)[mc] - _series(b, "angle", j)[mb]))) for j in JOINT_NAMES}
         jd = max(diffs, key=lambda j: diffs[j])
         pointwise = f"; largest pointwise difference {diffs[jd]:.3f} rad at `{jd}`"
@@ -391,22 +391,25 @@ def _support_claim(subject: CaseResult, reference: CaseResult, quantity: str, wi
     ms, mr = window_mask(subject, window, reference), window_mask(reference, window, subject)
     s, r = support_figure(subject, quantity, ms), support_figure(reference, quantity, mr)
     rel = _rel(s, r)
-    ds, dr = subject.dynamics, reference.dynamics
-    inside = (ds.support_min_x[ms] >= dr.support_min_x[mr] - 1e-12) & (
-        ds.support_max_x[ms] <= dr.support_max_x[mr] + 1e-12
-    )
-    differ = np.flatnonzero(np.abs(support_width(subject)[ms] - support_width(reference)[mr]) > 1e-9)
-    detail = ""
-    if differ.size:
-        t = subject.cycle.t[ms][differ]
-        detail = (f"; where the widths differ, [{t[0]:.3f}, {t[-1]:.3f}] s, mean width {subject.case.name} "
-                  f"{np.mean(support_width(subject)[ms][differ]):.3f} m vs {reference.case.name} "
-                  f"{np.mean(support_width(reference)[mr][differ]):.3f} m")  # fmt: skip
+    detail, inside = "", ""
+    if np.array_equal(subject.cycle.t[ms], reference.cycle.t[mr]):  # sampled alike: compare sample by sample
+        ds, dr = subject.dynamics, reference.dynamics
+        within = (ds.support_min_x[ms] >= dr.support_min_x[mr] - 1e-12) & (
+            ds.support_max_x[ms] <= dr.support_max_x[mr] + 1e-12
+        )
+        inside = f"; inside the reference's interval at {100 * within.mean():.1f} % of the samples"
+        ws, wr = support_width(subject)[ms], support_width(reference)[mr]
+        differ = np.flatnonzero(np.abs(ws - wr) > 1e-9)
+        if differ.size:
+            t = subject.cycle.t[ms][differ]
+            detail = (
+                f"; where the widths differ, [{t[0]:.3f}, {t[-1]:.3f}] s, mean width {subject.case.name} "
+                f"{np.mean(ws[differ]):.3f} m vs {reference.case.name} {np.mean(wr[differ]):.3f} m"
+            )
     what = "x-t area" if quantity == "support_area" else "mean width"
     evidence = (
         f"support {what} over {_window_words(subject, window, ms)}: {subject.case.name} {s:.4g} {UNITS[quantity]} vs "
-        f"{reference.case.name} {r:.4g} {UNITS[quantity]} ({100 * rel:+.1f} %, {size_class(rel)}); inside the "
-        f"reference's interval at {100 * inside.mean():.1f} % of the samples{detail}"
+        f"{reference.case.name} {r:.4g} {UNITS[quantity]} ({100 * rel:+.1f} %, {size_class(rel)}){inside}{detail}"
     )
     return Claim(text, verdict(rel, "smaller"), evidence, subject.case.name, reference.case.name, "all", quantity,
                  "smaller", window, float(rel), size=size_class(rel))  # fmt: skip
