@@ -427,9 +427,10 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
         return [*out, f"{_NOTHING_TO_COMPARE} This run's cases: {names}.\n"]
     split = report.get("force_split") or report["force_distribution"]
     out.append(
-        f"Peak values over double support (the phase the paper analyses), with the `{split}` force split and "
-        f"friction coefficient {report['friction_coefficient']}; size: tie <= {100 * TIE_TOLERANCE:g} %, marginal "
-        f"< {100 * MUCH_THRESHOLD:g} %, much >= {100 * MUCH_THRESHOLD:g} % (the paper's *much smaller* needs much):\n"
+        "Peak values over double support (the phase the paper analyses) unless a line says otherwise, with the "
+        f"`{split}` force split and friction coefficient {report['friction_coefficient']}; size: tie <= "
+        f"{100 * TIE_TOLERANCE:g} %, marginal < {100 * MUCH_THRESHOLD:g} %, much >= {100 * MUCH_THRESHOLD:g} % "
+        "(the paper's *much smaller* needs much):\n"
     )
     c_vs_a, a_vs_a = (
         _between(report, "C_D0.5", "A_D0.5", "double_support"),
