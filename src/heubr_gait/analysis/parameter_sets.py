@@ -7,8 +7,12 @@ chooses the rest (``x_h1``, ``x_h3``, ``varphi1``, ``psi1``, ``phi1``, ``gamma``
 in the box :class:`BCSearch` inside the paper's restrictions and event order, by
 ``scipy.optimize.differential_evolution`` (seeded) for the largest least ZMP margin [m] of the two gaits
 within every URDF joint limit (:func:`heubr_gait.analysis.limits.check_case_result`). The best feasible
-candidate, confirmed at 1 ms, is the preset; a spread-out subset of the other feasible candidates is the
-robustness sample. Gait A's sets vary ``Th`` in ``[0.3, 0.7] Td`` and ``clearance`` in ``[0.02, 0.08]`` m.
+candidate, confirmed at 1 ms, is the preset. :func:`search_toe` runs the same search for the deepest bend of
+C's toe joint at lift-off (the ``C_D0.5_toe`` preset). The robustness sample is a seeded random walk inside
+the feasible region (:func:`walk_feasible`): two chains, from the preset and from the toe set, each step a
+Gaussian move in the unit box refused when it leaves the feasible region, every ``walk_thin``-th accepted
+state kept when it is feasible at 1 ms too. Gait A's sets vary ``Th`` in ``[0.3, 0.7] Td`` and
+``clearance`` in ``[0.02, 0.08]`` m.
 :func:`draw_parameter_sets` makes both (``scripts/sample_parameter_sets.py`` writes :data:`DEFAULT_PATH`);
 :func:`load_parameter_sets` reads them. The box, the criterion and the result: ``docs/gaits.md``.
 """
@@ -56,7 +60,10 @@ class BCSearch:
         margin_safety_m: the search asks this much more ZMP margin [m].
         min_rear_pitch_at_Th: least pitch of the rear foot at ``Th`` [rad] (heel up): the part of the
             roll gait C makes about the ball, with its toe joint bending by the same angle.
-        n_sets: size of the robustness sample.
+        n_sets: size of the robustness sample (per gait).
+        walk_step: standard deviation of a random-walk step in the unit box.
+        walk_thin: accepted random-walk steps between two kept sets.
+        toe_maxiter: generations of the toe search (:func:`search_toe`).
     """
 
     seed: int = 20261214
@@ -66,7 +73,10 @@ class BCSearch:
     safety: float = 0.02
     margin_safety_m: float = 0.006
     min_rear_pitch_at_Th: float = 0.1
-    n_sets: int = 32
+    n_sets: int = 50
+    walk_step: float = 0.08
+    walk_thin: int = 4
+    toe_maxiter: int = 20
 
 
 def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitParameters:
@@ -88,6 +98,31 @@ def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitPara
         gamma=(-math.pi + _EDGE) + u[5] * (math.pi / 2 - 2 * _EDGE),
         heel_off_fraction=0.98 * u[6],
     )
+
+
+def unit_point(values: dict[str, float], search: BCSearch) -> np.ndarray:
+    """The unit-box point of :func:`bc_parameters` that gives the B/C ``values`` (its inverse)."""
+    a = PAPER_STATED_BC["alpha"]
+    half = 0.5 * PAPER_STATED_BC["D"] * (1 - 1e-9)
+    lo_pitch, hi_pitch = search.min_rear_pitch_at_Th + 1e-6, math.pi / 2 - _EDGE
+    lo_phi, psi1 = -a + _EDGE, values["psi1"]
+    u = [
+        (values["x_h1"] + half) / (2 * half),
+        (values["x_h3"] + half) / (2 * half),
+        (values["varphi1"] - (a - math.pi / 2 + _EDGE)) / (math.pi / 2 - a - 2 * _EDGE),
+        (math.pi / 2 - a - psi1 - lo_pitch) / (hi_pitch - lo_pitch),
+        (values["phi1"] - lo_phi) / (psi1 - _EDGE - lo_phi),
+        (values["gamma"] - (-math.pi + _EDGE)) / (math.pi / 2 - 2 * _EDGE),
+        values["heel_off_fraction"] / 0.98,
+    ]
+    return np.array(u, dtype=float)
+
+
+def toe_at_lift_off(params: GaitParameters) -> float:
+    """Gait C's rear toe joint angle at lift-off ``Td`` [rad]: the toe's pitch ``sigma`` minus the foot's ``rho``."""
+    sigma = -math.pi / 2 - params.gamma
+    rho = math.pi / 2 - params.ball_alpha - params.phi1
+    return sigma - rho
 
 
 def check_set(params: GaitParameters, gaits: str, limits: Limits, dt: float, robot: Any) -> dict[str, Any]:
@@ -121,38 +156,24 @@ def _merit(checks: dict[str, Any]) -> float:
     return penalty - min(margins)
 
 
-def _spread(points: np.ndarray, first: int, n: int) -> list[int]:
-    """Greedy farthest-point order of ``points`` (rows in the unit box), starting at row ``first``."""
-    chosen = [first]
-    dist = np.linalg.norm(points - points[first], axis=1)
-    while len(chosen) < min(n, len(points)):
-        k = int(np.argmax(dist))
-        if dist[k] == 0.0:
-            break
-        chosen.append(k)
-        dist = np.minimum(dist, np.linalg.norm(points - points[k], axis=1))
-    return chosen
-
-
 def _values(params: GaitParameters, fields: Sequence[str]) -> dict[str, float]:
     return {f: float(getattr(params, f) if f != "Th" else params.th) for f in fields}
 
 
-def search_bc(
-    search: BCSearch, robot: Any, progress: Callable[[str], None] | None = None
-) -> tuple[dict[str, float], list[dict[str, float]], dict[str, Any]]:
-    """The B/C preset, the B/C robustness sample and statistics of the search (see the module text)."""
-    say = progress or (lambda _msg: None)
-    limits = load_limits()
-    coarse = tightened(limits, search.safety, search.margin_safety_m)
+def _de_candidates(
+    search: BCSearch, robot: Any, gaits: str, merit_of: Callable[[GaitParameters, dict[str, Any]], float], maxiter: int
+) -> tuple[list[tuple[float, np.ndarray]], int]:
+    """The coarse-feasible candidates of a seeded ``differential_evolution`` run, best first, and the evaluations."""
+    coarse = tightened(load_limits(), search.safety, search.margin_safety_m)
     seen: list[tuple[float, np.ndarray]] = []
     n_eval = 0
 
     def merit(u: np.ndarray) -> float:
         nonlocal n_eval
         n_eval += 1
-        checks = check_set(bc_parameters(u, search), "BC", coarse, search.search_dt, robot)
-        m = _merit(checks)
+        params = bc_parameters(u, search)
+        checks = check_set(params, gaits, coarse, search.search_dt, robot)
+        m = merit_of(params, checks)
         if _feasible(checks):
             seen.append((m, np.array(u, dtype=float)))
         return m
@@ -162,41 +183,115 @@ def search_bc(
         [(0.0, 1.0)] * len(BC_FIELDS),
         seed=search.seed,
         popsize=search.popsize,
-        maxiter=search.maxiter,
+        maxiter=maxiter,
         tol=0.0,
         polish=False,
         init="sobol",
         updating="immediate",
     )
-    say(f"B/C search: {n_eval} candidates evaluated, {len(seen)} feasible at {search.search_dt * 1000:g} ms")
-    if not seen:
-        raise HeubrGaitError("the B/C search found no feasible parameter set; widen the search")
     seen.sort(key=lambda mu: mu[0])
-    points = np.array([u for _, u in seen])
-    order = _spread(points, 0, len(points))
-    preset: dict[str, float] | None = None
-    sample: list[dict[str, float]] = []
-    confirmed = rejected = 0
-    for k in order:
-        params = bc_parameters(points[k], search)
-        if not _feasible(check_set(params, "BC", limits, 1e-3, robot)):
-            rejected += 1
+    return seen, n_eval
+
+
+def _best_confirmed(
+    seen: list[tuple[float, np.ndarray]], search: BCSearch, gaits: str, robot: Any
+) -> tuple[dict[str, float], int]:
+    """The best candidate of ``seen`` feasible at 1 ms within every limit, and how many were refused first."""
+    limits = load_limits()
+    for rejected, (_, u) in enumerate(seen):
+        params = bc_parameters(u, search)
+        if _feasible(check_set(params, gaits, limits, 1e-3, robot)):
+            return _values(params, BC_FIELDS), rejected
+    raise HeubrGaitError("the search found no parameter set feasible at 1 ms; widen the search")
+
+
+def search_bc(
+    search: BCSearch, robot: Any, progress: Callable[[str], None] | None = None
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """The B/C preset (the largest least ZMP margin of B and C) and statistics of the search."""
+    seen, n_eval = _de_candidates(search, robot, "BC", lambda _p, checks: _merit(checks), search.maxiter)
+    if progress:
+        progress(f"B/C search: {n_eval} candidates, {len(seen)} feasible at {search.search_dt * 1000:g} ms")
+    preset, rejected = _best_confirmed(seen, search, "BC", robot)
+    return preset, {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
+
+
+def _toe_merit(params: GaitParameters, checks: dict[str, Any]) -> float:
+    """Lower is better: C's toe joint angle at lift-off [rad] when B and C are feasible, else a penalty."""
+    if _feasible(checks):
+        return toe_at_lift_off(params)
+    return 10.0 + _merit(checks)
+
+
+def search_toe(
+    search: BCSearch, robot: Any, progress: Callable[[str], None] | None = None
+) -> tuple[dict[str, float], dict[str, Any]]:
+    """The deepest bend of C's toe joint at lift-off (most negative) with B and C within every limit.
+
+    The same box, limits and confirmation as :func:`search_bc`, ``search.toe_maxiter`` generations; both
+    gaits must be feasible so that the set can start a random walk of the shared B/C sample.
+    """
+    seen, n_eval = _de_candidates(search, robot, "BC", _toe_merit, search.toe_maxiter)
+    if progress:
+        progress(f"toe search: {n_eval} candidates, {len(seen)} feasible at {search.search_dt * 1000:g} ms")
+    values, rejected = _best_confirmed(seen, search, "BC", robot)
+    return values, {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
+
+
+def _reflected(u: np.ndarray) -> np.ndarray:
+    """``u`` folded back into the unit box (a reflecting wall, so the walk's steps stay symmetric)."""
+    u = np.mod(u, 2.0)
+    return np.where(u > 1.0, 2.0 - u, u)
+
+
+def walk_feasible(
+    start: dict[str, float], n_sets: int, search: BCSearch, robot: Any, seed: int
+) -> tuple[list[dict[str, float]], dict[str, int]]:
+    """``n_sets`` B/C sets of a random walk inside the feasible region from the feasible set ``start``.
+
+    Each step moves the unit-box point by a Gaussian of ``search.walk_step`` (reflected at the box); a step
+    that leaves the coarse feasible region (the search's limits, step and safety, both gaits) is refused.
+    Every ``search.walk_thin``-th accepted state is kept when it is feasible at 1 ms within every limit.
+    """
+    rng = np.random.default_rng(seed)
+    coarse, limits = tightened(load_limits(), search.safety, search.margin_safety_m), load_limits()
+    u = unit_point(start, search)
+    out: list[dict[str, float]] = []
+    stats = {"proposed": 0, "accepted": 0, "rejected_at_1ms": 0}
+    while len(out) < n_sets:
+        if stats["proposed"] > 200 * search.walk_thin * n_sets:
+            raise HeubrGaitError(f"the random walk kept {len(out)} of {n_sets} sets; lower walk_step or n_sets")
+        stats["proposed"] += 1
+        trial = _reflected(u + search.walk_step * rng.standard_normal(len(BC_FIELDS)))
+        if not _feasible(check_set(bc_parameters(trial, search), "BC", coarse, search.search_dt, robot)):
             continue
-        confirmed += 1
-        values = _values(params, BC_FIELDS)
-        if preset is None:
-            preset = values
+        u = trial
+        stats["accepted"] += 1
+        if stats["accepted"] % search.walk_thin:
+            continue
+        params = bc_parameters(u, search)
+        if _feasible(check_set(params, "BC", limits, 1e-3, robot)):
+            out.append(_values(params, BC_FIELDS))
         else:
-            sample.append(values)
-        if len(sample) >= search.n_sets:
-            break
-    if preset is None or len(sample) < search.n_sets:
-        raise HeubrGaitError(
-            f"the B/C search confirmed {len(sample)} sets at 1 ms, fewer than n_sets = {search.n_sets}; "
-            "search longer (maxiter) or lower n_sets"
-        )
-    stats = {"evaluated": n_eval, "feasible_coarse": len(seen), "confirmed": confirmed, "rejected_at_1ms": rejected}
-    return preset, sample, stats
+            stats["rejected_at_1ms"] += 1
+    return out, stats
+
+
+def walk_sample(
+    starts: Sequence[dict[str, float]], search: BCSearch, robot: Any, n_sets: int | None = None
+) -> tuple[list[dict[str, float]], list[dict[str, int]]]:
+    """The B/C sample: ``n_sets`` (default ``search.n_sets``) sets shared out over one walk per start.
+
+    Chain ``k`` takes seed ``search.seed + k`` and the sets ``k, k + len(starts), ...`` of the sample, so
+    any prefix of the sample is the same whatever ``n_sets`` is.
+    """
+    n = search.n_sets if n_sets is None else n_sets
+    chains = [
+        walk_feasible(start, len(range(k, n, len(starts))), search, robot, search.seed + k)
+        for k, start in enumerate(starts)
+    ]
+    sample = [chains[i % len(starts)][0][i // len(starts)] for i in range(n)]
+    return sample, [stats for _, stats in chains]
 
 
 def draw_a_sets(
@@ -227,13 +322,17 @@ def draw_a_sets(
 def draw_parameter_sets(
     search: BCSearch | None = None, robot: Any = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
-    """Run the B/C search and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
+    """Run the B/C and toe searches, the random walk, and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
     from heubr_gait.planning.gait_params import PRESETS
     from heubr_gait.robots import robot as robot_named
 
     search = search or BCSearch()
     robot = robot or robot_named()
-    preset, bc_sets, bc_stats = search_bc(search, robot, progress)
+    preset, bc_stats = search_bc(search, robot, progress)
+    toe, toe_stats = search_toe(search, robot, progress)
+    bc_sets, walk_stats = walk_sample([preset, toe], search, robot)
+    if progress:
+        progress(f"random walk: {len(bc_sets)} B/C sets kept")
     a_cases = {name: PRESETS[name][1] for name in ("A_D0.3", "A_D0.5")}
     a_sets, a_stats = draw_a_sets(search.n_sets, search.seed, robot, a_cases)
     return {
@@ -241,9 +340,12 @@ def draw_parameter_sets(
         "search": asdict(search),
         "paper_stated_bc": PAPER_STATED_BC,
         "criterion": "largest least ZMP margin of gaits B and C within every URDF limit (min over B and C)",
+        "criterion_toe": "most negative toe joint angle of gait C at lift-off, B and C within every URDF limit",
         "preset_bc": preset,
+        "preset_toe": toe,
+        "walk_starts": ["preset_bc", "preset_toe"],
         "sets": {"BC": bc_sets, "A": a_sets},
-        "stats": {"BC": bc_stats, "A": a_stats},
+        "stats": {"BC": bc_stats, "toe": toe_stats, "walk": walk_stats, "A": a_stats},
     }
 
 
@@ -254,11 +356,12 @@ def dumps(data: dict[str, Any]) -> str:
 
 @dataclass(frozen=True)
 class ParameterSets:
-    """The committed sample: the B/C preset values and the per-gait sets (``{"BC": [...], "A": [...]}``)."""
+    """The committed sample: the B/C preset values, the per-gait sets (``{"BC": [...], "A": [...]}``), the toe set."""
 
     preset_bc: dict[str, float]
     sets: dict[str, list[dict[str, float]]]
     source: str
+    preset_toe: dict[str, float] | None = None
 
     @property
     def n_sets(self) -> int:
@@ -269,7 +372,7 @@ class ParameterSets:
 def load_parameter_sets(path: str | Path = DEFAULT_PATH) -> ParameterSets:
     """Read a parameter-set file written by :func:`dumps`."""
     data = json.loads(Path(path).read_text())
-    return ParameterSets(data["preset_bc"], data["sets"], str(path))
+    return ParameterSets(data["preset_bc"], data["sets"], str(path), data.get("preset_toe"))
 
 
 def paper_cases_for_set(sets: ParameterSets, i: int) -> list[Case]:

@@ -29,7 +29,7 @@ from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork,
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
 from heubr_gait.io.text_shape import check_text_shape
-from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS
+from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -80,7 +80,7 @@ UNUSED_FIELDS: dict[str, tuple[str, ...]] = {
     "C": (),
 }
 """Fields a gait's plan does not depend on: a case file that sets one is refused (it would be ignored)."""
-TEXT_FIELDS: dict[str, tuple[str, ...]] = {"event_order": EVENT_ORDERS}
+TEXT_FIELDS: dict[str, tuple[str, ...]] = {"event_order": EVENT_ORDERS, "hip_path": HIP_PATHS}
 """Case fields that take a word, with their valid values (every other field is a real number)."""
 
 

@@ -109,9 +109,21 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "event_order": result.case.params.event_order,
         "paper_event_order": result.case.params.is_paper_order,
         "hip_least_forward_velocity": hip_least_forward_velocity(result),
+        "hip_backward_m": hip_backward_m(result),
         "rear_foot_at_knots": rear_foot_at_knots(result),
         "timeseries": f"{result.case.name}/timeseries.csv",
     }
+
+
+def hip_backward_m(result: CaseResult) -> float:
+    """The hip's largest backward excursion [m]: how far it falls behind the farthest point it reached.
+
+    Over two cycles (the second shifted by ``D``), so a backward motion across the seam counts; 0 when the
+    hip never moves backwards.
+    """
+    x = result.cycle.q[:, 0]
+    xx = np.concatenate([x, x + result.case.params.D])
+    return float(np.max(np.maximum.accumulate(xx) - xx))
 
 
 def _zmp_disagreement(result: CaseResult) -> float:

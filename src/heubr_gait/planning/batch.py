@@ -83,7 +83,13 @@ class _BatchPlan:
         xh = [-D + c + x_h1, -D + c + D / 2, c - x_h3, c + x_h1]
         resid = [xh[i] - D * knots[i] / Tc for i in range(4)]
         resid[3] = resid[0]
-        self.hip_x_resid = batch_periodic(knots, resid, P)
+        paths = {p.hip_path for p in params}
+        if len(paths) > 1:
+            raise InvalidParameter("hip_path", sorted(paths), "one batch plans one hip_path", fix="plan them apart")
+        if paths == {"monotone"}:
+            self.hip_x_resid = _hip_without_overshoot(knots, xh, D, Tc, P)
+        else:
+            self.hip_x_resid = batch_periodic(knots, resid, P)
         self.hip_z = batch_periodic(knots, [H, arr("mu") * H, H, H], P)
 
         rest = (0.0, 0.0)
@@ -163,6 +169,36 @@ class _BatchPlan:
     def discontinuities(self) -> tuple[float, ...]:
         """None: every piece is C2 and hands over with equal velocity and acceleration (jerks jump)."""
         return ()
+
+
+def _knot_slope(m_a: np.ndarray, m_b: np.ndarray, h_a: np.ndarray, h_b: np.ndarray) -> np.ndarray:
+    """Fritsch-Butland velocity at a knot between secants ``m_a`` (interval ``h_a``) and ``m_b`` [m/s]: 0 at a turn."""
+    w1, w2 = 2 * h_b + h_a, h_b + 2 * h_a
+    same = m_a * m_b > 0
+    safe_a, safe_b = np.where(same, m_a, 1.0), np.where(same, m_b, 1.0)
+    return np.where(same, (w1 + w2) / (w1 / safe_a + w2 / safe_b), 0.0)
+
+
+def _hip_without_overshoot(
+    knots: list[np.ndarray], xh: list[np.ndarray], D: np.ndarray, Tc: np.ndarray, P: int
+) -> BatchTraj:
+    """The hip's x minus ``D t / Tc`` [m] through eq. (3)'s knots ``xh`` at ``knots`` (0, Th, Td, Tc), C2.
+
+    Knot velocities by :func:`_knot_slope` (periodic: the interval before 0 is the one before ``Tc``), zero
+    acceleration at 0, ``Td`` and ``Tc``; one C2 piece over ``[0, Td]`` through ``Th``, one over ``[Td, Tc]``.
+    Where two neighbouring knots are level the hip stands still between them.
+    """
+    h = [knots[i + 1] - knots[i] for i in range(3)]
+    m = [(xh[i + 1] - xh[i]) / h[i] for i in range(3)]
+    v0, v2 = _knot_slope(m[2], m[0], h[2], h[0]), _knot_slope(m[1], m[2], h[1], h[2])
+    drift = D / Tc
+    r = [xh[i] - drift * knots[i] for i in range(4)]
+    return (
+        BatchPieces(0.0, P)
+        .c2(knots[:3], r[:3], (v0 - drift, 0.0), (v2 - drift, 0.0))
+        .c2(knots[2:], r[2:], (v2 - drift, 0.0), (v0 - drift, 0.0))
+        .build()
+    )
 
 
 def _angles(traj: BatchTraj, s: np.ndarray) -> np.ndarray:

@@ -304,11 +304,11 @@ def plan_cycles(
                 plan_cycles(gait, params_list[:j], dt, robot)  # an earlier candidate's error comes first
             raise
     check_batch_samples("params_list", sum(_sample_count(p, s) for p, s in zip(params_list, steps, strict=True)))
-    groups: dict[int, list[int]] = {}
+    groups: dict[tuple[int, str], list[int]] = {}
     for k, (p, step) in enumerate(zip(params_list, steps, strict=True)):
-        groups.setdefault(_sample_count(p, step), []).append(k)
+        groups.setdefault((_sample_count(p, step), p.hip_path), []).append(k)
     results: list = [None] * len(params_list)
-    for n_samples, same_length in groups.items():
+    for (n_samples, _), same_length in groups.items():
         chunk = max(1, _PLAN_CHUNK_SAMPLES // n_samples)
         for i in range(0, len(same_length), chunk):
             members = same_length[i : i + chunk]

@@ -41,6 +41,8 @@ MIN_TC_S = 0.1
 """Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 """``event_order`` values: the paper's (section II, Table I) and ``"legacy"``, not the paper's."""
+HIP_PATHS: tuple[str, str] = ("periodic", "monotone")
+"""``hip_path`` values: the periodic cubic spline through eq. (3)'s knots, or the same knots without overshoot."""
 
 
 def as_float(value: numbers.Real) -> float:
@@ -79,6 +81,9 @@ class GaitParameters:
         heel_off_fraction: rear heel lifts at ``heel_off_fraction * Th`` (B, C).
         max_leg_extension: largest hip-ankle distance / straight-leg length.
         event_order: ``"paper"`` (section II, Table I) or ``"legacy"`` (not the paper's).
+        hip_path: the hip's forward path through eq. (3)'s knots: ``"periodic"`` (a periodic cubic spline)
+            or ``"monotone"`` (C2 pieces between the knots, knot velocities by the Fritsch-Butland rule, zero
+            acceleration at the knots: it moves backwards only where the knots do).
     """
 
     D: float = 0.5
@@ -101,6 +106,7 @@ class GaitParameters:
     max_leg_extension: float = 0.999
     event_order: str = "paper"
     alpha_ball: float | None = None
+    hip_path: str = "periodic"
 
     def __post_init__(self) -> None:
         self._check_numbers()
@@ -112,9 +118,11 @@ class GaitParameters:
         """``event_order`` known; the other fields finite reals, stored as floats (``Th``, ``alpha_ball``: or None)."""
         if self.event_order not in EVENT_ORDERS:
             raise InvalidParameter("event_order", self.event_order, f"must be one of {list(EVENT_ORDERS)}")
+        if self.hip_path not in HIP_PATHS:
+            raise InvalidParameter("hip_path", self.hip_path, f"must be one of {list(HIP_PATHS)}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if (f.name in ("Th", "alpha_ball") and value is None) or f.name == "event_order":
+            if (f.name in ("Th", "alpha_ball") and value is None) or f.name in ("event_order", "hip_path"):
                 continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
                 raise InvalidParameter(f.name, value, "must be a real number")
