@@ -4,17 +4,21 @@
 Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
 ``--check`` compares a fresh draw with the committed file instead (exit 1 on a
-difference). About 2 minutes on one core.
+difference). ``--pitch-floor 0`` lifts the search's least rear-foot pitch at Th (0.1 rad) to draw the
+sample the floor's table in ``docs/gaits.md`` compares with (write it elsewhere with ``--out``). About 3
+minutes on one core.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 from pathlib import Path
 
-from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, draw_parameter_sets, dumps
+from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
+from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.io.outputs import write_atomic
 
 
@@ -23,12 +27,23 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, default=DEFAULT_PATH, help=f"output JSON (default {DEFAULT_PATH.name})")
     parser.add_argument("--check", action="store_true", help="compare with the committed file, write nothing")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
+    parser.add_argument(
+        "--pitch-floor",
+        type=float,
+        default=BCSearch().min_rear_pitch_at_Th,
+        help="least rear-foot pitch at Th of the B/C sets [rad] (default %(default)s; 0 lifts the floor)",
+    )
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
-    text = dumps(draw_parameter_sets(progress=Progress(args.quiet)))
+    try:
+        search = dataclasses.replace(BCSearch(), min_rear_pitch_at_Th=args.pitch_floor)
+    except HeubrGaitError as e:
+        print(f"error: --pitch-floor: {e}", file=sys.stderr)
+        return 2
+    text = dumps(draw_parameter_sets(search, progress=Progress(args.quiet)))
     if args.check:
         same = args.out.read_text() == text
         print("same as the committed file" if same else f"differs from {args.out}", file=sys.stderr)

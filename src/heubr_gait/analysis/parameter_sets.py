@@ -33,7 +33,7 @@ from scipy.stats import qmc
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, load_limits
 from heubr_gait.envelope import tightened
-from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 
 PAPER_STATED_BC: dict[str, Any] = {"D": 0.5, "H": 0.95, "Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
@@ -78,6 +78,19 @@ class BCSearch:
     walk_thin: int = 4
     toe_maxiter: int = 20
 
+    def __post_init__(self) -> None:
+        highest = math.pi / 2 - PAPER_STATED_BC["alpha"] - 2 * _EDGE
+        if not 0.0 <= self.min_rear_pitch_at_Th < highest:
+            raise InvalidParameter(
+                "min_rear_pitch_at_Th", self.min_rear_pitch_at_Th, f"0 <= min_rear_pitch_at_Th < {highest:.4f} rad"
+            )
+        if not (self.n_sets >= 1 and self.walk_thin >= 1 and 0.0 < self.walk_step <= 1.0):
+            raise InvalidParameter(
+                "n_sets, walk_thin, walk_step",
+                (self.n_sets, self.walk_thin, self.walk_step),
+                "n_sets >= 1, walk_thin >= 1, 0 < walk_step <= 1",
+            )
+
 
 def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitParameters:
     """The shared B/C parameters at unit-box point ``u`` (7 numbers in [0, 1])."""
@@ -98,6 +111,25 @@ def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitPara
         gamma=(-math.pi + _EDGE) + u[5] * (math.pi / 2 - 2 * _EDGE),
         heel_off_fraction=0.98 * u[6],
     )
+
+
+def search_box(search: BCSearch) -> dict[str, tuple[float, float]]:
+    """Each B/C field's range [m, rad, fraction] over the unit box of :func:`bc_parameters`.
+
+    ``phi1``'s upper end is the largest ``psi1``'s (each point's own ``phi1`` stays below its ``psi1``).
+    """
+    a = PAPER_STATED_BC["alpha"]
+    half = 0.5 * PAPER_STATED_BC["D"] * (1 - 1e-9)
+    psi1_hi = math.pi / 2 - a - search.min_rear_pitch_at_Th - 1e-6
+    return {
+        "x_h1": (-half, half),
+        "x_h3": (-half, half),
+        "varphi1": (a - math.pi / 2 + _EDGE, -_EDGE),
+        "psi1": (-a + _EDGE, psi1_hi),
+        "phi1": (-a + _EDGE, psi1_hi - _EDGE),
+        "gamma": (-math.pi + _EDGE, -math.pi / 2 - _EDGE),
+        "heel_off_fraction": (0.0, 0.98),
+    }
 
 
 def unit_point(values: dict[str, float], search: BCSearch) -> np.ndarray:
@@ -298,7 +330,7 @@ def draw_a_sets(
     n_sets: int, seed: int, robot: Any, a_cases: dict[str, GaitParameters]
 ) -> tuple[list[dict[str, float]], dict[str, Any]]:
     """Gait A's sets: ``Th`` and ``clearance`` from a scrambled Sobol sample, kept when every A case is stable."""
-    sobol = qmc.Sobol(2, scramble=True, seed=seed).random(2 * n_sets)
+    sobol = qmc.Sobol(2, scramble=True, seed=seed).random(2 ** math.ceil(math.log2(2 * n_sets)))  # balanced: 2^m
     out, tried = [], 0
     for u in sobol:
         tried += 1
@@ -354,6 +386,12 @@ def dumps(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=1, sort_keys=True) + "\n"
 
 
+def spread(sets: Sequence[dict[str, float]]) -> dict[str, dict[str, float]]:
+    """Each field's least and largest value over ``sets`` (``{field: {"min": .., "max": ..}}``)."""
+    fields = sets[0].keys() if sets else ()
+    return {f: {"min": min(s[f] for s in sets), "max": max(s[f] for s in sets)} for f in fields}
+
+
 @dataclass(frozen=True)
 class ParameterSets:
     """The committed sample: the B/C preset values, the per-gait sets (``{"BC": [...], "A": [...]}``), the toe set."""
@@ -377,10 +415,12 @@ def load_parameter_sets(path: str | Path = DEFAULT_PATH) -> ParameterSets:
 
 def paper_cases_for_set(sets: ParameterSets, i: int) -> list[Case]:
     """The four paper cases with set ``i``'s values (A's for both A cases, the shared B/C values for B and C)."""
+    from heubr_gait.analysis.cases import PAPER_CASES
     from heubr_gait.planning.gait_params import PRESETS
 
     cases = []
-    for name, (gait, params) in PRESETS.items():
+    for name in PAPER_CASES:
+        gait, params = PRESETS[name]
         values = sets.sets["A"][i] if gait == "A" else sets.sets["BC"][i]
         cases.append(Case(name, gait, params.replace(**values)))
     return cases

@@ -15,8 +15,14 @@ from typing import Any
 
 from heubr_gait.analysis.claims import Claim, evaluate_claims
 from heubr_gait.analysis.comparison import run_case
-from heubr_gait.analysis.parameter_sets import ParameterSets, paper_cases_for_set
+from heubr_gait.analysis.parameter_sets import (
+    ParameterSets,
+    paper_cases_for_set,
+    spread,
+    toe_at_lift_off,
+)
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
+from heubr_gait.planning.gait_params import defaults_for
 
 ROBUSTNESS_DT_S = 2e-3
 """Sampling step of the robustness evaluation [s] (the preset's own claims use the run's step)."""
@@ -44,11 +50,21 @@ def claims_over_sets(
 
 
 def robustness_info(sets: ParameterSets, dt: float) -> dict[str, Any]:
-    """The report's ``"robustness"`` block: what the fractions were measured over."""
+    """The report's ``"robustness"`` block: what the fractions were measured over.
+
+    ``"spread"``: each free parameter's least and largest value over the sets used (B/C fields and gait
+    A's ``Th`` [s] and ``clearance`` [m]); ``"c_toe_at_lift_off_rad"``: the same for C's toe joint at ``Td``.
+    """
+    n = sets.n_sets
+    bc, a = sets.sets["BC"][:n], sets.sets["A"][:n]
+    toe = [toe_at_lift_off(defaults_for("C").replace(**values)) for values in bc]
     return {
-        "sets": sets.n_sets,
+        "sets": n,
         "source": "heubr_gait/data/parameter_sets.json (scripts/sample_parameter_sets.py)",
-        "selection": "feasible sets found by the seeded B/C search, spread by farthest-point selection; "
-        "gait A: Th and clearance from a seeded Sobol sample, stable sets kept",
+        "selection": "B/C: a seeded random walk inside the feasible region (B and C within every limit), "
+        "from the margin preset and from the deepest-toe set; gait A: Th and clearance from a seeded Sobol "
+        "sample, stable sets kept",
         "dt_s": dt,
+        "spread": {**spread(bc), **spread(a)},
+        "c_toe_at_lift_off_rad": {"min": min(toe), "max": max(toe)} if toe else None,
     }

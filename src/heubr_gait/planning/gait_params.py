@@ -310,14 +310,27 @@ _A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
 # set of the seeded search in heubr_gait.analysis.parameter_sets, rounded to 4 decimals, shared by B and C
 # (docs/gaits.md).
 _BC_D05 = GaitParameters(**_PAPER_COMMON)
+# C with its toe acting: the same search's deepest bend of C's toe joint at lift-off within every limit
+# ("preset_toe" of heubr_gait/data/parameter_sets.json), rounded to 4 decimals; not one of the paper's cases.
+_C_D05_TOE = GaitParameters(
+    **_PAPER_COMMON,
+    x_h1=0.085,
+    x_h3=0.0639,
+    varphi1=-0.6571,
+    psi1=0.9852,
+    phi1=-0.355,
+    gamma=-1.8577,
+    heel_off_fraction=0.7169,
+)
 
 PRESETS: dict[str, tuple[str, GaitParameters]] = {
     "A_D0.3": ("A", _A_D03),
     "A_D0.5": ("A", _A_D05),
     "B_D0.5": ("B", _BC_D05),
     "C_D0.5": ("C", _BC_D05),
+    "C_D0.5_toe": ("C", _C_D05_TOE),
 }
-"""The paper's four cases: name -> (gait letter, parameters)."""
+"""The paper's four cases and ``C_D0.5_toe`` (gait C whose toe acts; not a paper case): name -> (gait, parameters)."""
 
 
 def preset(name: str) -> tuple[str, GaitParameters]:
