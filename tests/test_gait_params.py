@@ -39,7 +39,10 @@ def test_gaits_b_and_c_share_every_parameter_and_keep_the_paper_d_and_h() -> Non
 
 
 def test_presets_are_named_as_the_paper_cases() -> None:
-    assert sorted(PRESETS) == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
+    from heubr_gait.analysis.cases import PAPER_CASES
+
+    assert sorted(PRESETS) == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5", "C_D0.5_toe"]  # C_D0.5_toe: not a paper case
+    assert PAPER_CASES == ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5")
     with pytest.raises(InvalidParameter, match="A_D0.3"):
         preset("A_D0.4")
 

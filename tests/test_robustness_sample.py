@@ -60,7 +60,7 @@ def test_the_sample_includes_c_with_a_deep_toe_bend_at_lift_off() -> None:
     toe = [toe_at_lift_off(GaitParameters(**PAPER_STATED_BC, **v)) for v in SETS.sets["BC"]]
     assert INFO["c_toe_at_lift_off_rad"] == {"min": min(toe), "max": max(toe)}
     assert min(toe) < -1.0  # docs/gaits.md: down to -1.12 rad
-    assert sum(t < -0.5 for t in toe) >= 10
+    assert sum(t < -0.5 for t in toe) == 22 and sum(t < -1.0 for t in toe) == 4  # docs/gaits.md
 
 
 def _results(gait: str, values: list[dict[str, float]]) -> list[CaseResult]:
@@ -173,3 +173,14 @@ def test_the_default_hip_path_is_the_periodic_spline_exactly() -> None:
 def test_an_unknown_hip_path_is_refused_with_the_valid_ones() -> None:
     with pytest.raises(InvalidParameter, match=r"hip_path = 'forward'.*\['periodic', 'monotone'\]"):
         PRESETS["A_D0.3"][1].replace(hip_path="forward")
+
+
+def test_report_json_gives_each_case_its_hip_backward_excursion() -> None:
+    from heubr_gait.io.outputs import case_record
+
+    result = run_case(Case("A_D0.3", *PRESETS["A_D0.3"]), dt=1e-3)
+    record = case_record(result)
+    assert record["hip_backward_m"] == hip_backward_m(result) > 0.02
+    x = result.cycle.q[:, 0]
+    k = int(np.argmax(x))  # in single support, past the stance ankle; then it falls back before Tc
+    assert record["hip_backward_m"] == pytest.approx(x[k] - x[k:].min(), abs=1e-12)
