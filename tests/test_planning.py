@@ -244,8 +244,9 @@ def test_velocities_and_accelerations_match_central_differences(name: str, cycle
     gait, params = PRESETS[name]
     t = np.linspace(0.0, params.Tc, 1001)
     # Central differences are second-order only where the motion is C3: the jerk jumps at the contact
-    # events (the motion is C2 there), so those instants are left out.
-    events = tuple(sorted(set(event_times(gait, params).values())))
+    # events and at mid-swing, where the swing's pieces hand over (the motion is C2 there: the next test),
+    # so those instants are left out.
+    events = tuple(sorted(set(event_times(gait, params).values()) | {0.5 * (params.Td + params.Tc)}))
     ev, ea = finite_difference_errors(gait, params, t, events)
     assert ev < 1e-6
     assert ea < 1e-5
