@@ -184,3 +184,28 @@ def test_report_json_gives_each_case_its_hip_backward_excursion() -> None:
     x = result.cycle.q[:, 0]
     k = int(np.argmax(x))  # in single support, past the stance ankle; then it falls back before Tc
     assert record["hip_backward_m"] == pytest.approx(x[k] - x[k:].min(), abs=1e-12)
+
+
+def test_the_toe_case_file_runs_the_toe_preset_beside_the_presets() -> None:
+    from pathlib import Path
+
+    from heubr_gait.analysis.cases import load_cases
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "toe_acting.toml"
+    cases = {c.name: c for c in load_cases(path)}
+    assert list(cases) == ["A_D0.5", "B_D0.5", "C_D0.5", "C_D0.5_toe"]
+    for name, case in cases.items():
+        assert (case.gait, case.params) == PRESETS[name], name
+
+
+def test_the_hip_case_file_gives_a_d0_3_the_monotone_hip_and_the_rest_as_presets() -> None:
+    from pathlib import Path
+
+    from heubr_gait.analysis.cases import load_cases
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "hip_monotone.toml"
+    cases = {c.name: c for c in load_cases(path)}
+    assert list(cases) == list(PAPER_CASES)
+    assert cases["A_D0.3"].params == PRESETS["A_D0.3"][1].replace(hip_path="monotone")
+    for name in PAPER_CASES[1:]:
+        assert (cases[name].gait, cases[name].params) == PRESETS[name], name
