@@ -209,3 +209,11 @@ def test_the_hip_case_file_gives_a_d0_3_the_monotone_hip_and_the_rest_as_presets
     assert cases["A_D0.3"].params == PRESETS["A_D0.3"][1].replace(hip_path="monotone")
     for name in PAPER_CASES[1:]:
         assert (cases[name].gait, cases[name].params) == PRESETS[name], name
+
+
+def test_a_batch_may_mix_hip_paths_and_equals_planning_one_by_one() -> None:
+    gait, p = PRESETS["A_D0.3"]
+    params = [p, p.replace(hip_path="monotone"), p.replace(D=0.28, hip_path="monotone"), p.replace(D=0.28)]
+    for cycle, one in zip(plan_cycles(gait, params), params, strict=True):
+        assert np.array_equal(cycle.q, plan_cycle(gait, one).q)
+        assert np.array_equal(cycle.a, plan_cycle(gait, one).a)
