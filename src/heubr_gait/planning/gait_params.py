@@ -41,6 +41,8 @@ MIN_TC_S = 0.1
 """Shortest cycle time [s]: a walking step of a leg-sized robot takes longer (and shorter ones overflow)."""
 EVENT_ORDERS: tuple[str, str] = ("paper", "legacy")
 """``event_order`` values: the paper's (section II, Table I) and ``"legacy"``, not the paper's."""
+HIP_PATHS: tuple[str, str] = ("periodic", "monotone")
+"""``hip_path`` values: the periodic cubic spline through eq. (3)'s knots, or the same knots without overshoot."""
 
 
 def as_float(value: numbers.Real) -> float:
@@ -79,6 +81,9 @@ class GaitParameters:
         heel_off_fraction: rear heel lifts at ``heel_off_fraction * Th`` (B, C).
         max_leg_extension: largest hip-ankle distance / straight-leg length.
         event_order: ``"paper"`` (section II, Table I) or ``"legacy"`` (not the paper's).
+        hip_path: the hip's forward path through eq. (3)'s knots: ``"periodic"`` (a periodic cubic spline)
+            or ``"monotone"`` (C2 pieces between the knots, knot velocities by the Fritsch-Butland rule, zero
+            acceleration at the knots: it moves backwards only where the knots do).
     """
 
     D: float = 0.5
@@ -101,6 +106,7 @@ class GaitParameters:
     max_leg_extension: float = 0.999
     event_order: str = "paper"
     alpha_ball: float | None = None
+    hip_path: str = "periodic"
 
     def __post_init__(self) -> None:
         self._check_numbers()
@@ -112,9 +118,11 @@ class GaitParameters:
         """``event_order`` known; the other fields finite reals, stored as floats (``Th``, ``alpha_ball``: or None)."""
         if self.event_order not in EVENT_ORDERS:
             raise InvalidParameter("event_order", self.event_order, f"must be one of {list(EVENT_ORDERS)}")
+        if self.hip_path not in HIP_PATHS:
+            raise InvalidParameter("hip_path", self.hip_path, f"must be one of {list(HIP_PATHS)}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if (f.name in ("Th", "alpha_ball") and value is None) or f.name == "event_order":
+            if (f.name in ("Th", "alpha_ball") and value is None) or f.name in ("event_order", "hip_path"):
                 continue
             if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
                 raise InvalidParameter(f.name, value, "must be a real number")
@@ -302,14 +310,27 @@ _A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
 # set of the seeded search in heubr_gait.analysis.parameter_sets, rounded to 4 decimals, shared by B and C
 # (docs/gaits.md).
 _BC_D05 = GaitParameters(**_PAPER_COMMON)
+# C with its toe acting: the same search's deepest bend of C's toe joint at lift-off within every limit
+# ("preset_toe" of heubr_gait/data/parameter_sets.json), rounded to 4 decimals; not one of the paper's cases.
+_C_D05_TOE = GaitParameters(
+    **_PAPER_COMMON,
+    x_h1=0.085,
+    x_h3=0.0639,
+    varphi1=-0.6571,
+    psi1=0.9852,
+    phi1=-0.355,
+    gamma=-1.8577,
+    heel_off_fraction=0.7169,
+)
 
 PRESETS: dict[str, tuple[str, GaitParameters]] = {
     "A_D0.3": ("A", _A_D03),
     "A_D0.5": ("A", _A_D05),
     "B_D0.5": ("B", _BC_D05),
     "C_D0.5": ("C", _BC_D05),
+    "C_D0.5_toe": ("C", _C_D05_TOE),
 }
-"""The paper's four cases: name -> (gait letter, parameters)."""
+"""The paper's four cases and ``C_D0.5_toe`` (gait C whose toe acts; not a paper case): name -> (gait, parameters)."""
 
 
 def preset(name: str) -> tuple[str, GaitParameters]:
