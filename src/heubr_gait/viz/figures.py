@@ -1,24 +1,30 @@
-"""The paper's figures 4, 6, 7, 8 and 9 redrawn from our cases.
+"""The paper's figures 4, 6, 7, 8 and 9 redrawn from our cases, and a figure of the joint angles.
 
 Every ``fig*`` function takes a sequence of :class:`~heubr_gait.analysis.comparison.CaseResult` and
 returns a :class:`matplotlib.figure.Figure` built with the object API (no ``pyplot``: nothing shown,
 nothing leaked); :func:`write_figures` saves them as PNG files under the names of ``docs/outputs.md``.
 
-- Fig. 4, :func:`fig4_support_area`: the support interval x [m] (from the front heel at t = 0) over t [s];
+- Fig. 4, :func:`fig4_support_area`: the support interval x [m] (from the front heel at t = 0) over t [s],
+  one panel per gait, every gait at the same step length D where the run has it;
 - Fig. 6, :func:`fig6_zmp`: the ZMP x [m] inside the support interval over t [s], samples outside it or
   with no valid force split in red, the smallest margin annotated;
 - Fig. 7, :func:`fig7_stick_figures`: stick figures every ~0.1 s, earlier poses fainter;
 - Figs. 8 and 9, :func:`fig8_velocities`, :func:`fig9_torques`: joint velocities [rad/s] and torques
   [N m] of both legs (left solid, right dashed); a locked joint has no velocity (Fig. 8 omits it) and
-  its torque is a reaction (Fig. 9 draws it thin and grey).
+  its torque is a reaction (Fig. 9 draws it thin and grey);
+- joint angles, :func:`fig_joint_angles` (not a figure of the paper): the angle [rad] of each joint kind
+  over t [s], one panel per kind, every case in its colour, with the URDF's joint range.
 
-Double support is shaded light grey in every time plot; panels per case lie on at most 3 columns.
+The panels of one figure share their y-limits (Fig. 4 also its x-limits), so that panel compares to
+panel. Double support is shaded light grey in every time plot; panels per case lie on at most 3
+columns; titles are wrapped and legends get fewer columns until they fit the figure.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -26,8 +32,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.text import Text
 
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.files import write_figure
@@ -47,8 +55,9 @@ FIGURE_FILES: tuple[str, ...] = (
     "fig7_stick_figures.png",
     "fig8_angular_velocities.png",
     "fig9_torques.png",
+    "joint_angles.png",
 )
-"""File names written by :func:`write_figures`, in order."""
+"""File names written by :func:`write_figures`, in order: the paper's five figures, then the joint angles."""
 
 STICK_PERIOD_S = 0.1
 """Time between two stick figures in Fig. 7 [s]."""
@@ -60,6 +69,8 @@ MAX_LINE_POINTS = 1000
 """Time series longer than this are drawn with a stride (drawing speed only)."""
 
 _PANEL_SIZE_IN = (5.2, 3.1)
+_MIN_FIGURE_WIDTH_IN = 6.4
+_FIT_FRACTION = 0.96
 _DS_COLOUR = "0.90"
 _SUPPORT_COLOUR = (0.55, 0.75, 0.95)
 _KIND_COLOURS = {"hip": "tab:blue", "knee": "tab:orange", "ankle": "tab:green", "toe": "tab:purple"}
@@ -86,14 +97,59 @@ def _grid(n: int) -> tuple[int, int]:
 def _panel_figure(
     n: int, panel_size: tuple[float, float] = _PANEL_SIZE_IN, extra_height: float = 0.0
 ) -> tuple[Figure, list[Axes]]:
-    """A constrained-layout figure with exactly ``n`` axes on a grid (unused cells removed)."""
+    """A constrained-layout figure with exactly ``n`` axes on a grid (unused cells removed), y shared."""
     nrows, ncols = _grid(n)
-    fig = Figure(figsize=(panel_size[0] * ncols, panel_size[1] * nrows + extra_height), layout="constrained")
+    width = max(panel_size[0] * ncols, _MIN_FIGURE_WIDTH_IN)
+    fig = Figure(figsize=(width, panel_size[1] * nrows + extra_height), layout="constrained")
     grid = fig.subplots(nrows, ncols, squeeze=False)
     axes = list(grid.ravel())
     for ax in axes[n:]:
         fig.delaxes(ax)
+    for ax in axes[1:n]:
+        ax.sharey(axes[0])
     return fig, axes[:n]
+
+
+def _renderer(fig: Figure) -> Any:
+    """A renderer of ``fig`` to measure text before the figure is drawn (attaches an Agg canvas)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    return canvas.get_renderer()
+
+
+def _wrap_to_width(text: Text, max_width_px: float, renderer: Any) -> None:
+    """Rewrap ``text`` at word boundaries (its line breaks kept) until it is at most ``max_width_px`` wide."""
+    original = text.get_text()
+    longest = max(len(line) for line in original.split("\n"))
+    width = longest
+    while width > 10 and text.get_window_extent(renderer).width > max_width_px:
+        width = int(width * 0.9)
+        text.set_text("\n".join(textwrap.fill(line, width) for line in original.split("\n")))
+
+
+def _fit_titles(fig: Figure) -> None:
+    """Wrap the suptitle to the figure's width and each panel's title to its panel's width."""
+    renderer = _renderer(fig)
+    fig_width = fig.bbox.width
+    suptitle = getattr(fig, "_suptitle", None)
+    if suptitle is not None:
+        _wrap_to_width(suptitle, _FIT_FRACTION * fig_width, renderer)
+    for ax in fig.axes:
+        _wrap_to_width(ax.title, _FIT_FRACTION * ax.get_position().width * fig_width, renderer)
+
+
+def _fig_legend(fig: Figure, handles: Sequence[Any], ncols: int, fontsize: float | None = 9) -> Legend:
+    """A legend below the panels with at most ``ncols`` columns, fewer until it fits the figure's width."""
+    renderer = _renderer(fig)
+    for k in range(max(1, min(ncols, len(handles))), 0, -1):
+        legend = fig.legend(
+            handles=list(handles), loc="outside lower center", ncols=k, frameon=False, fontsize=fontsize
+        )
+        if k == 1 or legend.get_window_extent(renderer).width <= _FIT_FRACTION * fig.bbox.width:
+            return legend
+        legend.remove()
+    raise AssertionError("unreachable: one column always returns")
 
 
 def _title(result: CaseResult) -> str:
@@ -185,26 +241,52 @@ def _robot(robot: pin.RobotWrapper | None) -> pin.RobotWrapper:
 # --- Fig. 4 -----------------------------------------------------------------------------------
 
 
-def fig4_support_area(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
-    """Fig. 4: the support interval over one cycle, one panel per distinct gait.
+def _step(result: CaseResult) -> float | None:
+    """The case's step length D [m], or None when it has none."""
+    d = getattr(result.case.params, "D", None)
+    return float(d) if isinstance(d, int | float) and math.isfinite(d) else None
 
-    Each panel draws the first case of its gait: the interval
-    ``[support_min_x, support_max_x]`` shifted by the front heel's x at t = 0
-    (horizontal, [m]) against t (vertical, [s]), with double support shaded and
-    every phase labelled. Dotted lines mark the front heel (x = 0) and, when the
-    case has a step length ``D``, the next foothold (x = D).
+
+def support_area_cases(results: Sequence[CaseResult]) -> list[tuple[str, CaseResult, str]]:
+    """(gait, case, note) per distinct gait, in gait order: the cases Fig. 4 draws.
+
+    The reference step is the D [m] of the first case of a gait other than A (the paper
+    compares the gaits at B's and C's D = 0.5 m), else of the first case. Each gait shows its
+    first case at that step; a gait with no case at it shows its first case, and the note
+    (empty otherwise) says so.
     """
     cases = _check_results(results)
-    first_of_gait: dict[str, CaseResult] = {}
-    for r in cases:
-        first_of_gait.setdefault(str(r.case.gait), r)
-    gaits = sorted(first_of_gait)
-    n = len(gaits)
-    fig = Figure(figsize=(3.6 * n + 0.4, 4.4), layout="constrained")
-    axes = list(np.atleast_1d(fig.subplots(1, n, sharey=True, squeeze=False)).ravel())
+    reference = next((r for r in cases if str(r.case.gait) != "A"), cases[0])
+    d_ref = _step(reference)
+    chosen = []
+    for gait in sorted({str(r.case.gait) for r in cases}):
+        of_gait = [r for r in cases if str(r.case.gait) == gait]
+        same = [r for r in of_gait if d_ref is not None and _step(r) is not None and abs(_step(r) - d_ref) < 1e-9]
+        if same or d_ref is None:
+            chosen.append((gait, (same or of_gait)[0], ""))
+        else:
+            note = f"no gait {gait} case at D = {d_ref:g} m"
+            chosen.append((gait, of_gait[0], note))
+    return chosen
+
+
+def fig4_support_area(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
+    """Fig. 4: the support interval over one cycle, one panel per distinct gait, at one step length.
+
+    Each panel draws the case of its gait that :func:`support_area_cases` picks (the
+    gaits at the same D where the run has it, a note in the title where not): the
+    interval ``[support_min_x, support_max_x]`` shifted by the front heel's x at t = 0
+    (horizontal, [m]) against t (vertical, [s]), with double support shaded and
+    every phase labelled. Dotted lines mark the front heel (x = 0) and, when the
+    case has a step length ``D``, the next foothold (x = D). The panels share both axes.
+    """
+    chosen = support_area_cases(results)
+    n = len(chosen)
+    fig = Figure(figsize=(max(3.6 * n + 0.4, _MIN_FIGURE_WIDTH_IN), 4.6), layout="constrained")
+    axes = list(np.atleast_1d(fig.subplots(1, n, sharex=True, sharey=True, squeeze=False)).ravel())
     robot = _robot(robot)
-    for ax, gait in zip(axes, gaits, strict=True):
-        r = first_of_gait[gait]
+    t_end = 0.0
+    for ax, (gait, r, note) in zip(axes, chosen, strict=True):
         t = np.asarray(r.dynamics.t, dtype=float)
         ref = _front_heel_x(r.cycle.q[0], robot)
         lo = np.asarray(r.dynamics.support_min_x, dtype=float) - ref
@@ -215,30 +297,28 @@ def fig4_support_area(results: Sequence[CaseResult], robot: pin.RobotWrapper | N
         ax.plot(lo, t, color="tab:blue", lw=1.0)
         ax.plot(hi, t, color="tab:blue", lw=1.0)
         ax.axvline(0.0, color="k", ls=":", lw=0.8)
-        d = getattr(r.case.params, "D", None)
-        if isinstance(d, int | float) and math.isfinite(d):
-            ax.axvline(float(d), color="k", ls=":", lw=0.8)
-            ax.text(float(d), 1.0, " D", transform=ax.get_xaxis_transform(), ha="left", va="bottom", fontsize=8)
+        d = _step(r)
+        if d is not None:
+            ax.axvline(d, color="k", ls=":", lw=0.8)
+            ax.text(d, 1.0, " D", transform=ax.get_xaxis_transform(), ha="left", va="bottom", fontsize=8)
         ax.text(0.0, 1.0, "heel ", transform=ax.get_xaxis_transform(), ha="right", va="bottom", fontsize=8)
         _label_phases(ax, spans, vertical_time=True)
-        ax.set_ylim(float(t[0]), spans[-1][2] if spans else float(t[-1]))
+        t_end = max(t_end, spans[-1][2] if spans else float(t[-1]))
+        ax.set_ylim(float(t[0]), t_end)
+        step = f", D = {d:g} m" if d is not None else ""
+        ax.set_title(f"gait {gait} ({r.case.name}{step}{': ' + note if note else ''})", pad=14)
         ax.set_xlabel("x relative to the front heel at t = 0 [m]")
-        ax.set_title(f"gait {gait} ({r.case.name})", pad=14)
-        ax.grid(alpha=0.3)
-    axes[0].set_ylabel("t [s]")
-    for ax in axes[1:]:
         ax.set_ylabel("t [s]")
         ax.tick_params(labelleft=True)
-    fig.legend(
-        handles=[
-            Patch(color=_SUPPORT_COLOUR, label="support interval"),
-            Patch(color=_DS_COLOUR, label="double support (DS)"),
-        ],
-        loc="outside lower center",
-        ncols=2,
-        frameon=False,
-    )
+        ax.grid(alpha=0.3)
     fig.suptitle("Fig. 4  Support interval over one cycle")
+    _fit_titles(fig)
+    _fig_legend(
+        fig,
+        [Patch(color=_SUPPORT_COLOUR, label="support interval"), Patch(color=_DS_COLOUR, label="double support (DS)")],
+        ncols=2,
+        fontsize=None,
+    )
     return fig
 
 
@@ -254,6 +334,7 @@ def fig6_zmp(results: Sequence[CaseResult]) -> Figure:
     """
     cases = _check_results(results)
     fig, axes = _panel_figure(len(cases), extra_height=0.4)
+    y_lo, y_hi = math.inf, -math.inf
     for ax, r in zip(axes, cases, strict=True):
         dyn = r.dynamics
         t = np.asarray(dyn.t, dtype=float)
@@ -291,29 +372,25 @@ def fig6_zmp(results: Sequence[CaseResult]) -> Figure:
         )
         _label_phases(ax, spans, bottom=True)
         ax.set_xlim(float(t[0]), spans[-1][2] if spans else float(t[-1]))
-        pad = 0.08 * float(np.nanmax(hi) - np.nanmin(lo) or 1.0)
-        ax.set_ylim(
-            float(min(np.nanmin(lo), np.nanmin(zmp))) - pad, float(max(np.nanmax(hi), np.nanmax(zmp))) + 2 * pad
-        )
+        y_lo = min(y_lo, float(min(np.nanmin(lo), np.nanmin(zmp))))
+        y_hi = max(y_hi, float(max(np.nanmax(hi), np.nanmax(zmp))))
         verdict = "stable" if stable else f"UNSTABLE ({int(bad.sum())} samples)"
         ax.set_title(f"{_title(r)}: {verdict}", color="k" if stable else "red")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("x [m]")
         ax.grid(alpha=0.3)
-    fig.legend(
-        handles=[
-            Line2D([], [], color="k", lw=1.4, label="ZMP (momentum rate)"),
-            Line2D([], [], color="0.3", lw=0.8, ls=":", label="CoP (contact forces)"),
-            Patch(color=_SUPPORT_COLOUR, label="support interval"),
-            Patch(color=_DS_COLOUR, label="double support"),
-            Line2D([], [], ls="none", marker=".", color="red", label="outside support / no valid split"),
-        ],
-        loc="outside lower center",
-        ncols=_legend_columns(5, len(cases)),
-        frameon=False,
-        fontsize=9,
-    )
+    pad = 0.08 * ((y_hi - y_lo) or 1.0)
+    axes[0].set_ylim(y_lo - pad, y_hi + 2 * pad)  # the panels share y
     fig.suptitle("Fig. 6  ZMP in the support interval")
+    _fit_titles(fig)
+    handles = [
+        Line2D([], [], color="k", lw=1.4, label="ZMP (momentum rate)"),
+        Line2D([], [], color="0.3", lw=0.8, ls=":", label="CoP (contact forces)"),
+        Patch(color=_SUPPORT_COLOUR, label="support interval"),
+        Patch(color=_DS_COLOUR, label="double support"),
+        Line2D([], [], ls="none", marker=".", color="red", label="outside support / no valid split"),
+    ]
+    _fig_legend(fig, handles, ncols=_legend_columns(len(handles), len(cases)))
     return fig
 
 
@@ -349,19 +426,15 @@ def fig7_stick_figures(results: Sequence[CaseResult], robot: pin.RobotWrapper | 
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
         ax.grid(alpha=0.3)
-    fig.legend(
-        handles=[
-            Line2D([], [], color=(0.20, 0.40, 0.80), lw=2, label="left leg"),
-            Line2D([], [], color=(0.90, 0.50, 0.15), lw=2, label="right leg"),
-            Line2D([], [], color=(0.45, 0.47, 0.52), lw=4, label="trunk"),
-            Line2D([], [], color="k", lw=2, alpha=0.2, label=f"earlier (every ~{STICK_PERIOD_S:g} s)"),
-        ],
-        loc="outside lower center",
-        ncols=_legend_columns(4, len(cases)),
-        frameon=False,
-        fontsize=9,
-    )
     fig.suptitle("Fig. 7  Stick figures of one cycle")
+    _fit_titles(fig)
+    handles = [
+        Line2D([], [], color=(0.20, 0.40, 0.80), lw=2, label="left leg"),
+        Line2D([], [], color=(0.90, 0.50, 0.15), lw=2, label="right leg"),
+        Line2D([], [], color=(0.45, 0.47, 0.52), lw=4, label="trunk"),
+        Line2D([], [], color="k", lw=2, alpha=0.2, label=f"earlier (every ~{STICK_PERIOD_S:g} s)"),
+    ]
+    _fig_legend(fig, handles, ncols=_legend_columns(len(handles), len(cases)))
     return fig
 
 
@@ -424,14 +497,9 @@ def _joint_panels(
     if any_locked and locked_mode == "reaction":
         handles.append(Line2D([], [], color=_LOCKED_COLOUR, lw=0.8, label="reaction (locked)"))
     handles.append(Patch(color=_DS_COLOUR, label="double support"))
-    fig.legend(
-        handles=handles,
-        loc="outside lower center",
-        ncols=_legend_columns(len(handles), len(cases)),
-        frameon=False,
-        fontsize=9,
-    )
     fig.suptitle(title)
+    _fit_titles(fig)
+    _fig_legend(fig, handles, ncols=_legend_columns(len(handles), len(cases)))
     return fig
 
 
@@ -464,31 +532,111 @@ def fig9_torques(results: Sequence[CaseResult]) -> Figure:
     )
 
 
+# --- joint angles -----------------------------------------------------------------------------
+
+
+def _joint_range(robot: pin.RobotWrapper, name: str) -> tuple[float, float] | None:
+    """The URDF's position range [rad] of joint ``name``, or None when the model has no finite one."""
+    model = robot.model
+    if not model.existJointName(name):
+        return None
+    i = model.joints[model.getJointId(name)].idx_q
+    lo, hi = float(model.lowerPositionLimit[i]), float(model.upperPositionLimit[i])
+    return (lo, hi) if max(abs(lo), abs(hi)) < 1e3 else None
+
+
+def _common_spans(cases: Sequence[CaseResult]) -> list[tuple[str, float, float]]:
+    """The phase spans of the cases when all cases have the same ones (to the ms), else none."""
+    spans = [_phase_spans(np.asarray(r.cycle.t, dtype=float), _phase(r)) for r in cases]
+    keys = {tuple((n, round(t0, 3), round(t1, 3)) for n, t0, t1 in sp) for sp in spans}
+    return spans[0] if len(keys) == 1 else []
+
+
+def fig_joint_angles(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
+    """The joint angles [rad] over t [s]: one panel per joint kind (hip, knee, ankle, toe), every case in it.
+
+    Each case has its colour (earlier cases drawn thicker, so that equal curves stay
+    visible), the left leg solid and the right leg dashed; dotted lines mark the URDF's
+    range of that joint. Double support is shaded when every case has the same phases.
+    The panels share their y-limits. Angles are child minus parent about +y
+    (:data:`RIGHT_LEG_SIGN_NOTE`).
+    """
+    cases = _check_results(results)
+    robot = _robot(robot)
+    fig, axes = _panel_figure(len(JOINT_KINDS), extra_height=0.6)
+    spans = _common_spans(cases)
+    t_end = max(float(np.asarray(r.cycle.t, dtype=float)[-1]) for r in cases)
+    colours = [f"C{i % 10}" for i in range(len(cases))]
+    # earlier cases thicker, so a later case drawn over an equal one (C over B) leaves it visible
+    widths = np.linspace(2.6, 1.2, len(cases)) if len(cases) > 1 else np.array([1.4])
+    for ax, kind in zip(axes, JOINT_KINDS, strict=True):
+        _shade_ds(ax, spans)
+        for r, colour, width in zip(cases, colours, widths, strict=True):
+            t = np.asarray(r.cycle.t, dtype=float)
+            q = np.asarray(r.cycle.q, dtype=float)[:, 3:11]
+            s = slice(None, None, _stride(t.size))
+            for side in SIDES:
+                col = q[s, JOINT_NAMES.index(f"{side}_{kind}_joint")]
+                ax.plot(t[s], col, color=colour, lw=float(width), ls=_SIDE_STYLES[side])
+        limits = _joint_range(robot, f"left_{kind}_joint")
+        if limits is not None:
+            for bound in limits:
+                ax.axhline(bound, color="k", ls=":", lw=0.9)
+        _label_phases(ax, spans)
+        ax.set_xlim(min(float(np.asarray(r.cycle.t)[0]) for r in cases), spans[-1][2] if spans else t_end)
+        ax.margins(y=0.08)
+        ax.set_title(f"{kind} joints")
+        ax.set_xlabel("t [s]")
+        ax.set_ylabel(f"{kind} angle [rad]")
+        ax.grid(alpha=0.3)
+    fig.suptitle(
+        "Joint angles of every case (left solid, right dashed; dotted: the URDF's joint range)\n" + RIGHT_LEG_SIGN_NOTE
+    )
+    _fit_titles(fig)
+    handles: list[Any] = [
+        Line2D([], [], color=c, lw=1.5, label=r.case.name) for r, c in zip(cases, colours, strict=True)
+    ]
+    handles += [Line2D([], [], color="k", lw=1.2, ls=ls, label=side) for side, ls in _SIDE_STYLES.items()]
+    handles.append(Line2D([], [], color="k", lw=0.9, ls=":", label="URDF joint range"))
+    if spans:
+        handles.append(Patch(color=_DS_COLOUR, label="double support"))
+    _fig_legend(fig, handles, ncols=_legend_columns(len(handles), len(JOINT_KINDS)))
+    return fig
+
+
 # --- files ------------------------------------------------------------------------------------
+
+
+def figure_makers(
+    results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None
+) -> dict[str, Callable[[], Figure]]:
+    """File name of :data:`FIGURE_FILES` -> a function that builds that figure of ``results``."""
+    cases = _check_results(results)
+    robot = _robot(robot)
+    return {
+        "fig4_support_area.png": lambda: fig4_support_area(cases, robot),
+        "fig6_zmp.png": lambda: fig6_zmp(cases),
+        "fig7_stick_figures.png": lambda: fig7_stick_figures(cases, robot),
+        "fig8_angular_velocities.png": lambda: fig8_velocities(cases),
+        "fig9_torques.png": lambda: fig9_torques(cases),
+        "joint_angles.png": lambda: fig_joint_angles(cases, robot),
+    }
 
 
 def write_figures(
     results: Sequence[CaseResult], out_dir: str | os.PathLike[str], robot: pin.RobotWrapper | None = None
 ) -> list[Path]:
-    """Write the five figures of :data:`FIGURE_FILES` as PNG into ``out_dir`` (created); return their paths.
+    """Write the figures of :data:`FIGURE_FILES` as PNG into ``out_dir`` (created); return their paths.
 
     Each file is written to a temporary name and renamed, so a failure leaves no
     truncated PNG under a final name.
     """
-    cases = _check_results(results)
+    makers = figure_makers(results, robot)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    robot = _robot(robot)
-    makers: list[Callable[[], Figure]] = [
-        lambda: fig4_support_area(cases, robot),
-        lambda: fig6_zmp(cases),
-        lambda: fig7_stick_figures(cases, robot),
-        lambda: fig8_velocities(cases),
-        lambda: fig9_torques(cases),
-    ]
     paths = []
-    for name, make in zip(FIGURE_FILES, makers, strict=True):
-        fig = make()
+    for name in FIGURE_FILES:
+        fig = makers[name]()
         try:
             path = write_figure(fig, out / name, dpi=DPI, format="png")
         finally:
