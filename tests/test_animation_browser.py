@@ -92,6 +92,39 @@ def test_the_page_inlines_the_meshcat_bundle_and_fetches_nothing_remote(page_pat
     assert fetched and set(fetched) == {"data"}
 
 
+CASE_NAMES_JS = re.compile(r"var names = (\[.*?\]);")
+CASE_STARTS_JS = re.compile(r"var starts = (\[.*?\]);")
+
+
+def test_the_page_names_each_case_with_the_time_it_starts_playing(page_path):
+    import json
+
+    html = page_path.read_text(encoding="utf-8")
+    assert html.count(f'id="{animation.CASE_LABEL_ID}"') == 1
+    assert json.loads(CASE_NAMES_JS.search(html).group(1)) == ["C_D0.5", "A_D0.3"]
+    # two cases of Tc = 2 s at 30 fps: the first is 60 frames and a hold of 15, so the second starts at 75 / 30 s
+    assert json.loads(CASE_STARTS_JS.search(html).group(1)) == pytest.approx([0.0, 2.5])
+    assert ">case 1 of 2: C_D0.5</div>" in html
+    assert "<title>C_D0.5 - heubr_gait</title>" in html
+
+
+def test_case_start_times_follow_the_schedule_with_its_pauses():
+    tracks = [synthetic_track("a", duration_s=1.0), synthetic_track("b", duration_s=0.5), synthetic_track("c")]
+    # 10 frames of a (t <= 0.999 s) + a hold of 5, then 5 frames of b + 5
+    assert animation.case_start_times(tracks, fps=10.0) == pytest.approx([0.0, 1.5, 2.5])
+    assert animation.case_start_times(tracks, fps=10.0, pause_s=0.0) == pytest.approx([0.0, 1.0, 1.5])
+
+
+def test_a_case_name_with_markup_cannot_break_out_of_the_label_script():
+    import json
+
+    name = '</script><img src=x onerror="alert(1)"><!--'
+    page = animation._with_case_label("<html><head><title>MeshCat</title></head><body></body></html>", [name], [0.0])
+    assert "</script><img" not in page and "<img" not in page and "<!--" not in page
+    assert json.loads(CASE_NAMES_JS.search(page).group(1)) == [name]
+    assert page.endswith("</body></html>")
+
+
 def test_remote_fetch_detector_reports_remote_scripts_and_ignores_xml_namespaces():
     assert find_remote_fetches('<script src="https://cdn.example/three.js"></script>')
     assert find_remote_fetches('<link rel="stylesheet" href="//cdn.example/a.css">')
@@ -256,6 +289,15 @@ WEBGL_JS = """
 """
 
 N_MESHES_JS = "() => { let n = 0; viewer.scene.traverse(o => { if (o.isMesh) n += 1; }); return n; }"
+LABEL_JS = f"""
+() => {{
+  const label = document.getElementById("{animation.CASE_LABEL_ID}");
+  const box = label.getBoundingClientRect();
+  return {{text: label.textContent, index: label.getAttribute("data-case-index"), title: document.title,
+           inside: box.left >= 0 && box.top >= 0 && box.right <= window.innerWidth && box.bottom <= window.innerHeight,
+           visible: getComputedStyle(label).visibility === "visible" && box.width > 0 && box.height > 0}};
+}}
+"""
 
 
 @pytest.mark.browser
@@ -282,6 +324,10 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
             first = page.evaluate(CAPTURE_JS, ROBOT_PATH)
             page.wait_for_timeout(700)
             second = page.evaluate(CAPTURE_JS, ROBOT_PATH)
+            label_first = page.evaluate(LABEL_JS)
+            page.evaluate("() => viewer.animator.seek(3.0)")  # into the second case, which starts at 2.5 s
+            page.wait_for_function(f"document.getElementById('{animation.CASE_LABEL_ID}').dataset.caseIndex === '1'")
+            label_second = page.evaluate(LABEL_JS)
         finally:
             browser.close()
     wall_s = time.perf_counter() - start
@@ -316,6 +362,12 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert first["playing"] and second["playing"]
     assert second["time"] - first["time"] > 0.3
     assert moved.mean() > 0.001, "two captures 0.7 s apart are identical: the animation does not advance"
+
+    # The label names the case playing, on the page and in its title, and moves on with the clock.
+    assert label_first["visible"] and label_first["inside"], label_first
+    assert (label_first["text"], label_first["index"]) == ("case 1 of 2: C_D0.5", "0"), label_first
+    assert label_first["title"] == "C_D0.5 - heubr_gait", label_first
+    assert (label_second["text"], label_second["title"]) == ("case 2 of 2: A_D0.3", "A_D0.3 - heubr_gait")
 
     assert page_errors == [], page_errors
     assert console_errors == [], console_errors

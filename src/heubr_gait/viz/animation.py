@@ -6,15 +6,19 @@ robot (the URDF's box visuals), a flat box on the floor over the support interva
 ZMP, sets a side camera, and writes ``viewer.static_html()``: the JS bundle is inlined and every scene
 command is a ``data:`` URL, so the page opens from disk with no server and no network.
 
-The cases play in the order given, each followed by a short pause on its last pose; a row of small
-cubes above the robot tells which case is playing (the k-th cube is large during the k-th case). The
-scene has no text. World frame as in ``docs/conventions.md``: x forward, z up, the sagittal plane y = 0.
+The cases play in the order given, each followed by a short pause on its last pose. A label over the
+top left corner of the page names the case playing (``case k of n: NAME``; also the page's title): a
+small inline script reads the animation's clock every frame. A row of small cubes above the robot also
+tells it (the k-th cube is large during the k-th case). World frame as in ``docs/conventions.md``:
+x forward, z up, the sagittal plane y = 0.
 """
 
 from __future__ import annotations
 
 import contextlib
+import html as html_text
 import io
+import json
 import logging
 import math
 import os
@@ -74,6 +78,41 @@ CAMERA_VERTICAL_FOV_RAD = math.radians(75.0)
 """meshcat's default perspective camera."""
 
 PAUSE_BETWEEN_CASES_S = 0.5
+
+CASE_LABEL_ID = "heubr-case-label"
+"""``id`` of the page's element that names the case playing."""
+
+_CASE_LABEL_HTML = """
+<div id="{label_id}" data-case-index="0" style="position: fixed; top: 8px; left: 8px; z-index: 10;
+ padding: 4px 10px; font: 16px/1.3 sans-serif; color: #222; background: rgba(255, 255, 255, 0.85);
+ border: 1px solid #bbb; border-radius: 4px; pointer-events: none;">{first}</div>
+<script>
+(function () {{
+  // Names the case playing: case k runs from starts[k] [s] of the animation's clock to starts[k + 1].
+  var names = {names};
+  var starts = {starts};
+  var label = document.getElementById("{label_id}");
+  var shown = -1;
+  function caseAt(time) {{
+    var k = 0;
+    while (k + 1 < starts.length && starts[k + 1] <= time + 1e-9) {{ k += 1; }}
+    return k;
+  }}
+  function update() {{
+    var time = (typeof viewer !== "undefined" && viewer.animator) ? viewer.animator.time : 0;
+    var k = caseAt(time);
+    if (k !== shown) {{
+      shown = k;
+      label.textContent = "case " + (k + 1) + " of " + names.length + ": " + names[k];
+      label.setAttribute("data-case-index", String(k));
+      document.title = names[k] + " - heubr_gait";
+    }}
+    window.requestAnimationFrame(update);
+  }}
+  update();
+}})();
+</script>
+"""
 
 _REMOTE_PATTERNS: tuple[re.Pattern[str], ...] = tuple(
     re.compile(p, re.IGNORECASE)
@@ -314,6 +353,37 @@ def _schedule(tracks: Sequence[AnimationTrack], fps: float, pause_s: float) -> l
     return frames
 
 
+def case_start_times(
+    tracks: Sequence[AnimationTrack], fps: float, pause_s: float = PAUSE_BETWEEN_CASES_S
+) -> list[float]:
+    """The animation clock [s] at which each track starts playing on the page."""
+    starts: list[float] = []
+    seen = -1
+    for frame in _schedule(tracks, fps, pause_s):
+        if frame.case_index != seen:
+            seen = frame.case_index
+            starts.append(frame.number / fps)
+    return starts
+
+
+def _script_json(value: Any) -> str:
+    """``value`` as JSON that is safe inside an HTML ``<script>`` (no ``</`` or ``<!--`` can close it)."""
+    return json.dumps(value, ensure_ascii=True).replace("<", "\\u003c").replace(">", "\\u003e")
+
+
+def _with_case_label(page: str, names: Sequence[str], starts: Sequence[float]) -> str:
+    """``page`` with the element and script that name the case playing, before its ``</body>``."""
+    end = page.rfind("</body>")
+    if end < 0:
+        raise HeubrGaitError("the meshcat page has no </body>; expected meshcat 0.3.x's static_html")
+    first = html_text.escape(f"case 1 of {len(names)}: {names[0]}")
+    label = _CASE_LABEL_HTML.format(
+        label_id=CASE_LABEL_ID, first=first, names=_script_json(list(names)), starts=_script_json(list(starts))
+    )
+    page = page[:end] + label + page[end:]
+    return page.replace("<title>MeshCat</title>", f"<title>{html_text.escape(names[0])} - heubr_gait</title>", 1)
+
+
 def _translation(x: float, y: float, z: float) -> np.ndarray:
     matrix = np.eye(4)
     matrix[:3, 3] = (x, y, z)
@@ -451,6 +521,7 @@ def build_animation_html(
         anim = _record(scene, viz, frames, len(tracks), x_center, fps)
         viewer.set_animation(anim, play=True, repetitions=math.inf if loop else 1)
         html: str = viewer.static_html()
+    html = _with_case_label(html, [track.name for track in tracks], case_start_times(tracks, fps, pause_s))
     remote = find_remote_fetches(html)
     if remote:
         raise HeubrGaitError(
@@ -476,8 +547,9 @@ def write_animation_html(
     ``support_max_x``) and the ZMP (a red sphere on the floor) are animated at
     ``fps``; the cases play in order, each held ``pause_s`` on its last pose, and
     the whole repeats if ``loop``. The camera looks at the sagittal plane from
-    the side (x to the right, z up). A small cube per case above the robot, the
-    playing case's one large, tells which case is shown.
+    the side (x to the right, z up). A label at the top left (and the page's
+    title) names the case playing; a small cube per case above the robot, the
+    playing case's one large, tells it too.
 
     The file is written to a temporary file in the same directory and renamed
     over ``path``: a failed run leaves no half page and keeps an older page.
