@@ -43,6 +43,7 @@ FIGURES = {
     "fig7_stick_figures.png",
     "fig8_angular_velocities.png",
     "fig9_torques.png",
+    "joint_angles.png",
 }
 
 

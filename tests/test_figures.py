@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -110,14 +111,24 @@ def written(tmp_path_factory: pytest.TempPathFactory) -> tuple[list[Path], float
     return paths, time.perf_counter() - start
 
 
+PAPER_FIGURES = (
+    "fig4_support_area.png",
+    "fig6_zmp.png",
+    "fig7_stick_figures.png",
+    "fig8_angular_velocities.png",
+    "fig9_torques.png",
+)
+
+
 @pytest.mark.slow
-def test_write_figures_writes_the_five_named_pngs(written):
+def test_write_figures_writes_the_paper_s_five_named_pngs_then_the_joint_angles(written):
     paths, _ = written
     assert [p.name for p in paths] == list(figures.FIGURE_FILES)
     assert [p.name for p in sorted(paths[0].parent.iterdir())] == sorted(figures.FIGURE_FILES)
+    assert figures.FIGURE_FILES == (*PAPER_FIGURES, "joint_angles.png")
 
 
-@pytest.mark.parametrize("index", range(5))
+@pytest.mark.parametrize("index", range(len(figures.FIGURE_FILES)))
 @pytest.mark.slow
 def test_each_png_is_valid_wide_and_not_blank(written, index):
     path = written[0][index]
@@ -183,3 +194,150 @@ def test_velocity_figure_omits_locked_joints_with_a_note():
 def test_no_results_is_an_invalid_parameter():
     with pytest.raises(InvalidParameter, match="results"):
         figures.fig6_zmp([])
+
+
+# --- shared scales, Fig. 4's cases, the joint angles, titles and legends that fit ------------------------------
+
+
+def drawn(fig: Figure) -> Any:
+    """Draw ``fig`` (constrained layout and aspect applied) and return its renderer."""
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def panel_data_range(ax: Any, axis: int) -> tuple[float, float]:
+    """The smallest and largest coordinate along ``axis`` (0 x, 1 y) of the panel's curves of more than 2 points."""
+    values = [np.asarray(ln.get_xydata())[:, axis] for ln in ax.lines if len(ln.get_xdata()) > 2]
+    return float(min(v.min() for v in values)), float(max(v.max() for v in values))
+
+
+def scaled(result: Any, factor: float) -> Any:
+    """``result`` with its joint velocities and torques times ``factor``."""
+    result.cycle.v = result.cycle.v * factor
+    result.dynamics.tau = result.dynamics.tau * factor
+    return result
+
+
+@pytest.mark.parametrize("name", figures.FIGURE_FILES)
+def test_the_panels_of_every_figure_share_y_limits_that_hold_every_panel_s_curves(name):
+    cases = four_cases()
+    cases[3] = scaled(cases[3], 4.0)  # one case with 4 times the velocities and torques of the others
+    fig = figures.figure_makers(cases)[name]()
+    drawn(fig)
+    limits = {ax.get_ylim() for ax in fig.axes}
+    assert len(fig.axes) >= 3 and len(limits) == 1, limits
+    ((y_lo, y_hi),) = limits
+    for ax in fig.axes:
+        lo, hi = panel_data_range(ax, 1)
+        assert y_lo <= lo and hi <= y_hi, (ax.get_title(), lo, hi, limits)
+
+
+@pytest.mark.parametrize("make", [figures.fig8_velocities, figures.fig9_torques], ids=["fig8", "fig9"])
+def test_a_small_panel_is_drawn_on_the_scale_of_the_largest(make):
+    small, large = fake_result("small", "A", 0.3, n=400), scaled(fake_result("large", "C", 0.5, n=400), 4.0)
+    fig = make([small, large])
+    ax_small, ax_large = fig.axes
+    assert ax_small.get_ylim() == ax_large.get_ylim()
+    # the small panel's curves fill about a quarter of the common scale
+    span = np.subtract(*ax_small.get_ylim()[::-1])
+    small_span = np.subtract(*panel_data_range(ax_small, 1)[::-1])
+    large_span = np.subtract(*panel_data_range(ax_large, 1)[::-1])
+    assert large_span == pytest.approx(4.0 * small_span, rel=0.02)
+    assert 0.2 < small_span / span < 0.3
+
+
+def test_support_area_panels_share_both_axes():
+    fig = figures.fig4_support_area(four_cases())
+    drawn(fig)
+    assert len({ax.get_xlim() for ax in fig.axes}) == 1 and len({ax.get_ylim() for ax in fig.axes}) == 1
+
+
+def test_support_area_draws_gait_a_at_the_step_of_b_and_c():
+    cases = four_cases()
+    assert [(g, r.case.name, note) for g, r, note in figures.support_area_cases(cases)] == [
+        ("A", "A_D0.5", ""),
+        ("B", "B_D0.5", ""),
+        ("C", "C_D0.5", ""),
+    ]
+    fig = figures.fig4_support_area(cases)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["gait A (A_D0.5, D = 0.5 m)", "gait B (B_D0.5, D = 0.5 m)", "gait C (C_D0.5, D = 0.5 m)"]
+    # the rear end of the support in double support is at -(D + 0.18) m from the origin in the fake data: A and B alike
+    rear = [panel_data_range(ax, 0)[0] for ax in fig.axes]
+    assert rear[0] == pytest.approx(rear[1]) and rear[1] == pytest.approx(rear[2])
+
+
+def test_support_area_without_a_at_the_step_of_b_and_c_draws_the_a_there_is_and_says_so():
+    cases = [c for c in four_cases() if c.case.name != "A_D0.5"]
+    chosen = figures.support_area_cases(cases)
+    assert chosen[0][:1] == ("A",) and chosen[0][1].case.name == "A_D0.3"
+    assert chosen[0][2] == "no gait A case at D = 0.5 m"
+    fig = figures.fig4_support_area(cases)
+    title = fig.axes[0].get_title().replace("\n", " ")
+    assert title == "gait A (A_D0.3, D = 0.3 m: no gait A case at D = 0.5 m)"
+    rear = [panel_data_range(ax, 0)[0] for ax in fig.axes]
+    assert rear[0] - rear[1] == pytest.approx(0.2)  # 0.2 m less step behind the heel
+
+
+def test_joint_angle_figure_has_one_panel_per_joint_kind_with_both_legs_of_every_case():
+    cases = four_cases()
+    fig = figures.fig_joint_angles(cases)
+    assert [ax.get_title() for ax in fig.axes] == ["hip joints", "knee joints", "ankle joints", "toe joints"]
+    _labels_have_units(fig)
+    for ax in fig.axes:
+        curves = [ln for ln in ax.lines if len(ln.get_xdata()) > 2]
+        assert len(curves) == 2 * len(cases)
+    ankle = fig.axes[2]
+    kind = JOINT_NAMES.index("left_ankle_joint")
+    stride = figures._stride(cases[0].cycle.t.size)  # 2000 samples drawn every 2nd
+    np.testing.assert_allclose(ankle.lines[0].get_ydata(), cases[0].cycle.q[::stride, 3 + kind])
+    # the URDF's ankle range, +-1.0 rad, drawn as two horizontal lines
+    bounds = sorted(ln.get_ydata()[0] for ln in ankle.lines if len(ln.get_xdata()) == 2)
+    assert bounds == pytest.approx([-1.0, 1.0])
+    labels = [t.get_text() for legend in fig.legends for t in legend.get_texts()]
+    assert [c.case.name for c in cases] == labels[: len(cases)] and "URDF joint range" in labels
+
+
+def _bbox(artist: Any, renderer: Any) -> Any:
+    return artist.get_window_extent(renderer)
+
+
+def _inside(inner: Any, outer: Any) -> bool:
+    return inner.x0 >= outer.x0 - 0.5 and inner.y0 >= outer.y0 - 0.5 and inner.x1 <= outer.x1 + 0.5 and (
+        inner.y1 <= outer.y1 + 0.5
+    )
+
+
+@pytest.mark.parametrize("n_cases", [1, 2, 4])
+@pytest.mark.parametrize("name", figures.FIGURE_FILES)
+def test_titles_and_legends_lie_inside_the_figure_and_do_not_overlap(name, n_cases):
+    gaits = ["C", "A", "B", "C"]
+    cases = [
+        fake_result(f"C_a_rather_long_custom_case_name_{i}", gaits[i], 0.5, n=400, unstable=i == 0)
+        for i in range(n_cases)
+    ]
+    fig = figures.figure_makers(cases)[name]()
+    renderer = drawn(fig)
+    page = fig.bbox
+    texts = [fig._suptitle] + [ax.title for ax in fig.axes if ax.get_title()]
+    assert fig.legends
+    for artist in [*texts, *fig.legends]:
+        assert _inside(_bbox(artist, renderer), page), (name, getattr(artist, "get_text", lambda: "legend")())
+    boxes = [_bbox(t, renderer) for t in texts] + [_bbox(legend, renderer) for legend in fig.legends]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert not a.overlaps(b), (name, a, b)
+    # no title runs over a panel's plotting area either
+    for t in texts:
+        for ax in fig.axes:
+            assert not _bbox(t, renderer).overlaps(ax.get_window_extent(renderer)), (name, t.get_text())
+
+
+def test_a_single_case_figure_s_legend_lies_inside_the_figure():
+    fig = figures.fig6_zmp([fake_result("C_custom", "C", 0.5, n=400)])
+    renderer = drawn(fig)
+    (legend,) = fig.legends
+    box = legend.get_window_extent(renderer)
+    assert _inside(box, fig.bbox), (box, fig.bbox)
+    assert box.y1 <= fig.axes[0].get_window_extent(renderer).y0  # below the panel, not over it

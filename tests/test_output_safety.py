@@ -209,7 +209,7 @@ def test_simulate_into_a_compare_folder_refuses_the_figures_it_would_replace(tmp
                                 "--no-animation"]
     )  # fmt: skip
     assert code == 0, err
-    assert len(list((out / "figures").glob("*.png"))) == 5
+    assert len(list((out / "figures").glob("*.png"))) == 6  # the paper's five figures and the joint angles
     before = digest(out)
     code, err = in_process("heubr-simulate", ["--out", str(out), "--cases", str(cases), "-q", "--cycles", "1"])
     assert code == 2

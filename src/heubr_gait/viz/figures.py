@@ -247,6 +247,10 @@ def _step(result: CaseResult) -> float | None:
     return float(d) if isinstance(d, int | float) and math.isfinite(d) else None
 
 
+def _same_step(d: float | None, d_ref: float) -> bool:
+    return d is not None and abs(d - d_ref) < 1e-9
+
+
 def support_area_cases(results: Sequence[CaseResult]) -> list[tuple[str, CaseResult, str]]:
     """(gait, case, note) per distinct gait, in gait order: the cases Fig. 4 draws.
 
@@ -261,7 +265,7 @@ def support_area_cases(results: Sequence[CaseResult]) -> list[tuple[str, CaseRes
     chosen = []
     for gait in sorted({str(r.case.gait) for r in cases}):
         of_gait = [r for r in cases if str(r.case.gait) == gait]
-        same = [r for r in of_gait if d_ref is not None and _step(r) is not None and abs(_step(r) - d_ref) < 1e-9]
+        same = [r for r in of_gait if d_ref is not None and _same_step(_step(r), d_ref)]
         if same or d_ref is None:
             chosen.append((gait, (same or of_gait)[0], ""))
         else:
