@@ -261,7 +261,7 @@ def test_support_area_draws_gait_a_at_the_step_of_b_and_c():
         ("C", "C_D0.5", ""),
     ]
     fig = figures.fig4_support_area(cases)
-    titles = [ax.get_title() for ax in fig.axes]
+    titles = [ax.get_title().replace("\u00a0", " ") for ax in fig.axes]
     assert titles == ["gait A (A_D0.5, D = 0.5 m)", "gait B (B_D0.5, D = 0.5 m)", "gait C (C_D0.5, D = 0.5 m)"]
     # the rear end of the support in double support is at -(D + 0.18) m from the origin in the fake data: A and B alike
     rear = [panel_data_range(ax, 0)[0] for ax in fig.axes]
@@ -274,7 +274,7 @@ def test_support_area_without_a_at_the_step_of_b_and_c_draws_the_a_there_is_and_
     assert chosen[0][:1] == ("A",) and chosen[0][1].case.name == "A_D0.3"
     assert chosen[0][2] == "no gait A case at D = 0.5 m"
     fig = figures.fig4_support_area(cases)
-    title = fig.axes[0].get_title().replace("\n", " ")
+    title = fig.axes[0].get_title().replace("\n", " ").replace("\u00a0", " ")
     assert title == "gait A (A_D0.3, D = 0.3 m: no gait A case at D = 0.5 m)"
     rear = [panel_data_range(ax, 0)[0] for ax in fig.axes]
     assert rear[0] - rear[1] == pytest.approx(0.2)  # 0.2 m less step behind the heel

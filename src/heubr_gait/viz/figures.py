@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -126,6 +127,14 @@ def _wrap_to_width(text: Text, max_width_px: float, renderer: Any) -> None:
     while width > 10 and text.get_window_extent(renderer).width > max_width_px:
         width = int(width * 0.9)
         text.set_text("\n".join(textwrap.fill(line, width) for line in original.split("\n")))
+
+
+_QUANTITY = re.compile(r"\b(\w+) = (\S+) (m|s|rad)\b")
+
+
+def _keep_together(text: str) -> str:
+    """``text`` with no line break inside a quantity such as ``D = 0.5 m`` (non-breaking spaces)."""
+    return _QUANTITY.sub(lambda m: "\u00a0".join((m.group(1), "=", m.group(2), m.group(3))), text)
 
 
 def _fit_titles(fig: Figure) -> None:
@@ -310,7 +319,8 @@ def fig4_support_area(results: Sequence[CaseResult], robot: pin.RobotWrapper | N
         t_end = max(t_end, spans[-1][2] if spans else float(t[-1]))
         ax.set_ylim(float(t[0]), t_end)
         step = f", D = {d:g} m" if d is not None else ""
-        ax.set_title(f"gait {gait} ({r.case.name}{step}{': ' + note if note else ''})", pad=14)
+        title = f"gait {gait} ({r.case.name}{step}{': ' + note if note else ''})"
+        ax.set_title(_keep_together(title), pad=14)
         ax.set_xlabel("x relative to the front heel at t = 0 [m]")
         ax.set_ylabel("t [s]")
         ax.tick_params(labelleft=True)
