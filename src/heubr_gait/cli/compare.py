@@ -189,7 +189,7 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
         progress("figures")
         from heubr_gait.viz.figures import write_figures
 
-        figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures")]
+        figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures", robot=robot)]
     if not args.no_animation:
         progress("animation.html")
         from heubr_gait.viz.animation import AnimationTrack, write_animation_html

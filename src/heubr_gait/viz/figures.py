@@ -43,9 +43,8 @@ from heubr_gait.io.files import write_figure
 from heubr_gait.robots.params import JOINT_KINDS, JOINT_NAMES, SIDES
 
 if TYPE_CHECKING:
-    import pinocchio as pin
-
     from heubr_gait.analysis.comparison import CaseResult
+    from heubr_gait.robots.base import Robot
 
 DPI = 110
 """Resolution of the written PNG files [dots per inch]."""
@@ -231,7 +230,7 @@ def _locked(result: CaseResult) -> tuple[str, ...]:
     return tuple(locked or ())
 
 
-def _front_heel_x(q0: np.ndarray, robot: pin.RobotWrapper | None) -> float:
+def _front_heel_x(q0: np.ndarray, robot: Robot | None) -> float:
     """The x [m] of the heel further forward at configuration ``q0``."""
     from heubr_gait.viz.plotting import stick_points
 
@@ -239,12 +238,10 @@ def _front_heel_x(q0: np.ndarray, robot: pin.RobotWrapper | None) -> float:
     return float(max(pts["left_heel"][0], pts["right_heel"][0]))
 
 
-def _robot(robot: pin.RobotWrapper | None) -> pin.RobotWrapper:
-    if robot is not None:
-        return robot
-    from heubr_gait.robots.model import load
+def _robot(robot: Robot | None) -> Robot:
+    from heubr_gait.robots import as_robot
 
-    return load()
+    return as_robot(robot)
 
 
 # --- Fig. 4 -----------------------------------------------------------------------------------
@@ -283,7 +280,7 @@ def support_area_cases(results: Sequence[CaseResult]) -> list[tuple[str, CaseRes
     return chosen
 
 
-def fig4_support_area(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
+def fig4_support_area(results: Sequence[CaseResult], robot: Robot | None = None) -> Figure:
     """Fig. 4: the support interval over one cycle, one panel per distinct gait, at one step length.
 
     Each panel draws the case of its gait that :func:`support_area_cases` picks (the
@@ -419,7 +416,7 @@ def _stick_indices(t: np.ndarray) -> np.ndarray:
     return np.unique(np.clip(idx, 0, t.size - 1))
 
 
-def fig7_stick_figures(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
+def fig7_stick_figures(results: Sequence[CaseResult], robot: Robot | None = None) -> Figure:
     """Fig. 7: stick figures of each case's cycle every ~0.1 s, earlier poses fainter; x, z [m], equal aspect."""
     from heubr_gait.viz.plotting import draw_ground, draw_stick_figure
 
@@ -549,7 +546,7 @@ def fig9_torques(results: Sequence[CaseResult]) -> Figure:
 # --- joint angles -----------------------------------------------------------------------------
 
 
-def _joint_range(robot: pin.RobotWrapper, name: str) -> tuple[float, float] | None:
+def _joint_range(robot: Robot, name: str) -> tuple[float, float] | None:
     """The URDF's position range [rad] of joint ``name``, or None when the model has no finite one."""
     model = robot.model
     if not model.existJointName(name):
@@ -566,7 +563,7 @@ def _common_spans(cases: Sequence[CaseResult]) -> list[tuple[str, float, float]]
     return spans[0] if len(keys) == 1 else []
 
 
-def fig_joint_angles(results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None) -> Figure:
+def fig_joint_angles(results: Sequence[CaseResult], robot: Robot | None = None) -> Figure:
     """The joint angles [rad] over t [s]: one panel per joint kind (hip, knee, ankle, toe), every case in it.
 
     Each case has its colour (earlier cases drawn thicker, so that equal curves stay
@@ -622,7 +619,7 @@ def fig_joint_angles(results: Sequence[CaseResult], robot: pin.RobotWrapper | No
 
 
 def figure_makers(
-    results: Sequence[CaseResult], robot: pin.RobotWrapper | None = None
+    results: Sequence[CaseResult], robot: Robot | None = None
 ) -> dict[str, Callable[[], Figure]]:
     """File name of :data:`FIGURE_FILES` -> a function that builds that figure of ``results``."""
     cases = _check_results(results)
@@ -638,7 +635,7 @@ def figure_makers(
 
 
 def write_figures(
-    results: Sequence[CaseResult], out_dir: str | os.PathLike[str], robot: pin.RobotWrapper | None = None
+    results: Sequence[CaseResult], out_dir: str | os.PathLike[str], robot: Robot | None = None
 ) -> list[Path]:
     """Write the figures of :data:`FIGURE_FILES` as PNG into ``out_dir`` (created); return their paths.
 
