@@ -58,10 +58,13 @@ def main(argv: list[str] | None = None) -> int:
     print("| claim | window | preset, floor | preset, no floor | sets, floor | sets, no floor |")
     print("|---|---|---|---|---|---|")
     for a, b in zip(floor, free, strict=True):
+        if a["robustness"] is None or b["robustness"] is None:  # a claim not applicable in its window
+            continue
         moved = a["holds"] != b["holds"] or abs(_count(a) - _count(b)) >= 5
         text = f"**{a['claim']}**" if moved else a["claim"]
         print(
-            f"| {text} | {a['window']} | {a['holds']} | {b['holds']} | {_count(a)}/{n_with} | {_count(b)}/{n_without} |"
+            f"| {text} | {a['window']} {a.get('statistic', '')} | {a['holds']} | {b['holds']} "
+            f"| {_count(a)}/{n_with} | {_count(b)}/{n_without} |"
         )
     return 0
 

@@ -9,6 +9,7 @@ check is one method away.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -253,7 +254,9 @@ def test_cycle_dynamics_batch_refuses_more_cycles_than_its_bound(cycle):
 
 def test_the_bounds_are_stated_in_the_batch_docstrings():
     for f in (hg.plan_cycles, hg.cycle_dynamics_batch):
-        assert "MAX_BATCH_CANDIDATES" in f.__doc__ and "MAX_BATCH_SAMPLES" in f.__doc__ and "1 GB" in f.__doc__
+        assert "MAX_BATCH_CANDIDATES" in f.__doc__ and "MAX_BATCH_SAMPLES" in f.__doc__
+    # the memory the bound keeps a call under is a measurement: it is stated in the docs, not the docstrings
+    assert "1 GB" in (Path(__file__).parents[1] / "docs" / "dynamics.md").read_text()
 
 
 # ---------------------------------------------------------------- the limit check of a motion

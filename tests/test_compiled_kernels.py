@@ -434,6 +434,8 @@ def test_a_sign_slip_in_the_shared_foot_rotation_is_caught_against_the_numpy_ref
     import subprocess
     import sys
 
+    from heubr_gait.planning.gait_params import PRESETS
+
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     mode = "mutated" if variant == "mutated" else "shipped"
     run = subprocess.run(
@@ -441,7 +443,7 @@ def test_a_sign_slip_in_the_shared_foot_rotation_is_caught_against_the_numpy_ref
     )
     assert run.returncode == 0, run.stderr[-2000:]
     rows = [line.split() for line in run.stdout.splitlines()]
-    assert [r[0] for r in rows] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]  # every preset
+    assert [r[0] for r in rows] == sorted(PRESETS)  # every preset
     for name, evaluation, checked in rows:
         if variant == "mutated" and not name.startswith("A"):
             assert float(evaluation) > 1e-3 and float(checked) > 1e-3, (name, evaluation, checked)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from heubr_gait.analysis.cases import PAPER_CASES
 from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, SmoothTransfer, force_distribution
 from heubr_gait.dynamics.energy import max_torque_step_nm
 from heubr_gait.dynamics.inverse import cycle_dynamics
@@ -38,12 +39,13 @@ def test_every_method_satisfies_the_equations_of_motion_the_cone_and_both_zmps(a
     assert np.abs(dyn.cop_x - dyn.zmp_x).max() < 1e-6
 
 
-@pytest.mark.parametrize("name", CASES)
-def test_the_smooth_split_changes_no_driving_torque_by_more_than_1_nm_per_ms(analysed, name):
-    class _R:  # what max_torque_step_nm reads
-        def __init__(self, dyn):
-            self.dynamics = dyn
+class _R:  # what max_torque_step_nm reads
+    def __init__(self, dyn):
+        self.dynamics = dyn
 
+
+@pytest.mark.parametrize("name", list(PAPER_CASES))
+def test_the_smooth_split_changes_no_driving_torque_by_more_than_1_nm_per_ms(analysed, name):
     smooth = max_torque_step_nm(_R(analysed[("smooth", name)]))
     sharp = max_torque_step_nm(_R(analysed[("min-torque", name)]))
     assert smooth < 1.0
@@ -52,6 +54,13 @@ def test_the_smooth_split_changes_no_driving_torque_by_more_than_1_nm_per_ms(ana
     dyn = analysed[("smooth", name)]
     drive = [i for i in range(8) if i not in (3, 7)] if dyn.locked_joints else list(range(8))
     assert np.abs(np.diff(dyn.tau[:, drive], axis=0)).max() <= smooth + 1e-12
+
+
+def test_the_smooth_split_cuts_the_toe_presets_torque_steps_by_more_than_20_times(analysed):
+    """C_D0.5_toe, whose toe bends 1.18 rad at lift-off, is not held to the four cases' 1 N m (docs/dynamics.md)."""
+    smooth = max_torque_step_nm(_R(analysed[("smooth", "C_D0.5_toe")]))
+    sharp = max_torque_step_nm(_R(analysed[("min-torque", "C_D0.5_toe")]))
+    assert sharp > 20.0 and smooth < sharp / 20.0
 
 
 @pytest.mark.parametrize("name", ["A_D0.5", "C_D0.5"])

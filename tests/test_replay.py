@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from heubr_gait.analysis.cases import paper_cases
 from heubr_gait.dynamics.inverse import inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.contacts import contacts_at
@@ -25,7 +24,7 @@ def robot():
 
 @pytest.fixture(scope="module")
 def replays(robot):
-    return {c.name: replay_cycle(c.gait, c.params, step_s=STEP_S, robot=robot) for c in paper_cases()}
+    return {name: replay_cycle(gait, params, step_s=STEP_S, robot=robot) for name, (gait, params) in PRESETS.items()}
 
 
 @pytest.mark.parametrize("name", list(PRESETS))
