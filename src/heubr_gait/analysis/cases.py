@@ -21,12 +21,15 @@ import math
 import sys
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
 from heubr_gait.io.inputs import MAX_CASES, check_case_fields, check_case_name, check_unique_names, read_input_file
 from heubr_gait.planning.gait_params import PRESETS, check_gait, gait_parameters
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -58,7 +61,7 @@ LENGTH_FIELDS: tuple[str, ...] = ("D", "H", "x_h1", "x_h3", "clearance")
 """The gait parameters that scale with the leg length [m]."""
 
 
-def scaled_paper_cases(robot: Any, defaults: Mapping[str, object] | None = None) -> list[Case]:
+def scaled_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = None) -> list[Case]:
     """The paper's four cases scaled to another robot (a :class:`heubr_gait.robots.Robot`).
 
     Lengths (:data:`LENGTH_FIELDS`) scale by ``k = leg / leg_HEUBR_1`` (hip-to-ankle, knee
@@ -75,14 +78,14 @@ def scaled_paper_cases(robot: Any, defaults: Mapping[str, object] | None = None)
     return cases
 
 
-def leg_ratio(robot: Any) -> float:
+def leg_ratio(robot: Robot) -> float:
     """``k``: the robot's hip-to-ankle leg length over HEUBR_1's (1.0 for HEUBR_1 itself)."""
     from heubr_gait.robots.params import HEUBR1
 
     return float(robot.params.leg_length / HEUBR1.leg_length)
 
 
-def scaled_parameters(params: Any, robot: Any) -> Any:
+def scaled_parameters(params: Any, robot: Robot) -> Any:
     """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
 
     Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the

@@ -24,7 +24,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import differential_evolution
@@ -35,6 +35,9 @@ from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, lo
 from heubr_gait.envelope import tightened
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 PAPER_STATED_BC: dict[str, Any] = {"D": 0.5, "H": 0.95, "Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
 """What section IV states for gaits B and C."""
@@ -157,7 +160,7 @@ def toe_at_lift_off(params: GaitParameters) -> float:
     return sigma - rho
 
 
-def check_set(params: GaitParameters, gaits: str, limits: Limits, dt: float, robot: Any) -> dict[str, Any]:
+def check_set(params: GaitParameters, gaits: str, limits: Limits, dt: float, robot: Robot) -> dict[str, Any]:
     """Plan and analyse ``params`` for each gait letter in ``gaits``: ``{gait: LimitCheck or error text}``."""
     out: dict[str, Any] = {}
     for gait in gaits:
@@ -193,7 +196,11 @@ def _values(params: GaitParameters, fields: Sequence[str]) -> dict[str, float]:
 
 
 def _de_candidates(
-    search: BCSearch, robot: Any, gaits: str, merit_of: Callable[[GaitParameters, dict[str, Any]], float], maxiter: int
+    search: BCSearch,
+    robot: Robot,
+    gaits: str,
+    merit_of: Callable[[GaitParameters, dict[str, Any]], float],
+    maxiter: int,
 ) -> tuple[list[tuple[float, np.ndarray]], int]:
     """The coarse-feasible candidates of a seeded ``differential_evolution`` run, best first, and the evaluations."""
     coarse = tightened(load_limits(), search.safety, search.margin_safety_m)
@@ -226,7 +233,7 @@ def _de_candidates(
 
 
 def _best_confirmed(
-    seen: list[tuple[float, np.ndarray]], search: BCSearch, gaits: str, robot: Any
+    seen: list[tuple[float, np.ndarray]], search: BCSearch, gaits: str, robot: Robot
 ) -> tuple[dict[str, float], int]:
     """The best candidate of ``seen`` feasible at 1 ms within every limit, and how many were refused first."""
     limits = load_limits()
@@ -238,7 +245,7 @@ def _best_confirmed(
 
 
 def search_bc(
-    search: BCSearch, robot: Any, progress: Callable[[str], None] | None = None
+    search: BCSearch, robot: Robot, progress: Callable[[str], None] | None = None
 ) -> tuple[dict[str, float], dict[str, Any]]:
     """The B/C preset (the largest least ZMP margin of B and C) and statistics of the search."""
     seen, n_eval = _de_candidates(search, robot, "BC", lambda _p, checks: _merit(checks), search.maxiter)
@@ -256,7 +263,7 @@ def _toe_merit(params: GaitParameters, checks: dict[str, Any]) -> float:
 
 
 def search_toe(
-    search: BCSearch, robot: Any, progress: Callable[[str], None] | None = None
+    search: BCSearch, robot: Robot, progress: Callable[[str], None] | None = None
 ) -> tuple[dict[str, float], dict[str, Any]]:
     """The deepest bend of C's toe joint at lift-off (most negative) with B and C within every limit.
 
@@ -277,7 +284,7 @@ def _reflected(u: np.ndarray) -> np.ndarray:
 
 
 def walk_feasible(
-    start: dict[str, float], n_sets: int, search: BCSearch, robot: Any, seed: int
+    start: dict[str, float], n_sets: int, search: BCSearch, robot: Robot, seed: int
 ) -> tuple[list[dict[str, float]], dict[str, int]]:
     """``n_sets`` B/C sets of a random walk inside the feasible region from the feasible set ``start``.
 
@@ -310,7 +317,7 @@ def walk_feasible(
 
 
 def walk_sample(
-    starts: Sequence[dict[str, float]], search: BCSearch, robot: Any, n_sets: int | None = None
+    starts: Sequence[dict[str, float]], search: BCSearch, robot: Robot, n_sets: int | None = None
 ) -> tuple[list[dict[str, float]], list[dict[str, int]]]:
     """The B/C sample: ``n_sets`` (default ``search.n_sets``) sets shared out over one walk per start.
 
@@ -327,7 +334,7 @@ def walk_sample(
 
 
 def draw_a_sets(
-    n_sets: int, seed: int, robot: Any, a_cases: dict[str, GaitParameters]
+    n_sets: int, seed: int, robot: Robot, a_cases: dict[str, GaitParameters]
 ) -> tuple[list[dict[str, float]], dict[str, Any]]:
     """Gait A's sets: ``Th`` and ``clearance`` from a scrambled Sobol sample, kept when every A case is stable."""
     sobol = qmc.Sobol(2, scramble=True, seed=seed).random(2 ** math.ceil(math.log2(2 * n_sets)))  # balanced: 2^m
@@ -352,7 +359,7 @@ def draw_a_sets(
 
 
 def draw_parameter_sets(
-    search: BCSearch | None = None, robot: Any = None, progress: Callable[[str], None] | None = None
+    search: BCSearch | None = None, robot: Robot | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
     """Run the B/C and toe searches, the random walk, and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
     from heubr_gait.planning.gait_params import PRESETS

@@ -11,7 +11,7 @@ then gives each claim ``{"sets": N, "holds_fraction": f}``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.claims import Claim, evaluate_claims
 from heubr_gait.analysis.comparison import run_case
@@ -24,6 +24,9 @@ from heubr_gait.analysis.parameter_sets import (
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.planning.gait_params import defaults_for
 
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
+
 ROBUSTNESS_DT_S = 2e-3
 """Sampling step of the robustness evaluation [s] (the preset's own claims use the run's step)."""
 
@@ -32,7 +35,7 @@ def claims_over_sets(
     sets: ParameterSets,
     dt: float = ROBUSTNESS_DT_S,
     friction: float = 0.8,
-    robot: Any = None,
+    robot: Robot | None = None,
     progress: Callable[[str], None] | None = None,
     force_split: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTION,
 ) -> list[list[Claim]]:

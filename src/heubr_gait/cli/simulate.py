@@ -22,7 +22,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from heubr_gait.cli.common import EXIT_BAD_INPUT as EXIT_BAD_INPUT  # re-exported: callers test the codes
 from heubr_gait.cli.common import EXIT_CANNOT_WALK as EXIT_CANNOT_WALK
@@ -41,6 +41,9 @@ from heubr_gait.cli.common import (
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.io.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
 from heubr_gait.io.jsonio import dumps_strict
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 PROG = "heubr-simulate"
 REPORTS = ("simulation.json", "simulation.md")
@@ -196,7 +199,7 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
 
 
 # ---------------------------------------------------------------- meshcat page
-def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Any, fps: float = 30.0) -> Path:
+def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Robot, fps: float = 30.0) -> Path:
     """One offline page: planned robot (translucent grey) and simulated robot, same place, case after case."""
     import warnings
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -29,6 +29,9 @@ from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import JOINT_NAMES
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 
 @dataclass(frozen=True)
@@ -78,7 +81,7 @@ def evaluate(
     params: GaitParameters,
     limits: Limits,
     dt: float,
-    robot: Any = None,
+    robot: Robot | None = None,
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> Evaluation:
     """Plan and analyse one candidate by ``run_case`` (the comparison's code path) and rank it."""
@@ -106,7 +109,7 @@ def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robo
     return list(plan_cycles(gait, list(params_list), dt=dt, robot=robot_params, errors="return"))
 
 
-def _screen(cycles: Sequence[Any], limits: Limits, robot: Any) -> list[LimitCheck]:
+def _screen(cycles: Sequence[Any], limits: Limits, robot: Robot) -> list[LimitCheck]:
     """The limits that need no force split, per planned cycle: positions, velocities, the ZMP margin.
 
     The ZMP comes from the base rows of ``M a + h`` (:func:`heubr_gait.dynamics.inverse.zmp_from_base_wrench`,
@@ -136,7 +139,7 @@ def evaluate_batch(
     params_list: Sequence[GaitParameters],
     limits: Limits,
     dt: float,
-    robot: Any = None,
+    robot: Robot | None = None,
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
     screen: bool = True,
 ) -> list[Evaluation]:

@@ -249,7 +249,7 @@ def _confirm(
     space: SearchSpace,
     limits: Limits,
     settings: SearchSettings,
-    robot: Any,
+    robot: Robot,
     evaluated: list[tuple[np.ndarray, Evaluation]],
 ) -> PointResult:
     """Confirm the best candidates at ``confirm_dt`` through ``run_case``; the verdict of the point."""

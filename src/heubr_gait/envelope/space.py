@@ -12,7 +12,7 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,6 +20,9 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters, check_gait, defaults_for
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 FREE_PARAMETERS: dict[str, tuple[str, ...]] = {
     "A": ("H", "mu", "x_h1", "x_h3", "beta"),
@@ -140,7 +143,7 @@ class SearchSpace:
     (``alpha_ball``); the H range is the settings' (scaled by :func:`search_box`).
     """
 
-    def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings, robot: Any = None) -> None:
+    def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings, robot: Robot | None = None) -> None:
         self.gait = check_gait(gait)
         self.D, self.Tc = float(D), float(Tc)
         self.names = FREE_PARAMETERS[self.gait]
@@ -249,7 +252,7 @@ def same_hip_positions(gait: str, u: Sequence[float], D_from: float, D_to: float
     return out
 
 
-def _robot_defaults(gait: str, robot: Any) -> GaitParameters:
+def _robot_defaults(gait: str, robot: Robot | None) -> GaitParameters:
     """The gait's defaults on ``robot`` (HEUBR_1's if None).
 
     Scaled by :func:`heubr_gait.analysis.cases.scaled_parameters`.
@@ -305,7 +308,7 @@ class SearchBox:
     scale_k: float = 1.0
 
 
-def search_box(robot: Any, D: Sequence[float], Tc: Sequence[float], settings: SearchSettings) -> SearchBox:
+def search_box(robot: Robot, D: Sequence[float], Tc: Sequence[float], settings: SearchSettings) -> SearchBox:
     """HEUBR_1's grid ``D`` [m], ``Tc`` [s] and ``settings.H_range`` [m] scaled to ``robot`` (:class:`SearchBox`)."""
     from heubr_gait.analysis.cases import leg_ratio
 

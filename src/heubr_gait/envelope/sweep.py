@@ -19,7 +19,7 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
 from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, FrontierSearch, GaitFrontier, gait_frontier
@@ -28,6 +28,9 @@ from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSetti
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
 from heubr_gait.planning.gait_params import check_gait
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
 
 DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0)
 """The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
@@ -163,7 +166,7 @@ class FrontierPlan:
         return [(name, float(s)) for name in self.sensitivity_limits for s in self.scales]
 
 
-def assumed_limits(robot: Any) -> tuple[str, ...]:
+def assumed_limits(robot: Robot) -> tuple[str, ...]:
     """The limits we assumed for ``robot``.
 
     Every limit for HEUBR_1; the toe's, the ZMP margin and friction for a robot whose other limits come from
@@ -604,7 +607,7 @@ ISSUE_SENSITIVITY: tuple[str, ...] = ("toe_joint velocity", "toe_joint effort", 
 """
 
 
-def default_sensitivity(robot: Any, quick: bool) -> tuple[str, ...]:
+def default_sensitivity(robot: Robot, quick: bool) -> tuple[str, ...]:
     """The limits the sensitivity scales by default.
 
     :data:`ISSUE_SENSITIVITY` for HEUBR_1 (``--sensitivity all``
