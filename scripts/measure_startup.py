@@ -183,7 +183,7 @@ def render(m: dict) -> str:
         "",
         "Imports (`python -X importtime -c \"import heubr_gait\"`, cumulative): "
         + ", ".join(f"{name} {secs:.2f} s" for name, secs in m["imports"])
-        + ". matplotlib, mujoco, dask and sympy are imported only by the commands that use them.",
+        + ". matplotlib, mujoco and dask are imported only by the commands that use them; sympy only by the tests.",
         "",
     ]
     return "\n".join(lines)
