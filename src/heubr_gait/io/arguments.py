@@ -8,40 +8,22 @@ with a value that is not finite. numpy scalars count as the numbers they hold.
 
 from __future__ import annotations
 
-import math
-import numbers
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.io.inputs import FRICTION_RANGE
-from heubr_gait.planning.gait_params import as_float
+from heubr_gait.planning.gait_params import finite_real
 from heubr_gait.robots.params import CONTACT_NAMES
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
 
 
-def real(name: str, value: object) -> float:
-    """``value`` as a float if it is a finite real number.
-
-    A Python or numpy int or float, not a bool (:func:`heubr_gait.planning.gait_params.as_float`).
-    """
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        raise InvalidParameter(name, value, "must be a finite real number")
-    try:
-        x = as_float(value)
-    except OverflowError as e:
-        raise InvalidParameter(name, value, "must be a finite real number") from e
-    if not math.isfinite(x):
-        raise InvalidParameter(name, value, "must be finite")
-    return x
-
-
 def friction(value: object) -> float:
     """The Coulomb coefficient ``value``, in :data:`heubr_gait.io.inputs.FRICTION_RANGE` (as ``--friction``)."""
-    x = real("friction", value)
+    x = finite_real("friction", value, "a finite real number")
     lo, hi = FRICTION_RANGE
     if not lo < x <= hi:
         raise InvalidParameter("friction", value, f"{lo:g} < friction <= {hi:g} (as --friction)")

@@ -29,7 +29,7 @@ from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork,
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
 from heubr_gait.io.text_shape import check_text_shape
-from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS
+from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -146,14 +146,7 @@ def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[
             if value not in TEXT_FIELDS[name]:
                 raise InvalidParameter(name, value, f"must be one of {list(TEXT_FIELDS[name])}")
             continue
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InvalidParameter(name, value, "must be a real number")
-        try:
-            x = float(value)
-        except OverflowError as e:
-            raise InvalidParameter(name, value, "must be a finite real number") from e
-        if not math.isfinite(x):
-            raise InvalidParameter(name, value, "must be finite")
+        x = finite_real(name, value)
         if name in CASE_FIELD_RANGES:
             lo, hi, unit = CASE_FIELD_RANGES[name]
             if not lo < x <= hi:

@@ -30,7 +30,6 @@ from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, Unreachab
     InvalidParameter,
     UnreachableStance,
 )
-from heubr_gait.io.arguments import real
 from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_samples_per_cycle
 from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
@@ -41,7 +40,7 @@ from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
 from heubr_gait.planning.check import failures as compiled_failures
 from heubr_gait.planning.check import positions as compiled_positions
 from heubr_gait.planning.contacts import contacts_at, support_interval
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters, check_gait, gait_parameters
+from heubr_gait.planning.gait_params import PRESETS, GaitParameters, check_gait, finite_real, gait_parameters
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
@@ -115,7 +114,7 @@ def _sample_times(params: GaitParameters, dt: float) -> np.ndarray:
 
 
 def _check_step(params: GaitParameters, dt: object) -> float:
-    step = params.dt if dt is None else real("dt", dt)
+    step = params.dt if dt is None else finite_real("dt", dt, "a finite real number")
     if not 0.0 < step < params.Tc:
         raise InvalidParameter("dt", dt, f"0 < dt < Tc = {params.Tc} s")
     check_samples_per_cycle(params.Tc, step)  # before anything is allocated

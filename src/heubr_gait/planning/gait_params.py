@@ -55,6 +55,24 @@ def as_float(value: numbers.Real) -> float:
     return float(value)
 
 
+def finite_real(name: str, value: object, expected: str = "a real number") -> float:
+    """``value`` as a float (:func:`as_float`) if it is a finite real number: an int or float (numpy's too), not a bool.
+
+    Raises:
+        InvalidParameter: naming ``name``: not a real number ("must be ``expected``"), an integer too large for
+            a float, or not finite.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
+        raise InvalidParameter(name, value, f"must be {expected}")
+    try:
+        x = as_float(value)
+    except OverflowError as e:
+        raise InvalidParameter(name, value, "must be a finite real number") from e
+    if not math.isfinite(x):
+        raise InvalidParameter(name, value, "must be finite")
+    return x
+
+
 @dataclass(frozen=True)
 class GaitParameters:
     """Parameters of one walking cycle (section III of the paper), validated on construction.
@@ -124,15 +142,7 @@ class GaitParameters:
             value = getattr(self, f.name)
             if (f.name in ("Th", "alpha_ball") and value is None) or f.name in ("event_order", "hip_path"):
                 continue
-            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):  # numpy's too
-                raise InvalidParameter(f.name, value, "must be a real number")
-            try:
-                x = as_float(value)
-            except OverflowError as e:
-                raise InvalidParameter(f.name, value, "must be a finite real number") from e
-            if not math.isfinite(x):
-                raise InvalidParameter(f.name, value, "must be finite")
-            object.__setattr__(self, f.name, x)
+            object.__setattr__(self, f.name, finite_real(f.name, value))
 
     def _check_times_and_steps(self) -> None:
         """The lengths [m], times [s] and friction within their bounds."""
