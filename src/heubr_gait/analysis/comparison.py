@@ -17,7 +17,7 @@ from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceD
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.io.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
-from heubr_gait.planning.gait_params import check_gait, field_names
+from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
@@ -26,11 +26,11 @@ JOINT_SLICE = robot_named().joint_slice
 """Where the joints are in ``q`` and ``v`` (every robot of the family: after the 3 base coordinates)."""
 
 PARAMS_UNUSED_BY_GAIT = {
-    "A": ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction", "event_order", "alpha_ball"),
-    "B": ("gamma",),
-    "C": (),
+    gait: (*fields, *(("alpha_ball",) if gait == "A" else ())) for gait, fields in UNUSED_FIELDS.items()
 }
-"""The gait parameters a gait's motion does not depend on (A keeps both feet flat; B's toe stays locked)."""
+"""The gait parameters a gait's motion does not depend on: the fields a case file refuses for it
+(:data:`heubr_gait.planning.gait_params.UNUSED_FIELDS`; A keeps both feet flat, B's toe stays locked) and, for A,
+``alpha_ball`` (the rear foot's ball bar, which a case may still give)."""
 
 
 def params_used(gait: str) -> tuple[str, ...]:

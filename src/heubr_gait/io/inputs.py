@@ -30,6 +30,7 @@ from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-export
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
 from heubr_gait.io.text_shape import check_text_shape
 from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
+from heubr_gait.planning.gait_params import UNUSED_FIELDS as UNUSED_FIELDS  # re-exported: the case-file rules
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -74,12 +75,6 @@ RESERVED_NAMES = frozenset(
 )
 """Output names a case may not take (compared case-insensitively)."""
 
-UNUSED_FIELDS: dict[str, tuple[str, ...]] = {
-    "A": ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction", "event_order"),
-    "B": ("gamma",),
-    "C": (),
-}
-"""Fields a gait's plan does not depend on: a case file that sets one is refused (it would be ignored)."""
 TEXT_FIELDS: dict[str, tuple[str, ...]] = {"event_order": EVENT_ORDERS, "hip_path": HIP_PATHS}
 """Case fields that take a word, with their valid values (every other field is a real number)."""
 

@@ -55,6 +55,14 @@ def as_float(value: numbers.Real) -> float:
     return float(value)
 
 
+UNUSED_FIELDS: dict[str, tuple[str, ...]] = {
+    "A": ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction", "event_order"),
+    "B": ("gamma",),
+    "C": (),
+}
+"""Fields a gait's plan does not depend on: a case file that sets one is refused (it would be ignored)."""
+
+
 def finite_real(name: str, value: object, expected: str = "a real number") -> float:
     """``value`` as a float (:func:`as_float`) if it is a finite real number: an int or float (numpy's too), not a bool.
 
@@ -362,8 +370,6 @@ def gait_parameters(gait: str, overrides: Mapping[str, object] | None = None) ->
         InvalidParameter: as a case file: an unknown field, a field ``gait`` does not use (it would be
             ignored: ``gamma`` for gait B), or a value out of bounds.
     """
-    from heubr_gait.io.inputs import UNUSED_FIELDS
-
     base = defaults_for(gait)
     if overrides is not None and not isinstance(overrides, Mapping):
         raise InvalidParameter("overrides", overrides, "must be a dict of field name -> value")
