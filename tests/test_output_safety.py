@@ -25,7 +25,7 @@ from pathlib import Path
 import pytest
 
 from heubr_gait.cli import compare, envelope, make_urdf, robots, simulate
-from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name
+from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, Interrupted, OutputFolder, interrupt, manifest_name
 from heubr_gait.viz.animation import MAX_ANIMATION_FRAMES, animation_frames
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -382,6 +382,18 @@ def test_a_lock_that_is_not_a_lock_file_says_how_to_clear_it(previous, cases, ki
     word = "symbolic link" if kind == "symlink" else "folder"
     one_line(err, f"its lock {LOCK_NAME} is a {word}", "remove it by hand", str(lock))
     assert digest(previous) == before
+
+
+def test_a_signal_whose_interrupt_was_swallowed_still_stops_the_publish(previous):
+    """The handler's Interrupted can be lost (raised inside a finaliser, say): the run must not publish anyway."""
+    before = digest(previous)
+    with pytest.raises(Interrupted) as caught, OutputFolder(previous, "heubr-compare-gaits", ["report.json"]) as folder:
+        (folder.stage / "report.json").write_text("{}\n")
+        with contextlib.suppress(Interrupted):  # what a finaliser does to an exception raised in it
+            interrupt(signal.SIGTERM)
+        folder.publish(last="report.json")
+    assert caught.value.signum == signal.SIGTERM and not caught.value.outputs_published
+    assert digest(previous) == before and not staging(previous)
 
 
 def test_a_folder_in_use_names_the_process_holding_it(previous, cases):

@@ -91,6 +91,9 @@ class Interrupted(BaseException):
 
 _moving = False
 _pending: int | None = None
+_received: int | None = None
+"""The signal a run received (reset when an output folder is entered): publish refuses to run after one, even
+if the :class:`Interrupted` it raised was swallowed on the way (raised inside a finaliser, for example)."""
 
 
 def interrupt(signum: int) -> None:
@@ -99,10 +102,11 @@ def interrupt(signum: int) -> None:
     While :meth:`OutputFolder.publish` moves the outputs into place, the signal is held until the moves are
     done (publish raises it then).
     """
-    global _pending
+    global _pending, _received
     if _moving:
         _pending = signum
         return
+    _received = signum
     raise Interrupted(signum)
 
 
@@ -235,6 +239,8 @@ class OutputFolder:
 
     # ------------------------------------------------------------ entry and exit
     def __enter__(self) -> OutputFolder:
+        global _received
+        _received = None
         p = self.path
         if p.exists() and not p.is_dir():
             raise OutputError(str(p), "exists and is not a folder; name a folder (it is created if missing)")
@@ -365,6 +371,8 @@ class OutputFolder:
         Raises:
             OutputError: a name to write is not absent or this command's, or a folder stands where a file goes.
         """
+        if _received is not None:  # a signal came and its Interrupted was lost: the run must not publish
+            raise Interrupted(_received)
         stage, out = self.stage, self.path
         new = sorted(_files_under(stage))
         self._check({f.split("/")[0] for f in new})
