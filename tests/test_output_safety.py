@@ -396,6 +396,30 @@ def test_a_signal_whose_interrupt_was_swallowed_still_stops_the_publish(previous
     assert digest(previous) == before and not staging(previous)
 
 
+def test_an_interrupt_lost_in_a_finaliser_is_not_reported_and_the_publish_still_refuses(previous, monkeypatch):
+    import sys
+    import types
+
+    from heubr_gait.cli.common import _signals
+
+    class Finalised:
+        def __del__(self):
+            interrupt(signal.SIGTERM)  # what the handler does when the signal lands inside a finaliser
+
+    reported: list[type] = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda info: reported.append(type(info.exc_value)))
+    before = digest(previous)
+    with _signals(), pytest.raises(Interrupted) as caught:
+        with OutputFolder(previous, "heubr-compare-gaits", ["report.json"]) as folder:
+            (folder.stage / "report.json").write_text("{}\n")
+            Finalised()  # dropped at once: its __del__ raises, Python hands it to sys.unraisablehook and goes on
+            sys.unraisablehook(types.SimpleNamespace(exc_value=ValueError("other")))  # anything else: reported
+            folder.publish(last="report.json")
+    assert reported == [ValueError]  # no "Exception ignored in" traceback for the Interrupted
+    assert caught.value.signum == signal.SIGTERM
+    assert digest(previous) == before and not staging(previous)
+
+
 def test_a_folder_in_use_names_the_process_holding_it(previous, cases):
     with OutputFolder(previous, "heubr-compare-gaits"):
         assert (previous / LOCK_NAME).read_text().strip() == str(os.getpid())

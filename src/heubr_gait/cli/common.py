@@ -139,10 +139,18 @@ def _signals() -> Iterator[None]:
             child.terminate()
         interrupt(signum)
 
+    def unraisable(info: Any) -> None:
+        # The Interrupted raised in a finaliser is lost, not printed: the signal is recorded and the run's
+        # publish refuses after it (heubr_gait.io.files.interrupt), so it still ends in one line.
+        if not isinstance(info.exc_value, Interrupted):
+            previous_hook(info)
+
     previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    previous_hook, sys.unraisablehook = sys.unraisablehook, unraisable
     try:
         yield
     finally:
+        sys.unraisablehook = previous_hook
         for s, h in previous.items():
             signal.signal(s, h)
 
