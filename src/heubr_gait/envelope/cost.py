@@ -1,0 +1,283 @@
+"""The cheapest feasible cycle of a gait at each walking speed: cost of transport and peak knee torque.
+
+At a speed ``v`` [m/s] the decision variables are the cycle time ``Tc`` [s] (the step ``D = v Tc`` [m]
+inside the envelope's D range, ``Tc`` inside its cycle-time range) and the gait's free parameters
+(:class:`~heubr_gait.envelope.space.SearchSpace`). Two objectives, under the envelope's limits (every joint
+limit, the ZMP margin, friction):
+
+- the least **cost of transport**, ``absolute_work_J / (m g D)`` over one cycle, driving joints only
+  (:func:`heubr_gait.dynamics.energy.energy`, as report.json computes it);
+- the least **peak knee torque**, ``max |tau|`` of both knees over the cycle [N m] (what sizes a knee actuator).
+
+The search of one speed is :func:`heubr_gait.envelope.cost_search.search_speed` (differential evolution with
+a penalty, a bounded polish, the 1 ms confirmation). :func:`cost_frontier` walks the speeds upwards, each
+warm-started from its neighbour's optima; the first speed with no confirmed point ends the frontier (its
+binding limit recorded). :func:`cot_verdict` compares the gaits speed by speed.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from heubr_gait.analysis.limits import Limits
+from heubr_gait.envelope.cost_search import (
+    QUICK_COST_SETTINGS,
+    CostPoint,
+    CostSettings,
+    SpeedResult,
+    search_speed,
+)
+from heubr_gait.exceptions import InvalidParameter, TooMuchWork
+from heubr_gait.planning.gait_params import GaitParameters, check_gait
+
+if TYPE_CHECKING:
+    from heubr_gait.robots.base import Robot
+
+__all__ = [
+    "D_RANGE_M",
+    "MAX_SPEEDS",
+    "QUICK_COST_SETTINGS",
+    "SPEED_STEP_MPS",
+    "TC_RANGE_S",
+    "CostFrontier",
+    "CostPoint",
+    "CostSettings",
+    "SpeedResult",
+    "cost_frontier",
+    "cot_verdict",
+    "speed_bound_mps",
+]
+
+SPEED_STEP_MPS = 0.1
+"""The step of the default speeds [m/s]: 0.1, 0.2, ... up to the top speed."""
+D_RANGE_M = (0.05, 1.5)
+"""The step lengths searched [m] (the envelope's D range; scaled by the leg ratio on another robot)."""
+TC_RANGE_S = (0.6, 3.0)
+"""The cycle times searched [s] (the envelope's default cycle-time range; scaled by the square root of the
+leg ratio on another robot)."""
+MAX_SPEEDS = 100
+"""The most speeds one frontier takes."""
+
+
+@dataclass(frozen=True)
+class CostFrontier:
+    """The cost-of-transport frontier of one gait.
+
+    Attributes:
+        gait: ``"A"``, ``"B"`` or ``"C"``; robot: the robot's name.
+        speeds: the speeds asked for [m/s], ascending.
+        results: the search of each speed walked, in order (the last one may have no point: the end).
+        D_range_m, Tc_range_s: the step lengths [m] and cycle times [s] searched.
+        settings: the search settings.
+    """
+
+    gait: str
+    robot: str
+    speeds: tuple[float, ...]
+    results: tuple[SpeedResult, ...]
+    D_range_m: tuple[float, float]
+    Tc_range_s: tuple[float, float]
+    settings: CostSettings
+
+    @property
+    def cot_frontier(self) -> tuple[CostPoint, ...]:
+        """The least-cost-of-transport point of each speed that has one, by speed."""
+        return tuple(r.cot_point for r in self.results if r.cot_point is not None)
+
+    @property
+    def knee_frontier(self) -> tuple[CostPoint, ...]:
+        """The least-peak-knee-torque point of each speed that has one, by speed."""
+        return tuple(r.knee_point for r in self.results if r.knee_point is not None)
+
+    @property
+    def end(self) -> SpeedResult | None:
+        """The speed that ended the frontier (no confirmed point), or None (every speed asked has one)."""
+        last = self.results[-1] if self.results else None
+        return last if last is not None and last.cot_point is None else None
+
+    @property
+    def evaluations(self) -> int:
+        """Coarse evaluations over every speed."""
+        return sum(r.evaluations for r in self.results)
+
+    def cot_at(self, speed_mps: float) -> float | None:
+        """The least cost of transport at ``speed_mps``, or None (no point there)."""
+        for p in self.cot_frontier:
+            if math.isclose(p.speed_mps, speed_mps, rel_tol=0.0, abs_tol=1e-9):
+                return p.cot
+        return None
+
+    def to_dict(self) -> dict[str, Any]:
+        """One gait's part of envelope.json: ``cot_frontier``, ``knee_frontier``, where and why it ends."""
+        end = self.end
+        return {
+            "cot_frontier": [p.to_dict() for p in self.cot_frontier],
+            "knee_frontier": [p.to_dict() for p in self.knee_frontier],
+            "cot_end": None if end is None else {"speed_mps": end.speed_mps, "binding": end.binding},
+            "cot_search": {
+                "gait": self.gait,
+                "robot": self.robot,
+                "speeds_mps": list(self.speeds),
+                "D_range_m": list(self.D_range_m),
+                "Tc_range_s": list(self.Tc_range_s),
+                "evaluations": self.evaluations,
+                "confirmations": sum(r.confirmations for r in self.results),
+                "settings": self.settings.to_dict(),
+                "speeds": [r.to_dict() for r in self.results],
+            },
+        }
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> CostFrontier:
+        """Inverse of :meth:`to_dict` (from its ``cot_search``)."""
+        from heubr_gait.envelope.space import SearchSettings
+
+        s = d["cot_search"]
+        raw = dict(s["settings"])
+        search = dict(raw.pop("search"))
+        for key in ("H_range", "mu_range", "beta_range"):
+            search[key] = tuple(search[key])
+        return cls(
+            s["gait"],
+            s["robot"],
+            tuple(s["speeds_mps"]),
+            tuple(SpeedResult.from_dict(r) for r in s["speeds"]),
+            (s["D_range_m"][0], s["D_range_m"][1]),
+            (s["Tc_range_s"][0], s["Tc_range_s"][1]),
+            CostSettings(search=SearchSettings(**search), **raw),
+        )
+
+
+def search_ranges(robot: Robot, settings: CostSettings) -> tuple[tuple[float, float], tuple[float, float], CostSettings]:
+    """The D range [m], the cycle-time range [s] and the settings (H range [m]) scaled to ``robot``'s leg
+    (:func:`heubr_gait.envelope.space.search_box`; HEUBR_1's are the unscaled ones)."""
+    import dataclasses
+
+    from heubr_gait.envelope.space import search_box
+
+    box = search_box(robot, D_RANGE_M, TC_RANGE_S, settings.search)
+    return (box.D[0], box.D[1]), (box.Tc[0], box.Tc[1]), dataclasses.replace(settings, search=box.settings)
+
+
+def speed_bound_mps(D_range_m: tuple[float, float], Tc_range_s: tuple[float, float]) -> tuple[float, float]:
+    """The least and greatest speeds [m/s] at which some step of ``D_range_m`` fits a cycle time of ``Tc_range_s``."""
+    return D_range_m[0] / Tc_range_s[1], D_range_m[1] / Tc_range_s[0]
+
+
+def _check_speed(field: str, v: object, bounds: tuple[float, float]) -> float:
+    lo, hi = bounds
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi
+    if not ok:
+        raise InvalidParameter(field, v, f"a speed must be a number in [{lo:.4g}, {hi:.4g}] m/s (the envelope's "
+                               "step range over its cycle-time range)", fix="give positive speeds within it")  # fmt: skip
+    return float(v)  # type: ignore[arg-type]
+
+
+def frontier_speeds(
+    speeds: Sequence[float] | None, top_speed_mps: float | None, bounds: tuple[float, float]
+) -> tuple[float, ...]:
+    """The speeds to walk [m/s], ascending: ``speeds`` checked, or 0.1, 0.2, ... up to ``top_speed_mps``
+    (default: the greatest speed of ``bounds``)."""
+    if speeds is None:
+        top = bounds[1] if top_speed_mps is None else _check_speed("top_speed_mps", top_speed_mps, bounds)
+        n = math.floor(top / SPEED_STEP_MPS + 1e-9)
+        speeds = [round(k * SPEED_STEP_MPS, 10) for k in range(1, n + 1) if k * SPEED_STEP_MPS >= bounds[0]]
+    elif isinstance(speeds, (str, bytes)) or not isinstance(speeds, Sequence):
+        raise InvalidParameter("speeds", speeds, "must be a list of speeds [m/s]")
+    out = sorted({_check_speed("speeds", v, bounds) for v in speeds})
+    if not out:
+        raise InvalidParameter("speeds", list(speeds), "must hold at least one speed [m/s]")
+    if len(out) > MAX_SPEEDS:
+        raise TooMuchWork("speeds", len(out), f"at most {MAX_SPEEDS} speeds", fix="give fewer speeds")
+    return tuple(out)
+
+
+def cost_frontier(
+    gait: str,
+    robot: Robot | None = None,
+    limits: Limits | None = None,
+    speeds: Sequence[float] | None = None,
+    top_speed_mps: float | None = None,
+    settings: CostSettings | None = None,
+    warm: Sequence[GaitParameters] = (),
+    progress: Any = None,
+) -> CostFrontier:
+    """The least cost of transport and the least peak knee torque of ``gait`` at each speed (module docstring).
+
+    Args:
+        gait: ``"A"``, ``"B"`` or ``"C"``.
+        robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None).
+        limits: the limits (None: the robot's URDF limits, as the envelope).
+        speeds: the speeds [m/s]; None: every :data:`SPEED_STEP_MPS` up to ``top_speed_mps``.
+        top_speed_mps: the greatest default speed [m/s] (None: the greatest the D and Tc ranges allow).
+        settings: the search's (None: :class:`CostSettings`' defaults); the H, D and Tc ranges are scaled
+            to the robot's leg.
+        warm: cycles to start the first speed from (e.g. frontier points).
+        progress: called with one line of text per speed, or None.
+
+    Raises:
+        InvalidParameter: an unknown gait, a speed outside the ranges' bounds, a robot that is not a Robot.
+        TooMuchWork: more than :data:`MAX_SPEEDS` speeds.
+    """
+    from heubr_gait.analysis.limits import limits_from_urdf
+    from heubr_gait.robots import as_robot
+
+    gait = check_gait(gait)
+    robot = as_robot(robot)
+    if settings is not None and not isinstance(settings, CostSettings):
+        raise InvalidParameter("settings", settings, "must be a CostSettings")
+    D_range, Tc_range, cs = search_ranges(robot, settings or CostSettings())
+    walk = frontier_speeds(speeds, top_speed_mps, speed_bound_mps(D_range, Tc_range))
+    limits = limits if limits is not None else limits_from_urdf(robot=robot)
+    results: list[SpeedResult] = []
+    start = [p for p in warm if isinstance(p, GaitParameters)]
+    for v in walk:
+        tcs = (max(Tc_range[0], D_range[0] / v), min(Tc_range[1], D_range[1] / v))
+        r = search_speed(gait, v, tcs, limits, cs, robot, start)
+        results.append(r)
+        if progress is not None:
+            what = f"CoT {r.cot_point.cot:.4f}" if r.cot_point else f"no point ({r.binding})"
+            progress(f"gait {gait} at {v:g} m/s: {what}")
+        if r.cot_point is None or r.knee_point is None:
+            break
+        start = [r.cot_point.params, r.knee_point.params]
+    return CostFrontier(gait, robot.name, walk, tuple(results), D_range, Tc_range, cs)
+
+
+def _pct(c: float | None, ref: float | None) -> float | None:
+    return None if c is None or ref is None else 100.0 * (c - ref) / ref
+
+
+def cot_verdict(frontiers: Mapping[str, CostFrontier] | Sequence[CostFrontier]) -> dict[str, Any]:
+    """The verdict's ``"cot"``: per speed each gait's least cost of transport, the cheapest gait, and C
+    against A and B in % (``100 (C - X) / X``, negative: C is cheaper; None where a gait has no point)."""
+    if isinstance(frontiers, Mapping):
+        by_gait = {check_gait(g): f for g, f in frontiers.items()}
+    else:
+        by_gait = {check_gait(f.gait): f for f in frontiers}
+    for g, f in by_gait.items():
+        if not isinstance(f, CostFrontier):
+            raise InvalidParameter(f"frontiers[{g}]", f, "must be a CostFrontier")
+    speeds = sorted({round(p.speed_mps, 9) for f in by_gait.values() for p in f.cot_frontier})
+    rows, cheapest_at = [], {g: [] for g in sorted(by_gait)}
+    for v in speeds:
+        cots = {g: by_gait[g].cot_at(v) for g in sorted(by_gait)}
+        have = {g: c for g, c in cots.items() if c is not None}
+        cheapest = min(have, key=lambda g: (have[g], g))
+        cheapest_at[cheapest].append(v)
+        c, a, b = cots.get("C"), cots.get("A"), cots.get("B")
+        rows.append({"speed_mps": v, "cot": cots, "cheapest": cheapest, "C_vs_A_pct": _pct(c, a),
+                     "C_vs_B_pct": _pct(c, b)})  # fmt: skip
+    return {
+        "definition": "cost of transport = absolute work of the driving joints over one cycle / (m g D); "
+        "C_vs_X_pct = 100 (C - X) / X, negative: C is cheaper",
+        "speeds_mps": speeds,
+        "per_speed": rows,
+        "cheapest_at": cheapest_at,
+        "C_vs_A_pct": [r["C_vs_A_pct"] for r in rows],
+        "C_vs_B_pct": [r["C_vs_B_pct"] for r in rows],
+        "C_cheapest_anywhere": bool(cheapest_at.get("C")),
+    }
