@@ -17,6 +17,7 @@ binding limit recorded). :func:`cot_verdict` compares the gaits speed by speed.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -151,11 +152,13 @@ class CostFrontier:
         )
 
 
-def search_ranges(robot: Robot, settings: CostSettings) -> tuple[tuple[float, float], tuple[float, float], CostSettings]:
-    """The D range [m], the cycle-time range [s] and the settings (H range [m]) scaled to ``robot``'s leg
-    (:func:`heubr_gait.envelope.space.search_box`; HEUBR_1's are the unscaled ones)."""
-    import dataclasses
+def search_ranges(
+    robot: Robot, settings: CostSettings
+) -> tuple[tuple[float, float], tuple[float, float], CostSettings]:
+    """The D range [m], the cycle-time range [s] and the settings (H range [m]) scaled to ``robot``'s leg.
 
+    By :func:`heubr_gait.envelope.space.search_box`; HEUBR_1's are the unscaled ones.
+    """
     from heubr_gait.envelope.space import search_box
 
     box = search_box(robot, D_RANGE_M, TC_RANGE_S, settings.search)
@@ -171,16 +174,18 @@ def _check_speed(field: str, v: object, bounds: tuple[float, float]) -> float:
     lo, hi = bounds
     ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and lo <= v <= hi
     if not ok:
-        raise InvalidParameter(field, v, f"a speed must be a number in [{lo:.4g}, {hi:.4g}] m/s (the envelope's "
-                               "step range over its cycle-time range)", fix="give positive speeds within it")  # fmt: skip
+        bound = f"a speed must be a number in [{lo:.4g}, {hi:.4g}] m/s (the step range over the cycle-time range)"
+        raise InvalidParameter(field, v, bound, fix="give positive speeds within it")
     return float(v)  # type: ignore[arg-type]
 
 
 def frontier_speeds(
     speeds: Sequence[float] | None, top_speed_mps: float | None, bounds: tuple[float, float]
 ) -> tuple[float, ...]:
-    """The speeds to walk [m/s], ascending: ``speeds`` checked, or 0.1, 0.2, ... up to ``top_speed_mps``
-    (default: the greatest speed of ``bounds``)."""
+    """The speeds to walk [m/s], ascending.
+
+    ``speeds`` checked, or 0.1, 0.2, ... up to ``top_speed_mps`` (default: the greatest speed of ``bounds``).
+    """
     if speeds is None:
         top = bounds[1] if top_speed_mps is None else _check_speed("top_speed_mps", top_speed_mps, bounds)
         n = math.floor(top / SPEED_STEP_MPS + 1e-9)
@@ -237,6 +242,10 @@ def cost_frontier(
     for v in walk:
         tcs = (max(Tc_range[0], D_range[0] / v), min(Tc_range[1], D_range[1] / v))
         r = search_speed(gait, v, tcs, limits, cs, robot, start)
+        if r.cot_point is None and r.binding != "D range" and cs.retry_factor > 0:
+            again = search_speed(gait, v, tcs, limits, cs.retry(), robot, start)
+            r = dataclasses.replace(again, evaluations=r.evaluations + again.evaluations,
+                                    confirmations=r.confirmations + again.confirmations)  # fmt: skip
         results.append(r)
         if progress is not None:
             what = f"CoT {r.cot_point.cot:.4f}" if r.cot_point else f"no point ({r.binding})"
@@ -252,8 +261,10 @@ def _pct(c: float | None, ref: float | None) -> float | None:
 
 
 def cot_verdict(frontiers: Mapping[str, CostFrontier] | Sequence[CostFrontier]) -> dict[str, Any]:
-    """The verdict's ``"cot"``: per speed each gait's least cost of transport, the cheapest gait, and C
-    against A and B in % (``100 (C - X) / X``, negative: C is cheaper; None where a gait has no point)."""
+    """The verdict's ``"cot"``: per speed each gait's least cost of transport, the cheapest, C against A and B.
+
+    C against X in % is ``100 (C - X) / X`` (negative: C is cheaper; None where a gait has no point).
+    """
     if isinstance(frontiers, Mapping):
         by_gait = {check_gait(g): f for g, f in frontiers.items()}
     else:
@@ -262,7 +273,8 @@ def cot_verdict(frontiers: Mapping[str, CostFrontier] | Sequence[CostFrontier]) 
         if not isinstance(f, CostFrontier):
             raise InvalidParameter(f"frontiers[{g}]", f, "must be a CostFrontier")
     speeds = sorted({round(p.speed_mps, 9) for f in by_gait.values() for p in f.cot_frontier})
-    rows, cheapest_at = [], {g: [] for g in sorted(by_gait)}
+    rows: list[dict[str, Any]] = []
+    cheapest_at: dict[str, list[float]] = {g: [] for g in sorted(by_gait)}
     for v in speeds:
         cots = {g: by_gait[g].cot_at(v) for g in sorted(by_gait)}
         have = {g: c for g, c in cots.items() if c is not None}

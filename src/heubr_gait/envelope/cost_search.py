@@ -58,20 +58,23 @@ class CostSettings:
         generations: generations of each differential evolution.
         polish_maxfev: evaluations of each Nelder-Mead polish at most (0: no polish).
         n_confirm: best distinct candidates of each objective confirmed at ``confirm_dt``.
+        retry_factor: a speed where nothing is confirmed is searched once more with this many times the
+            population and generations (another seed) before it ends the frontier (0: no second search).
     """
 
     search: SearchSettings = SearchSettings()
-    population: int = 16
-    generations: int = 10
-    polish_maxfev: int = 60
+    population: int = 20
+    generations: int = 16
+    polish_maxfev: int = 80
     n_confirm: int = 2
+    retry_factor: int = 2
 
     def __post_init__(self) -> None:
         if not isinstance(self.search, SearchSettings):
             raise InvalidParameter("search", self.search, "must be a SearchSettings")
         if self.population < 5:
             raise InvalidParameter("population", self.population, "must be >= 5 (differential evolution)")
-        for name in ("generations", "polish_maxfev"):
+        for name in ("generations", "polish_maxfev", "retry_factor"):
             if getattr(self, name) < 0:
                 raise InvalidParameter(name, getattr(self, name), "must be >= 0")
         if self.n_confirm < 1:
@@ -80,14 +83,23 @@ class CostSettings:
     @property
     def max_evaluations(self) -> int:
         """The most coarse evaluations one speed can take (both objectives)."""
-        return len(OBJECTIVES) * (self.population * (self.generations + 1) + self.polish_maxfev + 8)
+        f = self.retry_factor
+        one = self.population * (self.generations + 1) + self.polish_maxfev + 8
+        return len(OBJECTIVES) * (one + f * self.population * (f * self.generations + 1) + self.polish_maxfev + 8)
+
+    def retry(self) -> CostSettings:
+        """The settings of the second search of a speed where nothing was confirmed (another seed)."""
+        f = self.retry_factor
+        search = dataclasses.replace(self.search, seed=self.search.seed + 1)
+        return dataclasses.replace(self, search=search, population=f * self.population,
+                                   generations=f * self.generations, retry_factor=0)  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
         return dataclasses.asdict(self)
 
 
-QUICK_COST_SETTINGS = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=1)
+QUICK_COST_SETTINGS = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=1, retry_factor=0)
 """A lighter search for ``--quick``."""
 
 
@@ -217,8 +229,11 @@ def measure_batch(
     robot: Robot,
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> list[Measure]:
-    """Rank many candidates at once, as :func:`~heubr_gait.envelope.evaluation.evaluate_batch` does (the screen
-    first), and give the ones analysed in full their cost of transport and peak knee torque."""
+    """Rank many candidates at once, with the cost of transport and peak knee torque of those analysed in full.
+
+    As :func:`~heubr_gait.envelope.evaluation.evaluate_batch` does (the screen first, then one batched
+    ``cycle_dynamics_batch`` call); a screened or unplanned candidate has no objectives (NaN).
+    """
     from heubr_gait.dynamics.inverse import cycle_dynamics_batch
 
     out: list[Measure | None] = [None] * len(params_list)
@@ -238,7 +253,8 @@ def measure_batch(
             else:
                 out[i] = Measure(Evaluation(_ranked(check).merit, check, None, SCREENED))
     if kept:
-        dyns = cycle_dynamics_batch([c for _, c in kept], friction=limits.friction, robot=robot, force_split=force_split)
+        cycles = [c for _, c in kept]
+        dyns = cycle_dynamics_batch(cycles, friction=limits.friction, robot=robot, force_split=force_split)
         for (i, cyc), dyn in zip(kept, dyns, strict=True):
             check = check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
             work = energy(_Analysed(_CaseParams(params_list[i]), cyc, dyn), robot.total_mass)
@@ -249,8 +265,10 @@ def measure_batch(
 def measure_case(
     gait: str, params: GaitParameters, limits: Limits, dt: float, robot: Robot, force_split: str
 ) -> tuple[Evaluation, CostPoint | None]:
-    """One candidate through ``run_case`` (the comparison's code path) at ``dt``: its check, and its point
-    (cost of transport as report.json computes it) when it is within every limit."""
+    """One candidate through ``run_case`` (the comparison's code path) at ``dt``: its check, and its point.
+
+    The point (None unless every limit holds) has the cost of transport as report.json computes it.
+    """
     from heubr_gait.analysis.comparison import Case, run_case
 
     try:
@@ -281,8 +299,12 @@ def measure_case(
 
 
 class SpeedSpace:
-    """The box of one (gait, speed): ``z[0]`` the cycle time over ``[Tc_lo, Tc_hi]`` [s], ``z[1:]`` the
-    gait's free parameters at ``(D = v Tc, Tc)`` (:class:`~heubr_gait.envelope.space.SearchSpace`)."""
+    """The box of one (gait, speed): the cycle time, then the gait's free parameters.
+
+    ``z[0]`` maps to the cycle time over ``[Tc_lo, Tc_hi]`` [s] in whole ``confirm_dt`` steps (the range
+    holds at least one), ``z[1:]`` to the free parameters at ``(D = v Tc, Tc)``
+    (:class:`~heubr_gait.envelope.space.SearchSpace`).
+    """
 
     def __init__(
         self, gait: str, speed_mps: float, Tc_range: tuple[float, float], settings: SearchSettings, robot: Robot
@@ -292,8 +314,11 @@ class SpeedSpace:
         self.dim = 1 + SearchSpace(gait, self.v * self.Tc_hi, self.Tc_hi, settings, robot).dim
 
     def Tc(self, z: np.ndarray) -> float:
-        """The cycle time of box point ``z`` [s]."""
-        return float(self.Tc_lo + float(np.clip(z[0], 0.0, 1.0)) * (self.Tc_hi - self.Tc_lo))
+        """The cycle time of box point ``z`` [s], a whole number of ``confirm_dt`` inside ``[Tc_lo, Tc_hi]``."""
+        dt = self.settings.confirm_dt
+        Tc = self.Tc_lo + float(np.clip(z[0], 0.0, 1.0)) * (self.Tc_hi - self.Tc_lo)
+        k = min(max(round(Tc / dt), math.ceil(self.Tc_lo / dt - 1e-9)), math.floor(self.Tc_hi / dt + 1e-9))
+        return round(k * dt, 12)
 
     def space(self, z: np.ndarray) -> SearchSpace:
         """The free parameters' box at ``z``'s ``(D, Tc)``."""
@@ -310,16 +335,21 @@ class SpeedSpace:
         return float(np.clip((Tc - self.Tc_lo) / span, 0.0, 1.0)) if span > 0 else 0.0
 
     def point(self, params: GaitParameters, Tc: float) -> np.ndarray:
-        """A box point with cycle time ``Tc`` (clipped) and ``params``' free parameters, the hip positions
-        kept in metres (:func:`~heubr_gait.envelope.space.same_hip_positions`)."""
+        """A box point with cycle time ``Tc`` (clipped) and ``params``' free parameters.
+
+        The hip positions are kept in metres (:func:`~heubr_gait.envelope.space.same_hip_positions`).
+        """
         t = self.t_of(Tc)
         Tc = self.Tc(np.array([t]))
         u = SearchSpace(self.gait, params.D, params.Tc, self.settings, self.robot).point(params)
-        return np.array([t, *same_hip_positions(self.gait, u, params.D, self.v * Tc)])
+        return np.array([t, *same_hip_positions(self.gait, u.tolist(), params.D, self.v * Tc)])
 
     def starts(self, warm: Sequence[GaitParameters]) -> list[np.ndarray]:
-        """Box points to start from: each warm cycle at its own Tc and at its own D, then the gait's
-        defaults at the low, middle and high cycle times."""
+        """Box points to start from.
+
+        Each warm cycle at its own Tc and at its own D, then the gait's defaults at the middle, low and
+        high cycle times.
+        """
         out = []
         for p in warm:
             out += [self.point(p, p.Tc), self.point(p, p.D / self.v)]
@@ -366,8 +396,11 @@ class _Archive:
 
 
 def _evolve(archive: _Archive, kind: str, starts: Sequence[np.ndarray], cs: CostSettings, seed: int) -> None:
-    """Differential evolution of one objective from ``starts`` (the best third kept, the rest drawn about the
-    best and over the box), then a bounded Nelder-Mead polish of the best if it holds the limits."""
+    """Differential evolution of one objective from ``starts``, then a bounded Nelder-Mead polish.
+
+    The first population: the best third of ``starts``, the rest drawn about the best one and over the box
+    (scrambled Sobol). The polish starts from the best candidate if it holds the limits.
+    """
     n = archive.space.dim
     starts = [np.clip(np.asarray(z, float), 0.0, 1.0) for z in starts]
     first = archive.values(kind, np.array(starts))
@@ -386,8 +419,9 @@ def _evolve(archive: _Archive, kind: str, starts: Sequence[np.ndarray], cs: Cost
         archive.values(kind, init)
     z_best, m_best = archive.ranked(kind)[0]
     if cs.polish_maxfev > 0 and archive.score(kind, m_best) < PENALTY:
+        options = {"maxfev": cs.polish_maxfev, "xatol": 1e-4, "fatol": 1e-9}
         minimize(lambda z: float(archive.values(kind, z[None, :])[0]), z_best, method="Nelder-Mead",
-                 bounds=[(0.0, 1.0)] * n, options={"maxfev": cs.polish_maxfev, "xatol": 1e-4, "fatol": 1e-9})  # fmt: skip
+                 bounds=[(0.0, 1.0)] * n, options=options)  # fmt: skip
 
 
 def _distinct(points: Sequence[np.ndarray], n: int, taken: Sequence[np.ndarray] = ()) -> list[np.ndarray]:
@@ -416,9 +450,10 @@ def search_speed(
     start from (the neighbouring speed's optima first). Both reported points are confirmed at ``confirm_dt``
     against ``limits``; each is the best confirmed point in its own metric.
     """
-    if Tc_range[0] > Tc_range[1]:
-        return SpeedResult(speed_mps, None, None, "D range", 0, 0)
     s = cs.search
+    dt = s.confirm_dt
+    if math.ceil(Tc_range[0] / dt - 1e-9) > math.floor(Tc_range[1] / dt + 1e-9):
+        return SpeedResult(speed_mps, None, None, "D range", 0, 0)
     space = SpeedSpace(gait, speed_mps, Tc_range, s, robot)
     knee_effort = min(limits.joints[j].effort_nm for j in KNEES)
     archive = _Archive(space, limits, s, knee_effort)
