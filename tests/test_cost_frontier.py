@@ -8,6 +8,7 @@ search); every reported point is re-run through ``run_case`` at 1 ms, its work i
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -30,7 +31,7 @@ from heubr_gait.exceptions import InvalidParameter, TooMuchWork
 from heubr_gait.robots.params import JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
-SMALL = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=2, retry_factor=2)
+SMALL = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=2, retry_factor=2, repair_generations=2)
 URDF_LIMITS = {"hip": (-1.6, 1.6, 6.0, 150.0), "knee": (0.0, 2.5, 6.0, 150.0), "ankle": (-1.0, 1.0, 6.0, 100.0),
                "toe": (-1.2, 1.2, 6.0, 50.0)}  # fmt: skip
 G = 9.81
@@ -159,6 +160,18 @@ def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
             assert entry["params"]["D"] == entry["D_m"]
         back = CostFrontier.from_dict(json.loads(json.dumps(d, allow_nan=False)))
         assert back == f
+
+
+def test_the_repair_pass_keeps_the_walk_s_points_or_better_ones(frontiers):
+    walk = cost_frontier("A", speeds=[0.3, 0.5], settings=dataclasses.replace(SMALL, repair_generations=0))
+    repaired = frontiers["A"]
+    assert SMALL.repair_generations > 0
+    assert repaired.cot_frontier[-1] == walk.cot_frontier[-1]  # the fastest speed is not repaired
+    for a, b in zip(repaired.cot_frontier, walk.cot_frontier, strict=True):
+        assert a.cot <= b.cot
+    for a, b in zip(repaired.knee_frontier, walk.knee_frontier, strict=True):
+        assert a.peak_knee_torque_nm <= b.peak_knee_torque_nm
+    assert repaired.evaluations > walk.evaluations
 
 
 def test_the_search_is_deterministic():

@@ -240,20 +240,67 @@ def cost_frontier(
     results: list[SpeedResult] = []
     start = [p for p in warm if isinstance(p, GaitParameters)]
     for v in walk:
-        tcs = (max(Tc_range[0], D_range[0] / v), min(Tc_range[1], D_range[1] / v))
-        r = search_speed(gait, v, tcs, limits, cs, robot, start)
+        r = search_speed(gait, v, _tc_range(v, D_range, Tc_range), limits, cs, robot, start)
         if r.cot_point is None and r.binding != "D range" and cs.retry_factor > 0:
-            again = search_speed(gait, v, tcs, limits, cs.retry(), robot, start)
+            again = search_speed(gait, v, _tc_range(v, D_range, Tc_range), limits, cs.retry(), robot, start)
             r = dataclasses.replace(again, evaluations=r.evaluations + again.evaluations,
                                     confirmations=r.confirmations + again.confirmations)  # fmt: skip
         results.append(r)
-        if progress is not None:
-            what = f"CoT {r.cot_point.cot:.4f}" if r.cot_point else f"no point ({r.binding})"
-            progress(f"gait {gait} at {v:g} m/s: {what}")
+        _report(progress, gait, r)
         if r.cot_point is None or r.knee_point is None:
             break
         start = [r.cot_point.params, r.knee_point.params]
+    if cs.repair_generations > 0:
+        results = _repaired(gait, results, limits, cs, robot, (D_range, Tc_range), progress)
     return CostFrontier(gait, robot.name, walk, tuple(results), D_range, Tc_range, cs)
+
+
+def _tc_range(v: float, D_range: tuple[float, float], Tc_range: tuple[float, float]) -> tuple[float, float]:
+    """The cycle times [s] at speed ``v`` [m/s] whose step ``v Tc`` is in ``D_range``."""
+    return max(Tc_range[0], D_range[0] / v), min(Tc_range[1], D_range[1] / v)
+
+
+def _report(progress: Any, gait: str, r: SpeedResult, what: str = "") -> None:
+    if progress is not None:
+        found = f"CoT {r.cot_point.cot:.4f}" if r.cot_point else f"no point ({r.binding})"
+        progress(f"gait {gait} at {r.speed_mps:g} m/s{what}: {found}")
+
+
+def _repaired(
+    gait: str,
+    results: list[SpeedResult],
+    limits: Limits,
+    cs: CostSettings,
+    robot: Robot,
+    ranges: tuple[tuple[float, float], tuple[float, float]],
+    progress: Any,
+) -> list[SpeedResult]:
+    """The repair pass: each speed with a point, from the second fastest down, searched again.
+
+    From the faster neighbour's optima and its own; the better point of each metric is kept (:func:`merged`).
+    """
+    out = list(results)
+    found = [k for k, r in enumerate(out) if r.cot_point is not None and r.knee_point is not None]
+    for k in reversed(found[:-1]):
+        up, own = out[k + 1], out[k]
+        assert up.cot_point and up.knee_point and own.cot_point and own.knee_point
+        warm = [up.cot_point.params, up.knee_point.params, own.cot_point.params, own.knee_point.params]
+        v = own.speed_mps
+        again = search_speed(gait, v, _tc_range(v, *ranges), limits, cs.repair(), robot, warm)
+        out[k] = merged(own, again)
+        _report(progress, gait, out[k], " (repair)")
+    return out
+
+
+def merged(a: SpeedResult, b: SpeedResult) -> SpeedResult:
+    """Two searches of one speed as one: the better confirmed point of each metric, the work summed."""
+    cots = [p for p in (a.cot_point, b.cot_point) if p is not None]
+    knees = [p for p in (a.knee_point, b.knee_point) if p is not None]
+    cot = min(cots, key=lambda p: p.cot) if cots else None
+    knee = min(knees, key=lambda p: p.peak_knee_torque_nm) if knees else None
+    binding = None if cot is not None else b.binding
+    work = (a.evaluations + b.evaluations, a.confirmations + b.confirmations)
+    return SpeedResult(a.speed_mps, cot, knee, binding, *work)
 
 
 def _pct(c: float | None, ref: float | None) -> float | None:

@@ -60,21 +60,24 @@ class CostSettings:
         n_confirm: best distinct candidates of each objective confirmed at ``confirm_dt``.
         retry_factor: a speed where nothing is confirmed is searched once more with this many times the
             population and generations (another seed) before it ends the frontier (0: no second search).
+        repair_generations: generations of the repair pass, which searches each speed again from both
+            neighbours' optima, the faster first, walking down (another seed; 0: no repair pass).
     """
 
     search: SearchSettings = SearchSettings()
-    population: int = 20
-    generations: int = 16
-    polish_maxfev: int = 80
+    population: int = 16
+    generations: int = 10
+    polish_maxfev: int = 60
     n_confirm: int = 2
     retry_factor: int = 2
+    repair_generations: int = 5
 
     def __post_init__(self) -> None:
         if not isinstance(self.search, SearchSettings):
             raise InvalidParameter("search", self.search, "must be a SearchSettings")
         if self.population < 5:
             raise InvalidParameter("population", self.population, "must be >= 5 (differential evolution)")
-        for name in ("generations", "polish_maxfev", "retry_factor"):
+        for name in ("generations", "polish_maxfev", "retry_factor", "repair_generations"):
             if getattr(self, name) < 0:
                 raise InvalidParameter(name, getattr(self, name), "must be >= 0")
         if self.n_confirm < 1:
@@ -85,7 +88,9 @@ class CostSettings:
         """The most coarse evaluations one speed can take (both objectives)."""
         f = self.retry_factor
         one = self.population * (self.generations + 1) + self.polish_maxfev + 8
-        return len(OBJECTIVES) * (one + f * self.population * (f * self.generations + 1) + self.polish_maxfev + 8)
+        retry = f * self.population * (f * self.generations + 1) + self.polish_maxfev + 8
+        repair = self.population * (self.repair_generations + 1) + self.polish_maxfev + 8
+        return len(OBJECTIVES) * (one + retry + (repair if self.repair_generations else 0))
 
     def retry(self) -> CostSettings:
         """The settings of the second search of a speed where nothing was confirmed (another seed)."""
@@ -94,12 +99,20 @@ class CostSettings:
         return dataclasses.replace(self, search=search, population=f * self.population,
                                    generations=f * self.generations, retry_factor=0)  # fmt: skip
 
+    def repair(self) -> CostSettings:
+        """The settings of the repair pass (another seed, ``repair_generations`` generations)."""
+        search = dataclasses.replace(self.search, seed=self.search.seed + 2)
+        return dataclasses.replace(self, search=search, generations=self.repair_generations, retry_factor=0,
+                                   repair_generations=0)  # fmt: skip
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
         return dataclasses.asdict(self)
 
 
-QUICK_COST_SETTINGS = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=1, retry_factor=0)
+QUICK_COST_SETTINGS = CostSettings(
+    population=10, generations=4, polish_maxfev=20, n_confirm=1, retry_factor=0, repair_generations=0
+)
 """A lighter search for ``--quick``."""
 
 
@@ -312,6 +325,7 @@ class SpeedSpace:
         self.gait, self.v, self.settings, self.robot = gait, float(speed_mps), settings, robot
         self.Tc_lo, self.Tc_hi = Tc_range
         self.dim = 1 + SearchSpace(gait, self.v * self.Tc_hi, self.Tc_hi, settings, robot).dim
+        self._spaces: dict[float, SearchSpace] = {}
 
     def Tc(self, z: np.ndarray) -> float:
         """The cycle time of box point ``z`` [s], a whole number of ``confirm_dt`` inside ``[Tc_lo, Tc_hi]``."""
@@ -323,7 +337,9 @@ class SpeedSpace:
     def space(self, z: np.ndarray) -> SearchSpace:
         """The free parameters' box at ``z``'s ``(D, Tc)``."""
         Tc = self.Tc(z)
-        return SearchSpace(self.gait, self.v * Tc, Tc, self.settings, self.robot)
+        if Tc not in self._spaces:
+            self._spaces[Tc] = SearchSpace(self.gait, self.v * Tc, Tc, self.settings, self.robot)
+        return self._spaces[Tc]
 
     def params(self, z: np.ndarray) -> GaitParameters:
         """The gait parameters at box point ``z``."""
