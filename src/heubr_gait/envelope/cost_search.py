@@ -59,7 +59,7 @@ class CostSettings:
         polish_maxfev: evaluations of each Nelder-Mead polish at most (0: no polish).
         n_confirm: best distinct candidates of each objective confirmed at ``confirm_dt``.
         retry_factor: a speed where nothing is confirmed is searched once more with this many times the
-            population and generations (another seed) before it ends the frontier (0: no second search).
+            population (another seed) before it ends the frontier (0: no second search).
         repair_generations: generations of the repair pass, which searches each speed again from both
             neighbours' optima, the faster first, walking down (another seed; 0: no repair pass).
     """
@@ -88,7 +88,7 @@ class CostSettings:
         """The most coarse evaluations one speed can take (both objectives)."""
         f = self.retry_factor
         one = self.population * (self.generations + 1) + self.polish_maxfev + 8
-        retry = f * self.population * (f * self.generations + 1) + self.polish_maxfev + 8
+        retry = f * self.population * (self.generations + 1) + self.polish_maxfev + 8
         repair = self.population * (self.repair_generations + 1) + self.polish_maxfev + 8
         return len(OBJECTIVES) * (one + retry + (repair if self.repair_generations else 0))
 
@@ -96,8 +96,7 @@ class CostSettings:
         """The settings of the second search of a speed where nothing was confirmed (another seed)."""
         f = self.retry_factor
         search = dataclasses.replace(self.search, seed=self.search.seed + 1)
-        return dataclasses.replace(self, search=search, population=f * self.population,
-                                   generations=f * self.generations, retry_factor=0)  # fmt: skip
+        return dataclasses.replace(self, search=search, population=f * self.population, retry_factor=0)
 
     def repair(self) -> CostSettings:
         """The settings of the repair pass (another seed, ``repair_generations`` generations)."""
