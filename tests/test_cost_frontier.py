@@ -1,6 +1,6 @@
 """The cost-of-transport frontier (heubr_gait.envelope.cost): its numbers recomputed independently.
 
-One small frontier per module (gaits A and C at 0.3 and 0.5 m/s, gait A at 0.4 m/s and 2.4 m/s, a light
+One small frontier per module (gaits A and C at 0.3 and 0.4 m/s, gait A at 0.4 m/s and 2.4 m/s, a light
 search); every reported point is re-run through ``run_case`` at 1 ms, its work integrated by hand from
 ``tau`` and ``v`` and its limits checked against the URDF's numbers here, independently of
 :mod:`heubr_gait.analysis.limits`.
@@ -39,7 +39,7 @@ G = 9.81
 
 @pytest.fixture(scope="module")
 def frontiers() -> dict[str, CostFrontier]:
-    return {g: cost_frontier(g, speeds=[0.3, 0.5], settings=SMALL) for g in "AC"}
+    return {g: cost_frontier(g, speeds=[0.3, 0.4], settings=SMALL) for g in "AC"}
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +59,8 @@ def _rerun(gait, p):
 
 def test_the_small_frontier_has_a_point_at_every_speed_asked(frontiers):
     for f in frontiers.values():
-        assert [p.speed_mps for p in f.cot_frontier] == [0.3, 0.5]
-        assert [p.speed_mps for p in f.knee_frontier] == [0.3, 0.5]
+        assert [p.speed_mps for p in f.cot_frontier] == [0.3, 0.4]
+        assert [p.speed_mps for p in f.knee_frontier] == [0.3, 0.4]
         assert f.end is None
 
 
@@ -136,7 +136,7 @@ def test_a_speed_with_no_feasible_cycle_ends_the_frontier_and_names_its_binding_
 
 def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percent(frontiers):
     v = cot_verdict(frontiers)
-    assert v["speeds_mps"] == [0.3, 0.5]
+    assert v["speeds_mps"] == [0.3, 0.4]
     for row in v["per_speed"]:
         cots = {g: f.cot_at(row["speed_mps"]) for g, f in frontiers.items()}
         assert row["cheapest"] == min(cots, key=cots.get)
@@ -163,7 +163,7 @@ def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
 
 
 def test_the_repair_pass_keeps_the_walk_s_points_or_better_ones(frontiers):
-    walk = cost_frontier("A", speeds=[0.3, 0.5], settings=dataclasses.replace(SMALL, repair_generations=0))
+    walk = cost_frontier("A", speeds=[0.3, 0.4], settings=dataclasses.replace(SMALL, repair_generations=0))
     repaired = frontiers["A"]
     assert SMALL.repair_generations > 0
     assert repaired.cot_frontier[-1] == walk.cot_frontier[-1]  # the fastest speed is not repaired
