@@ -10,6 +10,7 @@ gait's cot_frontier, knee_frontier and the verdict's "cot"), DIR/cot.md and DIR/
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 import time
@@ -37,6 +38,16 @@ def _gaits(text: str) -> list[str]:
     return list(dict.fromkeys(gaits))
 
 
+def _count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        n = -1
+    if not 0 <= n <= 200:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number from 0 to 200")
+    return n
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line (``--help``)."""
     from heubr_gait.robots import robot_names
@@ -48,6 +59,8 @@ def build_parser() -> argparse.ArgumentParser:
     speeds = "comma list of speeds [m/s] (default 0.1, 0.2, ... until one has no feasible cycle)"
     p.add_argument("--speeds", type=_speeds, default=None, help=speeds)
     p.add_argument("--top-speed", type=float, default=None, help="the greatest default speed [m/s]")
+    p.add_argument("--population", type=_count, default=None, help="override the population of each search (>= 5)")
+    p.add_argument("--generations", type=_count, default=None, help="override the generations of each search")
     p.add_argument("--out", type=out_folder, default=None, help="also write cot.json, cot.md, cot.png here")
     add_standard_arguments(p)
     return p
@@ -87,6 +100,10 @@ def run(args: argparse.Namespace) -> int:
 
     bot = robot(args.robot)
     settings = QUICK_COST_SETTINGS if args.quick else CostSettings()
+    if args.population is not None:
+        settings = dataclasses.replace(settings, population=args.population)  # validated: >= 5
+    if args.generations is not None:
+        settings = dataclasses.replace(settings, generations=args.generations)
     D_range, Tc_range, _ = search_ranges(bot, settings)
     frontier_speeds(args.speeds, args.top_speed, speed_bound_mps(D_range, Tc_range))  # bad speeds fail here
     progress = Progress(args.quiet)
@@ -97,9 +114,11 @@ def run(args: argparse.Namespace) -> int:
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     verdict = cot_verdict(frontiers)
     print(_table(frontiers, verdict))
-    print(f"robot {bot.name}, {'quick' if args.quick else 'default'} settings: wall {wall:.1f} s, CPU {cpu:.1f} s")
+    what = f"{'quick' if args.quick else 'default'} settings (population {settings.population}, "
+    print(f"robot {bot.name}, {what}{settings.generations} generations): wall {wall:.1f} s, CPU {cpu:.1f} s")
     if args.out is not None:
-        _write(args.out, frontiers, verdict, {"wall_s": wall, "cpu_s": cpu, "quick": args.quick})
+        info = {"wall_s": wall, "cpu_s": cpu, "quick": args.quick, "settings": settings.to_dict()}
+        _write(args.out, frontiers, verdict, info)
     return 0
 
 

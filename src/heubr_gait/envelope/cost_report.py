@@ -36,10 +36,14 @@ def _speeds(speeds: list[float]) -> str:
     return ", ".join(f"{v:g}" for v in speeds) + " m/s"
 
 
+def _span(speeds: list[float]) -> str:
+    return f"{speeds[0]:g} m/s" if len(speeds) == 1 else f"{speeds[0]:g}-{speeds[-1]:g} m/s"
+
+
 def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
     """Two panels on ``axes`` (returned): the least cost of transport and the least peak knee torque.
 
-    Both against speed; an ``x`` at the speed that ended a gait's frontier.
+    Both against speed; an ``x`` at the foot of each panel at the speed that ended a gait's frontier.
     """
     ax_c, ax_k = axes
     for g, f in sorted(frontiers.items()):
@@ -49,14 +53,15 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
         ax_k.plot([p.speed_mps for p in knee], [p.peak_knee_torque_nm for p in knee], color=color, marker=marker,
                   label=f"gait {g}")  # fmt: skip
         end = f.end
-        if end is not None and cot:
-            ax_c.scatter([end.speed_mps], [cot[-1].cot], marker="x", s=60, color=color)
+        if end is not None:
+            for ax in (ax_c, ax_k):  # at the foot of the panel: that speed has no value
+                ax.scatter([end.speed_mps], [0.03], marker="x", s=60, color=color, transform=ax.get_xaxis_transform())
     ax_c.set_xlabel("walking speed D / Tc [m/s]")
     ax_c.set_ylabel("least cost of transport [-]")
-    ax_c.set_title("Least cost of transport (x: no feasible cycle found)")
+    ax_c.set_title("Least cost of transport")
     ax_k.set_xlabel("walking speed D / Tc [m/s]")
     ax_k.set_ylabel("least peak knee torque [N m]")
-    ax_k.set_title("Least peak knee torque")
+    ax_k.set_title("Least peak knee torque (x: first speed with no feasible cycle found)", fontsize=10)
     for ax in (ax_c, ax_k):
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
@@ -84,7 +89,9 @@ def cost_verdict_text(frontiers: Mapping[str, CostFrontier], verdict: Mapping[st
         return "No gait has a feasible cycle at any speed searched."
     out = []
     for g, speeds in v["cheapest_at"].items():
-        if speeds:
+        if speeds == v["speeds_mps"]:
+            out.append(f"gait {g} is the cheapest at every speed where a gait has a point ({_span(speeds)})")
+        elif speeds:
             out.append(f"gait {g} is the cheapest at {_speeds(speeds)}")
     text = "Under the envelope's limits, " + "; ".join(out) + "."
     if "C" in frontiers and not v["C_cheapest_anywhere"]:
@@ -92,7 +99,9 @@ def cost_verdict_text(frontiers: Mapping[str, CostFrontier], verdict: Mapping[st
     for ref in ("A", "B"):
         vals = [x for x in v[f"C_vs_{ref}_pct"] if x is not None]
         if "C" in frontiers and ref in frontiers and vals:
-            text += f" C against {ref}: {min(vals):+.1f} % to {max(vals):+.1f} % ({len(vals)} speeds both reach)."
+            cheaper = sum(x < 0 for x in vals)
+            text += (f" C against {ref}: {min(vals):+.1f} % to {max(vals):+.1f} % over the {len(vals)} speeds both "
+                     f"reach (C cheaper at {cheaper} of them).")  # fmt: skip
     ends = []
     for g, f in sorted(frontiers.items()):
         top = f.cot_frontier[-1].speed_mps if f.cot_frontier else None
