@@ -190,12 +190,14 @@ def test_the_search_is_deterministic():
         ({"speeds": []}, InvalidParameter, "at least one speed"),
         ({"speeds": [0.02 * k for k in range(1, 102)]}, TooMuchWork, "at most 100 speeds"),
         ({"gait": "D"}, InvalidParameter, "gait = 'D'"),
+        ({"warm": ["C_D0.5"]}, InvalidParameter, "warm[0] = 'C_D0.5'"),
+        ({"settings": CostSettings(population=200, generations=200)}, TooMuchWork, "at most 2000000"),
     ],
 )
 def test_bad_input_is_one_line_naming_the_value_and_the_bound(kwargs, error, words):
-    kwargs = {"gait": "A", **kwargs}
+    kwargs = {"gait": "A", "settings": SMALL, **kwargs}
     with pytest.raises(error) as e:
-        cost_frontier(settings=SMALL, **kwargs)
+        cost_frontier(**kwargs)
     assert words in str(e.value) and "\n" not in str(e.value)
 
 

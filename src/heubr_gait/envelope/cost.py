@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -39,6 +39,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "D_RANGE_M",
+    "MAX_EVALUATIONS",
     "MAX_SPEEDS",
     "QUICK_COST_SETTINGS",
     "SPEED_STEP_MPS",
@@ -61,6 +62,9 @@ TC_RANGE_S = (0.6, 3.0)
 leg ratio on another robot)."""
 MAX_SPEEDS = 100
 """The most speeds one frontier takes."""
+MAX_EVALUATIONS = 2_000_000
+"""The most coarse evaluations one frontier may take in the worst case (every speed's most, as the
+envelope bounds its sweep); more is refused before anything runs."""
 
 
 @dataclass(frozen=True)
@@ -208,7 +212,7 @@ def cost_frontier(
     top_speed_mps: float | None = None,
     settings: CostSettings | None = None,
     warm: Sequence[GaitParameters] = (),
-    progress: Any = None,
+    progress: Callable[[str], None] | None = None,
 ) -> CostFrontier:
     """The least cost of transport and the least peak knee torque of ``gait`` at each speed (module docstring).
 
@@ -225,7 +229,7 @@ def cost_frontier(
 
     Raises:
         InvalidParameter: an unknown gait, a speed outside the ranges' bounds, a robot that is not a Robot.
-        TooMuchWork: more than :data:`MAX_SPEEDS` speeds.
+        TooMuchWork: more than :data:`MAX_SPEEDS` speeds, or a worst case above :data:`MAX_EVALUATIONS`.
     """
     from heubr_gait.analysis.limits import limits_from_urdf
     from heubr_gait.robots import as_robot
@@ -238,7 +242,14 @@ def cost_frontier(
     walk = frontier_speeds(speeds, top_speed_mps, speed_bound_mps(D_range, Tc_range))
     limits = limits if limits is not None else limits_from_urdf(robot=robot)
     results: list[SpeedResult] = []
-    start = [p for p in warm if isinstance(p, GaitParameters)]
+    worst = len(walk) * cs.max_evaluations
+    if worst > MAX_EVALUATIONS:
+        raise TooMuchWork("settings", f"{worst} evaluations at worst", f"at most {MAX_EVALUATIONS}",
+                          fix="give fewer speeds or a smaller population or fewer generations")  # fmt: skip
+    start = list(warm)
+    for k, p in enumerate(start):
+        if not isinstance(p, GaitParameters):
+            raise InvalidParameter(f"warm[{k}]", p, "must be a GaitParameters")
     for v in walk:
         r = search_speed(gait, v, _tc_range(v, D_range, Tc_range), limits, cs, robot, start)
         if r.cot_point is None and r.binding != "D range" and cs.retry_factor > 0:
@@ -260,7 +271,7 @@ def _tc_range(v: float, D_range: tuple[float, float], Tc_range: tuple[float, flo
     return max(Tc_range[0], D_range[0] / v), min(Tc_range[1], D_range[1] / v)
 
 
-def _report(progress: Any, gait: str, r: SpeedResult, what: str = "") -> None:
+def _report(progress: Callable[[str], None] | None, gait: str, r: SpeedResult, what: str = "") -> None:
     if progress is not None:
         found = f"CoT {r.cot_point.cot:.4f}" if r.cot_point else f"no point ({r.binding})"
         progress(f"gait {gait} at {r.speed_mps:g} m/s{what}: {found}")
@@ -273,7 +284,7 @@ def _repaired(
     cs: CostSettings,
     robot: Robot,
     ranges: tuple[tuple[float, float], tuple[float, float]],
-    progress: Any,
+    progress: Callable[[str], None] | None,
 ) -> list[SpeedResult]:
     """The repair pass: each speed with a point, from the second fastest down, searched again.
 
