@@ -21,6 +21,7 @@ import pytest
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.dynamics.energy import energy
 from heubr_gait.envelope.cost import (
+    QUICK_COST_SETTINGS,
     CostFrontier,
     CostSettings,
     cost_frontier,
@@ -132,6 +133,17 @@ def test_a_speed_with_no_feasible_cycle_ends_the_frontier_and_names_its_binding_
     assert ended.end.binding and ended.end.cot_point is None
     d = ended.to_dict()
     assert d["cot_end"] == {"speed_mps": 2.4, "binding": ended.end.binding}
+
+
+def test_a_miss_at_the_slowest_speed_does_not_end_the_frontier_before_its_first_point():
+    from heubr_gait import robot
+
+    f = cost_frontier("C", robot("talos"), speeds=[0.1, 0.3], settings=QUICK_COST_SETTINGS)
+    first, second = f.results
+    assert first.speed_mps == 0.1 and first.cot_point is None and first.binding
+    assert second.cot_point is not None and [p.speed_mps for p in f.cot_frontier] == [0.3]
+    assert f.end is None and f.robot == "talos"
+    assert 0.6 * 0.705**0.5 - 1e-3 <= second.cot_point.Tc_s <= 3.0 * 0.705**0.5 + 1e-3  # the scaled Tc range
 
 
 def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percent(frontiers):

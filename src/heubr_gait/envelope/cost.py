@@ -12,7 +12,8 @@ limit, the ZMP margin, friction):
 The search of one speed is :func:`heubr_gait.envelope.cost_search.search_speed` (differential evolution with
 a penalty, a bounded polish, the 1 ms confirmation). :func:`cost_frontier` walks the speeds upwards, each
 warm-started from its neighbour's optima; the first speed with no confirmed point ends the frontier (its
-binding limit recorded). :func:`cot_verdict` compares the gaits speed by speed.
+binding limit recorded; before the first point a few of the slowest speeds may be missed). :func:`cot_verdict`
+compares the gaits speed by speed.
 """
 
 from __future__ import annotations
@@ -62,6 +63,9 @@ TC_RANGE_S = (0.6, 3.0)
 leg ratio on another robot)."""
 MAX_SPEEDS = 100
 """The most speeds one frontier takes."""
+LEADING_MISSES = 2
+"""Before a gait's first point, this many of the slowest speeds may have none without ending the frontier
+(a gait may not walk the shortest steps the slowest speeds leave)."""
 MAX_EVALUATIONS = 2_000_000
 """The most coarse evaluations one frontier may take in the worst case (every speed's most, as the
 envelope bounds its sweep); more is refused before anything runs."""
@@ -74,7 +78,8 @@ class CostFrontier:
     Attributes:
         gait: ``"A"``, ``"B"`` or ``"C"``; robot: the robot's name.
         speeds: the speeds asked for [m/s], ascending.
-        results: the search of each speed walked, in order (the last one may have no point: the end).
+        results: the search of each speed walked, in order (the last one may have no point: the end; up
+            to :data:`LEADING_MISSES` slowest ones may have none before the first point).
         D_range_m, Tc_range_s: the step lengths [m] and cycle times [s] searched.
         settings: the search settings.
     """
@@ -240,8 +245,9 @@ def cost_frontier(
         raise InvalidParameter("settings", settings, "must be a CostSettings")
     D_range, Tc_range, cs = search_ranges(robot, settings or CostSettings())
     walk = frontier_speeds(speeds, top_speed_mps, speed_bound_mps(D_range, Tc_range))
+    if limits is not None and not isinstance(limits, Limits):
+        raise InvalidParameter("limits", limits, "must be a Limits (heubr_gait.analysis.limits)")
     limits = limits if limits is not None else limits_from_urdf(robot=robot)
-    results: list[SpeedResult] = []
     worst = len(walk) * cs.max_evaluations
     if worst > MAX_EVALUATIONS:
         raise TooMuchWork("settings", f"{worst} evaluations at worst", f"at most {MAX_EVALUATIONS}",
@@ -250,20 +256,42 @@ def cost_frontier(
     for k, p in enumerate(start):
         if not isinstance(p, GaitParameters):
             raise InvalidParameter(f"warm[{k}]", p, "must be a GaitParameters")
+    results = _walk(gait, walk, limits, cs, robot, (D_range, Tc_range), start, progress)
+    if cs.repair_generations > 0:
+        results = _repaired(gait, results, limits, cs, robot, (D_range, Tc_range), progress)
+    return CostFrontier(gait, robot.name, walk, tuple(results), D_range, Tc_range, cs)
+
+
+def _walk(
+    gait: str,
+    walk: tuple[float, ...],
+    limits: Limits,
+    cs: CostSettings,
+    robot: Robot,
+    ranges: tuple[tuple[float, float], tuple[float, float]],
+    start: list[GaitParameters],
+    progress: Callable[[str], None] | None,
+) -> list[SpeedResult]:
+    """The speeds upwards, each from the previous one's optima; a miss after a point ends the walk.
+
+    A speed where nothing is confirmed is searched once more (:meth:`CostSettings.retry`). Before the
+    first point, up to :data:`LEADING_MISSES` of the slowest speeds may be missed (recorded) first.
+    """
+    results: list[SpeedResult] = []
     for v in walk:
-        r = search_speed(gait, v, _tc_range(v, D_range, Tc_range), limits, cs, robot, start)
+        r = search_speed(gait, v, _tc_range(v, *ranges), limits, cs, robot, start)
         if r.cot_point is None and r.binding != "D range" and cs.retry_factor > 0:
-            again = search_speed(gait, v, _tc_range(v, D_range, Tc_range), limits, cs.retry(), robot, start)
+            again = search_speed(gait, v, _tc_range(v, *ranges), limits, cs.retry(), robot, start)
             r = dataclasses.replace(again, evaluations=r.evaluations + again.evaluations,
                                     confirmations=r.confirmations + again.confirmations)  # fmt: skip
         results.append(r)
         _report(progress, gait, r)
         if r.cot_point is None or r.knee_point is None:
-            break
+            if any(x.cot_point is not None for x in results) or len(results) > LEADING_MISSES:
+                break
+            continue
         start = [r.cot_point.params, r.knee_point.params]
-    if cs.repair_generations > 0:
-        results = _repaired(gait, results, limits, cs, robot, (D_range, Tc_range), progress)
-    return CostFrontier(gait, robot.name, walk, tuple(results), D_range, Tc_range, cs)
+    return results
 
 
 def _tc_range(v: float, D_range: tuple[float, float], Tc_range: tuple[float, float]) -> tuple[float, float]:
