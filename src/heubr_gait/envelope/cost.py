@@ -227,8 +227,9 @@ def cost_frontier(
         limits: the limits (None: the robot's URDF limits, as the envelope).
         speeds: the speeds [m/s]; None: every :data:`SPEED_STEP_MPS` up to ``top_speed_mps``.
         top_speed_mps: the greatest default speed [m/s] (None: the greatest the D and Tc ranges allow).
-        settings: the search's (None: :class:`CostSettings`' defaults); the H, D and Tc ranges are scaled
-            to the robot's leg.
+        settings: the search's, as for HEUBR_1 (None: :class:`CostSettings`' defaults); their H range, the
+            D range and the Tc range are scaled here to the robot's leg (:func:`search_ranges`), so settings
+            already scaled by :func:`~heubr_gait.envelope.space.search_box` must not be passed.
         warm: cycles to start the first speed from (e.g. frontier points).
         progress: called with one line of text per speed, or None.
 
