@@ -46,7 +46,8 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
     Both against speed; an ``x`` at the foot of each panel at the speed that ended a gait's frontier.
     """
     ax_c, ax_k = axes
-    for g, f in sorted(frontiers.items()):
+    ends = []
+    for j, (g, f) in enumerate(sorted(frontiers.items())):
         color, marker = COST_STYLE.get(g, ("k", "x"))
         cot, knee = f.cot_frontier, f.knee_frontier
         ax_c.plot([p.speed_mps for p in cot], [p.cot for p in cot], color=color, marker=marker, label=f"gait {g}")
@@ -54,8 +55,10 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
                   label=f"gait {g}")  # fmt: skip
         end = f.end
         if end is not None:
-            for ax in (ax_c, ax_k):  # at the foot of the panel: that speed has no value
-                ax.scatter([end.speed_mps], [0.03], marker="x", s=60, color=color, transform=ax.get_xaxis_transform())
+            ends.append(end.speed_mps)
+            for ax in (ax_c, ax_k):  # at the foot of the panel (that speed has no value), one height per gait
+                ax.scatter([end.speed_mps], [0.03 + 0.04 * j], marker="x", s=60, color=color,
+                           transform=ax.get_xaxis_transform())  # fmt: skip
     ax_c.set_xlabel("walking speed D / Tc [m/s]")
     ax_c.set_ylabel("least cost of transport [-]")
     ax_c.set_title("Least cost of transport")
@@ -63,6 +66,9 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
     ax_k.set_ylabel("least peak knee torque [N m]")
     ax_k.set_title("Least peak knee torque (x: first speed with no feasible cycle found)", fontsize=10)
     for ax in (ax_c, ax_k):
+        if ends:
+            lo, hi = ax.get_xlim()
+            ax.set_xlim(lo, max(hi, max(ends) + 0.05))
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     return axes
