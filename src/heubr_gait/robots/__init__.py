@@ -1,23 +1,31 @@
-"""The robots of the 9-link sagittal family: HEUBR_1 and humanoids reduced to it (Talos, G1).
+"""The robots of the 9-link sagittal family: HEUBR_1 and bipeds reduced to it (Talos, G1, Romeo, ...).
 
-``robot(name)`` gives a :class:`~heubr_gait.robots.base.Robot`; the reduction
-of a 3D humanoid is :mod:`heubr_gait.robots.reduction` (``docs/robots.md``).
+``robot(name)`` gives a :class:`~heubr_gait.robots.base.Robot`, ``robot(urdf=PATH)`` one reduced from any
+biped URDF (:mod:`heubr_gait.robots.automatic`); the lumping is :mod:`heubr_gait.robots.reduction`
+(``docs/robots.md``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from functools import cache
+from pathlib import Path
 
 from heubr_gait.exceptions import InvalidParameter, UnknownRobot
 from heubr_gait.robots import g1, heubr1, talos
 from heubr_gait.robots.base import Robot
+from heubr_gait.robots.catalogue import MEMBERS
 from heubr_gait.robots.params import RobotParameters
 from heubr_gait.robots.toe import ToeSplit
 
-_FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, "talos": talos.robot, "g1": g1.robot}
-_TOE_FACTORIES: dict[str, Callable[[ToeSplit], Robot]] = {"talos": talos.robot, "g1": g1.robot}
+_TOE_FACTORIES: dict[str, Callable[[ToeSplit], Robot]] = {
+    "talos": talos.robot,
+    "g1": g1.robot,
+    **{name: module.robot for name, module in MEMBERS.items()},
+}
 """The robots without a toe of their own, whose toe split is a parameter (:mod:`heubr_gait.robots.toe`)."""
+_FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, **{n: f for n, f in _TOE_FACTORIES.items()}}
+_COMMITTED_TOE: dict[str, ToeSplit] = {name: getattr(module, "DEFAULT_TOE", ToeSplit()) for name, module in MEMBERS.items()}
 DEFAULT_ROBOT = "heubr1"
 
 
@@ -31,25 +39,43 @@ def _robot(name: str) -> Robot:
     return _FACTORIES[name]()
 
 
-def robot(name: str = DEFAULT_ROBOT, toe: ToeSplit | None = None) -> Robot:
-    """The robot called ``name`` (one instance per name: its Pinocchio model is loaded once).
+def robot(
+    name: str = DEFAULT_ROBOT,
+    toe: ToeSplit | None = None,
+    *,
+    urdf: str | Path | None = None,
+    spec: str | Path | None = None,
+) -> Robot:
+    """The robot called ``name`` (one instance per name: its Pinocchio model is loaded once), or the biped
+    of the URDF ``urdf`` reduced automatically.
 
     Args:
-        name: one of :func:`robot_names`.
-        toe: for a robot without a toe of its own (Talos, G1), where its sole is split and what the toe
-            weighs and may do (:class:`~heubr_gait.robots.toe.ToeSplit`); None or the default: the split of
-            the committed URDF. A split other than the default has no committed URDF: write it with
+        name: one of :func:`robot_names` (ignored with ``urdf``).
+        toe: for a robot without a toe of its own (Talos, G1, ...), where its sole is split and what the toe
+            weighs and may do (:class:`~heubr_gait.robots.toe.ToeSplit`); None or the committed one: the split
+            of the committed URDF. A split other than that has no committed URDF: write it with
             :meth:`Robot.with_urdf_in` before loading the model.
+        urdf: a 3D biped URDF to reduce (:func:`heubr_gait.robots.automatic.urdf_robot`); its planar URDF is
+            written by :meth:`Robot.with_urdf_in`, else into a private temporary folder when first loaded.
+        spec: with ``urdf``, a robot spec TOML file for what the URDF does not say (docs/robots.md).
 
     Raises:
         UnknownRobot: ``name`` is not in :func:`robot_names`.
         InvalidParameter: a toe split for HEUBR_1 (its toe is its own), or a toe mass rule that leaves the
-            toe or the foot without a positive mass.
-        ReductionError: the foot without its toe would not be a physical body.
+            toe or the foot without a positive mass; a bad robot spec; ``spec`` without ``urdf``.
+        ReductionError: the foot without its toe would not be a physical body; ``urdf`` is not a biped of
+            this model (the message names what is missing).
+        ModelLoadError: ``urdf`` or ``spec`` cannot be read.
     """
+    if urdf is not None:
+        from heubr_gait.robots.automatic import urdf_robot
+
+        return urdf_robot(urdf, spec, toe)
+    if spec is not None:
+        raise InvalidParameter("spec", str(spec), "applies to a robot of urdf=PATH only", fix="give urdf=PATH too")
     if not isinstance(name, str) or name not in _FACTORIES:
         raise UnknownRobot(name, robot_names())
-    if toe is None or (toe.is_default and name in _TOE_FACTORIES):
+    if toe is None or (name in _TOE_FACTORIES and toe == _COMMITTED_TOE.get(name, ToeSplit())):
         return _robot(name)
     if name not in _TOE_FACTORIES:
         raise InvalidParameter(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cache, cached_property
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +38,9 @@ class Robot:
         toe: the toe split of a reduced humanoid (``None`` for HEUBR_1, whose toe is its own).
         urdf_dir: the folder its planar URDF was written to by :meth:`with_urdf_in` (a robot with a toe
             split other than the default has no committed URDF) or read from by :meth:`with_urdf`, else ``None``.
+        committed_toe: the toe split of its committed planar URDF (``ToeSplit()`` but for the human model).
+        origin: the 3D URDF a robot of ``robot(urdf=...)`` was reduced from (it has no committed URDF), else
+            ``None``.
 
     Two robots are equal when every field but ``reduce`` is; a robot of :func:`heubr_gait.robots.robot`
     pickles as its name, toe split and URDF location, and is rebuilt by ``robot(name, toe)`` on loading.
@@ -52,6 +55,8 @@ class Robot:
     reduce: Callable[[], SagittalModel] | None = None
     toe: ToeSplit | None = None
     urdf_dir: Path | None = None
+    origin: Path | None = None
+    committed_toe: ToeSplit = ToeSplit()
 
     def _fields(self) -> tuple[Any, ...]:
         return (
@@ -63,6 +68,7 @@ class Robot:
             dict(self.limits_source),
             self.toe,
             self.urdf_dir,
+            self.origin,
         )
 
     def __eq__(self, other: object) -> bool:
@@ -71,11 +77,11 @@ class Robot:
         return self is other or self._fields() == other._fields()
 
     def __hash__(self) -> int:
-        return hash((self.name, self.toe, self.urdf_dir, self.urdf_file))
+        return hash((self.name, self.toe, self.urdf_dir, self.urdf_file, self.origin))
 
     def __repr__(self) -> str:
-        toe = "" if self.toe is None or self.toe.is_default else f", {self.toe}"
-        text = f"robot({self.name!r}{toe})"
+        toe = "" if self.toe is None or self.toe == self.committed_toe else f", {self.toe}"
+        text = f"robot({self.name!r}{toe})" if self.origin is None else f"robot(urdf={str(self.origin)!r}{toe})"
         return text if self.urdf_dir is None else f"{text}.with_urdf({str(self.urdf_dir / self.urdf_file)!r})"
 
     def __reduce__(self) -> tuple[Any, ...]:
@@ -87,7 +93,7 @@ class Robot:
         if named == self:
             return (_named, (self.name, self.toe, self.urdf_dir, self.urdf_file))
         fields = (self.name, self.title, self.urdf_file, self.source, self.params, dict(self.limits_source))
-        return (Robot, (*fields, self.reduce, self.toe, self.urdf_dir))
+        return (Robot, (*fields, self.reduce, self.toe, self.urdf_dir, self.origin, self.committed_toe))
 
     @property
     def joint_limits(self) -> Mapping[str, JointLimit]:
@@ -101,8 +107,8 @@ class Robot:
 
     @property
     def has_committed_urdf(self) -> bool:
-        """Whether its planar URDF is one of the committed ones (HEUBR_1, or the default toe split)."""
-        return self.toe is None or self.toe.is_default
+        """Whether its planar URDF is one of the committed ones (HEUBR_1, or a named robot's default toe split)."""
+        return self.origin is None and (self.toe is None or self.toe == self.committed_toe)
 
     def urdf_text(self) -> str:
         """Its planar URDF as text (HEUBR_1's from its parameters, a humanoid's from its reduction)."""
@@ -140,6 +146,17 @@ class Robot:
             path = self.urdf_dir / self.urdf_file
             if not path.is_file():
                 raise ModelLoadError(str(path), "file not found; call Robot.with_urdf_in(folder) again")
+            return path
+        if self.origin is not None:  # robot(urdf=...): its planar URDF in a private temporary folder
+            import hashlib
+
+            from heubr_gait.io.files import write_atomic
+
+            text = self.urdf_text()
+            path = _private_folder() / hashlib.sha256(text.encode()).hexdigest()[:16] / self.urdf_file
+            if not path.is_file():
+                path.parent.mkdir(exist_ok=True)
+                write_atomic(path, text)
             return path
         if not self.has_committed_urdf:
             raise ModelLoadError(
@@ -204,7 +221,21 @@ class Robot:
         }
         if self.toe is not None:
             record["toe"] = self.toe.record()
+        if self.origin is not None:
+            record["reduced_from"] = self.origin.name
         return record
+
+
+@cache
+def _private_folder() -> Path:
+    """A temporary folder of this process for the planar URDFs of ``robot(urdf=...)``, removed at exit."""
+    import atexit
+    import shutil
+    import tempfile
+
+    folder = Path(tempfile.mkdtemp(prefix="heubr_gait-robots-"))
+    atexit.register(shutil.rmtree, folder, True)
+    return folder
 
 
 def _named(name: str, toe: ToeSplit | None, urdf_dir: Path | None, urdf_file: str) -> Robot:

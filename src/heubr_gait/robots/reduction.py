@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -102,9 +102,14 @@ class SagittalModel:
         joint_limits: joint name -> limits (the robot's own, or assumed for the toes).
         limits_source: joint name -> ``"urdf"`` or ``"assumed"``.
         source_joints: sagittal joint name -> the 3D joint it is (toes: absent).
-        hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m].
+        hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m] (its axes turned to the
+            walking frame's by ``root_rotation``).
         locked_joints: names of the 3D joints locked at 0.
         toe: the toe split it was made with.
+        joint_signs: sagittal joint name -> -1 where the 3D joint turns about -y (its angle negated), else absent.
+        root_rotation: rows: the walking frame's x (forward), y (left), z (up) in the 3D root body's frame.
+        sole_source: what the sole comes from (``"collision"``, ``"visual"``, ``"spec"``, a mix).
+        axis_deviation_rad: the largest angle between a 3D pitch axis and the lateral axis [rad].
     """
 
     name: str
@@ -118,6 +123,10 @@ class SagittalModel:
     hip_point: tuple[float, float]
     locked_joints: tuple[str, ...]
     toe: ToeSplit = ToeSplit()
+    joint_signs: Mapping[str, int] = field(default_factory=dict)
+    root_rotation: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    sole_source: str = "spec"
+    axis_deviation_rad: float = 0.0
 
     @property
     def total_mass(self) -> float:
@@ -297,11 +306,58 @@ def reduce_humanoid(
         ReductionError: the legs do not have three +y joints each, or the toe split fails.
         InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
     """
-    toe = toe or ToeSplit()
     model = load_3d(urdf_path)
     data = model.createData()
     pin.forwardKinematics(model, data, pin.neutral(model))
+    pin.updateFramePlacements(model, data)
     sagittal = find_sagittal_joints(model, feet)
+    soles = {}
+    for side in SIDES:
+        body = data.oMf[model.getFrameId(feet[side].body)]
+        soles[side] = (
+            body.act(np.array([feet[side].heel_x, 0.0, feet[side].sole_z])),
+            body.act(np.array([feet[side].front_x, 0.0, feet[side].sole_z])),
+        )
+    return reduce_legs(name, urdf_path, model, sagittal, soles, toe)
+
+
+def reduce_legs(
+    name: str,
+    urdf_path: Path,
+    model: pin.Model,
+    sagittal: Mapping[str, int],
+    soles: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    toe: ToeSplit | None = None,
+    signs: Mapping[str, int] | None = None,
+    rotation: np.ndarray | None = None,
+    sole_source: str = "spec",
+    axis_deviation_rad: float = 0.0,
+) -> SagittalModel:
+    """The 9-link sagittal model of ``model`` from its legs' pitch joints and soles (the module's docstring).
+
+    Args:
+        name: short robot name.
+        urdf_path: the 3D URDF ``model`` was read from.
+        model: the 3D model with a free-flyer root.
+        sagittal: ``{side}_{hip,knee,ankle}_joint`` -> joint id in ``model``.
+        soles: side -> (heel, front), world points of the sole at the nominal pose [m] (walking frame).
+        toe: the toe split (default ``ToeSplit()``).
+        signs: sagittal joint name -> -1 for a 3D joint about -y (its angle and limits negated); default +1.
+        rotation: the walking frame's axes (rows) in the root body's frame; default the identity.
+        sole_source: what the soles come from, recorded in the model.
+        axis_deviation_rad: the largest pitch axis deviation, recorded in the model.
+
+    Raises:
+        ReductionError: a sole that is not flat with its heel behind, or the toe split fails.
+        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+    """
+    toe = toe or ToeSplit()
+    signs = dict(signs or {})
+    data = model.createData()
+    q0 = pin.neutral(model)
+    if rotation is not None:
+        q0[3:7] = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()
+    pin.forwardKinematics(model, data, q0)
     by_joint = {j: key for key, j in sagittal.items()}
     link_of_kind = {"hip": "thigh", "knee": "shank", "ankle": "foot"}
 
@@ -331,12 +387,7 @@ def reduce_humanoid(
     source: dict[str, str] = {}
     links: dict[str, LinkInertial] = {}
     for side in SIDES:
-        spec = feet[side]
-        fid = model.getFrameId(spec.body)
-        pin.updateFramePlacements(model, data)
-        body = data.oMf[fid]
-        heel = body.act(np.array([spec.heel_x, 0.0, spec.sole_z]))
-        front = body.act(np.array([spec.front_x, 0.0, spec.sole_z]))
+        heel, front = soles[side]
         if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
             raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
         l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
@@ -358,13 +409,14 @@ def reduce_humanoid(
             joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
             if kind == "toe":
                 continue
-            limits[jname] = _urdf_limit(model, sagittal[jname])
+            limits[jname] = _signed_limit(_urdf_limit(model, sagittal[jname]), signs.get(jname, 1))
             source[jname] = model.names[sagittal[jname]]
         limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
     for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
         links[link] = _inertial(*_lump(groups[link]), origins_world[link])
     limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
     locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in by_joint)
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
     return SagittalModel(
         name=name,
         source_urdf=urdf_path,
@@ -377,7 +429,16 @@ def reduce_humanoid(
         hip_point=(float(hip_point[0]), float(hip_point[2])),
         locked_joints=locked,
         toe=toe,
+        joint_signs={j: -1 for j, sg in signs.items() if sg < 0},
+        root_rotation=tuple(_tuple3(r) for r in rot),
+        sole_source=sole_source,
+        axis_deviation_rad=float(axis_deviation_rad),
     )
+
+
+def _signed_limit(lim: JointLimit, sign: int) -> JointLimit:
+    """``lim`` for the joint turned about +y: mirrored when the 3D joint turns about -y (``sign`` -1)."""
+    return lim if sign > 0 else JointLimit(-lim.upper_rad, -lim.lower_rad, lim.velocity_radps, lim.effort_nm)
 
 
 def planar_frame_offsets(model: SagittalModel) -> dict[str, float]:

@@ -1,37 +1,40 @@
-"""PAL Robotics' Talos, reduced from ``talos_reduced_box.urdf`` of example-robot-data.
+"""PAL Robotics' Talos, reduced automatically from ``talos_reduced_box.urdf`` of example-robot-data.
 
 ``talos_reduced_box.urdf`` has the same links, joints, limits and inertials as
 ``talos_reduced.urdf`` (the file example-robot-data loads for ``"talos"``) and
 gives each foot a box collision, 0.21 m long, centred under the ankle: the heel
-and the front of the sole are at x = -0.105 and +0.105 m in ``leg_{side}_6_link``,
-the sole at the robot's own ``{side}_sole_link`` frame, 0.107 m below the ankle.
+and the front of the sole are at x = -0.105 and +0.105 m in ``leg_{side}_6_link``.
+The box's bottom is 3 mm below the robot's own ``{side}_sole_link`` frame (0.107 m
+below the ankle): the spec puts the sole at that frame, the robot's contact plane.
 """
 
 from __future__ import annotations
 
-from functools import cache, partial
+from functools import cache
 
+from heubr_gait.robots.automatic import catalogue_robot, reduce_urdf
 from heubr_gait.robots.base import Robot
-from heubr_gait.robots.reduction import (
-    SagittalModel,
-    SoleSpec,
-    example_robot_data_dir,
-    planar_parameters,
-    reduce_humanoid,
-)
+from heubr_gait.robots.reduction import SagittalModel, example_robot_data_dir
+from heubr_gait.robots.spec import LegSpec, RobotSpec
 from heubr_gait.robots.toe import ToeSplit
 
 DEFAULT_TOE = ToeSplit()
 
 SOURCE_FILE = "talos_data/robots/talos_reduced_box.urdf"
 HALF_SOLE_LENGTH_M = 0.105
-FEET = {side: SoleSpec(f"{side}_sole_link", -HALF_SOLE_LENGTH_M, HALF_SOLE_LENGTH_M, 0.0) for side in ("left", "right")}
+SPEC = RobotSpec(
+    name="talos",
+    legs={side: LegSpec(foot=f"{side}_sole_link") for side in ("left", "right")},
+    heel_x_m=-HALF_SOLE_LENGTH_M,
+    front_x_m=HALF_SOLE_LENGTH_M,
+    z_m=0.0,
+)
 
 
 @cache
 def reduce(toe: ToeSplit = DEFAULT_TOE) -> SagittalModel:
     """The sagittal Talos, its toe split as ``toe`` says."""
-    return reduce_humanoid("talos", example_robot_data_dir() / SOURCE_FILE, FEET, toe)
+    return reduce_urdf(example_robot_data_dir() / SOURCE_FILE, SPEC, toe)
 
 
 def robot(toe: ToeSplit = DEFAULT_TOE) -> Robot:
@@ -41,14 +44,4 @@ def robot(toe: ToeSplit = DEFAULT_TOE) -> Robot:
         InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
         ReductionError: the foot without its toe is not a physical body.
     """
-    model = reduce(toe)
-    return Robot(
-        name="talos",
-        title="Talos",
-        urdf_file="talos_sagittal.urdf",
-        source=f"example-robot-data {SOURCE_FILE}",
-        params=planar_parameters(model),
-        limits_source=model.limits_source,
-        reduce=partial(reduce, toe),
-        toe=toe,
-    )
+    return catalogue_robot("talos", "Talos", SOURCE_FILE, reduce, toe)
