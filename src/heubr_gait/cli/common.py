@@ -265,7 +265,8 @@ def force_split_from_args(args: argparse.Namespace):
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--robot NAME`` and the toe split of a robot without a toe of its own (Talos, G1).
+    """Add ``--robot NAME``, ``--urdf FILE``, ``--robot-spec FILE`` and the toe split of a robot without a toe
+    of its own (Talos, G1, ...).
 
     The toe split: ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``,
     ``--toe-effort``.
@@ -278,6 +279,20 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
         "--robot",
         default=DEFAULT_ROBOT,
         help=f"the robot: {', '.join(robot_names())} (default {DEFAULT_ROBOT}; docs/robots.md)",
+    )
+    parser.add_argument(
+        "--urdf",
+        metavar="FILE",
+        default=None,
+        help="a biped's 3D URDF, reduced automatically to the sagittal toe-joint model instead of --robot; its planar "
+        "URDF is written into the output folder (docs/robots.md)",
+    )
+    parser.add_argument(
+        "--robot-spec",
+        metavar="FILE",
+        default=None,
+        help="with --urdf: a TOML file giving what the URDF does not say (joint names, foot body, sole, toe split; "
+        "docs/robots.md)",
     )
     toe = parser.add_argument_group(
         "toe split (talos, g1: robots without a toe of their own; docs/robots.md)",
@@ -313,15 +328,18 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def robot_from_args(args: argparse.Namespace):
-    """The :class:`~heubr_gait.robots.Robot` that ``--robot`` and the toe options ask for.
+    """The :class:`~heubr_gait.robots.Robot` that ``--robot`` (or ``--urdf``, ``--robot-spec``) and the toe
+    options ask for.
 
     Raises:
         UnknownRobot: an unknown ``--robot``.
-        InvalidParameter: a toe option out of range, for HEUBR_1, or a toe mass rule leaving a non-positive mass.
-        ReductionError: the foot without its toe would not be a physical body.
+        InvalidParameter: a toe option out of range, for HEUBR_1, or a toe mass rule leaving a non-positive mass;
+            ``--robot-spec`` without ``--urdf``, ``--urdf`` with another ``--robot`` than the default.
+        ReductionError: the foot without its toe would not be a physical body; ``--urdf`` is not this model.
+        ModelLoadError: ``--urdf`` or ``--robot-spec`` cannot be read.
     """
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.robots import robot
+    from heubr_gait.robots import DEFAULT_ROBOT, robot
     from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD, ToeSplit
 
     given = {
@@ -331,8 +349,13 @@ def robot_from_args(args: argparse.Namespace):
         "toe_velocity_radps": args.toe_velocity,
         "toe_effort_nm": args.toe_effort,
     }
+    urdf, spec = getattr(args, "urdf", None), getattr(args, "robot_spec", None)
+    if spec is not None and urdf is None:
+        raise InvalidParameter("--robot-spec", spec, "applies to a robot of --urdf only", fix="add --urdf FILE")
+    if urdf is not None and args.robot != DEFAULT_ROBOT:
+        raise InvalidParameter("--urdf", urdf, f"is another robot than --robot {args.robot}", fix="give one of them")
     if all(v is None for v in given.values()):
-        return robot(args.robot)
+        return robot(urdf=urdf, spec=spec) if urdf is not None else robot(args.robot)
     options = ("--ball-fraction", "--toe-mass-fraction", "--toe-range", "--toe-velocity", "--toe-effort")
     flags = dict(zip(given, options, strict=True))
     try:
@@ -345,4 +368,4 @@ def robot_from_args(args: argparse.Namespace):
         )
     except InvalidParameter as e:  # name the option the user typed, not the field
         raise InvalidParameter(flags.get(e.field, e.field), e.value, e.bound, e.where, e.fix) from None
-    return robot(args.robot, toe)
+    return robot(urdf=urdf, spec=spec, toe=toe) if urdf is not None else robot(args.robot, toe)

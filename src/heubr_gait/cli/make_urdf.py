@@ -48,8 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``heubr-make-urdf`` command line (options, help, exit status)."""
     parser = OneLineParser(
         prog=PROG,
-        description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.robots.params, Talos' and G1's from their "
-        "reduction (with the toe split of the options below).",
+        description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.robots.params, the others' (or --urdf "
+        "FILE's) from their reduction (with the toe split of the options below).",
         epilog="Exit status: 0 written, 1 the file could not be written, 2 bad command line, robot, toe split or "
         "output path.",
     )
@@ -60,7 +60,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="output URDF file: a new path or a regular file, replaced atomically (default, in a source checkout "
         "only: robots/<robot>_sagittal.urdf and the package's copy in src/heubr_gait/data/robots/; required "
-        "with a toe option, which makes a URDF other than the committed one)",
+        "with --urdf or a toe option, which make a URDF other than the committed one)",
     )
     add_standard_arguments(parser, "print nothing (the path written is printed otherwise)")
     return parser
@@ -78,7 +78,7 @@ def output_path(text: str | None, robot) -> Path:
             raise InvalidParameter(
                 "--out",
                 None,
-                "a toe split other than the default would overwrite the committed URDF",
+                "a robot of --urdf or a toe split other than the default would overwrite a committed URDF",
                 fix="give --out FILE",
             )
         root = source_checkout()

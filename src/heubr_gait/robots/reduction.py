@@ -370,9 +370,11 @@ def reduce_legs(
         return "trunk"
 
     groups: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {n: [] for n in LINK_NAMES}
+    bodies: dict[str, list[str]] = {n: [] for n in LINK_NAMES}
     for j in range(1, model.njoints):
         if model.inertias[j].mass > 0:
             groups[owner(j)].append(_world_inertia(model, data, j))
+            bodies[owner(j)].append(model.names[j])
     if model.inertias[0].mass > 0:
         raise ReductionError("the universe body", f"has mass {model.inertias[0].mass} kg", "load with a root joint")
 
@@ -413,7 +415,9 @@ def reduce_legs(
             source[jname] = model.names[sagittal[jname]]
         limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
     for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
-        links[link] = _inertial(*_lump(groups[link]), origins_world[link])
+        lumped = _lump(groups[link])
+        _check_physical(name, link, lumped[2], bodies[link])
+        links[link] = _inertial(*lumped, origins_world[link])
     limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
     locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in by_joint)
     rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
@@ -434,6 +438,19 @@ def reduce_legs(
         sole_source=sole_source,
         axis_deviation_rad=float(axis_deviation_rad),
     )
+
+
+def _check_physical(robot: str, link: str, tensor: np.ndarray, bodies: list[str]) -> None:
+    """Refuse a sagittal link whose moments of inertia (the diagonal kept) are not a physical body's."""
+    d = np.diag(tensor)
+    scale = max(float(d.max()), 1e-300)
+    if d.min() <= 1e-9 * scale or d.min() <= 1e-12 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
+        raise ReductionError(
+            f"{robot}'s {link} (3D bodies after the joints {', '.join(bodies[:4])})",
+            f"its moments of inertia {np.array2string(d, precision=4)} kg m^2 are not a physical body's (positive, "
+            "triangle inequality): the URDF gives these bodies (almost) no rotational inertia",
+            "fix their <inertia> in the URDF",
+        )
 
 
 def _signed_limit(lim: JointLimit, sign: int) -> JointLimit:

@@ -1,4 +1,4 @@
-"""Write the planar HEUBR_1 URDF from :class:`~heubr_gait.robots.params.RobotParameters`.
+"""Write the planar URDFs: HEUBR_1's from :class:`~heubr_gait.robots.params.RobotParameters`, a reduced biped's.
 
 The committed ``robots/heubr1_sagittal.urdf`` is the output of
 :func:`urdf_text` with the default parameters (``scripts/make_urdf.py``); a
@@ -7,7 +7,8 @@ test fails if the two drift apart.
 Frames: every link frame is at its parent joint, x forward, z up in the zero
 configuration (legs straight down, feet and toes flat, trunk upright). The
 trunk frame's origin is the hip point. The foot frame is at the ankle; the toe
-frame at the ball (toe joint) on the sole.
+frame at the ball (toe joint) on the sole. Each of the 8 joints has a simple
+``<transmission>`` (effort interface, mechanical reduction 1) for Drake and ros2_control.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from heubr_gait.robots.params import HEUBR1, SIDES, JointLimit, RobotParameters
+from heubr_gait.robots.params import HEUBR1, JOINT_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import LinkInertial, SagittalModel
 
 URDF_RELATIVE_PATH = Path("robots") / "heubr1_sagittal.urdf"
@@ -80,6 +81,28 @@ def _contact(name: str, parent: str, xyz: tuple[float, float, float]) -> str:
     )
 
 
+def _transmissions() -> str:
+    """A simple transmission per driven joint (effort interface, reduction 1): Drake and ros2_control see actuators.
+
+    Their effort limits are the joints' ``<limit effort>``.
+    """
+    out = []
+    for name in JOINT_NAMES:
+        out.append(
+            f'  <transmission name="{name}_transmission">\n'
+            "    <type>transmission_interface/SimpleTransmission</type>\n"
+            f'    <joint name="{name}">\n'
+            "      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>\n"
+            "    </joint>\n"
+            f'    <actuator name="{name}_motor">\n'
+            "      <hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>\n"
+            "      <mechanicalReduction>1</mechanicalReduction>\n"
+            "    </actuator>\n"
+            "  </transmission>\n"
+        )
+    return "".join(out)
+
+
 def urdf_text(p: RobotParameters = HEUBR1) -> str:
     """The URDF of the planar HEUBR_1 with actuated toe joints, as text."""
     inertia = p.pitch_inertias
@@ -139,6 +162,7 @@ def urdf_text(p: RobotParameters = HEUBR1) -> str:
         out.append(_contact(f"{side}_heel", f"{side}_foot", (-c, 0.0, -h)))
         out.append(_contact(f"{side}_ball", f"{side}_foot", (c, 0.0, -h)))
         out.append(_contact(f"{side}_tip", f"{side}_toe", (p.l_toe, 0.0, 0.0)))
+    out.append(_transmissions())
     out.append("</robot>\n")
     return "".join(out)
 
@@ -245,6 +269,7 @@ def sagittal_urdf_text(model: SagittalModel) -> str:
         for point, parent in (("heel", "foot"), ("ball", "foot"), ("tip", "toe")):
             x, z = model.contacts[f"{side}_{point}"]
             out.append(_contact(f"{side}_{point}", f"{side}_{parent}", (x, 0.0, z)))
+    out.append(_transmissions())
     out.append("</robot>\n")
     return "".join(out)
 

@@ -4,7 +4,7 @@ Each module names its 3D URDF, the robot spec for what the URDF does not say (or
 ``reduce(toe)`` and ``robot(toe)`` as :mod:`heubr_gait.robots.talos` does. Why each spec: ``docs/robots.md``.
 """
 
-from heubr_gait.robots.catalogue import alexander, human, icub, romeo, simple_humanoid
+from heubr_gait.robots.catalogue import alexander, human, romeo, simple_humanoid
 
-MEMBERS = {"romeo": romeo, "icub": icub, "alexander": alexander, "simple_humanoid": simple_humanoid, "human": human}
+MEMBERS = {"romeo": romeo, "alexander": alexander, "simple_humanoid": simple_humanoid, "human": human}
 """Robot name -> its module, in the order ``robot_names()`` lists them."""
