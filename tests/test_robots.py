@@ -159,8 +159,8 @@ def test_toe_is_the_front_of_the_sole_and_the_foot_keeps_the_rest(name, sole_m, 
 
 
 def test_every_link_is_there_and_names_are_checked():
-    assert robot_names() == ("heubr1", "talos", "g1")
+    assert robot_names() == ("heubr1", "talos", "g1", "romeo", "alexander", "simple_humanoid", "human")
     for name in REDUCED:
         assert tuple(robot(name).reduce().links) == LINK_NAMES
-    with pytest.raises(UnknownRobot, match="heubr1, talos, g1"):
+    with pytest.raises(UnknownRobot, match="heubr1, talos, g1, romeo, alexander, simple_humanoid, human"):
         robot("asimo")
