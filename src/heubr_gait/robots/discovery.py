@@ -141,15 +141,14 @@ def _leg_ends(model: pin.Model, data: pin.Data, up: np.ndarray | None, name: str
 
 def _limit_checked(model: pin.Model, j: int) -> JointLimit:
     iq, iv = model.idx_qs[j], model.idx_vs[j]
-    lim = JointLimit(float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq]),
-                     float(model.velocityLimit[iv]), float(model.effortLimit[iv]))
-    values = (lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm)
-    if not all(math.isfinite(x) for x in values) or not lim.lower_rad < lim.upper_rad or min(values[2:]) <= 0:
+    values = (float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq]),
+              float(model.velocityLimit[iv]), float(model.effortLimit[iv]))
+    if not all(math.isfinite(x) for x in values) or not values[0] < values[1] or min(values[2:]) <= 0:
         raise ReductionError(f"joint {model.names[j]!r}",
-                             f"its limits (position [{lim.lower_rad:g}, {lim.upper_rad:g}] rad, velocity "
-                             f"{lim.velocity_radps:g} rad/s, effort {lim.effort_nm:g} N m) are missing or empty",
+                             f"its limits (position [{values[0]:g}, {values[1]:g}] rad, velocity {values[2]:g} rad/s, "
+                             f"effort {values[3]:g} N m) are missing or empty",
                              "give it a <limit lower upper velocity effort> in the URDF")
-    return lim
+    return JointLimit(*values)
 
 
 def joint_limit(model: pin.Model, j: int, sign: int) -> JointLimit:
@@ -185,7 +184,7 @@ def _pitch_joints(model: pin.Model, data: pin.Data, chain: list[int], lateral: n
         axis = joint_axis(model, data, j)
         short = model.joints[j].shortname()
         if axis is None:
-            if "Unbounded" in short:
+            if short.startswith("JointModelRUB") or "Unbounded" in short:
                 raise ReductionError(f"joint {model.names[j]!r}", "is continuous (no position limits)",
                                      "make it revolute with limits in the URDF, or it cannot be a leg joint")
             continue
