@@ -85,8 +85,9 @@ def worst_errors(sag: SagittalModel, samples: int = 12) -> dict[str, float]:
         worst["h"] = max(worst["h"], _rel(pin.nonLinearEffects(planar, d_pl, q, v), h_ref))
         g_ref = s.T @ pin.computeGeneralizedGravity(ref, d_ref, q_ref)
         worst["g"] = max(worst["g"], _rel(pin.computeGeneralizedGravity(planar, d_pl, q), g_ref))
-        worst["com"] = max(worst["com"], _rel(pin.centerOfMass(planar, d_pl, q)[[0, 2]],
-                                              pin.centerOfMass(ref, d_ref, q_ref)[[0, 2]]))
+        worst["com"] = max(
+            worst["com"], _rel(pin.centerOfMass(planar, d_pl, q)[[0, 2]], pin.centerOfMass(ref, d_ref, q_ref)[[0, 2]])
+        )
     assert abs(pin.computeTotalMass(planar) - pin.computeTotalMass(ref)) < 1e-9
     return worst
 
@@ -101,8 +102,11 @@ def test_each_named_reduction_equals_its_3d_model_with_the_other_joints_locked(n
 def test_each_named_robot_weighs_the_sum_of_its_urdf_masses(name):
     sag = robot(name).reduce()
     root = ET.parse(sag.source_urdf).getroot()
-    xml_sum = sum(float(link.find("inertial/mass").get("value")) for link in root.findall("link")
-                  if link.find("inertial") is not None)
+    xml_sum = sum(
+        float(link.find("inertial/mass").get("value"))
+        for link in root.findall("link")
+        if link.find("inertial") is not None
+    )
     assert xml_sum == pytest.approx(MASS_KG[name], abs=1e-9)
     assert abs(sag.total_mass - xml_sum) < 1e-9
     assert abs(robot(name).total_mass - xml_sum) < 1e-9  # read back from the committed planar URDF
@@ -136,15 +140,23 @@ def _icub_with_its_right_shank_inertia_mirrored(tmp_path: Path) -> Path:
     text = source.read_text()
     zero = '<inertia ixx="1.10961e-18" ixy="5.42101e-20" ixz="-5.42101e-20" iyy="0" iyz="8.47033e-22" izz="0" />'
     assert text.count(zero) == 1
-    mirrored = '<inertia ixx="0.00099895" ixy="-0.000185699" ixz="6.3147e-05" iyy="0.00445054" iyz="-7.86e-07" izz="0.00420766" />'
+    mirrored = (
+        '<inertia ixx="0.00099895" ixy="-0.000185699" ixz="6.3147e-05" iyy="0.00445054" iyz="-7.86e-07" '
+        'izz="0.00420766" />'
+    )
     path = tmp_path / "icub_fixed.urdf"
     path.write_text(text.replace(zero, mirrored))
     return path
 
 
 def test_icub_with_x_backward_and_minus_y_axes_reduces_exactly_once_its_shank_has_inertia(tmp_path):
-    spec = RobotSpec(name="icub", legs={"left": LegSpec(foot="l_sole"), "right": LegSpec(foot="r_sole")},
-                     heel_x_m=-0.048, front_x_m=0.109, z_m=0.0)
+    spec = RobotSpec(
+        name="icub",
+        legs={"left": LegSpec(foot="l_sole"), "right": LegSpec(foot="r_sole")},
+        heel_x_m=-0.048,
+        front_x_m=0.109,
+        z_m=0.0,
+    )
     sag = reduce_urdf(_icub_with_its_right_shank_inertia_mirrored(tmp_path), spec)
     # iCub's root frame has x backward: forward is -x, left is -y
     assert np.array_equal(np.array(sag.root_rotation), np.array([[-1, 0, 0], [0, -1, 0], [0, 0, 1]]))

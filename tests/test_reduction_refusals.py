@@ -20,30 +20,54 @@ _INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>'
 
 
 def _link(name: str, mass: float = 1.0, collision: str = "") -> str:
-    return (f'<link name="{name}"><inertial><origin xyz="0 0 -0.05"/><mass value="{mass}"/>{_INERTIA}</inertial>'
-            f"{collision}</link>\n")
+    return (
+        f'<link name="{name}"><inertial><origin xyz="0 0 -0.05"/><mass value="{mass}"/>{_INERTIA}</inertial>'
+        f"{collision}</link>\n"
+    )
 
 
-def _joint(name: str, parent: str, child: str, xyz: str, axis: str = "0 1 0", kind: str = "revolute",
-           limit: str = 'lower="-1" upper="2" effort="100" velocity="5"', extra: str = "") -> str:
+def _joint(
+    name: str,
+    parent: str,
+    child: str,
+    xyz: str,
+    axis: str = "0 1 0",
+    kind: str = "revolute",
+    limit: str = 'lower="-1" upper="2" effort="100" velocity="5"',
+    extra: str = "",
+) -> str:
     lim = f"<limit {limit}/>" if kind in ("revolute", "prismatic") else ""
-    return (f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-            f'<origin xyz="{xyz}"/><axis xyz="{axis}"/>{lim}{extra}</joint>\n')
+    return (
+        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
+        f'<origin xyz="{xyz}"/><axis xyz="{axis}"/>{lim}{extra}</joint>\n'
+    )
 
 
 BOX_FOOT = '<collision><origin xyz="0.03 0 -0.06"/><geometry><box size="0.2 0.08 0.02"/></geometry></collision>'
 
 
-def biped(legs: tuple[str, ...] = ("l", "r"), ankle: bool = True, foot: str = BOX_FOOT, knee: dict | None = None,
-          extra: str = "") -> str:
+def biped(
+    legs: tuple[str, ...] = ("l", "r"),
+    ankle: bool = True,
+    foot: str = BOX_FOOT,
+    knee: dict | None = None,
+    extra: str = "",
+) -> str:
     """A small biped: pelvis, per leg hip pitch, knee, ankle pitch, ankle roll, a box foot."""
     out = ['<?xml version="1.0"?>\n<robot name="Tiny Biped">\n', _link("pelvis", 5.0)]
     for s in legs:
         y = "0.1" if s == "l" else "-0.1"
         out += [_link(f"{s}_thigh"), _link(f"{s}_shank"), _link(f"{s}_ankle"), _link(f"{s}_foot", 1.0, foot)]
         out.append(_joint(f"{s}_hip", "pelvis", f"{s}_thigh", f"0 {y} -0.1"))
-        out.append(_joint(f"{s}_knee", f"{s}_thigh", f"{s}_shank", "0 0 -0.4", **(knee or {"limit":
-                   'lower="0" upper="2.5" effort="100" velocity="5"'})))
+        out.append(
+            _joint(
+                f"{s}_knee",
+                f"{s}_thigh",
+                f"{s}_shank",
+                "0 0 -0.4",
+                **(knee or {"limit": 'lower="0" upper="2.5" effort="100" velocity="5"'}),
+            )
+        )
         if ankle:
             out.append(_joint(f"{s}_ankle_pitch", f"{s}_shank", f"{s}_ankle", "0 0 -0.4"))
         else:
@@ -91,8 +115,11 @@ def test_cassie_is_refused_for_its_closed_chains():
 
 
 def test_icub_is_refused_for_its_right_lower_leg_without_inertia():
-    with pytest.raises(ReductionError, match=r"icub's right_shank \(3D bodies after the joints r_knee\): its moments "
-                       r"of inertia .* not a physical body's"):
+    with pytest.raises(
+        ReductionError,
+        match=r"icub's right_shank \(3D bodies after the joints r_knee\): its moments "
+        r"of inertia .* not a physical body's",
+    ):
         reduce_urdf(ERD / "icub_description/robots/icub_reduced.urdf")
 
 

@@ -78,8 +78,11 @@ def test_drake_parses_the_committed_urdf_strictly_and_sees_8_actuators_at_its_ef
     parser.SetStrictParsing()  # any parser warning becomes an error
     parser.AddModels(str(path))
     plant.Finalize()
-    efforts = {j.get("name"): float(j.find("limit").get("effort")) for j in ET.parse(path).getroot().findall("joint")
-               if j.get("type") == "revolute"}
+    efforts = {
+        j.get("name"): float(j.find("limit").get("effort"))
+        for j in ET.parse(path).getroot().findall("joint")
+        if j.get("type") == "revolute"
+    }
     actuators = [plant.get_joint_actuator(i) for i in plant.GetJointActuatorIndices()]
     assert plant.num_actuators() == 8
     assert {a.joint().name(): a.effort_limit() for a in actuators} == efforts

@@ -265,8 +265,7 @@ def force_split_from_args(args: argparse.Namespace):
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--robot NAME``, ``--urdf FILE``, ``--robot-spec FILE`` and the toe split of a robot without a toe
-    of its own (Talos, G1, ...).
+    """Add ``--robot NAME``, ``--urdf FILE``, ``--robot-spec FILE`` and the toe split (robots without a toe).
 
     The toe split: ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``,
     ``--toe-effort``.
@@ -327,9 +326,23 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def robot_in_folder(robot, folder: Path | None = None):
+    """``robot`` with its planar URDF written into ``folder`` if it has no committed one, registered by name.
+
+    A robot of ``--urdf`` or a toe option: its planar URDF goes into the run's output (staging) folder, or,
+    without ``folder``, into a private temporary folder of the process (removed at exit); it is registered
+    (:func:`heubr_gait.robots.register`) so that the worker processes forked for the run rebuild it by name.
+    """
+    from heubr_gait.robots import register
+    from heubr_gait.robots.base import private_urdf_folder
+
+    if robot.has_committed_urdf:
+        return robot
+    return register(robot.with_urdf_in(folder if folder is not None else private_urdf_folder()))
+
+
 def robot_from_args(args: argparse.Namespace):
-    """The :class:`~heubr_gait.robots.Robot` that ``--robot`` (or ``--urdf``, ``--robot-spec``) and the toe
-    options ask for.
+    """The :class:`~heubr_gait.robots.Robot` of ``--robot`` (or ``--urdf``, ``--robot-spec``) and the toe options.
 
     Raises:
         UnknownRobot: an unknown ``--robot``.

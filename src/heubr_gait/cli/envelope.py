@@ -28,10 +28,13 @@ from typing import Any
 from heubr_gait.cli.common import (
     OneLineParser,
     add_force_split_arguments,
+    add_robot_arguments,
     add_standard_arguments,
     fail,
     int_in_range,
     out_folder,
+    robot_from_args,
+    robot_in_folder,
     run_main,
 )
 from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
@@ -136,14 +139,7 @@ def build_parser() -> argparse.ArgumentParser:
         "neighbourhood)",
     )
     parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
-    parser.add_argument(
-        "--robot",
-        default="heubr1",
-        metavar="NAME",
-        help="the robot: heubr1 (default), talos or g1 (docs/robots.md); its URDF gives the limits, and for "
-        "another robot than heubr1 the default grid and the H range are HEUBR_1's scaled by its leg length "
-        "(D and H by k, Tc by sqrt(k); docs/envelope.md)",
-    )
+    add_robot_arguments(parser)  # its URDF gives the limits; the grid and H range scale by its leg (docs/envelope.md)
     parser.add_argument(
         "--quick",
         action="store_true",
@@ -197,11 +193,14 @@ def run(args: argparse.Namespace) -> int:
         SearchSettings,
         search_box,
     )
+    from heubr_gait.exceptions import InvalidParameter
     from heubr_gait.io.files import OutputFolder
     from heubr_gait.io.inputs import check_cache_dir, check_envelope_grid
-    from heubr_gait.robots import robot
 
-    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
+    args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
+    if not args.robot.has_committed_urdf and args.scheduler is not None:  # Dask workers know robots by name only
+        raise InvalidParameter("--scheduler", args.scheduler, "takes the package's robots only", fix="drop --urdf")
+    args.robot = robot_in_folder(args.robot)  # --urdf, a toe split: registered for the forked workers
     out: Path = args.out
     # Every input is validated, and the work bounded, before the output folder is touched.
     settings = dataclasses.replace(QUICK_SETTINGS if args.quick else SearchSettings(), force_split=args.force_split)

@@ -31,11 +31,14 @@ from heubr_gait.cli.common import (
     OneLineParser,
     Progress,
     add_force_split_arguments,
+    add_robot_arguments,
     add_standard_arguments,
     for_case,
     force_split_from_args,
     int_in_range,
     out_folder,
+    robot_from_args,
+    robot_in_folder,
     run_main,
 )
 from heubr_gait.exceptions import HeubrGaitError
@@ -75,13 +78,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="TOML case file as for heubr-compare-gaits (a case may not give dt here); default: the paper's cases "
         "(scaled to the robot's leg for another robot than heubr1, docs/robots.md)",
     )
-    parser.add_argument(
-        "--robot",
-        default="heubr1",
-        metavar="NAME",
-        help="the robot: heubr1 (default), talos or g1 (docs/robots.md): its planar URDF is the MuJoCo model, "
-        "its limits (URDF, assumed toes) are the motors' and joints' limits",
-    )
+    add_robot_arguments(parser)  # its planar URDF is the MuJoCo model, its limits the motors' and joints'
     parser.add_argument("--cycles", type=int_in_range(1, 50), default=3, help="MuJoCo cycles per case (default 3)")
     parser.add_argument(
         "--kp", type=float_in_range(0.0, 1e5), default=200.0, help="joint PD stiffness [N m/rad], 0 to 1e5"
@@ -352,10 +349,9 @@ def run(args: argparse.Namespace) -> int:
     """Validate every input, simulate the cases and write the outputs into ``--out``; the exit status."""
     from heubr_gait.analysis.cases import load_cases, scaled_paper_cases
     from heubr_gait.io.files import OutputFolder
-    from heubr_gait.robots import robot
     from heubr_gait.simulation.mujoco import SimulationSettings
 
-    args.robot = robot(args.robot)  # an unknown name fails here, before --out is touched
+    args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
 
     settings = SimulationSettings(
         timestep_s=args.sim_step,
@@ -378,6 +374,7 @@ def run(args: argparse.Namespace) -> int:
 
         check_animation_frames([settings.cycles * case.params.Tc for case in cases], args.fps)
     names = [*REPORTS, *([] if args.no_figures else ["figures"]), *([] if args.no_animation else ["simulation.html"])]
+    names += [] if args.robot.has_committed_urdf else [args.robot.urdf_file]
     with OutputFolder(out, PROG, names) as folder:  # locked for the run; nothing replaced until it succeeds
         return _simulate(args, cases, settings, folder)
 
@@ -439,7 +436,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
     if (note := cold_start_message()) is not None:
         progress(note)
     out, stage = folder.path, folder.stage
-    robot = args.robot
+    robot = robot_in_folder(args.robot, stage)  # --urdf or a toe split: its planar URDF goes with the outputs
     records, runs = [], []
     for case in cases:
         with for_case(case.name):

@@ -24,9 +24,34 @@ _TOE_FACTORIES: dict[str, Callable[[ToeSplit], Robot]] = {
     **{name: module.robot for name, module in MEMBERS.items()},
 }
 """The robots without a toe of their own, whose toe split is a parameter (:mod:`heubr_gait.robots.toe`)."""
-_FACTORIES: dict[str, Callable[[], Robot]] = {"heubr1": heubr1.robot, **{n: f for n, f in _TOE_FACTORIES.items()}}
-_COMMITTED_TOE: dict[str, ToeSplit] = {name: getattr(module, "DEFAULT_TOE", ToeSplit()) for name, module in MEMBERS.items()}
+_FACTORIES: dict[str, Callable[..., Robot]] = {"heubr1": heubr1.robot, **_TOE_FACTORIES}
+_COMMITTED_TOE: dict[str, ToeSplit] = {
+    name: getattr(module, "DEFAULT_TOE", ToeSplit()) for name, module in MEMBERS.items()
+}
 DEFAULT_ROBOT = "heubr1"
+
+
+_REGISTERED: dict[str, Robot] = {}
+"""Robots of ``urdf=`` or a toe split registered by name (:func:`register`) for worker processes."""
+
+
+def register(r: Robot) -> Robot:
+    """Make ``robot(r.name)`` give ``r`` in this process and the processes forked from it.
+
+    For the envelope's worker processes, which rebuild their robot by name.
+
+    Raises:
+        InvalidParameter: ``r.name`` is a name of :func:`robot_names` and ``r`` is not that robot.
+    """
+    if r.name in _FACTORIES and r.origin is not None:
+        raise InvalidParameter(
+            "robot name",
+            r.name,
+            f"is the name of a robot of the package ({', '.join(_FACTORIES)})",
+            fix='give another name (name = "..." in a --robot-spec)',
+        )
+    _REGISTERED[r.name] = r
+    return r
 
 
 def robot_names() -> tuple[str, ...]:
@@ -46,8 +71,9 @@ def robot(
     urdf: str | Path | None = None,
     spec: str | Path | None = None,
 ) -> Robot:
-    """The robot called ``name`` (one instance per name: its Pinocchio model is loaded once), or the biped
-    of the URDF ``urdf`` reduced automatically.
+    """The robot called ``name`` (one instance per name), or the biped of the URDF ``urdf`` reduced automatically.
+
+    A named robot's Pinocchio model is loaded once.
 
     Args:
         name: one of :func:`robot_names` (ignored with ``urdf``).
@@ -73,6 +99,8 @@ def robot(
         return urdf_robot(urdf, spec, toe)
     if spec is not None:
         raise InvalidParameter("spec", str(spec), "applies to a robot of urdf=PATH only", fix="give urdf=PATH too")
+    if isinstance(name, str) and name in _REGISTERED and (toe is None or toe == _REGISTERED[name].toe):
+        return _REGISTERED[name]
     if not isinstance(name, str) or name not in _FACTORIES:
         raise UnknownRobot(name, robot_names())
     if toe is None or (name in _TOE_FACTORIES and toe == _COMMITTED_TOE.get(name, ToeSplit())):
@@ -117,4 +145,4 @@ def as_robot(value: object = None) -> Robot:
     )
 
 
-__all__ = ["DEFAULT_ROBOT", "Robot", "ToeSplit", "as_robot", "robot", "robot_names"]
+__all__ = ["DEFAULT_ROBOT", "Robot", "ToeSplit", "as_robot", "register", "robot", "robot_names"]

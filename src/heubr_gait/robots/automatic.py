@@ -45,8 +45,9 @@ def _foot_body(model: pin.Model, end: int) -> str:
     return next(f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == end)
 
 
-def reduce_urdf(path: str | Path, spec: RobotSpec | None = None, toe: ToeSplit | None = None,
-                name: str | None = None) -> SagittalModel:
+def reduce_urdf(
+    path: str | Path, spec: RobotSpec | None = None, toe: ToeSplit | None = None, name: str | None = None
+) -> SagittalModel:
     """The sagittal model of the biped URDF ``path`` (the module's docstring).
 
     Args:
@@ -63,8 +64,12 @@ def reduce_urdf(path: str | Path, spec: RobotSpec | None = None, toe: ToeSplit |
     path = Path(path)
     spec = spec or RobotSpec()
     if toe is not None and spec.toe is not None and toe != spec.toe:
-        raise InvalidParameter("toe split", toe, f"is given twice: also in the robot spec ({spec.toe})",
-                               fix="give the toe split in the spec or as options, not both")
+        raise InvalidParameter(
+            "toe split",
+            toe,
+            f"is given twice: also in the robot spec ({spec.toe})",
+            fix="give the toe split in the spec or as options, not both",
+        )
     toe = toe or spec.toe or ToeSplit()
     document = read_urdf(path)
     model = load_3d(path)
@@ -86,12 +91,28 @@ def reduce_urdf(path: str | Path, spec: RobotSpec | None = None, toe: ToeSplit |
         sources.add(sole.source)
     rotation = None if np.array_equal(legs.rotation, np.eye(3)) else legs.rotation
     deviation = max(leg.deviation_rad for leg in legs.legs.values())
-    return reduce_legs(name or spec.name or robot_name_of(document.name), path, model, sagittal, soles, toe, signs,
-                       rotation, "/".join(sorted(sources)), deviation)
+    return reduce_legs(
+        name or spec.name or robot_name_of(document.name),
+        path,
+        model,
+        sagittal,
+        soles,
+        toe,
+        signs,
+        rotation,
+        "/".join(sorted(sources)),
+        deviation,
+    )
 
 
-def catalogue_robot(name: str, title: str, source_file: str, reduce: Callable[[ToeSplit], SagittalModel],
-                    toe: ToeSplit, committed_toe: ToeSplit | None = None) -> Robot:
+def catalogue_robot(
+    name: str,
+    title: str,
+    source_file: str,
+    reduce: Callable[[ToeSplit], SagittalModel],
+    toe: ToeSplit,
+    committed_toe: ToeSplit | None = None,
+) -> Robot:
     """A named robot of example-robot-data reduced automatically (``robots/catalogue``), its toe split ``toe``."""
     model = reduce(toe)
     return Robot(
@@ -122,9 +143,22 @@ def urdf_robot(urdf: str | Path, spec: str | Path | RobotSpec | None = None, toe
         ModelLoadError, ReductionError, InvalidParameter: as :func:`reduce_urdf` and
             :func:`~heubr_gait.robots.spec.read_spec`.
     """
+    from heubr_gait.robots import robot_names
+
     path = Path(urdf).resolve()
     robot_spec = spec if isinstance(spec, RobotSpec) else read_spec(spec) if spec is not None else RobotSpec()
-    model = reduce_urdf(path, robot_spec, toe)
+    name = robot_spec.name
+    if name is None:  # the URDF's own name, unless it is one of the package's robots
+        name = robot_name_of(read_urdf(path).name)
+        name = f"{name}_urdf" if name in robot_names() else name
+    elif name in robot_names():
+        raise InvalidParameter(
+            "name",
+            name,
+            f"is the name of a robot of the package ({', '.join(robot_names())})",
+            fix="give the robot another name in its spec",
+        )
+    model = reduce_urdf(path, robot_spec, toe, name)
     return Robot(
         name=model.name,
         title=model.name,

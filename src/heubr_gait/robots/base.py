@@ -86,8 +86,8 @@ class Robot:
 
     def __reduce__(self) -> tuple[Any, ...]:
         """By name, toe split and URDF location when ``robot(name, toe)`` rebuilds it, else field by field."""
-        try:
-            named = _named(self.name, self.toe, self.urdf_dir, self.urdf_file)
+        try:  # a robot of robot(urdf=...) is pickled field by field: no other process knows its name
+            named = None if self.origin is not None else _named(self.name, self.toe, self.urdf_dir, self.urdf_file)
         except HeubrGaitError:  # not one of robot()'s: pickled field by field
             named = None
         if named == self:
@@ -153,7 +153,7 @@ class Robot:
             from heubr_gait.io.files import write_atomic
 
             text = self.urdf_text()
-            path = _private_folder() / hashlib.sha256(text.encode()).hexdigest()[:16] / self.urdf_file
+            path = private_urdf_folder() / hashlib.sha256(text.encode()).hexdigest()[:16] / self.urdf_file
             if not path.is_file():
                 path.parent.mkdir(exist_ok=True)
                 write_atomic(path, text)
@@ -227,7 +227,7 @@ class Robot:
 
 
 @cache
-def _private_folder() -> Path:
+def private_urdf_folder() -> Path:
     """A temporary folder of this process for the planar URDFs of ``robot(urdf=...)``, removed at exit."""
     import atexit
     import shutil

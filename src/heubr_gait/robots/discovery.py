@@ -37,8 +37,14 @@ PITCH_AXIS_TOLERANCE_RAD = 1e-4
 pi/2 as 1.5708: its axes are 7e-6 rad off)."""
 LEG_REACH_FRACTION = 0.5
 """A chain is a leg when it reaches at least this fraction of the robot's lowest depth below the root."""
-_AXES = {"+x": (1.0, 0.0, 0.0), "-x": (-1.0, 0.0, 0.0), "+y": (0.0, 1.0, 0.0), "-y": (0.0, -1.0, 0.0),
-         "+z": (0.0, 0.0, 1.0), "-z": (0.0, 0.0, -1.0)}
+_AXES = {
+    "+x": (1.0, 0.0, 0.0),
+    "-x": (-1.0, 0.0, 0.0),
+    "+y": (0.0, 1.0, 0.0),
+    "-y": (0.0, -1.0, 0.0),
+    "+z": (0.0, 0.0, 1.0),
+    "-z": (0.0, 0.0, -1.0),
+}
 
 
 @dataclass(frozen=True)
@@ -107,8 +113,11 @@ def _snap(v: np.ndarray, what: str, name: str) -> np.ndarray:
     axis = np.zeros(3)
     axis[k] = math.copysign(1.0, v[k])
     if float(axis @ v) < math.cos(math.radians(30.0)) * float(np.linalg.norm(v)):
-        raise ReductionError(name, f"its {what} is {np.round(v, 3)} in the root body, not along one of its axes",
-                             f"give '{'up' if what.startswith('leg') else 'forward'}' in a --robot-spec")
+        raise ReductionError(
+            name,
+            f"its {what} is {np.round(v, 3)} in the root body, not along one of its axes",
+            f"give '{'up' if what.startswith('leg') else 'forward'}' in a --robot-spec",
+        )
     return axis
 
 
@@ -141,13 +150,19 @@ def _leg_ends(model: pin.Model, data: pin.Data, up: np.ndarray | None, name: str
 
 def _limit_checked(model: pin.Model, j: int) -> JointLimit:
     iq, iv = model.idx_qs[j], model.idx_vs[j]
-    values = (float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq]),
-              float(model.velocityLimit[iv]), float(model.effortLimit[iv]))
+    values = (
+        float(model.lowerPositionLimit[iq]),
+        float(model.upperPositionLimit[iq]),
+        float(model.velocityLimit[iv]),
+        float(model.effortLimit[iv]),
+    )
     if not all(math.isfinite(x) for x in values) or not values[0] < values[1] or min(values[2:]) <= 0:
-        raise ReductionError(f"joint {model.names[j]!r}",
-                             f"its limits (position [{values[0]:g}, {values[1]:g}] rad, velocity {values[2]:g} rad/s, "
-                             f"effort {values[3]:g} N m) are missing or empty",
-                             "give it a <limit lower upper velocity effort> in the URDF")
+        raise ReductionError(
+            f"joint {model.names[j]!r}",
+            f"its limits (position [{values[0]:g}, {values[1]:g}] rad, velocity {values[2]:g} rad/s, "
+            f"effort {values[3]:g} N m) are missing or empty",
+            "give it a <limit lower upper velocity effort> in the URDF",
+        )
     return JointLimit(*values)
 
 
@@ -164,17 +179,24 @@ def _named_pitch(model: pin.Model, spec: RobotSpec, side: str) -> list[int] | No
     if all(n is None for n in names):
         return None
     if any(n is None for n in names):
-        raise ReductionError(f"the {side} leg of the spec", "names some of hip, knee, ankle but not all three",
-                             "name the three pitch joints, or none")
+        raise ReductionError(
+            f"the {side} leg of the spec",
+            "names some of hip, knee, ankle but not all three",
+            "name the three pitch joints, or none",
+        )
     ids = []
     for kind, n in zip(JOINT_KINDS[:3], names, strict=True):
         if not model.existJointName(n):
-            raise ReductionError(f"{side}.{kind} = {n!r}", "is not a moving joint of the URDF",
-                                 "name a revolute joint of the leg")
+            raise ReductionError(
+                f"{side}.{kind} = {n!r}", "is not a moving joint of the URDF", "name a revolute joint of the leg"
+            )
         ids.append(model.getJointId(n))
-    if not all(model.parents[b] != 0 and a in _path(model, b, 0) for a, b in zip(ids, ids[1:])):
-        raise ReductionError(f"the {side} leg of the spec", f"{names} are not hip, knee, ankle down one leg",
-                             "name the joints of one leg, from the hip down")
+    if not all(model.parents[b] != 0 and a in _path(model, b, 0) for a, b in zip(ids, ids[1:], strict=False)):
+        raise ReductionError(
+            f"the {side} leg of the spec",
+            f"{names} are not hip, knee, ankle down one leg",
+            "name the joints of one leg, from the hip down",
+        )
     return ids
 
 
@@ -185,8 +207,11 @@ def _pitch_joints(model: pin.Model, data: pin.Data, chain: list[int], lateral: n
         short = model.joints[j].shortname()
         if axis is None:
             if short.startswith("JointModelRUB") or "Unbounded" in short:
-                raise ReductionError(f"joint {model.names[j]!r}", "is continuous (no position limits)",
-                                     "make it revolute with limits in the URDF, or it cannot be a leg joint")
+                raise ReductionError(
+                    f"joint {model.names[j]!r}",
+                    "is continuous (no position limits)",
+                    "make it revolute with limits in the URDF, or it cannot be a leg joint",
+                )
             continue
         angle = math.acos(min(1.0, abs(float(axis @ lateral))))
         if angle <= PITCH_AXIS_TOLERANCE_RAD:
@@ -201,17 +226,24 @@ def _forward(model: pin.Model, data: pin.Data, knees: dict[int, int], up: np.nda
         axis = joint_axis(model, data, knee)
         lim = _limit_checked(model, knee)
         if abs(lim.upper_rad) == abs(lim.lower_rad):
-            raise ReductionError(name, f"knee {model.names[knee]!r} bends as far both ways "
-                                 f"([{lim.lower_rad:g}, {lim.upper_rad:g}] rad): which way it faces is not known",
-                                 "give 'forward' in a --robot-spec")
+            raise ReductionError(
+                name,
+                f"knee {model.names[knee]!r} bends as far both ways "
+                f"([{lim.lower_rad:g}, {lim.upper_rad:g}] rad): which way it faces is not known",
+                "give 'forward' in a --robot-spec",
+            )
         flexion = 1.0 if abs(lim.upper_rad) > abs(lim.lower_rad) else -1.0
         assert axis is not None
         moved = np.cross(axis, data.oMi[ankle].translation - data.oMi[knee].translation) * flexion
         moved -= (moved @ up) * up
         directions.append(-_snap(moved, "knee's flexion direction", name))
     if not np.array_equal(directions[0], directions[1]):
-        raise ReductionError(name, f"its knees bend opposite ways ({[model.names[k] for k in knees]}: their ranges "
-                             "disagree on which way is forward)", "give 'forward' in a --robot-spec")
+        raise ReductionError(
+            name,
+            f"its knees bend opposite ways ({[model.names[k] for k in knees]}: their ranges "
+            "disagree on which way is forward)",
+            "give 'forward' in a --robot-spec",
+        )
     return directions[0]
 
 
@@ -229,8 +261,11 @@ def find_legs(model: pin.Model, document: UrdfDocument, spec: RobotSpec) -> Legs
     up, groups = _leg_ends(model, data, up, name)
     if len(groups) != 2:
         what = "no leg" if not groups else "one leg" if len(groups) == 1 else f"{len(groups)} legs"
-        raise ReductionError(name, f"has {what} reaching the ground (chains at least {LEG_REACH_FRACTION:g} of its "
-                             "depth below the root)", "the 9-link model is a biped: two legs")
+        raise ReductionError(
+            name,
+            f"has {what} reaching the ground (chains at least {LEG_REACH_FRACTION:g} of its depth below the root)",
+            "the 9-link model is a biped: two legs",
+        )
     ends = [_lowest_common(model, g) for g in groups]
     chains = [_path(model, e, 1) for e in ends]
     centres = [np.mean([data.oMi[j].translation for j in c], axis=0) for c in chains]
@@ -249,14 +284,18 @@ def find_legs(model: pin.Model, document: UrdfDocument, spec: RobotSpec) -> Legs
             raise ReductionError(name, "both legs are on one side of the root", "give 'forward' and 'up' in a spec")
         named = [getattr(spec.legs[side], k) for k in JOINT_KINDS[:3]]
         if any(n is not None for n in named) and named != [model.names[j] for j in joints]:
-            raise ReductionError(f"the spec's {side} leg {named}", f"is the {'right' if side == 'left' else 'left'} "
-                                 "one (facing forward, its hip is on the other side)", "swap [left] and [right]")
+            raise ReductionError(
+                f"the spec's {side} leg {named}",
+                f"is the {'right' if side == 'left' else 'left'} one (facing forward, its hip is on the other side)",
+                "swap [left] and [right]",
+            )
         legs[side] = _leg(model, data, document, side, chain, joints, dict(p), rotation)
     return Legs(rotation, {s: legs[s] for s in SIDES})
 
 
-def _leg_joints(model: pin.Model, chains: list[list[int]], pitch: list[list[tuple[int, float]]], spec: RobotSpec,
-                name: str) -> list[list[int]]:
+def _leg_joints(
+    model: pin.Model, chains: list[list[int]], pitch: list[list[tuple[int, float]]], spec: RobotSpec, name: str
+) -> list[list[int]]:
     """Per chain, the hip, knee and ankle pitch ids: the spec's names if it gives them, else the three found."""
     named = {side: ids for side in SIDES if (ids := _named_pitch(model, spec, side)) is not None}
     out = []
@@ -264,36 +303,57 @@ def _leg_joints(model: pin.Model, chains: list[list[int]], pitch: list[list[tupl
         mine = [ids for ids in named.values() if ids[0] in chain]
         if mine:
             if not all(j in chain for j in mine[0]):
-                raise ReductionError(name, f"the spec's joints {[model.names[j] for j in mine[0]]} are not on one leg",
-                                     "name the hip, knee and ankle of one leg")
+                raise ReductionError(
+                    name,
+                    f"the spec's joints {[model.names[j] for j in mine[0]]} are not on one leg",
+                    "name the hip, knee and ankle of one leg",
+                )
             out.append(mine[0])
             continue
         found = ", ".join(repr(model.names[j]) for j, _ in p) or "none"
         if len(p) < 3:
-            raise ReductionError(name, f"the leg ending at {model.names[chain[-1]]!r} has {len(p)} pitch joints "
-                                 f"({found}): no ankle pitch{' (a point foot)' if len(p) == 2 else ''}",
-                                 "the toe-joint model needs a hip, knee and ankle pitch on each leg")
+            raise ReductionError(
+                name,
+                f"the leg ending at {model.names[chain[-1]]!r} has {len(p)} pitch joints "
+                f"({found}): no ankle pitch{' (a point foot)' if len(p) == 2 else ''}",
+                "the toe-joint model needs a hip, knee and ankle pitch on each leg",
+            )
         if len(p) > 3:
-            raise ReductionError(name, f"the leg ending at {model.names[chain[-1]]!r} has {len(p)} pitch joints "
-                                 f"({found})", "name its hip, knee and ankle in a --robot-spec [left]/[right] table")
+            raise ReductionError(
+                name,
+                f"the leg ending at {model.names[chain[-1]]!r} has {len(p)} pitch joints ({found})",
+                "name its hip, knee and ankle in a --robot-spec [left]/[right] table",
+            )
         out.append([j for j, _ in p])
     return out
 
 
-def _leg(model: pin.Model, data: pin.Data, document: UrdfDocument, side: str, chain: list[int], ids: list[int],
-         angles: dict[int, float], rotation: np.ndarray) -> Leg:
+def _leg(
+    model: pin.Model,
+    data: pin.Data,
+    document: UrdfDocument,
+    side: str,
+    chain: list[int],
+    ids: list[int],
+    angles: dict[int, float],
+    rotation: np.ndarray,
+) -> Leg:
     signs = []
     for j in ids:
         if j not in angles:
-            raise ReductionError(f"joint {model.names[j]!r}", "does not turn about the lateral axis",
-                                 "name the leg's pitch joints")
+            raise ReductionError(
+                f"joint {model.names[j]!r}", "does not turn about the lateral axis", "name the leg's pitch joints"
+            )
         axis = joint_axis(model, data, j)
         assert axis is not None
         signs.append(1 if float(rotation[1] @ axis) > 0 else -1)
         joint_limit(model, j, signs[-1])
     coupled = {model.names[j] for j in chain} & (set(document.mimic) | set(document.mimic.values()))
     if coupled:
-        raise ReductionError(document.path.name, f"its {side} leg has coupled joints (<mimic>: {sorted(coupled)}), "
-                             "a closed chain", "the 9-link model's joints are independent")
+        raise ReductionError(
+            document.path.name,
+            f"its {side} leg has coupled joints (<mimic>: {sorted(coupled)}), a closed chain",
+            "the 9-link model's joints are independent",
+        )
     deviation = max(angles[j] for j in ids)
     return Leg((ids[0], ids[1], ids[2]), (signs[0], signs[1], signs[2]), chain[-1], deviation)

@@ -56,15 +56,17 @@ class Sole:
 
 
 def resolve_mesh(filename: str, urdf: Path) -> Path:
-    """The file a URDF mesh name points to: ``package://PKG/REST`` searched in the URDF's parent folders,
-    ``ROS_PACKAGE_PATH`` and the example-robot-data installation; a plain path relative to the URDF.
+    """The file a URDF mesh name points to.
+
+    ``package://PKG/REST`` is searched in the URDF's parent folders, ``ROS_PACKAGE_PATH`` and the
+    example-robot-data installation; a plain path is relative to the URDF.
 
     Raises:
         ModelLoadError: not found, not a regular file, not STL/OBJ/COLLADA, or larger than :data:`MAX_MESH_BYTES`.
     """
     candidates: list[Path] = []
     if filename.startswith("package://"):
-        package, _, rest = filename[len("package://"):].partition("/")
+        package, _, rest = filename[len("package://") :].partition("/")
         roots = list(urdf.resolve().parents)[:8]
         roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
         try:
@@ -76,12 +78,15 @@ def resolve_mesh(filename: str, urdf: Path) -> Path:
         for root in roots:
             candidates += [root / package / rest] + ([root / rest] if root.name == package else [])
     else:
-        plain = filename[len("file://"):] if filename.startswith("file://") else filename
+        plain = filename[len("file://") :] if filename.startswith("file://") else filename
         candidates.append(urdf.parent / plain)
     found = next((c for c in candidates if c.is_file()), None)
     if found is None:
-        raise ModelLoadError(filename[:120], f"mesh of {urdf.name} not found beside it, in ROS_PACKAGE_PATH or "
-                             "example-robot-data; give the sole in a --robot-spec [sole] table")
+        raise ModelLoadError(
+            filename[:120],
+            f"mesh of {urdf.name} not found beside it, in ROS_PACKAGE_PATH or "
+            "example-robot-data; give the sole in a --robot-spec [sole] table",
+        )
     if found.suffix.lower() not in MESH_SUFFIXES or found.stat().st_size > MAX_MESH_BYTES:
         raise ModelLoadError(str(found), f"a foot mesh must be STL, OBJ or COLLADA of at most {MAX_MESH_BYTES} bytes")
     return found
@@ -139,17 +144,21 @@ def foot_links(model: pin.Model, foot_joints: set[int]) -> list[str]:
     return [f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint in foot_joints]
 
 
-def _geometry_sole(model: pin.Model, data: pin.Data, document: UrdfDocument, links: list[str],
-                   side: str) -> tuple[np.ndarray, np.ndarray, str]:
-    for source, table in (("collision", document.collisions), ("visual", document.visuals)):
-        shapes = [(link, g) for link in links for g in table.get(link, ())]
-        if shapes:
-            break
-    else:
-        raise ReductionError(f"the {side} foot ({', '.join(links[:4])})", "has no collision or visual geometry",
-                             "give its sole in a --robot-spec [sole] table (heel_x_m, length_m, z_m)")
-    points = np.vstack([_points(g, data.oMf[model.getFrameId(link, pin.FrameType.BODY)], document.path)
-                        for link, g in shapes])
+def _geometry_sole(
+    model: pin.Model, data: pin.Data, document: UrdfDocument, links: list[str], side: str
+) -> tuple[np.ndarray, np.ndarray, str]:
+    source, shapes = "collision", [(link, g) for link in links for g in document.collisions.get(link, ())]
+    if not shapes:
+        source, shapes = "visual", [(link, g) for link in links for g in document.visuals.get(link, ())]
+    if not shapes:
+        raise ReductionError(
+            f"the {side} foot ({', '.join(links[:4])})",
+            "has no collision or visual geometry",
+            "give its sole in a --robot-spec [sole] table (heel_x_m, length_m, z_m)",
+        )
+    points = np.vstack(
+        [_points(g, data.oMf[model.getFrameId(link, pin.FrameType.BODY)], document.path) for link, g in shapes]
+    )
     z_min = float(points[:, 2].min())
     flat = points[points[:, 2] <= z_min + FLAT_TOLERANCE_M]
     heel, front = flat[int(np.argmin(flat[:, 0]))].copy(), flat[int(np.argmax(flat[:, 0]))].copy()
@@ -157,8 +166,15 @@ def _geometry_sole(model: pin.Model, data: pin.Data, document: UrdfDocument, lin
     return heel, front, source
 
 
-def find_sole(model: pin.Model, data: pin.Data, document: UrdfDocument, foot_joints: set[int], body: str,
-              spec: RobotSpec, side: str) -> Sole:
+def find_sole(
+    model: pin.Model,
+    data: pin.Data,
+    document: UrdfDocument,
+    foot_joints: set[int],
+    body: str,
+    spec: RobotSpec,
+    side: str,
+) -> Sole:
     """The sole of one foot (module docstring); ``data`` holds the nominal pose's frame placements.
 
     Raises:
@@ -168,12 +184,18 @@ def find_sole(model: pin.Model, data: pin.Data, document: UrdfDocument, foot_joi
     """
     links = foot_links(model, foot_joints)
     if body not in links:
-        raise ReductionError(f"the {side} foot body {body!r}", f"is not a link of the foot ({', '.join(links[:6])})",
-                             "name a link below the ankle pitch")
+        raise ReductionError(
+            f"the {side} foot body {body!r}",
+            f"is not a link of the foot ({', '.join(links[:6])})",
+            "name a link below the ankle pitch",
+        )
     origin = data.oMf[model.getFrameId(body, pin.FrameType.BODY)].translation
     given = {"heel": spec.heel_x_m, "front": spec.front_x_m, "length": spec.length_m, "z": spec.z_m}
-    complete = given["heel"] is not None and given["z"] is not None and (
-        given["front"] is not None or given["length"] is not None)
+    complete = (
+        given["heel"] is not None
+        and given["z"] is not None
+        and (given["front"] is not None or given["length"] is not None)
+    )
     if complete:
         heel, front, source = origin.copy(), origin.copy(), "spec"
     else:
@@ -189,7 +211,9 @@ def find_sole(model: pin.Model, data: pin.Data, document: UrdfDocument, foot_joi
         front[0] = heel[0] + given["length"]
     sole = Sole(heel, front, source, body)
     if sole.length_m < MIN_SOLE_LENGTH_M:
-        raise ReductionError(f"the {side} foot", f"touches the ground over {sole.length_m:.4f} m (a point foot; "
-                             f"a sole is at least {MIN_SOLE_LENGTH_M} m)",
-                             "the toe-joint model needs a sole; give one in a --robot-spec [sole] table")
+        raise ReductionError(
+            f"the {side} foot",
+            f"touches the ground over {sole.length_m:.4f} m (a point foot; a sole is at least {MIN_SOLE_LENGTH_M} m)",
+            "the toe-joint model needs a sole; give one in a --robot-spec [sole] table",
+        )
     return sole

@@ -98,21 +98,41 @@ class RobotSpec:
     front_x_m: float | None = None
 
     def __hash__(self) -> int:
-        return hash((self.name, self.forward, self.up, tuple(self.legs.items()), self.heel_x_m, self.length_m,
-                     self.z_m, self.toe, self.source, self.front_x_m))
+        return hash(
+            (
+                self.name,
+                self.forward,
+                self.up,
+                tuple(self.legs.items()),
+                self.heel_x_m,
+                self.length_m,
+                self.z_m,
+                self.toe,
+                self.source,
+                self.front_x_m,
+            )
+        )
 
 
 def _unknown(table: Mapping[str, Any], known: tuple[str, ...], where: str) -> None:
     for key in table:
         if key not in known:
-            raise InvalidParameter(f"{where}{key}", table[key], f"is not a field of a robot spec ({', '.join(known)})",
-                                   fix="remove it or correct its name (docs/robots.md)")
+            raise InvalidParameter(
+                f"{where}{key}",
+                table[key],
+                f"is not a field of a robot spec ({', '.join(known)})",
+                fix="remove it or correct its name (docs/robots.md)",
+            )
 
 
 def _name(value: Any, field_name: str) -> str:
     if not isinstance(value, str) or not value or len(value) > MAX_NAME_CHARS or not value.isprintable():
-        raise InvalidParameter(field_name, value, f"must be a URDF name, 1 to {MAX_NAME_CHARS} printable characters",
-                               fix="give the joint's or link's name as the URDF writes it")
+        raise InvalidParameter(
+            field_name,
+            value,
+            f"must be a URDF name, 1 to {MAX_NAME_CHARS} printable characters",
+            fix="give the joint's or link's name as the URDF writes it",
+        )
     return value
 
 
@@ -140,8 +160,12 @@ def spec_from_mapping(data: Mapping[str, Any], source: Path | None = None) -> Ro
     _unknown(data, _TOP, "")
     name = data.get("name")
     if name is not None and (not isinstance(name, str) or not ROBOT_NAME.match(name)):
-        raise InvalidParameter("name", name, "must be 1 to 40 of a-z, 0-9, _ starting with a letter",
-                               fix='give a short name such as "mybiped"')
+        raise InvalidParameter(
+            "name",
+            name,
+            "must be 1 to 40 of a-z, 0-9, _ starting with a letter",
+            fix='give a short name such as "mybiped"',
+        )
     axes = {}
     for key in ("forward", "up"):
         value = data.get(key)
@@ -149,8 +173,12 @@ def spec_from_mapping(data: Mapping[str, Any], source: Path | None = None) -> Ro
             raise InvalidParameter(key, value, f"must be one of {', '.join(AXES)}", fix="name an axis of the root body")
         axes[key] = value
     if axes["forward"] is not None and axes["up"] is not None and axes["forward"][1] == axes["up"][1]:
-        raise InvalidParameter("up", axes["up"], f"must be another axis than forward ({axes['forward']})",
-                               fix="give two perpendicular axes")
+        raise InvalidParameter(
+            "up",
+            axes["up"],
+            f"must be another axis than forward ({axes['forward']})",
+            fix="give two perpendicular axes",
+        )
     legs = {}
     for side in SIDES:
         table = _table(data, side)
@@ -165,15 +193,29 @@ def spec_from_mapping(data: Mapping[str, Any], source: Path | None = None) -> Ro
     if "length_m" in sole:
         length = _number(sole["length_m"], "sole.length_m", 0.0, MAX_SOLE_M, f"must be in (0, {MAX_SOLE_M:g}] m")
         if length <= 0.0:
-            raise InvalidParameter("sole.length_m", length, f"must be in (0, {MAX_SOLE_M:g}] m",
-                                   fix="a foot has a sole of positive length (a point foot is not this model)")
-    front = _number(sole["front_x_m"], "sole.front_x_m", -MAX_SOLE_M, MAX_SOLE_M, bound) if "front_x_m" in sole else None
+            raise InvalidParameter(
+                "sole.length_m",
+                length,
+                f"must be in (0, {MAX_SOLE_M:g}] m",
+                fix="a foot has a sole of positive length (a point foot is not this model)",
+            )
+    front = (
+        _number(sole["front_x_m"], "sole.front_x_m", -MAX_SOLE_M, MAX_SOLE_M, bound) if "front_x_m" in sole else None
+    )
     if front is not None and length is not None:
-        raise InvalidParameter("sole.front_x_m", front, "is given with sole.length_m, which says the same",
-                               fix="give one of length_m and front_x_m")
+        raise InvalidParameter(
+            "sole.front_x_m",
+            front,
+            "is given with sole.length_m, which says the same",
+            fix="give one of length_m and front_x_m",
+        )
     if front is not None and heel is not None and not front > heel:
-        raise InvalidParameter("sole.front_x_m", front, f"must be ahead of sole.heel_x_m = {heel:g}",
-                               fix="the front of the sole is at a larger x than the heel")
+        raise InvalidParameter(
+            "sole.front_x_m",
+            front,
+            f"must be ahead of sole.heel_x_m = {heel:g}",
+            fix="the front of the sole is at a larger x than the heel",
+        )
     toe_table = _table(data, "toe")
     _unknown(toe_table, _TOE, "toe.")
     toe = None

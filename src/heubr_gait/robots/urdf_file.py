@@ -161,7 +161,13 @@ def read_urdf(path: Path) -> UrdfDocument:
     for j in root.findall("joint"):
         parent, child = j.find("parent"), j.find("child")
         name = j.get("name") or "?"
-        pairs.append((name, parent.get("link", "") if parent is not None else "", child.get("link", "") if child is not None else ""))
+        pairs.append(
+            (
+                name,
+                parent.get("link", "") if parent is not None else "",
+                child.get("link", "") if child is not None else "",
+            )
+        )
         m = j.find("mimic")
         if m is not None:
             mimic[name] = m.get("joint") or "?"
