@@ -214,16 +214,19 @@ def run(args: argparse.Namespace) -> int:
         limits = limits.replace(**changes)
     if args.cache_dir is not None:
         check_cache_dir(args.cache_dir)
+    names = (*REPORTS, *([] if args.robot.has_committed_urdf else [args.robot.urdf_file]))
     if args.D is None:
         planned = _frontier_plan(args, settings)
-        with OutputFolder(out, PROG, REPORTS) as folder:
+        with OutputFolder(out, PROG, names) as folder:
+            robot_in_folder(args.robot, folder.stage)  # a planar URDF not committed goes beside the reports
             return _frontier(args, limits, planned, folder)
     box = search_box(args.robot, QUICK_D if args.quick else DEFAULT_D, QUICK_TC if args.quick else DEFAULT_TC, settings)
     args.reference_Tc = box.reference_Tc
     grid = Grid(args.D, args.Tc if args.Tc is not None else box.Tc, args.gaits)
     settings = box.settings
     check_envelope_grid(grid.D, grid.Tc, grid.gaits, settings.confirm_dt)
-    with OutputFolder(out, PROG, REPORTS) as folder:
+    with OutputFolder(out, PROG, names) as folder:
+        robot_in_folder(args.robot, folder.stage)
         return _points(args, grid, limits, settings, folder)
 
 
