@@ -30,7 +30,10 @@ OTHERS = (
 
 
 def main() -> None:
-    print("| robot | file | mass [kg] | hip, knee, ankle pitch (sign) | sole: heel, front, depth [m] | sole from | toe [kg] |")
+    print(
+        "| robot | file | mass [kg] | hip, knee, ankle pitch ((-): about -y, negated) "
+        "| sole: heel, front, depth [m] | sole from | toe [kg] |"
+    )
     print("|---|---|---|---|---|---|---|")
     for name, source in NAMED.items():
         sag = robot(name).reduce()
