@@ -17,7 +17,7 @@ from heubr_gait.robots.model import default_urdf_path, packaged_urdf_path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGED = ROOT / "src" / "heubr_gait" / "data" / "robots"
-URDFS = ("heubr1_sagittal.urdf", "talos_sagittal.urdf", "g1_sagittal.urdf")
+URDFS = tuple(f"{name}_sagittal.urdf" for name in robot_names())  # every named robot has one committed
 
 
 def test_the_repository_urdfs_are_the_packaged_copies_byte_for_byte():
@@ -94,7 +94,7 @@ def test_an_install_of_the_wheel_outside_the_checkout_loads_every_robot(wheel, t
     lines = result.stdout.splitlines()
     assert lines[0].startswith(str(target / "heubr_gait"))
     assert lines[1] == "27.0"
-    for line, name in zip(lines[2:], ("heubr1", "talos", "g1"), strict=True):
+    for line, name in zip(lines[2:], robot_names(), strict=True):
         got, path, nq = line.split()
         assert got == name and nq == "11"
         assert path == str(target / "heubr_gait" / "data" / "robots" / f"{name}_sagittal.urdf")

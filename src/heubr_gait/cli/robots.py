@@ -44,6 +44,8 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``compare_robots`` command line (options, help, exit status)."""
     from heubr_gait.robots import robot_names
 
+    DEFAULT_ROBOTS = ("heubr1", "talos", "g1")  # the automatically reduced ones do not all walk the scaled cases
+
     parser = OneLineParser(
         prog=PROG,
         description="What would an actively driven toe buy each robot, under its own actuators? For every robot "
@@ -63,9 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--robots",
         type=_names,
-        default=robot_names(),
+        default=DEFAULT_ROBOTS,
         metavar="LIST",
-        help=f"comma list of robots (default {','.join(robot_names())})",
+        help=f"comma list of robots among {','.join(robot_names())} (default {','.join(DEFAULT_ROBOTS)})",
     )
     parser.add_argument(
         "--dt", type=positive_float, default=1e-3, metavar="S", help="sampling step of the cases [s] (default 0.001)"

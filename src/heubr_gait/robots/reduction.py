@@ -1,8 +1,9 @@
-"""The sagittal reduction of a 3D humanoid to the 9-link model of HEUBR_1 (:func:`reduce_humanoid`).
+"""The sagittal reduction of a 3D biped to the 9-link model of HEUBR_1 (:func:`reduce_legs`).
 
-- **Sagittal joints**: on each leg's chain from the root to the foot, the revolute joints whose axis is
-  +y at the nominal pose (every joint at 0) are the hip, the knee and the ankle; there must be exactly
-  three (an axis along -y is refused). Every other joint is locked at 0.
+- **Sagittal joints**: each leg's hip, knee and ankle pitch, found by
+  :mod:`heubr_gait.robots.discovery` (:func:`reduce_humanoid`, the older entry, takes the joints
+  about +y of hand-given feet and refuses an axis along -y); a joint about -y of the walking frame
+  is kept with its angle negated and its limits mirrored. Every other joint is locked at 0.
 - **Lumping**: each body goes to the sagittal link of the nearest sagittal joint above it, a body below
   none to the trunk; masses [kg], COMs [m] and inertia tensors [kg m^2] are summed in the world at the
   nominal pose, so the planar model's dynamics equal the 3D model's with the other joints locked.
@@ -26,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
+from heubr_gait.robots.discovery import joint_axis
 from heubr_gait.robots.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 
@@ -155,20 +157,6 @@ def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Mo
         raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {e}") from e
 
 
-def _axis_in_world(model: pin.Model, data: pin.Data, j: int) -> np.ndarray | None:
-    """Unit world axis of revolute joint ``j`` at the current placement, None if it is not revolute."""
-    short = model.joints[j].shortname()
-    local = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}.get(
-        short
-    )
-    if local is None and short == "JointModelRevoluteUnaligned":
-        local = tuple(model.joints[j].extract().axis)
-    if local is None:
-        return None
-    axis = data.oMi[j].rotation @ np.array(local)
-    return axis / np.linalg.norm(axis)
-
-
 def _chain(model: pin.Model, j: int) -> list[int]:
     """Joint ids from the first joint below the universe down to ``j``."""
     out = []
@@ -204,7 +192,7 @@ def find_sagittal_joints(model: pin.Model, feet: Mapping[str, SoleSpec]) -> dict
         foot_joint = model.frames[model.getFrameId(spec.body)].parentJoint
         pitch = []
         for j in _chain(model, foot_joint):
-            axis = _axis_in_world(model, data, j)
+            axis = joint_axis(model, data, j)
             if axis is None:
                 continue
             if np.linalg.norm(axis + np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
@@ -358,6 +346,97 @@ def reduce_legs(
     if rotation is not None:
         q0[3:7] = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()
     pin.forwardKinematics(model, data, q0)
+    groups, bodies = _groups(model, data, sagittal)
+
+    pos = {key: data.oMi[j].translation.copy() for key, j in sagittal.items()}
+    hips = [pos[f"{s}_hip_joint"] for s in SIDES]
+    hip_point = 0.5 * (hips[0] + hips[1])
+    hip_point[1] = 0.0
+    origins_world: dict[str, np.ndarray] = {"trunk": hip_point}
+    contacts: dict[str, tuple[float, float]] = {}
+    joint_origins: dict[str, tuple[float, float, float]] = {}
+    limits: dict[str, JointLimit] = {}
+    source: dict[str, str] = {}
+    links: dict[str, LinkInertial] = {}
+    out = (origins_world, contacts, joint_origins, limits, source, links)
+    for side in SIDES:
+        _leg_links(model, side, soles[side], toe, pos, groups, sagittal, signs, out)
+    for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
+        lumped = _lump(groups[link])
+        _check_physical(name, link, lumped[2], bodies[link])
+        links[link] = _inertial(*lumped, origins_world[link])
+    limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
+    locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in set(sagittal.values()))
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
+    return SagittalModel(
+        name=name,
+        source_urdf=urdf_path,
+        links={n: links[n] for n in LINK_NAMES},
+        joint_origins=joint_origins,
+        contacts=contacts,
+        joint_limits=limits,
+        limits_source=limits_source,
+        source_joints=source,
+        hip_point=(float(hip_point[0]), float(hip_point[2])),
+        locked_joints=locked,
+        toe=toe,
+        joint_signs={j: -1 for j, sg in signs.items() if sg < 0},
+        root_rotation=tuple(_tuple3(r) for r in rot),
+        sole_source=sole_source,
+        axis_deviation_rad=float(axis_deviation_rad),
+    )
+
+
+def _leg_links(
+    model: pin.Model,
+    side: str,
+    sole: tuple[np.ndarray, np.ndarray],
+    toe: ToeSplit,
+    pos: Mapping[str, np.ndarray],
+    groups: Mapping[str, list[tuple[float, np.ndarray, np.ndarray]]],
+    sagittal: Mapping[str, int],
+    signs: Mapping[str, int],
+    out: tuple[dict, dict, dict, dict, dict, dict],
+) -> None:
+    """One leg's frames, contacts, joint origins and limits, foot and toe into ``out``.
+
+    ``out``: (link origins in the world, contacts, joint origins, limits, source joints, link inertials).
+    """
+    origins_world, contacts, joint_origins, limits, source, links = out
+    heel, front = sole
+    if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
+        raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
+    l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
+    ball = front - np.array([l_toe, 0.0, 0.0])
+    for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
+        origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
+    ankle = pos[f"{side}_ankle_joint"]
+    origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
+    foot_part, toe_part = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe, toe)
+    links[f"{side}_foot"] = _inertial(*foot_part, origins_world[f"{side}_foot"])
+    links[f"{side}_toe"] = _inertial(*toe_part, origins_world[f"{side}_toe"])
+    contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
+    contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
+    contacts[f"{side}_tip"] = (l_toe, 0.0)
+    parents = {"hip": "trunk", "knee": f"{side}_thigh", "ankle": f"{side}_shank", "toe": f"{side}_foot"}
+    children = {"hip": f"{side}_thigh", "knee": f"{side}_shank", "ankle": f"{side}_foot", "toe": f"{side}_toe"}
+    for kind in JOINT_KINDS:
+        jname = f"{side}_{kind}_joint"
+        joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
+        if kind == "toe":
+            continue
+        limits[jname] = _signed_limit(_urdf_limit(model, sagittal[jname]), signs.get(jname, 1))
+        source[jname] = model.names[sagittal[jname]]
+    limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
+
+
+def _groups(
+    model: pin.Model, data: pin.Data, sagittal: Mapping[str, int]
+) -> tuple[dict[str, list[tuple[float, np.ndarray, np.ndarray]]], dict[str, list[str]]]:
+    """Per sagittal link, the world mass properties of the 3D bodies it lumps, and their joints' names.
+
+    A body goes to the link of the nearest sagittal joint above it, the trunk if there is none.
+    """
     by_joint = {j: key for key, j in sagittal.items()}
     link_of_kind = {"hip": "thigh", "knee": "shank", "ankle": "foot"}
 
@@ -377,67 +456,7 @@ def reduce_legs(
             bodies[owner(j)].append(model.names[j])
     if model.inertias[0].mass > 0:
         raise ReductionError("the universe body", f"has mass {model.inertias[0].mass} kg", "load with a root joint")
-
-    pos = {key: data.oMi[j].translation.copy() for key, j in sagittal.items()}
-    hips = [pos[f"{s}_hip_joint"] for s in SIDES]
-    hip_point = 0.5 * (hips[0] + hips[1])
-    hip_point[1] = 0.0
-    origins_world: dict[str, np.ndarray] = {"trunk": hip_point}
-    contacts: dict[str, tuple[float, float]] = {}
-    joint_origins: dict[str, tuple[float, float, float]] = {}
-    limits: dict[str, JointLimit] = {}
-    source: dict[str, str] = {}
-    links: dict[str, LinkInertial] = {}
-    for side in SIDES:
-        heel, front = soles[side]
-        if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
-            raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
-        l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
-        ball = front - np.array([l_toe, 0.0, 0.0])
-        for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
-            origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
-        ankle = pos[f"{side}_ankle_joint"]
-        origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
-        foot_part, toe_part = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe, toe)
-        links[f"{side}_foot"] = _inertial(*foot_part, origins_world[f"{side}_foot"])
-        links[f"{side}_toe"] = _inertial(*toe_part, origins_world[f"{side}_toe"])
-        contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
-        contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
-        contacts[f"{side}_tip"] = (l_toe, 0.0)
-        parents = {"hip": "trunk", "knee": f"{side}_thigh", "ankle": f"{side}_shank", "toe": f"{side}_foot"}
-        children = {"hip": f"{side}_thigh", "knee": f"{side}_shank", "ankle": f"{side}_foot", "toe": f"{side}_toe"}
-        for kind in JOINT_KINDS:
-            jname = f"{side}_{kind}_joint"
-            joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
-            if kind == "toe":
-                continue
-            limits[jname] = _signed_limit(_urdf_limit(model, sagittal[jname]), signs.get(jname, 1))
-            source[jname] = model.names[sagittal[jname]]
-        limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
-    for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
-        lumped = _lump(groups[link])
-        _check_physical(name, link, lumped[2], bodies[link])
-        links[link] = _inertial(*lumped, origins_world[link])
-    limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
-    locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in by_joint)
-    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-    return SagittalModel(
-        name=name,
-        source_urdf=urdf_path,
-        links={n: links[n] for n in LINK_NAMES},
-        joint_origins=joint_origins,
-        contacts=contacts,
-        joint_limits=limits,
-        limits_source=limits_source,
-        source_joints=source,
-        hip_point=(float(hip_point[0]), float(hip_point[2])),
-        locked_joints=locked,
-        toe=toe,
-        joint_signs={j: -1 for j, sg in signs.items() if sg < 0},
-        root_rotation=tuple(_tuple3(r) for r in rot),
-        sole_source=sole_source,
-        axis_deviation_rad=float(axis_deviation_rad),
-    )
+    return groups, bodies
 
 
 def _check_physical(robot: str, link: str, tensor: np.ndarray, bodies: list[str]) -> None:
