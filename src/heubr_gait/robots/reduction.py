@@ -1,8 +1,7 @@
 """The sagittal reduction of a 3D biped to the 9-link model of HEUBR_1 (:func:`reduce_legs`).
 
-- **Sagittal joints**: each leg's hip, knee and ankle pitch, found by
-  :mod:`heubr_gait.robots.discovery` (:func:`reduce_humanoid`, the older entry, takes the joints
-  about +y of hand-given feet and refuses an axis along -y); a joint about -y of the walking frame
+- **Sagittal joints**: each leg's hip, knee and ankle pitch, found by :mod:`heubr_gait.robots.discovery`
+  (:func:`heubr_gait.robots.automatic.reduce_urdf` calls both); a joint about -y of the walking frame
   is kept with its angle negated and its limits mirrored. Every other joint is locked at 0.
 - **Lumping**: each body goes to the sagittal link of the nearest sagittal joint above it, a body below
   none to the trunk; masses [kg], COMs [m] and inertia tensors [kg m^2] are summed in the world at the
@@ -27,12 +26,9 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
-from heubr_gait.robots.discovery import joint_axis
 from heubr_gait.robots.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 
-AXIS_TOLERANCE = 1e-12
-"""A joint is sagittal when its world axis differs from +y by at most this (unit vectors)."""
 TOE_FRACTION: float = HEUBR1_TOE_LENGTH_FRACTION
 """Length of the toe over the length of the whole sole by default, HEUBR_1's ratio (0.1226)."""
 _THIN = 0.01  # toe rod: axial over transverse inertia (as HEUBR_1's rods)
@@ -50,23 +46,6 @@ def example_robot_data_dir() -> Path:
         if candidate.is_dir():
             return candidate
     raise ModelLoadError(str(tail), "not found on sys.path; pip install example-robot-data")
-
-
-@dataclass(frozen=True)
-class SoleSpec:
-    """Where the sole of one 3D foot is, in the frame of the 3D body that carries it.
-
-    Attributes:
-        body: name of the 3D link (URDF) the numbers are given in.
-        heel_x: x of the rearmost sole point [m].
-        front_x: x of the foremost sole point [m].
-        sole_z: z of the sole (the ground at the nominal pose) [m].
-    """
-
-    body: str
-    heel_x: float
-    front_x: float
-    sole_z: float
 
 
 @dataclass(frozen=True)
@@ -157,15 +136,6 @@ def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Mo
         raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {e}") from e
 
 
-def _chain(model: pin.Model, j: int) -> list[int]:
-    """Joint ids from the first joint below the universe down to ``j``."""
-    out = []
-    while j > 0:
-        out.append(j)
-        j = model.parents[j]
-    return out[::-1]
-
-
 def _urdf_limit(model: pin.Model, j: int) -> JointLimit:
     iq, iv = model.idx_qs[j], model.idx_vs[j]
     return JointLimit(
@@ -174,42 +144,6 @@ def _urdf_limit(model: pin.Model, j: int) -> JointLimit:
         float(model.velocityLimit[iv]),
         float(model.effortLimit[iv]),
     )
-
-
-def find_sagittal_joints(model: pin.Model, feet: Mapping[str, SoleSpec]) -> dict[str, int]:
-    """``{side}_{hip,knee,ankle}_joint`` -> joint id in ``model`` (at the neutral configuration).
-
-    Raises:
-        ReductionError: a leg has not exactly three +y joints, or one along -y.
-    """
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    found: dict[str, int] = {}
-    for side in SIDES:
-        spec = feet[side]
-        if not model.existFrame(spec.body):
-            raise ReductionError(f"foot body {spec.body!r}", "not in the 3D model", "name a link of the URDF")
-        foot_joint = model.frames[model.getFrameId(spec.body)].parentJoint
-        pitch = []
-        for j in _chain(model, foot_joint):
-            axis = joint_axis(model, data, j)
-            if axis is None:
-                continue
-            if np.linalg.norm(axis + np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
-                raise ReductionError(
-                    f"joint {model.names[j]!r}",
-                    "turns about -y",
-                    "flip its axis in the URDF (we keep the robot's sign)",
-                )
-            if np.linalg.norm(axis - np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
-                pitch.append(j)
-        if len(pitch) != 3:
-            raise ReductionError(
-                f"the {side} leg", f"has {len(pitch)} joints about +y ({[model.names[j] for j in pitch]})", "needs 3"
-            )
-        for kind, j in zip(JOINT_KINDS[:3], pitch, strict=True):
-            found[f"{side}_{kind}_joint"] = j
-    return found
 
 
 def _world_inertia(model: pin.Model, data: pin.Data, j: int) -> tuple[float, np.ndarray, np.ndarray]:
@@ -276,37 +210,6 @@ def _inertial(mass: float, com_world: np.ndarray, tensor: np.ndarray, origin_wor
     diagonal = np.diag(np.diag(tensor))  # the products of inertia do not enter the sagittal dynamics
     rows = tuple(_tuple3(diagonal[i]) for i in range(3))
     return LinkInertial(float(mass), (float(rel[0]), 0.0, float(rel[2])), rows)
-
-
-def reduce_humanoid(
-    name: str, urdf_path: Path, feet: Mapping[str, SoleSpec], toe: ToeSplit | None = None
-) -> SagittalModel:
-    """Reduce a 3D humanoid URDF to the 9-link sagittal model (see the module's docstring).
-
-    Args:
-        name: short robot name.
-        urdf_path: the 3D URDF.
-        feet: ``"left"`` / ``"right"`` -> where that foot's sole is.
-        toe: where the sole is split and how the toe's mass and limits are chosen (default ``ToeSplit()``).
-
-    Raises:
-        ModelLoadError: the URDF cannot be loaded.
-        ReductionError: the legs do not have three +y joints each, or the toe split fails.
-        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
-    """
-    model = load_3d(urdf_path)
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    pin.updateFramePlacements(model, data)
-    sagittal = find_sagittal_joints(model, feet)
-    soles = {}
-    for side in SIDES:
-        body = data.oMf[model.getFrameId(feet[side].body)]
-        soles[side] = (
-            body.act(np.array([feet[side].heel_x, 0.0, feet[side].sole_z])),
-            body.act(np.array([feet[side].front_x, 0.0, feet[side].sole_z])),
-        )
-    return reduce_legs(name, urdf_path, model, sagittal, soles, toe)
 
 
 def reduce_legs(

@@ -201,7 +201,7 @@ def _revolute_limit(name: str, parent: str, child: str, xyz: tuple[float, float,
 
 
 def sagittal_urdf_text(model: SagittalModel) -> str:
-    """The planar URDF of a reduced humanoid (:func:`heubr_gait.robots.reduction.reduce_humanoid`), as text.
+    """The planar URDF of a reduced humanoid (:func:`heubr_gait.robots.reduction.reduce_legs`), as text.
 
     Same names and frames as HEUBR_1's; every number written so that it reads back bit for bit.
     """
