@@ -165,7 +165,9 @@ def test_icub_with_x_backward_and_minus_y_axes_reduces_exactly_once_its_shank_ha
     assert sag.joint_signs == {f"{s}_{k}_joint": -1 for s in ("left", "right") for k in ("hip", "knee")}
     knee = sag.joint_limits["left_knee_joint"]  # URDF l_knee [-2.18166, 0.401426]: flexion positive once negated
     assert (knee.lower_rad, knee.upper_rad) == (-0.401426, 2.18166)
-    # Its axes are up to 7.3e-6 rad off the lateral axis (pi/2 written 1.5708): exact to that order only
+    # Its axes are up to 7.3e-6 rad off the lateral axis (pi/2 written 1.5708), which the planar model cannot
+    # represent: exact to 1e-8 instead of 1e-16 (measured 7e-9)
     assert 7e-6 < sag.axis_deviation_rad < 8e-6
     worst = worst_errors(sag, samples=6)
-    assert max(worst.values()) < 1e-4, worst
+    assert max(worst.values()) < 2e-8, worst
+    assert max(worst.values()) > 1e-10  # the deviation shows: not rounding
