@@ -229,3 +229,17 @@ def test_compare_gaits_walks_a_copied_romeo_urdf_and_writes_its_planar_urdf_into
     named_report = [c["name"] for c in report["cases"]]
     assert named_report == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
     assert model["total_mass_kg"] == pytest.approx(40.52937, abs=1e-9)
+
+
+@pytest.mark.slow
+def test_simulate_walks_a_copied_romeo_urdf_in_mujoco_and_writes_its_planar_urdf_beside_the_report(tmp_path):
+    shutil.copy(ERD / "romeo_description/urdf/romeo.urdf", tmp_path / "my_romeo.urdf")
+    argv = ["--urdf", "my_romeo.urdf", "--out", "sim", "--quiet", "--cycles", "1", "--no-animation", "--no-figures"]
+    result = _run("simulate.py", argv, tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["my_romeo.urdf", "sim"]
+    assert (tmp_path / "sim" / "romeo_urdf_sagittal.urdf").read_text() == robot(
+        urdf=tmp_path / "my_romeo.urdf"
+    ).urdf_text()
+    model = json.loads((tmp_path / "sim" / "simulation.json").read_text())["model"]
+    assert model["robot"] == "romeo_urdf" and model["reduced_from"] == "my_romeo.urdf"
