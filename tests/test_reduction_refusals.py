@@ -190,6 +190,10 @@ def test_a_file_that_is_not_a_urdf_is_refused_in_one_line(tmp_path):
         reduce_urdf(_write(tmp_path, "<robot><link"))
     with pytest.raises(ModelLoadError, match=r"root element <html>, not <robot>"):
         reduce_urdf(_write(tmp_path, "<html/>"))
+    entities = "".join(f'<!ENTITY e{i} "{f"&e{i - 1};" * 10 if i else "lol"}">' for i in range(10))
+    laughs = f'<?xml version="1.0"?><!DOCTYPE r [{entities}]><robot name="x"><link name="&e9;"/></robot>'
+    with pytest.raises(ModelLoadError, match="not well-formed XML .*amplification"):
+        reduce_urdf(_write(tmp_path, laughs))  # a billion laughs: refused by the parser, nothing expanded
     big = tmp_path / "big.urdf"
     big.write_bytes(b"<robot>" + b" " * (16 * 1024 * 1024) + b"</robot>")
     with pytest.raises(ModelLoadError, match="more than the 16777216 a robot description may have"):
