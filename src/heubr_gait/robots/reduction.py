@@ -1,8 +1,8 @@
-"""The sagittal reduction of a 3D humanoid to the 9-link model of HEUBR_1 (:func:`reduce_humanoid`).
+"""The sagittal reduction of a 3D biped to the 9-link model of HEUBR_1 (:func:`reduce_legs`).
 
-- **Sagittal joints**: on each leg's chain from the root to the foot, the revolute joints whose axis is
-  +y at the nominal pose (every joint at 0) are the hip, the knee and the ankle; there must be exactly
-  three (an axis along -y is refused). Every other joint is locked at 0.
+- **Sagittal joints**: each leg's hip, knee and ankle pitch, found by :mod:`heubr_gait.robots.discovery`
+  (:func:`heubr_gait.robots.automatic.reduce_urdf` calls both); a joint about -y of the walking frame
+  is kept with its angle negated and its limits mirrored. Every other joint is locked at 0.
 - **Lumping**: each body goes to the sagittal link of the nearest sagittal joint above it, a body below
   none to the trunk; masses [kg], COMs [m] and inertia tensors [kg m^2] are summed in the world at the
   nominal pose, so the planar model's dynamics equal the 3D model's with the other joints locked.
@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -29,8 +29,6 @@ from heubr_gait.exceptions import ModelLoadError, ReductionError
 from heubr_gait.robots.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 
-AXIS_TOLERANCE = 1e-12
-"""A joint is sagittal when its world axis differs from +y by at most this (unit vectors)."""
 TOE_FRACTION: float = HEUBR1_TOE_LENGTH_FRACTION
 """Length of the toe over the length of the whole sole by default, HEUBR_1's ratio (0.1226)."""
 _THIN = 0.01  # toe rod: axial over transverse inertia (as HEUBR_1's rods)
@@ -48,23 +46,6 @@ def example_robot_data_dir() -> Path:
         if candidate.is_dir():
             return candidate
     raise ModelLoadError(str(tail), "not found on sys.path; pip install example-robot-data")
-
-
-@dataclass(frozen=True)
-class SoleSpec:
-    """Where the sole of one 3D foot is, in the frame of the 3D body that carries it.
-
-    Attributes:
-        body: name of the 3D link (URDF) the numbers are given in.
-        heel_x: x of the rearmost sole point [m].
-        front_x: x of the foremost sole point [m].
-        sole_z: z of the sole (the ground at the nominal pose) [m].
-    """
-
-    body: str
-    heel_x: float
-    front_x: float
-    sole_z: float
 
 
 @dataclass(frozen=True)
@@ -102,9 +83,14 @@ class SagittalModel:
         joint_limits: joint name -> limits (the robot's own, or assumed for the toes).
         limits_source: joint name -> ``"urdf"`` or ``"assumed"``.
         source_joints: sagittal joint name -> the 3D joint it is (toes: absent).
-        hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m].
+        hip_point: (x, z) of the trunk frame's origin in the 3D root body's frame [m] (its axes turned to the
+            walking frame's by ``root_rotation``).
         locked_joints: names of the 3D joints locked at 0.
         toe: the toe split it was made with.
+        joint_signs: sagittal joint name -> -1 where the 3D joint turns about -y (its angle negated), else absent.
+        root_rotation: rows: the walking frame's x (forward), y (left), z (up) in the 3D root body's frame.
+        sole_source: what the sole comes from (``"collision"``, ``"visual"``, ``"spec"``, a mix).
+        axis_deviation_rad: the largest angle between a 3D pitch axis and the lateral axis [rad].
     """
 
     name: str
@@ -118,6 +104,10 @@ class SagittalModel:
     hip_point: tuple[float, float]
     locked_joints: tuple[str, ...]
     toe: ToeSplit = ToeSplit()
+    joint_signs: Mapping[str, int] = field(default_factory=dict)
+    root_rotation: tuple[tuple[float, float, float], ...] = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    sole_source: str = "spec"
+    axis_deviation_rad: float = 0.0
 
     @property
     def total_mass(self) -> float:
@@ -146,29 +136,6 @@ def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Mo
         raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {e}") from e
 
 
-def _axis_in_world(model: pin.Model, data: pin.Data, j: int) -> np.ndarray | None:
-    """Unit world axis of revolute joint ``j`` at the current placement, None if it is not revolute."""
-    short = model.joints[j].shortname()
-    local = {"JointModelRX": (1.0, 0.0, 0.0), "JointModelRY": (0.0, 1.0, 0.0), "JointModelRZ": (0.0, 0.0, 1.0)}.get(
-        short
-    )
-    if local is None and short == "JointModelRevoluteUnaligned":
-        local = tuple(model.joints[j].extract().axis)
-    if local is None:
-        return None
-    axis = data.oMi[j].rotation @ np.array(local)
-    return axis / np.linalg.norm(axis)
-
-
-def _chain(model: pin.Model, j: int) -> list[int]:
-    """Joint ids from the first joint below the universe down to ``j``."""
-    out = []
-    while j > 0:
-        out.append(j)
-        j = model.parents[j]
-    return out[::-1]
-
-
 def _urdf_limit(model: pin.Model, j: int) -> JointLimit:
     iq, iv = model.idx_qs[j], model.idx_vs[j]
     return JointLimit(
@@ -177,42 +144,6 @@ def _urdf_limit(model: pin.Model, j: int) -> JointLimit:
         float(model.velocityLimit[iv]),
         float(model.effortLimit[iv]),
     )
-
-
-def find_sagittal_joints(model: pin.Model, feet: Mapping[str, SoleSpec]) -> dict[str, int]:
-    """``{side}_{hip,knee,ankle}_joint`` -> joint id in ``model`` (at the neutral configuration).
-
-    Raises:
-        ReductionError: a leg has not exactly three +y joints, or one along -y.
-    """
-    data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    found: dict[str, int] = {}
-    for side in SIDES:
-        spec = feet[side]
-        if not model.existFrame(spec.body):
-            raise ReductionError(f"foot body {spec.body!r}", "not in the 3D model", "name a link of the URDF")
-        foot_joint = model.frames[model.getFrameId(spec.body)].parentJoint
-        pitch = []
-        for j in _chain(model, foot_joint):
-            axis = _axis_in_world(model, data, j)
-            if axis is None:
-                continue
-            if np.linalg.norm(axis + np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
-                raise ReductionError(
-                    f"joint {model.names[j]!r}",
-                    "turns about -y",
-                    "flip its axis in the URDF (we keep the robot's sign)",
-                )
-            if np.linalg.norm(axis - np.array([0.0, 1.0, 0.0])) <= AXIS_TOLERANCE:
-                pitch.append(j)
-        if len(pitch) != 3:
-            raise ReductionError(
-                f"the {side} leg", f"has {len(pitch)} joints about +y ({[model.names[j] for j in pitch]})", "needs 3"
-            )
-        for kind, j in zip(JOINT_KINDS[:3], pitch, strict=True):
-            found[f"{side}_{kind}_joint"] = j
-    return found
 
 
 def _world_inertia(model: pin.Model, data: pin.Data, j: int) -> tuple[float, np.ndarray, np.ndarray]:
@@ -281,44 +212,44 @@ def _inertial(mass: float, com_world: np.ndarray, tensor: np.ndarray, origin_wor
     return LinkInertial(float(mass), (float(rel[0]), 0.0, float(rel[2])), rows)
 
 
-def reduce_humanoid(
-    name: str, urdf_path: Path, feet: Mapping[str, SoleSpec], toe: ToeSplit | None = None
+def reduce_legs(
+    name: str,
+    urdf_path: Path,
+    model: pin.Model,
+    sagittal: Mapping[str, int],
+    soles: Mapping[str, tuple[np.ndarray, np.ndarray]],
+    toe: ToeSplit | None = None,
+    signs: Mapping[str, int] | None = None,
+    rotation: np.ndarray | None = None,
+    sole_source: str = "spec",
+    axis_deviation_rad: float = 0.0,
 ) -> SagittalModel:
-    """Reduce a 3D humanoid URDF to the 9-link sagittal model (see the module's docstring).
+    """The 9-link sagittal model of ``model`` from its legs' pitch joints and soles (the module's docstring).
 
     Args:
         name: short robot name.
-        urdf_path: the 3D URDF.
-        feet: ``"left"`` / ``"right"`` -> where that foot's sole is.
-        toe: where the sole is split and how the toe's mass and limits are chosen (default ``ToeSplit()``).
+        urdf_path: the 3D URDF ``model`` was read from.
+        model: the 3D model with a free-flyer root.
+        sagittal: ``{side}_{hip,knee,ankle}_joint`` -> joint id in ``model``.
+        soles: side -> (heel, front), world points of the sole at the nominal pose [m] (walking frame).
+        toe: the toe split (default ``ToeSplit()``).
+        signs: sagittal joint name -> -1 for a 3D joint about -y (its angle and limits negated); default +1.
+        rotation: the walking frame's axes (rows) in the root body's frame; default the identity.
+        sole_source: what the soles come from, recorded in the model.
+        axis_deviation_rad: the largest pitch axis deviation, recorded in the model.
 
     Raises:
-        ModelLoadError: the URDF cannot be loaded.
-        ReductionError: the legs do not have three +y joints each, or the toe split fails.
+        ReductionError: a sole that is not flat with its heel behind, or the toe split fails.
         InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
     """
     toe = toe or ToeSplit()
-    model = load_3d(urdf_path)
+    signs = dict(signs or {})
     data = model.createData()
-    pin.forwardKinematics(model, data, pin.neutral(model))
-    sagittal = find_sagittal_joints(model, feet)
-    by_joint = {j: key for key, j in sagittal.items()}
-    link_of_kind = {"hip": "thigh", "knee": "shank", "ankle": "foot"}
-
-    def owner(j: int) -> str:
-        while j > 0:
-            if j in by_joint:
-                side, kind = by_joint[j].split("_")[:2]
-                return f"{side}_{link_of_kind[kind]}"
-            j = model.parents[j]
-        return "trunk"
-
-    groups: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {n: [] for n in LINK_NAMES}
-    for j in range(1, model.njoints):
-        if model.inertias[j].mass > 0:
-            groups[owner(j)].append(_world_inertia(model, data, j))
-    if model.inertias[0].mass > 0:
-        raise ReductionError("the universe body", f"has mass {model.inertias[0].mass} kg", "load with a root joint")
+    q0 = pin.neutral(model)
+    if rotation is not None:
+        q0[3:7] = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()
+    pin.forwardKinematics(model, data, q0)
+    groups, bodies = _groups(model, data, sagittal)
 
     pos = {key: data.oMi[j].translation.copy() for key, j in sagittal.items()}
     hips = [pos[f"{s}_hip_joint"] for s in SIDES]
@@ -330,41 +261,16 @@ def reduce_humanoid(
     limits: dict[str, JointLimit] = {}
     source: dict[str, str] = {}
     links: dict[str, LinkInertial] = {}
+    out = (origins_world, contacts, joint_origins, limits, source, links)
     for side in SIDES:
-        spec = feet[side]
-        fid = model.getFrameId(spec.body)
-        pin.updateFramePlacements(model, data)
-        body = data.oMf[fid]
-        heel = body.act(np.array([spec.heel_x, 0.0, spec.sole_z]))
-        front = body.act(np.array([spec.front_x, 0.0, spec.sole_z]))
-        if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
-            raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
-        l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
-        ball = front - np.array([l_toe, 0.0, 0.0])
-        for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
-            origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
-        ankle = pos[f"{side}_ankle_joint"]
-        origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
-        foot_part, toe_part = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe, toe)
-        links[f"{side}_foot"] = _inertial(*foot_part, origins_world[f"{side}_foot"])
-        links[f"{side}_toe"] = _inertial(*toe_part, origins_world[f"{side}_toe"])
-        contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
-        contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
-        contacts[f"{side}_tip"] = (l_toe, 0.0)
-        parents = {"hip": "trunk", "knee": f"{side}_thigh", "ankle": f"{side}_shank", "toe": f"{side}_foot"}
-        children = {"hip": f"{side}_thigh", "knee": f"{side}_shank", "ankle": f"{side}_foot", "toe": f"{side}_toe"}
-        for kind in JOINT_KINDS:
-            jname = f"{side}_{kind}_joint"
-            joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
-            if kind == "toe":
-                continue
-            limits[jname] = _urdf_limit(model, sagittal[jname])
-            source[jname] = model.names[sagittal[jname]]
-        limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
+        _leg_links(model, side, soles[side], toe, pos, groups, sagittal, signs, out)
     for link in ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank")):
-        links[link] = _inertial(*_lump(groups[link]), origins_world[link])
+        lumped = _lump(groups[link])
+        _check_physical(name, link, lumped[2], bodies[link])
+        links[link] = _inertial(*lumped, origins_world[link])
     limits_source = {j: ("assumed" if j.endswith("_toe_joint") else "urdf") for j in joint_origins}
-    locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in by_joint)
+    locked = tuple(model.names[j] for j in range(2, model.njoints) if j not in set(sagittal.values()))
+    rot = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
     return SagittalModel(
         name=name,
         source_urdf=urdf_path,
@@ -377,7 +283,101 @@ def reduce_humanoid(
         hip_point=(float(hip_point[0]), float(hip_point[2])),
         locked_joints=locked,
         toe=toe,
+        joint_signs={j: -1 for j, sg in signs.items() if sg < 0},
+        root_rotation=tuple(_tuple3(r) for r in rot),
+        sole_source=sole_source,
+        axis_deviation_rad=float(axis_deviation_rad),
     )
+
+
+def _leg_links(
+    model: pin.Model,
+    side: str,
+    sole: tuple[np.ndarray, np.ndarray],
+    toe: ToeSplit,
+    pos: Mapping[str, np.ndarray],
+    groups: Mapping[str, list[tuple[float, np.ndarray, np.ndarray]]],
+    sagittal: Mapping[str, int],
+    signs: Mapping[str, int],
+    out: tuple[dict, dict, dict, dict, dict, dict],
+) -> None:
+    """One leg's frames, contacts, joint origins and limits, foot and toe into ``out``.
+
+    ``out``: (link origins in the world, contacts, joint origins, limits, source joints, link inertials).
+    """
+    origins_world, contacts, joint_origins, limits, source, links = out
+    heel, front = sole
+    if abs(heel[2] - front[2]) > 1e-12 or not front[0] > heel[0]:
+        raise ReductionError(f"the {side} sole", f"heel {heel}, front {front}", "give a flat sole, heel behind")
+    l_toe = toe.toe_length_fraction * float(front[0] - heel[0])
+    ball = front - np.array([l_toe, 0.0, 0.0])
+    for kind, link in (("hip", "thigh"), ("knee", "shank"), ("ankle", "foot")):
+        origins_world[f"{side}_{link}"] = pos[f"{side}_{kind}_joint"]
+    ankle = pos[f"{side}_ankle_joint"]
+    origins_world[f"{side}_toe"] = np.array([ball[0], ankle[1], ball[2]])
+    foot_part, toe_part = _split_toe(*_lump(groups[f"{side}_foot"]), ball, l_toe, toe)
+    links[f"{side}_foot"] = _inertial(*foot_part, origins_world[f"{side}_foot"])
+    links[f"{side}_toe"] = _inertial(*toe_part, origins_world[f"{side}_toe"])
+    contacts[f"{side}_heel"] = (float(heel[0] - ankle[0]), float(heel[2] - ankle[2]))
+    contacts[f"{side}_ball"] = (float(ball[0] - ankle[0]), float(ball[2] - ankle[2]))
+    contacts[f"{side}_tip"] = (l_toe, 0.0)
+    parents = {"hip": "trunk", "knee": f"{side}_thigh", "ankle": f"{side}_shank", "toe": f"{side}_foot"}
+    children = {"hip": f"{side}_thigh", "knee": f"{side}_shank", "ankle": f"{side}_foot", "toe": f"{side}_toe"}
+    for kind in JOINT_KINDS:
+        jname = f"{side}_{kind}_joint"
+        joint_origins[jname] = _tuple3(origins_world[children[kind]] - origins_world[parents[kind]])
+        if kind == "toe":
+            continue
+        limits[jname] = _signed_limit(_urdf_limit(model, sagittal[jname]), signs.get(jname, 1))
+        source[jname] = model.names[sagittal[jname]]
+    limits[f"{side}_toe_joint"] = assumed_toe_limit(limits[f"{side}_ankle_joint"], toe)
+
+
+def _groups(
+    model: pin.Model, data: pin.Data, sagittal: Mapping[str, int]
+) -> tuple[dict[str, list[tuple[float, np.ndarray, np.ndarray]]], dict[str, list[str]]]:
+    """Per sagittal link, the world mass properties of the 3D bodies it lumps, and their joints' names.
+
+    A body goes to the link of the nearest sagittal joint above it, the trunk if there is none.
+    """
+    by_joint = {j: key for key, j in sagittal.items()}
+    link_of_kind = {"hip": "thigh", "knee": "shank", "ankle": "foot"}
+
+    def owner(j: int) -> str:
+        while j > 0:
+            if j in by_joint:
+                side, kind = by_joint[j].split("_")[:2]
+                return f"{side}_{link_of_kind[kind]}"
+            j = model.parents[j]
+        return "trunk"
+
+    groups: dict[str, list[tuple[float, np.ndarray, np.ndarray]]] = {n: [] for n in LINK_NAMES}
+    bodies: dict[str, list[str]] = {n: [] for n in LINK_NAMES}
+    for j in range(1, model.njoints):
+        if model.inertias[j].mass > 0:
+            groups[owner(j)].append(_world_inertia(model, data, j))
+            bodies[owner(j)].append(model.names[j])
+    if model.inertias[0].mass > 0:
+        raise ReductionError("the universe body", f"has mass {model.inertias[0].mass} kg", "load with a root joint")
+    return groups, bodies
+
+
+def _check_physical(robot: str, link: str, tensor: np.ndarray, bodies: list[str]) -> None:
+    """Refuse a sagittal link whose moments of inertia (the diagonal kept) are not a physical body's."""
+    d = np.diag(tensor)
+    scale = max(float(d.max()), 1e-300)
+    if d.min() <= 1e-9 * scale or d.min() <= 1e-12 or d[0] + d[1] < d[2] or d[1] + d[2] < d[0] or d[0] + d[2] < d[1]:
+        raise ReductionError(
+            f"{robot}'s {link} (3D bodies after the joints {', '.join(bodies[:4])})",
+            f"its moments of inertia {np.array2string(d, precision=4)} kg m^2 are not a physical body's (positive, "
+            "triangle inequality): the URDF gives these bodies (almost) no rotational inertia",
+            "fix their <inertia> in the URDF",
+        )
+
+
+def _signed_limit(lim: JointLimit, sign: int) -> JointLimit:
+    """``lim`` for the joint turned about +y: mirrored when the 3D joint turns about -y (``sign`` -1)."""
+    return lim if sign > 0 else JointLimit(-lim.upper_rad, -lim.lower_rad, lim.velocity_radps, lim.effort_nm)
 
 
 def planar_frame_offsets(model: SagittalModel) -> dict[str, float]:
