@@ -136,4 +136,12 @@ def test_robot_robot_names_and_robot_are_exported_from_the_package():
     for name in ("Robot", "robot", "robot_names"):
         assert name in hg.__all__
     assert hg.__all__ == sorted(hg.__all__)
-    assert isinstance(hg.robot("g1"), hg.Robot) and hg.robot_names() == ("heubr1", "talos", "g1")
+    assert isinstance(hg.robot("g1"), hg.Robot) and hg.robot_names() == (
+        "heubr1",
+        "talos",
+        "g1",
+        "romeo",
+        "alexander",
+        "simple_humanoid",
+        "human",
+    )
