@@ -226,12 +226,17 @@ class ReferencePlan(_BatchPlan):
         q, v, a = (np.zeros(s.shape + (11,)) for _ in range(3))
         for out, i in ((q, 0), (v, 1), (a, 2)):
             out[..., 0:2] = hip[i]
+        # a link frame's pitch is its bar's minus the bar's angle from the link's straight-down axis: the knee
+        # (ankle) joint origin (x, z) in the thigh (shank) frame is the bar turned by atan2(-x, -z)
+        bends = [np.arctan2(-x, -z) for x, z in (r.thigh_vector, r.shank_vector)]
         for col, foot in ((3, ev.left), (7, ev.right)):
             thigh, shank = leg_ik(hip, foot.ankle, r.l_thigh, r.l_shank)
             for out, i in ((q, 0), (v, 1), (a, 2)):
-                out[..., col] = thigh[i]  # hip joint (trunk upright)
-                out[..., col + 1] = shank[i] - thigh[i]  # knee
-                out[..., col + 2] = foot.rho[i] - shank[i]  # ankle
+                thigh_frame = thigh[i] - (bends[0] if i == 0 else 0.0)
+                shank_frame = shank[i] - (bends[1] if i == 0 else 0.0)
+                out[..., col] = thigh_frame  # hip joint (trunk upright)
+                out[..., col + 1] = shank_frame - thigh_frame  # knee
+                out[..., col + 2] = foot.rho[i] - shank_frame  # ankle
                 out[..., col + 3] = foot.sigma[i] - foot.rho[i]  # toe
         return q, v, a
 

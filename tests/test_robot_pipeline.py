@@ -39,10 +39,10 @@ def test_scaled_cases_of_heubr1_are_the_papers():
     ]
 
 
-@pytest.mark.parametrize(("name", "tolerance_m"), [("talos", 1e-12), ("g1", 5e-6)])
+@pytest.mark.parametrize(("name", "tolerance_m"), [("talos", 1e-12), ("g1", 1e-12)])
 def test_planned_contact_points_are_pinocchios_frames_of_the_planned_motion(name, tolerance_m):
     """The planner's own foot kinematics against Pinocchio's frames of the planned q (G1's knee sits 2.3 um
-    behind its hip, which the planner's straight leg ignores)."""
+    behind its hip: the planner's leg has it too)."""
     r = robot(name)
     model, data = r.model, r.data
     fids = [model.getFrameId(c) for c in CONTACT_NAMES]

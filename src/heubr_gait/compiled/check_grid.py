@@ -10,7 +10,7 @@ The trajectories come packed (:data:`TRAJECTORIES` order): breakpoints ``xs`` (1
 ``cs`` (10, P, 4, M), the layout of :mod:`heubr_gait.compiled.ppoly` with each trajectory's own piece count
 ``ms`` (10,) (the padding past it is never read). ``geometry`` starts with the robot's ``heel_back``,
 ``ball_front``, ``ankle_height`` and ``l_toe`` [m] (the plan's evaluation takes the same array, with the leg's
-lengths after them).
+lengths and angle offsets after them).
 """
 
 from __future__ import annotations

@@ -71,11 +71,12 @@ def evaluate_plan(
 
     ``times`` (5, P) per candidate, as :func:`heubr_gait.compiled.check_grid.check_grid` takes them: step
     ``D`` [m], cycle, lift-off and mid-swing times [s] and the rear toe tip's x in double support [m] (its z is
-    0: on the ground); ``geometry`` = (heel_back, ball_front, ankle_height, l_toe, l_thigh, l_shank) [m] (the
-    check reads the first four); ``s`` (P, N) cycle times [s].
+    0: on the ground); ``geometry`` = (heel_back, ball_front, ankle_height, l_toe, l_thigh, l_shank) [m] and the
+    hip, knee and ankle angle offsets [rad] (the check reads the first four); ``s`` (P, N) cycle times [s].
     """
     P, N = s.shape
     cb, cf, h, l8, lt, ls = geometry[0], geometry[1], geometry[2], geometry[3], geometry[4], geometry[5]
+    off_hip, off_knee, off_ankle = geometry[6], geometry[7], geometry[8]
     q = np.zeros((P, N, 11))
     v = np.zeros((P, N, 11))
     a = np.zeros((P, N, 11))
@@ -121,7 +122,7 @@ def evaluate_plan(
             ):
                 leg_sample(
                     hx, hz, hxv, hzv, hxa, hza, ax, az, avx, avz, aax, aaz,
-                    fr, frv, fra, fs, fsv, fsa, lt, ls, q, v, a, row, j, col,
+                    fr, frv, fra, fs, fsv, fsa, lt, ls, off_hip, off_knee, off_ankle, q, v, a, row, j, col,
                 )  # fmt: skip
             # contact points: heel, ball, tip of the left foot, then of the right
             for base, ax, az, c1, s1, c2, s2 in ((0, lx, lz, cl, sl, cl, sl), (3, rx, rz, cr, s_r, cs, ss)):

@@ -66,7 +66,7 @@ class _BatchPlan:
 
         r = robot
         c, cf, h, l8 = r.heel_back, r.ball_front, r.ankle_height, r.l_toe  # c: heel -> ankle, cf: ankle -> ball
-        self.geometry = np.array([c, cf, h, l8, r.l_thigh, r.l_shank])
+        self.geometry = np.array([c, cf, h, l8, r.l_thigh, r.l_shank, *r.joint_angle_offsets])
         D, Tc, Td, Th = arr("D"), arr("Tc"), arr("Td"), arr("th")
         self.D, self.Tc, self.Td = D, Tc, Td
         a, a_ball = r.alpha_heel, r.alpha_ball  # bars ankle-heel (front foot) and ankle-ball (rear foot)
@@ -226,8 +226,9 @@ class _KernelInputs:
 
     ``xs`` (10, P, M + 1) breakpoints [s], ``cs`` (10, P, 4, M) coefficients, ``ms`` (10,) piece counts of the
     trajectories in :data:`heubr_gait.compiled.check_grid.TRAJECTORIES` order; ``times`` (5, P) ``D`` [m],
-    ``Tc``, ``Td``, ``t_mid`` [s] and the rear tip's x [m]; ``geometry`` (6,) the robot's ``heel_back``,
-    ``ball_front``, ``ankle_height``, ``l_toe``, ``l_thigh``, ``l_shank`` [m].
+    ``Tc``, ``Td``, ``t_mid`` [s] and the rear tip's x [m]; ``geometry`` (9,) the robot's ``heel_back``,
+    ``ball_front``, ``ankle_height``, ``l_toe``, ``l_thigh``, ``l_shank`` [m] and ``joint_angle_offsets``
+    (hip, knee, ankle) [rad].
     """
 
     xs: np.ndarray

@@ -73,8 +73,11 @@ BAR_LINKS: tuple[str, ...] = (
 
 _BAR_KIND: tuple[str, ...] = ("toe", "foot", "shank", "thigh", "trunk", "thigh", "shank", "foot", "toe")
 _FOOT_OVERRIDES = ("heel_setback", "ball_reach", "sole_depth")  # a reduced humanoid's foot: not this model's
+_LEG_OVERRIDES = ("knee_origin", "ankle_origin")  # a leg off the vertical: not this model's
 _NUMERIC_FIELDS: tuple[str, ...] = tuple(
-    f.name for f in dataclasses.fields(RobotParameters) if f.name != "joint_limits" and f.name not in _FOOT_OVERRIDES
+    f.name
+    for f in dataclasses.fields(RobotParameters)
+    if f.name != "joint_limits" and f.name not in _FOOT_OVERRIDES + _LEG_OVERRIDES
 )
 
 Array = np.ndarray
@@ -119,6 +122,13 @@ def _parameters_key(params: RobotParameters) -> tuple[float, ...]:
 
         raise InvalidParameter(
             given[0], getattr(params, given[0]), "must be None: the hand model's foot is HEUBR_1's triangle"
+        )
+    straight = [name for name in _LEG_OVERRIDES if getattr(params, name) is not None]
+    if straight:
+        from heubr_gait.exceptions import InvalidParameter
+
+        raise InvalidParameter(
+            straight[0], getattr(params, straight[0]), "must be None: the hand model's legs are straight bars"
         )
     return tuple(float(getattr(params, name)) for name in _NUMERIC_FIELDS)
 

@@ -78,6 +78,12 @@ class RobotParameters:
     given: then the ankle is ``heel_setback`` ahead of the heel, ``ball_reach``
     behind the ball and ``sole_depth`` above the sole [m] (a reduced humanoid,
     :mod:`heubr_gait.robots`), and ``alpha`` is the heel bar's angle above the sole.
+
+    The leg is straight down at the nominal pose (knee ``l_thigh`` below the hip, ankle ``l_shank`` below
+    the knee) unless ``knee_origin`` (the knee joint's origin in the thigh frame) or ``ankle_origin`` (the
+    ankle's in the shank frame) gives the segment's (x, z) vector [m], its length then ``l_thigh`` or
+    ``l_shank``; a vector off the vertical turns each joint's angle by a constant
+    (:attr:`joint_angle_offsets`).
     """
 
     l_toe: float = 0.05
@@ -100,6 +106,8 @@ class RobotParameters:
     heel_setback: float | None = None
     ball_reach: float | None = None
     sole_depth: float | None = None
+    knee_origin: tuple[float, float] | None = None
+    ankle_origin: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -131,6 +139,8 @@ class RobotParameters:
                     raise InvalidParameter(
                         name, value, "must be finite and > 0 when any of heel_setback, ball_reach, sole_depth is given"
                     )
+        for name, bar, below in (("knee_origin", "l_thigh", "hip"), ("ankle_origin", "l_shank", "knee")):
+            self._check_segment(name, bar, below)
         unknown = set(self.joint_limits) - set(JOINT_NAMES)
         missing = set(JOINT_NAMES) - set(self.joint_limits)
         if unknown or missing:
@@ -139,6 +149,59 @@ class RobotParameters:
                 sorted(unknown or missing),
                 f"keys must be exactly {list(JOINT_NAMES)}",
             )
+
+    def _check_segment(self, name: str, bar: str, below: str) -> None:
+        """``name`` is None or an (x, z) pair [m] below ``below`` whose length is ``bar``'s (to 1e-12 m)."""
+        vector, length = getattr(self, name), getattr(self, bar)
+        if vector is None:
+            return
+        if (
+            not isinstance(vector, tuple)
+            or len(vector) != 2
+            or not all(isinstance(x, (int, float)) and math.isfinite(x) for x in vector)
+        ):
+            raise InvalidParameter(name, vector, "must be None or a tuple (x, z) of two finite numbers [m]")
+        if not vector[1] < 0.0:
+            raise InvalidParameter(name, vector, f"z must be < 0 (the joint below the {below} at the nominal pose)")
+        norm = math.hypot(*vector)
+        if abs(norm - length) > 1e-12:
+            raise InvalidParameter(
+                bar, length, f"must equal the length of {name} = {vector}, {norm!r} m", fix=f"pass {bar}={norm!r}"
+            )
+
+    # --- derived geometry of the leg (each link frame at its joint, unrotated at the nominal pose)
+    @property
+    def thigh_vector(self) -> tuple[float, float]:
+        """The knee joint's origin (x, z) in the thigh frame [m]: ``knee_origin``, else ``(0, -l_thigh)``."""
+        return self.knee_origin if self.knee_origin is not None else (0.0, -self.l_thigh)
+
+    @property
+    def shank_vector(self) -> tuple[float, float]:
+        """The ankle joint's origin (x, z) in the shank frame [m]: ``ankle_origin``, else ``(0, -l_shank)``."""
+        return self.ankle_origin if self.ankle_origin is not None else (0.0, -self.l_shank)
+
+    @property
+    def segment_angles(self) -> tuple[float, float]:
+        """Angles (thigh, shank) [rad] of :attr:`thigh_vector` and :attr:`shank_vector` from straight down.
+
+        A vector (x, z) of length l is ``R(delta) (0, -l)`` with ``delta = atan2(-x, -z)``, positive turning
+        +z towards +x (so a knee behind the hip, x < 0, has delta > 0); 0 (never -0) for a straight leg.
+        """
+        (xt, zt), (xs, zs) = self.thigh_vector, self.shank_vector
+        return (math.atan2(-xt, -zt) + 0.0, math.atan2(-xs, -zs) + 0.0)
+
+    @property
+    def joint_angle_offsets(self) -> tuple[float, float, float]:
+        """(hip, knee, ankle) [rad]: each URDF joint angle is the planner's minus this constant.
+
+        The planner's leg is two bars, hip-knee and knee-ankle, at absolute pitches ``th_t``, ``th_s`` (a bar
+        at pitch th points along ``(-sin th, -cos th)``); the thigh frame's pitch is then ``th_t -
+        delta_t`` and the shank's ``th_s - delta_s`` (:attr:`segment_angles`), so hip = ``th_t - delta_t``,
+        knee = ``(th_s - th_t) - (delta_s - delta_t)``, ankle = ``(rho - th_s) - (-delta_s)`` for a foot at
+        pitch rho. All three are 0 for a straight leg.
+        """
+        d_t, d_s = self.segment_angles
+        return (d_t, (d_s - d_t) + 0.0, -d_s + 0.0)
 
     # --- derived geometry of the foot (foot frame at the ankle)
     @property

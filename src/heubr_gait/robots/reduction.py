@@ -390,13 +390,27 @@ def planar_frame_offsets(model: SagittalModel) -> dict[str, float]:
 
 
 def planar_parameters(model: SagittalModel) -> RobotParameters:
-    """The planner's view of a reduced humanoid: lengths, masses, foot geometry and limits.
+    """The planner's view of a reduced humanoid: leg segments, masses, foot geometry and limits.
 
-    Leg lengths are the hip-knee and knee-ankle distances in the sagittal plane (G1's knee sits
-    2.3 um behind its hip: the planner takes the leg as straight, an error of that size in the
-    planned foot points); the foot is given by ``heel_setback``, ``ball_reach``, ``sole_depth``.
+    The thigh and shank are the knee's and the ankle's joint origins (x, z) in the thigh and shank frames
+    (``knee_origin``, ``ankle_origin``, exactly as in the planar URDF; G1's knee sits 2.3 um behind its
+    hip, a constant offset of its hip and knee angles); the foot is given by ``heel_setback``,
+    ``ball_reach``, ``sole_depth``. The planner takes both legs as the left one.
+
+    Raises:
+        ReductionError: the hip joints are not at the trunk frame's origin in x-z, or the toe joint is
+            not at the ball (the planner's foot needs both).
     """
     o, links, contacts = model.joint_origins, model.links, model.contacts
+    hip, knee, ankle, toe = (o[f"left_{kind}_joint"] for kind in JOINT_KINDS)
+    if abs(hip[0]) > 1e-12 or abs(hip[2]) > 1e-12:
+        raise ReductionError(
+            "left_hip_joint", f"origin {hip} in the trunk frame", "put the trunk frame at the hip point"
+        )
+    if max(abs(toe[0] - contacts["left_ball"][0]), abs(toe[2] - contacts["left_ball"][1])) > 1e-12:
+        raise ReductionError(
+            "left_toe_joint", f"origin {toe} is not the ball {contacts['left_ball']}", "hinge the toe at the ball"
+        )
     heel_x, heel_z = contacts["left_heel"]
     ball_x, _ = contacts["left_ball"]
     l_toe = contacts["left_tip"][0]
@@ -405,9 +419,9 @@ def planar_parameters(model: SagittalModel) -> RobotParameters:
         l_toe=l_toe,
         l_toe_com=links["left_toe"].com[0],
         l_foot=math.hypot(heel_back, depth),
-        l_shank=math.hypot(o["left_ankle_joint"][0], o["left_ankle_joint"][2]),
+        l_shank=math.hypot(ankle[0], ankle[2]),
         l_shank_com=-links["left_shank"].com[2],
-        l_thigh=math.hypot(o["left_knee_joint"][0], o["left_knee_joint"][2]),
+        l_thigh=math.hypot(knee[0], knee[2]),
         l_thigh_com=-links["left_thigh"].com[2],
         l_trunk=max(2.0 * links["trunk"].com[2], 1e-3),
         l_trunk_com=links["trunk"].com[2],
@@ -417,9 +431,11 @@ def planar_parameters(model: SagittalModel) -> RobotParameters:
         m_thigh=links["left_thigh"].mass,
         m_trunk=links["trunk"].mass,
         alpha=math.atan2(depth, heel_back),
-        hip_offset_y=abs(o["left_hip_joint"][1]),
+        hip_offset_y=abs(hip[1]),
         joint_limits=dict(model.joint_limits),
         heel_setback=heel_back,
         ball_reach=ball_x,
         sole_depth=depth,
+        knee_origin=(knee[0], knee[2]),
+        ankle_origin=(ankle[0], ankle[2]),
     )
