@@ -204,3 +204,19 @@ def test_the_compiled_joint_state_equals_the_numpy_reference_with_the_offsets(tm
             got = _evaluate_compiled(_BatchPlan(case.gait, [case.params], r.params), s)
             for want, have in zip(ref, (got.q, got.v, got.a), strict=True):
                 np.testing.assert_allclose(have, want, rtol=1e-10, atol=1e-10)
+
+
+def test_the_planners_view_of_a_reduction_refuses_a_hip_off_the_trunk_origin_or_a_toe_off_the_ball():
+    from heubr_gait.exceptions import ReductionError
+    from heubr_gait.robots import g1
+    from heubr_gait.robots.reduction import planar_parameters
+
+    model = g1.reduce()
+    assert planar_parameters(model).knee_origin == (model.joint_origins["left_knee_joint"][0], -0.3365957524222113)
+    for joint, moved, needle in (
+        ("left_hip_joint", (0.01, 0.064452, 0.0), "left_hip_joint: origin .* in the trunk frame"),
+        ("left_toe_joint", (0.09, 0.0, -0.052558), "left_toe_joint: origin .* is not the ball"),
+    ):
+        bad = dataclasses.replace(model, joint_origins={**model.joint_origins, joint: moved})
+        with pytest.raises(ReductionError, match=needle):
+            planar_parameters(bad)
