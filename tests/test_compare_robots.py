@@ -49,13 +49,13 @@ def test_writes_the_three_files_with_progress_lines(g1):
     assert {p.name for p in out.iterdir()} >= {"robots.json", "robots.md", "robots.png"}
     assert (out / "robots.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (
-        "g1 C_D0.5: " in stderr
+        "g1 C_D0.32: " in stderr
         and "g1: envelope, the frontier of 2 gaits at 1 cycle times" in stderr
         and "done in" in stderr
     )
     assert [r["name"] for r in data["robots"]] == ["g1"]
     md = (out / "robots.md").read_text()
-    assert "| G1 | 0.637 | C_D0.5 |" in md and "![robots](robots.png)" in md
+    assert "| G1 | 0.637 | C_D0.32 |" in md and "![robots](robots.png)" in md
 
 
 @pytest.mark.slow
@@ -63,7 +63,9 @@ def test_the_case_numbers_are_compare_gaits_report_numbers(g1):
     _, data, report, _ = g1
     assert report["model"]["robot"] == "g1"
     cases = {c["name"]: c for c in data["robots"][0]["cases"]}
-    assert list(cases) == [c["name"] for c in report["cases"]] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
+    # named from G1's own steps, each standing for the paper's case (its role)
+    assert list(cases) == [c["name"] for c in report["cases"]] == ["A_D0.19", "A_D0.32", "B_D0.32", "C_D0.32"]
+    assert [c["role"] for c in report["cases"]] == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
     for rc in report["cases"]:
         c = cases[rc["name"]]
         torque, angle = rc["peak_abs"]["torque"], rc["peak_abs"]["angle"]
@@ -75,9 +77,9 @@ def test_the_case_numbers_are_compare_gaits_report_numbers(g1):
         # the cost of transport is the work over m g D, G1's mass being the 3D URDF's (docs/robots.md)
         m_g_d = 33.34114202 * 9.81 * c["D_m"]
         assert c["cost_of_transport"] == pytest.approx(rc["energy"]["absolute_work_J"] / m_g_d)
-    assert 0.0 < cases["C_D0.5"]["peak_knee_torque_nm"] < 200.0
-    vs = data["robots"][0]["C_D0.5_vs"]["A_D0.5"]
-    a, c = cases["A_D0.5"], cases["C_D0.5"]
+    assert 0.0 < cases["C_D0.32"]["peak_knee_torque_nm"] < 200.0
+    vs = data["robots"][0]["C_D0.5_vs"]["A_D0.5"]  # keyed by the paper's cases
+    a, c = cases["A_D0.32"], cases["C_D0.32"]
     assert vs["knee_torque_pct"] == pytest.approx(100 * (c["peak_knee_torque_nm"] / a["peak_knee_torque_nm"] - 1))
 
 

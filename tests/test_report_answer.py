@@ -40,7 +40,9 @@ def test_the_report_opens_with_the_answer_before_any_table(paper_results):
     text = report_markdown(report, paper_results)
     assert text.index("## The answer") < text.index("## Cases and stability") < text.index("| case |")
     lines = _section(text, "The answer")
-    assert 5 <= len(lines) <= 8, lines
+    assert 6 <= len(lines) <= 9, lines  # the robot's verdicts (stable, within limits) first, then the claims
+    assert lines[0].startswith("- **What HEUBR_1 can and cannot do in these cases:** 4 of 5 stable (ZMP) and within")
+    assert "A_D0.5 **exceeds** `right_ankle_joint` position" in lines[0]
 
 
 def test_the_answer_states_the_toes_changes_in_percent_as_the_claims_compute_them(paper_results):
@@ -93,7 +95,9 @@ def test_a_run_without_the_papers_cases_says_there_is_nothing_to_compare():
     gait, params = hg.PRESETS["C_D0.5"]
     results = [hg.run_case(hg.Case("mine", gait, params.replace(D=0.45, Tc=1.6)), dt=DT)]
     text = report_markdown(report_dict(results, 0.8), results)
-    assert "Nothing to compare" in _section(text, "The answer")[0] and "This run's cases: mine." in text
+    answer = _section(text, "The answer")
+    assert answer[0].startswith("- **What HEUBR_1 can and cannot do in these cases:** 0 of 1 stable")
+    assert "Nothing to compare" in answer[1] and "This run's cases: mine." in text
     assert "Headline" not in text and "0 of 0" not in text
     assert "## Cases and stability" in text  # the tables are still there
 

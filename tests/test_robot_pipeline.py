@@ -127,4 +127,6 @@ def test_compare_gaits_on_talos_names_the_robot_and_the_limit_sources(tmp_path):
     assert report["robustness"] is None  # the admissible parameter sets are HEUBR_1's
     leg = robot("talos").params.leg_length
     d = {c["name"]: c for c in report["cases"]}
-    assert d["A_D0.3"]["params"]["D"] == pytest.approx(0.3 * leg, rel=1e-12)
+    assert list(d) == ["A_D0.21", "A_D0.35", "B_D0.35", "C_D0.35"]  # named from Talos' own steps
+    assert d["A_D0.21"]["role"] == "A_D0.3"
+    assert d["A_D0.21"]["params"]["D"] == pytest.approx(0.3 * leg, rel=1e-12)

@@ -63,8 +63,8 @@ def test_talos_runs_the_scaled_paper_cases_end_to_end(tmp_path):
     assert "Talos" in (tmp_path / "simulation.md").read_text().splitlines()[0]
     k = 0.705  # Talos' hip-to-ankle leg length [m] over HEUBR_1's 1 m (docs/robots.md)
     by_name = {c["name"]: c for c in report["cases"]}
-    assert list(by_name) == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
-    for name, case in by_name.items():
+    assert list(by_name) == ["A_D0.21", "A_D0.35", "B_D0.35", "C_D0.35"]  # named from Talos' own steps
+    for case, name in zip(by_name.values(), ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"), strict=True):
         paper = PRESETS[name][1]
         assert case["params"]["D"] == pytest.approx(paper.D * k, rel=1e-6)
         assert case["params"]["Tc"] == pytest.approx(paper.Tc * math.sqrt(k), rel=1e-6)
@@ -72,8 +72,8 @@ def test_talos_runs_the_scaled_paper_cases_end_to_end(tmp_path):
         mj = case["mujoco"]
         assert mj["cycles_requested"] == 1 and np.isfinite(mj["rms_joint_error_rad"])
     # A_D0.3 (the shortest step) walks its cycle; the toe's gains scaled to Talos' lighter toe
-    assert not by_name["A_D0.3"]["mujoco"]["fell"]
-    gains = by_name["C_D0.5"]["mujoco"]["pd_gains"]
+    assert not by_name["A_D0.21"]["mujoco"]["fell"]
+    gains = by_name["C_D0.35"]["mujoco"]["pd_gains"]
     assert gains["toe_gain_scale_applied"] == pytest.approx(0.05 * _rod_inertia("talos") / _rod_inertia("heubr1"))
     assert gains["toe_gain_scale_applied"] < 0.01  # Talos' toe is about 5 times lighter in rotation
 

@@ -53,8 +53,18 @@ def paper_cases(defaults: Mapping[str, object] | None = None) -> list[Case]:
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        cases.append(Case(name, gait, params.replace(**(defaults or {}))))
+        cases.append(Case(name, gait, params.replace(**(defaults or {})), role=name))
     return cases
+
+
+def step_words(D: float) -> str:
+    """A step length as case names and claims write it: rounded to 2 decimals, ``0.32`` for 0.318 m, ``0.5``."""
+    return f"{round(float(D), 2):g}"
+
+
+def case_name(gait: str, D: float) -> str:
+    """The name of a case of ``gait`` at step ``D`` [m]: ``A_D0.32`` (the paper's ``A_D0.5`` at D = 0.5 m)."""
+    return f"{gait}_D{step_words(D)}"
 
 
 LENGTH_FIELDS: tuple[str, ...] = ("D", "H", "x_h1", "x_h3", "clearance")
@@ -69,12 +79,14 @@ def scaled_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = Non
     The foot keeps HEUBR_1's pitch at every knot: the bar angles of Table I are moved by the
     difference of the foot angles, ``varphi1 += alpha_heel - alpha``, ``psi1`` and ``phi1``
     ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. For HEUBR_1 they are the
-    paper's cases exactly.
+    paper's cases exactly. Each case is named from its own step (:func:`case_name`: Talos' ``A_D0.35``
+    for the paper's ``A_D0.5``), the paper's case its :attr:`~heubr_gait.analysis.comparison.Case.role`.
     """
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        cases.append(Case(name, gait, scaled_parameters(params, robot).replace(**(defaults or {}))))
+        scaled = scaled_parameters(params, robot).replace(**(defaults or {}))
+        cases.append(Case(case_name(gait, scaled.D), gait, scaled, role=name))
     return cases
 
 

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from heubr_gait.analysis.cases import step_words
 from heubr_gait.analysis.comparison import JOINT_SLICE, CaseResult
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.planning.contacts import modes_at
@@ -416,16 +417,20 @@ def _support_claim(subject: CaseResult, reference: CaseResult, quantity: str, wi
 
 
 def _case_claims(results: Mapping[str, CaseResult], window: str) -> list[Claim]:
-    """Stability, A at 0.5 vs 0.3 m and C vs A over ``window`` (``"double_support"`` or ``"cycle"``)."""
+    """Stability, A at 0.5 vs 0.3 m and C vs A over ``window`` (``"double_support"`` or ``"cycle"``).
+
+    ``results`` by the paper's case each stands for; a claim's text gives the steps of the cases it compares.
+    """
     claims = [_stability(results[n], window) for n in ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5") if n in results]
     pairs = (
-        ("A_D0.5", "A_D0.3", "larger", "gait A at D = 0.5 m needs a much larger {q} at the {k} than at D = 0.3 m"),
-        ("C_D0.5", "A_D0.5", "smaller", "gait C needs a much smaller {q} at the {k} than gait A at D = 0.5 m"),
+        ("A_D0.5", "A_D0.3", "larger", "gait A at D = {ds} m needs a much larger {q} at the {k} than at D = {dr} m"),
+        ("C_D0.5", "A_D0.5", "smaller", "gait C needs a much smaller {q} at the {k} than gait A at D = {dr} m"),
     )
     for subject, reference, expected, template in pairs:
         if subject in results and reference in results:
+            steps = {"ds": _step(results[subject]), "dr": _step(results[reference])}
             for quantity, kind in _PEAK_CHECKS:
-                text = template.format(q=_WORDS[quantity], k=kind)
+                text = template.format(q=_WORDS[quantity], k=kind, **steps)
                 claims.append(_peak_claim(results[subject], results[reference], quantity, kind, expected, window,
                                           text, expected_size="much"))  # fmt: skip
     return claims
@@ -471,17 +476,29 @@ def _support_area_claims(results: Mapping[str, CaseResult], window: str) -> list
                 claims.append(_support_claim(results[subject], results[reference], "support_area", window, text))
             else:
                 reason = "the support area of Fig. 4 is the double-support x-t area (areas 2 and 3)"
-                claims.append(_not_applicable(text, subject, reference, "all", "support_area", "smaller", window,
+                names = results[subject].case.name, results[reference].case.name
+                claims.append(_not_applicable(text, *names, "all", "support_area", "smaller", window,
                                               reason))  # fmt: skip
     return claims
+
+
+def _step(result: CaseResult) -> str:
+    """The case's step as its claims write it (``0.32`` for 0.318 m)."""
+    return step_words(result.case.params.D)
 
 
 def evaluate_claims(results: Mapping[str, CaseResult]) -> list[Claim]:
     """Every comparison of the paper that the cases present allow, window by window (double support first).
 
-    The cases are found by name: ``A_D0.3``, ``A_D0.5``, ``B_D0.5``, ``C_D0.5``. Double support and the whole
-    cycle carry every claim; the rear stance and the divergence window (B vs C) the rear-leg ones.
+    The cases are found by the paper's case each stands for (``Case.paper_case``: its role, else its name):
+    ``A_D0.3``, ``A_D0.5``, ``B_D0.5``, ``C_D0.5``; the claims name the cases by their own names. Double
+    support and the whole cycle carry every claim; the rear stance and the divergence window (B vs C) the
+    rear-leg ones.
     """
+    by_role: dict[str, CaseResult] = {}
+    for r in results.values():
+        by_role.setdefault(r.case.paper_case, r)
+    results = by_role
     claims: list[Claim] = []
     pair = "C_D0.5" in results and "B_D0.5" in results
     for window in WINDOWS:

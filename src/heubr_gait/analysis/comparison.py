@@ -40,11 +40,22 @@ def params_used(gait: str) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Case:
-    """One gait case: a name, a gait letter and its parameters (a ``GaitParameters``)."""
+    """One gait case: a name, a gait letter and its parameters (a ``GaitParameters``).
+
+    ``role``: the paper's case (``"A_D0.5"``, one of :data:`heubr_gait.analysis.cases.PAPER_CASES`) it stands
+    for in the paper's comparisons when its name is another (a case scaled to a robot is named from its own
+    step, ``A_D0.32``); None: its name is its role.
+    """
 
     name: str
     gait: str
     params: Any
+    role: str | None = None
+
+    @property
+    def paper_case(self) -> str:
+        """The paper's case it stands for in the comparisons: :attr:`role`, else its name."""
+        return self.role if self.role is not None else self.name
 
 
 @dataclass(frozen=True)

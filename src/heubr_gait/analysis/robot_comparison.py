@@ -59,6 +59,7 @@ def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
     peaks = record["peak_abs"]
     return {
         "name": record["name"],
+        "role": record["role"],
         "gait": record["gait"],
         "D_m": record["params"]["D"],
         "Tc_s": record["params"]["Tc"],
@@ -88,7 +89,7 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
     for case in scaled_paper_cases(r, {"dt": settings.dt}):
         result = run_case(case, dt=settings.dt, friction=settings.friction, robot=r, force_split=settings.force_split)
         cases.append(_case_summary(case_record(result)))
-    by = {c["name"]: c for c in cases}
+    by = {c["role"]: c for c in cases}  # by the paper's case each stands for (their names give their own steps)
     c = by["C_D0.5"]
     versus = {
         other: {
@@ -339,7 +340,7 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
     width = 0.8 / len(names)
     for ax, (key, label) in zip(axes[0], panels, strict=True):
         for i, case in enumerate(names):
-            values = [next((c[key] for c in r["cases"] if c["name"] == case), np.nan) for r in robots]
+            values = [next((c[key] for c in r["cases"] if c["role"] == case), np.nan) for r in robots]
             ax.bar(x + (i - 1.5) * width, values, width, color=CASE_COLORS[case], label=case)
         ax.set_xticks(x, titles)
         ax.set_title(label, fontsize=9)

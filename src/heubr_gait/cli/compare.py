@@ -207,8 +207,11 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
         ]
         write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
     claims, robustness = _claims(results, args, robot, progress)
+    from heubr_gait.analysis.verdicts import searches_at_steps
+
+    searches = searches_at_steps(results, progress)  # what the robot can do at the step of a case that fails
     progress("report")
-    write_report(stage, results, args.friction, figure_paths, claims, robustness)
+    write_report(stage, results, args.friction, figure_paths, claims, robustness, searches)
     # Move into place, report.json last.
     folder.publish(last="report.json")
     progress(f"done: {out / 'report.md'}")

@@ -11,7 +11,7 @@ import csv
 import dataclasses
 import io
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -26,10 +26,19 @@ from heubr_gait.analysis.claims import (
     headline,
 )
 from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocity, params_used, rear_foot_at_knots
+from heubr_gait.analysis.verdicts import StepSearch, at_step_record, case_verdicts
 from heubr_gait.dynamics.energy import energy, max_torque_step_nm
 from heubr_gait.dynamics.force_split import METHOD_NAME
 from heubr_gait.io.files import write_atomic
 from heubr_gait.io.jsonio import dumps_strict
+from heubr_gait.io.verdicts_markdown import (
+    capability_lines,
+    case_named,
+    exceeded_summary,
+    limits_heading,
+    limits_lines,
+    verdict_lines,
+)
 from heubr_gait.planning.contacts import modes_at
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
@@ -93,11 +102,16 @@ def _params_dict(params: Any) -> dict[str, Any]:
     return out
 
 
-def case_record(result: CaseResult) -> dict[str, Any]:
-    """The ``cases[]`` entry of report.json for one case."""
+def case_record(result: CaseResult, searches: Mapping[str, StepSearch] | None = None) -> dict[str, Any]:
+    """The ``cases[]`` entry of report.json for one case.
+
+    ``searches``: the envelope's search at the step of the cases that fail a verdict, by case name
+    (:func:`heubr_gait.analysis.verdicts.searches_at_steps`); its ``at_step`` is null when not searched.
+    """
     dyn = result.dynamics
     return {
         "name": result.case.name,
+        "role": result.case.paper_case,
         "gait": result.case.gait,
         "params": _params_dict(result.case.params),
         "params_used": list(params_used(result.case.gait)),
@@ -120,6 +134,8 @@ def case_record(result: CaseResult) -> dict[str, Any]:
         "hip_backward_m": hip_backward_m(result),
         "rear_foot_at_knots": rear_foot_at_knots(result),
         "timeseries": f"{result.case.name}/timeseries.csv",
+        **case_verdicts(result),
+        "at_step": at_step_record(searches, result.case.name),
     }
 
 
@@ -145,6 +161,7 @@ def report_dict(
     friction: float,
     claims: Sequence[Claim] | None = None,
     robustness: dict[str, Any] | None = None,
+    searches: Mapping[str, StepSearch] | None = None,
 ) -> dict[str, Any]:
     """report.json as a dict.
 
@@ -154,6 +171,7 @@ def report_dict(
         claims: the claims (default: :func:`heubr_gait.analysis.claims.evaluate_claims` of ``results``,
             without robustness).
         robustness: how the robustness was measured (``None``: not measured).
+        searches: the envelope's search at the step of the failing cases, by case name (:func:`case_record`).
     """
     if claims is None:
         claims = evaluate_claims({r.case.name: r for r in results})
@@ -162,7 +180,7 @@ def report_dict(
         "force_distribution": results[0].dynamics.method if results else METHOD_NAME,
         "force_split": results[0].dynamics.force_distribution if results else None,
         "friction_coefficient": friction,
-        "cases": [case_record(r) for r in results],
+        "cases": [case_record(r, searches) for r in results],
         "headline": headline(claims),
         "robustness": robustness,
         "claims": [c.to_dict() for c in claims],
@@ -181,9 +199,10 @@ def _energy_markdown(report: dict[str, Any]) -> list[str]:
             f"| {c['name']} | {e['positive_work_J']:.2f} | {e['absolute_work_J']:.2f} | {e['cost_of_transport']:.3f} | "
             f"{c['max_torque_step_nm']:.2f} |"
         )
+    roles = (("C_D0.5", "A_D0.5"), ("C_D0.5", "B_D0.5"), ("B_D0.5", "A_D0.5"))
     pairs = [
         (a, b)
-        for a, b in (("C_D0.5", "A_D0.5"), ("C_D0.5", "B_D0.5"), ("B_D0.5", "A_D0.5"))
+        for a, b in ((case_named(report, x), case_named(report, y)) for x, y in roles)
         if a in by_name and b in by_name
     ]
     for a, b in pairs:
@@ -394,12 +413,16 @@ def _support_line(report: dict[str, Any]) -> str | None:
 
 
 def _between(report: dict[str, Any], subject: str, reference: str, window: str) -> list[dict[str, Any]]:
+    """The claims of ``window`` between the cases standing for the paper's ``subject`` and ``reference``."""
+    subject, reference = case_named(report, subject), case_named(report, reference)
     return [
         c for c in report["claims"] if c["window"] == window and c["subject"] == subject and c["reference"] == reference
     ]
 
 
 def _cost_of_transport_change(report: dict[str, Any], subject: str, reference: str) -> str:
+    """The change of cost of transport between the cases standing for the paper's ``subject`` and ``reference``."""
+    subject, reference = case_named(report, subject), case_named(report, reference)
     by_name = {c["name"]: c for c in report["cases"]}
     if subject not in by_name or reference not in by_name:
         return ""
@@ -429,10 +452,14 @@ def _force_split_lines(report: dict[str, Any], ds: Sequence[dict[str, Any]], spl
 def answer_markdown(report: dict[str, Any]) -> list[str]:
     """The plain answer that opens report.md (a few lines).
 
-    What the driven toe changes (gait C against A and B, in %, with each size), what does not hold and why,
-    Fig. 4's support areas, the headline count (and how much of it holds by construction) and the force split.
+    First what the robot can and cannot do (each case stable or not, within every limit or which it exceeds,
+    and the search at the step of a case that fails); then what the driven toe changes (gait C against A and
+    B, in %, with each size), what does not hold and why, Fig. 4's support areas, the headline count (and how
+    much of it holds by construction) and the force split.
     """
     out = ["## The answer\n"]
+    capability = capability_lines(report)
+    out += [*capability, ""] if capability else []
     ds = [c for c in report["claims"] if c["window"] == "double_support"]
     if not ds:
         names = ", ".join(c["name"] for c in report["cases"]) or "none"
@@ -450,14 +477,16 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
     )
     if c_vs_a:
         extra = _cost_of_transport_change(report, "C_D0.5", "A_D0.5")
-        out.append(_pair_line(c_vs_a, "The driven toe (gait C) against flat feet (gait A) at D = 0.5 m", extra))
+        at = _step_of(report, "A_D0.5")
+        out.append(_pair_line(c_vs_a, f"The driven toe (gait C) against flat feet (gait A) at D = {at} m", extra))
     else:
         out.append("- The driven toe's effect against flat feet is not measured: it needs the cases A_D0.5 and C_D0.5.")
     b_line = _b_vs_c_line(report, _cost_of_transport_change(report, "C_D0.5", "B_D0.5"))
     if b_line:
         out.append(b_line)
     if a_vs_a:
-        out.append(_pair_line(a_vs_a, "Gait A at D = 0.5 m against 0.3 m"))
+        longer, shorter = _step_of(report, "A_D0.5"), _step_of(report, "A_D0.3")
+        out.append(_pair_line(a_vs_a, f"Gait A at D = {longer} m against {shorter} m"))
     support = _support_line(report)
     if support:
         out.append(support)
@@ -477,6 +506,14 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
             out.append(f"- {c['claim'][0].upper()}{c['claim'][1:]}: {_verdict(c['holds']).replace('*', '')}{rel}.")
     out.append("")
     return out
+
+
+def _step_of(report: dict[str, Any], role: str) -> str:
+    """The step of the case standing for the paper's ``role``, as claims write it (``0.32``)."""
+    from heubr_gait.analysis.cases import step_words
+
+    name = case_named(report, role)
+    return next(step_words(c["params"]["D"]) for c in report["cases"] if c["name"] == name)
 
 
 def _as_claim(c: dict[str, Any]) -> Claim:
@@ -519,27 +556,25 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
         f"Force split: {report['force_distribution']}, friction coefficient {report['friction_coefficient']}.\n"
     )
     out.append("## Cases and stability\n")
-    out.append("| case | gait | D [m] | H [m] | Tc [s] | stable | min ZMP margin [m] | at t [s] | invalid splits |")
-    out.append("|---|---|---|---|---|---|---|---|---|")
+    out.append(
+        "| case | gait | D [m] | H [m] | Tc [s] | stable | within limits | min ZMP margin [m] | at t [s] | "
+        "invalid splits |"
+    )
+    out.append("|---|---|---|---|---|---|---|---|---|---|")
     for c in report["cases"]:
         p = c["params"]
         out.append(
             f"| {c['name']} | {c['gait']} | {p['D']:.3g} | {p['H']:.3g} | {p['Tc']:.3g} | "
-            f"{'yes' if c['stable'] else '**no**'} | {c['min_zmp_margin_m']:.4f} | {c['t_min_zmp_margin_s']:.3f} | "
-            f"{c['invalid_split_samples']} / {c['samples']} |"
+            f"{'yes' if c['stable'] else '**no**'} | {'yes' if c['within_limits'] else '**no**'} | "
+            f"{c['min_zmp_margin_m']:.4f} | {c['t_min_zmp_margin_s']:.3f} | {c['invalid_split_samples']} / "
+            f"{c['samples']} |"
         )
     out.append("")
     out.extend(_params_markdown(report))
-    out.append("### Joint limits (our assumptions, docs/model.md; locked toes: position only)\n")
-    for c in report["cases"]:
-        if not c["limit_violations"]:
-            out.append(f"- {c['name']}: within every limit.")
-        for v in c["limit_violations"]:
-            out.append(
-                f"- {c['name']}: `{v['joint']}` {v['quantity']} reaches {v['value']:.3f} {v['unit']}, "
-                f"beyond its limit {v['limit']:.3f} {v['unit']}."
-            )
+    out.append(limits_heading(report["model"].get("limits_source") or {}) + "\n")
+    out.extend(limits_lines(report))
     out.append("")
+    out.extend(verdict_lines(report))
     out.append(_table(results, "angle", "rad", ".4f"))
     out.append(_table(results, "velocity", "rad/s", ".4f"))
     out.append(_table(results, "torque", "N m", ".3f"))
@@ -586,9 +621,12 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
         out.append("")
     head = report["headline"]
     if head["claims"]:
+        limits = exceeded_summary(report)
         out.append(
             f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
-            f"(the phase the paper analyses; {head.get('holds_by_construction', 0)} of them by construction).\n"
+            f"(the phase the paper analyses; {head.get('holds_by_construction', 0)} of them by construction)"
+            + (f"; cases {limits}" if limits else "")
+            + ".\n"
         )
     if figures:
         out.append("## Figures\n")
@@ -603,9 +641,10 @@ def write_report(
     figures: Sequence[str] = (),
     claims: Sequence[Claim] | None = None,
     robustness: dict[str, Any] | None = None,
+    searches: Mapping[str, StepSearch] | None = None,
 ) -> dict:
-    """Write report.json and report.md (atomically) and return the report dict."""
-    report = report_dict(results, friction, claims, robustness)
+    """Write report.json and report.md (atomically) and return the report dict (``searches``: :func:`case_record`)."""
+    report = report_dict(results, friction, claims, robustness, searches)
     write_atomic(out_dir / "report.md", report_markdown(report, results, figures))
     write_atomic(out_dir / "report.json", dumps_strict(report, indent=2) + "\n")
     return report
