@@ -4,9 +4,11 @@
 Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
 ``--check`` compares a fresh draw with the committed file instead (exit 1 on a
-difference). ``--pitch-floor 0`` lifts the search's least rear-foot pitch at Th (0.1 rad) to draw the
-sample the floor's table in ``docs/gaits.md`` compares with (write it elsewhere with ``--out``). About 3
-minutes on one core.
+difference). ``--robot NAME`` (``talos``, ``g1``) searches that robot's A, B and C under its own limits
+instead (``heubr_gait.analysis.robot_sets``) and writes ``src/heubr_gait/data/parameter_sets_NAME.json``,
+which ``compare_gaits.py --robot NAME`` reads (about 30 s per robot). ``--pitch-floor 0`` lifts the
+search's least rear-foot pitch at Th (0.1 rad) to draw the sample the floor's table in ``docs/gaits.md``
+compares with (write it elsewhere with ``--out``). About 3 minutes on one core.
 """
 
 from __future__ import annotations
@@ -24,7 +26,14 @@ from heubr_gait.io.outputs import write_atomic
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--out", type=Path, default=DEFAULT_PATH, help=f"output JSON (default {DEFAULT_PATH.name})")
+    parser.add_argument(
+        "--out", type=Path, default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)"
+    )
+    parser.add_argument(
+        "--robot",
+        default="heubr1",
+        help="the robot (default heubr1: the paper's presets and robustness sample; talos, g1: their own search)",
+    )
     parser.add_argument("--check", action="store_true", help="compare with the committed file, write nothing")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
     parser.add_argument(
@@ -43,12 +52,36 @@ def main(argv: list[str] | None = None) -> int:
     except HeubrGaitError as e:
         print(f"error: --pitch-floor: {e}", file=sys.stderr)
         return 2
+    if args.robot != "heubr1":
+        return _robot(args)
+    args.out = args.out or DEFAULT_PATH
     text = dumps(draw_parameter_sets(search, progress=Progress(args.quiet)))
     if args.check:
         same = args.out.read_text() == text
         print("same as the committed file" if same else f"differs from {args.out}", file=sys.stderr)
         return 0 if same else 1
     print(write_atomic(args.out, text))
+    return 0
+
+
+def _robot(args: argparse.Namespace) -> int:
+    """``--robot NAME``: search that robot's gaits and write (or ``--check``) its file."""
+    from heubr_gait.analysis.robot_sets import draw_robot_sets, robot_sets_path
+    from heubr_gait.analysis.robot_sets import dumps as robot_dumps
+    from heubr_gait.robots import robot
+
+    try:
+        r = robot(args.robot)
+    except HeubrGaitError as e:
+        print(f"error: --robot: {e}", file=sys.stderr)
+        return 2
+    out = args.out or robot_sets_path(r.name)
+    text = robot_dumps(draw_robot_sets(r, progress=Progress(args.quiet)))
+    if args.check:
+        same = out.is_file() and out.read_text() == text
+        print("same as the committed file" if same else f"differs from {out}", file=sys.stderr)
+        return 0 if same else 1
+    print(write_atomic(out, text))
     return 0
 
 

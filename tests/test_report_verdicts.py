@@ -100,7 +100,11 @@ def test_the_search_at_a_failing_step_finds_a_stable_a_for_g1_and_names_the_bind
 
 
 @pytest.mark.slow
-def test_compare_gaits_reports_both_verdicts_and_the_exceeded_limits_in_json_and_at_the_top(tmp_path):
+def test_compare_gaits_reports_both_verdicts_and_the_exceeded_limits_in_json_and_at_the_top(tmp_path, monkeypatch):
+    from heubr_gait.analysis import robot_sets
+
+    # G1's cases scaled from HEUBR_1's presets (as without its committed searched set), which exceed its limits
+    monkeypatch.setattr(robot_sets, "load_robot_sets", lambda name, path=None: None)
     argv = ["--out", str(tmp_path), "-q", "--no-animation", "--no-figures", "--no-robustness", "--robot", "g1"]
     assert compare_main(argv) == 0
     report = json.loads((tmp_path / "report.json").read_text())

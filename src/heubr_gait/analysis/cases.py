@@ -37,6 +37,9 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 PAPER_CASES: tuple[str, ...] = ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5")
+PAPER_ORIGIN = "the paper's preset"
+SCALED_ORIGIN = "HEUBR_1's preset scaled by leg length (no parameters searched for this robot)"
+"""``Case.origin`` of the paper's cases and of the cases scaled to another robot."""
 
 
 class CaseFileError(HeubrGaitError):
@@ -53,7 +56,7 @@ def paper_cases(defaults: Mapping[str, object] | None = None) -> list[Case]:
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        cases.append(Case(name, gait, params.replace(**(defaults or {})), role=name))
+        cases.append(Case(name, gait, params.replace(**(defaults or {})), role=name, origin=PAPER_ORIGIN))
     return cases
 
 
@@ -86,7 +89,8 @@ def scaled_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = Non
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
         scaled = scaled_parameters(params, robot).replace(**(defaults or {}))
-        cases.append(Case(case_name(gait, scaled.D), gait, scaled, role=name))
+        origin = PAPER_ORIGIN if robot.name == "heubr1" else SCALED_ORIGIN
+        cases.append(Case(case_name(gait, scaled.D), gait, scaled, role=name, origin=origin))
     return cases
 
 

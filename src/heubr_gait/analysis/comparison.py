@@ -44,13 +44,15 @@ class Case:
 
     ``role``: the paper's case (``"A_D0.5"``, one of :data:`heubr_gait.analysis.cases.PAPER_CASES`) it stands
     for in the paper's comparisons when its name is another (a case scaled to a robot is named from its own
-    step, ``A_D0.32``); None: its name is its role.
+    step, ``A_D0.32``); None: its name is its role. ``origin``: where its parameters come from, in words
+    (``"paper"``, ``"scaled from HEUBR_1's preset"``, ``"searched for g1 (...json)"``), or None.
     """
 
     name: str
     gait: str
     params: Any
     role: str | None = None
+    origin: str | None = None
 
     @property
     def paper_case(self) -> str:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -95,16 +95,23 @@ class BCSearch:
             )
 
 
-def bc_parameters(u: Sequence[float] | np.ndarray, search: BCSearch) -> GaitParameters:
-    """The shared B/C parameters at unit-box point ``u`` (7 numbers in [0, 1])."""
-    a = PAPER_STATED_BC["alpha"]
-    half = 0.5 * PAPER_STATED_BC["D"] * (1 - 1e-9)
+def bc_parameters(
+    u: Sequence[float] | np.ndarray, search: BCSearch, stated: Mapping[str, Any] = PAPER_STATED_BC
+) -> GaitParameters:
+    """The shared B/C parameters at unit-box point ``u`` (7 numbers in [0, 1]).
+
+    ``stated``: the fields the search keeps (the paper's :data:`PAPER_STATED_BC`, or another robot's scaled
+    ones with its ``alpha_ball``: ``psi1`` and ``phi1`` are bounded by the ball bar, ``varphi1`` by ``alpha``).
+    """
+    a = stated["alpha"]
+    a_ball = stated.get("alpha_ball") or a
+    half = 0.5 * stated["D"] * (1 - 1e-9)
     u = np.clip(np.asarray(u, dtype=float), 0.0, 1.0)
     lo_pitch, hi_pitch = search.min_rear_pitch_at_Th + 1e-6, math.pi / 2 - _EDGE
-    psi1 = math.pi / 2 - a - (lo_pitch + u[3] * (hi_pitch - lo_pitch))
-    lo_phi = -a + _EDGE
+    psi1 = math.pi / 2 - a_ball - (lo_pitch + u[3] * (hi_pitch - lo_pitch))
+    lo_phi = -a_ball + _EDGE
     return GaitParameters(
-        **PAPER_STATED_BC,
+        **stated,
         foot_flat_fraction=1.0,
         x_h1=-half + u[0] * 2 * half,
         x_h3=-half + u[1] * 2 * half,
@@ -135,17 +142,20 @@ def search_box(search: BCSearch) -> dict[str, tuple[float, float]]:
     }
 
 
-def unit_point(values: dict[str, float], search: BCSearch) -> np.ndarray:
+def unit_point(
+    values: Mapping[str, float], search: BCSearch, stated: Mapping[str, Any] = PAPER_STATED_BC
+) -> np.ndarray:
     """The unit-box point of :func:`bc_parameters` that gives the B/C ``values`` (its inverse)."""
-    a = PAPER_STATED_BC["alpha"]
-    half = 0.5 * PAPER_STATED_BC["D"] * (1 - 1e-9)
+    a = stated["alpha"]
+    a_ball = stated.get("alpha_ball") or a
+    half = 0.5 * stated["D"] * (1 - 1e-9)
     lo_pitch, hi_pitch = search.min_rear_pitch_at_Th + 1e-6, math.pi / 2 - _EDGE
-    lo_phi, psi1 = -a + _EDGE, values["psi1"]
+    lo_phi, psi1 = -a_ball + _EDGE, values["psi1"]
     u = [
         (values["x_h1"] + half) / (2 * half),
         (values["x_h3"] + half) / (2 * half),
         (values["varphi1"] - (a - math.pi / 2 + _EDGE)) / (math.pi / 2 - a - 2 * _EDGE),
-        (math.pi / 2 - a - psi1 - lo_pitch) / (hi_pitch - lo_pitch),
+        (math.pi / 2 - a_ball - psi1 - lo_pitch) / (hi_pitch - lo_pitch),
         (values["phi1"] - lo_phi) / (psi1 - _EDGE - lo_phi),
         (values["gamma"] - (-math.pi + _EDGE)) / (math.pi / 2 - 2 * _EDGE),
         values["heel_off_fraction"] / 0.98,
@@ -171,6 +181,23 @@ def check_set(params: GaitParameters, gaits: str, limits: Limits, dt: float, rob
             continue
         out[gait] = check_case_result(result, limits)
     return out
+
+
+@dataclass(frozen=True)
+class UnitBox:
+    """A search's unit box: the parameters at a point, its dimension, the limits, a first point.
+
+    Attributes:
+        params: unit-box point -> the candidate's gait parameters.
+        dim: the box's dimension.
+        limits: every limit a candidate must hold (untightened).
+        start: a point of the first population (``differential_evolution``'s ``x0``), or None.
+    """
+
+    params: Callable[[np.ndarray], GaitParameters]
+    dim: int
+    limits: Limits
+    start: np.ndarray | None = None
 
 
 def _feasible(checks: dict[str, Any]) -> bool:
@@ -201,16 +228,21 @@ def _de_candidates(
     gaits: str,
     merit_of: Callable[[GaitParameters, dict[str, Any]], float],
     maxiter: int,
+    box: UnitBox | None = None,
 ) -> tuple[list[tuple[float, np.ndarray]], int]:
-    """The coarse-feasible candidates of a seeded ``differential_evolution`` run, best first, and the evaluations."""
-    coarse = tightened(load_limits(), search.safety, search.margin_safety_m)
+    """The coarse-feasible candidates of a seeded ``differential_evolution`` run, best first, and the evaluations.
+
+    ``box``: the unit box, its parameters and limits (None: the paper's B/C box, HEUBR_1's URDF limits).
+    """
+    box = box or UnitBox(lambda u: bc_parameters(u, search), len(BC_FIELDS), load_limits())
+    coarse = tightened(box.limits, search.safety, search.margin_safety_m)
     seen: list[tuple[float, np.ndarray]] = []
     n_eval = 0
 
     def merit(u: np.ndarray) -> float:
         nonlocal n_eval
         n_eval += 1
-        params = bc_parameters(u, search)
+        params = box.params(u)
         checks = check_set(params, gaits, coarse, search.search_dt, robot)
         m = merit_of(params, checks)
         if _feasible(checks):
@@ -219,7 +251,7 @@ def _de_candidates(
 
     differential_evolution(
         merit,
-        [(0.0, 1.0)] * len(BC_FIELDS),
+        [(0.0, 1.0)] * box.dim,
         seed=search.seed,
         popsize=search.popsize,
         maxiter=maxiter,
@@ -227,20 +259,26 @@ def _de_candidates(
         polish=False,
         init="sobol",
         updating="immediate",
+        x0=box.start,
     )
     seen.sort(key=lambda mu: mu[0])
     return seen, n_eval
 
 
 def _best_confirmed(
-    seen: list[tuple[float, np.ndarray]], search: BCSearch, gaits: str, robot: Robot
+    seen: list[tuple[float, np.ndarray]],
+    search: BCSearch,
+    gaits: str,
+    robot: Robot,
+    box: UnitBox | None = None,
+    fields: Sequence[str] = BC_FIELDS,
 ) -> tuple[dict[str, float], int]:
     """The best candidate of ``seen`` feasible at 1 ms within every limit, and how many were refused first."""
-    limits = load_limits()
+    box = box or UnitBox(lambda u: bc_parameters(u, search), len(BC_FIELDS), load_limits())
     for rejected, (_, u) in enumerate(seen):
-        params = bc_parameters(u, search)
-        if _feasible(check_set(params, gaits, limits, 1e-3, robot)):
-            return _values(params, BC_FIELDS), rejected
+        params = box.params(u)
+        if _feasible(check_set(params, gaits, box.limits, 1e-3, robot)):
+            return _values(params, fields), rejected
     raise HeubrGaitError("the search found no parameter set feasible at 1 ms; widen the search")
 
 

@@ -2,8 +2,9 @@
 
 For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
 
-- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's are the
-  paper's) through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+- the paper's four cases for it, compare-gaits' (:func:`heubr_gait.analysis.robot_sets.robot_paper_cases`:
+  searched for the robot when it has a committed set, else scaled to it; HEUBR_1's are the paper's) through
+  the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
   :func:`heubr_gait.io.outputs.case_record`), so every number is the one ``compare_gaits --robot NAME`` reports:
   peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport (``energy``),
   stability and the least ZMP margin [m];
@@ -78,15 +79,16 @@ def _pct(new: float, old: float) -> float | None:
 
 
 def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
-    """The scaled paper cases of one robot, through ``run_case`` and ``case_record`` (report.json's)."""
-    from heubr_gait.analysis.cases import leg_ratio, scaled_paper_cases
+    """The paper cases of one robot (compare-gaits'), through ``run_case`` and ``case_record`` (report.json's)."""
+    from heubr_gait.analysis.cases import leg_ratio
     from heubr_gait.analysis.comparison import run_case
+    from heubr_gait.analysis.robot_sets import robot_paper_cases
     from heubr_gait.io.outputs import case_record
     from heubr_gait.robots import robot
 
     r = robot(name)
     cases = []
-    for case in scaled_paper_cases(r, {"dt": settings.dt}):
+    for case in robot_paper_cases(r, {"dt": settings.dt})[0]:  # compare-gaits' cases
         result = run_case(case, dt=settings.dt, friction=settings.friction, robot=r, force_split=settings.force_split)
         cases.append(_case_summary(case_record(result)))
     by = {c["role"]: c for c in cases}  # by the paper's case each stands for (their names give their own steps)

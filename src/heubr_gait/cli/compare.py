@@ -114,7 +114,8 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Validate every input, compute the cases and write the outputs into ``--out``; the exit status."""
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
-    from heubr_gait.analysis.cases import load_cases, paper_cases, scaled_paper_cases
+    from heubr_gait.analysis.cases import load_cases, paper_cases
+    from heubr_gait.analysis.robot_sets import robot_paper_cases
     from heubr_gait.io.files import OutputFolder
     from heubr_gait.io.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
 
@@ -126,8 +127,8 @@ def run(args: argparse.Namespace) -> int:
         cases = load_cases(args.cases, defaults=defaults)
     elif args.robot.name == "heubr1":
         cases = paper_cases(defaults)
-    else:  # the paper's cases scaled to the robot's leg (docs/robots.md)
-        cases = scaled_paper_cases(args.robot, defaults)
+    else:  # the robot's searched gaits, else the paper's cases scaled to its leg (docs/robots.md)
+        cases, _ = robot_paper_cases(args.robot, defaults)
     total = 0
     for case in cases:
         case_folder(out, case.name)

@@ -112,6 +112,7 @@ def case_record(result: CaseResult, searches: Mapping[str, StepSearch] | None = 
     return {
         "name": result.case.name,
         "role": result.case.paper_case,
+        "params_origin": result.case.origin,
         "gait": result.case.gait,
         "params": _params_dict(result.case.params),
         "params_used": list(params_used(result.case.gait)),
@@ -538,6 +539,9 @@ def _table(results: Sequence[CaseResult], quantity: str, unit: str, fmt: str) ->
 def _params_markdown(report: dict[str, Any]) -> list[str]:
     """Each case's parameters, only those its gait uses (``params_used``; report.json keeps them all)."""
     out = ["### Parameters (each case lists only the parameters its gait uses)\n"]
+    origins = sorted({c["params_origin"] for c in report["cases"] if c.get("params_origin")})
+    if origins:
+        out.append(f"From: {'; '.join(origins)}.\n")
     for c in report["cases"]:
         used = c.get("params_used") or list(c["params"])
         values = ", ".join(f"{k} = {c['params'][k]:.4g}" if isinstance(c["params"][k], float) else
