@@ -239,13 +239,14 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wal
     """``robots.md``: one table of the cases, one of the envelopes, the figure."""
     out = ["# What a driven toe buys each robot, under its own limits\n"]
     out.append(
-        "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k); "
+        "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k)), their free "
+        "parameters searched under its own limits where it has a committed set (docs/gaits.md; "
         "`compare_gaits --robot NAME` reports the same numbers) and the `--quick` envelope under its own "
         "URDF's limits (the toe's assumed), its cycle times (by sqrt(k)), H range and step range scaled by k. "
         "Knee torque and ankle angle: "
         "peaks over both legs; cost of transport: absolute joint work / (m g D).\n"
     )
-    out.append("## The scaled paper cases\n")
+    out.append("## The paper's cases per robot\n")
     out.append(
         "| robot | k | case | D [m] | Tc [s] | stable | least ZMP margin [mm] | peak knee torque [N m] | "
         "peak ankle angle [rad] | cost of transport |"
