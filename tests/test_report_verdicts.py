@@ -132,3 +132,38 @@ def test_compare_gaits_reports_both_verdicts_and_the_exceeded_limits_in_json_and
     assert "| B_D0.32 | B | 0.318 | 0.605 | 1.6 | yes | **no** |" in md
     assert "hip, knee and ankle: from the robot's URDF" in md and "our assumptions, docs/model.md" not in md
     assert "The driven toe (gait C) against flat feet (gait A) at D = 0.32 m" in md
+
+
+def test_too_little_friction_is_an_exceeded_limit_named_friction_and_binds():
+    from heubr_gait.analysis.verdicts import case_verdicts
+    from heubr_gait.io.outputs import report_dict, report_markdown
+
+    gait, params = hg.PRESETS["C_D0.5"]
+    results = [hg.run_case(hg.Case("C_D0.5", gait, params), dt=0.01, friction=mu) for mu in (0.3, 0.1)]
+    assert case_verdicts(results[0]) == {"within_limits": True, "exceeded": [], "binding": None}
+    slippery = case_verdicts(results[1])
+    assert results[1].dynamics.min_margin_m > 0.03  # the ZMP stays inside: only the friction cone fails
+    short = int((~results[1].dynamics.valid).sum())
+    assert short > 10
+    assert slippery == {
+        "within_limits": False,
+        "exceeded": [
+            {"joint": None, "quantity": "friction", "value": short, "limit": 0, "unit": "samples",
+             "friction_coefficient": 0.1, "source": "run"}
+        ],
+        "binding": "friction",
+    }  # fmt: skip
+    text = report_markdown(report_dict(results[1:], 0.1), results[1:])
+    assert f"C_D0.5 **not stable** (least ZMP margin 40.3 mm, {short} samples without a valid force split)" in text
+    assert f"friction ({short} samples without a force split in the cone, mu = 0.1)" in text
+
+
+def test_a_case_of_a_case_file_is_not_searched_at_its_step():
+    from heubr_gait.analysis.verdicts import searches_at_steps
+
+    gait, params = hg.PRESETS["A_D0.5"]  # beyond HEUBR_1's right ankle range: a paper case that fails
+    mine = hg.run_case(hg.Case("mine", gait, params), dt=0.01)
+    paper = hg.run_case(hg.Case("A_D0.5", gait, params, role="A_D0.5"), dt=0.01)
+    assert exceeded_limits(mine) and exceeded_limits(paper)
+    found = searches_at_steps([mine, paper])
+    assert list(found) == ["A_D0.5"] and found["A_D0.5"].feasible

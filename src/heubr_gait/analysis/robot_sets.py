@@ -30,7 +30,7 @@ import numpy as np
 
 from heubr_gait.analysis.cases import leg_ratio, scaled_paper_cases
 from heubr_gait.analysis.comparison import Case
-from heubr_gait.analysis.limits import limits_from_urdf
+from heubr_gait.analysis.limits import Limits, limits_from_urdf
 from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     BCSearch,
@@ -73,7 +73,7 @@ def stated_bc(robot: Robot) -> dict[str, Any]:
     return {f: getattr(params, f) for f in STATED_FIELDS}
 
 
-def _a_box(base: GaitParameters, k: float, limits: Any) -> UnitBox:
+def _a_box(base: GaitParameters, k: float, limits: Limits) -> UnitBox:
     """The A search's unit box around the scaled case ``base`` (its start: the scaled case's own point)."""
     half = 0.5 * base.D * (1 - 1e-9)
     lo, hi = A_H_RANGE[0] * k, A_H_RANGE[1] * k
@@ -86,7 +86,8 @@ def _a_box(base: GaitParameters, k: float, limits: Any) -> UnitBox:
     return UnitBox(params, len(A_FIELDS), limits, np.array(start))
 
 
-def _bc_box(robot: Robot, search: BCSearch, limits: Any) -> tuple[UnitBox, dict[str, Any]]:
+def _bc_box(robot: Robot, search: BCSearch, limits: Limits) -> tuple[UnitBox, dict[str, Any]]:
+    """The B/C search's unit box at the robot's scaled step (its start: the scaled C case) and the kept fields."""
     stated = stated_bc(robot)
     scaled = _scaled(robot)["C_D0.5"].params
     start = np.clip(unit_point({f: getattr(scaled, f) for f in BC_FIELDS}, search, stated), 0.0, 1.0)

@@ -149,10 +149,14 @@ def search_at_step(result: CaseResult) -> StepSearch:
 def searches_at_steps(
     results: Sequence[CaseResult], progress: Callable[[str], None] | None = None
 ) -> dict[str, StepSearch]:
-    """:func:`search_at_step` of each case that is not stable or not within its limits, by case name."""
+    """:func:`search_at_step` of each paper case that is not stable or not within its limits, by case name.
+
+    Only the cases standing for one of the paper's (``Case.role`` set: the paper's, scaled or searched ones),
+    so a run searches at most four steps; a case of a ``--cases`` file is not searched.
+    """
     out = {}
     for r in results:
-        if r.dynamics.stable and not exceeded_limits(r):
+        if r.case.role is None or (r.dynamics.stable and not exceeded_limits(r)):
             continue
         if progress is not None:
             progress(f"{r.case.name}: searching gait {r.case.gait} at D = {r.case.params.D:.3g} m within every limit")

@@ -110,7 +110,7 @@ def verdict_lines(report: dict[str, Any]) -> list[str]:
         return []
     out = ["### Stable and within every limit: the two verdicts per case\n"]
     for c in report["cases"]:
-        stable = "stable" if c["stable"] else f"**not stable** (least ZMP margin {1000 * c['min_zmp_margin_m']:.1f} mm)"
+        stable = "stable" if c["stable"] else f"**not stable** ({_instability(c)})"
         within = "within every limit" if c["within_limits"] else "**not within its limits**"
         binding = f"; the limit that binds most: `{c['binding']}`" if c.get("binding") else ""
         search = f"; {at_step_words(c)}" if at_step_words(c) else ""
@@ -145,11 +145,18 @@ def _at_step_short(c: dict[str, Any]) -> str:
     return f"; at its step and cycle time the envelope's search finds **no gait {s['gait']}** (`{s['binding']}` binds)"
 
 
+def _instability(c: dict[str, Any]) -> str:
+    """Why a case is not stable: its least ZMP margin, and its samples without a valid force split if any."""
+    invalid = c.get("invalid_split_samples", 0)
+    split = f", {invalid} samples without a valid force split" if invalid else ""
+    return f"least ZMP margin {1000 * c['min_zmp_margin_m']:.1f} mm{split}"
+
+
 def _case_words(c: dict[str, Any], mixed: bool) -> str:
     """A failing case in a few words: not stable (by how much), the limits it exceeds, the search at its step."""
     parts = []
     if not c["stable"]:
-        parts.append(f"**not stable** (least ZMP margin {1000 * c['min_zmp_margin_m']:.1f} mm)")
+        parts.append(f"**not stable** ({_instability(c)})")
     exceeded = c.get("exceeded", [])
     if exceeded:
         parts.append("**exceeds** " + ", ".join(_exceeded_short(v, mixed) for v in exceeded))
