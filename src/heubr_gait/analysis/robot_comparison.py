@@ -2,8 +2,9 @@
 
 For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
 
-- the paper's four cases scaled to it (:func:`heubr_gait.analysis.cases.scaled_paper_cases`; HEUBR_1's are the
-  paper's) through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+- the paper's four cases for it, compare-gaits' (:func:`heubr_gait.analysis.robot_sets.robot_paper_cases`:
+  searched for the robot when it has a committed set, else scaled to it; HEUBR_1's are the paper's) through
+  the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
   :func:`heubr_gait.io.outputs.case_record`), so every number is the one ``compare_gaits --robot NAME`` reports:
   peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport (``energy``),
   stability and the least ZMP margin [m];
@@ -59,6 +60,7 @@ def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
     peaks = record["peak_abs"]
     return {
         "name": record["name"],
+        "role": record["role"],
         "gait": record["gait"],
         "D_m": record["params"]["D"],
         "Tc_s": record["params"]["Tc"],
@@ -77,18 +79,19 @@ def _pct(new: float, old: float) -> float | None:
 
 
 def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
-    """The scaled paper cases of one robot, through ``run_case`` and ``case_record`` (report.json's)."""
-    from heubr_gait.analysis.cases import leg_ratio, scaled_paper_cases
+    """The paper cases of one robot (compare-gaits'), through ``run_case`` and ``case_record`` (report.json's)."""
+    from heubr_gait.analysis.cases import leg_ratio
     from heubr_gait.analysis.comparison import run_case
+    from heubr_gait.analysis.robot_sets import robot_paper_cases
     from heubr_gait.io.outputs import case_record
     from heubr_gait.robots import robot
 
     r = robot(name)
     cases = []
-    for case in scaled_paper_cases(r, {"dt": settings.dt}):
+    for case in robot_paper_cases(r, {"dt": settings.dt})[0]:  # compare-gaits' cases
         result = run_case(case, dt=settings.dt, friction=settings.friction, robot=r, force_split=settings.force_split)
         cases.append(_case_summary(case_record(result)))
-    by = {c["name"]: c for c in cases}
+    by = {c["role"]: c for c in cases}  # by the paper's case each stands for (their names give their own steps)
     c = by["C_D0.5"]
     versus = {
         other: {
@@ -236,13 +239,14 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wal
     """``robots.md``: one table of the cases, one of the envelopes, the figure."""
     out = ["# What a driven toe buys each robot, under its own limits\n"]
     out.append(
-        "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k); "
+        "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k)), their free "
+        "parameters searched under its own limits where it has a committed set (docs/gaits.md; "
         "`compare_gaits --robot NAME` reports the same numbers) and the `--quick` envelope under its own "
         "URDF's limits (the toe's assumed), its cycle times (by sqrt(k)), H range and step range scaled by k. "
         "Knee torque and ankle angle: "
         "peaks over both legs; cost of transport: absolute joint work / (m g D).\n"
     )
-    out.append("## The scaled paper cases\n")
+    out.append("## The paper's cases per robot\n")
     out.append(
         "| robot | k | case | D [m] | Tc [s] | stable | least ZMP margin [mm] | peak knee torque [N m] | "
         "peak ankle angle [rad] | cost of transport |"
@@ -339,7 +343,7 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
     width = 0.8 / len(names)
     for ax, (key, label) in zip(axes[0], panels, strict=True):
         for i, case in enumerate(names):
-            values = [next((c[key] for c in r["cases"] if c["name"] == case), np.nan) for r in robots]
+            values = [next((c[key] for c in r["cases"] if c["role"] == case), np.nan) for r in robots]
             ax.bar(x + (i - 1.5) * width, values, width, color=CASE_COLORS[case], label=case)
         ax.set_xticks(x, titles)
         ax.set_title(label, fontsize=9)
