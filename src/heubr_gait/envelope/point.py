@@ -265,22 +265,23 @@ def _confirm(
         ev = evaluate(gait, space.params(u), limits, settings.confirm_dt, robot, settings.force_split)
         first = first or (u, ev)
         if ev.feasible:
-            return _result(space, u, ev, True, n, k, ())
+            return result_of(space, u, ev, True, n, k, ())
     if first is not None:
-        return _result(space, first[0], first[1], False, n, len(to_confirm), violated)
+        return result_of(space, first[0], first[1], False, n, len(to_confirm), violated)
     u, best = candidates[0]
-    return _result(space, u, best, False, n, 0, violated)
+    return result_of(space, u, best, False, n, 0, violated)
 
 
-def _result(
+def result_of(
     space: SearchSpace,
     u: np.ndarray,
     ev: Evaluation,
     feasible: bool,
     n: int,
     n_confirm: int,
-    violated: tuple[str, ...],
+    violated: tuple[str, ...] = (),
 ) -> PointResult:
+    """The verdict of box point ``u`` of ``space`` from its evaluation ``ev`` (``n`` evaluations, ``n_confirm`` runs)."""
     check = ev.check
     return PointResult(
         space.gait,
