@@ -281,14 +281,13 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
-    per_search = 3 + settings.population * (2 * settings.generations + 1)
     check_frontier_budget(
         len(plan.Tc),
         len(plan.gaits),
         len(plan.variants),
         bracket.max_searches(),
-        per_search,
-        bracket.refine_rounds,
+        bracket.evaluations_per_search(),
+        1 if bracket.top_speed else 0,
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
     )
     return plan, settings, bracket

@@ -5,26 +5,30 @@ One module per concept:
 - :mod:`~heubr_gait.envelope.space`: the free parameters, their box, the search settings;
 - :mod:`~heubr_gait.envelope.evaluation`: one candidate's merit (batched, and through ``run_case``);
 - :mod:`~heubr_gait.envelope.point`: the search of one ``(gait, D, Tc)`` (differential evolution);
-- :mod:`~heubr_gait.envelope.frontier`: the longest feasible step per Tc by bracketing, the top speed;
+- :mod:`~heubr_gait.envelope.maximise`: the longest step at one Tc with D a decision variable (or the top speed);
+- :mod:`~heubr_gait.envelope.entry`: one entry searched (seeds, slices) and certified at 1 ms;
+- :mod:`~heubr_gait.envelope.frontier`: the frontier entry and a gait's frontier;
+- :mod:`~heubr_gait.envelope.continuation`: the walk over Tc, continuation sweeps, the gap rule, the top speed;
+- :mod:`~heubr_gait.envelope.archive`: the committed archive of points confirmed feasible at 1 ms;
 - :mod:`~heubr_gait.envelope.sensitivity`: the frontier with one assumed limit scaled;
 - :mod:`~heubr_gait.envelope.sweep`: every gait and sensitivity run, scheduled (processes, Dask) and cached;
 - :mod:`~heubr_gait.envelope.points`: given points (``--D VALUES``) by the same point search;
 - :mod:`~heubr_gait.envelope.report`: envelope.json, envelope.md and the figure of either.
 """
 
+from heubr_gait.envelope.archive import ArchivedPoint, load_archive
+from heubr_gait.envelope.continuation import gait_frontier
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.frontier import (
     RESOLUTION_M,
     SEARCH_BOUND,
-    Bracket,
     BracketSettings,
-    EntryStart,
     FrontierEntry,
     FrontierSearch,
     GaitFrontier,
-    frontier_entry,
-    gait_frontier,
+    search_and_certify,
 )
+from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.points import (
     DEFAULT_D,
@@ -77,9 +81,8 @@ __all__ = [
     "REFERENCE_TC",
     "RESOLUTION_M",
     "SEARCH_BOUND",
-    "Bracket",
+    "ArchivedPoint",
     "BracketSettings",
-    "EntryStart",
     "Evaluation",
     "FrontierEntry",
     "FrontierEnvelope",
@@ -87,6 +90,7 @@ __all__ = [
     "FrontierSearch",
     "GaitFrontier",
     "Grid",
+    "OptimumSettings",
     "PointResult",
     "PointsEnvelope",
     "RunOptions",
@@ -99,12 +103,13 @@ __all__ = [
     "default_sensitivity",
     "evaluate",
     "evaluate_batch",
-    "frontier_entry",
     "gait_frontier",
+    "load_archive",
     "robot_fingerprint",
     "row_key",
     "run_frontier",
     "run_points",
+    "search_and_certify",
     "search_box",
     "search_feasible",
     "search_row",

@@ -58,7 +58,7 @@ class ArchivedPoint:
 
 def default_archive_path() -> Path:
     """The committed archive (``heubr_gait/data/frontier_archive.json``)."""
-    return Path(str(resources.files("heubr_gait").joinpath("data", ARCHIVE_NAME)))
+    return Path(str(resources.files("heubr_gait").joinpath("data").joinpath(ARCHIVE_NAME)))
 
 
 def parse_archive(text: str, path: str = ARCHIVE_NAME) -> tuple[ArchivedPoint, ...]:

@@ -188,7 +188,8 @@ def search_entry(
                 found.append(c)
         if not found:
             break
-        hold = maximise_step(problem, [(c.D, c.Tc, c.u) for c in found] + warm, b.again, seed_of(gait, Tc, seed, f"again{k}"))
+        again = [(c.D, c.Tc, c.u) for c in found] + warm
+        hold = maximise_step(problem, again, b.again, seed_of(gait, Tc, seed, f"again{k}"))
     return Searched(seed, tuple(hold[: 2 * b.n_confirm]), tuple(slices), len(problem.seen), problem.best_failing())
 
 
@@ -197,12 +198,19 @@ def lattice(D: float, resolution: float) -> float:
     return round(math.floor(D / resolution + 1e-9) * resolution, 6)
 
 
-def confirm(search: FrontierSearch, gait: str, Tc: float, D: float, u: Sequence[float]) -> PointResult:
-    """Box point ``u`` at ``(D, Tc)`` run through ``run_case`` at ``confirm_dt`` against the limits as stated."""
+def confirm(
+    search: FrontierSearch, gait: str, Tc: float, D: float, u: Sequence[float], params: Any = None
+) -> PointResult:
+    """Box point ``u`` at ``(D, Tc)`` (or ``params`` as given) run through ``run_case`` at ``confirm_dt``.
+
+    Against the limits as stated; the result's ``params`` are the ones run.
+    """
     s = search.settings
     space = SearchSpace(gait, D, Tc, s, search.robot)
-    ev = evaluate(gait, space.params(np.asarray(u)), search.limits, s.confirm_dt, search.robot, s.force_split)
-    return result_of(space, np.asarray(u), ev, ev.feasible, 0, 1)
+    run = params if params is not None else space.params(np.asarray(u))
+    ev = evaluate(gait, run.replace(dt=s.confirm_dt), search.limits, s.confirm_dt, search.robot, s.force_split)
+    out = result_of(space, np.asarray(u), ev, ev.feasible, 0, 1)
+    return dataclasses.replace(out, params=run.replace(dt=s.confirm_dt)) if params is not None else out
 
 
 def confirmed_best(
@@ -220,7 +228,8 @@ def confirmed_best(
     for p in sorted(known, key=lambda p: -p.D):
         if p.u is None:
             continue
-        again = confirm(search, gait, Tc, p.D, p.u)
+        given = p.params if p.params is not None and abs(p.params.Tc - Tc) < 1e-9 else None
+        again = confirm(search, gait, Tc, p.D, p.u, given)
         runs.append(again)
         if again.feasible:
             best = again

@@ -281,7 +281,10 @@ def result_of(
     n_confirm: int,
     violated: tuple[str, ...] = (),
 ) -> PointResult:
-    """The verdict of box point ``u`` of ``space`` from its evaluation ``ev`` (``n`` evaluations, ``n_confirm`` runs)."""
+    """The verdict of box point ``u`` of ``space`` from its evaluation ``ev``.
+
+    ``n``: the coarse evaluations spent; ``n_confirm``: the runs at ``confirm_dt``.
+    """
     check = ev.check
     return PointResult(
         space.gait,

@@ -141,8 +141,9 @@ def verdict_text(env: FrontierEnvelope) -> str:
         change = "No sensitivity run (--no-sensitivity)."
     return (
         "Under the same limits (" + limits_sentence(env.limits) + "), on the frontier (the longest feasible step "
-        f"to {env.bracket.resolution_m * 100:g} cm at each of {len(env.plan.Tc)} cycle times "
-        f"{env.plan.Tc[0]:g}-{env.plan.Tc[-1]:g} s, the top speed refined in Tc), gait C (driven toe) does "
+        f"confirmed at 1 ms on the {env.bracket.resolution_m * 100:g} cm lattice at each of {len(env.plan.Tc)} "
+        f"cycle times {env.plan.Tc[0]:g}-{env.plan.Tc[-1]:g} s and the archived ones, the top speed with Tc a "
+        "decision variable), gait C (driven toe) does "
         + "; ".join(parts)
         + ". Binding limits: "
         + "; ".join(binds)
@@ -150,8 +151,28 @@ def verdict_text(env: FrontierEnvelope) -> str:
         + change
         + " "
         + LITERATURE
-        + " The frontier is what the search found (a lower bound), every frontier point confirmed at 1 ms."
+        + " "
+        + _certainty(env)
     )
+
+
+def _certainty(env: FrontierEnvelope) -> str:
+    """How sure the frontier is: the confirmed points, the steps beyond, the restarts' spread."""
+    res = env.bracket.resolution_m
+    unsure = {g: f.uncertain(res) for g, f in env.gaits.items()}
+    text = (f"Every frontier point is confirmed at 1 ms and the step {res * 100:g} cm longer was searched and not "
+            "found feasible.")  # fmt: skip
+    if any(unsure.values()):
+        text += " Where the seeds' searches disagree by more than the resolution the step is less sure: " + "; ".join(
+            f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({u['spread_m'] * 100:.0f} cm)" for u in us)
+            for g, us in unsure.items()
+            if us
+        ) + "."
+    elif env.bracket.restarts:
+        text += f" The {env.bracket.restarts} restarts with other seeds agree to {res * 100:g} cm at every entry."
+    else:
+        text += " No restarts in this run (--quick): how sure each entry is was not measured."
+    return text
 
 
 def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
@@ -246,7 +267,7 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
 
 
 def _search_checks(env: FrontierEnvelope) -> list[str]:
-    """The monotonicity count and the repair pass of envelope.md's summary."""
+    """The monotonicity count, the uncertain entries and the gaps of envelope.md's summary."""
     out: list[str] = []
     fails = env.monotonicity_failures()
     n_fail = sum(len(x) for x in fails.values())
@@ -260,15 +281,17 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
         )  # fmt: skip
         + "\n"
     )
-    repaired = {g: [e.Tc for e in f.entries if e.first_attempt is not None] for g, f in env.gaits.items()}
-    if any(repaired.values()):
-        misses = sum(len(f.repaired_misses()) for f in env.gaits.values())
-        out.append(
-            "Repair pass (an entry 5 cm shorter than a neighbouring cycle time's, bracketed again from it): "
-            + "; ".join(f"{g} at Tc {', '.join(f'{t:g}' for t in ts)} s" for g, ts in repaired.items() if ts)
-            + f" found longer steps; their first attempts had {misses} infeasible steps below the repaired "
-            "frontier (search misses, `repaired_misses` in envelope.json).\n"
-        )
+    res = env.bracket.resolution_m
+    for g, f in env.gaits.items():
+        unsure = f.uncertain(res)
+        if unsure:
+            out.append(
+                f"Uncertain entries of {g} (the seeds' searches of the first pass differ by more than "
+                f"{res * 100:g} cm): " + ", ".join(f"Tc {u['Tc']:g} s by {u['spread_m'] * 100:.0f} cm" for u in unsure)
+                + ".\n"
+            )
+        for gap in f.gaps():
+            out.append(f"Gap of {g} at Tc {gap['Tc']:g} s: {gap['gap']}.\n")
     return out
 
 
@@ -341,18 +364,23 @@ def _search_paragraph(env: FrontierEnvelope) -> list[str]:
     """envelope.md's "Search" section: what was searched, how hard."""
     out: list[str] = []
     s, b = env.settings, env.bracket
+    o = b.optimum
     out.append("## Search\n")
     out.append(
         "Free parameters: " + "; ".join(f"{k}: {', '.join(FREE_PARAMETERS[k])}" for k in env.gaits) + ". "
-        f"Per Tc the longest D by bracketing (first step {b.first_step_m:g} m, doubling; bisection to "
-        f"{b.resolution_m:g} m; D in {b.D_range_m[0]:g}-{b.D_range_m[1]:g} m); at each D the warm starts, then "
-        f"differential evolution (scipy, vectorized; population {s.population}, at most {s.generations} "
-        f"generations) at dt = {s.search_dt * 1000:g} ms with every limit tightened by {s.safety * 100:g} % and "
-        f"{s.margin_safety_m * 1000:g} mm more ZMP margin, stopped at the first candidate that holds; up to "
-        f"{s.n_confirm} candidates confirmed by `run_case` at {s.confirm_dt * 1000:g} ms against the limits as "
-        f"stated. Top speed refined in Tc ({b.refine_rounds} rounds); a monotonicity probe {b.probe_m:g} m below "
-        f"each frontier point; repair pass {'on' if b.repair else 'off'}. Before the force split every candidate "
-        "is screened on the limits that need none (positions, velocities, the ZMP margin).\n"
+        f"Per Tc, D (in {b.D_range_m[0]:g}-{b.D_range_m[1]:g} m) maximised as a decision variable with them: "
+        f"differential evolution (scipy, vectorized; population {o.population}, {o.generations} generations) on "
+        f"D minus {o.penalty_m:g} m per unit of summed violation, then SLSQP from the best {o.polish} holding "
+        f"candidates, then fixed-D slices {', '.join(f'{x * 100:g}' for x in b.ladder_m)} cm above the best "
+        f"({b.ladder_rounds} rounds at most), at dt = {s.search_dt * 1000:g} ms with every limit tightened by "
+        f"{s.safety * 100:g} % and {s.margin_safety_m * 1000:g} mm more ZMP margin; the longest holding "
+        f"candidates rounded down to {b.resolution_m * 100:g} cm and confirmed by `run_case` at "
+        f"{s.confirm_dt * 1000:g} ms against the limits as stated; the step {b.resolution_m * 100:g} cm longer "
+        f"searched by `search_feasible` (the entry climbs while it holds). {b.restarts} restarts with other "
+        f"seeds per entry, up to {b.sweeps} continuation sweeps along Tc, the {100 * b.gap_ratio:g} % gap rule, "
+        f"the top speed {'with Tc a decision variable' if b.top_speed else 'not searched'}; the archived points "
+        "as warm starts and confirmed candidates. Before the force split every candidate is screened on the "
+        "limits that need none (positions, velocities, the ZMP margin).\n"
     )
     return out
 

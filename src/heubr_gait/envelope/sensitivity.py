@@ -7,12 +7,13 @@ middle) at the cycle times of :func:`sensitivity_tcs`, starting from the base fr
 again only when the scaled limit can change it (``reused`` says why not, ``reason`` why):
 
 - a **tighter** limit: if the base frontier point still holds at 1 ms, the entry is unchanged (exact: the
-  feasible set only shrinks); else the bracket is searched again downwards, capped at the base entry's step
-  beyond;
-- a **looser** limit: the entry is searched again upwards when the scaled limit is among those the best
+  feasible set only shrinks); else the entry is searched again with D at most the base step, and the base
+  entry's step beyond taken as infeasible (a tighter limit cannot raise the frontier);
+- a **looser** limit: the entry is searched again, the base point a known feasible candidate, when the scaled
+  limit is active at the base frontier point (usage at least ``ACTIVE_USAGE`` at 1 ms) or among those the best
   candidate one resolution beyond violates, and unchanged otherwise (a pruning heuristic, ``docs/envelope.md``).
 
-The re-searched brackets run without the monotonicity probe (its failures are counted on the base frontier).
+The re-searches have no restarts and no continuation sweeps.
 """
 
 from __future__ import annotations
@@ -23,8 +24,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from heubr_gait.analysis.limits import is_tighter, limit_group, scaled_limits
+from heubr_gait.envelope.continuation import point_starts
 from heubr_gait.envelope.evaluation import evaluate
-from heubr_gait.envelope.frontier import EntryStart, FrontierEntry, FrontierSearch, frontier_entry
+from heubr_gait.envelope.frontier import FrontierEntry, FrontierSearch, known_point, search_and_certify
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.space import SearchSpace
 
@@ -55,48 +57,52 @@ def sensitivity_frontier(
 ) -> list[FrontierEntry]:
     """The frontier of ``gait`` at ``Tcs`` [s] with ``limit`` of ``search.limits`` scaled by ``scale``.
 
-    How an entry is reused or searched again: the module docstring.
+    How an entry is reused or searched again: the module docstring. A re-search is one seed's entry search
+    (the lighter ``again`` effort) from the base point and its neighbours' points.
     """
     robot, settings = search.robot, search.settings
     scaled = scaled_limits(search.limits, limit, scale)
     group = set(limit_group(limit))
     tighter = is_tighter(limit, scale)
-    bracket = dataclasses.replace(search.bracket, probe_m=0.0, refine_rounds=0)
-    rescaled = dataclasses.replace(search, limits=scaled, bracket=bracket)
+    rescaled = dataclasses.replace(search, limits=scaled)
+    ordered = sorted(base, key=lambda e: e.Tc)
     out = []
-    for e in base:
+    for i, e in enumerate(ordered):
         if not any(abs(e.Tc - t) < 1e-9 for t in Tcs):
             continue
-        warm = (tuple(e.point.u),) if e.point is not None and e.point.u is not None else ()
-        start = e.max_D_m if e.max_D_m is not None else bracket.D_range_m[0]
+        around = [ordered[j] for j in (i - 1, i + 1) if 0 <= j < len(ordered)]
+        starts = [s for n in [e, *around] for s in point_starts(n, e.Tc)]
+        seeds = [search.bracket.seed + 900]
         if tighter:
             if e.point is None or e.point.u is None:
                 out.append(_reused(e, "nothing feasible under the base limits; a tighter limit frees nothing"))
                 continue
             space = SearchSpace(gait, e.point.D, e.Tc, settings, robot)
-            ev = evaluate(
-                gait, space.params(np.asarray(e.point.u)), scaled, settings.confirm_dt, robot, settings.force_split
-            )
+            params = e.point.params if e.point.params is not None else space.params(np.asarray(e.point.u))
+            ev = evaluate(gait, params, scaled, settings.confirm_dt, robot, settings.force_split)
             if ev.feasible:
                 out.append(_reused(e, "the base frontier point holds the tighter limit at 1 ms", ev.check))
                 continue
             why = f"the base frontier point fails the tighter limit at 1 ms ({ev.binding})"
-            entry = frontier_entry(
-                rescaled, gait, e.Tc, EntryStart(start, warm, e, known_infeasible=e.beyond, refined=e.refined)
-            )
-            out.append(dataclasses.replace(entry, reason=why))
+            entry = search_and_certify(
+                rescaled, gait, e.Tc, starts, seeds, search.bracket.again, known_beyond=e.beyond,
+                D_top=e.max_D_m, stage="sensitivity",
+            )  # fmt: skip
         else:
-            stop = e.beyond if e.beyond is not None else (e.searches[-1] if e.point is None and e.searches else None)
-            if e.at_search_bound or stop is None or not group & set(stop.violated):
-                out.append(_reused(e, "the looser limit is not what the best candidate beyond the frontier violates"))
+            stop = set(e.active) | (set(e.beyond.violated) if e.beyond is not None else set())
+            if e.point is None and e.beyond is not None:
+                stop |= {e.beyond.binding or ""}
+            if e.at_search_bound or not group & stop:
+                out.append(_reused(e, "the looser limit is neither active at the frontier point nor what the best "
+                                      "candidate beyond it violates"))  # fmt: skip
                 continue
-            where = "one resolution beyond the frontier" if e.point is not None else "at the bottom of the range"
-            hit = ", ".join(sorted(group & set(stop.violated)))
-            why = f"the best candidate {where} violates the looser limit ({hit})"
-            entry = frontier_entry(
-                rescaled, gait, e.Tc, EntryStart(start, warm, e, known_feasible=e.point, refined=e.refined)
+            hit = ", ".join(sorted(group & stop))
+            why = f"the looser limit is active at the frontier point or violated beyond it ({hit})"
+            known = [known_point(gait, e.Tc, e.point.D, e.point.u, e.point.params)] if e.point and e.point.u else []
+            entry = search_and_certify(
+                rescaled, gait, e.Tc, starts, seeds, search.bracket.again, known, stage="sensitivity"
             )
-            out.append(dataclasses.replace(entry, reason=why))
+        out.append(dataclasses.replace(entry, reason=why, refined=e.refined, origin=e.origin))
     return out
 
 
@@ -112,4 +118,5 @@ def _reused(e: FrontierEntry, why: str, check: object = None) -> FrontierEntry:
             min_zmp_margin_m=check.min_zmp_margin_m,  # type: ignore[attr-defined]
         )
     assert point is None or isinstance(point, PointResult)
-    return FrontierEntry(e.gait, e.Tc, e.max_D_m, e.binding, e.at_search_bound, point, e.beyond, (), (), e.refined, why)
+    return dataclasses.replace(e, point=point, searches=(), probes=(), reused=why, reason="", restarts={}, slices=(),
+                               history=(), gap="", n_evaluations=0)  # fmt: skip

@@ -22,7 +22,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
-from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, FrontierSearch, GaitFrontier, gait_frontier
+from heubr_gait.envelope.archive import ArchivedPoint, archive_fingerprint, load_archive
+from heubr_gait.envelope.continuation import gait_frontier
+from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, FrontierSearch, GaitFrontier
+from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
 from heubr_gait.exceptions import InvalidParameter
@@ -36,8 +39,15 @@ DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.
 """The frontier's default cycle times [s] (HEUBR_1; times sqrt(k) for another robot)."""
 QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
 """``--quick``'s cycle times [s]."""
-QUICK_BRACKET = BracketSettings(refine_rounds=1, probe_m=0.0, repair=False)
-"""``--quick``'s bracket: one top-speed refinement round, no monotonicity probe, no repair pass."""
+QUICK_BRACKET = BracketSettings(
+    optimum=OptimumSettings(population=24, generations=20, polish=1),
+    slice=OptimumSettings(population=20, generations=15, polish=0),
+    again=OptimumSettings(population=16, generations=10, polish=1),
+    ladder_rounds=1,
+    restarts=0,
+    sweeps=1,
+)
+"""``--quick``'s frontier settings: a lighter search, one ladder round, no restarts, one continuation sweep."""
 
 
 POINT_RECORD: dict[str, Any] = {
@@ -56,12 +66,6 @@ POINT_RECORD: dict[str, Any] = {
     "violated": Opt([str]),
 }
 """What a cached point (:meth:`~heubr_gait.envelope.point.PointResult.to_dict`) must hold to be used."""
-_ATTEMPT_RECORD: dict[str, Any] = {
-    "max_D_m": (None, FINITE),
-    "searched_D_m": [FINITE],
-    "searched_feasible": [bool],
-    "evaluations": int,
-}
 ENTRY_RECORD: dict[str, Any] = {
     "Tc": POSITIVE,
     "max_D_m": (None, FINITE),
@@ -74,8 +78,13 @@ ENTRY_RECORD: dict[str, Any] = {
     "refined": bool,
     "reused": str,
     "reason": Opt(str),
-    "first_attempt": Opt((None, _ATTEMPT_RECORD)),
-    "repair_attempts": Opt([_ATTEMPT_RECORD]),
+    "origin": str,
+    "restarts": {str: [(None, FINITE)]},
+    "active": [str],
+    "slices": [{"D_m": FINITE, "holds": bool}],
+    "history": [{"stage": str, "seeds": [int], "max_D_m": (None, FINITE)}],
+    "gap": str,
+    "n_evaluations": int,
 }
 """What a cached frontier entry (:meth:`~heubr_gait.envelope.frontier.FrontierEntry.to_dict`) must hold."""
 
@@ -201,9 +210,9 @@ def robot_fingerprint(robot_name: str) -> str:
 
 
 def _frontier_task(
-    search: FrontierSearch, gait: str, Tcs: Sequence[float], reference_Tc: float
+    search: FrontierSearch, gait: str, Tcs: Sequence[float], reference_Tc: float, archive: Sequence[ArchivedPoint]
 ) -> list[dict[str, Any]]:
-    return [e.to_dict() for e in gait_frontier(search, gait, Tcs, reference_Tc)]
+    return [e.to_dict() for e in gait_frontier(search, gait, Tcs, reference_Tc, archive=archive)]
 
 
 def _sensitivity_task(
@@ -279,8 +288,9 @@ class FrontierEnvelope:
                 "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
                 "n_feasible": sum(p["feasible"] for p in points),
                 "monotonicity_failures": f.monotonicity_failures(),
-                "repaired_entries": [e.Tc for e in f.entries if e.first_attempt is not None],
-                "repaired_misses": f.repaired_misses(),
+                "uncertain_entries": f.uncertain(self.bracket.resolution_m),
+                "gaps": f.gaps(),
+                "improved_by_continuation": [e.Tc for e in f.entries if _improved(e)],
                 "evaluations": sum(e.evaluations for e in f.entries),
                 "points": points,
             }
@@ -292,17 +302,20 @@ class FrontierEnvelope:
             "search": {
                 **self.settings.to_dict(),
                 "bracket": dataclasses.asdict(self.bracket),
-                "method": "per Tc, the longest feasible D by bracketing (extend D by a doubling step until no "
-                "feasible cycle is found, then bisect to the resolution); at each D, warm starts then "
-                "scipy.optimize.differential_evolution (vectorized, batched evaluation) on the free parameters "
-                "at search_dt with tightened limits, stopped at the first candidate that holds; the best "
-                "candidates confirmed by run_case at confirm_dt against the limits as stated",
+                "method": "per Tc, D maximised as a decision variable with the free parameters: "
+                "scipy.optimize.differential_evolution (vectorized, batched evaluation) on D minus a penalty of "
+                "the limits' violations at search_dt with tightened limits, SLSQP polish of the best holding "
+                "candidates, fixed-D slices above the best; the longest holding candidates rounded down to the "
+                "resolution and confirmed by run_case at confirm_dt against the limits as stated; the step one "
+                "resolution longer searched by search_feasible (beyond); restarts with other seeds; continuation "
+                "sweeps along Tc from both neighbours; the gap rule; the top speed with Tc a decision variable; "
+                "the archived points as warm starts and confirmed candidates",
                 "verdict_dt": self.settings.confirm_dt,
             },
             "gaits": gaits,
             "verdict": self.verdict(),
             "monotonicity_failures": sum(len(v) for v in self.monotonicity_failures().values()),
-            "repaired_misses": sum(len(f.repaired_misses()) for f in self.gaits.values()),
+            "uncertain_entries": sum(len(f.uncertain(self.bracket.resolution_m)) for f in self.gaits.values()),
             "sensitivity_Tc": self.sensitivity_tc,
             "sensitivity": [self._sensitivity_record(s) for s in self.sensitivity],
         }
@@ -329,6 +342,12 @@ class FrontierEnvelope:
                 for g, f in s.gaits.items()
             },
         }
+
+
+def _improved(e: FrontierEntry) -> bool:
+    """The entry's step grew after its first pass (a continuation sweep or the gap rule found a longer one)."""
+    first = next((h["max_D_m"] for h in e.history if h["stage"] == "first pass"), None)
+    return e.max_D_m is not None and (first is None or e.max_D_m > first + 1e-9)
 
 
 def _binding_at(f: GaitFrontier, Tc: float) -> str | None:
@@ -435,8 +454,10 @@ class UnitCache:
 class _Sweep:
     """The units of one frontier sweep: submitted, collected, cached; a gait's sensitivity after its frontier."""
 
-    def __init__(self, plan: FrontierPlan, search: FrontierSearch, options: RunOptions) -> None:
-        self.plan, self.search, self.options = plan, search, options
+    def __init__(
+        self, plan: FrontierPlan, search: FrontierSearch, options: RunOptions, archive: Sequence[ArchivedPoint]
+    ) -> None:
+        self.plan, self.search, self.options, self.archive = plan, search, options, tuple(archive)
         self.cache = UnitCache(options.cache_dir, search.robot_name)
         self.base: dict[str, list[dict[str, Any]]] = {}
         self.sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
@@ -448,8 +469,9 @@ class _Sweep:
 
     def frontier_unit(self, g: str) -> _Unit:
         p = self.plan
-        payload = {"gait": g, "Tc": list(p.Tc), "reference_Tc": p.reference_Tc, **self.common}
-        return _Unit("frontier", g, _frontier_task, (self.search, g, p.Tc, p.reference_Tc), payload)
+        payload = {"gait": g, "Tc": list(p.Tc), "reference_Tc": p.reference_Tc, **self.common,
+                   "archive": archive_fingerprint(self.archive)}  # fmt: skip
+        return _Unit("frontier", g, _frontier_task, (self.search, g, p.Tc, p.reference_Tc, self.archive), payload)
 
     def sensitivity_units(self, g: str) -> list[_Unit]:
         p, base = self.plan, self.base[g]
@@ -521,18 +543,24 @@ class _Sweep:
         return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, stc)
 
 
-def run_frontier(plan: FrontierPlan, search: FrontierSearch, options: RunOptions = RunOptions()) -> FrontierEnvelope:  # noqa: B008
+def run_frontier(
+    plan: FrontierPlan,
+    search: FrontierSearch,
+    options: RunOptions = RunOptions(),  # noqa: B008 - frozen, immutable
+    archive: Sequence[ArchivedPoint] | None = None,
+) -> FrontierEnvelope:
     """Every gait's frontier, then its sensitivity runs, in parallel, with a per-unit cache.
 
     Args:
         plan: cycle times, gaits, sensitivity.
-        search: the limits, the search effort, the bracket and the robot (workers get its name).
+        search: the limits, the search effort, the frontier's settings and the robot (workers get its name).
         options: processes or a Dask scheduler, the cache, the progress callback.
+        archive: the archived points (None: the committed archive, :func:`~heubr_gait.envelope.archive.load_archive`).
 
     Raises:
         SchedulerUnavailable: the scheduler cannot be reached.
     """
-    sweep = _Sweep(plan, search, options)
+    sweep = _Sweep(plan, search, options, load_archive() if archive is None else archive)
     runner = UnitRunner(options.jobs, options.scheduler)
     try:
         sweep.run(runner)
