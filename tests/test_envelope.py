@@ -220,73 +220,63 @@ def test_a_feasible_step_with_an_infeasible_shorter_one_is_reported_as_a_search_
     assert FrontierEntry.from_dict("C", e.to_dict()) == e
 
 
-def test_the_repair_pass_replaces_a_short_entry_by_a_longer_bracket_from_its_neighbour_and_keeps_the_misses():
-    from heubr_gait.envelope.frontier import BracketSettings, _repair
+def test_a_later_search_replaces_an_entry_only_by_a_longer_step_and_keeps_both_histories():
+    from heubr_gait.envelope.continuation import merged
 
-    def entry(tc, d, searched):
-        searches = tuple(dataclasses.replace(_point(x, ok), Tc=tc, evaluations=10) for x, ok in searched)
-        point = next((p for p in searches if p.feasible and p.D == d), None)
-        return FrontierEntry("C", tc, d, "zmp margin", False, point, searches[-1], searches)
-
-    entries = {1.0: entry(1.0, 0.2, [(0.7, False), (0.3, False), (0.2, True)]), 1.25: entry(1.25, 0.7, [(0.7, True)])}
-    calls = []
-
-    def run(tc, neighbour, refined=False):  # the bracket again, from the neighbour: finds 0.6 m
-        calls.append((tc, neighbour))
-        entries[tc] = entry(tc, 0.6, [(0.7, False), (0.6, True), (0.61, False)])
-
-    _repair(entries, run, BracketSettings())
-    assert calls == [(1.0, 1.25)]  # 0.6 m is still 10 cm short of 0.7 m, but a pair is tried once
-    e = entries[1.0]
-    assert e.max_D_m == 0.6 and e.first_attempt["max_D_m"] == 0.2
-    assert e.repaired_misses() == [{"infeasible_D_m": 0.3, "feasible_D_m": 0.6}]  # 0.7 is above, no miss
-    assert e.evaluations == 60  # the first attempt's 3 searches and the repair's 3, 10 evaluations each
-    assert FrontierEntry.from_dict("C", e.to_dict()) == e
-
-    # a repair that finds nothing longer keeps the first attempt and counts what it spent
-    entries = {1.0: entry(1.0, 0.2, [(0.2, True)]), 1.25: entry(1.25, 0.7, [(0.7, True)])}
-    _repair(entries, lambda tc, n, refined=False: entries.__setitem__(tc, entry(tc, 0.1, [(0.1, True)])),
-            BracketSettings())  # fmt: skip
-    kept = entries[1.0]
-    assert kept.max_D_m == 0.2 and kept.repair_attempts[0]["max_D_m"] == 0.1 and kept.first_attempt is None
-    assert kept.evaluations == 20 and kept.repaired_misses() == []
+    def entry(d, stage, evaluations):
+        point = dataclasses.replace(_point(d, True), evaluations=evaluations)
+        return FrontierEntry("C", 1.0, d, "zmp margin", False, point, _point(d + 0.01, False), (point,),
+                             history=({"stage": stage, "seeds": [1], "max_D_m": d},), n_evaluations=100,
+                             restarts={"seeds": [1, 2], "max_D_m": [0.2, 0.3]} if stage == "first pass" else {})
+    first = entry(0.3, "first pass", 10)
+    longer = merged(first, entry(0.6, "sweep 1", 20))
+    assert longer.max_D_m == 0.6 and longer.point.evaluations == 20
+    assert [h["stage"] for h in longer.history] == ["first pass", "sweep 1"]
+    assert longer.restarts == first.restarts  # the first pass's seeds stay
+    assert longer.evaluations == 100 + 100 + 10 + 20  # both searches and the dropped entry's point search
+    assert longer.restart_spread_m() == pytest.approx(0.4)
+    kept = merged(first, entry(0.25, "sweep 1", 20))
+    assert kept.max_D_m == 0.3 and kept.point is first.point and len(kept.history) == 2
+    assert FrontierEntry.from_dict("C", longer.to_dict()) == longer
 
 
 def _fake_search(calls, longest):
-    """A point search that finds every step up to ``longest`` [m] feasible, recording (D, generations)."""
+    """A point search that finds every step up to ``longest`` [m] feasible, recording D."""
 
     def search(gait, D, Tc, limits, settings, warm=(), robot=None):
-        calls.append((D, settings.generations))
+        calls.append(D)
         ok = D <= longest + 1e-9
         return PointResult(gait, D, Tc, ok, None, math.nan, None if ok else "zmp margin", u=(0.5,) * 5)
 
     return search
 
 
-def test_the_bracket_doubles_up_then_bisects_to_1_cm_and_probes_10_cm_below(monkeypatch):
-    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+def test_the_entry_climbs_while_the_step_1_cm_longer_holds_and_stops_at_the_first_that_does_not(monkeypatch):
+    from heubr_gait.envelope import FrontierSearch
+    from heubr_gait.envelope.entry import certify
 
     calls = []
-    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 0.63))
+    monkeypatch.setattr("heubr_gait.envelope.entry.search_feasible", _fake_search(calls, 0.63))
     search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
-    e = frontier_entry(search, "A", 2.0, EntryStart(0.5))
-    assert [d for d, _ in calls] == [0.5, 0.54, 0.62, 0.78, 0.7, 0.66, 0.64, 0.63, 0.53]
-    g = QUICK_SETTINGS.generations
-    assert [n for _, n in calls] == [2 * g] + [g] * 8  # twice the generations until a step is feasible
-    assert (e.max_D_m, e.beyond.D, e.binding, e.at_search_bound, e.probes) == (0.63, 0.64, "zmp margin", False, (0.53,))
-    assert e.monotonicity_failures() == []
+    start = PointResult("A", 0.6, 2.0, True, None, math.nan, None, u=(0.5,) * 5)
+    c = certify(search, "A", 2.0, start, ())
+    assert calls == pytest.approx([0.61, 0.62, 0.63, 0.64])
+    assert (c.max_D_m, c.beyond.D, c.binding, c.at_search_bound) == (0.63, 0.64, "zmp margin", False)
+    assert [p.D for p in c.runs] == pytest.approx([0.61, 0.62, 0.63, 0.64])
 
 
-def test_a_known_infeasible_step_caps_the_bracket_and_is_not_searched_again(monkeypatch):
-    from heubr_gait.envelope import EntryStart, FrontierSearch, frontier_entry
+def test_a_known_infeasible_step_caps_the_climb_and_is_not_searched_again(monkeypatch):
+    from heubr_gait.envelope import FrontierSearch
+    from heubr_gait.envelope.entry import certify
 
     calls = []
-    monkeypatch.setattr("heubr_gait.envelope.frontier.search_feasible", _fake_search(calls, 1.0))
+    monkeypatch.setattr("heubr_gait.envelope.entry.search_feasible", _fake_search(calls, 1.0))
     cap = PointResult("A", 0.6, 2.0, False, None, math.nan, "right_ankle_joint position")
     search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS)
-    e = frontier_entry(search, "A", 2.0, EntryStart(0.5, known_infeasible=cap))
-    assert [d for d, _ in calls] == [0.5, 0.54, 0.57, 0.58, 0.59, 0.49]
-    assert e.max_D_m == 0.59 and e.beyond is cap and e.binding == "right_ankle_joint position"
+    start = PointResult("A", 0.57, 2.0, True, None, math.nan, None, u=(0.5,) * 5)
+    c = certify(search, "A", 2.0, start, (), known_beyond=cap)
+    assert calls == pytest.approx([0.58, 0.59])
+    assert c.max_D_m == 0.59 and c.beyond is cap and c.binding == "right_ankle_joint position"
 
 
 # ---------------------------------------------------------------- the CLI: bad input

@@ -1,7 +1,8 @@
 """``heubr-envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
-For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of D), the top
-speed refined in Tc, and the frontier again with each assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
+For each gait and each cycle time Tc, the longest feasible step D to 1 cm (D a decision variable of the search,
+the answer confirmed at 1 ms), the top speed with Tc a decision variable, and the frontier again with each
+assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
 into ``DIR`` (default ``out/envelope``) ``envelope.json``, ``envelope.md`` and ``envelope.png``, and keeps a
 cache in ``DIR/.cache`` (reused by a rerun with the same inputs and code). The units (a gait's frontier, a
 sensitivity run) run in parallel on this machine's cores, or on a Dask cluster with ``--scheduler ADDRESS``;
@@ -147,8 +148,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the lighter search, "
-        "default Tc 1,2,3 s",
+        help="4 cycle times, a lighter search, no restarts, one continuation sweep, 4 sensitivity limits (what CI "
+        "runs); with --D: the lighter search, default Tc 1,2,3 s",
     )
     parser.add_argument(
         "--limits",

@@ -2,7 +2,7 @@
 
 :func:`search_entry` maximises ``D`` (:func:`heubr_gait.envelope.maximise.maximise_step`, warm-started from the
 given starts) and then searches fixed steps above the best (:func:`~heubr_gait.envelope.maximise.search_slice`:
-a ladder ``ladder_m`` above it and the starts' own steps), maximising again from any slice that holds
+a ladder ``ladder_m`` above it and the shortest of the starts' steps above it), maximising again from any slice that holds
 (``ladder_rounds`` times at most). :func:`certify` turns the holding candidates into the entry's verdict: each
 candidate's step rounded down to the resolution (its hip positions kept in metres) and confirmed by
 :func:`heubr_gait.analysis.comparison.run_case` at ``confirm_dt`` against the limits as stated, longest first;
@@ -40,7 +40,7 @@ RESOLUTION_M = 0.01
 found feasible."""
 D_SEARCH_RANGE_M = (0.05, 1.5)
 """The range of D searched [m] (HEUBR_1; scaled by the leg ratio for another robot)."""
-LADDER_M: tuple[float, ...] = (0.05, 0.15, 0.3)
+LADDER_M: tuple[float, ...] = (0.05, 0.15)
 """Fixed steps searched above the best holding step [m] (HEUBR_1; scaled by the leg ratio)."""
 ACTIVE_USAGE = 0.95
 """A limit is active at a frontier point when its usage there (1 ms, the limits as stated) is at least this."""
@@ -74,15 +74,15 @@ class BracketSettings:
 
     resolution_m: float = RESOLUTION_M
     D_range_m: tuple[float, float] = D_SEARCH_RANGE_M
-    optimum: OptimumSettings = OptimumSettings(population=32, generations=30, polish=1)  # noqa: RUF009 - frozen
-    slice: OptimumSettings = OptimumSettings(population=32, generations=30, polish=0)  # noqa: RUF009 - frozen
-    again: OptimumSettings = OptimumSettings(population=24, generations=15, polish=1)  # noqa: RUF009 - frozen
+    optimum: OptimumSettings = OptimumSettings(24, 20, polish=1, polish_iterations=15)  # noqa: RUF009 - frozen
+    slice: OptimumSettings = OptimumSettings(16, 12, polish=0)  # noqa: RUF009 - frozen
+    again: OptimumSettings = OptimumSettings(16, 10, polish=1, polish_iterations=10)  # noqa: RUF009 - frozen
     ladder_m: tuple[float, ...] = LADDER_M
-    ladder_rounds: int = 2
+    ladder_rounds: int = 1
     n_confirm: int = 3
-    max_climbs: int = 5
-    restarts: int = 2
-    sweeps: int = 3
+    max_climbs: int = 8
+    restarts: int = 1
+    sweeps: int = 2
     gap_ratio: float = 0.3
     top_speed: bool = True
     seed: int = 20261218
@@ -106,7 +106,7 @@ class BracketSettings:
 
     def max_searches(self) -> int:
         """An upper bound of the maximisations (and slices) of one entry, over the first pass and the sweeps."""
-        per_seed = 1 + self.ladder_rounds * (len(self.ladder_m) + 3 + 1)
+        per_seed = 1 + self.ladder_rounds * (len(self.ladder_m) + 1 + 1)
         return per_seed * (1 + self.restarts) + self.sweeps * per_seed + 1
 
     def evaluations_per_search(self, dim: int = 12) -> int:
@@ -177,7 +177,7 @@ def search_entry(
     slices: list[tuple[float, bool]] = []
     for k in range(b.ladder_rounds):
         best = hold[0].D if hold else lo
-        above = sorted({round(D, 4) for D, _, _ in starts if best + b.resolution_m < D <= hi})[-3:]
+        above = sorted({round(D, 4) for D, _, _ in starts if best + b.resolution_m < D <= hi})[:1]
         targets = sorted({round(best + x, 4) for x in b.ladder_m if best + x <= hi} | set(above))
         warm: list[Start] = [(c.D, c.Tc, c.u) for c in hold[:2]] + list(starts)
         found = []

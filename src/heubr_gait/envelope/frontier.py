@@ -235,7 +235,7 @@ def search_and_certify(
             best = p
     failing = min((f.failing for f in searched if f.failing is not None), key=lambda c: c.violation, default=None)
     cert = certify(search, gait, Tc, best, runs, known_beyond, failing)
-    restarts = {"seeds": list(seeds), "max_D_m": per_seed} if len(seeds) > 1 else {}
+    restarts: dict[str, list[Any]] = {"seeds": list(seeds), "max_D_m": per_seed} if len(seeds) > 1 else {}
     history = ({"stage": stage, "seeds": list(seeds), "max_D_m": cert.max_D_m},)
     return FrontierEntry(
         gait, Tc, cert.max_D_m, cert.binding, cert.at_search_bound, cert.point, cert.beyond, cert.runs,

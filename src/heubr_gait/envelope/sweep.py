@@ -40,14 +40,13 @@ DEFAULT_FRONTIER_TC: tuple[float, ...] = (0.6, 0.8, 1.0, 1.25, 1.5, 2.0, 2.5, 3.
 QUICK_FRONTIER_TC: tuple[float, ...] = (0.6, 1.0, 2.0, 3.0)
 """``--quick``'s cycle times [s]."""
 QUICK_BRACKET = BracketSettings(
-    optimum=OptimumSettings(population=24, generations=20, polish=1),
-    slice=OptimumSettings(population=20, generations=15, polish=0),
-    again=OptimumSettings(population=16, generations=10, polish=1),
-    ladder_rounds=1,
+    optimum=OptimumSettings(16, 12, polish=1, polish_iterations=10),
+    slice=OptimumSettings(12, 8, polish=0),
+    again=OptimumSettings(12, 6, polish=1, polish_iterations=8),
     restarts=0,
     sweeps=1,
 )
-"""``--quick``'s frontier settings: a lighter search, one ladder round, no restarts, one continuation sweep."""
+"""``--quick``'s frontier settings: a lighter search, no restarts, one continuation sweep."""
 
 
 POINT_RECORD: dict[str, Any] = {
