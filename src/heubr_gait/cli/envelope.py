@@ -282,15 +282,16 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
+    # the worst case: every frontier entry (the grid's, the top speed's, an archived cycle time) and every
+    # sensitivity entry at its own bound, given to the check as entries x their mean bound
+    per_gait = len(plan.Tc) + 2
+    sens = len(plan.variants) * min(per_gait, per_gait if plan.sensitivity_all_tc else 4)
+    point = 3 + settings.population * (2 * settings.generations + 1)
+    total = per_gait * bracket.entry_evaluations(point) + sens * bracket.entry_evaluations(point, sensitivity=True)
     check_frontier_budget(
-        len(plan.Tc),
-        len(plan.gaits),
-        len(plan.variants),
-        bracket.max_searches(),
-        bracket.evaluations_per_search(),
-        1 if bracket.top_speed else 0,
+        len(plan.Tc), len(plan.gaits), len(plan.variants), 1, math.ceil(total / (per_gait + sens)), 1,
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
-    )
+    )  # fmt: skip
     return plan, settings, bracket
 
 

@@ -2,9 +2,9 @@
 
 :func:`search_entry` maximises ``D`` (:func:`heubr_gait.envelope.maximise.maximise_step`, warm-started from the
 given starts) and then searches fixed steps above the best (:func:`~heubr_gait.envelope.maximise.search_slice`:
-a ladder ``ladder_m`` above it and the shortest of the starts' steps above it), maximising again from any slice that holds
-(``ladder_rounds`` times at most). :func:`certify` turns the holding candidates into the entry's verdict: each
-candidate's step rounded down to the resolution (its hip positions kept in metres) and confirmed by
+a ladder ``ladder_m`` above it and the shortest of the starts' steps above it), maximising again from any slice
+that holds (``ladder_rounds`` times at most). :func:`certify` turns the holding candidates into the entry's verdict:
+each candidate's step rounded down to the resolution (its hip positions kept in metres) and confirmed by
 :func:`heubr_gait.analysis.comparison.run_case` at ``confirm_dt`` against the limits as stated, longest first;
 then the step one resolution longer is searched by :func:`heubr_gait.envelope.point.search_feasible` (warm-started
 from the confirmed point): if it holds the entry climbs to it, else it is the entry's ``beyond`` and its binding
@@ -104,14 +104,25 @@ class BracketSettings:
             self, D_range_m=(round(lo * k, 4), round(hi * k, 4)), ladder_m=tuple(round(x * k, 4) for x in self.ladder_m)
         )
 
-    def max_searches(self) -> int:
-        """An upper bound of the maximisations (and slices) of one entry, over the first pass and the sweeps."""
-        per_seed = 1 + self.ladder_rounds * (len(self.ladder_m) + 1 + 1)
-        return per_seed * (1 + self.restarts) + self.sweeps * per_seed + 1
+    def seed_evaluations(self, dim: int = 12) -> int:
+        """An upper bound of the coarse evaluations of one seed's entry search (maximisations and slices)."""
+        slices = len(self.ladder_m) + 1
+        return self.optimum.evaluations(dim) + self.ladder_rounds * (
+            slices * self.slice.evaluations(dim) + self.again.evaluations(dim)
+        )
 
-    def evaluations_per_search(self, dim: int = 12) -> int:
-        """An upper bound of the coarse evaluations of one maximisation or slice (the beyond searches included)."""
-        return max(self.optimum.evaluations(dim), self.slice.evaluations(dim), self.again.evaluations(dim)) + 200
+    def entry_evaluations(self, point_evaluations: int, sensitivity: bool = False, dim: int = 12) -> int:
+        """An upper bound of the coarse evaluations of one entry.
+
+        ``point_evaluations``: the bound of one point search (the searches one resolution beyond). A frontier
+        entry: the first pass's seeds, the sweeps, the gap rule's two seeds, each certified; a sensitivity
+        entry: one seed, certified.
+        """
+        certify = (self.max_climbs + 1) * point_evaluations
+        if sensitivity:
+            return self.seed_evaluations(dim) + certify
+        calls = [1 + self.restarts] + [1] * self.sweeps + [2]
+        return sum(n * self.seed_evaluations(dim) + certify for n in calls)
 
 
 @dataclass(frozen=True)

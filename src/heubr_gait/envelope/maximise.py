@@ -74,7 +74,7 @@ class OptimumSettings:
 
     def evaluations(self, dim: int) -> int:
         """An upper bound of the coarse evaluations of one maximisation with ``dim`` decision variables."""
-        return self.population * (self.generations + 1) + self.polish * self.polish_iterations * 3 * (dim + 2)
+        return self.population * (self.generations + 1) + self.polish * self.polish_iterations * (dim + 3)
 
 
 def violation(ev: Evaluation) -> float:
