@@ -15,7 +15,8 @@
    remains is noted on the entry (``gap``), with the limit on each side;
 4. **top speed**: ``D / Tc`` maximised with ``Tc`` a decision variable between the neighbours of the fastest
    entry (:class:`~heubr_gait.envelope.maximise.StepProblem`), its best candidates confirmed at their cycle
-   time rounded to 1 ms; the entry (``origin`` ``"top speed"``, ``refined``) is added when it is faster.
+   time rounded to 1 ms; the entry (``origin`` ``"top speed"``, ``refined``) is added when it is faster (within
+   5 ms of an entry's cycle time, the candidates are that entry's and lengthen it when they can).
 """
 
 from __future__ import annotations
@@ -215,15 +216,19 @@ def _top_speed(walk: _Walk, seed: int) -> None:
     if not hold:
         return
     tc = round(hold[0].Tc, TOP_SPEED_TC_DIGITS)
-    if any(abs(tc - t) < 5e-3 for t in walk.entries):
-        return
+    near = [t for t in walk.entries if abs(tc - t) < 5e-3]
+    if near:  # the fastest cycle time is an entry's: its candidates are that entry's, confirmed there
+        tc = near[0]
     cands = [(c.D, tc, c.u) for c in hold if abs(c.Tc - hold[0].Tc) < 5e-3]
-    point, runs = confirmed_best(s, walk.gait, tc, cands)
-    if point is None or point.D / tc <= (top.speed_mps or 0.0) + 1e-12:
+    old = walk.entries.get(tc)
+    point, runs = confirmed_best(s, walk.gait, tc, cands, walk.known(tc) if old is not None else ())
+    best = old.max_D_m if old is not None and old.max_D_m is not None else (top.speed_mps or 0.0) * tc
+    if point is None or point.D <= best + 1e-9:
         return
     cert = certify(s, walk.gait, tc, point, runs)
-    walk.entries[tc] = FrontierEntry(
+    new = FrontierEntry(
         walk.gait, tc, cert.max_D_m, cert.binding, cert.at_search_bound, cert.point, cert.beyond, cert.runs,
-        refined=True, origin="top speed", active=active_limits(cert.point), n_evaluations=len(problem.seen),
+        refined=old is None, origin="top speed", active=active_limits(cert.point), n_evaluations=len(problem.seen),
         history=({"stage": "top speed", "seeds": [seed], "max_D_m": cert.max_D_m},),
     )  # fmt: skip
+    walk.entries[tc] = new if old is None else merged(old, new)
