@@ -61,7 +61,10 @@ def run_points(folder: Path) -> list[ArchivedPoint]:
     for joint, lim in default.joints.items():
         given = data["limits"]["joints"][joint]
         if (given["lower"], given["upper"], given["velocity"], given["effort"]) != (
-            lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm
+            lim.lower_rad,
+            lim.upper_rad,
+            lim.velocity_radps,
+            lim.effort_nm,
         ):
             raise ArchiveError(str(path), f"the run's limits of {joint} are not the URDF's; not archived")
     out = []

@@ -225,9 +225,20 @@ def test_a_later_search_replaces_an_entry_only_by_a_longer_step_and_keeps_both_h
 
     def entry(d, stage, evaluations):
         point = dataclasses.replace(_point(d, True), evaluations=evaluations)
-        return FrontierEntry("C", 1.0, d, "zmp margin", False, point, _point(d + 0.01, False), (point,),
-                             history=({"stage": stage, "seeds": [1], "max_D_m": d},), n_evaluations=100,
-                             restarts={"seeds": [1, 2], "max_D_m": [0.2, 0.3]} if stage == "first pass" else {})
+        return FrontierEntry(
+            "C",
+            1.0,
+            d,
+            "zmp margin",
+            False,
+            point,
+            _point(d + 0.01, False),
+            (point,),
+            history=({"stage": stage, "seeds": [1], "max_D_m": d},),
+            n_evaluations=100,
+            restarts={"seeds": [1, 2], "max_D_m": [0.2, 0.3]} if stage == "first pass" else {},
+        )
+
     first = entry(0.3, "first pass", 10)
     longer = merged(first, entry(0.6, "sweep 1", 20))
     assert longer.max_D_m == 0.6 and longer.point.evaluations == 20

@@ -150,3 +150,35 @@ def test_an_independent_restart_with_another_seed_does_not_beat_any_entry_by_mor
         starts = [s for n in others for s in point_starts(n, e.Tc)]
         fresh = search_and_certify(search, "A", e.Tc, starts, [77], stage="test")
         assert fresh.max_D_m is not None and fresh.max_D_m <= e.max_D_m + 0.02, (e.Tc, fresh.max_D_m, e.max_D_m)
+
+
+@pytest.mark.slow
+def test_the_archive_script_adds_a_runs_confirmed_points_once_and_checks_them(tmp_path):
+    from heubr_gait.analysis.limits import limits_from_urdf as urdf
+
+    point = next(p for p in load_archive() if p.gait == "C")
+    run = tmp_path / "run"
+    run.mkdir()
+    entry = {"Tc": point.Tc_s, "max_D_m": point.D_m, "params": dataclasses.asdict(point.params)}
+    none = {"Tc": 0.6, "max_D_m": None, "params": None}
+    (run / "envelope.json").write_text(json.dumps({"robot": "heubr1", "limits": urdf().to_dict(),
+                                                   "gaits": {"C": {"frontier": [none, entry]}}}))  # fmt: skip
+    archive = tmp_path / "archive.json"
+    archive.write_text("[]\n")
+    script = [sys.executable, str(ROOT / "scripts" / "update_frontier_archive.py"), "--archive", str(archive)]
+
+    def run_script(*argv):
+        return subprocess.run([*script, *argv], capture_output=True, text=True, timeout=300)
+
+    assert run_script("--from", str(run), "--check").returncode == 1  # the run's point is not archived yet
+    added = run_script("--from", str(run))
+    assert added.returncode == 0 and "added 1 points" in added.stdout
+    assert load_archive(archive) == (point,)
+    assert "added 0 points" in run_script("--from", str(run)).stdout  # as long as an archived one: skipped
+    checked = run_script("--from", str(run), "--check")
+    assert checked.returncode == 0 and "1 archived points, 0 infeasible, 0 of the run missing" in checked.stdout
+    strict = json.loads((run / "envelope.json").read_text())
+    strict["limits"]["min_zmp_margin_m"] = 0.02
+    (run / "envelope.json").write_text(json.dumps(strict))
+    refused = run_script("--from", str(run))
+    assert refused.returncode == 2 and "not the URDF defaults" in refused.stderr

@@ -316,7 +316,10 @@ class _Holds(Exception):
 
 
 def search_slice(
-    problem: StepProblem, D: float, starts: Sequence[tuple[float, float, Sequence[float]]], effort: OptimumSettings,
+    problem: StepProblem,
+    D: float,
+    starts: Sequence[tuple[float, float, Sequence[float]]],
+    effort: OptimumSettings,
     seed: int,
 ) -> Candidate | None:
     """A candidate holding every tightened limit at the fixed step ``D`` [m] (fixed ``Tc``), or None.

@@ -163,11 +163,15 @@ def _certainty(env: FrontierEnvelope) -> str:
     text = (f"Every frontier point is confirmed at 1 ms and the step {res * 100:g} cm longer was searched and not "
             "found feasible.")  # fmt: skip
     if any(unsure.values()):
-        text += " Where the seeds' searches disagree by more than the resolution the step is less sure: " + "; ".join(
-            f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({u['spread_m'] * 100:.0f} cm)" for u in us)
-            for g, us in unsure.items()
-            if us
-        ) + "."
+        text += (
+            " Where the seeds' searches disagree by more than the resolution the step is less sure: "
+            + "; ".join(
+                f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({u['spread_m'] * 100:.0f} cm)" for u in us)
+                for g, us in unsure.items()
+                if us
+            )
+            + "."
+        )
     elif env.bracket.restarts:
         text += f" The {env.bracket.restarts} restarts with other seeds agree to {res * 100:g} cm at every entry."
     else:
@@ -287,7 +291,8 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
         if unsure:
             out.append(
                 f"Uncertain entries of {g} (the seeds' searches of the first pass differ by more than "
-                f"{res * 100:g} cm): " + ", ".join(f"Tc {u['Tc']:g} s by {u['spread_m'] * 100:.0f} cm" for u in unsure)
+                f"{res * 100:g} cm): "
+                + ", ".join(f"Tc {u['Tc']:g} s by {u['spread_m'] * 100:.0f} cm" for u in unsure)
                 + ".\n"
             )
         for gap in f.gaps():
