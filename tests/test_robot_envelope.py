@@ -193,4 +193,4 @@ def test_the_frontier_search_range_scales_with_the_leg():
     k = 0.705
     b = BracketSettings().scaled(k)
     assert b.D_range_m == (round(0.05 * k, 4), round(1.5 * k, 4)) and b.resolution_m == 0.01
-    assert b.ladder_m == tuple(round(x * k, 4) for x in (0.05, 0.15, 0.3))
+    assert b.ladder_m == tuple(round(x * k, 4) for x in (0.05, 0.15))
