@@ -301,22 +301,28 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
 
 
 def _frontier_tables(env: FrontierEnvelope) -> list[str]:
-    """envelope.md's "Frontier" section: per gait and cycle time the step, speed and binding limit."""
+    """envelope.md's "Frontier" section: per gait and cycle time the step, speed, binding limit and seeds' steps."""
     out: list[str] = []
     out.append("## Frontier\n")
-    out.append("Per cycle time: the longest feasible step [m], the speed [m/s] and the limit that stops a step "
-               "1 cm longer (\\* a cycle time added by the top-speed refinement).\n")  # fmt: skip
+    out.append("Per cycle time: the longest step confirmed at 1 ms [m], the speed [m/s], the limit that stops a step "
+               "1 cm longer (the binding of the search there), the steps each seed's first search confirmed (the "
+               "main seed first) and the searches of the entry (first pass, continuation sweeps, gap rule, top "
+               "speed) with the step after each; \\* a cycle time of the top-speed search, (a) an archived "
+               "point's.\n")  # fmt: skip
     for g, f in env.gaits.items():
         out.append(f"### Gait {g}\n")
-        out.append("| Tc [s] | max D [m] | speed [m/s] | binding | peak load | evaluations |")
-        out.append("|---|---|---|---|---|---|")
+        out.append("| Tc [s] | max D [m] | speed [m/s] | binding | peak load | seeds' steps [m] | searches | "
+                   "evaluations |")  # fmt: skip
+        out.append("|---|---|---|---|---|---|---|---|")
         for e in f.entries:
             pl = e.point.peak_load if e.point is not None else None
-            star = "\\*" if e.refined else ""
+            mark = "\\*" if e.refined else (" (a)" if e.origin == "archive" else "")
+            seeds = " / ".join("none" if d is None else f"{d:.2f}" for d in e.restarts.get("max_D_m", [])) or "-"
+            steps = ", ".join(f"{h['stage']} {_m(h['max_D_m']).replace(' m', '')}" for h in e.history) or "-"
             out.append(
-                f"| {e.Tc:g}{star} | {_m(e.max_D_m).replace(' m', '')} | "
+                f"| {e.Tc:g}{mark} | {_m(e.max_D_m).replace(' m', '')} | "
                 f"{'none' if e.speed_mps is None else f'{e.speed_mps:.3f}'} | {e.binding} | "
-                f"{'n/a' if pl is None else f'{pl:.2f}'} | {e.evaluations} |"
+                f"{'n/a' if pl is None else f'{pl:.2f}'} | {seeds} | {steps} | {e.evaluations} |"
             )
         out.append("")
     return out
