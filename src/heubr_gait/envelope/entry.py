@@ -81,7 +81,7 @@ class BracketSettings:
     ladder_rounds: int = 1
     n_confirm: int = 3
     max_climbs: int = 8
-    restarts: int = 1
+    restarts: int = 2
     sweeps: int = 2
     gap_ratio: float = 0.3
     top_speed: bool = True
