@@ -104,11 +104,19 @@ class FrontierEntry:
         return self.n_evaluations + sum(p.evaluations for p in self.searches)
 
     def restart_spread_m(self) -> float | None:
-        """The frontier step minus the shortest step a seed's search confirmed [m] (None without restarts)."""
-        ds = self.restarts.get("max_D_m", [])
-        if len(ds) < 2 or self.max_D_m is None:
+        """The frontier step minus the shortest step a seed's search confirmed [m].
+
+        None without restarts, or when no seed confirmed a step; a seed that confirmed none is left out
+        (:meth:`missed_seeds`).
+        """
+        ds = [d for d in self.restarts.get("max_D_m", []) if d is not None]
+        if len(self.restarts.get("max_D_m", [])) < 2 or self.max_D_m is None or not ds:
             return None
-        return round(self.max_D_m - min(d if d is not None else 0.0 for d in ds), 6)
+        return round(self.max_D_m - min(ds), 6)
+
+    def missed_seeds(self) -> int:
+        """How many of the first pass's seeds confirmed no step at all."""
+        return sum(d is None for d in self.restarts.get("max_D_m", []))
 
     def monotonicity_failures(self) -> list[dict[str, float]]:
         """Pairs (a feasible D, an infeasible shorter D) among this entry's 1 ms runs and point searches [m]."""
@@ -148,6 +156,7 @@ class FrontierEntry:
             "origin": self.origin,
             "restarts": {k: list(v) for k, v in self.restarts.items()},
             "restart_spread_m": self.restart_spread_m(),
+            "missed_seeds": self.missed_seeds(),
             "slices": [{"D_m": d, "holds": ok} for d, ok in self.slices],
             "history": list(self.history),
             "gap": self.gap,
@@ -275,12 +284,15 @@ class GaitFrontier:
         return [{"Tc": e.Tc, **f} for e in self.entries for f in e.monotonicity_failures()]
 
     def uncertain(self, resolution_m: float) -> list[dict[str, float]]:
-        """The entries whose restarts spread more than ``resolution_m`` [m]: ``{"Tc", "spread_m"}``."""
+        """The entries whose seeds' steps spread more than ``resolution_m`` [m], or where a seed found none.
+
+        Each as ``{"Tc", "spread_m", "missed_seeds"}``.
+        """
         out = []
         for e in self.entries:
-            spread = e.restart_spread_m()
-            if spread is not None and spread > resolution_m + 1e-9:
-                out.append({"Tc": e.Tc, "spread_m": spread})
+            spread, missed = e.restart_spread_m(), e.missed_seeds()
+            if (spread is not None and spread > resolution_m + 1e-9) or missed:
+                out.append({"Tc": e.Tc, "spread_m": spread if spread is not None else 0.0, "missed_seeds": missed})
         return out
 
     def gaps(self) -> list[dict[str, Any]]:

@@ -156,6 +156,13 @@ def verdict_text(env: FrontierEnvelope) -> str:
     )
 
 
+def _by(u: dict[str, Any]) -> str:
+    """An uncertain entry's spread in cm, and its seeds that confirmed nothing."""
+    text = f"{u['spread_m'] * 100:.0f} cm"
+    n = u.get("missed_seeds", 0)
+    return text + (f", {n} seed{'s' if n > 1 else ''} confirmed no step" if n else "")
+
+
 def _certainty(env: FrontierEnvelope) -> str:
     """How sure the frontier is: the confirmed points, the steps beyond, the restarts' spread."""
     res = env.bracket.resolution_m
@@ -164,11 +171,10 @@ def _certainty(env: FrontierEnvelope) -> str:
             "found feasible.")  # fmt: skip
     if any(unsure.values()):
         text += (
-            " Where the seeds' searches disagree by more than the resolution the step is less sure: "
+            " How sure each step is: the first searches of an entry with other seeds confirmed shorter steps than "
+            "the frontier's (the best of every search) by more than the resolution at "
             + "; ".join(
-                f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({u['spread_m'] * 100:.0f} cm)" for u in us)
-                for g, us in unsure.items()
-                if us
+                f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({_by(u)})" for u in us) for g, us in unsure.items() if us
             )
             + "."
         )
@@ -290,9 +296,9 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
         unsure = f.uncertain(res)
         if unsure:
             out.append(
-                f"Uncertain entries of {g} (the seeds' searches of the first pass differ by more than "
-                f"{res * 100:g} cm): "
-                + ", ".join(f"Tc {u['Tc']:g} s by {u['spread_m'] * 100:.0f} cm" for u in unsure)
+                f"Uncertain entries of {g} (a seed's first search confirmed a step more than {res * 100:g} cm "
+                "shorter than the frontier's, or none): "
+                + ", ".join(f"Tc {u['Tc']:g} s by {_by(u)}" for u in unsure)
                 + ".\n"
             )
         for gap in f.gaps():
