@@ -182,3 +182,20 @@ def test_the_archive_script_adds_a_runs_confirmed_points_once_and_checks_them(tm
     (run / "envelope.json").write_text(json.dumps(strict))
     refused = run_script("--from", str(run))
     assert refused.returncode == 2 and "not the URDF defaults" in refused.stderr
+
+
+def test_an_entry_is_uncertain_when_a_seed_confirmed_a_step_more_than_1_cm_shorter_or_none():
+    from heubr_gait.envelope import GaitFrontier
+
+    def entry(tc, d, seeds):
+        return dataclasses.replace(_entry(tc, d, "zmp margin"), restarts={"seeds": [1, 2, 3], "max_D_m": seeds})
+
+    sure = entry(1.0, 0.52, [0.52, 0.51, 0.52])
+    spread = entry(1.25, 0.6, [0.53, 0.6, 0.58])
+    missed = entry(1.5, 0.7, [0.7, None, 0.7])
+    assert sure.restart_spread_m() == pytest.approx(0.01) and spread.restart_spread_m() == pytest.approx(0.07)
+    assert missed.restart_spread_m() == 0.0 and missed.missed_seeds() == 1
+    f = GaitFrontier("C", (sure, spread, missed))
+    assert f.uncertain(0.01) == [{"Tc": 1.25, "spread_m": pytest.approx(0.07), "missed_seeds": 0},
+                                 {"Tc": 1.5, "spread_m": 0.0, "missed_seeds": 1}]  # fmt: skip
+    assert _entry(2.0, 0.5, "zmp margin").restart_spread_m() is None  # no restarts: not measured
