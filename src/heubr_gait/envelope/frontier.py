@@ -119,11 +119,15 @@ class FrontierEntry:
         return sum(d is None for d in self.restarts.get("max_D_m", []))
 
     def monotonicity_failures(self) -> list[dict[str, float]]:
-        """Pairs (a feasible D, an infeasible shorter D) among this entry's 1 ms runs and point searches [m]."""
+        """Pairs (a feasible D, a shorter D a point search did not find feasible) among this entry's searches [m].
+
+        A 1 ms confirmation of one candidate that fails (no coarse evaluations of its own) is no verdict on
+        its step and is not counted.
+        """
         feasible = [p.D for p in self.searches if p.feasible]
         out = []
         for p in self.searches:
-            if not p.feasible:
+            if not p.feasible and p.evaluations > 0:
                 longer = [d for d in feasible if d > p.D + 1e-9]
                 if longer:
                     out.append({"infeasible_D_m": p.D, "feasible_D_m": max(longer)})
