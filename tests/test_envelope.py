@@ -212,9 +212,14 @@ def _point(D: float, feasible: bool) -> PointResult:
 
 
 def test_a_feasible_step_with_an_infeasible_shorter_one_is_reported_as_a_search_failure():
-    searches = (_point(0.5, True), _point(0.3, False), _point(0.51, False))
+    searches = tuple(dataclasses.replace(p, evaluations=10) for p in (_point(0.5, True), _point(0.3, False),
+                                                                       _point(0.51, False)))  # fmt: skip
     e = FrontierEntry("C", 1.0, 0.5, "zmp margin", False, searches[0], searches[2], searches)
     assert e.monotonicity_failures() == [{"infeasible_D_m": 0.3, "feasible_D_m": 0.5}]
+    # one candidate's failed 1 ms confirmation (no search of its own) says nothing about its step
+    confirmation = dataclasses.replace(_point(0.3, False), confirmations=1)
+    runs = (searches[0], confirmation, searches[2])
+    assert FrontierEntry("C", 1.0, 0.5, "zmp margin", False, runs[0], runs[2], runs).monotonicity_failures() == []
     clean = FrontierEntry("C", 1.0, 0.5, "zmp margin", False, searches[0], searches[2], (searches[0], searches[2]))
     assert clean.monotonicity_failures() == []
     assert FrontierEntry.from_dict("C", e.to_dict()) == e
