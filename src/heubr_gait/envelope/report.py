@@ -298,7 +298,7 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
             out.append(
                 f"Uncertain entries of {g} (a seed's first search confirmed a step more than {res * 100:g} cm "
                 "shorter than the frontier's, or none): "
-                + ", ".join(f"Tc {u['Tc']:g} s by {_by(u)}" for u in unsure)
+                + "; ".join(f"Tc {u['Tc']:g} s by {_by(u)}" for u in unsure)
                 + ".\n"
             )
         for gap in f.gaps():
