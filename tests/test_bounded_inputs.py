@@ -215,7 +215,7 @@ def test_a_cache_entry_of_the_wrong_types_or_size_counts_as_missing(tmp_path, ca
              "searches": [good], "probes_D_m": [], "refined": False, "reused": ""}  # fmt: skip
     assert conforms(entry, ENTRY_RECORD)
     assert not conforms({**entry, "searches": [{**good, "Tc": None}]}, ENTRY_RECORD)
-    assert not conforms({**entry, "first_attempt": {"max_D_m": 0.3}}, ENTRY_RECORD)
+    assert not conforms({**entry, "restarts": {"max_D_m": ["0.3"]}}, ENTRY_RECORD)
     capsys.readouterr()
 
 

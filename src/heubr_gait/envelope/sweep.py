@@ -77,13 +77,13 @@ ENTRY_RECORD: dict[str, Any] = {
     "refined": bool,
     "reused": str,
     "reason": Opt(str),
-    "origin": str,
-    "restarts": {str: [(None, FINITE)]},
-    "active": [str],
-    "slices": [{"D_m": FINITE, "holds": bool}],
-    "history": [{"stage": str, "seeds": [int], "max_D_m": (None, FINITE)}],
-    "gap": str,
-    "n_evaluations": int,
+    "origin": Opt(str),
+    "restarts": Opt({str: [(None, FINITE)]}),
+    "active": Opt([str]),
+    "slices": Opt([{"D_m": FINITE, "holds": bool}]),
+    "history": Opt([{"stage": str, "seeds": [int], "max_D_m": (None, FINITE)}]),
+    "gap": Opt(str),
+    "n_evaluations": Opt(int),
 }
 """What a cached frontier entry (:meth:`~heubr_gait.envelope.frontier.FrontierEntry.to_dict`) must hold."""
 
