@@ -96,6 +96,8 @@ class BracketSettings:
                 raise InvalidParameter(name, getattr(self, name), "must be >= 0")
         if self.n_confirm < 1:
             raise InvalidParameter("n_confirm", self.n_confirm, "must be >= 1")
+        if not 0 < self.gap_ratio < 1:
+            raise InvalidParameter("gap_ratio", self.gap_ratio, "0 < gap_ratio < 1")
 
     def scaled(self, k: float) -> BracketSettings:
         """The lengths times the leg ratio ``k`` (the resolution stays 1 cm)."""
