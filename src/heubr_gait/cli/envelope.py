@@ -1,7 +1,8 @@
 """``heubr-envelope``: the step and speed frontier of gaits A, B and C under one set of joint limits.
 
-For each gait and each cycle time Tc, the longest feasible step D to 1 cm (bracketing, no grid of D), the top
-speed refined in Tc, and the frontier again with each assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
+For each gait and each cycle time Tc, the longest feasible step D to 1 cm (D a decision variable of the search,
+the answer confirmed at 1 ms), the top speed with Tc a decision variable, and the frontier again with each
+assumed limit scaled (:mod:`heubr_gait.envelope`). Writes
 into ``DIR`` (default ``out/envelope``) ``envelope.json``, ``envelope.md`` and ``envelope.png``, and keeps a
 cache in ``DIR/.cache`` (reused by a rerun with the same inputs and code). The units (a gait's frontier, a
 sensitivity run) run in parallel on this machine's cores, or on a Dask cluster with ``--scheduler ADDRESS``;
@@ -143,8 +144,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--quick",
         action="store_true",
-        help="4 cycle times, a lighter search, 4 sensitivity limits (what CI runs); with --D: the lighter search, "
-        "default Tc 1,2,3 s",
+        help="4 cycle times, a lighter search, no restarts, one continuation sweep, 4 sensitivity limits (what CI "
+        "runs); with --D: the lighter search, default Tc 1,2,3 s",
     )
     parser.add_argument(
         "--limits",
@@ -283,16 +284,16 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
-    per_search = 3 + settings.population * (2 * settings.generations + 1)
+    # the worst case: every frontier entry (the grid's, the top speed's, an archived cycle time) and every
+    # sensitivity entry at its own bound, given to the check as entries x their mean bound
+    per_gait = len(plan.Tc) + 2
+    sens = len(plan.variants) * min(per_gait, per_gait if plan.sensitivity_all_tc else 4)
+    point = 3 + settings.population * (2 * settings.generations + 1)
+    total = per_gait * bracket.entry_evaluations(point) + sens * bracket.entry_evaluations(point, sensitivity=True)
     check_frontier_budget(
-        len(plan.Tc),
-        len(plan.gaits),
-        len(plan.variants),
-        bracket.max_searches(),
-        per_search,
-        bracket.refine_rounds,
+        len(plan.Tc), len(plan.gaits), len(plan.variants), 1, math.ceil(total / (per_gait + sens)), 1,
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
-    )
+    )  # fmt: skip
     return plan, settings, bracket
 
 

@@ -141,8 +141,9 @@ def verdict_text(env: FrontierEnvelope) -> str:
         change = "No sensitivity run (--no-sensitivity)."
     return (
         "Under the same limits (" + limits_sentence(env.limits) + "), on the frontier (the longest feasible step "
-        f"to {env.bracket.resolution_m * 100:g} cm at each of {len(env.plan.Tc)} cycle times "
-        f"{env.plan.Tc[0]:g}-{env.plan.Tc[-1]:g} s, the top speed refined in Tc), gait C (driven toe) does "
+        f"confirmed at 1 ms on the {env.bracket.resolution_m * 100:g} cm lattice at each of {len(env.plan.Tc)} "
+        f"cycle times {env.plan.Tc[0]:g}-{env.plan.Tc[-1]:g} s and the archived ones, the top speed with Tc a "
+        "decision variable), gait C (driven toe) does "
         + "; ".join(parts)
         + ". Binding limits: "
         + "; ".join(binds)
@@ -150,8 +151,38 @@ def verdict_text(env: FrontierEnvelope) -> str:
         + change
         + " "
         + LITERATURE
-        + " The frontier is what the search found (a lower bound), every frontier point confirmed at 1 ms."
+        + " "
+        + _certainty(env)
     )
+
+
+def _by(u: dict[str, Any]) -> str:
+    """An uncertain entry's spread in cm, and its seeds that confirmed nothing."""
+    text = f"{u['spread_m'] * 100:.0f} cm"
+    n = u.get("missed_seeds", 0)
+    return text + (f", {n} seed{'s' if n > 1 else ''} confirmed no step" if n else "")
+
+
+def _certainty(env: FrontierEnvelope) -> str:
+    """How sure the frontier is: the confirmed points, the steps beyond, the restarts' spread."""
+    res = env.bracket.resolution_m
+    unsure = {g: f.uncertain(res) for g, f in env.gaits.items()}
+    text = (f"Every frontier point is confirmed at 1 ms and the step {res * 100:g} cm longer was searched and not "
+            "found feasible.")  # fmt: skip
+    if any(unsure.values()):
+        text += (
+            " How sure each step is: the first searches of an entry with other seeds confirmed shorter steps than "
+            "the frontier's (the best of every search) by more than the resolution at "
+            + "; ".join(
+                f"{g} at Tc " + ", ".join(f"{u['Tc']:g} s ({_by(u)})" for u in us) for g, us in unsure.items() if us
+            )
+            + "."
+        )
+    elif env.bracket.restarts:
+        text += f" The {env.bracket.restarts} restarts with other seeds agree to {res * 100:g} cm at every entry."
+    else:
+        text += " No restarts in this run (--quick): how sure each entry is was not measured."
+    return text
 
 
 def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
@@ -246,7 +277,7 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
 
 
 def _search_checks(env: FrontierEnvelope) -> list[str]:
-    """The monotonicity count and the repair pass of envelope.md's summary."""
+    """The monotonicity count, the uncertain entries and the gaps of envelope.md's summary."""
     out: list[str] = []
     fails = env.monotonicity_failures()
     n_fail = sum(len(x) for x in fails.values())
@@ -260,35 +291,44 @@ def _search_checks(env: FrontierEnvelope) -> list[str]:
         )  # fmt: skip
         + "\n"
     )
-    repaired = {g: [e.Tc for e in f.entries if e.first_attempt is not None] for g, f in env.gaits.items()}
-    if any(repaired.values()):
-        misses = sum(len(f.repaired_misses()) for f in env.gaits.values())
-        out.append(
-            "Repair pass (an entry 5 cm shorter than a neighbouring cycle time's, bracketed again from it): "
-            + "; ".join(f"{g} at Tc {', '.join(f'{t:g}' for t in ts)} s" for g, ts in repaired.items() if ts)
-            + f" found longer steps; their first attempts had {misses} infeasible steps below the repaired "
-            "frontier (search misses, `repaired_misses` in envelope.json).\n"
-        )
+    res = env.bracket.resolution_m
+    for g, f in env.gaits.items():
+        unsure = f.uncertain(res)
+        if unsure:
+            out.append(
+                f"Uncertain entries of {g} (a seed's first search confirmed a step more than {res * 100:g} cm "
+                "shorter than the frontier's, or none): "
+                + "; ".join(f"Tc {u['Tc']:g} s by {_by(u)}" for u in unsure)
+                + ".\n"
+            )
+        for gap in f.gaps():
+            out.append(f"Gap of {g} at Tc {gap['Tc']:g} s: {gap['gap']}.\n")
     return out
 
 
 def _frontier_tables(env: FrontierEnvelope) -> list[str]:
-    """envelope.md's "Frontier" section: per gait and cycle time the step, speed and binding limit."""
+    """envelope.md's "Frontier" section: per gait and cycle time the step, speed, binding limit and seeds' steps."""
     out: list[str] = []
     out.append("## Frontier\n")
-    out.append("Per cycle time: the longest feasible step [m], the speed [m/s] and the limit that stops a step "
-               "1 cm longer (\\* a cycle time added by the top-speed refinement).\n")  # fmt: skip
+    out.append("Per cycle time: the longest step confirmed at 1 ms [m], the speed [m/s], the limit that stops a step "
+               "1 cm longer (the binding of the search there), the steps each seed's first search confirmed (the "
+               "main seed first) and the searches of the entry (first pass, continuation sweeps, gap rule, top "
+               "speed) with the step after each; \\* a cycle time of the top-speed search, (a) an archived "
+               "point's.\n")  # fmt: skip
     for g, f in env.gaits.items():
         out.append(f"### Gait {g}\n")
-        out.append("| Tc [s] | max D [m] | speed [m/s] | binding | peak load | evaluations |")
-        out.append("|---|---|---|---|---|---|")
+        out.append("| Tc [s] | max D [m] | speed [m/s] | binding | peak load | seeds' steps [m] | searches | "
+                   "evaluations |")  # fmt: skip
+        out.append("|---|---|---|---|---|---|---|---|")
         for e in f.entries:
             pl = e.point.peak_load if e.point is not None else None
-            star = "\\*" if e.refined else ""
+            mark = "\\*" if e.refined else (" (a)" if e.origin == "archive" else "")
+            seeds = " / ".join("none" if d is None else f"{d:.2f}" for d in e.restarts.get("max_D_m", [])) or "-"
+            steps = ", ".join(f"{h['stage']} {_m(h['max_D_m']).replace(' m', '')}" for h in e.history) or "-"
             out.append(
-                f"| {e.Tc:g}{star} | {_m(e.max_D_m).replace(' m', '')} | "
+                f"| {e.Tc:g}{mark} | {_m(e.max_D_m).replace(' m', '')} | "
                 f"{'none' if e.speed_mps is None else f'{e.speed_mps:.3f}'} | {e.binding} | "
-                f"{'n/a' if pl is None else f'{pl:.2f}'} | {e.evaluations} |"
+                f"{'n/a' if pl is None else f'{pl:.2f}'} | {seeds} | {steps} | {e.evaluations} |"
             )
         out.append("")
     return out
@@ -341,18 +381,23 @@ def _search_paragraph(env: FrontierEnvelope) -> list[str]:
     """envelope.md's "Search" section: what was searched, how hard."""
     out: list[str] = []
     s, b = env.settings, env.bracket
+    o = b.optimum
     out.append("## Search\n")
     out.append(
         "Free parameters: " + "; ".join(f"{k}: {', '.join(FREE_PARAMETERS[k])}" for k in env.gaits) + ". "
-        f"Per Tc the longest D by bracketing (first step {b.first_step_m:g} m, doubling; bisection to "
-        f"{b.resolution_m:g} m; D in {b.D_range_m[0]:g}-{b.D_range_m[1]:g} m); at each D the warm starts, then "
-        f"differential evolution (scipy, vectorized; population {s.population}, at most {s.generations} "
-        f"generations) at dt = {s.search_dt * 1000:g} ms with every limit tightened by {s.safety * 100:g} % and "
-        f"{s.margin_safety_m * 1000:g} mm more ZMP margin, stopped at the first candidate that holds; up to "
-        f"{s.n_confirm} candidates confirmed by `run_case` at {s.confirm_dt * 1000:g} ms against the limits as "
-        f"stated. Top speed refined in Tc ({b.refine_rounds} rounds); a monotonicity probe {b.probe_m:g} m below "
-        f"each frontier point; repair pass {'on' if b.repair else 'off'}. Before the force split every candidate "
-        "is screened on the limits that need none (positions, velocities, the ZMP margin).\n"
+        f"Per Tc, D (in {b.D_range_m[0]:g}-{b.D_range_m[1]:g} m) maximised as a decision variable with them: "
+        f"differential evolution (scipy, vectorized; population {o.population}, {o.generations} generations) on "
+        f"D minus {o.penalty_m:g} m per unit of summed violation, then SLSQP from the best {o.polish} holding "
+        f"candidates, then fixed-D slices {', '.join(f'{x * 100:g}' for x in b.ladder_m)} cm above the best "
+        f"({b.ladder_rounds} rounds at most), at dt = {s.search_dt * 1000:g} ms with every limit tightened by "
+        f"{s.safety * 100:g} % and {s.margin_safety_m * 1000:g} mm more ZMP margin; the longest holding "
+        f"candidates rounded down to {b.resolution_m * 100:g} cm and confirmed by `run_case` at "
+        f"{s.confirm_dt * 1000:g} ms against the limits as stated; the step {b.resolution_m * 100:g} cm longer "
+        f"searched by `search_feasible` (the entry climbs while it holds). {b.restarts} restarts with other "
+        f"seeds per entry, up to {b.sweeps} continuation sweeps along Tc, the {100 * b.gap_ratio:g} % gap rule, "
+        f"the top speed {'with Tc a decision variable' if b.top_speed else 'not searched'}; the archived points "
+        "as warm starts and confirmed candidates. Before the force split every candidate is screened on the "
+        "limits that need none (positions, velocities, the ZMP margin).\n"
     )
     return out
 
