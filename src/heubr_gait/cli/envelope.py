@@ -42,7 +42,7 @@ from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
-REPORTS = ("envelope.json", "envelope.md", "envelope.png")
+REPORTS = ("envelope.json", "envelope.md", "envelope.png", "cot.png")
 
 
 def _values(text: str) -> tuple[float, ...]:
@@ -146,6 +146,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="4 cycle times, a lighter search, no restarts, one continuation sweep, 4 sensitivity limits (what CI "
         "runs); with --D: the lighter search, default Tc 1,2,3 s",
+    )
+    parser.add_argument(
+        "--no-cot",
+        action="store_true",
+        help="skip the cost-of-transport frontier (the least CoT and peak knee torque of each gait at every "
+        "0.1 m/s up to its top speed, searched after its frontier; about a third of the default run's CPU time)",
     )
     parser.add_argument(
         "--limits",
@@ -281,6 +287,7 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         tuple(args.scales),
         bool(args.sensitivity_all_tc),
         box.reference_Tc,
+        None if args.no_cot else _cost_settings(args),
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
@@ -295,6 +302,15 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
     )  # fmt: skip
     return plan, settings, bracket
+
+
+def _cost_settings(args: argparse.Namespace) -> Any:
+    """The cost-of-transport search as for HEUBR_1 (the cost frontier scales it to the robot itself)."""
+    from heubr_gait.envelope import SearchSettings
+    from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+
+    base = QUICK_COST_SETTINGS if args.quick else CostSettings()
+    return dataclasses.replace(base, search=dataclasses.replace(SearchSettings(), force_split=args.force_split))
 
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:

@@ -11,7 +11,9 @@ One module per concept:
 - :mod:`~heubr_gait.envelope.continuation`: the walk over Tc, continuation sweeps, the gap rule, the top speed;
 - :mod:`~heubr_gait.envelope.archive`: the committed archive of points confirmed feasible at 1 ms;
 - :mod:`~heubr_gait.envelope.sensitivity`: the frontier with one assumed limit scaled;
-- :mod:`~heubr_gait.envelope.sweep`: every gait and sensitivity run, scheduled (processes, Dask) and cached;
+- :mod:`~heubr_gait.envelope.cost`: the least cost of transport and peak knee torque at each speed;
+- :mod:`~heubr_gait.envelope.sweep`: every gait's frontier, sensitivity and cost runs as units;
+- :mod:`~heubr_gait.envelope.units`: how the units run (processes, Dask) and their cache;
 - :mod:`~heubr_gait.envelope.points`: given points (``--D VALUES``) by the same point search;
 - :mod:`~heubr_gait.envelope.report`: envelope.json, envelope.md and the figure of either.
 """
@@ -58,14 +60,11 @@ from heubr_gait.envelope.sweep import (
     QUICK_FRONTIER_TC,
     FrontierEnvelope,
     FrontierPlan,
-    RunOptions,
-    SchedulerUnavailable,
     assumed_limits,
-    code_version,
     default_sensitivity,
-    robot_fingerprint,
     run_frontier,
 )
+from heubr_gait.envelope.units import RunOptions, SchedulerUnavailable, code_version, robot_fingerprint
 
 __all__ = [
     "DEFAULT_D",

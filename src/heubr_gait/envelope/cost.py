@@ -33,6 +33,7 @@ from heubr_gait.envelope.cost_search import (
     search_speed,
 )
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork
+from heubr_gait.io.jsonio import FINITE
 from heubr_gait.planning.gait_params import GaitParameters, check_gait
 
 if TYPE_CHECKING:
@@ -50,6 +51,7 @@ __all__ = [
     "CostSettings",
     "SpeedResult",
     "cost_frontier",
+    "cost_task",
     "cot_verdict",
     "speed_bound_mps",
 ]
@@ -380,3 +382,50 @@ def cot_verdict(frontiers: Mapping[str, CostFrontier] | Sequence[CostFrontier]) 
         "C_vs_B_pct": [r["C_vs_B_pct"] for r in rows],
         "C_cheapest_anywhere": bool(cheapest_at.get("C")),
     }
+
+
+COST_RECORD: dict[str, Any] = {
+    "cot_frontier": [{str: object}],
+    "knee_frontier": [{str: object}],
+    "cot_end": (None, {str: object}),
+    "cot_search": {
+        "gait": str,
+        "robot": str,
+        "speeds_mps": [FINITE],
+        "D_range_m": [FINITE],
+        "Tc_range_s": [FINITE],
+        "settings": {str: object},
+        "speeds": [{str: object}],
+    },
+}
+"""What a cached cost-of-transport frontier (:meth:`CostFrontier.to_dict`) must hold to be read back."""
+
+
+def top_speed_of(entries: Sequence[Mapping[str, Any]]) -> float | None:
+    """The greatest ``max_D_m / Tc`` [m/s] of a frontier's entries (their ``to_dict`` records), None if none holds."""
+    speeds = [e["max_D_m"] / e["Tc"] for e in entries if e.get("max_D_m") is not None]
+    return max(speeds) if speeds else None
+
+
+def cost_task(
+    robot_name: str, gait: str, entries: Sequence[Mapping[str, Any]], limits: Limits, settings: CostSettings
+) -> list[dict[str, Any]]:
+    """The sweep's cost unit: ``gait``'s cost frontier up to the top speed of its frontier ``entries``.
+
+    Returns one record (:meth:`CostFrontier.to_dict`) in a list (the unit cache's form); an empty list
+    when the frontier has no feasible entry (no speed to search).
+    """
+    from heubr_gait.robots import robot
+
+    top = top_speed_of(entries)
+    if top is None or top < SPEED_STEP_MPS:
+        return []
+    return [cost_frontier(gait, robot(robot_name), limits, None, top, settings).to_dict()]
+
+
+def cost_from_record(record: Mapping[str, Any]) -> CostFrontier | None:
+    """A cached cost unit's record read back, or None if it does not make a :class:`CostFrontier`."""
+    try:
+        return CostFrontier.from_dict(record)
+    except (KeyError, TypeError, ValueError, IndexError, InvalidParameter):
+        return None

@@ -22,7 +22,7 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.frontier import FrontierSearch
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, same_hip_positions
-from heubr_gait.envelope.sweep import POINT_RECORD, RunOptions, UnitCache, UnitRunner, robot_fingerprint
+from heubr_gait.envelope.units import POINT_RECORD, RunOptions, UnitCache, UnitRunner, robot_fingerprint
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.jsonio import dumps_strict
 from heubr_gait.planning.gait_params import check_gait

@@ -153,7 +153,16 @@ def verdict_text(env: FrontierEnvelope) -> str:
         + LITERATURE
         + " "
         + _certainty(env)
+        + _cost_sentence(env)
     )
+
+
+def _cost_sentence(env: FrontierEnvelope) -> str:
+    """The cost-of-transport verdict in words (with a leading space), or "" without a cost frontier."""
+    from heubr_gait.envelope.cost import cot_verdict
+    from heubr_gait.envelope.cost_report import cost_verdict_text
+
+    return " " + cost_verdict_text(env.cost, cot_verdict(env.cost)) if env.cost else ""
 
 
 def _by(u: dict[str, Any]) -> str:
@@ -269,11 +278,25 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
         out.append(f"![frontier]({figure})\n")
     out += _frontier_tables(env)
     out += _sensitivity_table(env)
+    out += _cost_section(env)
     out += limits_section(env.limits)
     out += _search_paragraph(env)
     if wall_s is not None:
         out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
     return "\n".join(out) + "\n"
+
+
+def _cost_section(env: FrontierEnvelope) -> list[str]:
+    """envelope.md's cost-of-transport section (:func:`~heubr_gait.envelope.cost_report.cost_markdown`)."""
+    from heubr_gait.envelope.cost_report import cost_markdown
+
+    if env.plan.cost is None:
+        return ["## Cost of transport\n", "Not searched in this run (--no-cot).\n"]
+    missing = [g for g in env.gaits if g not in env.cost]
+    out = [cost_markdown(env.cost, figure="cot.png")] if env.cost else ["## Cost of transport\n"]
+    if missing:
+        out.append(f"No cost-of-transport frontier for {', '.join(missing)}: no feasible frontier entry.\n")
+    return out
 
 
 def _search_checks(env: FrontierEnvelope) -> list[str]:
@@ -409,7 +432,9 @@ def _restricted(f: Any, tcs: list[float]) -> Any:
 
 
 def write_reports(env: FrontierEnvelope | PointsEnvelope, stage: Path, extra: dict[str, Any], wall_s: float) -> None:
-    """Write ``envelope.png``, ``envelope.md`` and ``envelope.json`` into ``stage``, the JSON last.
+    """Write ``envelope.png``, ``cot.png`` (with a cost frontier), ``envelope.md``, ``envelope.json`` into ``stage``.
+
+    The JSON last.
 
     ``extra``: what the run adds to the JSON (``"model"``, ``"run"``); ``wall_s``: the run's wall time [s].
     """
@@ -421,6 +446,10 @@ def write_reports(env: FrontierEnvelope | PointsEnvelope, stage: Path, extra: di
         text = points_markdown(env, "envelope.png", wall_s)
     else:
         write_figure(env, stage / "envelope.png")
+        if env.cost:
+            from heubr_gait.envelope.cost_report import write_cost_figure
+
+            write_cost_figure(env.cost, stage / "cot.png")
         text = envelope_markdown(env, "envelope.png", wall_s)
     write_atomic(stage / "envelope.md", text)
     write_atomic(stage / "envelope.json", dumps_strict({**env.to_dict(), **extra}, indent=1) + "\n")

@@ -12,11 +12,7 @@ every module of the package but the report writers (:func:`code_version`).
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
-import os
-import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -24,12 +20,18 @@ from typing import TYPE_CHECKING, Any
 from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
 from heubr_gait.envelope.archive import ArchivedPoint, archive_fingerprint, load_archive
 from heubr_gait.envelope.continuation import gait_frontier
+from heubr_gait.envelope.cost import COST_RECORD, CostFrontier, CostSettings, cost_from_record, cost_task, cot_verdict
 from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, FrontierSearch, GaitFrontier
 from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
+from heubr_gait.envelope.units import (
+    RunOptions,
+    Unit,
+    UnitCache,
+    UnitRunner,
+)
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
 from heubr_gait.planning.gait_params import check_gait
 
 if TYPE_CHECKING:
@@ -49,80 +51,6 @@ QUICK_BRACKET = BracketSettings(
 """``--quick``'s frontier settings: a lighter search, no restarts, one continuation sweep."""
 
 
-POINT_RECORD: dict[str, Any] = {
-    "D": POSITIVE,
-    "Tc": POSITIVE,
-    "feasible": bool,
-    "params": (None, {str: (None, str, FINITE)}),
-    "peak_load": (None, FINITE),
-    "binding": (None, str),
-    "usage": {str: FINITE},
-    "min_zmp_margin_m": (None, FINITE),
-    "evaluations": int,
-    "confirmations": int,
-    "u": (None, [FINITE]),
-    "detail": Opt(str),
-    "violated": Opt([str]),
-}
-"""What a cached point (:meth:`~heubr_gait.envelope.point.PointResult.to_dict`) must hold to be used."""
-ENTRY_RECORD: dict[str, Any] = {
-    "Tc": POSITIVE,
-    "max_D_m": (None, FINITE),
-    "binding": (None, str),
-    "at_search_bound": bool,
-    "point": (None, POINT_RECORD),
-    "beyond": (None, POINT_RECORD),
-    "searches": [POINT_RECORD],
-    "probes_D_m": [FINITE],
-    "refined": bool,
-    "reused": str,
-    "reason": Opt(str),
-    "origin": Opt(str),
-    "restarts": Opt({str: [(None, FINITE)]}),
-    "active": Opt([str]),
-    "slices": Opt([{"D_m": FINITE, "holds": bool}]),
-    "history": Opt([{"stage": str, "seeds": [int], "max_D_m": (None, FINITE)}]),
-    "gap": Opt(str),
-    "n_evaluations": Opt(int),
-}
-"""What a cached frontier entry (:meth:`~heubr_gait.envelope.frontier.FrontierEntry.to_dict`) must hold."""
-
-
-class CacheReader:
-    """Reads cache entries as untrusted input.
-
-    An entry that is unreadable, not strict JSON or not of the
-    expected structure counts as missing (it is recomputed and overwritten); the first such entry of a
-    run prints one warning line on stderr, the others none.
-    """
-
-    def __init__(self) -> None:
-        self.warned = False
-
-    def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
-        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
-
-        With ``size`` given, the list must hold ``size`` values.
-        """
-        if not path.is_file():
-            return None
-        try:
-            data = loads_strict(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError, RecursionError):
-            data = None
-        value: Any = data.get(key) if isinstance(data, dict) else None
-        if conforms(value, [schema]) and (size is None or len(value) == size):
-            return value
-        if not self.warned:
-            self.warned = True
-            print(f"warning: ignoring a damaged cache entry {str(path)!r}; recomputing it", file=sys.stderr)
-        return None
-
-
-class SchedulerUnavailable(Exception):
-    """The Dask scheduler cannot be reached."""
-
-
 @dataclass(frozen=True)
 class FrontierPlan:
     """What one frontier sweep computes (validated; every field enters the cache keys).
@@ -135,6 +63,8 @@ class FrontierPlan:
         sensitivity_all_tc: re-run the sensitivity at every frontier cycle time (default: the
             reference one and the top speed's neighbourhood, :func:`sensitivity_tcs`).
         reference_Tc: the cycle time [s] of the longest-step comparison.
+        cost: the search of each gait's cost-of-transport frontier (:mod:`heubr_gait.envelope.cost`), run
+            up to the gait's top speed once its frontier is known; None: none.
     """
 
     Tc: tuple[float, ...]
@@ -143,6 +73,7 @@ class FrontierPlan:
     scales: tuple[float, ...] = DEFAULT_SCALES
     sensitivity_all_tc: bool = False
     reference_Tc: float = REFERENCE_TC
+    cost: CostSettings | None = None
 
     def __post_init__(self) -> None:
         import math
@@ -166,6 +97,8 @@ class FrontierPlan:
                 raise InvalidParameter("--scales", s, "every scale must be a finite number > 0")
             if s == 1:
                 raise InvalidParameter("--scales", s, "a scale of 1 changes nothing; give scales != 1")
+        if self.cost is not None and not isinstance(self.cost, CostSettings):
+            raise InvalidParameter("cost", self.cost, "must be a CostSettings or None (no cost-of-transport frontier)")
         object.__setattr__(self, "Tc", tuple(sorted(float(x) for x in self.Tc)))
 
     @property
@@ -183,29 +116,6 @@ def assumed_limits(robot: Robot) -> tuple[str, ...]:
     if robot.name == "heubr1":
         return limit_names()
     return limit_names(("toe",))
-
-
-def code_version() -> str:
-    """SHA-256 of the package's source (but the report writers and the CLI) and of HEUBR_1's URDF."""
-    from heubr_gait.robots.model import default_urdf_path
-
-    h = hashlib.sha256()
-    root = Path(__file__).resolve().parent.parent
-    for path in sorted(root.rglob("*.py")):
-        rel = path.relative_to(root).as_posix()
-        if rel.startswith("cli/") or rel == "envelope/report.py":
-            continue
-        h.update(rel.encode())
-        h.update(path.read_bytes())
-    h.update(default_urdf_path().read_bytes())
-    return h.hexdigest()
-
-
-def robot_fingerprint(robot_name: str) -> str:
-    """SHA-256 of the robot's name and planar URDF (a unit of another robot is another unit)."""
-    from heubr_gait.robots import robot
-
-    return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
 
 
 def _frontier_task(
@@ -247,6 +157,7 @@ class FrontierEnvelope:
     sensitivity: tuple[SensitivityRun, ...] = ()
     robot: str = "heubr1"
     sensitivity_tc: dict[str, list[float]] = field(default_factory=dict)
+    cost: dict[str, CostFrontier] = field(default_factory=dict)
 
     @property
     def reference_Tc(self) -> float:
@@ -293,6 +204,11 @@ class FrontierEnvelope:
                 "evaluations": sum(e.evaluations for e in f.entries),
                 "points": points,
             }
+            if self.plan.cost is not None:
+                gaits[g].update(self._cost_record(g))
+        verdict = self.verdict()
+        if self.plan.cost is not None:
+            verdict["cot"] = cot_verdict(self.cost)
         return {
             "robot": self.robot,
             "reference_Tc_s": self.reference_Tc,
@@ -312,12 +228,19 @@ class FrontierEnvelope:
                 "verdict_dt": self.settings.confirm_dt,
             },
             "gaits": gaits,
-            "verdict": self.verdict(),
+            "verdict": verdict,
             "monotonicity_failures": sum(len(v) for v in self.monotonicity_failures().values()),
             "uncertain_entries": sum(len(f.uncertain(self.bracket.resolution_m)) for f in self.gaits.values()),
             "sensitivity_Tc": self.sensitivity_tc,
             "sensitivity": [self._sensitivity_record(s) for s in self.sensitivity],
         }
+
+    def _cost_record(self, g: str) -> dict[str, Any]:
+        """``cot_frontier`` and the rest of gait ``g``'s cost frontier; empty lists when it has none."""
+        if g in self.cost:
+            return self.cost[g].to_dict()
+        end = {"speed_mps": None, "binding": "no feasible frontier entry: no speed to search"}
+        return {"cot_frontier": [], "knee_frontier": [], "cot_end": end}
 
     def _sensitivity_record(self, s: SensitivityRun) -> dict[str, Any]:
         ref = self.reference_Tc
@@ -384,72 +307,6 @@ def verdict_of(gaits: dict[str, GaitFrontier], reference_Tc: float) -> dict[str,
     return out
 
 
-def _key(kind: str, payload: dict[str, Any], version: str, robot_name: str) -> str:
-    text = json.dumps(
-        {"kind": kind, **payload, "code": version, "robot": robot_fingerprint(robot_name)}, sort_keys=True, default=str
-    )
-    return hashlib.sha256(text.encode()).hexdigest()
-
-
-@dataclass(frozen=True)
-class RunOptions:
-    """How a sweep runs (none of it changes a result).
-
-    Attributes:
-        jobs: local worker processes (default the machine's cores); 1 runs in this process.
-        scheduler: address of a Dask distributed scheduler; if given the units run there.
-        cache_dir: folder of the cache (None: no cache).
-        on_unit: called with a short label when a unit is done (progress).
-    """
-
-    jobs: int | None = None
-    scheduler: str | None = None
-    cache_dir: Any = None
-    on_unit: Callable[[str], None] | None = None
-
-
-@dataclass(frozen=True)
-class _Unit:
-    """One unit of work: its kind, what it computes, the task and its arguments, its cache payload."""
-
-    kind: str
-    what: Any
-    task: Callable[..., list[dict[str, Any]]]
-    args: tuple[Any, ...]
-    payload: dict[str, Any]
-
-    @property
-    def label(self) -> str:
-        if self.kind == "frontier":
-            return f"frontier {self.what}"
-        return f"sensitivity {self.what[0]} {self.what[1]} x {self.what[2]:g}"
-
-
-class UnitCache:
-    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input."""
-
-    def __init__(self, cache_dir: Any, robot_name: str) -> None:
-        self.dir = Path(cache_dir) if cache_dir is not None else None
-        self.version = code_version() if self.dir is not None else ""
-        self.robot_name = robot_name
-        self.reader = CacheReader()
-
-    def lookup(self, kind: str, payload: dict[str, Any]) -> tuple[Path | None, list[dict[str, Any]] | None]:
-        """The unit's cache file and its entries (None: not cached, or damaged)."""
-        if self.dir is None:
-            return None, None
-        path = self.dir / f"{kind}-{_key(kind, payload, self.version, self.robot_name)}.json"
-        return path, self.reader.read(path, "entries", ENTRY_RECORD)
-
-    @staticmethod
-    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
-        """Write a unit's entries to its cache file (atomically; None: no cache)."""
-        from heubr_gait.io.files import write_atomic
-
-        if path is not None:
-            write_atomic(path, dumps_strict({"entries": entries}) + "\n")
-
-
 class _Sweep:
     """The units of one frontier sweep: submitted, collected, cached; a gait's sensitivity after its frontier."""
 
@@ -461,23 +318,24 @@ class _Sweep:
         self.base: dict[str, list[dict[str, Any]]] = {}
         self.sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
         self.stc: dict[str, list[float]] = {}
-        self.pending: dict[Any, tuple[_Unit, Path | None]] = {}
+        self.cost: dict[str, list[dict[str, Any]]] = {}
+        self.pending: dict[Any, tuple[Unit, Path | None]] = {}
         s = search
         self.common = {"limits": s.limits.fingerprint(), "settings": s.settings.to_dict(),
                        "bracket": dataclasses.asdict(s.bracket)}  # fmt: skip
 
-    def frontier_unit(self, g: str) -> _Unit:
+    def frontier_unit(self, g: str) -> Unit:
         p = self.plan
         payload = {"gait": g, "Tc": list(p.Tc), "reference_Tc": p.reference_Tc, **self.common,
                    "archive": archive_fingerprint(self.archive)}  # fmt: skip
-        return _Unit("frontier", g, _frontier_task, (self.search, g, p.Tc, p.reference_Tc, self.archive), payload)
+        return Unit("frontier", g, _frontier_task, (self.search, g, p.Tc, p.reference_Tc, self.archive), payload)
 
-    def sensitivity_units(self, g: str) -> list[_Unit]:
+    def sensitivity_units(self, g: str) -> list[Unit]:
         p, base = self.plan, self.base[g]
         tcs = sensitivity_tcs([FrontierEntry.from_dict(g, d) for d in base], p.reference_Tc, p.sensitivity_all_tc)
         self.stc[g] = tcs
         return [
-            _Unit(
+            Unit(
                 "sensitivity",
                 (g, name, scale),
                 _sensitivity_task,
@@ -487,18 +345,36 @@ class _Sweep:
             for name, scale in p.variants
         ]
 
-    def offer(self, unit: _Unit, runner: UnitRunner) -> bool:
+    def cost_units(self, g: str) -> list[Unit]:
+        """Gait ``g``'s cost-of-transport frontier, up to its frontier's top speed (none without ``plan.cost``)."""
+        cs = self.plan.cost
+        if cs is None:
+            return []
+        base, limits = self.base[g], self.search.limits
+        payload = {"gait": g, "base": base, "cost": cs.to_dict(), "limits": limits.fingerprint()}
+        return [Unit("cost", g, cost_task, (self.search.robot_name, g, base, limits, cs), payload)]
+
+    def after_frontier(self, g: str, runner: UnitRunner) -> None:
+        """Offer what starts from gait ``g``'s frontier: its sensitivity runs and its cost frontier."""
+        for unit in (*self.sensitivity_units(g), *self.cost_units(g)):
+            self.offer(unit, runner)
+
+    def offer(self, unit: Unit, runner: UnitRunner) -> bool:
         """Take the unit from the cache (True) or submit it (False)."""
-        path, hit = self.cache.lookup(unit.kind, unit.payload)
+        path, hit = self.cache.lookup(unit.kind, unit.payload, COST_RECORD if unit.kind == "cost" else None)
+        if hit is not None and unit.kind == "cost" and any(cost_from_record(r) is None for r in hit):
+            hit = None  # a damaged record: recomputed and overwritten
         if hit is not None:
             self.record(unit, hit)
             return True
         self.pending[runner.submit(unit.task, unit.args)] = (unit, path)
         return False
 
-    def record(self, unit: _Unit, entries: list[dict[str, Any]]) -> None:
+    def record(self, unit: Unit, entries: list[dict[str, Any]]) -> None:
         if unit.kind == "frontier":
             self.base[unit.what] = entries
+        elif unit.kind == "cost":
+            self.cost[unit.what] = entries
         else:
             self.sens[unit.what] = entries
 
@@ -510,8 +386,7 @@ class _Sweep:
         """Every unit: the frontiers, each gait's sensitivity as soon as its frontier is known."""
         cached = [g for g in self.plan.gaits if self.offer(self.frontier_unit(g), runner)]
         for g in cached:
-            for unit in self.sensitivity_units(g):
-                self.offer(unit, runner)
+            self.after_frontier(g, runner)
             self.say(f"frontier {g} (cache)")
         while self.pending:
             fut, result = runner.next_done(list(self.pending))
@@ -519,8 +394,7 @@ class _Sweep:
             self.cache.store(path, result)
             self.record(unit, result)
             if unit.kind == "frontier":
-                for sensitivity in self.sensitivity_units(unit.what):
-                    self.offer(sensitivity, runner)
+                self.after_frontier(unit.what, runner)
             self.say(unit.label)
 
     def envelope(self) -> FrontierEnvelope:
@@ -539,7 +413,8 @@ class _Sweep:
             for name, scale in p.variants
         )
         stc = {g: self.stc[g] for g in p.gaits}  # in the plan's order, whichever frontier finished first
-        return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, stc)
+        cost = {g: CostFrontier.from_dict(self.cost[g][0]) for g in p.gaits if self.cost.get(g)}
+        return FrontierEnvelope(p, s.limits, s.settings, s.bracket, gaits, runs, s.robot_name, stc, cost)
 
 
 def run_frontier(
@@ -566,65 +441,6 @@ def run_frontier(
     finally:
         runner.close()
     return sweep.envelope()
-
-
-class UnitRunner:
-    """Submit units to local processes, this process (``jobs == 1``) or a Dask cluster, and collect them."""
-
-    def __init__(self, jobs: int | None, scheduler: str | None) -> None:
-        self.client: Any = None
-        self.pool: Any = None
-        self.inline: dict[int, Any] = {}
-        self.n_inline = 0
-        if scheduler is not None:
-            from distributed import Client
-
-            try:
-                self.client = Client(scheduler, timeout="10s")
-            except (OSError, TimeoutError, ValueError) as e:
-                raise SchedulerUnavailable(f"cannot connect to the Dask scheduler at {scheduler!r} ({e})") from e
-        else:
-            n = jobs or os.cpu_count() or 1
-            if n > 1:
-                from concurrent.futures import ProcessPoolExecutor
-
-                self.pool = ProcessPoolExecutor(max_workers=n)
-
-    def submit(self, fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
-        """Start ``fn(*args)``; a future, or a key of the inline results when ``jobs == 1``."""
-        if self.client is not None:
-            return self.client.submit(fn, *args, pure=False)
-        if self.pool is not None:
-            return self.pool.submit(fn, *args)
-        key = self.n_inline  # a new key for every unit (results are popped when collected)
-        self.n_inline += 1
-        self.inline[key] = fn(*args)
-        return key
-
-    def next_done(self, futures: list[Any]) -> tuple[Any, Any]:
-        """The earliest submitted of ``futures`` that is done, and its result (waits for one)."""
-        if self.client is not None:
-            from distributed import wait
-
-            done = wait(futures, return_when="FIRST_COMPLETED").done
-        elif self.pool is not None:
-            from concurrent.futures import FIRST_COMPLETED
-            from concurrent.futures import wait as cwait
-
-            done = cwait(futures, return_when=FIRST_COMPLETED).done
-        else:
-            key = futures[0]
-            return key, self.inline.pop(key)
-        # a deterministic choice among the done ones: the earliest submitted
-        fut = next(f for f in futures if f in done)
-        return fut, fut.result()
-
-    def close(self) -> None:
-        """Close the Dask client or shut the process pool down."""
-        if self.client is not None:
-            self.client.close()
-        if self.pool is not None:
-            self.pool.shutdown()
 
 
 ISSUE_SENSITIVITY: tuple[str, ...] = ("toe_joint velocity", "toe_joint effort", "ankle_joint position", "zmp margin")
