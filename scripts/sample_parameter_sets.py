@@ -4,9 +4,11 @@
 Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
 ``--check`` compares a fresh draw with the committed file instead (exit 1 on a
-difference). ``--robot NAME`` (``talos``, ``g1``) searches that robot's A, B and C under its own limits
-instead (``heubr_gait.analysis.robot_sets``) and writes ``src/heubr_gait/data/parameter_sets_NAME.json``,
-which ``compare_gaits.py --robot NAME`` reads (about 30 s per robot). ``--pitch-floor 0`` lifts the
+difference). ``--robot NAME`` (any named robot but ``heubr1``) searches that robot's A, B and C under its
+own limits instead (``heubr_gait.analysis.robot_sets``) and writes
+``src/heubr_gait/data/parameter_sets_NAME.json``, which ``compare_gaits.py --robot NAME`` reads (about 30 s
+per robot); a search that finds no set within every limit writes its least-violating candidate and says so
+(the file's ``outcome``, and a line on stderr). ``--pitch-floor 0`` lifts the
 search's least rear-foot pitch at Th (0.1 rad) to draw the sample the floor's table in ``docs/gaits.md``
 compares with (write it elsewhere with ``--out``). About 3 minutes on one core.
 """
@@ -32,7 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--robot",
         default="heubr1",
-        help="the robot (default heubr1: the paper's presets and robustness sample; talos, g1: their own search)",
+        help="the robot (default heubr1: the paper's presets and robustness sample; another: its own search)",
     )
     parser.add_argument("--check", action="store_true", help="compare with the committed file, write nothing")
     parser.add_argument("--quiet", action="store_true", help="no progress on stderr")
@@ -76,7 +78,15 @@ def _robot(args: argparse.Namespace) -> int:
         print(f"error: --robot: {e}", file=sys.stderr)
         return 2
     out = args.out or robot_sets_path(r.name)
-    text = robot_dumps(draw_robot_sets(r, progress=Progress(args.quiet)))
+    data = draw_robot_sets(r, progress=Progress(args.quiet))
+    for key, outcome in data["outcome"].items():
+        if not outcome["within_limits"]:
+            print(
+                f"{r.name} {key}: no set within every limit found; the least-violating candidate is written "
+                f"(binding at 1 ms: {outcome['binding']})",
+                file=sys.stderr,
+            )
+    text = robot_dumps(data)
     if args.check:
         same = out.is_file() and out.read_text() == text
         print("same as the committed file" if same else f"differs from {out}", file=sys.stderr)

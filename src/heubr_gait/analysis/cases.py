@@ -19,7 +19,8 @@ from __future__ import annotations
 
 import math
 import sys
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -81,17 +82,98 @@ def scaled_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = Non
     straight), ``Tc`` by ``sqrt(k)`` (the same Froude number), so fractions and ``dt`` stay.
     The foot keeps HEUBR_1's pitch at every knot: the bar angles of Table I are moved by the
     difference of the foot angles, ``varphi1 += alpha_heel - alpha``, ``psi1`` and ``phi1``
-    ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. For HEUBR_1 they are the
-    paper's cases exactly. Each case is named from its own step (:func:`case_name`: Talos' ``A_D0.35``
-    for the paper's ``A_D0.5``), the paper's case its :attr:`~heubr_gait.analysis.comparison.Case.role`.
+    ``+= alpha - alpha_ball``; ``gamma`` (the toe's own pitch) stays. A moved angle that leaves
+    its restriction is clipped back inside it (:func:`restriction_clips`) and the case's ``origin``
+    says which field moved and by how much. For HEUBR_1 they are the paper's cases exactly. Each case
+    is named from its own step (:func:`case_name`: Talos' ``A_D0.35`` for the paper's ``A_D0.5``),
+    the paper's case its :attr:`~heubr_gait.analysis.comparison.Case.role`.
     """
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
         scaled = scaled_parameters(params, robot).replace(**(defaults or {}))
-        origin = PAPER_ORIGIN if robot.name == "heubr1" else SCALED_ORIGIN
+        origin = PAPER_ORIGIN if robot.name == "heubr1" else scaled_origin(restriction_clips(params, robot))
         cases.append(Case(case_name(gait, scaled.D), gait, scaled, role=name, origin=origin))
     return cases
+
+
+RESTRICTION_EDGE_RAD = 0.01
+"""How far inside an open angle restriction a clipped angle is put [rad] (the B/C search box's edge)."""
+
+
+@dataclass(frozen=True)
+class Clip:
+    """A bar angle of a scaled case that left its restriction, clipped back inside it.
+
+    Attributes:
+        field: ``"varphi1"``, ``"psi1"`` or ``"phi1"``.
+        shifted: the angle that keeps HEUBR_1's foot pitch [rad] (outside ``restriction``).
+        value: the angle used: the nearest one :data:`RESTRICTION_EDGE_RAD` inside the restriction [rad].
+        restriction: the restriction in words (``"alpha - pi/2 = -0.5797 < varphi1 < 0 rad"``).
+    """
+
+    field: str
+    shifted: float
+    value: float
+    restriction: str
+
+    @property
+    def moved(self) -> float:
+        """``value - shifted`` [rad]."""
+        return self.value - self.shifted
+
+    def words(self) -> str:
+        """The clip as the report says it (every clipped angle is one gait A does not use)."""
+        return (
+            f"{self.field} clipped to the restriction {self.restriction}: {self.shifted:.4f} -> {self.value:.4f} rad "
+            f"(moved {self.moved:+.4f} rad; gait A does not use it)"
+        )
+
+
+def scaled_origin(clips: Sequence[Clip]) -> str:
+    """``Case.origin`` of a scaled case: :data:`SCALED_ORIGIN` and every clip in words."""
+    return "; ".join([SCALED_ORIGIN, *(c.words() for c in clips)])
+
+
+def _shifted_angles(params: Any, robot: Robot) -> dict[str, float]:
+    """The bar angles of ``params`` moved so that ``robot``'s foot keeps HEUBR_1's pitch [rad]."""
+    from heubr_gait.robots.params import HEUBR1
+
+    geometry = robot.params
+    return {
+        "varphi1": params.varphi1 + geometry.alpha_heel - HEUBR1.alpha,
+        "psi1": params.psi1 + HEUBR1.alpha - geometry.alpha_ball,
+        "phi1": params.phi1 + HEUBR1.alpha - geometry.alpha_ball,
+    }
+
+
+def restriction_clips(params: Any, robot: Robot) -> tuple[Clip, ...]:
+    """The shifted bar angles of ``params`` on ``robot`` that leave their restriction, each clipped.
+
+    The restrictions are :class:`~heubr_gait.planning.gait_params.GaitParameters`' (section III):
+    ``alpha - pi/2 < varphi1 < 0`` (``alpha`` the heel bar's), ``-alpha_ball < phi1 < psi1 < pi/2 - alpha_ball``.
+    An angle outside is set to the nearest value :data:`RESTRICTION_EDGE_RAD` inside its bound: the
+    admissible foot pitch closest to HEUBR_1's. Only ``varphi1`` can leave on a robot (the other two keep
+    their distance to their bounds under the shift); empty for HEUBR_1 and wherever none leaves.
+    """
+    if robot.name == "heubr1":
+        return ()
+    geometry, edge = robot.params, RESTRICTION_EDGE_RAD
+    shifted = _shifted_angles(params, robot)
+    a, b = geometry.alpha, geometry.alpha_ball  # the bars GaitParameters checks (alpha: the heel bar)
+    bounds = {
+        "varphi1": (a - math.pi / 2, 0.0, f"alpha - pi/2 = {a - math.pi / 2:.4f} < varphi1 < 0 rad"),
+        "psi1": (-b, math.pi / 2 - b, f"-alpha_ball = {-b:.4f} < psi1 < pi/2 - alpha_ball = {math.pi / 2 - b:.4f} rad"),
+    }
+    clips = []
+    for name, (lo, hi, words) in bounds.items():
+        if not lo < shifted[name] < hi:
+            clips.append(Clip(name, shifted[name], min(max(shifted[name], lo + edge), hi - edge), words))
+    psi1 = next((c.value for c in clips if c.field == "psi1"), shifted["psi1"])
+    if not -b < shifted["phi1"] < psi1:
+        words = f"-alpha_ball = {-b:.4f} < phi1 < psi1 = {psi1:.4f} rad"
+        clips.append(Clip("phi1", shifted["phi1"], min(max(shifted["phi1"], -b + edge), psi1 - edge), words))
+    return tuple(clips)
 
 
 def leg_ratio(robot: Robot) -> float:
@@ -105,10 +187,9 @@ def scaled_parameters(params: Any, robot: Robot) -> Any:
     """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
 
     Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the
-    bar angles moved to the robot's foot; ``params`` itself for HEUBR_1.
+    bar angles moved to the robot's foot and clipped to their restrictions (:func:`restriction_clips`);
+    ``params`` itself for HEUBR_1.
     """
-    from heubr_gait.robots.params import HEUBR1
-
     if robot.name == "heubr1":
         return params
     geometry = robot.params
@@ -119,9 +200,8 @@ def scaled_parameters(params: Any, robot: Robot) -> Any:
     changes["alpha_ball"] = geometry.alpha_ball
     if params.Th is not None:
         changes["Th"] = params.Th * math.sqrt(k)
-    changes["varphi1"] = params.varphi1 + geometry.alpha_heel - HEUBR1.alpha
-    changes["psi1"] = params.psi1 + HEUBR1.alpha - geometry.alpha_ball
-    changes["phi1"] = params.phi1 + HEUBR1.alpha - geometry.alpha_ball
+    changes.update(_shifted_angles(params, robot))
+    changes.update({c.field: c.value for c in restriction_clips(params, robot)})
     return params.replace(**changes)
 
 

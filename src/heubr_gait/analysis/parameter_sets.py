@@ -229,10 +229,13 @@ def _de_candidates(
     merit_of: Callable[[GaitParameters, dict[str, Any]], float],
     maxiter: int,
     box: UnitBox | None = None,
+    every: list[tuple[float, np.ndarray, bool]] | None = None,
 ) -> tuple[list[tuple[float, np.ndarray]], int]:
     """The coarse-feasible candidates of a seeded ``differential_evolution`` run, best first, and the evaluations.
 
     ``box``: the unit box, its parameters and limits (None: the paper's B/C box, HEUBR_1's URDF limits).
+    ``every``: if given, every evaluated candidate's ``(merit, point, planned)`` is appended to it, in order
+    (``planned``: every gait was planned and analysed, none refused).
     """
     box = box or UnitBox(lambda u: bc_parameters(u, search), len(BC_FIELDS), load_limits())
     coarse = tightened(box.limits, search.safety, search.margin_safety_m)
@@ -245,6 +248,8 @@ def _de_candidates(
         params = box.params(u)
         checks = check_set(params, gaits, coarse, search.search_dt, robot)
         m = merit_of(params, checks)
+        if every is not None:
+            every.append((m, np.array(u, dtype=float), all(isinstance(c, LimitCheck) for c in checks.values())))
         if _feasible(checks):
             seen.append((m, np.array(u, dtype=float)))
         return m
@@ -273,13 +278,32 @@ def _best_confirmed(
     box: UnitBox | None = None,
     fields: Sequence[str] = BC_FIELDS,
 ) -> tuple[dict[str, float], int]:
-    """The best candidate of ``seen`` feasible at 1 ms within every limit, and how many were refused first."""
+    """The best candidate of ``seen`` feasible at 1 ms within every limit, and how many were refused first.
+
+    Raises:
+        HeubrGaitError: none of ``seen`` is feasible at 1 ms.
+    """
+    values, rejected = first_confirmed(seen, search, gaits, robot, box, fields)
+    if values is None:
+        raise HeubrGaitError("the search found no parameter set feasible at 1 ms; widen the search")
+    return values, rejected
+
+
+def first_confirmed(
+    seen: list[tuple[float, np.ndarray]],
+    search: BCSearch,
+    gaits: str,
+    robot: Robot,
+    box: UnitBox | None = None,
+    fields: Sequence[str] = BC_FIELDS,
+) -> tuple[dict[str, float] | None, int]:
+    """As :func:`_best_confirmed`, with ``(None, len(seen))`` when none of ``seen`` is feasible at 1 ms."""
     box = box or UnitBox(lambda u: bc_parameters(u, search), len(BC_FIELDS), load_limits())
     for rejected, (_, u) in enumerate(seen):
         params = box.params(u)
         if _feasible(check_set(params, gaits, box.limits, 1e-3, robot)):
             return _values(params, fields), rejected
-    raise HeubrGaitError("the search found no parameter set feasible at 1 ms; widen the search")
+    return None, len(seen)
 
 
 def search_bc(

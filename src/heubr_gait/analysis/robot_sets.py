@@ -22,26 +22,28 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.analysis.cases import leg_ratio, scaled_paper_cases
+from heubr_gait.analysis.cases import leg_ratio, restriction_clips, scaled_paper_cases
 from heubr_gait.analysis.comparison import Case
-from heubr_gait.analysis.limits import Limits, limits_from_urdf
+from heubr_gait.analysis.limits import LimitCheck, Limits, limits_from_urdf
 from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     BCSearch,
     UnitBox,
-    _best_confirmed,
     _de_candidates,
     _merit,
+    _values,
     bc_parameters,
+    check_set,
+    first_confirmed,
     unit_point,
 )
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -53,7 +55,7 @@ A_FIELDS: tuple[str, ...] = ("x_h1", "x_h3", "H")
 """The fields a robot's A search chooses."""
 A_H_RANGE: tuple[float, float] = (0.7, 1.05)
 """The A search's hip height box over the leg ratio ``k`` (HEUBR_1's A presets: 0.8 and 1.0)."""
-STATED_FIELDS: tuple[str, ...] = ("D", "H", "Tc", "beta", "mu", "alpha", "alpha_ball")
+STATED_FIELDS: tuple[str, ...] = ("D", "H", "Tc", "beta", "mu", "alpha", "alpha_ball", "clearance")
 """The scaled case's fields the B/C search keeps."""
 
 
@@ -94,30 +96,61 @@ def _bc_box(robot: Robot, search: BCSearch, limits: Limits) -> tuple[UnitBox, di
     return UnitBox(lambda u: bc_parameters(u, search, stated), len(BC_FIELDS), limits, start), stated
 
 
+def _search_one(
+    search: BCSearch, robot: Robot, gaits: str, box: UnitBox, fields: tuple[str, ...]
+) -> tuple[dict[str, float], dict[str, Any], dict[str, Any]]:
+    """One search: the values, its statistics and its outcome (``within_limits``, per gait ``binding``, ``worst``).
+
+    The best candidate confirmed at 1 ms within every limit; when there is none, the least-violating one
+    (the lowest merit of the candidates every gait of which was planned: the least summed excess over the
+    limits, then the largest ZMP margin), its binding limit and three most used limits at 1 ms (the search's
+    limits: ZMP margin >= 10 mm).
+    """
+    every: list[tuple[float, np.ndarray, bool]] = []
+    seen, n_eval = _de_candidates(search, robot, gaits, lambda _p, c: _merit(c), search.maxiter, box, every)
+    values, rejected = first_confirmed(seen, search, gaits, robot, box, fields)
+    stats = {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
+    if values is not None:
+        return values, stats, {"within_limits": True, "binding": {g: None for g in gaits}}
+    _, u, _ = min([e for e in every if e[2]] or every, key=lambda e: e[0])
+    params = box.params(u)
+    checks = check_set(params, gaits, box.limits, 1e-3, robot)
+    outcome = {
+        "within_limits": False,
+        "candidate": "the least-violating of all candidates (no set within every limit found)",
+        "binding": {g: c.binding if isinstance(c, LimitCheck) else c for g, c in checks.items()},
+        "worst": {g: c.worst() if isinstance(c, LimitCheck) else [] for g, c in checks.items()},
+    }
+    return _values(params, fields), stats, outcome
+
+
 def search_robot(
     robot: Robot, search: BCSearch = ROBOT_SEARCH, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
-    """The robot's searched values per paper case (``{"A_D0.3": {...}, ..., "BC": {...}}``) and the statistics."""
+    """The robot's searched values per paper case (``{"A_D0.3": {...}, ..., "BC": {...}}``), statistics, outcomes."""
     limits = limits_from_urdf(robot=robot)
     values: dict[str, Any] = {}
     stats: dict[str, Any] = {}
+    outcome: dict[str, Any] = {}
     box, stated = _bc_box(robot, search, limits)
-    seen, n_eval = _de_candidates(search, robot, "BC", lambda _p, checks: _merit(checks), search.maxiter, box)
-    values["BC"], rejected = _best_confirmed(seen, search, "BC", robot, box)
-    stats["BC"] = {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
+    values["BC"], stats["BC"], outcome["BC"] = _search_one(search, robot, "BC", box, BC_FIELDS)
     if progress:
-        progress(
-            f"{robot.name} B/C search: {n_eval} candidates, {len(seen)} feasible at {search.search_dt * 1000:g} ms"
-        )
+        progress(f"{robot.name} B/C search: {_said(stats['BC'], outcome['BC'], search)}")
     scaled = _scaled(robot)
     for role in ("A_D0.3", "A_D0.5"):
         a_box = _a_box(scaled[role].params, leg_ratio(robot), limits)
-        seen, n_eval = _de_candidates(search, robot, "A", lambda _p, checks: _merit(checks), search.maxiter, a_box)
-        values[role], rejected = _best_confirmed(seen, search, "A", robot, a_box, A_FIELDS)
-        stats[role] = {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
+        values[role], stats[role], outcome[role] = _search_one(search, robot, "A", a_box, A_FIELDS)
         if progress:
-            progress(f"{robot.name} {role} search: {n_eval} candidates, {len(seen)} feasible")
-    return {"stated_bc": stated, "values": values, "stats": stats}
+            progress(f"{robot.name} {role} search: {_said(stats[role], outcome[role], search)}")
+    return {"stated_bc": stated, "values": values, "stats": stats, "outcome": outcome}
+
+
+def _said(stats: Mapping[str, Any], outcome: Mapping[str, Any], search: BCSearch) -> str:
+    """A search's progress line: its candidates, and the binding limits when none is within every limit."""
+    text = f"{stats['evaluated']} candidates, {stats['feasible_coarse']} feasible at {search.search_dt * 1000:g} ms"
+    if outcome["within_limits"]:
+        return text
+    return f"{text}; none within every limit at 1 ms (binding: {outcome['binding']})"
 
 
 def draw_robot_sets(
@@ -127,7 +160,8 @@ def draw_robot_sets(
     found = search_robot(robot, search, progress)
     return {
         "about": f"the free parameters of gaits A, B and C searched for {robot.title} under its own limits "
-        "(heubr_gait.analysis.robot_sets)",
+        "(heubr_gait.analysis.robot_sets); outcome[case].within_limits false: no set within every limit found, "
+        "the values are the least-violating candidate's",
         "robot": robot.name,
         "search": asdict(search),
         "criterion": "largest least ZMP margin within every URDF limit (B and C: min over the two, shared values)",
@@ -141,15 +175,34 @@ def draw_robot_sets(
 
 @dataclass(frozen=True)
 class RobotSets:
-    """A robot's committed searched values: per paper case the fields to set on its scaled case."""
+    """A robot's committed searched values: per paper case the fields to set on its scaled case.
+
+    ``outcome``: per search (``"A_D0.3"``, ``"A_D0.5"``, ``"BC"``) whether a set within every limit was found
+    and, if not, the binding limit of the least-violating candidate per gait (:func:`_search_one`).
+    """
 
     robot: str
     values: Mapping[str, Mapping[str, float]]
     source: str
+    outcome: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    @staticmethod
+    def key(role: str) -> str:
+        """The search that gave the paper's case ``role`` its values (B and C share ``"BC"``)."""
+        return "BC" if role in ("B_D0.5", "C_D0.5") else role
 
     def fields_for(self, role: str) -> Mapping[str, float]:
         """The searched fields of the paper's case ``role`` (B and C share theirs)."""
-        return self.values["BC" if role in ("B_D0.5", "C_D0.5") else role]
+        return self.values[self.key(role)]
+
+    def origin(self, role: str, gait: str) -> str:
+        """``Case.origin`` of the searched case ``role`` of ``gait``: the file, and the outcome if no set was found."""
+        text = f"searched for {self.robot} under its own limits ({self.source})"
+        outcome = self.outcome.get(self.key(role), {"within_limits": True})
+        if outcome["within_limits"]:
+            return text
+        binding = outcome["binding"][gait]
+        return f"{text}: no set within every limit found, the least-violating candidate (binding at 1 ms: {binding})"
 
 
 def load_robot_sets(name: str, path: Path | None = None) -> RobotSets | None:
@@ -158,23 +211,30 @@ def load_robot_sets(name: str, path: Path | None = None) -> RobotSets | None:
     if not p.is_file():
         return None
     data = json.loads(p.read_text())
-    return RobotSets(data["robot"], data["values"], str(p.relative_to(DATA_DIR.parents[1]) if path is None else p))
+    source = str(p.relative_to(DATA_DIR.parents[1]) if path is None else p)
+    return RobotSets(data["robot"], data["values"], source, data.get("outcome", {}))
 
 
 def robot_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = None) -> tuple[list[Case], str]:
     """The robot's four paper cases and where their parameters come from.
 
     The scaled cases with the committed searched values set (origin ``"searched"``) when the robot has a
-    file; else the scaled ones (``"scaled"``). Names from the real step, roles the paper's cases.
+    file; else the scaled ones (``"scaled"``). Names from the real step, roles the paper's cases. Each
+    case's ``origin`` names the file, says when the search found no set within every limit, and keeps the
+    scaled case's restriction clips (:func:`heubr_gait.analysis.cases.restriction_clips`) of the fields
+    the search does not set.
     """
     sets = load_robot_sets(robot.name) if robot.has_committed_urdf and robot.urdf_dir is None else None
     cases = scaled_paper_cases(robot, defaults)
     if sets is None:
         return cases, "scaled"
-    origin = f"searched for {robot.name} under its own limits ({sets.source})"
-    return [
-        replace(c, params=c.params.replace(**sets.fields_for(c.paper_case)), origin=origin) for c in cases
-    ], "searched"
+    out = []
+    for c in cases:
+        searched = sets.fields_for(c.paper_case)
+        clips = [k for k in restriction_clips(PRESETS[c.paper_case][1], robot) if k.field not in searched]
+        origin = "; ".join([sets.origin(c.paper_case, c.gait), *(k.words() for k in clips)])
+        out.append(replace(c, params=c.params.replace(**searched), origin=origin))
+    return out, "searched"
 
 
 def dumps(data: dict[str, Any]) -> str:
