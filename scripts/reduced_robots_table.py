@@ -7,7 +7,9 @@ mass (the sum of the file's masses), where each joint kind's limits come from (t
 (stable, within every limit, the limit that binds, what the envelope's search finds at the step of a failing
 case; a run per robot, about a minute in all). The second table gives each reduced robot's pitch joints and
 signs, sole (heel, front from the ankle, depth below it) and where it comes from, and the toe's mass;
-``--outcomes`` adds the per-case table. Run: ``python scripts/reduced_robots_table.py [--outcomes]``.
+``--outcomes`` adds the per-case table and the searched cases against the scaled ones (the same runs with the
+robot's committed file ignored: least ZMP margins, cases within every limit, comparisons held).
+Run: ``python scripts/reduced_robots_table.py [--outcomes]``.
 """
 
 from __future__ import annotations
@@ -63,15 +65,27 @@ def limits_words(name: str) -> str:
     return "; ".join(f"{', '.join(kinds)} {src}" for src, kinds in groups.items())
 
 
-def outcomes(folder: Path) -> dict[str, dict[str, Any]]:
-    """Each reduced robot's report.json from ``heubr-compare-gaits --robot NAME --no-robustness --no-animation``."""
+def outcomes(folder: Path, scaled: bool = False) -> dict[str, dict[str, Any]]:
+    """Each reduced robot's report.json from ``heubr-compare-gaits --robot NAME --no-robustness --no-animation``.
+
+    ``scaled``: the same run on the robot's scaled cases instead of its searched ones (its committed file
+    ignored, as for a robot without one).
+    """
+    from heubr_gait.analysis import robot_sets
+
     out = {}
-    for name in NAMED:
-        target = folder / name
-        argv = ["--out", str(target), "-q", "--no-robustness", "--no-animation", "--no-figures", "--robot", name]
-        if compare_main(argv) != 0:
-            raise SystemExit(f"compare-gaits --robot {name} failed")
-        out[name] = json.loads((target / "report.json").read_text())
+    loader = robot_sets.load_robot_sets
+    try:
+        if scaled:
+            robot_sets.load_robot_sets = lambda name, path=None: None
+        for name in NAMED:
+            target = folder / ("scaled" if scaled else "searched") / name
+            argv = ["--out", str(target), "-q", "--no-robustness", "--no-animation", "--no-figures", "--robot", name]
+            if compare_main(argv) != 0:
+                raise SystemExit(f"compare-gaits --robot {name} failed")
+            out[name] = json.loads((target / "report.json").read_text())
+    finally:
+        robot_sets.load_robot_sets = loader
     return out
 
 
@@ -149,20 +163,43 @@ def cases_table(reports: dict[str, dict[str, Any]]) -> None:
             print(f"| {name} | {c['name']} | {stable} | {within} | {exceeded} | {_short(c['binding'])} | {step} |")
 
 
+def gaits_table(searched: dict[str, dict[str, Any]], scaled: dict[str, dict[str, Any]]) -> None:
+    """Per reduced robot: each case's least ZMP margin, scaled -> searched, and the cases and claims that hold."""
+    print("| robot | A_D0.3 | A_D0.5 | B_D0.5 | C_D0.5 | within every limit | comparisons held (DS) |")
+    print("|---|---|---|---|---|---|---|")
+    for name in NAMED:
+        a, b = scaled[name], searched[name]
+        cells = []
+        for ca, cb in zip(a["cases"], b["cases"], strict=True):
+            cells.append(f"{_mm(ca)} -> {_mm(cb)} ({cb['name']})")
+        within = " -> ".join(f"{sum(c['within_limits'] for c in r['cases'])} of 4" for r in (a, b))
+        held = " -> ".join(f"{r['headline']['holds']} of {r['headline']['claims']}" for r in (a, b))
+        print(f"| {name} | {' | '.join(cells)} | {within} | {held} |")
+
+
+def _mm(case: dict[str, Any]) -> str:
+    """A case's least ZMP margin in mm, bold when it is not stable."""
+    text = f"{1000 * case['min_zmp_margin_m']:.1f} mm"
+    return text if case["stable"] else f"**{text}**"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--outcomes", action="store_true", help="run compare-gaits on every reduced robot")
     args = parser.parse_args()
-    reports = None
+    reports = scaled = None
     if args.outcomes:
         with tempfile.TemporaryDirectory() as folder:
             reports = outcomes(Path(folder))
+            scaled = outcomes(Path(folder), scaled=True)
     first_table(reports)
     print()
     reduction_table()
-    if reports:
+    if reports and scaled:
         print()
         cases_table(reports)
+        print()
+        gaits_table(reports, scaled)
 
 
 if __name__ == "__main__":

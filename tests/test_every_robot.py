@@ -1,9 +1,9 @@
 """Every named robot through compare-gaits: its report checked against the run's own timeseries and URDF.
 
 One run per robot (``--no-robustness --no-animation --no-figures``, default step), shared by the tests of a
-module-scoped fixture. The checks are independent of the report's code: the contact points are Pinocchio's
-frames of the written q on a model built here from the planar URDF, the peaks are recomputed from
-``timeseries.csv`` and compared with the limits yourdfpy reads from the same URDF.
+module-scoped fixture (all of them together: well under a minute). The checks are independent of the report's
+code: the contact points are Pinocchio's frames of the written q on a model built here from the planar URDF,
+the peaks are recomputed from ``timeseries.csv`` and compared with the limits yourdfpy reads from the same URDF.
 """
 
 from __future__ import annotations
@@ -31,8 +31,6 @@ FLOOR_M = 1e-9
 ON_GROUND = {"flat": ("heel", "ball", "tip"), "heel": ("heel",), "ball_tip": ("ball", "tip"), "tip": ("tip",)}
 BASE = ("base_x", "base_z", "base_pitch")
 TOES = ("left_toe_joint", "right_toe_joint")
-
-pytestmark = pytest.mark.slow
 
 
 class _Runs(dict):
