@@ -93,7 +93,8 @@ def test_every_searched_case_is_within_every_limit_exactly_when_its_file_says_so
         assert check.feasible == outcome["within_limits"], (name, case.name, check.worst())
         if not check.feasible:
             assert check.binding == outcome["binding"][case.gait]
-            assert f"(binding at 1 ms: {check.binding})" in case.origin
+            words = f"found for {case.name}, the least-violating candidate (binding at 1 ms: {check.binding})"
+            assert words in case.origin
 
 
 @pytest.mark.slow

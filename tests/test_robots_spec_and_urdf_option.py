@@ -227,7 +227,7 @@ def test_compare_gaits_walks_a_copied_romeo_urdf_and_writes_its_planar_urdf_into
         "for the robot romeo:", "for the robot romeo_urdf:"
     ).replace("of romeo.urdf", "of my_romeo.urdf")
     named_report = [c["name"] for c in report["cases"]]
-    assert named_report == ["A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"]
+    assert named_report == ["A_D0.18", "A_D0.31", "B_D0.31", "C_D0.31"]  # named from its own steps
     assert model["total_mass_kg"] == pytest.approx(40.52937, abs=1e-9)
 
 

@@ -195,14 +195,20 @@ class RobotSets:
         """The searched fields of the paper's case ``role`` (B and C share theirs)."""
         return self.values[self.key(role)]
 
-    def origin(self, role: str, gait: str) -> str:
-        """``Case.origin`` of the searched case ``role`` of ``gait``: the file, and the outcome if no set was found."""
+    def origin(self, role: str, gait: str, name: str) -> str:
+        """``Case.origin`` of the searched case ``name`` (the paper's ``role``): the file, the outcome if none found.
+
+        ``gait``: the case's gait, whose binding limit is named.
+        """
         text = f"searched for {self.robot} under its own limits ({self.source})"
         outcome = self.outcome.get(self.key(role), {"within_limits": True})
         if outcome["within_limits"]:
             return text
         binding = outcome["binding"][gait]
-        return f"{text}: no set within every limit found, the least-violating candidate (binding at 1 ms: {binding})"
+        return (
+            f"{text}: no set within every limit found for {name}, the least-violating candidate "
+            f"(binding at 1 ms: {binding})"
+        )
 
 
 def load_robot_sets(name: str, path: Path | None = None) -> RobotSets | None:
@@ -232,7 +238,7 @@ def robot_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = None
     for c in cases:
         searched = sets.fields_for(c.paper_case)
         clips = [k for k in restriction_clips(PRESETS[c.paper_case][1], robot) if k.field not in searched]
-        origin = "; ".join([sets.origin(c.paper_case, c.gait), *(k.words() for k in clips)])
+        origin = "; ".join([sets.origin(c.paper_case, c.gait, c.name), *(k.words() for k in clips)])
         out.append(replace(c, params=c.params.replace(**searched), origin=origin))
     return out, "searched"
 
