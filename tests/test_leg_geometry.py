@@ -208,7 +208,7 @@ def test_the_compiled_joint_state_equals_the_numpy_reference_with_the_offsets(tm
 
 def test_the_planners_view_of_a_reduction_refuses_a_hip_off_the_trunk_origin_or_a_toe_off_the_ball():
     from heubr_gait.exceptions import ReductionError
-    from heubr_gait.robots import g1
+    from heubr_gait.robots.catalogue import g1
     from heubr_gait.robots.reduction import planar_parameters
 
     model = g1.reduce()

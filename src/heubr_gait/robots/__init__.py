@@ -12,9 +12,8 @@ from functools import cache
 from pathlib import Path
 
 from heubr_gait.exceptions import InvalidParameter, UnknownRobot
-from heubr_gait.robots import g1, heubr1, talos
 from heubr_gait.robots.base import Robot
-from heubr_gait.robots.catalogue import MEMBERS
+from heubr_gait.robots.catalogue import MEMBERS, g1, heubr1, talos
 from heubr_gait.robots.params import RobotParameters
 from heubr_gait.robots.toe import ToeSplit
 
