@@ -2,13 +2,16 @@
 """Add a frontier run's confirmed points to the archive, or check the archive (``--check``).
 
     PYTHONPATH=src python scripts/update_frontier_archive.py --from out/envelope   # add the run's points
+    PYTHONPATH=src python scripts/update_frontier_archive.py --from-cost out/cot/cot.json  # a CoT run's fastest
     PYTHONPATH=src python scripts/update_frontier_archive.py --check              # confirm every point at 1 ms
 
 A run's frontier points (each entry's ``params`` at its ``max_D_m``) are added when the run used the robot's
 URDF limits as they are (10 mm ZMP margin, friction 0.8; another ``--limits`` is refused) and no archived point
-of the same robot and gait at the same cycle time is as long. ``--check`` runs every archived point through
-``run_case`` at 1 ms against its robot's URDF limits and exits 1 (one line per failing point) if one fails;
-with ``--from``, also if the run has a confirmed point the archive lacks. Exit 2: bad command line or file.
+of the same robot and gait at the same cycle time is as long. ``--from-cost FILE`` adds each gait's fastest
+point of a cost-of-transport run (``cot.json`` of ``scripts/cost_frontier.py``, or an ``envelope.json`` with
+its ``cot_frontier``), confirmed again at 1 ms against the robot's URDF limits. ``--check`` runs every archived
+point through ``run_case`` at 1 ms against its robot's URDF limits and exits 1 (one line per failing point) if
+one fails; with ``--from``, also if the run has a confirmed point the archive lacks. Exit 2: bad command line or file.
 """
 
 from __future__ import annotations
@@ -76,6 +79,25 @@ def run_points(folder: Path) -> list[ArchivedPoint]:
     return out
 
 
+def cost_points(path: Path, robot_name: str = "heubr1") -> list[ArchivedPoint]:
+    """Each gait's fastest cost-of-transport point of the run file ``path`` (its step and cycle time)."""
+    try:
+        if path.stat().st_size > MAX_RUN_BYTES:
+            raise ArchiveError(str(path), f"larger than {MAX_RUN_BYTES} bytes")
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, RecursionError) as e:
+        raise ArchiveError(str(path), f"cannot be read ({e})") from e
+    name = data.get("robot", robot_name)
+    out = []
+    for gait, g in data["gaits"].items():
+        points = g.get("cot_frontier") or []
+        if points:
+            fastest = max(points, key=lambda p: p["speed_mps"])
+            params = GaitParameters(**fastest["params"])
+            out.append(ArchivedPoint(gait, params.D, params.Tc, params, name))
+    return out
+
+
 def missing(archive: list[ArchivedPoint], new: list[ArchivedPoint]) -> list[ArchivedPoint]:
     """The new points no archived point of the same robot, gait and cycle time is as long as."""
     return [
@@ -89,6 +111,11 @@ def main(argv: list[str] | None = None) -> int:
     """Parse, add or check; the exit status."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--from", dest="run", type=Path, metavar="DIR", help="a heubr-envelope output folder")
+    parser.add_argument(
+        "--from-cost", dest="cost", type=Path, metavar="FILE",
+        help="a cost-of-transport run (cot.json, or envelope.json): each gait's fastest point",
+    )  # fmt: skip
+    parser.add_argument("--robot", default="heubr1", help="the robot of a cot.json (default heubr1)")
     parser.add_argument("--check", action="store_true", help="confirm every archived point at 1 ms; write nothing")
     parser.add_argument("--archive", type=Path, default=None, help="the archive file (default: the committed one)")
     args = parser.parse_args(argv)
@@ -96,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         archive = list(load_archive(path))
         new = missing(archive, run_points(args.run)) if args.run is not None else []
+        if args.cost is not None:
+            new += missing(archive + new, cost_points(args.cost, args.robot))
     except (HeubrGaitError, KeyError, TypeError, ValueError) as e:
         print(f"update_frontier_archive: error: {e}", file=sys.stderr)
         return 2
@@ -110,8 +139,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{p.robot} {p.gait} D {p.D_m:g} m Tc {p.Tc_s:g} s: confirmed in the run, not archived")
         print(f"{len(archive)} archived points, {bad} infeasible, {len(new)} of the run missing")
         return 1 if bad or new else 0
-    if args.run is None:
-        parser.error("give --from DIR (a run to add) or --check")
+    if args.run is None and args.cost is None:
+        parser.error("give --from DIR or --from-cost FILE (a run to add) or --check")
     kept = [p for p in new if confirmed(p)[0]]
     path.write_text(archive_text(archive + kept), encoding="utf-8")
     print(f"added {len(kept)} points ({len(new) - len(kept)} not confirmed again) to {path}")

@@ -129,7 +129,7 @@ def test_the_frontier_reaches_every_archived_point_within_its_cycle_times():
     archive = load_archive()
     entries = gait_frontier(search, "A", (0.6, 0.8), 2.0, archive=archive)
     at = {e.Tc: e for e in entries}
-    assert set(at) == {0.6, 0.645, 0.8} and at[0.645].origin == "archive"  # the archived Tc is an entry
+    assert set(at) == {0.6, 0.645, 0.679, 0.8} and at[0.645].origin == "archive"  # archived Tcs are entries
     assert at[0.645].max_D_m >= 0.64 - 0.01
     entries = gait_frontier(search, "C", (1.0,), 2.0, archive=archive)
     assert entries[0].max_D_m >= 0.5 - 0.01
@@ -199,3 +199,33 @@ def test_an_entry_is_uncertain_when_a_seed_confirmed_a_step_more_than_1_cm_short
     assert f.uncertain(0.01) == [{"Tc": 1.25, "spread_m": pytest.approx(0.07), "missed_seeds": 0},
                                  {"Tc": 1.5, "spread_m": 0.0, "missed_seeds": 1}]  # fmt: skip
     assert _entry(2.0, 0.5, "zmp margin").restart_spread_m() is None  # no restarts: not measured
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("point", load_archive(), ids=lambda p: f"{p.robot}-{p.gait}-{p.D_m:g}m-{p.Tc_s:g}s")
+def test_the_frontier_at_an_archived_points_cycle_time_reaches_it_to_1_cm(point):
+    search = FrontierSearch(limits_from_urdf(), SearchSettings(), dataclasses.replace(QUICK_BRACKET, top_speed=False))
+    entries = gait_frontier(search, point.gait, (point.Tc_s,), point.Tc_s, archive=load_archive())
+    (entry,) = [e for e in entries if abs(e.Tc - point.Tc_s) < 1e-9]
+    assert entry.max_D_m is not None and entry.max_D_m >= point.D_m - 0.01, (entry.max_D_m, point.D_m)
+    assert _within_urdf_limits(point.gait, entry.point.params) >= 0.01
+
+
+def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
+    fast = next(p for p in load_archive() if p.gait == "B")
+    slow = fast.params.replace(D=round(fast.D_m / 2, 4))
+    record = {"gaits": {"B": {"cot_frontier": [
+        {"speed_mps": slow.D / slow.Tc, "params": dataclasses.asdict(slow)},
+        {"speed_mps": fast.D_m / fast.Tc_s, "params": dataclasses.asdict(fast.params)},
+    ]}}}  # fmt: skip
+    cot = tmp_path / "cot.json"
+    cot.write_text(json.dumps(record))
+    archive = tmp_path / "archive.json"
+    archive.write_text("[]\n")
+    script = [sys.executable, str(ROOT / "scripts" / "update_frontier_archive.py"), "--archive", str(archive)]
+    added = subprocess.run([*script, "--from-cost", str(cot)], capture_output=True, text=True, timeout=300)
+    assert added.returncode == 0 and "added 1 points" in added.stdout, added.stderr
+    (kept,) = load_archive(archive)
+    assert (kept.gait, kept.D_m, kept.Tc_s) == ("B", fast.D_m, fast.Tc_s)
+    again = subprocess.run([*script, "--from-cost", str(cot)], capture_output=True, text=True, timeout=300)
+    assert "added 0 points" in again.stdout
