@@ -202,7 +202,15 @@ def test_an_entry_is_uncertain_when_a_seed_confirmed_a_step_more_than_1_cm_short
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("point", load_archive(), ids=lambda p: f"{p.robot}-{p.gait}-{p.D_m:g}m-{p.Tc_s:g}s")
+@pytest.mark.parametrize(
+    "point",
+    [
+        p
+        for p in load_archive()
+        if all(q.D_m <= p.D_m for q in load_archive() if (q.robot, q.gait, q.Tc_s) == (p.robot, p.gait, p.Tc_s))
+    ],
+    ids=lambda p: f"{p.robot}-{p.gait}-{p.D_m:g}m-{p.Tc_s:g}s",
+)
 def test_the_frontier_at_an_archived_points_cycle_time_reaches_it_to_1_cm(point):
     search = FrontierSearch(limits_from_urdf(), SearchSettings(), dataclasses.replace(QUICK_BRACKET, top_speed=False))
     entries = gait_frontier(search, point.gait, (point.Tc_s,), point.Tc_s, archive=load_archive())
