@@ -291,9 +291,9 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
     )
     bracket = (QUICK_BRACKET if args.quick else BracketSettings()).scaled(box.scale_k)
     bracket = dataclasses.replace(bracket, resolution_m=args.resolution)
-    # the worst case: every frontier entry (the grid's, the top speed's, an archived cycle time) and every
-    # sensitivity entry at its own bound, given to the check as entries x their mean bound
-    per_gait = len(plan.Tc) + 2
+    # the worst case: every frontier entry (the grid's, the top speed's, the archived cycle times inside the
+    # grid) and every sensitivity entry at its own bound, given to the check as entries x their mean bound
+    per_gait = len(plan.Tc) + 1 + _archived_extra(args.robot.name, plan)
     sens = len(plan.variants) * min(per_gait, per_gait if plan.sensitivity_all_tc else 4)
     point = 3 + settings.population * (2 * settings.generations + 1)
     total = per_gait * bracket.entry_evaluations(point) + sens * bracket.entry_evaluations(point, sensitivity=True)
@@ -302,6 +302,18 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         None if plan.sensitivity_all_tc else 4,  # sensitivity_tcs: the reference and the top speed's 3
     )  # fmt: skip
     return plan, settings, bracket
+
+
+def _archived_extra(robot_name: str, plan: Any) -> int:
+    """The most archived cycle times of one gait inside the plan's range that are not the plan's: extra entries."""
+    from heubr_gait.envelope import load_archive
+    from heubr_gait.envelope.archive import points_for
+
+    archive, lo, hi = load_archive(), plan.Tc[0], plan.Tc[-1]
+    extra = [
+        {p.Tc_s for p in points_for(archive, robot_name, g) if lo <= p.Tc_s <= hi} - set(plan.Tc) for g in plan.gaits
+    ]
+    return max((len(x) for x in extra), default=0)
 
 
 def _cost_settings(args: argparse.Namespace) -> Any:
