@@ -1,25 +1,31 @@
 """What an actively driven toe buys each robot of the family, under its own limits (``scripts/compare_robots.py``).
 
-For every robot (:func:`heubr_gait.robots.robot_names`: HEUBR_1, Talos, G1):
+For every robot (:func:`heubr_gait.robots.robot_names`), three parts, each computed on its own:
 
-- the paper's four cases for it, compare-gaits' (:func:`heubr_gait.analysis.robot_sets.robot_paper_cases`:
-  searched for the robot when it has a committed set, else scaled to it; HEUBR_1's are the paper's) through
-  the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+- **cases**: the paper's four cases for it, compare-gaits' (:func:`heubr_gait.analysis.robot_sets.robot_paper_cases`)
+  through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
   :func:`heubr_gait.io.outputs.case_record`), so every number is the one ``compare_gaits --robot NAME`` reports:
-  peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport (``energy``),
-  stability and the least ZMP margin [m];
-- the ``--quick`` frontier (:func:`heubr_gait.envelope.run_frontier`, no sensitivity) under its URDF's limits,
-  its cycle times, H range and bracket scaled by its leg (:func:`heubr_gait.envelope.search_box`): longest
-  step [m] and top speed [m/s] per gait, and the limit that stops a longer step at the top speed.
+  peak knee torque [N m] and peak ankle angle [rad] over both legs, the cost of transport, stability and the
+  least ZMP margin [m];
+- **frontier**: per gait the step and speed frontier (:func:`heubr_gait.envelope.run_frontier`, no
+  sensitivity, no restarts) under its URDF's limits, its cycle times, H range and bracket scaled by its leg
+  (:func:`heubr_gait.envelope.search_box`): longest step [m], top speed [m/s], every entry confirmed at 1 ms;
+- **cot**: per gait the cost-of-transport frontier (:func:`heubr_gait.envelope.cost.cost_frontier`) at a few
+  Froude-scaled speeds (HEUBR_1's times ``sqrt(k)``): the least cost over them, and the cost at the common
+  speed (the paper's cases' 0.25 m/s, scaled).
 
-:func:`compare_robots` returns the JSON-ready summary; :func:`write_robots_reports` writes robots.json,
-robots.md and robots.png.
+The units (one robot's cases; one (robot, gait) frontier; one (robot, gait) CoT frontier) run on a process
+pool; a unit that fails is recorded as that robot's failure (what failed and why) and the others go on.
+:func:`compare_robots` returns the JSON-ready summary; the writers are in
+:mod:`heubr_gait.analysis.robot_comparison_report`.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,11 +33,25 @@ from typing import Any
 
 from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
-from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS
+from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
+from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
 
 GAITS: tuple[str, ...] = ("A", "B", "C")
 CASE_DT_S = 1e-3
-"""Sampling step of the scaled paper cases [s] (``compare_gaits``' default)."""
+"""Sampling step of the paper cases [s] (``compare_gaits``' default)."""
+QUICK_TC: tuple[float, ...] = (1.0, 2.0)
+"""``--quick``'s frontier cycle times [s], HEUBR_1's (times ``sqrt(k)`` per robot); 2 s is the reference one."""
+FULL_TC: tuple[float, ...] = QUICK_FRONTIER_TC
+"""The default frontier cycle times [s], HEUBR_1's: ``heubr-envelope --quick``'s."""
+COT_SPEEDS: tuple[float, ...] = (0.15, 0.25, 0.35)
+"""HEUBR_1's cost-of-transport speeds [m/s] (times ``sqrt(k)`` per robot: the same Froude numbers)."""
+COMMON_SPEED_MPS = 0.25
+"""HEUBR_1's common speed [m/s] of the CoT comparison: the paper's cases' D / Tc = 0.5 m / 2 s, Froude-scaled."""
+FULL_COST_SETTINGS = CostSettings(retry_factor=0, repair_generations=0)
+"""The default run's CoT search: ``CostSettings``' population and generations, no retry, no repair pass."""
+DEFAULT_JOBS = 2
+"""Worker processes by default (this machine's cores)."""
+GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
@@ -40,19 +60,58 @@ class ComparisonSettings:
 
     Attributes:
         robots: robot names, in order.
-        dt: sampling step of the scaled paper cases [s].
+        dt: sampling step of the paper cases [s].
         friction: Coulomb coefficient of the force split.
         force_split: the force distribution (``heubr_gait.dynamics.distributions``).
-        envelope_Tc: HEUBR_1's frontier cycle times [s], scaled by ``sqrt(k)`` per robot (default ``--quick``'s).
-        gaits: the envelope's gaits.
+        envelope_Tc: HEUBR_1's frontier cycle times [s], scaled by ``sqrt(k)`` per robot.
+        gaits: the frontier's and the CoT's gaits.
+        bracket: the frontier's settings (HEUBR_1's; scaled by ``k`` per robot).
+        cot_speeds: HEUBR_1's CoT speeds [m/s], scaled by ``sqrt(k)`` per robot.
+        common_speed: HEUBR_1's common CoT speed [m/s] (one of ``cot_speeds``), scaled the same way.
+        cot: the CoT search's settings (HEUBR_1's: ``cost_frontier`` scales them to the robot).
+        quick: the ``--quick`` settings (a label; the fields above are what runs).
     """
 
     robots: tuple[str, ...]
     dt: float = CASE_DT_S
     friction: float = DEFAULT_FRICTION
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
-    envelope_Tc: tuple[float, ...] = QUICK_FRONTIER_TC
+    envelope_Tc: tuple[float, ...] = FULL_TC
     gaits: tuple[str, ...] = GAITS
+    bracket: BracketSettings = QUICK_BRACKET
+    cot_speeds: tuple[float, ...] = COT_SPEEDS
+    common_speed: float = COMMON_SPEED_MPS
+    cot: CostSettings = FULL_COST_SETTINGS
+    quick: bool = False
+
+    @classmethod
+    def preset(cls, robots: tuple[str, ...], quick: bool, **fields: Any) -> ComparisonSettings:
+        """The ``--quick`` (``QUICK_TC``, ``QUICK_COST_SETTINGS``) or default settings, ``fields`` overriding."""
+        base: dict[str, Any] = {"envelope_Tc": QUICK_TC, "cot": QUICK_COST_SETTINGS} if quick else {}
+        given = {k: v for k, v in fields.items() if v is not None}
+        return cls(robots=robots, quick=quick, **(base | given))
+
+    def to_dict(self) -> dict[str, Any]:
+        """robots.json's ``"settings"``."""
+        return {
+            "robots": list(self.robots),
+            "quick": self.quick,
+            "case_dt_s": self.dt,
+            "friction": self.friction,
+            "force_split": self.force_split,
+            "envelope_Tc_heubr1_s": list(self.envelope_Tc),
+            "envelope_gaits": list(self.gaits),
+            "envelope_search": QUICK_SETTINGS.to_dict() | {"force_split": self.force_split},
+            "envelope_bracket_heubr1": dataclasses.asdict(self.bracket),
+            "cot_speeds_heubr1_mps": list(self.cot_speeds),
+            "cot_common_speed_heubr1_mps": self.common_speed,
+            "cot_search": self.cot.to_dict(),
+        }
+
+
+def froude_scaled(v: float, k: float) -> float:
+    """HEUBR_1's speed ``v`` [m/s] on a robot of leg ratio ``k``: the same Froude number ``v^2 / (g L)``."""
+    return round(v * math.sqrt(k), 4)
 
 
 def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
@@ -74,13 +133,23 @@ def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
     }
 
 
-def _pct(new: float, old: float) -> float | None:
-    return None if not old else 100.0 * (new / old - 1.0)
+def pct(new: float | None, old: float | None) -> float | None:
+    """``100 (new / old - 1)`` [%], None where either is missing or ``old`` is 0."""
+    return None if new is None or not old else 100.0 * (new / old - 1.0)
+
+
+def robot_identity(name: str) -> dict[str, Any]:
+    """The robot's name, title, model record, leg length [m] and leg ratio ``k``."""
+    from heubr_gait.analysis.cases import leg_ratio
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    return {"name": name, "title": r.title, "model": r.report_model(), "leg_length_m": r.params.leg_length,
+            "scale_k": leg_ratio(r)}  # fmt: skip
 
 
 def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
     """The paper cases of one robot (compare-gaits'), through ``run_case`` and ``case_record`` (report.json's)."""
-    from heubr_gait.analysis.cases import leg_ratio
     from heubr_gait.analysis.comparison import run_case
     from heubr_gait.analysis.robot_sets import robot_paper_cases
     from heubr_gait.io.outputs import case_record
@@ -95,32 +164,24 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
     c = by["C_D0.5"]
     versus = {
         other: {
-            "knee_torque_pct": _pct(c["peak_knee_torque_nm"], by[other]["peak_knee_torque_nm"]),
-            "ankle_angle_pct": _pct(c["peak_ankle_angle_rad"], by[other]["peak_ankle_angle_rad"]),
-            "cost_of_transport_pct": _pct(c["cost_of_transport"], by[other]["cost_of_transport"]),
+            "knee_torque_pct": pct(c["peak_knee_torque_nm"], by[other]["peak_knee_torque_nm"]),
+            "ankle_angle_pct": pct(c["peak_ankle_angle_rad"], by[other]["peak_ankle_angle_rad"]),
+            "cost_of_transport_pct": pct(c["cost_of_transport"], by[other]["cost_of_transport"]),
         }
         for other in ("A_D0.5", "B_D0.5")
     }
-    return {
-        "name": name,
-        "title": r.title,
-        "model": r.report_model(),
-        "leg_length_m": r.params.leg_length,
-        "scale_k": leg_ratio(r),
-        "cases": cases,
-        "C_D0.5_vs": versus,
-    }
+    return {"cases": cases, "C_D0.5_vs": versus}
 
 
 def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
-    """The ``--quick`` frontier of one robot (no sensitivity) under its own URDF's limits: the plan and the search.
+    """One robot's frontier (no sensitivity) under its own URDF's limits: the plan and the search.
 
     Its cycle times, H range and bracket are scaled by its leg (:func:`heubr_gait.envelope.search_box`).
 
     Raises:
         InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
     """
-    from heubr_gait.envelope import QUICK_BRACKET, FrontierPlan, FrontierSearch, search_box
+    from heubr_gait.envelope import FrontierPlan, FrontierSearch, search_box
     from heubr_gait.exceptions import InvalidParameter
     from heubr_gait.io.inputs import ENVELOPE_TC_RANGE, check_samples_per_cycle
     from heubr_gait.robots import robot
@@ -135,17 +196,129 @@ def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
             raise InvalidParameter("--envelope-Tc", tc, f"{lo:g} <= Tc <= {hi:g} s on {r.title}", fix="drop it")
         check_samples_per_cycle(tc, box.settings.confirm_dt, field="confirm_dt")
     limits = limits_from_urdf(robot=r, friction=settings.friction)
-    return plan, FrontierSearch(limits, box.settings, QUICK_BRACKET.scaled(box.scale_k), name)
+    return plan, FrontierSearch(limits, box.settings, settings.bracket.scaled(box.scale_k), name)
 
 
-def _gait_summary(f: Any, reference_Tc: float) -> dict[str, Any]:
-    """One gait's frontier in the few numbers robots.json keeps (the binding limit: at the top speed)."""
+def cot_speeds(name: str, settings: ComparisonSettings) -> tuple[tuple[float, ...], float]:
+    """One robot's CoT speeds and common speed [m/s]: HEUBR_1's, Froude-scaled (:func:`froude_scaled`)."""
+    k = robot_identity(name)["scale_k"]
+    return tuple(froude_scaled(v, k) for v in settings.cot_speeds), froude_scaled(settings.common_speed, k)
+
+
+# ---------------------------------------------------------------- the units of work (run in the workers)
+def frontier_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | None) -> list[dict[str, Any]]:
+    """One (robot, gait) frontier: its entries (``FrontierEntry.to_dict``), cached as the envelope caches it."""
+    from heubr_gait.envelope import FrontierPlan, RunOptions, run_frontier
+
+    plan, search = envelope_plan(name, settings)
+    one = FrontierPlan(plan.Tc, (gait,), (), reference_Tc=plan.reference_Tc)
+    env = run_frontier(one, search, RunOptions(jobs=1, cache_dir=cache_dir))
+    return [e.to_dict() for e in env.gaits[gait].entries]
+
+
+def cot_unit(name: str, gait: str, settings: ComparisonSettings) -> dict[str, Any]:
+    """One (robot, gait) CoT frontier at the robot's Froude-scaled speeds (``CostFrontier.to_dict``)."""
+    from heubr_gait.envelope.cost import cost_frontier
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    speeds, _ = cot_speeds(name, settings)
+    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    cs = dataclasses.replace(
+        settings.cot, search=dataclasses.replace(settings.cot.search, force_split=settings.force_split)
+    )
+    return cost_frontier(gait, r, limits, speeds, None, cs).to_dict()
+
+
+UNITS: dict[str, Callable[..., Any]] = {"cases": robot_cases, "frontier": frontier_unit, "cot": cot_unit}
+
+
+def run_unit(kind: str, args: tuple[Any, ...]) -> tuple[bool, Any, float]:
+    """Run one unit: ``(True, result, cpu_s)``, or ``(False, "Type: message", cpu_s)`` if it raised."""
+    cpu0 = time.process_time()
+    try:
+        return True, UNITS[kind](*args), time.process_time() - cpu0
+    except Exception as e:  # recorded as the robot's failure (the report names it); the others go on
+        return False, f"{type(e).__name__}: {e}", time.process_time() - cpu0
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One unit: its kind (``"cases"``, ``"frontier"``, ``"cot"``), robot, gait (None for the cases), arguments."""
+
+    kind: str
+    robot: str
+    gait: str | None
+    args: tuple[Any, ...]
+
+    @property
+    def label(self) -> str:
+        """``"<robot> <kind> [<gait>]"``."""
+        return f"{self.robot} {self.kind}" + (f" {self.gait}" if self.gait else "")
+
+
+def plan_units(settings: ComparisonSettings, cache_dir: Path | None) -> list[Unit]:
+    """Every unit, the longest first (frontiers, then CoT frontiers, then the cases)."""
+    units = []
+    for name in settings.robots:
+        cache = None if cache_dir is None else cache_dir / name
+        units += [Unit("frontier", name, g, (name, g, settings, cache)) for g in settings.gaits]
+    for name in settings.robots:
+        units += [Unit("cot", name, g, (name, g, settings)) for g in settings.gaits]
+    units += [Unit("cases", name, None, (name, settings)) for name in settings.robots]
+    return units
+
+
+def run_units(
+    units: Sequence[Unit], jobs: int, on_done: Callable[[Unit, bool, Any], None]
+) -> tuple[dict[tuple[str, str, str | None], tuple[bool, Any]], float]:
+    """Run ``units`` on ``jobs`` processes (1: in this process); the results by (kind, robot, gait), worker CPU [s]."""
+    results: dict[tuple[str, str, str | None], tuple[bool, Any]] = {}
+    cpu = 0.0
+    if jobs <= 1:
+        for u in units:
+            ok, value, c = run_unit(u.kind, u.args)
+            results[(u.kind, u.robot, u.gait)] = (ok, value)
+            cpu += c
+            on_done(u, ok, value)
+        return results, cpu
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pending = {pool.submit(run_unit, u.kind, u.args): u for u in units}
+        while pending:
+            done = wait(pending, return_when=FIRST_COMPLETED).done
+            for fut in [f for f in pending if f in done]:  # in submission order
+                u = pending.pop(fut)
+                ok, value, c = fut.result()
+                results[(u.kind, u.robot, u.gait)] = (ok, value)
+                cpu += c
+                on_done(u, ok, value)
+    return results, cpu
+
+
+# ---------------------------------------------------------------- the summary
+def gait_summary(entries: list[dict[str, Any]], gait: str, reference_Tc: float) -> dict[str, Any]:
+    """One gait's frontier in the numbers robots.json keeps (the binding limit: at the top speed).
+
+    ``frontier``: per cycle time its step, speed, binding limit and the confirmed point's parameters.
+    """
+    from heubr_gait.envelope import FrontierEntry, GaitFrontier
+
+    f = GaitFrontier(gait, tuple(FrontierEntry.from_dict(gait, d) for d in entries))
     top = f.top_speed()
     counts: dict[str, int] = {}
     for e in f.entries:
         counts[e.binding or "?"] = counts.get(e.binding or "?", 0) + 1
     at_ref = f.at(reference_Tc)
     points = [p for e in f.entries for p in e.searches]
+
+    def record(e: Any) -> dict[str, Any]:
+        p = e.point if e.max_D_m is not None else None
+        return {"Tc": e.Tc, "max_D_m": e.max_D_m, "speed_mps": e.speed_mps, "binding": e.binding,
+                "params": None if p is None else p.params_dict(),
+                "min_zmp_margin_m": None if p is None else p.min_zmp_margin_m}  # fmt: skip
+
     return {
         "n_feasible": sum(p.feasible for p in points),
         "n_points": len(points),
@@ -156,24 +329,17 @@ def _gait_summary(f: Any, reference_Tc: float) -> dict[str, Any]:
         "binding_counts": dict(sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))),
         "binding": top.binding if top else (f.entries[0].binding if f.entries else None),
         "binding_at_reference_Tc": at_ref.binding if at_ref is not None else None,
-        "frontier": [
-            {"Tc": e.Tc, "max_D_m": e.max_D_m, "speed_mps": e.speed_mps, "binding": e.binding} for e in f.entries
-        ],  # fmt: skip
+        "frontier": [record(e) for e in f.entries],
     }
 
 
-def robot_envelope(
-    name: str,
-    settings: ComparisonSettings,
-    jobs: int | None = None,
-    cache_dir: Path | None = None,
-    on_unit: Callable[[str], None] | None = None,
-) -> dict[str, Any]:
-    """The ``--quick`` frontier of one robot under its own URDF's limits (:func:`envelope_plan`), summarised."""
-    from heubr_gait.envelope import RunOptions, run_frontier
+def envelope_summary(name: str, settings: ComparisonSettings, entries: dict[str, list[dict[str, Any]]]) -> dict:
+    """One robot's frontier over the gaits that ran, with the envelope's verdict (C against A and B)."""
+    from heubr_gait.envelope import FrontierEntry, GaitFrontier
+    from heubr_gait.envelope.sweep import verdict_of
 
     plan, search = envelope_plan(name, settings)
-    env = run_frontier(plan, search, RunOptions(jobs=jobs, cache_dir=cache_dir, on_unit=on_unit))
+    frontiers = {g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in e)) for g, e in entries.items()}
     return {
         "method": "frontier",
         "frontier_Tc": list(plan.Tc),
@@ -181,9 +347,105 @@ def robot_envelope(
         "H_range_m": list(search.settings.H_range),
         "bracket": dataclasses.asdict(search.bracket),
         "limits": search.limits.to_dict(),
-        "gaits": {g: _gait_summary(f, plan.reference_Tc) for g, f in env.gaits.items()},
-        "verdict": env.verdict(),
+        "gaits": {g: gait_summary(e, g, plan.reference_Tc) for g, e in entries.items()},
+        "verdict": verdict_of(frontiers, plan.reference_Tc),
     }
+
+
+def cot_summary(name: str, settings: ComparisonSettings, dicts: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """One robot's CoT frontiers: per gait the least cost over the speeds and at the common speed; the verdict."""
+    from heubr_gait.envelope.cost import CostFrontier, cot_verdict
+
+    speeds, common = cot_speeds(name, settings)
+    frontiers = {g: CostFrontier.from_dict(d) for g, d in dicts.items()}
+    gaits = {}
+    for g, f in frontiers.items():
+        points = f.cot_frontier
+        least = min(points, key=lambda p: p.cot) if points else None
+        end = f.end
+        gaits[g] = {
+            "least_cot": least.cot if least else None,
+            "least_cot_speed_mps": least.speed_mps if least else None,
+            "cot_at_common_speed": f.cot_at(common),
+            "cot_end": None if end is None else {"speed_mps": end.speed_mps, "binding": end.binding},
+            "evaluations": f.evaluations,
+            "points": [{k: v for k, v in p.to_dict().items() if k != "z"} for p in points],  # fmt: skip
+        }
+    leg = robot_identity(name)["leg_length_m"]
+    return {
+        "definition": "cost of transport = absolute work of the driving joints over one cycle / (m g D), the "
+        "least confirmed at 1 ms at each speed (heubr_gait.envelope.cost)",
+        "speeds_mps": list(speeds),
+        "common_speed_mps": common,
+        "froude_number": common**2 / (GRAVITY * leg),
+        "gaits": gaits,
+        "verdict": cot_verdict(frontiers) if frontiers else None,
+    }
+
+
+def toe_buys(entry: dict[str, Any]) -> dict[str, dict[str, float | None]]:
+    """C against A and B in % (``100 (C / X - 1)``): the cases' knee torque and ankle angle, the CoT, the frontier."""
+    env_gaits = (entry.get("envelope") or {}).get("gaits", {})
+    cot_gaits = (entry.get("cot") or {}).get("gaits", {})
+    cases = entry.get("C_D0.5_vs") or {}
+
+    def get(d: dict[str, Any], g: str, key: str) -> float | None:
+        return d.get(g, {}).get(key)
+
+    out = {}
+    for other in ("A", "B"):
+        case = cases.get(f"{other}_D0.5", {})
+        out[other] = {
+            "knee_torque_pct": case.get("knee_torque_pct"),
+            "ankle_angle_pct": case.get("ankle_angle_pct"),
+            "least_cot_pct": pct(get(cot_gaits, "C", "least_cot"), get(cot_gaits, other, "least_cot")),
+            "cot_at_common_speed_pct": pct(
+                get(cot_gaits, "C", "cot_at_common_speed"), get(cot_gaits, other, "cot_at_common_speed")
+            ),
+            "longest_step_pct": pct(get(env_gaits, "C", "max_D_m"), get(env_gaits, other, "max_D_m")),
+            "top_speed_pct": pct(get(env_gaits, "C", "max_speed_mps"), get(env_gaits, other, "max_speed_mps")),
+        }
+    return out
+
+
+def robot_entry(
+    name: str, settings: ComparisonSettings, results: dict[tuple[str, str, str | None], tuple[bool, Any]]
+) -> dict[str, Any]:
+    """One robot's record of robots.json from its units' results; ``failures``: each failed part and why."""
+    entry = robot_identity(name)
+    failures = []
+    ok, value = results[("cases", name, None)]
+    entry |= value if ok else {"cases": [], "C_D0.5_vs": None}
+    if not ok:
+        failures.append({"part": "cases", "gait": None, "error": value})
+    parts: dict[str, dict[str, Any]] = {"frontier": {}, "cot": {}}
+    for kind in parts:
+        for g in settings.gaits:
+            ok, value = results[(kind, name, g)]
+            if ok:
+                parts[kind][g] = value
+            else:
+                failures.append({"part": kind, "gait": g, "error": value})
+    entry["envelope"] = envelope_summary(name, settings, parts["frontier"])
+    entry["cot"] = cot_summary(name, settings, parts["cot"])
+    entry["C_vs"] = toe_buys(entry)
+    entry["failures"] = failures
+    return entry
+
+
+def _done_line(u: Unit, ok: bool, value: Any) -> str:
+    if not ok:
+        return f"{u.label} FAILED: {value}"
+    if u.kind == "cases":
+        return f"{u.label}: " + "; ".join(
+            f"{c['name']} {'stable' if c['stable'] else 'UNSTABLE'}, knee {c['peak_knee_torque_nm']:.1f} N m, "
+            f"ankle {c['peak_ankle_angle_rad']:.3f} rad" for c in value["cases"]
+        )  # fmt: skip
+    if u.kind == "frontier":
+        steps = [e["max_D_m"] for e in value if e["max_D_m"] is not None]
+        return f"{u.label}: longest step {max(steps):.2f} m" if steps else f"{u.label}: no feasible step"
+    cots = [p["cot"] for p in value["cot_frontier"]]
+    return f"{u.label}: least cost of transport {min(cots):.3f}" if cots else f"{u.label}: no feasible cycle"
 
 
 def compare_robots(
@@ -192,207 +454,32 @@ def compare_robots(
     cache_dir: Path | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """``robots.json`` as a dict: per robot its scaled cases and its envelope (see the module docstring)."""
-    say = progress or (lambda _message: None)
-    robots = []
-    for name in settings.robots:
-        say(f"{name}: the scaled paper cases (dt = {settings.dt:g} s)")
-        entry = robot_cases(name, settings)
-        for c in entry["cases"]:
-            say(
-                f"{name} {c['name']}: {'stable' if c['stable'] else 'UNSTABLE'}, knee {c['peak_knee_torque_nm']:.1f} "
-                f"N m, ankle {c['peak_ankle_angle_rad']:.3f} rad, cost of transport {c['cost_of_transport']:.3f}"
-            )
-        say(f"{name}: envelope, the frontier of {len(settings.gaits)} gaits at {len(settings.envelope_Tc)} cycle times")
-        entry["envelope"] = robot_envelope(
-            name,
-            settings,
-            jobs=jobs,
-            cache_dir=None if cache_dir is None else cache_dir / name,
-            on_unit=lambda label, name=name: say(f"{name}: envelope {label}"),  # type: ignore[misc]
-        )
-        for g, e in entry["envelope"]["gaits"].items():
-            say(f"{name} gait {g}: longest step {e['max_D_m']}, top speed {e['max_speed_mps']}, binding {e['binding']}")
-        robots.append(entry)
-    return {
-        "settings": {
-            "robots": list(settings.robots),
-            "case_dt_s": settings.dt,
-            "friction": settings.friction,
-            "force_split": settings.force_split,
-            "envelope_Tc_heubr1_s": list(settings.envelope_Tc),
-            "envelope_gaits": list(settings.gaits),
-            "envelope_search": QUICK_SETTINGS.to_dict() | {"force_split": settings.force_split},
-            "envelope_bracket_heubr1": dataclasses.asdict(QUICK_BRACKET),
-        },
-        "robots": robots,
-    }
+    """``robots.json`` as a dict: per robot its cases, frontier, CoT and what the toe buys (module docstring).
 
-
-def _num(x: float | None, spec: str, unit: str = "") -> str:
-    if x is None or (isinstance(x, float) and not math.isfinite(x)):
-        return "none"
-    return f"{x:{spec}}{unit}"
-
-
-def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png", wall_s: float | None = None) -> str:
-    """``robots.md``: one table of the cases, one of the envelopes, the figure."""
-    out = ["# What a driven toe buys each robot, under its own limits\n"]
-    out.append(
-        "Per robot: the paper's four cases scaled to its leg (lengths by k, times by sqrt(k)), their free "
-        "parameters searched under its own limits where it has a committed set (docs/gaits.md; "
-        "`compare_gaits --robot NAME` reports the same numbers) and the `--quick` envelope under its own "
-        "URDF's limits (the toe's assumed), its cycle times (by sqrt(k)), H range and step range scaled by k. "
-        "Knee torque and ankle angle: "
-        "peaks over both legs; cost of transport: absolute joint work / (m g D).\n"
-    )
-    out.append("## The paper's cases per robot\n")
-    out.append(
-        "| robot | k | case | D [m] | Tc [s] | stable | least ZMP margin [mm] | peak knee torque [N m] | "
-        "peak ankle angle [rad] | cost of transport |"
-    )
-    out.append("|---|---|---|---|---|---|---|---|---|---|")
-    for r in data["robots"]:
-        for c in r["cases"]:
-            out.append(
-                f"| {r['title']} | {r['scale_k']:.3f} | {c['name']} | {c['D_m']:.3f} | {c['Tc_s']:.3f} | "
-                f"{'yes' if c['stable'] else '**no**'} | {c['min_zmp_margin_m'] * 1000:.1f} | "
-                f"{c['peak_knee_torque_nm']:.1f} | {c['peak_ankle_angle_rad']:.3f} | {c['cost_of_transport']:.3f} |"
-            )
-    out.append("\nC_D0.5 against A_D0.5 and B_D0.5 (change of C relative to the other, same step):\n")
-    out.append("| robot | vs | knee torque | ankle angle | cost of transport |")
-    out.append("|---|---|---|---|---|")
-    for r in data["robots"]:
-        for other, v in r["C_D0.5_vs"].items():
-            out.append(
-                f"| {r['title']} | {other} | {_num(v['knee_torque_pct'], '+.0f', ' %')} | "
-                f"{_num(v['ankle_angle_pct'], '+.0f', ' %')} | {_num(v['cost_of_transport_pct'], '+.0f', ' %')} |"
-            )
-    out += _envelope_section(data)
-    if figure:
-        out.append(f"![robots]({figure})\n")
-    if wall_s is not None:
-        out.append(f"Wall time of this run: {wall_s:.0f} s.\n")
-    return "\n".join(out) + "\n"
-
-
-GAIT_COLORS = {"A": "tab:blue", "B": "tab:orange", "C": "tab:green"}
-CASE_COLORS = {"A_D0.3": "tab:cyan", "A_D0.5": "tab:blue", "B_D0.5": "tab:orange", "C_D0.5": "tab:green"}
-
-
-def _envelope_section(data: dict[str, Any]) -> list[str]:
-    """robots.md's envelope table: per robot and gait the frontier's longest step, top speed and binding limit."""
-    out = ["\n## The envelope (`--quick` frontier, scaled)\n"]
-    out.append(
-        "| robot | gait | longest step [m] | longest step at the reference Tc [m] | top speed [m/s] (D, Tc) | "
-        "binding limit at the top speed |"
-    )
-    out.append("|---|---|---|---|---|---|")
-    for r in data["robots"]:
-        env = r["envelope"]
-        for g, e in env["gaits"].items():
-            top = (
-                f"{e['max_speed_mps']:.3f} ({e['max_speed_point']['D']:g} m, {e['max_speed_point']['Tc']:g} s)"
-                if e["max_speed_mps"] is not None
-                else "none feasible"
-            )
-            out.append(
-                f"| {r['title']} | {g} | {_num(e['max_D_m'], '.3f')} | {_num(e['max_D_at_reference_Tc_m'], '.3f')} "
-                f"(Tc {env['reference_Tc_s']:g} s) | {top} | {e['binding'] or 'none'} |"
-            )
-    out.append("")
-    for r in data["robots"]:
-        env = r["envelope"]
-        lo, hi = env["bracket"]["D_range_m"]
-        out.append(
-            f"- {r['title']}: frontier Tc {', '.join(f'{t:g}' for t in env['frontier_Tc'])} s, D {lo:g}-{hi:g} m "
-            f"to {env['bracket']['resolution_m']:g} m, H {env['H_range_m'][0]:g}-{env['H_range_m'][1]:g} m; "
-            f"limits from `{r['model']['urdf']}`."
-        )
-    out.append("")
-    return out
-
-
-def write_robots_reports(data: dict[str, Any], stage: Path, wall_s: float) -> None:
-    """Write ``robots.png``, ``robots.md`` and ``robots.json`` (``data`` with its ``"run"``) into ``stage``.
-
-    The JSON is written last; ``wall_s``: the run's wall time [s].
+    ``jobs``: worker processes (default :data:`DEFAULT_JOBS`; 1 runs in this process). ``"run"`` holds the
+    work's CPU time [s] (this process and the workers) and the failures' count.
     """
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.io.jsonio import dumps_strict
+    say = progress or (lambda _message: None)
+    units = plan_units(settings, cache_dir)
+    n = len(units)
+    count = [0]
 
-    write_robots_figure(data, stage / "robots.png")
-    write_atomic(stage / "robots.md", robots_markdown(data, "robots.png", wall_s))
-    write_atomic(stage / "robots.json", dumps_strict(data, indent=1) + "\n")
+    def on_done(u: Unit, ok: bool, value: Any) -> None:
+        count[0] += 1
+        say(f"[{count[0]}/{n}] {_done_line(u, ok, value)}")
 
-
-def plot_robots(data: dict[str, Any], fig: Any) -> Any:
-    """Six panels: knee torque, ankle angle, cost of transport per case; longest step, top speed, binding per gait."""
-    import numpy as np
-
-    robots = data["robots"]
-    x = np.arange(len(robots))
-    titles = [r["title"] for r in robots]
-    axes = fig.subplots(2, 3)
-    panels = (
-        ("peak_knee_torque_nm", "peak knee torque [N m]"),
-        ("peak_ankle_angle_rad", "peak |ankle angle| [rad]"),
-        ("cost_of_transport", "cost of transport"),
-    )
-    names = list(CASE_COLORS)
-    width = 0.8 / len(names)
-    for ax, (key, label) in zip(axes[0], panels, strict=True):
-        for i, case in enumerate(names):
-            values = [next((c[key] for c in r["cases"] if c["role"] == case), np.nan) for r in robots]
-            ax.bar(x + (i - 1.5) * width, values, width, color=CASE_COLORS[case], label=case)
-        ax.set_xticks(x, titles)
-        ax.set_title(label, fontsize=9)
-        ax.grid(True, axis="y", alpha=0.3)
-    axes[0][0].legend(fontsize=7)
-    width = 0.8 / len(GAITS)
-    for ax, key, label in (
-        (axes[1][0], "max_D_m", "longest feasible step [m]"),
-        (axes[1][1], "max_speed_mps", "top feasible speed [m/s]"),
-    ):
-        for i, g in enumerate(GAITS):
-            values = [
-                (r["envelope"]["gaits"].get(g, {}).get(key) if g in r["envelope"]["gaits"] else None) for r in robots
-            ]
-            ax.bar(
-                x + (i - 1) * width,
-                [np.nan if v is None else v for v in values],
-                width,
-                color=GAIT_COLORS[g],
-                label=f"gait {g}",
-            )
-        ax.set_xticks(x, titles)
-        ax.set_title(label + " (--quick frontier)", fontsize=9)
-        ax.grid(True, axis="y", alpha=0.3)
-    axes[1][0].legend(fontsize=7)
-    ax = axes[1][2]
-    ax.axis("off")
-    lines = ["binding limit (at the top speed)"]
-    for r in robots:
-        lines.append(f"{r['title']}:")
-        for g, e in r["envelope"]["gaits"].items():
-            lines.append(f"  {g}: {e['binding'] or 'none'}")
-    ax.text(0.0, 1.0, "\n".join(lines), va="top", ha="left", family="monospace", fontsize=7, transform=ax.transAxes)
-    fig.suptitle("Each robot under its own limits: the paper's cases scaled to its leg", fontsize=10)
-    return fig
-
-
-def write_robots_figure(data: dict[str, Any], path: Path) -> Path:
-    """Write the figure (PNG, Agg, atomically) and return the path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from heubr_gait.io.files import write_figure
-
-    fig = Figure(figsize=(12.0, 7.0), dpi=110)
-    FigureCanvasAgg(fig)
-    plot_robots(data, fig)
-    fig.tight_layout()
-    return write_figure(fig, Path(path))
+    say(f"{n} units ({len(settings.robots)} robots: cases, frontier and CoT of {len(settings.gaits)} gaits) "
+        f"on {jobs or DEFAULT_JOBS} processes")  # fmt: skip
+    cpu0 = time.process_time()
+    results, worker_cpu = run_units(units, jobs or DEFAULT_JOBS, on_done)
+    robots = [robot_entry(name, settings, results) for name in settings.robots]
+    cpu = worker_cpu if (jobs or DEFAULT_JOBS) <= 1 else worker_cpu + time.process_time() - cpu0
+    return {
+        "settings": settings.to_dict(),
+        "robots": robots,
+        "run": {"cpu_s": cpu, "jobs": jobs or DEFAULT_JOBS, "units": n,
+                "failures": sum(len(r["failures"]) for r in robots), "load_average": list(os.getloadavg())},
+    }  # fmt: skip
 
 
 def check_robot_names(names: Sequence[str]) -> tuple[str, ...]:

@@ -1,15 +1,16 @@
-"""``compare_robots``: every robot, the scaled paper cases and the ``--quick`` envelope under its own limits.
+"""``compare_robots``: what a driven toe buys every robot: its paper cases, CoT and step and speed frontier.
 
 Writes into ``DIR`` (default ``out/robots``)::
 
     robots.json  robots.md  robots.png
 
-(:mod:`heubr_gait.analysis.robot_comparison`). The envelopes' (the ``--quick``
-frontier's) cache is ``DIR/.cache/<robot>`` (``--no-cache`` to skip it). Exit status: 0 done; 1 the
-run failed for an outside reason; 2 bad command line (an unknown robot: one
-line listing the known ones) or output folder; 130/143 interrupted. The output
-folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules; the new files
-are staged and moved into place only when the run succeeds, ``robots.json`` last.
+(:mod:`heubr_gait.analysis.robot_comparison`, :mod:`heubr_gait.analysis.robot_comparison_report`). The
+frontiers' cache is ``DIR/.cache/<robot>`` (``--no-cache`` to skip it). A robot part that fails (its cases,
+one gait's frontier or CoT) is reported in the table and robots.json (``"failures"``) and the others go on.
+Exit status: 0 done (also with failed parts); 1 the run failed for an outside reason; 2 bad command line
+(an unknown robot: one line listing the known ones) or output folder; 130/143 interrupted. The output
+folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules; the new files are staged and moved into
+place only when the run succeeds, ``robots.json`` last.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import argparse
 import time
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from heubr_gait.cli.common import (
     EXIT_OK,
@@ -42,17 +44,17 @@ def _names(text: str) -> tuple[str, ...]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``compare_robots`` command line (options, help, exit status)."""
+    from heubr_gait.analysis.robot_comparison import COT_SPEEDS, DEFAULT_JOBS, FULL_TC, QUICK_TC
     from heubr_gait.robots import robot_names
-
-    DEFAULT_ROBOTS = ("heubr1", "talos", "g1")  # the automatically reduced ones do not all walk the scaled cases
 
     parser = OneLineParser(
         prog=PROG,
-        description="What would an actively driven toe buy each robot, under its own actuators? For every robot "
-        "(HEUBR_1, Talos, G1): the paper's four cases scaled to its leg through heubr-compare-gaits' code path, and "
-        "the --quick step and speed frontier under its own URDF's limits; writes robots.json, robots.md and "
-        "robots.png.",
-        epilog="Exit status: 0 done, 2 bad command line (an unknown robot lists the known ones).",
+        description="What would an actively driven toe buy each robot, under its own actuators? For every robot: "
+        "the paper's four cases through heubr-compare-gaits' code path, the cost-of-transport frontier at "
+        "Froude-scaled speeds and the step and speed frontier under its own URDF's limits; writes robots.json, "
+        "robots.md and robots.png.",
+        epilog="Exit status: 0 done (a robot part that failed is reported), 2 bad command line (an unknown robot "
+        "lists the known ones).",
     )
     parser.add_argument(
         "--out",
@@ -65,9 +67,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--robots",
         type=_names,
-        default=DEFAULT_ROBOTS,
+        default=robot_names(),
         metavar="LIST",
-        help=f"comma list of robots among {','.join(robot_names())} (default {','.join(DEFAULT_ROBOTS)})",
+        help=f"comma list of robots among {','.join(robot_names())} (default all)",
+    )
+    parser.add_argument(
+        "--quick",
+        action="store_true",
+        help=f"lighter: frontier at {','.join(f'{t:g}' for t in QUICK_TC)} s (scaled), the quick CoT search",
     )
     parser.add_argument(
         "--dt", type=positive_float, default=1e-3, metavar="S", help="sampling step of the cases [s] (default 0.001)"
@@ -77,58 +84,90 @@ def build_parser() -> argparse.ArgumentParser:
         "--envelope-Tc",
         type=_values,
         metavar="VALUES",
-        help="HEUBR_1's frontier cycle times [s], scaled by sqrt(k) per robot (default --quick's 0.6,1,2,3)",
+        help="HEUBR_1's frontier cycle times [s], scaled by sqrt(k) per robot (default "
+        f"{','.join(f'{t:g}' for t in FULL_TC)}; --quick {','.join(f'{t:g}' for t in QUICK_TC)})",
     )
-    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="envelope gaits (default A,B,C)")
     parser.add_argument(
-        "--jobs", type=int_in_range(1, MAX_JOBS), metavar="N", help="local worker processes (default: all cores)"
+        "--cot-speeds",
+        type=_values,
+        metavar="VALUES",
+        help="HEUBR_1's cost-of-transport speeds [m/s], scaled by sqrt(k) per robot; must hold 0.25, the common "
+        f"speed (default {','.join(f'{v:g}' for v in COT_SPEEDS)})",
     )
-    parser.add_argument("--no-cache", action="store_true", help="neither read nor write the envelopes' cache")
+    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="gaits (default A,B,C)")
+    parser.add_argument(
+        "--jobs", type=int_in_range(1, MAX_JOBS), metavar="N", help=f"worker processes (default {DEFAULT_JOBS})"
+    )
+    parser.add_argument("--no-cache", action="store_true", help="neither read nor write the frontiers' cache")
     add_force_split_arguments(parser, transition=False)
     add_standard_arguments(parser)
     return parser
 
 
-def run(args: argparse.Namespace) -> int:
-    """Validate every input, compare the robots and write the outputs into ``--out``; the exit status."""
+def validate(args: argparse.Namespace) -> Any:
+    """The run's :class:`ComparisonSettings`, every input checked before anything runs.
+
+    Raises:
+        UnknownRobot, InvalidParameter: an unknown robot, a bad ``--dt``, cycle time or speed.
+    """
     from heubr_gait.analysis.cases import scaled_paper_cases
     from heubr_gait.analysis.robot_comparison import (
+        COMMON_SPEED_MPS,
         ComparisonSettings,
         check_robot_names,
-        compare_robots,
+        cot_speeds,
         envelope_plan,
-        write_robots_reports,
     )
-    from heubr_gait.envelope import QUICK_FRONTIER_TC
-    from heubr_gait.io.files import OutputFolder
+    from heubr_gait.envelope.cost import frontier_speeds, search_ranges, speed_bound_mps
+    from heubr_gait.exceptions import InvalidParameter
     from heubr_gait.io.inputs import check_samples_per_cycle
     from heubr_gait.robots import robot
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
-    settings = ComparisonSettings(
-        robots=robots,
-        dt=args.dt,
-        friction=args.friction,
-        force_split=args.force_split,
-        envelope_Tc=tuple(args.envelope_Tc or QUICK_FRONTIER_TC),
-        gaits=args.gaits,
-    )
-    for name in robots:  # every case with this dt: a valid case, and its samples bounded
-        for case in scaled_paper_cases(robot(name), {"dt": args.dt}):
+    speeds = args.cot_speeds
+    if speeds is not None and COMMON_SPEED_MPS not in speeds:
+        raise InvalidParameter("--cot-speeds", ",".join(f"{v:g}" for v in speeds),
+                               f"must hold the common speed {COMMON_SPEED_MPS:g} m/s", fix="add it")  # fmt: skip
+    settings = ComparisonSettings.preset(
+        robots, args.quick, dt=args.dt, friction=args.friction, force_split=args.force_split, gaits=args.gaits,
+        envelope_Tc=None if args.envelope_Tc is None else tuple(args.envelope_Tc),
+        cot_speeds=None if speeds is None else tuple(speeds),
+    )  # fmt: skip
+    for name in robots:
+        try:  # every case with this dt: a valid case, and its samples bounded
+            cases = scaled_paper_cases(robot(name), {"dt": args.dt})
+        except InvalidParameter as e:
+            if e.field == "dt":
+                raise
+            cases = []  # the robot's cases fail whatever the command line: the run reports it
+        for case in cases:
             with for_case(f"{case.name} ({name})"):
                 check_samples_per_cycle(case.params.Tc, args.dt, field="--dt")
-        envelope_plan(name, settings)  # the envelope's cycle times, validated
+        envelope_plan(name, settings)  # the frontier's cycle times, validated
+        D_range, Tc_range, _ = search_ranges(robot(name), settings.cot)
+        frontier_speeds(cot_speeds(name, settings)[0], None, speed_bound_mps(D_range, Tc_range))
+    return settings
+
+
+def run(args: argparse.Namespace) -> int:
+    """Validate every input, compare the robots and write the outputs into ``--out``; the exit status."""
+    from heubr_gait.analysis.robot_comparison import compare_robots
+    from heubr_gait.analysis.robot_comparison_report import write_robots_reports
+    from heubr_gait.io.files import OutputFolder
+
+    settings = validate(args)
     out: Path = args.out
     with OutputFolder(out, PROG, REPORTS) as folder:
         progress = Progress(args.quiet)
         data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else out / ".cache",
                               progress=progress)  # fmt: skip
-        wall = progress.elapsed_s
-        data["run"] = {"wall_s": wall}
+        data["run"]["wall_s"] = progress.elapsed_s
         progress("robots.png")
-        write_robots_reports(data, folder.stage, wall)
+        write_robots_reports(data, folder.stage)
         folder.publish(last="robots.json")
-        progress(f"done in {time.strftime('%M:%S', time.gmtime(wall))}: {out / 'robots.md'}")
+        run = data["run"]
+        progress(f"done in {time.strftime('%M:%S', time.gmtime(run['wall_s']))} ({run['cpu_s']:.0f} s CPU, "
+                 f"{run['failures']} failed parts): {out / 'robots.md'}")  # fmt: skip
     return EXIT_OK
 
 
