@@ -27,12 +27,22 @@ def _num(x: float | None, spec: str, unit: str = "") -> str:
     return f"{x:{spec}}{unit}"
 
 
-def _failure_lines(r: dict[str, Any], part: str) -> list[str]:
-    return [
-        f"{part}{'' if f['gait'] is None else ' ' + f['gait']} failed: {f['error']}"
-        for f in r.get("failures", [])
-        if f["part"] == part
-    ]
+def failure_line(r: dict[str, Any], parts: tuple[str, ...] = ("cases", "frontier", "cot")) -> str | None:
+    """The robot's failed parts among ``parts`` in one line, grouped by error (None: none failed).
+
+    E.g. ``"cases, frontier A B C, cot A B C failed: InvalidParameter: ..."``.
+    """
+    by_error: dict[str, dict[str, list[str]]] = {}
+    for f in r.get("failures", []):
+        if f["part"] in parts:
+            by_error.setdefault(f["error"], {}).setdefault(f["part"], []).append(f["gait"] or "")
+    if not by_error:
+        return None
+    groups = []
+    for error, failed in by_error.items():
+        what = ", ".join(" ".join([part, *gaits]).strip() for part, gaits in failed.items())
+        groups.append(f"{what} failed: {error}")
+    return "; ".join(groups).replace("|", "/")
 
 
 def _case_of(r: dict[str, Any], gait: str) -> dict[str, Any] | None:
@@ -50,16 +60,18 @@ def toe_table(data: dict[str, Any]) -> list[str]:
     for r in data["robots"]:
         env, cot = r["envelope"]["gaits"], r["cot"]["gaits"]
         head = f"| {r['title']} | {r['scale_k']:.3f} |"
-        for line in (f["part"] + ("" if f["gait"] is None else " " + f["gait"]) + f" failed: {f['error']}"
-                     for f in r.get("failures", [])):  # fmt: skip
-            out.append(f"{head} **{line.replace('|', '/')}** | | | | | | | |")
+        line = failure_line(r)
+        if line is not None:
+            out.append(f"{head} **{line}** | | | | | | | |")
         for g in data["settings"]["envelope_gaits"]:
             c, e, t = _case_of(r, g), env.get(g, {}), cot.get(g, {})
-            least = f"{t['least_cot']:.3f} ({t['least_cot_speed_mps']:g})" if t.get("least_cot") is not None else "-"
+            if c is None and not e and not t:
+                continue  # every part of this gait failed: the line above says why
+            least = f"{t['least_cot']:.3f} ({t['least_cot_speed_mps']:.3f})" if t.get("least_cot") is not None else "-"
             out.append(
                 f"{head} {g} | {c['name'] if c else '-'} | {_num(c['peak_knee_torque_nm'] if c else None, '.1f')} | "
                 f"{_num(c['peak_ankle_angle_rad'] if c else None, '.3f')} | {least} | "
-                f"{_num(t.get('cot_at_common_speed'), '.3f')} ({r['cot']['common_speed_mps']:g}) | "
+                f"{_num(t.get('cot_at_common_speed'), '.3f')} ({r['cot']['common_speed_mps']:.3f}) | "
                 f"{_num(e.get('max_D_m'), '.2f')} | {_num(e.get('max_speed_mps'), '.3f')} |"
             )
     return out
@@ -72,6 +84,10 @@ def pct_table(data: dict[str, Any]) -> list[str]:
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in data["robots"]:
+        line = failure_line(r)
+        if line is not None and all(x is None for v in r["C_vs"].values() for x in v.values()):
+            out.append(f"| {r['title']} | **{line}** | | | | | | |")
+            continue
         for other, v in r["C_vs"].items():
             cells = " | ".join(_num(v[key], "+.0f", " %") for key, _ in METRICS)
             out.append(f"| {r['title']} | {other} | {cells} |")
@@ -86,8 +102,9 @@ def cases_table(data: dict[str, Any]) -> list[str]:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in data["robots"]:
-        for line in _failure_lines(r, "cases"):
-            out.append(f"| {r['title']} | **{line.replace('|', '/')}** | | | | | | | |")
+        line = failure_line(r, ("cases",))
+        if line is not None:
+            out.append(f"| {r['title']} | **{line}** | | | | | | | |")
         for c in r["cases"]:
             out.append(
                 f"| {r['title']} | {c['name']} | {c['D_m']:.3f} | {c['Tc_s']:.3f} | "
@@ -106,8 +123,9 @@ def envelope_table(data: dict[str, Any]) -> list[str]:
     ]
     for r in data["robots"]:
         env = r["envelope"]
-        for line in _failure_lines(r, "frontier") + _failure_lines(r, "cot"):
-            out.append(f"| {r['title']} | **{line.replace('|', '/')}** | | | | | |")
+        line = failure_line(r, ("frontier", "cot"))
+        if line is not None:
+            out.append(f"| {r['title']} | **{line}** | | | | | |")
         for g, e in env["gaits"].items():
             top = (
                 f"{e['max_speed_mps']:.3f} ({e['max_speed_point']['D']:g} m, {e['max_speed_point']['Tc']:g} s)"

@@ -145,7 +145,13 @@ def validate(args: argparse.Namespace) -> Any:
                 check_samples_per_cycle(case.params.Tc, args.dt, field="--dt")
         envelope_plan(name, settings)  # the frontier's cycle times, validated
         D_range, Tc_range, _ = search_ranges(robot(name), settings.cot)
-        frontier_speeds(cot_speeds(name, settings)[0], None, speed_bound_mps(D_range, Tc_range))
+        scaled = cot_speeds(name, settings)[0]
+        try:
+            frontier_speeds(scaled, None, speed_bound_mps(D_range, Tc_range))
+        except InvalidParameter as e:
+            given = ",".join(f"{v:g}" for v in settings.cot_speeds)
+            bound = f"on {robot(name).title} a speed of {e.value} m/s (HEUBR_1's times sqrt(k)): {e.bound}"
+            raise InvalidParameter("--cot-speeds", given, bound, fix="give slower speeds") from None
     return settings
 
 
