@@ -1,4 +1,4 @@
-"""``compare_robots`` at a reduced setting (G1, one cycle time, one CoT speed), checked independently.
+"""``compare_robots`` at a reduced setting (G1, one cycle time, one CoT speed, gaits A and C), checked independently.
 
 Against compare_gaits' report.json, the envelope command, and ``run_case`` with the limits' check at 1 ms.
 """
@@ -25,7 +25,7 @@ from heubr_gait.robots import robot, robot_names
 
 ROOT = Path(__file__).resolve().parents[1]
 # HEUBR_1's Tc = 2 s scaled to G1 (k = 0.6366): 1.5958 s; HEUBR_1's 0.25 m/s: 0.1995 m/s
-REDUCED = ["--robots", "g1", "--quick", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A,C",
+REDUCED = ["--robots", "g1", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A,C",
            "--no-cache", "--jobs", "2"]  # fmt: skip
 
 
@@ -132,10 +132,9 @@ def test_the_frontier_is_the_envelope_commands_for_the_same_robot_and_cycle_time
     assert env["limits"]["joints"]["left_knee_joint"]["effort"] == 139.0  # g1_29dof_rev_1_0.urdf's left_knee_joint
 
 
-def _run_at_1ms(params: dict, bot):
+def _run_at_1ms(gait: str, params: dict, bot):
     """An independent check of a reported cycle: run_case at 1 ms and the URDF limits' check."""
-    p = GaitParameters(**params)
-    result = run_case(Case("check", p.gait, p), dt=1e-3, friction=0.8, robot=bot)
+    result = run_case(Case("check", gait, GaitParameters(**params)), dt=1e-3, friction=0.8, robot=bot)
     return result, check_case_result(result, limits_from_urdf(robot=bot, friction=0.8))
 
 
@@ -149,8 +148,8 @@ def test_every_reported_frontier_point_holds_every_limit_at_1_ms_by_an_independe
             if entry["max_D_m"] is None:
                 continue
             assert entry["params"]["D"] == pytest.approx(entry["max_D_m"], abs=1e-12)
-            assert entry["params"]["Tc"] == pytest.approx(entry["Tc"], abs=1e-12) and entry["params"]["gait"] == g
-            result, check = _run_at_1ms(entry["params"], bot)
+            assert entry["params"]["Tc"] == pytest.approx(entry["Tc"], abs=1e-12)
+            result, check = _run_at_1ms(g, entry["params"], bot)
             assert check.feasible, (g, entry["Tc"], check.worst())
             assert check.min_zmp_margin_m >= 0.01 and check.min_zmp_margin_m == pytest.approx(
                 entry["min_zmp_margin_m"], abs=1e-9
@@ -171,7 +170,7 @@ def test_every_reported_cost_of_transport_is_a_cycle_within_the_limits_with_that
         gait = cot["gaits"][g]
         assert gait["points"], f"no CoT point for gait {g} on G1"
         for p in gait["points"]:
-            result, check = _run_at_1ms(p["params"], bot)
+            result, check = _run_at_1ms(g, p["params"], bot)
             assert check.feasible, (g, p["speed_mps"], check.worst())
             assert p["D_m"] / p["Tc_s"] == pytest.approx(p["speed_mps"], rel=1e-3)
             assert case_record(result)["energy"]["cost_of_transport"] == pytest.approx(p["cot"], rel=1e-9)
@@ -191,7 +190,7 @@ def test_a_robot_whose_cases_fail_is_reported_in_one_line_and_the_others_go_on(t
         return real(name, settings)
 
     monkeypatch.setitem(rc.UNITS, "cases", cases)  # --jobs 1: the units run in this process
-    argv = ["--robots", "talos,g1", "--quick", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A",
+    argv = ["--robots", "talos,g1", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A",
             "--jobs", "1", "--no-cache", "--out", str(tmp_path)]  # fmt: skip
     assert main(argv) == 0
     err = capsys.readouterr().err
