@@ -110,7 +110,7 @@ def test_the_frontier_is_the_envelope_commands_for_the_same_robot_and_cycle_time
     k = data["robots"][0]["scale_k"]
     tc = round(2 * math.sqrt(k), 4)
     assert env["method"] == "frontier" and env["frontier_Tc"] == [tc] and env["reference_Tc_s"] == tc
-    argv = ["--robot", "g1", "--quick", "--Tc", str(tc), "--sensitivity", "none"]
+    argv = ["--robot", "g1", "--quick", "--Tc", str(tc), "--sensitivity", "none", "--no-cot"]
     assert envelope_main([*argv, "--gaits", "A,C", "--no-cache", "--quiet", "--jobs", "2", "--out", str(tmp_path)]) == 0
     direct = json.loads((tmp_path / "envelope.json").read_text())
     assert env["limits"] == direct["limits"]
