@@ -67,12 +67,18 @@ def toe_table(data: dict[str, Any]) -> list[str]:
             c, e, t = _case_of(r, g), env.get(g, {}), cot.get(g, {})
             if c is None and not e and not t:
                 continue  # every part of this gait failed: the line above says why
-            least = f"{t['least_cot']:.3f} ({t['least_cot_speed_mps']:.3f})" if t.get("least_cot") is not None else "-"
+            if t.get("least_cot") is not None:
+                least = f"{t['least_cot']:.3f} ({t['least_cot_speed_mps']:.3f})"
+            else:
+                least = f"none ({t['cot_end']['binding']})" if t.get("cot_end") else "-"
+            step = _num(e.get("max_D_m"), ".2f")
+            if e and e.get("max_D_m") is None:
+                step = f"none ({e['binding']})"
             out.append(
                 f"{head} {g} | {c['name'] if c else '-'} | {_num(c['peak_knee_torque_nm'] if c else None, '.1f')} | "
                 f"{_num(c['peak_ankle_angle_rad'] if c else None, '.3f')} | {least} | "
                 f"{_num(t.get('cot_at_common_speed'), '.3f')} ({r['cot']['common_speed_mps']:.3f}) | "
-                f"{_num(e.get('max_D_m'), '.2f')} | {_num(e.get('max_speed_mps'), '.3f')} |"
+                f"{step} | {_num(e.get('max_speed_mps'), '.3f')} |"
             )
     return out
 
