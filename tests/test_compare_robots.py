@@ -63,7 +63,9 @@ def test_writes_the_three_files_with_progress_lines(g1):
     assert "g1 cases: A_D0.19 stable" in stderr and "g1 frontier C: longest step" in stderr
     assert "g1 cot A: least cost of transport" in stderr and "done in" in stderr
     assert [r["name"] for r in data["robots"]] == ["g1"] and data["robots"][0]["failures"] == []
-    assert data["run"]["jobs"] == 2 and data["run"]["cpu_s"] > 0 and data["run"]["wall_s"] > 0
+    run = data["run"]
+    assert run["jobs"] == 2 and run["wall_s"] > 0 and run["cpu_s"] >= sum(run["cpu_by_part_s"].values()) > 0
+    assert set(run["cpu_by_part_s"]) == {"cases", "frontier", "cot"}
     md = (out / "robots.md").read_text()
     assert "| G1 | 0.637 | C | C_D0.32 |" in md and "![robots](robots.png)" in md
 

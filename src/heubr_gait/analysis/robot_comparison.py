@@ -271,15 +271,15 @@ def plan_units(settings: ComparisonSettings, cache_dir: Path | None) -> list[Uni
 
 def run_units(
     units: Sequence[Unit], jobs: int, on_done: Callable[[Unit, bool, Any], None]
-) -> tuple[dict[tuple[str, str, str | None], tuple[bool, Any]], float]:
-    """Run ``units`` on ``jobs`` processes (1: in this process); the results by (kind, robot, gait), worker CPU [s]."""
+) -> tuple[dict[tuple[str, str, str | None], tuple[bool, Any]], dict[str, float]]:
+    """Run ``units`` on ``jobs`` processes (1: in this process); the results by (kind, robot, gait), CPU [s] by kind."""
     results: dict[tuple[str, str, str | None], tuple[bool, Any]] = {}
-    cpu = 0.0
+    cpu = dict.fromkeys(UNITS, 0.0)
     if jobs <= 1:
         for u in units:
             ok, value, c = run_unit(u.kind, u.args)
             results[(u.kind, u.robot, u.gait)] = (ok, value)
-            cpu += c
+            cpu[u.kind] += c
             on_done(u, ok, value)
         return results, cpu
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -292,7 +292,7 @@ def run_units(
                 u = pending.pop(fut)
                 ok, value, c = fut.result()
                 results[(u.kind, u.robot, u.gait)] = (ok, value)
-                cpu += c
+                cpu[u.kind] += c
                 on_done(u, ok, value)
     return results, cpu
 
@@ -457,7 +457,7 @@ def compare_robots(
     """``robots.json`` as a dict: per robot its cases, frontier, CoT and what the toe buys (module docstring).
 
     ``jobs``: worker processes (default :data:`DEFAULT_JOBS`; 1 runs in this process). ``"run"`` holds the
-    work's CPU time [s] (this process and the workers) and the failures' count.
+    work's CPU time [s] (this process and the workers; and the units' by part) and the failures' count.
     """
     say = progress or (lambda _message: None)
     units = plan_units(settings, cache_dir)
@@ -471,13 +471,14 @@ def compare_robots(
     say(f"{n} units ({len(settings.robots)} robots: cases, frontier and CoT of {len(settings.gaits)} gaits) "
         f"on {jobs or DEFAULT_JOBS} processes")  # fmt: skip
     cpu0 = time.process_time()
-    results, worker_cpu = run_units(units, jobs or DEFAULT_JOBS, on_done)
+    results, by_kind = run_units(units, jobs or DEFAULT_JOBS, on_done)
     robots = [robot_entry(name, settings, results) for name in settings.robots]
-    cpu = worker_cpu if (jobs or DEFAULT_JOBS) <= 1 else worker_cpu + time.process_time() - cpu0
+    own = time.process_time() - cpu0  # with jobs == 1 the units ran here: counted once
+    cpu = own if (jobs or DEFAULT_JOBS) <= 1 else own + sum(by_kind.values())
     return {
         "settings": settings.to_dict(),
         "robots": robots,
-        "run": {"cpu_s": cpu, "jobs": jobs or DEFAULT_JOBS, "units": n,
+        "run": {"cpu_s": cpu, "cpu_by_part_s": by_kind, "jobs": jobs or DEFAULT_JOBS, "units": n,
                 "failures": sum(len(r["failures"]) for r in robots), "load_average": list(os.getloadavg())},
     }  # fmt: skip
 

@@ -179,7 +179,8 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png") -> 
     run = data.get("run", {})
     if "wall_s" in run:
         out.append(
-            f"\nThis run: {run['wall_s']:.0f} s wall, {run['cpu_s']:.0f} s CPU on {run['jobs']} processes; "
+            f"\nThis run: {run['wall_s']:.0f} s wall, {run['cpu_s']:.0f} s CPU on {run['jobs']} processes (the "
+            f"units: {', '.join(f'{k} {v:.0f} s' for k, v in run.get('cpu_by_part_s', {}).items())}); "
             f"{run['failures']} failed parts.\n"
         )
     return "\n".join(out) + "\n"
