@@ -255,3 +255,25 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, capsys, ar
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and needle in err, err
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_a_rerun_reads_the_frontier_and_cot_cache_and_a_damaged_entry_is_recomputed(tmp_path, capsys):
+    argv = ["--robots", "g1", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A", "--jobs", "1",
+            "--quiet", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    first = json.loads((tmp_path / "robots.json").read_text())
+    cache = tmp_path / ".cache" / "g1"
+    cot_files = sorted(cache.glob("cot-*.json"))
+    assert len(cot_files) == 1 and len(sorted(cache.glob("frontier-*.json"))) == 1
+    assert main(argv) == 0  # from the cache
+    again = json.loads((tmp_path / "robots.json").read_text())
+    assert again["run"]["cpu_by_part_s"]["cot"] < first["run"]["cpu_by_part_s"]["cot"]
+    cot_files[0].write_text('{"entries": [{"cot_frontier": 3}]}')  # damaged: recomputed, with one warning
+    assert main(argv) == 0
+    assert "ignoring a damaged cache entry" in capsys.readouterr().err
+    third = json.loads((tmp_path / "robots.json").read_text())
+    for d in (first, again, third):
+        d.pop("run")
+    assert first == again == third
+    assert json.loads(cot_files[0].read_text())["entries"][0]["cot_search"]["robot"] == "g1"
