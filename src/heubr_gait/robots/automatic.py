@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from functools import cache, partial
 from pathlib import Path
 
@@ -19,7 +20,13 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.discovery import find_legs
 from heubr_gait.robots.params import JOINT_KINDS, SIDES
-from heubr_gait.robots.reduction import SagittalModel, load_3d, planar_parameters, reduce_legs
+from heubr_gait.robots.reduction import (
+    SagittalModel,
+    example_robot_data_dir,
+    load_3d,
+    planar_parameters,
+    reduce_legs,
+)
 from heubr_gait.robots.sole import find_sole
 from heubr_gait.robots.spec import ROBOT_NAME, RobotSpec, read_spec
 from heubr_gait.robots.toe import ToeSplit
@@ -126,6 +133,48 @@ def catalogue_robot(
         toe=toe,
         committed_toe=committed_toe or ToeSplit(),
     )
+
+
+@dataclass(frozen=True, eq=False)
+class CatalogueMember:
+    """A named robot of example-robot-data reduced automatically (one module of ``robots/catalogue``).
+
+    Attributes:
+        name: the name ``robot()`` takes (``"romeo"``).
+        title: how the docs write it (``"Romeo"``).
+        source_file: its 3D URDF, relative to example-robot-data's ``robots`` folder.
+        spec: what the URDF does not say (or leaves wrong), :class:`~heubr_gait.robots.spec.RobotSpec`.
+        default_toe: the toe split of its committed planar URDF.
+    """
+
+    name: str
+    title: str
+    source_file: str
+    spec: RobotSpec
+    default_toe: ToeSplit = ToeSplit()
+    _models: dict[ToeSplit, SagittalModel] = field(default_factory=dict, init=False, repr=False)
+
+    def reduce(self, toe: ToeSplit | None = None) -> SagittalModel:
+        """Its sagittal model with the toe split ``toe`` (None: the committed one); reduced once per split.
+
+        Raises:
+            InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+            ReductionError: the foot without its toe is not a physical body.
+        """
+        toe = self.default_toe if toe is None else toe
+        if toe not in self._models:
+            self._models[toe] = reduce_urdf(example_robot_data_dir() / self.source_file, self.spec, toe)
+        return self._models[toe]
+
+    def robot(self, toe: ToeSplit | None = None) -> Robot:
+        """It as a :class:`~heubr_gait.robots.base.Robot`, its toe split ``toe`` (None: the committed one).
+
+        Raises:
+            InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
+            ReductionError: the foot without its toe is not a physical body.
+        """
+        toe = self.default_toe if toe is None else toe
+        return catalogue_robot(self.name, self.title, self.source_file, self.reduce, toe, self.default_toe)
 
 
 @cache

@@ -7,11 +7,7 @@ the sole is assumed, HRP-2's (0.24 m long, heel 0.10 m behind the ankle, 0.105 m
 
 from __future__ import annotations
 
-from functools import cache
-
-from heubr_gait.robots.automatic import catalogue_robot, reduce_urdf
-from heubr_gait.robots.base import Robot
-from heubr_gait.robots.reduction import SagittalModel, example_robot_data_dir
+from heubr_gait.robots.automatic import CatalogueMember
 from heubr_gait.robots.spec import RobotSpec
 from heubr_gait.robots.toe import ToeSplit
 
@@ -20,17 +16,8 @@ SOURCE_FILE = "simple_humanoid_description/urdf/simple_humanoid.urdf"
 SPEC = RobotSpec(name="simple_humanoid", forward="+x", up="+z", heel_x_m=-0.10, length_m=0.24, z_m=-0.105)
 
 
-@cache
-def reduce(toe: ToeSplit = DEFAULT_TOE) -> SagittalModel:
-    """The sagittal Simple humanoid, its toe split as ``toe`` says."""
-    return reduce_urdf(example_robot_data_dir() / SOURCE_FILE, SPEC, toe)
-
-
-def robot(toe: ToeSplit = DEFAULT_TOE) -> Robot:
-    """Simple humanoid as a :class:`~heubr_gait.robots.base.Robot`, its toe split as ``toe`` says.
-
-    Raises:
-        InvalidParameter: the toe mass rule leaves the toe or the foot without a positive mass.
-        ReductionError: the foot without its toe is not a physical body.
-    """
-    return catalogue_robot("simple_humanoid", "Simple humanoid", SOURCE_FILE, reduce, toe)
+MEMBER = CatalogueMember("simple_humanoid", "Simple humanoid", SOURCE_FILE, SPEC, DEFAULT_TOE)
+reduce = MEMBER.reduce
+"""Its sagittal model, its toe split as ``toe`` says (:meth:`~heubr_gait.robots.automatic.CatalogueMember.reduce`)."""
+robot = MEMBER.robot
+"""It as a :class:`~heubr_gait.robots.base.Robot` (:meth:`~heubr_gait.robots.automatic.CatalogueMember.robot`)."""
