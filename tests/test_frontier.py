@@ -221,7 +221,7 @@ def test_the_frontier_at_an_archived_points_cycle_time_reaches_it_to_1_cm(point)
 
 def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
     fast = next(p for p in load_archive() if p.gait == "B")
-    slow = fast.params.replace(D=round(fast.D_m / 2, 4))
+    slow = PRESETS["B_D0.5"][1]  # 0.25 m/s, slower than the archived 0.7 m/s
     record = {"gaits": {"B": {"cot_frontier": [
         {"speed_mps": slow.D / slow.Tc, "params": dataclasses.asdict(slow)},
         {"speed_mps": fast.D_m / fast.Tc_s, "params": dataclasses.asdict(fast.params)},
