@@ -54,7 +54,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
 
 
 @pytest.mark.slow
-def test_talos_runs_the_scaled_paper_cases_end_to_end(tmp_path):
+def test_talos_runs_its_paper_cases_as_compare_gaits_does_end_to_end(tmp_path):
     assert main(["--robot", "talos", "--out", str(tmp_path), "--quiet", *COARSE]) == 0
     report = json.loads((tmp_path / "simulation.json").read_text())
     assert report["model"]["robot"] == "talos" and report["model"]["urdf"] == "robots/talos_sagittal.urdf"
@@ -64,6 +64,11 @@ def test_talos_runs_the_scaled_paper_cases_end_to_end(tmp_path):
     k = 0.705  # Talos' hip-to-ankle leg length [m] over HEUBR_1's 1 m (docs/robots.md)
     by_name = {c["name"]: c for c in report["cases"]}
     assert list(by_name) == ["A_D0.21", "A_D0.35", "B_D0.35", "C_D0.35"]  # named from Talos' own steps
+    # compare-gaits' cases: the committed searched sets (A_D0.3's hip 0.564 m, where the scaled case has 0.705 m)
+    from heubr_gait.analysis.robot_sets import load_robot_sets
+
+    searched_H = load_robot_sets("talos").fields_for("A_D0.3")["H"]
+    assert abs(searched_H - 0.705) > 0.1 and by_name["A_D0.21"]["params"]["H"] == searched_H
     for case, name in zip(by_name.values(), ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5"), strict=True):
         paper = PRESETS[name][1]
         assert case["params"]["D"] == pytest.approx(paper.D * k, rel=1e-6)

@@ -347,7 +347,8 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, simulate the cases and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.analysis.cases import load_cases, scaled_paper_cases
+    from heubr_gait.analysis.cases import load_cases
+    from heubr_gait.analysis.robot_sets import robot_paper_cases
     from heubr_gait.io.files import OutputFolder
     from heubr_gait.simulation.mujoco import SimulationSettings
 
@@ -365,7 +366,8 @@ def run(args: argparse.Namespace) -> int:
     )
     force_split_from_args(args)  # --transition-s only with the smooth split
     out: Path = args.out
-    cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else scaled_paper_cases(args.robot)
+    # the paper's cases as compare-gaits runs them: the robot's searched sets where it has them
+    cases = load_cases(args.cases, refused=REFUSED_FIELDS) if args.cases else robot_paper_cases(args.robot)[0]
     for case in cases:
         with for_case(case.name):
             check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
