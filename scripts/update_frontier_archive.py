@@ -48,15 +48,23 @@ def confirmed(p: ArchivedPoint) -> tuple[bool, str]:
     return check.feasible, check.binding or ""
 
 
-def run_points(folder: Path) -> list[ArchivedPoint]:
-    """The confirmed frontier points of the run in ``folder`` (its ``envelope.json``)."""
-    path = folder / "envelope.json"
+def read_run(path: Path) -> dict:
+    """The JSON object of a run's file ``path`` (bounded in size; anything else is an ``ArchiveError``)."""
     try:
         if path.stat().st_size > MAX_RUN_BYTES:
             raise ArchiveError(str(path), f"larger than {MAX_RUN_BYTES} bytes")
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, RecursionError) as e:
         raise ArchiveError(str(path), f"cannot be read ({e})") from e
+    if not isinstance(data, dict):
+        raise ArchiveError(str(path), "is not a JSON object (an envelope.json or cot.json)")
+    return data
+
+
+def run_points(folder: Path) -> list[ArchivedPoint]:
+    """The confirmed frontier points of the run in ``folder`` (its ``envelope.json``)."""
+    path = folder / "envelope.json"
+    data = read_run(path)
     name = data["robot"]
     default = limits_from_urdf(robot=robot(name))
     if data["limits"]["min_zmp_margin_m"] != default.min_zmp_margin_m or data["limits"]["friction"] != default.friction:
@@ -81,12 +89,7 @@ def run_points(folder: Path) -> list[ArchivedPoint]:
 
 def cost_points(path: Path, robot_name: str = "heubr1") -> list[ArchivedPoint]:
     """Each gait's fastest cost-of-transport point of the run file ``path`` (its step and cycle time)."""
-    try:
-        if path.stat().st_size > MAX_RUN_BYTES:
-            raise ArchiveError(str(path), f"larger than {MAX_RUN_BYTES} bytes")
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, RecursionError) as e:
-        raise ArchiveError(str(path), f"cannot be read ({e})") from e
+    data = read_run(path)
     name = data.get("robot", robot_name)
     out = []
     for gait, g in data["gaits"].items():
@@ -121,6 +124,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     path = args.archive or default_archive_path()
     try:
+        robot(args.robot)  # a known robot name, or one line and exit 2
         archive = list(load_archive(path))
         new = missing(archive, run_points(args.run)) if args.run is not None else []
         if args.cost is not None:

@@ -237,3 +237,23 @@ def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
     assert (kept.gait, kept.D_m, kept.Tc_s) == ("B", fast.D_m, fast.Tc_s)
     again = subprocess.run([*script, "--from-cost", str(cot)], capture_output=True, text=True, timeout=300)
     assert "added 0 points" in again.stdout
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["--from-cost", "{dir}/list.json"], "is not a JSON object"),
+        (["--from-cost", "{dir}/missing.json"], "cannot be read"),
+        (["--from-cost", "{dir}/cot.json", "--robot", "asimo"], "asimo"),
+    ],
+)
+def test_a_bad_cost_run_or_robot_is_refused_in_one_line_and_the_archive_is_unchanged(tmp_path, argv, needle):
+    (tmp_path / "list.json").write_text("[1, 2]")
+    (tmp_path / "cot.json").write_text(json.dumps({"gaits": {}}))
+    archive = tmp_path / "archive.json"
+    archive.write_text("[]\n")
+    script = [sys.executable, str(ROOT / "scripts" / "update_frontier_archive.py"), "--archive", str(archive)]
+    args = [a.format(dir=tmp_path) for a in argv]
+    done = subprocess.run([*script, *args], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2 and done.stderr.count("\n") == 1 and needle in done.stderr, done.stderr
+    assert archive.read_text() == "[]\n"
