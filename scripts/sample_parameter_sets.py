@@ -3,9 +3,9 @@
 
 Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
-``--check`` compares a fresh draw with the committed file instead (exit 1 on a
-difference). ``--robot NAME`` (any named robot but ``heubr1``) searches that robot's A, B and C under its
-own limits instead (``heubr_gait.analysis.robot_sets``) and writes
+``--check`` compares a fresh draw with the committed file instead, by structure and numbers within
+1e-9 relative, never as text (exit 1 on a difference). ``--robot NAME`` (any named robot but ``heubr1``)
+searches that robot's A, B and C under its own limits instead (``heubr_gait.analysis.robot_sets``) and writes
 ``src/heubr_gait/data/parameter_sets_NAME.json``, which ``compare_gaits.py --robot NAME`` reads (about 30 s
 per robot); a search that finds no set within every limit writes its least-violating candidate and says so
 (the file's ``outcome``, and a line on stderr). ``--pitch-floor 0`` lifts the
@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import sys
 from pathlib import Path
 
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.io.differences import JSON_REL_TOL, differences_message, json_differences
 from heubr_gait.io.outputs import write_atomic
 
 
@@ -59,11 +61,26 @@ def main(argv: list[str] | None = None) -> int:
     args.out = args.out or DEFAULT_PATH
     text = dumps(draw_parameter_sets(search, progress=Progress(args.quiet)))
     if args.check:
-        same = args.out.read_text() == text
-        print("same as the committed file" if same else f"differs from {args.out}", file=sys.stderr)
-        return 0 if same else 1
+        return _check(args.out, text)
     print(write_atomic(args.out, text))
     return 0
+
+
+def _check(committed: Path, text: str) -> int:
+    """``--check``: the fresh draw ``text`` against the committed file, by structure and numbers (exit 1 if apart).
+
+    Numbers may differ by :data:`~heubr_gait.io.differences.JSON_REL_TOL` relative: the last digits of a search
+    differ between CPUs, so the committed file is never compared as text.
+    """
+    if not committed.is_file():
+        print(f"differs from {committed}: no such file", file=sys.stderr)
+        return 1
+    differences = json_differences(json.loads(committed.read_text()), json.loads(text), JSON_REL_TOL)
+    if not differences:
+        print(f"agrees with the committed file (every number within {JSON_REL_TOL:g} relative)", file=sys.stderr)
+        return 0
+    print(differences_message(f"differs from {committed}", differences, JSON_REL_TOL), file=sys.stderr)
+    return 1
 
 
 def _robot(args: argparse.Namespace) -> int:
@@ -88,9 +105,7 @@ def _robot(args: argparse.Namespace) -> int:
             )
     text = robot_dumps(data)
     if args.check:
-        same = out.is_file() and out.read_text() == text
-        print("same as the committed file" if same else f"differs from {out}", file=sys.stderr)
-        return 0 if same else 1
+        return _check(out, text)
     print(write_atomic(out, text))
     return 0
 

@@ -1,4 +1,5 @@
-"""The committed admissible parameter sets: reproducible, inside the paper's restrictions, and feasible."""
+"""The committed admissible parameter sets: reproducible within a tolerance, inside the paper's restrictions,
+and feasible."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import math
 
 import pytest
 
+from artefacts import assert_same_json
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import check_case_result, load_limits
 from heubr_gait.analysis.parameter_sets import (
@@ -68,6 +70,18 @@ def test_sampled_bc_sets_are_feasible_for_both_gaits_at_1_ms(i: int) -> None:
 
 
 @pytest.mark.slow
-def test_rerunning_the_search_reproduces_the_committed_file() -> None:
-    # the same seeds and settings give the same presets and the same sample (about 3 minutes)
-    assert dumps(draw_parameter_sets(BCSearch(**DATA["search"]), robot("heubr1"))) == DEFAULT_PATH.read_text()
+def test_every_committed_bc_set_is_within_every_limit_for_both_gaits_at_1_ms() -> None:
+    # what the file claims of its whole sample, re-verified by planning each set again (not by searching again)
+    limits = load_limits()
+    for i, values in enumerate(SETS.sets["BC"]):
+        for gait in "BC":
+            check = check_case_result(run_case(Case(gait, gait, PRESETS[f"{gait}_D0.5"][1].replace(**values))), limits)
+            assert check.feasible and check.min_zmp_margin_m >= 0.01, (gait, i, check.worst())
+
+
+@pytest.mark.slow
+def test_rerunning_the_search_agrees_with_the_committed_file_by_numbers_within_1e_9() -> None:
+    # the same seeds and settings give the same presets and the same sample (about 3 minutes), up to the last
+    # digits a search's arithmetic may differ in between CPUs
+    fresh = json.loads(dumps(draw_parameter_sets(BCSearch(**DATA["search"]), robot("heubr1"))))
+    assert_same_json(DATA, fresh, "parameter_sets.json against a fresh draw", "scripts/sample_parameter_sets.py")

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from artefacts import assert_same_urdf
 from heubr_gait.robots import robot
 from heubr_gait.robots.automatic import reduce_urdf
 from heubr_gait.robots.model import planar_root_joint
@@ -131,7 +132,8 @@ def test_the_human_model_is_turned_upright_and_its_minus_y_joints_negated():
 def test_talos_and_g1_committed_urdfs_are_the_automatic_reduction_of_their_files():
     root = Path(__file__).resolve().parents[1]
     for name in ("talos", "g1"):
-        assert robot(name).urdf_text() == (root / "robots" / f"{name}_sagittal.urdf").read_text()
+        committed = (root / "robots" / f"{name}_sagittal.urdf").read_text()
+        assert_same_urdf(committed, robot(name).urdf_text(), f"{name}_sagittal.urdf against its reduction")
 
 
 def _icub_with_its_right_shank_inertia_mirrored(tmp_path: Path) -> Path:

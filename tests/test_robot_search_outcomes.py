@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -14,13 +12,14 @@ import pytest
 import heubr_gait as hg
 from heubr_gait.analysis.cases import RESTRICTION_EDGE_RAD, SCALED_ORIGIN, restriction_clips, scaled_paper_cases
 from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
-from heubr_gait.analysis.parameter_sets import BC_FIELDS
+from heubr_gait.analysis.parameter_sets import BC_FIELDS, BCSearch, _merit, check_set
 from heubr_gait.analysis.robot_sets import (
     A_FIELDS,
     A_H_RANGE,
     load_robot_sets,
     robot_paper_cases,
     robot_sets_path,
+    search_robot,
 )
 from heubr_gait.planning.gait_params import PRESETS, UNUSED_FIELDS
 from heubr_gait.robots import robot_names
@@ -97,16 +96,41 @@ def test_every_searched_case_is_within_every_limit_exactly_when_its_file_says_so
             assert words in case.origin
 
 
+@pytest.mark.parametrize("name", SEARCHED)
+def test_every_committed_candidates_recorded_usages_re_verify_at_1_ms_within_1e_6(name):
+    # what the file claims of each least-violating candidate, re-checked by planning it again (not by searching)
+    r = hg.robot(name)
+    data = json.loads(robot_sets_path(name).read_text())
+    limits = limits_from_urdf(robot=r)
+    cases = {c.paper_case: c for c in robot_paper_cases(r)[0]}
+    for key, outcome in data["outcome"].items():
+        if outcome["within_limits"]:
+            continue
+        for gait in "BC" if key == "BC" else "A":
+            case = cases[f"{gait}_D0.5"] if key == "BC" else cases[key]
+            check = check_case_result(hg.run_case(case, dt=1e-3, robot=r), limits)
+            recorded = outcome["worst"][gait]
+            assert [n for n, _ in check.worst()] == [n for n, _ in recorded], (name, key, gait)
+            assert [u for _, u in check.worst()] == pytest.approx([u for _, u in recorded], rel=1e-6)
+
+
+def _objective(r: hg.Robot, values: dict, key: str) -> float:
+    """The search's merit [m, or a penalty] of the committed or re-searched ``values`` of search ``key`` at 1 ms."""
+    cases = {c.paper_case: c for c in scaled_paper_cases(r)}
+    gaits = "BC" if key == "BC" else "A"
+    base = cases["B_D0.5" if key == "BC" else key].params
+    return _merit(check_set(base.replace(**values), gaits, limits_from_urdf(robot=r), 1e-3, r))
+
+
 @pytest.mark.slow
-def test_rerunning_romeos_search_reproduces_its_committed_file_with_no_set_within_its_limits():
-    script = ROOT / "scripts" / "sample_parameter_sets.py"
-    done = subprocess.run(
-        [sys.executable, str(script), "--robot", "romeo", "--check", "--quiet"],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
-    )
-    assert done.returncode == 0, done.stderr
-    assert "same as the committed file" in done.stderr
-    assert "romeo BC: no set within every limit found" in done.stderr
+def test_searching_romeo_again_finds_no_set_within_its_limits_and_a_candidate_as_good_as_the_committed_one():
+    # the claim "no set within every limit" re-verified by a second search; its result compared by its objective
+    # (within 1e-6 relative), not bit for bit: the last digits of a search differ between CPUs
+    r = hg.robot("romeo")
+    committed = json.loads(robot_sets_path("romeo").read_text())
+    again = search_robot(r, BCSearch(**committed["search"]))
+    for key in ("A_D0.3", "A_D0.5", "BC"):
+        assert again["outcome"][key]["within_limits"] is committed["outcome"][key]["within_limits"] is False
+        assert again["outcome"][key]["binding"] == committed["outcome"][key]["binding"]
+        mine, theirs = _objective(r, again["values"][key], key), _objective(r, committed["values"][key], key)
+        assert mine == pytest.approx(theirs, rel=1e-6), key

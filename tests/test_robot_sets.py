@@ -88,7 +88,7 @@ def test_compare_gaits_runs_g1s_searched_cases_and_names_their_origin(tmp_path, 
 
 
 @pytest.mark.slow
-def test_rerunning_g1s_search_reproduces_its_committed_file():
+def test_rerunning_g1s_search_agrees_with_its_committed_file_by_numbers_not_text():
     script = ROOT / "scripts" / "sample_parameter_sets.py"
     done = subprocess.run(
         [sys.executable, str(script), "--robot", "g1", "--check", "--quiet"],
@@ -98,7 +98,7 @@ def test_rerunning_g1s_search_reproduces_its_committed_file():
         check=False,
     )
     assert done.returncode == 0, done.stderr
-    assert "same as the committed file" in done.stderr
+    assert "agrees with the committed file (every number within 1e-09 relative)" in done.stderr
 
 
 def test_the_robot_option_of_the_sampling_script_refuses_an_unknown_robot_in_one_line():

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from artefacts import assert_same_urdf
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.robots.params import JOINT_NAMES
 
@@ -25,7 +26,8 @@ def test_every_named_robot_has_a_committed_urdf_and_nothing_else_is_committed():
 @pytest.mark.parametrize("path", COMMITTED, ids=lambda p: p.name)
 def test_the_committed_urdf_is_the_generators_output_and_the_packaged_copy_is_the_same(path):
     name = path.name.removesuffix("_sagittal.urdf")
-    assert robot(name).urdf_text() == path.read_text()
+    fix = f"scripts/make_urdf.py --robot {name} rewrites it"
+    assert_same_urdf(path.read_text(), robot(name).urdf_text(), f"{path.name} against its generator", fix)
     assert (ROOT / "src" / "heubr_gait" / "data" / "robots" / path.name).read_bytes() == path.read_bytes()
 
 

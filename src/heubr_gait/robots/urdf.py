@@ -13,10 +13,9 @@ frame at the ball (toe joint) on the sole. Each of the 8 joints has a simple
 
 from __future__ import annotations
 
-import math
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
+from heubr_gait.io.differences import urdf_differences as urdf_differences  # re-exported
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import LinkInertial, SagittalModel
 
@@ -272,62 +271,6 @@ def sagittal_urdf_text(model: SagittalModel) -> str:
     out.append(_transmissions())
     out.append("</robot>\n")
     return "".join(out)
-
-
-def _numbers(text: str) -> list[float] | None:
-    """The whitespace-separated numbers of an attribute, or ``None`` if it is not all numbers."""
-    try:
-        return [float(token) for token in text.split()]
-    except ValueError:
-        return None
-
-
-def _same_value(expected: str, actual: str, rel: float) -> bool:
-    """Equal text, or the same count of numbers, each within ``rel`` of the other (1e-300 absolute near 0)."""
-    if expected == actual:
-        return True
-    a, b = _numbers(expected), _numbers(actual)
-    if a is None or b is None or len(a) != len(b) or not a:
-        return False
-    return all(math.isclose(x, y, rel_tol=rel, abs_tol=1e-300) for x, y in zip(a, b, strict=True))
-
-
-def _element_differences(e: ET.Element, a: ET.Element, where: str, rel: float, out: list[str]) -> None:
-    tag = "comment" if e.tag is ET.Comment else e.tag
-    here = f"{where}/{tag}" + (f"[@name='{e.get('name')}']" if e.get("name") is not None else "")
-    if e.tag != a.tag:
-        out.append(f"{here}: element <{a.tag}> instead of <{e.tag}>")
-        return
-    if sorted(e.attrib) != sorted(a.attrib):
-        out.append(f"{here}: attributes {sorted(a.attrib)} instead of {sorted(e.attrib)}")
-    for key in sorted(set(e.attrib) & set(a.attrib)):
-        if not _same_value(e.attrib[key], a.attrib[key], rel):
-            out.append(f"{here}@{key}: {a.attrib[key]!r} instead of {e.attrib[key]!r}")
-    if (e.text or "").strip() != (a.text or "").strip():
-        out.append(f"{here}: text {(a.text or '').strip()!r} instead of {(e.text or '').strip()!r}")
-    if len(e) != len(a):
-        out.append(f"{here}: {len(a)} child elements instead of {len(e)}")
-        return
-    for ce, ca in zip(e, a, strict=True):
-        _element_differences(ce, ca, here, rel, out)
-
-
-def _parse_with_comments(text: str) -> ET.Element:
-    parser = ET.XMLParser(target=ET.TreeBuilder(insert_comments=True))
-    return ET.fromstring(text, parser=parser)
-
-
-def urdf_differences(expected: str, actual: str, rel: float = 1e-12) -> list[str]:
-    """Where the URDF text ``actual`` differs from ``expected``, one line each (empty: the same URDF).
-
-    Compares the XML structure of ``<robot>``: the same elements and comments in the same order, the same
-    attribute names and the same text, exactly; an attribute of numbers (``xyz="0.1 0 -0.2"``) may differ by
-    ``rel`` relative in each number (the last bits of a float computed by another numpy or CPU). Layout
-    between elements, the XML declaration and the comments before ``<robot>`` are not compared.
-    """
-    out: list[str] = []
-    _element_differences(_parse_with_comments(expected), _parse_with_comments(actual), "", rel, out)
-    return out
 
 
 def robot_urdf_text(name: str) -> str:
