@@ -5,7 +5,8 @@
 does (:class:`heubr_gait.envelope.frontier.FrontierSearch`): from the nearest feasible step of the
 row, its hip positions kept in metres, and twice the generations until the row has a feasible
 step. The rows run through the frontier's runner (local processes or Dask) and are cached in
-``cache_dir/row-<sha256>.json``; a row's results depend on its inputs only.
+``cache_dir/row-<sha256>.json``; a row's results depend on its inputs only. A cached row is used only with
+its seal (:mod:`heubr_gait.envelope.trust`) and when its longest feasible point holds when run again.
 """
 
 from __future__ import annotations
@@ -22,9 +23,17 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.frontier import FrontierSearch
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, same_hip_positions
-from heubr_gait.envelope.units import POINT_RECORD, RunOptions, UnitCache, UnitRunner, robot_fingerprint
+from heubr_gait.envelope.trust import recheck_row
+from heubr_gait.envelope.units import (
+    CACHE_SCHEMA,
+    POINT_RECORD,
+    RunOptions,
+    UnitCache,
+    UnitRunner,
+    package_version,
+    robot_fingerprint,
+)
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.io.jsonio import dumps_strict
 from heubr_gait.planning.gait_params import check_gait
 
 DEFAULT_D: tuple[float, ...] = tuple(round(0.2 + 0.05 * i, 10) for i in range(13))
@@ -91,9 +100,11 @@ def search_row(search: FrontierSearch, gait: str, Tc: float, Ds: Sequence[float]
 
 
 def row_key(search: FrontierSearch, gait: str, Tc: float, Ds: Sequence[float], version: str) -> str:
-    """Cache key of one row: a hash of every input (the robot's name and URDF too) and of the code version."""
+    """Cache key of one row: a hash of every input (the robot's name and URDF too), the code and the cache format."""
     text = json.dumps(
         {
+            "schema": CACHE_SCHEMA,
+            "package": package_version(),
             "robot": robot_fingerprint(search.robot_name),
             "gait": gait,
             "Tc": Tc,
@@ -226,19 +237,19 @@ def run_points(
             path = None
             if cache.dir is not None:
                 path = cache.dir / f"row-{row_key(search, gait, tc, grid.D, cache.version)}.json"
-                hit = cache.reader.read(path, "points", POINT_RECORD, size=len(grid.D))
+                hit = cache.read(path, "points", POINT_RECORD, size=len(grid.D), limits=search.limits.fingerprint())
                 if hit is not None:
-                    results[(gait, tc)] = hit
-                    continue
+                    problem = recheck_row(gait, tc, list(grid.D), hit, search.limits, search.settings, search.robot)
+                    if problem is None:
+                        results[(gait, tc)] = hit
+                        continue
+                    cache.reader.reject(path, problem)
             pending[runner.submit(_row_task, (search, gait, tc, grid.D))] = (gait, tc, path)
         while pending:
             fut, points = runner.next_done(list(pending))
             gait, tc, path = pending.pop(fut)
             results[(gait, tc)] = points
-            if path is not None:
-                from heubr_gait.io.files import write_atomic
-
-                write_atomic(path, dumps_strict({"gait": gait, "Tc": tc, "points": points}) + "\n")
+            cache.store(path, points, field="points")
             if options.on_unit is not None:
                 options.on_unit(f"row {gait} {tc:g}")
     finally:

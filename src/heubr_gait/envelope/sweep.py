@@ -6,7 +6,8 @@ which starts from that gait's frontier. Each is deterministic (its results depen
 only), so local processes (``jobs``) and a Dask cluster (``scheduler``) give identical results. A
 gait's sensitivity runs are submitted as soon as its frontier is done. Each unit is cached in
 ``cache_dir/<kind>-<sha256>.json``; the key hashes every input, the robot's URDF and the source of
-every module of the package but the report writers (:func:`code_version`).
+every module of the package but the report writers (:func:`code_version`). A cached unit is used only with its
+seal; a cached frontier only when every entry's point holds when run again (:mod:`heubr_gait.envelope.trust`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, Frontie
 from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
+from heubr_gait.envelope.trust import recheck_frontier
 from heubr_gait.envelope.units import (
     RunOptions,
     Unit,
@@ -364,6 +366,12 @@ class _Sweep:
         path, hit = self.cache.lookup(unit.kind, unit.payload, COST_RECORD if unit.kind == "cost" else None)
         if hit is not None and unit.kind == "cost" and any(cost_from_record(r) is None for r in hit):
             hit = None  # a damaged record: recomputed and overwritten
+        if hit is not None and unit.kind == "frontier" and path is not None:
+            s = self.search  # every entry's point (the longest step at its Tc) is run again before it is used
+            problem = recheck_frontier(unit.what, hit, s.limits, s.settings, s.robot)
+            if problem is not None:
+                self.cache.reader.reject(path, problem)
+                hit = None
         if hit is not None:
             self.record(unit, hit)
             return True

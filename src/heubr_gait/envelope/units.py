@@ -2,8 +2,12 @@
 
 A unit is one deterministic task (a gait's frontier, a sensitivity run, a cost-of-transport frontier);
 :class:`UnitRunner` submits units and collects their results; :class:`UnitCache` keeps each result in
-``cache_dir/<kind>-<sha256>.json`` keyed by every input, the robot's URDF and the package's source
-(:func:`code_version`), and reads it back as untrusted input (:class:`CacheReader`).
+``cache_dir/<kind>-<sha256>.json`` keyed by every input (the limits' hash among them), the robot's name and URDF
+(:func:`robot_fingerprint`), the package's source (:func:`code_version`), its version and :data:`CACHE_SCHEMA`,
+and reads it back as untrusted input (:class:`CacheReader`): bounded in size, checked in structure, and
+authenticated by its seal (:mod:`heubr_gait.envelope.trust`): an entry written for another key, robot, version or
+limits, or edited after it was written, is ignored with one warning line and recomputed. What the seal does not
+stop (a forger who recomputes it) and which points are re-run before use: ``docs/envelope.md`` ("The cache").
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import stat
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,6 +23,11 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
+
+CACHE_SCHEMA = 2
+"""The cache's format: it enters every key and every seal (an entry of another format is another key)."""
+MAX_CACHE_ENTRY_BYTES = 64_000_000
+"""A cache entry larger than this [bytes] is not read (it counts as damaged): checked before reading."""
 
 POINT_RECORD: dict[str, Any] = {
     "D": POSITIVE,
@@ -58,35 +68,82 @@ ENTRY_RECORD: dict[str, Any] = {
 """What a cached frontier entry (:meth:`~heubr_gait.envelope.frontier.FrontierEntry.to_dict`) must hold."""
 
 
+class _Unreadable(Exception):
+    """A cache entry that is not a regular file of bounded size, or cannot be read."""
+
+
+def read_entry_bytes(path: Path) -> bytes | None:
+    """The bytes of the cache entry ``path``; None if it does not exist.
+
+    Raises:
+        _Unreadable: not a regular file (a FIFO, a device, a folder), larger than :data:`MAX_CACHE_ENTRY_BYTES`
+            (checked with ``fstat`` before a byte is read), or unreadable.
+    """
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0))
+    except FileNotFoundError:
+        return None
+    except OSError as e:
+        raise _Unreadable(str(e)) from e
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_CACHE_ENTRY_BYTES:
+            raise _Unreadable("not a regular file of bounded size")
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            raw = f.read(MAX_CACHE_ENTRY_BYTES + 1)
+    except OSError as e:
+        raise _Unreadable(str(e)) from e
+    finally:
+        os.close(fd)
+    if len(raw) > MAX_CACHE_ENTRY_BYTES:
+        raise _Unreadable("grew past the bound while read")
+    return raw
+
+
 class CacheReader:
     """Reads cache entries as untrusted input.
 
-    An entry that is unreadable, not strict JSON or not of the
-    expected structure counts as missing (it is recomputed and overwritten); the first such entry of a
-    run prints one warning line on stderr, the others none.
+    An entry that is unreadable, not a regular file, larger than :data:`MAX_CACHE_ENTRY_BYTES`, not strict JSON
+    or not of the expected structure counts as missing (it is recomputed and overwritten); so does one whose seal
+    does not match (:meth:`read` with ``seal``) or whose points do not hold when run again (:meth:`reject`). The
+    first such entry of a run prints one warning line on stderr, the others none.
     """
 
     def __init__(self) -> None:
         self.warned = False
 
-    def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
-        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
-
-        With ``size`` given, the list must hold ``size`` values.
-        """
-        if not path.is_file():
-            return None
-        try:
-            data = loads_strict(path.read_text(encoding="utf-8"))
-        except (OSError, ValueError, RecursionError):
-            data = None
-        value: Any = data.get(key) if isinstance(data, dict) else None
-        if conforms(value, [schema]) and (size is None or len(value) == size):
-            return value
+    def reject(self, path: Path, reason: str) -> None:
+        """Count the entry ``path`` as missing because of ``reason`` (one warning line per run at most)."""
         if not self.warned:
             self.warned = True
-            print(f"warning: ignoring a damaged cache entry {str(path)!r}; recomputing it", file=sys.stderr)
-        return None
+            print(f"warning: ignoring cache entry {str(path)!r}: {reason}; recomputing it", file=sys.stderr)
+
+    def read(self, path: Path, key: str, schema: Any, size: int | None = None, seal: Any = None) -> Any | None:
+        """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
+
+        With ``size`` given, the list must hold ``size`` values; with ``seal`` (a
+        :class:`~heubr_gait.envelope.trust.CacheSeal`), the file must carry the seal of these values.
+        """
+        try:
+            raw = read_entry_bytes(path)
+            if raw is None:
+                return None
+            data = loads_strict(raw)
+        except (_Unreadable, ValueError, RecursionError):
+            data = None
+        value: Any = data.get(key) if isinstance(data, dict) else None
+        if not (conforms(value, [schema]) and (size is None or len(value) == size)):
+            if not self.warned:
+                self.warned = True
+                print(f"warning: ignoring a damaged cache entry {str(path)!r}; recomputing it", file=sys.stderr)
+            return None
+        if seal is not None:
+            assert isinstance(data, dict)
+            problem = seal.problem(path, data, key)
+            if problem is not None:
+                self.reject(path, problem)
+                return None
+        return value
 
 
 class SchedulerUnavailable(Exception):
@@ -116,10 +173,19 @@ def robot_fingerprint(robot_name: str) -> str:
     return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
 
 
+def package_version() -> str:
+    """The installed package's version (``heubr_gait.__version__``)."""
+    from heubr_gait import __version__
+
+    return __version__
+
+
 def _key(kind: str, payload: dict[str, Any], version: str, robot_name: str) -> str:
     text = json.dumps(
-        {"kind": kind, **payload, "code": version, "robot": robot_fingerprint(robot_name)}, sort_keys=True, default=str
-    )
+        {"kind": kind, **payload, "code": version, "robot": robot_fingerprint(robot_name), "schema": CACHE_SCHEMA,
+         "package": package_version()},
+        sort_keys=True, default=str,
+    )  # fmt: skip
     return hashlib.sha256(text.encode()).hexdigest()
 
 
@@ -161,33 +227,55 @@ class Unit:
 
 
 class UnitCache:
-    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input."""
+    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input.
+
+    Every entry is written with its seal (:class:`~heubr_gait.envelope.trust.CacheSeal`: the key, the schema, the
+    package's version and source, the robot, the limits) and read back only with it.
+    """
 
     def __init__(self, cache_dir: Any, robot_name: str) -> None:
+        from heubr_gait.envelope.trust import CacheSeal
+
         self.dir = Path(cache_dir) if cache_dir is not None else None
         self.version = code_version() if self.dir is not None else ""
         self.robot_name = robot_name
         self.reader = CacheReader()
+        self.seal = CacheSeal(self.version, robot_name, robot_fingerprint(robot_name)) if self.dir is not None else None
+        self.limits: dict[Path, str | None] = {}  # the limits' fingerprint of each entry looked up (its seal's)
 
     def lookup(
         self, kind: str, payload: dict[str, Any], schema: Any = None
     ) -> tuple[Path | None, list[dict[str, Any]] | None]:
-        """The unit's cache file and its entries (None: not cached, or damaged).
+        """The unit's cache file and its entries (None: not cached, damaged, or not sealed for this unit).
 
         ``schema``: what each entry must hold (default :data:`ENTRY_RECORD`, a frontier entry).
         """
         if self.dir is None:
             return None, None
         path = self.dir / f"{kind}-{_key(kind, payload, self.version, self.robot_name)}.json"
-        return path, self.reader.read(path, "entries", ENTRY_RECORD if schema is None else schema)
+        schema = ENTRY_RECORD if schema is None else schema
+        return path, self.read(path, "entries", schema, limits=payload.get("limits"))
 
-    @staticmethod
-    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
-        """Write a unit's entries to its cache file (atomically; None: no cache)."""
+    def read(
+        self, path: Path, field: str, schema: Any, size: int | None = None, limits: str | None = None
+    ) -> list[dict[str, Any]] | None:
+        """``field`` of the cache file ``path`` (its name ``<kind>-<key>.json``), structure and seal checked."""
+        self.limits[path] = limits
+        seal = self.seal.expecting(limits) if self.seal is not None else None
+        return self.reader.read(path, field, schema, size, seal)  # type: ignore[no-any-return]
+
+    def store(
+        self, path: Path | None, entries: list[dict[str, Any]], field: str = "entries", limits: str | None = None
+    ) -> None:
+        """Write a unit's entries to its cache file with their seal (atomically; None: no cache).
+
+        ``limits``: the limits' fingerprint (default: the one the entry was looked up with).
+        """
         from heubr_gait.io.files import write_atomic
 
-        if path is not None:
-            write_atomic(path, dumps_strict({"entries": entries}) + "\n")
+        if path is not None and self.seal is not None:
+            seal = self.seal.expecting(limits if limits is not None else self.limits.get(path))
+            write_atomic(path, dumps_strict(seal.sealed(path, field, entries)) + "\n")
 
 
 class UnitRunner:
