@@ -6,21 +6,26 @@
 that make it feasible at 1 ms under that robot's URDF limits (10 mm ZMP margin, friction 0.8, the default
 force split). The frontier (:mod:`heubr_gait.envelope.frontier`) adds each archived cycle time within its range
 to its entries, starts every entry from the archived points near it, and confirms an archived point at its own
-cycle time again under the run's limits: so it reaches every archived point. ``scripts/update_frontier_archive.py``
-adds a run's confirmed frontier points.
+cycle time again under the run's limits: so it reaches every archived point, and an archived point is never
+an answer unless it holds again (the archive is re-confirmed, not trusted). ``scripts/update_frontier_archive.py``
+adds a run's confirmed frontier points, through :func:`write_archive`: the whole new archive validated strictly
+before it atomically replaces the old one.
 """
 
 from __future__ import annotations
 
 import hashlib
-import json
-from collections.abc import Sequence
+import math
+import os
+import stat
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.io.jsonio import dumps_strict, loads_strict
 from heubr_gait.planning.gait_params import GAITS, GaitParameters
 
 ARCHIVE_NAME = "frontier_archive.json"
@@ -64,9 +69,9 @@ def default_archive_path() -> Path:
 def parse_archive(text: str, path: str = ARCHIVE_NAME) -> tuple[ArchivedPoint, ...]:
     """The records of an archive's text, validated (:class:`ArchiveError` names the first bad one)."""
     try:
-        data = json.loads(text)
+        data = loads_strict(text)
     except (ValueError, RecursionError) as e:
-        raise ArchiveError(path, f"not valid JSON ({e})") from e
+        raise ArchiveError(path, f"not valid strict JSON ({e})") from e
     if not isinstance(data, list) or len(data) > MAX_ARCHIVE_POINTS:
         raise ArchiveError(path, f"must be a JSON list of at most {MAX_ARCHIVE_POINTS} records")
     out = []
@@ -75,9 +80,13 @@ def parse_archive(text: str, path: str = ARCHIVE_NAME) -> tuple[ArchivedPoint, .
             raise ArchiveError(path, f"record {i} must have exactly the keys {list(RECORD_KEYS)}")
         if rec["gait"] not in GAITS or not isinstance(rec["robot"], str) or not isinstance(rec["params"], dict):
             raise ArchiveError(path, f"record {i}: gait in {list(GAITS)}, robot a name, params an object")
+        given = rec["params"].values()
+        numbers = [rec["D_m"], rec["Tc_s"], *(v for v in given if v is not None and not isinstance(v, str))]
+        if not all(_finite(x) for x in numbers):
+            raise ArchiveError(path, f"record {i}: D_m, Tc_s and every numeric parameter must be finite numbers")
         try:
             params = GaitParameters(**rec["params"])
-        except (TypeError, HeubrGaitError) as e:
+        except (TypeError, ValueError, HeubrGaitError) as e:
             raise ArchiveError(path, f"record {i}: params are not valid gait parameters ({e})") from e
         if abs(params.D - rec["D_m"]) > 1e-12 or abs(params.Tc - rec["Tc_s"]) > 1e-12:
             raise ArchiveError(path, f"record {i}: D_m and Tc_s must equal params' D and Tc")
@@ -85,22 +94,78 @@ def parse_archive(text: str, path: str = ARCHIVE_NAME) -> tuple[ArchivedPoint, .
     return tuple(out)
 
 
+def _finite(x: object) -> bool:
+    """A finite real number (not a bool)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def read_bounded_text(path: str | Path, max_bytes: int, error: Callable[[str, str], HeubrGaitError]) -> str:
+    """The UTF-8 text of the regular file ``path``, at most ``max_bytes`` bytes; else ``error(path, reason)``.
+
+    A FIFO, a device or a folder is refused without blocking (opened non-blocking, checked by ``fstat`` before a
+    byte is read); the size is checked before reading and the read is bounded.
+    """
+    p = str(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+    except OSError as e:
+        raise error(p, f"cannot be read ({e.strerror or e})") from e
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise error(p, "is not a regular file")
+        if info.st_size > max_bytes:
+            raise error(p, f"is {info.st_size} bytes, more than the bound {max_bytes}")
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            raw = f.read(max_bytes + 1)
+    except OSError as e:
+        raise error(p, f"cannot be read ({e.strerror or e})") from e
+    finally:
+        os.close(fd)
+    if len(raw) > max_bytes:
+        raise error(p, f"is more than the bound {max_bytes} bytes")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise error(p, f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
+
+
 def load_archive(path: str | Path | None = None) -> tuple[ArchivedPoint, ...]:
     """The archive's points (the committed one if ``path`` is None), bounded in size and validated."""
     p = Path(path) if path is not None else default_archive_path()
-    try:
-        if p.stat().st_size > MAX_ARCHIVE_BYTES:
-            raise ArchiveError(str(p), f"larger than {MAX_ARCHIVE_BYTES} bytes")
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise ArchiveError(str(p), f"cannot be read ({e})") from e
-    return parse_archive(text, str(p))
+    return parse_archive(read_bounded_text(p, MAX_ARCHIVE_BYTES, ArchiveError), str(p))
+
+
+def write_archive(path: str | Path, points: Sequence[ArchivedPoint]) -> Path:
+    """Write ``points`` as the archive ``path``: the whole new text validated strictly first, then atomically.
+
+    The text is parsed back (:func:`parse_archive`: strict JSON, finite numbers, every record's step and cycle
+    time its parameters') and must give the same points; only then is it written to a temporary file beside
+    ``path`` and renamed over it (:func:`heubr_gait.io.files.write_atomic`), so a reader sees the old archive or
+    the complete new one, and an archive that would not load is never written.
+
+    Raises:
+        ArchiveError: the new archive would not be valid (nothing is written).
+    """
+    from heubr_gait.io.files import write_atomic
+
+    text = archive_text(points)
+    if len(text.encode()) > MAX_ARCHIVE_BYTES:
+        raise ArchiveError(str(path), f"the new archive would be larger than {MAX_ARCHIVE_BYTES} bytes; not written")
+    back = parse_archive(text, str(path))
+    if sorted(back, key=_order) != sorted(points, key=_order):
+        raise ArchiveError(str(path), "the new archive does not read back as written; not written")
+    return write_atomic(path, text)
+
+
+def _order(p: ArchivedPoint) -> tuple[str, str, float, float]:
+    return (p.robot, p.gait, p.Tc_s, p.D_m)
 
 
 def archive_text(points: Sequence[ArchivedPoint]) -> str:
     """The archive file's text: one record per line, sorted by robot, gait, Tc and D."""
-    ordered = sorted(points, key=lambda p: (p.robot, p.gait, p.Tc_s, p.D_m))
-    return "[\n" + ",\n".join(json.dumps(p.to_dict(), sort_keys=True) for p in ordered) + "\n]\n"
+    ordered = sorted(points, key=_order)
+    return "[\n" + ",\n".join(dumps_strict(p.to_dict(), sort_keys=True) for p in ordered) + "\n]\n"
 
 
 def archive_fingerprint(points: Sequence[ArchivedPoint]) -> str:

@@ -40,6 +40,8 @@ if TYPE_CHECKING:
 
 SAME = 1e-9
 """Two steps [m] or cycle times [s] closer than this are the same."""
+ORDER = ("robot", "robot_sha256", "limits_sha256", "schema", "package", "code_sha256", "kind", "key")
+"""The seal's fields, in the order they are compared (the first that differs is named)."""
 
 
 @dataclass(frozen=True)
@@ -92,7 +94,8 @@ class CacheSeal:
         if not isinstance(seal, dict):
             return "it carries no seal (not written by this version of heubr_gait)"
         expected = self.header(path)
-        for name, want in expected.items():
+        for name in ORDER:  # the robot and the limits first: a mix-up of robots is named as one
+            want = expected[name]
             if seal.get(name) != want:
                 return f"its seal's {name} is {shown(seal.get(name))}, not this run's {shown(want)}"
         tag = seal.get("tag")
