@@ -1,6 +1,7 @@
 """Cached and archived results are checked before use (issue 31, classes 2 to 4 for the cache and the archive).
 
-The envelope's cache: a forged row or frontier entry (edited, or edited and resealed with the public recipe) and
+The envelope's cache: a forged row, frontier or sensitivity entry (edited, or edited and resealed with the public
+recipe) and
 another robot's entry copied under this robot's name are each detected with one warning line and recomputed; a
 special or huge cache file is not read. The sweeps here are tiny: the unit tasks are replaced by ones returning
 points made of the committed archive's parameters (real, feasible at 1 ms), so a forged point is re-run for real.
@@ -261,6 +262,35 @@ def test_a_forged_frontier_entry_is_detected_with_one_warning_and_recomputed(fro
     top = env.gaits["A"].top_speed()
     assert calls == ["A", "A"] and top.max_D_m == FAST.D_m  # not 1.05 m / 0.6 s = 1.75 m/s
     assert top.speed_mps == pytest.approx(0.9, abs=1e-12)
+
+
+def test_a_forged_sensitivity_entry_is_detected_under_its_scaled_limit_and_recomputed(tmp_path, monkeypatch, capsys):
+    calls: list[str] = []
+
+    def fake_frontier(search, gait, Tcs, reference_Tc, archive):
+        return [_entry(FAST.D_m)]
+
+    def fake_sensitivity(search, gait, base, Tcs, limit, scale):
+        calls.append(f"{limit} x {scale:g}")
+        return [_entry(FAST.D_m)]
+
+    monkeypatch.setattr(sweep_module, "_frontier_task", fake_frontier)
+    monkeypatch.setattr(sweep_module, "_sensitivity_task", fake_sensitivity)
+    plan = FrontierPlan((FAST.Tc_s,), ("A",), ("toe_joint effort",), (1.5,), reference_Tc=FAST.Tc_s)
+    search = FrontierSearch(limits_from_urdf(), QUICK_SETTINGS, QUICK_BRACKET)
+
+    def run():
+        env = run_frontier(plan, search, RunOptions(jobs=1, cache_dir=tmp_path), archive=())
+        (sens,) = env.sensitivity
+        return sens.gaits["A"].top_speed().max_D_m
+
+    assert run() == FAST.D_m and run() == FAST.D_m  # the second from the cache, its points holding again
+    assert calls == ["toe_joint effort x 1.5"] and capsys.readouterr().err == ""
+    (path,) = tmp_path.glob("sensitivity-*.json")
+    _reseal(path, "entries", _longer_point)
+    assert run() == FAST.D_m
+    _one_warning(capsys.readouterr().err, "does not hold when run again", path.name)
+    assert len(calls) == 2
 
 
 @pytest.mark.slow

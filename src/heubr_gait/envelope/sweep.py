@@ -7,7 +7,8 @@ only), so local processes (``jobs``) and a Dask cluster (``scheduler``) give ide
 gait's sensitivity runs are submitted as soon as its frontier is done. Each unit is cached in
 ``cache_dir/<kind>-<sha256>.json``; the key hashes every input, the robot's URDF and the source of
 every module of the package but the report writers (:func:`code_version`). A cached unit is used only with its
-seal; a cached frontier only when every entry's point holds when run again (:mod:`heubr_gait.envelope.trust`).
+seal; a cached frontier only when every entry's point holds when run again, a cached sensitivity run when the
+points that decide its answers do (:mod:`heubr_gait.envelope.trust`).
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
+from heubr_gait.analysis.limits import Limits, is_tighter, limit_names, scaled_limits
 from heubr_gait.envelope.archive import ArchivedPoint, archive_fingerprint, load_archive
 from heubr_gait.envelope.continuation import gait_frontier
 from heubr_gait.envelope.cost import COST_RECORD, CostFrontier, CostSettings, cost_from_record, cost_task, cot_verdict
@@ -26,7 +27,7 @@ from heubr_gait.envelope.frontier import BracketSettings, FrontierEntry, Frontie
 from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.sensitivity import DEFAULT_SCALES, sensitivity_frontier, sensitivity_tcs
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, SearchSpace
-from heubr_gait.envelope.trust import recheck_frontier
+from heubr_gait.envelope.trust import deciding, recheck_frontier
 from heubr_gait.envelope.units import (
     RunOptions,
     Unit,
@@ -366,9 +367,8 @@ class _Sweep:
         path, hit = self.cache.lookup(unit.kind, unit.payload, COST_RECORD if unit.kind == "cost" else None)
         if hit is not None and unit.kind == "cost" and any(cost_from_record(r) is None for r in hit):
             hit = None  # a damaged record: recomputed and overwritten
-        if hit is not None and unit.kind == "frontier" and path is not None:
-            s = self.search  # every entry's point (the longest step at its Tc) is run again before it is used
-            problem = recheck_frontier(unit.what, hit, s.limits, s.settings, s.robot)
+        if hit is not None and path is not None and unit.kind in ("frontier", "sensitivity"):
+            problem = self.recheck(unit, hit)
             if problem is not None:
                 self.cache.reader.reject(path, problem)
                 hit = None
@@ -377,6 +377,19 @@ class _Sweep:
             return True
         self.pending[runner.submit(unit.task, unit.args)] = (unit, path)
         return False
+
+    def recheck(self, unit: Unit, entries: list[dict[str, Any]]) -> str | None:
+        """None if a cached unit's deciding points hold when run again at ``confirm_dt``, else why not.
+
+        A frontier: every entry's point; a sensitivity run: the entries that decide its answers
+        (:func:`~heubr_gait.envelope.trust.deciding`), under its scaled limit.
+        """
+        s = self.search
+        if unit.kind == "frontier":
+            return recheck_frontier(unit.what, entries, s.limits, s.settings, s.robot)
+        gait, name, scale = unit.what
+        decide = deciding(entries, self.plan.reference_Tc)
+        return recheck_frontier(gait, decide, scaled_limits(s.limits, name, scale), s.settings, s.robot)
 
     def record(self, unit: Unit, entries: list[dict[str, Any]]) -> None:
         if unit.kind == "frontier":

@@ -9,13 +9,14 @@ Two defences, for two threats (``docs/envelope.md``, "The cache: what is trusted
   name (another robot's, another grid's), written by another version, or edited by hand is refused. The tag's
   key is derived from public inputs: anyone with the source can recompute it, so the seal is no defence against
   a deliberate forger;
-- **the re-run** (:func:`recheck_point`) is: the points that decide the envelope's answers (every frontier
+- **the re-run** (:func:`recheck_point`): the points that decide the envelope's answers (every frontier
   entry's point: the longest step at each cycle time, hence the longest step at the reference cycle time and
-  the top speed; each ``--D`` row's longest feasible step) are run again through
+  the top speed; a sensitivity run's entries that decide its answers, :func:`deciding`, under its scaled
+  limit; each ``--D`` row's longest feasible step) are run again through
   :func:`heubr_gait.envelope.evaluation.evaluate` at ``confirm_dt`` against the run's limits before a cached
   unit is used (about 20 ms each for HEUBR_1). A forged or swapped entry whose claimed best point does not hold
-  is refused. What the re-run cannot see: a feasible point edited to read infeasible (it can only lower an
-  answer, and the seal is what catches it), and the sensitivity's and cost-of-transport's entries, which are
+  is refused. What the re-run cannot see: a feasible point edited to read infeasible, or a step lowered (it
+  can only lower an answer, and the seal is what catches it), and the cost-of-transport entries, which are
   sealed but not re-run.
 """
 
@@ -153,6 +154,26 @@ def recheck_frontier(
         if problem is not None:
             return problem
     return None
+
+
+def deciding(entries: list[dict[str, Any]], reference_Tc: float) -> list[dict[str, Any]]:
+    """The entries that decide a frontier's answers (its longest step, its top speed, its step at ``reference_Tc``).
+
+    The same rules as :class:`~heubr_gait.envelope.frontier.GaitFrontier`; ``reference_Tc`` in [s].
+    """
+    ok = [e for e in entries if e["max_D_m"] is not None]
+    if not ok:
+        return []
+    picked = [
+        max(ok, key=lambda e: e["max_D_m"]),
+        max(ok, key=lambda e: (round(e["max_D_m"] / e["Tc"], 12), e["max_D_m"])),
+        *(e for e in ok if abs(e["Tc"] - reference_Tc) < SAME),
+    ]
+    out: list[dict[str, Any]] = []
+    for e in picked:
+        if all(e is not o for o in out):
+            out.append(e)
+    return out
 
 
 def recheck_row(
