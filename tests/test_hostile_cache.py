@@ -1,10 +1,10 @@
 """Cached and archived results are checked before use (issue 31, classes 2 to 4 for the cache and the archive).
 
 The envelope's cache: a forged row, frontier or sensitivity entry (edited, or edited and resealed with the public
-recipe) and
-another robot's entry copied under this robot's name are each detected with one warning line and recomputed; a
-special or huge cache file is not read. The sweeps here are tiny: the unit tasks are replaced by ones returning
-points made of the committed archive's parameters (real, feasible at 1 ms), so a forged point is re-run for real.
+recipe) and another robot's entry copied under this robot's name are each detected with one warning line and
+recomputed; a special or huge cache file is not read. The sweeps here are tiny: the unit tasks are replaced by
+ones returning points made of the committed archive's parameters (real, feasible at 1 ms), so a forged point is
+re-run for real.
 ``scripts/update_frontier_archive.py``: every hostile run file ends in exit 2 and one stderr line, the archive
 (always a copy) byte for byte unchanged, and the committed archive's hash unchanged by the whole module.
 """
