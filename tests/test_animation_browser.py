@@ -298,6 +298,18 @@ LABEL_JS = f"""
            visible: getComputedStyle(label).visibility === "visible" && box.width > 0 && box.height > 0}};
 }}
 """
+# The page's own controls (meshcat's "Animations" panel): its pause button, then its time slider, which sets
+# the animator's clock and seeks every clip to it. Paused, nothing moves until the next seek.
+PAUSE_JS = "() => { viewer.animator.pause(); return viewer.animator.playing; }"
+SEEK_JS = "(time) => { viewer.animator.time_scrubber.setValue(time); }"
+# The label is redrawn on the next animation frame: wait until the clock is at the time set (to the slider's
+# rounding) and the label names the case that plays then.
+LABEL_SHOWS_JS = f"""
+([time, index]) => Math.abs(viewer.animator.time - time) < 1e-6
+  && document.getElementById("{animation.CASE_LABEL_ID}").dataset.caseIndex === String(index)
+"""
+# Animation clock times [s] the test seeks to: two in the first case (Tc = 2 s), one in the second (from 2.5 s).
+FIRST_S, LATER_S, SECOND_CASE_S = 0.5, 1.2, 3.0
 
 
 @pytest.mark.browser
@@ -312,6 +324,7 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
         try:
             context = browser.new_context(viewport=VIEWPORT, offline=True)
             page = context.new_page()
+            page.set_default_timeout(60_000)  # every wait is for a condition; a loaded machine only makes it later
             page.on("console", lambda m: console_errors.append(m.text) if m.type == "error" else None)
             page.on("pageerror", lambda e: page_errors.append(str(e)))
             page.on("request", lambda r: requests.append(r.url))
@@ -320,17 +333,23 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
             # 11 box visuals + support box + ZMP sphere + 1 case cube
             page.wait_for_function(f"({N_MESHES_JS})() >= 14")
             webgl = page.evaluate(WEBGL_JS)
-            page.wait_for_timeout(300)
-            first = page.evaluate(CAPTURE_JS, ROBOT_PATH)
-            page.wait_for_timeout(700)
-            second = page.evaluate(CAPTURE_JS, ROBOT_PATH)
-            label_first = page.evaluate(LABEL_JS)
-            page.evaluate("() => viewer.animator.seek(3.0)")  # into the second case, which starts at 2.5 s
-            page.wait_for_function(f"document.getElementById('{animation.CASE_LABEL_ID}').dataset.caseIndex === '1'")
-            label_second = page.evaluate(LABEL_JS)
+            # It plays by itself: its clock moves on by more than 0.3 s of animation (or wraps round the loop).
+            played_from = page.evaluate("() => [viewer.animator.playing, viewer.animator.time]")
+            page.wait_for_function("(t0) => Math.abs(viewer.animator.time - t0) > 0.3", arg=played_from[1])
+            still_playing = page.evaluate("() => viewer.animator.playing")
+            # Then everything read is at a clock time the test sets, not at whatever time the machine reached.
+            playing_after_pause = page.evaluate(PAUSE_JS)
+            captures, labels = [], []
+            for at_s, index in ((FIRST_S, 0), (LATER_S, 0), (SECOND_CASE_S, 1)):
+                page.evaluate(SEEK_JS, at_s)
+                page.wait_for_function(LABEL_SHOWS_JS, arg=[at_s, index])
+                captures.append(page.evaluate(CAPTURE_JS, ROBOT_PATH))
+                labels.append(page.evaluate(LABEL_JS))
         finally:
             browser.close()
     wall_s = time.perf_counter() - start
+    first, second, _ = captures
+    label_first, label_later, label_second = labels
 
     # A WebGL canvas with a live context, sized to the window.
     assert webgl["n_canvases"] >= 1 and webgl["is_renderer_canvas"], webgl
@@ -352,22 +371,27 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
         f"\nbrowser test wall time {wall_s:.2f} s; {webgl['context']} {webgl['version']}; "
         f"of {n_pixels} pixels: not background {not_background.mean():.2%}, robot {robot.mean():.2%}, "
         f"left blue {blue.mean():.2%}, right orange {orange.mean():.2%}, "
-        f"changed after {second['time'] - first['time']:.2f} s of animation {moved.mean():.2%}"
+        f"changed from {first['time']:.2f} s to {second['time']:.2f} s of animation {moved.mean():.2%}"
     )
     assert not_background.mean() > 0.005, "the canvas is (nearly) blank"
     assert robot.mean() > 0.005, "hiding the robot changes (nearly) no pixel: the robot is not drawn"
     assert blue.mean() > 0.001 and orange.mean() > 0.001, "the URDF link colours are not on the canvas"
 
-    # The animation plays: its clock advanced and the picture changed.
-    assert first["playing"] and second["playing"]
-    assert second["time"] - first["time"] > 0.3
-    assert moved.mean() > 0.001, "two captures 0.7 s apart are identical: the animation does not advance"
+    # The animation plays by itself until paused; paused, each capture is at the time the slider set.
+    assert played_from[0] and still_playing, (played_from, still_playing)
+    assert playing_after_pause is False
+    # (the slider rounds to its step of 1 ms)
+    assert [c["time"] for c in captures] == pytest.approx([FIRST_S, LATER_S, SECOND_CASE_S], abs=1e-6)
+    assert not any(c["playing"] for c in captures), [c["playing"] for c in captures]
+    assert moved.mean() > 0.001, f"the poses at {FIRST_S} s and {LATER_S} s are drawn identically: nothing animates"
 
     # The label names the case playing, on the page and in its title, and moves on with the clock.
     assert label_first["visible"] and label_first["inside"], label_first
     assert (label_first["text"], label_first["index"]) == ("case 1 of 2: C_D0.5", "0"), label_first
     assert label_first["title"] == "C_D0.5 - heubr_gait", label_first
-    assert (label_second["text"], label_second["title"]) == ("case 2 of 2: A_D0.3", "A_D0.3 - heubr_gait")
+    assert label_later["text"] == "case 1 of 2: C_D0.5", label_later
+    assert (label_second["text"], label_second["index"]) == ("case 2 of 2: A_D0.3", "1"), label_second
+    assert label_second["title"] == "A_D0.3 - heubr_gait", label_second
 
     assert page_errors == [], page_errors
     assert console_errors == [], console_errors

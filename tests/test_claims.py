@@ -60,6 +60,7 @@ def _peak(cols: dict[str, np.ndarray], quantity: str, kind: str, window: str) ->
     return max(float(np.abs(cols[_column(quantity, j)][m]).max()) for j in _joints(kind))
 
 
+@pytest.mark.slow
 def test_every_peak_claim_equals_the_peaks_of_the_csvs_in_its_window(run) -> None:
     report, series = run
     checked = 0
@@ -83,6 +84,7 @@ def test_every_peak_claim_equals_the_peaks_of_the_csvs_in_its_window(run) -> Non
     assert checked == 2 * (9 + 9) + 2
 
 
+@pytest.mark.slow
 def test_smoothness_measures_equal_those_of_the_csvs(run) -> None:
     report, series = run
     claims = [c for c in report["claims"] if c["quantity"] == "smoothness" and c["window"] != "divergence"]
@@ -114,6 +116,7 @@ def test_smoothness_measures_equal_those_of_the_csvs(run) -> None:
         assert len(c["measures"]) == 4
 
 
+@pytest.mark.slow
 def test_stability_claims_follow_the_margin_and_split_columns(run) -> None:
     report, series = run
     claims = [c for c in report["claims"] if c["quantity"] == "stability"]
@@ -126,6 +129,7 @@ def test_stability_claims_follow_the_margin_and_split_columns(run) -> None:
         assert f"{1000 * cols['zmp_margin'][m].min():.1f} mm" in c["evidence"]
 
 
+@pytest.mark.slow
 def test_same_angles_claim_uses_every_hip_knee_and_ankle_and_fails_on_the_toe_c_bends(run) -> None:
     report, series = run
     for c in (c for c in report["claims"] if c["quantity"] == "same_angles" and c["window"] != "divergence"):
@@ -144,6 +148,7 @@ def test_same_angles_claim_uses_every_hip_knee_and_ankle_and_fails_on_the_toe_c_
         assert max(abs(r) for r in rels) <= SAME_TOLERANCE and c["holds"] is False
 
 
+@pytest.mark.slow
 def test_claims_are_structured_and_the_headline_counts_double_support(run) -> None:
     report, _ = run
     keys = {"claim", "holds", "evidence", "subject", "reference", "joint", "quantity", "expected", "window",
@@ -163,6 +168,7 @@ def test_claims_are_structured_and_the_headline_counts_double_support(run) -> No
     }
 
 
+@pytest.mark.slow
 def test_every_claim_of_the_paper_cases_carries_its_robustness(run) -> None:
     report, _ = run
     assert report["robustness"]["sets"] >= 30
@@ -177,6 +183,7 @@ def test_every_claim_of_the_paper_cases_carries_its_robustness(run) -> None:
         assert rob["holds_fraction"] * rob["sets"] == pytest.approx(round(rob["holds_fraction"] * rob["sets"]))
 
 
+@pytest.mark.slow
 def test_rear_foot_and_hip_velocity_records_match_the_csv(run) -> None:
     report, series = run
     for case in report["cases"]:

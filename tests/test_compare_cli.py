@@ -127,6 +127,7 @@ def test_the_markdown_report_states_the_tables_verdicts_and_method(small_run):
     assert "(reaction, locked)" in text
 
 
+@pytest.mark.slow
 def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert main(["--out", str(tmp_path), "--quiet", "--no-animation", "--no-figures", "--dt", "0.004"]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
@@ -152,6 +153,7 @@ def test_help_explains_every_option():
         assert option in result.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("toml", "code", "fragments"),
     [

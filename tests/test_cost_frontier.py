@@ -58,6 +58,7 @@ def _rerun(gait, p):
     return run_case(Case(f"{gait}_{p.speed_mps}", gait, p.params), dt=1e-3, friction=0.8)
 
 
+@pytest.mark.slow
 def test_the_small_frontier_has_a_point_at_every_speed_asked(frontiers):
     for f in frontiers.values():
         assert [p.speed_mps for p in f.cot_frontier] == [0.3, 0.4]
@@ -65,6 +66,7 @@ def test_the_small_frontier_has_a_point_at_every_speed_asked(frontiers):
         assert f.end is None
 
 
+@pytest.mark.slow
 def test_the_cot_of_each_point_is_report_json_s_and_the_work_integral_by_hand(frontiers):
     model = __import__("heubr_gait").robot().model
     mass = sum(inertia.mass for inertia in model.inertias)
@@ -88,6 +90,7 @@ def test_the_cot_of_each_point_is_report_json_s_and_the_work_integral_by_hand(fr
         assert 0.01 < p.cot < 5.0
 
 
+@pytest.mark.slow
 def test_every_reported_point_is_within_every_urdf_limit_at_1_ms(frontiers, ended):
     n = 0
     for gait, p in _points({**frontiers, "A2": ended}):
@@ -112,6 +115,7 @@ def test_every_reported_point_is_within_every_urdf_limit_at_1_ms(frontiers, ende
     assert n >= 9
 
 
+@pytest.mark.slow
 def test_each_optimum_is_at_least_as_good_as_the_other_optimum_in_its_own_metric(frontiers):
     for f in frontiers.values():
         for c, k in zip(f.cot_frontier, f.knee_frontier, strict=True):
@@ -120,6 +124,7 @@ def test_each_optimum_is_at_least_as_good_as_the_other_optimum_in_its_own_metric
             assert k.peak_knee_torque_nm <= c.peak_knee_torque_nm
 
 
+@pytest.mark.slow
 def test_the_step_is_the_speed_times_the_cycle_time_inside_the_search_ranges(frontiers):
     for _, p in _points(frontiers):
         assert abs(p.D_m - p.speed_mps * p.Tc_s) <= 1e-12
@@ -225,6 +230,7 @@ def test_the_markdown_and_the_figure_report_every_speed(frontiers, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_the_script_prints_the_table_and_writes_its_reports(tmp_path):
     out = tmp_path / "cot"
     cmd = [sys.executable, str(ROOT / "scripts" / "cost_frontier.py"), "--quick", "--gaits", "A", "--speeds", "0.3",

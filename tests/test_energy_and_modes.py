@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests._default_run import default_run_folder
 
 from heubr_gait.cli.compare import main as compare_main
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
@@ -17,9 +18,7 @@ MODES = {"flat", "heel", "ball_tip", "tip", "swing"}
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory):
-    out = tmp_path_factory.mktemp("energy")
-    args = ["--out", str(out), "--no-figures", "--no-animation", "--no-robustness", "--quiet"]
-    assert compare_main(args) == 0
+    out = default_run_folder(tmp_path_factory)  # one run for this module and the other reading it
     report = json.loads((out / "report.json").read_text())
     series = {}
     for case in report["cases"]:

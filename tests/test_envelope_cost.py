@@ -36,6 +36,7 @@ def swept(tmp_path_factory):
     return cache, _sweep(cache)
 
 
+@pytest.mark.slow
 def test_the_cost_frontier_searches_every_0_1_m_s_up_to_the_frontier_top_speed(swept):
     _, env = swept
     top = env.gaits["A"].top_speed()
@@ -48,6 +49,7 @@ def test_the_cost_frontier_searches_every_0_1_m_s_up_to_the_frontier_top_speed(s
         assert abs(p["D_m"] - p["speed_mps"] * p["Tc_s"]) < 1e-12 and p["speed_mps"] <= top.speed_mps
 
 
+@pytest.mark.slow
 def test_every_cost_point_of_the_sweep_is_within_every_urdf_limit_at_1_ms(swept):
     _, env = swept
     for p in env.cost["A"].cot_frontier:
@@ -55,6 +57,7 @@ def test_every_cost_point_of_the_sweep_is_within_every_urdf_limit_at_1_ms(swept)
         assert _within_urdf_limits("A", params) >= 0.01
 
 
+@pytest.mark.slow
 def test_the_verdict_and_the_report_carry_the_cost_of_transport(swept):
     _, env = swept
     d = env.to_dict()
@@ -64,6 +67,7 @@ def test_the_verdict_and_the_report_carry_the_cost_of_transport(swept):
     assert "## Cost of transport" in text and "gait A is the cheapest" in text
 
 
+@pytest.mark.slow
 def test_a_rerun_reads_the_cost_frontier_from_the_cache_and_a_damaged_record_is_recomputed(swept, capsys):
     cache, env = swept
     files = sorted(cache.glob("cost-*.json"))
@@ -76,6 +80,7 @@ def test_a_rerun_reads_the_cost_frontier_from_the_cache_and_a_damaged_record_is_
     assert "damaged cache entry" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_without_cost_settings_the_sweep_has_no_cost_frontier_and_says_so(tmp_path):
     env = _sweep(None, cost=None)
     assert "cot_frontier" not in env.to_dict()["gaits"]["A"] and "cot" not in env.to_dict()["verdict"]

@@ -31,6 +31,10 @@ FLOOR_M = 1e-9
 ON_GROUND = {"flat": ("heel", "ball", "tip"), "heel": ("heel",), "ball_tip": ("ball", "tip"), "tip": ("tip",)}
 BASE = ("base_x", "base_z", "base_pitch")
 TOES = ("left_toe_joint", "right_toe_joint")
+# The robots whose compare-gaits run takes over about 1.5 s on a loaded 2-core machine: their four tests (which
+# share the run) are slow; the others stay in the fast subset.
+SLOW_ROBOTS = {"human", "romeo", "simple_humanoid"}
+ROBOTS = [pytest.param(name, marks=pytest.mark.slow) if name in SLOW_ROBOTS else name for name in robot_names()]
 
 
 class _Runs(dict):
@@ -116,7 +120,7 @@ def _reported_exceeded(case: dict[str, Any]) -> dict[tuple, float]:
     return out
 
 
-@pytest.mark.parametrize("name", robot_names())
+@pytest.mark.parametrize("name", ROBOTS)
 def test_compare_gaits_runs_every_robot_and_names_its_cases_from_their_real_steps(runs, name):
     report = json.loads((runs[name] / "report.json").read_text())
     cases = report["cases"]
@@ -137,7 +141,7 @@ def test_compare_gaits_runs_every_robot_and_names_its_cases_from_their_real_step
                 assert c["stable"] and c["within_limits"], (name, c["name"], c["binding"])
 
 
-@pytest.mark.parametrize("name", robot_names())
+@pytest.mark.parametrize("name", ROBOTS)
 def test_every_robots_loaded_contact_points_lie_on_the_floor_to_1e9_m(runs, name):
     model = _planar_model(name)
     data = model.createData()
@@ -155,7 +159,7 @@ def test_every_robots_loaded_contact_points_lie_on_the_floor_to_1e9_m(runs, name
         assert n_loaded > 0 and worst < FLOOR_M, (name, path.parent.name, worst)
 
 
-@pytest.mark.parametrize("name", robot_names())
+@pytest.mark.parametrize("name", ROBOTS)
 def test_every_robots_verdicts_agree_with_the_peaks_of_its_timeseries_against_its_urdfs_limits(runs, name):
     report = json.loads((runs[name] / "report.json").read_text())
     limits = _urdf_limits(name)
@@ -174,7 +178,7 @@ def test_every_robots_verdicts_agree_with_the_peaks_of_its_timeseries_against_it
         assert (c["binding"] is None) == ok and (c["at_step"] is None) == ok, (name, c["name"])
 
 
-@pytest.mark.parametrize("name", robot_names())
+@pytest.mark.parametrize("name", ROBOTS)
 def test_every_robots_report_headline_lists_every_exceeded_limit_and_every_failing_case(runs, name):
     report = json.loads((runs[name] / "report.json").read_text())
     md = (runs[name] / "report.md").read_text()

@@ -219,7 +219,11 @@ def scaled(result: Any, factor: float) -> Any:
     return result
 
 
-@pytest.mark.parametrize("name", figures.FIGURE_FILES)
+@pytest.mark.parametrize(
+    "name",
+    # the stick figures take over 1.5 s on a loaded machine
+    [pytest.param(n, marks=pytest.mark.slow) if n == "fig7_stick_figures.png" else n for n in figures.FIGURE_FILES],
+)
 def test_the_panels_of_every_figure_share_y_limits_that_hold_every_panel_s_curves(name):
     cases = four_cases()
     cases[3] = scaled(cases[3], 4.0)  # one case with 4 times the velocities and torques of the others
@@ -309,7 +313,7 @@ def _inside(inner: Any, outer: Any) -> bool:
     )
 
 
-@pytest.mark.parametrize("n_cases", [1, 2, 4])
+@pytest.mark.parametrize("n_cases", [1, 2, pytest.param(4, marks=pytest.mark.slow)])  # four: over 1.5 s loaded
 @pytest.mark.parametrize("name", figures.FIGURE_FILES)
 def test_titles_and_legends_lie_inside_the_figure_and_do_not_overlap(name, n_cases):
     gaits = ["C", "A", "B", "C"]

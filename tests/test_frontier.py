@@ -59,6 +59,7 @@ def test_the_archive_round_trips_and_every_archived_point_is_within_every_urdf_l
         _within_urdf_limits(p.gait, p.params)
 
 
+@pytest.mark.slow
 def test_the_archive_script_confirms_every_point_in_check_mode():
     proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "update_frontier_archive.py"), "--check"],
                           capture_output=True, text=True, timeout=300)  # fmt: skip
@@ -219,6 +220,7 @@ def test_the_frontier_at_an_archived_points_cycle_time_reaches_it_to_1_cm(point)
     assert _within_urdf_limits(point.gait, entry.point.params) >= 0.01
 
 
+@pytest.mark.slow
 def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
     fast = next(p for p in load_archive() if p.gait == "B")
     slow = PRESETS["B_D0.5"][1]  # 0.25 m/s, slower than the archived 0.7 m/s
@@ -239,6 +241,7 @@ def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
     assert "added 0 points" in again.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [

@@ -497,6 +497,7 @@ def test_publish_replaces_old_outputs_atomically_and_removes_only_its_own(tmp_pa
     assert not not_ours(out)
 
 
+@pytest.mark.slow
 def test_simulate_states_the_parameters_it_used_and_writes_its_figures_atomically(tmp_path):
     cases = tmp_path / "cases.toml"
     cases.write_text(f'["A1"]\n{A_SMALL}Tc = 1.5\n')

@@ -265,6 +265,7 @@ def test_the_derivation_is_cached() -> None:
     assert first.derivation_time_s > 0.0
 
 
+@pytest.mark.slow
 def test_other_parameters_are_derived_anew_and_still_match_pinocchio_on_their_own_urdf(tmp_path: Path) -> None:
     other = RobotParameters(
         l_toe=0.06,

@@ -123,6 +123,7 @@ def test_an_import_with_no_writable_cache_folder_caches_in_the_temporary_folder_
     assert again.returncode == 0 and again.stderr.count("\n") == 1
 
 
+@pytest.mark.slow
 def test_the_help_of_the_main_job_works_with_no_writable_cache_folder(read_only_copy):
     _, env = read_only_copy
     result = subprocess.run(
@@ -137,6 +138,7 @@ def test_the_help_of_the_main_job_works_with_no_writable_cache_folder(read_only_
     assert result.stderr.count("\n") == 1 and "heubr_gait: cannot write numba's cache" in result.stderr
 
 
+@pytest.mark.slow
 def test_a_fresh_cache_says_the_run_compiles_first_and_a_warm_one_says_nothing(tmp_path):
     env = {k: v for k, v in os.environ.items() if not k.startswith(("NUMBA_", "HEUBR_GAIT_"))}
     env |= {"NUMBA_CACHE_DIR": str(tmp_path / "numba"), "PYTHONPATH": str(ROOT / "src")}

@@ -202,6 +202,7 @@ def test_a_case_named_like_a_folder_the_user_put_there_is_refused_before_any_wor
 
 
 # ---------------------------------------------------------------- 3. compare and simulate in one folder
+@pytest.mark.slow
 def test_simulate_into_a_compare_folder_refuses_the_figures_it_would_replace(tmp_path, cases):
     out = tmp_path / "out"
     code, err = in_process(
@@ -217,6 +218,7 @@ def test_simulate_into_a_compare_folder_refuses_the_figures_it_would_replace(tmp
     assert digest(out) == before
 
 
+@pytest.mark.slow
 def test_simulate_shares_a_compare_folder_without_touching_its_outputs(previous, cases):
     before = digest(previous)
     code, err = in_process("heubr-simulate", ["--out", str(previous), "--cases", str(cases), *FAST, "--cycles", "1"])
@@ -255,6 +257,7 @@ def test_the_animation_frames_are_counted_as_documented():
     assert animation_frames([100.0], 240.0) > MAX_ANIMATION_FRAMES >= animation_frames([2.0] * 100, 30.0)
 
 
+@pytest.mark.slow
 def test_a_killed_runs_staging_folder_and_stale_lock_are_cleaned_by_the_next_run(previous, cases):
     before = digest(previous)
     proc = cli("heubr-compare-gaits", ["--out", str(previous), "-q", "--no-animation", "--no-figures"])
@@ -271,6 +274,7 @@ def test_a_killed_runs_staging_folder_and_stale_lock_are_cleaned_by_the_next_run
 
 
 # ---------------------------------------------------------------- 8. signals
+@pytest.mark.slow
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 def test_an_interrupted_compare_run_exits_in_one_line_and_keeps_the_previous_outputs(previous, signum, code):
     before = digest(previous)
@@ -340,6 +344,7 @@ def test_an_interrupted_envelope_run_ends_its_workers_and_keeps_the_previous_out
 
 
 # ---------------------------------------------------------------- 7. a killed worker
+@pytest.mark.slow
 def test_a_killed_envelope_worker_ends_the_run_in_one_line(tmp_path):
     out = _envelope_folder(tmp_path)
     before = digest(out)
@@ -359,6 +364,7 @@ def _file_size_limit() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (64_000, 64_000))
 
 
+@pytest.mark.slow
 def test_a_full_disk_names_the_file_and_keeps_the_previous_outputs(previous, cases):
     before = digest(previous)
     argv = ["--out", str(previous), "--cases", str(cases), *SMALL[:-1], "0.002"]  # a 250 kB time series

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tests._default_run import default_run_folder
 
 from heubr_gait.analysis.claims import MUCH_THRESHOLD, TIE_TOLERANCE, size_class, verdict
-from heubr_gait.cli.compare import main as compare_main
 
 TEXT_COLUMNS = ("phase", "mode_left", "mode_right")
 A_ONLY_UNUSED = ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction")
@@ -18,9 +18,7 @@ A_ONLY_UNUSED = ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, dict[str, np.ndarray]], Path]:
-    out = tmp_path_factory.mktemp("paper_claims")
-    args = ["--out", str(out), "--no-figures", "--no-animation", "--no-robustness", "--quiet"]
-    assert compare_main(args) == 0
+    out = default_run_folder(tmp_path_factory)  # one run for this module and the other reading it
     report = json.loads((out / "report.json").read_text())
     series = {}
     for case in report["cases"]:

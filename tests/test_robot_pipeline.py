@@ -84,6 +84,7 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
         assert centroidal == pytest.approx(dyn.zmp_x[k], abs=1e-9)
 
 
+@pytest.mark.slow
 def test_compare_gaits_refuses_an_unknown_robot_and_writes_nothing(tmp_path):
     out = tmp_path / "out"
     result = subprocess.run(
@@ -97,6 +98,7 @@ def test_compare_gaits_refuses_an_unknown_robot_and_writes_nothing(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_compare_gaits_on_talos_names_the_robot_and_the_limit_sources(tmp_path):
     out = tmp_path / "out"
     result = subprocess.run(

@@ -68,6 +68,7 @@ def test_a_robot_without_a_committed_set_takes_the_scaled_cases_and_says_so():
     assert [c.params for c in cases] == [c.params for c in scaled_paper_cases(g1)]
 
 
+@pytest.mark.slow
 def test_compare_gaits_runs_g1s_searched_cases_and_names_their_origin(tmp_path, monkeypatch):
     argv = ["-q", "--no-animation", "--no-figures", "--no-robustness", "--dt", "0.004", "--robot", "g1"]
     assert compare_main(["--out", str(tmp_path / "searched"), *argv]) == 0
@@ -101,6 +102,7 @@ def test_rerunning_g1s_search_reproduces_its_committed_file():
     assert "same as the committed file" in done.stderr
 
 
+@pytest.mark.slow
 def test_the_robot_option_of_the_sampling_script_refuses_an_unknown_robot_in_one_line():
     script = ROOT / "scripts" / "sample_parameter_sets.py"
     done = subprocess.run(

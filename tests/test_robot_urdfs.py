@@ -74,6 +74,7 @@ def test_a_urdf_differs_from_itself_with_a_number_off_by_1e_12_or_a_name_attribu
     assert len(differences) >= 1 and where in differences[0], differences
 
 
+@pytest.mark.slow
 def test_make_urdf_refuses_an_unknown_robot_in_one_line(tmp_path):
     out = tmp_path / "x.urdf"
     result = subprocess.run(

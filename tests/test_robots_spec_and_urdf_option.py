@@ -169,6 +169,7 @@ def _run(script: str, argv: list[str], cwd: Path) -> subprocess.CompletedProcess
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("script", "argv", "fragment"),
     [

@@ -79,6 +79,7 @@ def test_every_bc_set_of_the_sample_is_within_every_limit_at_1_ms(gait: str) -> 
         assert check.feasible, (gait, i, check.worst())
 
 
+@pytest.mark.slow
 def test_the_sample_is_deterministic_a_rerun_of_the_walk_gives_its_first_sets() -> None:
     rob = robot("heubr1")
     starts = [DATA[name] for name in DATA["walk_starts"]]

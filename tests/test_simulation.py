@@ -61,6 +61,7 @@ def test_mujoco_model_has_the_planar_base_first_and_matches_pinocchio_kinematics
     assert build_mujoco_model("B").nu == 6 and build_mujoco_model("B").neq == 2
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", WALKING)
 def test_case_walks_three_cycles_without_falling_with_feedforward_doing_most_of_the_work(runs, name):
     r = runs[name]
@@ -71,6 +72,7 @@ def test_case_walks_three_cycles_without_falling_with_feedforward_doing_most_of_
     assert not r.limit_hits and not r.saturated
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", TRACKING_CLOSELY)
 def test_the_walking_cases_track_the_plan_closely(runs, name):
     r = runs[name]
@@ -81,6 +83,7 @@ def test_the_walking_cases_track_the_plan_closely(runs, name):
     assert r.rms_cop_minus_zmp_m < 0.03
 
 
+@pytest.mark.slow
 def test_a_d05_falls_on_the_assumed_ankle_limit_and_walks_without_it(runs, robot):
     r = runs["A_D0.5"]
     assert r.fell and r.cycles_walked < 3
@@ -105,6 +108,7 @@ def test_settings_reject_bad_values(field, value):
         SimulationSettings(**{field: value})
 
 
+@pytest.mark.slow
 def test_cli_writes_json_md_figures_and_reports_what_it_measured(tmp_path):
     cases = tmp_path / "cases.toml"
     cases.write_text('["A_D0.3"]\ngait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n')
@@ -134,6 +138,7 @@ def test_cli_rejects_bad_arguments_with_exit_2(tmp_path, capsys):
     assert e.value.code == 2
 
 
+@pytest.mark.slow
 def test_side_by_side_page_is_offline_and_holds_the_planned_and_simulated_robots(runs, robot, tmp_path):
     from heubr_gait.cli.simulate import write_side_by_side_html
     from heubr_gait.viz.animation import find_remote_fetches

@@ -152,6 +152,7 @@ def _run(script: str, argv: list[str]) -> subprocess.CompletedProcess:
     )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("argv", "fragments"),
     [
