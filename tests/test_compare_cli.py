@@ -145,6 +145,7 @@ def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert all(c["stable"] for c in report["cases"])
 
 
+@pytest.mark.slow
 def test_help_explains_every_option():
     result = run_script("--help")
     assert result.returncode == 0
@@ -183,6 +184,7 @@ def test_bad_input_exits_with_one_line_and_keeps_the_previous_report(tmp_path, t
     assert [p for p in out.rglob("*") if p.name.startswith(".")] == [manifest]
 
 
+@pytest.mark.slow
 def test_a_bad_command_line_exits_2():
     result = run_script("--dt", "-1")
     assert result.returncode == 2

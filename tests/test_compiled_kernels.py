@@ -424,6 +424,7 @@ for name in sorted(PRESETS):
 """
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", ["as shipped", "mutated"])
 def test_a_sign_slip_in_the_shared_foot_rotation_is_caught_against_the_numpy_reference_in_both_kernels(variant):
     """The kernels run as Python (numba disabled) with ``compiled.foot.rot_z``'s sign slipped: the plan's

@@ -151,6 +151,7 @@ def test_a_miss_at_the_slowest_speed_does_not_end_the_frontier_before_its_first_
     assert 0.6 * 0.705**0.5 - 1e-3 <= second.cot_point.Tc_s <= 3.0 * 0.705**0.5 + 1e-3  # the scaled Tc range
 
 
+@pytest.mark.slow
 def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percent(frontiers):
     v = cot_verdict(frontiers)
     assert v["speeds_mps"] == [0.3, 0.4]
@@ -163,12 +164,14 @@ def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percen
     assert sum(len(s) for s in v["cheapest_at"].values()) == 2
 
 
+@pytest.mark.slow
 def test_the_verdict_has_none_where_a_gait_has_no_point(frontiers, ended):
     v = cot_verdict({"A": ended, "C": frontiers["C"]})
     rows = {r["speed_mps"]: r for r in v["per_speed"]}
     assert rows[0.3]["cot"]["A"] is None and rows[0.3]["cheapest"] == "C" and rows[0.3]["C_vs_A_pct"] is None
 
 
+@pytest.mark.slow
 def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
     for f in frontiers.values():
         d = f.to_dict()
@@ -179,6 +182,7 @@ def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
         assert back == f
 
 
+@pytest.mark.slow
 def test_the_repair_pass_keeps_the_walk_s_points_or_better_ones(frontiers):
     walk = cost_frontier("A", speeds=[0.3, 0.4], settings=dataclasses.replace(SMALL, repair_generations=0))
     repaired = frontiers["A"]
@@ -218,6 +222,7 @@ def test_bad_input_is_one_line_naming_the_value_and_the_bound(kwargs, error, wor
     assert words in str(e.value) and "\n" not in str(e.value)
 
 
+@pytest.mark.slow
 def test_the_markdown_and_the_figure_report_every_speed(frontiers, tmp_path):
     md = cost_markdown(frontiers)
     v = cot_verdict(frontiers)

@@ -197,6 +197,7 @@ def test_a_bad_urdf_option_is_one_line_exit_2_and_nothing_written(tmp_path, scri
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
+@pytest.mark.slow
 def test_make_urdf_writes_the_reduction_of_a_urdf_to_out(tmp_path):
     urdf = _file(tmp_path, biped(), "tiny.urdf")
     _file(tmp_path, GOOD)
