@@ -127,6 +127,7 @@ def test_the_markdown_report_states_the_tables_verdicts_and_method(small_run):
     assert "(reaction, locked)" in text
 
 
+@pytest.mark.slow
 def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert main(["--out", str(tmp_path), "--quiet", "--no-animation", "--no-figures", "--dt", "0.004"]) == 0
     report = json.loads((tmp_path / "report.json").read_text())
@@ -144,6 +145,7 @@ def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
     assert all(c["stable"] for c in report["cases"])
 
 
+@pytest.mark.slow
 def test_help_explains_every_option():
     result = run_script("--help")
     assert result.returncode == 0
@@ -152,6 +154,7 @@ def test_help_explains_every_option():
         assert option in result.stdout
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("toml", "code", "fragments"),
     [
@@ -181,6 +184,7 @@ def test_bad_input_exits_with_one_line_and_keeps_the_previous_report(tmp_path, t
     assert [p for p in out.rglob("*") if p.name.startswith(".")] == [manifest]
 
 
+@pytest.mark.slow
 def test_a_bad_command_line_exits_2():
     result = run_script("--dt", "-1")
     assert result.returncode == 2

@@ -58,6 +58,7 @@ def _rerun(gait, p):
     return run_case(Case(f"{gait}_{p.speed_mps}", gait, p.params), dt=1e-3, friction=0.8)
 
 
+@pytest.mark.slow
 def test_the_small_frontier_has_a_point_at_every_speed_asked(frontiers):
     for f in frontiers.values():
         assert [p.speed_mps for p in f.cot_frontier] == [0.3, 0.4]
@@ -65,6 +66,7 @@ def test_the_small_frontier_has_a_point_at_every_speed_asked(frontiers):
         assert f.end is None
 
 
+@pytest.mark.slow
 def test_the_cot_of_each_point_is_report_json_s_and_the_work_integral_by_hand(frontiers):
     model = __import__("heubr_gait").robot().model
     mass = sum(inertia.mass for inertia in model.inertias)
@@ -88,6 +90,7 @@ def test_the_cot_of_each_point_is_report_json_s_and_the_work_integral_by_hand(fr
         assert 0.01 < p.cot < 5.0
 
 
+@pytest.mark.slow
 def test_every_reported_point_is_within_every_urdf_limit_at_1_ms(frontiers, ended):
     n = 0
     for gait, p in _points({**frontiers, "A2": ended}):
@@ -112,6 +115,7 @@ def test_every_reported_point_is_within_every_urdf_limit_at_1_ms(frontiers, ende
     assert n >= 9
 
 
+@pytest.mark.slow
 def test_each_optimum_is_at_least_as_good_as_the_other_optimum_in_its_own_metric(frontiers):
     for f in frontiers.values():
         for c, k in zip(f.cot_frontier, f.knee_frontier, strict=True):
@@ -120,6 +124,7 @@ def test_each_optimum_is_at_least_as_good_as_the_other_optimum_in_its_own_metric
             assert k.peak_knee_torque_nm <= c.peak_knee_torque_nm
 
 
+@pytest.mark.slow
 def test_the_step_is_the_speed_times_the_cycle_time_inside_the_search_ranges(frontiers):
     for _, p in _points(frontiers):
         assert abs(p.D_m - p.speed_mps * p.Tc_s) <= 1e-12
@@ -146,6 +151,7 @@ def test_a_miss_at_the_slowest_speed_does_not_end_the_frontier_before_its_first_
     assert 0.6 * 0.705**0.5 - 1e-3 <= second.cot_point.Tc_s <= 3.0 * 0.705**0.5 + 1e-3  # the scaled Tc range
 
 
+@pytest.mark.slow
 def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percent(frontiers):
     v = cot_verdict(frontiers)
     assert v["speeds_mps"] == [0.3, 0.4]
@@ -158,12 +164,14 @@ def test_the_verdict_picks_the_gait_of_least_cot_and_gives_c_against_a_in_percen
     assert sum(len(s) for s in v["cheapest_at"].values()) == 2
 
 
+@pytest.mark.slow
 def test_the_verdict_has_none_where_a_gait_has_no_point(frontiers, ended):
     v = cot_verdict({"A": ended, "C": frontiers["C"]})
     rows = {r["speed_mps"]: r for r in v["per_speed"]}
     assert rows[0.3]["cot"]["A"] is None and rows[0.3]["cheapest"] == "C" and rows[0.3]["C_vs_A_pct"] is None
 
 
+@pytest.mark.slow
 def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
     for f in frontiers.values():
         d = f.to_dict()
@@ -174,6 +182,7 @@ def test_to_dict_has_the_documented_fields_is_json_and_round_trips(frontiers):
         assert back == f
 
 
+@pytest.mark.slow
 def test_the_repair_pass_keeps_the_walk_s_points_or_better_ones(frontiers):
     walk = cost_frontier("A", speeds=[0.3, 0.4], settings=dataclasses.replace(SMALL, repair_generations=0))
     repaired = frontiers["A"]
@@ -213,6 +222,7 @@ def test_bad_input_is_one_line_naming_the_value_and_the_bound(kwargs, error, wor
     assert words in str(e.value) and "\n" not in str(e.value)
 
 
+@pytest.mark.slow
 def test_the_markdown_and_the_figure_report_every_speed(frontiers, tmp_path):
     md = cost_markdown(frontiers)
     v = cot_verdict(frontiers)
@@ -225,6 +235,7 @@ def test_the_markdown_and_the_figure_report_every_speed(frontiers, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow
 def test_the_script_prints_the_table_and_writes_its_reports(tmp_path):
     out = tmp_path / "cot"
     cmd = [sys.executable, str(ROOT / "scripts" / "cost_frontier.py"), "--quick", "--gaits", "A", "--speeds", "0.3",
