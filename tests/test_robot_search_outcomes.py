@@ -90,28 +90,13 @@ def test_every_searched_case_is_within_every_limit_exactly_when_its_file_says_so
         outcome = sets.outcome[sets.key(case.paper_case)]
         check = check_case_result(hg.run_case(case, dt=1e-3, robot=r), limits)
         assert check.feasible == outcome["within_limits"], (name, case.name, check.worst())
-        if not check.feasible:
+        if not check.feasible:  # the least-violating candidate's recorded usages, re-verified within 1e-6
             assert check.binding == outcome["binding"][case.gait]
+            recorded = outcome["worst"][case.gait]
+            assert [n for n, _ in check.worst()] == [n for n, _ in recorded], (name, case.name)
+            assert [u for _, u in check.worst()] == pytest.approx([u for _, u in recorded], rel=1e-6)
             words = f"found for {case.name}, the least-violating candidate (binding at 1 ms: {check.binding})"
             assert words in case.origin
-
-
-@pytest.mark.parametrize("name", SEARCHED)
-def test_every_committed_candidates_recorded_usages_re_verify_at_1_ms_within_1e_6(name):
-    # what the file claims of each least-violating candidate, re-checked by planning it again (not by searching)
-    r = hg.robot(name)
-    data = json.loads(robot_sets_path(name).read_text())
-    limits = limits_from_urdf(robot=r)
-    cases = {c.paper_case: c for c in robot_paper_cases(r)[0]}
-    for key, outcome in data["outcome"].items():
-        if outcome["within_limits"]:
-            continue
-        for gait in "BC" if key == "BC" else "A":
-            case = cases[f"{gait}_D0.5"] if key == "BC" else cases[key]
-            check = check_case_result(hg.run_case(case, dt=1e-3, robot=r), limits)
-            recorded = outcome["worst"][gait]
-            assert [n for n, _ in check.worst()] == [n for n, _ in recorded], (name, key, gait)
-            assert [u for _, u in check.worst()] == pytest.approx([u for _, u in recorded], rel=1e-6)
 
 
 def _objective(r: hg.Robot, values: dict, key: str) -> float:
