@@ -35,6 +35,7 @@ from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+from heubr_gait.io.files import InsidePath
 
 GAITS: tuple[str, ...] = ("A", "B", "C")
 CASE_DT_S = 1e-3
@@ -206,7 +207,9 @@ def cot_speeds(name: str, settings: ComparisonSettings) -> tuple[tuple[float, ..
 
 
 # ---------------------------------------------------------------- the units of work (run in the workers)
-def frontier_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | None) -> list[dict[str, Any]]:
+def frontier_unit(
+    name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | InsidePath | None
+) -> list[dict[str, Any]]:
     """One (robot, gait) frontier: its entries (``FrontierEntry.to_dict``), cached as the envelope caches it."""
     from heubr_gait.envelope import FrontierPlan, RunOptions, run_frontier
 
@@ -216,7 +219,7 @@ def frontier_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir:
     return [e.to_dict() for e in env.gaits[gait].entries]
 
 
-def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | None) -> dict[str, Any]:
+def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | InsidePath | None) -> dict[str, Any]:
     """One (robot, gait) CoT frontier at the robot's Froude-scaled speeds (``CostFrontier.to_dict``).
 
     Cached in ``cache_dir/cot-<sha256>.json`` as the envelope caches its units (read as untrusted input).
@@ -268,7 +271,7 @@ class Unit:
         return f"{self.robot} {self.kind}" + (f" {self.gait}" if self.gait else "")
 
 
-def plan_units(settings: ComparisonSettings, cache_dir: Path | None) -> list[Unit]:
+def plan_units(settings: ComparisonSettings, cache_dir: Path | InsidePath | None) -> list[Unit]:
     """Every unit, the longest first (frontiers, then CoT frontiers, then the cases)."""
     units = []
     for name in settings.robots:
@@ -327,7 +330,7 @@ def _done_line(u: Unit, ok: bool, value: Any) -> str:
 def compare_robots(
     settings: ComparisonSettings,
     jobs: int | None = None,
-    cache_dir: Path | None = None,
+    cache_dir: Path | InsidePath | None = None,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """``robots.json`` as a dict: per robot its cases, frontier, CoT and what the toe buys (module docstring).

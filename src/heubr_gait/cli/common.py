@@ -24,8 +24,9 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
-from heubr_gait.io.files import Interrupted, interrupt, published_path
+from heubr_gait.io.files import Interrupted, interrupt, outputs_published, published_path
 from heubr_gait.io.inputs import int_in_range, nonnegative_float, positive_float
+from heubr_gait.io.interrupts import state
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
@@ -113,13 +114,49 @@ def exit_code(error: HeubrGaitError) -> int:
     return EXIT_CANNOT_WALK if isinstance(error, PlanningFailure) else EXIT_BAD_INPUT
 
 
+_NUMBA_FOLDER = os.sep + "numba" + os.sep
+_RETRY_S = 0.01
+"""A signal that lands in numba's Python code is sent again after this long [s] (it must not be raised there)."""
+
+
+def _inside_numba(frame: Any) -> bool:
+    """Whether the signal came while numba's own Python code runs (called from a compiled kernel, say).
+
+    An exception raised there is lost by the kernel that called it: the call then fails with a
+    ``SystemError`` ("returned a result with an exception set") instead of the interrupt.
+    """
+    while frame is not None:
+        if _NUMBA_FOLDER in frame.f_code.co_filename:
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _later(signum: int) -> None:
+    """Send ``signum`` to this process again in :data:`_RETRY_S` seconds (from a timer thread)."""
+    import threading
+
+    timer = threading.Timer(_RETRY_S, os.kill, (os.getpid(), signum))
+    timer.daemon = True
+    timer.start()
+
+
+def interrupted_line(prog: str, published: bool) -> str:
+    """The one line of an interrupted run: true to what the output folder holds."""
+    if published:
+        return f"{prog}: interrupted; the new outputs are complete"
+    return f"{prog}: interrupted; previous outputs kept"
+
+
 @contextmanager
 def _signals() -> Iterator[None]:
     """Turn SIGINT and SIGTERM into :class:`Interrupted` for the run, so that its clean-up runs.
 
     A worker process forked during the run inherits the handler: there SIGINT
     (a Ctrl-C reaches the whole process group) is ignored and SIGTERM ends the
-    worker at once; the run itself ends its workers before it unwinds.
+    worker at once; the run itself ends its workers before it unwinds. A signal
+    that lands inside numba's Python code (called from a compiled kernel) is not
+    raised there but sent again a moment later, so the kernel returns first.
     """
     import threading
 
@@ -132,6 +169,9 @@ def _signals() -> Iterator[None]:
         if os.getpid() != main_pid:
             if signum == signal.SIGTERM:
                 os._exit(128 + signum)
+            return
+        if _inside_numba(frame):
+            _later(signum)
             return
         import multiprocessing
 
@@ -177,19 +217,22 @@ def _matplotlib_config_folder() -> None:
 
 def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status."""
+    state.received, state.published = None, False
     try:
         _matplotlib_config_folder()
         with _signals():
             return run(args)
-    except Interrupted as e:
-        if e.outputs_published:  # it came while the new outputs were being moved into place
-            print(f"{prog}: interrupted; the new outputs are complete", file=sys.stderr)
-        else:
-            print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
+    except Interrupted as e:  # the line says whether the new outputs are in place (it came during or after the moves)
+        print(interrupted_line(prog, e.outputs_published or outputs_published()), file=sys.stderr)
         return 128 + e.signum
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; previous outputs kept", file=sys.stderr)
+        print(interrupted_line(prog, outputs_published()), file=sys.stderr)
         return 128 + signal.SIGINT
+    except SystemError as e:
+        if not isinstance(e.__cause__, Interrupted):  # a signal lost by compiled code that called Python
+            raise
+        print(interrupted_line(prog, e.__cause__.outputs_published or outputs_published()), file=sys.stderr)
+        return 128 + e.__cause__.signum
     except HeubrGaitError as e:
         return fail(prog, exit_code(e), str(e))
     except BrokenExecutor:

@@ -325,13 +325,25 @@ def _cost_settings(args: argparse.Namespace) -> Any:
     return dataclasses.replace(base, search=dataclasses.replace(SearchSettings(), force_split=args.force_split))
 
 
+def _cache(args: argparse.Namespace, folder: Any) -> Any:
+    """The cache: ``--cache-dir`` (opened as named), else ``DIR/.cache`` (refused if it is a link or a file).
+
+    Nothing below either is followed (:class:`heubr_gait.io.files.InsidePath`); None with ``--no-cache``.
+    """
+    from heubr_gait.io.files import InsidePath
+
+    if args.no_cache:
+        return None
+    return InsidePath(args.cache_dir) if args.cache_dir is not None else folder.cache()
+
+
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
     from heubr_gait.envelope import FrontierSearch, RunOptions, run_frontier
     from heubr_gait.envelope.report import write_reports
 
     plan, settings, bracket = planned
     out = folder.path
-    cache = None if args.no_cache else (args.cache_dir or out / ".cache")
+    cache = _cache(args, folder)
     start = time.perf_counter()
     say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
         else None  # fmt: skip
@@ -366,7 +378,7 @@ def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fol
     from heubr_gait.envelope.report import write_reports
 
     out = folder.path
-    cache = None if args.no_cache else (args.cache_dir or out / ".cache")
+    cache = _cache(args, folder)
     start = time.perf_counter()
     bar = None
     if not args.quiet:

@@ -165,7 +165,7 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out
     with OutputFolder(out, PROG, REPORTS) as folder:
         progress = Progress(args.quiet)
-        data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else out / ".cache",
+        data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else folder.cache(),
                               progress=progress)  # fmt: skip
         data["run"]["wall_s"] = progress.elapsed_s
         progress("robots.png")

@@ -14,7 +14,6 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.limits import Limits, is_tighter, limit_names
@@ -319,7 +318,7 @@ class _Sweep:
         self.sens: dict[tuple[str, str, float], list[dict[str, Any]]] = {}
         self.stc: dict[str, list[float]] = {}
         self.cost: dict[str, list[dict[str, Any]]] = {}
-        self.pending: dict[Any, tuple[Unit, Path | None]] = {}
+        self.pending: dict[Any, tuple[Unit, Any]] = {}  # the unit and its cache file
         s = search
         self.common = {"limits": s.limits.fingerprint(), "settings": s.settings.to_dict(),
                        "bracket": dataclasses.asdict(s.bracket)}  # fmt: skip

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.io.files import InsidePath
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
 
 POINT_RECORD: dict[str, Any] = {
@@ -69,10 +70,11 @@ class CacheReader:
     def __init__(self) -> None:
         self.warned = False
 
-    def read(self, path: Path, key: str, schema: Any, size: int | None = None) -> Any | None:
+    def read(self, path: InsidePath, key: str, schema: Any, size: int | None = None) -> Any | None:
         """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
 
-        With ``size`` given, the list must hold ``size`` values.
+        With ``size`` given, the list must hold ``size`` values. ``path`` is opened without following a
+        link (a link there counts as damaged).
         """
         if not path.is_file():
             return None
@@ -161,17 +163,22 @@ class Unit:
 
 
 class UnitCache:
-    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input."""
+    """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input.
+
+    ``cache_dir``: a folder (opened as named) or an :class:`~heubr_gait.io.files.InsidePath` (``DIR/.cache``);
+    nothing below it is followed.
+    """
 
     def __init__(self, cache_dir: Any, robot_name: str) -> None:
-        self.dir = Path(cache_dir) if cache_dir is not None else None
+        inside = cache_dir is None or isinstance(cache_dir, InsidePath)
+        self.dir: InsidePath | None = cache_dir if inside else InsidePath(Path(cache_dir))
         self.version = code_version() if self.dir is not None else ""
         self.robot_name = robot_name
         self.reader = CacheReader()
 
     def lookup(
         self, kind: str, payload: dict[str, Any], schema: Any = None
-    ) -> tuple[Path | None, list[dict[str, Any]] | None]:
+    ) -> tuple[InsidePath | None, list[dict[str, Any]] | None]:
         """The unit's cache file and its entries (None: not cached, or damaged).
 
         ``schema``: what each entry must hold (default :data:`ENTRY_RECORD`, a frontier entry).
@@ -182,7 +189,7 @@ class UnitCache:
         return path, self.reader.read(path, "entries", ENTRY_RECORD if schema is None else schema)
 
     @staticmethod
-    def store(path: Path | None, entries: list[dict[str, Any]]) -> None:
+    def store(path: InsidePath | None, entries: list[dict[str, Any]]) -> None:
         """Write a unit's entries to its cache file (atomically; None: no cache)."""
         from heubr_gait.io.files import write_atomic
 

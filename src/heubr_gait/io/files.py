@@ -8,7 +8,14 @@ new, empty or heubr_gait-written folder (a manifest ``DIR/.heubr_gait-<command>.
 command wrote), only names that are absent or its own, and removes only what its manifest lists; the
 outputs are built in a staging folder and published only when the run succeeds (:meth:`OutputFolder.publish`),
 the report last; the lock ``DIR/.heubr_gait.lock`` is held for the whole run (a second run is refused
-with :class:`OutputFolderInUse`). Nothing here follows a symbolic link inside the output folder.
+with :class:`OutputFolderInUse`). :class:`InsidePath` names a file or folder below a folder the user
+named (the envelope's cache ``DIR/.cache``, or ``--cache-dir``).
+
+Nothing here follows a link inside the output folder: the folder the user named is opened once and
+every name below it is opened relative to it, one component at a time, with ``O_NOFOLLOW``
+(:mod:`heubr_gait.io.nofollow`); files are replaced by a rename, so a hard link is never written
+through; the lock is refused unless it is a regular file with one name. Signals that come while the
+folder is being set up, published or released wait until that step is done (:func:`interrupt`).
 """
 
 from __future__ import annotations
@@ -20,7 +27,7 @@ import io
 import json
 import os
 import re
-import shutil
+import secrets
 import stat
 import tempfile
 from collections.abc import Iterable
@@ -29,6 +36,42 @@ from types import TracebackType
 from typing import Any
 
 from heubr_gait.exceptions import OutputError, OutputFolderInUse
+from heubr_gait.io.interrupts import Interrupted, held, interrupt, outputs_published
+from heubr_gait.io.interrupts import state as _signal_state
+from heubr_gait.io.nofollow import (
+    FOLDER_FLAGS,
+    MAX_CACHE_ENTRY_BYTES,
+    InsidePath,
+    is_dir_at,
+    kind,
+    lstat_at,
+    named,
+    open_dir,
+    payload,
+    read_at,
+    remove_path,
+    rmdir_path,
+    rmtree_at,
+    unlink_at,
+    walked,
+    write_at,
+)
+
+__all__ = [
+    "CACHE_NAME",
+    "LOCK_NAME",
+    "MAX_CACHE_ENTRY_BYTES",
+    "STAGE_PREFIX",
+    "InsidePath",
+    "Interrupted",
+    "OutputFolder",
+    "interrupt",
+    "manifest_name",
+    "outputs_published",
+    "published_path",
+    "write_atomic",
+    "write_figure",
+]
 
 LOCK_NAME = ".heubr_gait.lock"
 """The lock file of an output folder; it exists only while a run holds the folder."""
@@ -40,20 +83,45 @@ MAX_MANIFEST_BYTES = 10_000_000
 """Largest manifest read [bytes]."""
 _MANIFEST = re.compile(r"\.heubr_gait-([a-z][a-z_-]{0,40})\.json")
 _MANIFEST_TMP = re.compile(r"\.\.heubr_gait-[a-z][a-z_-]{0,40}\.json\.[^/]*\.tmp")
+_stages: dict[str, tuple[Path, int]] = {}
+"""The staging folders held by this process: their path (as text) -> (path, open descriptor)."""
 
 
-def write_atomic(path: str | Path, data: str | bytes) -> Path:
+def _in_stage(p: Path) -> tuple[int, tuple[str, ...]] | None:
+    """The descriptor of the held staging folder ``p`` is in and ``p``'s parts below it, if any."""
+    for stage, fd in _stages.values():
+        for mine, other in ((p, stage), (Path(os.path.abspath(p)), Path(os.path.abspath(stage)))):
+            n = len(other.parts)
+            if len(mine.parts) > n and mine.parts[:n] == other.parts:
+                return fd, mine.parts[n:]
+    return None
+
+
+def write_atomic(path: str | Path | InsidePath, data: str | bytes) -> Path:
     """Write ``data`` (text as UTF-8, or bytes) to ``path`` atomically and return the path.
 
-    The parent folder is created if missing. The file ends up with mode 0644.
+    The parent folder is created if missing. The file ends up with mode 0644. A path in a held
+    staging folder, or an :class:`InsidePath`, is written without following a link below that folder.
     """
+    if isinstance(path, InsidePath):
+        path.write(data)
+        return Path(str(path))
     p = Path(path)
+    data_bytes = payload(data)
+    staged = _in_stage(p)
+    if staged is not None:
+        fd, parts = staged
+        try:
+            with walked(fd, parts[:-1], create=True) as folder:
+                write_at(folder, parts[-1], data_bytes)
+        except OSError as e:
+            raise named(e, p) from None
+        return p
     p.parent.mkdir(parents=True, exist_ok=True)
-    payload = data.encode("utf-8") if isinstance(data, str) else data
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "wb") as f:
-            f.write(payload)
+            f.write(data_bytes)
             f.flush()
             os.fsync(f.fileno())
         os.chmod(tmp, 0o644)
@@ -73,41 +141,6 @@ def write_figure(fig: Any, path: str | Path, **savefig: Any) -> Path:
     savefig.setdefault("format", Path(path).suffix.lstrip(".").lower() or "png")
     fig.savefig(buf, **savefig)
     return write_atomic(path, buf.getvalue())
-
-
-class Interrupted(BaseException):
-    """SIGINT or SIGTERM arrived during a run (a BaseException: nothing on the way catches it by mistake).
-
-    Attributes:
-        signum: the signal's number.
-        outputs_published: it came while the new outputs were moved into place, which were completed first.
-    """
-
-    def __init__(self, signum: int, outputs_published: bool = False) -> None:
-        super().__init__(f"signal {signum}")
-        self.signum = signum
-        self.outputs_published = outputs_published
-
-
-_moving = False
-_pending: int | None = None
-_received: int | None = None
-"""The signal a run received (reset when an output folder is entered): publish refuses to run after one, even
-if the :class:`Interrupted` it raised was swallowed on the way (raised inside a finaliser, for example)."""
-
-
-def interrupt(signum: int) -> None:
-    """What a signal handler calls: raise :class:`Interrupted`, or hold the signal during a publish.
-
-    While :meth:`OutputFolder.publish` moves the outputs into place, the signal is held until the moves are
-    done (publish raises it then).
-    """
-    global _pending, _received
-    if _moving:
-        _pending = signum
-        return
-    _received = signum
-    raise Interrupted(signum)
 
 
 def manifest_name(command: str) -> str:
@@ -137,17 +170,6 @@ def _alive(pid: int) -> bool:
     return True
 
 
-def _lexists(p: Path) -> bool:
-    return os.path.lexists(p)
-
-
-def _is_real_dir(p: Path) -> bool:
-    try:
-        return stat.S_ISDIR(os.lstat(p).st_mode)
-    except OSError:
-        return False
-
-
 def _safe_relative(text: object) -> bool:
     """A relative path of plain names (no ``..``, no absolute path, no empty part)."""
     if not isinstance(text, str) or not text or len(text) > 1000 or "\x00" in text or "\\" in text:
@@ -158,35 +180,42 @@ def _safe_relative(text: object) -> bool:
     return all(part not in ("", ".", "..") for part in parts) and not PurePosixPath(text).is_absolute()
 
 
-def read_manifest(path: Path) -> tuple[str, tuple[str, ...]]:
-    """The command and the files (relative paths) a manifest lists.
+def read_manifest(folder: int, name: str, where: str) -> tuple[str, tuple[str, ...]]:
+    """The command and the files (relative paths) the manifest ``name`` of the open ``folder`` lists.
+
+    ``where``: the folder's path, for the messages.
 
     Raises:
-        OutputError: the manifest is not a small regular file of the documented form.
+        OutputError: the manifest is not a small regular file (a link is not followed) of the documented form.
     """
     fix = "if the outputs of that folder are not needed, remove the folder by hand; else name another --out"
     try:
-        st = os.lstat(path)
-        if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_MANIFEST_BYTES:
-            raise OutputError(str(path.parent), f"its manifest {path.name} is not a small regular file; {fix}")
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise OutputError(str(path.parent), f"its manifest {path.name} cannot be read ({e}); {fix}") from e
+        data = json.loads(read_at(folder, name, MAX_MANIFEST_BYTES).decode("utf-8"))
+    except OSError as e:
+        if e.errno in (errno.ELOOP, errno.EINVAL, errno.EFBIG, errno.EISDIR):
+            raise OutputError(where, f"its manifest {name} is not a small regular file; {fix}") from e
+        raise OutputError(where, f"its manifest {name} cannot be read ({e.strerror or e}); {fix}") from e
+    except (UnicodeDecodeError, ValueError, RecursionError) as e:
+        raise OutputError(where, f"its manifest {name} cannot be read ({e}); {fix}") from e
     files = data.get("files") if isinstance(data, dict) else None
     command = data.get("command") if isinstance(data, dict) else None
     if not isinstance(command, str) or not isinstance(files, list) or not all(_safe_relative(f) for f in files):
-        raise OutputError(str(path.parent), f"its manifest {path.name} is damaged; {fix}")
+        raise OutputError(where, f"its manifest {name} is damaged; {fix}")
     return command, tuple(files)
 
 
-def _nested_output(p: Path) -> bool:
+def _nested_output(folder: int, name: str) -> bool:
     """A real folder that holds a heubr_gait manifest (another command's output folder)."""
-    if not _is_real_dir(p):
-        return False
     try:
-        return any(_MANIFEST.fullmatch(name) for name in os.listdir(p))
+        fd = open_dir(folder, name)
     except OSError:
         return False
+    try:
+        return any(_MANIFEST.fullmatch(n) for n in os.listdir(fd))
+    except OSError:
+        return False
+    finally:
+        os.close(fd)
 
 
 def _infrastructure(name: str) -> bool:
@@ -218,10 +247,12 @@ class OutputFolder:
     absent or the command's own), locked, a killed run's staging folder removed,
     the folder claimed (the manifest written if missing) and a staging folder
     :attr:`stage` made. On exit the staging folder is removed and the lock released.
+    ``path`` itself is opened as named; nothing below it is followed (a link at any level).
 
     Raises:
         OutputError: ``path`` is empty, exists and is not a folder, cannot be created or written,
-            holds files heubr_gait did not write, or a name the run writes belongs to someone else.
+            holds files heubr_gait did not write, or a name the run writes belongs to someone else;
+            its lock is not a regular file with one name.
         OutputFolderInUse: another run holds the folder.
     """
 
@@ -232,42 +263,53 @@ class OutputFolder:
         self.command = command
         self.names = tuple(names)
         self.manifest = self.path / manifest_name(command)
+        self._dir: int | None = None
         self._fd: int | None = None
         self._stage: Path | None = None
+        self._stage_fd: int | None = None
         self._created = False
         self._claimed = False
 
     # ------------------------------------------------------------ entry and exit
     def __enter__(self) -> OutputFolder:
-        global _received
-        _received = None
+        _signal_state.received, _signal_state.published = None, False
+        try:
+            with held():
+                self._enter()
+        except BaseException:
+            self._release(failed=True)
+            raise
+        return self
+
+    def _enter(self) -> None:
         p = self.path
         if p.exists() and not p.is_dir():
             raise OutputError(str(p), "exists and is not a folder; name a folder (it is created if missing)")
-        if p.is_dir():
-            self._check(self.names)  # before the lock: a folder that is not ours gets no lock file either
-        else:
+        if not p.is_dir():
             try:
                 p.mkdir(parents=True, exist_ok=True)
             except OSError as e:
                 raise OutputError(str(p), f"cannot be created ({e.strerror or e}); name a writable folder") from e
             self._created = True
         try:
-            self._lock()
-        except BaseException:
-            self._release(failed=True)
-            raise
+            self._dir = os.open(p, FOLDER_FLAGS)
+        except OSError as e:
+            raise OutputError(str(p), f"cannot be read ({e.strerror or e}); name a readable folder") from e
+        self._check(self.names)  # before the lock: a folder that is not ours gets no lock file either
+        self._lock()
+        self._check(self.names)  # again, under the lock
+        self._clean_stale()
+        if lstat_at(self._dir, self.manifest.name) is None:
+            self._write_manifest(())
+            self._claimed = True
+        name = f"{STAGE_PREFIX}{self._key}.{os.getpid()}.{secrets.token_hex(4)}"
         try:
-            self._check(self.names)  # again, under the lock
-            self._clean_stale()
-            if not _lexists(self.manifest):
-                self._write_manifest(())
-                self._claimed = True
-            self._stage = Path(tempfile.mkdtemp(prefix=f"{STAGE_PREFIX}{self._key}.{os.getpid()}.", dir=p))
-        except BaseException:
-            self._release(failed=True)
-            raise
-        return self
+            os.mkdir(name, 0o700, dir_fd=self._dir)
+            self._stage = p / name
+            self._stage_fd = open_dir(self._dir, name)
+        except OSError as e:
+            raise OutputError(str(p), f"cannot be written ({e.strerror or e}); name a writable folder") from e
+        _stages[str(self._stage)] = (self._stage, self._stage_fd)
 
     def __exit__(
         self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None
@@ -285,44 +327,68 @@ class OutputFolder:
     def _key(self) -> str:
         return self.manifest.name.removeprefix(".heubr_gait-").removesuffix(".json")
 
+    @property
+    def _folder(self) -> int:
+        if self._dir is None:
+            raise RuntimeError("the output folder is not held")
+        return self._dir
+
+    def cache(self, *parts: str) -> InsidePath:
+        """The envelope's cache ``DIR/.cache`` (``parts``: a folder below it), for :class:`InsidePath` writes.
+
+        Raises:
+            OutputError: ``.cache`` or a part below it exists and is not a real folder (a link, a file).
+        """
+        path = InsidePath(self.path, (CACHE_NAME, *parts))
+        path.check_folder(str(self.path), "give --no-cache")
+        return path
+
     def _release(self, failed: bool) -> None:
-        if self._stage is not None:
-            shutil.rmtree(self._stage, ignore_errors=True)
-            self._stage = None
-        if failed and self._claimed and not _lexists(self.path / CACHE_NAME):
-            with contextlib.suppress(OSError, OutputError):
-                if not read_manifest(self.manifest)[1]:  # a first run that failed leaves no claim behind
-                    self.manifest.unlink()
-        self._unlock()
-        if failed and self._created:
-            with contextlib.suppress(OSError):
-                self.path.rmdir()  # only if empty
+        with held():
+            if self._stage is not None:
+                _stages.pop(str(self._stage), None)
+                if self._stage_fd is not None:
+                    os.close(self._stage_fd)
+                    self._stage_fd = None
+                if self._dir is not None:
+                    rmtree_at(self._dir, self._stage.name)
+                self._stage = None
+            if failed and self._claimed and self._dir is not None and lstat_at(self._dir, CACHE_NAME) is None:
+                with contextlib.suppress(OSError, OutputError):
+                    if not self.own_files():  # a first run that failed leaves no claim behind
+                        unlink_at(self._dir, self.manifest.name)
+            self._unlock()
+            if self._dir is not None:
+                os.close(self._dir)
+                self._dir = None
+            if failed and self._created:
+                with contextlib.suppress(OSError):
+                    self.path.rmdir()  # only if empty
 
     # ------------------------------------------------------------ ownership
     def _manifests(self) -> dict[str, tuple[str, ...]]:
         """Every manifest of the folder: its file name -> the files it lists."""
-        found = {}
-        for name in os.listdir(self.path):
-            if _MANIFEST.fullmatch(name):
-                found[name] = read_manifest(self.path / name)[1]
-        return found
+        where = str(self.path)
+        return {n: read_manifest(self._folder, n, where)[1] for n in os.listdir(self._folder) if _MANIFEST.fullmatch(n)}
 
     def own_files(self) -> tuple[str, ...]:
         """The files this command's manifest lists (none if there is no manifest)."""
-        return read_manifest(self.manifest)[1] if _lexists(self.manifest) else ()
+        if lstat_at(self._folder, self.manifest.name) is None:
+            return ()
+        return read_manifest(self._folder, self.manifest.name, str(self.path))[1]
 
     def _check(self, names: Iterable[str]) -> None:
         """Refuse a folder heubr_gait does not own, and a name the run writes that is not absent or its own."""
-        p = self.path
+        p, fd = self.path, self._folder
         try:
-            entries = os.listdir(p)
+            entries = os.listdir(fd)
             manifests = self._manifests()
         except OSError as e:
             raise OutputError(str(p), f"cannot be read ({e.strerror or e}); name a readable folder") from e
         owner = {f.split("/")[0]: name for name, files in manifests.items() for f in files}
         if manifests:
             owner.setdefault(CACHE_NAME, "")
-        foreign = [n for n in entries if not _infrastructure(n) and n not in owner and not _nested_output(p / n)]
+        foreign = [n for n in entries if not _infrastructure(n) and n not in owner and not _nested_output(fd, n)]
         if foreign and not manifests:
             raise OutputError(
                 str(p),
@@ -331,7 +397,7 @@ class OutputFolder:
             )
         mine = self.manifest.name
         for name in names:
-            if not _lexists(p / name) or owner.get(name) == mine:
+            if lstat_at(fd, name) is None or owner.get(name) == mine:
                 continue
             if owner.get(name):
                 other = owner[name].removeprefix(".heubr_gait-").removesuffix(".json")
@@ -347,19 +413,22 @@ class OutputFolder:
 
     def _write_manifest(self, files: Iterable[str]) -> None:
         text = json.dumps({"command": self.command, "files": sorted(set(files))}, indent=1)
-        write_atomic(self.manifest, text + "\n")
+        try:
+            write_at(self._folder, self.manifest.name, (text + "\n").encode())
+        except OSError as e:
+            raise named(e, self.manifest) from None
 
     def _clean_stale(self) -> None:
         """Remove what a killed run left: staging folders of processes that are gone, a manifest's temporary file."""
-        for name in os.listdir(self.path):
-            target = self.path / name
-            if name.startswith(STAGE_PREFIX) and _is_real_dir(target):
+        fd = self._folder
+        for name in os.listdir(fd):
+            if name.startswith(STAGE_PREFIX) and is_dir_at(fd, name):
                 fields = name[len(STAGE_PREFIX) :].split(".")
                 pid = int(fields[1]) if len(fields) >= 2 and fields[1].isdigit() else -1
                 if not _alive(pid) or pid == os.getpid():
-                    shutil.rmtree(target, ignore_errors=True)
-            elif _MANIFEST_TMP.fullmatch(name) and not _is_real_dir(target):
-                target.unlink(missing_ok=True)
+                    rmtree_at(fd, name)
+            elif _MANIFEST_TMP.fullmatch(name):
+                unlink_at(fd, name)
 
     # ------------------------------------------------------------ publishing
     def publish(self, last: str) -> None:
@@ -371,17 +440,15 @@ class OutputFolder:
         Raises:
             OutputError: a name to write is not absent or this command's, or a folder stands where a file goes.
         """
-        if _received is not None:  # a signal came and its Interrupted was lost: the run must not publish
-            raise Interrupted(_received)
-        stage, out = self.stage, self.path
+        if _signal_state.received is not None:  # a signal came and its Interrupted was lost: do not publish
+            raise Interrupted(_signal_state.received)
+        stage, out = self.stage, self._folder
         new = sorted(_files_under(stage))
         self._check({f.split("/")[0] for f in new})
         old = set(self.own_files())
         # Ctrl-C and SIGTERM wait until the moves are done (interrupt()): the folder holds the old outputs or
         # the new ones, never a mix.
-        global _moving, _pending
-        _moving, done = True, False
-        try:
+        with held():
             self._write_manifest(old | set(new))  # a publish cut short still lists everything it may have moved
             for rel in new:
                 if rel != last:
@@ -393,78 +460,80 @@ class OutputFolder:
             if last in new:
                 self._place(last, old)
             self._write_manifest(new)
-            done = True
-        finally:
-            _moving, signum, _pending = False, _pending, None
-            if signum is not None:
-                raise Interrupted(signum, outputs_published=done)
+            _signal_state.published = True
 
     def _place(self, rel: str, old: set[str]) -> None:
-        out = self.path
         parts = rel.split("/")
-        here = out
-        for i, part in enumerate(parts[:-1]):
-            here = here / part
-            if _is_real_dir(here):
-                continue
-            if _lexists(here):
-                if not here.is_symlink() and "/".join(parts[: i + 1]) not in old:
-                    raise OutputError(str(out), f"{'/'.join(parts[: i + 1])!r} is not a folder; move it away")
-                here.unlink()  # a link (never followed) or a file of ours where a folder goes
-            here.mkdir()
-        target = out / rel
-        if _is_real_dir(target):
-            raise OutputError(str(out), f"holds a folder {rel!r} where a file goes; move it away")
-        os.replace(self.stage / rel, target)
+        stage_fd = self._stage_fd
+        if stage_fd is None:
+            raise RuntimeError("the output folder is not held")
+        fd = os.dup(self._folder)
+        try:
+            for i, part in enumerate(parts[:-1]):
+                st = lstat_at(fd, part)
+                if st is not None and not stat.S_ISDIR(st.st_mode):
+                    if not stat.S_ISLNK(st.st_mode) and "/".join(parts[: i + 1]) not in old:
+                        raise OutputError(str(self.path), f"{'/'.join(parts[: i + 1])!r} is not a folder; move it away")
+                    os.unlink(part, dir_fd=fd)  # a link (never followed) or a file of ours where a folder goes
+                    st = None
+                if st is None:
+                    os.mkdir(part, dir_fd=fd)
+                nxt = open_dir(fd, part)
+                os.close(fd)
+                fd = nxt
+            if is_dir_at(fd, parts[-1]):
+                raise OutputError(str(self.path), f"holds a folder {rel!r} where a file goes; move it away")
+            with walked(stage_fd, parts[:-1]) as src:
+                os.replace(parts[-1], parts[-1], src_dir_fd=src, dst_dir_fd=fd)
+        finally:
+            os.close(fd)
 
     # ------------------------------------------------------------ the lock
     def _lock(self) -> None:
+        folder = self._folder
         lock = self.path / LOCK_NAME
         clear = f"if no run is using {str(self.path)!r}, remove it by hand (rm -r {str(lock)!r})"
         for _ in range(100):
             try:
-                st = os.lstat(lock)
-            except FileNotFoundError:
-                st = None
+                st = lstat_at(folder, LOCK_NAME)
             except OSError as e:
                 raise OutputError(str(self.path), f"cannot be read ({e.strerror or e}); name a readable folder") from e
-            if st is not None and not stat.S_ISREG(st.st_mode):
-                kind = "symbolic link" if stat.S_ISLNK(st.st_mode) else "folder" if stat.S_ISDIR(st.st_mode) else \
-                    "special file"  # fmt: skip
-                raise OutputError(str(self.path), f"its lock {LOCK_NAME} is a {kind}, not a lock file; {clear}")
+            if st is not None:
+                self._check_lock(st, clear)
             try:
-                fd = os.open(lock, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o644)
+                fd = os.open(LOCK_NAME, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK, 0o644, dir_fd=folder)
             except OSError as e:
                 if e.errno in (errno.ELOOP, errno.EISDIR):
                     raise OutputError(str(self.path), f"its lock {LOCK_NAME} is not a lock file; {clear}") from e
                 reason = f"cannot be written ({e.strerror or e}); name a writable folder"
                 raise OutputError(str(self.path), reason) from e
             try:
+                self._check_lock(os.fstat(fd), clear)  # a hard link made between the two looks
+            except OutputError:
+                os.close(fd)
+                raise
+            try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except OSError as e:
                 holder = _read_pid(fd)
-                try:
-                    same = os.path.samestat(os.fstat(fd), os.lstat(lock))
-                except FileNotFoundError:
-                    same = False
+                now = lstat_at(folder, LOCK_NAME)
+                same = now is not None and os.path.samestat(os.fstat(fd), now)
                 os.close(fd)
                 if e.errno in (errno.EWOULDBLOCK, errno.EAGAIN, errno.EACCES):
                     if holder is not None and not _alive(holder):
                         # The run that wrote it is gone; a process it left (a worker) still holds the file.
                         if same:
                             with contextlib.suppress(FileNotFoundError):
-                                lock.unlink()
+                                os.unlink(LOCK_NAME, dir_fd=folder)
                         continue
                     who = f"process {holder}" if holder is not None else "another process"
                     reason = f"in use by another run ({who} holds {LOCK_NAME}); wait for it or use another --out"
                     raise OutputFolderInUse(str(self.path), reason) from e
                 raise OutputError(str(self.path), f"cannot be locked ({e.strerror or e}); {clear}") from e
             # The holder before us removes the file before it unlocks: a lock on a removed file is no lock.
-            try:
-                same = os.path.samestat(os.fstat(fd), os.stat(lock, follow_symlinks=False))
-            except FileNotFoundError:
-                same = False
-            if same:
+            now = lstat_at(folder, LOCK_NAME)
+            mine = os.fstat(fd)
+            if now is not None and os.path.samestat(mine, now) and mine.st_nlink == 1:
                 os.ftruncate(fd, 0)
                 os.write(fd, f"{os.getpid()}\n".encode())
                 self._fd = fd
@@ -472,11 +541,24 @@ class OutputFolder:
             os.close(fd)
         raise OutputFolderInUse(str(self.path), "in use: its lock keeps changing hands; try again")
 
+    def _check_lock(self, st: os.stat_result, clear: str) -> None:
+        """Refuse a lock that is not a regular file with one name (a link, a folder, a hard link to a file)."""
+        if not stat.S_ISREG(st.st_mode):
+            raise OutputError(str(self.path), f"its lock {LOCK_NAME} is a {kind(st)}, not a lock file; {clear}")
+        if st.st_nlink != 1:
+            raise OutputError(
+                str(self.path),
+                f"its lock {LOCK_NAME} is a hard link ({st.st_nlink} names of one file), not a lock file; {clear}",
+            )
+
     def _unlock(self) -> None:
         if self._fd is None:
             return
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(self.path / LOCK_NAME)
+        if self._dir is not None:
+            now = lstat_at(self._dir, LOCK_NAME)
+            if now is not None and os.path.samestat(os.fstat(self._fd), now):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(LOCK_NAME, dir_fd=self._dir)
         os.close(self._fd)
         self._fd = None
 
@@ -500,24 +582,13 @@ def _files_under(folder: Path) -> list[str]:
     return found
 
 
-def _discard(out: Path, rel: str) -> None:
+def _discard(out: int, rel: str) -> None:
     """Remove the file ``out/rel`` of an earlier run, if it is still a file or a link below real folders."""
-    here = out
-    parts = rel.split("/")
-    for part in parts[:-1]:
-        here = here / part
-        if not _is_real_dir(here):
-            return
-    target = here / parts[-1]
-    if _lexists(target) and not _is_real_dir(target):
-        target.unlink()
+    remove_path(out, rel)
 
 
-def _prune(out: Path, removed: Iterable[str]) -> None:
-    """Remove the folders of removed files that are now empty, deepest first."""
+def _prune(out: int, removed: Iterable[str]) -> None:
+    """Remove the folders of removed files that are now empty, deepest first (below real folders only)."""
     folders = {"/".join(rel.split("/")[:i]) for rel in removed for i in range(1, rel.count("/") + 1)}
     for rel in sorted(folders, key=lambda f: -f.count("/")):
-        target = out / rel
-        if _is_real_dir(target):
-            with contextlib.suppress(OSError):
-                target.rmdir()
+        rmdir_path(out, rel)
