@@ -116,17 +116,26 @@ def output_path(text: str | None, robot) -> Path:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heubr-make-urdf``: write the robot's URDF, print its path; the exit status."""
-    from heubr_gait.io.files import write_atomic
+    from heubr_gait.cli.common import _signals, interrupted_line
+    from heubr_gait.io.files import Interrupted, write_atomic
+    from heubr_gait.io.interrupts import held, state
 
     args = build_parser().parse_args(argv)
+    state.received, state.published = None, False
     try:
-        r = robot_from_args(args)
-        path = output_path(args.out, r)
-        text = r.urdf_text()
-        write_atomic(path, text)
-        root = source_checkout()
-        if args.out is None and root is not None:  # the package's copy, which a wheel carries, stays equal
-            write_atomic(root / "src" / "heubr_gait" / "data" / r.urdf_relative_path, text)
+        with _signals():
+            r = robot_from_args(args)
+            path = output_path(args.out, r)
+            text = r.urdf_text()
+            with held():  # a signal waits until both copies are written
+                write_atomic(path, text)
+                root = source_checkout()
+                if args.out is None and root is not None:  # the package's copy, which a wheel carries, stays equal
+                    write_atomic(root / "src" / "heubr_gait" / "data" / r.urdf_relative_path, text)
+                state.published = True
+    except Interrupted as e:
+        print(interrupted_line(PROG, e.outputs_published or state.published), file=sys.stderr)
+        return 128 + e.signum
     except HeubrGaitError as e:
         return fail(PROG, EXIT_BAD_INPUT, str(e))
     except OSError as e:

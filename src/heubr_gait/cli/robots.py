@@ -165,8 +165,12 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out
     with OutputFolder(out, PROG, REPORTS) as folder:
         progress = Progress(args.quiet)
-        data = compare_robots(settings, jobs=args.jobs, cache_dir=None if args.no_cache else folder.cache(),
-                              progress=progress)  # fmt: skip
+        cache = None
+        if not args.no_cache:  # DIR/.cache and each robot's folder in it: real folders or absent, never links
+            cache = folder.cache()
+            for name in settings.robots:
+                folder.cache(name)
+        data = compare_robots(settings, jobs=args.jobs, cache_dir=cache, progress=progress)
         data["run"]["wall_s"] = progress.elapsed_s
         progress("robots.png")
         write_robots_reports(data, folder.stage)

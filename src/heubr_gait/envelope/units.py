@@ -70,7 +70,7 @@ class CacheReader:
     def __init__(self) -> None:
         self.warned = False
 
-    def read(self, path: InsidePath, key: str, schema: Any, size: int | None = None) -> Any | None:
+    def read(self, path: InsidePath | Path, key: str, schema: Any, size: int | None = None) -> Any | None:
         """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
 
         With ``size`` given, the list must hold ``size`` values. ``path`` is opened without following a
