@@ -141,6 +141,16 @@ def _later(signum: int) -> None:
     timer.start()
 
 
+def _lost_interrupt(error: BaseException) -> Interrupted | None:
+    """The :class:`Interrupted` a ``SystemError`` ("returned a result with an exception set") was caused by."""
+    seen: BaseException | None = error
+    for _ in range(20):
+        if seen is None or isinstance(seen, Interrupted):
+            return seen
+        seen = seen.__cause__ or seen.__context__
+    return None
+
+
 def interrupted_line(prog: str, published: bool) -> str:
     """The one line of an interrupted run: true to what the output folder holds."""
     if published:
@@ -229,10 +239,11 @@ def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse
         print(interrupted_line(prog, outputs_published()), file=sys.stderr)
         return 128 + signal.SIGINT
     except SystemError as e:
-        if not isinstance(e.__cause__, Interrupted):  # a signal lost by compiled code that called Python
+        lost = _lost_interrupt(e)  # a signal raised inside Python code that compiled code called
+        if lost is None:
             raise
-        print(interrupted_line(prog, e.__cause__.outputs_published or outputs_published()), file=sys.stderr)
-        return 128 + e.__cause__.signum
+        print(interrupted_line(prog, lost.outputs_published or outputs_published()), file=sys.stderr)
+        return 128 + lost.signum
     except HeubrGaitError as e:
         return fail(prog, exit_code(e), str(e))
     except BrokenExecutor:

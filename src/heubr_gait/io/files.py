@@ -344,26 +344,36 @@ class OutputFolder:
         return path
 
     def _release(self, failed: bool) -> None:
-        with held():
-            if self._stage is not None:
-                _stages.pop(str(self._stage), None)
-                if self._stage_fd is not None:
-                    os.close(self._stage_fd)
-                    self._stage_fd = None
-                if self._dir is not None:
-                    rmtree_at(self._dir, self._stage.name)
-                self._stage = None
-            if failed and self._claimed and self._dir is not None and lstat_at(self._dir, CACHE_NAME) is None:
-                with contextlib.suppress(OSError, OutputError):
-                    if not self.own_files():  # a first run that failed leaves no claim behind
-                        unlink_at(self._dir, self.manifest.name)
-            self._unlock()
+        try:
+            with held():
+                self._free(failed)
+        except Interrupted:
+            if self._dir is not None or self._fd is not None:  # it came before the step was held: free again
+                with held():
+                    self._free(True)
+            raise
+
+    def _free(self, failed: bool) -> None:
+        """Remove the staging folder (and a failed first run's claim), release the lock, close the folder."""
+        if self._stage is not None:
+            _stages.pop(str(self._stage), None)
+            if self._stage_fd is not None:
+                os.close(self._stage_fd)
+                self._stage_fd = None
             if self._dir is not None:
-                os.close(self._dir)
-                self._dir = None
-            if failed and self._created:
-                with contextlib.suppress(OSError):
-                    self.path.rmdir()  # only if empty
+                rmtree_at(self._dir, self._stage.name)
+            self._stage = None
+        if failed and self._claimed and self._dir is not None and lstat_at(self._dir, CACHE_NAME) is None:
+            with contextlib.suppress(OSError, OutputError):
+                if not self.own_files():  # a first run that failed leaves no claim behind
+                    unlink_at(self._dir, self.manifest.name)
+        self._unlock()
+        if self._dir is not None:
+            os.close(self._dir)
+            self._dir = None
+        if failed and self._created:
+            with contextlib.suppress(OSError):
+                self.path.rmdir()  # only if empty
 
     # ------------------------------------------------------------ ownership
     def _manifests(self) -> dict[str, tuple[str, ...]]:
