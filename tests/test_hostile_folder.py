@@ -416,7 +416,8 @@ def _loading_command(out: Path, module: str, signum: int) -> subprocess.Complete
 @pytest.mark.parametrize(
     ("module", "signum"),
     [("numba", signal.SIGINT), ("pinocchio", signal.SIGINT), ("scipy.optimize", signal.SIGTERM),
-     ("heubr_gait.cli.compare", signal.SIGINT), ("heubr_gait.viz.figures", signal.SIGINT)],
+     ("heubr_gait.cli.compare", signal.SIGINT), ("heubr_gait.analysis.cases", signal.SIGINT),
+     ("heubr_gait.io.outputs", signal.SIGTERM)],  # the last two: in the run, the second with its folder held
 )  # fmt: skip
 @pytest.mark.slow
 def test_a_signal_while_the_command_loads_exits_in_one_line_and_writes_nothing(tmp_path, decoy, module, signum):
@@ -429,9 +430,18 @@ def test_a_signal_while_the_command_loads_exits_in_one_line_and_writes_nothing(t
     assert digest(decoy) == outside
 
 
+def _loaded_numba(pid: int) -> bool:
+    """Whether process ``pid`` has mapped numba's compiled dispatcher (the package's own code is running)."""
+    try:
+        return "numba" in Path(f"/proc/{pid}/maps").read_text()
+    except OSError:
+        return False
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("after_s", [0.05, 0.4, 1.5, 4.0])
+@pytest.mark.parametrize("after_s", [0.0, 0.3, 1.0, 3.0])
 def test_a_real_ctrl_c_at_any_moment_gives_130_one_line_and_leaves_nothing(previous, cases, after_s):
+    """From the moment the package's code runs (before it, the interpreter is starting up: Python's own handling)."""
     import time
 
     before = digest(previous)
@@ -439,6 +449,9 @@ def test_a_real_ctrl_c_at_any_moment_gives_130_one_line_and_leaves_nothing(previ
         [sys.executable, "-m", "heubr_gait.cli.compare", "--out", str(previous), "--cases", str(cases), *SMALL],
         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True,
     )  # fmt: skip
+    end = time.monotonic() + 120
+    while not _loaded_numba(proc.pid) and proc.poll() is None and time.monotonic() < end:
+        time.sleep(0.005)
     time.sleep(after_s)
     if proc.poll() is None:
         os.killpg(proc.pid, signal.SIGINT)

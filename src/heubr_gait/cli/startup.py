@@ -6,7 +6,9 @@ heubr_gait.cli.<tool>`` or the ``scripts/`` wrapper of one), a signal that comes
 the run, before the process exits) prints ``<command>: interrupted; previous outputs kept`` (or "the new
 outputs are complete" once a run published them) and exits 130 (SIGINT) or 143 (SIGTERM), instead of a
 ``KeyboardInterrupt`` traceback. Nothing is held then: the output folder is taken only inside the run, whose
-handler (:func:`heubr_gait.cli.common.run_main`) replaces this one. A library import changes nothing.
+handler (:func:`heubr_gait.cli.common.run_main`) replaces this one. A library import changes nothing. Before
+this module runs the interpreter is still starting up (``site``, the console script's own first line): a signal
+then is Python's to handle.
 """
 
 from __future__ import annotations
