@@ -183,9 +183,9 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
     """``folder/<case>_mujoco.png`` for every run."""
     from matplotlib.figure import Figure
 
-    from heubr_gait.io.files import write_figure
+    from heubr_gait.io.files import make_folder, write_figure
 
-    folder.mkdir(parents=True, exist_ok=True)
+    make_folder(folder)
     paths = []
     for run in runs:
         fig = Figure(figsize=(9, 8), dpi=100)

@@ -66,6 +66,7 @@ __all__ = [
     "Interrupted",
     "OutputFolder",
     "interrupt",
+    "make_folder",
     "manifest_name",
     "outputs_published",
     "published_path",
@@ -132,6 +133,22 @@ def write_atomic(path: str | Path | InsidePath, data: str | bytes) -> Path:
         if isinstance(e, OSError) and not e.filename:  # a full disk: name the file, not only the reason
             e.filename = str(p)
         raise
+    return p
+
+
+def make_folder(path: str | os.PathLike[str]) -> Path:
+    """Make the folder ``path`` and its missing parents; in a held staging folder no link below it is followed."""
+    p = Path(path)
+    staged = _in_stage(p)
+    if staged is None:
+        p.mkdir(parents=True, exist_ok=True)
+        return p
+    fd, parts = staged
+    try:
+        with walked(fd, parts, create=True):
+            pass
+    except OSError as e:
+        raise named(e, p) from None
     return p
 
 

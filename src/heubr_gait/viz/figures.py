@@ -39,7 +39,7 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.io.files import write_figure
+from heubr_gait.io.files import make_folder, write_figure
 from heubr_gait.robots.params import JOINT_KINDS, JOINT_NAMES, SIDES
 
 if TYPE_CHECKING:
@@ -643,8 +643,7 @@ def write_figures(
     truncated PNG under a final name.
     """
     makers = figure_makers(results, robot)
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out_dir)
     paths = []
     for name in FIGURE_FILES:
         fig = makers[name]()
