@@ -365,6 +365,24 @@ def test_a_signal_inside_a_compiled_kernel_ends_as_an_interrupt_once_the_kernel_
         assert isinstance(caught, SystemError) and isinstance(common._lost_interrupt(caught), Interrupted)
 
 
+def test_only_numbas_code_called_back_from_a_kernel_defers_a_signal():
+    from types import SimpleNamespace
+
+    def stack(*files_outermost_first):
+        frame = None
+        for name in files_outermost_first:
+            frame = SimpleNamespace(f_code=SimpleNamespace(co_filename=name), f_back=frame)
+        return frame
+
+    ours = "/repo/src/heubr_gait/dynamics/inverse.py"
+    numba = f"{os.sep}site-packages{os.sep}numba{os.sep}core{os.sep}"
+    assert common._inside_numba(stack(ours, numba + "serialize.py"))  # a kernel unpickling a constant
+    assert common._inside_numba(stack(ours, numba + "serialize.py", "/usr/lib/python3.11/pickle.py"))
+    assert not common._inside_numba(stack(ours, numba + "dispatcher.py", numba + "compiler.py"))  # a compile
+    assert not common._inside_numba(stack(ours))
+    assert not common._inside_numba(None)
+
+
 def test_a_signal_lost_by_compiled_code_still_exits_130_in_one_line(monkeypatch, tmp_path):
     def run(args):
         inner = SystemError("<function _numba_unpickle> returned a result with an exception set")

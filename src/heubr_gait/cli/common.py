@@ -120,16 +120,19 @@ _RETRY_S = 0.01
 
 
 def _inside_numba(frame: Any) -> bool:
-    """Whether the signal came while numba's own Python code runs (called from a compiled kernel, say).
+    """Whether the signal came while numba's Python code runs for a compiled kernel (called back from it).
 
     An exception raised there is lost by the kernel that called it: the call then fails with a
-    ``SystemError`` ("returned a result with an exception set") instead of the interrupt.
+    ``SystemError`` ("returned a result with an exception set") instead of the interrupt. numba's
+    compiler, which a first call runs from the dispatcher (``numba/core/dispatcher.py``), passes an
+    exception on: a signal there is raised at once (a cold compile takes seconds).
     """
+    outermost = None
     while frame is not None:
         if _NUMBA_FOLDER in frame.f_code.co_filename:
-            return True
+            outermost = frame.f_code.co_filename
         frame = frame.f_back
-    return False
+    return outermost is not None and not outermost.endswith(os.path.join("numba", "core", "dispatcher.py"))
 
 
 def _later(signum: int) -> None:
