@@ -483,3 +483,22 @@ def test_a_real_ctrl_c_at_any_moment_gives_130_one_line_and_leaves_nothing(previ
                         f"{COMPARE}: interrupted; the new outputs are complete")  # fmt: skip
     assert not staging(previous) and not (previous / LOCK_NAME).exists()
     assert digest(previous) == before
+
+
+@pytest.mark.slow
+def test_a_signal_after_the_run_before_the_process_exits_says_the_new_outputs_are_complete(previous, cases):
+    code = textwrap.dedent(f"""
+        import os, signal, sys, time
+        sys.argv = ["heubr-compare-gaits", "--out", {str(previous)!r}, "--cases", {str(cases)!r}, *{SMALL!r}]
+        from heubr_gait.cli.compare import main
+        status = main()
+        os.kill(os.getpid(), signal.SIGINT)  # after the run, before the exit
+        time.sleep(30)
+        sys.exit(status)
+    """)
+    before = digest(previous)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 130, done.stderr
+    assert one_line(done.stderr) == f"{COMPARE}: interrupted; the new outputs are complete"
+    assert not staging(previous) and not (previous / LOCK_NAME).exists()
+    assert digest(previous) == before  # the same case: the same outputs

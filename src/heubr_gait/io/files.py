@@ -26,18 +26,30 @@ import fcntl
 import io
 import json
 import os
-import re
 import secrets
 import stat
 import tempfile
 from collections.abc import Iterable
-from pathlib import Path, PurePosixPath
+from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from heubr_gait.exceptions import OutputError, OutputFolderInUse
 from heubr_gait.io.interrupts import Interrupted, held, interrupt, outputs_published
 from heubr_gait.io.interrupts import state as _signal_state
+from heubr_gait.io.manifest import (
+    CACHE_NAME,
+    LOCK_NAME,
+    MANIFEST,
+    MANIFEST_TMP,
+    MAX_MANIFEST_BYTES,
+    STAGE_PREFIX,
+    infrastructure,
+    manifest_name,
+    nested_output,
+    read_manifest,
+    shown_names,
+)
 from heubr_gait.io.nofollow import (
     FOLDER_FLAGS,
     MAX_CACHE_ENTRY_BYTES,
@@ -48,7 +60,6 @@ from heubr_gait.io.nofollow import (
     named,
     open_dir,
     payload,
-    read_at,
     remove_path,
     rmdir_path,
     rmtree_at,
@@ -61,6 +72,7 @@ __all__ = [
     "CACHE_NAME",
     "LOCK_NAME",
     "MAX_CACHE_ENTRY_BYTES",
+    "MAX_MANIFEST_BYTES",
     "STAGE_PREFIX",
     "InsidePath",
     "Interrupted",
@@ -70,20 +82,11 @@ __all__ = [
     "manifest_name",
     "outputs_published",
     "published_path",
+    "read_manifest",
     "write_atomic",
     "write_figure",
 ]
 
-LOCK_NAME = ".heubr_gait.lock"
-"""The lock file of an output folder; it exists only while a run holds the folder."""
-STAGE_PREFIX = ".heubr_gait-stage."
-"""Start of a staging folder's name: ``.heubr_gait-stage.<command>.<pid>.<random>``."""
-CACHE_NAME = ".cache"
-"""The per-row cache of the envelope commands, ``DIR/.cache``: heubr_gait's in a folder that holds a manifest."""
-MAX_MANIFEST_BYTES = 10_000_000
-"""Largest manifest read [bytes]."""
-_MANIFEST = re.compile(r"\.heubr_gait-([a-z][a-z_-]{0,40})\.json")
-_MANIFEST_TMP = re.compile(r"\.\.heubr_gait-[a-z][a-z_-]{0,40}\.json\.[^/]*\.tmp")
 _stages: dict[str, tuple[Path, int]] = {}
 """The staging folders held by this process: their path (as text) -> (path, open descriptor)."""
 
@@ -160,14 +163,6 @@ def write_figure(fig: Any, path: str | Path, **savefig: Any) -> Path:
     return write_atomic(path, buf.getvalue())
 
 
-def manifest_name(command: str) -> str:
-    """The manifest file of ``command`` (``heubr-compare-gaits`` -> ``.heubr_gait-compare-gaits.json``)."""
-    key = command.removeprefix("heubr-")
-    if not _MANIFEST.fullmatch(f".heubr_gait-{key}.json"):
-        raise ValueError(f"not a command name: {command!r}")
-    return f".heubr_gait-{key}.json"
-
-
 def published_path(path: str | os.PathLike[str]) -> str:
     """``path`` with a staging folder left out: where a staged file goes once published."""
     parts = Path(path).parts
@@ -185,70 +180,6 @@ def _alive(pid: int) -> bool:
     except PermissionError:
         return True
     return True
-
-
-def _safe_relative(text: object) -> bool:
-    """A relative path of plain names (no ``..``, no absolute path, no empty part)."""
-    if not isinstance(text, str) or not text or len(text) > 1000 or "\x00" in text or "\\" in text:
-        return False
-    parts = text.split("/")
-    if _infrastructure(parts[0]) or parts[0] == CACHE_NAME:  # never the lock, a manifest, a staging folder
-        return False
-    return all(part not in ("", ".", "..") for part in parts) and not PurePosixPath(text).is_absolute()
-
-
-def read_manifest(folder: int, name: str, where: str) -> tuple[str, tuple[str, ...]]:
-    """The command and the files (relative paths) the manifest ``name`` of the open ``folder`` lists.
-
-    ``where``: the folder's path, for the messages.
-
-    Raises:
-        OutputError: the manifest is not a small regular file (a link is not followed) of the documented form.
-    """
-    fix = "if the outputs of that folder are not needed, remove the folder by hand; else name another --out"
-    try:
-        data = json.loads(read_at(folder, name, MAX_MANIFEST_BYTES).decode("utf-8"))
-    except OSError as e:
-        if e.errno in (errno.ELOOP, errno.EINVAL, errno.EFBIG, errno.EISDIR):
-            raise OutputError(where, f"its manifest {name} is not a small regular file; {fix}") from e
-        raise OutputError(where, f"its manifest {name} cannot be read ({e.strerror or e}); {fix}") from e
-    except (UnicodeDecodeError, ValueError, RecursionError) as e:
-        raise OutputError(where, f"its manifest {name} cannot be read ({e}); {fix}") from e
-    files = data.get("files") if isinstance(data, dict) else None
-    command = data.get("command") if isinstance(data, dict) else None
-    if not isinstance(command, str) or not isinstance(files, list) or not all(_safe_relative(f) for f in files):
-        raise OutputError(where, f"its manifest {name} is damaged; {fix}")
-    return command, tuple(files)
-
-
-def _nested_output(folder: int, name: str) -> bool:
-    """A real folder that holds a heubr_gait manifest (another command's output folder)."""
-    try:
-        fd = open_dir(folder, name)
-    except OSError:
-        return False
-    try:
-        return any(_MANIFEST.fullmatch(n) for n in os.listdir(fd))
-    except OSError:
-        return False
-    finally:
-        os.close(fd)
-
-
-def _infrastructure(name: str) -> bool:
-    """The lock, a manifest, a staging folder, a manifest's temporary file."""
-    return (
-        name == LOCK_NAME
-        or name.startswith(STAGE_PREFIX)
-        or bool(_MANIFEST.fullmatch(name))
-        or bool(_MANIFEST_TMP.fullmatch(name))
-    )
-
-
-def _shown_names(names: Iterable[str], limit: int = 3) -> str:
-    names = sorted(names)
-    text = ", ".join(repr(n) for n in names[:limit])
-    return text + (f" and {len(names) - limit} more" if len(names) > limit else "")
 
 
 class OutputFolder:
@@ -396,7 +327,7 @@ class OutputFolder:
     def _manifests(self) -> dict[str, tuple[str, ...]]:
         """Every manifest of the folder: its file name -> the files it lists."""
         where = str(self.path)
-        return {n: read_manifest(self._folder, n, where)[1] for n in os.listdir(self._folder) if _MANIFEST.fullmatch(n)}
+        return {n: read_manifest(self._folder, n, where)[1] for n in os.listdir(self._folder) if MANIFEST.fullmatch(n)}
 
     def own_files(self) -> tuple[str, ...]:
         """The files this command's manifest lists (none if there is no manifest)."""
@@ -415,11 +346,11 @@ class OutputFolder:
         owner = {f.split("/")[0]: name for name, files in manifests.items() for f in files}
         if manifests:
             owner.setdefault(CACHE_NAME, "")
-        foreign = [n for n in entries if not _infrastructure(n) and n not in owner and not _nested_output(fd, n)]
+        foreign = [n for n in entries if not infrastructure(n) and n not in owner and not nested_output(fd, n)]
         if foreign and not manifests:
             raise OutputError(
                 str(p),
-                f"holds files heubr_gait did not write ({_shown_names(foreign)}); name a new or empty folder "
+                f"holds files heubr_gait did not write ({shown_names(foreign)}); name a new or empty folder "
                 "(it is created if missing), or one an earlier run of this command wrote",
             )
         mine = self.manifest.name
@@ -454,7 +385,7 @@ class OutputFolder:
                 pid = int(fields[1]) if len(fields) >= 2 and fields[1].isdigit() else -1
                 if not _alive(pid) or pid == os.getpid():
                     rmtree_at(fd, name)
-            elif _MANIFEST_TMP.fullmatch(name):
+            elif MANIFEST_TMP.fullmatch(name):
                 unlink_at(fd, name)
 
     # ------------------------------------------------------------ publishing
