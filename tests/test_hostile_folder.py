@@ -407,7 +407,9 @@ def _stderr(fn) -> tuple[int, str]:
 def test_only_the_packages_commands_get_the_early_signal_handling():
     assert command_name(["/venv/bin/heubr-compare-gaits"], ["python", "/venv/bin/heubr-compare-gaits"]) == COMPARE
     assert command_name(["-m"], ["python", "-m", "heubr_gait.cli.robots", "-q"]) == "compare_robots"
-    assert command_name(["/repo/scripts/envelope.py"], ["python", "/repo/scripts/envelope.py"]) == "heubr-envelope"
+    wrapper = str(Path(__file__).resolve().parents[1] / "scripts" / "envelope.py")
+    assert command_name([wrapper], ["python", wrapper]) == "heubr-envelope"
+    assert command_name(["/elsewhere/scripts/envelope.py"], ["python", "/elsewhere/scripts/envelope.py"]) is None
     assert command_name(["/usr/bin/pytest"], ["python", "-m", "pytest"]) is None
     assert command_name(["-c"], ["python", "-c", "import heubr_gait"]) is None
     assert command_name(["/home/me/envelope.py"], ["python", "/home/me/envelope.py"]) is None

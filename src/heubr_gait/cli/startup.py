@@ -49,8 +49,10 @@ def command_name(argv: list[str] | None = None, orig_argv: list[str] | None = No
     base = os.path.basename(first)
     if base.startswith("heubr-"):
         return COMMANDS.get(base)
-    if base.endswith(".py") and os.path.basename(os.path.dirname(os.path.abspath(first))) == "scripts":
-        return COMMANDS.get(base)
+    folder = os.path.dirname(os.path.abspath(first))
+    checkout = os.path.join(os.path.dirname(folder), "src", "heubr_gait", "__init__.py")
+    if base.endswith(".py") and os.path.basename(folder) == "scripts" and os.path.isfile(checkout):
+        return COMMANDS.get(base)  # a scripts/ wrapper of a source checkout
     return None
 
 
