@@ -37,6 +37,7 @@ from heubr_gait.io.jsonio import dumps_strict, loads_strict
 if TYPE_CHECKING:
     from heubr_gait.analysis.limits import Limits
     from heubr_gait.envelope.space import SearchSettings
+    from heubr_gait.io.files import InsidePath
     from heubr_gait.robots.base import Robot
 
 SAME = 1e-9
@@ -65,11 +66,11 @@ class CacheSeal:
         """The seal of an entry computed under the limits of fingerprint ``limits``."""
         return dataclasses.replace(self, limits=limits)
 
-    def header(self, path: Path) -> dict[str, Any]:
+    def header(self, path: InsidePath | Path) -> dict[str, Any]:
         """What the entry ``path`` (``<kind>-<key>.json``) must say about itself."""
         from heubr_gait.envelope.units import CACHE_SCHEMA, package_version
 
-        kind, _, key = path.stem.partition("-")
+        kind, _, key = Path(path.name).stem.partition("-")
         return {
             "schema": CACHE_SCHEMA, "package": package_version(), "code_sha256": self.code, "kind": kind, "key": key,
             "robot": self.robot, "robot_sha256": self.robot_sha256, "limits_sha256": self.limits,
@@ -83,13 +84,13 @@ class CacheSeal:
         message = dumps_strict({"header": header, "field": field, "entries": entries}, sort_keys=True)
         return hmac.new(secret, message.encode(), hashlib.sha256).hexdigest()
 
-    def sealed(self, path: Path, field: str, entries: Any) -> dict[str, Any]:
+    def sealed(self, path: InsidePath | Path, field: str, entries: Any) -> dict[str, Any]:
         """The file's content: ``{"seal": header and tag, field: entries}``."""
         clean = loads_strict(dumps_strict(entries))  # as it will be read back (NaN as null, tuples as lists)
         header = self.header(path)
         return {"seal": {**header, "tag": self.tag(header, field, clean)}, field: clean}
 
-    def problem(self, path: Path, data: dict[str, Any], field: str) -> str | None:
+    def problem(self, path: InsidePath | Path, data: dict[str, Any], field: str) -> str | None:
         """None if ``data`` (the parsed file ``path``) carries this run's seal of its ``field``, else why not."""
         seal = data.get("seal")
         if not isinstance(seal, dict):

@@ -15,19 +15,17 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import stat
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.io.files import MAX_CACHE_ENTRY_BYTES, InsidePath
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
 
 CACHE_SCHEMA = 2
 """The cache's format: it enters every key and every seal (an entry of another format is another key)."""
-MAX_CACHE_ENTRY_BYTES = 64_000_000
-"""A cache entry larger than this [bytes] is not read (it counts as damaged): checked before reading."""
 
 POINT_RECORD: dict[str, Any] = {
     "D": POSITIVE,
@@ -72,32 +70,23 @@ class _Unreadable(Exception):
     """A cache entry that is not a regular file of bounded size, or cannot be read."""
 
 
-def read_entry_bytes(path: Path) -> bytes | None:
+def read_entry_bytes(path: InsidePath | Path) -> bytes | None:
     """The bytes of the cache entry ``path``; None if it does not exist.
 
+    ``path`` is reached without following a link at any level below its root (a plain ``Path``: below its
+    folder).
+
     Raises:
-        _Unreadable: not a regular file (a FIFO, a device, a folder), larger than :data:`MAX_CACHE_ENTRY_BYTES`
-            (checked with ``fstat`` before a byte is read), or unreadable.
+        _Unreadable: a link, not a regular file (a FIFO, a device, a folder), larger than
+            :data:`MAX_CACHE_ENTRY_BYTES` (checked with ``fstat`` before a byte is read), or unreadable.
     """
+    entry = path if isinstance(path, InsidePath) else InsidePath(path.parent, (path.name,))
     try:
-        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOFOLLOW", 0))
+        return entry.read_bytes(MAX_CACHE_ENTRY_BYTES)
     except FileNotFoundError:
         return None
     except OSError as e:
         raise _Unreadable(str(e)) from e
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode) or info.st_size > MAX_CACHE_ENTRY_BYTES:
-            raise _Unreadable("not a regular file of bounded size")
-        with os.fdopen(fd, "rb", closefd=False) as f:
-            raw = f.read(MAX_CACHE_ENTRY_BYTES + 1)
-    except OSError as e:
-        raise _Unreadable(str(e)) from e
-    finally:
-        os.close(fd)
-    if len(raw) > MAX_CACHE_ENTRY_BYTES:
-        raise _Unreadable("grew past the bound while read")
-    return raw
 
 
 class CacheReader:
@@ -112,13 +101,15 @@ class CacheReader:
     def __init__(self) -> None:
         self.warned = False
 
-    def reject(self, path: Path, reason: str) -> None:
+    def reject(self, path: InsidePath | Path, reason: str) -> None:
         """Count the entry ``path`` as missing because of ``reason`` (one warning line per run at most)."""
         if not self.warned:
             self.warned = True
             print(f"warning: ignoring cache entry {str(path)!r}: {reason}; recomputing it", file=sys.stderr)
 
-    def read(self, path: Path, key: str, schema: Any, size: int | None = None, seal: Any = None) -> Any | None:
+    def read(
+        self, path: InsidePath | Path, key: str, schema: Any, size: int | None = None, seal: Any = None
+    ) -> Any | None:
         """``data[key]`` of the cache file ``path`` if it is a list of values matching ``schema``, else None.
 
         With ``size`` given, the list must hold ``size`` values; with ``seal`` (a
@@ -230,22 +221,25 @@ class UnitCache:
     """The units' cache, ``cache_dir/<kind>-<sha256>.json`` (None: no cache), read as untrusted input.
 
     Every entry is written with its seal (:class:`~heubr_gait.envelope.trust.CacheSeal`: the key, the schema, the
-    package's version and source, the robot, the limits) and read back only with it.
+    package's version and source, the robot, the limits) and read back only with it. ``cache_dir``: a folder
+    (opened as named) or an :class:`~heubr_gait.io.files.InsidePath` (``DIR/.cache``); nothing below it is
+    followed.
     """
 
     def __init__(self, cache_dir: Any, robot_name: str) -> None:
         from heubr_gait.envelope.trust import CacheSeal
 
-        self.dir = Path(cache_dir) if cache_dir is not None else None
+        inside = cache_dir is None or isinstance(cache_dir, InsidePath)
+        self.dir: InsidePath | None = cache_dir if inside else InsidePath(Path(cache_dir))
         self.version = code_version() if self.dir is not None else ""
         self.robot_name = robot_name
         self.reader = CacheReader()
         self.seal = CacheSeal(self.version, robot_name, robot_fingerprint(robot_name)) if self.dir is not None else None
-        self.limits: dict[Path, str | None] = {}  # the limits' fingerprint of each entry looked up (its seal's)
+        self.limits: dict[InsidePath | Path, str | None] = {}  # each entry's limits fingerprint (its seal's)
 
     def lookup(
         self, kind: str, payload: dict[str, Any], schema: Any = None
-    ) -> tuple[Path | None, list[dict[str, Any]] | None]:
+    ) -> tuple[InsidePath | None, list[dict[str, Any]] | None]:
         """The unit's cache file and its entries (None: not cached, damaged, or not sealed for this unit).
 
         ``schema``: what each entry must hold (default :data:`ENTRY_RECORD`, a frontier entry).
@@ -257,7 +251,7 @@ class UnitCache:
         return path, self.read(path, "entries", schema, limits=payload.get("limits"))
 
     def read(
-        self, path: Path, field: str, schema: Any, size: int | None = None, limits: str | None = None
+        self, path: InsidePath | Path, field: str, schema: Any, size: int | None = None, limits: str | None = None
     ) -> list[dict[str, Any]] | None:
         """``field`` of the cache file ``path`` (its name ``<kind>-<key>.json``), structure and seal checked."""
         self.limits[path] = limits
@@ -265,7 +259,8 @@ class UnitCache:
         return self.reader.read(path, field, schema, size, seal)  # type: ignore[no-any-return]
 
     def store(
-        self, path: Path | None, entries: list[dict[str, Any]], field: str = "entries", limits: str | None = None
+        self, path: InsidePath | Path | None, entries: list[dict[str, Any]], field: str = "entries",
+        limits: str | None = None,
     ) -> None:
         """Write a unit's entries to its cache file with their seal (atomically; None: no cache).
 
