@@ -124,4 +124,59 @@ def test_the_answer_states_the_envelopes_step_and_speed_verdicts_when_given(pape
     assert "- Gait C realises a quicker walking speed than gait A: does not hold (-28.7 %)." in answer
     whole = [c for c in claims if c.window == "cycle" and c.quantity not in ("step", "speed") and c.applicable]
     assert len(whole) == 23  # the envelope's claims are stated on their own, not counted with the 23
-    assert f"({sum(c.holds is True for c in whole)} of 23 over the" in answer
+    assert f"; {sum(c.holds is True for c in whole)} of 23 over the whole cycle" in answer
+
+
+BY_CONSTRUCTION = re.compile(r"(\d+) by construction, (\d+) of them holding")
+
+
+def test_the_answer_the_footer_and_the_headline_count_the_claims_by_construction_alike(paper_results):
+    report = _report(paper_results)
+    text = report_markdown(report, paper_results)
+    ds = [c for c in report["claims"] if c["window"] == "double_support" and c["applicable"]]
+    built = [c for c in ds if c["by_construction"]]
+    expected = (str(len(built)), str(sum(c["holds"] is True for c in built)))
+    assert expected == ("2", "1")  # C vs A's ankle angle holds, B vs C's rear ankle torque (a tie) does not
+    answer = "\n".join(_section(text, "The answer"))
+    footer = next(x for x in text.splitlines() if x.startswith("19 of 28 comparisons hold over double support"))
+    final = next(x for x in text.splitlines() if x.startswith("**Headline:"))
+    for where in (answer, footer, final):
+        assert BY_CONSTRUCTION.findall(where) == [expected], where
+    assert "of them by construction" not in text  # the one wording, never the held-only count on its own
+
+
+def test_a_same_angles_size_follows_the_thresholds_of_its_difference_the_toe_named_beside_it(paper_results):
+    from heubr_gait.analysis.claims import size_class
+
+    report = _report(paper_results)
+    with_difference = [c for c in report["claims"] if c["relative_difference"] is not None]
+    assert all(c["size"] == size_class(c["relative_difference"]) for c in with_difference)
+    same = {c["window"]: c for c in report["claims"] if c["quantity"] == "same_angles"}
+    # -1.2 % over double support (a hip), -0.2 % over the cycle (a knee): the toe C bends fails the claim by itself
+    assert same["double_support"]["relative_difference"] == pytest.approx(-0.012, abs=0.002)
+    assert same["cycle"]["relative_difference"] == pytest.approx(-0.002, abs=0.001)
+    assert (same["double_support"]["size"], same["cycle"]["size"]) == ("marginal", "tie")
+    assert all(c["holds"] is False for c in same.values())
+    text = report_markdown(report, paper_results)
+    row = next(x for x in text.splitlines() if x.startswith("| the angle of every joint") and "cycle [0.000" in x)
+    cells = [x.strip() for x in row.split(" | ")]
+    assert cells[3].startswith("-0.2 % (finite ones; `right_toe_joint` 0.28") and "where B_D0.5 keeps 0" in cells[3]
+    assert cells[4] == "tie"
+
+
+def _model_line(text: str) -> str:
+    return next(x for x in text.splitlines() if x.startswith("Model: "))
+
+
+def test_the_model_line_names_the_force_split_the_run_used_and_describes_that_one(paper_results):
+    from heubr_gait.analysis.comparison import with_force_split
+
+    smooth = report_markdown(_report(paper_results), paper_results)
+    line = _model_line(smooth)
+    assert "Force split `smooth`: contact transitions over 0.2 s" in line, line
+    assert "with the `smooth` force split" in smooth
+    sharp_results = [with_force_split(r, "min-torque") for r in paper_results]
+    sharp = report_markdown(report_dict(sharp_results, 0.8), sharp_results)
+    line = _model_line(sharp)
+    assert "Force split `min-torque`: minimum sum of squared driving torques" in line, line
+    assert "contact transitions" not in line and "with the `min-torque` force split" in sharp

@@ -72,7 +72,8 @@ class Claim:
         by_force_distribution: ``{method: {"holds": ..., "relative_difference": ...}}`` under every force
             split (:mod:`heubr_gait.dynamics.distributions`), or None.
         statistic: ``"peak"`` (max over the window) or ``"rms"`` (root mean square over the window).
-        size: :func:`size_class` of the relative difference (``"much"``, ``"marginal"``, ``"tie"``), or None.
+        size: :func:`size_class` of ``relative_difference`` (``"much"``, ``"marginal"``, ``"tie"``), or None
+            when there is none; the same thresholds for every quantity.
         expected_size: ``"much"`` where the paper says "much smaller/larger" (then only that size holds).
         by_construction: why the verdict follows from the setup, or None.
         applicable: False where the window makes no sense for the claim (then ``holds`` is None).
@@ -340,9 +341,20 @@ def _same_angles(c: CaseResult, b: CaseResult, window: str) -> Claim:
         f"{100 * rels[worst]:+.1f} % at `{worst}` (tolerance {100 * SAME_TOLERANCE:.0f} %){toe}{pointwise}"
     )
     text = "the angle of every joint (the toe too) is much the same in gait C and B"
-    size = "much" if moved else size_class(rels[worst])
+    # the size is that of the relative difference the claim reports (the largest finite one), as for every claim;
+    # a joint that moves where the reference keeps it at 0 (the locked toe) fails the claim by itself (moved_joints)
     return Claim(text, bool(holds), evidence, c.case.name, b.case.name, "all", "same_angles", "same", window,
-                 float(rels[worst]), measures=measures, size=size)  # fmt: skip
+                 float(rels[worst]), measures=measures, size=size_class(rels[worst]))  # fmt: skip
+
+
+def moved_joints(claim: Claim | Mapping[str, Any]) -> list[str]:
+    """The joints of a same-angles claim (a Claim or its dict) that move where the reference keeps them at 0.
+
+    Their relative difference has no finite value (the reference's peak is 0), so the claim's
+    ``relative_difference`` and ``size`` leave them out; any of them makes the claim fail.
+    """
+    measures = (claim.get("measures") if isinstance(claim, Mapping) else claim.measures) or {}
+    return [j for j, m in measures.items() if m.get("relative_difference") is None and m.get("subject", 0.0) > 0.0]
 
 
 def _smoothness(c: CaseResult, b: CaseResult, window: str) -> Claim:

@@ -19,11 +19,13 @@ import numpy as np
 
 from heubr_gait.analysis.claims import (
     MUCH_THRESHOLD,
+    SAME_TOLERANCE,
     TIE_TOLERANCE,
     Claim,
     depends_on_force_split,
     evaluate_claims,
     headline,
+    moved_joints,
 )
 from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocity, params_used, rear_foot_at_knots
 from heubr_gait.analysis.verdicts import StepSearch, at_step_record, case_verdicts
@@ -247,6 +249,10 @@ _FIGURE_WORDS = {
 def _claim_row(c: dict[str, Any]) -> str:
     rel = c["relative_difference"]
     diff = "" if rel is None else f"{100 * rel:+.1f} %"
+    moved = moved_joints(c) if c["quantity"] == "same_angles" else []
+    if moved:
+        keeps = ", ".join(f"`{j}` {c['measures'][j]['subject']:.3f} rad where {c['reference']} keeps 0" for j in moved)
+        diff += f" (finite ones; {keeps})"
     rob = c["robustness"]
     robust = "" if not rob else f"{_sets_holding(rob)} of {rob['sets']} sets"
     versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
@@ -263,6 +269,15 @@ def _claim_row(c: dict[str, Any]) -> str:
     return "| " + " | ".join(str(x).replace("|", "\\|") for x in cells) + " |"
 
 
+def by_construction_words(head: Mapping[str, Any]) -> str:
+    """``"2 by construction, 1 of them holding"``: a window's claims whose verdict follows from the setup.
+
+    From a :func:`~heubr_gait.analysis.claims.headline` record; report.md's answer, its tables' footers and its
+    headline all say it so.
+    """
+    return f"{head['by_construction']} by construction, {head['holds_by_construction']} of them holding"
+
+
 def _claims_markdown(report: dict[str, Any]) -> list[str]:
     out = [SIZE_RULE + "\n"] if report["claims"] else []
     for window, title in WINDOW_TITLES.items():
@@ -276,16 +291,11 @@ def _claims_markdown(report: dict[str, Any]) -> list[str]:
         )
         out.append("|---|---|---|---|---|---|---|---|---|---|")
         out.extend(_claim_row(c) for c in claims)
-        applicable = [c for c in claims if c.get("applicable", True)]
-        held = sum(c["holds"] is True for c in applicable)
-        built = [c for c in applicable if c.get("by_construction")]
-        na = len(claims) - len(applicable)
-        notes = (
-            [f"{len(built)} by construction, {sum(c['holds'] is True for c in built)} of them holding"] if built else []
-        )
-        notes += [f"{na} not applicable"] if na else []
+        head = headline([_as_claim(c) for c in claims], window)
+        notes = [by_construction_words(head)] if head["by_construction"] else []
+        notes += [f"{head['not_applicable']} not applicable"] if head["not_applicable"] else []
         note = f"; {', '.join(notes)}" if notes else ""
-        out.append(f"\n{held} of {len(applicable)} comparisons hold {title}{note}.\n")
+        out.append(f"\n{head['holds']} of {head['claims']} comparisons hold {title}{note}.\n")
     if not any(c["quantity"] in ("step", "speed") for c in report["claims"]):
         out.append(
             "The paper's last claim, a *larger walking step and quicker walking speed* under the same joint limits, "
@@ -372,7 +382,7 @@ def _b_vs_c_line(report: dict[str, Any], extra: str) -> str | None:
     same = next((c for c in ds if c["quantity"] == "same_angles"), None)
     if same is not None:
         rel = abs(100 * (same["relative_difference"] or 0.0))
-        toe = same["size"] == "much" and abs(rel) < 100 * MUCH_THRESHOLD
+        toe = bool(moved_joints(same)) and abs(rel) <= 100 * SAME_TOLERANCE
         if same["holds"] is True:
             parts.append(f"joint angles the same (within {rel:.1f} %)")
         elif toe:
@@ -495,10 +505,9 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
     whole = headline([_as_claim(c) for c in report["claims"] if c["quantity"] not in ("step", "speed")], "cycle")
     stable = sum(c["stable"] for c in report["cases"])
     out.append(
-        f"- **{head['holds']} of {head['claims']} of the paper's comparisons hold** over double support, "
-        f"{head['holds_by_construction']} of them by construction ({whole['holds']} of {whole['claims']} over the "
-        f"whole cycle, {whole['not_applicable']} not applicable there); {stable} of {len(report['cases'])} cases "
-        "are ZMP-stable."
+        f"- **{head['holds']} of {head['claims']} of the paper's comparisons hold** over double support "
+        f"({by_construction_words(head)}; {whole['holds']} of {whole['claims']} over the whole cycle, "
+        f"{whole['not_applicable']} not applicable there); {stable} of {len(report['cases'])} cases are ZMP-stable."
     )
     out.extend(_force_split_lines(report, ds, split))
     for c in report["claims"]:
@@ -551,13 +560,20 @@ def _params_markdown(report: dict[str, Any]) -> list[str]:
     return out
 
 
+def force_split_words(report: Mapping[str, Any]) -> str:
+    """``"Force split `smooth`: contact transitions over 0.2 s ..."``: the split used, by name, then what it does."""
+    name = report.get("force_split")
+    what = report["force_distribution"]
+    return f"Force split `{name}`: {what}" if name else f"Force split: {what}"
+
+
 def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figures: Sequence[str] = ()) -> str:
     """report.md: the plain answer (:func:`answer_markdown`), then the tables, the verdicts and the claims."""
     out = ["# Gait comparison (section IV of the paper, reproduced)\n"]
     out.extend(answer_markdown(report))
     out.append(
         f"Model: `{report['model']['urdf']}`, total mass {report['model']['total_mass_kg']:.3f} kg. "
-        f"Force split: {report['force_distribution']}, friction coefficient {report['friction_coefficient']}.\n"
+        f"{force_split_words(report)}; friction coefficient {report['friction_coefficient']}.\n"
     )
     out.append("## Cases and stability\n")
     out.append(
@@ -628,7 +644,7 @@ def report_markdown(report: dict[str, Any], results: Sequence[CaseResult], figur
         limits = exceeded_summary(report)
         out.append(
             f"**Headline: {head['holds']} of {head['claims']} comparisons hold over double support** "
-            f"(the phase the paper analyses; {head.get('holds_by_construction', 0)} of them by construction)"
+            f"(the phase the paper analyses; {by_construction_words(head)})"
             + (f"; cases {limits}" if limits else "")
             + ".\n"
         )

@@ -67,9 +67,9 @@ class SmoothTransfer(ForceDistribution):
     def description(self) -> str:
         """What the method does, with its transition time [s], in one line (reports name it)."""
         return (
-            "minimum sum of squared driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, "
-            f"friction cone; contact transitions over {self.transition_s:g} s (each normal force <= 10 m g w(t) and "
-            "weighted by 1/w - 1, w ramping 0 -> 1 after touchdown and 1 -> 0 before lift-off)"
+            f"contact transitions over {self.transition_s:g} s (each normal force <= 10 m g w(t) and weighted by "
+            "1/w - 1, w ramping 0 -> 1 after touchdown and 1 -> 0 before lift-off) on the minimum sum of squared "
+            "driving torques (QP: batched active set, proxsuite fallback), f_z >= 0, friction cone"
         )
 
     def _w(self, stretch: Stretch) -> np.ndarray:
