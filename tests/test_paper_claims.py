@@ -177,7 +177,7 @@ def test_a_b_vs_c_peak_before_the_gaits_diverge_is_a_tie_by_construction(run) ->
         m = _mask(series, "C_D0.5", claim["window"], "B_D0.5")
         idx = np.flatnonzero(m)
         kc, kb = idx[np.argmax(np.abs(c[col][m]))], idx[np.argmax(np.abs(b[col][m]))]
-        early = bool(kc < k0 and kb < k0)
+        early = bool(kc < k0 and kb < k0) and claim["size"] == "tie"  # a tie that follows from the setup
         assert (claim["by_construction"] is not None) is early, claim["window"]
         if early:
             assert "tie by construction" in claim["by_construction"]

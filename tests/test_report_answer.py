@@ -180,3 +180,19 @@ def test_the_model_line_names_the_force_split_the_run_used_and_describes_that_on
     line = _model_line(sharp)
     assert "Force split `min-torque`: minimum sum of squared driving torques" in line, line
     assert "contact transitions" not in line and "with the `min-torque` force split" in sharp
+
+
+def test_a_b_vs_c_peak_before_the_divergence_is_a_tie_by_construction_only_where_the_peaks_tie(paper_results):
+    import dataclasses
+
+    from heubr_gait.analysis import claims
+
+    by_name = {r.case.name: r for r in paper_results}
+    c, b = by_name["C_D0.5"], by_name["B_D0.5"]
+    same = claims._peak_claim(c, b, "torque", "rear_ankle", "smaller", "double_support", "rear ankle torque")
+    assert same.size == "tie" and "tie by construction" in same.by_construction
+    # the same motion with 5 % more torque (as a split that reads the contact timing may give): no tie, no reason
+    louder = dataclasses.replace(c, dynamics=dataclasses.replace(c.dynamics, tau=1.05 * c.dynamics.tau))
+    other = claims._peak_claim(louder, b, "torque", "rear_ankle", "smaller", "double_support", "rear ankle torque")
+    assert other.relative_difference == pytest.approx(0.05 + 1.05 * same.relative_difference, abs=1e-9)
+    assert other.size == "marginal" and other.by_construction is None

@@ -296,7 +296,10 @@ def _peak_claim(
         f"{unit} vs {reference.case.name} {r:.4g} {unit} ({100 * rel:+.1f} %, {size_class(rel)}){at}"
     )
     reason = _limit_reason(subject, reference, quantity, kind, mr)
-    if reason is None and {subject.case.gait, reference.case.gait} == {"B", "C"} and statistic == "peak":
+    # a tie by construction only where the peaks do tie: the motions agree before the divergence, but a force
+    # split that reads the contact timing (smooth) may give different torques there, and then it is no tie
+    if (reason is None and {subject.case.gait, reference.case.gait} == {"B", "C"} and statistic == "peak"
+            and size_class(rel) == "tie"):
         reason = _tie_reason(t_s, t_r, _divergence_start(subject, reference))
     return Claim(
         text, verdict(rel, expected, expected_size), evidence, subject.case.name, reference.case.name, kind,

@@ -390,7 +390,7 @@ def _b_vs_c_line(report: dict[str, Any], extra: str) -> str | None:
         else:
             parts.append(f"joint angles differ by {rel:.1f} %")
     for c in (c for c in ds if c["quantity"] in ("velocity", "torque")):
-        note = "tie by construction: both peaks before the rear heel-off" if c.get("by_construction") else c["size"]
+        note = c["size"] + (" by construction: both peaks before the rear heel-off" if c.get("by_construction") else "")
         parts.append(f"over double support {_what(c)} {100 * c['relative_difference']:+.1f} % ({note})")
     rear = [c for c in div if c["quantity"] in ("velocity", "torque")]
     if rear:
