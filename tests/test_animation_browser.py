@@ -108,6 +108,27 @@ def test_the_page_names_each_case_with_the_time_it_starts_playing(page_path):
     assert "<title>C_D0.5 - heubr_gait</title>" in html
 
 
+def _scene_commands(html: str) -> list[bytes]:
+    """The page's scene commands: the msgpack payloads of its ``data:`` URLs."""
+    return [base64.b64decode(m) for m in re.findall(r'fetch\("data:[a-z/-]+;base64,([A-Za-z0-9+/=]+)"', html)]
+
+
+def test_the_page_has_a_legend_of_its_markers_in_their_scene_colours_and_no_unlabelled_boxes(page_path):
+    html = page_path.read_text(encoding="utf-8")
+    assert html.count(f'id="{animation.LEGEND_ID}"') == 1
+    legend = html.split(f'id="{animation.LEGEND_ID}"', 1)[1].split("</div>\n</div>", 1)[0]
+    entries = dict(re.findall(r'data-marker="(\w+)"><span style="[^"]*background: (#[0-9a-f]{6});', legend))
+    assert entries == {"support": "#2ca02c", "zmp": "#d62728"}
+    assert entries == {"support": animation.css_colour(animation.SUPPORT_COLOR),
+                       "zmp": animation.css_colour(animation.ZMP_COLOR)}  # fmt: skip
+    assert "support interval" in legend and "ZMP (zero moment point)" in legend
+    commands = _scene_commands(html)
+    assert len(commands) > 10
+    # the scene holds the robot, the support box and the ZMP ball, named in the legend, and nothing else
+    nodes = {m.decode() for c in commands for m in re.findall(rb"/meshcat/walk/(\w+)", c)}
+    assert nodes == {animation.ROBOT_NODE, animation.SUPPORT_NODE, animation.ZMP_NODE}, nodes
+
+
 def test_case_start_times_follow_the_schedule_with_its_pauses():
     tracks = [synthetic_track("a", duration_s=1.0), synthetic_track("b", duration_s=0.5), synthetic_track("c")]
     # 10 frames of a (t <= 0.999 s) + a hold of 5, then 5 frames of b + 5
@@ -300,6 +321,20 @@ LABEL_JS = f"""
 """
 
 
+LEGEND_JS = f"""
+() => {{
+  const legend = document.getElementById("{animation.LEGEND_ID}");
+  const box = legend.getBoundingClientRect();
+  const label = document.getElementById("{animation.CASE_LABEL_ID}").getBoundingClientRect();
+  return {{text: legend.textContent,
+           inside: box.left >= 0 && box.top >= 0 && box.right <= window.innerWidth && box.bottom <= window.innerHeight,
+           visible: getComputedStyle(legend).visibility === "visible" && box.width > 0 && box.height > 0,
+           overlaps_label: !(box.right < label.left || label.right < box.left || box.bottom < label.top ||
+                             label.bottom < box.top)}};
+}}
+"""
+
+
 @pytest.mark.browser
 def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     sync_playwright = _browser_or_skip()
@@ -317,8 +352,9 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
             page.on("request", lambda r: requests.append(r.url))
             page.goto(page_path.as_uri(), wait_until="load")
             page.wait_for_function("typeof viewer !== 'undefined' && viewer.animator.actions.length > 0")
-            # 11 box visuals + support box + ZMP sphere + 1 case cube
-            page.wait_for_function(f"({N_MESHES_JS})() >= 14")
+            # 11 box visuals + support box + ZMP sphere
+            page.wait_for_function(f"({N_MESHES_JS})() >= 13")
+            legend = page.evaluate(LEGEND_JS)
             webgl = page.evaluate(WEBGL_JS)
             page.wait_for_timeout(300)
             first = page.evaluate(CAPTURE_JS, ROBOT_PATH)
@@ -337,9 +373,9 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert webgl["context"] in ("WebGLRenderingContext", "WebGL2RenderingContext"), webgl
     assert webgl["lost"] is False and webgl["version"].startswith("WebGL"), webgl
     assert (webgl["width"], webgl["height"]) == (VIEWPORT["width"], VIEWPORT["height"]), webgl
-    # One clip per animated node: 11 visuals, support, ZMP, the case cube.
+    # One clip per animated node: 11 visuals, support, ZMP.
     # two cases of Tc = 2 s, each followed by a 0.5 s hold
-    assert webgl["n_actions"] >= 14 and webgl["duration"] == pytest.approx(2 * (2.0 + 0.5), abs=0.1), webgl
+    assert webgl["n_actions"] >= 13 and webgl["duration"] == pytest.approx(2 * (2.0 + 0.5), abs=0.1), webgl
 
     shown, hidden, later = (_decode_png(first["shown"]), _decode_png(first["hidden"]), _decode_png(second["shown"]))
     n_pixels = shown.shape[0] * shown.shape[1]
@@ -368,6 +404,9 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert (label_first["text"], label_first["index"]) == ("case 1 of 2: C_D0.5", "0"), label_first
     assert label_first["title"] == "C_D0.5 - heubr_gait", label_first
     assert (label_second["text"], label_second["title"]) == ("case 2 of 2: A_D0.3", "A_D0.3 - heubr_gait")
+    # The legend of the markers is shown inside the window, clear of the case label.
+    assert legend["visible"] and legend["inside"] and not legend["overlaps_label"], legend
+    assert "support interval" in legend["text"] and "ZMP" in legend["text"], legend
 
     assert page_errors == [], page_errors
     assert console_errors == [], console_errors

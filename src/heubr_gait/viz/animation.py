@@ -8,9 +8,9 @@ command is a ``data:`` URL, so the page opens from disk with no server and no ne
 
 The cases play in the order given, each followed by a short pause on its last pose. A label over the
 top left corner of the page names the case playing (``case k of n: NAME``; also the page's title): a
-small inline script reads the animation's clock every frame. A row of small cubes above the robot also
-tells it (the k-th cube is large during the k-th case). World frame as in ``docs/conventions.md``:
-x forward, z up, the sagittal plane y = 0.
+small inline script reads the animation's clock every frame. A legend over the bottom left corner names
+the markers: the support interval (green) and the ZMP (red ball). World frame as in
+``docs/conventions.md``: x forward, z up, the sagittal plane y = 0.
 """
 
 from __future__ import annotations
@@ -48,7 +48,6 @@ SCENE_NODE = "walk"
 ROBOT_NODE = "heubr1"
 SUPPORT_NODE = "support_interval"
 ZMP_NODE = "zmp"
-CASE_NODE = "case_indicator"
 
 SUPPORT_THICKNESS_M = 0.004
 SUPPORT_DEPTH_M = 0.4
@@ -58,14 +57,9 @@ MIN_SUPPORT_WIDTH_M = 1e-3
 ZMP_RADIUS_M = 0.03
 ZMP_Y_M = -0.17
 """The ZMP sphere sits on the camera's side of the feet so that a foot never hides it [m]."""
-CASE_CUBE_M = 0.06
-CASE_CUBE_Z_M = 1.55
-CASE_CUBE_SPACING_M = 0.1
-CASE_CUBE_IDLE_SCALE = 0.35
 
 SUPPORT_COLOR = 0x2CA02C
 ZMP_COLOR = 0xD62728
-CASE_COLOR = 0x444444
 BACKGROUND_RGB = (1.0, 1.0, 1.0)
 """Uniform background (top and bottom of meshcat's gradient alike), RGB in [0, 1]."""
 
@@ -81,6 +75,20 @@ PAUSE_BETWEEN_CASES_S = 0.5
 
 CASE_LABEL_ID = "heubr-case-label"
 """``id`` of the page's element that names the case playing."""
+LEGEND_ID = "heubr-legend"
+"""``id`` of the page's legend of the markers (support interval, ZMP)."""
+
+_LEGEND_HTML = """
+<div id="{legend_id}" style="position: fixed; bottom: 8px; left: 8px; z-index: 10; padding: 4px 10px;
+ font: 14px/1.5 sans-serif; color: #222; background: rgba(255, 255, 255, 0.85); border: 1px solid #bbb;
+ border-radius: 4px; pointer-events: none;">
+<div data-marker="support"><span style="display: inline-block; width: 22px; height: 8px; margin-right: 6px;
+ vertical-align: middle; background: {support};"></span>support interval (the feet's points on the ground)</div>
+<div data-marker="zmp"><span style="display: inline-block; width: 12px; height: 12px; margin: 0 11px 0 5px;
+ vertical-align: middle; border-radius: 50%; background: {zmp};"></span>ZMP (zero moment point)</div>
+<div style="color: #555;">left leg blue, right leg orange; side view, x forward</div>
+</div>
+"""
 
 _CASE_LABEL_HTML = """
 <div id="{label_id}" data-case-index="0" style="position: fixed; top: 8px; left: 8px; z-index: 10;
@@ -371,8 +379,13 @@ def _script_json(value: Any) -> str:
     return json.dumps(value, ensure_ascii=True).replace("<", "\\u003c").replace(">", "\\u003e")
 
 
+def css_colour(rgb: int) -> str:
+    """``0x2CA02C`` as CSS ``"#2ca02c"``."""
+    return f"#{rgb:06x}"
+
+
 def _with_case_label(page: str, names: Sequence[str], starts: Sequence[float]) -> str:
-    """``page`` with the element and script that name the case playing, before its ``</body>``."""
+    """``page`` with the element and script that name the case playing and the markers' legend, before ``</body>``."""
     end = page.rfind("</body>")
     if end < 0:
         raise HeubrGaitError("the meshcat page has no </body>; expected meshcat 0.3.x's static_html")
@@ -380,7 +393,8 @@ def _with_case_label(page: str, names: Sequence[str], starts: Sequence[float]) -
     label = _CASE_LABEL_HTML.format(
         label_id=CASE_LABEL_ID, first=first, names=_script_json(list(names)), starts=_script_json(list(starts))
     )
-    page = page[:end] + label + page[end:]
+    legend = _LEGEND_HTML.format(legend_id=LEGEND_ID, support=css_colour(SUPPORT_COLOR), zmp=css_colour(ZMP_COLOR))
+    page = page[:end] + legend + label + page[end:]
     return page.replace("<title>MeshCat</title>", f"<title>{html_text.escape(names[0])} - heubr_gait</title>", 1)
 
 
@@ -396,20 +410,14 @@ def _x_range(tracks: Sequence[AnimationTrack]) -> tuple[float, float]:
     return min(lows), max(highs)
 
 
-def _case_cube_x(k: int, n: int, x_center: float) -> float:
-    return x_center + (k - 0.5 * (n - 1)) * CASE_CUBE_SPACING_M
-
-
-def _add_markers(scene: Any, n_cases: int) -> None:
-    """The support box, the ZMP sphere and one cube per case, under ``scene``."""
+def _add_markers(scene: Any) -> None:
+    """The support box and the ZMP sphere, under ``scene`` (the page's legend names them)."""
     import meshcat.geometry as mg
 
     scene[SUPPORT_NODE].set_object(
         mg.Box([1.0, SUPPORT_DEPTH_M, SUPPORT_THICKNESS_M]), mg.MeshLambertMaterial(color=SUPPORT_COLOR)
     )
     scene[ZMP_NODE].set_object(mg.Sphere(ZMP_RADIUS_M), mg.MeshLambertMaterial(color=ZMP_COLOR))
-    for k in range(n_cases):
-        scene[f"{CASE_NODE}/{k}"].set_object(mg.Box([CASE_CUBE_M] * 3), mg.MeshLambertMaterial(color=CASE_COLOR))
 
 
 def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
@@ -432,7 +440,7 @@ def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
     viewer["/Cameras/default/rotated/<object>"].set_property("position", [0.0, CAMERA_HEIGHT_ABOVE_TARGET_M, distance])
 
 
-def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_center: float, fps: float) -> Any:
+def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], fps: float) -> Any:
     """The meshcat ``Animation`` of every key, also leaving the scene at the first key."""
     import meshcat.animation
 
@@ -451,14 +459,6 @@ def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], n_cases: int, x_cen
             target[SUPPORT_NODE].set_property("scale", "vector3", [width, 1.0, 1.0])
         else:
             target[SUPPORT_NODE].set_transform(support @ np.diag([width, 1.0, 1.0, 1.0]))
-        for k in range(n_cases):
-            s = 1.0 if k == frame.case_index else CASE_CUBE_IDLE_SCALE
-            node = target[f"{CASE_NODE}/{k}"]
-            if animated:
-                node.set_property("scale", "vector3", [s, s, s])
-            else:
-                cube = _translation(_case_cube_x(k, n_cases, x_center), 0.0, CASE_CUBE_Z_M)
-                node.set_transform(cube @ np.diag([s, s, s, 1.0]))
 
     anim = meshcat.animation.Animation(default_framerate=fps)
     try:
@@ -514,11 +514,11 @@ def build_animation_html(
     with meshcat_viewer() as viewer:
         _add_static_scene(viewer, x_center, x_max - x_min)
         scene = viewer[SCENE_NODE]
-        _add_markers(scene, len(tracks))
+        _add_markers(scene)
         viz = MeshcatVisualizer(robot.model, None, robot.visual_model)
         viz.initViewer(viewer=scene, open=False)
         viz.loadViewerModel(rootNodeName=ROBOT_NODE)
-        anim = _record(scene, viz, frames, len(tracks), x_center, fps)
+        anim = _record(scene, viz, frames, fps)
         viewer.set_animation(anim, play=True, repetitions=math.inf if loop else 1)
         html: str = viewer.static_html()
     html = _with_case_label(html, [track.name for track in tracks], case_start_times(tracks, fps, pause_s))
@@ -548,8 +548,8 @@ def write_animation_html(
     ``fps``; the cases play in order, each held ``pause_s`` on its last pose, and
     the whole repeats if ``loop``. The camera looks at the sagittal plane from
     the side (x to the right, z up). A label at the top left (and the page's
-    title) names the case playing; a small cube per case above the robot, the
-    playing case's one large, tells it too.
+    title) names the case playing; a legend at the bottom left names the support
+    interval and the ZMP.
 
     The file is written to a temporary file in the same directory and renamed
     over ``path``: a failed run leaves no half page and keeps an older page.
