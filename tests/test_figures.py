@@ -139,8 +139,13 @@ def test_each_png_is_valid_wide_and_not_blank(written, index):
     assert colours is not None and len(colours) > 20
 
 
+def panels(fig: Figure) -> list[Any]:
+    """The figure's panels: its axes without a colour bar's (matplotlib labels those ``<colorbar>``)."""
+    return [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
+
+
 def _labels_have_units(fig: Figure) -> None:
-    for ax in fig.axes:
+    for ax in panels(fig):
         for label in (ax.get_xlabel(), ax.get_ylabel()):
             assert label, f"empty axis label on {ax.get_title()!r}"
             assert UNIT_IN_BRACKETS.search(label), f"no [unit] in {label!r}"
@@ -164,11 +169,32 @@ def test_per_case_figures_have_one_labelled_panel_per_case(make, n_cases):
 def test_stick_figures_have_one_equal_aspect_panel_per_case():
     cases = four_cases()[:3]
     fig = figures.fig7_stick_figures(cases)
-    assert len(fig.axes) == 3
+    assert len(panels(fig)) == 3
     _labels_have_units(fig)
-    for ax in fig.axes:
+    for ax in panels(fig):
         assert ax.get_aspect() == 1.0
-        assert len(ax.lines) > 20 * 4
+        # a pose every 0.2 s over Tc = 2 s, the last included: 11 poses of 7 sticks (2 x 3 per leg, the trunk)
+        assert len([ln for ln in ax.lines if len(ln.get_xdata()) >= 2 and ln.get_linestyle() != "-."]) >= 11 * 7
+
+
+def test_stick_figures_share_one_x_and_z_range_and_colour_each_pose_by_its_time_on_a_bar_in_s():
+    # two steps, 0.3 and 0.5 m: the panel of the shorter one would be narrower on its own
+    cases = [fake_result("A_D0.3", "A", 0.3, locked_toes=True), fake_result("C_D0.5", "C", 0.5)]
+    fig = figures.fig7_stick_figures(cases)
+    drawn(fig)
+    top, bottom = panels(fig)
+    assert top.get_xlim() == bottom.get_xlim() and top.get_ylim() == bottom.get_ylim()
+    lo, hi = top.get_xlim()
+    for ax in (top, bottom):
+        x_lo, x_hi = panel_data_range(ax, 0)
+        assert lo <= x_lo and x_hi <= hi  # every pose inside the common range
+    assert panel_data_range(top, 0) != pytest.approx(panel_data_range(bottom, 0))  # the ranges differ in the data
+    (bar,) = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+    assert UNIT_IN_BRACKETS.search(bar.get_xlabel()) and bar.get_xlabel().startswith("t [s]")
+    assert bar.get_xlim() == pytest.approx((0.0, 2.0 - 2.0 / 2000))  # the cycles' time, one scale for both
+    # each pose's sticks share one colour, and the colours run through the colour map with time
+    colours = {tuple(ln.get_color()) for ln in top.lines if len(ln.get_xdata()) >= 2 and ln.get_linewidth() > 1.0}
+    assert len(colours) == 11
 
 
 def test_support_area_has_one_panel_per_distinct_gait():
@@ -225,10 +251,10 @@ def test_the_panels_of_every_figure_share_y_limits_that_hold_every_panel_s_curve
     cases[3] = scaled(cases[3], 4.0)  # one case with 4 times the velocities and torques of the others
     fig = figures.figure_makers(cases)[name]()
     drawn(fig)
-    limits = {ax.get_ylim() for ax in fig.axes}
-    assert len(fig.axes) >= 3 and len(limits) == 1, limits
+    limits = {ax.get_ylim() for ax in panels(fig)}
+    assert len(panels(fig)) >= 3 and len(limits) == 1, limits
     ((y_lo, y_hi),) = limits
-    for ax in fig.axes:
+    for ax in panels(fig):
         lo, hi = panel_data_range(ax, 1)
         assert y_lo <= lo and hi <= y_hi, (ax.get_title(), lo, hi, limits)
 

@@ -8,15 +8,16 @@ nothing leaked); :func:`write_figures` saves them as PNG files under the names o
   one panel per gait, every gait at the same step length D where the run has it;
 - Fig. 6, :func:`fig6_zmp`: the ZMP x [m] inside the support interval over t [s], samples outside it or
   with no valid force split in red, the smallest margin annotated;
-- Fig. 7, :func:`fig7_stick_figures`: stick figures every ~0.1 s, earlier poses fainter;
+- Fig. 7, :func:`fig7_stick_figures`: stick figures every ~0.2 s coloured by their time (a colour bar in s),
+  every panel on the same x and z range;
 - Figs. 8 and 9, :func:`fig8_velocities`, :func:`fig9_torques`: joint velocities [rad/s] and torques
   [N m] of both legs (left solid, right dashed); a locked joint has no velocity (Fig. 8 omits it) and
   its torque is a reaction (Fig. 9 draws it thin and grey);
 - joint angles, :func:`fig_joint_angles` (not a figure of the paper): the angle [rad] of each joint kind
   over t [s], one panel per kind, every case in its colour, with the URDF's joint range.
 
-The panels of one figure share their y-limits (Fig. 4 also its x-limits), so that panel compares to
-panel. Double support is shaded light grey in every time plot; panels per case lie on at most 3
+The panels of one figure share their y-limits (Figs. 4 and 7 also their x-limits), so that panel compares
+to panel. Double support is shaded light grey in every time plot; panels per case lie on at most 3
 columns; titles are wrapped and legends get fewer columns until they fit the figure.
 """
 
@@ -59,11 +60,14 @@ FIGURE_FILES: tuple[str, ...] = (
 )
 """File names written by :func:`write_figures`, in order: the paper's five figures, then the joint angles."""
 
-STICK_PERIOD_S = 0.1
+STICK_PERIOD_S = 0.2
 """Time between two stick figures in Fig. 7 [s]."""
 
-MAX_STICK_POSES = 25
+MAX_STICK_POSES = 16
 """At most this many stick figures per case in Fig. 7."""
+
+STICK_COLOUR_MAP = "viridis"
+"""Fig. 7 colours each pose by its time on this colour map (its colour bar in s)."""
 
 MAX_LINE_POINTS = 1000
 """Time series longer than this are drawn with a stride (drawing speed only)."""
@@ -416,34 +420,58 @@ def _stick_indices(t: np.ndarray) -> np.ndarray:
     return np.unique(np.clip(idx, 0, t.size - 1))
 
 
+_STICK_MARGIN_M = 0.1
+"""Room around the stick figures in Fig. 7 [m]."""
+
+
 def fig7_stick_figures(results: Sequence[CaseResult], robot: Robot | None = None) -> Figure:
-    """Fig. 7: stick figures of each case's cycle every ~0.1 s, earlier poses fainter; x, z [m], equal aspect."""
-    from heubr_gait.viz.plotting import draw_ground, draw_stick_figure
+    """Fig. 7: stick figures of each case's cycle every ~0.2 s, coloured by time; x, z [m], equal aspect.
+
+    Every panel has the same x and z range (the union of the cases' poses), so a longer step looks longer;
+    the colour bar gives each pose's time [s] on one scale for every case, the last pose drawn thicker.
+    """
+    from matplotlib import colormaps
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    from heubr_gait.viz.plotting import LEG_STYLES, draw_ground, draw_stick_figure
 
     cases = _check_results(results)
     robot = _robot(robot)
-    fig, axes = _panel_figure(len(cases), panel_size=(5.2, 3.6), extra_height=0.4)
-    for ax, r in zip(axes, cases, strict=True):
-        t = np.asarray(r.cycle.t, dtype=float)
+    fig, axes = _panel_figure(len(cases), panel_size=(4.4, 3.6), extra_height=0.8)
+    for ax in axes[1:]:
+        ax.sharex(axes[0])
+    times = [np.asarray(r.cycle.t, dtype=float) for r in cases]
+    norm = Normalize(min(float(t[0]) for t in times), max(max(float(t[-1]) for t in times), 1e-9))
+    cmap = colormaps[STICK_COLOUR_MAP]
+    for ax, r, t in zip(axes, cases, times, strict=True):
         q = np.asarray(r.cycle.q, dtype=float)
         idx = _stick_indices(t)
-        alphas = np.linspace(0.15, 1.0, idx.size)
-        for j, (i, a) in enumerate(zip(idx, alphas, strict=True)):
-            draw_stick_figure(ax, q[i], robot, alpha=float(a), lw=2.0 if j == idx.size - 1 else 1.2)
-        x0, x1 = ax.dataLim.x0, ax.dataLim.x1
-        draw_ground(ax, x0 - 0.1, x1 + 0.1)
-        ax.set_aspect("equal", adjustable="datalim")
+        for j, i in enumerate(idx):
+            last = j == idx.size - 1
+            draw_stick_figure(ax, q[i], robot, lw=2.0 if last else 1.1, colour=cmap(norm(float(t[i]))))
         ax.set_title(f"{_title(r)}: {idx.size} poses, t = {t[idx[0]]:.2f}-{t[idx[-1]]:.2f} s", fontsize=10)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
         ax.grid(alpha=0.3)
+    x0 = min(ax.dataLim.x0 for ax in axes) - _STICK_MARGIN_M
+    x1 = max(ax.dataLim.x1 for ax in axes) + _STICK_MARGIN_M
+    z0 = min(-0.05, min(ax.dataLim.y0 for ax in axes) - 0.02)  # the ground's hatching (0.03 m) shows below z = 0
+    z1 = max(ax.dataLim.y1 for ax in axes) + _STICK_MARGIN_M
+    for ax in axes:
+        draw_ground(ax, x0, x1)
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(z0, z1)
+        ax.set_aspect("equal", adjustable="box")
     fig.suptitle("Fig. 7  Stick figures of one cycle")
     _fit_titles(fig)
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes, location="bottom", shrink=0.6, aspect=40)
+    bar.set_label(f"t [s] of the pose (one every ~{STICK_PERIOD_S:g} s)")
     handles = [
-        Line2D([], [], color=(0.20, 0.40, 0.80), lw=2, label="left leg"),
-        Line2D([], [], color=(0.90, 0.50, 0.15), lw=2, label="right leg"),
-        Line2D([], [], color=(0.45, 0.47, 0.52), lw=4, label="trunk"),
-        Line2D([], [], color="k", lw=2, alpha=0.2, label=f"earlier (every ~{STICK_PERIOD_S:g} s)"),
+        Line2D([], [], color="0.3", lw=1.5, ls=LEG_STYLES["left"], label="left leg"),
+        Line2D([], [], color="0.3", lw=1.5, ls=LEG_STYLES["right"], label="right leg"),
+        Line2D([], [], color="0.3", lw=3, label="trunk"),
+        Line2D([], [], color=cmap(1.0), lw=2.5, label="last pose (thicker)"),
     ]
     _fig_legend(fig, handles, ncols=_legend_columns(len(handles), len(cases)))
     return fig

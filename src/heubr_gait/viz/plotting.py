@@ -29,21 +29,38 @@ def stick_points(q: np.ndarray, robot: pin.RobotWrapper | None = None) -> dict[s
     return out
 
 
+LEG_COLOURS = {"left": (0.20, 0.40, 0.80), "right": (0.90, 0.50, 0.15)}
+"""Each leg's colour in :func:`draw_stick_figure` (the URDF's materials left_blue and right_orange)."""
+TRUNK_COLOUR = (0.45, 0.47, 0.52)
+LEG_STYLES = {"left": "-", "right": "--"}
+"""Each leg's line style when one colour draws the whole figure (``colour=``), as Figs. 8 and 9 draw the sides."""
+
+
 def draw_stick_figure(
-    ax: Axes, q: np.ndarray, robot: pin.RobotWrapper | None = None, alpha: float = 1.0, lw: float = 2.0
+    ax: Axes,
+    q: np.ndarray,
+    robot: pin.RobotWrapper | None = None,
+    alpha: float = 1.0,
+    lw: float = 2.0,
+    colour: tuple[float, ...] | None = None,
 ) -> Axes:
-    """Draw the robot at ``q`` as sticks: left leg blue, right leg orange, trunk grey."""
+    """Draw the robot at ``q`` as sticks: left leg blue, right leg orange, trunk grey.
+
+    With ``colour`` (e.g. the time of the pose on a colour map) the whole figure takes it, the left leg
+    solid and the right leg dashed (:data:`LEG_STYLES`).
+    """
     pts = stick_points(q, robot)
-    colours = {"left": (0.20, 0.40, 0.80), "right": (0.90, 0.50, 0.15)}
-    for side, colour in colours.items():
+    for side, own in LEG_COLOURS.items():
         chain = [pts[f"{side}_{n}"] for n in _LEG_CHAIN[:3]]
         foot = [pts[f"{side}_ankle_joint"], pts[f"{side}_heel"], pts[f"{side}_ball"], pts[f"{side}_ankle_joint"]]
         toe = [pts[f"{side}_ball"], pts[f"{side}_tip"]]
+        style = "-" if colour is None else LEG_STYLES[side]
         for seq in (chain, foot, toe):
             xy = np.array(seq)
-            ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=lw, alpha=alpha, solid_capstyle="round")
+            ax.plot(xy[:, 0], xy[:, 1], color=own if colour is None else colour, ls=style, lw=lw, alpha=alpha,
+                    solid_capstyle="round", dash_capstyle="round")  # fmt: skip
     trunk = np.array([pts["trunk"], pts["trunk_top"]])
-    ax.plot(trunk[:, 0], trunk[:, 1], color=(0.45, 0.47, 0.52), lw=lw * 2, alpha=alpha)
+    ax.plot(trunk[:, 0], trunk[:, 1], color=TRUNK_COLOUR if colour is None else colour, lw=lw * 2, alpha=alpha)
     return ax
 
 
