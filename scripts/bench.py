@@ -13,7 +13,7 @@ Also: the public API without a robot against a loaded robot; ``--candidates`` ca
 (plan_cycles + cycle_dynamics_batch) against one-at-a-time calls; proxsuite's BatchQP against our force split;
 the peak resident memory of one cycle and of the batch (fresh interpreters, Linux /proc).
 
-Prints times per sample and per cycle, the ratios, and whether each target is met (``docs/dynamics.md``).
+Prints times per sample and per cycle, the ratios, and whether each target is met.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 import heubr_gait as hg
+from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.dynamics.force_split import _inequalities, cone_inequalities, inequality_bounds
 from heubr_gait.dynamics.force_split import _objective_terms as objective_terms
 from heubr_gait.dynamics.inverse import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
@@ -170,7 +171,9 @@ def verdict(ok: bool) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, epilog=more_in_docs("dynamics.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--case", default="C_D0.5", choices=sorted(PRESETS), help="preset to time (default C_D0.5)")
     parser.add_argument(
         "--repeat", type=int, default=7, help="runs per stage in each of three rounds; the median is shown (default 7)"

@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from heubr_gait.cli.common import OneLineParser, Progress, add_standard_arguments, out_folder, run_main
+from heubr_gait.cli.helptext import more_in_docs
 
 PROG = "cost_frontier"
 REPORTS = ("cot.json", "cot.md", "cot.png")
@@ -52,7 +53,12 @@ def build_parser() -> argparse.ArgumentParser:
     """The command line (``--help``)."""
     from heubr_gait.robots import robot_names
 
-    p = OneLineParser(prog=PROG, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = OneLineParser(
+        prog=PROG,
+        description=__doc__,
+        epilog=more_in_docs("cost_of_transport.md"),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--quick", action="store_true", help="a lighter search (population 10, 4 generations)")
     p.add_argument("--robot", choices=robot_names(), default="heubr1", help="the robot (default heubr1)")
     p.add_argument("--gaits", type=_gaits, default=["A", "B", "C"], help="comma list (default A,B,C)")

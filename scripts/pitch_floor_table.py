@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The verdicts with and without the search's 0.1 rad floor on the rear foot's pitch at Th (docs/gaits.md).
+"""The verdicts with and without the search's 0.1 rad floor on the rear foot's pitch at Th.
 
 Give the parameter-set file drawn without the floor
 (``scripts/sample_parameter_sets.py --pitch-floor 0 --out nofloor.json``); the committed file is the one
@@ -20,6 +20,7 @@ from heubr_gait.analysis.claims import attach_robustness, evaluate_claims
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, PAPER_STATED_BC, ParameterSets, load_parameter_sets
 from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, claims_over_sets
+from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 
@@ -42,7 +43,9 @@ def _count(claim: dict[str, Any]) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, epilog=more_in_docs("gaits.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("without", type=Path, help="the parameter-set file drawn with --pitch-floor 0")
     args = parser.parse_args(argv)
     samples = {"with": load_parameter_sets(DEFAULT_PATH), "without": load_parameter_sets(args.without)}

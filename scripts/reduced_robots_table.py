@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Print the tables of docs/robots.md: every biped of example-robot-data, reduced or refused (and why).
+"""Print the robot catalogue's tables: every biped of example-robot-data, reduced or refused (and why).
 
 The first table has one row per biped file: reduced (its named robot) or refused (the reduction's message), its
 mass (the sum of the file's masses), where each joint kind's limits come from (the URDF's or assumed), and, with
@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.cli.compare import main as compare_main
+from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.robots import robot
 from heubr_gait.robots.automatic import reduce_urdf
@@ -184,7 +185,9 @@ def _mm(case: dict[str, Any]) -> str:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, epilog=more_in_docs("robots.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--outcomes", action="store_true", help="run compare-gaits on every reduced robot")
     args = parser.parse_args()
     reports = scaled = None

@@ -9,7 +9,7 @@ own limits instead (``heubr_gait.analysis.robot_sets``) and writes
 ``src/heubr_gait/data/parameter_sets_NAME.json``, which ``compare_gaits.py --robot NAME`` reads (about 30 s
 per robot); a search that finds no set within every limit writes its least-violating candidate and says so
 (the file's ``outcome``, and a line on stderr). ``--pitch-floor 0`` lifts the
-search's least rear-foot pitch at Th (0.1 rad) to draw the sample the floor's table in ``docs/gaits.md``
+search's least rear-foot pitch at Th (0.1 rad) to draw the sample that ``scripts/pitch_floor_table.py``
 compares with (write it elsewhere with ``--out``). About 3 minutes on one core.
 """
 
@@ -22,12 +22,15 @@ from pathlib import Path
 
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
+from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.io.outputs import write_atomic
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, epilog=more_in_docs("gaits.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument(
         "--out", type=Path, default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)"
     )

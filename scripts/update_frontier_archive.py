@@ -23,6 +23,7 @@ from pathlib import Path
 
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.envelope.archive import (
     ArchivedPoint,
     ArchiveError,
@@ -112,7 +113,7 @@ def missing(archive: list[ArchivedPoint], new: list[ArchivedPoint]) -> list[Arch
 
 def main(argv: list[str] | None = None) -> int:
     """Parse, add or check; the exit status."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0], epilog=more_in_docs("envelope.md"))
     parser.add_argument("--from", dest="run", type=Path, metavar="DIR", help="a heubr-envelope output folder")
     parser.add_argument(
         "--from-cost", dest="cost", type=Path, metavar="FILE",

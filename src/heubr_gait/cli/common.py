@@ -277,24 +277,24 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--robot",
         default=DEFAULT_ROBOT,
-        help=f"the robot: {', '.join(robot_names())} (default {DEFAULT_ROBOT}; docs/robots.md)",
+        help=f"the robot whose planar sagittal model walks: {', '.join(robot_names())} (default {DEFAULT_ROBOT})",
     )
     parser.add_argument(
         "--urdf",
         metavar="FILE",
         default=None,
-        help="a biped's 3D URDF, reduced automatically to the sagittal toe-joint model instead of --robot; its planar "
-        "URDF is written into the output folder (docs/robots.md)",
+        help="a biped's 3D URDF, reduced automatically to the sagittal toe-joint model instead of --robot (hip, "
+        "knee and ankle pitch joints found by their axes, every other joint locked); its planar URDF is written "
+        "into the output folder",
     )
     parser.add_argument(
         "--robot-spec",
         metavar="FILE",
         default=None,
-        help="with --urdf: a TOML file giving what the URDF does not say (joint names, foot body, sole, toe split; "
-        "docs/robots.md)",
+        help="with --urdf: a TOML file giving what the URDF does not say (joint names, foot body, sole, toe split)",
     )
     toe = parser.add_argument_group(
-        "toe split (talos, g1: robots without a toe of their own; docs/robots.md)",
+        "toe split (talos, g1: robots without a toe of their own)",
         "Where the sole is split into foot and toe, what the toe weighs and what its joint may do. Any of these "
         "makes a planar URDF other than the committed one; it is written into the output folder.",
     )

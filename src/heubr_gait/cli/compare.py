@@ -34,6 +34,7 @@ from heubr_gait.cli.common import (
     robot_from_args,
     run_main,
 )
+from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.io.inputs import fps_arg, friction_arg
 
 PROG = "heubr-compare-gaits"
@@ -47,15 +48,14 @@ def build_parser() -> argparse.ArgumentParser:
         description="Reproduce section IV of the HEUBR_1 toe-joint gait paper: plan gaits A, B, C, compute "
         "joint torques and the ZMP, check the paper's comparisons, and write report, time series, figures "
         "and an offline meshcat animation.",
-        epilog="Exit status: 0 done, 2 bad command line or parameters, 3 a case cannot be walked.",
+        epilog=epilog("Exit status: 0 done, 2 bad command line or parameters, 3 a case cannot be walked."),
     )
     parser.add_argument(
         "--out",
         type=out_folder,
         default=Path("out"),
         metavar="DIR",
-        help="output folder (default: out/); created if missing; a folder holding other files is refused "
-        "(docs/outputs.md)",
+        help=f"output folder (default: out/); {OUT_FOLDER_RULE}",
     )
     parser.add_argument(
         "--cases",

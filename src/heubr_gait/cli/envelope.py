@@ -38,6 +38,7 @@ from heubr_gait.cli.common import (
     robot_in_folder,
     run_main,
 )
+from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
@@ -86,15 +87,14 @@ def build_parser() -> argparse.ArgumentParser:
         "For gaits A, B, C and every (D, Tc) of a grid, search the gait's free parameters for a cycle "
         "within every joint limit (the robot's URDF) and the ZMP margin; write envelope.json, envelope.md "
         "and envelope.png.",
-        epilog="Exit status: 0 done, 2 bad command line, grid or limit file, 3 Dask scheduler unreachable.",
+        epilog=epilog("Exit status: 0 done, 2 bad command line, grid or limit file, 3 Dask scheduler unreachable."),
     )
     parser.add_argument(
         "--out",
         type=out_folder,
         default=Path("out/envelope"),
         metavar="DIR",
-        help="output folder (default out/envelope); created if missing; a folder holding other files is refused "
-        "(docs/outputs.md)",
+        help=f"output folder (default out/envelope); {OUT_FOLDER_RULE}",
     )
     parser.add_argument(
         "--D",

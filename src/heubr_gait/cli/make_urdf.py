@@ -30,6 +30,7 @@ from heubr_gait.cli.common import (
     fail,
     robot_from_args,
 )
+from heubr_gait.cli.helptext import epilog
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, OutputError
 
 PROG = "heubr-make-urdf"
@@ -50,8 +51,10 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="Write a robot's planar URDF: HEUBR_1's from heubr_gait.robots.params, the others' (or --urdf "
         "FILE's) from their reduction (with the toe split of the options below).",
-        epilog="Exit status: 0 written, 1 the file could not be written, 2 bad command line, robot, toe split or "
-        "output path.",
+        epilog=epilog(
+            "Exit status: 0 written, 1 the file could not be written, 2 bad command line, robot, toe split or "
+            "output path."
+        ),
     )
     add_robot_arguments(parser)
     parser.add_argument(

@@ -32,6 +32,7 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.cli.envelope import _gaits, _values
+from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.io.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
 
 PROG = "compare_robots"
@@ -53,16 +54,18 @@ def build_parser() -> argparse.ArgumentParser:
         "the paper's four cases through heubr-compare-gaits' code path, the cost-of-transport frontier at "
         "Froude-scaled speeds and the step and speed frontier under its own URDF's limits; writes robots.json, "
         "robots.md and robots.png.",
-        epilog="Exit status: 0 done (a robot part that failed is reported), 2 bad command line (an unknown robot "
-        "lists the known ones).",
+        epilog=epilog(
+            "Exit status: 0 done (a robot part that failed is reported), 2 bad command line (an unknown robot "
+            "lists the known ones).",
+            "robots.md",
+        ),
     )
     parser.add_argument(
         "--out",
         type=out_folder,
         default=Path("out/robots"),
         metavar="DIR",
-        help="output folder (default out/robots); created if missing; a folder holding other files is refused "
-        "(docs/outputs.md)",
+        help=f"output folder (default out/robots); {OUT_FOLDER_RULE}",
     )
     parser.add_argument(
         "--robots",

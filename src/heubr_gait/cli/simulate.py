@@ -41,6 +41,7 @@ from heubr_gait.cli.common import (
     robot_in_folder,
     run_main,
 )
+from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.io.inputs import MIN_STEP_S, float_in_range, fps_arg, friction_arg
 from heubr_gait.io.jsonio import dumps_strict
@@ -60,23 +61,24 @@ def build_parser() -> argparse.ArgumentParser:
         description="Drive physics with the planned torques: strict replay in Pinocchio's rigid-contact forward "
         "dynamics, and a walk of several cycles in MuJoCo (feedforward plus a small joint PD); writes "
         "simulation.json, simulation.md, figures and a meshcat page of the planned and simulated robots.",
-        epilog="Exit status: 0 done (the report says which cases walked), 2 bad command line or parameters, "
-        "3 a case cannot be planned.",
+        epilog=epilog(
+            "Exit status: 0 done (the report says which cases walked), 2 bad command line or parameters, "
+            "3 a case cannot be planned."
+        ),
     )
     parser.add_argument(
         "--out",
         type=out_folder,
         default=Path("out/simulation"),
         metavar="DIR",
-        help="output folder (default out/simulation); created if missing; a folder holding other files is refused "
-        "(docs/outputs.md)",
+        help=f"output folder (default out/simulation); {OUT_FOLDER_RULE}",
     )
     parser.add_argument(
         "--cases",
         type=Path,
         metavar="FILE",
         help="TOML case file as for heubr-compare-gaits (a case may not give dt here); default: the paper's cases "
-        "(scaled to the robot's leg for another robot than heubr1, docs/robots.md)",
+        "(for another robot than heubr1: its searched cases where it has them, else the paper's scaled to its leg)",
     )
     add_robot_arguments(parser)  # its planar URDF is the MuJoCo model, its limits the motors' and joints'
     parser.add_argument("--cycles", type=int_in_range(1, 50), default=3, help="MuJoCo cycles per case (default 3)")

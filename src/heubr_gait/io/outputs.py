@@ -272,9 +272,11 @@ def _claim_row(c: dict[str, Any]) -> str:
 def by_construction_words(head: Mapping[str, Any]) -> str:
     """``"2 by construction, 1 of them holding"``: a window's claims whose verdict follows from the setup.
 
-    From a :func:`~heubr_gait.analysis.claims.headline` record; report.md's answer, its tables' footers and its
-    headline all say it so.
+    From a :func:`~heubr_gait.analysis.claims.headline` record (``"none by construction"`` when it counts none);
+    report.md's answer, its tables' footers and its headline all say it so.
     """
+    if not head["by_construction"]:
+        return "none by construction"
     return f"{head['by_construction']} by construction, {head['holds_by_construction']} of them holding"
 
 
