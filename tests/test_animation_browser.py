@@ -321,20 +321,6 @@ LABEL_JS = f"""
 """
 
 
-LEGEND_JS = f"""
-() => {{
-  const legend = document.getElementById("{animation.LEGEND_ID}");
-  const box = legend.getBoundingClientRect();
-  const label = document.getElementById("{animation.CASE_LABEL_ID}").getBoundingClientRect();
-  return {{text: legend.textContent,
-           inside: box.left >= 0 && box.top >= 0 && box.right <= window.innerWidth && box.bottom <= window.innerHeight,
-           visible: getComputedStyle(legend).visibility === "visible" && box.width > 0 && box.height > 0,
-           overlaps_label: !(box.right < label.left || label.right < box.left || box.bottom < label.top ||
-                             label.bottom < box.top)}};
-}}
-"""
-
-
 @pytest.mark.browser
 def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     sync_playwright = _browser_or_skip()
@@ -354,7 +340,6 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
             page.wait_for_function("typeof viewer !== 'undefined' && viewer.animator.actions.length > 0")
             # 11 box visuals + support box + ZMP sphere
             page.wait_for_function(f"({N_MESHES_JS})() >= 13")
-            legend = page.evaluate(LEGEND_JS)
             webgl = page.evaluate(WEBGL_JS)
             page.wait_for_timeout(300)
             first = page.evaluate(CAPTURE_JS, ROBOT_PATH)
@@ -404,9 +389,6 @@ def test_page_renders_the_walking_robot_offline_in_headless_chromium(page_path):
     assert (label_first["text"], label_first["index"]) == ("case 1 of 2: C_D0.5", "0"), label_first
     assert label_first["title"] == "C_D0.5 - heubr_gait", label_first
     assert (label_second["text"], label_second["title"]) == ("case 2 of 2: A_D0.3", "A_D0.3 - heubr_gait")
-    # The legend of the markers is shown inside the window, clear of the case label.
-    assert legend["visible"] and legend["inside"] and not legend["overlaps_label"], legend
-    assert "support interval" in legend["text"] and "ZMP" in legend["text"], legend
 
     assert page_errors == [], page_errors
     assert console_errors == [], console_errors
@@ -420,3 +402,34 @@ def test_missing_chromium_skips_on_a_developer_machine_and_fails_under_ci(ci, ou
     monkeypatch.setenv("CI", ci)
     with pytest.raises(outcome, match="chromium not installed"):
         _browser_or_skip()
+
+
+LEGEND_JS = f"""
+() => {{
+  const legend = document.getElementById("{animation.LEGEND_ID}");
+  const box = legend.getBoundingClientRect();
+  const label = document.getElementById("{animation.CASE_LABEL_ID}").getBoundingClientRect();
+  return {{text: legend.textContent,
+           inside: box.left >= 0 && box.top >= 0 && box.right <= window.innerWidth && box.bottom <= window.innerHeight,
+           visible: getComputedStyle(legend).visibility === "visible" && box.width > 0 && box.height > 0,
+           overlaps_label: !(box.right < label.left || label.right < box.left || box.bottom < label.top ||
+                             label.bottom < box.top)}};
+}}
+"""
+
+
+@pytest.mark.browser
+def test_the_pages_legend_is_shown_inside_the_window_clear_of_the_case_label(page_path):
+    sync_playwright = _browser_or_skip()
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS, headless=True)
+        try:
+            page = browser.new_context(viewport=VIEWPORT, offline=True).new_page()
+            page.set_default_timeout(60_000)  # a wait for a condition; a loaded machine only makes it later
+            page.goto(page_path.as_uri(), wait_until="load")
+            page.wait_for_function(f"document.getElementById('{animation.LEGEND_ID}') !== null")
+            legend = page.evaluate(LEGEND_JS)  # nothing in it moves with the animation's clock
+        finally:
+            browser.close()
+    assert legend["visible"] and legend["inside"] and not legend["overlaps_label"], legend
+    assert "support interval" in legend["text"] and "ZMP (zero moment point)" in legend["text"], legend
