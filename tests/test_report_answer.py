@@ -160,7 +160,8 @@ def test_a_same_angles_size_follows_the_thresholds_of_its_difference_the_toe_nam
     text = report_markdown(report, paper_results)
     row = next(x for x in text.splitlines() if x.startswith("| the angle of every joint") and "cycle [0.000" in x)
     cells = [x.strip() for x in row.split(" | ")]
-    assert cells[3].startswith("-0.2 % (finite ones; `right_toe_joint` 0.28") and "where B_D0.5 keeps 0" in cells[3]
+    assert cells[3].startswith("-0.2 % over the joints both move; `right_toe_joint` 0.28"), cells[3]
+    assert cells[3].endswith(" rad where B_D0.5 keeps 0"), cells[3]
     assert cells[4] == "tie"
 
 

@@ -252,7 +252,7 @@ def _claim_row(c: dict[str, Any]) -> str:
     moved = moved_joints(c) if c["quantity"] == "same_angles" else []
     if moved:
         keeps = ", ".join(f"`{j}` {c['measures'][j]['subject']:.3f} rad where {c['reference']} keeps 0" for j in moved)
-        diff += f" (finite ones; {keeps})"
+        diff += f" over the joints both move; {keeps}"
     rob = c["robustness"]
     robust = "" if not rob else f"{sets_holding(rob)} of {rob['sets']} sets"
     versus = c["subject"] + (f" vs {c['reference']}" if c["reference"] else "")
