@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Time the commands a user runs, idle and with both cores busy, and write docs/timings.md.
+"""Time the commands a user runs, idle and with both cores busy, and write the timings page (``--out``).
 
 Each command runs as a whole process (wall-clock seconds), ``--runs`` times, first on the machine as it is
 (the load average is printed beside every figure: "idle" means a load under 0.5 at the start) and then
@@ -33,6 +33,8 @@ import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from heubr_gait.cli.helptext import more_in_docs
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = sys.executable
@@ -189,7 +191,9 @@ def _cpu_name() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, epilog=more_in_docs("performance.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--runs", type=int, default=3, choices=range(1, 11), metavar="N", help="runs (default 3)")
     parser.add_argument("--no-loaded", dest="loaded", action="store_false", help="only the idle column")
     parser.add_argument("--tests", action="store_true", help="also time the fast test subset")
