@@ -22,15 +22,14 @@ from pathlib import Path
 
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
-from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.io.inputs import check_output_file, read_input_file
 from heubr_gait.io.outputs import write_atomic
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument(
-        "--out", type=Path, default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)"
-    )
+    parser.add_argument("--out", default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)")
     parser.add_argument(
         "--robot",
         default="heubr1",
@@ -56,14 +55,34 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if args.robot != "heubr1":
         return _robot(args)
-    args.out = args.out or DEFAULT_PATH
+    try:
+        args.out = check_output_file("--out", DEFAULT_PATH if args.out is None else args.out)
+        committed = _checked_out(args.out, args.check)  # before the minutes of work
+    except HeubrGaitError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     text = dumps(draw_parameter_sets(search, progress=Progress(args.quiet)))
     if args.check:
-        same = args.out.read_text() == text
+        same = committed == text
         print("same as the committed file" if same else f"differs from {args.out}", file=sys.stderr)
         return 0 if same else 1
     print(write_atomic(args.out, text))
     return 0
+
+
+def _checked_out(out: Path, check: bool, missing_ok: bool = False) -> str | None:
+    """With ``--check``, the committed text of ``out`` (None if it is missing and ``missing_ok``); else None.
+
+    Read before any work (``out`` itself is checked by :func:`check_output_file` first).
+
+    Raises:
+        HeubrGaitError: (``--check``) a file that cannot be read (a FIFO, a device, too large, not UTF-8).
+    """
+    if not check:
+        return None
+    if missing_ok and not out.exists():
+        return None
+    return read_input_file(out, lambda p, reason: InvalidParameter("--out", p, reason), syntax="json")
 
 
 def _robot(args: argparse.Namespace) -> int:
@@ -77,7 +96,12 @@ def _robot(args: argparse.Namespace) -> int:
     except HeubrGaitError as e:
         print(f"error: --robot: {e}", file=sys.stderr)
         return 2
-    out = args.out or robot_sets_path(r.name)
+    try:
+        out = check_output_file("--out", robot_sets_path(r.name) if args.out is None else args.out)
+        committed = _checked_out(out, args.check, missing_ok=True)  # before the minutes of work
+    except HeubrGaitError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     data = draw_robot_sets(r, progress=Progress(args.quiet))
     for key, outcome in data["outcome"].items():
         if not outcome["within_limits"]:
@@ -88,7 +112,7 @@ def _robot(args: argparse.Namespace) -> int:
             )
     text = robot_dumps(data)
     if args.check:
-        same = out.is_file() and out.read_text() == text
+        same = committed == text
         print("same as the committed file" if same else f"differs from {out}", file=sys.stderr)
         return 0 if same else 1
     print(write_atomic(out, text))

@@ -84,7 +84,7 @@ def test_base_coordinates_are_world_x_z_and_pitch_of_the_trunk():
     ("path_text", "content", "fragment"),
     [
         ("missing.urdf", None, "file not found"),
-        ("broken.urdf", "<robot name='x'><link name='a'>", "malformed XML"),
+        ("broken.urdf", "<robot name='x'><link name='a'>", "not well-formed XML"),
         ("other.urdf", "<robot name='x'><link name='a'/></robot>", "not a HEUBR_1 model"),
         ("html.urdf", "<html/>", "needs <robot>"),
     ],

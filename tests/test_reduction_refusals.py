@@ -196,7 +196,7 @@ def test_a_file_that_is_not_a_urdf_is_refused_in_one_line(tmp_path):
         reduce_urdf(_write(tmp_path, laughs))  # a billion laughs: refused by the parser, nothing expanded
     big = tmp_path / "big.urdf"
     big.write_bytes(b"<robot>" + b" " * (16 * 1024 * 1024) + b"</robot>")
-    with pytest.raises(ModelLoadError, match="more than the 16777216 a robot description may have"):
+    with pytest.raises(ModelLoadError, match="more than the bound 16777216"):
         reduce_urdf(big)
 
 

@@ -114,15 +114,15 @@ def test_a_spec_that_is_not_toml_or_too_large_or_binary_is_refused(tmp_path):
         read_spec(_file(tmp_path, "name = "))
     big = tmp_path / "big.toml"
     big.write_text("# " + "x" * MAX_SPEC_BYTES)
-    with pytest.raises(ModelLoadError, match=f"more than the {MAX_SPEC_BYTES} a robot spec may have"):
+    with pytest.raises(ModelLoadError, match=f"more than the bound {MAX_SPEC_BYTES}"):
         read_spec(big)
     binary = tmp_path / "bin.toml"
     binary.write_bytes(b"\xff\xfe\x00name")
     with pytest.raises(ModelLoadError, match="not UTF-8"):
         read_spec(binary)
-    with pytest.raises(ModelLoadError, match="robot spec file not found"):
+    with pytest.raises(ModelLoadError, match="file not found"):
         read_spec(tmp_path / "missing.toml")
-    with pytest.raises(ModelLoadError, match="robot spec file not found"):
+    with pytest.raises(ModelLoadError, match="is not a regular file; name a robot spec .toml file"):
         read_spec(tmp_path)  # a folder
 
 

@@ -21,7 +21,6 @@ import hashlib
 import json
 import math
 import sys
-import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,14 +72,34 @@ class Limits:
         min_zmp_margin_m: least distance of the ZMP inside the support over the cycle [m].
         friction: Coulomb friction coefficient of the ground (force split).
         source: where the limits come from (text, for reports).
+        robot: the name of the robot whose URDF gave them (:func:`limits_from_urdf`; kept by
+            :func:`load_limits` and :func:`scaled_limits`), or ``""`` for limits of no robot in particular
+            (built by hand), which any robot's motion may be checked against. A motion of another robot is
+            refused (:func:`check_same_robot`).
     """
 
     joints: Mapping[str, JointLimit]
     min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M
     friction: float = DEFAULT_FRICTION
     source: str = ""
+    robot: str = ""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.joints, Mapping):
+            raise InvalidParameter(
+                "joints",
+                self.joints if isinstance(self.joints, (int, float, str)) else type(self.joints).__name__,
+                f"must be a mapping of {list(JOINT_NAMES)} to JointLimit",
+            )
+        bad = [j for j, lim in self.joints.items() if not isinstance(lim, JointLimit)]
+        if bad:
+            raise InvalidParameter(f"joints[{bad[0]!r}]", self.joints[bad[0]], "must be a JointLimit")
+        for key in ("min_zmp_margin_m", "friction"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise InvalidParameter(key, value, "must be a finite real number")
+        if not isinstance(self.source, str) or not isinstance(self.robot, str):
+            raise InvalidParameter("source / robot", (self.source, self.robot), "must be strings")
         unknown = sorted(set(self.joints) - set(JOINT_NAMES))
         missing = sorted(set(JOINT_NAMES) - set(self.joints))
         if unknown or missing:
@@ -137,17 +156,13 @@ def limits_from_urdf(
     """
     from heubr_gait.exceptions import ModelLoadError
     from heubr_gait.robots import as_robot
+    from heubr_gait.robots.urdf_file import parse_root
 
     robot = as_robot(robot)
     if path is None:
         path = robot.urdf_path()
+    root = parse_root(path)  # through the one reader: a regular file, bounded in size, depth and elements
     p = Path(path)
-    try:
-        root = ET.parse(p).getroot()
-    except FileNotFoundError as e:
-        raise ModelLoadError(str(p), "file not found") from e
-    except ET.ParseError as e:
-        raise ModelLoadError(str(p), f"malformed XML ({e})") from e
     joints: dict[str, JointLimit] = {}
     for elem in root.findall("joint"):
         name = elem.get("name")
@@ -168,7 +183,7 @@ def limits_from_urdf(
     missing = [j for j in JOINT_NAMES if j not in joints]
     if missing:
         raise ModelLoadError(str(p), f"no limits for {missing}")
-    return Limits(joints, min_zmp_margin_m, friction, source=str(p))
+    return Limits(joints, min_zmp_margin_m, friction, source=str(p), robot=robot.name)
 
 
 def _number(path: str, where: str, value: object) -> float:
@@ -238,7 +253,12 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None, robo
 
     Raises:
         LimitFileError: the file is missing, not TOML/JSON, or its content is invalid.
+        InvalidParameter: ``base`` is not a :class:`Limits`, or the limits of another robot than ``robot``.
     """
+    if base is not None:
+        from heubr_gait.robots import as_robot
+
+        check_same_robot(base, base if robot is None else as_robot(robot), "robot=")
     base = base or limits_from_urdf(robot=robot)
     if path is None:
         return base
@@ -350,8 +370,48 @@ def check_limits(
     return LimitCheck(usage, float(max(loads)), least, int(np.count_nonzero(~valid)))
 
 
+def check_same_robot(limits: object, robot: Robot | Limits, what: str = "the motion") -> Limits:
+    """``limits`` if it is a :class:`Limits` of ``robot`` (or of no robot in particular), else one line.
+
+    Raises:
+        InvalidParameter: ``limits`` is not a :class:`Limits`, or it holds another robot's limits (a motion of
+            Talos checked against G1's limits says nothing about either).
+    """
+    if not isinstance(limits, Limits):
+        raise InvalidParameter(
+            "limits",
+            limits if isinstance(limits, (int, float, str)) or limits is None else type(limits).__name__,
+            "must be a heubr_gait.Limits",
+            fix="pass hg.limits_from_urdf(robot=...) or hg.load_limits(...)",
+        )
+    name = robot.robot if isinstance(robot, Limits) else robot.name
+    if limits.robot and name and limits.robot != name:
+        raise InvalidParameter(
+            "limits",
+            f"the limits of {limits.robot}",
+            f"{what} is of {name}; a robot is checked against its own limits",
+            fix=f"pass limits_from_urdf(robot=hg.robot({name!r})) (or load_limits(..., robot=...))",
+        )
+    return limits
+
+
 def check_case_result(result: Any, limits: Limits) -> LimitCheck:
-    """:func:`check_limits` of a :class:`~heubr_gait.analysis.comparison.CaseResult`."""
+    """:func:`check_limits` of a :class:`~heubr_gait.analysis.comparison.CaseResult` against its robot's limits.
+
+    Raises:
+        InvalidParameter: ``result`` is not a ``CaseResult``, ``limits`` not a :class:`Limits`, or the limits
+            of another robot than the result's (:func:`check_same_robot`).
+    """
+    from heubr_gait.analysis.comparison import CaseResult
+
+    if not isinstance(result, CaseResult):
+        raise InvalidParameter(
+            "result",
+            result if isinstance(result, (int, float, str)) or result is None else type(result).__name__,
+            "must be a heubr_gait.CaseResult",
+            fix="pass what hg.run_case(...) returns",
+        )
+    check_same_robot(limits, result.robot, f"case {result.case.name}")
     cyc, dyn = result.cycle, result.dynamics
     return check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
 

@@ -203,6 +203,7 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
                 r.dynamics.zmp_x,
                 r.dynamics.support_min_x,
                 r.dynamics.support_max_x,
+                robot=r.robot.name,
             )
             for r in results
         ]

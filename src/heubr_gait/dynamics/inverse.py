@@ -34,7 +34,7 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.arguments import contact_timing as check_contact_timing
 from heubr_gait.io.arguments import friction as check_friction
 from heubr_gait.io.arguments import motion, planned_cycle, same_robot
-from heubr_gait.io.inputs import check_batch_samples, check_batch_size
+from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_call_samples
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
 from heubr_gait.planning.cycle import PlannedCycle
@@ -139,7 +139,7 @@ class CycleDynamics:
         Raises:
             InvalidParameter: ``limits`` is neither, or a robot other than :attr:`robot`.
         """
-        from heubr_gait.analysis.limits import Limits, check_limits, limits_from_urdf
+        from heubr_gait.analysis.limits import Limits, check_limits, check_same_robot, limits_from_urdf
 
         if limits is None or isinstance(limits, Robot):
             limits = limits_from_urdf(robot=same_robot(self.robot, limits, "the motion was analysed"))
@@ -147,6 +147,7 @@ class CycleDynamics:
             raise InvalidParameter(
                 "limits", limits, "must be a Limits or None (the limits of its robot's URDF)", fix="drop the argument"
             )
+        check_same_robot(limits, self.robot, "the motion")
         return check_limits(self.q, self.v, self.tau, self.margin_m, self.valid, self.locked_joints, limits)
 
     def eom_residual(self, robot: Robot | None = None) -> np.ndarray:
@@ -389,6 +390,17 @@ def zmp_from_base_wrench(q: np.ndarray, tau_full: np.ndarray) -> np.ndarray:
     return q[:, 0] - (q[:, 1] * fx + nb) / fz
 
 
+def _length(t: object) -> int:
+    """The number of samples of ``t`` without copying it (0 if it has no length: :func:`motion` refuses it)."""
+    shape = getattr(t, "shape", None)
+    if isinstance(shape, tuple):
+        return int(shape[0]) if shape else 0
+    try:
+        return len(t)  # type: ignore[arg-type]
+    except TypeError:
+        return 0
+
+
 def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...]) -> np.ndarray:
     """:func:`inverse_dynamics`'s checks of the joints and contacts; returns ``contacts``.
 
@@ -527,6 +539,8 @@ def inverse_dynamics(
             :func:`cycle_dynamics` computes it from the plan).
 
     Raises:
+        TooMuchWork: more than :data:`~heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples (the bound of a batch
+            call; checked before anything is allocated).
         InvalidParameter: friction outside ``(0, 10]`` (as ``--friction``), a sample with no contact on the
             ground, an unknown force split, a force split that needs ``contact_timing`` without it, or a
             ``robot`` that is not a :class:`~heubr_gait.robots.base.Robot`.
@@ -536,6 +550,7 @@ def inverse_dynamics(
     """
     friction = check_friction(friction)
     robot = as_robot(robot)
+    check_call_samples("t", _length(t))
     contacts = motion(t, q, v, a, contacts, support_min_x, support_max_x, robot.model.nq, robot.model.nv)
     contacts = _check_motion(t, contacts, tuple(locked_joints))
     method = force_distribution(force_split)

@@ -174,11 +174,11 @@ def search_feasible(
     Returns:
         The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
     """
-    from heubr_gait.analysis.limits import limits_from_urdf
+    from heubr_gait.analysis.limits import check_same_robot, limits_from_urdf
     from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
-    limits = limits if limits is not None else limits_from_urdf(robot=robot)
+    limits = check_same_robot(limits, robot, "the search") if limits is not None else limits_from_urdf(robot=robot)
     settings = settings if settings is not None else search_box(robot, (), (), DEFAULT_SEARCH).settings
     space = SearchSpace(gait, D, Tc, settings, robot)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)

@@ -29,6 +29,7 @@ from types import TracebackType
 from typing import Any
 
 from heubr_gait.exceptions import OutputError, OutputFolderInUse
+from heubr_gait.io.jsonio import loads_bounded
 
 LOCK_NAME = ".heubr_gait.lock"
 """The lock file of an output folder; it exists only while a run holds the folder."""
@@ -169,9 +170,9 @@ def read_manifest(path: Path) -> tuple[str, tuple[str, ...]]:
         st = os.lstat(path)
         if not stat.S_ISREG(st.st_mode) or st.st_size > MAX_MANIFEST_BYTES:
             raise OutputError(str(path.parent), f"its manifest {path.name} is not a small regular file; {fix}")
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = loads_bounded(path.read_text(encoding="utf-8"))  # a depth bound: 100 000 levels recurse
     except (OSError, UnicodeDecodeError, ValueError) as e:
-        raise OutputError(str(path.parent), f"its manifest {path.name} cannot be read ({e}); {fix}") from e
+        raise OutputError(str(path.parent), f"its manifest {path.name} cannot be read ({e}); {fix}") from None
     files = data.get("files") if isinstance(data, dict) else None
     command = data.get("command") if isinstance(data, dict) else None
     if not isinstance(command, str) or not isinstance(files, list) or not all(_safe_relative(f) for f in files):

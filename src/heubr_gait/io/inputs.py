@@ -253,46 +253,118 @@ def check_frontier_budget(
 
 
 # ---------------------------------------------------------------- input files
-def read_input_file(path: str | Path, error: Callable[[str, str], HeubrGaitError], syntax: str | None = None) -> str:
-    """The text of a case, limit or envelope file: a readable regular UTF-8 file of bounded size and shape.
+_SYNTAXES = ("toml", "json", "xml", "text")
 
-    Anything else is refused.
 
-    ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``).
-    A device (``/dev/zero``), a FIFO or a folder is refused before it is read; a text nested more than
-    :data:`MAX_NESTING_DEPTH` levels or with a key longer than :data:`MAX_KEY_CHARS` characters
-    (:func:`check_text_shape`) before it is parsed. ``syntax``: ``"toml"`` or ``"json"``; by default
-    ``"json"`` for a ``.json`` file, else ``"toml"``.
-    """
-    p = Path(path)
+def _refuse_special(p: Path, error: Callable[[str, str], HeubrGaitError], kind: str) -> None:
+    """Refuse ``p`` before it is opened unless it is (a link to) a regular file; a missing file is left to open."""
     try:
-        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
+        info = os.stat(p)
+    except FileNotFoundError:
+        return
+    except RuntimeError as e:  # pragma: no cover - a loop some Python versions report so
+        raise error(str(p), f"cannot be read ({e})") from None
+    except OSError as e:  # a symlink loop (ELOOP), a name too long, a folder not searchable
+        raise error(str(p), f"cannot be read ({e.strerror or e})") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise error(str(p), f"is not a regular file; name {kind}")
+
+
+def read_input_file(
+    path: str | os.PathLike[str],
+    error: Callable[[str, str], HeubrGaitError],
+    syntax: str | None = None,
+    max_bytes: int = MAX_INPUT_FILE_BYTES,
+    kind: str = "a .toml or .json file",
+) -> str:
+    """The text of a file from outside: a readable regular UTF-8 file of bounded size and shape.
+
+    The one reader of the package's inputs (case, limit, envelope, robot spec and URDF files); anything else
+    is refused, one line naming the file, the reason and the fix.
+
+    ``error(path, reason)`` builds the exception to raise (for example ``CaseFileError``). ``path`` must be a
+    ``str`` or ``os.PathLike``. A device (``/dev/zero``), a FIFO, a socket or a folder is refused before it is
+    opened (and again on the open file, which is opened without blocking); a file of more than ``max_bytes``
+    bytes (default :data:`MAX_INPUT_FILE_BYTES`) before it is read; a text nested more than
+    :data:`MAX_NESTING_DEPTH` levels or with a key longer than :data:`MAX_KEY_CHARS` characters
+    (:func:`check_text_shape`) before it is parsed. ``syntax``: ``"toml"``, ``"json"``, ``"xml"`` or
+    ``"text"`` (no shape check here: an XML text is bounded by its own reader,
+    :func:`heubr_gait.robots.urdf_file.parse_root`); by default ``"json"`` for a ``.json`` file, else
+    ``"toml"``. ``kind`` completes the fix of a file that is not a regular one ("name a .toml or .json file").
+    """
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)):
+        raise error(shown(path), f"is not a path (a str or os.PathLike is needed); name {kind}")
+    p = Path(path)
+    if syntax is not None and syntax not in _SYNTAXES:
+        raise ValueError(f"syntax must be one of {_SYNTAXES}, not {syntax!r}")
+    _refuse_special(p, error, kind)
+    try:
+        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0))
     except FileNotFoundError as e:
         raise error(str(p), "file not found") from e
-    except OSError as e:
-        raise error(str(p), f"cannot be read ({e.strerror or e})") from e
+    except (OSError, ValueError) as e:  # ValueError: an embedded NUL byte
+        raise error(str(p), f"cannot be read ({getattr(e, 'strerror', None) or e})") from None
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):
-            raise error(str(p), "is not a regular file; name a .toml or .json file")
-        if info.st_size > MAX_INPUT_FILE_BYTES:
-            raise error(str(p), f"is {info.st_size} bytes, more than the bound {MAX_INPUT_FILE_BYTES}; split it")
+            raise error(str(p), f"is not a regular file; name {kind}")
+        if info.st_size > max_bytes:
+            raise error(str(p), f"is {info.st_size} bytes, more than the bound {max_bytes}; split it")
         with os.fdopen(fd, "rb", closefd=False) as f:
-            raw = f.read(MAX_INPUT_FILE_BYTES + 1)
+            raw = f.read(max_bytes + 1)
     except OSError as e:
-        raise error(str(p), f"cannot be read ({e.strerror or e})") from e
+        raise error(str(p), f"cannot be read ({e.strerror or e})") from None
     finally:
         os.close(fd)
-    if len(raw) > MAX_INPUT_FILE_BYTES:
-        raise error(str(p), f"is more than the bound {MAX_INPUT_FILE_BYTES} bytes; split it")
+    if len(raw) > max_bytes:
+        raise error(str(p), f"is more than the bound {max_bytes} bytes; split it")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise error(str(p), f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
-    problem = check_text_shape(text, syntax or ("json" if p.suffix.lower() == ".json" else "toml"))
+        raise error(str(p), f"is not UTF-8 text ({e.reason} at byte {e.start})") from None
+    syntax = syntax or ("json" if p.suffix.lower() == ".json" else "toml")
+    problem = check_text_shape(text, syntax) if syntax in ("toml", "json") else None
     if problem:
         raise error(str(p), problem)
     return text
+
+
+def check_output_file(option: str, path: str | os.PathLike[str]) -> Path:
+    """``path`` if a file can be written there: a non-empty name, not a folder, in an existing folder.
+
+    Checked before any work is spent (``--out FILE`` of the scripts).
+
+    Raises:
+        InvalidParameter: an empty name, a folder, a special file, or a folder that does not exist.
+    """
+    text = os.fspath(path) if isinstance(path, os.PathLike) else path
+    if not isinstance(text, str) or not text.strip():
+        raise InvalidParameter(option, text, "must name a file", fix=f"give {option} FILE.json")
+    p = Path(text)
+    if p.is_dir():
+        raise InvalidParameter(option, text, "is a folder, not a file", fix=f"give {option} FOLDER/FILE.json")
+    if p.exists() and not p.is_file():
+        raise InvalidParameter(option, text, "is not a regular file", fix="name a regular file")
+    if not p.parent.is_dir():
+        raise InvalidParameter(
+            option, text, f"its folder {str(p.parent)!r} does not exist", fix="create the folder first"
+        )
+    return p
+
+
+def check_call_samples(field: str, n: int) -> None:
+    """Raise :class:`TooMuchWork` if one library call is given more than :data:`MAX_BATCH_SAMPLES` samples.
+
+    The bound of a batch (:func:`check_batch_samples`), for a motion given as arrays
+    (:func:`heubr_gait.dynamics.inverse.inverse_dynamics`): checked before its results are allocated.
+    """
+    if n > MAX_BATCH_SAMPLES:
+        raise TooMuchWork(
+            f"samples of {field}",
+            n,
+            f"at most {MAX_BATCH_SAMPLES} samples per call",
+            fix="call it on chunks of the motion, or sample it more coarsely",
+        )
 
 
 def check_cache_dir(path: Path) -> Path:

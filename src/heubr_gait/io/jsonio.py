@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Mapping
 from typing import Any
 
@@ -21,6 +22,7 @@ FINITE = "finite"
 """Schema of a finite real number (an int or a float, not a bool)."""
 POSITIVE = "positive"
 """Schema of a finite real number > 0."""
+_JSON_BRACKETS = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
 
 
 def _clean(value: Any) -> Any:
@@ -57,6 +59,46 @@ def _refuse_constant(name: str) -> Any:
 def loads_strict(text: str | bytes) -> Any:
     """``json.loads`` refusing ``NaN``, ``Infinity`` and ``-Infinity`` (``ValueError``)."""
     return json.loads(text, parse_constant=_refuse_constant)
+
+
+class TooDeep(ValueError):
+    """A JSON text nested more deeply than its reader allows (a ``ValueError``: handled where bad JSON is)."""
+
+
+MAX_JSON_DEPTH = 32
+"""Most levels of arrays and objects :func:`loads_bounded` parses (the package's own files nest at most 6)."""
+
+
+def json_depth(text: str | bytes) -> int:
+    """The deepest nesting of arrays and objects in a JSON text, counted on its brackets outside strings.
+
+    Linear in the text and without recursion (``json.loads`` recurses once per level: 100 000 levels raise
+    ``RecursionError``).
+    """
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", errors="replace")
+    depth = deepest = 0
+    for m in _JSON_BRACKETS.finditer(text):
+        c = m.group()[0]
+        if c in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif c in "]}":
+            depth -= 1
+    return deepest
+
+
+def loads_bounded(text: str | bytes, max_depth: int = MAX_JSON_DEPTH) -> Any:
+    """:func:`loads_strict` of a text nested at most ``max_depth`` levels (counted before it is parsed).
+
+    Raises:
+        TooDeep: deeper than ``max_depth`` (a ``ValueError``, as any other bad JSON).
+        ValueError: not strict JSON.
+    """
+    depth = json_depth(text)
+    if depth > max_depth:
+        raise TooDeep(f"nested {depth} levels deep, more than the bound {max_depth}")
+    return loads_strict(text)
 
 
 class Opt:

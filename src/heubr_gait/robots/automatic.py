@@ -7,6 +7,7 @@ The legs and their pitch joints are found by :mod:`heubr_gait.robots.discovery`,
 
 from __future__ import annotations
 
+import os
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -16,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidParameter, ModelLoadError
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.discovery import find_legs
 from heubr_gait.robots.params import JOINT_KINDS, SIDES
@@ -79,7 +80,7 @@ def reduce_urdf(
         )
     toe = toe or spec.toe or ToeSplit()
     document = read_urdf(path)
-    model = load_3d(path)
+    model = load_3d(path, text=document.text)
     legs = find_legs(model, document, spec)
     data = model.createData()
     q0 = pin.neutral(model)
@@ -182,6 +183,26 @@ def _reduced(path: Path, spec: RobotSpec, toe: ToeSplit | None, name: str | None
     return reduce_urdf(path, spec, toe, name)
 
 
+def urdf_location(urdf: object, option: str = "urdf") -> Path:
+    """The absolute path of the URDF ``urdf`` names, refused in one line if it is not a path or cannot be resolved.
+
+    Raises:
+        InvalidParameter: ``urdf`` is not a ``str`` or ``os.PathLike`` (or is empty).
+        ModelLoadError: the path cannot be resolved (a symlink loop).
+    """
+    if isinstance(urdf, bool) or not isinstance(urdf, (str, os.PathLike)) or not os.fspath(urdf):
+        raise InvalidParameter(
+            option,
+            urdf if isinstance(urdf, (int, float, str)) else type(urdf).__name__,
+            "must be the path of a URDF file (a str or os.PathLike)",
+            fix=f'pass {option}="path/to/robot.urdf"',
+        )
+    try:
+        return Path(urdf).resolve()
+    except (OSError, RuntimeError) as e:  # RuntimeError: a symlink loop (Python < 3.13)
+        raise ModelLoadError(str(urdf), f"cannot be resolved ({e}); name the URDF file itself") from None
+
+
 def urdf_robot(urdf: str | Path, spec: str | Path | RobotSpec | None = None, toe: ToeSplit | None = None) -> Robot:
     """The :class:`Robot` reduced from the biped URDF ``urdf`` (``heubr_gait.robot(urdf=...)``).
 
@@ -194,7 +215,7 @@ def urdf_robot(urdf: str | Path, spec: str | Path | RobotSpec | None = None, toe
     """
     from heubr_gait.robots import robot_names
 
-    path = Path(urdf).resolve()
+    path = urdf_location(urdf)
     robot_spec = spec if isinstance(spec, RobotSpec) else read_spec(spec) if spec is not None else RobotSpec()
     name = robot_spec.name
     if name is None:  # the URDF's own name, unless it is one of the package's robots

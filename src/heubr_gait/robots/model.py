@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib.resources
 import os
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -47,16 +46,15 @@ def default_urdf_path() -> Path:
 
 
 def _check_urdf_file(path: Path) -> None:
-    if not path.exists():
+    """Refuse a planar URDF that is not a bounded, well-formed HEUBR_1-family file before Pinocchio reads it."""
+    from heubr_gait.robots.urdf_file import check_robot_tree, read_xml
+
+    if not path.exists() and not path.is_symlink():
         raise ModelLoadError(str(path), "file not found; pass the path of an existing URDF file")
-    if not path.is_file():
-        raise ModelLoadError(str(path), "not a regular file; pass the path of a URDF file")
-    try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as e:
-        raise ModelLoadError(str(path), f"malformed XML ({e}); regenerate it with scripts/make_urdf.py") from e
+    root, _ = read_xml(path)  # a regular file, bounded in size, depth and elements
     if root.tag != "robot":
-        raise ModelLoadError(str(path), f"root element is <{root.tag}>, a URDF needs <robot>")
+        raise ModelLoadError(str(path), f"root element is <{root.tag[:40]}>, a URDF needs <robot>")
+    check_robot_tree(root, path)
     joints = {j.get("name") for j in root.findall("joint")}
     links = {link.get("name") for link in root.findall("link")}
     missing = [n for n in JOINT_NAMES if n not in joints] + [n for n in CONTACT_NAMES if n not in links]
@@ -98,7 +96,9 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
                 str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint()
             )
     except (RuntimeError, ValueError) as e:
-        raise ModelLoadError(str(path), f"Pinocchio rejected it: {e}") from e
+        from heubr_gait.robots.urdf_file import native_reason
+
+        raise ModelLoadError(str(path), f"Pinocchio rejected it: {native_reason(e)}") from None
     names = list(robot.model.names)[1:]
     expected = list(JOINT_NAMES) if fixed_base else ["root_joint", *JOINT_NAMES]
     if names != expected:

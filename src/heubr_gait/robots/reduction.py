@@ -120,20 +120,27 @@ def assumed_toe_limit(ankle: JointLimit, toe: ToeSplit | None = None) -> JointLi
     return (toe or ToeSplit()).limit(ankle)
 
 
-def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None) -> pin.Model:
+def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None, text: str | None = None) -> pin.Model:
     """The 3D model with a floating base (free flyer unless ``root_joint`` is given).
 
+    ``text``: the URDF's text as :func:`heubr_gait.robots.urdf_file.read_urdf` read and checked it (bounded in
+    size, links and moving joints, its numbers finite); Pinocchio builds the model from it and the file is not
+    opened again. Without it the file is read and checked here first.
+
     Raises:
-        ModelLoadError: the file is missing or Pinocchio rejects it.
+        ModelLoadError: the file is missing, refused by :func:`~heubr_gait.robots.urdf_file.read_urdf`, or
+            Pinocchio rejects it (its reason on one line).
     """
-    if not urdf_path.is_file():
-        raise ModelLoadError(str(urdf_path), "file not found; pip install example-robot-data")
+    from heubr_gait.robots.urdf_file import native_reason, read_urdf
+
+    if text is None:
+        if not Path(urdf_path).exists():
+            raise ModelLoadError(str(urdf_path), "file not found; pip install example-robot-data")
+        text = read_urdf(Path(urdf_path)).text
     try:
-        return pin.buildModelFromUrdf(
-            str(urdf_path), root_joint if root_joint is not None else pin.JointModelFreeFlyer()
-        )
+        return pin.buildModelFromXML(text, root_joint if root_joint is not None else pin.JointModelFreeFlyer())
     except (RuntimeError, ValueError) as e:
-        raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {e}") from e
+        raise ModelLoadError(str(urdf_path), f"Pinocchio rejected it: {native_reason(e)}") from None
 
 
 def _urdf_limit(model: pin.Model, j: int) -> JointLimit:

@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.exceptions import InvalidParameter, ModelLoadError
+from heubr_gait.exceptions import InvalidParameter, ModelLoadError, shown
 from heubr_gait.robots.params import SIDES
 from heubr_gait.robots.toe import ToeSplit
 
@@ -230,22 +230,27 @@ def spec_from_mapping(data: Mapping[str, Any], source: Path | None = None) -> Ro
 def read_spec(path: str | Path) -> RobotSpec:
     """The robot spec in the TOML file ``path`` (bounded, every field checked).
 
+    Read through the package's one reader (:func:`heubr_gait.io.inputs.read_input_file`): a regular file of
+    at most :data:`MAX_SPEC_BYTES`, nested at most :data:`~heubr_gait.io.inputs.MAX_NESTING_DEPTH` levels
+    (arrays, tables and dotted-key parts, counted on the text before the TOML parser runs).
+
     Raises:
-        ModelLoadError: not a regular file, larger than :data:`MAX_SPEC_BYTES`, not UTF-8 or not TOML.
+        ModelLoadError: not a path, not a regular file, larger than :data:`MAX_SPEC_BYTES`, nested too deeply,
+            not UTF-8 or not TOML.
         InvalidParameter: as :func:`spec_from_mapping`.
     """
+    from heubr_gait.io.inputs import read_input_file
+
+    text = read_input_file(
+        path, ModelLoadError, syntax="toml", max_bytes=MAX_SPEC_BYTES, kind="a robot spec .toml file"
+    )
     path = Path(path)
-    if not path.is_file():
-        raise ModelLoadError(str(path), "robot spec file not found (a regular file is needed)")
-    size = path.stat().st_size
-    if size > MAX_SPEC_BYTES:
-        raise ModelLoadError(str(path), f"{size} bytes, more than the {MAX_SPEC_BYTES} a robot spec may have")
     try:
-        data = tomllib.loads(path.read_bytes().decode("utf-8"))
-    except UnicodeDecodeError:
-        raise ModelLoadError(str(path), "not UTF-8 text; a robot spec is a TOML file") from None
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ModelLoadError(str(path), f"not TOML ({e})") from None
+    except (RecursionError, ValueError) as e:  # pragma: no cover - bounded by the shape check above
+        raise ModelLoadError(str(path), f"not a robot spec ({shown(str(e))})") from None
     try:
         return spec_from_mapping(data, path)
     except InvalidParameter as e:

@@ -139,6 +139,8 @@ class AnimationTrack:
         zmp_x: ZMP [m], shape (N,).
         support_min_x: rear end of the support interval [m], shape (N,).
         support_max_x: front end of the support interval [m], shape (N,), >= ``support_min_x``.
+        robot: the name of the robot whose motion it is (``result.robot.name``), or ``""`` (no robot said):
+            :func:`write_animation_html` refuses a track of another robot than the one it draws.
 
     The arrays are copied and stored read-only.
     """
@@ -149,10 +151,13 @@ class AnimationTrack:
     zmp_x: np.ndarray
     support_min_x: np.ndarray
     support_max_x: np.ndarray
+    robot: str = ""
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidParameter("name", self.name, "must be a non-empty string")
+        if not isinstance(self.robot, str):
+            raise InvalidParameter("robot", self.robot, "must be a robot's name (a str) or ''")
         arrays: dict[str, np.ndarray] = {}
         for field_name in ("t", "q", "zmp_x", "support_min_x", "support_max_x"):
             try:
@@ -236,8 +241,7 @@ def check_animation_frames(
         raise TooMuchWork(
             field,
             fps,
-            f"the animation would have {n} frames (cases x cycle time x fps, with the pauses) > "
-            f"{MAX_ANIMATION_FRAMES}",
+            f"the animation would have {n} frames (cases x cycle time x fps, with the pauses) > {MAX_ANIMATION_FRAMES}",
             fix="lower --fps, use fewer or shorter cases, or add --no-animation",
         )
     return n
@@ -481,12 +485,17 @@ def build_animation_html(
     """The self-contained page of :func:`write_animation_html`, as text.
 
     Raises:
-        InvalidParameter: no track, a track that is not an ``AnimationTrack``,
+        InvalidParameter: ``tracks`` not a list, no track, a track that is not an ``AnimationTrack`` or is a
+            motion of another robot than ``robot``,
             ``fps`` outside [1, 240], ``pause_s`` outside [0, 10] s, or a robot whose nq is not 11.
         HeubrGaitError: the meshcat server could not be started, or the page it
             returned would fetch something over the network.
     """
     _check_fps(fps)
+    if isinstance(tracks, (str, bytes, AnimationTrack)) or not isinstance(tracks, Sequence):
+        raise InvalidParameter(
+            "tracks", type(tracks).__name__, "must be a list of AnimationTrack", fix="pass [AnimationTrack(...), ...]"
+        )
     tracks = list(tracks)
     if not tracks:
         raise InvalidParameter("tracks", tracks, "must hold at least one AnimationTrack")
@@ -498,6 +507,14 @@ def build_animation_html(
     from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
+    for track in tracks:
+        if track.robot and track.robot != robot.name:
+            raise InvalidParameter(
+                f"track {track.name!r}",
+                f"a motion of {track.robot}",
+                f"the page draws {robot.name}; a robot walks its own motions only",
+                fix=f"pass robot=hg.robot({track.robot!r}), or the tracks of {robot.name}",
+            )
     if robot.model.nq != NQ:
         raise InvalidParameter(
             "robot.model.nq", robot.model.nq, f"must be {NQ}: load the robot with a planar base (heubr_gait.load())"
@@ -566,10 +583,19 @@ def write_animation_html(
         The path written.
 
     Raises:
-        InvalidParameter: see :func:`build_animation_html`, or the directory of ``path`` does not exist.
+        InvalidParameter: see :func:`build_animation_html`, ``path`` is not a path, is a folder or a special
+            file, or its directory does not exist.
         HeubrGaitError: the meshcat server could not be started, or the page would not open offline.
     """
+    if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)) or not os.fspath(path):
+        raise InvalidParameter(
+            "path", path if isinstance(path, (int, float)) else type(path).__name__, "must name an .html file"
+        )
     out = Path(path)
+    if out.is_dir():
+        raise InvalidParameter("path", str(out), "is a folder", fix="name a file in it, e.g. DIR/animation.html")
+    if out.exists() and not out.is_file():
+        raise InvalidParameter("path", str(out), "is not a regular file", fix="name a regular .html file")
     if not out.parent.is_dir():
         raise InvalidParameter("path", str(out), f"its directory {str(out.parent)!r} must exist")
     start = time.perf_counter()
