@@ -199,3 +199,24 @@ class UnknownRobot(InvalidParameter):
 
     def __init__(self, name: object, known: tuple[str, ...]) -> None:
         super().__init__("robot", name, f"must be one of {', '.join(known)}", fix="pass --robot with a known name")
+
+
+def require_real(field: str, value: object, integer: bool = False, optional: bool = False) -> None:
+    """Raise :class:`InvalidParameter` unless ``value`` is a finite real number (not a bool).
+
+    ``integer``: an integer is needed; ``optional``: None is accepted too. numpy's scalars count as numbers.
+    The range is the caller's to check: this only turns a wrong type (None, a string, a list) into one line
+    naming the field, instead of a ``TypeError`` from a comparison.
+    """
+    import math
+    import numbers
+
+    if value is None and optional:
+        return
+    kind = numbers.Integral if integer else numbers.Real
+    what = "an integer" if integer else "a finite real number"
+    if isinstance(value, bool) or not isinstance(value, kind):
+        shown_value = value if isinstance(value, (str, int, float, list, tuple, type(None))) else type(value).__name__
+        raise InvalidParameter(field, shown_value, f"must be {what}" + (" or None" if optional else ""))
+    if not math.isfinite(float(value)):  # type: ignore[arg-type]
+        raise InvalidParameter(field, value, f"must be {what}")

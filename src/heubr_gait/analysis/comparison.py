@@ -15,6 +15,7 @@ import numpy as np
 
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
@@ -54,6 +55,15 @@ class Case:
     role: str | None = None
     origin: str | None = None
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameter("name", self.name, "must be a case name (a non-empty str)")
+        if not isinstance(self.gait, str):
+            raise InvalidParameter("gait", self.gait, "must be a gait letter (a str: 'A', 'B' or 'C')")
+        for key in ("role", "origin"):
+            if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
+                raise InvalidParameter(key, getattr(self, key), "must be a str or None")
+
     @property
     def paper_case(self) -> str:
         """The paper's case it stands for in the comparisons: :attr:`role`, else its name."""
@@ -68,6 +78,24 @@ class CaseResult:
     cycle: PlannedCycle
     dynamics: CycleDynamics
     robot: Robot = field(default_factory=robot_named)
+
+    def __post_init__(self) -> None:
+        for key, kind in (("case", Case), ("cycle", PlannedCycle), ("dynamics", CycleDynamics), ("robot", Robot)):
+            value = getattr(self, key)
+            if not isinstance(value, kind):
+                shown_value = value if isinstance(value, (int, float, str, type(None))) else type(value).__name__
+                raise InvalidParameter(
+                    key, shown_value, f"must be a {kind.__name__}", fix="pass what hg.run_case returns"
+                )
+        for key in ("cycle", "dynamics"):
+            own = getattr(self, key).robot
+            if own != self.robot:
+                raise InvalidParameter(
+                    key,
+                    f"a {key} of {own.name}",
+                    f"the result is of {self.robot.name}: a result holds one robot's motion",
+                    fix="pass the cycle and dynamics of one run_case",
+                )
 
     @property
     def peak_abs(self) -> dict[str, dict[str, float]]:
@@ -144,6 +172,13 @@ def run_case(
     Raises:
         InvalidParameter: ``robot`` is not a :class:`~heubr_gait.robots.Robot`; the planner's errors.
     """
+    if not isinstance(case, Case):
+        raise InvalidParameter(
+            "case",
+            case if isinstance(case, (int, float, str, type(None))) else type(case).__name__,
+            "must be a heubr_gait.Case",
+            fix='pass hg.Case(name, gait, params), e.g. hg.Case("A_D0.5", "A", hg.PRESETS["A_D0.5"][1])',
+        )
     robot = as_robot(robot)
     cycle = plan_cycle(case.gait, case.params, dt=dt, robot=robot)
     dynamics = cycle_dynamics(cycle, friction=friction, force_split=force_split)

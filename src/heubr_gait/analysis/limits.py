@@ -264,8 +264,8 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None, robo
         return base
     from heubr_gait.io.inputs import read_input_file
 
+    text = read_input_file(path, LimitFileError)  # a regular UTF-8 file of bounded size and depth
     p = Path(path)
-    text = read_input_file(p, LimitFileError)  # a regular UTF-8 file of bounded size
     suffix = p.suffix.lower()
     try:
         if suffix == ".toml":

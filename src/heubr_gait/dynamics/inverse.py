@@ -551,6 +551,8 @@ def inverse_dynamics(
     friction = check_friction(friction)
     robot = as_robot(robot)
     check_call_samples("t", _length(t))
+    if isinstance(locked_joints, str) or not isinstance(locked_joints, (tuple, list)):
+        raise InvalidParameter("locked_joints", locked_joints, f"must be a tuple of names among {list(JOINT_NAMES)}")
     contacts = motion(t, q, v, a, contacts, support_min_x, support_max_x, robot.model.nq, robot.model.nv)
     contacts = _check_motion(t, contacts, tuple(locked_joints))
     method = force_distribution(force_split)

@@ -18,7 +18,7 @@ import numpy as np
 
 from heubr_gait.analysis.limits import Limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidParameter, require_real
 from heubr_gait.planning.gait_params import GaitParameters, check_gait, defaults_for
 
 if TYPE_CHECKING:
@@ -100,6 +100,17 @@ class SearchSettings:
     stall_improvement: float = 0.01
 
     def __post_init__(self) -> None:
+        for name in ("search_dt", "confirm_dt", "safety", "margin_safety_m", "stall_improvement"):
+            require_real(name, getattr(self, name))
+        for name in ("n_sobol", "n_refine", "maxfev", "n_confirm", "seed", "population", "generations"):
+            require_real(name, getattr(self, name), integer=True)
+        require_real("stall_generations", self.stall_generations, integer=True)
+        for name in ("H_range", "mu_range", "beta_range"):
+            pair = getattr(self, name)
+            if not isinstance(pair, (tuple, list)) or len(pair) != 2:
+                raise InvalidParameter(name, pair, "must be a pair (low, high)")
+            for x in pair:
+                require_real(name, x)
         force_distribution(self.force_split)  # a known name
         if not 0 < self.search_dt < 1 or not 0 < self.confirm_dt < 1:
             raise InvalidParameter("search_dt/confirm_dt", (self.search_dt, self.confirm_dt), "must be in (0, 1) s")

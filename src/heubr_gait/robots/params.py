@@ -16,9 +16,10 @@ paper leaves out is an assumption stated here and in ``docs/model.md``:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from collections.abc import Mapping
+from dataclasses import dataclass, field, fields
 
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidParameter, require_real
 
 SIDES: tuple[str, str] = ("left", "right")
 JOINT_KINDS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
@@ -45,6 +46,8 @@ class JointLimit:
     effort_nm: float
 
     def __post_init__(self) -> None:
+        for name in ("lower_rad", "upper_rad", "velocity_radps", "effort_nm"):
+            require_real(name, getattr(self, name))
         if not self.lower_rad < self.upper_rad:
             raise InvalidParameter("lower_rad", self.lower_rad, f"must be < upper_rad = {self.upper_rad}")
         for name in ("velocity_radps", "effort_nm"):
@@ -110,6 +113,18 @@ class RobotParameters:
     ankle_origin: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name in ("heel_setback", "ball_reach", "sole_depth"):
+                require_real(f.name, getattr(self, f.name), optional=True)
+            elif f.name not in ("joint_limits", "knee_origin", "ankle_origin"):
+                require_real(f.name, getattr(self, f.name))
+        limits = self.joint_limits
+        if not isinstance(limits, Mapping) or not all(isinstance(v, JointLimit) for v in limits.values()):
+            raise InvalidParameter(
+                "joint_limits",
+                limits if isinstance(limits, (int, float, str, type(None))) else type(limits).__name__,
+                f"must be a dict of {list(JOINT_NAMES)} to JointLimit",
+            )
         for name in (
             "l_toe",
             "l_foot",

@@ -35,7 +35,7 @@ def force_distribution(name: str | ForceDistribution = DEFAULT_FORCE_DISTRIBUTIO
     """
     if isinstance(name, ForceDistribution):
         return name
-    if name not in FORCE_DISTRIBUTIONS:
+    if not isinstance(name, str) or name not in FORCE_DISTRIBUTIONS:
         raise InvalidParameter("force_split", name, f"must be one of {sorted(FORCE_DISTRIBUTIONS)}")
     try:
         return FORCE_DISTRIBUTIONS[name](**options)
