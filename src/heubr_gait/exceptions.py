@@ -220,3 +220,12 @@ def require_real(field: str, value: object, integer: bool = False, optional: boo
         raise InvalidParameter(field, shown_value, f"must be {what}" + (" or None" if optional else ""))
     if not math.isfinite(float(value)):  # type: ignore[arg-type]
         raise InvalidParameter(field, value, f"must be {what}")
+
+
+class RobotSpecError(ModelLoadError):
+    """A robot spec file (``--robot-spec``) is missing, unreadable, too large, nested too deeply or not TOML."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        HeubrGaitError.__init__(self, f"robot spec {path!r}: {reason}")

@@ -88,7 +88,7 @@ class Limits:
         if not isinstance(self.joints, Mapping):
             raise InvalidParameter(
                 "joints",
-                self.joints if isinstance(self.joints, (int, float, str)) else type(self.joints).__name__,
+                self.joints if isinstance(self.joints, (int, float, str, type(None))) else type(self.joints).__name__,
                 f"must be a mapping of {list(JOINT_NAMES)} to JointLimit",
             )
         bad = [j for j, lim in self.joints.items() if not isinstance(lim, JointLimit)]

@@ -18,6 +18,7 @@ output folder (:func:`case_folder`).
 from __future__ import annotations
 
 import argparse
+import errno
 import math
 import os
 import re
@@ -265,6 +266,8 @@ def _refuse_special(p: Path, error: Callable[[str, str], HeubrGaitError], kind: 
     except RuntimeError as e:  # pragma: no cover - a loop some Python versions report so
         raise error(str(p), f"cannot be read ({e})") from None
     except OSError as e:  # a symlink loop (ELOOP), a name too long, a folder not searchable
+        if e.errno == errno.ELOOP:
+            raise error(str(p), f"is a symlink loop; name {kind} itself") from None
         raise error(str(p), f"cannot be read ({e.strerror or e})") from None
     if not stat.S_ISREG(info.st_mode):
         raise error(str(p), f"is not a regular file; name {kind}")

@@ -7,6 +7,7 @@ The legs and their pitch joints are found by :mod:`heubr_gait.robots.discovery`,
 
 from __future__ import annotations
 
+import errno
 import os
 import re
 from collections.abc import Callable
@@ -200,7 +201,9 @@ def urdf_location(urdf: object, option: str = "urdf") -> Path:
     try:
         return Path(urdf).resolve()
     except (OSError, RuntimeError) as e:  # RuntimeError: a symlink loop (Python < 3.13)
-        raise ModelLoadError(str(urdf), f"cannot be resolved ({e}); name the URDF file itself") from None
+        loop = isinstance(e, RuntimeError) or getattr(e, "errno", None) == errno.ELOOP
+        reason = "is a symlink loop" if loop else f"cannot be resolved ({e})"
+        raise ModelLoadError(str(urdf), f"{reason}; name the URDF file itself") from None
 
 
 def urdf_robot(urdf: str | Path, spec: str | Path | RobotSpec | None = None, toe: ToeSplit | None = None) -> Robot:

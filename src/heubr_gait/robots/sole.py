@@ -104,7 +104,9 @@ def mesh_vertices(path: Path, scale: tuple[float, ...]) -> np.ndarray:
         mesh = coal.MeshLoader().load(str(path), np.array(scale, dtype=float))
         vertices = np.asarray(mesh.vertices(), dtype=float)
     except Exception as e:  # the loader's errors are its own types
-        raise ModelLoadError(str(path), f"the mesh could not be read ({str(e)[:100]})") from None
+        from heubr_gait.robots.urdf_file import native_reason
+
+        raise ModelLoadError(str(path), f"the mesh could not be read ({native_reason(e)})") from None
     if vertices.ndim != 2 or vertices.shape[0] == 0 or not np.isfinite(vertices).all():
         raise ModelLoadError(str(path), "the mesh has no (finite) vertices")
     return vertices

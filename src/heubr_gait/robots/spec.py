@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.exceptions import InvalidParameter, ModelLoadError, shown
+from heubr_gait.exceptions import InvalidParameter, RobotSpecError, shown
 from heubr_gait.robots.params import SIDES
 from heubr_gait.robots.toe import ToeSplit
 
@@ -235,22 +235,22 @@ def read_spec(path: str | Path) -> RobotSpec:
     (arrays, tables and dotted-key parts, counted on the text before the TOML parser runs).
 
     Raises:
-        ModelLoadError: not a path, not a regular file, larger than :data:`MAX_SPEC_BYTES`, nested too deeply,
-            not UTF-8 or not TOML.
+        RobotSpecError: (a ``ModelLoadError``) not a path, not a regular file, larger than
+            :data:`MAX_SPEC_BYTES`, nested too deeply, not UTF-8 or not TOML.
         InvalidParameter: as :func:`spec_from_mapping`.
     """
     from heubr_gait.io.inputs import read_input_file
 
     text = read_input_file(
-        path, ModelLoadError, syntax="toml", max_bytes=MAX_SPEC_BYTES, kind="a robot spec .toml file"
+        path, RobotSpecError, syntax="toml", max_bytes=MAX_SPEC_BYTES, kind="a robot spec .toml file"
     )
     path = Path(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ModelLoadError(str(path), f"not TOML ({e})") from None
+        raise RobotSpecError(str(path), f"not TOML ({e})") from None
     except (RecursionError, ValueError) as e:  # pragma: no cover - bounded by the shape check above
-        raise ModelLoadError(str(path), f"not a robot spec ({shown(str(e))})") from None
+        raise RobotSpecError(str(path), f"not a robot spec ({shown(str(e))})") from None
     try:
         return spec_from_mapping(data, path)
     except InvalidParameter as e:
