@@ -229,3 +229,12 @@ class RobotSpecError(ModelLoadError):
         self.path = path
         self.reason = reason
         HeubrGaitError.__init__(self, f"robot spec {path!r}: {reason}")
+
+
+class InputFileError(HeubrGaitError):
+    """A data file read from outside (a parameter-set file, say) is missing, not a regular file, too large or bad."""
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"input file {path!r}: {reason}")

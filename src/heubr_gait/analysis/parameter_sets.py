@@ -33,7 +33,7 @@ from scipy.stats import qmc
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, load_limits
 from heubr_gait.envelope import tightened
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.exceptions import HeubrGaitError, InputFileError, InvalidParameter, shown
 from heubr_gait.planning.gait_params import GaitParameters
 
 if TYPE_CHECKING:
@@ -477,9 +477,20 @@ class ParameterSets:
 
 
 def load_parameter_sets(path: str | Path = DEFAULT_PATH) -> ParameterSets:
-    """Read a parameter-set file written by :func:`dumps`."""
-    data = json.loads(Path(path).read_text())
-    return ParameterSets(data["preset_bc"], data["sets"], str(path), data.get("preset_toe"))
+    """Read a parameter-set file written by :func:`dumps` (through the package's one reader, bounded).
+
+    Raises:
+        InputFileError: not a regular file, too large or nested too deeply, not JSON, or not of that form.
+    """
+    from heubr_gait.io.inputs import read_input_file
+    from heubr_gait.io.jsonio import loads_strict
+
+    text = read_input_file(path, InputFileError, syntax="json", kind="a parameter-set .json file")
+    try:
+        data = loads_strict(text)
+        return ParameterSets(data["preset_bc"], data["sets"], str(path), data.get("preset_toe"))
+    except (ValueError, KeyError, TypeError) as e:
+        raise InputFileError(str(path), f"not a parameter-set file ({shown(str(e))})") from None
 
 
 def paper_cases_for_set(sets: ParameterSets, i: int) -> list[Case]:

@@ -213,10 +213,18 @@ class RobotSets:
 
 def load_robot_sets(name: str, path: Path | None = None) -> RobotSets | None:
     """Robot ``name``'s committed searched values, or None when it has none."""
+    from heubr_gait.exceptions import InputFileError
+    from heubr_gait.io.inputs import read_input_file
+    from heubr_gait.io.jsonio import loads_strict
+
     p = path or robot_sets_path(name)
-    if not p.is_file():
+    if not p.exists():
         return None
-    data = json.loads(p.read_text())
+    text = read_input_file(p, InputFileError, syntax="json", kind="a robot's parameter-set .json file")
+    try:
+        data = loads_strict(text)
+    except ValueError as e:
+        raise InputFileError(str(p), f"not JSON ({e})") from None
     source = str(p.relative_to(DATA_DIR.parents[1]) if path is None else p)
     return RobotSets(data["robot"], data["values"], source, data.get("outcome", {}))
 

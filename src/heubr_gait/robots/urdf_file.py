@@ -135,20 +135,21 @@ def _scan(text: str, path: Path) -> ET.Element:
 
     Counted while the parser reads (it never holds more than the bound), before any tree walk or model.
     """
-    parser = ET.XMLPullParser(events=("start", "end"))
+    parser: ET.XMLPullParser[ET.Element] = ET.XMLPullParser(events=("start", "end"))
     depth = count = 0
     root: ET.Element | None = None
     step = 1 << 16
     try:
         for i in range(0, len(text), step):
             parser.feed(text[i : i + step])
-            for event, element in parser.read_events():
+            for event, element in parser.read_events():  # type: ignore[misc]
                 if event == "end":
                     depth -= 1
                     continue
                 depth += 1
                 count += 1
-                root = element if root is None else root
+                if root is None and isinstance(element, ET.Element):
+                    root = element
                 if depth > MAX_XML_DEPTH:
                     raise ModelLoadError(
                         str(path), f"XML nested more than {MAX_XML_DEPTH} levels deep; not a robot description"
