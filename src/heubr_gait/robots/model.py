@@ -121,7 +121,7 @@ def shared(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Rob
     try:
         resolved = path.resolve()
         stat = resolved.stat()
-    except OSError:
+    except (OSError, RuntimeError):  # RuntimeError: a symlink loop (Python < 3.13)
         return load(path, fixed_base)  # raises ModelLoadError with the reason
     key, stamp = (str(resolved), bool(fixed_base)), (stat.st_mtime_ns, stat.st_size)
     hit = _SHARED.get(key)

@@ -29,7 +29,7 @@ MAX_URDF_MOVING_JOINTS = 120
 """Most joints that move (not ``type="fixed"``) of a URDF, counted before Pinocchio builds a model.
 
 Pinocchio's data of a chain of n moving joints grows with about n^3 (measured: 100 MB at 100, 640 MB at
-200, 1.9 GB at 300; docs/robots.md); Romeo has 56, TIAGo dual 53."""
+200, 1.9 GB at 300; docs/cli.md); Romeo has 56, TIAGo dual 53."""
 
 
 @dataclass(frozen=True)
