@@ -32,6 +32,7 @@ from scipy.stats import qmc
 from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.base import Robot
 
@@ -149,6 +150,27 @@ class _Found(Exception):
     """Raised inside the optimiser's objective to stop it: a candidate holds every tightened limit."""
 
 
+def _check_search_arguments(D: object, Tc: object, settings: object, warm: object) -> None:
+    """Refuse a wrong type among :func:`search_feasible`'s arguments in one line (before any work)."""
+    from heubr_gait.envelope.space import SearchSettings
+    from heubr_gait.exceptions import require_real
+
+    require_real("D", D)
+    require_real("Tc", Tc)
+    if settings is not None and not isinstance(settings, SearchSettings):
+        shown_value = settings if isinstance(settings, (int, float, str)) else type(settings).__name__
+        raise InvalidParameter(
+            "settings", shown_value, "must be a SearchSettings or None", fix="pass hg.SearchSettings(...)"
+        )
+    rows = warm if isinstance(warm, (list, tuple, np.ndarray)) else None
+    if rows is None or not all(isinstance(w, (list, tuple, np.ndarray)) for w in rows):
+        shown_value = warm if isinstance(warm, (int, float, str, list, type(None))) else type(warm).__name__
+        raise InvalidParameter("warm", shown_value, "must be a list of box points (lists of numbers in [0, 1])")
+    for w in rows:
+        for x in w:
+            require_real("warm", x)
+
+
 def search_feasible(
     gait: str,
     D: float,
@@ -178,6 +200,7 @@ def search_feasible(
     from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
+    _check_search_arguments(D, Tc, settings, warm)
     limits = check_same_robot(limits, robot, "the search") if limits is not None else limits_from_urdf(robot=robot)
     settings = settings if settings is not None else search_box(robot, (), (), DEFAULT_SEARCH).settings
     space = SearchSpace(gait, D, Tc, settings, robot)
