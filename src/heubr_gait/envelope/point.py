@@ -164,8 +164,8 @@ def _check_search_arguments(D: object, Tc: object, settings: object, warm: objec
         )
     rows = warm if isinstance(warm, (list, tuple, np.ndarray)) else None
     if rows is None or not all(isinstance(w, (list, tuple, np.ndarray)) for w in rows):
-        shown_value = warm if isinstance(warm, (int, float, str, list, type(None))) else type(warm).__name__
-        raise InvalidParameter("warm", shown_value, "must be a list of box points (lists of numbers in [0, 1])")
+        shown_warm = warm if isinstance(warm, (int, float, str, list, type(None))) else type(warm).__name__
+        raise InvalidParameter("warm", shown_warm, "must be a list of box points (lists of numbers in [0, 1])")
     for w in rows:
         for x in w:
             require_real("warm", x)
