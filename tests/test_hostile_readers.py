@@ -371,6 +371,8 @@ WRONG_TYPES: dict[str, tuple[Callable[..., object], str]] = {
     "search_feasible(D=None)": (lambda r: hg.search_feasible("A", None, 2.0), "D = None"),
     "search_feasible(settings='x')": (lambda r: hg.search_feasible("A", 0.5, 2.0, settings="x"), "settings = 'x'"),
     "search_feasible(warm=5)": (lambda r: hg.search_feasible("A", 0.5, 2.0, warm=5), "warm = 5"),
+    "Robot.with_urdf(5)": (lambda r: hg.robot().with_urdf(5), "path = 5"),
+    "Robot.with_urdf_in(None)": (lambda r: hg.robot().with_urdf_in(None), "folder = None"),
     "write_animation_html(folder)": (lambda r: hg.write_animation_html(ROOT / "tests", [_track(r)]), "is a folder"),
     "write_animation_html(tracks=None)": (lambda r: hg.write_animation_html(ROOT / "x.html", None), "tracks"),
 }  # fmt: skip

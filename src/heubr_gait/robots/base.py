@@ -11,7 +11,7 @@ from typing import Any
 import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
-from heubr_gait.exceptions import HeubrGaitError, ModelLoadError
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, ModelLoadError
 from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path, shared
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
@@ -120,9 +120,13 @@ class Robot:
         """The same robot with its planar URDF written to ``folder / urdf_file`` (atomically), read from there.
 
         For a toe split other than the default, which has no committed URDF.
+
+        Raises:
+            InvalidParameter: ``folder`` is not a ``str`` or ``os.PathLike``.
         """
         from heubr_gait.io.files import write_atomic
 
+        _check_path("folder", folder)
         write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
         return replace(self, urdf_dir=Path(folder))
 
@@ -130,7 +134,11 @@ class Robot:
         """The same robot (planner parameters, limits source) with its model read from the planar URDF ``path``.
 
         A variant of its own URDF (other masses, say), with the joints and contact frames of the family.
+
+        Raises:
+            InvalidParameter: ``path`` is not a ``str`` or ``os.PathLike``.
         """
+        _check_path("path", path)
         path = Path(path)
         return replace(self, urdf_dir=path.parent, urdf_file=path.name)
 
@@ -224,6 +232,15 @@ class Robot:
         if self.origin is not None:
             record["reduced_from"] = self.origin.name
         return record
+
+
+def _check_path(field: str, value: object) -> None:
+    """Refuse a ``value`` that is not a non-empty ``str`` or ``os.PathLike`` in one line."""
+    import os
+
+    if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
+        shown_value = value if isinstance(value, (int, float, str, type(None))) else type(value).__name__
+        raise InvalidParameter(field, shown_value, "must be a path (a non-empty str or os.PathLike)")
 
 
 @cache
