@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, shown
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, require_real, shown
 from heubr_gait.robots.model import BASE_NAMES
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit
 
@@ -95,9 +95,7 @@ class Limits:
         if bad:
             raise InvalidParameter(f"joints[{bad[0]!r}]", self.joints[bad[0]], "must be a JointLimit")
         for key in ("min_zmp_margin_m", "friction"):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise InvalidParameter(key, value, "must be a finite real number")
+            require_real(key, getattr(self, key))
         if not isinstance(self.source, str) or not isinstance(self.robot, str):
             raise InvalidParameter("source / robot", (self.source, self.robot), "must be strings")
         unknown = sorted(set(self.joints) - set(JOINT_NAMES))
