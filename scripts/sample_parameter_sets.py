@@ -24,8 +24,9 @@ from pathlib import Path
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress
 from heubr_gait.cli.helptext import more_in_docs
-from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
 from heubr_gait.io.differences import JSON_REL_TOL, differences_message, json_differences
+from heubr_gait.io.inputs import check_output_file, read_input_file
 from heubr_gait.io.outputs import write_atomic
 
 
@@ -33,9 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         description=__doc__, epilog=more_in_docs("gaits.md"), formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    parser.add_argument(
-        "--out", type=Path, default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)"
-    )
+    parser.add_argument("--out", default=None, help=f"output JSON (default {DEFAULT_PATH.name}, or the robot's file)")
     parser.add_argument(
         "--robot",
         default="heubr1",
@@ -61,29 +60,49 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if args.robot != "heubr1":
         return _robot(args)
-    args.out = args.out or DEFAULT_PATH
+    try:
+        args.out = check_output_file("--out", DEFAULT_PATH if args.out is None else args.out)
+        committed = _checked_out(args.out, args.check)  # before the minutes of work
+    except HeubrGaitError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     text = dumps(draw_parameter_sets(search, progress=Progress(args.quiet)))
     if args.check:
-        return _check(args.out, text)
+        return _check(args.out, committed, text)
     print(write_atomic(args.out, text))
     return 0
 
 
-def _check(committed: Path, text: str) -> int:
-    """``--check``: the fresh draw ``text`` against the committed file, by structure and numbers (exit 1 if apart).
+def _check(out: Path, committed: str | None, text: str) -> int:
+    """``--check``: the fresh draw ``text`` against ``committed`` (the text of ``out``), by structure and numbers.
 
     Numbers may differ by :data:`~heubr_gait.io.differences.JSON_REL_TOL` relative: the last digits of a search
     differ between CPUs, so the committed file is never compared as text.
     """
-    if not committed.is_file():
-        print(f"differs from {committed}: no such file", file=sys.stderr)
+    if committed is None:
+        print(f"differs from {out}: no such file", file=sys.stderr)
         return 1
-    differences = json_differences(json.loads(committed.read_text()), json.loads(text), JSON_REL_TOL)
+    differences = json_differences(json.loads(committed), json.loads(text), JSON_REL_TOL)
     if not differences:
         print(f"agrees with the committed file (every number within {JSON_REL_TOL:g} relative)", file=sys.stderr)
         return 0
-    print(differences_message(f"differs from {committed}", differences, JSON_REL_TOL), file=sys.stderr)
+    print(differences_message(f"differs from {out}", differences, JSON_REL_TOL), file=sys.stderr)
     return 1
+
+
+def _checked_out(out: Path, check: bool, missing_ok: bool = False) -> str | None:
+    """With ``--check``, the committed text of ``out`` (None if it is missing and ``missing_ok``); else None.
+
+    Read before any work (``out`` itself is checked by :func:`check_output_file` first).
+
+    Raises:
+        HeubrGaitError: (``--check``) a file that cannot be read (a FIFO, a device, too large, not UTF-8).
+    """
+    if not check:
+        return None
+    if missing_ok and not out.exists():
+        return None
+    return read_input_file(out, lambda p, reason: InvalidParameter("--out", p, reason), syntax="json")
 
 
 def _robot(args: argparse.Namespace) -> int:
@@ -97,7 +116,12 @@ def _robot(args: argparse.Namespace) -> int:
     except HeubrGaitError as e:
         print(f"error: --robot: {e}", file=sys.stderr)
         return 2
-    out = args.out or robot_sets_path(r.name)
+    try:
+        out = check_output_file("--out", robot_sets_path(r.name) if args.out is None else args.out)
+        committed = _checked_out(out, args.check, missing_ok=True)  # before the minutes of work
+    except HeubrGaitError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     data = draw_robot_sets(r, progress=Progress(args.quiet))
     for key, outcome in data["outcome"].items():
         if not outcome["within_limits"]:
@@ -108,7 +132,7 @@ def _robot(args: argparse.Namespace) -> int:
             )
     text = robot_dumps(data)
     if args.check:
-        return _check(out, text)
+        return _check(out, committed, text)
     print(write_atomic(out, text))
     return 0
 

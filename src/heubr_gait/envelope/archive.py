@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
-import stat
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from importlib import resources
@@ -25,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.io.inputs import read_input_file
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
 from heubr_gait.planning.gait_params import GAITS, GaitParameters
 
@@ -100,34 +99,12 @@ def _finite(x: object) -> bool:
 
 
 def read_bounded_text(path: str | Path, max_bytes: int, error: Callable[[str, str], HeubrGaitError]) -> str:
-    """The UTF-8 text of the regular file ``path``, at most ``max_bytes`` bytes; else ``error(path, reason)``.
+    """The UTF-8 text of the JSON file ``path``, at most ``max_bytes`` bytes; else ``error(path, reason)``.
 
-    A FIFO, a device or a folder is refused without blocking (opened non-blocking, checked by ``fstat`` before a
-    byte is read); the size is checked before reading and the read is bounded.
+    The package's one reader (:func:`heubr_gait.io.inputs.read_input_file`): a FIFO, a device or a folder is
+    refused without blocking, the size before reading, the nesting before parsing.
     """
-    p = str(path)
-    try:
-        fd = os.open(p, os.O_RDONLY | os.O_NONBLOCK)
-    except OSError as e:
-        raise error(p, f"cannot be read ({e.strerror or e})") from e
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise error(p, "is not a regular file")
-        if info.st_size > max_bytes:
-            raise error(p, f"is {info.st_size} bytes, more than the bound {max_bytes}")
-        with os.fdopen(fd, "rb", closefd=False) as f:
-            raw = f.read(max_bytes + 1)
-    except OSError as e:
-        raise error(p, f"cannot be read ({e.strerror or e})") from e
-    finally:
-        os.close(fd)
-    if len(raw) > max_bytes:
-        raise error(p, f"is more than the bound {max_bytes} bytes")
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise error(p, f"is not UTF-8 text ({e.reason} at byte {e.start})") from e
+    return read_input_file(path, error, syntax="json", max_bytes=max_bytes, kind="a .json file")
 
 
 def load_archive(path: str | Path | None = None) -> tuple[ArchivedPoint, ...]:

@@ -8,13 +8,13 @@ a link (:func:`read_manifest`). Used by :class:`heubr_gait.io.files.OutputFolder
 from __future__ import annotations
 
 import errno
-import json
 import os
 import re
 from collections.abc import Iterable
 from pathlib import PurePosixPath
 
 from heubr_gait.exceptions import OutputError
+from heubr_gait.io.jsonio import loads_bounded
 from heubr_gait.io.nofollow import open_dir, read_at
 
 LOCK_NAME = ".heubr_gait.lock"
@@ -59,7 +59,7 @@ def read_manifest(folder: int, name: str, where: str) -> tuple[str, tuple[str, .
     """
     fix = "if the outputs of that folder are not needed, remove the folder by hand; else name another --out"
     try:
-        data = json.loads(read_at(folder, name, MAX_MANIFEST_BYTES).decode("utf-8"))
+        data = loads_bounded(read_at(folder, name, MAX_MANIFEST_BYTES).decode("utf-8"))  # depth bounded first
     except OSError as e:
         if e.errno in (errno.ELOOP, errno.EINVAL, errno.EFBIG, errno.EISDIR):
             raise OutputError(where, f"its manifest {name} is not a small regular file; {fix}") from e
