@@ -46,6 +46,7 @@ __all__ = [
     "out_folder",
     "positive_float",
     "run_main",
+    "stderr_line",
     "version",
 ]
 
@@ -58,6 +59,24 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {' '.join(message.split())} (see --help)\n")
 
 
+def stderr_line(text: str) -> bool:
+    """Print ``text`` on stderr; False once stderr is a closed pipe (``| head -3``), from then on the null device.
+
+    The run goes on and writes its outputs: a reader that stops reading the progress lines is no failure.
+    """
+    try:
+        print(text, file=sys.stderr, flush=True)
+        return True
+    except (BrokenPipeError, ValueError):  # ValueError: sys.stderr closed
+        try:
+            null = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(null, sys.stderr.fileno())  # also for the text left in the buffer and for child processes
+            os.close(null)
+        except (OSError, ValueError):
+            sys.stderr = open(os.devnull, "w")  # noqa: SIM115 (the process's stderr from now on)
+        return False
+
+
 class Progress:
     """Progress lines on stderr, ``[elapsed s] message``; silent when ``quiet``."""
 
@@ -66,9 +85,9 @@ class Progress:
         self.start = time.perf_counter()
 
     def __call__(self, message: str) -> None:
-        """Print ``message`` after the elapsed time [s], unless quiet."""
+        """Print ``message`` after the elapsed time [s], unless quiet (or stderr a closed pipe: then quiet)."""
         if not self.quiet:
-            print(f"[{self.elapsed_s:6.1f} s] {message}", file=sys.stderr, flush=True)
+            self.quiet = not stderr_line(f"[{self.elapsed_s:6.1f} s] {message}")
 
     @property
     def elapsed_s(self) -> float:
@@ -104,7 +123,7 @@ def out_folder(text: str) -> Path:
 
 def fail(prog: str, code: int, message: str) -> int:
     """Print the error as one line on stderr (whitespace runs collapsed) and return the exit code."""
-    print(f"{prog}: error: {' '.join(message.split())}", file=sys.stderr)
+    stderr_line(f"{prog}: error: {' '.join(message.split())}")
     return code
 
 

@@ -37,6 +37,7 @@ from heubr_gait.cli.common import (
     robot_from_args,
     robot_in_folder,
     run_main,
+    stderr_line,
 )
 from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
@@ -333,12 +334,14 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     out = folder.path
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
-    say = (lambda m: print(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)", file=sys.stderr)) if not args.quiet \
+    say = (lambda m: stderr_line(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)")) if not args.quiet \
         else None  # fmt: skip
-    from heubr_gait.compiled import cold_start_message
+    from heubr_gait.compiled import cold_start_message, compile_kernels
 
-    if say is not None and (note := cold_start_message()) is not None:
-        say(note)
+    if (note := cold_start_message()) is not None:
+        if say is not None:
+            say(note)
+        compile_kernels(say or (lambda m: None))
     env = run_frontier(
         plan,
         FrontierSearch(limits, settings, bracket, args.robot.name),
@@ -352,12 +355,11 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     if not args.quiet:
         for g, f in env.gaits.items():
             top = f.top_speed()
-            print(
+            stderr_line(
                 f"gait {g}: longest step at Tc = {env.reference_Tc:g} s {f.max_D_at(env.reference_Tc)}, top speed "
-                + (f"{top.speed_mps:.3f} m/s ({top.max_D_m} m, {top.Tc:g} s)" if top else "none"),
-                file=sys.stderr,
+                + (f"{top.speed_mps:.3f} m/s ({top.max_D_m} m, {top.Tc:g} s)" if top else "none")
             )
-        print(f"done in {wall:.0f} s: {out / 'envelope.md'}", file=sys.stderr)
+        stderr_line(f"done in {wall:.0f} s: {out / 'envelope.md'}")
     return EXIT_OK
 
 
@@ -390,12 +392,11 @@ def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fol
         for g in grid.gaits:
             best = envelope.max_speed(g)
             top = f"{best.speed_mps:.3f} m/s" if best else "none"
-            print(
+            stderr_line(
                 f"gait {g}: {len(envelope.feasible(g))}/{len(envelope.points[g])} feasible, longest step at "
-                f"Tc = {envelope.reference_Tc:g} s {envelope.max_D_at(g)}, top speed {top}",
-                file=sys.stderr,
+                f"Tc = {envelope.reference_Tc:g} s {envelope.max_D_at(g)}, top speed {top}"
             )
-        print(f"done in {wall:.0f} s: {out / 'envelope.md'}", file=sys.stderr)
+        stderr_line(f"done in {wall:.0f} s: {out / 'envelope.md'}")
     return EXIT_OK
 
 

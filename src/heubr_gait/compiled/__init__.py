@@ -10,56 +10,35 @@ Each module holds one kernel and is called by the module that owns the concept:
   the shared foot and leg helpers of ``foot`` and ``leg_ik``; ``contact_timing``: each contact's time since
   touchdown and until lift-off (:mod:`heubr_gait.planning`); ``linalg``: the small dense solvers.
 
-Kernels are cached on disk (:data:`heubr_gait.compiled.cache.CACHE`): only a machine's first run compiles them.
+Kernels are cached on disk (:data:`heubr_gait.compiled.cache.CACHE`): only a machine's first run compiles them,
+before its work and with a line per kernel (:func:`heubr_gait.compiled.warmup.compile_kernels`).
 """
 
 from __future__ import annotations
 
-import pickle
-from typing import Any
+from collections.abc import Callable
 
 from heubr_gait.compiled.cache import CACHE, CachePlan, njit
 
-__all__ = ["CACHE", "CachePlan", "cold_start_message", "njit"]
+__all__ = ["CACHE", "CachePlan", "cold_start_message", "compile_kernels", "njit"]
 
 COLD_START_S = 25
 """The compilation time :func:`cold_start_message` announces [s] (``docs/performance.md`` has measured ones)."""
 
 
-def _every_run_kernels() -> tuple[Any, ...]:
-    """The kernels every planning + dynamics run compiles first."""
-    from heubr_gait.compiled.check_grid import check_grid
-    from heubr_gait.compiled.plan_eval import evaluate_plan, stance_heel, swing_heel_to_tip_z
-    from heubr_gait.compiled.planar import planar_points
-    from heubr_gait.compiled.ppoly import c2_spline, ppoly_values
-    from heubr_gait.compiled.split_qp import split_qp
-    from heubr_gait.compiled.stretch import gather_stretch
-
-    return (
-        check_grid,
-        evaluate_plan,
-        stance_heel,
-        swing_heel_to_tip_z,
-        planar_points,
-        c2_spline,
-        ppoly_values,
-        split_qp,
-        gather_stretch,
-    )
-
-
-def _is_cached(kernel: Any) -> bool:
-    """Whether numba's cache holds a compiled version of ``kernel`` for its current source."""
-    try:
-        return bool(kernel._cache._cache_file._load_index())
-    except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):  # no cache, or a broken index
-        return False
-
-
 def cold_start_message() -> str | None:
     """One line saying that this run compiles the kernels first, or ``None`` when they are all cached."""
+    from heubr_gait.compiled.warmup import to_compile
+
     if CACHE.folder is None:
         return f"compiling numerical kernels, about {COLD_START_S} s (no writable cache: every run compiles them)"
-    if all(_is_cached(k) for k in _every_run_kernels()):
+    if not to_compile():
         return None
     return f"compiling numerical kernels once, about {COLD_START_S} s; later runs reuse them"
+
+
+def compile_kernels(say: Callable[[str], None]) -> int:
+    """Compile the kernels a run uses that the cache lacks, a line per kernel (:mod:`heubr_gait.compiled.warmup`)."""
+    from heubr_gait.compiled.warmup import compile_kernels as compile_all
+
+    return compile_all(say)

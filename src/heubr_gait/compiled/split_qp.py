@@ -618,15 +618,18 @@ def split_qp(
         for i in range(n_in):
             wc_ready[i] = False  # an inequality's row of W^T is made when it is first held
         qp = SampleQP(A[k], b[k], C, span, d[k], mu)
+        nh = _held_rows(working, held) if guess else 0
+        cold = nh == 0  # (an empty guess is the cold start)
         done = False
-        if guess:
-            nh = _held_rows(working, held)
-            if nh > 0:  # (an empty guess is the cold start)
-                done = _active_set(qp, space, ws, nh, False, x, nu, G, Wr, y, slack, fixed, limits)
-        if not done:
-            for i in range(n_in):
-                working[i] = False
-            done = _active_set(qp, space, ws, 0, True, x, nu, G, Wr, y, slack, fixed, limits)
+        for _start in range(2):  # the guess, then the cold start where it fails: one call site, inlined once
+            if cold:
+                for i in range(n_in):
+                    working[i] = False
+                nh = 0
+            done = _active_set(qp, space, ws, nh, cold, x, nu, G, Wr, y, slack, fixed, limits)
+            if done or cold:
+                break
+            cold = True
         ok[k] = done and _project_and_check(A[k], b[k], C, span, d[k], x, f[k], AAt, res, feasibility_tol)
         guess = warm_start and ok[k]
     return f, ok
