@@ -1,26 +1,31 @@
 #!/usr/bin/env python3
-"""Measure how long heubr_gait takes to start and write docs/performance.md.
+"""Measure how long heubr_gait takes to start, print cold and warm times with the load, and write docs/performance.md.
 
 Measured in fresh interpreters, with this checkout's ``src`` first on the path (what an install would run):
   import             ``python -c "import heubr_gait"``, the median of 5;
   main job, cold     ``scripts/compare_gaits.py --out DIR`` with an empty temporary ``NUMBA_CACHE_DIR``
                      (every kernel compiled), and the time to its first progress line;
-  main job, warm     the same command again with that cache (the median of 2);
-  compilation        the cold job once more in one interpreter with numba's compile events recorded: the
-                     seconds each kernel took to compile, its callees excluded;
+  main job, warm     the same command again right after, with that cache;
+                     ``--pairs N`` cold/warm pairs (default 2), each pair in the same minute, so that their
+                     ratio holds under a load that changes: the medians and the ratio of each pair are printed
+                     with the 1-minute load average (``os.getloadavg()``) before and after each run;
+  compilation        the kernels of ``heubr_gait.compiled.warmup.KERNELS`` compiled one by one in one
+                     interpreter with an empty cache: seconds per kernel (wall and CPU), the kernels it calls
+                     that are not compiled yet included;
   imports            ``python -X importtime -c "import heubr_gait"``: the slowest top-level packages.
 Nothing here depends on how the package was installed; the install and the test suite are not timed.
+``--no-page`` prints the figures only (docs/performance.md is left as it is).
 """
 
 from __future__ import annotations
 
 import argparse
-import collections
+import dataclasses
 import json
 import os
 import platform
 import re
-import runpy
+import resource
 import statistics
 import subprocess
 import sys
@@ -31,6 +36,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 MAIN_JOB = [str(ROOT / "scripts" / "compare_gaits.py")]
 TARGET_RATIO = 2.5
+SECOND_PROCESS = ("split_qp.split_qp", "stretch.gather_stretch", "stretch.gather_points", "stretch.points_on_ground",
+                  "stretch.scatter_forces", "stretch.joint_torques")  # fmt: skip
 
 
 def _env(cache: Path) -> dict[str, str]:
@@ -40,8 +47,30 @@ def _env(cache: Path) -> dict[str, str]:
     return env
 
 
-def _timed(cmd: list[str], env: dict[str, str]) -> tuple[float, float | None]:
-    """(wall time [s], time to the first stderr line [s] or None) of ``cmd``; fails if it fails."""
+@dataclasses.dataclass(frozen=True)
+class Timed:
+    """One run of a command.
+
+    Wall time [s], CPU time of the run and its child processes [s], time to its first stderr line [s] (None: no
+    line), and the 1-minute load average before and after it.
+    """
+
+    wall_s: float
+    cpu_s: float
+    first_line_s: float | None
+    load_before: float
+    load_after: float
+
+    @property
+    def load(self) -> str:
+        """``load 3.1-3.4``: the 1-minute load average before and after the run."""
+        return f"load {self.load_before:.1f}-{self.load_after:.1f}"
+
+
+def _timed(cmd: list[str], env: dict[str, str]) -> Timed:
+    """Run ``cmd`` (its stderr read line by line) and time it; fails if it fails."""
+    load_before = os.getloadavg()[0]
+    cpu_before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     assert proc.stderr is not None
@@ -51,35 +80,22 @@ def _timed(cmd: list[str], env: dict[str, str]) -> tuple[float, float | None]:
         tail = [*tail[-20:], line]
     if proc.wait() != 0:
         raise SystemExit(f"measure_startup.py: error: {' '.join(cmd)} failed: {''.join(tail)}")
-    return time.perf_counter() - start, first
+    wall = time.perf_counter() - start
+    cpu_after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
+    return Timed(wall, cpu, first, load_before, os.getloadavg()[0])
 
 
-def _compile_profile(out: str) -> None:
-    """Run the main job in this interpreter, print {kernel: exclusive compile seconds} as JSON on stdout."""
-    from numba.core import event
+def _compile_profile() -> None:
+    """Compile every kernel of a run one by one (empty cache); print {kernel: [wall s, CPU s]} as JSON on stdout."""
+    from heubr_gait.compiled.warmup import KERNELS, compile_one
 
-    recorder = event.RecordingListener()
-    event.register("numba:compile", recorder)
-    sys.argv = [MAIN_JOB[0], "--out", out, "--quiet"]
-    try:
-        runpy.run_path(MAIN_JOB[0], run_name="__main__")
-    except SystemExit as e:
-        if e.code:
-            raise
-    exclusive: dict[str, float] = collections.defaultdict(float)
-    stack: list[list] = []
-    for ts, ev in recorder.buffer:
-        func = ev.data["dispatcher"].py_func
-        module = func.__module__.removeprefix("heubr_gait.compiled.")
-        name = f"{module}.{func.__name__}" if module != func.__module__ else f"numba internals ({module})"
-        if ev.is_start:
-            stack.append([name, ts, 0.0])
-            continue
-        name, started, children = stack.pop()
-        exclusive[name] += ts - started - children
-        if stack:
-            stack[-1][2] += ts - started
-    print(json.dumps(exclusive))
+    seconds = {}
+    for kernel in KERNELS:
+        wall, cpu = time.perf_counter(), time.process_time()
+        compile_one(kernel)
+        seconds[kernel.label] = [time.perf_counter() - wall, time.process_time() - cpu]
+    print(json.dumps(seconds))
 
 
 def _imports(env: dict[str, str]) -> list[tuple[str, float]]:
@@ -95,28 +111,49 @@ def _imports(env: dict[str, str]) -> list[tuple[str, float]]:
     return sorted(top.items(), key=lambda kv: -kv[1])[:6]
 
 
-def measure() -> dict:
+def measure(pairs: int = 2) -> dict:
+    """The figures of the page, ``pairs`` cold/warm pairs of the main job among them."""
     with tempfile.TemporaryDirectory(prefix="heubr_gait-startup-") as tmp:
         tmp_path = Path(tmp)
-        env = _env(tmp_path / "numba")
-        imports = sorted(_timed([sys.executable, "-c", "import heubr_gait"], env)[0] for _ in range(5))
-        cold, first = _timed([sys.executable, *MAIN_JOB, "--out", str(tmp_path / "cold")], env)
-        warm = [_timed([sys.executable, *MAIN_JOB, "--out", str(tmp_path / f"warm{i}")], env)[0] for i in range(2)]
-        env_profile = _env(tmp_path / "numba_profile")
+        env = _env(tmp_path / "numba_import")
+        imports = sorted(_timed([sys.executable, "-c", "import heubr_gait"], env).wall_s for _ in range(5))
+        runs = []
+        for i in range(pairs):
+            env = _env(tmp_path / f"numba{i}")  # empty: the cold run compiles every kernel, the warm one loads them
+            cold = _timed([sys.executable, *MAIN_JOB, "--out", str(tmp_path / f"cold{i}")], env)
+            warm = _timed([sys.executable, *MAIN_JOB, "--out", str(tmp_path / f"warm{i}")], env)
+            runs.append((cold, warm))
+            _say_pair(i + 1, pairs, cold, warm)
         profile = subprocess.run(
-            [sys.executable, __file__, "--compile-profile", str(tmp_path / "profile")],
-            env=env_profile, capture_output=True, text=True, check=True,
+            [sys.executable, __file__, "--compile-profile"],
+            env=_env(tmp_path / "numba_profile"), capture_output=True, text=True, check=True,
         ).stdout  # fmt: skip
+        colds, warms = [c for c, _ in runs], [w for _, w in runs]
+        loads = [x for r in colds + warms for x in (r.load_before, r.load_after)]
         return {
             "date": time.strftime("%Y-%m-%d"),
             "machine": _machine(),
             "import_s": statistics.median(imports),
-            "cold_s": cold,
-            "cold_first_line_s": first,
-            "warm_s": statistics.median(warm),
+            "cold_s": statistics.median(c.wall_s for c in colds),
+            "cold_first_line_s": statistics.median(c.first_line_s or 0.0 for c in colds),
+            "warm_s": statistics.median(w.wall_s for w in warms),
+            "ratio": statistics.median(c.wall_s / w.wall_s for c, w in runs),
+            "cpu_ratio": statistics.median(c.cpu_s / w.cpu_s for c, w in runs),
+            "pairs": [[dataclasses.asdict(c), dataclasses.asdict(w)] for c, w in runs],
+            "load": [min(loads), max(loads)],
             "compile_s": json.loads(profile.strip().splitlines()[-1]),
             "imports": _imports(env),
         }
+
+
+def _say_pair(i: int, n: int, cold: Timed, warm: Timed) -> None:
+    """Print one cold/warm pair on stdout: times, CPU times, loads and the ratios."""
+    print(
+        f"pair {i} of {n}: cold {cold.wall_s:.1f} s (CPU {cold.cpu_s:.1f} s, {cold.load}; first line after "
+        f"{cold.first_line_s or 0.0:.1f} s), warm {warm.wall_s:.1f} s (CPU {warm.cpu_s:.1f} s, {warm.load}); "
+        f"cold/warm {cold.wall_s / warm.wall_s:.2f}x (CPU {cold.cpu_s / warm.cpu_s:.2f}x; target {TARGET_RATIO}x)",
+        flush=True,
+    )
 
 
 def _machine() -> str:
@@ -136,15 +173,20 @@ def _machine() -> str:
 
 
 def render(m: dict) -> str:
-    ratio = m["cold_s"] / m["warm_s"]
-    compile_total = sum(m["compile_s"].values())
-    kernels = sorted(m["compile_s"].items(), key=lambda kv: -kv[1])
+    ratio = m["ratio"]
+    compile_cpu = {name: secs[1] for name, secs in m["compile_s"].items()}
+    compile_total = sum(compile_cpu.values())
+    kernels = sorted(compile_cpu.items(), key=lambda kv: -kv[1])
     top = kernels[:8]
     rest = compile_total - sum(v for _, v in top)
+    pairs = [f"{c['wall_s']:.0f} s / {w['wall_s']:.1f} s = {c['wall_s'] / w['wall_s']:.1f}x (load "
+             f"{c['load_before']:.1f}-{w['load_after']:.1f})" for c, w in m["pairs"]]  # fmt: skip
+    apart = sum(compile_cpu.get(name, 0.0) for name in SECOND_PROCESS)
     lines = [
         "# Start-up time",
         "",
-        f"Measured on {m['date']} by `scripts/measure_startup.py` (run it to refresh this page) on {m['machine']}.",
+        f"Measured on {m['date']} by `scripts/measure_startup.py` (run it to refresh this page) on {m['machine']}; "
+        f"1-minute load average {m['load'][0]:.1f} to {m['load'][1]:.1f} during the runs.",
         "",
         "| what | time |",
         "|---|---|",
@@ -153,33 +195,31 @@ def render(m: dict) -> str:
         f"{m['cold_s']:.0f} s |",
         f"| its first line on stderr (naming the compilation) | {m['cold_first_line_s']:.1f} s |",
         f"| main job, later runs (the cached kernels loaded) | {m['warm_s']:.1f} s |",
-        f"| first run / later run | {ratio:.1f}x (target {TARGET_RATIO}x: "
-        f"{'met' if ratio <= TARGET_RATIO else 'not met'}) |",
+        f"| first run / later run, each pair measured one after the other | {ratio:.1f}x (target {TARGET_RATIO}x: "
+        f"{'met' if ratio <= TARGET_RATIO else 'not met'}; CPU time {m['cpu_ratio']:.1f}x) |",
+        "",
+        f"The pairs (first run / later run): {'; '.join(pairs)}.",
         "",
         "## What dominates the first run",
         "",
         f"numba compiles the kernels of `heubr_gait.compiled` once per machine (about {compile_total:.0f} s of "
-        "compilation, in the job's first case) and caches them on disk (`NUMBA_CACHE_DIR`, else beside the sources, "
-        "else `~/.cache/numba`, else a private temporary folder); later runs load them. Seconds of compilation per "
-        "kernel, the kernels it calls excluded:",
+        "CPU time) and caches them on disk (`NUMBA_CACHE_DIR`, else beside the sources, else `~/.cache/numba`, "
+        "else a private temporary folder); later runs load them. The first run compiles them before its work "
+        "(`heubr_gait.compiled.warmup`), one line per kernel (`compiling kernel k of n: ...`) and a `still "
+        "compiling` line every 5 s while one takes long; with two cores the force split's kernels "
+        f"(about {apart:.0f} s) compile at the same time in a second process. Seconds of CPU time per kernel, "
+        "compiled one by one (a kernel's callees counted with the first kernel that calls them):",
         "",
         "| kernel | compile |",
         "|---|---|",
         *[f"| `{name}` | {secs:.1f} s |" for name, secs in top],
         f"| {len(kernels) - len(top)} others | {rest:.1f} s |",
         "",
-        f"`split_qp` (the force split's active set, one function with its helpers inlined) is "
-        f"{m['compile_s'].get('split_qp.split_qp', 0.0) / compile_total:.0%} of the compilation: numba's type "
-        "inference and lowering of a large function, not LLVM's optimisation of many small ones. Compiling it "
-        "without the inlining saves about 2 s of the first run but makes every force split 15 % slower, so it "
-        "stays inlined.",
-        "",
-        f"The target ({TARGET_RATIO}x) needs the compilation under about "
-        f"{(TARGET_RATIO - 1) * m['warm_s']:.0f} s; it is {compile_total:.0f} s, more than half of it one kernel "
-        "whose compile time only a restructuring of the force split's solver could cut (not done: the results "
-        "must stay bit for bit). What was cheap is done: the trajectory evaluation of the planner's check is "
-        "compiled once instead of once per trajectory, the job compiles no kernel it does not call, and no "
-        "plotting or simulation package is imported before it is used.",
+        f"`split_qp.split_qp` (the force split's active set, one function with its helpers inlined by numba) is "
+        f"{compile_cpu.get('split_qp.split_qp', 0.0) / compile_total:.0%} of the compilation, most of it numba "
+        "copying the inlined helpers' code; the active set is inlined at one call site (the warm start and the "
+        "cold start share it), not two, which took a third off it with the same forces. Compiling it without "
+        "the inlining saves a further 1-2 s but makes every force split about 35 % slower, so it stays inlined.",
         "",
         "Imports (`python -X importtime -c \"import heubr_gait\"`, cumulative): "
         + ", ".join(f"{name} {secs:.2f} s" for name, secs in m["imports"])
@@ -192,17 +232,28 @@ def render(m: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md", help="the page to write")
+    parser.add_argument("--no-page", action="store_true", help="print the figures only; write no page")
+    parser.add_argument("--pairs", type=int, default=2, help="cold/warm pairs of the main job (default 2)")
     parser.add_argument("--json", action="store_true", help="also print the figures as JSON")
-    parser.add_argument("--compile-profile", metavar="DIR", help=argparse.SUPPRESS)
+    parser.add_argument("--compile-profile", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.compile_profile:
-        _compile_profile(args.compile_profile)
+        _compile_profile()
         return 0
-    m = measure()
-    args.out.write_text(render(m))
+    if args.pairs < 1:
+        parser.error(f"--pairs {args.pairs} is not a number of runs; give 1 or more")
+    m = measure(args.pairs)
+    print(
+        f"main job: cold {m['cold_s']:.1f} s, warm {m['warm_s']:.1f} s (medians), cold/warm {m['ratio']:.2f}x "
+        f"(CPU {m['cpu_ratio']:.2f}x; target {TARGET_RATIO}x), load {m['load'][0]:.1f}-{m['load'][1]:.1f}"
+    )
+    for name, (wall, cpu) in sorted(m["compile_s"].items(), key=lambda kv: -kv[1][1]):
+        print(f"  compile {name}: {cpu:.1f} s CPU, {wall:.1f} s wall")
     if args.json:
         print(json.dumps(m, indent=1))
-    print(args.out)
+    if not args.no_page:
+        args.out.write_text(render(m))
+        print(args.out)
     return 0
 
 
