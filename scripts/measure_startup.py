@@ -36,8 +36,6 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 MAIN_JOB = [str(ROOT / "scripts" / "compare_gaits.py")]
 TARGET_RATIO = 2.5
-SECOND_PROCESS = ("split_qp.split_qp", "stretch.gather_stretch", "stretch.gather_points", "stretch.points_on_ground",
-                  "stretch.scatter_forces", "stretch.joint_torques")  # fmt: skip
 
 
 def _env(cache: Path) -> dict[str, str]:
@@ -181,6 +179,8 @@ def render(m: dict) -> str:
     rest = compile_total - sum(v for _, v in top)
     pairs = [f"{c['wall_s']:.0f} s / {w['wall_s']:.1f} s = {c['wall_s'] / w['wall_s']:.1f}x (load "
              f"{c['load_before']:.1f}-{w['load_after']:.1f})" for c, w in m["pairs"]]  # fmt: skip
+    from heubr_gait.compiled.warmup import SECOND_PROCESS
+
     apart = sum(compile_cpu.get(name, 0.0) for name in SECOND_PROCESS)
     lines = [
         "# Start-up time",

@@ -88,6 +88,7 @@ def c2_spline(
     y = np.zeros((P, n))
     coeffs = np.zeros((P, 4, n - 1))
     h = np.zeros(n - 1)
+    first, second = np.int64(0), np.int64(1)  # knots 0 and 1 typed as int64, not as literals: _add_y compiled once
     for k in range(P):
         M[:, :] = 0.0
         rhs[:] = 0.0
@@ -117,8 +118,8 @@ def c2_spline(
         h0 = h[0]
         M[n, 0] = -4.0 / h0
         M[n, 1] = -2.0 / h0
-        _add_y(M, rhs, n, 1, 6.0 / h0**2, ycol, yk)
-        _add_y(M, rhs, n, 0, -6.0 / h0**2, ycol, yk)
+        _add_y(M, rhs, n, second, 6.0 / h0**2, ycol, yk)
+        _add_y(M, rhs, n, first, -6.0 / h0**2, ycol, yk)
         rhs[n] += a0[k]
         if has_end:  # p''(t1) = (2 s_{n-2} + 4 s_{n-1} - 6 (y_{n-1} - y_{n-2}) / h) / h = a1
             M[n + 1, last - 1] = 2.0 / hl

@@ -89,7 +89,7 @@ KERNELS: tuple[Kernel, ...] = (
         "the contacts' timing",
         ((_a(_F, 1, True), _a(_F, 2, True), _a(_F, 2, True), _a(_I, 1, True), _F, _F),),
     ),
-    Kernel("planar", "planar_points", "sagittal kinematics", ((_a(_F, 2, True), *_PLANAR), (_a(_F, 2), *_PLANAR))),
+    Kernel("planar", "planar_points", "sagittal kinematics", ((_a(_F, 2, True), *_PLANAR),)),
     Kernel(
         "stretch",
         "gather_stretch",
@@ -101,7 +101,7 @@ KERNELS: tuple[Kernel, ...] = (
         "stretch",
         "points_on_ground",
         "the points on the ground",
-        ((_a(_B, 2, True), _a(_I, 1), _I), (_a(_B, 2), _a(_I, 1), _I)),
+        ((_a(_B, 2, True), _a(_I, 1), _I),),
     ),
     Kernel("stretch", "scatter_forces", "the contact forces", ((_a(_F, 3), _a(_I, 1), _a(_I, 2), _a(_F, 2)),)),
     Kernel("stretch", "joint_torques", "the joint torques", ((_a(_F, 2), _a(_F, 4), _a(_F, 3), _I),)),
@@ -114,9 +114,9 @@ KERNELS: tuple[Kernel, ...] = (
 )
 """Every kernel a planning + inverse dynamics run calls, in the order it first calls them."""
 
-SECOND_PROCESS = frozenset({"split_qp.split_qp", *(f"stretch.{k.name}" for k in KERNELS if k.module == "stretch")})
-"""The kernels compiled in a second process where the machine has two cores or more: the force split's, about
-half of the compilation (measured, ``scripts/measure_startup.py``)."""
+SECOND_PROCESS = frozenset({"split_qp.split_qp", "stretch.gather_stretch", "stretch.gather_points"})
+"""The kernels compiled in a second process where the machine has two cores or more: the force split and its
+arrays, about half of the compilation (measured, ``scripts/measure_startup.py``)."""
 
 
 def is_cached(kernel: Kernel) -> bool:

@@ -347,6 +347,8 @@ def split_all(
     jacobians = np.ascontiguousarray(terms.jacobians, dtype=float)
     tau_full = np.ascontiguousarray(terms.tau_full, dtype=float)
     driving = np.ascontiguousarray(driving, dtype=np.int64)
+    contacts = contacts.view()
+    contacts.flags.writeable = False  # one compiled signature whether the caller's array is writable or not
     for ks in chunks:
         nc = int(counts[ks[0]])
         on = points_on_ground(contacts, ks, nc)  # (K, nc) the points on the ground, in order

@@ -88,7 +88,8 @@ def planar_kinematics(tree: PlanarTree, q: np.ndarray, jacobians: np.ndarray | N
     for a new one.
     """
     t = tree
-    q = np.ascontiguousarray(q, dtype=float).reshape(-1, t.nv)
+    q = np.ascontiguousarray(q, dtype=float).reshape(-1, t.nv).view()
+    q.flags.writeable = False  # one compiled signature whether the caller's array is writable or not (a view)
     shape = (len(q), len(t.frame_joint), 2, t.nv)
     if jacobians is None:
         jacobians = np.empty(shape)
