@@ -141,5 +141,5 @@ def test_a_run_whose_stderr_reader_stops_after_three_lines_still_writes_everythi
     assert [c["name"] for c in report["cases"]] == ["A1", "A2"]
     for name in ("A1", "A2"):
         rows = (out / name / "timeseries.csv").read_text().splitlines()
-        assert len(rows) == 1 + 61  # the header and 0.6 s at 0.01 s, both ends included
+        assert len(rows) == 1 + 60  # the header and one cycle of 0.6 s at 0.01 s
     assert (out / "report.md").is_file()
