@@ -334,14 +334,16 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     out = folder.path
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
-    say = (lambda m: stderr_line(f"{PROG}: {m} ({time.perf_counter() - start:.0f} s)")) if not args.quiet \
-        else None  # fmt: skip
+    def line(message: str) -> None:
+        if not args.quiet:
+            stderr_line(f"{PROG}: {message} ({time.perf_counter() - start:.0f} s)")
+
+    say = None if args.quiet else line
     from heubr_gait.compiled import cold_start_message, compile_kernels
 
     if (note := cold_start_message()) is not None:
-        if say is not None:
-            say(note)
-        compile_kernels(say or (lambda m: None))
+        line(note)
+        compile_kernels(line)
     env = run_frontier(
         plan,
         FrontierSearch(limits, settings, bracket, args.robot.name),
