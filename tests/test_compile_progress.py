@@ -82,6 +82,37 @@ def test_a_failed_second_process_is_said_in_one_line_and_its_kernels_are_compile
     assert sorted(compiled) == sorted(k.label for k in KERNELS)
 
 
+class RunningProcess:
+    """A second process still compiling: it ends only when terminated."""
+
+    def __init__(self) -> None:
+        self.terminated = False
+
+    def poll(self) -> int | None:
+        return -15 if self.terminated else None
+
+    def terminate(self) -> None:
+        self.terminated = True
+
+    def wait(self) -> int:
+        assert self.terminated, "waited for a second process that never ends"
+        return -15
+
+
+def test_an_interrupted_compilation_ends_its_second_process(monkeypatch, tmp_path):
+    running = RunningProcess()
+    monkeypatch.setattr(warmup, "to_compile", lambda kernels=KERNELS: list(kernels))
+    monkeypatch.setattr(warmup, "_second_process", lambda kernels: (running, (tmp_path / "e.txt").open("w+")))
+
+    def interrupted(kernel) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(warmup, "compile_one", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        warmup.compile_kernels(lambda line: None)
+    assert running.terminated
+
+
 def test_a_kernel_that_takes_long_gets_still_compiling_lines_until_it_is_done():
     lines: list[str] = []
     two = threading.Event()

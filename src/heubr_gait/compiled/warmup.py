@@ -196,16 +196,23 @@ def compile_kernels(say: Callable[[str], None], kernels: Sequence[Kernel] = KERN
         apart = []
     here = [k for k in todo if k not in apart]
     n = len(todo)
-    for i, kernel in enumerate(apart, 1):
-        say(f"compiling kernel {i} of {n} in a second process: {kernel.label} ({kernel.what})")
-    for i, kernel in enumerate(here, len(apart) + 1):
-        say(f"compiling kernel {i} of {n}: {kernel.label} ({kernel.what})")
-        with heartbeat(say, f"compiling {kernel.label}"):
-            compile_one(kernel)
+    try:
+        for i, kernel in enumerate(apart, 1):
+            say(f"compiling kernel {i} of {n} in a second process: {kernel.label} ({kernel.what})")
+        for i, kernel in enumerate(here, len(apart) + 1):
+            say(f"compiling kernel {i} of {n}: {kernel.label} ({kernel.what})")
+            with heartbeat(say, f"compiling {kernel.label}"):
+                compile_one(kernel)
+        if started is not None:
+            with heartbeat(say, f"waiting for the second process compiling {', '.join(k.label for k in apart)}"):
+                code = started[0].wait()
+    except BaseException:  # an interrupted run (a signal, Ctrl-C) ends its second process too
+        if started is not None and started[0].poll() is None:
+            started[0].terminate()
+            started[0].wait()
+        raise
     if started is not None:
-        proc, errors = started
-        with heartbeat(say, f"waiting for the second process compiling {', '.join(k.label for k in apart)}"):
-            code = proc.wait()
+        errors = started[1]
         errors.seek(0)
         reason = " ".join(errors.read().split()[-30:])
         errors.close()
