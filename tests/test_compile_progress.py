@@ -82,6 +82,23 @@ def test_a_failed_second_process_is_said_in_one_line_and_its_kernels_are_compile
     assert sorted(compiled) == sorted(k.label for k in KERNELS)
 
 
+def test_the_second_process_compiles_its_kernels_into_the_cache_the_environment_names(tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))
+    kernel = next(k for k in KERNELS if k.label == "stretch.gather_points")
+    started = warmup._second_process([kernel])
+    assert started is not None  # this machine has two cores
+    proc, errors = started
+    code = proc.wait(timeout=300)
+    errors.seek(0)
+    assert code == 0, errors.read()
+    assert [p.name.split("-")[0] for p in (tmp_path / "numba").rglob("*.nbi")] == ["stretch.gather_points"]
+
+
+def test_the_second_process_refuses_a_kernel_it_does_not_know(capsys):
+    assert warmup.main(["stretch.nosuch"]) == 2
+    assert capsys.readouterr().err == "heubr_gait.compiled.warmup: error: unknown kernel 'stretch.nosuch'\n"
+
+
 class RunningProcess:
     """A second process still compiling: it ends only when terminated."""
 

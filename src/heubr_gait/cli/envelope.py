@@ -334,6 +334,7 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
     out = folder.path
     cache = None if args.no_cache else (args.cache_dir or out / ".cache")
     start = time.perf_counter()
+
     def line(message: str) -> None:
         if not args.quiet:
             stderr_line(f"{PROG}: {message} ({time.perf_counter() - start:.0f} s)")

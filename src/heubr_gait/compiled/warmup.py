@@ -5,9 +5,9 @@ the first case with nothing on the screen. :func:`compile_kernels` compiles the 
 that the cache does not hold yet, one by one, with their signatures, saying ``compiling kernel k of n: name
 (what)`` for each and ``still compiling name, N s`` every :data:`HEARTBEAT_S` seconds while one takes long.
 With two cores or more, the kernels of :data:`SECOND_PROCESS` (the force split's, about half of the
-compilation) are compiled at the same time by ``python -m heubr_gait.compiled.warmup`` into the same cache,
-then loaded from it. A run calls the kernels with exactly these signatures (tested), so it compiles nothing
-more.
+compilation) are compiled at the same time by a second Python process (:data:`_CHILD`, which imports the
+kernels' modules only) into the same cache, then loaded from it. A run calls the kernels with exactly these
+signatures (tested), so it compiles nothing more.
 """
 
 from __future__ import annotations
@@ -160,18 +160,27 @@ def heartbeat(say: Callable[[str], None], what: str, every_s: float = HEARTBEAT_
         thread.join()
 
 
+_CHILD = (
+    "import sys, types\n"
+    "package = types.ModuleType('heubr_gait')\n"  # the kernels only, not the library's imports (pinocchio, ...)
+    "package.__path__ = [sys.argv[1]]\n"
+    "sys.modules['heubr_gait'] = package\n"
+    "from heubr_gait.compiled.warmup import main\n"
+    "raise SystemExit(main(sys.argv[2:]))\n"
+)
+"""The second process: this package's ``compiled`` modules (from its folder, ``argv[1]``), and :func:`main`."""
+
+
 def _second_process(kernels: Sequence[Kernel]) -> tuple[subprocess.Popen, Any] | None:
-    """``python -m heubr_gait.compiled.warmup LABEL...`` started on the same cache, with its stderr in a file."""
+    """The second process started on the same cache (the environment carries its folder), its stderr in a file."""
     if not kernels or CACHE.folder is None or (os.cpu_count() or 1) < 2:
         return None
-    package_root = str(Path(__file__).resolve().parents[2])
-    env = dict(os.environ)  # NUMBA_CACHE_DIR (a fallback folder included) and the fallback's note carry over
-    env["PYTHONPATH"] = os.pathsep.join([package_root, *filter(None, [env.get("PYTHONPATH")])])
+    package = str(Path(__file__).resolve().parents[1])
     errors = tempfile.TemporaryFile(mode="w+")
     try:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "heubr_gait.compiled.warmup", *(k.label for k in kernels)],
-            env=env, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=errors,
+            [sys.executable, "-c", _CHILD, package, *(k.label for k in kernels)],
+            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=errors,
         )  # fmt: skip
     except OSError:
         errors.close()
