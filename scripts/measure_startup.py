@@ -206,8 +206,8 @@ def render(m: dict) -> str:
         "CPU time) and caches them on disk (`NUMBA_CACHE_DIR`, else beside the sources, else `~/.cache/numba`, "
         "else a private temporary folder); later runs load them. The first run compiles them before its work "
         "(`heubr_gait.compiled.warmup`), one line per kernel (`compiling kernel k of n: ...`) and a `still "
-        "compiling` line every 5 s while one takes long; with two cores the force split's kernels "
-        f"(about {apart:.0f} s) compile at the same time in a second process. Seconds of CPU time per kernel, "
+        "compiling` line every 5 s while one takes long; with two cores the force split "
+        f"(about {apart:.0f} s) compiles at the same time in a second process. Seconds of CPU time per kernel, "
         "compiled one by one (a kernel's callees counted with the first kernel that calls them):",
         "",
         "| kernel | compile |",

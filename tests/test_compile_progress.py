@@ -60,7 +60,7 @@ def test_the_second_processs_kernels_are_announced_first_and_loaded_here_after_i
     apart = [k for k in KERNELS if k.label in SECOND_PROCESS]
     here = [k for k in KERNELS if k.label not in SECOND_PROCESS]
     n = len(KERNELS)
-    assert len(apart) == 3 and "split_qp.split_qp" in SECOND_PROCESS
+    assert [k.label for k in apart] == ["split_qp.split_qp"]
     assert lines[: len(apart)] == [
         f"compiling kernel {i} of {n} in a second process: {k.label} ({k.what})" for i, k in enumerate(apart, 1)
     ]

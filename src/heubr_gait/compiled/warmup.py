@@ -4,7 +4,7 @@ numba compiles a kernel at its first call, which on a machine's first run hides 
 the first case with nothing on the screen. :func:`compile_kernels` compiles the kernels of :data:`KERNELS`
 that the cache does not hold yet, one by one, with their signatures, saying ``compiling kernel k of n: name
 (what)`` for each and ``still compiling name, N s`` every :data:`HEARTBEAT_S` seconds while one takes long.
-With two cores or more, the kernels of :data:`SECOND_PROCESS` (the force split's, about half of the
+With two cores or more, the kernels of :data:`SECOND_PROCESS` (the force split, about half of the
 compilation) are compiled at the same time by a second Python process (:data:`_CHILD`, which imports the
 kernels' modules only) into the same cache, then loaded from it. A run calls the kernels with exactly these
 signatures (tested), so it compiles nothing more.
@@ -114,9 +114,9 @@ KERNELS: tuple[Kernel, ...] = (
 )
 """Every kernel a planning + inverse dynamics run calls, in the order it first calls them."""
 
-SECOND_PROCESS = frozenset({"split_qp.split_qp", "stretch.gather_stretch", "stretch.gather_points"})
-"""The kernels compiled in a second process where the machine has two cores or more: the force split and its
-arrays, about half of the compilation (measured, ``scripts/measure_startup.py``)."""
+SECOND_PROCESS = frozenset({"split_qp.split_qp"})
+"""The kernels compiled in a second process where the machine has two cores or more: the force split, about
+half of the compilation (``scripts/measure_startup.py``; the others take as long together)."""
 
 
 def is_cached(kernel: Kernel) -> bool:
