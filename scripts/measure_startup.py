@@ -216,9 +216,10 @@ def render(m: dict) -> str:
         f"| {len(kernels) - len(top)} others | {rest:.1f} s |",
         "",
         f"`split_qp.split_qp` (the force split's active set, one function with its helpers inlined by numba) is "
-        f"{compile_cpu.get('split_qp.split_qp', 0.0) / compile_total:.0%} of the compilation, most of it numba "
-        "copying the inlined helpers' code; the active set is inlined at one call site (the warm start and the "
-        "cold start share it), not two, which took a third off it with the same forces. Compiling it without "
+        f"{compile_cpu.get('split_qp.split_qp', 0.0) / compile_total:.0%} of the compilation: typing and lowering "
+        "one large function, and about a quarter numba copying the inlined helpers' code; the active set is "
+        "inlined at one call site (the warm start and the cold start share it), not two, which took a third off "
+        "it with the same forces bit for bit. Compiling it without "
         "the inlining saves a further 1-2 s but makes every force split about 35 % slower, so it stays inlined.",
         "",
         "Imports (`python -X importtime -c \"import heubr_gait\"`, cumulative): "
