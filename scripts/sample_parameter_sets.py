@@ -22,7 +22,7 @@ import sys
 from pathlib import Path
 
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
-from heubr_gait.cli.common import Progress
+from heubr_gait.cli.common import Progress, run_main
 from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
 from heubr_gait.io.differences import JSON_REL_TOL, differences_message, json_differences
@@ -53,6 +53,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    return run_main("sample_parameter_sets.py", _run, args)  # a signal: one line, exit 130 or 143
+
+
+def _run(args: argparse.Namespace) -> int:
+    """The work of :func:`main` on parsed arguments (its errors are one line each)."""
     try:
         search = dataclasses.replace(BCSearch(), min_rear_pitch_at_Th=args.pitch_floor)
     except HeubrGaitError as e:

@@ -31,6 +31,7 @@ from typing import Any
 
 from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.cli.common import run_main
 from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.envelope.archive import (
     ArchivedPoint,
@@ -236,6 +237,11 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not args.check and args.run is None and args.cost is None:
         parser.error("give --from DIR or --from-cost FILE (a run to add) or --check")
+    return run_main("update_frontier_archive.py", _run, args)  # a signal: one line, exit 130 or 143
+
+
+def _run(args: argparse.Namespace) -> int:
+    """Add the run's confirmed points to the archive, or check it; the exit status."""
     path = args.archive or default_archive_path()
     try:
         robot(args.robot)  # a known robot name, or one line and exit 2

@@ -7,12 +7,16 @@ a feasible one (:func:`search_feasible`); ``docs/tutorial.md`` walks through the
 
 from __future__ import annotations
 
+# First, before any slow import (importlib.metadata takes tens of ms): a command's Ctrl-C or SIGTERM while the
+# rest loads ends in one line.
+import heubr_gait.cli.startup  # noqa: F401
+
+# isort: split
 import importlib
 from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 from typing import TYPE_CHECKING, Any
 
-import heubr_gait.cli.startup  # noqa: F401 - first: a command's Ctrl-C while the rest loads ends in one line
 from heubr_gait.analysis.comparison import Case, CaseResult, run_case
 from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, limits_from_urdf, load_limits
 from heubr_gait.dynamics.inverse import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics

@@ -198,7 +198,8 @@ class UnknownRobot(InvalidParameter):
     """A robot name that is not one of :func:`heubr_gait.robots.robot_names`."""
 
     def __init__(self, name: object, known: tuple[str, ...]) -> None:
-        super().__init__("robot", name, f"must be one of {', '.join(known)}", fix="pass --robot with a known name")
+        fix = "name a known robot (--robot NAME on a command line)"
+        super().__init__("robot", name, f"must be one of {', '.join(known)}", fix=fix)
 
 
 def require_real(field: str, value: object, integer: bool = False, optional: bool = False) -> None:

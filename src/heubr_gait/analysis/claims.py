@@ -591,7 +591,7 @@ class EnvelopeFileError(HeubrGaitError):
     def __init__(self, path: str, reason: str) -> None:
         self.path = path
         self.reason = reason
-        super().__init__(f"envelope file {path!r}: {reason}; give the envelope.json that scripts/envelope.py wrote")
+        super().__init__(f"envelope file {path!r}: {reason}; give the envelope.json that heubr-envelope wrote")
 
 
 def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:

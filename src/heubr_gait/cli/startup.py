@@ -34,6 +34,8 @@ COMMANDS = {
     "compare_robots.py": "compare_robots",
     "make_urdf.py": "heubr-make-urdf",
     "cost_frontier.py": "cost_frontier",
+    "sample_parameter_sets.py": "sample_parameter_sets.py",
+    "update_frontier_archive.py": "update_frontier_archive.py",
 }
 """How a command is started (console script, ``-m`` module, ``scripts/`` file) -> the name its messages use."""
 

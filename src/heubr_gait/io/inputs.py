@@ -371,7 +371,14 @@ def check_call_samples(field: str, n: int) -> None:
 
 
 def check_cache_dir(path: Path) -> Path:
-    """``path`` if it is a folder or does not exist yet; raises :class:`InvalidParameter` if it is anything else."""
+    """``path`` if it is a folder or does not exist yet; raises :class:`InvalidParameter` if it is anything else.
+
+    A link to a folder is the folder the user named; a link to nothing (dangling) is refused, as a file is.
+    """
+    if path.is_symlink() and not path.exists():
+        raise InvalidParameter(
+            "--cache-dir", str(path), "is a link to nothing", fix="name a folder, remove the link, or drop --cache-dir"
+        )
     if path.exists() and not path.is_dir():
         raise InvalidParameter("--cache-dir", str(path), "must be a folder", fix="name a folder or drop --cache-dir")
     return path

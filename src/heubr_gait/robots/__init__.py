@@ -92,6 +92,10 @@ def robot(
             this model (the message names what is missing).
         ModelLoadError: ``urdf`` or ``spec`` cannot be read.
     """
+    if toe is not None and not isinstance(toe, ToeSplit):
+        raise InvalidParameter(
+            "toe", toe, "is not a ToeSplit", fix="pass heubr_gait.robots.toe.ToeSplit(...) or None"
+        )
     if urdf is not None:
         from heubr_gait.robots.automatic import urdf_robot
 

@@ -13,6 +13,7 @@ foot body's origin along the walking axes, replace what they give.
 
 from __future__ import annotations
 
+import functools
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,6 +32,8 @@ MIN_SOLE_LENGTH_M = 0.02
 MAX_MESH_BYTES = 64 * 1024 * 1024
 """Largest mesh file read [bytes]."""
 MESH_SUFFIXES = (".stl", ".obj", ".dae")
+MAX_FOOT_MESH_FILES = 32
+"""Most distinct mesh files (file and scale) one foot's geometry may name: each is read once, at most this many."""
 
 
 @dataclass(frozen=True)
@@ -93,11 +96,20 @@ def resolve_mesh(filename: str, urdf: Path) -> Path:
 
 
 def mesh_vertices(path: Path, scale: tuple[float, ...]) -> np.ndarray:
-    """The vertices (n x 3) of the mesh file ``path``, scaled, in the mesh's frame [m].
+    """The vertices (n x 3) of the mesh file ``path``, scaled, in the mesh's frame [m] (read-only).
+
+    A file named again with the same scale (a foot whose geometry repeats one mesh) is read once: the result
+    is kept per file, size, modification time and scale.
 
     Raises:
         ModelLoadError: the loader rejects the file, or it has no vertices.
     """
+    info = os.stat(path)
+    return _mesh_vertices(str(path), tuple(float(x) for x in scale), info.st_size, info.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=MAX_FOOT_MESH_FILES)
+def _mesh_vertices(path: str, scale: tuple[float, ...], size: int, mtime_ns: int) -> np.ndarray:
     import coal
 
     try:
@@ -109,6 +121,7 @@ def mesh_vertices(path: Path, scale: tuple[float, ...]) -> np.ndarray:
         raise ModelLoadError(str(path), f"the mesh could not be read ({native_reason(e)})") from None
     if vertices.ndim != 2 or vertices.shape[0] == 0 or not np.isfinite(vertices).all():
         raise ModelLoadError(str(path), "the mesh has no (finite) vertices")
+    vertices.setflags(write=False)
     return vertices
 
 
@@ -157,6 +170,13 @@ def _geometry_sole(
             f"the {side} foot ({', '.join(links[:4])})",
             "has no collision or visual geometry",
             "give its sole in a --robot-spec [sole] table (heel_x_m, length_m, z_m)",
+        )
+    files = {(g.filename, tuple(g.size)) for _, g in shapes if g.kind == "mesh"}
+    if len(files) > MAX_FOOT_MESH_FILES:
+        raise ModelLoadError(
+            str(document.path),
+            f"the {side} foot's {source} geometry names {len(files)} mesh files, more than the bound "
+            f"{MAX_FOOT_MESH_FILES}; give its sole in a --robot-spec [sole] table (heel_x_m, length_m, z_m)",
         )
     points = np.vstack(
         [_points(g, data.oMf[model.getFrameId(link, pin.FrameType.BODY)], document.path) for link, g in shapes]
