@@ -246,7 +246,7 @@ def test_the_archive_script_adds_each_gaits_fastest_cost_point_once(tmp_path):
     ("argv", "needle"),
     [
         (["--from-cost", "{dir}/list.json"], "is not a JSON object"),
-        (["--from-cost", "{dir}/missing.json"], "cannot be read"),
+        (["--from-cost", "{dir}/missing.json"], "file not found"),
         (["--from-cost", "{dir}/cot.json", "--robot", "asimo"], "asimo"),
     ],
 )

@@ -140,3 +140,40 @@ def test_the_sampling_script_interrupted_in_its_search_exits_in_one_line_and_wri
     assert proc.returncode == 128 + signum, rest
     assert lines == ["sample_parameter_sets.py: interrupted; previous outputs kept"], rest
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def _command_process(body: str) -> subprocess.CompletedProcess[str]:
+    """Python running ``body`` as the process of ``heubr-compare-gaits`` (the guard installed at import)."""
+    code = "import sys\nsys.argv[0] = 'heubr-compare-gaits'\nimport heubr_gait\n" + body
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False)
+
+
+def test_a_signal_during_the_interpreters_teardown_after_a_run_cannot_kill_it_without_a_word():
+    # an object whose teardown sends SIGINT: Python restores the default handlers while it finalizes, so the
+    # process died of the signal (exit -2, nothing said) after its outputs were published; a command now ends
+    # with its recorded status before that teardown
+    body = (
+        "import os, signal\n"
+        "from heubr_gait.cli.startup import record_exit\n"
+        "class Late:\n"
+        "    def __del__(self):\n"
+        "        os.kill(os.getpid(), signal.SIGINT)\n"
+        "late = Late()\n"
+        "sys.exit(record_exit(0))\n"
+    )
+    done = _command_process(body)
+    assert (done.returncode, done.stderr) == (0, "")
+
+
+def test_a_signal_in_an_exit_hook_after_a_published_run_gets_its_one_true_line():
+    body = (
+        "import atexit, os, signal\n"
+        "from heubr_gait.cli.startup import record_exit\n"
+        "from heubr_gait.io.interrupts import state\n"
+        "state.published = True\n"
+        "atexit.register(lambda: os.kill(os.getpid(), signal.SIGTERM))\n"
+        "sys.exit(record_exit(0))\n"
+    )
+    done = _command_process(body)
+    assert done.returncode == 143
+    assert done.stderr == "heubr-compare-gaits: interrupted; the new outputs are complete\n"

@@ -60,7 +60,10 @@ def test_a_result_refuses_another_robots_limits_and_model(talos_cycle):
     dyn = hg.cycle_dynamics(talos_cycle)
     assert dyn.robot is hg.robot("talos")
     assert dyn.limit_check() == dyn.limit_check(hg.limits_from_urdf(robot=hg.robot("talos")))
-    assert dyn.limit_check() != dyn.limit_check(hg.limits_from_urdf())  # HEUBR_1's limits differ
+    with pytest.raises(hg.InvalidParameter, match="the motion is of talos"):  # another robot's limits
+        dyn.limit_check(hg.limits_from_urdf())
+    anonymous = dataclasses.replace(hg.limits_from_urdf(), robot="")  # HEUBR_1's numbers, built by hand
+    assert dyn.limit_check() != dyn.limit_check(anonymous)  # HEUBR_1's limits differ
     with pytest.raises(hg.InvalidParameter, match="motion was analysed for Talos"):
         dyn.limit_check(hg.robot("heubr1"))
     with pytest.raises(hg.InvalidParameter, match="motion was analysed for Talos"):

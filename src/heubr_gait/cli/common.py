@@ -23,6 +23,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, NoReturn
 
+from heubr_gait.cli.startup import record_exit
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
 from heubr_gait.io.files import Interrupted, interrupt, outputs_published, published_path
 from heubr_gait.io.inputs import int_in_range, nonnegative_float, positive_float
@@ -248,7 +249,15 @@ def _matplotlib_config_folder() -> None:
 
 
 def run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
-    """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status."""
+    """Call ``run(args)`` and turn our errors (and the operating system's) into one line and an exit status.
+
+    The status is recorded (:func:`heubr_gait.cli.startup.record_exit`): a command's process ends with it
+    before the interpreter's teardown, so a signal after the run still gets its one line.
+    """
+    return record_exit(_run_main(prog, run, args))
+
+
+def _run_main(prog: str, run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> int:
     state.received, state.published = None, False
     try:
         _matplotlib_config_folder()

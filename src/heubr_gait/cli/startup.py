@@ -13,6 +13,7 @@ then is Python's to handle.
 
 from __future__ import annotations
 
+import atexit
 import os
 import signal
 import sys
@@ -85,7 +86,37 @@ def guard(prog: str | None) -> bool:
                 installed = True
         except ValueError:  # not the main thread: leave it
             return False
+    if installed:
+        atexit.register(_end_before_teardown)  # registered first, so it runs last of the exit hooks
     return installed
+
+
+_exit_status: list[int] = []
+"""The exit status the command's run returned (:func:`record_exit`), once it has."""
+
+
+def record_exit(status: int) -> int:
+    """Note ``status``, the status the command's run returns (the process ends with it); returns it."""
+    _exit_status[:] = [status]
+    return status
+
+
+def _end_before_teardown() -> None:
+    """End a command's process once every other exit hook has run, before the interpreter tears itself down.
+
+    Python restores the default signal handlers while it finalizes: a Ctrl-C then would kill the process
+    without a word (exit -2) after the outputs were published. Ending here with the recorded status leaves no
+    such moment: until ``os._exit`` the one-line handler is in place. A run that recorded no status (an
+    argparse error, a traceback) ends the usual way.
+    """
+    if not _exit_status:
+        return
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe or stream: nothing more to say
+            pass
+    os._exit(_exit_status[0])
 
 
 guard(command_name())
