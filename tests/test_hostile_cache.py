@@ -18,7 +18,6 @@ import json
 import math
 import os
 import shutil
-import signal
 from pathlib import Path
 
 import pytest
@@ -58,20 +57,6 @@ def _sha(path: Path) -> str:
 def committed_archive_unchanged():
     yield
     assert _sha(COMMITTED) == COMMITTED_SHA256, "a test changed the committed archive"
-
-
-@pytest.fixture
-def alarm():
-    """Fail (instead of hanging) if a test blocks for 60 s (a FIFO opened for reading)."""
-
-    def ring(*_):
-        raise TimeoutError("blocked for 60 s")
-
-    old = signal.signal(signal.SIGALRM, ring)
-    signal.alarm(60)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, old)
 
 
 def _one_warning(err: str, *needles: str) -> str:
@@ -178,7 +163,7 @@ def test_a_row_of_another_grid_under_this_rows_name_is_detected(rows, capsys):
     assert len(calls) == 2
 
 
-def test_a_fifo_or_a_12_gb_sparse_cache_entry_is_not_read_and_counts_as_damaged(tmp_path, capsys, alarm):
+def test_a_fifo_or_a_12_gb_sparse_cache_entry_is_not_read_and_counts_as_damaged(tmp_path, capsys, no_hang):
     fifo, huge = tmp_path / "row-fifo.json", tmp_path / "row-huge.json"
     os.mkfifo(fifo)
     with open(huge, "wb") as f:
@@ -334,7 +319,7 @@ def test_write_archive_refuses_an_archive_that_would_not_load_and_leaves_the_fil
     assert load_archive(target) == load_archive()
 
 
-def test_a_fifo_archive_is_refused_without_blocking(tmp_path, alarm):
+def test_a_fifo_archive_is_refused_without_blocking(tmp_path, no_hang):
     fifo = tmp_path / "archive.json"
     os.mkfifo(fifo)
     with pytest.raises(ArchiveError, match="not a regular file"):
@@ -417,7 +402,7 @@ def test_unplannable_params_are_refused_in_one_line_and_nothing_is_written(tmp_p
 
 
 def test_run_files_that_are_fifos_devices_or_huge_are_refused_before_they_are_read(
-    tmp_path, archive_copy, capsys, alarm
+    tmp_path, archive_copy, capsys, no_hang
 ):
     run = tmp_path / "run"
     run.mkdir()
@@ -430,7 +415,7 @@ def test_run_files_that_are_fifos_devices_or_huge_are_refused_before_they_are_re
     _refused(tmp_path, archive_copy, capsys, ["--from-cost", str(huge)], "more than the bound")
 
 
-def test_a_fifo_archive_is_refused_by_the_script_without_blocking(tmp_path, capsys, alarm):
+def test_a_fifo_archive_is_refused_by_the_script_without_blocking(tmp_path, capsys, no_hang):
     fifo = tmp_path / "archive.json"
     os.mkfifo(fifo)
     code = SCRIPT.main(["--check", "--archive", str(fifo)])

@@ -33,22 +33,6 @@ ENVELOPE_SMALL = ["--quick", "--D", "0.3", "--Tc", "2", "--gaits", "A", "--jobs"
 
 
 @pytest.fixture
-def cases(tmp_path: Path) -> Path:
-    path = tmp_path / "cases.toml"
-    path.write_text(f'["A1"]\n{CASE}')
-    return path
-
-
-@pytest.fixture
-def previous(tmp_path: Path, cases: Path) -> Path:
-    """An output folder holding a complete earlier compare run."""
-    out = tmp_path / "out"
-    code, err = in_process(COMPARE, ["--out", str(out), "--cases", str(cases), *SMALL])
-    assert code == 0, err
-    return out
-
-
-@pytest.fixture
 def decoy(tmp_path: Path) -> Path:
     """A folder outside the output folder: a file, an empty folder, a folder with a file."""
     d = tmp_path / "outside"

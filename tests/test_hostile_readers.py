@@ -12,10 +12,9 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import signal
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -98,20 +97,6 @@ def _file(tmp_path: Path, text: str, name: str) -> Path:
     path = tmp_path / name
     path.write_text(text)
     return path
-
-
-@pytest.fixture
-def no_hang() -> Iterator[None]:
-    """Fail (instead of blocking the suite) if the test takes more than 60 s: a reader that blocks on a FIFO."""
-
-    def expire(*_: object) -> None:
-        raise AssertionError("the reader blocked for 60 s")
-
-    previous = signal.signal(signal.SIGALRM, expire)
-    signal.alarm(60)
-    yield
-    signal.alarm(0)
-    signal.signal(signal.SIGALRM, previous)
 
 
 @pytest.fixture

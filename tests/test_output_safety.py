@@ -95,23 +95,6 @@ def finished(proc: subprocess.Popen, timeout: float = 300) -> tuple[int, str]:
     return proc.returncode, err
 
 
-@pytest.fixture
-def cases(tmp_path: Path) -> Path:
-    path = tmp_path / "cases.toml"
-    path.write_text(f'["A1"]\n{CASE}')
-    return path
-
-
-@pytest.fixture
-def previous(tmp_path: Path, cases: Path) -> Path:
-    """An output folder holding a complete earlier compare run."""
-    out = tmp_path / "out"
-    code, err = in_process("heubr-compare-gaits", ["--out", str(out), "--cases", str(cases), *SMALL])
-    assert code == 0, err
-    assert (out / "report.json").is_file() and (out / "A1" / "timeseries.csv").is_file()
-    return out
-
-
 def wait_for(predicate, proc: subprocess.Popen, timeout: float = 120.0) -> None:
     end = time.monotonic() + timeout
     while not predicate():
