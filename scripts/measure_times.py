@@ -11,7 +11,7 @@ checkout (``src`` first on the path, the installed entry points' code):
   refused run        ``heubr-compare-gaits --dt -1`` (exit 2, one line);
   main job, warm     ``heubr-compare-gaits --out DIR`` with the numba cache filled;
   main job, cold     the same with an empty ``NUMBA_CACHE_DIR`` (every kernel compiled);
-  envelope --quick   ``heubr-envelope --quick --out DIR``;
+  envelope --quick   ``heubr-envelope --quick --out DIR`` (a new DIR each run: nothing from its cache);
   simulate           ``heubr-simulate --out DIR``;
   fast tests         ``pytest -m "not slow and not browser"`` (``--tests``);
   all tests          ``pytest`` (``--all-tests``, once per condition: about 10 min idle);
@@ -97,9 +97,9 @@ def _commands(work: Path, args: argparse.Namespace) -> dict[str, tuple[Callable[
     """Each measured command: a function that runs it once and returns its wall time [s], and its run count."""
     warm_cache = work / "numba-warm"
     cli = lambda module, *argv: [PY, "-c", CLI.format(module), *argv]  # noqa: E731
-    out = lambda name: str(work / name)  # noqa: E731
-    runs = args.runs
     counter = iter(range(1_000_000))
+    out = lambda name: str(work / f"{name}-{next(counter)}")  # noqa: E731  (a new folder each run: no cache)
+    runs = args.runs
 
     def cold() -> float:
         return _run(cli("compare", "--out", out("cold"), "-q"), _env(work / f"numba-cold-{next(counter)}"))
