@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Time the commands a user runs, idle and with both cores busy, and write the timings page (``--out``).
 
-Each command runs as a whole process (wall-clock seconds), ``--runs`` times, first on the machine as it is
-(the load average is printed beside every figure: "idle" means a load under 0.5 at the start) and then
-beside one ``yes >/dev/null`` process per core (the "loaded" column: another job using every core). A
-figure is the median of the runs, with the least and the largest in brackets. The commands, from this
+Each command runs as a whole process (wall-clock seconds), ``--runs`` times, first with nothing else running
+(the load average at each run's start is printed beside every figure; it counts the measured commands
+themselves, about 1 on two cores), then beside one ``yes >/dev/null`` process per core (the "loaded" column:
+another job using every core). A figure is the median of the runs, with the least and the largest in
+brackets. The commands, from this
 checkout (``src`` first on the path, the installed entry points' code):
 
   import             ``python -c "import heubr_gait"``;
@@ -171,9 +172,10 @@ def markdown(conditions: list[str], figures: dict[str, dict[str, Figure]]) -> st
         f"Measured on {time.strftime('%Y-%m-%d')} by `scripts/measure_times.py` (run it to refresh this page) on "
         f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}. Wall-clock time of the whole command, "
         "the median of the runs with the least and the largest in brackets, and the load average (1 min) at the "
-        "start of the runs. *Idle*: nothing else running; *loaded*: one `yes >/dev/null` per core beside it, as "
-        "on a machine shared with another job. Expect other machines to differ by tens of per cent; the "
-        "ratios between rows hold better than the seconds.",
+        "start of the runs (it counts the measured commands themselves: about 1 when nothing else runs). *Idle*: "
+        "nothing else running; *loaded*: one `yes >/dev/null` per core beside it, as on a machine shared with "
+        "another job. The same command on the same machine varied by up to 50 % between two such measurements an "
+        "hour apart (a virtual machine on a shared host): read the ranges, not the last digit.",
         "",
         "| command | " + " | ".join(conditions) + " |",
         "|---|" + "---|" * len(conditions),
@@ -192,7 +194,7 @@ def _cpu_name() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        description=__doc__, epilog=more_in_docs("performance.md"), formatter_class=argparse.RawDescriptionHelpFormatter
+        description=__doc__, epilog=more_in_docs("timings.md"), formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--runs", type=int, default=3, choices=range(1, 11), metavar="N", help="runs (default 3)")
     parser.add_argument("--no-loaded", dest="loaded", action="store_false", help="only the idle column")

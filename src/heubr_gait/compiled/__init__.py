@@ -22,7 +22,7 @@ from heubr_gait.compiled.cache import CACHE, CachePlan, njit
 
 __all__ = ["CACHE", "CachePlan", "cold_start_message", "compile_kernels", "njit"]
 
-COLD_START_S = 25
+COLD_START_S = 15
 """The compilation time :func:`cold_start_message` announces [s] (``docs/performance.md`` has measured ones)."""
 
 

@@ -27,7 +27,7 @@ from typing import Any
 
 from numba.core import types as nt
 
-from heubr_gait.compiled.cache import CACHE
+from heubr_gait.compiled import cache as _cache  # its CACHE read at each call (a test may replace it)
 
 HEARTBEAT_S = 5.0
 """Seconds between two ``still compiling`` lines while one kernel compiles [s] (a line at least every 10 s)."""
@@ -131,7 +131,7 @@ def is_cached(kernel: Kernel) -> bool:
 
 def to_compile(kernels: Sequence[Kernel] = KERNELS) -> list[Kernel]:
     """The kernels of ``kernels`` this run compiles: all without a cache, else those it does not hold."""
-    return list(kernels) if CACHE.folder is None else [k for k in kernels if not is_cached(k)]
+    return list(kernels) if _cache.CACHE.folder is None else [k for k in kernels if not is_cached(k)]
 
 
 def compile_one(kernel: Kernel) -> None:
@@ -173,7 +173,7 @@ _CHILD = (
 
 def _second_process(kernels: Sequence[Kernel]) -> tuple[subprocess.Popen, Any] | None:
     """The second process started on the same cache (the environment carries its folder), its stderr in a file."""
-    if not kernels or CACHE.folder is None or (os.cpu_count() or 1) < 2:
+    if not kernels or _cache.CACHE.folder is None or (os.cpu_count() or 1) < 2:
         return None
     package = str(Path(__file__).resolve().parents[1])
     errors = tempfile.TemporaryFile(mode="w+")
