@@ -18,6 +18,15 @@ def shown(value: object, limit: int = _SHOWN_CHARS) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+SIMPLE_TYPES: tuple[type, ...] = (int, float, str, type(None))
+"""The types a wrong-type message shows by value; any other value is shown by its type's name."""
+
+
+def value_or_type(value: object, simple: tuple[type, ...] = SIMPLE_TYPES) -> object:
+    """``value`` itself if it is one of the ``simple`` types, else its type's name: what a wrong-type error shows."""
+    return value if isinstance(value, simple) else type(value).__name__
+
+
 class HeubrGaitError(Exception):
     """Base class of every error raised on purpose by ``heubr_gait``."""
 
@@ -217,7 +226,7 @@ def require_real(field: str, value: object, integer: bool = False, optional: boo
     kind = numbers.Integral if integer else numbers.Real
     what = "an integer" if integer else "a finite real number"
     if isinstance(value, bool) or not isinstance(value, kind):
-        shown_value = value if isinstance(value, (str, int, float, list, tuple, type(None))) else type(value).__name__
+        shown_value = value_or_type(value, (*SIMPLE_TYPES, list, tuple))
         raise InvalidParameter(field, shown_value, f"must be {what}" + (" or None" if optional else ""))
     if not math.isfinite(float(value)):  # type: ignore[arg-type]
         raise InvalidParameter(field, value, f"must be {what}")

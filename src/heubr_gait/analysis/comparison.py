@@ -15,7 +15,7 @@ import numpy as np
 
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import InvalidParameter, value_or_type
 from heubr_gait.io.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
@@ -83,9 +83,8 @@ class CaseResult:
         for key, kind in (("case", Case), ("cycle", PlannedCycle), ("dynamics", CycleDynamics), ("robot", Robot)):
             value = getattr(self, key)
             if not isinstance(value, kind):
-                shown_value = value if isinstance(value, (int, float, str, type(None))) else type(value).__name__
                 raise InvalidParameter(
-                    key, shown_value, f"must be a {kind.__name__}", fix="pass what hg.run_case returns"
+                    key, value_or_type(value), f"must be a {kind.__name__}", fix="pass what hg.run_case returns"
                 )
         for key in ("cycle", "dynamics"):
             own = getattr(self, key).robot
@@ -175,7 +174,7 @@ def run_case(
     if not isinstance(case, Case):
         raise InvalidParameter(
             "case",
-            case if isinstance(case, (int, float, str, type(None))) else type(case).__name__,
+            value_or_type(case),
             "must be a heubr_gait.Case",
             fix='pass hg.Case(name, gait, params), e.g. hg.Case("A_D0.5", "A", hg.PRESETS["A_D0.5"][1])',
         )

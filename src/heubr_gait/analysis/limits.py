@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, require_real, shown
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, require_real, shown, value_or_type
 from heubr_gait.robots.model import BASE_NAMES
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit
 
@@ -88,7 +88,7 @@ class Limits:
         if not isinstance(self.joints, Mapping):
             raise InvalidParameter(
                 "joints",
-                self.joints if isinstance(self.joints, (int, float, str, type(None))) else type(self.joints).__name__,
+                value_or_type(self.joints),
                 f"must be a mapping of {list(JOINT_NAMES)} to JointLimit",
             )
         bad = [j for j, lim in self.joints.items() if not isinstance(lim, JointLimit)]
@@ -378,7 +378,7 @@ def check_same_robot(limits: object, robot: Robot | Limits, what: str = "the mot
     if not isinstance(limits, Limits):
         raise InvalidParameter(
             "limits",
-            limits if isinstance(limits, (int, float, str)) or limits is None else type(limits).__name__,
+            value_or_type(limits),
             "must be a heubr_gait.Limits",
             fix="pass hg.limits_from_urdf(robot=...) or hg.load_limits(...)",
         )
@@ -405,7 +405,7 @@ def check_case_result(result: Any, limits: Limits) -> LimitCheck:
     if not isinstance(result, CaseResult):
         raise InvalidParameter(
             "result",
-            result if isinstance(result, (int, float, str)) or result is None else type(result).__name__,
+            value_or_type(result),
             "must be a heubr_gait.CaseResult",
             fix="pass what hg.run_case(...) returns",
         )

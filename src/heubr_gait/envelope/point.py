@@ -32,7 +32,7 @@ from scipy.stats import qmc
 from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
-from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, value_or_type
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.base import Robot
 
@@ -158,13 +158,13 @@ def _check_search_arguments(D: object, Tc: object, settings: object, warm: objec
     require_real("D", D)
     require_real("Tc", Tc)
     if settings is not None and not isinstance(settings, SearchSettings):
-        shown_value = settings if isinstance(settings, (int, float, str)) else type(settings).__name__
+        shown_value = value_or_type(settings, (int, float, str))
         raise InvalidParameter(
             "settings", shown_value, "must be a SearchSettings or None", fix="pass hg.SearchSettings(...)"
         )
     rows = warm if isinstance(warm, (list, tuple, np.ndarray)) else None
     if rows is None or not all(isinstance(w, (list, tuple, np.ndarray)) for w in rows):
-        shown_warm = warm if isinstance(warm, (int, float, str, list, type(None))) else type(warm).__name__
+        shown_warm = value_or_type(warm, (*SIMPLE_TYPES, list))
         raise InvalidParameter("warm", shown_warm, "must be a list of box points (lists of numbers in [0, 1])")
     for w in rows:
         for x in w:

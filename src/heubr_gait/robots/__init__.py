@@ -11,7 +11,7 @@ from collections.abc import Callable
 from functools import cache
 from pathlib import Path
 
-from heubr_gait.exceptions import InvalidParameter, UnknownRobot
+from heubr_gait.exceptions import InvalidParameter, UnknownRobot, value_or_type
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.catalogue import MEMBERS, g1, heubr1, talos
 from heubr_gait.robots.params import RobotParameters
@@ -142,7 +142,7 @@ def as_robot(value: object = None) -> Robot:
         )
     raise InvalidParameter(
         "robot",
-        value if isinstance(value, (int, float)) else type(value).__name__,
+        value_or_type(value, (int, float)),
         "must be a heubr_gait.robots.Robot",
         fix='pass robot=hg.robot("talos") for example; a URDF of your own: hg.robot(name).with_urdf(path)',
     )

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from heubr_gait.exceptions import InvalidParameter, ModelLoadError
+from heubr_gait.exceptions import InvalidParameter, ModelLoadError, value_or_type
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.discovery import find_legs
 from heubr_gait.robots.params import JOINT_KINDS, SIDES
@@ -194,7 +194,7 @@ def urdf_location(urdf: object, option: str = "urdf") -> Path:
     if isinstance(urdf, bool) or not isinstance(urdf, (str, os.PathLike)) or not os.fspath(urdf):
         raise InvalidParameter(
             option,
-            urdf if isinstance(urdf, (int, float, str)) else type(urdf).__name__,
+            value_or_type(urdf, (int, float, str)),
             "must be the path of a URDF file (a str or os.PathLike)",
             fix=f'pass {option}="path/to/robot.urdf"',
         )

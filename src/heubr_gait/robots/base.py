@@ -11,7 +11,7 @@ from typing import Any
 import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, ModelLoadError
+from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, ModelLoadError, value_or_type
 from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path, shared
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
@@ -239,8 +239,7 @@ def _check_path(field: str, value: object) -> None:
     import os
 
     if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
-        shown_value = value if isinstance(value, (int, float, str, type(None))) else type(value).__name__
-        raise InvalidParameter(field, shown_value, "must be a path (a non-empty str or os.PathLike)")
+        raise InvalidParameter(field, value_or_type(value), "must be a path (a non-empty str or os.PathLike)")
 
 
 @cache

@@ -19,7 +19,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 
-from heubr_gait.exceptions import InvalidParameter, require_real
+from heubr_gait.exceptions import InvalidParameter, require_real, value_or_type
 
 SIDES: tuple[str, str] = ("left", "right")
 JOINT_KINDS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
@@ -122,7 +122,7 @@ class RobotParameters:
         if not isinstance(limits, Mapping) or not all(isinstance(v, JointLimit) for v in limits.values()):
             raise InvalidParameter(
                 "joint_limits",
-                limits if isinstance(limits, (int, float, str, type(None))) else type(limits).__name__,
+                value_or_type(limits),
                 f"must be a dict of {list(JOINT_NAMES)} to JointLimit",
             )
         for name in (

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork
+from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork, value_or_type
 from heubr_gait.io.files import write_atomic
 
 if TYPE_CHECKING:
@@ -589,7 +589,7 @@ def write_animation_html(
     """
     if isinstance(path, bool) or not isinstance(path, (str, os.PathLike)) or not os.fspath(path):
         raise InvalidParameter(
-            "path", path if isinstance(path, (int, float)) else type(path).__name__, "must name an .html file"
+            "path", value_or_type(path, (int, float)), "must name an .html file"
         )
     out = Path(path)
     if out.is_dir():
