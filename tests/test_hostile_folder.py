@@ -26,7 +26,7 @@ from heubr_gait.cli.startup import command_name
 from heubr_gait.exceptions import OutputError
 from heubr_gait.io import files
 from heubr_gait.io.files import LOCK_NAME, InsidePath, Interrupted, OutputFolder, manifest_name, write_atomic
-from test_output_safety import CASE, SMALL, digest, in_process, one_line, staging
+from test_output_safety import CASE, SMALL, _envelope_folder, digest, in_process, one_line, staging
 
 COMPARE = "heubr-compare-gaits"
 ENVELOPE_SMALL = ["--quick", "--D", "0.3", "--Tc", "2", "--gaits", "A", "--jobs", "1", "-q"]
@@ -72,16 +72,6 @@ def test_the_lock_a_run_holds_is_a_regular_file_with_one_name_and_is_gone_after(
 
 
 # ---------------------------------------------------------------- 1b. the envelope's cache
-def _envelope_folder(tmp_path: Path) -> Path:
-    out = tmp_path / "env"
-    out.mkdir()
-    (out / "envelope.json").write_text('{"earlier": true}\n')
-    (out / manifest_name("heubr-envelope")).write_text(
-        json.dumps({"command": "heubr-envelope", "files": ["envelope.json"]})
-    )
-    return out
-
-
 def test_an_envelope_cache_that_is_a_link_to_another_folder_is_refused_before_any_work(tmp_path, decoy):
     out = _envelope_folder(tmp_path)
     (out / ".cache").symlink_to(decoy)

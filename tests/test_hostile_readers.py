@@ -13,7 +13,6 @@ from __future__ import annotations
 import dataclasses
 import os
 import subprocess
-import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -39,6 +38,7 @@ from heubr_gait.robots.urdf_file import (
     native_reason,
     parse_root,
 )
+from test_robots_spec_and_urdf_option import _run
 
 ROOT = Path(__file__).resolve().parents[1]
 _INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>'
@@ -405,18 +405,6 @@ def test_a_result_or_an_animation_of_another_robot_is_refused(result, tmp_path):
 
 
 # ---------------------------------------------------------------- the command lines: exit 2, one line
-def _run(script: str, argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    return subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / script), *argv],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=cwd,
-        env=env,
-    )
-
-
 def _one_line(result: subprocess.CompletedProcess, fragment: str) -> None:
     assert result.returncode == 2, result.stderr
     lines = result.stderr.strip().splitlines()
