@@ -160,15 +160,13 @@ def run(args: argparse.Namespace) -> int:
 
 def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     from heubr_gait.analysis.comparison import run_case
-    from heubr_gait.compiled import cold_start_message, compile_kernels
+    from heubr_gait.compiled import compile_kernels
     from heubr_gait.io.files import write_atomic
     from heubr_gait.io.inputs import case_folder
     from heubr_gait.io.outputs import timeseries_text, write_report
 
     progress = Progress(args.quiet)
-    if (note := cold_start_message()) is not None:
-        progress(note)
-        compile_kernels(progress)
+    compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any
     out, stage = folder.path, folder.stage
     robot = args.robot
     if not robot.has_committed_urdf:  # a toe split of the user's: its planar URDF goes with the report

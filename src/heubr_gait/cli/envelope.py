@@ -352,11 +352,9 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
             stderr_line(f"{PROG}: {message} ({time.perf_counter() - start:.0f} s)")
 
     say = None if args.quiet else line
-    from heubr_gait.compiled import cold_start_message, compile_kernels
+    from heubr_gait.compiled import compile_kernels
 
-    if (note := cold_start_message()) is not None:
-        line(note)
-        compile_kernels(line)
+    compile_kernels(line)  # the cold-start line and one per kernel, when the cache lacks any
     env = run_frontier(
         plan,
         FrontierSearch(limits, settings, bracket, args.robot.name),

@@ -431,15 +431,13 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any) -> int:
-    from heubr_gait.compiled import cold_start_message, compile_kernels
+    from heubr_gait.compiled import compile_kernels
     from heubr_gait.io.files import write_atomic
     from heubr_gait.simulation.mujoco import simulate_case
     from heubr_gait.simulation.replay import replay_cycle
 
     progress = Progress(args.quiet)
-    if (note := cold_start_message()) is not None:
-        progress(note)
-        compile_kernels(progress)
+    compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any
     out, stage = folder.path, folder.stage
     robot = robot_in_folder(args.robot, stage)  # --urdf or a toe split: its planar URDF goes with the outputs
     records, runs = [], []

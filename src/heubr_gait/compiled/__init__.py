@@ -38,7 +38,15 @@ def cold_start_message() -> str | None:
 
 
 def compile_kernels(say: Callable[[str], None]) -> int:
-    """Compile the kernels a run uses that the cache lacks, a line per kernel (:mod:`heubr_gait.compiled.warmup`)."""
+    """Compile the kernels a run uses that the cache lacks, a line per kernel (:mod:`heubr_gait.compiled.warmup`).
+
+    When any is missing, the first line is :func:`cold_start_message`; with all cached nothing is said. Returns
+    how many were compiled.
+    """
     from heubr_gait.compiled.warmup import compile_kernels as compile_all
 
+    note = cold_start_message()
+    if note is None:
+        return 0
+    say(note)
     return compile_all(say)
