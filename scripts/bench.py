@@ -35,9 +35,9 @@ from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.dynamics.force_split import _inequalities, cone_inequalities, inequality_bounds
 from heubr_gait.dynamics.force_split import _objective_terms as objective_terms
 from heubr_gait.dynamics.inverse import cycle_dynamics, sample_terms, split_all, zmp_from_base_wrench
+from heubr_gait.gaits import PRESETS
 from heubr_gait.planning.batch import _BatchPlan, _evaluate_compiled
 from heubr_gait.planning.cycle import plan_cycle
-from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 
 TARGET_CYCLE_S = 0.010
@@ -124,7 +124,7 @@ def proxsuite_batch_split(terms, contacts: np.ndarray, driving: np.ndarray, fric
 _MEMORY_SCRIPT = """
 import dataclasses, sys
 import heubr_gait as hg
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 gait, params = PRESETS[sys.argv[1]]
 robot = hg.robot().wrapper  # the model the calls below use, loaded into the baseline
 if sys.argv[-1] == "warm":  # the compiled kernels loaded first (numba's runtime: once per process)

@@ -21,7 +21,7 @@ from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, PAPER_STATED_BC, ParameterSets, load_parameter_sets
 from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, claims_over_sets
 from heubr_gait.cli.helptext import more_in_docs
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots import robot
 
 

@@ -41,8 +41,9 @@ from heubr_gait.envelope.archive import (
     write_archive,
 )
 from heubr_gait.exceptions import HeubrGaitError, shown
+from heubr_gait.gaits import gait_letters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import loads_strict
-from heubr_gait.planning.gait_params import GAITS, GaitParameters
 from heubr_gait.robots import robot
 
 MAX_RUN_BYTES = 200_000_000
@@ -110,8 +111,8 @@ def _gaits(data: dict[str, Any], path: Path) -> dict[str, dict[str, Any]]:
     if not isinstance(gaits, dict):
         raise RunFileError(str(path), f"its 'gaits' is {type(gaits).__name__}, not an object of gait letters")
     for gait, g in gaits.items():
-        if gait not in GAITS:
-            raise RunFileError(str(path), f"gait {shown(gait)} is not one of {list(GAITS)}")
+        if gait not in gait_letters():
+            raise RunFileError(str(path), f"gait {shown(gait)} is not one of {list(gait_letters())}")
         if not isinstance(g, dict):
             raise RunFileError(str(path), f"gait {gait}: not an object")
     return gaits

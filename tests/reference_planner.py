@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.exceptions import GroundPenetration, HeubrGaitError, UnreachableStance
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.batch import GROUND_TOLERANCE_M, _BatchPlan, _Positions
-from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import CONTACT_NAMES, RobotParameters
 
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 
 SEARCH_DT = 0.01
 

@@ -29,10 +29,10 @@ from heubr_gait.cli import compare, envelope
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.units import ENTRY_RECORD, POINT_RECORD, CacheReader
 from heubr_gait.exceptions import HipBelowFoot, InvalidParameter
+from heubr_gait.gaits import PRESETS, gait_parameters
 from heubr_gait.io.inputs import MAX_KEY_CHARS, MAX_NESTING_DEPTH, check_text_shape
 from heubr_gait.io.jsonio import conforms, dumps_strict, loads_strict
 from heubr_gait.planning.cycle import plan_cycle
-from heubr_gait.planning.gait_params import PRESETS, gait_parameters
 
 if sys.version_info >= (3, 11):
     import tomllib

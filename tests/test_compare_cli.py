@@ -193,7 +193,7 @@ def test_a_bad_command_line_exits_2():
 
 def test_limit_violations_name_the_joint_and_match_the_cycle_and_the_urdf_limits():
     from heubr_gait.analysis.comparison import Case, run_case
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.robots.params import HEUBR1
 
     result = run_case(Case("A_D0.5", *PRESETS["A_D0.5"]))

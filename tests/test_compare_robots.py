@@ -19,8 +19,8 @@ from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
 from heubr_gait.cli.envelope import main as envelope_main
 from heubr_gait.cli.robots import main
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.outputs import case_record
-from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots import robot, robot_names
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -103,7 +103,7 @@ def _cycle_stretches(case: str):
     ground (the numpy gathers, independent of the compiled ones), and the cycle's sample count."""
     import heubr_gait as hg
     from heubr_gait.dynamics.inverse import sample_terms
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.robots.params import JOINT_NAMES
 
     gait, params = PRESETS[case]
@@ -232,8 +232,8 @@ def test_the_cone_certificate_agrees_with_the_feasibility_lp():
 @pytest.mark.parametrize("name", ["A_D0.5", "B_D0.5", "C_D0.5"])
 def test_compiled_contact_timing_equals_the_interval_masks(name):
     """contact_timing (compiled, per instant) against the same arithmetic per interval with boolean masks."""
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.planning.contacts import _on_intervals, contact_timing, event_times
-    from heubr_gait.planning.gait_params import PRESETS
 
     gait, params = PRESETS[name]
     t = np.concatenate([np.arange(0.0, params.Tc, 0.001), list(event_times(gait, params).values())])
@@ -257,7 +257,7 @@ def _perturbed_candidates(name: str, count: int, seed: int) -> tuple[str, list]:
     import math
 
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.robots.params import HEUBR1
 
     gait, base = PRESETS[name]
@@ -338,8 +338,8 @@ def test_the_compiled_check_reports_a_nan_reach_as_numpy_does():
     """An instant whose positions are NaN: numpy's reference finds a bad reach of NaN length there (taken over any
     number as np.argmax does); the compiled check reports the same instant as a motion that is not finite."""
     from heubr_gait.exceptions import PhaseTooShort, UnreachableStance
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.planning import check as planning_check
-    from heubr_gait.planning.gait_params import PRESETS
     from heubr_gait.robots.params import HEUBR1
     from reference_planner import ReferencePlan
 
@@ -380,8 +380,8 @@ def test_the_compiled_checks_positions_equal_the_planners(name):
 
 def test_contacts_at_equals_the_modes_assigned_one_by_one():
     """The compiled membership of each foot's modes against numpy masks assigned mode by mode."""
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.planning.contacts import _POINTS_ON_GROUND, contacts_at, foot_modes
-    from heubr_gait.planning.gait_params import PRESETS
 
     rng = np.random.default_rng(11)
     for gait, params in PRESETS.values():
@@ -406,7 +406,7 @@ if sys.argv[1] == "mutated":  # a sign slip in the rotation every foot helper of
     foot.rot_z = lambda c, s, vx, vz: vx * s + vz * c
 from heubr_gait.planning import check
 from heubr_gait.planning.batch import _evaluate_compiled
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots.params import HEUBR1
 from reference_planner import ReferencePlan
 for name in sorted(PRESETS):
@@ -435,7 +435,7 @@ def test_a_sign_slip_in_the_shared_foot_rotation_is_caught_against_the_numpy_ref
     import subprocess
     import sys
 
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     env = dict(os.environ, NUMBA_DISABLE_JIT="1", PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     mode = "mutated" if variant == "mutated" else "shipped"

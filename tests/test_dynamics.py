@@ -118,7 +118,7 @@ def test_results_never_alias_a_callers_writable_arrays():
     """inverse_dynamics of a caller's own (writable) arrays copies them; a planned cycle's read-only arrays
     are passed on to the dynamics unchanged (no copy needed: neither can be written)."""
     import heubr_gait as hg
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     gait, params = PRESETS["A_D0.5"]
     cycle = hg.plan_cycle(gait, params, dt=0.01)
@@ -155,7 +155,7 @@ def test_readonly_shares_only_what_nothing_can_write_and_no_larger_array():
 
 def test_a_batchs_cycles_and_dynamics_keep_no_larger_array_alive():
     import heubr_gait as hg
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     gait, params = PRESETS["C_D0.5"]
     cycles = hg.plan_cycles(gait, [params, params.replace(x_h1=params.x_h1 + 0.002)], dt=0.01)

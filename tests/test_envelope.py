@@ -42,7 +42,7 @@ from heubr_gait.envelope import (
     tightened,
 )
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -558,7 +558,7 @@ def test_the_screen_before_the_split_changes_no_candidates_feasibility(name):
     random in the box."""
     from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope.evaluation import SCREENED, evaluate_batch
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     gait, preset = PRESETS[name]
     space = SearchSpace(gait, preset.D, preset.Tc, SearchSettings())

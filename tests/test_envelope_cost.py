@@ -19,7 +19,7 @@ from heubr_gait.envelope import QUICK_BRACKET, QUICK_SETTINGS, FrontierPlan, Fro
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, SPEED_STEP_MPS
 from heubr_gait.envelope.report import envelope_markdown
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 
 COST = dataclasses.replace(QUICK_COST_SETTINGS, population=6, generations=2)
 

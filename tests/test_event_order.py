@@ -9,8 +9,9 @@ import pytest
 
 from heubr_gait.cli.compare import main as compare_main
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import PRESETS
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.contacts import event_times
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 
 
 @pytest.mark.parametrize("name", ["B_D0.5", "C_D0.5"])

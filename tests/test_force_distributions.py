@@ -11,9 +11,9 @@ from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, SmoothTransfe
 from heubr_gait.dynamics.energy import max_torque_step_nm
 from heubr_gait.dynamics.inverse import cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import PRESETS
 from heubr_gait.planning.contacts import contact_timing
 from heubr_gait.planning.cycle import plan_cycle
-from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 
 ROBOT = robot()

@@ -23,7 +23,7 @@ from heubr_gait.envelope.archive import ArchiveError, archive_text, load_archive
 from heubr_gait.envelope.continuation import _gap_rule, _Walk, gait_frontier, point_starts
 from heubr_gait.envelope.frontier import search_and_certify
 from heubr_gait.envelope.maximise import OptimumSettings, StepProblem, maximise_step
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots.params import JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]

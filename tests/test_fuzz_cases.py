@@ -20,7 +20,7 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from heubr_gait.cli.compare import main
-from heubr_gait.planning.gait_params import field_names
+from heubr_gait.gaits.parameters import field_names
 from heubr_gait.robots.params import JOINT_NAMES
 
 pytestmark = pytest.mark.slow  # its one test runs the command on many random case files

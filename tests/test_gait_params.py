@@ -8,15 +8,8 @@ import math
 import pytest
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import (
-    PRESETS,
-    GaitParameters,
-    defaults_for,
-    field_names,
-    gait_parameters,
-    preset,
-    with_overrides,
-)
+from heubr_gait.gaits import PRESETS, defaults_for, gait_parameters, preset
+from heubr_gait.gaits.parameters import GaitParameters, field_names, with_overrides
 
 ALPHA = 0.4636
 

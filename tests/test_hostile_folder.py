@@ -306,8 +306,8 @@ def _first_unpickle_sends(signum: int):
 
 @pytest.fixture(scope="module")
 def cycle():
+    from heubr_gait.gaits import gait_parameters
     from heubr_gait.planning.cycle import plan_cycle
-    from heubr_gait.planning.gait_params import gait_parameters
 
     return plan_cycle("C", gait_parameters("C", {"D": 0.5}), dt=0.01)
 

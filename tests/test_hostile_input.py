@@ -22,6 +22,7 @@ import pytest
 
 from heubr_gait.cli import compare, envelope, simulate
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, PlanningFailure, TooMuchWork, UnreachableStance
+from heubr_gait.gaits import PRESETS, gait_parameters
 from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name, write_atomic
 from heubr_gait.io.inputs import (
     MAX_SAMPLES_PER_CYCLE,
@@ -30,7 +31,6 @@ from heubr_gait.io.inputs import (
     check_case_name,
 )
 from heubr_gait.planning.cycle import plan_cycle
-from heubr_gait.planning.gait_params import PRESETS, gait_parameters
 from heubr_gait.robots.params import JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]

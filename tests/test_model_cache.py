@@ -10,7 +10,7 @@ import pytest
 
 import heubr_gait as hg
 from heubr_gait.dynamics import inverse as dynamics
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots import model
 
 

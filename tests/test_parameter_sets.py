@@ -20,7 +20,7 @@ from heubr_gait.analysis.parameter_sets import (
     dumps,
     load_parameter_sets,
 )
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots import robot
 
 SETS = load_parameter_sets()

@@ -39,7 +39,7 @@ def test_the_jacobians_written_into_a_given_array_equal_a_new_one_and_a_bad_one_
     import heubr_gait as hg
     from heubr_gait.dynamics.inverse import _model_constants
     from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
     from heubr_gait.robots.planar_kinematics import planar_kinematics
 
     gait, params = PRESETS["C_D0.5"]
@@ -57,7 +57,7 @@ def test_the_jacobians_written_into_a_given_array_equal_a_new_one_and_a_bad_one_
 def test_the_dynamics_reusable_jacobian_buffer_leaves_earlier_results_intact():
     import heubr_gait as hg
     from heubr_gait.dynamics.inverse import sample_terms
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     robot = hg.robot()
     gait, params = PRESETS["C_D0.5"]

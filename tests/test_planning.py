@@ -12,6 +12,8 @@ from hypothesis import strategies as st
 
 import heubr_gait
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, UnreachableStance
+from heubr_gait.gaits import PRESETS
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.contacts import contacts_at, event_times, foot_modes
 from heubr_gait.planning.cycle import (
     GroundPenetration,
@@ -23,7 +25,6 @@ from heubr_gait.planning.cycle import (
     plan_state,
     planned_knots,
 )
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES
 from reference_planner import CyclePlan, ReferencePlan
 

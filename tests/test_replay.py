@@ -7,9 +7,9 @@ import pytest
 
 from heubr_gait.dynamics.inverse import inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import PRESETS
 from heubr_gait.planning.contacts import contacts_at
 from heubr_gait.planning.cycle import plan_cycle, plan_state
-from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.simulation.replay import ConstrainedDynamics, replay_cycle
 

@@ -23,7 +23,7 @@ from heubr_gait.envelope import (
     row_key,
     search_box,
 )
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import JOINT_NAMES
 

@@ -14,8 +14,8 @@ import pytest
 
 from heubr_gait.analysis.cases import scaled_paper_cases
 from heubr_gait.analysis.comparison import run_case
+from heubr_gait.gaits import PRESETS
 from heubr_gait.planning.cycle import plan_cycle
-from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1
 

@@ -21,7 +21,7 @@ from heubr_gait.analysis.robot_sets import (
     robot_sets_path,
     search_robot,
 )
-from heubr_gait.planning.gait_params import PRESETS, UNUSED_FIELDS
+from heubr_gait.gaits import PRESETS, UNUSED_FIELDS
 from heubr_gait.robots import robot_names
 from heubr_gait.robots.params import HEUBR1
 

@@ -11,7 +11,7 @@ import pytest
 
 from heubr_gait.cli.simulate import main
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.gaits import PRESETS
 from heubr_gait.robots import robot
 from heubr_gait.robots.model import load
 from heubr_gait.simulation.mujoco import SimulationSettings, build_mujoco_model, simulate_case

@@ -25,9 +25,10 @@ from heubr_gait.analysis.parameter_sets import (
 from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, robustness_info
 from heubr_gait.dynamics.inverse import cycle_dynamics_batch
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import PRESETS
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.outputs import hip_backward_m
 from heubr_gait.planning.cycle import plan_cycle, plan_cycles, plan_state
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 from heubr_gait.robots import robot
 
 SETS = load_parameter_sets()

@@ -18,8 +18,8 @@ import pytest
 
 from heubr_gait.cli.simulate import EXIT_BAD_INPUT, EXIT_OK, main
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import PRESETS
 from heubr_gait.planning.cycle import plan_state
-from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.simulation.mujoco import SimulationSettings, build_mujoco_model, simulate_case
 

@@ -33,8 +33,9 @@ from heubr_gait.exceptions import (
     TooMuchWork,
     UnreachableStance,
 )
+from heubr_gait.gaits import PRESETS, gait_parameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.cycle import PlannedCycle, plan_cycle, plan_cycles
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters, gait_parameters
 from heubr_gait.robots import Robot, robot, robot_names
 from heubr_gait.robots.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters

@@ -2,7 +2,7 @@
 
 A case file has one table per case, named by the case, with ``gait`` (``A``,
 ``B`` or ``C``) and any subset of the gait parameters; the rest take the
-defaults of that gait (:func:`heubr_gait.planning.gait_params.gait_parameters`)::
+defaults of that gait (:func:`heubr_gait.gaits.gait_parameters`)::
 
     ["C_long"]      # quote names with dots; [A_D0.3] also works (dotted keys are joined back)
     gait = "C"
@@ -26,8 +26,8 @@ from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
+from heubr_gait.gaits import PRESETS, check_gait, gait_parameters, gaits
 from heubr_gait.io.inputs import MAX_CASES, check_case_fields, check_case_name, check_unique_names, read_input_file
-from heubr_gait.planning.gait_params import PRESETS, check_gait, gait_parameters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -37,7 +37,8 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-PAPER_CASES: tuple[str, ...] = ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5")
+PAPER_CASES: tuple[str, ...] = tuple(name for g in gaits() for name in g.paper_presets)
+"""The paper's four cases of section IV (``A_D0.3``, ``A_D0.5``, ``B_D0.5``, ``C_D0.5``: each gait's paper presets)."""
 PAPER_ORIGIN = "the paper's preset"
 SCALED_ORIGIN = "HEUBR_1's preset scaled by leg length (no parameters searched for this robot)"
 """``Case.origin`` of the paper's cases and of the cases scaled to another robot."""
@@ -150,7 +151,7 @@ def _shifted_angles(params: Any, robot: Robot) -> dict[str, float]:
 def restriction_clips(params: Any, robot: Robot) -> tuple[Clip, ...]:
     """The shifted bar angles of ``params`` on ``robot`` that leave their restriction, each clipped.
 
-    The restrictions are :class:`~heubr_gait.planning.gait_params.GaitParameters`' (section III):
+    The restrictions are :class:`~heubr_gait.gaits.parameters.GaitParameters`' (section III):
     ``alpha - pi/2 < varphi1 < 0`` (``alpha`` the heel bar's), ``-alpha_ball < phi1 < psi1 < pi/2 - alpha_ball``.
     An angle outside is set to the nearest value :data:`RESTRICTION_EDGE_RAD` inside its bound: the
     admissible foot pitch closest to HEUBR_1's. Only ``varphi1`` can leave on a robot (the other two keep

@@ -26,6 +26,8 @@ import numpy as np
 from heubr_gait.analysis.cases import step_words
 from heubr_gait.analysis.comparison import JOINT_SLICE, CaseResult
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.gaits import PAPER_COMPARISON, Gait
+from heubr_gait.gaits import gait as gait_named
 from heubr_gait.planning.contacts import modes_at
 from heubr_gait.robots.params import JOINT_NAMES
 
@@ -238,11 +240,26 @@ def _not_applicable(text: str, subject: str, reference: str, joint: str, quantit
                  None, statistic=statistic, applicable=False)  # fmt: skip
 
 
+def _flat_footed(g: Gait) -> bool:
+    """Both feet stay flat in double support (gait A): neither the front heel nor the rear heel turns."""
+    return not g.heel_strike and not g.rear_rolls
+
+
+def _differ_in_toe_only(a: Gait, b: Gait) -> bool:
+    """The same heel strike and heel off, the toe locked in one and driven in the other (B and C).
+
+    Their motions agree until they diverge (:func:`_divergence_start`).
+    """
+    return a.front_modes == b.front_modes and a.rear_rolls and b.rear_rolls and a.toe_locked != b.toe_locked
+
+
 def _limit_reason(
     subject: CaseResult, reference: CaseResult, quantity: str, kind: str, mask_r: np.ndarray
 ) -> str | None:
     """Why a gait-A reference's figure follows from the setup: it leaves a limit the subject's search keeps."""
-    if reference.case.gait != "A" or subject.case.gait == "A" or quantity not in _WORDS:
+    if not _flat_footed(gait_named(reference.case.gait)) or _flat_footed(gait_named(subject.case.gait)):
+        return None
+    if quantity not in _WORDS:
         return None
     for j in joints_of(kind):
         lim = reference.robot.joint_limits[j]
@@ -298,8 +315,8 @@ def _peak_claim(
     reason = _limit_reason(subject, reference, quantity, kind, mr)
     # a tie by construction only where the peaks do tie: the motions agree before the divergence, but a force
     # split that reads the contact timing (smooth) may give different torques there, and then it is no tie
-    if (reason is None and {subject.case.gait, reference.case.gait} == {"B", "C"} and statistic == "peak"
-            and size_class(rel) == "tie"):
+    if (reason is None and _differ_in_toe_only(gait_named(subject.case.gait), gait_named(reference.case.gait))
+            and statistic == "peak" and size_class(rel) == "tie"):
         reason = _tie_reason(t_s, t_r, _divergence_start(subject, reference))
     return Claim(
         text, verdict(rel, expected, expected_size), evidence, subject.case.name, reference.case.name, kind,
@@ -619,7 +636,7 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
     if not isinstance(gaits, dict):
         raise EnvelopeFileError(str(p), "no 'gaits' table")
     out: dict[str, dict[str, float | None]] = {}
-    for g in ("A", "B", "C"):
+    for g in PAPER_COMPARISON.letters:
         entry = gaits.get(g)
         if not isinstance(entry, dict):
             raise EnvelopeFileError(str(p), f"no gait {g!r} under 'gaits'")
@@ -648,23 +665,24 @@ def envelope_claims(gaits: Mapping[str, Mapping[str, float | None]], source: str
     (``docs/envelope.md``). A gait with no feasible point gives no claim.
     """
     claims = []
-    for other in ("A", "B"):
+    c = PAPER_COMPARISON.subject
+    for other in PAPER_COMPARISON.references:
         for quantity, key, unit, text in (
-            ("step", "max_D_at_Tc2_m", "m", "gait C realises a larger walking step than gait {o} (Tc = 2 s)"),
-            ("speed", "max_speed_mps", "m/s", "gait C realises a quicker walking speed than gait {o}"),
+            ("step", "max_D_at_Tc2_m", "m", "gait {c} realises a larger walking step than gait {o} (Tc = 2 s)"),
+            ("speed", "max_speed_mps", "m/s", "gait {c} realises a quicker walking speed than gait {o}"),
         ):
-            s, r = gaits["C"][key], gaits[other][key]
+            s, r = gaits[c][key], gaits[other][key]
             if s is None or r is None:
                 continue
             rel = _rel(s, r)
-            evidence = f"envelope ({source}): C {s:.3g} {unit} vs {other} {r:.3g} {unit} ({100 * rel:+.1f} %)"
+            evidence = f"envelope ({source}): {c} {s:.3g} {unit} vs {other} {r:.3g} {unit} ({100 * rel:+.1f} %)"
             holds = bool(rel > TIE_TOLERANCE)
             claims.append(
                 Claim(
-                    text.format(o=other),
+                    text.format(c=c, o=other),
                     holds,
                     evidence,
-                    "gait C",
+                    f"gait {c}",
                     f"gait {other}",
                     "all",
                     quantity,

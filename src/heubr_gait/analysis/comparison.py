@@ -16,9 +16,11 @@ import numpy as np
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter, value_or_type
+from heubr_gait.gaits import ByLetter
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import field_names
 from heubr_gait.io.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
-from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
@@ -26,17 +28,16 @@ from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 JOINT_SLICE = robot_named().joint_slice
 """Where the joints are in ``q`` and ``v`` (every robot of the family: after the 3 base coordinates)."""
 
-PARAMS_UNUSED_BY_GAIT = {
-    gait: (*fields, *(("alpha_ball",) if gait == "A" else ())) for gait, fields in UNUSED_FIELDS.items()
-}
+PARAMS_UNUSED_BY_GAIT: ByLetter[tuple[str, ...]] = ByLetter(lambda g: g.motion_unused_fields)
 """The gait parameters a gait's motion does not depend on: the fields a case file refuses for it
-(:data:`heubr_gait.planning.gait_params.UNUSED_FIELDS`; A keeps both feet flat, B's toe stays locked) and, for A,
-``alpha_ball`` (the rear foot's ball bar, which a case may still give)."""
+(:data:`heubr_gait.gaits.UNUSED_FIELDS`; A keeps both feet flat, B's toe stays locked) and, where the rear foot
+stays flat (A), ``alpha_ball`` (the rear foot's ball bar, which a case may still give)."""
 
 
 def params_used(gait: str) -> tuple[str, ...]:
     """The names of the gait parameters the motion of ``gait`` (``"A"``, ``"B"``, ``"C"``) depends on, in order."""
-    return tuple(n for n in field_names() if n not in PARAMS_UNUSED_BY_GAIT[check_gait(gait)])
+    unused = gait_named(gait).motion_unused_fields
+    return tuple(n for n in field_names() if n not in unused)
 
 
 @dataclass(frozen=True)

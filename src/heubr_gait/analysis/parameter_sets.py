@@ -34,7 +34,7 @@ from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, load_limits
 from heubr_gait.envelope import tightened
 from heubr_gait.exceptions import HeubrGaitError, InputFileError, InvalidParameter, shown
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -424,7 +424,7 @@ def draw_parameter_sets(
     search: BCSearch | None = None, robot: Robot | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
     """Run the B/C and toe searches, the random walk, and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import gait as gait_named
     from heubr_gait.robots import robot as robot_named
 
     search = search or BCSearch()
@@ -434,7 +434,7 @@ def draw_parameter_sets(
     bc_sets, walk_stats = walk_sample([preset, toe], search, robot)
     if progress:
         progress(f"random walk: {len(bc_sets)} B/C sets kept")
-    a_cases = {name: PRESETS[name][1] for name in ("A_D0.3", "A_D0.5")}
+    a_cases = dict(gait_named("A").presets)  # A_D0.3, A_D0.5
     a_sets, a_stats = draw_a_sets(search.n_sets, search.seed, robot, a_cases)
     return {
         "about": "admissible parameter sets at the paper's stated values (heubr_gait.analysis.parameter_sets)",
@@ -493,14 +493,17 @@ def load_parameter_sets(path: str | Path = DEFAULT_PATH) -> ParameterSets:
         raise InputFileError(str(path), f"not a parameter-set file ({shown(str(e))})") from None
 
 
+SET_FAMILY: dict[str, str] = {"A": "A", "B": "BC", "C": "BC"}
+"""Which of the file's families (``sets["A"]``, ``sets["BC"]``) a paper case of each gait takes its values from."""
+
 def paper_cases_for_set(sets: ParameterSets, i: int) -> list[Case]:
     """The four paper cases with set ``i``'s values (A's for both A cases, the shared B/C values for B and C)."""
     from heubr_gait.analysis.cases import PAPER_CASES
-    from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.gaits import PRESETS
 
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        values = sets.sets["A"][i] if gait == "A" else sets.sets["BC"][i]
+        values = sets.sets[SET_FAMILY[gait]][i]
         cases.append(Case(name, gait, params.replace(**values)))
     return cases

@@ -27,7 +27,7 @@ import math
 import os
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -35,9 +35,10 @@ from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+from heubr_gait.gaits import PAPER_COMPARISON, gait_letters
+from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.files import InsidePath
 
-GAITS: tuple[str, ...] = ("A", "B", "C")
 CASE_DT_S = 1e-3
 """Sampling step of the paper cases [s] (``compare_gaits``' default)."""
 QUICK_TC: tuple[float, ...] = (1.0, 2.0)
@@ -78,7 +79,7 @@ class ComparisonSettings:
     friction: float = DEFAULT_FRICTION
     force_split: str = DEFAULT_FORCE_DISTRIBUTION
     envelope_Tc: tuple[float, ...] = FULL_TC
-    gaits: tuple[str, ...] = GAITS
+    gaits: tuple[str, ...] = field(default_factory=gait_letters)
     bracket: BracketSettings = QUICK_BRACKET
     cot_speeds: tuple[float, ...] = COT_SPEEDS
     common_speed: float = COMMON_SPEED_MPS
@@ -162,16 +163,19 @@ def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
         result = run_case(case, dt=settings.dt, friction=settings.friction, robot=r, force_split=settings.force_split)
         cases.append(_case_summary(case_record(result)))
     by = {c["role"]: c for c in cases}  # by the paper's case each stands for (their names give their own steps)
-    c = by["C_D0.5"]
+    # the paper's comparison: C's D = 0.5 m case against A's and B's (the gaits' default presets)
+    s = gait_named(PAPER_COMPARISON.subject).default_preset
+    references = [gait_named(g).default_preset for g in PAPER_COMPARISON.references]
+    c = by[s]
     versus = {
         other: {
             "knee_torque_pct": pct(c["peak_knee_torque_nm"], by[other]["peak_knee_torque_nm"]),
             "ankle_angle_pct": pct(c["peak_ankle_angle_rad"], by[other]["peak_ankle_angle_rad"]),
             "cost_of_transport_pct": pct(c["cost_of_transport"], by[other]["cost_of_transport"]),
         }
-        for other in ("A_D0.5", "B_D0.5")
+        for other in references
     }
-    return {"cases": cases, "C_D0.5_vs": versus}
+    return {"cases": cases, f"{s}_vs": versus}
 
 
 def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:

@@ -10,6 +10,11 @@ import math
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.gaits import PAPER_COMPARISON
+from heubr_gait.gaits import gait as gait_named
+
+_VS = f"{PAPER_COMPARISON.subject}_vs"
+"""robots.json's key of the paper's comparison (C against A and B)."""
 METRICS: tuple[tuple[str, str], ...] = (
     ("knee_torque_pct", "peak knee torque\n(paper case, N m)"),
     ("ankle_angle_pct", "peak ankle angle\n(paper case, rad)"),
@@ -46,7 +51,7 @@ def failure_line(r: dict[str, Any], parts: tuple[str, ...] = ("cases", "frontier
 
 
 def _case_of(r: dict[str, Any], gait: str) -> dict[str, Any] | None:
-    role = f"{gait}_D0.5"
+    role = gait_named(gait).default_preset
     return next((c for c in r["cases"] if c["role"] == role), None)
 
 
@@ -91,10 +96,10 @@ def pct_table(data: dict[str, Any]) -> list[str]:
     ]
     for r in data["robots"]:
         line = failure_line(r)
-        if line is not None and all(x is None for v in r["C_vs"].values() for x in v.values()):
+        if line is not None and all(x is None for v in r[_VS].values() for x in v.values()):
             out.append(f"| {r['title']} | **{line}** | | | | | | |")
             continue
-        for other, v in r["C_vs"].items():
+        for other, v in r[_VS].items():
             cells = " | ".join(_num(v[key], "+.0f", " %") for key, _ in METRICS)
             out.append(f"| {r['title']} | {other} | {cells} |")
     return out
@@ -195,9 +200,9 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
     width = 0.8 / len(METRICS)
     colors = ("tab:red", "tab:purple", "tab:green", "tab:olive", "tab:blue", "tab:cyan")
     axes = fig.subplots(2, 1, sharex=True)
-    for ax, other in zip(axes, ("A", "B"), strict=True):
+    for ax, other in zip(axes, PAPER_COMPARISON.references, strict=True):
         for i, ((key, label), color) in enumerate(zip(METRICS, colors, strict=True)):
-            values = [r["C_vs"][other][key] for r in robots]
+            values = [r[_VS][other][key] for r in robots]
             xs = x + (i - (len(METRICS) - 1) / 2) * width
             ax.bar(xs, [np.nan if v is None else v for v in values], width, color=color, label=label)
             for xi, v in zip(xs, values, strict=True):

@@ -18,6 +18,11 @@ from heubr_gait.analysis.robot_comparison import (
     pct,
     robot_identity,
 )
+from heubr_gait.gaits import PAPER_COMPARISON
+from heubr_gait.gaits import gait as gait_named
+
+_VS = f"{PAPER_COMPARISON.subject}_vs"
+"""robots.json's key of the paper's comparison (C against A and B)."""
 
 
 def gait_summary(entries: list[dict[str, Any]], gait: str, reference_Tc: float) -> dict[str, Any]:
@@ -109,23 +114,24 @@ def toe_buys(entry: dict[str, Any]) -> dict[str, dict[str, float | None]]:
     """C against A and B in % (``100 (C / X - 1)``): the cases' knee torque and ankle angle, the CoT, the frontier."""
     env_gaits = (entry.get("envelope") or {}).get("gaits", {})
     cot_gaits = (entry.get("cot") or {}).get("gaits", {})
-    cases = entry.get("C_D0.5_vs") or {}
+    s = PAPER_COMPARISON.subject
+    cases = entry.get(f"{gait_named(s).default_preset}_vs") or {}
 
     def get(d: dict[str, Any], g: str, key: str) -> float | None:
         return d.get(g, {}).get(key)
 
     out = {}
-    for other in ("A", "B"):
-        case = cases.get(f"{other}_D0.5", {})
+    for other in PAPER_COMPARISON.references:
+        case = cases.get(gait_named(other).default_preset, {})
         out[other] = {
             "knee_torque_pct": case.get("knee_torque_pct"),
             "ankle_angle_pct": case.get("ankle_angle_pct"),
-            "least_cot_pct": pct(get(cot_gaits, "C", "least_cot"), get(cot_gaits, other, "least_cot")),
+            "least_cot_pct": pct(get(cot_gaits, s, "least_cot"), get(cot_gaits, other, "least_cot")),
             "cot_at_common_speed_pct": pct(
-                get(cot_gaits, "C", "cot_at_common_speed"), get(cot_gaits, other, "cot_at_common_speed")
+                get(cot_gaits, s, "cot_at_common_speed"), get(cot_gaits, other, "cot_at_common_speed")
             ),
-            "longest_step_pct": pct(get(env_gaits, "C", "max_D_m"), get(env_gaits, other, "max_D_m")),
-            "top_speed_pct": pct(get(env_gaits, "C", "max_speed_mps"), get(env_gaits, other, "max_speed_mps")),
+            "longest_step_pct": pct(get(env_gaits, s, "max_D_m"), get(env_gaits, other, "max_D_m")),
+            "top_speed_pct": pct(get(env_gaits, s, "max_speed_mps"), get(env_gaits, other, "max_speed_mps")),
         }
     return out
 
@@ -137,7 +143,7 @@ def robot_entry(
     entry = robot_identity(name)
     failures = []
     ok, value = results[("cases", name, None)]
-    entry |= value if ok else {"cases": [], "C_D0.5_vs": None}
+    entry |= value if ok else {"cases": [], f"{gait_named(PAPER_COMPARISON.subject).default_preset}_vs": None}
     if not ok:
         failures.append({"part": "cases", "gait": None, "error": value})
     parts: dict[str, dict[str, Any]] = {"frontier": {}, "cot": {}}
@@ -150,6 +156,6 @@ def robot_entry(
                 failures.append({"part": kind, "gait": g, "error": value})
     entry["envelope"] = envelope_summary(name, settings, parts["frontier"])
     entry["cot"] = cot_summary(name, settings, parts["cot"])
-    entry["C_vs"] = toe_buys(entry)
+    entry[_VS] = toe_buys(entry)
     entry["failures"] = failures
     return entry

@@ -43,7 +43,9 @@ from heubr_gait.analysis.parameter_sets import (
     first_confirmed,
     unit_point,
 )
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters
+from heubr_gait.gaits import PRESETS
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -71,7 +73,7 @@ def _scaled(robot: Robot) -> dict[str, Case]:
 
 def stated_bc(robot: Robot) -> dict[str, Any]:
     """The fields of the robot's scaled B/C case that its search keeps (:data:`STATED_FIELDS`)."""
-    params = _scaled(robot)["B_D0.5"].params
+    params = _scaled(robot)[gait_named("B").default_preset].params
     return {f: getattr(params, f) for f in STATED_FIELDS}
 
 
@@ -91,7 +93,7 @@ def _a_box(base: GaitParameters, k: float, limits: Limits) -> UnitBox:
 def _bc_box(robot: Robot, search: BCSearch, limits: Limits) -> tuple[UnitBox, dict[str, Any]]:
     """The B/C search's unit box at the robot's scaled step (its start: the scaled C case) and the kept fields."""
     stated = stated_bc(robot)
-    scaled = _scaled(robot)["C_D0.5"].params
+    scaled = _scaled(robot)[gait_named("C").default_preset].params
     start = np.clip(unit_point({f: getattr(scaled, f) for f in BC_FIELDS}, search, stated), 0.0, 1.0)
     return UnitBox(lambda u: bc_parameters(u, search, stated), len(BC_FIELDS), limits, start), stated
 
@@ -137,7 +139,7 @@ def search_robot(
     if progress:
         progress(f"{robot.name} B/C search: {_said(stats['BC'], outcome['BC'], search)}")
     scaled = _scaled(robot)
-    for role in ("A_D0.3", "A_D0.5"):
+    for role in gait_named("A").paper_presets:
         a_box = _a_box(scaled[role].params, leg_ratio(robot), limits)
         values[role], stats[role], outcome[role] = _search_one(search, robot, "A", a_box, A_FIELDS)
         if progress:
@@ -189,7 +191,7 @@ class RobotSets:
     @staticmethod
     def key(role: str) -> str:
         """The search that gave the paper's case ``role`` its values (B and C share ``"BC"``)."""
-        return "BC" if role in ("B_D0.5", "C_D0.5") else role
+        return "BC" if role in (gait_named("B").default_preset, gait_named("C").default_preset) else role
 
     def fields_for(self, role: str) -> Mapping[str, float]:
         """The searched fields of the paper's case ``role`` (B and C share theirs)."""

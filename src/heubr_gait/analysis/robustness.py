@@ -22,7 +22,7 @@ from heubr_gait.analysis.parameter_sets import (
     toe_at_lift_off,
 )
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
-from heubr_gait.planning.gait_params import defaults_for
+from heubr_gait.gaits import defaults_for
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot

@@ -40,6 +40,7 @@ from heubr_gait.cli.common import (
     stderr_line,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
+from heubr_gait.gaits import gait_letters
 from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
@@ -74,9 +75,10 @@ def _values(text: str) -> tuple[float, ...]:
 
 def _gaits(text: str) -> tuple[str, ...]:
     gaits = tuple(g.strip() for g in text.split(",") if g.strip())
-    bad = [g for g in gaits if g not in ("A", "B", "C")]
+    known = gait_letters()
+    bad = [g for g in gaits if g not in known]
     if bad or not gaits:
-        raise argparse.ArgumentTypeError(f"{text!r}: gaits are a comma list of A, B, C")
+        raise argparse.ArgumentTypeError(f"{text!r}: gaits are a comma list of {', '.join(known)}")
     return gaits
 
 
@@ -85,8 +87,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog=PROG,
         description="How much further and faster does the toe joint let a robot (HEUBR_1 by default) walk? "
-        "For gaits A, B, C and every (D, Tc) of a grid, search the gait's free parameters for a cycle "
-        "within every joint limit (the robot's URDF) and the ZMP margin; write envelope.json, envelope.md "
+        f"For gaits {', '.join(gait_letters())} and every (D, Tc) of a grid, search the gait's free parameters for a "
+        "cycle within every joint limit (the robot's URDF) and the ZMP margin; write envelope.json, envelope.md "
         "and envelope.png.",
         epilog=epilog("Exit status: 0 done, 2 bad command line, grid or limit file, 3 Dask scheduler unreachable."),
     )
@@ -140,7 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="re-run the sensitivity at every frontier Tc (default: the reference Tc and the top speed's "
         "neighbourhood)",
     )
-    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="comma list (default A,B,C)")
+    parser.add_argument(
+        "--gaits", type=_gaits, default=gait_letters(), help=f"comma list (default {','.join(gait_letters())})"
+    )
     add_robot_arguments(parser)  # its URDF gives the limits; the grid and H range scale by its leg (docs/envelope.md)
     parser.add_argument(
         "--quick",

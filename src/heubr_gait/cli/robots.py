@@ -33,6 +33,7 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
+from heubr_gait.gaits import gait_letters
 from heubr_gait.io.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
 
 PROG = "compare_robots"
@@ -97,7 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="HEUBR_1's cost-of-transport speeds [m/s], scaled by sqrt(k) per robot; must hold 0.25, the common "
         f"speed (default {','.join(f'{v:g}' for v in COT_SPEEDS)})",
     )
-    parser.add_argument("--gaits", type=_gaits, default=("A", "B", "C"), help="gaits (default A,B,C)")
+    parser.add_argument(
+        "--gaits", type=_gaits, default=gait_letters(), help=f"gaits (default {','.join(gait_letters())})"
+    )
     parser.add_argument(
         "--jobs", type=int_in_range(1, MAX_JOBS), metavar="N", help=f"worker processes (default {DEFAULT_JOBS})"
     )

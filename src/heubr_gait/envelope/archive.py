@@ -2,7 +2,7 @@
 
 ``heubr_gait/data/frontier_archive.json`` (:func:`load_archive`, through :mod:`importlib.resources`) lists
 ``{"gait", "D_m", "Tc_s", "params", "robot"}`` records: a step ``D_m`` [m] of ``gait`` at cycle time ``Tc_s``
-[s] on ``robot``, with the :class:`~heubr_gait.planning.gait_params.GaitParameters` (``params``, every field)
+[s] on ``robot``, with the :class:`~heubr_gait.gaits.parameters.GaitParameters` (``params``, every field)
 that make it feasible at 1 ms under that robot's URDF limits (10 mm ZMP margin, friction 0.8, the default
 force split). The frontier (:mod:`heubr_gait.envelope.frontier`) adds each archived cycle time within its range
 to its entries, starts every entry from the archived points near it, and confirms an archived point at its own
@@ -23,9 +23,10 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.gaits import gait_letters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.inputs import read_input_file
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
-from heubr_gait.planning.gait_params import GAITS, GaitParameters
 
 ARCHIVE_NAME = "frontier_archive.json"
 MAX_ARCHIVE_BYTES = 4_000_000
@@ -77,8 +78,9 @@ def parse_archive(text: str, path: str = ARCHIVE_NAME) -> tuple[ArchivedPoint, .
     for i, rec in enumerate(data):
         if not isinstance(rec, dict) or set(rec) != set(RECORD_KEYS):
             raise ArchiveError(path, f"record {i} must have exactly the keys {list(RECORD_KEYS)}")
-        if rec["gait"] not in GAITS or not isinstance(rec["robot"], str) or not isinstance(rec["params"], dict):
-            raise ArchiveError(path, f"record {i}: gait in {list(GAITS)}, robot a name, params an object")
+        known = gait_letters()
+        if rec["gait"] not in known or not isinstance(rec["robot"], str) or not isinstance(rec["params"], dict):
+            raise ArchiveError(path, f"record {i}: gait in {list(known)}, robot a name, params an object")
         given = rec["params"].values()
         numbers = [rec["D_m"], rec["Tc_s"], *(v for v in given if v is not None and not isinstance(v, str))]
         if not all(_finite(x) for x in numbers):

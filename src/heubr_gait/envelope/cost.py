@@ -33,8 +33,9 @@ from heubr_gait.envelope.cost_search import (
     search_speed,
 )
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork
+from heubr_gait.gaits import PAPER_COMPARISON, check_gait
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import FINITE
-from heubr_gait.planning.gait_params import GaitParameters, check_gait
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -363,24 +364,26 @@ def cot_verdict(frontiers: Mapping[str, CostFrontier] | Sequence[CostFrontier]) 
             raise InvalidParameter(f"frontiers[{g}]", f, "must be a CostFrontier")
     speeds = sorted({round(p.speed_mps, 9) for f in by_gait.values() for p in f.cot_frontier})
     rows: list[dict[str, Any]] = []
+    s = PAPER_COMPARISON.subject  # the paper's comparison: C against A and B (whichever were searched)
+    versus = {f"{s}_vs_{ref}_pct": ref for ref in PAPER_COMPARISON.references}
     cheapest_at: dict[str, list[float]] = {g: [] for g in sorted(by_gait)}
     for v in speeds:
         cots = {g: by_gait[g].cot_at(v) for g in sorted(by_gait)}
         have = {g: c for g, c in cots.items() if c is not None}
         cheapest = min(have, key=lambda g: (have[g], g))
         cheapest_at[cheapest].append(v)
-        c, a, b = cots.get("C"), cots.get("A"), cots.get("B")
-        rows.append({"speed_mps": v, "cot": cots, "cheapest": cheapest, "C_vs_A_pct": _pct(c, a),
-                     "C_vs_B_pct": _pct(c, b)})  # fmt: skip
+        row: dict[str, Any] = {"speed_mps": v, "cot": cots, "cheapest": cheapest}
+        for key, ref in versus.items():
+            row[key] = _pct(cots.get(s), cots.get(ref))
+        rows.append(row)
     return {
         "definition": "cost of transport = absolute work of the driving joints over one cycle / (m g D); "
-        "C_vs_X_pct = 100 (C - X) / X, negative: C is cheaper",
+        f"{s}_vs_X_pct = 100 ({s} - X) / X, negative: {s} is cheaper",
         "speeds_mps": speeds,
         "per_speed": rows,
         "cheapest_at": cheapest_at,
-        "C_vs_A_pct": [r["C_vs_A_pct"] for r in rows],
-        "C_vs_B_pct": [r["C_vs_B_pct"] for r in rows],
-        "C_cheapest_anywhere": bool(cheapest_at.get("C")),
+        **{key: [r[key] for r in rows] for key in versus},
+        f"{s}_cheapest_anywhere": bool(cheapest_at.get(s)),
     }
 
 

@@ -12,9 +12,10 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.envelope.cost import CostFrontier, cot_verdict
+from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
 
-COST_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
-"""Colour and marker of each gait (those of the envelope's figure)."""
+COST_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
+"""Colour and marker of each gait (its :attr:`~heubr_gait.gaits.base.Gait.style`, as in the envelope's figure)."""
 LITERATURE = (
     "For comparison only: Kim et al. (arXiv 2606.19699) report a 17.5 % lower cost of transport with active "
     "toes at 1.33 m/s, for a 14-dof biped with its own model, actuators and energy measure; a different robot "
@@ -100,14 +101,15 @@ def cost_verdict_text(frontiers: Mapping[str, CostFrontier], verdict: Mapping[st
         elif speeds:
             out.append(f"gait {g} is the cheapest at {_speeds(speeds)}")
     text = "Under the envelope's limits, " + "; ".join(out) + "."
-    if "C" in frontiers and not v["C_cheapest_anywhere"]:
-        text += " Gait C (driven toe) is not the cheapest at any speed."
-    for ref in ("A", "B"):
-        vals = [x for x in v[f"C_vs_{ref}_pct"] if x is not None]
-        if "C" in frontiers and ref in frontiers and vals:
+    s = PAPER_COMPARISON.subject
+    if s in frontiers and not v[f"{s}_cheapest_anywhere"]:
+        text += f" Gait {s} (driven toe) is not the cheapest at any speed."
+    for ref in PAPER_COMPARISON.references:
+        vals = [x for x in v[f"{s}_vs_{ref}_pct"] if x is not None]
+        if s in frontiers and ref in frontiers and vals:
             cheaper = sum(x < 0 for x in vals)
-            text += (f" C against {ref}: {min(vals):+.1f} % to {max(vals):+.1f} % over the {len(vals)} speeds both "
-                     f"reach (C cheaper at {cheaper} of them).")  # fmt: skip
+            text += (f" {s} against {ref}: {min(vals):+.1f} % to {max(vals):+.1f} % over the {len(vals)} speeds "
+                     f"both reach ({s} cheaper at {cheaper} of them).")  # fmt: skip
     ends = []
     for g, f in sorted(frontiers.items()):
         top = f.cot_frontier[-1].speed_mps if f.cot_frontier else None

@@ -28,7 +28,7 @@ from heubr_gait.dynamics.energy import energy
 from heubr_gait.envelope.evaluation import SCREENED, Evaluation, _plan_each, _ranked, _screen, _unplanned
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions, tightened
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots.params import JOINT_NAMES
 
 if TYPE_CHECKING:

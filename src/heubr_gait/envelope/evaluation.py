@@ -27,7 +27,7 @@ from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import LimitCheck, Limits, check_limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots.params import JOINT_NAMES
 
 if TYPE_CHECKING:

@@ -34,7 +34,7 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions, tightened
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 
 UNPLANNED_VIOLATION = 20.0
 """The violation of a candidate that cannot be planned, plus its shortfall in cm (worse than any planned one)."""

@@ -33,7 +33,7 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
 from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, value_or_type
-from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots.base import Robot
 
 NEAR_MERIT = 2.0
@@ -58,7 +58,7 @@ class PointResult:
     Attributes:
         gait, D [m], Tc [s]: the point.
         feasible: the confirmed (``confirm_dt``) verdict.
-        params: the chosen :class:`~heubr_gait.planning.gait_params.GaitParameters` (feasible: the confirmed ones;
+        params: the chosen :class:`~heubr_gait.gaits.parameters.GaitParameters` (feasible: the confirmed ones;
             else the best candidate), or None; ready for :class:`~heubr_gait.analysis.comparison.Case` and
             :func:`~heubr_gait.planning.cycle.plan_cycle` (``dt`` is ``confirm_dt``).
         peak_load: their peak normalised load at ``confirm_dt`` (NaN if not planned).
@@ -194,7 +194,7 @@ def search_feasible(
         robot: the :class:`~heubr_gait.robots.Robot` (HEUBR_1 if None; a name is refused: ``hg.robot(name)``).
 
     Returns:
-        The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
+        The verdict; ``params`` is a :class:`~heubr_gait.gaits.parameters.GaitParameters` at ``confirm_dt``.
     """
     from heubr_gait.analysis.limits import check_same_robot, limits_from_urdf
     from heubr_gait.robots import as_robot

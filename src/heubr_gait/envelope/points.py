@@ -16,7 +16,7 @@ import hashlib
 import json
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from heubr_gait.analysis.limits import Limits
@@ -34,7 +34,7 @@ from heubr_gait.envelope.units import (
     robot_fingerprint,
 )
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import check_gait
+from heubr_gait.gaits import PAPER_COMPARISON, check_gait, gait_letters
 
 DEFAULT_D: tuple[float, ...] = tuple(round(0.2 + 0.05 * i, 10) for i in range(13))
 """Default step lengths [m]: 0.20, 0.25, ..., 0.80."""
@@ -52,7 +52,7 @@ class Grid:
 
     D: tuple[float, ...]
     Tc: tuple[float, ...]
-    gaits: tuple[str, ...] = ("A", "B", "C")
+    gaits: tuple[str, ...] = field(default_factory=gait_letters)
 
     def __post_init__(self) -> None:
         for name, values, unit in (("D", self.D, "m"), ("Tc", self.Tc, "s")):
@@ -64,7 +64,7 @@ class Grid:
             if len(set(values)) != len(values):
                 raise InvalidParameter(name, list(values), f"{name} values must be distinct")
         if not self.gaits:
-            raise InvalidParameter("gaits", [], "at least one of ['A', 'B', 'C']")
+            raise InvalidParameter("gaits", [], f"at least one of {list(gait_letters())}")
         for g in self.gaits:
             check_gait(g)
         object.__setattr__(self, "D", tuple(sorted(float(x) for x in self.D)))
@@ -169,16 +169,14 @@ class PointsEnvelope:
     def verdict(self) -> dict[str, Any]:
         """Gait C against A and B: the step at the reference Tc and the top speed (None where undefined)."""
         out: dict[str, Any] = {}
-        for other in ("A", "B"):
-            if "C" not in self.points or other not in self.points:
-                continue
-            dc, do = self.max_D_at("C"), self.max_D_at(other)
-            sc, so = self.max_speed("C"), self.max_speed(other)
-            out[f"C_vs_{other}"] = {
-                "max_D_at_Tc2_m": {"C": dc, other: do},
+        for s, other in PAPER_COMPARISON.pairs(self.points):
+            dc, do = self.max_D_at(s), self.max_D_at(other)
+            sc, so = self.max_speed(s), self.max_speed(other)
+            out[f"{s}_vs_{other}"] = {
+                "max_D_at_Tc2_m": {s: dc, other: do},
                 "step_gain_m": None if dc is None or do is None else dc - do,
                 "step_gain_pct": None if dc is None or not do else 100.0 * (dc / do - 1.0),
-                "max_speed_mps": {"C": sc.speed_mps if sc else None, other: so.speed_mps if so else None},
+                "max_speed_mps": {s: sc.speed_mps if sc else None, other: so.speed_mps if so else None},
                 "speed_gain_mps": None if sc is None or so is None else sc.speed_mps - so.speed_mps,
                 "speed_gain_pct": None if sc is None or so is None else 100.0 * (sc.speed_mps / so.speed_mps - 1.0),
             }

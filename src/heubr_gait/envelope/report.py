@@ -15,8 +15,11 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
+from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
 
-GAIT_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
+GAIT_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
+"""Each gait's colour and marker (its :attr:`~heubr_gait.gaits.base.Gait.style`)."""
+_OFFSET: ByLetter[float] = ByLetter(lambda g: g.style.offset)
 LITERATURE = (
     "For comparison, the literature: the humanoid H6 walked about 80 % faster with toe joints "
     "(Nishiwaki et al. 2002); a 2026 active-toe biped study reports 17.5 % lower cost of transport at "
@@ -102,8 +105,9 @@ def verdict_text(env: FrontierEnvelope) -> str:
         return "The verdict needs gait C and at least one of A, B in the sweep."
     ref = env.reference_Tc
     parts = []
-    for other in ("A", "B"):
-        key = f"C_vs_{other}"
+    s = PAPER_COMPARISON.subject
+    for other in PAPER_COMPARISON.references:
+        key = f"{s}_vs_{other}"
         if key not in v:
             continue
         r = v[key]
@@ -113,9 +117,9 @@ def verdict_text(env: FrontierEnvelope) -> str:
             return f" ({at[g]['D']:.2f} m in {at[g]['Tc']:g} s)" if at.get(g) else ""
 
         parts.append(
-            f"against gait {other}: longest step at Tc = {ref:g} s {_m(r['max_D_at_Tc2_m']['C'])} (C) vs "
+            f"against gait {other}: longest step at Tc = {ref:g} s {_m(r['max_D_at_Tc2_m'][s])} ({s}) vs "
             f"{_m(r['max_D_at_Tc2_m'][other])} ({other}), **{_pct(r['step_gain_pct'])}**; top speed "
-            f"{_v(r['max_speed_mps']['C'])}{where('C')} vs {_v(r['max_speed_mps'][other])}{where(other)}, "
+            f"{_v(r['max_speed_mps'][s])}{where(s)} vs {_v(r['max_speed_mps'][other])}{where(other)}, "
             f"**{_pct(r['speed_gain_pct'])}**"
         )
     binds = []
@@ -219,15 +223,18 @@ def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
         ax.legend(fontsize=8)
     base = env.verdict()
     labels, rows = [], []
+    # each comparison in the reference gait's colour
+    s = PAPER_COMPARISON.subject
+    versus = [(f"{s}_vs_{r}", GAIT_STYLE[r][0]) for r in PAPER_COMPARISON.references]
     for run in env.sensitivity:
         v = env.verdict(run.gaits)
         labels.append(f"{run.limit} x{run.scale:g}")
-        rows.append([v.get(k, {}).get("speed_gain_pct") for k in ("C_vs_A", "C_vs_B")])
+        rows.append([v.get(k, {}).get("speed_gain_pct") for k, _ in versus])
     if rows:
         import numpy as np
 
         y = np.arange(len(rows))
-        for j, (key, color) in enumerate((("C_vs_A", "tab:blue"), ("C_vs_B", "tab:orange"))):
+        for j, (key, color) in enumerate(versus):
             vals = [np.nan if r[j] is None else r[j] for r in rows]
             ax_s.barh(y + 0.2 * (1 - 2 * j), vals, height=0.4, color=color, label=key.replace("_", " "))
             b = base.get(key, {}).get("speed_gain_pct")
@@ -466,7 +473,6 @@ def plot_points(env: PointsEnvelope, ax: Any) -> Any:
     Each gait's feasible points are markers and the upper edge of its region (the highest feasible
     speed at each D) a line; points no gait makes feasible are grey dots.
     """
-    shift = {"A": -0.008, "B": 0.0, "C": 0.008}
     everything = [p for pts in env.points.values() for p in pts]
     bad = [p for p in everything if not any(q.feasible for q in everything if q.D == p.D and q.Tc == p.Tc)]
     if bad:
@@ -474,7 +480,7 @@ def plot_points(env: PointsEnvelope, ax: Any) -> Any:
     for g, pts in env.points.items():
         color, marker = GAIT_STYLE.get(g, ("k", "x"))
         ok = [p for p in pts if p.feasible]
-        ax.scatter([p.D + shift.get(g, 0) for p in ok], [p.speed_mps for p in ok], s=28, c=color, marker=marker,
+        ax.scatter([p.D + _OFFSET.get(g, 0) for p in ok], [p.speed_mps for p in ok], s=28, c=color, marker=marker,
                    alpha=0.8, label=f"gait {g} feasible ({len(ok)})")  # fmt: skip
         ds = sorted({p.D for p in ok})
         ax.plot(ds, [max(p.speed_mps for p in ok if p.D == d) for d in ds], color=color, lw=1.5)
@@ -506,15 +512,16 @@ def points_verdict_text(env: PointsEnvelope) -> str:
     if not v:
         return "The verdict needs gait C and at least one of A, B."
     parts = []
-    for other in ("A", "B"):
-        r = v.get(f"C_vs_{other}")
+    s = PAPER_COMPARISON.subject
+    for other in PAPER_COMPARISON.references:
+        r = v.get(f"{s}_vs_{other}")
         if r is None:
             continue
-        dc, do = r["max_D_at_Tc2_m"]["C"], r["max_D_at_Tc2_m"][other]
-        sc, so = r["max_speed_mps"]["C"], r["max_speed_mps"][other]
+        dc, do = r["max_D_at_Tc2_m"][s], r["max_D_at_Tc2_m"][other]
+        sc, so = r["max_speed_mps"][s], r["max_speed_mps"][other]
         parts.append(
-            f"against gait {other}: longest step at Tc = {env.reference_Tc:g} s {_fmt(dc, 'm')} (C) vs "
-            f"{_fmt(do, 'm')} ({other}), {_pct(r['step_gain_pct'])}; top speed {_fmt(sc, 'm/s')} (C) vs "
+            f"against gait {other}: longest step at Tc = {env.reference_Tc:g} s {_fmt(dc, 'm')} ({s}) vs "
+            f"{_fmt(do, 'm')} ({other}), {_pct(r['step_gain_pct'])}; top speed {_fmt(sc, 'm/s')} ({s}) vs "
             f"{_fmt(so, 'm/s')} ({other}), {_pct(r['speed_gain_pct'])}"
         )
     grid = env.grid

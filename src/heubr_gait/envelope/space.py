@@ -1,6 +1,6 @@
 """The search box of one gait at one ``(D, Tc)``: free parameters, their bounds, the settings.
 
-Every point of the unit box ``[0, 1]^n`` maps to a valid :class:`~heubr_gait.planning.gait_params.GaitParameters`
+Every point of the unit box ``[0, 1]^n`` maps to a valid :class:`~heubr_gait.gaits.parameters.GaitParameters`
 inside the paper's restrictions (section III) and, for gaits B and C, inside the paper's event
 order (``event_order == "paper"``: ``0 <= heel_off_fraction < foot_flat_fraction <= 1``, the
 front foot flat no later than ``Th``).
@@ -19,32 +19,17 @@ import numpy as np
 from heubr_gait.analysis.limits import Limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter, require_real
-from heubr_gait.planning.gait_params import GaitParameters, check_gait, defaults_for
+from heubr_gait.gaits import ByLetter, check_gait, defaults_for
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
 
-FREE_PARAMETERS: dict[str, tuple[str, ...]] = {
-    "A": ("H", "mu", "x_h1", "x_h3", "beta"),
-    "B": (
-        "H",
-        "mu",
-        "x_h1",
-        "x_h3",
-        "beta",
-        "varphi1",
-        "psi1",
-        "phi1",
-        "Th",
-        "foot_flat_fraction",
-        "heel_off_fraction",
-    ),
-    "C": ("H", "mu", "x_h1", "x_h3", "beta", "varphi1", "psi1", "phi1", "gamma", "Th", "heel_off_fraction"),
-}
-"""The parameters the search varies, per gait; every other parameter keeps the gait's default.
-
-Gait C has no ``foot_flat_fraction``: in the paper's event order the planner needs it at 1 (Table I has
-C's toe still flat at ``Th`` and the rear pivot moves to the tip when the front foot is flat)."""
+FREE_PARAMETERS: ByLetter[tuple[str, ...]] = ByLetter(lambda g: g.search.free)
+"""The parameters the search varies, per gait (each gait's :attr:`~heubr_gait.gaits.base.SearchBox.free`); every
+other parameter keeps the gait's default or its box's fixed value (C: ``foot_flat_fraction`` 1, which the planner
+needs in the paper's event order)."""
 
 _EDGE = 0.01  # [rad] distance kept from the open bounds of the paper's angle restrictions
 TH_FRACTION_RANGE = (0.2, 0.8)
@@ -155,12 +140,14 @@ class SearchSpace:
     """
 
     def __init__(self, gait: str, D: float, Tc: float, settings: SearchSettings, robot: Robot | None = None) -> None:
+        box = gait_named(gait).search
         self.gait = check_gait(gait)
+        self._fixed = box.fixed
         self.D, self.Tc = float(D), float(Tc)
-        self.names = FREE_PARAMETERS[self.gait]
+        self.names = box.free
         self._defaults = _robot_defaults(self.gait, robot)
         base = self._defaults.replace(D=self.D, Tc=self.Tc, dt=settings.confirm_dt, x_h1=0.0, x_h3=0.0)
-        if self.gait in ("B", "C"):
+        if box.paper_order:
             base = base.replace(event_order="paper")
         self.base = base
         a = self.base.alpha
@@ -212,15 +199,14 @@ class SearchSpace:
             lo, hi = TH_FRACTION_RANGE
             out["Th"] = (lo + w["Th"] * (hi - lo)) * out.get("beta", self.base.beta) * self.Tc
         if "heel_off_fraction" in self.names:
-            flat = out.get("foot_flat_fraction", 1.0 if self.gait == "C" else self.base.foot_flat_fraction)
+            flat = out.get("foot_flat_fraction", self._fixed.get("foot_flat_fraction", self.base.foot_flat_fraction))
             out["heel_off_fraction"] = w["heel_off_fraction"] * _HEEL_OFF_TOP * flat
         return out
 
     def params(self, u: np.ndarray) -> GaitParameters:
         """The gait parameters at box point ``u``."""
         values = self.values(u)
-        if self.gait == "C":
-            values["foot_flat_fraction"] = 1.0
+        values.update(self._fixed)
         return self.base.replace(**values)
 
     def point(self, params: GaitParameters) -> np.ndarray:

@@ -34,7 +34,7 @@ from heubr_gait.envelope.units import (
     UnitRunner,
 )
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import check_gait
+from heubr_gait.gaits import PAPER_COMPARISON, check_gait, gait_letters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -70,7 +70,7 @@ class FrontierPlan:
     """
 
     Tc: tuple[float, ...]
-    gaits: tuple[str, ...] = ("A", "B", "C")
+    gaits: tuple[str, ...] = field(default_factory=gait_letters)
     sensitivity_limits: tuple[str, ...] = ()
     scales: tuple[float, ...] = DEFAULT_SCALES
     sensitivity_all_tc: bool = False
@@ -88,7 +88,7 @@ class FrontierPlan:
         if len(set(self.Tc)) != len(self.Tc):
             raise InvalidParameter("Tc", list(self.Tc), "Tc values must be distinct")
         if not self.gaits:
-            raise InvalidParameter("gaits", [], "at least one of ['A', 'B', 'C']")
+            raise InvalidParameter("gaits", [], f"at least one of {list(gait_letters())}")
         for g in self.gaits:
             check_gait(g)
         for name in self.sensitivity_limits:
@@ -282,29 +282,25 @@ def _binding_at(f: GaitFrontier, Tc: float) -> str | None:
 def verdict_of(gaits: dict[str, GaitFrontier], reference_Tc: float) -> dict[str, Any]:
     """C against A and B from frontiers: step at ``reference_Tc`` and top speed, in numbers."""
     out: dict[str, Any] = {}
-    if "C" not in gaits:
-        return out
-    for other in ("A", "B"):
-        if other not in gaits:
-            continue
-        c, o = gaits["C"], gaits[other]
+    for s, other in PAPER_COMPARISON.pairs(gaits):
+        c, o = gaits[s], gaits[other]
         dc, do = c.max_D_at(reference_Tc), o.max_D_at(reference_Tc)
         tc, to = c.top_speed(), o.top_speed()
         sc, so = (tc.speed_mps if tc else None), (to.speed_mps if to else None)
         ec, eo = c.at(reference_Tc), o.at(reference_Tc)
-        out[f"C_vs_{other}"] = {
-            "max_D_at_Tc2_m": {"C": dc, other: do},
+        out[f"{s}_vs_{other}"] = {
+            "max_D_at_Tc2_m": {s: dc, other: do},
             "step_gain_m": None if dc is None or do is None else dc - do,
             "step_gain_pct": None if dc is None or not do else 100.0 * (dc / do - 1.0),
-            "max_speed_mps": {"C": sc, other: so},
+            "max_speed_mps": {s: sc, other: so},
             "max_speed_at": {
-                "C": {"D": tc.max_D_m, "Tc": tc.Tc} if tc else None,
+                s: {"D": tc.max_D_m, "Tc": tc.Tc} if tc else None,
                 other: {"D": to.max_D_m, "Tc": to.Tc} if to else None,
             },
             "speed_gain_mps": None if sc is None or so is None else sc - so,
             "speed_gain_pct": None if sc is None or not so else 100.0 * (sc / so - 1.0),
-            "binding_at_Tc2": {"C": ec.binding if ec else None, other: eo.binding if eo else None},
-            "binding_at_top_speed": {"C": tc.binding if tc else None, other: to.binding if to else None},
+            "binding_at_Tc2": {s: ec.binding if ec else None, other: eo.binding if eo else None},
+            "binding_at_top_speed": {s: tc.binding if tc else None, other: to.binding if to else None},
         }
     return out
 

@@ -121,7 +121,7 @@ def recheck_point(
     parameters run again at ``settings.confirm_dt`` against ``limits`` must hold every limit.
     """
     from heubr_gait.envelope.evaluation import evaluate
-    from heubr_gait.planning.gait_params import GaitParameters
+    from heubr_gait.gaits.parameters import GaitParameters
 
     where = f"gait {gait} D {D:g} m at Tc {Tc:g} s"
     if not isinstance(point, dict) or not point.get("feasible") or not isinstance(point.get("params"), dict):

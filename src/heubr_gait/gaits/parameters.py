@@ -29,7 +29,6 @@ import numpy as np
 from heubr_gait.exceptions import InvalidParameter, shown
 from heubr_gait.robots.params import HEUBR1
 
-GAITS: tuple[str, str, str] = ("A", "B", "C")
 CASE_FIELD_RANGES: dict[str, tuple[float, float, str]] = {
     "D": (0.0, 5.0, "m"),
     "H": (0.0, 5.0, "m"),
@@ -53,14 +52,6 @@ def as_float(value: numbers.Real) -> float:
     if isinstance(value, np.floating) and value.dtype.itemsize < 8:
         return float(str(value))
     return float(value)
-
-
-UNUSED_FIELDS: dict[str, tuple[str, ...]] = {
-    "A": ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction", "event_order"),
-    "B": ("gamma",),
-    "C": (),
-}
-"""Fields a gait's plan does not depend on: a case file that sets one is refused (it would be ignored)."""
 
 
 def finite_real(name: str, value: object, expected: str = "a real number") -> float:
@@ -273,13 +264,6 @@ def field_names() -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(GaitParameters))
 
 
-def check_gait(gait: object) -> str:
-    """Return ``gait`` if it is one of ``"A"``, ``"B"``, ``"C"``, else raise :class:`InvalidParameter`."""
-    if gait not in GAITS:
-        raise InvalidParameter("gait", gait, f"must be one of {list(GAITS)}")
-    return str(gait)
-
-
 def with_overrides(base: GaitParameters, overrides: Mapping[str, object]) -> GaitParameters:
     """``base`` with the fields in ``overrides`` changed.
 
@@ -320,62 +304,11 @@ def _blame_given(base: GaitParameters, overrides: Mapping[str, object], error: I
     )
 
 
-# --- the paper's cases (section IV) ---
-_PAPER_COMMON: dict[str, Any] = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
-_A_D03 = GaitParameters(D=0.3, H=1.0, x_h1=0.0, x_h3=0.0, **_PAPER_COMMON)
-_A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
+# --- the paper's cases (section IV): the parameters its gaits share (each gait's presets: heubr_gait.gaits.a, b, c)
+PAPER_COMMON: dict[str, Any] = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
+"""What the paper's four cases share: ``Tc`` [s], ``beta``, ``mu``, ``alpha`` [rad]."""
 # B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest (the class defaults above) is the best
 # set of the seeded search in heubr_gait.analysis.parameter_sets, rounded to 4 decimals, shared by B and C
 # (docs/gaits.md).
-_BC_D05 = GaitParameters(**_PAPER_COMMON)
-# C with its toe acting: the same search's deepest bend of C's toe joint at lift-off within every limit
-# ("preset_toe" of heubr_gait/data/parameter_sets.json), rounded to 4 decimals; not one of the paper's cases.
-_C_D05_TOE = GaitParameters(
-    **_PAPER_COMMON,
-    x_h1=0.085,
-    x_h3=0.0639,
-    varphi1=-0.6571,
-    psi1=0.9852,
-    phi1=-0.355,
-    gamma=-1.8577,
-    heel_off_fraction=0.7169,
-)
-
-PRESETS: dict[str, tuple[str, GaitParameters]] = {
-    "A_D0.3": ("A", _A_D03),
-    "A_D0.5": ("A", _A_D05),
-    "B_D0.5": ("B", _BC_D05),
-    "C_D0.5": ("C", _BC_D05),
-    "C_D0.5_toe": ("C", _C_D05_TOE),
-}
-"""The paper's four cases and ``C_D0.5_toe`` (gait C whose toe acts; not a paper case): name -> (gait, parameters)."""
-
-
-def preset(name: str) -> tuple[str, GaitParameters]:
-    """The preset ``name`` as ``(gait, params)``; raises :class:`InvalidParameter` listing the names."""
-    if name not in PRESETS:
-        raise InvalidParameter("preset", name, f"must be one of {sorted(PRESETS)}")
-    return PRESETS[name]
-
-
-def defaults_for(gait: str) -> GaitParameters:
-    """Default parameters of a gait: the paper's D = 0.5 m case of that gait (``A_D0.5``, ``B_D0.5``, ``C_D0.5``)."""
-    return PRESETS[f"{check_gait(gait)}_D0.5"][1]
-
-
-def gait_parameters(gait: str, overrides: Mapping[str, object] | None = None) -> GaitParameters:
-    """:func:`defaults_for` ``gait`` with ``overrides`` applied (what a TOML case file gives).
-
-    Raises:
-        InvalidParameter: as a case file: an unknown field, a field ``gait`` does not use (it would be
-            ignored: ``gamma`` for gait B), or a value out of bounds.
-    """
-    base = defaults_for(gait)
-    if overrides is not None and not isinstance(overrides, Mapping):
-        raise InvalidParameter("overrides", overrides, "must be a dict of field name -> value")
-    for name, value in (overrides or {}).items():
-        if name in UNUSED_FIELDS[gait]:
-            raise InvalidParameter(
-                name, value, f"gait {gait} does not use {name} (it would be ignored)", fix=f"remove {name}"
-            )
-    return with_overrides(base, overrides or {})
+BC_D05 = GaitParameters(**PAPER_COMMON)
+"""The paper's D = 0.5 m case of gaits B and C (the presets ``B_D0.5`` and ``C_D0.5``)."""

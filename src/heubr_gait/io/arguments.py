@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
+from heubr_gait.gaits.parameters import finite_real
 from heubr_gait.io.inputs import FRICTION_RANGE
-from heubr_gait.planning.gait_params import finite_real
 from heubr_gait.robots.params import CONTACT_NAMES
 
 if TYPE_CHECKING:

@@ -27,11 +27,11 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
+from heubr_gait.gaits import UNUSED_FIELDS as UNUSED_FIELDS  # re-exported: the case-file rules
+from heubr_gait.gaits.parameters import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
 from heubr_gait.io.text_shape import check_text_shape
-from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
-from heubr_gait.planning.gait_params import UNUSED_FIELDS as UNUSED_FIELDS  # re-exported: the case-file rules
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -126,7 +126,7 @@ def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[
         InvalidParameter: an unknown field, a field the tool refuses, a field the gait does not use, a value that is
             not a finite real number, or one beyond :data:`CASE_FIELD_RANGES`.
     """
-    from heubr_gait.planning.gait_params import field_names
+    from heubr_gait.gaits.parameters import field_names
 
     valid = field_names()
     for name, value in fields.items():
@@ -134,7 +134,7 @@ def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[
             raise InvalidParameter(str(name), value, f"unknown field; valid fields are {list(valid)}")
         if refused and name in refused:
             raise InvalidParameter(name, value, refused[name], fix=f"remove {name} from the case")
-        if name in UNUSED_FIELDS.get(gait, ()):
+        if name in UNUSED_FIELDS.get(gait, ()):  # the gait's own (heubr_gait.gaits.gait(gait).unused_fields)
             raise InvalidParameter(
                 name, value, f"gait {gait} does not use {name} (it would be ignored)", fix=f"remove {name}"
             )

@@ -30,6 +30,8 @@ from heubr_gait.analysis.comparison import CaseResult, hip_least_forward_velocit
 from heubr_gait.analysis.verdicts import StepSearch, at_step_record, case_verdicts
 from heubr_gait.dynamics.energy import energy, max_torque_step_nm
 from heubr_gait.dynamics.force_split import METHOD_NAME
+from heubr_gait.gaits import PAPER_PAIRS
+from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.answer_markdown import (
     NOTHING_TO_COMPARE,
     answer_markdown,
@@ -208,7 +210,8 @@ def _energy_markdown(report: dict[str, Any]) -> list[str]:
             f"| {c['name']} | {e['positive_work_J']:.2f} | {e['absolute_work_J']:.2f} | {e['cost_of_transport']:.3f} | "
             f"{c['max_torque_step_nm']:.2f} |"
         )
-    roles = (("C_D0.5", "A_D0.5"), ("C_D0.5", "B_D0.5"), ("B_D0.5", "A_D0.5"))
+    # the paper's comparisons (C against A and B, B against A), by each gait's D = 0.5 m case
+    roles = tuple((gait_named(x).default_preset, gait_named(y).default_preset) for x, y in PAPER_PAIRS)
     pairs = [
         (a, b)
         for a, b in ((case_named(report, x), case_named(report, y)) for x, y in roles)

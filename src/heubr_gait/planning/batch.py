@@ -18,7 +18,8 @@ import numpy as np
 from heubr_gait.compiled.check_grid import TRAJECTORIES
 from heubr_gait.compiled.plan_eval import evaluate_plan, pack_trajectories, stance_heel, swing_heel_to_tip_z
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.planning.gait_params import GaitParameters, check_gait
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.splines import BatchPieces, BatchTraj, batch_const, batch_periodic
 from heubr_gait.robots.params import RobotParameters
 
@@ -34,14 +35,7 @@ def _check_parameters(gait: str, params: GaitParameters, robot: RobotParameters)
         raise InvalidParameter(
             "alpha_ball", params.ball_alpha, f"must equal the robot's ankle-ball angle = {robot.alpha_ball} rad"
         )
-    if gait == "C" and params.is_paper_order and params.foot_flat_fraction != 1.0:
-        raise InvalidParameter(
-            "foot_flat_fraction",
-            params.foot_flat_fraction,
-            "gait C in the paper's event order needs 1: Table I has C's toe still flat at Th and the text "
-            "moves the rear pivot to the tip when the front foot is flat, so the front foot is flat at Th; "
-            "set event_order = 'legacy' for another value",
-        )
+    gait_named(gait).check_parameters(params)
 
 
 # ---------------------------------------------------------------- the plan
@@ -54,7 +48,8 @@ class _BatchPlan:
     """
 
     def __init__(self, gait: str, params: Sequence[GaitParameters], robot: RobotParameters) -> None:
-        self.gait = check_gait(gait)
+        g = gait_named(gait)
+        self.gait = g.letter
         for p in params:
             _check_parameters(gait, p, robot)
         self.params, self.robot = tuple(params), robot
@@ -70,11 +65,11 @@ class _BatchPlan:
         D, Tc, Td, Th = arr("D"), arr("Tc"), arr("Td"), arr("th")
         self.D, self.Tc, self.Td = D, Tc, Td
         a, a_ball = r.alpha_heel, r.alpha_ball  # bars ankle-heel (front foot) and ankle-ball (rear foot)
-        toe_up = gait in ("B", "C")
+        heel_strike, rear_rolls = g.heel_strike, g.rear_rolls  # the front foot rolls off its heel; the rear heel lifts
         zero = np.zeros(P)
-        self.rho_strike = (a - math.pi / 2 - arr("varphi1")) if toe_up else zero  # front foot pitch at strike
-        t_ff = arr("t_foot_flat") if toe_up else zero
-        t_ho = arr("t_heel_off") if toe_up else Td
+        self.rho_strike = (a - math.pi / 2 - arr("varphi1")) if heel_strike else zero  # front foot pitch at strike
+        t_ff = arr("t_foot_flat") if heel_strike else zero
+        t_ho = arr("t_heel_off") if rear_rolls else Td
         self.t_ff, self.t_ho = t_ff, t_ho
 
         # hip: periodic cubic splines through eqs. (3)-(4)
@@ -94,7 +89,7 @@ class _BatchPlan:
 
         rest = (0.0, 0.0)
         # front (left) foot: rotates about the heel at the origin until flat, then flat
-        if toe_up:
+        if heel_strike:
             self.rho_left = (
                 BatchPieces(0.0, P).c2([0.0, t_ff], [self.rho_strike, 0.0], rest, rest).const(Tc + 1.0, 0.0).build()
             )
@@ -104,22 +99,22 @@ class _BatchPlan:
         self.rear_tip_x = -D + c + cf + l8
         rho_psi = math.pi / 2 - a_ball - arr("psi1")
         rho_phi = math.pi / 2 - a_ball - arr("phi1")
-        if toe_up:
+        if rear_rolls:
             self.rho_rear = (
                 BatchPieces(0.0, P).const(t_ho, 0.0).c2([t_ho, Th, Td], [0.0, rho_psi, rho_phi], rest, rest).build()
             )
         else:
             self.rho_rear = batch_const(0.0, P)
-        if gait == "C":
+        if not g.toe_locked:
             sigma_gamma = -math.pi / 2 - arr("gamma")
             t_bt = arr("t_ball_to_tip")  # the toe leaves the ground here: foot and toe then turn about the tip
             self.sigma_rear = (
                 BatchPieces(0.0, P).const(t_bt, 0.0).c2([t_bt, Td], [0.0, sigma_gamma], rest, rest).build()
             )
-        elif gait == "B":
+        elif rear_rolls:
             self.sigma_rear = self.rho_rear  # toe locked to the foot
         else:
-            self.sigma_rear = batch_const(0.0, P)
+            self.sigma_rear = batch_const(0.0, P)  # foot and toe flat
 
         # swing (right foot, [Td, Tc]) from the lift-off state to the next heel strike
         # The swing splines move the heel (the point that lands first), not the ankle.

@@ -21,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from heubr_gait.compiled.contact_timing import contact_timing_at, contacts_in_modes
-from heubr_gait.planning.gait_params import GaitParameters, check_gait
+from heubr_gait.gaits import Gait
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots.params import CONTACT_NAMES
 
 MODES: tuple[str, ...] = ("flat", "heel", "ball", "tip", "swing")
@@ -51,23 +53,12 @@ def event_times(gait: str, params: GaitParameters) -> dict[str, float]:
     ``toe_off`` (``Td``, the rear foot lifts), ``end`` (``Tc``). Events a gait
     does not have are left out.
     """
-    check_gait(gait)
-    Td = params.Td
-    events = {"heel_strike": 0.0}
-    if gait in ("B", "C"):
-        events["foot_flat"] = params.t_foot_flat
-        events["heel_off"] = params.t_heel_off
-    if gait == "C":
-        events["ball_to_tip"] = params.t_ball_to_tip
-    events["toe_off"] = Td
-    events["end"] = params.Tc
-    return events
+    return gait_named(gait).event_times(params)
 
 
 def foot_modes(gait: str, params: GaitParameters) -> dict[str, tuple[ModeInterval, ...]]:
     """The contact modes of the ``left`` (front) and ``right`` (rear) foot over ``[0, Tc)``."""
-    check_gait(gait)
-    left, right = _modes_of(gait, *event_key(gait, params))
+    left, right = _modes_of(gait_named(gait), *event_key(gait, params))
     return {"left": left, "right": right}
 
 
@@ -76,29 +67,33 @@ def event_key(gait: str, params: GaitParameters) -> tuple[float, float, float, f
 
     ``Tc``, ``Td``, and foot flat, heel off and ball-to-tip (0 where the gait has no such event).
     """
-    if gait == "A":
-        return (params.Tc, params.Td, 0.0, 0.0, 0.0)
-    t_bt = params.t_ball_to_tip if gait == "C" else 0.0
-    return (params.Tc, params.Td, params.t_foot_flat, params.t_heel_off, t_bt)
+    return gait_named(gait).event_key(params)
 
 
 @functools.lru_cache(maxsize=64)
 def _modes_of(
-    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+    gait: Gait, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
 ) -> tuple[tuple[ModeInterval, ...], tuple[ModeInterval, ...]]:
-    """:func:`foot_modes` from the event times (kept for the last few: a search's candidates often share them)."""
-    if gait == "A":
-        left = [ModeInterval("flat", 0.0, Tc)]
-        right = [ModeInterval("flat", 0.0, Td)]
-    else:
-        left = [ModeInterval("heel", 0.0, t_ff), ModeInterval("flat", t_ff, Tc)]
-        right = [ModeInterval("flat", 0.0, t_ho)]
-        if gait == "B":
-            right.append(ModeInterval("tip", t_ho, Td))
-        else:
-            right += [ModeInterval("ball", t_ho, t_bt), ModeInterval("tip", t_bt, Td)]
+    """:func:`foot_modes` from the event times (kept for the last few: a search's candidates often share them).
+
+    Each mode of the gait's sequence ends where the next begins: the front foot's ``heel`` at foot flat, the
+    rear foot's ``flat`` at heel off (or lift-off where it is its only mode), ``ball`` at ball-to-tip.
+    """
+    front_ends = {"heel": t_ff, "flat": Tc}
+    rear_ends = {"flat": t_ho if gait.rear_rolls else Td, "ball": t_bt, "tip": Td}
+    left = _sequence(gait.front_modes, front_ends)
+    right = _sequence(gait.rear_modes, rear_ends)
     right.append(ModeInterval("swing", Td, Tc))
     return tuple(m for m in left if m.end_s > m.start_s), tuple(m for m in right if m.end_s > m.start_s)
+
+
+def _sequence(modes: tuple[str, ...], ends: dict[str, float]) -> list[ModeInterval]:
+    """The intervals of ``modes`` from 0 [s], each to its end in ``ends`` [s]."""
+    out, start = [], 0.0
+    for mode in modes:
+        out.append(ModeInterval(mode, start, ends[mode]))
+        start = ends[mode]
+    return out
 
 
 def modes_at(gait: str, params: GaitParameters, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -120,14 +115,14 @@ def contacts_at(gait: str, params: GaitParameters, t: np.ndarray) -> np.ndarray:
     compiled pass: :func:`heubr_gait.compiled.contact_timing.contacts_in_modes`).
     """
     t = np.asarray(t, dtype=float)
-    starts, ends, patterns, counts = _mode_arrays_of(check_gait(gait), *event_key(gait, params))
+    starts, ends, patterns, counts = _mode_arrays_of(gait_named(gait), *event_key(gait, params))
     out = contacts_in_modes(np.ascontiguousarray(t.reshape(-1)), starts, ends, patterns, counts)
     return out.reshape(t.shape + (len(CONTACT_NAMES),))
 
 
 @functools.lru_cache(maxsize=64)
 def _mode_arrays_of(
-    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+    gait: Gait, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`foot_modes` (left, right) as read-only arrays.
 
@@ -186,8 +181,7 @@ def _on_intervals(gait: str, params: GaitParameters) -> list[list[tuple[float, f
     the left foot does what the right does in it, and vice versa. Touching intervals are merged, so a point
     that stays down across the seam between cycles has one interval.
     """
-    check_gait(gait)
-    return _intervals_of(params.Tc, _modes_of(gait, *event_key(gait, params)))
+    return _intervals_of(params.Tc, _modes_of(gait_named(gait), *event_key(gait, params)))
 
 
 def _intervals_of(
@@ -221,12 +215,12 @@ def _intervals_of(
 
 def _interval_arrays(gait: str, params: GaitParameters) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_on_intervals` as read-only arrays: starts, ends (6, W) [s] and counts (6,)."""
-    return _interval_arrays_of(check_gait(gait), *event_key(gait, params))
+    return _interval_arrays_of(gait_named(gait), *event_key(gait, params))
 
 
 @functools.lru_cache(maxsize=64)
 def _interval_arrays_of(
-    gait: str, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
+    gait: Gait, Tc: float, Td: float, t_ff: float, t_ho: float, t_bt: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`_interval_arrays` from the event times (kept for the last few)."""
     spans = _intervals_of(Tc, _modes_of(gait, Tc, Td, t_ff, t_ho, t_bt))

@@ -30,6 +30,9 @@ from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, Unreachab
     InvalidParameter,
     UnreachableStance,
 )
+from heubr_gait.gaits import PRESETS, check_gait, gait_letters, gait_parameters
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters, finite_real
 from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_samples_per_cycle
 from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
@@ -40,7 +43,6 @@ from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-e
 from heubr_gait.planning.check import failures as compiled_failures
 from heubr_gait.planning.check import positions as compiled_positions
 from heubr_gait.planning.contacts import contacts_at, support_interval
-from heubr_gait.planning.gait_params import PRESETS, GaitParameters, check_gait, finite_real, gait_parameters
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
 
@@ -131,8 +133,9 @@ def _gait_and_params(gait: object, params: object) -> tuple[str, GaitParameters]
                 "params", params, f"must be None with the preset {gait!r}", fix=f"pass {gait[0]!r} and the parameters"
             )
         gait, params = PRESETS[gait]
-    if gait not in ("A", "B", "C"):
-        raise InvalidParameter("gait", gait, f"must be 'A', 'B', 'C' or a preset name {sorted(PRESETS)}")
+    if gait not in gait_letters():
+        letters = ", ".join(repr(g) for g in gait_letters())
+        raise InvalidParameter("gait", gait, f"must be {letters} or a preset name {sorted(PRESETS)}")
     if isinstance(params, Mapping):
         params = gait_parameters(str(gait), params)
     if not isinstance(params, GaitParameters):
@@ -184,7 +187,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     for x in (q, v, a, points):
         x.setflags(write=False)  # made here: a batch of one hands them to its cycle as they are
     errors = compiled_failures(plan, s)
-    locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
+    locked = gait_named(gait).locked_joints
     contacts = np.stack([contacts_at(gait, p, t[k]) for k, p in enumerate(params)])
     support_lo, support_hi = support_interval(points[..., 0], contacts)  # all candidates at once
     phases = np.where(t < np.array([p.Td for p in params])[:, None], "DS", "SS")  # contacts.phase_at, row by row
@@ -386,17 +389,17 @@ def knot_times(params: GaitParameters) -> tuple[float, float, float, float]:
 
 def table1_angles(gait: str, params: GaitParameters, alpha: float) -> dict[str, tuple[float, float, float]]:
     """Table I: ``q1i``, ``q7i``, ``q8i`` (i = 1, 2, 3) [rad] of a gait."""
-    check_gait(gait)
+    g = gait_named(gait)
     flat1, flat7, flat8 = alpha - math.pi / 2, math.pi / 2 - alpha, -math.pi / 2
-    if gait == "A":
-        return {"q1": (flat1,) * 3, "q7": (flat7,) * 3, "q8": (flat8,) * 3}
     p = params
-    q1 = (p.varphi1, flat1, flat1)
-    q7 = (flat7, p.psi1, p.phi1)
-    if gait == "B":
-        q8 = (flat8, p.psi1 + alpha - math.pi, p.phi1 + alpha - math.pi)
-    else:
+    q1 = (p.varphi1, flat1, flat1) if g.heel_strike else (flat1,) * 3
+    q7 = (flat7, p.psi1, p.phi1) if g.rear_rolls else (flat7,) * 3
+    if not g.toe_locked:
         q8 = (flat8, flat8, p.gamma)
+    elif g.rear_rolls:
+        q8 = (flat8, p.psi1 + alpha - math.pi, p.phi1 + alpha - math.pi)  # the toe turns with the foot
+    else:
+        q8 = (flat8,) * 3
     return {"q1": q1, "q7": q7, "q8": q8}
 
 

@@ -33,8 +33,10 @@ from heubr_gait.dynamics.distributions import (
 )
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import check_gait
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.cycle import plan_cycle, plan_state
-from heubr_gait.planning.gait_params import GaitParameters, check_gait
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
@@ -161,8 +163,9 @@ def build_mujoco_model(
         g.mass = 0.0
         g.contype = 1
         g.conaffinity = 1
+    locked = gait_named(gait).locked_joints
     for jname in JOINT_NAMES:
-        if gait in ("A", "B") and jname.endswith("toe_joint"):
+        if jname in locked:
             eq = spec.add_equality(name=f"lock_{jname}", type=mujoco.mjtEq.mjEQ_JOINT, name1=jname)
             eq.data[:5] = [0.0, 0.0, 0.0, 0.0, 0.0]
             eq.solref = [0.004, 1.0]
@@ -424,7 +427,8 @@ class JointControl:
 
 def joint_control(gait: str, s: SimulationSettings, robot: Robot) -> JointControl:
     """The PD gains of ``s`` and ``robot``'s limits for ``gait``."""
-    driving = np.array([not (gait in ("A", "B") and j.endswith("toe_joint")) for j in JOINT_NAMES])
+    locked = gait_named(gait).locked_joints
+    driving = np.array([j not in locked for j in JOINT_NAMES])
     toe = np.array([j.endswith("toe_joint") for j in JOINT_NAMES])
     toe_scale = toe_gain_scale(robot, s.toe_gain_scale)
     limits = robot.joint_limits

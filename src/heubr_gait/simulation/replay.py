@@ -29,9 +29,11 @@ from heubr_gait.arrays import readonly_copy
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, force_distribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, inverse_dynamics
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import check_gait
+from heubr_gait.gaits import gait as gait_named
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.contacts import contact_timing, contacts_at, event_times
 from heubr_gait.planning.cycle import plan_state
-from heubr_gait.planning.gait_params import GaitParameters, check_gait
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
@@ -444,7 +446,7 @@ def replay_cycle(
     settings = ReplaySettings(step_s, friction, baumgarte_rate_hz, lock_toes, force_split)
     method = settings.distribution()
     robot = as_robot(robot)
-    locked = ("left_toe_joint", "right_toe_joint") if gait in ("A", "B") else ()
+    locked = gait_named(gait).locked_joints
     declared = _declared(gait, params)
     all_t, all_sim, all_plan, phases = [], [], [], []
     for phase in _phases(gait, params):

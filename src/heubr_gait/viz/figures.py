@@ -40,6 +40,7 @@ from matplotlib.patches import Patch
 from matplotlib.text import Text
 
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.files import make_folder, write_figure
 from heubr_gait.robots.params import JOINT_KINDS, JOINT_NAMES, SIDES
 
@@ -270,7 +271,7 @@ def support_area_cases(results: Sequence[CaseResult]) -> list[tuple[str, CaseRes
     (empty otherwise) says so.
     """
     cases = _check_results(results)
-    reference = next((r for r in cases if str(r.case.gait) != "A"), cases[0])
+    reference = next((r for r in cases if gait_named(str(r.case.gait)).heel_strike), cases[0])
     d_ref = _step(reference)
     chosen = []
     for gait in sorted({str(r.case.gait) for r in cases}):
