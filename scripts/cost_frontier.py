@@ -129,8 +129,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write(out: Path, frontiers: dict, verdict: dict, run_info: dict) -> None:
-    from heubr_gait.envelope.cost_report import cost_markdown, write_cost_figure
     from heubr_gait.io.files import OutputFolder, write_atomic
+    from heubr_gait.reports.envelope_cost import cost_markdown, write_cost_figure
 
     with OutputFolder(out, PROG, REPORTS) as folder:
         write_cost_figure(frontiers, folder.stage / "cot.png")

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from heubr_gait.viz.plotting import draw_ground, draw_stick_figure, stick_points  # noqa: E402
+from heubr_gait.reports.plotting import draw_ground, draw_stick_figure, stick_points  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

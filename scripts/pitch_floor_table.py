@@ -18,11 +18,11 @@ from typing import Any
 from heubr_gait.analysis.cases import PAPER_CASES
 from heubr_gait.analysis.claims import attach_robustness, evaluate_claims
 from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, PAPER_STATED_BC, ParameterSets, load_parameter_sets
-from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, claims_over_sets
 from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
+from heubr_gait.studies.parameter_sets import DEFAULT_PATH, PAPER_STATED_BC, ParameterSets, load_parameter_sets
+from heubr_gait.studies.robustness import ROBUSTNESS_DT_S, claims_over_sets
 
 
 def _claims(sets: ParameterSets) -> list[dict[str, Any]]:

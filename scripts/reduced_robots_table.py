@@ -72,7 +72,7 @@ def outcomes(folder: Path, scaled: bool = False) -> dict[str, dict[str, Any]]:
     ``scaled``: the same run on the robot's scaled cases instead of its searched ones (its committed file
     ignored, as for a robot without one).
     """
-    from heubr_gait.analysis import robot_sets
+    from heubr_gait.studies import robot_sets
 
     out = {}
     loader = robot_sets.load_robot_sets

@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Draw the admissible parameter sets at the paper's stated values (the B/C presets and the robustness sample).
 
-Deterministic (fixed seeds; see ``heubr_gait.analysis.parameter_sets``). Writes
+Deterministic (fixed seeds; see ``heubr_gait.studies.parameter_sets``). Writes
 ``src/heubr_gait/data/parameter_sets.json``, which ``compare_gaits.py`` reads;
 ``--check`` compares a fresh draw with the committed file instead, by structure and numbers within
 1e-9 relative, never as text (exit 1 on a difference). ``--robot NAME`` (any named robot but ``heubr1``)
-searches that robot's A, B and C under its own limits instead (``heubr_gait.analysis.robot_sets``) and writes
+searches that robot's A, B and C under its own limits instead (``heubr_gait.studies.robot_sets``) and writes
 ``src/heubr_gait/data/parameter_sets_NAME.json``, which ``compare_gaits.py --robot NAME`` reads (about 30 s
 per robot); a search that finds no set within every limit writes its least-violating candidate and says so
 (the file's ``outcome``, and a line on stderr). ``--pitch-floor 0`` lifts the
@@ -21,13 +21,14 @@ import json
 import sys
 from pathlib import Path
 
-from heubr_gait.analysis.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 from heubr_gait.cli.common import Progress, run_main
 from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
+from heubr_gait.inputs.validation import check_output_file
 from heubr_gait.io.differences import JSON_REL_TOL, differences_message, json_differences
-from heubr_gait.io.inputs import check_output_file, read_input_file
-from heubr_gait.io.outputs import write_atomic
+from heubr_gait.io.reading import read_input_file
+from heubr_gait.reports.compare import write_atomic
+from heubr_gait.studies.parameter_sets import DEFAULT_PATH, BCSearch, draw_parameter_sets, dumps
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -112,9 +113,9 @@ def _checked_out(out: Path, check: bool, missing_ok: bool = False) -> str | None
 
 def _robot(args: argparse.Namespace) -> int:
     """``--robot NAME``: search that robot's gaits and write (or ``--check``) its file."""
-    from heubr_gait.analysis.robot_sets import draw_robot_sets, robot_sets_path
-    from heubr_gait.analysis.robot_sets import dumps as robot_dumps
     from heubr_gait.robots import robot
+    from heubr_gait.studies.robot_sets import draw_robot_sets, robot_sets_path
+    from heubr_gait.studies.robot_sets import dumps as robot_dumps
 
     try:
         r = robot(args.robot)

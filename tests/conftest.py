@@ -7,8 +7,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-
-from test_output_safety import CASE, SMALL, in_process
+from tests.io.test_output_safety import CASE, SMALL, in_process
 
 
 @pytest.fixture

@@ -42,7 +42,7 @@ from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NA
 if TYPE_CHECKING:
     from heubr_gait.envelope.point import DEFAULT_SEARCH, PointResult, search_feasible
     from heubr_gait.envelope.space import SearchSettings
-    from heubr_gait.viz.animation import AnimationTrack, write_animation_html
+    from heubr_gait.reports.animation import AnimationTrack, write_animation_html
 
 _FALLBACK_VERSION = "0.1.0"
 """The version when the package is run from a source tree without being installed (pyproject's)."""
@@ -52,12 +52,12 @@ except PackageNotFoundError:  # pragma: no cover - run from a source tree that i
     __version__ = _FALLBACK_VERSION
 
 _LAZY: dict[str, str] = {
-    "AnimationTrack": "heubr_gait.viz.animation",
+    "AnimationTrack": "heubr_gait.reports.animation",
     "DEFAULT_SEARCH": "heubr_gait.envelope.point",
     "PointResult": "heubr_gait.envelope.point",
     "SearchSettings": "heubr_gait.envelope.space",
     "search_feasible": "heubr_gait.envelope.point",
-    "write_animation_html": "heubr_gait.viz.animation",
+    "write_animation_html": "heubr_gait.reports.animation",
 }
 """Names imported on first use (their modules load scipy's optimisers or meshcat)."""
 

@@ -1,1 +1,1 @@
-"""The paper's analysis: cases, comparison, claims, robustness, limits, the robots compared."""
+"""The paper's analysis: cases, the comparison of section IV and its claims."""

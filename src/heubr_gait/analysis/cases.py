@@ -9,8 +9,8 @@ defaults of that gait (:func:`heubr_gait.planning.gait_params.gait_parameters`):
     D = 0.6
     Tc = 1.8
 
-Case files are untrusted input (:mod:`heubr_gait.io.inputs`): a case name becomes a
-folder name and must follow :data:`heubr_gait.io.inputs.CASE_NAME_RULE`; every field
+Case files are untrusted input (:mod:`heubr_gait.inputs.validation`): a case name becomes a
+folder name and must follow :data:`heubr_gait.inputs.validation.CASE_NAME_RULE`; every field
 is honoured exactly or refused (unknown fields, fields the gait does not use,
 values that are not finite numbers); the file's size and number of cases are bounded.
 """
@@ -26,7 +26,8 @@ from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
-from heubr_gait.io.inputs import MAX_CASES, check_case_fields, check_case_name, check_unique_names, read_input_file
+from heubr_gait.inputs.validation import MAX_CASES, check_case_fields, check_case_name, check_unique_names
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.planning.gait_params import PRESETS, check_gait, gait_parameters
 
 if TYPE_CHECKING:
@@ -237,9 +238,9 @@ def load_cases(
     """Read a TOML case file.
 
     Args:
-        path: the file (at most :data:`heubr_gait.io.inputs.MAX_INPUT_FILE_BYTES` bytes, a regular file).
+        path: the file (at most :data:`heubr_gait.inputs.validation.MAX_INPUT_FILE_BYTES` bytes, a regular file).
         defaults: fields every case takes unless it gives its own (for example the command line's ``dt``).
-        refused: fields a case may not give, name -> why (see :func:`heubr_gait.io.inputs.check_case_fields`).
+        refused: fields a case may not give, name -> why (see :func:`heubr_gait.inputs.validation.check_case_fields`).
 
     Every field of a case is honoured exactly or refused: unknown fields, fields the
     gait does not use, values that are not finite numbers are refused.
@@ -247,7 +248,7 @@ def load_cases(
     Raises:
         CaseFileError: the file is missing, not a regular file, too large, not TOML, or has no case tables.
         InvalidParameter: a case has an unsafe or duplicate name, an unknown gait or field or a
-            value out of bounds, or the file has more than :data:`heubr_gait.io.inputs.MAX_CASES` cases
+            value out of bounds, or the file has more than :data:`heubr_gait.inputs.validation.MAX_CASES` cases
             (the message names the case).
     """
     p = Path(path)

@@ -598,14 +598,15 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
     """Per gait ``{"max_D_at_Tc2_m", "max_speed_mps"}`` from an ``envelope.json``.
 
     Each number is null (no feasible point) or within what an envelope can find: ``0 < max_D_at_Tc2_m <= 5`` m
-    (:data:`heubr_gait.io.inputs.ENVELOPE_D_RANGE`), ``0 < max_speed_mps <= 50`` m/s (the longest step over the
-    shortest cycle time, :data:`heubr_gait.io.inputs.ENVELOPE_TC_RANGE`).
+    (:data:`heubr_gait.inputs.validation.ENVELOPE_D_RANGE`), ``0 < max_speed_mps <= 50`` m/s (the longest step over the
+    shortest cycle time, :data:`heubr_gait.inputs.validation.ENVELOPE_TC_RANGE`).
 
     Raises:
         EnvelopeFileError: missing, not JSON, without ``gaits.A/B/C`` and those two numbers, or a number
             out of those bounds.
     """
-    from heubr_gait.io.inputs import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE, read_input_file
+    from heubr_gait.inputs.validation import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE
+    from heubr_gait.io.reading import read_input_file
 
     upper = {"max_D_at_Tc2_m": ENVELOPE_D_RANGE[1], "max_speed_mps": ENVELOPE_D_RANGE[1] / ENVELOPE_TC_RANGE[0]}
 

@@ -16,7 +16,7 @@ import numpy as np
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter, value_or_type
-from heubr_gait.io.arguments import same_robot
+from heubr_gait.inputs.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
 from heubr_gait.robots import Robot, as_robot

@@ -226,7 +226,7 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         except InvalidParameter as e:
             raise LimitFileError(path, f"joints.{name}: {e}") from e
     changes: dict[str, Any] = {"joints": joints, "source": f"{base.source} + {path}"}
-    from heubr_gait.io.inputs import FRICTION_RANGE, ZMP_MARGIN_RANGE
+    from heubr_gait.inputs.validation import FRICTION_RANGE, ZMP_MARGIN_RANGE
 
     (m_lo, m_hi), (f_lo, f_hi) = ZMP_MARGIN_RANGE, FRICTION_RANGE
     for key, ok, bound in (
@@ -260,7 +260,7 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None, robo
     base = base or limits_from_urdf(robot=robot)
     if path is None:
         return base
-    from heubr_gait.io.inputs import read_input_file
+    from heubr_gait.io.reading import read_input_file
 
     text = read_input_file(path, LimitFileError)  # a regular UTF-8 file of bounded size and depth
     p = Path(path)

@@ -1,6 +1,6 @@
 """Pieces shared by the command-line tools: the parser, exit codes, error mapping, signals, progress lines.
 
-What comes from outside is validated in :mod:`heubr_gait.io.inputs` (numbers, case
+What comes from outside is validated in :mod:`heubr_gait.inputs.validation` (numbers, case
 files, bounds); outputs go through :mod:`heubr_gait.io.files` (atomic writes, the
 output folder's ownership, lock and publishing).
 
@@ -25,8 +25,8 @@ from typing import Any, NoReturn
 
 from heubr_gait.cli.startup import record_exit
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
+from heubr_gait.inputs.validation import int_in_range, nonnegative_float, positive_float
 from heubr_gait.io.files import Interrupted, interrupt, outputs_published, published_path
-from heubr_gait.io.inputs import int_in_range, nonnegative_float, positive_float
 from heubr_gait.io.interrupts import state
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
@@ -305,7 +305,7 @@ def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool 
     """
     from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
     from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
-    from heubr_gait.io.inputs import float_in_range
+    from heubr_gait.inputs.validation import float_in_range
 
     parser.add_argument(
         "--force-split",
@@ -355,7 +355,7 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     The toe split: ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``,
     ``--toe-effort``.
     """
-    from heubr_gait.io.inputs import finite_float
+    from heubr_gait.inputs.validation import finite_float
     from heubr_gait.robots import DEFAULT_ROBOT, robot_names
     from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD
 

@@ -35,7 +35,7 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
-from heubr_gait.io.inputs import fps_arg, friction_arg
+from heubr_gait.inputs.validation import fps_arg, friction_arg
 
 PROG = "heubr-compare-gaits"
 REPORTS = ("report.json", "report.md")
@@ -115,9 +115,9 @@ def run(args: argparse.Namespace) -> int:
     """Validate every input, compute the cases and write the outputs into ``--out``; the exit status."""
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
     from heubr_gait.analysis.cases import load_cases, paper_cases
-    from heubr_gait.analysis.robot_sets import robot_paper_cases
+    from heubr_gait.inputs.validation import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
     from heubr_gait.io.files import OutputFolder
-    from heubr_gait.io.inputs import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
+    from heubr_gait.studies.robot_sets import robot_paper_cases
 
     args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
@@ -142,7 +142,7 @@ def run(args: argparse.Namespace) -> int:
         "use a coarser --dt or fewer cases",
     )
     if not args.no_animation:
-        from heubr_gait.viz.animation import check_animation_frames
+        from heubr_gait.reports.animation import check_animation_frames
 
         check_animation_frames([case.params.Tc for case in cases], args.fps)
     if args.envelope is not None:  # a bad envelope file fails before any work
@@ -161,9 +161,9 @@ def run(args: argparse.Namespace) -> int:
 def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     from heubr_gait.analysis.comparison import run_case
     from heubr_gait.compiled import compile_kernels
+    from heubr_gait.inputs.validation import case_folder
     from heubr_gait.io.files import write_atomic
-    from heubr_gait.io.inputs import case_folder
-    from heubr_gait.io.outputs import timeseries_text, write_report
+    from heubr_gait.reports.compare import timeseries_text, write_report
 
     progress = Progress(args.quiet)
     compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any
@@ -187,12 +187,12 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     figure_paths: list[str] = []
     if not args.no_figures:
         progress("figures")
-        from heubr_gait.viz.figures import write_figures
+        from heubr_gait.reports.figures import write_figures
 
         figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures", robot=robot)]
     if not args.no_animation:
         progress("animation.html")
-        from heubr_gait.viz.animation import AnimationTrack, write_animation_html
+        from heubr_gait.reports.animation import AnimationTrack, write_animation_html
 
         tracks = [
             AnimationTrack(
@@ -208,7 +208,7 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
         ]
         write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
     claims, robustness = _claims(results, args, robot, progress)
-    from heubr_gait.analysis.verdicts import searches_at_steps
+    from heubr_gait.studies.verdicts import searches_at_steps
 
     searches = searches_at_steps(results, progress)  # what the robot can do at the step of a case that fails
     progress("report")
@@ -240,8 +240,8 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
         claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
     if args.cases or args.no_robustness or robot.name != "heubr1":  # the admissible sets are HEUBR_1's
         return claims, None
-    from heubr_gait.analysis.parameter_sets import load_parameter_sets
-    from heubr_gait.analysis.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
+    from heubr_gait.studies.parameter_sets import load_parameter_sets
+    from heubr_gait.studies.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
 
     sets = load_parameter_sets()
     progress(f"robustness: the claims over {sets.n_sets} admissible parameter sets at {ROBUSTNESS_DT_S * 1000:g} ms")

@@ -10,7 +10,7 @@ both give identical results. ``--D VALUES`` gives the verdict at those step leng
 
 Exit status: 0 done; 1 the run failed for an outside reason (a killed worker process, a full disk); 2 bad
 command line, grid, limit file or output folder; 3 the Dask scheduler cannot be reached; 130/143 interrupted.
-The inputs are validated and the sweep bounded (:mod:`heubr_gait.io.inputs`) before the output folder is
+The inputs are validated and the sweep bounded (:mod:`heubr_gait.inputs.validation`) before the output folder is
 touched; the folder follows :class:`heubr_gait.io.files.OutputFolder`'s rules (``docs/cli.md``: locked for the
 run, the new files staged and moved into place only when the run succeeds, envelope.json last).
 """
@@ -40,7 +40,13 @@ from heubr_gait.cli.common import (
     stderr_line,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
-from heubr_gait.io.inputs import FRONTIER_RESOLUTION_RANGE, MAX_GRID_VALUES, MAX_JOBS, float_in_range, friction_arg
+from heubr_gait.inputs.validation import (
+    FRONTIER_RESOLUTION_RANGE,
+    MAX_GRID_VALUES,
+    MAX_JOBS,
+    float_in_range,
+    friction_arg,
+)
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
@@ -202,8 +208,8 @@ def run(args: argparse.Namespace) -> int:
         search_box,
     )
     from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.inputs.validation import check_cache_dir, check_envelope_grid
     from heubr_gait.io.files import OutputFolder
-    from heubr_gait.io.inputs import check_cache_dir, check_envelope_grid
 
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
     if not args.robot.has_committed_urdf and args.scheduler is not None:  # Dask workers know robots by name only
@@ -268,7 +274,7 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         FrontierPlan,
         search_box,
     )
-    from heubr_gait.io.inputs import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
+    from heubr_gait.inputs.validation import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
 
     box = search_box(args.robot, (), QUICK_FRONTIER_TC if args.quick else DEFAULT_FRONTIER_TC, settings)
     settings = box.settings
@@ -340,7 +346,7 @@ def _cache(args: argparse.Namespace, folder: Any) -> Any:
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
     from heubr_gait.envelope import FrontierSearch, RunOptions, run_frontier
-    from heubr_gait.envelope.report import write_reports
+    from heubr_gait.reports.envelope import write_reports
 
     plan, settings, bracket = planned
     out = folder.path
@@ -378,7 +384,7 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
 
 def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
     from heubr_gait.envelope import FrontierSearch, RunOptions, run_points
-    from heubr_gait.envelope.report import write_reports
+    from heubr_gait.reports.envelope import write_reports
 
     out = folder.path
     cache = _cache(args, folder)

@@ -4,7 +4,7 @@ Writes into ``DIR`` (default ``out/robots``)::
 
     robots.json  robots.md  robots.png
 
-(:mod:`heubr_gait.analysis.robot_comparison`, :mod:`heubr_gait.analysis.robot_comparison_report`). The
+(:mod:`heubr_gait.studies.robot_comparison`, :mod:`heubr_gait.reports.robots`). The
 frontiers' cache is ``DIR/.cache/<robot>`` (``--no-cache`` to skip it). A robot part that fails (its cases,
 one gait's frontier or CoT) is reported in the table and robots.json (``"failures"``) and the others go on.
 Exit status: 0 done (also with failed parts); 1 the run failed for an outside reason; 2 bad command line
@@ -33,7 +33,7 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
-from heubr_gait.io.inputs import MAX_JOBS, friction_arg, int_in_range, positive_float
+from heubr_gait.inputs.validation import MAX_JOBS, friction_arg, int_in_range, positive_float
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md", "robots.png")
@@ -45,8 +45,8 @@ def _names(text: str) -> tuple[str, ...]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``compare_robots`` command line (options, help, exit status)."""
-    from heubr_gait.analysis.robot_comparison import COT_SPEEDS, DEFAULT_JOBS, FULL_TC, QUICK_TC
     from heubr_gait.robots import robot_names
+    from heubr_gait.studies.robot_comparison import COT_SPEEDS, DEFAULT_JOBS, FULL_TC, QUICK_TC
 
     parser = OneLineParser(
         prog=PROG,
@@ -114,17 +114,17 @@ def validate(args: argparse.Namespace) -> Any:
         UnknownRobot, InvalidParameter: an unknown robot, a bad ``--dt``, cycle time or speed.
     """
     from heubr_gait.analysis.cases import scaled_paper_cases
-    from heubr_gait.analysis.robot_comparison import (
+    from heubr_gait.envelope.cost import frontier_speeds, search_ranges, speed_bound_mps
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.inputs.validation import check_samples_per_cycle
+    from heubr_gait.robots import robot
+    from heubr_gait.studies.robot_comparison import (
         COMMON_SPEED_MPS,
         ComparisonSettings,
         check_robot_names,
         cot_speeds,
         envelope_plan,
     )
-    from heubr_gait.envelope.cost import frontier_speeds, search_ranges, speed_bound_mps
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.io.inputs import check_samples_per_cycle
-    from heubr_gait.robots import robot
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
     speeds = args.cot_speeds
@@ -160,9 +160,9 @@ def validate(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, compare the robots and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.analysis.robot_comparison import compare_robots
-    from heubr_gait.analysis.robot_comparison_report import write_robots_reports
     from heubr_gait.io.files import OutputFolder
+    from heubr_gait.reports.robots import write_robots_reports
+    from heubr_gait.studies.robot_comparison import compare_robots
 
     settings = validate(args)
     out: Path = args.out

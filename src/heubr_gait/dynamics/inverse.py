@@ -31,10 +31,10 @@ from heubr_gait.compiled.stretch import gather_points, gather_stretch, joint_tor
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution, Stretch, force_distribution
 from heubr_gait.dynamics.force_split import METHOD_NAME
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.io.arguments import contact_timing as check_contact_timing
-from heubr_gait.io.arguments import friction as check_friction
-from heubr_gait.io.arguments import motion, planned_cycle, same_robot
-from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_call_samples
+from heubr_gait.inputs.arguments import contact_timing as check_contact_timing
+from heubr_gait.inputs.arguments import friction as check_friction
+from heubr_gait.inputs.arguments import motion, planned_cycle, same_robot
+from heubr_gait.inputs.validation import check_batch_samples, check_batch_size, check_call_samples
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
 from heubr_gait.planning.cycle import PlannedCycle
@@ -406,7 +406,7 @@ def _length(t: object) -> int:
 def _check_motion(t: np.ndarray, contacts: np.ndarray, locked_joints: tuple[str, ...]) -> np.ndarray:
     """:func:`inverse_dynamics`'s checks of the joints and contacts; returns ``contacts``.
 
-    The arrays' shapes and types are checked by :func:`heubr_gait.io.arguments.motion`.
+    The arrays' shapes and types are checked by :func:`heubr_gait.inputs.arguments.motion`.
     """
     if isinstance(locked_joints, str) or not all(isinstance(j, str) for j in locked_joints):
         raise InvalidParameter("locked_joints", locked_joints, f"must be a tuple of names among {list(JOINT_NAMES)}")
@@ -541,14 +541,14 @@ def inverse_dynamics(
             :func:`cycle_dynamics` computes it from the plan).
 
     Raises:
-        TooMuchWork: more than :data:`~heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples (the bound of a batch
+        TooMuchWork: more than :data:`~heubr_gait.inputs.validation.MAX_BATCH_SAMPLES` samples (the bound of a batch
             call; checked before anything is allocated).
         InvalidParameter: friction outside ``(0, 10]`` (as ``--friction``), a sample with no contact on the
             ground, an unknown force split, a force split that needs ``contact_timing`` without it, or a
             ``robot`` that is not a :class:`~heubr_gait.robots.base.Robot`.
         InvalidConfiguration: an array of the wrong shape or dtype, not finite, ``t`` negative or not
             increasing, ``contacts`` not bool of 6 columns, ``support_min_x > support_max_x``
-            (:func:`heubr_gait.io.arguments.motion`).
+            (:func:`heubr_gait.inputs.arguments.motion`).
     """
     friction = check_friction(friction)
     robot = as_robot(robot)
@@ -650,8 +650,8 @@ def cycle_dynamics_batch(
 
     Raises:
         InvalidParameter: the cycles were planned for different robots, or ``robot`` is not theirs.
-        TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` cycles or
-            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory); call it on
+        TooMuchWork: more than :data:`heubr_gait.inputs.validation.MAX_BATCH_CANDIDATES` cycles or
+            :data:`heubr_gait.inputs.validation.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory); call it on
             chunks of the list.
     """
     if isinstance(cycles, PlannedCycle) or not isinstance(cycles, Iterable):

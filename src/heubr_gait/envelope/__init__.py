@@ -15,7 +15,7 @@ One module per concept:
 - :mod:`~heubr_gait.envelope.sweep`: every gait's frontier, sensitivity and cost runs as units;
 - :mod:`~heubr_gait.envelope.units`: how the units run (processes, Dask) and their cache;
 - :mod:`~heubr_gait.envelope.points`: given points (``--D VALUES``) by the same point search;
-- :mod:`~heubr_gait.envelope.report`: envelope.json, envelope.md and the figure of either.
+- :mod:`~heubr_gait.reports.envelope`: envelope.json, envelope.md and the figure of either.
 """
 
 from heubr_gait.envelope.archive import ArchivedPoint, load_archive

@@ -23,8 +23,8 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.exceptions import HeubrGaitError
-from heubr_gait.io.inputs import read_input_file
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.planning.gait_params import GAITS, GaitParameters
 
 ARCHIVE_NAME = "frontier_archive.json"
@@ -101,7 +101,7 @@ def _finite(x: object) -> bool:
 def read_bounded_text(path: str | Path, max_bytes: int, error: Callable[[str, str], HeubrGaitError]) -> str:
     """The UTF-8 text of the JSON file ``path``, at most ``max_bytes`` bytes; else ``error(path, reason)``.
 
-    The package's one reader (:func:`heubr_gait.io.inputs.read_input_file`): a FIFO, a device or a folder is
+    The package's one reader (:func:`heubr_gait.io.reading.read_input_file`): a FIFO, a device or a folder is
     refused without blocking, the size before reading, the nesting before parsing.
     """
     return read_input_file(path, error, syntax="json", max_bytes=max_bytes, kind="a .json file")

@@ -4,7 +4,7 @@
 ``compare_gaits`` (the confirmation at 1 ms, the reported verdict). :func:`evaluate_batch` ranks a
 whole population of candidates of one gait at once with the batched API
 (:func:`heubr_gait.planning.cycle.plan_cycles`, :func:`heubr_gait.dynamics.inverse.cycle_dynamics_batch`), which
-gives the same cycles and torques as ``run_case`` (tested by ``tests/test_batch.py``).
+gives the same cycles and torques as ``run_case`` (tested by ``tests/planning/test_batch.py``).
 
 The merit (lower is better): the peak normalised load (max over driving joints of |tau|/effort and
 |v|/velocity limit) when every limit holds, so a feasible candidate has merit <= 1;

@@ -149,7 +149,7 @@ def code_version() -> str:
     root = Path(__file__).resolve().parent.parent
     for path in sorted(root.rglob("*.py")):
         rel = path.relative_to(root).as_posix()
-        if rel.startswith("cli/") or rel in ("envelope/report.py", "envelope/cost_report.py"):
+        if rel.startswith("cli/") or rel in ("reports/envelope.py", "reports/envelope_cost.py"):
             continue
         h.update(rel.encode())
         h.update(path.read_bytes())

@@ -30,7 +30,7 @@ from heubr_gait.exceptions import (  # noqa: F401  (GroundPenetration, Unreachab
     InvalidParameter,
     UnreachableStance,
 )
-from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_samples_per_cycle
+from heubr_gait.inputs.validation import check_batch_samples, check_batch_size, check_samples_per_cycle
 from heubr_gait.planning.batch import (  # noqa: F401  (GROUND_TOLERANCE_M: re-exported)
     GROUND_TOLERANCE_M,
     _BatchPlan,
@@ -178,7 +178,7 @@ def _planned(gait: str, params: Sequence[GaitParameters], steps: Sequence[float]
     s = np.concatenate([t, grid], axis=1)
     # the joint state and contact points on the samples by the compiled evaluation; the reach and ground check
     # on the samples and the grid, compiled, instant by instant (both tested against the numpy reference of
-    # tests/reference_planner.py)
+    # tests/support/reference_planner.py)
     ev = _evaluate_compiled(plan, t)
     q, v, a, points = ev.q, ev.v, ev.a, ev.points
     for x in (q, v, a, points):
@@ -237,7 +237,7 @@ def plan_cycle(
         InvalidParameter: unknown gait or preset, parameters of the wrong type, bad ``dt``, ``robot`` not a
             :class:`~heubr_gait.robots.base.Robot` (a name is refused), or ``params.alpha`` differs from the
             robot's; ``TooMuchWork`` (a subclass) if ``Tc / dt`` exceeds
-            ``heubr_gait.io.inputs.MAX_SAMPLES_PER_CYCLE``.
+            ``heubr_gait.inputs.validation.MAX_SAMPLES_PER_CYCLE``.
         UnreachableStance: a leg would have to be longer than ``max_leg_extension`` of its length.
         GroundPenetration: a foot point would go below the ground.
         HipBelowFoot: the hip would not be above the feet.
@@ -279,8 +279,8 @@ def plan_cycles(
         :class:`~heubr_gait.exceptions.HeubrGaitError` instances instead).
 
     Raises:
-        TooMuchWork: more than :data:`heubr_gait.io.inputs.MAX_BATCH_CANDIDATES` candidates, or more than
-            :data:`heubr_gait.io.inputs.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory with its
+        TooMuchWork: more than :data:`heubr_gait.inputs.validation.MAX_BATCH_CANDIDATES` candidates, or more than
+            :data:`heubr_gait.inputs.validation.MAX_BATCH_SAMPLES` samples in all (bounding a call's memory with its
             dynamics); call it on chunks of the list.
     """
     check_gait(gait)

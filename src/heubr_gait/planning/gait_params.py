@@ -325,7 +325,7 @@ _PAPER_COMMON: dict[str, Any] = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4
 _A_D03 = GaitParameters(D=0.3, H=1.0, x_h1=0.0, x_h3=0.0, **_PAPER_COMMON)
 _A_D05 = GaitParameters(D=0.5, H=0.8, x_h1=-0.05, x_h3=-0.05, **_PAPER_COMMON)
 # B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest (the class defaults above) is the best
-# set of the seeded search in heubr_gait.analysis.parameter_sets, rounded to 4 decimals, shared by B and C
+# set of the seeded search in heubr_gait.studies.parameter_sets, rounded to 4 decimals, shared by B and C
 # (docs/gaits.md).
 _BC_D05 = GaitParameters(**_PAPER_COMMON)
 # C with its toe acting: the same search's deepest bend of C's toe joint at lift-off within every limit

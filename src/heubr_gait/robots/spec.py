@@ -230,8 +230,8 @@ def spec_from_mapping(data: Mapping[str, Any], source: Path | None = None) -> Ro
 def read_spec(path: str | Path) -> RobotSpec:
     """The robot spec in the TOML file ``path`` (bounded, every field checked).
 
-    Read through the package's one reader (:func:`heubr_gait.io.inputs.read_input_file`): a regular file of
-    at most :data:`MAX_SPEC_BYTES`, nested at most :data:`~heubr_gait.io.inputs.MAX_NESTING_DEPTH` levels
+    Read through the package's one reader (:func:`heubr_gait.io.reading.read_input_file`): a regular file of
+    at most :data:`MAX_SPEC_BYTES`, nested at most :data:`~heubr_gait.inputs.validation.MAX_NESTING_DEPTH` levels
     (arrays, tables and dotted-key parts, counted on the text before the TOML parser runs).
 
     Raises:
@@ -239,7 +239,7 @@ def read_spec(path: str | Path) -> RobotSpec:
             :data:`MAX_SPEC_BYTES`, nested too deeply, not UTF-8 or not TOML.
         InvalidParameter: as :func:`spec_from_mapping`.
     """
-    from heubr_gait.io.inputs import read_input_file
+    from heubr_gait.io.reading import read_input_file
 
     text = read_input_file(
         path, RobotSpecError, syntax="toml", max_bytes=MAX_SPEC_BYTES, kind="a robot spec .toml file"

@@ -172,7 +172,7 @@ def read_xml(path: str | Path) -> tuple[ET.Element, str]:
             :data:`MAX_URDF_BYTES`, not UTF-8, nested deeper than :data:`MAX_XML_DEPTH`, with more than
             :data:`MAX_ELEMENTS` elements, or not well-formed XML.
     """
-    from heubr_gait.io.inputs import read_input_file
+    from heubr_gait.io.reading import read_input_file
 
     text = read_input_file(path, ModelLoadError, syntax="xml", max_bytes=MAX_URDF_BYTES, kind="a URDF file")
     return _scan(text, Path(path)), text

@@ -1,0 +1,383 @@
+"""What an actively driven toe buys each robot of the family, under its own limits (``scripts/compare_robots.py``).
+
+For every robot (:func:`heubr_gait.robots.robot_names`), three parts, each computed on its own:
+
+- **cases**: the paper's four cases for it, compare-gaits' (:func:`heubr_gait.studies.robot_sets.robot_paper_cases`)
+  through the comparison's code path (:func:`heubr_gait.analysis.comparison.run_case` and
+  :func:`heubr_gait.studies.case_records.case_record`), so every number is the one
+  ``compare_gaits --robot NAME`` reports: peak knee torque [N m] and peak ankle angle [rad] over both legs,
+  the cost of transport, stability and the least ZMP margin [m];
+- **frontier**: per gait the step and speed frontier (:func:`heubr_gait.envelope.run_frontier`, no
+  sensitivity, no restarts) under its URDF's limits, its cycle times, H range and bracket scaled by its leg
+  (:func:`heubr_gait.envelope.search_box`): longest step [m], top speed [m/s], every entry confirmed at 1 ms;
+- **cot**: per gait the cost-of-transport frontier (:func:`heubr_gait.envelope.cost.cost_frontier`) at a few
+  Froude-scaled speeds (HEUBR_1's times ``sqrt(k)``): the least cost over them, and the cost at the common
+  speed (the paper's cases' 0.25 m/s, scaled).
+
+The units (one robot's cases; one (robot, gait) frontier; one (robot, gait) CoT frontier) run on a process
+pool; a unit that fails is recorded as that robot's failure (what failed and why) and the others go on.
+:func:`compare_robots` returns the JSON-ready summary (:mod:`heubr_gait.studies.robot_comparison_summary`);
+the writers are in :mod:`heubr_gait.reports.robots`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
+from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
+from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
+from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+from heubr_gait.io.files import InsidePath
+
+GAITS: tuple[str, ...] = ("A", "B", "C")
+CASE_DT_S = 1e-3
+"""Sampling step of the paper cases [s] (``compare_gaits``' default)."""
+QUICK_TC: tuple[float, ...] = (1.0, 2.0)
+"""``--quick``'s frontier cycle times [s], HEUBR_1's (times ``sqrt(k)`` per robot); 2 s is the reference one."""
+FULL_TC: tuple[float, ...] = QUICK_FRONTIER_TC
+"""The default frontier cycle times [s], HEUBR_1's: ``heubr-envelope --quick``'s."""
+COT_SPEEDS: tuple[float, ...] = (0.15, 0.25, 0.35)
+"""HEUBR_1's cost-of-transport speeds [m/s] (times ``sqrt(k)`` per robot: the same Froude numbers)."""
+COMMON_SPEED_MPS = 0.25
+"""HEUBR_1's common speed [m/s] of the CoT comparison: the paper's cases' D / Tc = 0.5 m / 2 s, Froude-scaled."""
+FULL_COST_SETTINGS = CostSettings(retry_factor=0, repair_generations=0)
+"""The default run's CoT search: ``CostSettings``' population and generations, no retry, no repair pass."""
+DEFAULT_JOBS = 2
+"""Worker processes by default (this machine's cores)."""
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class ComparisonSettings:
+    """What :func:`compare_robots` runs (every field is in ``robots.json``).
+
+    Attributes:
+        robots: robot names, in order.
+        dt: sampling step of the paper cases [s].
+        friction: Coulomb coefficient of the force split.
+        force_split: the force distribution (``heubr_gait.dynamics.distributions``).
+        envelope_Tc: HEUBR_1's frontier cycle times [s], scaled by ``sqrt(k)`` per robot.
+        gaits: the frontier's and the CoT's gaits.
+        bracket: the frontier's settings (HEUBR_1's; scaled by ``k`` per robot).
+        cot_speeds: HEUBR_1's CoT speeds [m/s], scaled by ``sqrt(k)`` per robot.
+        common_speed: HEUBR_1's common CoT speed [m/s] (one of ``cot_speeds``), scaled the same way.
+        cot: the CoT search's settings (HEUBR_1's: ``cost_frontier`` scales them to the robot).
+        quick: the ``--quick`` settings (a label; the fields above are what runs).
+    """
+
+    robots: tuple[str, ...]
+    dt: float = CASE_DT_S
+    friction: float = DEFAULT_FRICTION
+    force_split: str = DEFAULT_FORCE_DISTRIBUTION
+    envelope_Tc: tuple[float, ...] = FULL_TC
+    gaits: tuple[str, ...] = GAITS
+    bracket: BracketSettings = QUICK_BRACKET
+    cot_speeds: tuple[float, ...] = COT_SPEEDS
+    common_speed: float = COMMON_SPEED_MPS
+    cot: CostSettings = FULL_COST_SETTINGS
+    quick: bool = False
+
+    @classmethod
+    def preset(cls, robots: tuple[str, ...], quick: bool, **fields: Any) -> ComparisonSettings:
+        """The ``--quick`` (``QUICK_TC``, ``QUICK_COST_SETTINGS``) or default settings, ``fields`` overriding."""
+        base: dict[str, Any] = {"envelope_Tc": QUICK_TC, "cot": QUICK_COST_SETTINGS} if quick else {}
+        given = {k: v for k, v in fields.items() if v is not None}
+        return cls(robots=robots, quick=quick, **(base | given))
+
+    def to_dict(self) -> dict[str, Any]:
+        """robots.json's ``"settings"``."""
+        return {
+            "robots": list(self.robots),
+            "quick": self.quick,
+            "case_dt_s": self.dt,
+            "friction": self.friction,
+            "force_split": self.force_split,
+            "envelope_Tc_heubr1_s": list(self.envelope_Tc),
+            "envelope_gaits": list(self.gaits),
+            "envelope_search": QUICK_SETTINGS.to_dict() | {"force_split": self.force_split},
+            "envelope_bracket_heubr1": dataclasses.asdict(self.bracket),
+            "cot_speeds_heubr1_mps": list(self.cot_speeds),
+            "cot_common_speed_heubr1_mps": self.common_speed,
+            "cot_search": self.cot.to_dict(),
+        }
+
+
+def froude_scaled(v: float, k: float) -> float:
+    """HEUBR_1's speed ``v`` [m/s] on a robot of leg ratio ``k``: the same Froude number ``v^2 / (g L)``."""
+    return round(v * math.sqrt(k), 4)
+
+
+def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
+    """The few numbers of one ``report.json`` case record this comparison shows."""
+    peaks = record["peak_abs"]
+    return {
+        "name": record["name"],
+        "role": record["role"],
+        "gait": record["gait"],
+        "D_m": record["params"]["D"],
+        "Tc_s": record["params"]["Tc"],
+        "stable": record["stable"],
+        "min_zmp_margin_m": record["min_zmp_margin_m"],
+        "peak_knee_torque_nm": max(peaks["torque"]["left_knee_joint"], peaks["torque"]["right_knee_joint"]),
+        "peak_ankle_angle_rad": max(peaks["angle"]["left_ankle_joint"], peaks["angle"]["right_ankle_joint"]),
+        "cost_of_transport": record["energy"]["cost_of_transport"],
+        "absolute_work_J": record["energy"]["absolute_work_J"],
+        "limit_violations": len(record["limit_violations"]),
+    }
+
+
+def pct(new: float | None, old: float | None) -> float | None:
+    """``100 (new / old - 1)`` [%], None where either is missing or ``old`` is 0."""
+    return None if new is None or not old else 100.0 * (new / old - 1.0)
+
+
+def robot_identity(name: str) -> dict[str, Any]:
+    """The robot's name, title, model record, leg length [m] and leg ratio ``k``."""
+    from heubr_gait.analysis.cases import leg_ratio
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    return {"name": name, "title": r.title, "model": r.report_model(), "leg_length_m": r.params.leg_length,
+            "scale_k": leg_ratio(r)}  # fmt: skip
+
+
+def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
+    """The paper cases of one robot (compare-gaits'), through ``run_case`` and ``case_record`` (report.json's)."""
+    from heubr_gait.analysis.comparison import run_case
+    from heubr_gait.robots import robot
+    from heubr_gait.studies.case_records import case_record
+    from heubr_gait.studies.robot_sets import robot_paper_cases
+
+    r = robot(name)
+    cases = []
+    for case in robot_paper_cases(r, {"dt": settings.dt})[0]:  # compare-gaits' cases
+        result = run_case(case, dt=settings.dt, friction=settings.friction, robot=r, force_split=settings.force_split)
+        cases.append(_case_summary(case_record(result)))
+    by = {c["role"]: c for c in cases}  # by the paper's case each stands for (their names give their own steps)
+    c = by["C_D0.5"]
+    versus = {
+        other: {
+            "knee_torque_pct": pct(c["peak_knee_torque_nm"], by[other]["peak_knee_torque_nm"]),
+            "ankle_angle_pct": pct(c["peak_ankle_angle_rad"], by[other]["peak_ankle_angle_rad"]),
+            "cost_of_transport_pct": pct(c["cost_of_transport"], by[other]["cost_of_transport"]),
+        }
+        for other in ("A_D0.5", "B_D0.5")
+    }
+    return {"cases": cases, "C_D0.5_vs": versus}
+
+
+def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
+    """One robot's frontier (no sensitivity) under its own URDF's limits: the plan and the search.
+
+    Its cycle times, H range and bracket are scaled by its leg (:func:`heubr_gait.envelope.search_box`).
+
+    Raises:
+        InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
+    """
+    from heubr_gait.envelope import FrontierPlan, FrontierSearch, search_box
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.inputs.validation import ENVELOPE_TC_RANGE, check_samples_per_cycle
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    quick = dataclasses.replace(QUICK_SETTINGS, force_split=settings.force_split)
+    box = search_box(r, (), settings.envelope_Tc, quick)
+    plan = FrontierPlan(box.Tc, settings.gaits, (), reference_Tc=box.reference_Tc)  # validated
+    lo, hi = ENVELOPE_TC_RANGE
+    for tc in plan.Tc:
+        if not lo <= tc <= hi:
+            raise InvalidParameter("--envelope-Tc", tc, f"{lo:g} <= Tc <= {hi:g} s on {r.title}", fix="drop it")
+        check_samples_per_cycle(tc, box.settings.confirm_dt, field="confirm_dt")
+    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    return plan, FrontierSearch(limits, box.settings, settings.bracket.scaled(box.scale_k), name)
+
+
+def cot_speeds(name: str, settings: ComparisonSettings) -> tuple[tuple[float, ...], float]:
+    """One robot's CoT speeds and common speed [m/s]: HEUBR_1's, Froude-scaled (:func:`froude_scaled`)."""
+    k = robot_identity(name)["scale_k"]
+    return tuple(froude_scaled(v, k) for v in settings.cot_speeds), froude_scaled(settings.common_speed, k)
+
+
+# ---------------------------------------------------------------- the units of work (run in the workers)
+def frontier_unit(
+    name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | InsidePath | None
+) -> list[dict[str, Any]]:
+    """One (robot, gait) frontier: its entries (``FrontierEntry.to_dict``), cached as the envelope caches it."""
+    from heubr_gait.envelope import FrontierPlan, RunOptions, run_frontier
+
+    plan, search = envelope_plan(name, settings)
+    one = FrontierPlan(plan.Tc, (gait,), (), reference_Tc=plan.reference_Tc)
+    env = run_frontier(one, search, RunOptions(jobs=1, cache_dir=cache_dir))
+    return [e.to_dict() for e in env.gaits[gait].entries]
+
+
+def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | InsidePath | None) -> dict[str, Any]:
+    """One (robot, gait) CoT frontier at the robot's Froude-scaled speeds (``CostFrontier.to_dict``).
+
+    Cached in ``cache_dir/cot-<sha256>.json`` as the envelope caches its units (read as untrusted input).
+    """
+    from heubr_gait.envelope.cost import COST_RECORD, cost_from_record, cost_frontier
+    from heubr_gait.envelope.units import UnitCache
+    from heubr_gait.robots import robot
+
+    r = robot(name)
+    speeds, _ = cot_speeds(name, settings)
+    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    cs = dataclasses.replace(
+        settings.cot, search=dataclasses.replace(settings.cot.search, force_split=settings.force_split)
+    )
+    cache = UnitCache(cache_dir, name)
+    payload = {"gait": gait, "speeds": list(speeds), "cost": cs.to_dict(), "limits": limits.fingerprint()}
+    path, hit = cache.lookup("cot", payload, COST_RECORD)
+    if hit is not None and len(hit) == 1 and cost_from_record(hit[0]) is not None:
+        return hit[0]
+    record = cost_frontier(gait, r, limits, speeds, None, cs).to_dict()
+    cache.store(path, [record])
+    return record
+
+
+UNITS: dict[str, Callable[..., Any]] = {"cases": robot_cases, "frontier": frontier_unit, "cot": cot_unit}
+
+
+def run_unit(kind: str, args: tuple[Any, ...]) -> tuple[bool, Any, float]:
+    """Run one unit: ``(True, result, cpu_s)``, or ``(False, "Type: message", cpu_s)`` if it raised."""
+    cpu0 = time.process_time()
+    try:
+        return True, UNITS[kind](*args), time.process_time() - cpu0
+    except Exception as e:  # recorded as the robot's failure (the report names it); the others go on
+        return False, f"{type(e).__name__}: {e}", time.process_time() - cpu0
+
+
+@dataclass(frozen=True)
+class Unit:
+    """One unit: its kind (``"cases"``, ``"frontier"``, ``"cot"``), robot, gait (None for the cases), arguments."""
+
+    kind: str
+    robot: str
+    gait: str | None
+    args: tuple[Any, ...]
+
+    @property
+    def label(self) -> str:
+        """``"<robot> <kind> [<gait>]"``."""
+        return f"{self.robot} {self.kind}" + (f" {self.gait}" if self.gait else "")
+
+
+def plan_units(settings: ComparisonSettings, cache_dir: Path | InsidePath | None) -> list[Unit]:
+    """Every unit, the longest first (frontiers, then CoT frontiers, then the cases)."""
+    units = []
+    for name in settings.robots:
+        cache = None if cache_dir is None else cache_dir / name
+        units += [Unit("frontier", name, g, (name, g, settings, cache)) for g in settings.gaits]
+    for name in settings.robots:
+        cache = None if cache_dir is None else cache_dir / name
+        units += [Unit("cot", name, g, (name, g, settings, cache)) for g in settings.gaits]
+    units += [Unit("cases", name, None, (name, settings)) for name in settings.robots]
+    return units
+
+
+def run_units(
+    units: Sequence[Unit], jobs: int, on_done: Callable[[Unit, bool, Any], None]
+) -> tuple[dict[tuple[str, str, str | None], tuple[bool, Any]], dict[str, float]]:
+    """Run ``units`` on ``jobs`` processes (1: in this process); the results by (kind, robot, gait), CPU [s] by kind."""
+    results: dict[tuple[str, str, str | None], tuple[bool, Any]] = {}
+    cpu = dict.fromkeys(UNITS, 0.0)
+    if jobs <= 1:
+        for u in units:
+            ok, value, c = run_unit(u.kind, u.args)
+            results[(u.kind, u.robot, u.gait)] = (ok, value)
+            cpu[u.kind] += c
+            on_done(u, ok, value)
+        return results, cpu
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        pending = {pool.submit(run_unit, u.kind, u.args): u for u in units}
+        while pending:
+            done = wait(pending, return_when=FIRST_COMPLETED).done
+            for fut in [f for f in pending if f in done]:  # in submission order
+                u = pending.pop(fut)
+                ok, value, c = fut.result()
+                results[(u.kind, u.robot, u.gait)] = (ok, value)
+                cpu[u.kind] += c
+                on_done(u, ok, value)
+    return results, cpu
+
+
+def _done_line(u: Unit, ok: bool, value: Any) -> str:
+    if not ok:
+        return f"{u.label} FAILED: {value}"
+    if u.kind == "cases":
+        return f"{u.label}: " + "; ".join(
+            f"{c['name']} {'stable' if c['stable'] else 'UNSTABLE'}, knee {c['peak_knee_torque_nm']:.1f} N m, "
+            f"ankle {c['peak_ankle_angle_rad']:.3f} rad" for c in value["cases"]
+        )  # fmt: skip
+    if u.kind == "frontier":
+        steps = [e["max_D_m"] for e in value if e["max_D_m"] is not None]
+        return f"{u.label}: longest step {max(steps):.2f} m" if steps else f"{u.label}: no feasible step"
+    cots = [p["cot"] for p in value["cot_frontier"]]
+    return f"{u.label}: least cost of transport {min(cots):.3f}" if cots else f"{u.label}: no feasible cycle"
+
+
+def compare_robots(
+    settings: ComparisonSettings,
+    jobs: int | None = None,
+    cache_dir: Path | InsidePath | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """``robots.json`` as a dict: per robot its cases, frontier, CoT and what the toe buys (module docstring).
+
+    ``jobs``: worker processes (default :data:`DEFAULT_JOBS`; 1 runs in this process). ``"run"`` holds the
+    work's CPU time [s] (this process and the workers; and the units' by part) and the failures' count.
+    """
+    say = progress or (lambda _message: None)
+    units = plan_units(settings, cache_dir)
+    n = len(units)
+    count = [0]
+
+    def on_done(u: Unit, ok: bool, value: Any) -> None:
+        count[0] += 1
+        say(f"[{count[0]}/{n}] {_done_line(u, ok, value)}")
+
+    say(f"{n} units ({len(settings.robots)} robots: cases, frontier and CoT of {len(settings.gaits)} gaits) "
+        f"on {jobs or DEFAULT_JOBS} processes")  # fmt: skip
+    cpu0 = time.process_time()
+    results, by_kind = run_units(units, jobs or DEFAULT_JOBS, on_done)
+    from heubr_gait.studies.robot_comparison_summary import robot_entry
+
+    robots = [robot_entry(name, settings, results) for name in settings.robots]
+    own = time.process_time() - cpu0  # with jobs == 1 the units ran here: counted once
+    cpu = own if (jobs or DEFAULT_JOBS) <= 1 else own + sum(by_kind.values())
+    return {
+        "settings": settings.to_dict(),
+        "robots": robots,
+        "run": {"cpu_s": cpu, "cpu_by_part_s": by_kind, "jobs": jobs or DEFAULT_JOBS, "units": n,
+                "failures": sum(len(r["failures"]) for r in robots), "load_average": list(os.getloadavg())},
+    }  # fmt: skip
+
+
+def check_robot_names(names: Sequence[str]) -> tuple[str, ...]:
+    """``names`` if each is a known robot, once.
+
+    Raises:
+        UnknownRobot: an unknown name (the message lists the known ones).
+        InvalidParameter: no name, or one given twice.
+    """
+    from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.robots import robot
+
+    if not names:
+        raise InvalidParameter("--robots", "", "at least one robot", fix="e.g. --robots heubr1,talos,g1")
+    for n in names:
+        robot(n)  # UnknownRobot
+    if len(set(names)) != len(names):
+        raise InvalidParameter("--robots", ",".join(names), "a robot is named twice", fix="name each once")
+    return tuple(names)

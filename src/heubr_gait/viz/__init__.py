@@ -1,1 +1,0 @@
-"""Pictures: the paper's figures, plotting helpers and the offline meshcat page."""
