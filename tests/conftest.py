@@ -7,7 +7,14 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 from tests.io.test_output_safety import CASE, SMALL, in_process
+
+# The same draws on every machine and every run (a property test that found a new example on one CI run and not
+# the next would be a test that depends on the run); explore new draws with --hypothesis-profile=explore.
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile("repeatable")
 
 
 @pytest.fixture

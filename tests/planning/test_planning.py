@@ -387,7 +387,10 @@ def test_every_admissible_draw_plans_a_valid_cycle_or_raises_a_documented_error(
         np.testing.assert_allclose(planned[key], expected[key], atol=1e-12)
     knees = cycle.q[:, [4, 8]]
     assert knees.min() > 0.0
-    events = tuple(sorted(set(event_times(gait, params).values())))  # C2 there: the jerk jumps
+    # C2 at the events and at mid-swing (the swing splines join rest to rest there): the jerk jumps, so the
+    # finite differences are not compared within 3 steps of them (a grid point can fall on mid-swing)
+    mid_swing = 0.5 * (params.Td + params.Tc)
+    events = tuple(sorted({*event_times(gait, params).values(), mid_swing}))
     ev, ea = finite_difference_errors(gait, params, np.linspace(0.0, params.Tc, 101), events)
     assert ev < 1e-4 and ea < 1e-3
 
