@@ -21,6 +21,7 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.studies import robot_comparison as rc
+from heubr_gait.studies import robot_comparison_settings as rcs
 from heubr_gait.studies.case_records import case_record
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -220,14 +221,14 @@ def test_every_robot_is_compared_by_default():
 
 
 def test_the_quick_preset_and_the_froude_scaled_speeds():
-    quick = rc.ComparisonSettings.preset(("g1",), True)
+    quick = rcs.ComparisonSettings.preset(("g1",), True)
     assert quick.envelope_Tc == (1.0, 2.0) and quick.bracket.restarts == 0 and quick.cot.retry_factor == 0
-    full = rc.ComparisonSettings.preset(("g1",), False, envelope_Tc=(2.0,))
+    full = rcs.ComparisonSettings.preset(("g1",), False, envelope_Tc=(2.0,))
     assert full.envelope_Tc == (2.0,) and full.cot.population == 16
-    k = rc.robot_identity("talos")["scale_k"]
-    speeds, common = rc.cot_speeds("talos", quick)
+    k = rcs.robot_identity("talos")["scale_k"]
+    speeds, common = rcs.cot_speeds("talos", quick)
     assert speeds == tuple(round(v * math.sqrt(k), 4) for v in (0.15, 0.25, 0.35)) and common == speeds[1]
-    assert rc.cot_speeds("heubr1", quick) == ((0.15, 0.25, 0.35), 0.25)
+    assert rcs.cot_speeds("heubr1", quick) == ((0.15, 0.25, 0.35), 0.25)
 
 
 @pytest.mark.parametrize(

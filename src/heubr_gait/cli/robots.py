@@ -46,7 +46,7 @@ def _names(text: str) -> tuple[str, ...]:
 def build_parser() -> argparse.ArgumentParser:
     """The ``compare_robots`` command line (options, help, exit status)."""
     from heubr_gait.robots import robot_names
-    from heubr_gait.studies.robot_comparison import COT_SPEEDS, DEFAULT_JOBS, FULL_TC, QUICK_TC
+    from heubr_gait.studies.robot_comparison_settings import COT_SPEEDS, DEFAULT_JOBS, FULL_TC, QUICK_TC
 
     parser = OneLineParser(
         prog=PROG,
@@ -118,10 +118,10 @@ def validate(args: argparse.Namespace) -> Any:
     from heubr_gait.exceptions import InvalidParameter
     from heubr_gait.inputs.validation import check_samples_per_cycle
     from heubr_gait.robots import robot
-    from heubr_gait.studies.robot_comparison import (
+    from heubr_gait.studies.robot_comparison import check_robot_names
+    from heubr_gait.studies.robot_comparison_settings import (
         COMMON_SPEED_MPS,
         ComparisonSettings,
-        check_robot_names,
         cot_speeds,
         envelope_plan,
     )

@@ -3,7 +3,7 @@
 Two defences, for two threats (``docs/envelope.md``, "The cache: what is trusted"):
 
 - **the seal** (:class:`CacheSeal`) catches accidents: every cache entry is written with a header naming its
-  unit's kind and key, :data:`~heubr_gait.envelope.units.CACHE_SCHEMA`, the package's version and source hash,
+  unit's kind and key, :data:`CACHE_SCHEMA`, the package's version and source hash,
   the robot's name and URDF hash and the limits' hash, and an HMAC-SHA256 tag of the header and the entries under
   a key derived from the schema, the version, the source and the robot. An entry copied under another unit's
   name (another robot's, another grid's), written by another version, or edited by hand is refused. The tag's
@@ -46,6 +46,17 @@ ORDER = ("robot", "robot_sha256", "limits_sha256", "schema", "package", "code_sh
 """The seal's fields, in the order they are compared (the first that differs is named)."""
 
 
+CACHE_SCHEMA = 2
+"""The cache's format: it enters every key and every seal (an entry of another format is another key)."""
+
+
+def package_version() -> str:
+    """The installed package's version (``heubr_gait.__version__``)."""
+    from heubr_gait import __version__
+
+    return __version__
+
+
 @dataclass(frozen=True)
 class CacheSeal:
     """The seal of the cache entries of one run: what wrote them (package, source, robot) and for which limits.
@@ -68,8 +79,6 @@ class CacheSeal:
 
     def header(self, path: InsidePath | Path) -> dict[str, Any]:
         """What the entry ``path`` (``<kind>-<key>.json``) must say about itself."""
-        from heubr_gait.envelope.units import CACHE_SCHEMA, package_version
-
         kind, _, key = Path(path.name).stem.partition("-")
         return {
             "schema": CACHE_SCHEMA, "package": package_version(), "code_sha256": self.code, "kind": kind, "key": key,

@@ -21,11 +21,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.envelope.trust import CACHE_SCHEMA, CacheSeal, package_version
 from heubr_gait.io.files import MAX_CACHE_ENTRY_BYTES, InsidePath
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
-
-CACHE_SCHEMA = 2
-"""The cache's format: it enters every key and every seal (an entry of another format is another key)."""
 
 POINT_RECORD: dict[str, Any] = {
     "D": POSITIVE,
@@ -164,13 +162,6 @@ def robot_fingerprint(robot_name: str) -> str:
     return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
 
 
-def package_version() -> str:
-    """The installed package's version (``heubr_gait.__version__``)."""
-    from heubr_gait import __version__
-
-    return __version__
-
-
 def _key(kind: str, payload: dict[str, Any], version: str, robot_name: str) -> str:
     text = json.dumps(
         {"kind": kind, **payload, "code": version, "robot": robot_fingerprint(robot_name), "schema": CACHE_SCHEMA,
@@ -227,8 +218,6 @@ class UnitCache:
     """
 
     def __init__(self, cache_dir: Any, robot_name: str) -> None:
-        from heubr_gait.envelope.trust import CacheSeal
-
         inside = cache_dir is None or isinstance(cache_dir, InsidePath)
         self.dir: InsidePath | None = cache_dir if inside else InsidePath(Path(cache_dir))
         self.version = code_version() if self.dir is not None else ""

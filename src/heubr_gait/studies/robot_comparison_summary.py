@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
-from heubr_gait.studies.robot_comparison import (
+from heubr_gait.studies.robot_comparison_settings import (
     GRAVITY,
     ComparisonSettings,
     cot_speeds,
