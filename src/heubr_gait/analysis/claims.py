@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.analysis.cases import step_words
+from heubr_gait.analysis.cases import PAPER_CASES, step_words
 from heubr_gait.analysis.comparison import JOINT_SLICE, CaseResult
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.gaits import PAPER_COMPARISON, Gait
@@ -453,7 +453,7 @@ def _case_claims(results: Mapping[str, CaseResult], window: str) -> list[Claim]:
 
     ``results`` by the paper's case each stands for; a claim's text gives the steps of the cases it compares.
     """
-    claims = [_stability(results[n], window) for n in ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5") if n in results]
+    claims = [_stability(results[n], window) for n in PAPER_CASES if n in results]
     pairs = (
         ("A_D0.5", "A_D0.3", "larger", "gait A at D = {ds} m needs a much larger {q} at the {k} than at D = {dr} m"),
         ("C_D0.5", "A_D0.5", "smaller", "gait C needs a much smaller {q} at the {k} than gait A at D = {dr} m"),
@@ -615,14 +615,15 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
     """Per gait ``{"max_D_at_Tc2_m", "max_speed_mps"}`` from an ``envelope.json``.
 
     Each number is null (no feasible point) or within what an envelope can find: ``0 < max_D_at_Tc2_m <= 5`` m
-    (:data:`heubr_gait.io.inputs.ENVELOPE_D_RANGE`), ``0 < max_speed_mps <= 50`` m/s (the longest step over the
-    shortest cycle time, :data:`heubr_gait.io.inputs.ENVELOPE_TC_RANGE`).
+    (:data:`heubr_gait.inputs.validation.ENVELOPE_D_RANGE`), ``0 < max_speed_mps <= 50`` m/s (the longest step over the
+    shortest cycle time, :data:`heubr_gait.inputs.validation.ENVELOPE_TC_RANGE`).
 
     Raises:
         EnvelopeFileError: missing, not JSON, without ``gaits.A/B/C`` and those two numbers, or a number
             out of those bounds.
     """
-    from heubr_gait.io.inputs import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE, read_input_file
+    from heubr_gait.inputs.validation import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE
+    from heubr_gait.io.reading import read_input_file
 
     upper = {"max_D_at_Tc2_m": ENVELOPE_D_RANGE[1], "max_speed_mps": ENVELOPE_D_RANGE[1] / ENVELOPE_TC_RANGE[0]}
 

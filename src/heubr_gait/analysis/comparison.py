@@ -19,7 +19,7 @@ from heubr_gait.exceptions import InvalidParameter, value_or_type
 from heubr_gait.gaits import ByLetter
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import field_names
-from heubr_gait.io.arguments import same_robot
+from heubr_gait.inputs.arguments import same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named

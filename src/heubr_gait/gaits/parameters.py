@@ -308,7 +308,7 @@ def _blame_given(base: GaitParameters, overrides: Mapping[str, object], error: I
 PAPER_COMMON: dict[str, Any] = {"Tc": 2.0, "beta": 0.5, "mu": 1.0, "alpha": 0.4636}
 """What the paper's four cases share: ``Tc`` [s], ``beta``, ``mu``, ``alpha`` [rad]."""
 # B and C: only D = 0.5 m and H = 0.95 m survive in the paper; the rest (the class defaults above) is the best
-# set of the seeded search in heubr_gait.analysis.parameter_sets, rounded to 4 decimals, shared by B and C
+# set of the seeded search in heubr_gait.studies.parameter_sets, rounded to 4 decimals, shared by B and C
 # (docs/gaits.md).
 BC_D05 = GaitParameters(**PAPER_COMMON)
 """The paper's D = 0.5 m case of gaits B and C (the presets ``B_D0.5`` and ``C_D0.5``)."""
