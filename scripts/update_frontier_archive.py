@@ -29,8 +29,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.cli.common import run_main
 from heubr_gait.cli.helptext import more_in_docs
 from heubr_gait.envelope.archive import (
@@ -72,7 +71,7 @@ def confirmed(p: ArchivedPoint) -> tuple[bool, str]:
         Unplannable: its params cannot be planned or analysed.
     """
     r = robot(p.robot)
-    limits = limits_from_urdf(robot=r)
+    limits = r.limits
     try:
         result = run_case(Case(f"{p.gait}_archived", p.gait, p.params.replace(dt=CONFIRM_DT)), dt=CONFIRM_DT,
                           friction=limits.friction, robot=r)  # fmt: skip
@@ -146,7 +145,7 @@ def _point(path: Path, where: str, name: str, gait: str, params: object, claims:
 
 def _limits_are_the_urdfs(data: dict[str, Any], path: Path, name: str) -> None:
     """Refuse a run whose limits are not its robot's URDF limits (10 mm, 0.8)."""
-    default = limits_from_urdf(robot=robot(name))
+    default = robot(name).limits
     given = data.get("limits")
     try:
         assert isinstance(given, dict)

@@ -15,8 +15,9 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import check_case_result
 from heubr_gait.io.inputs import MAX_BATCH_CANDIDATES, MAX_BATCH_SAMPLES, UNUSED_FIELDS
+from heubr_gait.robots import limits_from_urdf
 
 DT = 0.02
 

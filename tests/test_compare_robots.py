@@ -14,14 +14,13 @@ from pathlib import Path
 import pytest
 
 from heubr_gait.analysis import robot_comparison as rc
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.cli.envelope import main as envelope_main
 from heubr_gait.cli.robots import main
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.outputs import case_record
 from heubr_gait.planning.gait_params import GaitParameters
-from heubr_gait.robots import robot, robot_names
+from heubr_gait.robots import limits_from_urdf, robot, robot_names
 
 ROOT = Path(__file__).resolve().parents[1]
 # HEUBR_1's Tc = 2 s scaled to G1 (k = 0.6366): 1.5958 s; HEUBR_1's 0.25 m/s: 0.1995 m/s

@@ -3,7 +3,7 @@
 One small frontier per module (gaits A and C at 0.3 and 0.4 m/s, gait A at 0.4 m/s and 2.4 m/s, a light
 search); every reported point is re-run through ``run_case`` at 1 ms, its work integrated by hand from
 ``tau`` and ``v`` and its limits checked against the URDF's numbers here, independently of
-:mod:`heubr_gait.analysis.limits`.
+:mod:`heubr_gait.limits`.
 """
 
 from __future__ import annotations

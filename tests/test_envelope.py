@@ -3,7 +3,7 @@
 One reduced ``--quick`` frontier runs once per module (gaits A and C, Tc 1.25 and 2 s, the toe's
 effort and the ZMP margin scaled by 1.5); every frontier point it reports is re-run through
 ``run_case`` (the code path of compare_gaits) at 1 ms and checked against the URDF's numbers
-here, independently of :mod:`heubr_gait.analysis.limits`.
+here, independently of :mod:`heubr_gait.limits`.
 """
 
 from __future__ import annotations
@@ -21,15 +21,6 @@ import numpy as np
 import pytest
 
 from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import (
-    LimitFileError,
-    check_limits,
-    is_tighter,
-    limit_names,
-    limits_from_urdf,
-    load_limits,
-    scaled_limits,
-)
 from heubr_gait.cli.envelope import main
 from heubr_gait.envelope import (
     FREE_PARAMETERS,
@@ -42,7 +33,9 @@ from heubr_gait.envelope import (
     tightened,
 )
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.limits import LimitFileError, check_limits, is_tighter, limit_names, scaled_limits
 from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.robots import limits_from_urdf, load_limits
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -556,9 +549,9 @@ def test_the_screen_before_the_split_changes_no_candidates_feasibility(name):
     """evaluate_batch with and without the screen: the same feasible candidates, the same merits for those;
     every screened candidate is infeasible in the full check too. Candidates around the preset and at
     random in the box."""
-    from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope.evaluation import SCREENED, evaluate_batch
     from heubr_gait.planning.gait_params import PRESETS
+    from heubr_gait.robots import load_limits
 
     gait, preset = PRESETS[name]
     space = SearchSpace(gait, preset.D, preset.Tc, SearchSettings())

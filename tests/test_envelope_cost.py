@@ -14,12 +14,12 @@ import math
 import pytest
 from tests.test_frontier import _within_urdf_limits
 
-from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_SETTINGS, FrontierPlan, FrontierSearch, RunOptions, run_frontier
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, SPEED_STEP_MPS
 from heubr_gait.envelope.report import envelope_markdown
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.robots import limits_from_urdf
 
 COST = dataclasses.replace(QUICK_COST_SETTINGS, population=6, generations=2)
 

@@ -1,7 +1,7 @@
 """The frontier with D a decision variable: the maximiser, the archive, the restarts, the gap rule.
 
 The archived points are checked at 1 ms against the URDF's numbers written out here, independently of
-:mod:`heubr_gait.analysis.limits`; the frontier runs are small (two cycle times, the quick effort) but real.
+:mod:`heubr_gait.limits`; the frontier runs are small (two cycle times, the quick effort) but real.
 """
 
 from __future__ import annotations
@@ -17,13 +17,13 @@ import numpy as np
 import pytest
 
 from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.envelope import QUICK_BRACKET, FrontierEntry, FrontierSearch, PointResult, SearchSettings
 from heubr_gait.envelope.archive import ArchiveError, archive_text, load_archive, parse_archive
 from heubr_gait.envelope.continuation import _gap_rule, _Walk, gait_frontier, point_starts
 from heubr_gait.envelope.frontier import search_and_certify
 from heubr_gait.envelope.maximise import OptimumSettings, StepProblem, maximise_step
 from heubr_gait.planning.gait_params import PRESETS
+from heubr_gait.robots import limits_from_urdf
 from heubr_gait.robots.params import JOINT_NAMES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -155,7 +155,7 @@ def test_an_independent_restart_with_another_seed_does_not_beat_any_entry_by_mor
 
 @pytest.mark.slow
 def test_the_archive_script_adds_a_runs_confirmed_points_once_and_checks_them(tmp_path):
-    from heubr_gait.analysis.limits import limits_from_urdf as urdf
+    from heubr_gait.robots import limits_from_urdf as urdf
 
     point = next(p for p in load_archive() if p.gait == "C")
     run = tmp_path / "run"

@@ -22,7 +22,6 @@ from pathlib import Path
 
 import pytest
 
-from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_SETTINGS, FrontierEntry, FrontierSearch, Grid, PointResult
 from heubr_gait.envelope import points as points_module
 from heubr_gait.envelope import sweep as sweep_module
@@ -39,6 +38,7 @@ from heubr_gait.envelope.points import row_key, run_points
 from heubr_gait.envelope.sweep import FrontierPlan, run_frontier
 from heubr_gait.envelope.trust import CacheSeal
 from heubr_gait.envelope.units import POINT_RECORD, CacheReader, RunOptions, code_version
+from heubr_gait.robots import limits_from_urdf
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMITTED = default_archive_path()

@@ -20,12 +20,12 @@ import numpy as np
 import pytest
 
 import heubr_gait as hg
-from heubr_gait.analysis.limits import LimitFileError
 from heubr_gait.envelope.space import SearchSettings
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, ModelLoadError, RobotSpecError, TooMuchWork
 from heubr_gait.io.files import read_manifest
 from heubr_gait.io.inputs import MAX_BATCH_SAMPLES, check_output_file
 from heubr_gait.io.jsonio import MAX_JSON_DEPTH, TooDeep, json_depth, loads_bounded
+from heubr_gait.limits import LimitFileError
 from heubr_gait.robots import reduction
 from heubr_gait.robots.automatic import reduce_urdf
 from heubr_gait.robots.reduction import example_robot_data_dir

@@ -9,8 +9,7 @@ import math
 import pytest
 
 from artefacts import assert_same_json
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import check_case_result, load_limits
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     DEFAULT_PATH,
@@ -21,7 +20,7 @@ from heubr_gait.analysis.parameter_sets import (
     load_parameter_sets,
 )
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots import robot
+from heubr_gait.robots import load_limits, robot
 
 SETS = load_parameter_sets()
 DATA = json.loads(DEFAULT_PATH.read_text())

@@ -32,7 +32,7 @@ def test_all_is_sorted_and_every_name_in_it_resolves():
 
 
 def test_the_tutorials_names_are_the_packages_own_objects():
-    from heubr_gait.analysis.limits import check_case_result
+    from heubr_gait.analysis.comparison import check_case_result
     from heubr_gait.envelope.point import search_feasible
     from heubr_gait.robots import robot
     from heubr_gait.viz.animation import write_animation_html

@@ -11,7 +11,6 @@ import pinocchio as pin
 import pytest
 
 from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.cli.envelope import main
 from heubr_gait.envelope import (
     QUICK_D,
@@ -24,7 +23,7 @@ from heubr_gait.envelope import (
     search_box,
 )
 from heubr_gait.planning.gait_params import GaitParameters
-from heubr_gait.robots import robot
+from heubr_gait.robots import limits_from_urdf, robot
 from heubr_gait.robots.params import JOINT_NAMES
 
 # One point of Talos, gaits A and C, every process of the pool (the robot reaches it by name).
@@ -109,8 +108,8 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
 
 
 def test_the_row_cache_key_names_the_robot():
-    from heubr_gait.analysis.limits import limits_from_urdf
     from heubr_gait.envelope import FrontierSearch
+    from heubr_gait.robots import limits_from_urdf
 
     limits, version = limits_from_urdf(), code_version()
     keys = {row_key(FrontierSearch(limits, QUICK_SETTINGS, robot_name=n), "C", 2.0, (0.3,), version)
@@ -171,8 +170,8 @@ def test_talos_on_a_dask_worker_gives_the_local_result(talos_run, tmp_path):
 
 
 def test_the_sensitivity_of_a_robot_with_real_limits_scales_only_what_we_assumed():
-    from heubr_gait.analysis.limits import limit_names
     from heubr_gait.envelope import assumed_limits, default_sensitivity
+    from heubr_gait.limits import limit_names
 
     talos = robot("talos")
     assert assumed_limits(robot("heubr1")) == limit_names()  # every limit of HEUBR_1 is ours

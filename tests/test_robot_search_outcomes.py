@@ -11,7 +11,7 @@ import pytest
 
 import heubr_gait as hg
 from heubr_gait.analysis.cases import RESTRICTION_EDGE_RAD, SCALED_ORIGIN, restriction_clips, scaled_paper_cases
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import check_case_result
 from heubr_gait.analysis.parameter_sets import BC_FIELDS, BCSearch, _merit, check_set
 from heubr_gait.analysis.robot_sets import (
     A_FIELDS,
@@ -22,7 +22,7 @@ from heubr_gait.analysis.robot_sets import (
     search_robot,
 )
 from heubr_gait.planning.gait_params import PRESETS, UNUSED_FIELDS
-from heubr_gait.robots import robot_names
+from heubr_gait.robots import limits_from_urdf, robot_names
 from heubr_gait.robots.params import HEUBR1
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,10 +12,11 @@ import pytest
 import heubr_gait as hg
 from heubr_gait.analysis import robot_sets
 from heubr_gait.analysis.cases import SCALED_ORIGIN, leg_ratio, scaled_paper_cases
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import check_case_result
 from heubr_gait.analysis.robot_sets import A_H_RANGE, load_robot_sets, robot_paper_cases
 from heubr_gait.analysis.verdicts import exceeded_limits
 from heubr_gait.cli.compare import main as compare_main
+from heubr_gait.robots import limits_from_urdf
 from heubr_gait.robots.toe import ToeSplit
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 
 from heubr_gait.analysis.cases import PAPER_CASES, paper_cases
-from heubr_gait.analysis.comparison import Case, CaseResult, run_case
-from heubr_gait.analysis.limits import check_case_result, load_limits
+from heubr_gait.analysis.comparison import Case, CaseResult, check_case_result, run_case
 from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     DEFAULT_PATH,
@@ -28,7 +27,7 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.io.outputs import hip_backward_m
 from heubr_gait.planning.cycle import plan_cycle, plan_cycles, plan_state
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters
-from heubr_gait.robots import robot
+from heubr_gait.robots import load_limits, robot
 
 SETS = load_parameter_sets()
 DATA = json.loads(DEFAULT_PATH.read_text())

@@ -17,8 +17,7 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as _distribution_version
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.analysis.comparison import Case, CaseResult, run_case
-from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, limits_from_urdf, load_limits
+from heubr_gait.analysis.comparison import Case, CaseResult, check_case_result, run_case
 from heubr_gait.dynamics.inverse import CycleDynamics, cycle_dynamics, cycle_dynamics_batch, inverse_dynamics
 from heubr_gait.exceptions import (
     CaseCannotWalk,
@@ -33,9 +32,10 @@ from heubr_gait.exceptions import (
     TooMuchWork,
     UnreachableStance,
 )
+from heubr_gait.limits import LimitCheck, Limits
 from heubr_gait.planning.cycle import PlannedCycle, plan_cycle, plan_cycles
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters, gait_parameters
-from heubr_gait.robots import Robot, robot, robot_names
+from heubr_gait.robots import Robot, limits_from_urdf, load_limits, robot, robot_names
 from heubr_gait.robots.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
 

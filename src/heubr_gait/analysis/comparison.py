@@ -17,6 +17,7 @@ from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceD
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter, value_or_type
 from heubr_gait.io.arguments import same_robot
+from heubr_gait.limits import LimitCheck, Limits, check_limits, check_same_robot
 from heubr_gait.planning.cycle import PlannedCycle, contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.planning.gait_params import UNUSED_FIELDS, check_gait, field_names
 from heubr_gait.robots import Robot, as_robot
@@ -117,44 +118,38 @@ class CaseResult:
         """Where the cycle leaves the robot's joint limits (its URDF's, or assumed: ``Robot.limits_source``).
 
         Position for every joint; velocity and effort for the driving joints only
-        (a locked toe's torque is a structural reaction, not a driving torque).
+        (a locked toe's torque is a structural reaction, not a driving torque). The records of the one check
+        (:attr:`heubr_gait.limits.LimitCheck.violations`) against the robot's joint limits.
 
         Raises:
             InvalidParameter: ``robot`` is given and is not the case's own.
         """
-        out: list[dict[str, Any]] = []
         robot = same_robot(self.robot, robot, "the case was analysed")
-        q, v, tau = self.cycle.q[:, robot.joint_slice], self.cycle.v[:, robot.joint_slice], self.dynamics.tau
-        for i, joint in enumerate(JOINT_NAMES):
-            lim = robot.joint_limits[joint]
-            lo, hi = float(q[:, i].min()), float(q[:, i].max())
-            if lo < lim.lower_rad:
-                out.append({"joint": joint, "quantity": "position", "value": lo, "limit": lim.lower_rad, "unit": "rad"})
-            if hi > lim.upper_rad:
-                out.append({"joint": joint, "quantity": "position", "value": hi, "limit": lim.upper_rad, "unit": "rad"})
-            if joint in self.dynamics.locked_joints:
-                continue
-            peak_v, peak_tau = float(np.abs(v[:, i]).max()), float(np.abs(tau[:, i]).max())
-            if peak_v > lim.velocity_radps:
-                out.append(
-                    {
-                        "joint": joint,
-                        "quantity": "velocity",
-                        "value": peak_v,
-                        "limit": lim.velocity_radps,
-                        "unit": "rad/s",
-                    }
-                )
-            if peak_tau > lim.effort_nm:
-                out.append(
-                    {"joint": joint, "quantity": "effort", "value": peak_tau, "limit": lim.effort_nm, "unit": "N m"}
-                )
-        return out
+        return list(check_case_result(self, Limits(robot.joint_limits, robot=robot.name)).violations)
 
     @property
     def double_support(self) -> np.ndarray:
         """(N,) bool mask of the double-support samples."""
         return np.asarray(self.cycle.phase) == "DS"
+
+
+def check_case_result(result: CaseResult, limits: Limits) -> LimitCheck:
+    """:func:`~heubr_gait.limits.check_limits` of a :class:`CaseResult` against its robot's limits.
+
+    Raises:
+        InvalidParameter: ``result`` is not a ``CaseResult``, ``limits`` not a :class:`~heubr_gait.limits.Limits`,
+            or the limits of another robot than the result's (:func:`~heubr_gait.limits.check_same_robot`).
+    """
+    if not isinstance(result, CaseResult):
+        raise InvalidParameter(
+            "result",
+            value_or_type(result),
+            "must be a heubr_gait.CaseResult",
+            fix="pass what hg.run_case(...) returns",
+        )
+    check_same_robot(limits, result.robot, f"case {result.case.name}")
+    cyc, dyn = result.cycle, result.dynamics
+    return check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
 
 
 def run_case(

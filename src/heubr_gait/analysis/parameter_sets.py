@@ -6,7 +6,7 @@ For B and C the paper states only ``D``, ``H``, ``Tc``, ``beta``, ``mu`` and ``a
 chooses the rest (``x_h1``, ``x_h3``, ``varphi1``, ``psi1``, ``phi1``, ``gamma``, ``heel_off_fraction``)
 in the box :class:`BCSearch` inside the paper's restrictions and event order, by
 ``scipy.optimize.differential_evolution`` (seeded) for the largest least ZMP margin [m] of the two gaits
-within every URDF joint limit (:func:`heubr_gait.analysis.limits.check_case_result`). The best feasible
+within every URDF joint limit (:func:`heubr_gait.analysis.comparison.check_case_result`). The best feasible
 candidate, confirmed at 1 ms, is the preset. :func:`search_toe` runs the same search for the deepest bend of
 C's toe joint at lift-off (the ``C_D0.5_toe`` preset). The robustness sample is a seeded random walk inside
 the feasible region (:func:`walk_feasible`): two chains, from the preset and from the toe set, each step a
@@ -30,11 +30,12 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import LimitCheck, Limits, check_case_result, load_limits
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.envelope import tightened
 from heubr_gait.exceptions import HeubrGaitError, InputFileError, InvalidParameter, shown
+from heubr_gait.limits import LimitCheck, Limits
 from heubr_gait.planning.gait_params import GaitParameters
+from heubr_gait.robots import load_limits
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot

@@ -31,11 +31,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.analysis.limits import DEFAULT_FRICTION, limits_from_urdf
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
 from heubr_gait.io.files import InsidePath
+from heubr_gait.limits import DEFAULT_FRICTION
 
 GAITS: tuple[str, ...] = ("A", "B", "C")
 CASE_DT_S = 1e-3
@@ -196,7 +196,7 @@ def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
         if not lo <= tc <= hi:
             raise InvalidParameter("--envelope-Tc", tc, f"{lo:g} <= Tc <= {hi:g} s on {r.title}", fix="drop it")
         check_samples_per_cycle(tc, box.settings.confirm_dt, field="confirm_dt")
-    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    limits = r.limits.replace(friction=settings.friction)
     return plan, FrontierSearch(limits, box.settings, settings.bracket.scaled(box.scale_k), name)
 
 
@@ -230,7 +230,7 @@ def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path
 
     r = robot(name)
     speeds, _ = cot_speeds(name, settings)
-    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    limits = r.limits.replace(friction=settings.friction)
     cs = dataclasses.replace(
         settings.cot, search=dataclasses.replace(settings.cot.search, force_split=settings.force_split)
     )

@@ -30,7 +30,6 @@ import numpy as np
 
 from heubr_gait.analysis.cases import leg_ratio, restriction_clips, scaled_paper_cases
 from heubr_gait.analysis.comparison import Case
-from heubr_gait.analysis.limits import LimitCheck, Limits, limits_from_urdf
 from heubr_gait.analysis.parameter_sets import (
     BC_FIELDS,
     BCSearch,
@@ -43,6 +42,7 @@ from heubr_gait.analysis.parameter_sets import (
     first_confirmed,
     unit_point,
 )
+from heubr_gait.limits import LimitCheck, Limits
 from heubr_gait.planning.gait_params import PRESETS, GaitParameters
 
 if TYPE_CHECKING:
@@ -128,7 +128,7 @@ def search_robot(
     robot: Robot, search: BCSearch = ROBOT_SEARCH, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
     """The robot's searched values per paper case (``{"A_D0.3": {...}, ..., "BC": {...}}``), statistics, outcomes."""
-    limits = limits_from_urdf(robot=robot)
+    limits = robot.limits
     values: dict[str, Any] = {}
     stats: dict[str, Any] = {}
     outcome: dict[str, Any] = {}

@@ -57,12 +57,12 @@ def exceeded_limits(result: CaseResult) -> list[dict[str, Any]]:
 def binding_limit(result: CaseResult) -> str | None:
     """The limit the case violates most (``"right_ankle_joint effort"``, ``"zmp margin"``, ``"friction"``).
 
-    As the envelope names limits (:class:`heubr_gait.analysis.limits.LimitCheck`), with a required ZMP
+    As the envelope names limits (:class:`heubr_gait.limits.LimitCheck`), with a required ZMP
     margin of 0 (the ``stable`` verdict's); None when the case is stable and within every limit.
     """
-    from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+    from heubr_gait.analysis.comparison import check_case_result
 
-    limits = limits_from_urdf(robot=result.robot, min_zmp_margin_m=0.0, friction=result.dynamics.friction)
+    limits = result.robot.limits.replace(min_zmp_margin_m=0.0, friction=result.dynamics.friction)
     return check_case_result(result, limits).binding
 
 
@@ -135,13 +135,13 @@ def search_at_step(result: CaseResult) -> StepSearch:
     """Whether other parameters of the case's gait, at its ``D`` and ``Tc``, are stable and within every limit.
 
     The envelope's search with its defaults (the robot's URDF limits, the case's friction coefficient, the
-    envelope's ZMP margin :data:`heubr_gait.analysis.limits.DEFAULT_MIN_ZMP_MARGIN_M`).
+    envelope's ZMP margin :data:`heubr_gait.limits.DEFAULT_MIN_ZMP_MARGIN_M`).
     """
-    from heubr_gait.analysis.limits import DEFAULT_MIN_ZMP_MARGIN_M, limits_from_urdf
     from heubr_gait.envelope.point import search_feasible
+    from heubr_gait.limits import DEFAULT_MIN_ZMP_MARGIN_M
 
     p, robot = result.case.params, result.robot
-    limits = limits_from_urdf(robot=robot, friction=result.dynamics.friction)
+    limits = robot.limits.replace(friction=result.dynamics.friction)
     point = search_feasible(result.case.gait, p.D, p.Tc, limits=limits, robot=robot)
     return StepSearch.from_point(point, DEFAULT_MIN_ZMP_MARGIN_M)
 

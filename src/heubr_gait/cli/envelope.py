@@ -190,7 +190,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, sweep the frontiers and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.analysis.limits import load_limits
     from heubr_gait.envelope import (
         DEFAULT_D,
         DEFAULT_TC,
@@ -204,6 +203,7 @@ def run(args: argparse.Namespace) -> int:
     from heubr_gait.exceptions import InvalidParameter
     from heubr_gait.io.files import OutputFolder
     from heubr_gait.io.inputs import check_cache_dir, check_envelope_grid
+    from heubr_gait.robots import load_limits
 
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
     if not args.robot.has_committed_urdf and args.scheduler is not None:  # Dask workers know robots by name only
@@ -239,9 +239,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
-    from heubr_gait.analysis.limits import limit_names
     from heubr_gait.envelope import default_sensitivity
     from heubr_gait.exceptions import InvalidParameter
+    from heubr_gait.limits import limit_names
 
     text = args.sensitivity
     if text is None:

@@ -44,7 +44,7 @@ from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.robots.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
 
 if TYPE_CHECKING:
-    from heubr_gait.analysis.limits import LimitCheck, Limits
+    from heubr_gait.limits import LimitCheck, Limits
 
 DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
@@ -128,21 +128,21 @@ class CycleDynamics:
         return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
 
     def limit_check(self, limits: Limits | Robot | None = None) -> LimitCheck:
-        """How much of every limit the motion uses: a :class:`heubr_gait.analysis.limits.LimitCheck`.
+        """How much of every limit the motion uses: a :class:`heubr_gait.limits.LimitCheck`.
 
         The check has ``feasible``, ``binding``, ``usage`` by limit and ``worst()``.
 
-        ``limits``: a :class:`heubr_gait.analysis.limits.Limits`, or None (or :attr:`robot` itself) for the
+        ``limits``: a :class:`heubr_gait.limits.Limits`, or None (or :attr:`robot` itself) for the
         limits of its robot's URDF. The friction limit counts the samples this result found without a valid
         split (at its own ``friction``).
 
         Raises:
             InvalidParameter: ``limits`` is neither, or a robot other than :attr:`robot`.
         """
-        from heubr_gait.analysis.limits import Limits, check_limits, check_same_robot, limits_from_urdf
+        from heubr_gait.limits import Limits, check_limits, check_same_robot
 
         if limits is None or isinstance(limits, Robot):
-            limits = limits_from_urdf(robot=same_robot(self.robot, limits, "the motion was analysed"))
+            limits = same_robot(self.robot, limits, "the motion was analysed").limits
         elif not isinstance(limits, Limits):
             raise InvalidParameter(
                 "limits", limits, "must be a Limits or None (the limits of its robot's URDF)", fix="drop the argument"

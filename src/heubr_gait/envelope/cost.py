@@ -24,7 +24,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.cost_search import (
     QUICK_COST_SETTINGS,
     CostPoint,
@@ -34,6 +33,7 @@ from heubr_gait.envelope.cost_search import (
 )
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork
 from heubr_gait.io.jsonio import FINITE
+from heubr_gait.limits import Limits
 from heubr_gait.planning.gait_params import GaitParameters, check_gait
 
 if TYPE_CHECKING:
@@ -239,7 +239,6 @@ def cost_frontier(
         InvalidParameter: an unknown gait, a speed outside the ranges' bounds, a robot that is not a Robot.
         TooMuchWork: more than :data:`MAX_SPEEDS` speeds, or a worst case above :data:`MAX_EVALUATIONS`.
     """
-    from heubr_gait.analysis.limits import limits_from_urdf
     from heubr_gait.robots import as_robot
 
     gait = check_gait(gait)
@@ -249,8 +248,8 @@ def cost_frontier(
     D_range, Tc_range, cs = search_ranges(robot, settings or CostSettings())
     walk = frontier_speeds(speeds, top_speed_mps, speed_bound_mps(D_range, Tc_range))
     if limits is not None and not isinstance(limits, Limits):
-        raise InvalidParameter("limits", limits, "must be a Limits (heubr_gait.analysis.limits)")
-    limits = limits if limits is not None else limits_from_urdf(robot=robot)
+        raise InvalidParameter("limits", limits, "must be a Limits (heubr_gait.limits)")
+    limits = limits if limits is not None else robot.limits
     worst = len(walk) * cs.max_evaluations
     if worst > MAX_EVALUATIONS:
         raise TooMuchWork("settings", f"{worst} evaluations at worst", f"at most {MAX_EVALUATIONS}",

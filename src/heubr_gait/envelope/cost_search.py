@@ -22,12 +22,13 @@ import numpy as np
 from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
-from heubr_gait.analysis.limits import Limits, check_case_result, check_limits
+from heubr_gait.analysis.comparison import check_case_result
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.dynamics.energy import energy
 from heubr_gait.envelope.evaluation import SCREENED, Evaluation, _plan_each, _ranked, _screen, _unplanned
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions, tightened
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
+from heubr_gait.limits import Limits, check_limits
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import JOINT_NAMES
 

@@ -21,7 +21,6 @@ from typing import Any
 
 import numpy as np
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import evaluate
 from heubr_gait.envelope.maximise import (
     Candidate,
@@ -34,6 +33,7 @@ from heubr_gait.envelope.maximise import (
 from heubr_gait.envelope.point import PointResult, result_of, search_feasible
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.limits import Limits
 
 RESOLUTION_M = 0.01
 """The frontier's resolution in D [m]: a frontier point is on this lattice, the step one resolution longer is not

@@ -24,9 +24,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import LimitCheck, Limits, check_limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
+from heubr_gait.limits import LimitCheck, Limits, check_limits
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import JOINT_NAMES
 
@@ -85,7 +85,7 @@ def evaluate(
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> Evaluation:
     """Plan and analyse one candidate by ``run_case`` (the comparison's code path) and rank it."""
-    from heubr_gait.analysis.limits import check_case_result
+    from heubr_gait.analysis.comparison import check_case_result
 
     try:
         case = Case(f"{gait}_candidate", gait, params)

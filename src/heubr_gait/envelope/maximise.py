@@ -30,10 +30,10 @@ import numpy as np
 from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions, tightened
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.limits import Limits
 from heubr_gait.planning.gait_params import GaitParameters
 
 UNPLANNED_VIOLATION = 20.0

@@ -29,10 +29,10 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
 from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, value_or_type
+from heubr_gait.limits import Limits
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.base import Robot
 
@@ -187,7 +187,7 @@ def search_feasible(
         D: step length [m].
         Tc: cycle time [s].
         limits: the limits every gait must respect (None: the robot's URDF limits,
-            :func:`heubr_gait.analysis.limits.limits_from_urdf`).
+            :func:`heubr_gait.robots.limits_from_urdf`).
         settings: search effort and safety factors (``population``, ``generations``; None:
             :data:`DEFAULT_SEARCH`, its H range scaled to the robot's leg).
         warm: box points to start from (the neighbour's best first).
@@ -196,12 +196,12 @@ def search_feasible(
     Returns:
         The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
     """
-    from heubr_gait.analysis.limits import check_same_robot, limits_from_urdf
+    from heubr_gait.limits import check_same_robot
     from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
     _check_search_arguments(D, Tc, settings, warm)
-    limits = check_same_robot(limits, robot, "the search") if limits is not None else limits_from_urdf(robot=robot)
+    limits = check_same_robot(limits, robot, "the search") if limits is not None else robot.limits
     settings = settings if settings is not None else search_box(robot, (), (), DEFAULT_SEARCH).settings
     space = SearchSpace(gait, D, Tc, settings, robot)
     strict = tightened(limits, settings.safety, settings.margin_safety_m)

@@ -19,7 +19,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.frontier import FrontierSearch
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, same_hip_positions
@@ -34,6 +33,7 @@ from heubr_gait.envelope.units import (
     robot_fingerprint,
 )
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.limits import Limits
 from heubr_gait.planning.gait_params import check_gait
 
 DEFAULT_D: tuple[float, ...] = tuple(round(0.2 + 0.05 * i, 10) for i in range(13))

@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
+from heubr_gait.limits import Limits
 
 GAIT_STYLE: dict[str, tuple[str, str]] = {"A": ("tab:blue", "s"), "B": ("tab:orange", "^"), "C": ("tab:green", "o")}
 LITERATURE = (

@@ -2,7 +2,7 @@
 
 HEUBR_1's limits are our assumptions (``docs/model.md``), and so are the toe's of every reduced robot, the
 least ZMP margin and the friction coefficient. :func:`sensitivity_frontier` re-runs a gait's frontier with one
-limit scaled (:func:`heubr_gait.analysis.limits.scaled_limits`: both joints of a kind, the range about its
+limit scaled (:func:`heubr_gait.limits.scaled_limits`: both joints of a kind, the range about its
 middle) at the cycle times of :func:`sensitivity_tcs`, starting from the base frontier. An entry is searched
 again only when the scaled limit can change it (``reused`` says why not, ``reason`` why):
 
@@ -23,12 +23,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from heubr_gait.analysis.limits import is_tighter, limit_group, scaled_limits
 from heubr_gait.envelope.continuation import point_starts
 from heubr_gait.envelope.evaluation import evaluate
 from heubr_gait.envelope.frontier import FrontierEntry, FrontierSearch, known_point, search_and_certify
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.space import SearchSpace
+from heubr_gait.limits import is_tighter, limit_group, scaled_limits
 
 DEFAULT_SCALES: tuple[float, ...] = (0.5, 1.5)
 """The scales of each assumed limit."""

@@ -16,9 +16,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter, require_real
+from heubr_gait.limits import Limits
 from heubr_gait.planning.gait_params import GaitParameters, check_gait, defaults_for
 
 if TYPE_CHECKING:

@@ -18,7 +18,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.analysis.limits import Limits, is_tighter, limit_names, scaled_limits
 from heubr_gait.envelope.archive import ArchivedPoint, archive_fingerprint, load_archive
 from heubr_gait.envelope.continuation import gait_frontier
 from heubr_gait.envelope.cost import COST_RECORD, CostFrontier, CostSettings, cost_from_record, cost_task, cot_verdict
@@ -34,6 +33,7 @@ from heubr_gait.envelope.units import (
     UnitRunner,
 )
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.limits import Limits, is_tighter, limit_names, scaled_limits
 from heubr_gait.planning.gait_params import check_gait
 
 if TYPE_CHECKING:
@@ -60,7 +60,7 @@ class FrontierPlan:
     Attributes:
         Tc: the frontier's cycle times [s] (at least one).
         gaits: the gaits.
-        sensitivity_limits: the limits scaled (:func:`heubr_gait.analysis.limits.limit_names`); empty: none.
+        sensitivity_limits: the limits scaled (:func:`heubr_gait.limits.limit_names`); empty: none.
         scales: the scales of each (finite, > 0, not 1).
         sensitivity_all_tc: re-run the sensitivity at every frontier cycle time (default: the
             reference one and the top speed's neighbourhood, :func:`sensitivity_tcs`).

@@ -35,9 +35,9 @@ from heubr_gait.exceptions import HeubrGaitError, shown
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
 
 if TYPE_CHECKING:
-    from heubr_gait.analysis.limits import Limits
     from heubr_gait.envelope.space import SearchSettings
     from heubr_gait.io.files import InsidePath
+    from heubr_gait.limits import Limits
     from heubr_gait.robots.base import Robot
 
 SAME = 1e-9

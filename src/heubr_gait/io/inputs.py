@@ -30,6 +30,7 @@ from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork,
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
 from heubr_gait.io.text_shape import check_text_shape
+from heubr_gait.limits import FRICTION_RANGE  # the friction limit's admissible range
 from heubr_gait.planning.gait_params import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
 from heubr_gait.planning.gait_params import UNUSED_FIELDS as UNUSED_FIELDS  # re-exported: the case-file rules
 
@@ -60,10 +61,6 @@ MAX_FRONTIER_EVALUATIONS = 2_000_000
 """Most coarse evaluations a frontier sweep (frontier and sensitivity) may need in the worst case."""
 FRONTIER_RESOLUTION_RANGE = (0.001, 0.1)
 """The frontier's resolution in D [m]."""
-FRICTION_RANGE = (0.0, 10.0)
-"""Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
-ZMP_MARGIN_RANGE = (0.0, 0.1)
-"""Admissible least ZMP margin of a limit file or ``--min-margin``, ``0 <= margin <= 0.1`` [m]."""
 FPS_RANGE = (1.0, 240.0)
 """Admissible frames per second of an animation."""
 MIN_STEP_S = 1e-5

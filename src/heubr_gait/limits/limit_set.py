@@ -1,17 +1,20 @@
-"""One set of limits that every gait must respect ("the same condition of joints").
+"""The limit set: one set of limits that every gait must respect ("the same condition of joints").
 
-:class:`Limits` holds, for each of the 8 joints, its position range, velocity limit and effort limit, read from
-the URDF's ``<limit lower upper velocity effort>`` elements (:func:`limits_from_urdf`), plus a least ZMP margin
-and the ground's friction coefficient. :func:`load_limits` reads a TOML or JSON file that overrides some of them::
+:class:`Limits` holds, for each of the 8 joints, its position range, velocity limit and effort limit (a robot's
+are read from its URDF's ``<limit lower upper velocity effort>`` elements: ``Robot.limits``,
+:func:`heubr_gait.robots.limits_from_urdf`), plus a least ZMP margin and the ground's friction coefficient,
+and the limit kinds that check them (:attr:`Limits.kinds`). :func:`apply_overrides` applies a parsed TOML or
+JSON limit file (:func:`parse_overrides`; :func:`heubr_gait.robots.load_limits` reads one) that overrides some
+of them::
 
     min_zmp_margin_m = 0.01      # [m]
     friction = 0.8               # Coulomb coefficient of the force split
     [joints.right_knee_joint]    # any of lower [rad], upper [rad], velocity [rad/s], effort [N m]
     effort = 120.0
 
-:func:`check_limits` tells whether an analysed cycle (a :class:`~heubr_gait.analysis.comparison.CaseResult`)
-is within them. A locked toe (gaits A and B) counts only its position: its torque is a structural reaction,
-not a driving torque, and its velocity is zero.
+:func:`heubr_gait.limits.check.check_limits` tells whether a sampled motion is within them. A locked toe
+(gaits A and B) counts only its position: its torque is a structural reaction, not a driving torque, and its
+velocity is zero.
 """
 
 from __future__ import annotations
@@ -22,15 +25,25 @@ import json
 import math
 import sys
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from pathlib import Path
+from dataclasses import dataclass
+from pathlib import PurePath
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, require_real, shown, value_or_type
-from heubr_gait.robots.model import BASE_NAMES
-from heubr_gait.robots.params import JOINT_NAMES, JointLimit
+from heubr_gait.exceptions import (
+    HeubrGaitError,
+    InvalidParameter,
+    ModelLoadError,
+    require_real,
+    shown,
+    value_or_type,
+)
+from heubr_gait.limits.base import LimitKind
+from heubr_gait.limits.friction import DEFAULT_FRICTION, Friction
+from heubr_gait.limits.joint_effort import JointEffort
+from heubr_gait.limits.joint_position import JointPosition
+from heubr_gait.limits.joint_velocity import JointVelocity
+from heubr_gait.limits.joints import JOINT_NAMES, JointLimit
+from heubr_gait.limits.zmp_margin import DEFAULT_MIN_ZMP_MARGIN_M, ZmpMargin
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -40,18 +53,16 @@ if sys.version_info >= (3, 11):
 else:  # pragma: no cover
     import tomli as tomllib
 
-DEFAULT_MIN_ZMP_MARGIN_M = 0.01
-DEFAULT_FRICTION = 0.8
-MARGIN_SCALE_M = 0.01
-"""A ZMP-margin deficit is normalised by this length [m] to rank it against the other limits."""
+DEFAULT_KINDS: tuple[LimitKind, ...] = (JointPosition(), JointVelocity(), JointEffort(), ZmpMargin(), Friction())
+"""The limit kinds of every limit set, in check order: the joint kinds, then the limits of the whole motion."""
 JOINT_FIELDS: dict[str, str] = {
-    "lower": "lower_rad",
-    "upper": "upper_rad",
-    "velocity": "velocity_radps",
-    "effort": "effort_nm",
+    key: attr for kind in DEFAULT_KINDS if kind.per_joint for key, attr in kind.file_keys.items()
 }
-"""Keys of a joint table in a limit file -> :class:`~heubr_gait.robots.params.JointLimit` fields."""
-_JOINT_SLICE = slice(len(BASE_NAMES), len(BASE_NAMES) + len(JOINT_NAMES))  # the joints in q, v: after the base
+"""Keys of a joint table in a limit file -> :class:`~heubr_gait.limits.joints.JointLimit` fields (``lower``,
+``upper``, ``velocity``, ``effort``: the joint kinds' :attr:`~heubr_gait.limits.base.LimitKind.file_keys`)."""
+_MOTION_KINDS: tuple[ZmpMargin | Friction, ...] = tuple(
+    k for k in DEFAULT_KINDS if isinstance(k, (ZmpMargin, Friction))
+)
 
 
 class LimitFileError(HeubrGaitError):
@@ -68,14 +79,17 @@ class Limits:
     """Joint limits, least ZMP margin and friction shared by every gait.
 
     Attributes:
-        joints: joint name -> :class:`~heubr_gait.robots.params.JointLimit` (all 8 joints).
+        joints: joint name -> :class:`~heubr_gait.limits.joints.JointLimit` (all 8 joints).
         min_zmp_margin_m: least distance of the ZMP inside the support over the cycle [m].
         friction: Coulomb friction coefficient of the ground (force split).
         source: where the limits come from (text, for reports).
-        robot: the name of the robot whose URDF gave them (:func:`limits_from_urdf`; kept by
-            :func:`load_limits` and :func:`scaled_limits`), or ``""`` for limits of no robot in particular
+        robot: the name of the robot whose URDF gave them (``Robot.limits``,
+            :func:`heubr_gait.robots.limits_from_urdf`; kept by :func:`heubr_gait.robots.load_limits` and
+            :func:`~heubr_gait.limits.scaling.scaled_limits`), or ``""`` for limits of no robot in particular
             (built by hand), which any robot's motion may be checked against. A motion of another robot is
             refused (:func:`check_same_robot`).
+        extra_kinds: limit kinds this set adds to :data:`DEFAULT_KINDS` (each holds its own bound, e.g. a
+            peak joint power); checked after them by :func:`~heubr_gait.limits.check.check_limits`.
     """
 
     joints: Mapping[str, JointLimit]
@@ -83,6 +97,7 @@ class Limits:
     friction: float = DEFAULT_FRICTION
     source: str = ""
     robot: str = ""
+    extra_kinds: tuple[LimitKind, ...] = ()
 
     def __post_init__(self) -> None:
         if not isinstance(self.joints, Mapping):
@@ -107,9 +122,25 @@ class Limits:
             raise InvalidParameter("min_zmp_margin_m", self.min_zmp_margin_m, "must be a finite number >= 0 m")
         if not (math.isfinite(self.friction) and self.friction > 0):
             raise InvalidParameter("friction", self.friction, "must be a finite number > 0")
+        if not isinstance(self.extra_kinds, tuple) or not all(isinstance(k, LimitKind) for k in self.extra_kinds):
+            raise InvalidParameter(
+                "extra_kinds", value_or_type(self.extra_kinds), "must be a tuple of heubr_gait.limits.LimitKind"
+            )
+        names = [k.name for k in self.kinds]
+        if len(set(names)) < len(names):
+            raise InvalidParameter("extra_kinds", names, "must not repeat a limit kind's name")
+
+    @property
+    def kinds(self) -> tuple[LimitKind, ...]:
+        """The kinds that check it: :data:`DEFAULT_KINDS`, then :attr:`extra_kinds`."""
+        return DEFAULT_KINDS + self.extra_kinds
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form: ``{"joints": {name: {lower, upper, velocity, effort}}, "min_zmp_margin_m", "friction"}``."""
+        """JSON-ready form: ``{"joints": {name: {lower, upper, velocity, effort}}, "min_zmp_margin_m", "friction"}``.
+
+        An added kind's values are under ``"extra_kinds"`` (absent when it adds none: the fingerprint of a set
+        of the default kinds is what it always was).
+        """
         return {
             "joints": {
                 name: {key: getattr(lim, attr) for key, attr in JOINT_FIELDS.items()}
@@ -120,6 +151,7 @@ class Limits:
             "friction": self.friction,
             "source": self.source,
             "locked_toe": "a locked toe (gaits A, B) counts only its position; its torque is a reaction",
+            **({"extra_kinds": [k.record() for k in self.extra_kinds]} if self.extra_kinds else {}),
         }
 
     def fingerprint(self) -> str:
@@ -133,34 +165,15 @@ class Limits:
         return dataclasses.replace(self, **changes)
 
 
-def limits_from_urdf(
-    path: str | Path | None = None,
-    min_zmp_margin_m: float = DEFAULT_MIN_ZMP_MARGIN_M,
-    friction: float = DEFAULT_FRICTION,
-    robot: Robot | None = None,
-) -> Limits:
-    """The joint limits of a planar URDF of the 9-link family.
+def urdf_joint_limits(root: Any, source: str) -> dict[str, JointLimit]:
+    """The 8 joints' limits of a parsed planar URDF (``root``: its ``<robot>`` element) [rad, rad/s, N m].
 
-    Args:
-        path: the URDF; default: the committed planar URDF of ``robot``.
-        min_zmp_margin_m: least ZMP margin [m].
-        friction: Coulomb coefficient.
-        robot: a :class:`~heubr_gait.robots.Robot` (``hg.robot("g1")``; HEUBR_1 if None), whose URDF is
-            read when ``path`` is None.
+    Each joint's ``<limit>`` attributes are the joint kinds' :attr:`~heubr_gait.limits.base.LimitKind.file_keys`
+    (``lower upper velocity effort``). ``source``: the file, for the message.
 
     Raises:
-        ModelLoadError: the file is missing, malformed, or a joint has no complete ``<limit>``.
-        InvalidParameter: ``robot`` is not a Robot (a name is refused, with the call that gives the robot).
+        ModelLoadError: a joint has no complete ``<limit>``, or one of the 8 joints none at all.
     """
-    from heubr_gait.exceptions import ModelLoadError
-    from heubr_gait.robots import as_robot
-    from heubr_gait.robots.urdf_file import parse_root
-
-    robot = as_robot(robot)
-    if path is None:
-        path = robot.urdf_path()
-    root = parse_root(path)  # through the one reader: a regular file, bounded in size, depth and elements
-    p = Path(path)
     joints: dict[str, JointLimit] = {}
     for elem in root.findall("joint"):
         name = elem.get("name")
@@ -168,20 +181,15 @@ def limits_from_urdf(
             continue
         lim = elem.find("limit")
         if lim is None:
-            raise ModelLoadError(str(p), f"joint {name!r} has no <limit lower upper velocity effort>")
+            raise ModelLoadError(source, f"joint {name!r} has no <limit lower upper velocity effort>")
         try:
-            joints[name] = JointLimit(
-                float(lim.get("lower", "nan")),
-                float(lim.get("upper", "nan")),
-                float(lim.get("velocity", "nan")),
-                float(lim.get("effort", "nan")),
-            )
+            joints[name] = JointLimit(**{attr: float(lim.get(key, "nan")) for key, attr in JOINT_FIELDS.items()})
         except (ValueError, InvalidParameter) as e:
-            raise ModelLoadError(str(p), f"joint {name!r} needs <limit lower upper velocity effort> ({e})") from e
+            raise ModelLoadError(source, f"joint {name!r} needs <limit lower upper velocity effort> ({e})") from e
     missing = [j for j in JOINT_NAMES if j not in joints]
     if missing:
-        raise ModelLoadError(str(p), f"no limits for {missing}")
-    return Limits(joints, min_zmp_margin_m, friction, source=str(p), robot=robot.name)
+        raise ModelLoadError(source, f"no limits for {missing}")
+    return joints
 
 
 def _number(path: str, where: str, value: object) -> float:
@@ -204,7 +212,7 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         LimitFileError: an unknown key or joint (the message lists the valid ones), a value
             that is not a number, or limits that contradict each other.
     """
-    top = {"joints", "min_zmp_margin_m", "friction"}
+    top = {"joints", *(key for kind in _MOTION_KINDS for key in kind.file_keys)}
     unknown = sorted(set(data) - top)
     if unknown:
         raise LimitFileError(path, f"unknown key {unknown[0]!r}; valid keys are {sorted(top)}")
@@ -226,146 +234,45 @@ def apply_overrides(base: Limits, data: Mapping[str, Any], path: str = "<overrid
         except InvalidParameter as e:
             raise LimitFileError(path, f"joints.{name}: {e}") from e
     changes: dict[str, Any] = {"joints": joints, "source": f"{base.source} + {path}"}
-    from heubr_gait.io.inputs import FRICTION_RANGE, ZMP_MARGIN_RANGE
-
-    (m_lo, m_hi), (f_lo, f_hi) = ZMP_MARGIN_RANGE, FRICTION_RANGE
-    for key, ok, bound in (
-        ("min_zmp_margin_m", lambda x: m_lo <= x <= m_hi, f"{m_lo:g} <= min_zmp_margin_m <= {m_hi:g} m"),
-        ("friction", lambda x: f_lo < x <= f_hi, f"{f_lo:g} < friction <= {f_hi:g}"),
-    ):
-        if key in data:
-            changes[key] = _number(path, key, data[key])
-            if not ok(changes[key]):
-                raise LimitFileError(path, f"{key} = {shown(data[key])} is out of bounds: {bound}; give one in range")
+    for kind in _MOTION_KINDS:  # the ZMP margin, then friction
+        for key, attr in kind.file_keys.items():
+            if key in data:
+                changes[attr] = _number(path, key, data[key])
+                if not kind.in_range(changes[attr]):
+                    raise LimitFileError(
+                        path, f"{key} = {shown(data[key])} is out of bounds: {kind.range_text()}; give one in range"
+                    )
     try:
         return base.replace(**changes)
     except InvalidParameter as e:
         raise LimitFileError(path, str(e)) from e
 
 
-def load_limits(path: str | Path | None = None, base: Limits | None = None, robot: Robot | None = None) -> Limits:
-    """The URDF's limits (or ``base``) overridden by a TOML (``.toml``) or JSON (``.json``) file.
-
-    ``robot`` (a :class:`~heubr_gait.robots.Robot`; HEUBR_1 if None): whose
-    URDF gives the limits when ``base`` is None.
+def parse_overrides(text: str, path: str) -> Mapping[str, Any]:
+    """The table of a limit file's ``text``: TOML if ``path`` ends in ``.toml``, JSON if in ``.json``.
 
     Raises:
-        LimitFileError: the file is missing, not TOML/JSON, or its content is invalid.
-        InvalidParameter: ``base`` is not a :class:`Limits`, or the limits of another robot than ``robot``.
+        LimitFileError: another suffix, text that is not valid TOML/JSON, or not a table.
     """
-    if base is not None:
-        from heubr_gait.robots import as_robot
-
-        check_same_robot(base, base if robot is None else as_robot(robot), "robot=")
-    base = base or limits_from_urdf(robot=robot)
-    if path is None:
-        return base
-    from heubr_gait.io.inputs import read_input_file
-
-    text = read_input_file(path, LimitFileError)  # a regular UTF-8 file of bounded size and depth
-    p = Path(path)
-    suffix = p.suffix.lower()
+    suffix = PurePath(path).suffix.lower()
     try:
         if suffix == ".toml":
             data: Any = tomllib.loads(text)
         elif suffix == ".json":
             data = json.loads(text)
         else:
-            raise LimitFileError(str(p), f"unknown format {suffix or '(no suffix)'!r}; use .toml or .json")
+            raise LimitFileError(path, f"unknown format {suffix or '(no suffix)'!r}; use .toml or .json")
     except tomllib.TOMLDecodeError as e:
-        raise LimitFileError(str(p), f"not valid TOML ({e})") from e
+        raise LimitFileError(path, f"not valid TOML ({e})") from e
     except json.JSONDecodeError as e:
-        raise LimitFileError(str(p), f"not valid JSON ({e})") from e
+        raise LimitFileError(path, f"not valid JSON ({e})") from e
     except RecursionError as e:
-        raise LimitFileError(str(p), "nested too deeply") from e
+        raise LimitFileError(path, "nested too deeply") from e
     except ValueError as e:  # for example an integer of more than 4300 digits
-        raise LimitFileError(str(p), f"not valid ({shown(str(e))})") from e
+        raise LimitFileError(path, f"not valid ({shown(str(e))})") from e
     if not isinstance(data, Mapping):
-        raise LimitFileError(str(p), "must hold a table (TOML) or an object (JSON)")
-    return apply_overrides(base, data, str(p))
-
-
-@dataclass(frozen=True)
-class LimitCheck:
-    """How much of every limit an analysed cycle uses.
-
-    ``usage`` maps a limit's name to a ratio that is at most 1 when the limit
-    holds: ``"<joint> effort"`` |tau|/effort, ``"<joint> velocity"``
-    |v|/velocity limit, ``"<joint> position"`` the distance from the middle of
-    the range over half the range; ``"zmp margin"`` ``1 + (required - least
-    margin) / MARGIN_SCALE_M``; ``"friction"`` ``1 +`` the fraction of samples
-    with no force split inside the friction cone (the ZMP outside the support
-    also leaves none: that sample counts under "zmp margin" only).
-
-    Attributes:
-        usage: limit name -> ratio (<= 1 holds).
-        peak_load: max over driving joints of |tau|/effort and |v|/velocity limit.
-        min_zmp_margin_m: least ZMP margin over the cycle [m].
-        invalid_samples: samples with no valid force split.
-    """
-
-    usage: dict[str, float] = field(default_factory=dict)
-    peak_load: float = math.nan
-    min_zmp_margin_m: float = math.nan
-    invalid_samples: int = 0
-
-    @property
-    def feasible(self) -> bool:
-        """Every limit holds."""
-        return all(u <= 1.0 for u in self.usage.values())
-
-    @property
-    def binding(self) -> str | None:
-        """The most violated limit's name, or None when every limit holds."""
-        if self.feasible:
-            return None
-        return max(self.usage, key=lambda k: self.usage[k])
-
-    def worst(self, n: int = 3) -> list[tuple[str, float]]:
-        """The ``n`` most used limits, largest first."""
-        return sorted(self.usage.items(), key=lambda kv: -kv[1])[:n]
-
-
-def check_limits(
-    q: np.ndarray,
-    v: np.ndarray,
-    tau: np.ndarray,
-    margin_m: np.ndarray,
-    valid: np.ndarray,
-    locked_joints: tuple[str, ...],
-    limits: Limits,
-) -> LimitCheck:
-    """Usage of every limit by a sampled motion.
-
-    Args:
-        q: (N, 11) planar-base configuration [m, rad].
-        v: (N, 11) planar-base velocity [m/s, rad/s].
-        tau: (N, 8) joint torques [N m].
-        margin_m: (N,) ZMP margin [m].
-        valid: (N,) bool, a valid force split exists.
-        locked_joints: joints whose torque is a reaction (not counted).
-        limits: the limits the motion is checked against.
-    """
-    q, v, tau = np.asarray(q)[:, _JOINT_SLICE], np.asarray(v)[:, _JOINT_SLICE], np.asarray(tau)
-    usage: dict[str, float] = {}
-    loads = []
-    for i, name in enumerate(JOINT_NAMES):
-        lim = limits.joints[name]
-        mid, half = 0.5 * (lim.upper_rad + lim.lower_rad), 0.5 * (lim.upper_rad - lim.lower_rad)
-        usage[f"{name} position"] = float(np.max(np.abs(q[:, i] - mid)) / half)
-        if name in locked_joints:
-            continue
-        usage[f"{name} velocity"] = float(np.max(np.abs(v[:, i])) / lim.velocity_radps)
-        usage[f"{name} effort"] = float(np.max(np.abs(tau[:, i])) / lim.effort_nm)
-        loads += [usage[f"{name} velocity"], usage[f"{name} effort"]]
-    margin = np.asarray(margin_m)
-    valid = np.asarray(valid, bool)
-    least = float(np.min(margin))
-    usage["zmp margin"] = 1.0 + (limits.min_zmp_margin_m - least) / MARGIN_SCALE_M
-    outside = margin < 0.0
-    n_bad = int(np.count_nonzero(~valid & ~outside))
-    usage["friction"] = 1.0 + n_bad / len(valid) if n_bad else 0.0
-    return LimitCheck(usage, float(max(loads)), least, int(np.count_nonzero(~valid)))
+        raise LimitFileError(path, "must hold a table (TOML) or an object (JSON)")
+    return data
 
 
 def check_same_robot(limits: object, robot: Robot | Limits, what: str = "the motion") -> Limits:
@@ -391,91 +298,3 @@ def check_same_robot(limits: object, robot: Robot | Limits, what: str = "the mot
             fix=f"pass limits_from_urdf(robot=hg.robot({name!r})) (or load_limits(..., robot=...))",
         )
     return limits
-
-
-def check_case_result(result: Any, limits: Limits) -> LimitCheck:
-    """:func:`check_limits` of a :class:`~heubr_gait.analysis.comparison.CaseResult` against its robot's limits.
-
-    Raises:
-        InvalidParameter: ``result`` is not a ``CaseResult``, ``limits`` not a :class:`Limits`, or the limits
-            of another robot than the result's (:func:`check_same_robot`).
-    """
-    from heubr_gait.analysis.comparison import CaseResult
-
-    if not isinstance(result, CaseResult):
-        raise InvalidParameter(
-            "result",
-            value_or_type(result),
-            "must be a heubr_gait.CaseResult",
-            fix="pass what hg.run_case(...) returns",
-        )
-    check_same_robot(limits, result.robot, f"case {result.case.name}")
-    cyc, dyn = result.cycle, result.dynamics
-    return check_limits(cyc.q, cyc.v, dyn.tau, dyn.margin_m, dyn.valid, tuple(dyn.locked_joints), limits)
-
-
-# ---------------------------------------------------------------- scaled limits (sensitivity)
-JOINT_KINDS: tuple[str, ...] = ("hip", "knee", "ankle", "toe")
-"""The joint kinds; a scaled limit applies to both sides' joints of a kind."""
-JOINT_QUANTITIES: tuple[str, ...] = ("position", "velocity", "effort")
-OTHER_LIMITS: tuple[str, ...] = ("zmp margin", "friction")
-
-
-def limit_names(kinds: tuple[str, ...] = JOINT_KINDS) -> tuple[str, ...]:
-    """Names of the limits :func:`scaled_limits` scales.
-
-    ``"<kind>_joint <quantity>"`` for each joint kind of ``kinds`` and each quantity, then ``"zmp margin"`` and
-    ``"friction"``.
-    """
-    return tuple(f"{k}_joint {q}" for k in kinds for q in JOINT_QUANTITIES) + OTHER_LIMITS
-
-
-def limit_group(name: str) -> tuple[str, ...]:
-    """The :class:`LimitCheck` usage keys a scaled limit ``name`` covers (both sides of a joint kind)."""
-    if name in OTHER_LIMITS:
-        return (name,)
-    kind, quantity = name.split(" ")
-    return (f"left_{kind} {quantity}", f"right_{kind} {quantity}")
-
-
-def is_tighter(name: str, scale: float) -> bool:
-    """True when scaling limit ``name`` by ``scale`` makes it stricter.
-
-    Stricter: a smaller range, velocity, effort or friction; a larger ZMP margin.
-    """
-    return scale > 1.0 if name == "zmp margin" else scale < 1.0
-
-
-def scaled_limits(limits: Limits, name: str, scale: float) -> Limits:
-    """``limits`` with one limit scaled by ``scale``.
-
-    ``name``: ``"<kind>_joint position"`` (the range of both joints of that kind about its middle),
-    ``"<kind>_joint velocity"``, ``"<kind>_joint effort"``, ``"zmp margin"`` (the least margin) or
-    ``"friction"`` (:func:`limit_names`).
-
-    Raises:
-        InvalidParameter: an unknown name (the message lists them) or a scale that is not a finite
-            number > 0.
-    """
-    if name not in limit_names():
-        raise InvalidParameter("limit", name, f"must be one of {list(limit_names())}")
-    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not (math.isfinite(scale) and scale > 0):
-        raise InvalidParameter("scale", scale, "must be a finite number > 0")
-    note = f" with {name} x {scale:g}"
-    if name == "zmp margin":
-        return limits.replace(min_zmp_margin_m=limits.min_zmp_margin_m * scale, source=limits.source + note)
-    if name == "friction":
-        return limits.replace(friction=limits.friction * scale, source=limits.source + note)
-    kind, quantity = name.split(" ")
-    joints = dict(limits.joints)
-    for side in ("left", "right"):
-        j = f"{side}_{kind}"
-        lim = joints[j]
-        if quantity == "position":
-            mid, half = 0.5 * (lim.upper_rad + lim.lower_rad), 0.5 * (lim.upper_rad - lim.lower_rad)
-            joints[j] = dataclasses.replace(lim, lower_rad=mid - half * scale, upper_rad=mid + half * scale)
-        elif quantity == "velocity":
-            joints[j] = dataclasses.replace(lim, velocity_radps=lim.velocity_radps * scale)
-        else:
-            joints[j] = dataclasses.replace(lim, effort_nm=lim.effort_nm * scale)
-    return limits.replace(joints=joints, source=limits.source + note)

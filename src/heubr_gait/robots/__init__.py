@@ -14,6 +14,7 @@ from pathlib import Path
 from heubr_gait.exceptions import InvalidParameter, UnknownRobot, value_or_type
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.catalogue import MEMBERS, g1, heubr1, talos
+from heubr_gait.robots.limit_files import limits_from_urdf, load_limits
 from heubr_gait.robots.params import RobotParameters
 from heubr_gait.robots.toe import ToeSplit
 
@@ -148,4 +149,14 @@ def as_robot(value: object = None) -> Robot:
     )
 
 
-__all__ = ["DEFAULT_ROBOT", "Robot", "ToeSplit", "as_robot", "register", "robot", "robot_names"]
+__all__ = [
+    "DEFAULT_ROBOT",
+    "Robot",
+    "ToeSplit",
+    "as_robot",
+    "limits_from_urdf",
+    "load_limits",
+    "register",
+    "robot",
+    "robot_names",
+]

@@ -12,6 +12,8 @@ import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, ModelLoadError, value_or_type
+from heubr_gait.limits import Limits
+from heubr_gait.robots.limit_files import limits_from_urdf
 from heubr_gait.robots.model import BASE_NAMES, load, packaged_urdf_path, shared
 from heubr_gait.robots.params import JOINT_NAMES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import SagittalModel
@@ -99,6 +101,18 @@ class Robot:
     def joint_limits(self) -> Mapping[str, JointLimit]:
         """Joint name -> limits, as written in the planar URDF."""
         return self.params.joint_limits
+
+    @cached_property
+    def limits(self) -> Limits:
+        """Its default limit set: its planar URDF's joint limits, the default ZMP margin and friction.
+
+        What :func:`heubr_gait.robots.limit_files.limits_from_urdf` gives for it (read once); a limit file's
+        overrides: :func:`heubr_gait.robots.limit_files.load_limits`, other values: ``robot.limits.replace(...)``.
+
+        Raises:
+            ModelLoadError: its URDF is missing, malformed, or a joint has no complete ``<limit>``.
+        """
+        return limits_from_urdf(robot=self)
 
     @property
     def urdf_relative_path(self) -> Path:

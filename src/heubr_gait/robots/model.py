@@ -17,9 +17,9 @@ import pinocchio as pin
 from pinocchio.robot_wrapper import RobotWrapper
 
 from heubr_gait.exceptions import InvalidParameter, ModelLoadError
+from heubr_gait.limits.joints import BASE_NAMES
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
-BASE_NAMES: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
 NQ = 11
 _SHARED: dict[tuple[str, bool], tuple[tuple[int, int], RobotWrapper]] = {}
 

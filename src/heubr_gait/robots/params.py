@@ -20,40 +20,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 
 from heubr_gait.exceptions import InvalidParameter, require_real, value_or_type
+from heubr_gait.limits.joints import JOINT_KINDS, JOINT_NAMES, SIDES, JointLimit
 
-SIDES: tuple[str, str] = ("left", "right")
-JOINT_KINDS: tuple[str, str, str, str] = ("hip", "knee", "ankle", "toe")
-JOINT_NAMES: tuple[str, ...] = tuple(f"{s}_{k}_joint" for s in SIDES for k in JOINT_KINDS)
 LINK_NAMES: tuple[str, ...] = ("trunk",) + tuple(f"{s}_{p}" for s in SIDES for p in ("thigh", "shank", "foot", "toe"))
 CONTACT_NAMES: tuple[str, ...] = tuple(f"{s}_{p}" for s in SIDES for p in ("heel", "ball", "tip"))
 GRAVITY_MPS2: float = 9.81
-
-
-@dataclass(frozen=True)
-class JointLimit:
-    """Limits of one revolute joint.
-
-    Attributes:
-        lower_rad: lower position limit [rad].
-        upper_rad: upper position limit [rad].
-        velocity_radps: velocity limit |v| [rad/s].
-        effort_nm: torque limit |tau| [N m].
-    """
-
-    lower_rad: float
-    upper_rad: float
-    velocity_radps: float
-    effort_nm: float
-
-    def __post_init__(self) -> None:
-        for name in ("lower_rad", "upper_rad", "velocity_radps", "effort_nm"):
-            require_real(name, getattr(self, name))
-        if not self.lower_rad < self.upper_rad:
-            raise InvalidParameter("lower_rad", self.lower_rad, f"must be < upper_rad = {self.upper_rad}")
-        for name in ("velocity_radps", "effort_nm"):
-            value = getattr(self, name)
-            if not value > 0:
-                raise InvalidParameter(name, value, "must be > 0")
 
 
 def _default_limits() -> dict[str, JointLimit]:
