@@ -150,7 +150,7 @@ class LimitKind(ABC):
 
     def record(self) -> dict[str, Any]:
         """JSON-ready values the kind holds itself (an added kind's bound; for ``Limits.to_dict``)."""
-        values = dataclasses.asdict(self) if dataclasses.is_dataclass(self) else {}
+        values: dict[str, Any] = dataclasses.asdict(self) if dataclasses.is_dataclass(self) else {}
         return {"kind": self.name, "unit": self.unit, **values}
 
 
