@@ -21,7 +21,6 @@ import math
 import threading
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -35,6 +34,7 @@ from heubr_gait.io.arguments import contact_timing as check_contact_timing
 from heubr_gait.io.arguments import friction as check_friction
 from heubr_gait.io.arguments import motion, planned_cycle, same_robot
 from heubr_gait.io.inputs import check_batch_samples, check_batch_size, check_call_samples
+from heubr_gait.limits import LimitCheck, Limits, check_limits, check_same_robot
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
 from heubr_gait.planning.cycle import PlannedCycle
@@ -42,9 +42,6 @@ from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.robots.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
-
-if TYPE_CHECKING:
-    from heubr_gait.limits import LimitCheck, Limits
 
 DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
@@ -139,8 +136,6 @@ class CycleDynamics:
         Raises:
             InvalidParameter: ``limits`` is neither, or a robot other than :attr:`robot`.
         """
-        from heubr_gait.limits import Limits, check_limits, check_same_robot
-
         if limits is None or isinstance(limits, Robot):
             limits = same_robot(self.robot, limits, "the motion was analysed").limits
         elif not isinstance(limits, Limits):

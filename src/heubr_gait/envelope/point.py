@@ -32,7 +32,7 @@ from scipy.stats import qmc
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
 from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, value_or_type
-from heubr_gait.limits import Limits
+from heubr_gait.limits import Limits, check_same_robot
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.base import Robot
 
@@ -196,7 +196,6 @@ def search_feasible(
     Returns:
         The verdict; ``params`` is a :class:`~heubr_gait.planning.gait_params.GaitParameters` at ``confirm_dt``.
     """
-    from heubr_gait.limits import check_same_robot
     from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
