@@ -3,7 +3,7 @@
 The limit set, its kinds and the check are :mod:`heubr_gait.limits` (below the robots); this module reads the
 files: the URDF's ``<limit lower upper velocity effort>`` through the one URDF reader
 (:func:`heubr_gait.robots.urdf_file.parse_root`), and a TOML or JSON limit file through the package's one
-reader of outside files (:func:`heubr_gait.io.inputs.read_input_file`).
+reader of outside files (:func:`heubr_gait.io.reading.read_input_file`).
 """
 
 from __future__ import annotations
@@ -11,6 +11,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.limits import (
     DEFAULT_FRICTION,
     DEFAULT_MIN_ZMP_MARGIN_M,
@@ -77,8 +78,6 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None, robo
     base = base or as_robot(robot).limits
     if path is None:
         return base
-    from heubr_gait.io.inputs import read_input_file  # above the robots (it validates their arguments)
-
     text = read_input_file(path, LimitFileError)  # a regular UTF-8 file of bounded size and depth
     p = Path(path)
     return apply_overrides(base, parse_overrides(text, str(p)), str(p))
