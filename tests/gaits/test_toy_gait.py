@@ -17,7 +17,6 @@ import numpy as np
 import pytest
 
 import heubr_gait.envelope.point as point_module
-from heubr_gait.analysis.limits import check_limits, limits_from_urdf
 from heubr_gait.dynamics.inverse import cycle_dynamics
 from heubr_gait.envelope import search_feasible
 from heubr_gait.envelope.space import SearchSettings, SearchSpace
@@ -32,8 +31,10 @@ from heubr_gait.gaits import (
     gait_parameters,
     registered,
 )
+from heubr_gait.limits import check_limits
 from heubr_gait.planning.contacts import event_times, foot_modes
 from heubr_gait.planning.cycle import plan_cycle
+from heubr_gait.robots import limits_from_urdf
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 C = gait("C")

@@ -13,13 +13,12 @@ from pathlib import Path
 
 import pytest
 
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.cli.envelope import main as envelope_main
 from heubr_gait.cli.robots import main
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits.parameters import GaitParameters
-from heubr_gait.robots import robot, robot_names
+from heubr_gait.robots import limits_from_urdf, robot, robot_names
 from heubr_gait.studies import robot_comparison as rc
 from heubr_gait.studies import robot_comparison_settings as rcs
 from heubr_gait.studies.case_records import case_record

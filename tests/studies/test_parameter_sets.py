@@ -8,10 +8,9 @@ import math
 
 import pytest
 
-from heubr_gait.analysis.comparison import Case, run_case
-from heubr_gait.analysis.limits import check_case_result, load_limits
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.gaits import PRESETS
-from heubr_gait.robots import robot
+from heubr_gait.robots import load_limits, robot
 from heubr_gait.studies.parameter_sets import (
     BC_FIELDS,
     DEFAULT_PATH,

@@ -8,14 +8,13 @@ import numpy as np
 import pytest
 
 from heubr_gait.analysis.cases import PAPER_CASES, paper_cases
-from heubr_gait.analysis.comparison import Case, CaseResult, run_case
-from heubr_gait.analysis.limits import check_case_result, load_limits
+from heubr_gait.analysis.comparison import Case, CaseResult, check_case_result, run_case
 from heubr_gait.dynamics.inverse import cycle_dynamics_batch
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import PRESETS
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.cycle import plan_cycle, plan_cycles, plan_state
-from heubr_gait.robots import robot
+from heubr_gait.robots import load_limits, robot
 from heubr_gait.studies.case_records import hip_backward_m
 from heubr_gait.studies.parameter_sets import (
     BC_FIELDS,

@@ -21,7 +21,6 @@ import math
 import threading
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -35,6 +34,7 @@ from heubr_gait.inputs.arguments import contact_timing as check_contact_timing
 from heubr_gait.inputs.arguments import friction as check_friction
 from heubr_gait.inputs.arguments import motion, planned_cycle, same_robot
 from heubr_gait.inputs.validation import check_batch_samples, check_batch_size, check_call_samples
+from heubr_gait.limits import LimitCheck, Limits, check_limits, check_same_robot
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
 from heubr_gait.planning.cycle import PlannedCycle
@@ -42,9 +42,6 @@ from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
 from heubr_gait.robots.planar_kinematics import PlanarTree, planar_kinematics, planar_tree
-
-if TYPE_CHECKING:
-    from heubr_gait.analysis.limits import LimitCheck, Limits
 
 DEFAULT_FRICTION = 0.8
 _SPLIT_CHUNK = 2048
@@ -128,21 +125,19 @@ class CycleDynamics:
         return tuple(j for j in JOINT_NAMES if j not in self.locked_joints)
 
     def limit_check(self, limits: Limits | Robot | None = None) -> LimitCheck:
-        """How much of every limit the motion uses: a :class:`heubr_gait.analysis.limits.LimitCheck`.
+        """How much of every limit the motion uses: a :class:`heubr_gait.limits.LimitCheck`.
 
         The check has ``feasible``, ``binding``, ``usage`` by limit and ``worst()``.
 
-        ``limits``: a :class:`heubr_gait.analysis.limits.Limits`, or None (or :attr:`robot` itself) for the
+        ``limits``: a :class:`heubr_gait.limits.Limits`, or None (or :attr:`robot` itself) for the
         limits of its robot's URDF. The friction limit counts the samples this result found without a valid
         split (at its own ``friction``).
 
         Raises:
             InvalidParameter: ``limits`` is neither, or a robot other than :attr:`robot`.
         """
-        from heubr_gait.analysis.limits import Limits, check_limits, check_same_robot, limits_from_urdf
-
         if limits is None or isinstance(limits, Robot):
-            limits = limits_from_urdf(robot=same_robot(self.robot, limits, "the motion was analysed"))
+            limits = same_robot(self.robot, limits, "the motion was analysed").limits
         elif not isinstance(limits, Limits):
             raise InvalidParameter(
                 "limits", limits, "must be a Limits or None (the limits of its robot's URDF)", fix="drop the argument"

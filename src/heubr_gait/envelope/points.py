@@ -19,7 +19,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.frontier import FrontierSearch
 from heubr_gait.envelope.point import PointResult, search_feasible
 from heubr_gait.envelope.space import FREE_PARAMETERS, REFERENCE_TC, SearchSettings, same_hip_positions
@@ -35,6 +34,7 @@ from heubr_gait.envelope.units import (
 )
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import PAPER_COMPARISON, check_gait, gait_letters
+from heubr_gait.limits import Limits
 
 DEFAULT_D: tuple[float, ...] = tuple(round(0.2 + 0.05 * i, 10) for i in range(13))
 """Default step lengths [m]: 0.20, 0.25, ..., 0.80."""

@@ -16,12 +16,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter, require_real
 from heubr_gait.gaits import ByLetter, check_gait, defaults_for
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import GaitParameters
+from heubr_gait.limits import Limits
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot

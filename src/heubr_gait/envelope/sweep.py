@@ -18,7 +18,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.analysis.limits import Limits, is_tighter, limit_names, scaled_limits
 from heubr_gait.envelope.archive import ArchivedPoint, archive_fingerprint, load_archive
 from heubr_gait.envelope.continuation import gait_frontier
 from heubr_gait.envelope.cost import COST_RECORD, CostFrontier, CostSettings, cost_from_record, cost_task, cot_verdict
@@ -35,6 +34,7 @@ from heubr_gait.envelope.units import (
 )
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import PAPER_COMPARISON, check_gait, gait_letters
+from heubr_gait.limits import Limits, is_tighter, limit_names, scaled_limits
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -60,7 +60,7 @@ class FrontierPlan:
     Attributes:
         Tc: the frontier's cycle times [s] (at least one).
         gaits: the gaits.
-        sensitivity_limits: the limits scaled (:func:`heubr_gait.analysis.limits.limit_names`); empty: none.
+        sensitivity_limits: the limits scaled (:func:`heubr_gait.limits.limit_names`); empty: none.
         scales: the scales of each (finite, > 0, not 1).
         sensitivity_all_tc: re-run the sensitivity at every frontier cycle time (default: the
             reference one and the top speed's neighbourhood, :func:`sensitivity_tcs`).

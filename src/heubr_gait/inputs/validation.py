@@ -30,6 +30,7 @@ from heubr_gait.gaits.parameters import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PAT
 from heubr_gait.io.reading import MAX_INPUT_FILE_BYTES as MAX_INPUT_FILE_BYTES  # re-exported: the bounds table
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
+from heubr_gait.limits import FRICTION_RANGE  # the friction limit's admissible range
 
 MAX_SAMPLES_PER_CYCLE = 100_000
 """Most samples ``Tc / dt`` of one planned cycle (100 s at 1 ms, or 2 s at 20 us)."""
@@ -56,10 +57,6 @@ MAX_FRONTIER_EVALUATIONS = 2_000_000
 """Most coarse evaluations a frontier sweep (frontier and sensitivity) may need in the worst case."""
 FRONTIER_RESOLUTION_RANGE = (0.001, 0.1)
 """The frontier's resolution in D [m]."""
-FRICTION_RANGE = (0.0, 10.0)
-"""Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
-ZMP_MARGIN_RANGE = (0.0, 0.1)
-"""Admissible least ZMP margin of a limit file or ``--min-margin``, ``0 <= margin <= 0.1`` [m]."""
 FPS_RANGE = (1.0, 240.0)
 """Admissible frames per second of an animation."""
 MIN_STEP_S = 1e-5

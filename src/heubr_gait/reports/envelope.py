@@ -11,11 +11,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
 from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
+from heubr_gait.limits import Limits
 
 GAIT_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
 """Each gait's colour and marker (its :attr:`~heubr_gait.gaits.base.Gait.style`)."""

@@ -30,7 +30,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.gaits import PAPER_COMPARISON
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.files import InsidePath
@@ -115,7 +114,7 @@ def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path
 
     r = robot(name)
     speeds, _ = cot_speeds(name, settings)
-    limits = limits_from_urdf(robot=r, friction=settings.friction)
+    limits = r.limits.replace(friction=settings.friction)
     cs = dataclasses.replace(
         settings.cot, search=dataclasses.replace(settings.cot.search, force_split=settings.force_split)
     )
