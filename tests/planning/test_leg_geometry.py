@@ -90,7 +90,7 @@ def test_planned_cycles_put_pinocchios_contact_frames_on_the_floor_over_several_
         # three cycles on (the legs swap every cycle, the feet advance by D): the same points on the floor
         tc = case.params.Tc
         t = np.concatenate([cycle.t + k * tc for k in range(3)])
-        q, _, _ = plan_state(case.gait, case.params, t, robot=r.params)
+        q, _, _ = plan_state(case.gait, case.params, t, robot=r)
         on = np.concatenate([cycle.contacts, cycle.contacts[:, [3, 4, 5, 0, 1, 2]], cycle.contacts])
         for i in range(0, len(t), 7):
             pin.framesForwardKinematics(model, data, q[i])
@@ -107,7 +107,7 @@ def test_the_planners_forward_kinematics_equal_pinocchios_frames(name):
     fids = [model.getFrameId(c) for c in CONTACT_NAMES]
     for case in scaled_paper_cases(r, {"dt": 0.02}):
         cycle = plan_cycle(case.gait, case.params, robot=r)
-        ours = contact_points_in_world(case.gait, case.params, cycle.t + 2 * case.params.Tc, robot=r.params)
+        ours = contact_points_in_world(case.gait, case.params, cycle.t + 2 * case.params.Tc, robot=r)
         for k in range(cycle.n_samples):
             pin.framesForwardKinematics(model, data, cycle.q[k])
             pts = np.array([data.oMf[f].translation[[0, 2]] for f in fids])

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any
 from heubr_gait.analysis.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
 from heubr_gait.gaits import PRESETS, check_gait, gait_parameters, gaits
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.inputs.validation import MAX_CASES, check_case_fields, check_case_name, check_unique_names
 from heubr_gait.io.reading import read_input_file
 
@@ -149,7 +150,7 @@ def _shifted_angles(params: Any, robot: Robot) -> dict[str, float]:
     }
 
 
-def restriction_clips(params: Any, robot: Robot) -> tuple[Clip, ...]:
+def restriction_clips(params: GaitParameters, robot: Robot) -> tuple[Clip, ...]:
     """The shifted bar angles of ``params`` on ``robot`` that leave their restriction, each clipped.
 
     The restrictions are :class:`~heubr_gait.gaits.parameters.GaitParameters`' (section III):
@@ -185,7 +186,7 @@ def leg_ratio(robot: Robot) -> float:
     return float(robot.params.leg_length / HEUBR1.leg_length)
 
 
-def scaled_parameters(params: Any, robot: Robot) -> Any:
+def scaled_parameters(params: GaitParameters, robot: Robot) -> GaitParameters:
     """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
 
     Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the

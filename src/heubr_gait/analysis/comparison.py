@@ -204,7 +204,7 @@ def rear_foot_at_knots(result: CaseResult) -> dict[str, dict[str, float]]:
     positive heel up; the toe joint angle is the toe's pitch relative to the
     foot (0 flat; negative when the foot rolls over a flat toe, as in gait C).
     """
-    gait, p, geometry = result.case.gait, result.case.params, result.robot.params
+    gait, p, geometry = result.case.gait, result.case.params, result.robot
     out = {}
     for label, t in (("Th", p.th), ("Td", p.Td)):
         q = plan_state(gait, p, t, robot=geometry)[0]

@@ -28,6 +28,7 @@ from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParamet
 from heubr_gait.inputs.validation import int_in_range, nonnegative_float, positive_float
 from heubr_gait.io.files import Interrupted, interrupt, outputs_published, published_path
 from heubr_gait.io.interrupts import state
+from heubr_gait.robots.base import Robot
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
@@ -411,7 +412,7 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def robot_in_folder(robot, folder: Path | None = None):
+def robot_in_folder(robot: Robot, folder: Path | None = None) -> Robot:
     """``robot`` with its planar URDF written into ``folder`` if it has no committed one, registered by name.
 
     A robot of ``--urdf`` or a toe option: its planar URDF goes into the run's output (staging) folder, or,

@@ -241,12 +241,12 @@ def _model_constants(model: pin.Model) -> _ModelConstants:
 
 
 def sample_terms(
-    robot: Robot | pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
+    rigid_body: Robot | pin.RobotWrapper, q: np.ndarray, v: np.ndarray, a: np.ndarray, _scratch: bool = False
 ) -> SampleTerms:
-    """RNEA, contact Jacobians, contact points and COM at every sample, with ``robot``'s model.
+    """RNEA, contact Jacobians, contact points and COM at every sample, with the model of ``rigid_body``.
 
-    ``robot`` is a Robot or a bare Pinocchio wrapper of the family: the rigid-body terms need only its
-    ``model``.
+    ``rigid_body`` is a Robot or a bare Pinocchio wrapper of the family: the rigid-body terms need only its
+    ``model`` (a Pinocchio model has neither limits nor foot geometry, so it is not called ``robot`` here).
 
     RNEA runs in Pinocchio's C++ loop over the batch (``rneaInParallel`` with
     one thread: no per-sample Python call); points, Jacobians and COM come from
@@ -256,7 +256,7 @@ def sample_terms(
     those on the ground. (``_scratch``, internal: the Jacobians go into this thread's reusable buffer, valid
     until the next such call; :func:`inverse_dynamics` uses them only within its own call.)
     """
-    model = robot.model
+    model = rigid_body.model
     constants = _model_constants(model)
     q, v, a = (np.ascontiguousarray(x, dtype=float) for x in (q, v, a))
     n = len(q)

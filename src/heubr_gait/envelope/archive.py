@@ -152,6 +152,6 @@ def archive_fingerprint(points: Sequence[ArchivedPoint]) -> str:
     return hashlib.sha256(archive_text(points).encode()).hexdigest()
 
 
-def points_for(points: Sequence[ArchivedPoint], robot: str, gait: str) -> list[ArchivedPoint]:
-    """The archived points of ``gait`` on ``robot``, by cycle time."""
-    return sorted((p for p in points if p.robot == robot and p.gait == gait), key=lambda p: (p.Tc_s, p.D_m))
+def points_for(points: Sequence[ArchivedPoint], robot_name: str, gait: str) -> list[ArchivedPoint]:
+    """The archived points of ``gait`` on the robot named ``robot_name``, by cycle time."""
+    return sorted((p for p in points if p.robot == robot_name and p.gait == gait), key=lambda p: (p.Tc_s, p.D_m))

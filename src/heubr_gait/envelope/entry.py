@@ -33,6 +33,7 @@ from heubr_gait.envelope.maximise import (
 from heubr_gait.envelope.point import PointResult, result_of, search_feasible
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions
 from heubr_gait.exceptions import InvalidParameter
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.limits import Limits
 
 RESOLUTION_M = 0.01
@@ -212,7 +213,7 @@ def lattice(D: float, resolution: float) -> float:
 
 
 def confirm(
-    search: FrontierSearch, gait: str, Tc: float, D: float, u: Sequence[float], params: Any = None
+    search: FrontierSearch, gait: str, Tc: float, D: float, u: Sequence[float], params: GaitParameters | None = None
 ) -> PointResult:
     """Box point ``u`` at ``(D, Tc)`` (or ``params`` as given) run through ``run_case`` at ``confirm_dt``.
 

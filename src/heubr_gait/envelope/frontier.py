@@ -32,6 +32,7 @@ from heubr_gait.envelope.entry import (
 from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.space import SearchSpace
+from heubr_gait.gaits.parameters import GaitParameters
 
 __all__ = [
     "D_SEARCH_RANGE_M",
@@ -206,7 +207,9 @@ def active_limits(point: PointResult | None) -> tuple[str, ...]:
     return tuple(k for k, u in sorted(point.usage.items(), key=lambda kv: -kv[1]) if u >= ACTIVE_USAGE)
 
 
-def known_point(gait: str, Tc: float, D: float, u: Sequence[float], params: Any = None) -> PointResult:
+def known_point(
+    gait: str, Tc: float, D: float, u: Sequence[float], params: GaitParameters | None = None
+) -> PointResult:
     """A point known feasible elsewhere (an archived one with its ``params``, an earlier search), to confirm again."""
     return PointResult(gait, D, Tc, True, params, math.nan, None, u=tuple(map(float, u)))
 

@@ -44,7 +44,7 @@ from heubr_gait.planning.check import failures as compiled_failures
 from heubr_gait.planning.check import positions as compiled_positions
 from heubr_gait.planning.contacts import contacts_at, support_interval
 from heubr_gait.robots import Robot, as_robot
-from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, RobotParameters
+from heubr_gait.robots.params import CONTACT_NAMES
 
 _CHECK_SAMPLES = 2001  # the reach and ground checks also run on this grid over [0, Tc]
 _PLAN_CHUNK_SAMPLES = 1 << 15
@@ -332,17 +332,17 @@ def _periodic(params: GaitParameters, t: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def plan_state(
-    gait: str, params: GaitParameters, t: float | np.ndarray, robot: RobotParameters = HEUBR1
+    gait: str, params: GaitParameters, t: float | np.ndarray, robot: Robot | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Configuration, velocity and acceleration at any time(s) ``t`` [s], the cycle repeated.
+    """Configuration, velocity and acceleration at any time(s) ``t`` [s], the cycle repeated, of ``robot``.
 
     Step ``k`` (``t`` in ``[k Tc, (k+1) Tc)``) is step 0 shifted by ``k D`` in x,
     with the legs swapped when ``k`` is odd. Returns arrays of shape ``(11,)``
     for a scalar ``t``, else ``(N, 11)``. The cycle is checked as in
-    :func:`plan_cycle` (same errors).
+    :func:`plan_cycle` (same errors). ``robot``: HEUBR_1 if None.
     """
     check_gait(gait)
-    plan = _BatchPlan(gait, [params], robot)
+    plan = _BatchPlan(gait, [params], as_robot(robot).params)
     for error in compiled_failures(plan, _check_grid(np.array([params.Tc]))):
         if error is not None:
             raise error
@@ -362,15 +362,15 @@ def plan_state(
 
 
 def contact_points_in_world(
-    gait: str, params: GaitParameters, t: float | np.ndarray, robot: RobotParameters = HEUBR1
+    gait: str, params: GaitParameters, t: float | np.ndarray, robot: Robot | None = None
 ) -> np.ndarray:
     """(x, z) [m] of the six contact points (CONTACT_NAMES order) at time(s) ``t``, shape ``(..., 6, 2)``.
 
     Computed with the planner's own planar kinematics (the tests check it
-    against Pinocchio's frames).
+    against Pinocchio's frames). ``robot``: HEUBR_1 if None.
     """
     check_gait(gait)
-    plan = _BatchPlan(gait, [params], robot)
+    plan = _BatchPlan(gait, [params], as_robot(robot).params)
     tt = np.atleast_1d(np.asarray(t, dtype=float))
     k, s = _periodic(params, tt)
     pts = _evaluate_compiled(plan, s[None]).points[0]
@@ -403,18 +403,18 @@ def table1_angles(gait: str, params: GaitParameters, alpha: float) -> dict[str, 
     return {"q1": q1, "q7": q7, "q8": q8}
 
 
-def knot_positions(gait: str, params: GaitParameters, robot: RobotParameters = HEUBR1) -> dict[str, np.ndarray]:
+def knot_positions(gait: str, params: GaitParameters, robot: Robot | None = None) -> dict[str, np.ndarray]:
     """Eqs. (3)-(8) for ``k = 0``: hip, rear ankle, front ankle (x, z) at :func:`knot_times`, each ``(4, 2)`` [m].
 
     Written from the paper's formulas and Table I, independently of the
     planner, with the fixes of ``docs/conventions.md`` (``q71`` in eq. (7)'s last line,
-    eq. (6) is ``Y_ra``).
+    eq. (6) is ``Y_ra``). ``robot``: HEUBR_1 if None.
     """
-    p = params
-    ang = table1_angles(gait, p, robot.alpha)
-    l1 = l7 = robot.l_foot
-    l8 = robot.l_toe
-    ca = math.cos(robot.alpha)
+    p, body = params, as_robot(robot).params
+    ang = table1_angles(gait, p, body.alpha)
+    l1 = l7 = body.l_foot
+    l8 = body.l_toe
+    ca = math.cos(body.alpha)
     D, k = p.D, 0
     q1, q7, q8 = ang["q1"], ang["q7"], ang["q8"]
     q11, q71, q81 = q1[0], q7[0], q8[0]
@@ -437,9 +437,9 @@ def knot_positions(gait: str, params: GaitParameters, robot: RobotParameters = H
     return {"hip": np.array(hip), "rear_ankle": np.array(rear), "front_ankle": np.array(front)}
 
 
-def planned_knots(gait: str, params: GaitParameters, robot: RobotParameters = HEUBR1) -> dict[str, np.ndarray]:
+def planned_knots(gait: str, params: GaitParameters, robot: Robot | None = None) -> dict[str, np.ndarray]:
     """The planner's hip, rear (right) and front (left) ankle at :func:`knot_times`, each ``(4, 2)`` [m]."""
-    at = compiled_positions(_BatchPlan(gait, [params], robot), np.array([knot_times(params)]))
+    at = compiled_positions(_BatchPlan(gait, [params], as_robot(robot).params), np.array([knot_times(params)]))
     return {
         key: np.stack([x[0], z[0]], axis=-1)
         for key, (x, z) in (("hip", at.hip), ("rear_ankle", at.right), ("front_ankle", at.left))

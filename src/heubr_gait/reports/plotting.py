@@ -6,15 +6,15 @@ import numpy as np
 import pinocchio as pin
 from matplotlib.axes import Axes
 
-from heubr_gait.robots.model import load
+from heubr_gait.robots import Robot, as_robot
 
 # Points of the stick figure, in drawing order, per leg.
 _LEG_CHAIN = ("hip_joint", "knee_joint", "ankle_joint", "heel", "ball", "tip")
 
 
-def stick_points(q: np.ndarray, robot: pin.RobotWrapper | None = None) -> dict[str, np.ndarray]:
-    """World (x, z) [m] of the joints and contact points at configuration ``q``."""
-    robot = robot or load()
+def stick_points(q: np.ndarray, robot: Robot | None = None) -> dict[str, np.ndarray]:
+    """World (x, z) [m] of the joints and contact points of ``robot`` (HEUBR_1 if None) at configuration ``q``."""
+    robot = as_robot(robot)
     model, data = robot.model, robot.data
     pin.framesForwardKinematics(model, data, q)
     out = {}
@@ -39,7 +39,7 @@ LEG_STYLES = {"left": "-", "right": "--"}
 def draw_stick_figure(
     ax: Axes,
     q: np.ndarray,
-    robot: pin.RobotWrapper | None = None,
+    robot: Robot | None = None,
     alpha: float = 1.0,
     lw: float = 2.0,
     colour: tuple[float, ...] | None = None,

@@ -75,25 +75,25 @@ def joint_angles_from_bar_angles(q_bars: np.ndarray, alpha: float = HEUBR1.alpha
     return _as_vector(q_bars, N_BARS, "q_bars") @ Q.T + Q_offset
 
 
-def configuration_from_paper(p: np.ndarray, params: RobotParameters = HEUBR1) -> np.ndarray:
-    """Pinocchio configuration (11,) from the paper's ``(x_h, z_h, q0..q8)`` (broadcasts)."""
-    A, b = pinocchio_from_paper_matrix(params.alpha)
+def configuration_from_paper(p: np.ndarray, body: RobotParameters = HEUBR1) -> np.ndarray:
+    """Pinocchio configuration (11,) from the paper's ``(x_h, z_h, q0..q8)`` (broadcasts); ``body``: the lengths."""
+    A, b = pinocchio_from_paper_matrix(body.alpha)
     return _as_vector(p, 11, "p") @ A.T + b
 
 
-def paper_from_configuration(q: np.ndarray, params: RobotParameters = HEUBR1) -> np.ndarray:
+def paper_from_configuration(q: np.ndarray, body: RobotParameters = HEUBR1) -> np.ndarray:
     """The paper's ``(x_h, z_h, q0..q8)`` from a Pinocchio configuration (broadcasts)."""
-    A, b = pinocchio_from_paper_matrix(params.alpha)
+    A, b = pinocchio_from_paper_matrix(body.alpha)
     return np.linalg.solve(A, (_as_vector(q, 11, "q") - b).T).T
 
 
-def velocity_from_paper(p_dot: np.ndarray, params: RobotParameters = HEUBR1) -> np.ndarray:
+def velocity_from_paper(p_dot: np.ndarray, body: RobotParameters = HEUBR1) -> np.ndarray:
     """Pinocchio velocity (or acceleration) from the paper's coordinate rates."""
-    A, _ = pinocchio_from_paper_matrix(params.alpha)
+    A, _ = pinocchio_from_paper_matrix(body.alpha)
     return _as_vector(p_dot, 11, "p_dot") @ A.T
 
 
-def paper_from_velocity(v: np.ndarray, params: RobotParameters = HEUBR1) -> np.ndarray:
+def paper_from_velocity(v: np.ndarray, body: RobotParameters = HEUBR1) -> np.ndarray:
     """The paper's coordinate rates from a Pinocchio velocity (or acceleration)."""
-    A, _ = pinocchio_from_paper_matrix(params.alpha)
+    A, _ = pinocchio_from_paper_matrix(body.alpha)
     return np.linalg.solve(A, _as_vector(v, 11, "v").T).T

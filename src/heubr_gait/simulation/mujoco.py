@@ -392,7 +392,7 @@ def planned_walk(gait: str, params: GaitParameters, s: SimulationSettings, robot
     cycle = plan_cycle(gait, params, dt=dt, robot=robot)
     dyn = cycle_dynamics(cycle, friction=s.friction, robot=robot, force_split=s.distribution())
     t = np.arange(cycle.n_samples * s.cycles) * dt
-    q_plan, v_plan, _ = plan_state(gait, params, t, robot=robot.params)
+    q_plan, v_plan, _ = plan_state(gait, params, t, robot=robot)
     foot_f = np.stack([dyn.contact_forces[:, 0:3].sum(1), dyn.contact_forces[:, 3:6].sum(1)], axis=1)  # (n, 2, 2)
     tau_c, f_c, z_c = [], [], []
     for k in range(s.cycles):

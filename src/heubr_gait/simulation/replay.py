@@ -310,7 +310,7 @@ def _phase_plan(
     eval_t[-1] = t1 - _LEFT_LIMIT_S
     contact_set = contacts_at(gait, params, np.array([0.5 * (t0 + t1)]))[0]
     cset = np.broadcast_to(contact_set, (len(eval_t), 6))
-    q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=robot.params)
+    q_p, v_p, a_p = plan_state(gait, params, eval_t, robot=robot)
     zeros = np.zeros(len(eval_t))
     timing = contact_timing(gait, params, eval_t) if method.needs_contact_timing else None
     dyn = inverse_dynamics(
