@@ -76,7 +76,7 @@ def test_plan_cycle_takes_a_robot_and_the_cycle_carries_it():
     from heubr_gait.analysis.cases import scaled_parameters
 
     talos = hg.robot("talos")
-    params = scaled_parameters(hg.PRESETS["C_D0.5"][1], talos)
+    params = scaled_parameters(talos, hg.PRESETS["C_D0.5"][1])
     cycle = hg.plan_cycle("C", params, dt=DT, robot=talos)
     assert cycle.robot is talos
     assert hg.plan_cycle("C_D0.5", dt=DT).robot is hg.robot("heubr1")

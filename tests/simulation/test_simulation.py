@@ -143,7 +143,7 @@ def test_side_by_side_page_is_offline_and_holds_the_planned_and_simulated_robots
     from heubr_gait.reports.animation import find_remote_fetches
     from heubr_gait.reports.simulation import write_side_by_side_html
 
-    path = write_side_by_side_html(tmp_path / "simulation.html", [runs["C_D0.5"]], robot, fps=10.0)
+    path = write_side_by_side_html(robot, tmp_path / "simulation.html", [runs["C_D0.5"]], fps=10.0)
     html = path.read_text()
     assert find_remote_fetches(html) == []
     assert len(html) > 500_000  # the JS bundle is inlined

@@ -35,7 +35,7 @@ STEEP_HEELS = {"alexander": 0.1567, "human": 0.0405}
 def test_every_robots_scaled_cases_are_admissible_and_only_steep_heels_are_clipped(name):
     r = hg.robot(name)
     cases = scaled_paper_cases(r)
-    clips = restriction_clips(PRESETS["B_D0.5"][1], r)
+    clips = restriction_clips(r, PRESETS["B_D0.5"][1])
     if name not in STEEP_HEELS:
         assert clips == ()
         assert {c.origin for c in cases} == {"the paper's preset" if name == "heubr1" else SCALED_ORIGIN}
@@ -104,7 +104,7 @@ def _objective(r: hg.Robot, values: dict, key: str) -> float:
     cases = {c.paper_case: c for c in scaled_paper_cases(r)}
     gaits = "BC" if key == "BC" else "A"
     base = cases["B_D0.5" if key == "BC" else key].params
-    return _merit(check_set(base.replace(**values), gaits, limits_from_urdf(robot=r), 1e-3, r))
+    return _merit(check_set(r, base.replace(**values), gaits, limits_from_urdf(robot=r), 1e-3))
 
 
 @pytest.mark.slow

@@ -26,7 +26,7 @@ COM's vertical acceleration is zero to the sampling's rounding (about 1e-7 of g)
 def _cycle(name: str, preset: str = "C_D0.5", samples: int = SAMPLES) -> hg.PlannedCycle:
     r = hg.robot(name)
     gait, params = hg.PRESETS[preset]
-    params = scaled_parameters(params, r)
+    params = scaled_parameters(r, params)
     return hg.plan_cycle(gait, params, dt=params.Tc / samples, robot=r)
 
 
@@ -87,7 +87,7 @@ def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name, m
 def test_plan_cycles_and_run_case_carry_the_robot():
     talos = hg.robot("talos")
     gait, params = hg.PRESETS["C_D0.5"]
-    params = scaled_parameters(params, talos)
+    params = scaled_parameters(talos, params)
     cycles = hg.plan_cycles(gait, [params, params.replace(x_h1=params.x_h1 + 0.005)], dt=0.02, robot=talos)
     assert [c.robot for c in cycles] == [talos, talos]
     result = hg.run_case(hg.Case("talos_C", gait, params), dt=0.02, robot=talos)

@@ -83,9 +83,9 @@ def test_every_bc_set_of_the_sample_is_within_every_limit_at_1_ms(gait: str) -> 
 def test_the_sample_is_deterministic_a_rerun_of_the_walk_gives_its_first_sets() -> None:
     rob = robot("heubr1")
     starts = [DATA[name] for name in DATA["walk_starts"]]
-    assert walk_sample(starts, SEARCH, rob, n_sets=4)[0] == SETS.sets["BC"][:4]
+    assert walk_sample(rob, starts, SEARCH, n_sets=4)[0] == SETS.sets["BC"][:4]
     a_cases = {name: PRESETS[name][1] for name in ("A_D0.3", "A_D0.5")}
-    assert draw_a_sets(4, SEARCH.seed, rob, a_cases)[0] == SETS.sets["A"][:4]
+    assert draw_a_sets(rob, 4, SEARCH.seed, a_cases)[0] == SETS.sets["A"][:4]
 
 
 def test_the_search_refuses_a_negative_pitch_floor() -> None:

@@ -94,8 +94,8 @@ def scaled_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = Non
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]
-        scaled = scaled_parameters(params, robot).replace(**(defaults or {}))
-        origin = PAPER_ORIGIN if robot.name == "heubr1" else scaled_origin(restriction_clips(params, robot))
+        scaled = scaled_parameters(robot, params).replace(**(defaults or {}))
+        origin = PAPER_ORIGIN if robot.name == "heubr1" else scaled_origin(restriction_clips(robot, params))
         cases.append(Case(case_name(gait, scaled.D), gait, scaled, role=name, origin=origin))
     return cases
 
@@ -150,7 +150,7 @@ def _shifted_angles(params: Any, robot: Robot) -> dict[str, float]:
     }
 
 
-def restriction_clips(params: GaitParameters, robot: Robot) -> tuple[Clip, ...]:
+def restriction_clips(robot: Robot, params: GaitParameters) -> tuple[Clip, ...]:
     """The shifted bar angles of ``params`` on ``robot`` that leave their restriction, each clipped.
 
     The restrictions are :class:`~heubr_gait.gaits.parameters.GaitParameters`' (section III):
@@ -186,7 +186,7 @@ def leg_ratio(robot: Robot) -> float:
     return float(robot.params.leg_length / HEUBR1.leg_length)
 
 
-def scaled_parameters(params: GaitParameters, robot: Robot) -> GaitParameters:
+def scaled_parameters(robot: Robot, params: GaitParameters) -> GaitParameters:
     """HEUBR_1's gait parameters ``params`` scaled to ``robot`` as :func:`scaled_paper_cases` says.
 
     Lengths [m] times ``k`` (:func:`leg_ratio`), ``Tc`` and ``Th`` [s] times ``sqrt(k)``, the
@@ -204,7 +204,7 @@ def scaled_parameters(params: GaitParameters, robot: Robot) -> GaitParameters:
     if params.Th is not None:
         changes["Th"] = params.Th * math.sqrt(k)
     changes.update(_shifted_angles(params, robot))
-    changes.update({c.field: c.value for c in restriction_clips(params, robot)})
+    changes.update({c.field: c.value for c in restriction_clips(robot, params)})
     return params.replace(**changes)
 
 

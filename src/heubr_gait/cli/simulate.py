@@ -262,7 +262,7 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
         figure_paths = [f"figures/{p.name}" for p in write_figures(runs, stage / "figures")]
     if not args.no_animation:
         progress("simulation.html")
-        write_side_by_side_html(stage / "simulation.html", runs, robot, fps=args.fps)
+        write_side_by_side_html(robot, stage / "simulation.html", runs, fps=args.fps)
     report = {
         "model": {**robot.report_model(), "title": robot.title},
         "settings": {

@@ -282,9 +282,9 @@ def _walk(
     """
     results: list[SpeedResult] = []
     for v in walk:
-        r = search_speed(gait, v, _tc_range(v, *ranges), limits, cs, robot, start)
+        r = search_speed(robot, gait, v, _tc_range(v, *ranges), limits, cs, start)
         if r.cot_point is None and r.binding != "D range" and cs.retry_factor > 0:
-            again = search_speed(gait, v, _tc_range(v, *ranges), limits, cs.retry(), robot, start)
+            again = search_speed(robot, gait, v, _tc_range(v, *ranges), limits, cs.retry(), start)
             r = dataclasses.replace(again, evaluations=r.evaluations + again.evaluations,
                                     confirmations=r.confirmations + again.confirmations)  # fmt: skip
         results.append(r)
@@ -328,7 +328,7 @@ def _repaired(
         assert up.cot_point and up.knee_point and own.cot_point and own.knee_point
         warm = [up.cot_point.params, up.knee_point.params, own.cot_point.params, own.knee_point.params]
         v = own.speed_mps
-        again = search_speed(gait, v, _tc_range(v, *ranges), limits, cs.repair(), robot, warm)
+        again = search_speed(robot, gait, v, _tc_range(v, *ranges), limits, cs.repair(), warm)
         out[k] = merged(own, again)
         _report(progress, gait, out[k], " (repair)")
     return out

@@ -235,11 +235,11 @@ def peak_knee_torque_nm(tau: np.ndarray) -> float:
 
 
 def measure_batch(
+    robot: Robot,
     gait: str,
     params_list: Sequence[GaitParameters],
     limits: Limits,
     dt: float,
-    robot: Robot,
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> list[Measure]:
     """Rank many candidates at once, with the cost of transport and peak knee torque of those analysed in full.
@@ -276,7 +276,7 @@ def measure_batch(
 
 
 def measure_case(
-    gait: str, params: GaitParameters, limits: Limits, dt: float, robot: Robot, force_split: str
+    robot: Robot, gait: str, params: GaitParameters, limits: Limits, dt: float, force_split: str
 ) -> tuple[Evaluation, CostPoint | None]:
     """One candidate through ``run_case`` (the comparison's code path) at ``dt``: its check, and its point.
 
@@ -401,7 +401,7 @@ class _Archive:
         if new:
             s = self.settings
             params = [self.space.params(z) for z in new.values()]
-            measures = measure_batch(self.space.gait, params, self.strict, s.search_dt, self.space.robot, s.force_split)
+            measures = measure_batch(self.space.robot, self.space.gait, params, self.strict, s.search_dt, s.force_split)
             for (k, z), m in zip(new.items(), measures, strict=True):
                 self.items[k] = (z, m)
         return np.array([self.score(kind, self.items[k][1]) for k in keys])
@@ -452,12 +452,12 @@ def _distinct(points: Sequence[np.ndarray], n: int, taken: Sequence[np.ndarray] 
 
 
 def search_speed(
+    robot: Robot,
     gait: str,
     speed_mps: float,
     Tc_range: tuple[float, float],
     limits: Limits,
     cs: CostSettings,
-    robot: Robot,
     warm: Sequence[GaitParameters] = (),
 ) -> SpeedResult:
     """The least cost of transport and the least peak knee torque of ``gait`` at ``speed_mps`` (module docstring).
@@ -486,7 +486,7 @@ def search_speed(
         chosen = [z0]
     points, evs = [], []
     for z in chosen:
-        ev, point = measure_case(gait, space.params(z), limits, s.confirm_dt, robot, s.force_split)
+        ev, point = measure_case(robot, gait, space.params(z), limits, s.confirm_dt, s.force_split)
         evs.append(ev)
         if point is not None:
             points.append(dataclasses.replace(point, speed_mps=speed_mps, z=tuple(map(float, z))))

@@ -237,7 +237,7 @@ def run_points(
                 path = cache.dir / f"row-{row_key(search, gait, tc, grid.D, cache.version)}.json"
                 hit = cache.read(path, "points", POINT_RECORD, size=len(grid.D), limits=search.limits.fingerprint())
                 if hit is not None:
-                    problem = recheck_row(gait, tc, list(grid.D), hit, search.limits, search.settings, search.robot)
+                    problem = recheck_row(search.robot, gait, tc, list(grid.D), hit, search.limits, search.settings)
                     if problem is None:
                         results[(gait, tc)] = hit
                         continue

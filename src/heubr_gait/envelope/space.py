@@ -258,7 +258,7 @@ def _robot_defaults(gait: str, robot: Robot | None) -> GaitParameters:
         return defaults_for(gait)
     from heubr_gait.analysis.cases import scaled_parameters
 
-    return scaled_parameters(defaults_for(gait), robot)
+    return scaled_parameters(robot, defaults_for(gait))
 
 
 def tightened(limits: Limits, safety: float, margin_safety_m: float) -> Limits:

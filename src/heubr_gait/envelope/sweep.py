@@ -381,10 +381,10 @@ class _Sweep:
         """
         s = self.search
         if unit.kind == "frontier":
-            return recheck_frontier(unit.what, entries, s.limits, s.settings, s.robot)
+            return recheck_frontier(s.robot, unit.what, entries, s.limits, s.settings)
         gait, name, scale = unit.what
         decide = deciding(entries, self.plan.reference_Tc)
-        return recheck_frontier(gait, decide, scaled_limits(s.limits, name, scale), s.settings, s.robot)
+        return recheck_frontier(s.robot, gait, decide, scaled_limits(s.limits, name, scale), s.settings)
 
     def record(self, unit: Unit, entries: list[dict[str, Any]]) -> None:
         if unit.kind == "frontier":

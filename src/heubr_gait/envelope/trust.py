@@ -116,13 +116,13 @@ class CacheSeal:
 
 
 def recheck_point(
+    robot: Robot,
     gait: str,
     point: Any,
     D: float,
     Tc: float,
     limits: Limits,
     settings: SearchSettings,
-    robot: Robot,
 ) -> str | None:
     """None if the cached ``point`` (a point record) is feasible at step ``D`` [m], cycle time ``Tc`` [s], else why not.
 
@@ -154,13 +154,13 @@ def recheck_point(
 
 
 def recheck_frontier(
-    gait: str, entries: list[dict[str, Any]], limits: Limits, settings: SearchSettings, robot: Robot
+    robot: Robot, gait: str, entries: list[dict[str, Any]], limits: Limits, settings: SearchSettings
 ) -> str | None:
     """None if every cached frontier entry's point (its longest step) holds when run again, else the first reason."""
     for e in entries:
         if e["max_D_m"] is None:
             continue
-        problem = recheck_point(gait, e["point"], e["max_D_m"], e["Tc"], limits, settings, robot)
+        problem = recheck_point(robot, gait, e["point"], e["max_D_m"], e["Tc"], limits, settings)
         if problem is not None:
             return problem
     return None
@@ -187,8 +187,8 @@ def deciding(entries: list[dict[str, Any]], reference_Tc: float) -> list[dict[st
 
 
 def recheck_row(
-    gait: str, Tc: float, Ds: list[float], points: list[dict[str, Any]], limits: Limits, settings: SearchSettings,
-    robot: Robot,
+    robot: Robot, gait: str, Tc: float, Ds: list[float], points: list[dict[str, Any]], limits: Limits,
+    settings: SearchSettings,
 ) -> str | None:  # fmt: skip
     """None if a cached ``--D`` row is at ``(Ds, Tc)`` and its longest feasible point holds again, else why not."""
     for p, D in zip(points, Ds, strict=True):
@@ -198,4 +198,4 @@ def recheck_row(
     if not ok:
         return None
     best = max(ok, key=lambda p: p["D"])
-    return recheck_point(gait, best, best["D"], Tc, limits, settings, robot)
+    return recheck_point(robot, gait, best, best["D"], Tc, limits, settings)

@@ -102,7 +102,7 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
 
 
 # ---------------------------------------------------------------- meshcat page
-def write_side_by_side_html(path: Path, runs: Sequence[Any], robot: Robot, fps: float = 30.0) -> Path:
+def write_side_by_side_html(robot: Robot, path: Path, runs: Sequence[Any], fps: float = 30.0) -> Path:
     """One offline page: planned robot (translucent grey) and simulated robot, same place, case after case."""
     import warnings
 

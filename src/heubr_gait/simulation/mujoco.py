@@ -383,7 +383,7 @@ class PlannedWalk:
     zmp: np.ndarray
 
 
-def planned_walk(gait: str, params: GaitParameters, s: SimulationSettings, robot: Robot) -> PlannedWalk:
+def planned_walk(robot: Robot, gait: str, params: GaitParameters, s: SimulationSettings) -> PlannedWalk:
     """Plan one cycle at ``s.timestep_s``, its dynamics with ``s``'s split, and continue it over ``s.cycles``.
 
     Cycle ``k`` is cycle 0 shifted by ``k D``, with the legs' torques and forces swapped for odd ``k``.
@@ -425,7 +425,7 @@ class JointControl:
     toe_scale: float
 
 
-def joint_control(gait: str, s: SimulationSettings, robot: Robot) -> JointControl:
+def joint_control(robot: Robot, gait: str, s: SimulationSettings) -> JointControl:
     """The PD gains of ``s`` and ``robot``'s limits for ``gait``."""
     locked = gait_named(gait).locked_joints
     driving = np.array([j not in locked for j in JOINT_NAMES])
@@ -608,8 +608,8 @@ def simulate_case(
     s = settings or SimulationSettings()
     robot = as_robot(robot)
     mj = model if model is not None else build_mujoco_model(gait, s, robot=robot)
-    plan = planned_walk(gait, params, s, robot)
-    control = joint_control(gait, s, robot)
+    plan = planned_walk(robot, gait, params, s)
+    control = joint_control(robot, gait, s)
     trace, end = _walk(mj, plan, control, s, params.Tc)
     sl = slice(0, end.samples)
     return MujocoRun(

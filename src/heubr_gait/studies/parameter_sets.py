@@ -171,7 +171,7 @@ def toe_at_lift_off(params: GaitParameters) -> float:
     return sigma - rho
 
 
-def check_set(params: GaitParameters, gaits: str, limits: Limits, dt: float, robot: Robot) -> dict[str, Any]:
+def check_set(robot: Robot, params: GaitParameters, gaits: str, limits: Limits, dt: float) -> dict[str, Any]:
     """Plan and analyse ``params`` for each gait letter in ``gaits``: ``{gait: LimitCheck or error text}``."""
     out: dict[str, Any] = {}
     for gait in gaits:
@@ -247,7 +247,7 @@ def _de_candidates(
         nonlocal n_eval
         n_eval += 1
         params = box.params(u)
-        checks = check_set(params, gaits, coarse, search.search_dt, robot)
+        checks = check_set(robot, params, gaits, coarse, search.search_dt)
         m = merit_of(params, checks)
         if every is not None:
             every.append((m, np.array(u, dtype=float), all(isinstance(c, LimitCheck) for c in checks.values())))
@@ -284,17 +284,17 @@ def _best_confirmed(
     Raises:
         HeubrGaitError: none of ``seen`` is feasible at 1 ms.
     """
-    values, rejected = first_confirmed(seen, search, gaits, robot, box, fields)
+    values, rejected = first_confirmed(robot, seen, search, gaits, box, fields)
     if values is None:
         raise HeubrGaitError("the search found no parameter set feasible at 1 ms; widen the search")
     return values, rejected
 
 
 def first_confirmed(
+    robot: Robot,
     seen: list[tuple[float, np.ndarray]],
     search: BCSearch,
     gaits: str,
-    robot: Robot,
     box: UnitBox | None = None,
     fields: Sequence[str] = BC_FIELDS,
 ) -> tuple[dict[str, float] | None, int]:
@@ -302,13 +302,13 @@ def first_confirmed(
     box = box or UnitBox(lambda u: bc_parameters(u, search), len(BC_FIELDS), load_limits())
     for rejected, (_, u) in enumerate(seen):
         params = box.params(u)
-        if _feasible(check_set(params, gaits, box.limits, 1e-3, robot)):
+        if _feasible(check_set(robot, params, gaits, box.limits, 1e-3)):
             return _values(params, fields), rejected
     return None, len(seen)
 
 
 def search_bc(
-    search: BCSearch, robot: Robot, progress: Callable[[str], None] | None = None
+    robot: Robot, search: BCSearch, progress: Callable[[str], None] | None = None
 ) -> tuple[dict[str, float], dict[str, Any]]:
     """The B/C preset (the largest least ZMP margin of B and C) and statistics of the search."""
     seen, n_eval = _de_candidates(search, robot, "BC", lambda _p, checks: _merit(checks), search.maxiter)
@@ -326,7 +326,7 @@ def _toe_merit(params: GaitParameters, checks: dict[str, Any]) -> float:
 
 
 def search_toe(
-    search: BCSearch, robot: Robot, progress: Callable[[str], None] | None = None
+    robot: Robot, search: BCSearch, progress: Callable[[str], None] | None = None
 ) -> tuple[dict[str, float], dict[str, Any]]:
     """The deepest bend of C's toe joint at lift-off (most negative) with B and C within every limit.
 
@@ -347,7 +347,7 @@ def _reflected(u: np.ndarray) -> np.ndarray:
 
 
 def walk_feasible(
-    start: dict[str, float], n_sets: int, search: BCSearch, robot: Robot, seed: int
+    robot: Robot, start: dict[str, float], n_sets: int, search: BCSearch, seed: int
 ) -> tuple[list[dict[str, float]], dict[str, int]]:
     """``n_sets`` B/C sets of a random walk inside the feasible region from the feasible set ``start``.
 
@@ -365,14 +365,14 @@ def walk_feasible(
             raise HeubrGaitError(f"the random walk kept {len(out)} of {n_sets} sets; lower walk_step or n_sets")
         stats["proposed"] += 1
         trial = _reflected(u + search.walk_step * rng.standard_normal(len(BC_FIELDS)))
-        if not _feasible(check_set(bc_parameters(trial, search), "BC", coarse, search.search_dt, robot)):
+        if not _feasible(check_set(robot, bc_parameters(trial, search), "BC", coarse, search.search_dt)):
             continue
         u = trial
         stats["accepted"] += 1
         if stats["accepted"] % search.walk_thin:
             continue
         params = bc_parameters(u, search)
-        if _feasible(check_set(params, "BC", limits, 1e-3, robot)):
+        if _feasible(check_set(robot, params, "BC", limits, 1e-3)):
             out.append(_values(params, BC_FIELDS))
         else:
             stats["rejected_at_1ms"] += 1
@@ -380,7 +380,7 @@ def walk_feasible(
 
 
 def walk_sample(
-    starts: Sequence[dict[str, float]], search: BCSearch, robot: Robot, n_sets: int | None = None
+    robot: Robot, starts: Sequence[dict[str, float]], search: BCSearch, n_sets: int | None = None
 ) -> tuple[list[dict[str, float]], list[dict[str, int]]]:
     """The B/C sample: ``n_sets`` (default ``search.n_sets``) sets shared out over one walk per start.
 
@@ -389,7 +389,7 @@ def walk_sample(
     """
     n = search.n_sets if n_sets is None else n_sets
     chains = [
-        walk_feasible(start, len(range(k, n, len(starts))), search, robot, search.seed + k)
+        walk_feasible(robot, start, len(range(k, n, len(starts))), search, search.seed + k)
         for k, start in enumerate(starts)
     ]
     sample = [chains[i % len(starts)][0][i // len(starts)] for i in range(n)]
@@ -397,7 +397,7 @@ def walk_sample(
 
 
 def draw_a_sets(
-    n_sets: int, seed: int, robot: Robot, a_cases: dict[str, GaitParameters]
+    robot: Robot, n_sets: int, seed: int, a_cases: dict[str, GaitParameters]
 ) -> tuple[list[dict[str, float]], dict[str, Any]]:
     """Gait A's sets: ``Th`` and ``clearance`` from a scrambled Sobol sample, kept when every A case is stable."""
     sobol = qmc.Sobol(2, scramble=True, seed=seed).random(2 ** math.ceil(math.log2(2 * n_sets)))  # balanced: 2^m
@@ -430,13 +430,13 @@ def draw_parameter_sets(
 
     search = search or BCSearch()
     robot = robot or robot_named()
-    preset, bc_stats = search_bc(search, robot, progress)
-    toe, toe_stats = search_toe(search, robot, progress)
-    bc_sets, walk_stats = walk_sample([preset, toe], search, robot)
+    preset, bc_stats = search_bc(robot, search, progress)
+    toe, toe_stats = search_toe(robot, search, progress)
+    bc_sets, walk_stats = walk_sample(robot, [preset, toe], search)
     if progress:
         progress(f"random walk: {len(bc_sets)} B/C sets kept")
     a_cases = dict(gait_named("A").presets)  # A_D0.3, A_D0.5
-    a_sets, a_stats = draw_a_sets(search.n_sets, search.seed, robot, a_cases)
+    a_sets, a_stats = draw_a_sets(robot, search.n_sets, search.seed, a_cases)
     return {
         "about": "admissible parameter sets at the paper's stated values (heubr_gait.studies.parameter_sets)",
         "search": asdict(search),

@@ -110,13 +110,13 @@ def _search_one(
     """
     every: list[tuple[float, np.ndarray, bool]] = []
     seen, n_eval = _de_candidates(search, robot, gaits, lambda _p, c: _merit(c), search.maxiter, box, every)
-    values, rejected = first_confirmed(seen, search, gaits, robot, box, fields)
+    values, rejected = first_confirmed(robot, seen, search, gaits, box, fields)
     stats = {"evaluated": n_eval, "feasible_coarse": len(seen), "rejected_at_1ms": rejected}
     if values is not None:
         return values, stats, {"within_limits": True, "binding": {g: None for g in gaits}}
     _, u, _ = min([e for e in every if e[2]] or every, key=lambda e: e[0])
     params = box.params(u)
-    checks = check_set(params, gaits, box.limits, 1e-3, robot)
+    checks = check_set(robot, params, gaits, box.limits, 1e-3)
     outcome = {
         "within_limits": False,
         "candidate": "the least-violating of all candidates (no set within every limit found)",
@@ -247,7 +247,7 @@ def robot_paper_cases(robot: Robot, defaults: Mapping[str, object] | None = None
     out = []
     for c in cases:
         searched = sets.fields_for(c.paper_case)
-        clips = [k for k in restriction_clips(PRESETS[c.paper_case][1], robot) if k.field not in searched]
+        clips = [k for k in restriction_clips(robot, PRESETS[c.paper_case][1]) if k.field not in searched]
         origin = "; ".join([sets.origin(c.paper_case, c.gait, c.name), *(k.words() for k in clips)])
         out.append(replace(c, params=c.params.replace(**searched), origin=origin))
     return out, "searched"
