@@ -11,8 +11,8 @@ from heubr_gait.dynamics.force_split import cone_inequalities, split_forces
 from heubr_gait.dynamics.inverse import CycleDynamics, cycle_dynamics, sample_terms, zmp_from_momentum_rate
 from heubr_gait.planning.cycle import PlannedCycle, plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots import lagrange9
 from heubr_gait.robots.paper_coords import paper_from_configuration, paper_from_velocity, pinocchio_from_paper_matrix
+from support import lagrange9
 
 ROBOT = hg.robot()
 CASES = sorted(PRESETS)

@@ -1,4 +1,4 @@
-"""The hand-derived 9-link model (heubr_gait.robots.lagrange9) against Pinocchio on the URDF.
+"""The hand-derived 9-link model (tests/support/lagrange9.py) against Pinocchio on the URDF.
 
 Pinocchio works in q = A p + b, v = A pdot, a = A pddot
 (heubr_gait.robots.paper_coords.pinocchio_from_paper_matrix); its generalised forces
@@ -15,11 +15,11 @@ import pinocchio as pin
 import pytest
 
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.robots import lagrange9 as hand
 from heubr_gait.robots.model import load
 from heubr_gait.robots.paper_coords import bar_angles_zero, pinocchio_from_paper_matrix
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotParameters
 from heubr_gait.robots.urdf import write_urdf
+from support import lagrange9 as hand
 
 N_STATES = 200
 SEED = 20240905

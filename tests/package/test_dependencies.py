@@ -18,6 +18,7 @@ except ModuleNotFoundError:  # Python 3.10
 
 ROOT = Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "src" / "heubr_gait"
+SYMPY_IMPORT = r"^\s*(import sympy|from sympy)"
 
 
 def _project() -> dict:
@@ -34,26 +35,27 @@ def test_sympy_is_in_the_test_extra_and_not_a_runtime_dependency():
     assert "sympy" in _names(project["optional-dependencies"]["test"])
 
 
-def test_only_the_hand_derived_reference_imports_sympy():
+def test_no_package_module_imports_sympy_and_the_tests_hand_derived_reference_does():
     importing = sorted(
         str(path.relative_to(SOURCE))
         for path in SOURCE.rglob("*.py")
-        if re.search(r"^\s*(import sympy|from sympy)", path.read_text(encoding="utf-8"), re.M)
+        if re.search(SYMPY_IMPORT, path.read_text(encoding="utf-8"), re.M)
     )
-    assert importing == ["robots/lagrange9.py"]
+    assert importing == []
+    assert re.search(SYMPY_IMPORT, (ROOT / "tests" / "support" / "lagrange9.py").read_text(encoding="utf-8"), re.M)
 
 
 def test_the_hand_derived_reference_without_sympy_raises_one_line_naming_the_test_extra(monkeypatch):
     monkeypatch.setitem(sys.modules, "sympy", None)  # import sympy now raises ImportError
-    monkeypatch.delitem(sys.modules, "heubr_gait.robots.lagrange9", raising=False)
+    monkeypatch.delitem(sys.modules, "support.lagrange9", raising=False)
     with pytest.raises(MissingDependency) as caught:
-        importlib.import_module("heubr_gait.robots.lagrange9")
+        importlib.import_module("support.lagrange9")
     message = str(caught.value)
-    assert message == 'heubr_gait.robots.lagrange9 needs sympy, which is not installed; pip install -e ".[test]"'
+    assert message == 'tests/support/lagrange9.py needs sympy, which is not installed; pip install -e ".[test]"'
     assert "\n" not in message
 
 
 def test_the_hand_derived_reference_imports_with_sympy_installed():
     pytest.importorskip("sympy")
-    module = importlib.import_module("heubr_gait.robots.lagrange9")
+    module = importlib.import_module("support.lagrange9")
     assert module.N_COORDS == 11

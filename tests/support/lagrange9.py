@@ -32,7 +32,7 @@ from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, HEUBR1, RobotP
 try:
     import sympy as sp
 except ImportError as error:  # the test extra is not installed
-    raise MissingDependency("sympy", "heubr_gait.robots.lagrange9", 'pip install -e ".[test]"') from error
+    raise MissingDependency("sympy", "tests/support/lagrange9.py", 'pip install -e ".[test]"') from error
 
 __all__ = [
     "BAR_LINKS",
