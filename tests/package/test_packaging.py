@@ -1,5 +1,5 @@
-"""The package carries its planar URDFs: the repository's robots/*.urdf are the packaged copies, a built wheel
-holds them, and an install outside the checkout loads every robot from them."""
+"""The package carries its planar URDFs: the repository's robots/*.urdf are links to the packaged copies, a built
+wheel holds them, and an install outside the checkout loads every robot from them."""
 
 from __future__ import annotations
 
@@ -20,13 +20,15 @@ PACKAGED = ROOT / "src" / "heubr_gait" / "data" / "robots"
 URDFS = tuple(f"{name}_sagittal.urdf" for name in robot_names())  # every named robot has one committed
 
 
-def test_the_repository_urdfs_are_the_packaged_copies_byte_for_byte():
+def test_each_repository_urdf_is_a_relative_link_to_the_packaged_one():
     assert sorted(p.name for p in (ROOT / "robots").glob("*.urdf")) == sorted(URDFS)
     assert sorted(p.name for p in PACKAGED.glob("*.urdf")) == sorted(URDFS)
     for name in URDFS:
-        assert (ROOT / "robots" / name).read_bytes() == (PACKAGED / name).read_bytes(), (
-            f"robots/{name} and src/heubr_gait/data/robots/{name} differ: copy the one scripts/make_urdf.py wrote"
-        )
+        link = ROOT / "robots" / name
+        fix = f"fix: ln -sf ../src/heubr_gait/data/robots/{name} robots/{name}"
+        assert link.is_symlink(), f"robots/{name} is not a link to the packaged copy; {fix}"
+        assert os.readlink(link) == f"../src/heubr_gait/data/robots/{name}", f"robots/{name}: {fix}"
+        assert link.resolve() == (PACKAGED / name).resolve() and not (PACKAGED / name).is_symlink()
 
 
 def test_every_robot_loads_from_the_package_data_folder():

@@ -4,8 +4,8 @@ HEUBR_1's comes from :mod:`heubr_gait.robots.params`, the others' from their red
 
 ``--out FILE`` names a regular file (replaced atomically) or a new path; a
 folder, a device, a FIFO, a link or an empty path is refused in one line. With
-no ``--out`` the file goes to the repository's ``robots/`` folder, which only a
-source checkout has: an installed package needs ``--out``.
+no ``--out`` the file goes to the package's ``src/heubr_gait/data/robots/`` (the repository's
+``robots/`` links to it), which only a source checkout has: an installed package needs ``--out``.
 
 Exit status: 0 written; 1 the file could not be written (a full disk, ...); 2 bad command line, robot,
 toe split or output path.
@@ -62,8 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FILE",
         default=None,
         help="output URDF file: a new path or a regular file, replaced atomically (default, in a source checkout "
-        "only: robots/<robot>_sagittal.urdf and the package's copy in src/heubr_gait/data/robots/; required "
-        "with --urdf or a toe option, which make a URDF other than the committed one)",
+        "only: the package's src/heubr_gait/data/robots/<robot>_sagittal.urdf, which robots/<robot>_sagittal.urdf "
+        "links to; required with --urdf or a toe option, which make a URDF other than the committed one)",
     )
     add_standard_arguments(parser, "print nothing (the path written is printed otherwise)")
     return parser
@@ -71,6 +71,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def output_path(text: str | None, robot) -> Path:
     """Where to write: ``--out`` if it is a regular file or a new path, else the checkout's committed URDF.
+
+    The committed URDF is the package's copy (``src/heubr_gait/data/robots/``, which a wheel carries); the
+    checkout's ``robots/<file>`` is a relative symbolic link to it, so it is never written itself.
 
     Raises:
         OutputError: an empty path, or something other than a regular file at it, or a folder missing above it.
@@ -89,7 +92,7 @@ def output_path(text: str | None, robot) -> Path:
             raise InvalidParameter(
                 "--out", None, "the default robots/ folder exists only in a source checkout", fix="give --out FILE"
             )
-        return root / robot.urdf_relative_path
+        return root / "src" / "heubr_gait" / "data" / robot.urdf_relative_path  # robots/<file> links to it
     if not text.strip():
         raise OutputError(text, "is empty; name a file, for example --out robot.urdf")
     path = Path(text)
@@ -130,11 +133,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             r = robot_from_args(args)
             path = output_path(args.out, r)
             text = r.urdf_text()
-            with held():  # a signal waits until both copies are written
+            with held():  # a signal waits until the file is written
                 write_atomic(path, text)
-                root = source_checkout()
-                if args.out is None and root is not None:  # the package's copy, which a wheel carries, stays equal
-                    write_atomic(root / "src" / "heubr_gait" / "data" / r.urdf_relative_path, text)
                 state.published = True
     except Interrupted as e:
         print(interrupted_line(PROG, e.outputs_published or state.published), file=sys.stderr)
