@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 from hypothesis import settings
-from tests.io.test_output_safety import CASE, SMALL, in_process
+
+from support.cli_runs import CASE, SMALL, in_process
 
 # The same draws on every machine and every run (a property test that found a new example on one CI run and not
 # the next would be a test that depends on the run); explore new draws with --hypothesis-profile=explore.

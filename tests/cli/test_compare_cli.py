@@ -5,7 +5,6 @@ from __future__ import annotations
 import csv
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,9 +13,8 @@ import pytest
 from heubr_gait.cli.compare import main
 from heubr_gait.io.files import manifest_name
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+from support.cli_runs import run_script, script_refusal
 
-ROOT = Path(__file__).resolve().parents[2]
-SCRIPT = ROOT / "scripts" / "compare_gaits.py"
 SMALL_CASES = """
 ["A_D0.3"]
 gait = "A"
@@ -47,8 +45,8 @@ FIGURES = {
 }
 
 
-def run_script(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, str(SCRIPT), *args], capture_output=True, text=True, timeout=300)
+def compare_gaits(*args: str) -> subprocess.CompletedProcess:
+    return run_script("compare_gaits.py", list(args), timeout=300)
 
 
 def read_csv(path: Path) -> tuple[list[str], dict[str, np.ndarray], list[str]]:
@@ -67,7 +65,7 @@ def small_run(tmp_path_factory) -> Path:
     cases = root / "cases.toml"
     cases.write_text(SMALL_CASES)
     out = root / "out"
-    result = run_script("--cases", str(cases), "--out", str(out), "--dt", "0.002")
+    result = compare_gaits("--cases", str(cases), "--out", str(out), "--dt", "0.002")
     assert result.returncode == 0, result.stderr
     assert "C_short" in result.stderr  # progress on stderr
     return out
@@ -147,7 +145,7 @@ def test_the_paper_cases_give_every_claim_of_section_iv(tmp_path):
 
 @pytest.mark.slow
 def test_help_explains_every_option():
-    result = run_script("--help")
+    result = compare_gaits("--help")
     assert result.returncode == 0
     for option in ("--out", "--cases", "--dt", "--friction", "--serve", "--quiet", "--no-animation", "--envelope",
                    "--no-robustness", "Exit status"):  # fmt: skip
@@ -173,20 +171,15 @@ def test_bad_input_exits_with_one_line_and_keeps_the_previous_report(tmp_path, t
     (out / "report.json").write_text("{}")  # an earlier run's report: a failed run leaves it as it was
     manifest = out / manifest_name("heubr-compare-gaits")
     manifest.write_text(json.dumps({"command": "heubr-compare-gaits", "files": ["report.json"]}))
-    result = run_script("--cases", str(cases), "--out", str(out), "--quiet")
-    assert result.returncode == code, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert "Traceback" not in result.stderr
-    for fragment in fragments:
-        assert fragment in lines[0]
+    result = compare_gaits("--cases", str(cases), "--out", str(out), "--quiet")
+    script_refusal(result, code, *fragments)
     assert (out / "report.json").read_text() == "{}" and not (out / "report.md").exists()
     assert [p for p in out.rglob("*") if p.name.startswith(".")] == [manifest]
 
 
 @pytest.mark.slow
 def test_a_bad_command_line_exits_2():
-    result = run_script("--dt", "-1")
+    result = compare_gaits("--dt", "-1")
     assert result.returncode == 2
     assert "--dt" in result.stderr
 

@@ -10,14 +10,13 @@ from __future__ import annotations
 import re
 import runpy
 import sys
-from pathlib import Path
 
 import pytest
 
 from heubr_gait.cli import compare, envelope, make_urdf, robots, simulate
 from heubr_gait.cli.helptext import more_in_docs
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 ENTRY_POINTS = {
     "heubr-compare-gaits": compare,
     "heubr-envelope": envelope,

@@ -17,8 +17,8 @@ import pytest
 
 from heubr_gait.compiled import warmup
 from heubr_gait.compiled.warmup import KERNELS, SECOND_PROCESS
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 CASE = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\nTc = 0.6\n'
 
 

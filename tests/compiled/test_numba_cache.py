@@ -18,8 +18,7 @@ import pytest
 import heubr_gait as hg
 import heubr_gait.compiled as compiled
 from heubr_gait.compiled import cache
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.paths import ROOT
 
 
 @pytest.fixture

@@ -12,7 +12,6 @@ import dataclasses
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -30,8 +29,8 @@ from heubr_gait.envelope.cost import (
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork
 from heubr_gait.reports.envelope_cost import cost_markdown, write_cost_figure
 from heubr_gait.robots.params import JOINT_NAMES
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 SMALL = CostSettings(population=10, generations=4, polish_maxfev=20, n_confirm=2, retry_factor=2, repair_generations=2)
 URDF_LIMITS = {"hip": (-1.6, 1.6, 6.0, 150.0), "knee": (0.0, 2.5, 6.0, 150.0), "ankle": (-1.0, 1.0, 6.0, 100.0),
                "toe": (-1.2, 1.2, 6.0, 50.0)}  # fmt: skip

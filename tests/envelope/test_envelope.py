@@ -15,7 +15,6 @@ import re
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -44,8 +43,8 @@ from heubr_gait.envelope import (
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 BINDING = re.compile(
     r"^(reach|ground clearance|zmp margin|friction|search bound|"
     r"(left|right)_(hip|knee|ankle|toe)_joint (position|velocity|effort))$"

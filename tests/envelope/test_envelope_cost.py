@@ -12,7 +12,6 @@ import json
 import math
 
 import pytest
-from tests.envelope.test_frontier import _within_urdf_limits
 
 from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.envelope import QUICK_BRACKET, QUICK_SETTINGS, FrontierPlan, FrontierSearch, RunOptions, run_frontier
@@ -20,6 +19,7 @@ from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, SPEED_STEP_MPS
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.reports.envelope import envelope_markdown
+from support.urdf_limits import within_urdf_limits
 
 COST = dataclasses.replace(QUICK_COST_SETTINGS, population=6, generations=2)
 
@@ -54,7 +54,7 @@ def test_every_cost_point_of_the_sweep_is_within_every_urdf_limit_at_1_ms(swept)
     _, env = swept
     for p in env.cost["A"].cot_frontier:
         params = p.params if isinstance(p.params, GaitParameters) else GaitParameters(**p.params)
-        assert _within_urdf_limits("A", params) >= 0.01
+        assert within_urdf_limits("A", params) >= 0.01
 
 
 @pytest.mark.slow

@@ -11,12 +11,10 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from heubr_gait.analysis.comparison import Case, run_case
 from heubr_gait.analysis.limits import limits_from_urdf
 from heubr_gait.envelope import QUICK_BRACKET, FrontierEntry, FrontierSearch, PointResult, SearchSettings
 from heubr_gait.envelope.archive import ArchiveError, archive_text, load_archive, parse_archive
@@ -24,28 +22,10 @@ from heubr_gait.envelope.continuation import _gap_rule, _Walk, gait_frontier, po
 from heubr_gait.envelope.frontier import search_and_certify
 from heubr_gait.envelope.maximise import OptimumSettings, StepProblem, maximise_step
 from heubr_gait.planning.gait_params import PRESETS
-from heubr_gait.robots.params import JOINT_NAMES
+from support.paths import ROOT
+from support.urdf_limits import within_urdf_limits
 
-ROOT = Path(__file__).resolve().parents[2]
-URDF_LIMITS = {"hip": (-1.6, 1.6, 6.0, 150.0), "knee": (0.0, 2.5, 6.0, 150.0), "ankle": (-1.0, 1.0, 6.0, 100.0),
-               "toe": (-1.2, 1.2, 6.0, 50.0)}  # fmt: skip
 SEEDED = {("A", 0.645): 0.64, ("B", 1.0): 0.5, ("C", 1.0): 0.5}
-
-
-def _within_urdf_limits(gait: str, params) -> float:
-    """``params`` run by ``run_case`` at 1 ms and checked against the URDF's numbers; the least ZMP margin [m]."""
-    result = run_case(Case(f"{gait}_check", gait, params.replace(dt=1e-3)), dt=1e-3, friction=0.8)
-    cyc, dyn = result.cycle, result.dynamics
-    assert dyn.stable and dyn.valid.all()
-    locked = set(dyn.locked_joints)
-    for i, name in enumerate(JOINT_NAMES):
-        lower, upper, vel, eff = URDF_LIMITS[name.split("_")[1]]
-        q = cyc.q[:, 3 + i]
-        assert q.min() >= lower and q.max() <= upper, name
-        if name not in locked:
-            assert np.abs(cyc.v[:, 3 + i]).max() <= vel and np.abs(dyn.tau[:, i]).max() <= eff, name
-    assert dyn.min_margin_m >= 0.01
-    return float(dyn.min_margin_m)
 
 
 def test_the_archive_round_trips_and_every_archived_point_is_within_every_urdf_limit_at_1_ms():
@@ -56,7 +36,7 @@ def test_the_archive_round_trips_and_every_archived_point_is_within_every_urdf_l
         assert seeded[key] >= D
     for p in points:
         assert (p.params.D, p.params.Tc) == (p.D_m, p.Tc_s)
-        _within_urdf_limits(p.gait, p.params)
+        within_urdf_limits(p.gait, p.params)
 
 
 @pytest.mark.slow
@@ -135,7 +115,7 @@ def test_the_frontier_reaches_every_archived_point_within_its_cycle_times():
     entries = gait_frontier(search, "C", (1.0,), 2.0, archive=archive)
     assert entries[0].max_D_m >= 0.5 - 0.01
     for e in (at[0.645], entries[0]):
-        assert _within_urdf_limits(e.gait, e.point.params) >= 0.01
+        assert within_urdf_limits(e.gait, e.point.params) >= 0.01
         assert e.beyond.D == pytest.approx(e.max_D_m + 0.01) and not e.beyond.feasible
 
 
@@ -217,7 +197,7 @@ def test_the_frontier_at_an_archived_points_cycle_time_reaches_it_to_1_cm(point)
     entries = gait_frontier(search, point.gait, (point.Tc_s,), point.Tc_s, archive=load_archive())
     (entry,) = [e for e in entries if abs(e.Tc - point.Tc_s) < 1e-9]
     assert entry.max_D_m is not None and entry.max_D_m >= point.D_m - 0.01, (entry.max_D_m, point.D_m)
-    assert _within_urdf_limits(point.gait, entry.point.params) >= 0.01
+    assert within_urdf_limits(point.gait, entry.point.params) >= 0.01
 
 
 @pytest.mark.slow

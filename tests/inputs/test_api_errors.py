@@ -9,7 +9,6 @@ check is one method away.
 from __future__ import annotations
 
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,6 +16,7 @@ import pytest
 import heubr_gait as hg
 from heubr_gait.analysis.limits import check_case_result, limits_from_urdf
 from heubr_gait.inputs.validation import MAX_BATCH_CANDIDATES, MAX_BATCH_SAMPLES, UNUSED_FIELDS
+from support.paths import ROOT
 
 DT = 0.02
 
@@ -256,7 +256,7 @@ def test_the_bounds_are_stated_in_the_batch_docstrings():
     for f in (hg.plan_cycles, hg.cycle_dynamics_batch):
         assert "MAX_BATCH_CANDIDATES" in f.__doc__ and "MAX_BATCH_SAMPLES" in f.__doc__
     # the memory the bound keeps a call under is a measurement: it is stated in the docs, not the docstrings
-    assert "1 GB" in (Path(__file__).parents[2] / "docs" / "dynamics.md").read_text()
+    assert "1 GB" in (ROOT / "docs" / "dynamics.md").read_text()
 
 
 # ---------------------------------------------------------------- the limit check of a motion

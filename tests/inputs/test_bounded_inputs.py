@@ -10,9 +10,6 @@
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
-import io
 import json
 import math
 import re
@@ -25,7 +22,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heubr_gait.cli import compare, envelope
 from heubr_gait.envelope.point import PointResult
 from heubr_gait.envelope.units import ENTRY_RECORD, POINT_RECORD, CacheReader
 from heubr_gait.exceptions import HipBelowFoot, InvalidParameter
@@ -34,50 +30,32 @@ from heubr_gait.io.text_shape import MAX_KEY_CHARS, MAX_NESTING_DEPTH, check_tex
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS, gait_parameters
 from heubr_gait.reports import compare as outputs
+from support.cli_runs import digest, in_process, refusal
+from support.paths import ROOT
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-ROOT = Path(__file__).resolve().parents[2]
-MAINS = {"compare": compare.main, "envelope": envelope.main}
 FAST = ["--quiet", "--no-figures", "--no-animation", "--no-robustness", "--dt", "0.02"]
 A_SMALL = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n'
 
 
-def folder_hashes(root: Path) -> dict[str, str]:
-    return {
-        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest() for p in root.rglob("*") if p.is_file()
-    }
-
-
 def run(tool: str, argv: list[str]) -> tuple[int, str]:
     """Run a CLI in this process: (exit status, stderr); a numpy or Python warning fails the test."""
-    err = io.StringIO()
-    with warnings.catch_warnings(record=True) as caught, contextlib.redirect_stderr(err):
-        warnings.simplefilter("always")
-        try:
-            code = MAINS[tool](argv)
-        except SystemExit as e:
-            code = int(e.code) if e.code is not None else 0
-    assert not caught, [str(w.message) for w in caught]
-    return code, err.getvalue()
+    return in_process(tool, argv, warnings_fail=True)
 
 
 def refused(tool: str, tmp_path: Path, argv: list[str], expected: int, fragments: tuple[str, ...]) -> str:
     """Run ``tool`` on ``argv`` into a fresh ``--out``; assert the exit status, one stderr line holding every
     fragment, and every file in ``tmp_path`` intact."""
-    before = folder_hashes(tmp_path)
+    before = digest(tmp_path)
     code, stderr = run(tool, ["--out", str(tmp_path / "out"), *argv])
-    assert code == expected, stderr
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in stderr, stderr
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-    after = folder_hashes(tmp_path)
+    line = refusal(code, stderr, expected, *fragments)
+    after = digest(tmp_path)
     assert {k: v for k, v in after.items() if k in before} == before
-    return lines[0]
+    return line
 
 
 # ---------------------------------------------------------------- parsing is bounded

@@ -7,9 +7,7 @@ written outside ``--out`` and no report left in it.
 
 from __future__ import annotations
 
-import contextlib
 import fcntl
-import io
 import json
 import os
 import subprocess
@@ -20,18 +18,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from heubr_gait.cli import compare, envelope, simulate
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, PlanningFailure, TooMuchWork, UnreachableStance
 from heubr_gait.inputs.validation import MAX_SAMPLES_PER_CYCLE, UNUSED_FIELDS, case_folder, check_case_name
 from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, OutputFolder, manifest_name, write_atomic
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS, gait_parameters
 from heubr_gait.robots.params import JOINT_NAMES
+from support.cli_runs import PROGS, in_process, refusal
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 REPORTS = {"compare": "report.json", "simulate": "simulation.json", "envelope": "envelope.json"}
-MAINS = {"compare": compare.main, "simulate": simulate.main, "envelope": envelope.main}
-PROGS = {"compare": "heubr-compare-gaits", "simulate": "heubr-simulate", "envelope": "heubr-envelope"}
 FAST = ("--quiet", "--no-figures", "--no-animation")
 A_SMALL = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\n'
 GROUND = 'gait = "B"\npsi1 = 1.09\nphi1 = -0.4\nheel_off_fraction = 0.3\n'  # the rear heel dips 18 um after heel-off
@@ -53,25 +49,9 @@ def not_ours(out: Path) -> list[Path]:
     return [p for p in out.rglob("*") if p.name.startswith(".") and p.name not in manifests]
 
 
-def run_main(tool: str, argv: list[str]) -> tuple[int, str]:
-    """Run a CLI in process; return (exit status, stderr). An uncaught exception fails the test."""
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err):
-        try:
-            code = MAINS[tool](argv)
-        except SystemExit as e:  # argparse
-            code = int(e.code) if e.code is not None else 0
-    return code, err.getvalue()
-
-
 def assert_refused(tool: str, code: int, stderr: str, expected: int, fragments: tuple[str, ...], out: Path) -> None:
-    assert code == expected, stderr
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1, stderr
-    assert "Traceback" not in stderr
-    assert lines[0].startswith(PROGS[tool]) and "error:" in lines[0]
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
+    line = refusal(code, stderr, expected, *fragments)
+    assert line.startswith(PROGS[tool]) and "error:" in line
     # A refused run changes nothing: an earlier run's report is left as it was.
     report = out / REPORTS[tool]
     assert not report.exists() or report.read_text() == "{}"
@@ -94,7 +74,7 @@ def sandbox(tmp_path: Path) -> Path:
 def refused(tool: str, sandbox: Path, argv: list[str], expected: int, fragments: tuple[str, ...]) -> None:
     out = sandbox / "out"
     before = snapshot(sandbox)
-    code, stderr = run_main(tool, ["--out", str(out), *argv])
+    code, stderr = in_process(tool, ["--out", str(out), *argv])
     assert_refused(tool, code, stderr, expected, fragments, out)
     created = {p for p in snapshot(sandbox) - before if out not in p.parents}
     assert not created, f"written outside --out: {sorted(map(str, created))}"
@@ -169,7 +149,7 @@ def test_old_outputs_that_are_links_are_replaced_and_their_targets_left_alone(tm
     earlier_output(out, "compare", "A1/timeseries.csv", "report.json")  # names an earlier run wrote
     cases = tmp_path / "cases.toml"
     cases.write_text(f'["A1"]\n{A_SMALL}')
-    code, stderr = run_main("compare", ["--out", str(out), "--cases", str(cases), *FAST, "--dt", "0.02"])
+    code, stderr = in_process("compare", ["--out", str(out), "--cases", str(cases), *FAST, "--dt", "0.02"])
     assert code == 0, stderr
     assert victim.read_text() == "precious" and sorted(p.name for p in outside.iterdir()) == ["keep.txt"]
     assert not (out / "A1").is_symlink() and (out / "A1" / "timeseries.csv").is_file()
@@ -182,7 +162,7 @@ def test_a_case_dt_is_honoured_and_the_report_states_the_step_of_the_data(tmp_pa
     cases = tmp_path / "cases.toml"
     cases.write_text(f'["own"]\n{A_SMALL}dt = 0.025\n\n["default"]\n{A_SMALL}')
     out = tmp_path / "out"
-    code, stderr = run_main("compare", ["--out", str(out), "--cases", str(cases), *FAST, "--dt", "0.01"])
+    code, stderr = in_process("compare", ["--out", str(out), "--cases", str(cases), *FAST, "--dt", "0.01"])
     assert code == 0, stderr
     report = json.loads((out / "report.json").read_text())
     for case, dt in zip(report["cases"], (0.025, 0.01), strict=True):
@@ -342,12 +322,12 @@ def test_an_out_that_is_not_a_usable_folder_is_refused(tmp_path, tool):
     afile.write_text("mine")
     extra = FAST if tool != "envelope" else ("--quiet", "--quick")
     for out, fragment in ((afile, "not a folder"), (afile / "sub", "cannot be created")):
-        code, stderr = run_main(tool, ["--out", str(out), *extra])
+        code, stderr = in_process(tool, ["--out", str(out), *extra])
         assert_refused(tool, code, stderr, 2, (repr(str(out)), fragment), out)
     assert afile.read_text() == "mine"
     out = tmp_path / "out"
     (out / REPORTS[tool]).mkdir(parents=True)
-    code, stderr = run_main(tool, ["--out", str(out), *extra])
+    code, stderr = in_process(tool, ["--out", str(out), *extra])
     assert code == 2 and len(stderr.splitlines()) == 1
     assert f"holds files heubr_gait did not write ('{REPORTS[tool]}')" in stderr
     assert sorted(p.name for p in out.iterdir()) == [REPORTS[tool]]
@@ -420,7 +400,7 @@ def test_a_run_into_a_folder_another_run_holds_is_refused_and_touches_nothing(tm
         for tool in ("compare", "simulate", "envelope"):
             extra = FAST if tool != "envelope" else ("--quiet", "--quick")
             start = time.perf_counter()
-            code, stderr = run_main(tool, ["--out", str(out), *extra])
+            code, stderr = in_process(tool, ["--out", str(out), *extra])
             assert code == 2 and "in use" in stderr and len(stderr.strip().splitlines()) == 1, stderr
             assert time.perf_counter() - start < 5.0
         assert (out / "report.json").read_text() == '{"theirs": true}'  # the other run's output is left alone
@@ -497,7 +477,7 @@ def test_simulate_states_the_parameters_it_used_and_writes_its_figures_atomicall
     cases = tmp_path / "cases.toml"
     cases.write_text(f'["A1"]\n{A_SMALL}Tc = 1.5\n')
     out = tmp_path / "out"
-    code, stderr = run_main(
+    code, stderr = in_process(
         "simulate", ["--out", str(out), "--cases", str(cases), "--quiet", "--no-animation", "--cycles", "1"]
     )
     assert code == 0, stderr

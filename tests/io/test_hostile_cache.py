@@ -39,8 +39,8 @@ from heubr_gait.envelope.points import row_key, run_points
 from heubr_gait.envelope.sweep import FrontierPlan, run_frontier
 from heubr_gait.envelope.trust import CacheSeal
 from heubr_gait.envelope.units import POINT_RECORD, CacheReader, RunOptions, code_version
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 COMMITTED = default_archive_path()
 COMMITTED_SHA256 = hashlib.sha256(COMMITTED.read_bytes()).hexdigest()
 # HEUBR_1's archived gait A point at Tc = 0.6 s (feasible at 1 ms against the URDF limits:

@@ -19,7 +19,6 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from tests.io.test_output_safety import CASE, SMALL, _envelope_folder, digest, in_process, one_line, staging
 
 from heubr_gait.cli import common
 from heubr_gait.cli.common import _signals
@@ -27,6 +26,8 @@ from heubr_gait.cli.startup import command_name
 from heubr_gait.exceptions import OutputError
 from heubr_gait.io import files
 from heubr_gait.io.files import LOCK_NAME, InsidePath, Interrupted, OutputFolder, manifest_name, write_atomic
+from support.cli_runs import CASE, SMALL, digest, envelope_folder, in_process, one_line, staging
+from support.paths import ROOT
 
 COMPARE = "heubr-compare-gaits"
 ENVELOPE_SMALL = ["--quick", "--D", "0.3", "--Tc", "2", "--gaits", "A", "--jobs", "1", "-q"]
@@ -73,7 +74,7 @@ def test_the_lock_a_run_holds_is_a_regular_file_with_one_name_and_is_gone_after(
 
 # ---------------------------------------------------------------- 1b. the envelope's cache
 def test_an_envelope_cache_that_is_a_link_to_another_folder_is_refused_before_any_work(tmp_path, decoy):
-    out = _envelope_folder(tmp_path)
+    out = envelope_folder(tmp_path)
     (out / ".cache").symlink_to(decoy)
     before, outside = digest(out), digest(decoy)
     code, err = in_process("heubr-envelope", ["--out", str(out), *ENVELOPE_SMALL])
@@ -239,7 +240,7 @@ def test_a_link_planted_in_the_staging_folder_is_not_written_through(tmp_path, d
 
 
 def test_a_cache_named_dot_cache_that_is_a_file_is_refused_with_the_fix(tmp_path):
-    out = _envelope_folder(tmp_path)
+    out = envelope_folder(tmp_path)
     (out / ".cache").write_text("not a folder")
     with OutputFolder(out, "heubr-envelope") as folder, pytest.raises(OutputError, match="is a file, not a folder"):
         folder.cache()
@@ -381,7 +382,7 @@ def _stderr(fn) -> tuple[int, str]:
 def test_only_the_packages_commands_get_the_early_signal_handling():
     assert command_name(["/venv/bin/heubr-compare-gaits"], ["python", "/venv/bin/heubr-compare-gaits"]) == COMPARE
     assert command_name(["-m"], ["python", "-m", "heubr_gait.cli.robots", "-q"]) == "compare_robots"
-    wrapper = str(Path(__file__).resolve().parents[2] / "scripts" / "envelope.py")
+    wrapper = str(ROOT / "scripts" / "envelope.py")
     assert command_name([wrapper], ["python", wrapper]) == "heubr-envelope"
     assert command_name(["/elsewhere/scripts/envelope.py"], ["python", "/elsewhere/scripts/envelope.py"]) is None
     assert command_name(["/usr/bin/pytest"], ["python", "-m", "pytest"]) is None

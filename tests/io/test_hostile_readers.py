@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.robots.test_robots_spec_and_urdf_option import _run
 
 import heubr_gait as hg
 from heubr_gait.analysis.limits import LimitFileError
@@ -39,49 +38,17 @@ from heubr_gait.robots.urdf_file import (
     native_reason,
     parse_root,
 )
-
-ROOT = Path(__file__).resolve().parents[2]
-_INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>'
-BOX_FOOT = '<collision><origin xyz="0.03 0 -0.06"/><geometry><box size="0.2 0.08 0.02"/></geometry></collision>'
+from support.cli_runs import run_script, script_refusal
+from support.paths import ROOT
+from support.urdf_texts import link, tiny_biped_values
 
 
 # ---------------------------------------------------------------- hostile files
-def _link(name: str, mass: str = "1.0", collision: str = "") -> str:
-    return (
-        f'<link name="{name}"><inertial><origin xyz="0 0 -0.05"/><mass value="{mass}"/>{_INERTIA}</inertial>'
-        f"{collision}</link>\n"
-    )
-
-
-def _joint(name: str, parent: str, child: str, xyz: str, axis: str = "0 1 0", limit: str = "") -> str:
-    limit = limit or 'lower="-1" upper="2" effort="100" velocity="5"'
-    return (
-        f'<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
-        f'<origin xyz="{xyz}"/><axis xyz="{axis}"/><limit {limit}/></joint>\n'
-    )
-
-
-def biped(knee_axis: str = "0 1 0", shank_mass: str = "1.0", foot: str = BOX_FOOT) -> str:
-    """A small biped (pelvis; per leg hip, knee, ankle pitch, ankle roll; a box foot) that reduces."""
-    out = ['<?xml version="1.0"?>\n<robot name="Tiny Biped">\n', _link("pelvis", "5.0")]
-    for s in ("l", "r"):
-        y = "0.1" if s == "l" else "-0.1"
-        mass = shank_mass if s == "l" else "1.0"
-        out += [_link(f"{s}_thigh"), _link(f"{s}_shank", mass), _link(f"{s}_ankle"), _link(f"{s}_foot", "1.0", foot)]
-        out.append(_joint(f"{s}_hip", "pelvis", f"{s}_thigh", f"0 {y} -0.1"))
-        knee_limit = 'lower="0" upper="2.5" effort="100" velocity="5"'
-        out.append(_joint(f"{s}_knee", f"{s}_thigh", f"{s}_shank", "0 0 -0.4", knee_axis, knee_limit))
-        out.append(_joint(f"{s}_ankle_pitch", f"{s}_shank", f"{s}_ankle", "0 0 -0.4"))
-        out.append(_joint(f"{s}_ankle_roll", f"{s}_ankle", f"{s}_foot", "0 0 0", axis="1 0 0"))
-    out.append("</robot>\n")
-    return "".join(out)
-
-
 def chain(n_links: int, moving: int | None = None) -> str:
     """A URDF of ``n_links`` links in one chain, its first ``moving`` joints revolute (all by default)."""
     moving = n_links - 1 if moving is None else moving
     out = ['<?xml version="1.0"?>\n<robot name="chain">\n']
-    out += [_link(f"l{i}") for i in range(n_links)]
+    out += [link(f"l{i}") for i in range(n_links)]
     for i in range(1, n_links):
         kind = "revolute" if i <= moving else "fixed"
         out.append(
@@ -227,7 +194,7 @@ def test_the_largest_bipeds_of_example_robot_data_are_well_within_the_urdf_bound
 
 # ---------------------------------------------------------------- URDF numbers and axes (classes 5, 6)
 def test_a_knee_axis_of_zero_length_is_refused_in_one_line(tmp_path, no_pinocchio_model):
-    path = _file(tmp_path, biped(knee_axis="0 0 0"), "axis.urdf")
+    path = _file(tmp_path, tiny_biped_values(knee_axis="0 0 0"), "axis.urdf")
     with pytest.raises(ModelLoadError) as caught:
         reduce_urdf(path)
     message = str(caught.value)
@@ -236,7 +203,7 @@ def test_a_knee_axis_of_zero_length_is_refused_in_one_line(tmp_path, no_pinocchi
 
 @pytest.mark.parametrize("mass", ["nan", "inf", "-2", "1e999"])
 def test_a_link_mass_that_is_not_finite_and_positive_names_the_link_and_the_value(tmp_path, mass):
-    path = _file(tmp_path, biped(shank_mass=mass), "mass.urdf")
+    path = _file(tmp_path, tiny_biped_values(shank_mass=mass), "mass.urdf")
     with pytest.raises(ModelLoadError) as caught:
         reduce_urdf(path)
     message = str(caught.value)
@@ -245,7 +212,7 @@ def test_a_link_mass_that_is_not_finite_and_positive_names_the_link_and_the_valu
 
 def test_a_foot_mesh_the_loader_rejects_keeps_the_loaders_reason(tmp_path):
     foot = '<collision><origin xyz="0 0 -0.06"/><geometry><mesh filename="foot.stl"/></geometry></collision>'
-    path = _file(tmp_path, biped(foot=foot), "mesh.urdf")
+    path = _file(tmp_path, tiny_biped_values(foot=foot), "mesh.urdf")
     (tmp_path / "foot.stl").write_bytes(bytes(range(256)) * 2)  # neither ASCII nor binary STL
     with pytest.raises(ModelLoadError) as caught:
         reduce_urdf(path)
@@ -405,27 +372,24 @@ def test_a_result_or_an_animation_of_another_robot_is_refused(result, tmp_path):
 
 
 # ---------------------------------------------------------------- the command lines: exit 2, one line
-def _one_line(result: subprocess.CompletedProcess, fragment: str) -> None:
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    assert fragment in lines[0], lines[0]
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("files", "argv", "fragment"),
     [
-        ({"a.urdf": biped(shank_mass="nan")}, ["--urdf", "a.urdf"], "link 'l_shank' mass value = 'nan'"),
-        ({"a.urdf": biped(knee_axis="0 0 0")}, ["--urdf", "a.urdf"], "axis xyz = '0 0 0' is not a direction"),
+        ({"a.urdf": tiny_biped_values(shank_mass="nan")}, ["--urdf", "a.urdf"], "link 'l_shank' mass value = 'nan'"),
+        (
+            {"a.urdf": tiny_biped_values(knee_axis="0 0 0")},
+            ["--urdf", "a.urdf"],
+            "axis xyz = '0 0 0' is not a direction",
+        ),
         ({"a.urdf": chain(1000)}, ["--urdf", "a.urdf"], f"1000 <link> elements, more than the bound {MAX_URDF_LINKS}"),
         (
-            {"a.urdf": biped(), "s.toml": "a = " + "[" * 5000 + "]" * 5000},
+            {"a.urdf": tiny_biped_values(), "s.toml": "a = " + "[" * 5000 + "]" * 5000},
             ["--urdf", "a.urdf", "--robot-spec", "s.toml"],
             "robot spec 's.toml': nested too deeply: 5001 levels",
         ),
         (
-            {"a.urdf": biped(), "s.toml": ".".join(["a"] * 10_000) + " = 1"},
+            {"a.urdf": tiny_biped_values(), "s.toml": ".".join(["a"] * 10_000) + " = 1"},
             ["--urdf", "a.urdf", "--robot-spec", "s.toml"],
             "robot spec 's.toml': nested too deeply: 10000 levels",
         ),
@@ -439,7 +403,7 @@ def test_compare_gaits_refuses_a_hostile_urdf_or_spec_with_exit_2_and_one_line(t
     (tmp_path / "loop.urdf").symlink_to("loop2.urdf")
     (tmp_path / "loop2.urdf").symlink_to("loop.urdf")
     before = sorted(p.name for p in tmp_path.iterdir())
-    _one_line(_run("compare_gaits.py", [*argv, "--out", "out"], tmp_path), fragment)
+    script_refusal(run_script("compare_gaits.py", [*argv, "--out", "out"], tmp_path), 2, fragment)
     assert sorted(p.name for p in tmp_path.iterdir()) == before  # nothing written
 
 
@@ -449,5 +413,5 @@ def test_compare_gaits_refuses_a_hostile_urdf_or_spec_with_exit_2_and_one_line(t
     [(["--out", ""], "--out = '' is out of bounds: must name a file"), (["--out", "."], "is a folder")],
 )
 def test_sample_parameter_sets_refuses_its_output_before_any_work(tmp_path, argv, fragment):
-    _one_line(_run("sample_parameter_sets.py", [*argv, "--quiet"], tmp_path), fragment)
+    script_refusal(run_script("sample_parameter_sets.py", [*argv, "--quiet"], tmp_path), 2, fragment)
     assert list(tmp_path.iterdir()) == []

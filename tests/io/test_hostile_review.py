@@ -17,15 +17,14 @@ import time
 from pathlib import Path
 
 import pytest
-from tests.io.test_hostile_readers import biped
 
 import heubr_gait as hg
 from heubr_gait.exceptions import InvalidParameter, ModelLoadError
 from heubr_gait.inputs.validation import check_cache_dir
 from heubr_gait.robots import sole
 from heubr_gait.robots.automatic import reduce_urdf
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.paths import ROOT
+from support.urdf_texts import tiny_biped_values
 
 
 def _box_stl(path: Path, length_m: float = 0.2) -> Path:
@@ -53,14 +52,14 @@ def _mesh_foot(names: list[str]) -> str:
 def test_a_foot_naming_one_mesh_2000_times_reads_the_file_once_and_finds_the_boxs_sole(tmp_path):
     _box_stl(tmp_path / "foot.stl")
     path = tmp_path / "repeated.urdf"
-    path.write_text(biped(foot=_mesh_foot(["foot.stl"] * 2000)))
+    path.write_text(tiny_biped_values(foot=_mesh_foot(["foot.stl"] * 2000)))
     sole._mesh_vertices.cache_clear()
     model = reduce_urdf(path)
     info = sole._mesh_vertices.cache_info()
     assert info.misses == 1 and info.hits >= 2 * 2000 - 1  # both feet, every reference but the first a hit
     # the mesh is the 0.2 m box primitive of the small biped's own foot: the same sole, the same contacts
     boxed = tmp_path / "boxed.urdf"
-    boxed.write_text(biped())
+    boxed.write_text(tiny_biped_values())
     expected = reduce_urdf(boxed).contacts
     for name, xz in model.contacts.items():
         assert xz == pytest.approx(expected[name], abs=1e-6), name
@@ -71,7 +70,7 @@ def test_a_foot_of_more_mesh_files_than_the_bound_is_refused_in_one_line_before_
     for i in range(n):
         _box_stl(tmp_path / f"m{i}.stl")
     path = tmp_path / "many.urdf"
-    path.write_text(biped(foot=_mesh_foot([f"m{i}.stl" for i in range(n)])))
+    path.write_text(tiny_biped_values(foot=_mesh_foot([f"m{i}.stl" for i in range(n)])))
     sole._mesh_vertices.cache_clear()
     with pytest.raises(ModelLoadError) as caught:
         reduce_urdf(path)

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
-import hashlib
-import io
 import json
 import os
 import resource
@@ -24,17 +22,12 @@ from pathlib import Path
 
 import pytest
 
-from heubr_gait.cli import compare, envelope, make_urdf, robots, simulate
+from heubr_gait.cli import make_urdf
 from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, Interrupted, OutputFolder, interrupt, manifest_name
 from heubr_gait.reports.animation import MAX_ANIMATION_FRAMES, animation_frames
+from support.cli_runs import CASE, MAINS, SMALL, digest, envelope_folder, in_process, one_line, staging
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
-MAINS = {
-    "heubr-compare-gaits": compare.main,
-    "heubr-simulate": simulate.main,
-    "heubr-envelope": envelope.main,
-    "compare_robots": robots.main,
-}
 MODULES = {
     "heubr-compare-gaits": "heubr_gait.cli.compare",
     "heubr-simulate": "heubr_gait.cli.simulate",
@@ -43,45 +36,6 @@ MODULES = {
     "heubr-make-urdf": "heubr_gait.cli.make_urdf",
 }
 FAST = ["-q", "--no-figures", "--no-animation"]
-SMALL = ["-q", "--no-robustness", "--no-animation", "--no-figures", "--dt", "0.01"]
-CASE = 'gait = "A"\nD = 0.3\nH = 1.0\nx_h1 = 0.0\nx_h3 = 0.0\nTc = 0.6\n'
-
-
-def digest(root: Path) -> dict[str, str]:
-    """Every entry below ``root`` (links not followed): a file's SHA-256, a folder, a link's target, a special file."""
-    found = {}
-    for dirpath, dirs, files in os.walk(root):
-        for name in dirs + files:
-            p = Path(dirpath) / name
-            rel = p.relative_to(root).as_posix()
-            st = os.lstat(p)
-            if stat.S_ISLNK(st.st_mode):
-                found[rel] = "link -> " + os.readlink(p)
-            elif stat.S_ISDIR(st.st_mode):
-                found[rel] = "folder"
-            elif stat.S_ISREG(st.st_mode):
-                found[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
-            else:
-                found[rel] = f"special {stat.S_IFMT(st.st_mode)}"
-    return found
-
-
-def in_process(tool: str, argv: list[str]) -> tuple[int, str]:
-    err = io.StringIO()
-    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
-        try:
-            code = (make_urdf.main if tool == "heubr-make-urdf" else MAINS[tool])(argv)
-        except SystemExit as e:  # argparse
-            code = int(e.code) if e.code is not None else 0
-    return code, err.getvalue()
-
-
-def one_line(stderr: str, *fragments: str) -> str:
-    lines = stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in stderr, stderr
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
-    return lines[0]
 
 
 def cli(tool: str, argv: list[str], **kw) -> subprocess.Popen:
@@ -101,10 +55,6 @@ def wait_for(predicate, proc: subprocess.Popen, timeout: float = 120.0) -> None:
         assert proc.poll() is None, proc.communicate()[1]
         assert time.monotonic() < end, "the run did not get there in time"
         time.sleep(0.05)
-
-
-def staging(out: Path) -> list[Path]:
-    return [p for p in out.iterdir() if p.name.startswith(STAGE_PREFIX)] if out.is_dir() else []
 
 
 def workers(pid: int) -> list[int]:
@@ -293,21 +243,10 @@ def test_a_signal_during_the_final_moves_waits_for_them(previous, cases, monkeyp
     assert not staging(previous) and not (previous / LOCK_NAME).exists()
 
 
-def _envelope_folder(tmp_path: Path) -> Path:
-    """An envelope output folder as an earlier run left it (its manifest and its report)."""
-    out = tmp_path / "env"
-    out.mkdir()
-    (out / "envelope.json").write_text('{"earlier": true}\n')
-    (out / manifest_name("heubr-envelope")).write_text(
-        json.dumps({"command": "heubr-envelope", "files": ["envelope.json"]})
-    )
-    return out
-
-
 @pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
 @pytest.mark.slow
 def test_an_interrupted_envelope_run_ends_its_workers_and_keeps_the_previous_outputs(tmp_path, signum, code):
-    out = _envelope_folder(tmp_path)
+    out = envelope_folder(tmp_path)
     before = digest(out)
     proc = cli("heubr-envelope", ["--out", str(out), "-q", "--quick", "--no-cache", "--jobs", "2"],
                start_new_session=True)  # fmt: skip
@@ -329,7 +268,7 @@ def test_an_interrupted_envelope_run_ends_its_workers_and_keeps_the_previous_out
 # ---------------------------------------------------------------- 7. a killed worker
 @pytest.mark.slow
 def test_a_killed_envelope_worker_ends_the_run_in_one_line(tmp_path):
-    out = _envelope_folder(tmp_path)
+    out = envelope_folder(tmp_path)
     before = digest(out)
     proc = cli("heubr-envelope", ["--out", str(out), "-q", "--quick", "--no-cache", "--jobs", "2"])
     wait_for(lambda: len(workers(proc.pid)) == 2, proc)

@@ -5,18 +5,17 @@ from __future__ import annotations
 import importlib
 import re
 import sys
-from pathlib import Path
 
 import pytest
 
 from heubr_gait.exceptions import MissingDependency
+from support.paths import ROOT
 
 try:
     import tomllib
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-ROOT = Path(__file__).resolve().parents[2]
 SOURCE = ROOT / "src" / "heubr_gait"
 SYMPY_IMPORT = r"^\s*(import sympy|from sympy)"
 

@@ -7,14 +7,13 @@ import re
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 
 import heubr_gait as hg
 from heubr_gait.reports.animation import find_remote_fetches
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 TUTORIAL = ROOT / "examples" / "tutorial.py"
 BUDGET_S = 60.0  # each must finish well within a minute on a 2-core machine, the kernels compiled
 

@@ -3,11 +3,9 @@
 from __future__ import annotations
 
 import re
-from pathlib import Path
 
 from heubr_gait.robots import robot_names
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.paths import ROOT
 
 
 def _row(text: str, command: str) -> str:

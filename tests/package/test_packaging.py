@@ -14,8 +14,8 @@ import pytest
 
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.robots.model import default_urdf_path, packaged_urdf_path
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 PACKAGED = ROOT / "src" / "heubr_gait" / "data" / "robots"
 URDFS = tuple(f"{name}_sagittal.urdf" for name in robot_names())  # every named robot has one committed
 

@@ -5,20 +5,19 @@ from __future__ import annotations
 import dataclasses
 import json
 import sys
-from pathlib import Path
 
 import pytest
 
 import heubr_gait as hg
 from heubr_gait.envelope import PointResult, SearchSettings
 from heubr_gait.envelope.frontier import FrontierEntry
+from support.paths import ROOT
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_all_is_sorted_and_every_name_in_it_resolves():

@@ -24,8 +24,8 @@ from heubr_gait.robots.paper_coords import (
     velocity_from_paper,
 )
 from heubr_gait.robots.urdf import urdf_differences, urdf_text
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 URDF = ROOT / "robots" / "heubr1_sagittal.urdf"
 BODY_LINKS = ("trunk",) + tuple(f"{s}_{p}" for s in ("left", "right") for p in ("thigh", "shank", "foot", "toe"))
 

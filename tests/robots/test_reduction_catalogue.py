@@ -21,6 +21,7 @@ from heubr_gait.robots.reduction import SagittalModel, example_robot_data_dir, l
 from heubr_gait.robots.spec import LegSpec, RobotSpec
 from heubr_gait.robots.urdf import sagittal_urdf_text
 from support.artefacts import assert_same_urdf
+from support.paths import ROOT
 
 NAMED = ("talos", "g1", "romeo", "alexander", "simple_humanoid", "human")
 MASS_KG = {
@@ -130,9 +131,8 @@ def test_the_human_model_is_turned_upright_and_its_minus_y_joints_negated():
 
 
 def test_talos_and_g1_committed_urdfs_are_the_automatic_reduction_of_their_files():
-    root = Path(__file__).resolve().parents[2]
     for name in ("talos", "g1"):
-        committed = (root / "robots" / f"{name}_sagittal.urdf").read_text()
+        committed = (ROOT / "robots" / f"{name}_sagittal.urdf").read_text()
         assert_same_urdf(committed, robot(name).urdf_text(), f"{name}_sagittal.urdf against its reduction")
 
 

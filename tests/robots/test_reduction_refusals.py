@@ -13,69 +13,9 @@ from heubr_gait.robots import robot
 from heubr_gait.robots.automatic import reduce_urdf
 from heubr_gait.robots.reduction import example_robot_data_dir
 from heubr_gait.robots.spec import RobotSpec
+from support.urdf_texts import KNEE_LIMIT, joint, tiny_biped
 
 ERD = example_robot_data_dir()
-
-_INERTIA = '<inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/>'
-
-
-def _link(name: str, mass: float = 1.0, collision: str = "") -> str:
-    return (
-        f'<link name="{name}"><inertial><origin xyz="0 0 -0.05"/><mass value="{mass}"/>{_INERTIA}</inertial>'
-        f"{collision}</link>\n"
-    )
-
-
-def _joint(
-    name: str,
-    parent: str,
-    child: str,
-    xyz: str,
-    axis: str = "0 1 0",
-    kind: str = "revolute",
-    limit: str = 'lower="-1" upper="2" effort="100" velocity="5"',
-    extra: str = "",
-) -> str:
-    lim = f"<limit {limit}/>" if kind in ("revolute", "prismatic") else ""
-    return (
-        f'<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/>'
-        f'<origin xyz="{xyz}"/><axis xyz="{axis}"/>{lim}{extra}</joint>\n'
-    )
-
-
-BOX_FOOT = '<collision><origin xyz="0.03 0 -0.06"/><geometry><box size="0.2 0.08 0.02"/></geometry></collision>'
-
-
-def biped(
-    legs: tuple[str, ...] = ("l", "r"),
-    ankle: bool = True,
-    foot: str = BOX_FOOT,
-    knee: dict | None = None,
-    extra: str = "",
-) -> str:
-    """A small biped: pelvis, per leg hip pitch, knee, ankle pitch, ankle roll, a box foot."""
-    out = ['<?xml version="1.0"?>\n<robot name="Tiny Biped">\n', _link("pelvis", 5.0)]
-    for s in legs:
-        y = "0.1" if s == "l" else "-0.1"
-        out += [_link(f"{s}_thigh"), _link(f"{s}_shank"), _link(f"{s}_ankle"), _link(f"{s}_foot", 1.0, foot)]
-        out.append(_joint(f"{s}_hip", "pelvis", f"{s}_thigh", f"0 {y} -0.1"))
-        out.append(
-            _joint(
-                f"{s}_knee",
-                f"{s}_thigh",
-                f"{s}_shank",
-                "0 0 -0.4",
-                **(knee or {"limit": 'lower="0" upper="2.5" effort="100" velocity="5"'}),
-            )
-        )
-        if ankle:
-            out.append(_joint(f"{s}_ankle_pitch", f"{s}_shank", f"{s}_ankle", "0 0 -0.4"))
-        else:
-            out.append(_joint(f"{s}_ankle_pitch", f"{s}_shank", f"{s}_ankle", "0 0 -0.4", kind="fixed"))
-        out.append(_joint(f"{s}_ankle_roll", f"{s}_ankle", f"{s}_foot", "0 0 0", axis="1 0 0"))
-    out += [extra, "</robot>\n"]
-    return "".join(out)
-
 
 def _write(tmp_path: Path, text: str, name: str = "biped.urdf") -> Path:
     path = tmp_path / name
@@ -84,7 +24,7 @@ def _write(tmp_path: Path, text: str, name: str = "biped.urdf") -> Path:
 
 
 def test_a_small_biped_is_reduced_with_its_box_sole(tmp_path):
-    sag = reduce_urdf(_write(tmp_path, biped()))
+    sag = reduce_urdf(_write(tmp_path, tiny_biped()))
     assert sag.name == "tiny_biped"
     assert sag.source_joints["left_knee_joint"] == "l_knee" and sag.joint_signs == {}
     # box centred 0.03 ahead of the ankle, 0.2 long, bottom at -0.06 - 0.01
@@ -125,45 +65,45 @@ def test_icub_is_refused_for_its_right_lower_leg_without_inertia():
 
 def test_a_leg_without_ankle_pitch_is_refused(tmp_path):
     with pytest.raises(ReductionError, match=r"has 2 pitch joints \('l_hip', 'l_knee'\): no ankle pitch"):
-        reduce_urdf(_write(tmp_path, biped(ankle=False)))
+        reduce_urdf(_write(tmp_path, tiny_biped(ankle=False)))
 
 
 def test_a_point_foot_is_refused(tmp_path):
     sphere = '<collision><origin xyz="0 0 -0.05"/><geometry><sphere radius="0.02"/></geometry></collision>'
     with pytest.raises(ReductionError, match=r"the left foot: touches the ground over 0.0000 m \(a point foot"):
-        reduce_urdf(_write(tmp_path, biped(foot=sphere)))
+        reduce_urdf(_write(tmp_path, tiny_biped(foot=sphere)))
 
 
 def test_one_leg_is_refused(tmp_path):
     with pytest.raises(ReductionError, match="has one leg reaching the ground"):
-        reduce_urdf(_write(tmp_path, biped(legs=("l",))))
+        reduce_urdf(_write(tmp_path, tiny_biped(legs=("l",))))
 
 
 def test_a_coupled_leg_joint_is_refused_as_a_closed_chain(tmp_path):
-    text = biped(knee={"limit": 'lower="0" upper="2.5" effort="100" velocity="5"', "extra": '<mimic joint="l_hip"/>'})
+    text = tiny_biped(knee={"limit": KNEE_LIMIT, "extra": '<mimic joint="l_hip"/>'})
     with pytest.raises(ReductionError, match=r"its left leg has coupled joints \(<mimic>: \['l_hip', 'l_knee'\]\)"):
         reduce_urdf(_write(tmp_path, text))
 
 
 def test_a_link_with_two_parents_is_refused_as_a_closed_chain(tmp_path):
-    loop = _joint("l_loop", "pelvis", "l_shank", "0 0.1 -0.5")
+    loop = joint("l_loop", "pelvis", "l_shank", "0 0.1 -0.5")
     with pytest.raises(ReductionError, match="closed kinematic chains \\(URDF: link 'l_shank' is the child of 2"):
-        reduce_urdf(_write(tmp_path, biped(extra=loop)))
+        reduce_urdf(_write(tmp_path, tiny_biped(extra=loop)))
 
 
 def test_a_knee_without_effort_limit_is_refused(tmp_path):
-    text = biped(knee={"limit": 'lower="0" upper="2.5" effort="0" velocity="5"'})
+    text = tiny_biped(knee={"limit": 'lower="0" upper="2.5" effort="0" velocity="5"'})
     with pytest.raises(ReductionError, match=r"joint 'l_knee': its limits .* effort 0 N m\) are missing or empty"):
         reduce_urdf(_write(tmp_path, text))
 
 
 def test_a_continuous_knee_is_refused(tmp_path):
     with pytest.raises(ReductionError, match=r"joint 'l_knee': is continuous \(no position limits\)"):
-        reduce_urdf(_write(tmp_path, biped(knee={"kind": "continuous"})))
+        reduce_urdf(_write(tmp_path, tiny_biped(knee={"kind": "continuous"})))
 
 
 def test_a_knee_about_minus_y_is_kept_negated_with_its_range_mirrored(tmp_path):
-    text = biped(knee={"axis": "0 -1 0", "limit": 'lower="-2.5" upper="0" effort="100" velocity="5"'})
+    text = tiny_biped(knee={"axis": "0 -1 0", "limit": 'lower="-2.5" upper="0" effort="100" velocity="5"'})
     sag = reduce_urdf(_write(tmp_path, text))
     assert sag.joint_signs == {"left_knee_joint": -1, "right_knee_joint": -1}
     knee = sag.joint_limits["left_knee_joint"]
@@ -171,14 +111,14 @@ def test_a_knee_about_minus_y_is_kept_negated_with_its_range_mirrored(tmp_path):
 
 
 def test_knees_that_bend_both_ways_equally_need_forward_in_a_spec(tmp_path):
-    text = biped(knee={"limit": 'lower="-2" upper="2" effort="100" velocity="5"'})
+    text = tiny_biped(knee={"limit": 'lower="-2" upper="2" effort="100" velocity="5"'})
     with pytest.raises(ReductionError, match="bends as far both ways .* give 'forward' in a --robot-spec"):
         reduce_urdf(_write(tmp_path, text))
     assert reduce_urdf(_write(tmp_path, text), RobotSpec(forward="+x")).joint_signs == {}
 
 
 def test_a_foot_without_geometry_needs_its_sole_in_a_spec(tmp_path):
-    path = _write(tmp_path, biped(foot=""))
+    path = _write(tmp_path, tiny_biped(foot=""))
     with pytest.raises(ReductionError, match=r"the left foot \(l_ankle, l_foot\): has no collision or visual geometry"):
         reduce_urdf(path)
     sag = reduce_urdf(path, RobotSpec(heel_x_m=-0.05, length_m=0.2, z_m=-0.08))

@@ -21,8 +21,8 @@ from heubr_gait.robots import robot
 from heubr_gait.robots.model import packaged_urdf_path
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots.urdf import robot_urdf_text, urdf_differences, urdf_text
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 REDUCED = ("talos", "g1")
 MASS_KG = {"talos": 90.272192, "g1": 33.34114202}  # sums of <mass> over the 3D URDFs' links
 

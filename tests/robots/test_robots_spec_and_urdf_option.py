@@ -4,15 +4,11 @@ command-line tools, end to end with a URDF copied to a temporary folder."""
 from __future__ import annotations
 
 import json
-import os
 import pickle
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
-from tests.robots.test_reduction_refusals import biped
 
 import heubr_gait as hg
 from heubr_gait.exceptions import InvalidParameter, ModelLoadError, ReductionError
@@ -20,8 +16,10 @@ from heubr_gait.robots import robot
 from heubr_gait.robots.reduction import example_robot_data_dir
 from heubr_gait.robots.spec import MAX_SPEC_BYTES, read_spec
 from heubr_gait.robots.toe import ToeSplit
+from support.cli_runs import run_script, script_refusal
+from support.paths import ROOT
+from support.urdf_texts import tiny_biped
 
-ROOT = Path(__file__).resolve().parents[2]
 ERD = example_robot_data_dir()
 
 GOOD = """
@@ -67,7 +65,7 @@ def test_a_good_spec_gives_every_field(tmp_path):
 
 
 def test_a_spec_applies_its_names_sole_and_toe_split(tmp_path):
-    urdf = _file(tmp_path, biped(), "tiny.urdf")
+    urdf = _file(tmp_path, tiny_biped(), "tiny.urdf")
     r = robot(urdf=urdf, spec=_file(tmp_path, GOOD))
     sag = r.reduce()
     assert r.name == "tiny" and r.urdf_file == "tiny_sagittal.urdf" and not r.has_committed_urdf
@@ -127,7 +125,7 @@ def test_a_spec_that_is_not_toml_or_too_large_or_binary_is_refused(tmp_path):
 
 
 def test_a_spec_naming_a_joint_the_urdf_lacks_or_of_the_other_leg_is_refused(tmp_path):
-    urdf = _file(tmp_path, biped(), "tiny.urdf")
+    urdf = _file(tmp_path, tiny_biped(), "tiny.urdf")
     missing = _file(tmp_path, "[left]\nhip = 'l_hip'\nknee = 'l_kneee'\nankle = 'l_ankle_pitch'", "a.toml")
     with pytest.raises(ReductionError, match=r"left.knee = 'l_kneee': is not a moving joint of the URDF"):
         robot(urdf=urdf, spec=missing)
@@ -144,7 +142,7 @@ def test_a_spec_naming_a_joint_the_urdf_lacks_or_of_the_other_leg_is_refused(tmp
 
 
 def test_a_robot_of_a_urdf_loads_from_a_private_folder_and_pickles_field_by_field(tmp_path):
-    r = hg.robot(urdf=_file(tmp_path, biped(), "tiny.urdf"))
+    r = hg.robot(urdf=_file(tmp_path, tiny_biped(), "tiny.urdf"))
     assert r.name == "tiny_biped" and r.report_model()["reduced_from"] == "tiny.urdf"
     assert r.model.nq == 11  # its planar URDF, written into the process's private folder
     assert r.urdf_path().name == "tiny_biped_sagittal.urdf" and tmp_path not in r.urdf_path().parents
@@ -155,18 +153,6 @@ def test_a_robot_of_a_urdf_loads_from_a_private_folder_and_pickles_field_by_fiel
     assert pickle.loads(pickle.dumps(placed)) == placed
     romeo = robot("romeo")
     assert pickle.loads(pickle.dumps(romeo)) is romeo  # a named robot travels by its name
-
-
-def _run(script: str, argv: list[str], cwd: Path) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT / "src")}
-    return subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / script), *argv],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        cwd=cwd,
-        env=env,
-    )
 
 
 @pytest.mark.slow
@@ -186,22 +172,19 @@ def _run(script: str, argv: list[str], cwd: Path) -> subprocess.CompletedProcess
 )
 def test_a_bad_urdf_option_is_one_line_exit_2_and_nothing_written(tmp_path, script, argv, fragment):
     shutil.copy(ERD / "bolt_description/robots/bolt.urdf", tmp_path / "bolt.urdf")
-    _file(tmp_path, biped(), "tiny.urdf")
+    _file(tmp_path, tiny_biped(), "tiny.urdf")
     _file(tmp_path, GOOD)
     before = sorted(p.name for p in tmp_path.iterdir())
-    result = _run(script, argv, tmp_path)
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    assert fragment in lines[0], lines[0]
+    result = run_script(script, argv, tmp_path)
+    script_refusal(result, 2, fragment)
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
 @pytest.mark.slow
 def test_make_urdf_writes_the_reduction_of_a_urdf_to_out(tmp_path):
-    urdf = _file(tmp_path, biped(), "tiny.urdf")
+    urdf = _file(tmp_path, tiny_biped(), "tiny.urdf")
     _file(tmp_path, GOOD)
-    result = _run(
+    result = run_script(
         "make_urdf.py", ["--urdf", "tiny.urdf", "--robot-spec", "spec.toml", "--out", "p.urdf", "-q"], tmp_path
     )
     assert result.returncode == 0, result.stderr
@@ -212,7 +195,7 @@ def test_make_urdf_writes_the_reduction_of_a_urdf_to_out(tmp_path):
 def test_compare_gaits_walks_a_copied_romeo_urdf_and_writes_its_planar_urdf_into_the_output_folder(tmp_path):
     # the copy's meshes (package://example-robot-data/...) are found in the example-robot-data installation
     shutil.copy(ERD / "romeo_description/urdf/romeo.urdf", tmp_path / "my_romeo.urdf")
-    result = _run(
+    result = run_script(
         "compare_gaits.py",
         ["--urdf", "my_romeo.urdf", "--out", "out", "--quiet", "--no-robustness", "--no-animation", "--no-figures"],
         tmp_path,
@@ -237,7 +220,7 @@ def test_compare_gaits_walks_a_copied_romeo_urdf_and_writes_its_planar_urdf_into
 def test_simulate_walks_a_copied_romeo_urdf_in_mujoco_and_writes_its_planar_urdf_beside_the_report(tmp_path):
     shutil.copy(ERD / "romeo_description/urdf/romeo.urdf", tmp_path / "my_romeo.urdf")
     argv = ["--urdf", "my_romeo.urdf", "--out", "sim", "--quiet", "--cycles", "1", "--no-animation", "--no-figures"]
-    result = _run("simulate.py", argv, tmp_path)
+    result = run_script("simulate.py", argv, tmp_path)
     assert result.returncode == 0, result.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["my_romeo.urdf", "sim"]
     assert (tmp_path / "sim" / "romeo_urdf_sagittal.urdf").read_text() == robot(

@@ -14,8 +14,8 @@ import pytest
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.robots.params import JOINT_NAMES
 from support.artefacts import assert_same_urdf
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 COMMITTED = sorted((ROOT / "robots").glob("*.urdf"))
 
 

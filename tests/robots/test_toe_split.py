@@ -4,9 +4,6 @@ toe limits; bad values are refused with one line and nothing written."""
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -19,8 +16,8 @@ from heubr_gait.robots.model import planar_root_joint
 from heubr_gait.robots.params import JOINT_NAMES
 from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
 from heubr_gait.robots.urdf import urdf_differences
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.cli_runs import run_script, script_refusal
+from support.paths import ROOT
 
 
 def _foot_mass_3d(name: str) -> float:
@@ -146,12 +143,6 @@ def test_a_split_leaving_an_unphysical_foot_and_a_split_for_heubr1_are_refused()
         robot("heubr1", ToeSplit(ball_fraction=0.8))
 
 
-def _run(script: str, argv: list[str]) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / script), *argv], capture_output=True, text=True, timeout=300
-    )
-
-
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("argv", "fragments"),
@@ -169,12 +160,8 @@ def _run(script: str, argv: list[str]) -> subprocess.CompletedProcess:
 )
 def test_compare_gaits_refuses_a_bad_toe_split_with_one_line_and_writes_nothing(tmp_path, argv, fragments):
     out = tmp_path / "out"
-    result = _run("compare_gaits.py", ["--out", str(out), "--quiet", *argv])
-    assert result.returncode == 2, result.stderr
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in result.stderr, result.stderr
-    for fragment in fragments:
-        assert fragment in lines[0], lines[0]
+    result = run_script("compare_gaits.py", ["--out", str(out), "--quiet", *argv])
+    script_refusal(result, 2, *fragments)
     assert not out.exists() or not any(out.iterdir())
     assert sorted(p.name for p in tmp_path.iterdir()) in ([], ["out"])
 
@@ -182,10 +169,10 @@ def test_compare_gaits_refuses_a_bad_toe_split_with_one_line_and_writes_nothing(
 @pytest.mark.slow
 def test_make_urdf_refuses_to_overwrite_the_committed_urdf_with_a_custom_split(tmp_path):
     committed = (ROOT / "robots" / "g1_sagittal.urdf").read_bytes()
-    result = _run("make_urdf.py", ["--robot", "g1", "--ball-fraction", "0.8"])
+    result = run_script("make_urdf.py", ["--robot", "g1", "--ball-fraction", "0.8"])
     assert result.returncode == 2 and "--out" in result.stderr and len(result.stderr.strip().splitlines()) == 1
     assert (ROOT / "robots" / "g1_sagittal.urdf").read_bytes() == committed
-    result = _run("make_urdf.py", ["--robot", "g1", "--ball-fraction", "0.8", "--out", str(tmp_path / "g.urdf")])
+    result = run_script("make_urdf.py", ["--robot", "g1", "--ball-fraction", "0.8", "--out", str(tmp_path / "g.urdf")])
     assert result.returncode == 0, result.stderr
     assert (tmp_path / "g.urdf").read_text() == robot("g1", ToeSplit(ball_fraction=0.8)).urdf_text()
 
@@ -194,7 +181,7 @@ def test_make_urdf_refuses_to_overwrite_the_committed_urdf_with_a_custom_split(t
 def test_compare_gaits_with_a_toe_split_writes_its_urdf_beside_the_report(tmp_path):
     out = tmp_path / "out"
     argv = ["--out", str(out), "--quiet", "--no-figures", "--no-animation", "--robot", "g1"]
-    result = _run("compare_gaits.py", [*argv, "--ball-fraction", "0.8", "--toe-velocity", "7.5"])
+    result = run_script("compare_gaits.py", [*argv, "--ball-fraction", "0.8", "--toe-velocity", "7.5"])
     assert result.returncode == 0, result.stderr
     report = json.loads((out / "report.json").read_text())
     model = report["model"]

@@ -9,7 +9,6 @@ import json
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -22,8 +21,8 @@ from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots import robot, robot_names
 from heubr_gait.studies import robot_comparison as rc
 from heubr_gait.studies.case_records import case_record
+from support.paths import ROOT
 
-ROOT = Path(__file__).resolve().parents[2]
 # HEUBR_1's Tc = 2 s scaled to G1 (k = 0.6366): 1.5958 s; HEUBR_1's 0.25 m/s: 0.1995 m/s
 REDUCED = ["--robots", "g1", "--envelope-Tc", "2", "--cot-speeds", "0.25", "--gaits", "A,C",
            "--no-cache", "--jobs", "2"]  # fmt: skip

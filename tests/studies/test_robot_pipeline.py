@@ -6,7 +6,6 @@ import dataclasses
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -18,8 +17,7 @@ from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.paths import ROOT
 
 
 def test_heubr1_with_its_foot_given_explicitly_plans_the_same_to_1e12():

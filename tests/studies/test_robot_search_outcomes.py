@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import pytest
 
@@ -25,7 +24,6 @@ from heubr_gait.studies.robot_sets import (
     search_robot,
 )
 
-ROOT = Path(__file__).resolve().parents[2]
 SEARCHED = [n for n in robot_names() if n != "heubr1"]
 STEEP_HEELS = {"alexander": 0.1567, "human": 0.0405}
 """The robots whose shifted varphi1 leaves ``varphi1 < 0``: its value [rad] (4 decimals) as the planner refused it."""

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -17,8 +16,7 @@ from heubr_gait.robots.toe import ToeSplit
 from heubr_gait.studies import robot_sets
 from heubr_gait.studies.robot_sets import A_H_RANGE, load_robot_sets, robot_paper_cases
 from heubr_gait.studies.verdicts import exceeded_limits
-
-ROOT = Path(__file__).resolve().parents[2]
+from support.paths import ROOT
 
 
 @pytest.mark.parametrize("name", ["talos", "g1"])

@@ -29,6 +29,7 @@ from heubr_gait.studies.parameter_sets import (
     walk_sample,
 )
 from heubr_gait.studies.robustness import ROBUSTNESS_DT_S, robustness_info
+from support.paths import ROOT
 
 SETS = load_parameter_sets()
 DATA = json.loads(DEFAULT_PATH.read_text())
@@ -188,11 +189,10 @@ def test_report_json_gives_each_case_its_hip_backward_excursion() -> None:
 
 
 def test_the_toe_case_file_runs_the_toe_preset_beside_the_presets() -> None:
-    from pathlib import Path
 
     from heubr_gait.analysis.cases import load_cases
 
-    path = Path(__file__).resolve().parents[2] / "examples" / "toe_acting.toml"
+    path = ROOT / "examples" / "toe_acting.toml"
     cases = {c.name: c for c in load_cases(path)}
     assert list(cases) == ["A_D0.5", "B_D0.5", "C_D0.5", "C_D0.5_toe"]
     for name, case in cases.items():
@@ -200,11 +200,10 @@ def test_the_toe_case_file_runs_the_toe_preset_beside_the_presets() -> None:
 
 
 def test_the_hip_case_file_gives_a_d0_3_the_monotone_hip_and_the_rest_as_presets() -> None:
-    from pathlib import Path
 
     from heubr_gait.analysis.cases import load_cases
 
-    path = Path(__file__).resolve().parents[2] / "examples" / "hip_monotone.toml"
+    path = ROOT / "examples" / "hip_monotone.toml"
     cases = {c.name: c for c in load_cases(path)}
     assert list(cases) == list(PAPER_CASES)
     assert cases["A_D0.3"].params == PRESETS["A_D0.3"][1].replace(hip_path="monotone")
