@@ -10,97 +10,25 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from heubr_gait.robots import robot
 from heubr_gait.robots.automatic import reduce_urdf
-from heubr_gait.robots.model import planar_root_joint
-from heubr_gait.robots.params import JOINT_NAMES
-from heubr_gait.robots.reduction import SagittalModel, example_robot_data_dir, load_3d
+from heubr_gait.robots.reduction import example_robot_data_dir
 from heubr_gait.robots.spec import LegSpec, RobotSpec
-from heubr_gait.robots.urdf import sagittal_urdf_text
 from support.artefacts import assert_same_urdf
 from support.paths import ROOT
-
-NAMED = ("talos", "g1", "romeo", "alexander", "simple_humanoid", "human")
-MASS_KG = {
-    "talos": 90.272192,
-    "g1": 33.34114202,
-    "romeo": 40.52937,
-    "alexander": 49.08069742972,
-    "simple_humanoid": 130.8,
-    "human": 74.712,
-}
-SAGITTAL = tuple(j for j in JOINT_NAMES if not j.endswith("_toe_joint"))
+from support.reduction_reference import worst_errors
+from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected
 
 
-def _rel(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.linalg.norm(a - b) / np.linalg.norm(b))
-
-
-def reference_3d(sag: SagittalModel) -> tuple[pin.Model, np.ndarray]:
-    """The 3D model, planar base at the trunk frame, non-sagittal joints locked; and S with v_ref = S v_planar."""
-    model = load_3d(sag.source_urdf, planar_root_joint())
-    rot = np.array(sag.root_rotation)  # rows: the walking axes in the root frame
-    shift = pin.SE3(rot.T, rot.T @ np.array([sag.hip_point[0], 0.0, sag.hip_point[1]]))
-    inv = shift.inverse()
-    for j in range(2, model.njoints):
-        if model.parents[j] == 1:
-            model.jointPlacements[j] = inv * model.jointPlacements[j]
-    model.inertias[1] = model.inertias[1].se3Action(inv)
-    for frame in model.frames:
-        if frame.parentJoint == 1:
-            frame.placement = inv * frame.placement
-    keep = set(sag.source_joints.values())
-    lock = [j for j in range(2, model.njoints) if model.names[j] not in keep]
-    reduced = pin.buildReducedModel(model, lock, pin.neutral(model))
-    s = np.zeros((9, 9))
-    s[:3, :3] = np.eye(3)
-    for k, planar in enumerate(SAGITTAL):
-        s[reduced.idx_vs[reduced.getJointId(sag.source_joints[planar])], 3 + k] = sag.joint_signs.get(planar, 1)
-    return reduced, s
-
-
-def planar_without_toes(sag: SagittalModel) -> pin.Model:
-    model = pin.buildModelFromXML(sagittal_urdf_text(sag), planar_root_joint())
-    toes = [model.getJointId(j) for j in JOINT_NAMES if j.endswith("_toe_joint")]
-    return pin.buildReducedModel(model, toes, pin.neutral(model))
-
-
-def worst_errors(sag: SagittalModel, samples: int = 12) -> dict[str, float]:
-    ref, s = reference_3d(sag)
-    planar = planar_without_toes(sag)
-    assert list(planar.names)[2:] == list(SAGITTAL)
-    d_ref, d_pl = ref.createData(), planar.createData()
-    rng = np.random.default_rng(7)
-    worst = {"M": 0.0, "h": 0.0, "g": 0.0, "com": 0.0}
-    for _ in range(samples):
-        q = np.concatenate([rng.uniform(-1, 1, 2), rng.uniform(-0.5, 0.5, 1), rng.uniform(-1.0, 1.0, 6)])
-        v = rng.uniform(-3, 3, 9)
-        q_ref, v_ref = s @ q, s @ v  # the base is the same; each joint's angle times its sign
-        m_ref = pin.crba(ref, d_ref, q_ref).copy()
-        m_pl = pin.crba(planar, d_pl, q).copy()
-        m_ref, m_pl = np.triu(m_ref) + np.triu(m_ref, 1).T, np.triu(m_pl) + np.triu(m_pl, 1).T
-        worst["M"] = max(worst["M"], _rel(m_pl, s.T @ m_ref @ s))
-        h_ref = s.T @ pin.nonLinearEffects(ref, d_ref, q_ref, v_ref)
-        worst["h"] = max(worst["h"], _rel(pin.nonLinearEffects(planar, d_pl, q, v), h_ref))
-        g_ref = s.T @ pin.computeGeneralizedGravity(ref, d_ref, q_ref)
-        worst["g"] = max(worst["g"], _rel(pin.computeGeneralizedGravity(planar, d_pl, q), g_ref))
-        worst["com"] = max(
-            worst["com"], _rel(pin.centerOfMass(planar, d_pl, q)[[0, 2]], pin.centerOfMass(ref, d_ref, q_ref)[[0, 2]])
-        )
-    assert abs(pin.computeTotalMass(planar) - pin.computeTotalMass(ref)) < 1e-9
-    return worst
-
-
-@pytest.mark.parametrize("name", NAMED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_each_named_reduction_equals_its_3d_model_with_the_other_joints_locked(name):
     worst = worst_errors(robot(name).reduce())
     assert max(worst.values()) < 1e-9, worst
 
 
-@pytest.mark.parametrize("name", NAMED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_each_named_robot_weighs_the_sum_of_its_urdf_masses(name):
     sag = robot(name).reduce()
     root = ET.parse(sag.source_urdf).getroot()
@@ -109,7 +37,7 @@ def test_each_named_robot_weighs_the_sum_of_its_urdf_masses(name):
         for link in root.findall("link")
         if link.find("inertial") is not None
     )
-    assert xml_sum == pytest.approx(MASS_KG[name], abs=1e-9)
+    assert xml_sum == pytest.approx(expected(URDF_MASS_KG, name, "the 3D URDF's mass"), abs=1e-9)
     assert abs(sag.total_mass - xml_sum) < 1e-9
     assert abs(robot(name).total_mass - xml_sum) < 1e-9  # read back from the committed planar URDF
 
@@ -130,8 +58,8 @@ def test_the_human_model_is_turned_upright_and_its_minus_y_joints_negated():
     assert (knee.lower_rad, knee.upper_rad) == (0.0, 3.14159)
 
 
-def test_talos_and_g1_committed_urdfs_are_the_automatic_reduction_of_their_files():
-    for name in ("talos", "g1"):
+def test_every_reduced_robots_committed_urdf_is_the_automatic_reduction_of_its_file():
+    for name in REDUCED_NAMES:
         committed = (ROOT / "robots" / f"{name}_sagittal.urdf").read_text()
         assert_same_urdf(committed, robot(name).urdf_text(), f"{name}_sagittal.urdf against its reduction")
 

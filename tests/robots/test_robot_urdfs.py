@@ -1,5 +1,5 @@
-"""The committed planar URDFs of Talos and G1: generator drift, and what urdfdom, Pinocchio, MuJoCo and yourdfpy
-read from them."""
+"""The committed planar URDFs of every reduced robot (Talos, G1, ...): generator drift, and what urdfdom, Pinocchio,
+MuJoCo and yourdfpy read from them."""
 
 from __future__ import annotations
 
@@ -21,13 +21,11 @@ from heubr_gait.robots import robot
 from heubr_gait.robots.model import packaged_urdf_path
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots.urdf import robot_urdf_text, urdf_differences, urdf_text
-from support.paths import ROOT
-
-REDUCED = ("talos", "g1")
-MASS_KG = {"talos": 90.272192, "g1": 33.34114202}  # sums of <mass> over the 3D URDFs' links
+from support.cli_runs import run_script
+from support.robots import NAMED, REDUCED_NAMES, URDF_MASS_KG, expected
 
 
-@pytest.mark.parametrize("name", REDUCED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_committed_urdf_is_the_generator_output(name):
     path = packaged_urdf_path(f"{name}_sagittal.urdf")
     assert robot(name).urdf_path() == path
@@ -77,18 +75,13 @@ def test_a_urdf_differs_from_itself_with_a_number_off_by_1e_12_or_a_name_attribu
 @pytest.mark.slow
 def test_make_urdf_refuses_an_unknown_robot_in_one_line(tmp_path):
     out = tmp_path / "x.urdf"
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "make_urdf.py"), "--robot", "asimo", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    result = run_script("make_urdf.py", ["--robot", "asimo", "--out", str(out)])
     assert result.returncode == 2
-    assert result.stderr.count("\n") == 1 and "heubr1, talos, g1" in result.stderr
+    assert result.stderr.count("\n") == 1 and ", ".join(NAMED) in result.stderr
     assert not out.exists()
 
 
-@pytest.mark.parametrize("name", REDUCED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_urdfdom_check_urdf_accepts_the_file(name):
     exe = Path(sys.executable).parent / "check_urdf"
     exe_path = str(exe) if exe.exists() else shutil.which("check_urdf")
@@ -98,13 +91,13 @@ def test_urdfdom_check_urdf_accepts_the_file(name):
     assert "Successfully Parsed XML" in result.stdout
 
 
-@pytest.mark.parametrize("name", REDUCED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_pinocchio_loads_it_with_the_heubr1_names_and_the_3d_mass(name):
     wrapper = robot(name).load()
     model = wrapper.model
     assert (model.nq, model.nv) == (11, 11)
     assert list(model.names)[2:] == list(JOINT_NAMES)
-    assert abs(pin.computeTotalMass(model) - MASS_KG[name]) < 1e-9
+    assert abs(pin.computeTotalMass(model) - expected(URDF_MASS_KG, name, "the 3D URDF's mass")) < 1e-9
     for contact in CONTACT_NAMES:
         assert model.existFrame(contact)
     # the zero configuration: every sole point on one line, the legs straight below the hip point
@@ -114,7 +107,7 @@ def test_pinocchio_loads_it_with_the_heubr1_names_and_the_3d_mass(name):
     assert np.ptp(z) < 1e-15
 
 
-@pytest.mark.parametrize("name", REDUCED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_mujoco_reads_the_same_masses_as_pinocchio(name):
     path = robot(name).urdf_path()
     mj = mujoco.MjModel.from_xml_path(str(path))
@@ -128,14 +121,14 @@ def test_mujoco_reads_the_same_masses_as_pinocchio(name):
         inertia = model.inertias[model.getJointId(joint)]
         assert mj.body(link).mass[0] == pytest.approx(inertia.mass, abs=1e-12)
         assert np.allclose(mj.body(link).ipos, inertia.lever, atol=1e-12)
-    assert abs(mj.body_mass.sum() - MASS_KG[name]) < 1e-9
+    assert abs(mj.body_mass.sum() - expected(URDF_MASS_KG, name, "the 3D URDF's mass")) < 1e-9
     assert [mj.joint(i).name for i in range(mj.njnt)] == list(JOINT_NAMES)
     for i, jname in enumerate(JOINT_NAMES):
         lim = robot(name).joint_limits[jname]
         assert np.array_equal(mj.jnt_range[i], [lim.lower_rad, lim.upper_rad])
 
 
-@pytest.mark.parametrize("name", REDUCED)
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_yourdfpy_forward_kinematics_matches_pinocchio(name):
     urdf = yourdfpy.URDF.load(str(robot(name).urdf_path()), build_scene_graph=True, load_meshes=False)
     wrapper = robot(name).load(fixed_base=True)
@@ -164,7 +157,7 @@ def _numbers(xml_text: str) -> dict[tuple[str, ...], list[tuple[float, ...]]]:
     return out
 
 
-@pytest.mark.parametrize("name", ("heubr1", *REDUCED))
+@pytest.mark.parametrize("name", NAMED)
 def test_yourdfpy_round_trips_every_number_but_drops_the_mujoco_element(name):
     """Why we do not write through yourdfpy's object model (docs/robots.md): it keeps every number, bit for bit,
     but drops the <mujoco> compiler element, without which MuJoCo fuses the massless contact bodies away."""
