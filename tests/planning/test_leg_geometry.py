@@ -23,6 +23,7 @@ from heubr_gait.analysis.cases import scaled_paper_cases
 from heubr_gait.cli.compare import main as compare_main
 from heubr_gait.planning.cycle import contact_points_in_world, plan_cycle, plan_state
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, RobotParameters
+from support.robots import NAMED, with_slow_marks
 
 FLOOR_M = 1e-9
 _ON_GROUND = {"flat": ("heel", "ball", "tip"), "heel": ("heel",), "ball_tip": ("ball", "tip"), "tip": ("tip",)}
@@ -55,7 +56,7 @@ def _floor_heights_from_csv(path: Path, r: hg.Robot) -> tuple[float, float]:
     return on_ground, loaded
 
 
-@pytest.mark.parametrize("name", ["heubr1", "talos", "g1"])
+@pytest.mark.parametrize("name", with_slow_marks())
 def test_compare_gaits_loaded_contacts_lie_on_the_floor_to_1e9_m(name, tmp_path):
     out = tmp_path / name
     argv = ["--out", str(out), "-q", "--no-animation", "--no-figures", "--no-robustness", "--dt", "0.004"]
@@ -79,7 +80,7 @@ def _worst_floor_height(r: hg.Robot, cycle: hg.PlannedCycle, every: int = 1) -> 
     return worst
 
 
-@pytest.mark.parametrize("name", ["heubr1", "talos", "g1"])
+@pytest.mark.parametrize("name", NAMED)
 def test_planned_cycles_put_pinocchios_contact_frames_on_the_floor_over_several_cycles(name):
     r = hg.robot(name)
     model, data = r.model, r.data
@@ -98,7 +99,7 @@ def test_planned_cycles_put_pinocchios_contact_frames_on_the_floor_over_several_
             assert np.abs(z[on[i]]).max() < FLOOR_M, (name, case.name, t[i])
 
 
-@pytest.mark.parametrize("name", ["heubr1", "talos", "g1"])
+@pytest.mark.parametrize("name", NAMED)
 def test_the_planners_forward_kinematics_equal_pinocchios_frames(name):
     """The planner's contact points (its own foot kinematics) against Pinocchio's of the planned q, every point
     and instant, on the ground or not; and Pinocchio's hip-to-ankle vector against the segment vectors."""

@@ -25,16 +25,16 @@ from heubr_gait.cli.compare import main as compare_main
 from heubr_gait.robots import robot_names
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 from heubr_gait.studies.robot_sets import load_robot_sets
+from support.robots import with_slow_marks
 
 DATA = Path(hg.__file__).resolve().parent / "data" / "robots"
 FLOOR_M = 1e-9
 ON_GROUND = {"flat": ("heel", "ball", "tip"), "heel": ("heel",), "ball_tip": ("ball", "tip"), "tip": ("tip",)}
 BASE = ("base_x", "base_z", "base_pitch")
 TOES = ("left_toe_joint", "right_toe_joint")
-# The robots whose compare-gaits run takes over about 1.5 s on a loaded 2-core machine: their four tests (which
-# share the run) are slow; the others stay in the fast subset.
-SLOW_ROBOTS = {"human", "romeo", "simple_humanoid"}
-ROBOTS = [pytest.param(name, marks=pytest.mark.slow) if name in SLOW_ROBOTS else name for name in robot_names()]
+# The robots whose compare-gaits run takes over about 1.5 s on a loaded 2-core machine (support.robots.SLOW_ROBOTS):
+# their four tests (which share the run) are slow; the others stay in the fast subset.
+ROBOTS = with_slow_marks(robot_names())
 
 
 class _Runs(dict):

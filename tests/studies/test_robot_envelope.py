@@ -26,20 +26,36 @@ from heubr_gait.envelope import (
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import JOINT_NAMES
+from support.robots import NAMED, REDUCED_NAMES, expected
 
 # One point of Talos, gaits A and C, every process of the pool (the robot reaches it by name).
 TALOS_ARGV = ["--robot", "talos", "--quick", "--D", "0.282", "--Tc", "1.6793", "--gaits", "A,C", "--quiet"]
 
 
+LEG_LENGTH_M = {
+    "talos": 0.705,
+    "g1": 0.637,
+    "romeo": 0.610,
+    "alexander": 0.730,
+    "simple_humanoid": 0.6535,
+    "human": 0.879,
+}
+"""Hip pitch axis to ankle pitch axis [m] (:func:`_leg_length_m`), to 0.5 mm."""
+
+
 def _source_limits(name: str) -> dict[str, tuple[float, float, float, float]]:
-    """The sagittal joints' <limit> read straight from the robot's 3D URDF of example-robot-data."""
+    """The sagittal joints' <limit> read straight from the robot's 3D URDF of example-robot-data (mirrored for a
+    joint about -y of the walking frame: its angle negated, lower and upper swapped)."""
     sag = robot(name).reduce()
     root = ET.parse(sag.source_urdf).getroot()
     by_name = {j.get("name"): j.find("limit") for j in root.findall("joint")}
     out = {}
     for planar, source in sag.source_joints.items():
         lim = by_name[source]
-        out[planar] = tuple(float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort"))
+        lower, upper, velocity, effort = (float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort"))
+        if sag.joint_signs.get(planar, 1) < 0:
+            lower, upper = -upper, -lower
+        out[planar] = (lower, upper, velocity, effort)
     return out
 
 
@@ -59,7 +75,7 @@ def talos_run(tmp_path_factory):
     return out, json.loads((out / "envelope.json").read_text())
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_the_limits_are_the_robots_own_urdf_numbers(name):
     limits = limits_from_urdf(robot=robot(name))
     source = _source_limits(name)
@@ -72,10 +88,10 @@ def test_the_limits_are_the_robots_own_urdf_numbers(name):
     assert limits_from_urdf().joints["left_knee_joint"].effort_nm == 150.0  # HEUBR_1 stays the default
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_the_search_box_scales_with_the_leg_length(name):
     k = _leg_length_m(name) / 1.0  # HEUBR_1's thigh + shank: 0.5 + 0.5 m
-    assert k == pytest.approx({"talos": 0.705, "g1": 0.637}[name], abs=5e-4)
+    assert k == pytest.approx(expected(LEG_LENGTH_M, name, "the leg's length, hip to ankle"), abs=5e-4)
     box = search_box(robot(name), QUICK_D, QUICK_TC, QUICK_SETTINGS)
     np.testing.assert_allclose(box.D, [0.2 * k, 0.4 * k, 0.6 * k, 0.8 * k], atol=6e-5)
     np.testing.assert_allclose(box.Tc, [t * math.sqrt(k) for t in (1.0, 2.0, 3.0)], atol=6e-5)
@@ -104,7 +120,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("heubr-envelope: error: ")
-    assert "'atlas'" in err and "heubr1, talos, g1" in err
+    assert "'atlas'" in err and ", ".join(NAMED) in err
     assert not out.exists()
 
 
@@ -114,8 +130,8 @@ def test_the_row_cache_key_names_the_robot():
 
     limits, version = limits_from_urdf(), code_version()
     keys = {row_key(FrontierSearch(limits, QUICK_SETTINGS, robot_name=n), "C", 2.0, (0.3,), version)
-            for n in ("heubr1", "talos", "g1")}  # fmt: skip
-    assert len(keys) == 3
+            for n in NAMED}  # fmt: skip
+    assert len(keys) == len(NAMED)
     assert row_key(FrontierSearch(limits, QUICK_SETTINGS), "C", 2.0, (0.3,), version) == row_key(
         FrontierSearch(limits, QUICK_SETTINGS, robot_name="heubr1"), "C", 2.0, (0.3,), version
     )

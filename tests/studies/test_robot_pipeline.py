@@ -1,4 +1,5 @@
-"""Talos and G1 through the pipeline: the planner's asymmetric foot, run_case on a Robot, compare_gaits --robot."""
+"""The reduced robots (Talos, G1, ...) through the pipeline: the planner's asymmetric foot, run_case on a Robot,
+compare_gaits --robot."""
 
 from __future__ import annotations
 
@@ -17,7 +18,9 @@ from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1
+from support.cli_runs import run_script
 from support.paths import ROOT
+from support.robots import NAMED, REDUCED_NAMES, URDF_MASS_KG, expected
 
 
 def test_heubr1_with_its_foot_given_explicitly_plans_the_same_to_1e12():
@@ -37,10 +40,11 @@ def test_scaled_cases_of_heubr1_are_the_papers():
     ]
 
 
-@pytest.mark.parametrize(("name", "tolerance_m"), [("talos", 1e-12), ("g1", 1e-12)])
-def test_planned_contact_points_are_pinocchios_frames_of_the_planned_motion(name, tolerance_m):
+@pytest.mark.parametrize("name", REDUCED_NAMES)
+def test_planned_contact_points_are_pinocchios_frames_of_the_planned_motion(name):
     """The planner's own foot kinematics against Pinocchio's frames of the planned q (G1's knee sits 2.3 um
     behind its hip: the planner's leg has it too)."""
+    tolerance_m = 1e-12
     r = robot(name)
     model, data = r.model, r.data
     fids = [model.getFrameId(c) for c in CONTACT_NAMES]
@@ -56,7 +60,7 @@ def test_planned_contact_points_are_pinocchios_frames_of_the_planned_motion(name
     assert worst < tolerance_m
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
     r = robot(name)
     case = scaled_paper_cases(r, {"dt": 0.005})[3]  # C_D0.5 scaled
@@ -65,7 +69,7 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
     # the vertical ground force over the cycle averages the weight of the robot's own mass
     fz = result.dynamics.contact_forces[:, :, 1].sum(axis=1)
     assert fz.mean() == pytest.approx(r.total_mass * 9.81, rel=0.02)
-    assert r.total_mass == pytest.approx({"talos": 90.272192, "g1": 33.34114202}[name], abs=1e-9)
+    assert r.total_mass == pytest.approx(expected(URDF_MASS_KG, name, "the 3D URDF's mass"), abs=1e-9)
     violations = result.limit_violations()
     for v in violations:
         lim = r.joint_limits[v["joint"]]
@@ -85,14 +89,9 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
 @pytest.mark.slow
 def test_compare_gaits_refuses_an_unknown_robot_and_writes_nothing(tmp_path):
     out = tmp_path / "out"
-    result = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "compare_gaits.py"), "--robot", "asimo", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        check=False,
-    )
+    result = run_script("compare_gaits.py", ["--robot", "asimo", "--out", str(out)])
     assert result.returncode == 2
-    assert result.stderr.count("\n") == 1 and "heubr1, talos, g1" in result.stderr
+    assert result.stderr.count("\n") == 1 and ", ".join(NAMED) in result.stderr
     assert not out.exists()
 
 

@@ -1,4 +1,5 @@
-"""Gaits searched for Talos and G1 under their own limits: the committed sets, what compare-gaits does with them."""
+"""Gaits searched for the reduced robots under their own limits: the committed sets, what compare-gaits does
+with them."""
 
 from __future__ import annotations
 
@@ -17,9 +18,19 @@ from heubr_gait.studies import robot_sets
 from heubr_gait.studies.robot_sets import A_H_RANGE, load_robot_sets, robot_paper_cases
 from heubr_gait.studies.verdicts import exceeded_limits
 from support.paths import ROOT
+from support.robots import NAMED, REDUCED_NAMES, with_known_failures
+
+SEARCHED = tuple(n for n in NAMED if load_robot_sets(n) is not None)
+"""The robots with a committed searched set (data/robot_sets.json)."""
+NOT_WITHIN_LIMITS = {
+    "romeo": "docs/robots.md: its searched cases, 0 of 4 within every limit",
+    "simple_humanoid": "docs/robots.md: its searched cases, 0 of 4 within every limit",
+    "human": "docs/robots.md: its searched cases, 1 of 4 within every limit",
+}
+"""The robots whose searched set the search could not bring within every limit, and where that is said."""
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", SEARCHED)
 def test_the_searched_cases_keep_the_scaled_step_and_timing_and_share_b_and_cs_values(name):
     r = hg.robot(name)
     searched, origin = robot_paper_cases(r)
@@ -38,7 +49,7 @@ def test_the_searched_cases_keep_the_scaled_step_and_timing_and_share_b_and_cs_v
         assert abs(a.params.x_h1) <= a.params.D / 2 and abs(a.params.x_h3) <= a.params.D / 2
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", with_known_failures(SEARCHED, NOT_WITHIN_LIMITS))
 def test_every_searched_case_is_stable_and_within_every_limit_at_1_ms_and_beats_the_scaled_margin(name):
     r = hg.robot(name)
     limits = limits_from_urdf(robot=r)  # the search's: every URDF limit, ZMP margin >= 10 mm
@@ -60,6 +71,7 @@ def test_every_searched_case_is_stable_and_within_every_limit_at_1_ms_and_beats_
 
 def test_a_robot_without_a_committed_set_takes_the_scaled_cases_and_says_so():
     assert load_robot_sets("heubr1") is None
+    assert SEARCHED == REDUCED_NAMES  # every reduced robot of the registry has its committed set
     g1 = hg.robot("g1", ToeSplit(ball_fraction=0.8))  # a toe split of its own: not the committed robot
     cases, origin = robot_paper_cases(g1)
     assert origin == "scaled" and {c.origin for c in cases} == {SCALED_ORIGIN}

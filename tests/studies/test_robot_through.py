@@ -17,6 +17,7 @@ import heubr_gait as hg
 from heubr_gait.analysis.cases import scaled_parameters
 from heubr_gait.robots.params import GRAVITY_MPS2
 from heubr_gait.robots.toe import ToeSplit
+from support.robots import NAMED, URDF_MASS_KG, expected, with_known_failures
 
 SAMPLES = 2000
 """Samples per cycle, ``dt = Tc / SAMPLES``: a whole period sampled evenly, so the mean over the samples of the
@@ -71,8 +72,15 @@ def test_a_result_refuses_another_robots_limits_and_model(talos_cycle):
     assert np.abs(dyn.eom_residual()).max() < 1e-6
 
 
-@pytest.mark.parametrize(("name", "mass_kg"), [("talos", 90.27), ("heubr1", 27.0)])
-def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name, mass_kg):
+SPLIT_FAILS = {
+    r: "docs/robots.md: 2 of 4 stable; its scaled C_D0.5 has samples the force split cannot carry"
+    for r in ("simple_humanoid", "human")
+}
+
+
+@pytest.mark.parametrize("name", with_known_failures(NAMED, SPLIT_FAILS))
+def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name):
+    mass_kg = expected({"heubr1": 27.0, **URDF_MASS_KG}, name, "the robot's mass", NAMED)
     # momentum balance over a periodic cycle: the mean of sum f_z is m g (the COM's vertical velocity is periodic)
     cycle = _cycle(name)
     assert cycle.robot is hg.robot(name) and len(cycle.t) == SAMPLES
@@ -99,7 +107,7 @@ def test_plan_cycles_and_run_case_carry_the_robot():
         hg.plan_cycles(gait, [params], dt=0.02, robot="talos")
 
 
-@pytest.mark.parametrize("name", ["heubr1", "talos", "g1"])
+@pytest.mark.parametrize("name", NAMED)
 def test_a_robot_pickles_as_its_name_and_comes_back_the_same(name):
     r = hg.robot(name)
     r.model  # noqa: B018  (its Pinocchio model loaded: not pickled)
