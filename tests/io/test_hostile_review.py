@@ -24,6 +24,7 @@ from heubr_gait.inputs.validation import check_cache_dir
 from heubr_gait.robots import sole
 from heubr_gait.robots.automatic import reduce_urdf
 from support.paths import ROOT
+from support.robots import NAMED
 from support.urdf_texts import tiny_biped_values
 
 
@@ -109,7 +110,7 @@ def test_an_unknown_robot_names_the_known_ones_without_assuming_a_command_line()
     with pytest.raises(hg.HeubrGaitError) as caught:
         hg.robot(5)
     message = str(caught.value)
-    assert "heubr1, talos, g1" in message and "name a known robot" in message
+    assert ", ".join(NAMED) in message and "name a known robot" in message
 
 
 def test_the_packages_first_import_is_the_signal_guard_before_any_slow_module():

@@ -18,6 +18,7 @@ from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, HEUBR1_TOE_LENGTH_FRACT
 from heubr_gait.robots.urdf import urdf_differences
 from support.cli_runs import run_script, script_refusal
 from support.paths import ROOT
+from support.robots import NAMED, REDUCED_NAMES
 
 
 def _foot_mass_3d(name: str) -> float:
@@ -55,8 +56,8 @@ def test_the_ball_point_and_the_toe_mass_follow_the_split(name, toe):
 def test_the_default_split_is_heubr1s_ratio_and_the_committed_urdf():
     assert DEFAULT_BALL_FRACTION == 1.0 - HEUBR1_TOE_LENGTH_FRACTION
     assert HEUBR1_TOE_LENGTH_FRACTION == pytest.approx(0.05 / (2 * 0.17889 + 0.05), rel=1e-3)
-    for name in ("talos", "g1"):
-        assert robot(name, ToeSplit()) is robot(name)
+    for name in REDUCED_NAMES:
+        assert robot(name, robot(name).committed_toe) is robot(name)
         assert robot(name).has_committed_urdf
         assert urdf_differences(robot(name).urdf_text(), robot(name).urdf_path().read_text()) == []
 
@@ -155,7 +156,7 @@ def test_a_split_leaving_an_unphysical_foot_and_a_split_for_heubr1_are_refused()
         (["--robot", "g1", "--toe-effort", "-5"], ("--toe-effort = -5.0",)),
         (["--robot", "g1", "--toe-range", "nan"], ("--toe-range", "finite")),
         (["--ball-fraction", "0.8"], ("heubr1",)),
-        (["--robot", "asimo", "--ball-fraction", "0.8"], ("heubr1, talos, g1",)),
+        (["--robot", "asimo", "--ball-fraction", "0.8"], (", ".join(NAMED),)),
     ],
 )
 def test_compare_gaits_refuses_a_bad_toe_split_with_one_line_and_writes_nothing(tmp_path, argv, fragments):

@@ -15,6 +15,7 @@ from heubr_gait.planning.gait_params import PRESETS
 from heubr_gait.robots import robot
 from heubr_gait.robots.model import load
 from heubr_gait.simulation.mujoco import SimulationSettings, build_mujoco_model, simulate_case
+from support.robots import NAMED
 
 COARSE = ["--cycles", "1", "--sim-step", "0.002", "--replay-step", "0.001", "--no-animation", "--no-figures"]
 
@@ -49,7 +50,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     assert main(["--robot", "asimo", "--out", str(out), *COARSE]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("heubr-simulate: error: ")
-    assert "'asimo'" in err and "heubr1, talos, g1" in err
+    assert "'asimo'" in err and ", ".join(NAMED) in err
     assert not out.exists()
 
 
