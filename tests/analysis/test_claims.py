@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import csv
 import json
 from pathlib import Path
 
@@ -18,6 +17,7 @@ from heubr_gait.analysis.claims import (
     headline_count,
 )
 from heubr_gait.cli.compare import main as compare_main
+from support.default_run import report_and_series
 
 KINDS = ("hip", "knee", "ankle")
 
@@ -26,19 +26,7 @@ KINDS = ("hip", "knee", "ankle")
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, dict[str, np.ndarray]]]:
     out = tmp_path_factory.mktemp("claims")
     assert compare_main(["--out", str(out), "--no-figures", "--no-animation", "--quiet"]) == 0
-    report = json.loads((out / "report.json").read_text())
-    series = {}
-    for case in report["cases"]:
-        with open(out / case["timeseries"], newline="") as f:
-            rows = list(csv.reader(f))
-        header, body = rows[0], rows[1:]
-        cols: dict[str, np.ndarray] = {}
-        for i, name in enumerate(header):
-            values = [r[i] for r in body]
-            text = name in ("phase", "mode_left", "mode_right")
-            cols[name] = np.array(values) if text else np.array(values, dtype=float)
-        series[case["name"]] = cols
-    return report, series
+    return report_and_series(out)
 
 
 def _mask(cols: dict[str, np.ndarray], window: str) -> np.ndarray:

@@ -2,33 +2,21 @@
 
 from __future__ import annotations
 
-import csv
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from heubr_gait.analysis.claims import MUCH_THRESHOLD, TIE_TOLERANCE, size_class, verdict
-from support.default_run import default_run_folder
+from support.default_run import default_run_folder, report_and_series
 
-TEXT_COLUMNS = ("phase", "mode_left", "mode_right")
 A_ONLY_UNUSED = ("varphi1", "psi1", "phi1", "gamma", "foot_flat_fraction", "heel_off_fraction")
 
 
 @pytest.fixture(scope="module")
 def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[dict, dict[str, dict[str, np.ndarray]], Path]:
     out = default_run_folder(tmp_path_factory)  # one run for this module and the other reading it
-    report = json.loads((out / "report.json").read_text())
-    series = {}
-    for case in report["cases"]:
-        with open(out / case["timeseries"], newline="") as f:
-            rows = list(csv.reader(f))
-        header, body = rows[0], rows[1:]
-        series[case["name"]] = {
-            name: np.array([r[i] for r in body]) if name in TEXT_COLUMNS else np.array([float(r[i]) for r in body])
-            for i, name in enumerate(header)
-        }
+    report, series = report_and_series(out)
     return report, series, out
 
 

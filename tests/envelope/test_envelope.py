@@ -44,14 +44,12 @@ from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES
 from support.paths import ROOT
+from support.urdf_limits import URDF_LIMITS, peak_load
 
 BINDING = re.compile(
     r"^(reach|ground clearance|zmp margin|friction|search bound|"
     r"(left|right)_(hip|knee|ankle|toe)_joint (position|velocity|effort))$"
 )
-# The URDF's numbers, written out (docs/model.md): (lower, upper, velocity, effort).
-URDF_LIMITS = {"hip": (-1.6, 1.6, 6.0, 150.0), "knee": (0.0, 2.5, 6.0, 150.0), "ankle": (-1.0, 1.0, 6.0, 100.0),
-               "toe": (-1.2, 1.2, 6.0, 50.0)}  # fmt: skip
 
 
 # ---------------------------------------------------------------- limits
@@ -408,17 +406,7 @@ def test_every_frontier_point_rerun_through_run_case_at_1_ms_is_within_every_urd
             assert dyn.min_margin_m == pytest.approx(e["min_zmp_margin_m"], abs=1e-12)
             locked = set(dyn.locked_joints)
             assert locked == ({"left_toe_joint", "right_toe_joint"} if gait in "AB" else set())
-            load = 0.0
-            for i, name in enumerate(JOINT_NAMES):
-                lower, upper, vel, eff = URDF_LIMITS[name.split("_")[1]]
-                q = cyc.q[:, 3 + i]
-                assert q.min() >= lower and q.max() <= upper, name
-                if name in locked:
-                    continue
-                v_peak, tau_peak = np.abs(cyc.v[:, 3 + i]).max(), np.abs(dyn.tau[:, i]).max()
-                assert v_peak <= vel and tau_peak <= eff, name
-                load = max(load, v_peak / vel, tau_peak / eff)
-            assert load == pytest.approx(e["peak_load"], rel=1e-12)
+            assert peak_load(cyc, dyn) == pytest.approx(e["peak_load"], rel=1e-12)
             n_checked += 1
     assert n_checked >= 3
 

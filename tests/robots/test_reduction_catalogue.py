@@ -6,7 +6,6 @@ The reference is Pinocchio's buildReducedModel of the 3D URDF, its planar base m
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from heubr_gait.robots.spec import LegSpec, RobotSpec
 from support.artefacts import assert_same_urdf
 from support.paths import ROOT
 from support.reduction_reference import worst_errors
-from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected
+from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected, urdf_mass_sum
 
 
 @pytest.mark.parametrize("name", REDUCED_NAMES)
@@ -31,12 +30,7 @@ def test_each_named_reduction_equals_its_3d_model_with_the_other_joints_locked(n
 @pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_each_named_robot_weighs_the_sum_of_its_urdf_masses(name):
     sag = robot(name).reduce()
-    root = ET.parse(sag.source_urdf).getroot()
-    xml_sum = sum(
-        float(link.find("inertial/mass").get("value"))
-        for link in root.findall("link")
-        if link.find("inertial") is not None
-    )
+    xml_sum = urdf_mass_sum(sag.source_urdf)
     assert xml_sum == pytest.approx(expected(URDF_MASS_KG, name, "the 3D URDF's mass"), abs=1e-9)
     assert abs(sag.total_mass - xml_sum) < 1e-9
     assert abs(robot(name).total_mass - xml_sum) < 1e-9  # read back from the committed planar URDF

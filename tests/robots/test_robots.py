@@ -19,7 +19,7 @@ from heubr_gait.robots.reduction import TOE_FRACTION
 from heubr_gait.robots.toe import ToeSplit
 from heubr_gait.robots.urdf import sagittal_urdf_text
 from support.reduction_reference import planar_without_toes, reference_3d, worst_errors
-from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected
+from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected, urdf_mass_sum
 
 SOLE_M = {
     "talos": (0.21, 0.107, 1e-12),  # its spec's sole
@@ -60,15 +60,8 @@ def test_reduction_equals_the_3d_model_with_the_other_joints_locked(name, toe):
 def test_total_mass_is_the_sum_of_the_urdf_masses(name):
     mass_kg = expected(URDF_MASS_KG, name, "the 3D URDF's mass")
     # The masses summed straight from the XML of the 3D URDF (no Pinocchio), against the reduced model's.
-    import xml.etree.ElementTree as ET
-
     sag = robot(name).reduce()
-    root = ET.parse(sag.source_urdf).getroot()
-    xml_sum = sum(
-        float(link.find("inertial/mass").get("value"))
-        for link in root.findall("link")
-        if link.find("inertial") is not None
-    )
+    xml_sum = urdf_mass_sum(sag.source_urdf)
     assert xml_sum == pytest.approx(mass_kg, abs=1e-9)
     assert abs(sag.total_mass - xml_sum) < 1e-9
     planar = pin.buildModelFromXML(sagittal_urdf_text(sag), planar_root_joint())

@@ -25,8 +25,8 @@ from heubr_gait.envelope import (
 )
 from heubr_gait.planning.gait_params import GaitParameters
 from heubr_gait.robots import robot
-from heubr_gait.robots.params import JOINT_NAMES
 from support.robots import NAMED, REDUCED_NAMES, expected
+from support.urdf_limits import peak_load
 
 # One point of Talos, gaits A and C, every process of the pool (the robot reaches it by name).
 TALOS_ARGV = ["--robot", "talos", "--quick", "--D", "0.282", "--Tc", "1.6793", "--gaits", "A,C", "--quiet"]
@@ -57,6 +57,12 @@ def _source_limits(name: str) -> dict[str, tuple[float, float, float, float]]:
             lower, upper = -upper, -lower
         out[planar] = (lower, upper, velocity, effort)
     return out
+
+
+def _limit(r, joint: str) -> tuple[float, float, float, float]:
+    """The robot's own limits of ``joint`` (for a toe, assumed: docs/robots.md)."""
+    lim = r.joint_limits[joint]
+    return (lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm)
 
 
 def _leg_length_m(name: str) -> float:
@@ -156,19 +162,9 @@ def test_talos_envelope_points_rerun_on_talos_are_within_its_urdf_limits(talos_r
             cyc, dyn = result.cycle, result.dynamics
             assert dyn.min_margin_m >= 0.01
             assert dyn.min_margin_m == pytest.approx(p["min_zmp_margin_m"], abs=1e-12)
-            load = 0.0
-            for i, name in enumerate(JOINT_NAMES):
-                toe = robot("talos").joint_limits[name]  # the toe's limits are assumed (docs/robots.md)
-                lower, upper, vel, eff = source.get(
-                    name, (toe.lower_rad, toe.upper_rad, toe.velocity_radps, toe.effort_nm)
-                )
-                assert lower <= cyc.q[:, 3 + i].min() and cyc.q[:, 3 + i].max() <= upper, name
-                if name in dyn.locked_joints:
-                    continue
-                v_peak, tau_peak = np.abs(cyc.v[:, 3 + i]).max(), np.abs(dyn.tau[:, i]).max()
-                assert v_peak <= vel and tau_peak <= eff, name
-                load = max(load, v_peak / vel, tau_peak / eff)
-            assert load == pytest.approx(p["peak_load"], rel=1e-12)
+            assert peak_load(cyc, dyn, lambda name: source.get(name, _limit(robot("talos"), name))) == pytest.approx(
+                p["peak_load"], rel=1e-12
+            )
             n += 1
     assert n >= 1
 

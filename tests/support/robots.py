@@ -7,7 +7,9 @@ which fails naming the robots the table lacks (or has beyond the registry).
 
 from __future__ import annotations
 
+import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any, TypeVar
 
 import pytest
@@ -32,6 +34,16 @@ URDF_MASS_KG = {
     "human": 74.712,
 }
 """The sums of ``<mass>`` over the links of each reduced robot's 3D URDF [kg]."""
+
+
+def urdf_mass_sum(path: str | Path) -> float:
+    """The sum of ``<mass>`` over the links of the URDF at ``path`` [kg], read from its XML (no Pinocchio)."""
+    root = ET.parse(path).getroot()
+    return sum(
+        float(link.find("inertial/mass").get("value"))  # type: ignore[union-attr]
+        for link in root.findall("link")
+        if link.find("inertial") is not None
+    )
 
 
 def with_slow_marks(names: Iterable[str] = NAMED) -> list[Any]:
