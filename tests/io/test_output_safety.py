@@ -25,6 +25,7 @@ import pytest
 from heubr_gait.cli import make_urdf
 from heubr_gait.io.files import LOCK_NAME, STAGE_PREFIX, Interrupted, OutputFolder, interrupt, manifest_name
 from heubr_gait.reports.animation import MAX_ANIMATION_FRAMES, animation_frames
+from support.artefacts import assert_same_urdf
 from support.cli_runs import CASE, MAINS, SMALL, digest, envelope_folder, in_process, one_line, staging
 from support.paths import ROOT
 
@@ -413,6 +414,22 @@ def test_make_urdf_outside_a_source_checkout_requires_out(monkeypatch, tmp_path)
     assert code == 2
     one_line(err, "--out", "only in a source checkout", "give --out FILE")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_make_urdf_without_out_writes_the_packaged_copy_and_the_robots_link_stays_a_link(monkeypatch, tmp_path):
+    packaged = tmp_path / "src" / "heubr_gait" / "data" / "robots"
+    packaged.mkdir(parents=True)
+    (packaged / "heubr1_sagittal.urdf").write_text("old")
+    (tmp_path / "robots").mkdir()
+    (tmp_path / "robots" / "heubr1_sagittal.urdf").symlink_to("../src/heubr_gait/data/robots/heubr1_sagittal.urdf")
+    monkeypatch.setattr(make_urdf, "source_checkout", lambda: tmp_path)  # a checkout's layout, in tmp_path
+    code, err = in_process("heubr-make-urdf", ["-q"])
+    assert code == 0 and err == ""
+    link = tmp_path / "robots" / "heubr1_sagittal.urdf"
+    assert os.readlink(link) == "../src/heubr_gait/data/robots/heubr1_sagittal.urdf"
+    committed = (ROOT / "robots" / "heubr1_sagittal.urdf").read_text()
+    assert_same_urdf(committed, link.read_text(), "heubr1_sagittal.urdf written through the link")
+    assert sorted(p.name for p in packaged.iterdir()) == ["heubr1_sagittal.urdf"]
 
 
 # ---------------------------------------------------------------- conventions of every command
