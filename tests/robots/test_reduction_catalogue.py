@@ -18,7 +18,7 @@ from heubr_gait.robots.spec import LegSpec, RobotSpec
 from support.artefacts import assert_same_urdf
 from support.paths import ROOT
 from support.reduction_reference import worst_errors
-from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected, urdf_mass_sum
+from support.robots import REDUCED_NAMES, urdf_mass_kg, urdf_mass_sum
 
 
 @pytest.mark.parametrize("name", REDUCED_NAMES)
@@ -31,7 +31,7 @@ def test_each_named_reduction_equals_its_3d_model_with_the_other_joints_locked(n
 def test_each_named_robot_weighs_the_sum_of_its_urdf_masses(name):
     sag = robot(name).reduce()
     xml_sum = urdf_mass_sum(sag.source_urdf)
-    assert xml_sum == pytest.approx(expected(URDF_MASS_KG, name, "the 3D URDF's mass"), abs=1e-9)
+    assert xml_sum == pytest.approx(urdf_mass_kg(name), abs=1e-9)
     assert abs(sag.total_mass - xml_sum) < 1e-9
     assert abs(robot(name).total_mass - xml_sum) < 1e-9  # read back from the committed planar URDF
 

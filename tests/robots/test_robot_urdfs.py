@@ -22,7 +22,7 @@ from heubr_gait.robots.model import packaged_urdf_path
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES, LINK_NAMES
 from heubr_gait.robots.urdf import robot_urdf_text, urdf_differences, urdf_text
 from support.cli_runs import run_script
-from support.robots import NAMED, REDUCED_NAMES, URDF_MASS_KG, expected
+from support.robots import NAMED, REDUCED_NAMES, urdf_mass_kg
 
 
 @pytest.mark.parametrize("name", REDUCED_NAMES)
@@ -97,7 +97,7 @@ def test_pinocchio_loads_it_with_the_heubr1_names_and_the_3d_mass(name):
     model = wrapper.model
     assert (model.nq, model.nv) == (11, 11)
     assert list(model.names)[2:] == list(JOINT_NAMES)
-    assert abs(pin.computeTotalMass(model) - expected(URDF_MASS_KG, name, "the 3D URDF's mass")) < 1e-9
+    assert abs(pin.computeTotalMass(model) - urdf_mass_kg(name)) < 1e-9
     for contact in CONTACT_NAMES:
         assert model.existFrame(contact)
     # the zero configuration: every sole point on one line, the legs straight below the hip point
@@ -121,7 +121,7 @@ def test_mujoco_reads_the_same_masses_as_pinocchio(name):
         inertia = model.inertias[model.getJointId(joint)]
         assert mj.body(link).mass[0] == pytest.approx(inertia.mass, abs=1e-12)
         assert np.allclose(mj.body(link).ipos, inertia.lever, atol=1e-12)
-    assert abs(mj.body_mass.sum() - expected(URDF_MASS_KG, name, "the 3D URDF's mass")) < 1e-9
+    assert abs(mj.body_mass.sum() - urdf_mass_kg(name)) < 1e-9
     assert [mj.joint(i).name for i in range(mj.njnt)] == list(JOINT_NAMES)
     for i, jname in enumerate(JOINT_NAMES):
         lim = robot(name).joint_limits[jname]

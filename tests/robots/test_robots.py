@@ -19,7 +19,7 @@ from heubr_gait.robots.reduction import TOE_FRACTION
 from heubr_gait.robots.toe import ToeSplit
 from heubr_gait.robots.urdf import sagittal_urdf_text
 from support.reduction_reference import planar_without_toes, reference_3d, worst_errors
-from support.robots import REDUCED_NAMES, URDF_MASS_KG, expected, urdf_mass_sum
+from support.robots import REDUCED_NAMES, expected, urdf_mass_kg, urdf_mass_sum
 
 SOLE_M = {
     "talos": (0.21, 0.107, 1e-12),  # its spec's sole
@@ -58,7 +58,7 @@ def test_reduction_equals_the_3d_model_with_the_other_joints_locked(name, toe):
 
 @pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_total_mass_is_the_sum_of_the_urdf_masses(name):
-    mass_kg = expected(URDF_MASS_KG, name, "the 3D URDF's mass")
+    mass_kg = urdf_mass_kg(name)
     # The masses summed straight from the XML of the 3D URDF (no Pinocchio), against the reduced model's.
     sag = robot(name).reduce()
     xml_sum = urdf_mass_sum(sag.source_urdf)
@@ -101,7 +101,7 @@ def test_limits_come_from_the_urdf_except_the_toes():
 
 @pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_toe_is_the_front_of_the_sole_and_the_foot_keeps_the_rest(name):
-    sole_m, ankle_height_m, tolerance_m = expected(SOLE_M, name, "the sole's length and the ankle's height")
+    sole_m, ankle_height_m, tolerance_m = expected(SOLE_M, name, "SOLE_M: the sole's length and the ankle's height")
     sag = robot(name).reduce()
     heel_x, heel_z = sag.contacts["left_heel"]
     ball_x, ball_z = sag.contacts["left_ball"]

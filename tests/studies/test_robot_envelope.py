@@ -97,7 +97,7 @@ def test_the_limits_are_the_robots_own_urdf_numbers(name):
 @pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_the_search_box_scales_with_the_leg_length(name):
     k = _leg_length_m(name) / 1.0  # HEUBR_1's thigh + shank: 0.5 + 0.5 m
-    assert k == pytest.approx(expected(LEG_LENGTH_M, name, "the leg's length, hip to ankle"), abs=5e-4)
+    assert k == pytest.approx(expected(LEG_LENGTH_M, name, "LEG_LENGTH_M: the leg's length, hip to ankle"), abs=5e-4)
     box = search_box(robot(name), QUICK_D, QUICK_TC, QUICK_SETTINGS)
     np.testing.assert_allclose(box.D, [0.2 * k, 0.4 * k, 0.6 * k, 0.8 * k], atol=6e-5)
     np.testing.assert_allclose(box.Tc, [t * math.sqrt(k) for t in (1.0, 2.0, 3.0)], atol=6e-5)

@@ -20,7 +20,7 @@ from heubr_gait.robots import robot
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1
 from support.cli_runs import run_script
 from support.paths import ROOT
-from support.robots import NAMED, REDUCED_NAMES, URDF_MASS_KG, expected
+from support.robots import NAMED, REDUCED_NAMES, urdf_mass_kg
 
 
 def test_heubr1_with_its_foot_given_explicitly_plans_the_same_to_1e12():
@@ -69,7 +69,7 @@ def test_run_case_on_a_reduced_robot_uses_its_limits_and_mass(name):
     # the vertical ground force over the cycle averages the weight of the robot's own mass
     fz = result.dynamics.contact_forces[:, :, 1].sum(axis=1)
     assert fz.mean() == pytest.approx(r.total_mass * 9.81, rel=0.02)
-    assert r.total_mass == pytest.approx(expected(URDF_MASS_KG, name, "the 3D URDF's mass"), abs=1e-9)
+    assert r.total_mass == pytest.approx(urdf_mass_kg(name), abs=1e-9)
     violations = result.limit_violations()
     for v in violations:
         lim = r.joint_limits[v["joint"]]

@@ -80,7 +80,7 @@ SPLIT_FAILS = {
 
 @pytest.mark.parametrize("name", with_known_failures(NAMED, SPLIT_FAILS))
 def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name):
-    mass_kg = expected({"heubr1": 27.0, **URDF_MASS_KG}, name, "the robot's mass", NAMED)
+    mass_kg = expected({"heubr1": 27.0, **URDF_MASS_KG}, name, "its mass (URDF_MASS_KG)", NAMED)
     # momentum balance over a periodic cycle: the mean of sum f_z is m g (the COM's vertical velocity is periodic)
     cycle = _cycle(name)
     assert cycle.robot is hg.robot(name) and len(cycle.t) == SAMPLES

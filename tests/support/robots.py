@@ -78,3 +78,8 @@ def expected(table: Mapping[str, T], name: str, what: str, names: Iterable[str] 
         f"{what}: no number for {missing} (add one per new robot of the registry)" if missing else ""
     ) + (f"; numbers for robots the registry does not have: {extra}" if extra else "")
     return table[name]
+
+
+def urdf_mass_kg(name: str) -> float:
+    """:data:`URDF_MASS_KG` of the reduced robot ``name`` [kg], the table checked against the registry."""
+    return expected(URDF_MASS_KG, name, "URDF_MASS_KG (tests/support/robots.py), the 3D URDF's summed <mass>")
