@@ -118,7 +118,9 @@ def test_the_planners_forward_kinematics_equal_pinocchios_frames(name):
 
 
 def test_a_straight_legs_joint_angle_offsets_are_exactly_zero_and_g1s_are_its_knees_setback():
-    for name in ("heubr1", "talos"):
+    straight = [name for name in NAMED if hg.robot(name).params.thigh_vector[0] == 0.0]
+    assert set(NAMED) - set(straight) == {"g1"}  # every knee straight below its hip but G1's
+    for name in straight:
         offsets = hg.robot(name).params.joint_angle_offsets
         assert offsets == (0.0, 0.0, 0.0)
         assert all(math.copysign(1.0, x) == 1.0 for x in offsets)  # +0, so an angle minus it is that angle
