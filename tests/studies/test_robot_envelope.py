@@ -24,22 +24,44 @@ from heubr_gait.envelope import (
 )
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.robots import limits_from_urdf, robot
-from heubr_gait.robots.params import JOINT_NAMES
+from support.robots import NAMED, REDUCED_NAMES, expected
+from support.urdf_limits import peak_load
 
 # One point of Talos, gaits A and C, every process of the pool (the robot reaches it by name).
 TALOS_ARGV = ["--robot", "talos", "--quick", "--D", "0.282", "--Tc", "1.6793", "--gaits", "A,C", "--quiet"]
 
 
+LEG_LENGTH_M = {
+    "talos": 0.705,
+    "g1": 0.637,
+    "romeo": 0.610,
+    "alexander": 0.730,
+    "simple_humanoid": 0.6535,
+    "human": 0.879,
+}
+"""Hip pitch axis to ankle pitch axis [m] (:func:`_leg_length_m`), to 0.5 mm."""
+
+
 def _source_limits(name: str) -> dict[str, tuple[float, float, float, float]]:
-    """The sagittal joints' <limit> read straight from the robot's 3D URDF of example-robot-data."""
+    """The sagittal joints' <limit> read straight from the robot's 3D URDF of example-robot-data (mirrored for a
+    joint about -y of the walking frame: its angle negated, lower and upper swapped)."""
     sag = robot(name).reduce()
     root = ET.parse(sag.source_urdf).getroot()
     by_name = {j.get("name"): j.find("limit") for j in root.findall("joint")}
     out = {}
     for planar, source in sag.source_joints.items():
         lim = by_name[source]
-        out[planar] = tuple(float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort"))
+        lower, upper, velocity, effort = (float(lim.get(k)) for k in ("lower", "upper", "velocity", "effort"))
+        if sag.joint_signs.get(planar, 1) < 0:
+            lower, upper = -upper, -lower
+        out[planar] = (lower, upper, velocity, effort)
     return out
+
+
+def _limit(r, joint: str) -> tuple[float, float, float, float]:
+    """The robot's own limits of ``joint`` (for a toe, assumed: docs/robots.md)."""
+    lim = r.joint_limits[joint]
+    return (lim.lower_rad, lim.upper_rad, lim.velocity_radps, lim.effort_nm)
 
 
 def _leg_length_m(name: str) -> float:
@@ -58,7 +80,7 @@ def talos_run(tmp_path_factory):
     return out, json.loads((out / "envelope.json").read_text())
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_the_limits_are_the_robots_own_urdf_numbers(name):
     limits = limits_from_urdf(robot=robot(name))
     source = _source_limits(name)
@@ -71,10 +93,10 @@ def test_the_limits_are_the_robots_own_urdf_numbers(name):
     assert limits_from_urdf().joints["left_knee_joint"].effort_nm == 150.0  # HEUBR_1 stays the default
 
 
-@pytest.mark.parametrize("name", ["talos", "g1"])
+@pytest.mark.parametrize("name", REDUCED_NAMES)
 def test_the_search_box_scales_with_the_leg_length(name):
     k = _leg_length_m(name) / 1.0  # HEUBR_1's thigh + shank: 0.5 + 0.5 m
-    assert k == pytest.approx({"talos": 0.705, "g1": 0.637}[name], abs=5e-4)
+    assert k == pytest.approx(expected(LEG_LENGTH_M, name, "LEG_LENGTH_M: the leg's length, hip to ankle"), abs=5e-4)
     box = search_box(robot(name), QUICK_D, QUICK_TC, QUICK_SETTINGS)
     np.testing.assert_allclose(box.D, [0.2 * k, 0.4 * k, 0.6 * k, 0.8 * k], atol=6e-5)
     np.testing.assert_allclose(box.Tc, [t * math.sqrt(k) for t in (1.0, 2.0, 3.0)], atol=6e-5)
@@ -103,7 +125,7 @@ def test_an_unknown_robot_exits_2_listing_the_known_ones_and_writes_nothing(tmp_
     err = capsys.readouterr().err
     assert code == 2
     assert err.count("\n") == 1 and err.startswith("heubr-envelope: error: ")
-    assert "'atlas'" in err and "heubr1, talos, g1" in err
+    assert "'atlas'" in err and ", ".join(NAMED) in err
     assert not out.exists()
 
 
@@ -113,8 +135,8 @@ def test_the_row_cache_key_names_the_robot():
 
     limits, version = limits_from_urdf(), code_version()
     keys = {row_key(FrontierSearch(limits, QUICK_SETTINGS, robot_name=n), "C", 2.0, (0.3,), version)
-            for n in ("heubr1", "talos", "g1")}  # fmt: skip
-    assert len(keys) == 3
+            for n in NAMED}  # fmt: skip
+    assert len(keys) == len(NAMED)
     assert row_key(FrontierSearch(limits, QUICK_SETTINGS), "C", 2.0, (0.3,), version) == row_key(
         FrontierSearch(limits, QUICK_SETTINGS, robot_name="heubr1"), "C", 2.0, (0.3,), version
     )
@@ -139,19 +161,9 @@ def test_talos_envelope_points_rerun_on_talos_are_within_its_urdf_limits(talos_r
             cyc, dyn = result.cycle, result.dynamics
             assert dyn.min_margin_m >= 0.01
             assert dyn.min_margin_m == pytest.approx(p["min_zmp_margin_m"], abs=1e-12)
-            load = 0.0
-            for i, name in enumerate(JOINT_NAMES):
-                toe = robot("talos").joint_limits[name]  # the toe's limits are assumed (docs/robots.md)
-                lower, upper, vel, eff = source.get(
-                    name, (toe.lower_rad, toe.upper_rad, toe.velocity_radps, toe.effort_nm)
-                )
-                assert lower <= cyc.q[:, 3 + i].min() and cyc.q[:, 3 + i].max() <= upper, name
-                if name in dyn.locked_joints:
-                    continue
-                v_peak, tau_peak = np.abs(cyc.v[:, 3 + i]).max(), np.abs(dyn.tau[:, i]).max()
-                assert v_peak <= vel and tau_peak <= eff, name
-                load = max(load, v_peak / vel, tau_peak / eff)
-            assert load == pytest.approx(p["peak_load"], rel=1e-12)
+            assert peak_load(cyc, dyn, lambda name: source.get(name, _limit(robot("talos"), name))) == pytest.approx(
+                p["peak_load"], rel=1e-12
+            )
             n += 1
     assert n >= 1
 
