@@ -10,7 +10,17 @@ import pytest
 from heubr_gait.analysis.cases import PAPER_CASES
 from heubr_gait.envelope.space import FREE_PARAMETERS, SearchSettings, SearchSpace
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter
-from heubr_gait.gaits import PRESETS, UNUSED_FIELDS, check_gait, defaults_for, gait, gait_letters, gaits
+from heubr_gait.gaits import (
+    PRESETS,
+    UNUSED_FIELDS,
+    check_gait,
+    defaults_for,
+    gait,
+    gait_letters,
+    gaits,
+    in_words,
+    toe_locked_letters,
+)
 from heubr_gait.gaits.parameters import GaitParameters, field_names
 from heubr_gait.planning.contacts import event_times, foot_modes
 from heubr_gait.planning.cycle import plan_cycle
@@ -36,6 +46,8 @@ def test_the_package_registers_the_papers_three_gaits_in_order():
     assert PAPER_CASES == ("A_D0.3", "A_D0.5", "B_D0.5", "C_D0.5")
     assert dict(UNUSED_FIELDS) == {g.letter: g.unused_fields for g in gaits()}
     assert [g.locked_joints for g in gaits()] == [("left_toe_joint", "right_toe_joint")] * 2 + [()]
+    assert toe_locked_letters() == ("A", "B") and in_words(toe_locked_letters()) == "A and B"
+    assert in_words(LETTERS) == "A, B and C" and in_words(("C",)) == "C"
 
 
 def test_an_unknown_gait_letter_is_refused_in_one_line_naming_the_known_ones():

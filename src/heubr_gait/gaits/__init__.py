@@ -8,7 +8,7 @@ its bounds are in :mod:`heubr_gait.gaits.parameters`. How to add a gait: ``docs/
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Generic, TypeVar
@@ -34,9 +34,11 @@ __all__ = [
     "gait_letters",
     "gait_parameters",
     "gaits",
+    "in_words",
     "preset",
     "register",
     "registered",
+    "toe_locked_letters",
     "unregister",
 ]
 
@@ -79,6 +81,16 @@ def gait_letters() -> tuple[str, ...]:
 def gaits() -> tuple[Gait, ...]:
     """The registered gaits, in the order of :func:`gait_letters`."""
     return tuple(_REGISTRY.values())
+
+
+def toe_locked_letters() -> tuple[str, ...]:
+    """The registered gaits whose toe is locked (``("A", "B")`` in the package), in order."""
+    return tuple(g.letter for g in _REGISTRY.values() if g.toe_locked)
+
+
+def in_words(letters: Sequence[str]) -> str:
+    """``("A", "B")`` as ``"A and B"``, ``("A", "B", "C")`` as ``"A, B and C"`` (for the reports' prose)."""
+    return letters[0] if len(letters) == 1 else ", ".join(letters[:-1]) + " and " + letters[-1]
 
 
 def gait(letter: object) -> Gait:

@@ -15,7 +15,7 @@ from heubr_gait.analysis.limits import Limits
 from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
-from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
+from heubr_gait.gaits import PAPER_COMPARISON, ByLetter, in_words, toe_locked_letters
 
 GAIT_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
 """Each gait's colour and marker (its :attr:`~heubr_gait.gaits.base.Gait.style`)."""
@@ -51,7 +51,7 @@ def limits_section(limits: Limits) -> list[str]:
         out.append(f"| `{name}` | {lim.lower_rad:g} | {lim.upper_rad:g} | {lim.velocity_radps:g} | {lim.effort_nm:g} |")
     out.append(
         f"\nLeast ZMP margin {limits.min_zmp_margin_m * 1000:g} mm; friction coefficient "
-        f"{limits.friction:g}; source: {limits.source}. A locked toe (gaits A and B) counts "
+        f"{limits.friction:g}; source: {limits.source}. A locked toe (gaits {in_words(toe_locked_letters())}) counts "
         "only its position: its torque is a structural reaction.\n"
     )
     return out

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.gaits import toe_locked_letters
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -181,7 +182,8 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
     out.append(
         "Two checks per case. **Strict replay**: the plan's contact set of each phase as rigid bilateral "
         "point contacts, the plan's torques evaluated at every RK4 stage, restart from the planned state at "
-        "the start of each contact phase (every declared discontinuity is one), locked toes (A, B) as joint "
+        f"the start of each contact phase (every declared discontinuity is one), locked toes "
+        f"({', '.join(toe_locked_letters())}) as joint "
         "constraints, no constraint stabilisation. **MuJoCo**: the URDF with a planar base, contact spheres at "
         "heel, ball and tip found by the engine, friction as in the plan, feedforward (plan torques) plus a "
         "joint PD, joint position and effort limits of the URDF in force.\n"
