@@ -9,6 +9,9 @@ Two families matter to the command-line tools (``heubr_gait.cli.common.exit_code
 
 from __future__ import annotations
 
+import math
+import numbers
+
 _SHOWN_CHARS = 80
 
 
@@ -218,9 +221,6 @@ def require_real(field: str, value: object, integer: bool = False, optional: boo
     The range is the caller's to check: this only turns a wrong type (None, a string, a list) into one line
     naming the field, instead of a ``TypeError`` from a comparison.
     """
-    import math
-    import numbers
-
     if value is None and optional:
         return
     kind = numbers.Integral if integer else numbers.Real

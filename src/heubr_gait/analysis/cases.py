@@ -30,6 +30,7 @@ from heubr_gait.gaits import PRESETS, check_gait, gait_parameters, gaits
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.inputs.validation import MAX_CASES, check_case_fields, check_case_name, check_unique_names
 from heubr_gait.io.reading import read_input_file
+from heubr_gait.robots.params import HEUBR1
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -140,8 +141,6 @@ def scaled_origin(clips: Sequence[Clip]) -> str:
 
 def _shifted_angles(params: Any, robot: Robot) -> dict[str, float]:
     """The bar angles of ``params`` moved so that ``robot``'s foot keeps HEUBR_1's pitch [rad]."""
-    from heubr_gait.robots.params import HEUBR1
-
     geometry = robot.params
     return {
         "varphi1": params.varphi1 + geometry.alpha_heel - HEUBR1.alpha,
@@ -181,8 +180,6 @@ def restriction_clips(robot: Robot, params: GaitParameters) -> tuple[Clip, ...]:
 
 def leg_ratio(robot: Robot) -> float:
     """``k``: the robot's hip-to-ankle leg length over HEUBR_1's (1.0 for HEUBR_1 itself)."""
-    from heubr_gait.robots.params import HEUBR1
-
     return float(robot.params.leg_length / HEUBR1.leg_length)
 
 

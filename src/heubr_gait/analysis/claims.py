@@ -28,6 +28,8 @@ from heubr_gait.analysis.comparison import JOINT_SLICE, CaseResult
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.gaits import PAPER_COMPARISON, Gait
 from heubr_gait.gaits import gait as gait_named
+from heubr_gait.inputs.validation import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.planning.contacts import modes_at
 from heubr_gait.robots.params import JOINT_NAMES
 
@@ -622,9 +624,6 @@ def load_envelope_gaits(path: str | Path) -> dict[str, dict[str, float | None]]:
         EnvelopeFileError: missing, not JSON, without ``gaits.A/B/C`` and those two numbers, or a number
             out of those bounds.
     """
-    from heubr_gait.inputs.validation import ENVELOPE_D_RANGE, ENVELOPE_TC_RANGE
-    from heubr_gait.io.reading import read_input_file
-
     upper = {"max_D_at_Tc2_m": ENVELOPE_D_RANGE[1], "max_speed_mps": ENVELOPE_D_RANGE[1] / ENVELOPE_TC_RANGE[0]}
 
     p = Path(path)

@@ -16,19 +16,33 @@ import argparse
 import os
 import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import BrokenExecutor
 from contextlib import contextmanager
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as installed
 from pathlib import Path
 from typing import Any, NoReturn
 
+import heubr_gait
 from heubr_gait.cli.startup import record_exit
+from heubr_gait.compiled.cache import private_temp_folder, writable
+from heubr_gait.dynamics.distributions import (
+    DEFAULT_FORCE_DISTRIBUTION,
+    DEFAULT_TRANSITION_S,
+    FORCE_DISTRIBUTIONS,
+    force_distribution,
+)
+from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
 from heubr_gait.exceptions import CaseCannotWalk, HeubrGaitError, InvalidParameter, PlanningFailure
-from heubr_gait.inputs.validation import int_in_range, nonnegative_float, positive_float
+from heubr_gait.inputs.validation import finite_float, float_in_range, int_in_range, nonnegative_float, positive_float
 from heubr_gait.io.files import Interrupted, interrupt, outputs_published, published_path
 from heubr_gait.io.interrupts import state
-from heubr_gait.robots.base import Robot
+from heubr_gait.robots import DEFAULT_ROBOT, register, robot, robot_names
+from heubr_gait.robots.base import Robot, private_urdf_folder
+from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD, ToeSplit
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
@@ -100,13 +114,9 @@ class Progress:
 
 def version() -> str:
     """The installed package's version (``importlib.metadata``), else ``heubr_gait.__version__``, else "unknown"."""
-    from importlib.metadata import PackageNotFoundError
-    from importlib.metadata import version as installed
-
     try:
         return installed("heubr_gait")
     except PackageNotFoundError:
-        import heubr_gait
 
         return str(getattr(heubr_gait, "__version__", "unknown"))
 
@@ -158,8 +168,6 @@ def _inside_numba(frame: Any) -> bool:
 
 def _later(signum: int) -> None:
     """Send ``signum`` to this process again in :data:`_RETRY_S` seconds (from a timer thread)."""
-    import threading
-
     timer = threading.Timer(_RETRY_S, os.kill, (os.getpid(), signum))
     timer.daemon = True
     timer.start()
@@ -192,8 +200,6 @@ def _signals() -> Iterator[None]:
     that lands inside numba's Python code (called from a compiled kernel) is not
     raised there but sent again a moment later, so the kernel returns first.
     """
-    import threading
-
     if threading.current_thread() is not threading.main_thread():
         yield
         return
@@ -207,7 +213,7 @@ def _signals() -> Iterator[None]:
         if _inside_numba(frame):
             _later(signum)
             return
-        import multiprocessing
+        import multiprocessing  # at call time: keeps multiprocessing out of the start-up of heubr-compare-gaits
 
         for child in multiprocessing.active_children():
             child.terminate()
@@ -237,7 +243,6 @@ def _matplotlib_config_folder() -> None:
     """
     if os.environ.get("MPLCONFIGDIR"):
         return
-    from heubr_gait.compiled.cache import private_temp_folder, writable
 
     home = Path(os.environ.get("HOME") or Path.home())
     config = Path(os.environ.get("XDG_CONFIG_HOME") or home / ".config") / "matplotlib"
@@ -304,10 +309,6 @@ def add_force_split_arguments(parser: argparse.ArgumentParser, transition: bool 
 
     ``--transition-s``: the smooth split's transition time [s].
     """
-    from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, DEFAULT_TRANSITION_S, FORCE_DISTRIBUTIONS
-    from heubr_gait.dynamics.distributions.smooth import MAX_TRANSITION_S
-    from heubr_gait.inputs.validation import float_in_range
-
     parser.add_argument(
         "--force-split",
         choices=sorted(FORCE_DISTRIBUTIONS),
@@ -335,9 +336,6 @@ def force_split_from_args(args: argparse.Namespace):
     Raises:
         InvalidParameter: ``--transition-s`` with a split that has no transition.
     """
-    from heubr_gait.dynamics.distributions import force_distribution
-    from heubr_gait.exceptions import InvalidParameter
-
     if args.transition_s is not None:
         if args.force_split != "smooth":
             raise InvalidParameter(
@@ -356,10 +354,6 @@ def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     The toe split: ``--ball-fraction``, ``--toe-mass-fraction``, ``--toe-range``, ``--toe-velocity``,
     ``--toe-effort``.
     """
-    from heubr_gait.inputs.validation import finite_float
-    from heubr_gait.robots import DEFAULT_ROBOT, robot_names
-    from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD
-
     parser.add_argument(
         "--robot",
         default=DEFAULT_ROBOT,
@@ -419,9 +413,6 @@ def robot_in_folder(robot: Robot, folder: Path | None = None) -> Robot:
     without ``folder``, into a private temporary folder of the process (removed at exit); it is registered
     (:func:`heubr_gait.robots.register`) so that the worker processes forked for the run rebuild it by name.
     """
-    from heubr_gait.robots import register
-    from heubr_gait.robots.base import private_urdf_folder
-
     if robot.has_committed_urdf:
         return robot
     return register(robot.with_urdf_in(folder if folder is not None else private_urdf_folder()))
@@ -437,10 +428,6 @@ def robot_from_args(args: argparse.Namespace):
         ReductionError: the foot without its toe would not be a physical body; ``--urdf`` is not this model.
         ModelLoadError: ``--urdf`` or ``--robot-spec`` cannot be read.
     """
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.robots import DEFAULT_ROBOT, robot
-    from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD, ToeSplit
-
     given = {
         "ball_fraction": args.ball_fraction,
         "toe_mass_fraction": args.toe_mass_fraction,

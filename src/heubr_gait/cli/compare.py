@@ -18,6 +18,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from heubr_gait.analysis.comparison import run_case, with_force_split
 from heubr_gait.cli.common import EXIT_BAD_INPUT as EXIT_BAD_INPUT  # re-exported: callers test the codes
 from heubr_gait.cli.common import EXIT_CANNOT_WALK as EXIT_CANNOT_WALK
 from heubr_gait.cli.common import (
@@ -35,7 +36,17 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
-from heubr_gait.inputs.validation import fps_arg, friction_arg
+from heubr_gait.compiled import compile_kernels
+from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, force_distribution
+from heubr_gait.inputs.validation import (
+    MAX_SAMPLES_PER_RUN,
+    case_folder,
+    check_samples_per_cycle,
+    check_total,
+    fps_arg,
+    friction_arg,
+)
+from heubr_gait.io.files import OutputFolder, write_atomic
 
 PROG = "heubr-compare-gaits"
 REPORTS = ("report.json", "report.md")
@@ -114,10 +125,14 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> int:
     """Validate every input, compute the cases and write the outputs into ``--out``; the exit status."""
     # Imports here keep --help fast and let bad input fail before the heavy modules load.
-    from heubr_gait.analysis.cases import load_cases, paper_cases
-    from heubr_gait.inputs.validation import MAX_SAMPLES_PER_RUN, case_folder, check_samples_per_cycle, check_total
-    from heubr_gait.io.files import OutputFolder
-    from heubr_gait.studies.robot_sets import robot_paper_cases
+    # at call time: keeps analysis.cases out of the start-up of heubr-compare-gaits
+    from heubr_gait.analysis.cases import (
+        load_cases,
+        paper_cases,
+    )
+    from heubr_gait.studies.robot_sets import (
+        robot_paper_cases,  # at call time: keeps studies.robot_sets out of the start-up of heubr-compare-gaits
+    )
 
     args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
@@ -142,11 +157,15 @@ def run(args: argparse.Namespace) -> int:
         "use a coarser --dt or fewer cases",
     )
     if not args.no_animation:
-        from heubr_gait.reports.animation import check_animation_frames
+        from heubr_gait.reports.animation import (
+            check_animation_frames,  # at call time: keeps reports.animation out of the start-up of heubr-compare-gaits
+        )
 
         check_animation_frames([case.params.Tc for case in cases], args.fps)
     if args.envelope is not None:  # a bad envelope file fails before any work
-        from heubr_gait.analysis.claims import load_envelope_gaits
+        from heubr_gait.analysis.claims import (
+            load_envelope_gaits,  # at call time: keeps analysis.claims out of the start-up of heubr-compare-gaits
+        )
 
         load_envelope_gaits(args.envelope)
     args.split = force_split_from_args(args)
@@ -159,11 +178,11 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _compute(args: argparse.Namespace, cases: list, folder) -> int:
-    from heubr_gait.analysis.comparison import run_case
-    from heubr_gait.compiled import compile_kernels
-    from heubr_gait.inputs.validation import case_folder
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.reports.compare import timeseries_text, write_report
+    # at call time: keeps reports.compare out of the start-up of heubr-compare-gaits
+    from heubr_gait.reports.compare import (
+        timeseries_text,
+        write_report,
+    )
 
     progress = Progress(args.quiet)
     compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any
@@ -187,12 +206,18 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     figure_paths: list[str] = []
     if not args.no_figures:
         progress("figures")
-        from heubr_gait.reports.figures import write_figures
+        from heubr_gait.reports.figures import (
+            write_figures,  # at call time: keeps reports.figures out of the start-up of heubr-compare-gaits
+        )
 
         figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures", robot=robot)]
     if not args.no_animation:
         progress("animation.html")
-        from heubr_gait.reports.animation import AnimationTrack, write_animation_html
+        # at call time: keeps reports.animation out of the start-up of heubr-compare-gaits
+        from heubr_gait.reports.animation import (
+            AnimationTrack,
+            write_animation_html,
+        )
 
         tracks = [
             AnimationTrack(
@@ -208,7 +233,9 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
         ]
         write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
     claims, robustness = _claims(results, args, robot, progress)
-    from heubr_gait.studies.verdicts import searches_at_steps
+    from heubr_gait.studies.verdicts import (
+        searches_at_steps,  # at call time: keeps studies.verdicts out of the start-up of heubr-compare-gaits
+    )
 
     searches = searches_at_steps(results, progress)  # what the robot can do at the step of a case that fails
     progress("report")
@@ -223,9 +250,12 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
 
 def _claims(results, args: argparse.Namespace, robot, progress: Progress):
     """The claims of ``results`` (also under the other force split), with their robustness for the paper's cases."""
-    from heubr_gait.analysis.claims import attach_force_split_verdicts, attach_robustness, evaluate_claims
-    from heubr_gait.analysis.comparison import with_force_split
-    from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, force_distribution
+    # at call time: keeps analysis.claims out of the start-up of heubr-compare-gaits
+    from heubr_gait.analysis.claims import (
+        attach_force_split_verdicts,
+        attach_robustness,
+        evaluate_claims,
+    )
 
     claims = evaluate_claims({r.case.name: r for r in results})
     verdicts = {args.split.name: claims}
@@ -235,13 +265,25 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
         verdicts[other] = evaluate_claims({r.case.name: with_force_split(r, method) for r in results})
     claims = attach_force_split_verdicts(claims, verdicts)
     if args.envelope is not None:
-        from heubr_gait.analysis.claims import envelope_claims, load_envelope_gaits
+        # at call time: keeps analysis.claims out of the start-up of heubr-compare-gaits
+        from heubr_gait.analysis.claims import (
+            envelope_claims,
+            load_envelope_gaits,
+        )
 
         claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
     if args.cases or args.no_robustness or robot.name != "heubr1":  # the admissible sets are HEUBR_1's
         return claims, None
-    from heubr_gait.studies.parameter_sets import load_parameter_sets
-    from heubr_gait.studies.robustness import ROBUSTNESS_DT_S, claims_over_sets, robustness_info
+    from heubr_gait.studies.parameter_sets import (
+        load_parameter_sets,  # at call time: keeps studies.parameter_sets out of the start-up of heubr-compare-gaits
+    )
+
+    # at call time: keeps studies.robustness out of the start-up of heubr-compare-gaits
+    from heubr_gait.studies.robustness import (
+        ROBUSTNESS_DT_S,
+        claims_over_sets,
+        robustness_info,
+    )
 
     sets = load_parameter_sets()
     progress(f"robustness: the claims over {sets.n_sets} admissible parameter sets at {ROBUSTNESS_DT_S * 1000:g} ms")
@@ -250,7 +292,9 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
 
 
 def _serve(results, robot) -> None:  # pragma: no cover - interactive
-    from pinocchio.visualize import MeshcatVisualizer
+    from pinocchio.visualize import (
+        MeshcatVisualizer,  # at call time: keeps pinocchio out of the start-up of heubr-compare-gaits
+    )
 
     viz = MeshcatVisualizer(robot.model, robot.collision_model, robot.visual_model)
     viz.initViewer(open=False)

@@ -40,14 +40,24 @@ from heubr_gait.cli.common import (
     stderr_line,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
+from heubr_gait.compiled import compile_kernels
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import gait_letters
 from heubr_gait.inputs.validation import (
+    ENVELOPE_TC_RANGE,
     FRONTIER_RESOLUTION_RANGE,
     MAX_GRID_VALUES,
     MAX_JOBS,
+    check_cache_dir,
+    check_envelope_grid,
+    check_frontier_budget,
+    check_samples_per_cycle,
     float_in_range,
     friction_arg,
 )
+from heubr_gait.io.files import InsidePath, OutputFolder
+from heubr_gait.limits import limit_names
+from heubr_gait.robots import load_limits
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_SCHEDULER = 0, 2, 3
 PROG = "heubr-envelope"
@@ -200,7 +210,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, sweep the frontiers and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.envelope import (
+    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
         DEFAULT_D,
         DEFAULT_TC,
         QUICK_D,
@@ -210,10 +220,6 @@ def run(args: argparse.Namespace) -> int:
         SearchSettings,
         search_box,
     )
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.inputs.validation import check_cache_dir, check_envelope_grid
-    from heubr_gait.io.files import OutputFolder
-    from heubr_gait.robots import load_limits
 
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
     if not args.robot.has_committed_urdf and args.scheduler is not None:  # Dask workers know robots by name only
@@ -249,9 +255,9 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
-    from heubr_gait.envelope import default_sensitivity
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.limits import limit_names
+    from heubr_gait.envelope import (
+        default_sensitivity,  # at call time: keeps envelope out of the start-up of heubr-envelope
+    )
 
     text = args.sensitivity
     if text is None:
@@ -270,7 +276,7 @@ def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
 
 def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, Any]:
     """The frontier's plan, search settings and bracket, validated and bounded (before any work)."""
-    from heubr_gait.envelope import (
+    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
         DEFAULT_FRONTIER_TC,
         QUICK_BRACKET,
         QUICK_FRONTIER_TC,
@@ -278,14 +284,12 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
         FrontierPlan,
         search_box,
     )
-    from heubr_gait.inputs.validation import ENVELOPE_TC_RANGE, check_frontier_budget, check_samples_per_cycle
 
     box = search_box(args.robot, (), QUICK_FRONTIER_TC if args.quick else DEFAULT_FRONTIER_TC, settings)
     settings = box.settings
     tcs = args.Tc if args.Tc is not None else box.Tc
     for x in tcs:
         if not ENVELOPE_TC_RANGE[0] <= x <= ENVELOPE_TC_RANGE[1]:
-            from heubr_gait.exceptions import InvalidParameter
 
             raise InvalidParameter(
                 "--Tc", x, f"{ENVELOPE_TC_RANGE[0]:g} <= Tc <= {ENVELOPE_TC_RANGE[1]:g} s", fix="drop it from --Tc"
@@ -317,8 +321,10 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
 
 def _archived_extra(robot_name: str, plan: Any) -> int:
     """The most archived cycle times of one gait inside the plan's range that are not the plan's: extra entries."""
-    from heubr_gait.envelope import load_archive
-    from heubr_gait.envelope.archive import points_for
+    from heubr_gait.envelope import load_archive  # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope.archive import (
+        points_for,  # at call time: keeps envelope.archive out of the start-up of heubr-envelope
+    )
 
     archive, lo, hi = load_archive(), plan.Tc[0], plan.Tc[-1]
     extra = [
@@ -329,8 +335,11 @@ def _archived_extra(robot_name: str, plan: Any) -> int:
 
 def _cost_settings(args: argparse.Namespace) -> Any:
     """The cost-of-transport search as for HEUBR_1 (the cost frontier scales it to the robot itself)."""
-    from heubr_gait.envelope import SearchSettings
-    from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+    from heubr_gait.envelope import SearchSettings  # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope.cost import (  # at call time: keeps envelope.cost out of the start-up of heubr-envelope
+        QUICK_COST_SETTINGS,
+        CostSettings,
+    )
 
     base = QUICK_COST_SETTINGS if args.quick else CostSettings()
     return dataclasses.replace(base, search=dataclasses.replace(SearchSettings(), force_split=args.force_split))
@@ -341,16 +350,20 @@ def _cache(args: argparse.Namespace, folder: Any) -> Any:
 
     Nothing below either is followed (:class:`heubr_gait.io.files.InsidePath`); None with ``--no-cache``.
     """
-    from heubr_gait.io.files import InsidePath
-
     if args.no_cache:
         return None
     return InsidePath(args.cache_dir) if args.cache_dir is not None else folder.cache()
 
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
-    from heubr_gait.envelope import FrontierSearch, RunOptions, run_frontier
-    from heubr_gait.reports.envelope import write_reports
+    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+        FrontierSearch,
+        RunOptions,
+        run_frontier,
+    )
+    from heubr_gait.reports.envelope import (
+        write_reports,  # at call time: keeps reports.envelope out of the start-up of heubr-envelope
+    )
 
     plan, settings, bracket = planned
     out = folder.path
@@ -362,7 +375,6 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
             stderr_line(f"{PROG}: {message} ({time.perf_counter() - start:.0f} s)")
 
     say = None if args.quiet else line
-    from heubr_gait.compiled import compile_kernels
 
     compile_kernels(line)  # the cold-start line and one per kernel, when the cache lacks any
     env = run_frontier(
@@ -387,15 +399,21 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
 
 
 def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
-    from heubr_gait.envelope import FrontierSearch, RunOptions, run_points
-    from heubr_gait.reports.envelope import write_reports
+    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+        FrontierSearch,
+        RunOptions,
+        run_points,
+    )
+    from heubr_gait.reports.envelope import (
+        write_reports,  # at call time: keeps reports.envelope out of the start-up of heubr-envelope
+    )
 
     out = folder.path
     cache = _cache(args, folder)
     start = time.perf_counter()
     bar = None
     if not args.quiet:
-        from tqdm import tqdm
+        from tqdm import tqdm  # at call time: keeps tqdm out of the start-up of heubr-envelope
 
         bar = tqdm(total=grid.n_points, unit="point", desc=PROG, file=sys.stderr, smoothing=0.1)
     try:
@@ -424,7 +442,9 @@ def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fol
 
 
 def _run_or_no_scheduler(args: argparse.Namespace) -> int:
-    from heubr_gait.envelope import SchedulerUnavailable
+    from heubr_gait.envelope import (
+        SchedulerUnavailable,  # at call time: keeps envelope out of the start-up of heubr-envelope
+    )
 
     try:
         return run(args)

@@ -25,13 +25,17 @@ from heubr_gait.cli.common import (
     EXIT_FAILED,
     EXIT_OK,
     OneLineParser,
+    _signals,
     add_robot_arguments,
     add_standard_arguments,
     fail,
+    interrupted_line,
     robot_from_args,
 )
 from heubr_gait.cli.helptext import epilog
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, OutputError
+from heubr_gait.io.files import Interrupted, write_atomic
+from heubr_gait.io.interrupts import held, state
 
 PROG = "heubr-make-urdf"
 
@@ -122,10 +126,6 @@ def output_path(text: str | None, robot) -> Path:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``heubr-make-urdf``: write the robot's URDF, print its path; the exit status."""
-    from heubr_gait.cli.common import _signals, interrupted_line
-    from heubr_gait.io.files import Interrupted, write_atomic
-    from heubr_gait.io.interrupts import held, state
-
     args = build_parser().parse_args(argv)
     state.received, state.published = None, False
     try:

@@ -19,6 +19,7 @@ the output folder is touched; the folder's rules: :class:`heubr_gait.io.files.Ou
 from __future__ import annotations
 
 import argparse
+import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -41,7 +42,18 @@ from heubr_gait.cli.common import (
     run_main,
 )
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
-from heubr_gait.inputs.validation import MIN_STEP_S, float_in_range, fps_arg, friction_arg
+from heubr_gait.compiled import compile_kernels
+from heubr_gait.exceptions import TooMuchWork
+from heubr_gait.inputs.validation import (
+    MAX_REPLAY_STEPS_PER_CASE,
+    MAX_SIM_STEPS_PER_CASE,
+    MIN_STEP_S,
+    check_samples_per_cycle,
+    float_in_range,
+    fps_arg,
+    friction_arg,
+)
+from heubr_gait.io.files import OutputFolder, write_atomic
 from heubr_gait.io.jsonio import dumps_strict
 from heubr_gait.reports.simulation import mujoco_verdict, report_markdown, write_figures, write_side_by_side_html
 
@@ -114,10 +126,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, simulate the cases and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.analysis.cases import load_cases
-    from heubr_gait.io.files import OutputFolder
-    from heubr_gait.simulation.mujoco import SimulationSettings
-    from heubr_gait.studies.robot_sets import robot_paper_cases
+    from heubr_gait.analysis.cases import (
+        load_cases,  # at call time: keeps analysis.cases out of the start-up of heubr-simulate
+    )
+    from heubr_gait.simulation.mujoco import (
+        SimulationSettings,  # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
+    )
+    from heubr_gait.studies.robot_sets import (
+        robot_paper_cases,  # at call time: keeps studies.robot_sets out of the start-up of heubr-simulate
+    )
 
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
 
@@ -139,7 +156,9 @@ def run(args: argparse.Namespace) -> int:
         with for_case(case.name):
             check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
     if not args.no_animation:
-        from heubr_gait.reports.animation import check_animation_frames
+        from heubr_gait.reports.animation import (
+            check_animation_frames,  # at call time: keeps reports.animation out of the start-up of heubr-simulate
+        )
 
         check_animation_frames([settings.cycles * case.params.Tc for case in cases], args.fps)
     names = [*REPORTS, *([] if args.no_figures else ["figures"]), *([] if args.no_animation else ["simulation.html"])]
@@ -150,9 +169,6 @@ def run(args: argparse.Namespace) -> int:
 
 def check_bounds(Tc: float, cycles: int, sim_step: float, replay_step: float) -> None:
     """Refuse a case whose simulation or replay would exceed the documented bounds (before any work)."""
-    from heubr_gait.exceptions import TooMuchWork
-    from heubr_gait.inputs.validation import MAX_REPLAY_STEPS_PER_CASE, MAX_SIM_STEPS_PER_CASE, check_samples_per_cycle
-
     check_samples_per_cycle(Tc, sim_step, field="--sim-step")
     steps = cycles * Tc / sim_step
     if not steps <= MAX_SIM_STEPS_PER_CASE:
@@ -186,8 +202,6 @@ def _tracking(run: Any) -> dict[str, Any]:
 
 def _params_record(params: Any) -> dict[str, Any]:
     """The case's gait parameters as used (``dt`` left out: the simulation has its own steps)."""
-    import dataclasses
-
     record = dataclasses.asdict(params)
     record.pop("dt", None)
     if record.get("Th") is None:
@@ -196,10 +210,12 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any) -> int:
-    from heubr_gait.compiled import compile_kernels
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.simulation.mujoco import simulate_case
-    from heubr_gait.simulation.replay import replay_cycle
+    from heubr_gait.simulation.mujoco import (
+        simulate_case,  # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
+    )
+    from heubr_gait.simulation.replay import (
+        replay_cycle,  # at call time: keeps simulation.replay out of the start-up of heubr-simulate
+    )
 
     progress = Progress(args.quiet)
     compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any
@@ -223,7 +239,6 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
         diagnosis = None
         if sim.fell:
             progress(f"{case.name}: fell; diagnostic re-run with the joint limits off")
-            import dataclasses
 
             diag_settings = dataclasses.replace(settings, enforce_joint_limits=False)
             with for_case(case.name):
@@ -237,7 +252,6 @@ def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any)
         progress(f"{case.name}: {mj['verdict']}")
         other_split = "min-torque" if settings.force_split == "smooth" else "smooth"
         progress(f"{case.name}: MuJoCo with the {other_split!r} force split, for comparison")
-        import dataclasses
 
         with for_case(case.name):
             other_settings = dataclasses.replace(settings, force_split=other_split)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import pickle
 import subprocess
 import sys
 import tempfile
@@ -121,8 +122,6 @@ half of the compilation (``scripts/measure_startup.py``; the others take as long
 
 def is_cached(kernel: Kernel) -> bool:
     """Whether numba's cache holds ``kernel`` compiled from its current source."""
-    import pickle
-
     try:
         return bool(kernel.dispatcher()._cache._cache_file._load_index())
     except (AttributeError, OSError, EOFError, ValueError, pickle.UnpicklingError):  # no cache, or a broken index

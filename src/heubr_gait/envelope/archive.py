@@ -14,6 +14,7 @@ before it atomically replaces the old one.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 from collections.abc import Callable, Sequence
@@ -25,6 +26,7 @@ from typing import Any
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.gaits import gait_letters
 from heubr_gait.gaits.parameters import GaitParameters
+from heubr_gait.io.files import write_atomic
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
 from heubr_gait.io.reading import read_input_file
 
@@ -55,8 +57,6 @@ class ArchivedPoint:
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON record."""
-        import dataclasses
-
         return {"gait": self.gait, "D_m": self.D_m, "Tc_s": self.Tc_s, "params": dataclasses.asdict(self.params),
                 "robot": self.robot}  # fmt: skip
 
@@ -126,8 +126,6 @@ def write_archive(path: str | Path, points: Sequence[ArchivedPoint]) -> Path:
     Raises:
         ArchiveError: the new archive would not be valid (nothing is written).
     """
-    from heubr_gait.io.files import write_atomic
-
     text = archive_text(points)
     if len(text.encode()) > MAX_ARCHIVE_BYTES:
         raise ArchiveError(str(path), f"the new archive would be larger than {MAX_ARCHIVE_BYTES} bytes; not written")

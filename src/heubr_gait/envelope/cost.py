@@ -36,6 +36,7 @@ from heubr_gait.gaits import PAPER_COMPARISON, check_gait
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import FINITE
 from heubr_gait.limits import Limits
+from heubr_gait.robots import as_robot, robot
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -146,7 +147,9 @@ class CostFrontier:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> CostFrontier:
         """Inverse of :meth:`to_dict` (from its ``cot_search``)."""
-        from heubr_gait.envelope.space import SearchSettings
+        from heubr_gait.envelope.space import (
+            SearchSettings,  # at call time: envelope.space imports this module at its top (a circle)
+        )
 
         s = d["cot_search"]
         raw = dict(s["settings"])
@@ -171,7 +174,9 @@ def search_ranges(
 
     By :func:`heubr_gait.envelope.space.search_box`; HEUBR_1's are the unscaled ones.
     """
-    from heubr_gait.envelope.space import search_box
+    from heubr_gait.envelope.space import (
+        search_box,  # at call time: envelope.space imports this module at its top (a circle)
+    )
 
     box = search_box(robot, D_RANGE_M, TC_RANGE_S, settings.search)
     return (box.D[0], box.D[1]), (box.Tc[0], box.Tc[1]), dataclasses.replace(settings, search=box.settings)
@@ -240,8 +245,6 @@ def cost_frontier(
         InvalidParameter: an unknown gait, a speed outside the ranges' bounds, a robot that is not a Robot.
         TooMuchWork: more than :data:`MAX_SPEEDS` speeds, or a worst case above :data:`MAX_EVALUATIONS`.
     """
-    from heubr_gait.robots import as_robot
-
     gait = check_gait(gait)
     robot = as_robot(robot)
     if settings is not None and not isinstance(settings, CostSettings):
@@ -417,8 +420,6 @@ def cost_task(
     Returns one record (:meth:`CostFrontier.to_dict`) in a list (the unit cache's form); an empty list
     when the frontier has no feasible entry (no speed to search).
     """
-    from heubr_gait.robots import robot
-
     top = top_speed_of(entries)
     if top is None or top < SPEED_STEP_MPS:
         return []

@@ -22,9 +22,10 @@ import numpy as np
 from scipy.optimize import differential_evolution, minimize
 from scipy.stats import qmc
 
-from heubr_gait.analysis.comparison import check_case_result
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
 from heubr_gait.dynamics.energy import energy
+from heubr_gait.dynamics.inverse import cycle_dynamics_batch
 from heubr_gait.envelope.evaluation import SCREENED, Evaluation, _plan_each, _ranked, _screen, _unplanned
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_positions, tightened
 from heubr_gait.exceptions import GroundPenetration, InvalidParameter, UnreachableStance
@@ -247,8 +248,6 @@ def measure_batch(
     As :func:`~heubr_gait.envelope.evaluation.evaluate_batch` does (the screen first, then one batched
     ``cycle_dynamics_batch`` call); a screened or unplanned candidate has no objectives (NaN).
     """
-    from heubr_gait.dynamics.inverse import cycle_dynamics_batch
-
     out: list[Measure | None] = [None] * len(params_list)
     planned = []
     for i, r in enumerate(_plan_each(gait, params_list, dt, robot)):
@@ -282,8 +281,6 @@ def measure_case(
 
     The point (None unless every limit holds) has the cost of transport as report.json computes it.
     """
-    from heubr_gait.analysis.comparison import Case, run_case
-
     try:
         result = run_case(Case(f"{gait}_cost", gait, params), dt=dt, friction=limits.friction, robot=robot,
                           force_split=force_split)  # fmt: skip

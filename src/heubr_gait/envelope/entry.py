@@ -35,6 +35,7 @@ from heubr_gait.envelope.space import SearchSettings, SearchSpace, same_hip_posi
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.limits import Limits
+from heubr_gait.robots import robot
 
 RESOLUTION_M = 0.01
 """The frontier's resolution in D [m]: a frontier point is on this lattice, the step one resolution longer is not
@@ -148,8 +149,6 @@ class FrontierSearch:
     @property
     def robot(self) -> Any:
         """The :class:`~heubr_gait.robots.Robot` (one instance per name)."""
-        from heubr_gait.robots import robot
-
         return robot(self.robot_name)
 
 

@@ -23,11 +23,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.analysis.comparison import Case, run_case
+from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
+from heubr_gait.dynamics.inverse import cycle_dynamics_batch, sample_terms, zmp_from_base_wrench
 from heubr_gait.exceptions import GroundPenetration, UnreachableStance
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.limits import LimitCheck, Limits, check_limits
+from heubr_gait.planning.cycle import plan_cycles
+from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import JOINT_NAMES
 
 if TYPE_CHECKING:
@@ -85,8 +88,6 @@ def evaluate(
     force_split: str = DEFAULT_FORCE_DISTRIBUTION,
 ) -> Evaluation:
     """Plan and analyse one candidate by ``run_case`` (the comparison's code path) and rank it."""
-    from heubr_gait.analysis.comparison import check_case_result
-
     try:
         case = Case(f"{gait}_candidate", gait, params)
         result = run_case(case, dt=dt, friction=limits.friction, robot=robot, force_split=force_split)
@@ -104,8 +105,6 @@ def _plan_each(gait: str, params_list: Sequence[GaitParameters], dt: float, robo
 
     One batched pass (``plan_cycles(..., errors="return")``), the same cycles.
     """
-    from heubr_gait.planning.cycle import plan_cycles
-
     return list(plan_cycles(gait, list(params_list), dt=dt, robot=robot_params, errors="return"))
 
 
@@ -117,8 +116,6 @@ def _screen(cycles: Sequence[Any], limits: Limits, robot: Robot) -> list[LimitCh
     split's torques) is set to 0 and every sample counted as having a split (friction 0). A cycle whose
     screen already fails is infeasible whatever the split gives.
     """
-    from heubr_gait.dynamics.inverse import sample_terms, zmp_from_base_wrench
-
     q = np.concatenate([c.q for c in cycles])
     terms = sample_terms(robot.wrapper, q, np.concatenate([c.v for c in cycles]), np.concatenate([c.a for c in cycles]))
     zmp = zmp_from_base_wrench(q, terms.tau_full)
@@ -153,9 +150,6 @@ def evaluate_batch(
     solved one at a time). The others are analysed in one
     :func:`~heubr_gait.dynamics.inverse.cycle_dynamics_batch` call.
     """
-    from heubr_gait.dynamics.inverse import cycle_dynamics_batch
-    from heubr_gait.robots import robot as robot_named
-
     robot = robot or robot_named()
     out: list[Evaluation | None] = [None] * len(params_list)
     planned = []

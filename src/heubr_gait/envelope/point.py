@@ -31,9 +31,10 @@ from scipy.stats import qmc
 
 from heubr_gait.envelope.evaluation import Evaluation, evaluate, evaluate_batch
 from heubr_gait.envelope.space import SearchSettings, SearchSpace, search_box, tightened
-from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, value_or_type
+from heubr_gait.exceptions import SIMPLE_TYPES, InvalidParameter, require_real, value_or_type
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.limits import Limits, check_same_robot
+from heubr_gait.robots import as_robot
 from heubr_gait.robots.base import Robot
 
 NEAR_MERIT = 2.0
@@ -152,8 +153,9 @@ class _Found(Exception):
 
 def _check_search_arguments(D: object, Tc: object, settings: object, warm: object) -> None:
     """Refuse a wrong type among :func:`search_feasible`'s arguments in one line (before any work)."""
-    from heubr_gait.envelope.space import SearchSettings
-    from heubr_gait.exceptions import require_real
+    from heubr_gait.envelope.space import (
+        SearchSettings,  # at call time: envelope.space imports this module at its top (a circle)
+    )
 
     require_real("D", D)
     require_real("Tc", Tc)
@@ -196,8 +198,6 @@ def search_feasible(
     Returns:
         The verdict; ``params`` is a :class:`~heubr_gait.gaits.parameters.GaitParameters` at ``confirm_dt``.
     """
-    from heubr_gait.robots import as_robot
-
     robot = as_robot(robot)
     _check_search_arguments(D, Tc, settings, warm)
     limits = check_same_robot(limits, robot, "the search") if limits is not None else robot.limits

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
@@ -109,7 +110,6 @@ def sensitivity_frontier(
 def _reused(e: FrontierEntry, why: str, check: object = None) -> FrontierEntry:
     point = e.point
     if point is not None and check is not None:
-        from dataclasses import replace
 
         point = replace(
             point,

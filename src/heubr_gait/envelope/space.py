@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from heubr_gait.analysis.cases import leg_ratio, scaled_parameters
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, force_distribution
 from heubr_gait.exceptions import InvalidParameter, require_real
 from heubr_gait.gaits import ByLetter, check_gait, defaults_for
@@ -256,7 +257,6 @@ def _robot_defaults(gait: str, robot: Robot | None) -> GaitParameters:
     """
     if robot is None or robot.name == "heubr1":
         return defaults_for(gait)
-    from heubr_gait.analysis.cases import scaled_parameters
 
     return scaled_parameters(robot, defaults_for(gait))
 
@@ -307,8 +307,6 @@ class SearchBox:
 
 def search_box(robot: Robot, D: Sequence[float], Tc: Sequence[float], settings: SearchSettings) -> SearchBox:
     """HEUBR_1's grid ``D`` [m], ``Tc`` [s] and ``settings.H_range`` [m] scaled to ``robot`` (:class:`SearchBox`)."""
-    from heubr_gait.analysis.cases import leg_ratio
-
     if robot.name == "heubr1":
         return SearchBox(tuple(D), tuple(Tc), settings, REFERENCE_TC)
     k = leg_ratio(robot)

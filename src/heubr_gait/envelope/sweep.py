@@ -14,6 +14,7 @@ points that decide its answers do (:mod:`heubr_gait.envelope.trust`).
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -35,6 +36,7 @@ from heubr_gait.envelope.units import (
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import PAPER_COMPARISON, check_gait, gait_letters
 from heubr_gait.limits import Limits, is_tighter, limit_names, scaled_limits
+from heubr_gait.robots import robot as robot_named
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -78,7 +80,6 @@ class FrontierPlan:
     cost: CostSettings | None = None
 
     def __post_init__(self) -> None:
-        import math
 
         if len(self.Tc) == 0:
             raise InvalidParameter("Tc", [], "the frontier needs at least one cycle time Tc [s]", fix="give --Tc")
@@ -176,8 +177,6 @@ class FrontierEnvelope:
 
     def to_dict(self) -> dict[str, Any]:
         """envelope.json as a dict (deterministic: no timings)."""
-        from heubr_gait.robots import robot as robot_named
-
         r = robot_named(self.robot)
         gaits: dict[str, Any] = {}
         for g, f in self.gaits.items():

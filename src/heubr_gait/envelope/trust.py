@@ -31,7 +31,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from heubr_gait import __version__
 from heubr_gait.exceptions import HeubrGaitError, shown
+from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
 
 if TYPE_CHECKING:
@@ -52,8 +54,6 @@ CACHE_SCHEMA = 2
 
 def package_version() -> str:
     """The installed package's version (``heubr_gait.__version__``)."""
-    from heubr_gait import __version__
-
     return __version__
 
 
@@ -129,8 +129,9 @@ def recheck_point(
     Its record must say feasible, at ``(D, Tc)``, with parameters of that step and cycle time, and those
     parameters run again at ``settings.confirm_dt`` against ``limits`` must hold every limit.
     """
-    from heubr_gait.envelope.evaluation import evaluate
-    from heubr_gait.gaits.parameters import GaitParameters
+    from heubr_gait.envelope.evaluation import (
+        evaluate,  # at call time: envelope.evaluation imports this module at its top (a circle)
+    )
 
     where = f"gait {gait} D {D:g} m at Tc {Tc:g} s"
     if not isinstance(point, dict) or not point.get("feasible") or not isinstance(point.get("params"), dict):

@@ -17,13 +17,19 @@ import json
 import os
 import sys
 from collections.abc import Callable
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor
+from concurrent.futures import wait as cwait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from distributed import Client, wait
+
 from heubr_gait.envelope.trust import CACHE_SCHEMA, CacheSeal, package_version
-from heubr_gait.io.files import MAX_CACHE_ENTRY_BYTES, InsidePath
+from heubr_gait.io.files import MAX_CACHE_ENTRY_BYTES, InsidePath, write_atomic
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
+from heubr_gait.robots import robot
+from heubr_gait.robots.model import default_urdf_path
 
 POINT_RECORD: dict[str, Any] = {
     "D": POSITIVE,
@@ -141,8 +147,6 @@ class SchedulerUnavailable(Exception):
 
 def code_version() -> str:
     """SHA-256 of the package's source (but the report writers and the CLI) and of HEUBR_1's URDF."""
-    from heubr_gait.robots.model import default_urdf_path
-
     h = hashlib.sha256()
     root = Path(__file__).resolve().parent.parent
     for path in sorted(root.rglob("*.py")):
@@ -157,8 +161,6 @@ def code_version() -> str:
 
 def robot_fingerprint(robot_name: str) -> str:
     """SHA-256 of the robot's name and planar URDF (a unit of another robot is another unit)."""
-    from heubr_gait.robots import robot
-
     return hashlib.sha256(robot_name.encode() + b"\0" + robot(robot_name).urdf_path().read_bytes()).hexdigest()
 
 
@@ -255,8 +257,6 @@ class UnitCache:
 
         ``limits``: the limits' fingerprint (default: the one the entry was looked up with).
         """
-        from heubr_gait.io.files import write_atomic
-
         if path is not None and self.seal is not None:
             seal = self.seal.expecting(limits if limits is not None else self.limits.get(path))
             write_atomic(path, dumps_strict(seal.sealed(path, field, entries)) + "\n")
@@ -271,7 +271,6 @@ class UnitRunner:
         self.inline: dict[int, Any] = {}
         self.n_inline = 0
         if scheduler is not None:
-            from distributed import Client
 
             try:
                 self.client = Client(scheduler, timeout="10s")
@@ -280,7 +279,6 @@ class UnitRunner:
         else:
             n = jobs or os.cpu_count() or 1
             if n > 1:
-                from concurrent.futures import ProcessPoolExecutor
 
                 self.pool = ProcessPoolExecutor(max_workers=n)
 
@@ -298,12 +296,9 @@ class UnitRunner:
     def next_done(self, futures: list[Any]) -> tuple[Any, Any]:
         """The earliest submitted of ``futures`` that is done, and its result (waits for one)."""
         if self.client is not None:
-            from distributed import wait
 
             done = wait(futures, return_when="FIRST_COMPLETED").done
         elif self.pool is not None:
-            from concurrent.futures import FIRST_COMPLETED
-            from concurrent.futures import wait as cwait
 
             done = cwait(futures, return_when=FIRST_COMPLETED).done
         else:

@@ -15,6 +15,8 @@ import numpy as np
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.gaits.parameters import finite_real
 from heubr_gait.inputs.validation import FRICTION_RANGE
+from heubr_gait.planning.cycle import PlannedCycle
+from heubr_gait.robots import as_robot
 from heubr_gait.robots.params import CONTACT_NAMES
 
 if TYPE_CHECKING:
@@ -37,8 +39,6 @@ def same_robot(own: Robot, given: object, what: str = "the cycle was planned") -
         InvalidParameter: ``given`` is a robot other than ``own`` (naming both), or not a Robot at all
             (:func:`heubr_gait.robots.as_robot`).
     """
-    from heubr_gait.robots import as_robot
-
     if given is None or given is own:
         return own
     other = as_robot(given)
@@ -129,8 +129,6 @@ def motion(
 
 def planned_cycle(name: str, cycle: object) -> None:
     """Raise :class:`InvalidParameter` unless ``cycle`` is a :class:`~heubr_gait.planning.cycle.PlannedCycle`."""
-    from heubr_gait.planning.cycle import PlannedCycle
-
     if not isinstance(cycle, PlannedCycle):
         raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
 

@@ -26,7 +26,7 @@ from pathlib import Path
 
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork, shown
 from heubr_gait.gaits import UNUSED_FIELDS as UNUSED_FIELDS  # re-exported: the case-file rules
-from heubr_gait.gaits.parameters import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, finite_real
+from heubr_gait.gaits.parameters import CASE_FIELD_RANGES, EVENT_ORDERS, HIP_PATHS, field_names, finite_real
 from heubr_gait.io.reading import MAX_INPUT_FILE_BYTES as MAX_INPUT_FILE_BYTES  # re-exported: the bounds table
 from heubr_gait.io.text_shape import MAX_KEY_CHARS as MAX_KEY_CHARS  # re-exported: the bounds table above
 from heubr_gait.io.text_shape import MAX_NESTING_DEPTH as MAX_NESTING_DEPTH
@@ -119,8 +119,6 @@ def check_case_fields(gait: str, fields: Mapping[str, object], refused: Mapping[
         InvalidParameter: an unknown field, a field the tool refuses, a field the gait does not use, a value that is
             not a finite real number, or one beyond :data:`CASE_FIELD_RANGES`.
     """
-    from heubr_gait.gaits.parameters import field_names
-
     valid = field_names()
     for name, value in fields.items():
         if name not in valid:

@@ -30,10 +30,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import meshcat
+import meshcat.animation
+import meshcat.geometry as mg
 import numpy as np
+from pinocchio.visualize import MeshcatVisualizer
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork, value_or_type
 from heubr_gait.io.files import write_atomic
+from heubr_gait.robots import as_robot
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -289,7 +294,6 @@ def meshcat_viewer() -> Iterator[Any]:
     with warnings.catch_warnings():
         # meshcat 0.3.2 imports zmq.eventloop.ioloop, deprecated since pyzmq 17.
         warnings.simplefilter("ignore", DeprecationWarning)
-        import meshcat
 
     start = time.perf_counter()
     try:
@@ -416,8 +420,6 @@ def _x_range(tracks: Sequence[AnimationTrack]) -> tuple[float, float]:
 
 def _add_markers(scene: Any) -> None:
     """The support box and the ZMP sphere, under ``scene`` (the page's legend names them)."""
-    import meshcat.geometry as mg
-
     scene[SUPPORT_NODE].set_object(
         mg.Box([1.0, SUPPORT_DEPTH_M, SUPPORT_THICKNESS_M]), mg.MeshLambertMaterial(color=SUPPORT_COLOR)
     )
@@ -446,7 +448,6 @@ def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
 
 def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], fps: float) -> Any:
     """The meshcat ``Animation`` of every key, also leaving the scene at the first key."""
-    import meshcat.animation
 
     def show(target: Any, frame: _Frame, animated: bool) -> None:
         # A static set_transform also sets the scale (three.js decomposes the
@@ -504,7 +505,6 @@ def build_animation_html(
             raise InvalidParameter(f"tracks[{i}]", type(track).__name__, "must be an AnimationTrack")
     if not (isinstance(pause_s, (int, float)) and 0.0 <= pause_s <= 10.0):
         raise InvalidParameter("pause_s", pause_s, "must be in [0, 10] s")
-    from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
     for track in tracks:
@@ -522,7 +522,6 @@ def build_animation_html(
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # see meshcat_viewer()
-        from pinocchio.visualize import MeshcatVisualizer
 
     check_animation_frames([track.duration_s for track in tracks], fps, pause_s, field="fps")
     frames = _schedule(tracks, fps, pause_s)

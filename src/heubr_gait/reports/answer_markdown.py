@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from heubr_gait.analysis.cases import step_words
 from heubr_gait.analysis.claims import (
     MUCH_THRESHOLD,
     SAME_TOLERANCE,
@@ -255,8 +256,6 @@ def answer_markdown(report: dict[str, Any]) -> list[str]:
 
 def _step_of(report: dict[str, Any], role: str) -> str:
     """The step of the case standing for the paper's ``role``, as claims write it (``0.32``)."""
-    from heubr_gait.analysis.cases import step_words
-
     name = case_named(report, role)
     return next(step_words(c["params"]["D"]) for c in report["cases"] if c["name"] == name)
 

@@ -11,11 +11,22 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from heubr_gait.envelope.cost import cot_verdict
+from heubr_gait.envelope.frontier import GaitFrontier
 from heubr_gait.envelope.points import PointsEnvelope
 from heubr_gait.envelope.space import FREE_PARAMETERS
 from heubr_gait.envelope.sweep import FrontierEnvelope
 from heubr_gait.gaits import PAPER_COMPARISON, ByLetter, in_words, toe_locked_letters
+from heubr_gait.io.files import write_atomic
+from heubr_gait.io.files import write_figure as write_png
+from heubr_gait.io.jsonio import dumps_strict
 from heubr_gait.limits import Limits
+from heubr_gait.reports.envelope_cost import cost_markdown, cost_verdict_text, write_cost_figure
+from heubr_gait.robots import robot
 
 GAIT_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
 """Each gait's colour and marker (its :attr:`~heubr_gait.gaits.base.Gait.style`)."""
@@ -70,7 +81,6 @@ def _pct(x: float | None) -> str:
 
 
 def _robot_title(name: str) -> str:
-    from heubr_gait.robots import robot
 
     return robot(name).title
 
@@ -163,9 +173,6 @@ def verdict_text(env: FrontierEnvelope) -> str:
 
 def _cost_sentence(env: FrontierEnvelope) -> str:
     """The cost-of-transport verdict in words (with a leading space), or "" without a cost frontier."""
-    from heubr_gait.envelope.cost import cot_verdict
-    from heubr_gait.reports.envelope_cost import cost_verdict_text
-
     return " " + cost_verdict_text(env.cost, cot_verdict(env.cost)) if env.cost else ""
 
 
@@ -231,7 +238,6 @@ def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
         labels.append(f"{run.limit} x{run.scale:g}")
         rows.append([v.get(k, {}).get("speed_gain_pct") for k, _ in versus])
     if rows:
-        import numpy as np
 
         y = np.arange(len(rows))
         for j, (key, color) in enumerate(versus):
@@ -251,13 +257,6 @@ def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
 
 def write_figure(env: FrontierEnvelope, path: Any) -> Any:
     """Write the frontier figure (PNG, Agg, no display) and return the path."""
-    from pathlib import Path
-
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from heubr_gait.io.files import write_figure as write_png
-
     n = max(1, len(env.sensitivity))
     fig = Figure(figsize=(15, max(4.8, 0.18 * n + 1.5)), dpi=110)
     FigureCanvasAgg(fig)
@@ -295,8 +294,6 @@ def envelope_markdown(env: FrontierEnvelope, figure: str | None = "envelope.png"
 
 def _cost_section(env: FrontierEnvelope) -> list[str]:
     """envelope.md's cost-of-transport section (:func:`~heubr_gait.reports.envelope_cost.cost_markdown`)."""
-    from heubr_gait.reports.envelope_cost import cost_markdown
-
     if env.plan.cost is None:
         return ["## Cost of transport\n", "Not searched in this run (--no-cot).\n"]
     missing = [g for g in env.gaits if g not in env.cost]
@@ -433,7 +430,6 @@ def _search_paragraph(env: FrontierEnvelope) -> list[str]:
 
 
 def _restricted(f: Any, tcs: list[float]) -> Any:
-    from heubr_gait.envelope.frontier import GaitFrontier
 
     return GaitFrontier(f.gait, tuple(e for e in f.entries if any(abs(e.Tc - t) < 1e-9 for t in tcs)))
 
@@ -445,16 +441,12 @@ def write_reports(env: FrontierEnvelope | PointsEnvelope, stage: Path, extra: di
 
     ``extra``: what the run adds to the JSON (``"model"``, ``"run"``); ``wall_s``: the run's wall time [s].
     """
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.io.jsonio import dumps_strict
-
     if isinstance(env, PointsEnvelope):
         write_points_figure(env, stage / "envelope.png")
         text = points_markdown(env, "envelope.png", wall_s)
     else:
         write_figure(env, stage / "envelope.png")
         if env.cost:
-            from heubr_gait.reports.envelope_cost import write_cost_figure
 
             write_cost_figure(env.cost, stage / "cot.png")
         text = envelope_markdown(env, "envelope.png", wall_s)
@@ -494,11 +486,6 @@ def plot_points(env: PointsEnvelope, ax: Any) -> Any:
 
 def write_points_figure(env: PointsEnvelope, path: Any) -> Any:
     """Write the given points' figure (PNG, Agg, no display) and return the path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from heubr_gait.io.files import write_figure as write_png
-
     fig = Figure(figsize=(7.5, 5.0), dpi=120)
     FigureCanvasAgg(fig)
     plot_points(env, fig.add_subplot(1, 1, 1))

@@ -11,8 +11,12 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
 from heubr_gait.envelope.cost import CostFrontier, cot_verdict
 from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
+from heubr_gait.io.files import write_figure as write_png
 
 COST_STYLE: ByLetter[tuple[str, str]] = ByLetter(lambda g: (g.style.colour, g.style.marker))
 """Colour and marker of each gait (its :attr:`~heubr_gait.gaits.base.Gait.style`, as in the envelope's figure)."""
@@ -77,11 +81,6 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
 
 def write_cost_figure(frontiers: Mapping[str, CostFrontier], path: str | Path) -> Path:
     """Write the two-panel figure (PNG, Agg, no display) and return the path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from heubr_gait.io.files import write_figure as write_png
-
     fig = Figure(figsize=(11, 4.4), dpi=110)
     FigureCanvasAgg(fig)
     plot_cost(frontiers, fig.subplots(1, 2))

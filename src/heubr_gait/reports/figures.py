@@ -32,7 +32,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from matplotlib import colormaps
 from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 from matplotlib.legend import Legend
 from matplotlib.lines import Line2D
@@ -42,6 +46,8 @@ from matplotlib.text import Text
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.files import make_folder, write_figure
+from heubr_gait.reports.plotting import LEG_STYLES, draw_ground, draw_stick_figure, stick_points
+from heubr_gait.robots import as_robot
 from heubr_gait.robots.params import JOINT_KINDS, JOINT_NAMES, SIDES
 
 if TYPE_CHECKING:
@@ -117,8 +123,6 @@ def _panel_figure(
 
 def _renderer(fig: Figure) -> Any:
     """A renderer of ``fig`` to measure text before the figure is drawn (attaches an Agg canvas)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
     canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
     return canvas.get_renderer()
 
@@ -237,14 +241,11 @@ def _locked(result: CaseResult) -> tuple[str, ...]:
 
 def _front_heel_x(q0: np.ndarray, robot: Robot | None) -> float:
     """The x [m] of the heel further forward at configuration ``q0``."""
-    from heubr_gait.reports.plotting import stick_points
-
     pts = stick_points(np.asarray(q0, dtype=float), robot)
     return float(max(pts["left_heel"][0], pts["right_heel"][0]))
 
 
 def _robot(robot: Robot | None) -> Robot:
-    from heubr_gait.robots import as_robot
 
     return as_robot(robot)
 
@@ -431,12 +432,6 @@ def fig7_stick_figures(results: Sequence[CaseResult], robot: Robot | None = None
     Every panel has the same x and z range (the union of the cases' poses), so a longer step looks longer;
     the colour bar gives each pose's time [s] on one scale for every case, the last pose drawn thicker.
     """
-    from matplotlib import colormaps
-    from matplotlib.cm import ScalarMappable
-    from matplotlib.colors import Normalize
-
-    from heubr_gait.reports.plotting import LEG_STYLES, draw_ground, draw_stick_figure
-
     cases = _check_results(results)
     robot = _robot(robot)
     fig, axes = _panel_figure(len(cases), panel_size=(4.4, 3.6), extra_height=0.8)

@@ -10,8 +10,14 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
 from heubr_gait.gaits import PAPER_COMPARISON
 from heubr_gait.gaits import gait as gait_named
+from heubr_gait.io.files import write_atomic, write_figure
+from heubr_gait.io.jsonio import dumps_strict
 
 _VS = f"{PAPER_COMPARISON.subject}_vs"
 """robots.json's key of the paper's comparison (C against A and B)."""
@@ -193,8 +199,6 @@ def robots_markdown(data: dict[str, Any], figure: str | None = "robots.png") -> 
 
 def plot_robots(data: dict[str, Any], fig: Any) -> Any:
     """Two panels, C against A and C against B: grouped bars per robot of each metric in %."""
-    import numpy as np
-
     robots = data["robots"]
     x = np.arange(len(robots))
     width = 0.8 / len(METRICS)
@@ -221,11 +225,6 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
 
 def write_robots_figure(data: dict[str, Any], path: Path) -> Path:
     """Write the figure (PNG, Agg, atomically) and return the path."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    from heubr_gait.io.files import write_figure
-
     fig = Figure(figsize=(12.0, 7.5), dpi=110)
     FigureCanvasAgg(fig)
     plot_robots(data, fig)
@@ -238,9 +237,6 @@ def write_robots_reports(data: dict[str, Any], stage: Path) -> None:
 
     The JSON is written last.
     """
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.io.jsonio import dumps_strict
-
     write_robots_figure(data, stage / "robots.png")
     write_atomic(stage / "robots.md", robots_markdown(data, "robots.png"))
     write_atomic(stage / "robots.json", dumps_strict(data, indent=1) + "\n")

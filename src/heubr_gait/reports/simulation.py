@@ -7,12 +7,17 @@ They read the runs and the report dict that :mod:`heubr_gait.cli.simulate` assem
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from heubr_gait.exceptions import HeubrGaitError
 from heubr_gait.gaits import toe_locked_letters
+from heubr_gait.io.files import make_folder, write_atomic, write_figure
+from heubr_gait.robots.params import JOINT_NAMES
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -49,10 +54,6 @@ def mujoco_verdict(run: Any, diagnosis: Any | None) -> str:
 # ---------------------------------------------------------------- figures
 def plot_case(run: Any, fig: Any) -> Any:
     """Planned versus simulated joint angles, torques and ZMP of one MuJoCo run, on ``fig`` (3 axes)."""
-    import numpy as np
-
-    from heubr_gait.robots.params import JOINT_NAMES
-
     axes = fig.subplots(3, 1, sharex=True)
     colors = ["tab:blue", "tab:orange", "tab:green", "tab:red"]
     t = run.t
@@ -88,9 +89,8 @@ def plot_case(run: Any, fig: Any) -> Any:
 
 def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
     """``folder/<case>_mujoco.png`` for every run."""
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # at call time: keeps matplotlib out of the start-up of heubr-simulate
 
-    from heubr_gait.io.files import make_folder, write_figure
 
     make_folder(folder)
     paths = []
@@ -105,17 +105,18 @@ def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
 # ---------------------------------------------------------------- meshcat page
 def write_side_by_side_html(robot: Robot, path: Path, runs: Sequence[Any], fps: float = 30.0) -> Path:
     """One offline page: planned robot (translucent grey) and simulated robot, same place, case after case."""
-    import warnings
-
-    import numpy as np
-
-    from heubr_gait.io.files import write_atomic
-    from heubr_gait.reports.animation import find_remote_fetches, meshcat_viewer
+    # at call time: keeps reports.animation out of the start-up of heubr-simulate
+    from heubr_gait.reports.animation import (
+        find_remote_fetches,
+        meshcat_viewer,
+    )
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        import meshcat.animation
-        from pinocchio.visualize import MeshcatVisualizer
+        import meshcat.animation  # at call time: keeps meshcat out of the start-up of heubr-simulate
+        from pinocchio.visualize import (
+            MeshcatVisualizer,  # at call time: keeps pinocchio out of the start-up of heubr-simulate
+        )
 
     x_all = np.concatenate([r.q_plan[:, 0] for r in runs] + [r.q_sim[:, 0] for r in runs])
     x_center = 0.5 * (float(x_all.min()) + float(x_all.max()))

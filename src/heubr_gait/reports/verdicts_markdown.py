@@ -10,6 +10,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
+from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.robots import robot
 from heubr_gait.robots.params import JOINT_KINDS, SIDES
 
 _SOURCE_WORDS = {"urdf": "URDF", "assumed": "assumed"}
@@ -165,9 +167,6 @@ def _case_words(c: dict[str, Any], mixed: bool) -> str:
 
 def _title(report: dict[str, Any]) -> str:
     """The robot as the docs write it (``"G1"``), from report.json's model record."""
-    from heubr_gait.exceptions import HeubrGaitError
-    from heubr_gait.robots import robot
-
     name = report["model"].get("robot")
     try:
         return robot(name).title if name else "the robot"

@@ -98,7 +98,9 @@ def robot(
             "toe", toe, "is not a ToeSplit", fix="pass heubr_gait.robots.toe.ToeSplit(...) or None"
         )
     if urdf is not None:
-        from heubr_gait.robots.automatic import urdf_robot
+        from heubr_gait.robots.automatic import (
+            urdf_robot,  # at call time: robots.automatic imports this module at its top (a circle)
+        )
 
         return urdf_robot(urdf, spec, toe)
     if spec is not None:

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import atexit
+import hashlib
+import os
+import shutil
+import tempfile
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, replace
 from functools import cache, cached_property
@@ -126,7 +131,10 @@ class Robot:
 
     def urdf_text(self) -> str:
         """Its planar URDF as text (HEUBR_1's from its parameters, a humanoid's from its reduction)."""
-        from heubr_gait.robots.urdf import sagittal_urdf_text, urdf_text
+        from heubr_gait.robots.urdf import (  # at call time: keeps robots.urdf out of the start-up of import heubr_gait
+            sagittal_urdf_text,
+            urdf_text,
+        )
 
         return urdf_text(self.params) if self.reduce is None else sagittal_urdf_text(self.reduce())
 
@@ -138,7 +146,9 @@ class Robot:
         Raises:
             InvalidParameter: ``folder`` is not a ``str`` or ``os.PathLike``.
         """
-        from heubr_gait.io.files import write_atomic
+        from heubr_gait.io.files import (
+            write_atomic,  # at call time: keeps io.files out of the start-up of import heubr_gait
+        )
 
         _check_path("folder", folder)
         write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
@@ -170,9 +180,10 @@ class Robot:
                 raise ModelLoadError(str(path), "file not found; call Robot.with_urdf_in(folder) again")
             return path
         if self.origin is not None:  # robot(urdf=...): its planar URDF in a private temporary folder
-            import hashlib
 
-            from heubr_gait.io.files import write_atomic
+            from heubr_gait.io.files import (
+                write_atomic,  # at call time: keeps io.files out of the start-up of import heubr_gait
+            )
 
             text = self.urdf_text()
             path = private_urdf_folder() / hashlib.sha256(text.encode()).hexdigest()[:16] / self.urdf_file
@@ -250,8 +261,6 @@ class Robot:
 
 def _check_path(field: str, value: object) -> None:
     """Refuse a ``value`` that is not a non-empty ``str`` or ``os.PathLike`` in one line."""
-    import os
-
     if isinstance(value, bool) or not isinstance(value, (str, os.PathLike)) or not os.fspath(value):
         raise InvalidParameter(field, value_or_type(value), "must be a path (a non-empty str or os.PathLike)")
 
@@ -259,10 +268,6 @@ def _check_path(field: str, value: object) -> None:
 @cache
 def private_urdf_folder() -> Path:
     """A temporary folder of this process for the planar URDFs of ``robot(urdf=...)``, removed at exit."""
-    import atexit
-    import shutil
-    import tempfile
-
     folder = Path(tempfile.mkdtemp(prefix="heubr_gait-robots-"))
     atexit.register(shutil.rmtree, folder, True)
     return folder
@@ -270,7 +275,7 @@ def private_urdf_folder() -> Path:
 
 def _named(name: str, toe: ToeSplit | None, urdf_dir: Path | None, urdf_file: str) -> Robot:
     """``robot(name, toe)``, its URDF read from ``urdf_dir / urdf_file`` if ``urdf_dir`` is given (unpickling)."""
-    from heubr_gait.robots import robot
+    from heubr_gait.robots import robot  # at call time: robots imports this module at its top (a circle)
 
     rebuilt = robot(name, toe)
     return rebuilt if urdf_dir is None else replace(rebuilt, urdf_dir=urdf_dir, urdf_file=urdf_file)

@@ -47,7 +47,11 @@ def default_urdf_path() -> Path:
 
 def _check_urdf_file(path: Path) -> None:
     """Refuse a planar URDF that is not a bounded, well-formed HEUBR_1-family file before Pinocchio reads it."""
-    from heubr_gait.robots.urdf_file import check_robot_tree, read_xml
+    # at call time: robots.urdf_file imports this module at its top (a circle)
+    from heubr_gait.robots.urdf_file import (
+        check_robot_tree,
+        read_xml,
+    )
 
     if not path.exists() and not path.is_symlink():
         raise ModelLoadError(str(path), "file not found; pass the path of an existing URDF file")
@@ -96,7 +100,9 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
                 str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint()
             )
     except (RuntimeError, ValueError) as e:
-        from heubr_gait.robots.urdf_file import native_reason
+        from heubr_gait.robots.urdf_file import (
+            native_reason,  # at call time: robots.urdf_file imports this module at its top (a circle)
+        )
 
         raise ModelLoadError(str(path), f"Pinocchio rejected it: {native_reason(e)}") from None
     names = list(robot.model.names)[1:]
@@ -146,7 +152,6 @@ def joint_index(name: str) -> int:
     """Index of a joint (or a base coordinate) in ``q`` and ``v``."""
     names = coordinate_names()
     if name not in names:
-        from heubr_gait.exceptions import InvalidParameter
 
         raise InvalidParameter("joint", name, f"must be one of {list(names)}")
     return names.index(name)

@@ -131,7 +131,11 @@ def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None, text: str
         ModelLoadError: the file is missing, refused by :func:`~heubr_gait.robots.urdf_file.read_urdf`, or
             Pinocchio rejects it (its reason on one line).
     """
-    from heubr_gait.robots.urdf_file import native_reason, read_urdf
+    # at call time: robots.urdf_file imports this module at its top (a circle)
+    from heubr_gait.robots.urdf_file import (
+        native_reason,
+        read_urdf,
+    )
 
     if text is None:
         if not Path(urdf_path).exists():

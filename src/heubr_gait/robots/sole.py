@@ -18,6 +18,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -73,7 +74,9 @@ def resolve_mesh(filename: str, urdf: Path) -> Path:
         roots = list(urdf.resolve().parents)[:8]
         roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
         try:
-            from heubr_gait.robots.reduction import example_robot_data_dir
+            from heubr_gait.robots.reduction import (
+                example_robot_data_dir,  # at call time: robots.reduction imports this module at its top (a circle)
+            )
 
             roots.append(example_robot_data_dir().parent.parent)
         except ModelLoadError:
@@ -110,13 +113,14 @@ def mesh_vertices(path: Path, scale: tuple[float, ...]) -> np.ndarray:
 
 @functools.lru_cache(maxsize=MAX_FOOT_MESH_FILES)
 def _mesh_vertices(path: str, scale: tuple[float, ...], size: int, mtime_ns: int) -> np.ndarray:
-    import coal
 
     try:
         mesh = coal.MeshLoader().load(str(path), np.array(scale, dtype=float))
         vertices = np.asarray(mesh.vertices(), dtype=float)
     except Exception as e:  # the loader's errors are its own types
-        from heubr_gait.robots.urdf_file import native_reason
+        from heubr_gait.robots.urdf_file import (
+            native_reason,  # at call time: robots.urdf_file imports this module at its top (a circle)
+        )
 
         raise ModelLoadError(str(path), f"the mesh could not be read ({native_reason(e)})") from None
     if vertices.ndim != 2 or vertices.shape[0] == 0 or not np.isfinite(vertices).all():

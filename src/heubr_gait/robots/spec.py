@@ -35,6 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from heubr_gait.exceptions import InvalidParameter, RobotSpecError, shown
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.robots.params import SIDES
 from heubr_gait.robots.toe import ToeSplit
 
@@ -239,8 +240,6 @@ def read_spec(path: str | Path) -> RobotSpec:
             :data:`MAX_SPEC_BYTES`, nested too deeply, not UTF-8 or not TOML.
         InvalidParameter: as :func:`spec_from_mapping`.
     """
-    from heubr_gait.io.reading import read_input_file
-
     text = read_input_file(
         path, RobotSpecError, syntax="toml", max_bytes=MAX_SPEC_BYTES, kind="a robot spec .toml file"
     )

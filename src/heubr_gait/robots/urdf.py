@@ -16,6 +16,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from heubr_gait.io.differences import urdf_differences as urdf_differences  # re-exported
+from heubr_gait.robots import robot
 from heubr_gait.robots.params import HEUBR1, JOINT_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.reduction import LinkInertial, SagittalModel
 
@@ -282,6 +283,4 @@ def robot_urdf_text(name: str) -> str:
     Raises:
         UnknownRobot: ``name`` is not a known robot.
     """
-    from heubr_gait.robots import robot
-
     return robot(name).urdf_text()

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
+from heubr_gait.io.reading import read_input_file
 
 MAX_URDF_BYTES = 16 * 1024 * 1024
 """Largest 3D URDF (or SDF) read [bytes]; the largest of example-robot-data is under 1 MB."""
@@ -172,8 +173,6 @@ def read_xml(path: str | Path) -> tuple[ET.Element, str]:
             :data:`MAX_URDF_BYTES`, not UTF-8, nested deeper than :data:`MAX_XML_DEPTH`, with more than
             :data:`MAX_ELEMENTS` elements, or not well-formed XML.
     """
-    from heubr_gait.io.reading import read_input_file
-
     text = read_input_file(path, ModelLoadError, syntax="xml", max_bytes=MAX_URDF_BYTES, kind="a URDF file")
     return _scan(text, Path(path)), text
 

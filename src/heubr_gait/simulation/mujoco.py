@@ -38,6 +38,7 @@ from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.cycle import plan_cycle, plan_state
 from heubr_gait.robots import Robot, as_robot
+from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 BASE_JOINTS: tuple[str, str, str] = ("base_x", "base_z", "base_pitch")
@@ -359,7 +360,6 @@ def toe_gain_scale(robot: Robot, scale: float) -> float:
     """
     if robot.name == "heubr1":
         return scale
-    from heubr_gait.robots import robot as robot_named
 
     return scale * toe_inertia_kgm2(robot) / toe_inertia_kgm2(robot_named("heubr1"))
 

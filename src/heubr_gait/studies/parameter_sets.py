@@ -30,12 +30,18 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
+from heubr_gait.analysis.cases import PAPER_CASES
 from heubr_gait.analysis.comparison import Case, check_case_result, run_case
 from heubr_gait.envelope import tightened
 from heubr_gait.exceptions import HeubrGaitError, InputFileError, InvalidParameter, shown
+from heubr_gait.gaits import PRESETS
+from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import GaitParameters
+from heubr_gait.io.jsonio import loads_strict
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.limits import LimitCheck, Limits
 from heubr_gait.robots import load_limits
+from heubr_gait.robots import robot as robot_named
 
 if TYPE_CHECKING:
     from heubr_gait.robots.base import Robot
@@ -425,9 +431,6 @@ def draw_parameter_sets(
     search: BCSearch | None = None, robot: Robot | None = None, progress: Callable[[str], None] | None = None
 ) -> dict[str, Any]:
     """Run the B/C and toe searches, the random walk, and draw gait A's sets; the content of :data:`DEFAULT_PATH`."""
-    from heubr_gait.gaits import gait as gait_named
-    from heubr_gait.robots import robot as robot_named
-
     search = search or BCSearch()
     robot = robot or robot_named()
     preset, bc_stats = search_bc(robot, search, progress)
@@ -483,9 +486,6 @@ def load_parameter_sets(path: str | Path = DEFAULT_PATH) -> ParameterSets:
     Raises:
         InputFileError: not a regular file, too large or nested too deeply, not JSON, or not of that form.
     """
-    from heubr_gait.io.jsonio import loads_strict
-    from heubr_gait.io.reading import read_input_file
-
     text = read_input_file(path, InputFileError, syntax="json", kind="a parameter-set .json file")
     try:
         data = loads_strict(text)
@@ -499,9 +499,6 @@ SET_FAMILY: dict[str, str] = {"A": "A", "B": "BC", "C": "BC"}
 
 def paper_cases_for_set(sets: ParameterSets, i: int) -> list[Case]:
     """The four paper cases with set ``i``'s values (A's for both A cases, the shared B/C values for B and C)."""
-    from heubr_gait.analysis.cases import PAPER_CASES
-    from heubr_gait.gaits import PRESETS
-
     cases = []
     for name in PAPER_CASES:
         gait, params = PRESETS[name]

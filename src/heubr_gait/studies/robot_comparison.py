@@ -26,13 +26,21 @@ import dataclasses
 import os
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.analysis.comparison import run_case
+from heubr_gait.envelope import FrontierPlan, RunOptions, run_frontier
+from heubr_gait.envelope.cost import COST_RECORD, cost_from_record, cost_frontier
+from heubr_gait.envelope.units import UnitCache
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import PAPER_COMPARISON
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.io.files import InsidePath
+from heubr_gait.robots import robot
+from heubr_gait.studies.case_records import case_record
 from heubr_gait.studies.robot_comparison_settings import (
     DEFAULT_JOBS,
     ComparisonSettings,
@@ -41,6 +49,7 @@ from heubr_gait.studies.robot_comparison_settings import (
     pct,
 )
 from heubr_gait.studies.robot_comparison_summary import robot_entry
+from heubr_gait.studies.robot_sets import robot_paper_cases
 
 
 def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
@@ -64,11 +73,6 @@ def _case_summary(record: dict[str, Any]) -> dict[str, Any]:
 
 def robot_cases(name: str, settings: ComparisonSettings) -> dict[str, Any]:
     """The paper cases of one robot (compare-gaits'), through ``run_case`` and ``case_record`` (report.json's)."""
-    from heubr_gait.analysis.comparison import run_case
-    from heubr_gait.robots import robot
-    from heubr_gait.studies.case_records import case_record
-    from heubr_gait.studies.robot_sets import robot_paper_cases
-
     r = robot(name)
     cases = []
     for case in robot_paper_cases(r, {"dt": settings.dt})[0]:  # compare-gaits' cases
@@ -95,8 +99,6 @@ def frontier_unit(
     name: str, gait: str, settings: ComparisonSettings, cache_dir: Path | InsidePath | None
 ) -> list[dict[str, Any]]:
     """One (robot, gait) frontier: its entries (``FrontierEntry.to_dict``), cached as the envelope caches it."""
-    from heubr_gait.envelope import FrontierPlan, RunOptions, run_frontier
-
     plan, search = envelope_plan(name, settings)
     one = FrontierPlan(plan.Tc, (gait,), (), reference_Tc=plan.reference_Tc)
     env = run_frontier(one, search, RunOptions(jobs=1, cache_dir=cache_dir))
@@ -108,10 +110,6 @@ def cot_unit(name: str, gait: str, settings: ComparisonSettings, cache_dir: Path
 
     Cached in ``cache_dir/cot-<sha256>.json`` as the envelope caches its units (read as untrusted input).
     """
-    from heubr_gait.envelope.cost import COST_RECORD, cost_from_record, cost_frontier
-    from heubr_gait.envelope.units import UnitCache
-    from heubr_gait.robots import robot
-
     r = robot(name)
     speeds, _ = cot_speeds(name, settings)
     limits = r.limits.replace(friction=settings.friction)
@@ -181,7 +179,6 @@ def run_units(
             cpu[u.kind] += c
             on_done(u, ok, value)
         return results, cpu
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
     with ProcessPoolExecutor(max_workers=jobs) as pool:
         pending = {pool.submit(run_unit, u.kind, u.args): u for u in units}
@@ -253,9 +250,6 @@ def check_robot_names(names: Sequence[str]) -> tuple[str, ...]:
         UnknownRobot: an unknown name (the message lists the known ones).
         InvalidParameter: no name, or one given twice.
     """
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.robots import robot
-
     if not names:
         raise InvalidParameter("--robots", "", "at least one robot", fix="e.g. --robots heubr1,talos,g1")
     for n in names:

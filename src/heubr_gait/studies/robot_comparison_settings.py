@@ -12,11 +12,23 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from heubr_gait.analysis.cases import leg_ratio
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION
-from heubr_gait.envelope import QUICK_BRACKET, QUICK_FRONTIER_TC, QUICK_SETTINGS, BracketSettings
+from heubr_gait.envelope import (
+    QUICK_BRACKET,
+    QUICK_FRONTIER_TC,
+    QUICK_SETTINGS,
+    BracketSettings,
+    FrontierPlan,
+    FrontierSearch,
+    search_box,
+)
 from heubr_gait.envelope.cost import QUICK_COST_SETTINGS, CostSettings
+from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import gait_letters
+from heubr_gait.inputs.validation import ENVELOPE_TC_RANGE, check_samples_per_cycle
 from heubr_gait.limits import DEFAULT_FRICTION
+from heubr_gait.robots import robot
 
 CASE_DT_S = 1e-3
 """Sampling step of the paper cases [s] (``compare_gaits``' default)."""
@@ -102,9 +114,6 @@ def pct(new: float | None, old: float | None) -> float | None:
 
 def robot_identity(name: str) -> dict[str, Any]:
     """The robot's name, title, model record, leg length [m] and leg ratio ``k``."""
-    from heubr_gait.analysis.cases import leg_ratio
-    from heubr_gait.robots import robot
-
     r = robot(name)
     return {"name": name, "title": r.title, "model": r.report_model(), "leg_length_m": r.params.leg_length,
             "scale_k": leg_ratio(r)}  # fmt: skip
@@ -118,11 +127,6 @@ def envelope_plan(name: str, settings: ComparisonSettings) -> tuple[Any, Any]:
     Raises:
         InvalidParameter: a cycle time out of range or with too few samples at the confirmation step.
     """
-    from heubr_gait.envelope import FrontierPlan, FrontierSearch, search_box
-    from heubr_gait.exceptions import InvalidParameter
-    from heubr_gait.inputs.validation import ENVELOPE_TC_RANGE, check_samples_per_cycle
-    from heubr_gait.robots import robot
-
     r = robot(name)
     quick = dataclasses.replace(QUICK_SETTINGS, force_split=settings.force_split)
     box = search_box(r, (), settings.envelope_Tc, quick)

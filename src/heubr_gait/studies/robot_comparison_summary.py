@@ -10,6 +10,9 @@ from __future__ import annotations
 import dataclasses
 from typing import Any
 
+from heubr_gait.envelope import FrontierEntry, GaitFrontier
+from heubr_gait.envelope.cost import CostFrontier, cot_verdict
+from heubr_gait.envelope.sweep import verdict_of
 from heubr_gait.gaits import PAPER_COMPARISON
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.studies.robot_comparison_settings import (
@@ -30,8 +33,6 @@ def gait_summary(entries: list[dict[str, Any]], gait: str, reference_Tc: float) 
 
     ``frontier``: per cycle time its step, speed, binding limit and the confirmed point's parameters.
     """
-    from heubr_gait.envelope import FrontierEntry, GaitFrontier
-
     f = GaitFrontier(gait, tuple(FrontierEntry.from_dict(gait, d) for d in entries))
     top = f.top_speed()
     counts: dict[str, int] = {}
@@ -62,9 +63,6 @@ def gait_summary(entries: list[dict[str, Any]], gait: str, reference_Tc: float) 
 
 def envelope_summary(name: str, settings: ComparisonSettings, entries: dict[str, list[dict[str, Any]]]) -> dict:
     """One robot's frontier over the gaits that ran, with the envelope's verdict (C against A and B)."""
-    from heubr_gait.envelope import FrontierEntry, GaitFrontier
-    from heubr_gait.envelope.sweep import verdict_of
-
     plan, search = envelope_plan(name, settings)
     frontiers = {g: GaitFrontier(g, tuple(FrontierEntry.from_dict(g, d) for d in e)) for g, e in entries.items()}
     return {
@@ -81,8 +79,6 @@ def envelope_summary(name: str, settings: ComparisonSettings, entries: dict[str,
 
 def cot_summary(name: str, settings: ComparisonSettings, dicts: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """One robot's CoT frontiers: per gait the least cost over the speeds and at the common speed; the verdict."""
-    from heubr_gait.envelope.cost import CostFrontier, cot_verdict
-
     speeds, common = cot_speeds(name, settings)
     frontiers = {g: CostFrontier.from_dict(d) for g, d in dicts.items()}
     gaits = {}

@@ -30,9 +30,12 @@ import numpy as np
 
 from heubr_gait.analysis.cases import leg_ratio, restriction_clips, scaled_paper_cases
 from heubr_gait.analysis.comparison import Case
+from heubr_gait.exceptions import InputFileError
 from heubr_gait.gaits import PRESETS
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import GaitParameters
+from heubr_gait.io.jsonio import loads_strict
+from heubr_gait.io.reading import read_input_file
 from heubr_gait.limits import LimitCheck, Limits
 from heubr_gait.studies.parameter_sets import (
     BC_FIELDS,
@@ -215,10 +218,6 @@ class RobotSets:
 
 def load_robot_sets(name: str, path: Path | None = None) -> RobotSets | None:
     """Robot ``name``'s committed searched values, or None when it has none."""
-    from heubr_gait.exceptions import InputFileError
-    from heubr_gait.io.jsonio import loads_strict
-    from heubr_gait.io.reading import read_input_file
-
     p = path or robot_sets_path(name)
     if not p.exists():
         return None

@@ -21,7 +21,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.analysis.comparison import CaseResult
+from heubr_gait.analysis.comparison import CaseResult, check_case_result
+from heubr_gait.envelope.point import search_feasible
+from heubr_gait.limits import DEFAULT_MIN_ZMP_MARGIN_M
 
 if TYPE_CHECKING:
     from heubr_gait.envelope.point import PointResult
@@ -60,8 +62,6 @@ def binding_limit(result: CaseResult) -> str | None:
     As the envelope names limits (:class:`heubr_gait.limits.LimitCheck`), with a required ZMP
     margin of 0 (the ``stable`` verdict's); None when the case is stable and within every limit.
     """
-    from heubr_gait.analysis.comparison import check_case_result
-
     limits = result.robot.limits.replace(min_zmp_margin_m=0.0, friction=result.dynamics.friction)
     return check_case_result(result, limits).binding
 
@@ -137,9 +137,6 @@ def search_at_step(result: CaseResult) -> StepSearch:
     The envelope's search with its defaults (the robot's URDF limits, the case's friction coefficient, the
     envelope's ZMP margin :data:`heubr_gait.limits.DEFAULT_MIN_ZMP_MARGIN_M`).
     """
-    from heubr_gait.envelope.point import search_feasible
-    from heubr_gait.limits import DEFAULT_MIN_ZMP_MARGIN_M
-
     p, robot = result.case.params, result.robot
     limits = robot.limits.replace(friction=result.dynamics.friction)
     point = search_feasible(result.case.gait, p.D, p.Tc, limits=limits, robot=robot)
