@@ -19,13 +19,13 @@ added to a set as ``limits.replace(extra_kinds=(MyKind(...),))``; ``docs/archite
 
 from __future__ import annotations
 
-from heubr_gait.limits.base import JointBoundKind, JointFieldKind, LimitKind, Motion
+from heubr_gait.limits.base import JointBoundKind, JointFieldKind, LimitKind, Motion, MotionLimitKind
 from heubr_gait.limits.check import LimitCheck, check_limits
 from heubr_gait.limits.friction import DEFAULT_FRICTION, FRICTION_RANGE, Friction
 from heubr_gait.limits.joint_effort import JointEffort
 from heubr_gait.limits.joint_position import JointPosition
 from heubr_gait.limits.joint_velocity import JointVelocity
-from heubr_gait.limits.joints import JOINT_NAMES, JointLimit
+from heubr_gait.limits.joints import JOINT_KINDS, JOINT_NAMES, JointLimit
 from heubr_gait.limits.limit_set import (
     DEFAULT_KINDS,
     JOINT_FIELDS,
@@ -37,7 +37,6 @@ from heubr_gait.limits.limit_set import (
     urdf_joint_limits,
 )
 from heubr_gait.limits.scaling import (
-    JOINT_KINDS,
     JOINT_QUANTITIES,
     OTHER_LIMITS,
     is_tighter,
@@ -71,6 +70,7 @@ __all__ = [
     "LimitKind",
     "Limits",
     "Motion",
+    "MotionLimitKind",
     "ZmpMargin",
     "apply_overrides",
     "check_limits",

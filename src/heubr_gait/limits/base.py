@@ -154,6 +154,23 @@ class LimitKind(ABC):
         return {"kind": self.name, "unit": self.unit, **values}
 
 
+class MotionLimitKind(LimitKind):
+    """A limit of the whole motion (the ZMP margin, friction), set by a top-level key of a limit file.
+
+    Subclasses say which values a limit file may give (:meth:`in_range`, in words :meth:`range_text`).
+    """
+
+    per_joint = False
+
+    @abstractmethod
+    def in_range(self, value: float) -> bool:
+        """Whether a limit file's ``value`` is admissible."""
+
+    @abstractmethod
+    def range_text(self) -> str:
+        """The admissible range, in words (for the one-line error)."""
+
+
 class JointBoundKind(LimitKind):
     """A joint kind whose usage is the peak of one quantity over a bound: ``peak / bound``.
 

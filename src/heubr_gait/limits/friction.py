@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from heubr_gait.limits.base import LimitKind, Motion
+from heubr_gait.limits.base import Motion, MotionLimitKind
 
 if TYPE_CHECKING:
     from heubr_gait.limits.limit_set import Limits
@@ -21,12 +21,11 @@ FRICTION_RANGE = (0.0, 10.0)
 """Admissible Coulomb friction coefficient, ``0 < mu <= 10``."""
 
 
-class Friction(LimitKind):
+class Friction(MotionLimitKind):
     """The friction cone of the force split (module docstring)."""
 
     name = "friction"
     unit = ""
-    per_joint = False
     file_keys = {"friction": "friction"}
     scalable = True
 

@@ -37,7 +37,7 @@ from heubr_gait.exceptions import (
     shown,
     value_or_type,
 )
-from heubr_gait.limits.base import LimitKind
+from heubr_gait.limits.base import LimitKind, MotionLimitKind
 from heubr_gait.limits.friction import DEFAULT_FRICTION, Friction
 from heubr_gait.limits.joint_effort import JointEffort
 from heubr_gait.limits.joint_position import JointPosition
@@ -60,9 +60,7 @@ JOINT_FIELDS: dict[str, str] = {
 }
 """Keys of a joint table in a limit file -> :class:`~heubr_gait.limits.joints.JointLimit` fields (``lower``,
 ``upper``, ``velocity``, ``effort``: the joint kinds' :attr:`~heubr_gait.limits.base.LimitKind.file_keys`)."""
-_MOTION_KINDS: tuple[ZmpMargin | Friction, ...] = tuple(
-    k for k in DEFAULT_KINDS if isinstance(k, (ZmpMargin, Friction))
-)
+_MOTION_KINDS: tuple[MotionLimitKind, ...] = tuple(k for k in DEFAULT_KINDS if isinstance(k, MotionLimitKind))
 
 
 class LimitFileError(HeubrGaitError):

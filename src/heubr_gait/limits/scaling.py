@@ -12,11 +12,9 @@ import math
 
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.limits.base import LimitKind
-from heubr_gait.limits.joints import SIDES
+from heubr_gait.limits.joints import JOINT_KINDS, SIDES
 from heubr_gait.limits.limit_set import DEFAULT_KINDS, Limits
 
-JOINT_KINDS: tuple[str, ...] = ("hip", "knee", "ankle", "toe")
-"""The joint kinds; a scaled limit applies to both sides' joints of a kind."""
 JOINT_QUANTITIES: tuple[str, ...] = tuple(k.name for k in DEFAULT_KINDS if k.per_joint and k.scalable)
 """``("position", "velocity", "effort")``: the joint limit kinds scaled."""
 OTHER_LIMITS: tuple[str, ...] = tuple(k.name for k in DEFAULT_KINDS if not k.per_joint and k.scalable)

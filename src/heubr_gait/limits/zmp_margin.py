@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait.limits.base import LimitKind, Motion
+from heubr_gait.limits.base import Motion, MotionLimitKind
 
 if TYPE_CHECKING:
     from heubr_gait.limits.limit_set import Limits
@@ -21,12 +21,11 @@ ZMP_MARGIN_RANGE = (0.0, 0.1)
 """Admissible least ZMP margin of a limit file or ``--min-margin``, ``0 <= margin <= 0.1`` [m]."""
 
 
-class ZmpMargin(LimitKind):
+class ZmpMargin(MotionLimitKind):
     """The least ZMP margin of the motion (module docstring)."""
 
     name = "zmp margin"
     unit = "m"
-    per_joint = False
     file_keys = {"min_zmp_margin_m": "min_zmp_margin_m"}
     scalable = True
 
