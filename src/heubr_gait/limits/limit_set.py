@@ -27,7 +27,7 @@ import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import PurePath
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 from heubr_gait.exceptions import (
     HeubrGaitError,
@@ -45,9 +45,6 @@ from heubr_gait.limits.joint_velocity import JointVelocity
 from heubr_gait.limits.joints import JOINT_NAMES, JointLimit
 from heubr_gait.limits.zmp_margin import DEFAULT_MIN_ZMP_MARGIN_M, ZmpMargin
 
-if TYPE_CHECKING:
-    from heubr_gait.robots.base import Robot
-
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
@@ -61,6 +58,15 @@ JOINT_FIELDS: dict[str, str] = {
 """Keys of a joint table in a limit file -> :class:`~heubr_gait.limits.joints.JointLimit` fields (``lower``,
 ``upper``, ``velocity``, ``effort``: the joint kinds' :attr:`~heubr_gait.limits.base.LimitKind.file_keys`)."""
 _MOTION_KINDS: tuple[MotionLimitKind, ...] = tuple(k for k in DEFAULT_KINDS if isinstance(k, MotionLimitKind))
+
+
+class Named(Protocol):
+    """Anything with a name: a :class:`heubr_gait.robots.Robot` as :func:`check_same_robot` sees it."""
+
+    @property
+    def name(self) -> str:
+        """Its name (``"talos"``)."""
+        ...
 
 
 class LimitFileError(HeubrGaitError):
@@ -273,7 +279,7 @@ def parse_overrides(text: str, path: str) -> Mapping[str, Any]:
     return data
 
 
-def check_same_robot(limits: object, robot: Robot | Limits, what: str = "the motion") -> Limits:
+def check_same_robot(limits: object, robot: Named | Limits, what: str = "the motion") -> Limits:
     """``limits`` if it is a :class:`Limits` of ``robot`` (or of no robot in particular), else one line.
 
     Raises:
