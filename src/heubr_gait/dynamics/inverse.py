@@ -32,12 +32,12 @@ from heubr_gait.dynamics.force_split import METHOD_NAME
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.inputs.arguments import contact_timing as check_contact_timing
 from heubr_gait.inputs.arguments import friction as check_friction
-from heubr_gait.inputs.arguments import motion, planned_cycle, same_robot
+from heubr_gait.inputs.arguments import motion, same_robot
 from heubr_gait.inputs.validation import check_batch_samples, check_batch_size, check_call_samples
 from heubr_gait.limits import LimitCheck, Limits, check_limits, check_same_robot
 from heubr_gait.planning.contacts import contact_timing, event_key
 from heubr_gait.planning.contacts import contact_timing as contact_timing_of
-from heubr_gait.planning.cycle import PlannedCycle
+from heubr_gait.planning.cycle import PlannedCycle, check_planned_cycle
 from heubr_gait.robots import Robot, as_robot
 from heubr_gait.robots import robot as robot_named
 from heubr_gait.robots.params import CONTACT_NAMES, GRAVITY_MPS2, JOINT_NAMES
@@ -577,7 +577,7 @@ def cycle_dynamics(
         InvalidParameter: ``cycle`` is not a PlannedCycle, a bad friction or force split, or ``robot`` is not
             the cycle's own (the message names both).
     """
-    planned_cycle("cycle", cycle)
+    check_planned_cycle("cycle", cycle)
     robot = same_robot(cycle.robot, robot)
     method = force_distribution(force_split)
     timing = contact_timing(cycle.gait, cycle.params, cycle.t) if method.needs_contact_timing else None
@@ -654,7 +654,7 @@ def cycle_dynamics_batch(
     cycles = list(cycles)
     check_batch_size("cycles", len(cycles))
     for k, c in enumerate(cycles):
-        planned_cycle(f"cycles[{k}]", c)
+        check_planned_cycle(f"cycles[{k}]", c)
     check_batch_samples("cycles", sum(len(c.t) for c in cycles))
     friction = check_friction(friction)
     method = force_distribution(force_split)

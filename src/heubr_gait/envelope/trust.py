@@ -31,7 +31,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from heubr_gait import __version__
 from heubr_gait.exceptions import HeubrGaitError, shown
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
@@ -54,6 +53,8 @@ CACHE_SCHEMA = 2
 
 def package_version() -> str:
     """The installed package's version (``heubr_gait.__version__``)."""
+    from heubr_gait import __version__  # at call time: the package's __init__ imports this module's users
+
     return __version__
 
 

@@ -15,7 +15,6 @@ import numpy as np
 from heubr_gait.exceptions import InvalidConfiguration, InvalidParameter
 from heubr_gait.gaits.parameters import finite_real
 from heubr_gait.inputs.validation import FRICTION_RANGE
-from heubr_gait.planning.cycle import PlannedCycle
 from heubr_gait.robots import as_robot
 from heubr_gait.robots.params import CONTACT_NAMES
 
@@ -125,12 +124,6 @@ def motion(
             f"support_min_x[{k}] = {lo[k]} m > support_max_x[{k}] = {hi[k]} m: the bounds are swapped"
         )
     return c
-
-
-def planned_cycle(name: str, cycle: object) -> None:
-    """Raise :class:`InvalidParameter` unless ``cycle`` is a :class:`~heubr_gait.planning.cycle.PlannedCycle`."""
-    if not isinstance(cycle, PlannedCycle):
-        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
 
 
 def contact_timing(timing: object, shape: tuple[int, ...]) -> None:

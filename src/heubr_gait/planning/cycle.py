@@ -444,3 +444,9 @@ def planned_knots(gait: str, params: GaitParameters, robot: Robot | None = None)
         key: np.stack([x[0], z[0]], axis=-1)
         for key, (x, z) in (("hip", at.hip), ("rear_ankle", at.right), ("front_ankle", at.left))
     }
+
+
+def check_planned_cycle(name: str, cycle: object) -> None:
+    """Raise :class:`InvalidParameter` unless ``cycle`` is a :class:`PlannedCycle`."""
+    if not isinstance(cycle, PlannedCycle):
+        raise InvalidParameter(name, cycle, "must be a PlannedCycle", fix="plan one with heubr_gait.plan_cycle")
