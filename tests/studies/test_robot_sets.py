@@ -19,16 +19,13 @@ from heubr_gait.studies import robot_sets
 from heubr_gait.studies.robot_sets import A_H_RANGE, load_robot_sets, robot_paper_cases
 from heubr_gait.studies.verdicts import exceeded_limits
 from support.paths import ROOT
-from support.robots import NAMED, REDUCED_NAMES, with_known_failures
+from support.robots import NAMED, REDUCED_NAMES
 
 SEARCHED = tuple(n for n in NAMED if load_robot_sets(n) is not None)
 """The robots with a committed searched set (data/robot_sets.json)."""
-NOT_WITHIN_LIMITS = {
-    "romeo": "docs/robots.md: its searched cases, 0 of 4 within every limit",
-    "simple_humanoid": "docs/robots.md: its searched cases, 0 of 4 within every limit",
-    "human": "docs/robots.md: its searched cases, 1 of 4 within every limit",
-}
-"""The robots whose searched set the search could not bring within every limit, and where that is said."""
+NOT_WITHIN_LIMITS = {"romeo": 0, "simple_humanoid": 0, "human": 1}
+"""The robots whose searched set the search could not bring within every limit: how many of their 4 searched
+cases are within every limit at 1 ms (docs/robots.md says so)."""
 
 
 @pytest.mark.parametrize("name", SEARCHED)
@@ -50,7 +47,7 @@ def test_the_searched_cases_keep_the_scaled_step_and_timing_and_share_b_and_cs_v
         assert abs(a.params.x_h1) <= a.params.D / 2 and abs(a.params.x_h3) <= a.params.D / 2
 
 
-@pytest.mark.parametrize("name", with_known_failures(SEARCHED, NOT_WITHIN_LIMITS))
+@pytest.mark.parametrize("name", [n for n in SEARCHED if n not in NOT_WITHIN_LIMITS])
 def test_every_searched_case_is_stable_and_within_every_limit_at_1_ms_and_beats_the_scaled_margin(name):
     r = hg.robot(name)
     limits = limits_from_urdf(robot=r)  # the search's: every URDF limit, ZMP margin >= 10 mm
@@ -68,6 +65,15 @@ def test_every_searched_case_is_stable_and_within_every_limit_at_1_ms_and_beats_
     assert least["searched"] > least["scaled"] + 0.01
     for role in ("A_D0.3", "A_D0.5"):
         assert margins["searched", role] > margins["scaled", role]
+
+
+@pytest.mark.parametrize("name", sorted(NOT_WITHIN_LIMITS))
+def test_a_robot_the_search_fell_short_on_has_as_many_cases_within_every_limit_as_documented(name):
+    assert set(NOT_WITHIN_LIMITS) <= set(SEARCHED)
+    r = hg.robot(name)
+    within = [check_case_result(hg.run_case(case, dt=1e-3, robot=r), r.limits).feasible
+              for case in robot_paper_cases(r)[0]]  # fmt: skip
+    assert len(within) == 4 and sum(within) == NOT_WITHIN_LIMITS[name]
 
 
 def test_a_robot_without_a_committed_set_takes_the_scaled_cases_and_says_so():

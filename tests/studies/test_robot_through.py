@@ -17,7 +17,7 @@ import heubr_gait as hg
 from heubr_gait.analysis.cases import scaled_parameters
 from heubr_gait.robots.params import GRAVITY_MPS2
 from heubr_gait.robots.toe import ToeSplit
-from support.robots import NAMED, URDF_MASS_KG, expected, with_known_failures
+from support.robots import NAMED, URDF_MASS_KG, expected
 
 SAMPLES = 2000
 """Samples per cycle, ``dt = Tc / SAMPLES``: a whole period sampled evenly, so the mean over the samples of the
@@ -72,13 +72,11 @@ def test_a_result_refuses_another_robots_limits_and_model(talos_cycle):
     assert np.abs(dyn.eom_residual()).max() < 1e-6
 
 
-SPLIT_FAILS = {
-    r: "docs/robots.md: 2 of 4 stable; its scaled C_D0.5 has samples the force split cannot carry"
-    for r in ("simple_humanoid", "human")
-}
+SPLIT_FAILS = ("simple_humanoid", "human")
+"""The robots whose scaled C_D0.5 has samples the force split cannot carry (docs/robots.md: 2 of 4 stable)."""
 
 
-@pytest.mark.parametrize("name", with_known_failures(NAMED, SPLIT_FAILS))
+@pytest.mark.parametrize("name", [n for n in NAMED if n not in SPLIT_FAILS])
 def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name):
     mass_kg = expected({"heubr1": 27.0, **URDF_MASS_KG}, name, "its mass (URDF_MASS_KG)", NAMED)
     # momentum balance over a periodic cycle: the mean of sum f_z is m g (the COM's vertical velocity is periodic)
@@ -90,6 +88,14 @@ def test_a_cycles_mean_vertical_ground_reaction_is_its_own_robots_weight(name):
         assert dyn.robot is cycle.robot and dyn.valid.all()
         mean_fz = dyn.contact_forces[:, :, 1].sum(axis=1).mean()
         assert mean_fz == pytest.approx(mass * GRAVITY_MPS2, rel=1e-6)
+
+
+@pytest.mark.parametrize("name", SPLIT_FAILS)
+def test_a_robot_whose_split_cannot_carry_its_scaled_c_case_has_invalid_samples_and_says_so(name):
+    assert set(SPLIT_FAILS) <= set(NAMED)
+    cycle = _cycle(name)
+    for dyn in (hg.cycle_dynamics(cycle), hg.cycle_dynamics_batch([cycle])[0]):
+        assert 0 < dyn.n_invalid < len(cycle.t) and dyn.n_invalid == int((~dyn.valid).sum())
 
 
 def test_plan_cycles_and_run_case_carry_the_robot():

@@ -51,21 +51,6 @@ def with_slow_marks(names: Iterable[str] = NAMED) -> list[Any]:
     return [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_ROBOTS else n for n in names]
 
 
-def with_known_failures(names: Iterable[str], known: Mapping[str, str]) -> list[Any]:
-    """``names`` as pytest parameters, those of ``known`` (robot -> why, where documented) expected to fail an
-    assertion: strictly, so a robot that starts passing fails the test until it is taken out of ``known``."""
-    names = tuple(names)
-    assert set(known) <= set(names), (
-        f"known failures of robots the registry does not have: {sorted(set(known) - set(names))}"
-    )
-    return [
-        pytest.param(n, marks=pytest.mark.xfail(strict=True, raises=AssertionError, reason=known[n]))
-        if n in known
-        else n
-        for n in names
-    ]
-
-
 def expected(table: Mapping[str, T], name: str, what: str, names: Iterable[str] = REDUCED_NAMES) -> T:
     """``table[name]``, after checking that ``table`` has a number for every robot of ``names`` and no other.
 
