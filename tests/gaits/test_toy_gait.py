@@ -18,7 +18,9 @@ import pytest
 
 import heubr_gait.envelope.point as point_module
 from heubr_gait.dynamics.inverse import cycle_dynamics
-from heubr_gait.envelope import search_feasible
+from heubr_gait.envelope import QUICK_BRACKET, search_feasible
+from heubr_gait.envelope.frontier import FrontierSearch, search_and_certify
+from heubr_gait.envelope.maximise import OptimumSettings
 from heubr_gait.envelope.space import SearchSettings, SearchSpace
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import (
@@ -35,6 +37,7 @@ from heubr_gait.limits import check_limits
 from heubr_gait.planning.contacts import event_times, foot_modes
 from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.robots import limits_from_urdf
+from heubr_gait.robots import robot as hg_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
 
 C = gait("C")
@@ -56,7 +59,10 @@ E_GAIT = Gait(
     unused_fields=("psi1", "phi1", "gamma", "heel_off_fraction", "event_order"),
     presets={"E_D0.4": gait("B").defaults.replace(D=0.4, x_h1=0.0, x_h3=0.0)},
     default_preset="E_D0.4",
-    search=SearchBox(free=("H", "mu", "x_h1", "x_h3", "beta", "varphi1", "Th", "foot_flat_fraction")),
+    search=SearchBox(
+        free=("H", "mu", "x_h1", "x_h3", "beta", "varphi1", "Th", "foot_flat_fraction"),
+        fixed={"heel_off_fraction": 0.0},  # unused, but the paper's event order bounds it by foot_flat_fraction
+    ),
     style=PlotStyle("tab:purple", "v"),
 )
 TOE = [3 + JOINT_NAMES.index(j) for j in ("left_toe_joint", "right_toe_joint")]
@@ -179,3 +185,27 @@ def test_a_new_gaits_unused_fields_change_nothing_in_its_plan(toy_e):
         np.testing.assert_array_equal(other.contacts, reference.contacts, err_msg=name)
     with pytest.raises(InvalidParameter, match="gait E does not use gamma"):
         gait_parameters("E", {"gamma": -2.0})
+
+
+@pytest.mark.slow
+def test_a_new_gait_gets_a_frontier_entry_whose_step_holds_when_planned_and_checked_again(toy_e):
+    """One envelope entry of gait E (search, 1 ms confirmation, the step beyond), then its point run again here."""
+    robot = hg_robot()
+    search = FrontierSearch(robot.limits, SearchSettings(), dataclasses.replace(QUICK_BRACKET, top_speed=False))
+    effort = OptimumSettings(population=8, generations=4, polish=1, polish_iterations=5)
+    entry = search_and_certify(search, "E", 2.0, [], [QUICK_BRACKET.seed], effort)
+    assert entry.max_D_m is not None and entry.point is not None and entry.point.gait == "E"
+    params = entry.point.params
+    assert (params.D, params.Tc) == (pytest.approx(entry.max_D_m), 2.0) and params.heel_off_fraction == 0.0
+    # the entry's point, planned and analysed again at 1 ms and checked against the URDF's limits
+    cycle = plan_cycle("E", params.replace(dt=1e-3), robot=robot)
+    dyn = cycle_dynamics(cycle)
+    check = check_limits(dyn.q, dyn.v, dyn.tau, dyn.margin_m, dyn.valid, dyn.locked_joints, robot.limits)
+    assert dyn.stable and dyn.valid.all() and check.feasible, check.worst()
+    np.testing.assert_array_equal(cycle.q[:, TOE], 0.0)  # E's toe is locked at every sample
+    # the entry's step is the longest of its 1 ms searches that held; the one beyond it (if searched) did not
+    record = entry.to_dict()
+    held = [D for D, ok in zip(record["searched_D_m"], record["searched_feasible"], strict=True) if ok]
+    assert held and entry.max_D_m == pytest.approx(max(held))
+    if entry.beyond is not None:
+        assert not entry.beyond.feasible and entry.beyond.D == pytest.approx(entry.max_D_m + 0.01)
