@@ -465,3 +465,13 @@ def test_plan_state_at_the_samples_is_the_planned_cycle_to_the_last_bit(name: st
     np.testing.assert_array_equal(contact_points_in_world(gait, params, cycle.t), cycle.contact_positions)
     knots = np.array(knot_times(params)[:3])  # in [0, Tc): plan_state's cycle, not the next one's
     np.testing.assert_array_equal(planned_knots(gait, params)["hip"][:3], plan_state(gait, params, knots)[0][:, :2])
+
+
+@pytest.mark.parametrize("call", [plan_state, contact_points_in_world])
+def test_the_state_at_a_time_takes_the_robot_and_refuses_its_bare_parameters_naming_the_call(call):
+    gait, params = PRESETS["C_D0.5"]
+    given, default = call(gait, params, 0.3, robot=heubr_gait.robot()), call(gait, params, 0.3)
+    np.testing.assert_array_equal(np.asarray(given), np.asarray(default))  # None is HEUBR_1
+    with pytest.raises(InvalidParameter) as info:
+        call(gait, params, 0.3, robot=HEUBR1)  # its RobotParameters: no limits, no foot geometry of a Robot
+    assert "hg.robot(" in str(info.value) and "\n" not in str(info.value)
