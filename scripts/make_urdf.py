@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write a robot's planar URDF into robots/; see ``--help``. Same as the ``heubr-make-urdf`` command."""
+"""Write a robot's planar URDF into the package's data/robots/ (robots/ links to it); see ``--help``."""
 
 from heubr_gait.cli.make_urdf import main
 

@@ -13,8 +13,6 @@ import heubr_gait.cli.startup  # noqa: F401
 
 # isort: split
 import importlib
-from importlib.metadata import PackageNotFoundError
-from importlib.metadata import version as _distribution_version
 from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.comparison import Case, CaseResult, check_case_result, run_case
@@ -39,18 +37,12 @@ from heubr_gait.planning.cycle import PlannedCycle, plan_cycle, plan_cycles
 from heubr_gait.robots import Robot, limits_from_urdf, load_limits, robot, robot_names
 from heubr_gait.robots.model import default_urdf_path, load, planar_root_joint
 from heubr_gait.robots.params import CONTACT_NAMES, HEUBR1, JOINT_NAMES, LINK_NAMES, JointLimit, RobotParameters
+from heubr_gait.version import __version__
 
 if TYPE_CHECKING:
     from heubr_gait.envelope.point import DEFAULT_SEARCH, PointResult, search_feasible
     from heubr_gait.envelope.space import SearchSettings
     from heubr_gait.reports.animation import AnimationTrack, write_animation_html
-
-_FALLBACK_VERSION = "0.1.0"
-"""The version when the package is run from a source tree without being installed (pyproject's)."""
-try:
-    __version__: str = _distribution_version("heubr_gait")
-except PackageNotFoundError:  # pragma: no cover - run from a source tree that is not installed
-    __version__ = _FALLBACK_VERSION
 
 _LAZY: dict[str, str] = {
     "AnimationTrack": "heubr_gait.reports.animation",

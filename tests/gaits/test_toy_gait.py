@@ -39,6 +39,7 @@ from heubr_gait.planning.cycle import plan_cycle
 from heubr_gait.robots import limits_from_urdf
 from heubr_gait.robots import robot as hg_robot
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+from support.cli_runs import in_process, refusal
 
 C = gait("C")
 D_GAIT = dataclasses.replace(
@@ -209,3 +210,10 @@ def test_a_new_gait_gets_a_frontier_entry_whose_step_holds_when_planned_and_chec
     assert held and entry.max_D_m == pytest.approx(max(held))
     if entry.beyond is not None:
         assert not entry.beyond.feasible and entry.beyond.D == pytest.approx(entry.max_D_m + 0.01)
+
+
+def test_a_gait_registered_in_this_process_is_refused_for_dask_workers_before_any_work(toy_d, tmp_path):
+    out = tmp_path / "env"
+    code, err = in_process("envelope", ["--out", str(out), "--quick", "--gaits", "D", "--scheduler", "tcp://127.0.0.1:9"])
+    refusal(code, err, 2, "--gaits", "'D'", "Dask workers know the package's gaits (A, B, C)", "drop --scheduler")
+    assert not out.exists()

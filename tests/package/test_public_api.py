@@ -43,7 +43,7 @@ def test_the_tutorials_names_are_the_packages_own_objects():
 def test_the_version_is_pyprojects_installed_or_not():
     version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
     assert hg.__version__ == version
-    assert hg._FALLBACK_VERSION == version  # what a source tree that is not installed reports
+    assert hg.version.FALLBACK_VERSION == version  # what a source tree that is not installed reports
 
 
 def test_a_point_results_params_is_a_gait_parameters_that_a_case_takes():

@@ -15,6 +15,7 @@ import pytest
 
 import heubr_gait as hg
 from heubr_gait.analysis.cases import scaled_parameters
+from heubr_gait.robots.catalogue import MEMBERS
 from heubr_gait.robots.params import GRAVITY_MPS2
 from heubr_gait.robots.toe import ToeSplit
 from support.robots import NAMED, URDF_MASS_KG, expected
@@ -153,12 +154,7 @@ def test_robot_robot_names_and_robot_are_exported_from_the_package():
     for name in ("Robot", "robot", "robot_names"):
         assert name in hg.__all__
     assert hg.__all__ == sorted(hg.__all__)
-    assert isinstance(hg.robot("g1"), hg.Robot) and hg.robot_names() == (
-        "heubr1",
-        "talos",
-        "g1",
-        "romeo",
-        "alexander",
-        "simple_humanoid",
-        "human",
-    )
+    assert isinstance(hg.robot("g1"), hg.Robot)
+    # the registry: HEUBR_1 first, then Talos, G1 and every member of the catalogue, each a Robot of its name
+    assert hg.robot_names() == ("heubr1", "talos", "g1", *MEMBERS)
+    assert all(hg.robot(name).name == name for name in hg.robot_names())

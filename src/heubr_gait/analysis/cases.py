@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING, Any
 
 from heubr_gait.analysis.comparison import Case
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, TooMuchWork, shown
-from heubr_gait.gaits import PRESETS, check_gait, gait_parameters, gaits
+from heubr_gait.gaits import PRESETS, check_gait, gait_parameters, gaits, letters_or
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.inputs.validation import MAX_CASES, check_case_fields, check_case_name, check_unique_names
 from heubr_gait.io.reading import read_input_file
@@ -269,7 +269,7 @@ def load_cases(
             raise CaseFileError(str(p), f"top-level key {shown(name)} must be a table [name] of a case")
         fields = dict(table)
         if "gait" not in fields:
-            raise InvalidParameter("gait", None, "every case needs gait = 'A', 'B' or 'C'", where=f"case {name}")
+            raise InvalidParameter("gait", None, f"every case needs gait = {letters_or()}", where=f"case {name}")
         gait = fields.pop("gait")
         try:
             check_gait(gait)

@@ -16,7 +16,7 @@ import numpy as np
 from heubr_gait.dynamics.distributions import DEFAULT_FORCE_DISTRIBUTION, ForceDistribution
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, CycleDynamics, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter, value_or_type
-from heubr_gait.gaits import ByLetter
+from heubr_gait.gaits import ByLetter, letters_or
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import field_names
 from heubr_gait.inputs.arguments import same_robot
@@ -61,7 +61,7 @@ class Case:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidParameter("name", self.name, "must be a case name (a non-empty str)")
         if not isinstance(self.gait, str):
-            raise InvalidParameter("gait", self.gait, "must be a gait letter (a str: 'A', 'B' or 'C')")
+            raise InvalidParameter("gait", self.gait, f"must be a gait letter (a str: {letters_or()})")
         for key in ("role", "origin"):
             if getattr(self, key) is not None and not isinstance(getattr(self, key), str):
                 raise InvalidParameter(key, getattr(self, key), "must be a str or None")

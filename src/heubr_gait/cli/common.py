@@ -21,12 +21,9 @@ import time
 from collections.abc import Callable, Iterator
 from concurrent.futures import BrokenExecutor
 from contextlib import contextmanager
-from importlib.metadata import PackageNotFoundError
-from importlib.metadata import version as installed
 from pathlib import Path
 from typing import Any, NoReturn
 
-import heubr_gait
 from heubr_gait.cli.startup import record_exit
 from heubr_gait.compiled.cache import private_temp_folder, writable
 from heubr_gait.dynamics.distributions import (
@@ -43,6 +40,7 @@ from heubr_gait.io.interrupts import state
 from heubr_gait.robots import DEFAULT_ROBOT, register, robot, robot_names
 from heubr_gait.robots.base import Robot, private_urdf_folder
 from heubr_gait.robots.toe import DEFAULT_BALL_FRACTION, DEFAULT_TOE_RANGE_RAD, ToeSplit
+from heubr_gait.version import __version__
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT, EXIT_CANNOT_WALK = 0, 1, 2, 3
 
@@ -113,12 +111,8 @@ class Progress:
 
 
 def version() -> str:
-    """The installed package's version (``importlib.metadata``), else ``heubr_gait.__version__``, else "unknown"."""
-    try:
-        return installed("heubr_gait")
-    except PackageNotFoundError:
-
-        return str(getattr(heubr_gait, "__version__", "unknown"))
+    """The package's version (:data:`heubr_gait.version.__version__`: the installed distribution's)."""
+    return __version__
 
 
 def add_standard_arguments(parser: argparse.ArgumentParser, quiet: str = "no progress lines on stderr") -> None:
@@ -213,7 +207,8 @@ def _signals() -> Iterator[None]:
         if _inside_numba(frame):
             _later(signum)
             return
-        import multiprocessing  # at call time: keeps multiprocessing out of the start-up of heubr-compare-gaits
+        # at call time: keeps multiprocessing out of the start-up of heubr-compare-gaits (and every command)
+        import multiprocessing
 
         for child in multiprocessing.active_children():
             child.terminate()

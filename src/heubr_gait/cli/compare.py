@@ -38,6 +38,7 @@ from heubr_gait.cli.common import (
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.compiled import compile_kernels
 from heubr_gait.dynamics.distributions import FORCE_DISTRIBUTIONS, force_distribution
+from heubr_gait.gaits import gait_letters
 from heubr_gait.inputs.validation import (
     MAX_SAMPLES_PER_RUN,
     case_folder,
@@ -72,7 +73,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--cases",
         type=Path,
         metavar="FILE",
-        help="TOML file of cases: one [name] table per case with gait = 'A'|'B'|'C' and any gait "
+        help="TOML file of cases: one [name] table per case with gait = "
+        f"{'|'.join(repr(g) for g in gait_letters())} and any gait "
         "parameters (D, H, Tc, beta, mu, Th, x_h1, x_h3, varphi1, psi1, phi1, gamma, clearance, dt, ...); "
         "names: letters, digits, _ . - (not starting with . or -), at most 64; a case's own dt is honoured; "
         "default: the paper's four cases",
@@ -130,9 +132,9 @@ def run(args: argparse.Namespace) -> int:
         load_cases,
         paper_cases,
     )
-    from heubr_gait.studies.robot_sets import (
-        robot_paper_cases,  # at call time: keeps studies.robot_sets out of the start-up of heubr-compare-gaits
-    )
+
+    # at call time: keeps studies.robot_sets out of the start-up of heubr-compare-gaits
+    from heubr_gait.studies.robot_sets import robot_paper_cases
 
     args.robot = robot_from_args(args)  # an unknown name or a bad toe split fails here, before --out is touched
     out: Path = args.out
@@ -157,15 +159,13 @@ def run(args: argparse.Namespace) -> int:
         "use a coarser --dt or fewer cases",
     )
     if not args.no_animation:
-        from heubr_gait.reports.animation import (
-            check_animation_frames,  # at call time: keeps reports.animation out of the start-up of heubr-compare-gaits
-        )
+        # at call time: keeps reports.animation out of the start-up of heubr-compare-gaits
+        from heubr_gait.reports.animation import check_animation_frames
 
         check_animation_frames([case.params.Tc for case in cases], args.fps)
     if args.envelope is not None:  # a bad envelope file fails before any work
-        from heubr_gait.analysis.claims import (
-            load_envelope_gaits,  # at call time: keeps analysis.claims out of the start-up of heubr-compare-gaits
-        )
+        # at call time: keeps analysis.claims out of the start-up of heubr-compare-gaits
+        from heubr_gait.analysis.claims import load_envelope_gaits
 
         load_envelope_gaits(args.envelope)
     args.split = force_split_from_args(args)
@@ -206,9 +206,8 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
     figure_paths: list[str] = []
     if not args.no_figures:
         progress("figures")
-        from heubr_gait.reports.figures import (
-            write_figures,  # at call time: keeps reports.figures out of the start-up of heubr-compare-gaits
-        )
+        # at call time: keeps reports.figures out of the start-up of heubr-compare-gaits
+        from heubr_gait.reports.figures import write_figures
 
         figure_paths = [f"figures/{p.name}" for p in write_figures(results, stage / "figures", robot=robot)]
     if not args.no_animation:
@@ -233,9 +232,8 @@ def _compute(args: argparse.Namespace, cases: list, folder) -> int:
         ]
         write_animation_html(stage / "animation.html", tracks, fps=args.fps, robot=robot)
     claims, robustness = _claims(results, args, robot, progress)
-    from heubr_gait.studies.verdicts import (
-        searches_at_steps,  # at call time: keeps studies.verdicts out of the start-up of heubr-compare-gaits
-    )
+    # at call time: keeps studies.verdicts out of the start-up of heubr-compare-gaits
+    from heubr_gait.studies.verdicts import searches_at_steps
 
     searches = searches_at_steps(results, progress)  # what the robot can do at the step of a case that fails
     progress("report")
@@ -274,9 +272,8 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
         claims += envelope_claims(load_envelope_gaits(args.envelope), args.envelope.name)
     if args.cases or args.no_robustness or robot.name != "heubr1":  # the admissible sets are HEUBR_1's
         return claims, None
-    from heubr_gait.studies.parameter_sets import (
-        load_parameter_sets,  # at call time: keeps studies.parameter_sets out of the start-up of heubr-compare-gaits
-    )
+    # at call time: keeps studies.parameter_sets out of the start-up of heubr-compare-gaits
+    from heubr_gait.studies.parameter_sets import load_parameter_sets
 
     # at call time: keeps studies.robustness out of the start-up of heubr-compare-gaits
     from heubr_gait.studies.robustness import (
@@ -292,9 +289,8 @@ def _claims(results, args: argparse.Namespace, robot, progress: Progress):
 
 
 def _serve(results, robot) -> None:  # pragma: no cover - interactive
-    from pinocchio.visualize import (
-        MeshcatVisualizer,  # at call time: keeps pinocchio out of the start-up of heubr-compare-gaits
-    )
+    # at call time: keeps pinocchio.visualize out of the start-up of heubr-compare-gaits
+    from pinocchio.visualize import MeshcatVisualizer
 
     viz = MeshcatVisualizer(robot.model, robot.collision_model, robot.visual_model)
     viz.initViewer(open=False)

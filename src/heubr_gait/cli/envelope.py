@@ -42,7 +42,7 @@ from heubr_gait.cli.common import (
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
 from heubr_gait.compiled import compile_kernels
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gaits import gait_letters
+from heubr_gait.gaits import PACKAGE_LETTERS, gait_letters
 from heubr_gait.inputs.validation import (
     ENVELOPE_TC_RANGE,
     FRONTIER_RESOLUTION_RANGE,
@@ -210,7 +210,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, sweep the frontiers and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import (
         DEFAULT_D,
         DEFAULT_TC,
         QUICK_D,
@@ -224,6 +225,12 @@ def run(args: argparse.Namespace) -> int:
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
     if not args.robot.has_committed_urdf and args.scheduler is not None:  # Dask workers know robots by name only
         raise InvalidParameter("--scheduler", args.scheduler, "takes the package's robots only", fix="drop --urdf")
+    added = [g for g in args.gaits if g not in PACKAGE_LETTERS]
+    if added and args.scheduler is not None:  # Dask workers import the package afresh: its own gaits only
+        raise InvalidParameter(
+            "--gaits", ",".join(added), "a gait registered in this process only: Dask workers know the package's "
+            f"gaits ({', '.join(PACKAGE_LETTERS)})", fix="drop --scheduler (local processes are forked with it)"
+        )
     args.robot = robot_in_folder(args.robot)  # --urdf, a toe split: registered for the forked workers
     out: Path = args.out
     # Every input is validated, and the work bounded, before the output folder is touched.
@@ -255,9 +262,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
-    from heubr_gait.envelope import (
-        default_sensitivity,  # at call time: keeps envelope out of the start-up of heubr-envelope
-    )
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import default_sensitivity
 
     text = args.sensitivity
     if text is None:
@@ -276,7 +282,8 @@ def _sensitivity_limits(args: argparse.Namespace) -> tuple[str, ...]:
 
 def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, Any]:
     """The frontier's plan, search settings and bracket, validated and bounded (before any work)."""
-    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import (
         DEFAULT_FRONTIER_TC,
         QUICK_BRACKET,
         QUICK_FRONTIER_TC,
@@ -290,7 +297,6 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
     tcs = args.Tc if args.Tc is not None else box.Tc
     for x in tcs:
         if not ENVELOPE_TC_RANGE[0] <= x <= ENVELOPE_TC_RANGE[1]:
-
             raise InvalidParameter(
                 "--Tc", x, f"{ENVELOPE_TC_RANGE[0]:g} <= Tc <= {ENVELOPE_TC_RANGE[1]:g} s", fix="drop it from --Tc"
             )
@@ -321,10 +327,11 @@ def _frontier_plan(args: argparse.Namespace, settings: Any) -> tuple[Any, Any, A
 
 def _archived_extra(robot_name: str, plan: Any) -> int:
     """The most archived cycle times of one gait inside the plan's range that are not the plan's: extra entries."""
-    from heubr_gait.envelope import load_archive  # at call time: keeps envelope out of the start-up of heubr-envelope
-    from heubr_gait.envelope.archive import (
-        points_for,  # at call time: keeps envelope.archive out of the start-up of heubr-envelope
-    )
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import load_archive
+
+    # at call time: keeps envelope.archive out of the start-up of heubr-envelope
+    from heubr_gait.envelope.archive import points_for
 
     archive, lo, hi = load_archive(), plan.Tc[0], plan.Tc[-1]
     extra = [
@@ -335,8 +342,11 @@ def _archived_extra(robot_name: str, plan: Any) -> int:
 
 def _cost_settings(args: argparse.Namespace) -> Any:
     """The cost-of-transport search as for HEUBR_1 (the cost frontier scales it to the robot itself)."""
-    from heubr_gait.envelope import SearchSettings  # at call time: keeps envelope out of the start-up of heubr-envelope
-    from heubr_gait.envelope.cost import (  # at call time: keeps envelope.cost out of the start-up of heubr-envelope
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import SearchSettings
+
+    # at call time: keeps envelope.cost out of the start-up of heubr-envelope
+    from heubr_gait.envelope.cost import (
         QUICK_COST_SETTINGS,
         CostSettings,
     )
@@ -356,14 +366,15 @@ def _cache(args: argparse.Namespace, folder: Any) -> Any:
 
 
 def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, Any], folder: Any) -> int:
-    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import (
         FrontierSearch,
         RunOptions,
         run_frontier,
     )
-    from heubr_gait.reports.envelope import (
-        write_reports,  # at call time: keeps reports.envelope out of the start-up of heubr-envelope
-    )
+
+    # at call time: keeps reports.envelope out of the start-up of heubr-envelope
+    from heubr_gait.reports.envelope import write_reports
 
     plan, settings, bracket = planned
     out = folder.path
@@ -399,21 +410,23 @@ def _frontier(args: argparse.Namespace, limits: Any, planned: tuple[Any, Any, An
 
 
 def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, folder: Any) -> int:
-    from heubr_gait.envelope import (  # at call time: keeps envelope out of the start-up of heubr-envelope
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import (
         FrontierSearch,
         RunOptions,
         run_points,
     )
-    from heubr_gait.reports.envelope import (
-        write_reports,  # at call time: keeps reports.envelope out of the start-up of heubr-envelope
-    )
+
+    # at call time: keeps reports.envelope out of the start-up of heubr-envelope
+    from heubr_gait.reports.envelope import write_reports
 
     out = folder.path
     cache = _cache(args, folder)
     start = time.perf_counter()
     bar = None
     if not args.quiet:
-        from tqdm import tqdm  # at call time: keeps tqdm out of the start-up of heubr-envelope
+        # at call time: keeps tqdm out of the start-up of heubr-envelope
+        from tqdm import tqdm
 
         bar = tqdm(total=grid.n_points, unit="point", desc=PROG, file=sys.stderr, smoothing=0.1)
     try:
@@ -442,9 +455,8 @@ def _points(args: argparse.Namespace, grid: Any, limits: Any, settings: Any, fol
 
 
 def _run_or_no_scheduler(args: argparse.Namespace) -> int:
-    from heubr_gait.envelope import (
-        SchedulerUnavailable,  # at call time: keeps envelope out of the start-up of heubr-envelope
-    )
+    # at call time: keeps envelope out of the start-up of heubr-envelope
+    from heubr_gait.envelope import SchedulerUnavailable
 
     try:
         return run(args)

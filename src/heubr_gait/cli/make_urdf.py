@@ -36,6 +36,7 @@ from heubr_gait.cli.helptext import epilog
 from heubr_gait.exceptions import HeubrGaitError, InvalidParameter, OutputError
 from heubr_gait.io.files import Interrupted, write_atomic
 from heubr_gait.io.interrupts import held, state
+from heubr_gait.robots.base import Robot
 
 PROG = "heubr-make-urdf"
 
@@ -73,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def output_path(text: str | None, robot) -> Path:
+def output_path(robot: Robot, text: str | None) -> Path:
     """Where to write: ``--out`` if it is a regular file or a new path, else the checkout's committed URDF.
 
     The committed URDF is the package's copy (``src/heubr_gait/data/robots/``, which a wheel carries); the
@@ -94,7 +95,8 @@ def output_path(text: str | None, robot) -> Path:
         root = source_checkout()
         if root is None:
             raise InvalidParameter(
-                "--out", None, "the default robots/ folder exists only in a source checkout", fix="give --out FILE"
+                "--out", None, "the default, the package's data/robots/ folder, exists only in a source checkout",
+                fix="give --out FILE",
             )
         return root / "src" / "heubr_gait" / "data" / robot.urdf_relative_path  # robots/<file> links to it
     if not text.strip():
@@ -131,7 +133,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         with _signals():
             r = robot_from_args(args)
-            path = output_path(args.out, r)
+            path = output_path(r, args.out)
             text = r.urdf_text()
             with held():  # a signal waits until the file is written
                 write_atomic(path, text)

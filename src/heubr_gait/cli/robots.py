@@ -21,6 +21,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from heubr_gait.analysis.cases import scaled_paper_cases
 from heubr_gait.cli.common import (
     EXIT_OK,
     OneLineParser,
@@ -33,11 +34,22 @@ from heubr_gait.cli.common import (
 )
 from heubr_gait.cli.envelope import _gaits, _values
 from heubr_gait.cli.helptext import OUT_FOLDER_RULE, epilog
+from heubr_gait.envelope.cost import frontier_speeds, search_ranges, speed_bound_mps
 from heubr_gait.exceptions import InvalidParameter
 from heubr_gait.gaits import gait_letters
 from heubr_gait.inputs.validation import MAX_JOBS, check_samples_per_cycle, friction_arg, int_in_range, positive_float
 from heubr_gait.io.files import OutputFolder
 from heubr_gait.robots import robot, robot_names
+from heubr_gait.studies.robot_comparison_settings import (
+    COMMON_SPEED_MPS,
+    COT_SPEEDS,
+    DEFAULT_JOBS,
+    FULL_TC,
+    QUICK_TC,
+    ComparisonSettings,
+    cot_speeds,
+    envelope_plan,
+)
 
 PROG = "compare_robots"
 REPORTS = ("robots.json", "robots.md", "robots.png")
@@ -49,14 +61,6 @@ def _names(text: str) -> tuple[str, ...]:
 
 def build_parser() -> argparse.ArgumentParser:
     """The ``compare_robots`` command line (options, help, exit status)."""
-    # at call time: keeps studies.robot_comparison_settings out of the start-up of compare_robots
-    from heubr_gait.studies.robot_comparison_settings import (
-        COT_SPEEDS,
-        DEFAULT_JOBS,
-        FULL_TC,
-        QUICK_TC,
-    )
-
     parser = OneLineParser(
         prog=PROG,
         description="What would an actively driven toe buy each robot, under its own actuators? For every robot: "
@@ -124,25 +128,9 @@ def validate(args: argparse.Namespace) -> Any:
     Raises:
         UnknownRobot, InvalidParameter: an unknown robot, a bad ``--dt``, cycle time or speed.
     """
-    from heubr_gait.analysis.cases import (
-        scaled_paper_cases,  # at call time: keeps analysis.cases out of the start-up of compare_robots
-    )
-    from heubr_gait.envelope.cost import (  # at call time: keeps envelope.cost out of the start-up of compare_robots
-        frontier_speeds,
-        search_ranges,
-        speed_bound_mps,
-    )
-    from heubr_gait.studies.robot_comparison import (
-        check_robot_names,  # at call time: keeps studies.robot_comparison out of the start-up of compare_robots
-    )
+    # at call time: keeps studies.robot_comparison out of the start-up of compare_robots
+    from heubr_gait.studies.robot_comparison import check_robot_names
 
-    # at call time: keeps studies.robot_comparison_settings out of the start-up of compare_robots
-    from heubr_gait.studies.robot_comparison_settings import (
-        COMMON_SPEED_MPS,
-        ComparisonSettings,
-        cot_speeds,
-        envelope_plan,
-    )
 
     robots = check_robot_names(args.robots)  # an unknown name fails here, before --out is touched
     speeds = args.cot_speeds
@@ -178,12 +166,11 @@ def validate(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, compare the robots and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.reports.robots import (
-        write_robots_reports,  # at call time: keeps reports.robots out of the start-up of compare_robots
-    )
-    from heubr_gait.studies.robot_comparison import (
-        compare_robots,  # at call time: keeps studies.robot_comparison out of the start-up of compare_robots
-    )
+    # at call time: keeps reports.robots out of the start-up of compare_robots
+    from heubr_gait.reports.robots import write_robots_reports
+
+    # at call time: keeps studies.robot_comparison out of the start-up of compare_robots
+    from heubr_gait.studies.robot_comparison import compare_robots
 
     settings = validate(args)
     out: Path = args.out

@@ -126,15 +126,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Validate every input, simulate the cases and write the outputs into ``--out``; the exit status."""
-    from heubr_gait.analysis.cases import (
-        load_cases,  # at call time: keeps analysis.cases out of the start-up of heubr-simulate
-    )
-    from heubr_gait.simulation.mujoco import (
-        SimulationSettings,  # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
-    )
-    from heubr_gait.studies.robot_sets import (
-        robot_paper_cases,  # at call time: keeps studies.robot_sets out of the start-up of heubr-simulate
-    )
+    # at call time: keeps analysis.cases out of the start-up of heubr-simulate
+    from heubr_gait.analysis.cases import load_cases
+
+    # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
+    from heubr_gait.simulation.mujoco import SimulationSettings
+
+    # at call time: keeps studies.robot_sets out of the start-up of heubr-simulate
+    from heubr_gait.studies.robot_sets import robot_paper_cases
 
     args.robot = robot_from_args(args)  # an unknown name or a bad --urdf fails here, before --out is touched
 
@@ -156,9 +155,8 @@ def run(args: argparse.Namespace) -> int:
         with for_case(case.name):
             check_bounds(case.params.Tc, settings.cycles, args.sim_step, args.replay_step)
     if not args.no_animation:
-        from heubr_gait.reports.animation import (
-            check_animation_frames,  # at call time: keeps reports.animation out of the start-up of heubr-simulate
-        )
+        # at call time: keeps reports.animation out of the start-up of heubr-simulate
+        from heubr_gait.reports.animation import check_animation_frames
 
         check_animation_frames([settings.cycles * case.params.Tc for case in cases], args.fps)
     names = [*REPORTS, *([] if args.no_figures else ["figures"]), *([] if args.no_animation else ["simulation.html"])]
@@ -210,12 +208,11 @@ def _params_record(params: Any) -> dict[str, Any]:
 
 
 def _simulate(args: argparse.Namespace, cases: list, settings: Any, folder: Any) -> int:
-    from heubr_gait.simulation.mujoco import (
-        simulate_case,  # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
-    )
-    from heubr_gait.simulation.replay import (
-        replay_cycle,  # at call time: keeps simulation.replay out of the start-up of heubr-simulate
-    )
+    # at call time: keeps simulation.mujoco out of the start-up of heubr-simulate
+    from heubr_gait.simulation.mujoco import simulate_case
+
+    # at call time: keeps simulation.replay out of the start-up of heubr-simulate
+    from heubr_gait.simulation.replay import replay_cycle
 
     progress = Progress(args.quiet)
     compile_kernels(progress)  # the cold-start line and one per kernel, when the cache lacks any

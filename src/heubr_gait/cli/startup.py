@@ -60,8 +60,9 @@ def command_name(argv: list[str] | None = None, orig_argv: list[str] | None = No
 
 
 def _published() -> bool:
-    interrupts = sys.modules.get("heubr_gait.io.interrupts")
-    return bool(interrupts is not None and interrupts.state.published)
+    interrupts = sys.modules.get("heubr_gait.io.interrupts")  # None, or still loading when the signal came:
+    state = getattr(interrupts, "state", None)  # then it has no state yet, and nothing was published
+    return bool(getattr(state, "published", False))
 
 
 def _handler(prog: str) -> Any:

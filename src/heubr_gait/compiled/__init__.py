@@ -28,9 +28,8 @@ COLD_START_S = 15
 
 def cold_start_message() -> str | None:
     """One line saying that this run compiles the kernels first, or ``None`` when they are all cached."""
-    from heubr_gait.compiled.warmup import (
-        to_compile,  # at call time: keeps compiled.warmup out of the start-up of import heubr_gait
-    )
+    # at call time: keeps compiled.warmup out of the start-up of import heubr_gait
+    from heubr_gait.compiled.warmup import to_compile
 
     if CACHE.folder is None:
         return f"compiling numerical kernels, about {COLD_START_S} s (no writable cache: every run compiles them)"
@@ -45,9 +44,8 @@ def compile_kernels(say: Callable[[str], None]) -> int:
     When any is missing, the first line is :func:`cold_start_message`; with all cached nothing is said. Returns
     how many were compiled.
     """
-    from heubr_gait.compiled.warmup import (
-        compile_kernels as compile_all,  # at call time: keeps compiled.warmup out of the start-up of import heubr_gait
-    )
+    # at call time: keeps compiled.warmup out of the start-up of import heubr_gait
+    from heubr_gait.compiled.warmup import compile_kernels as compile_all
 
     note = cold_start_message()
     if note is None:

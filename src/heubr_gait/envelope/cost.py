@@ -31,6 +31,7 @@ from heubr_gait.envelope.cost_search import (
     SpeedResult,
     search_speed,
 )
+from heubr_gait.envelope.space import SearchSettings, search_box
 from heubr_gait.exceptions import InvalidParameter, TooMuchWork
 from heubr_gait.gaits import PAPER_COMPARISON, check_gait
 from heubr_gait.gaits.parameters import GaitParameters
@@ -147,10 +148,6 @@ class CostFrontier:
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> CostFrontier:
         """Inverse of :meth:`to_dict` (from its ``cot_search``)."""
-        from heubr_gait.envelope.space import (
-            SearchSettings,  # at call time: envelope.space imports this module at its top (a circle)
-        )
-
         s = d["cot_search"]
         raw = dict(s["settings"])
         search = dict(raw.pop("search"))
@@ -174,10 +171,6 @@ def search_ranges(
 
     By :func:`heubr_gait.envelope.space.search_box`; HEUBR_1's are the unscaled ones.
     """
-    from heubr_gait.envelope.space import (
-        search_box,  # at call time: envelope.space imports this module at its top (a circle)
-    )
-
     box = search_box(robot, D_RANGE_M, TC_RANGE_S, settings.search)
     return (box.D[0], box.D[1]), (box.Tc[0], box.Tc[1]), dataclasses.replace(settings, search=box.settings)
 

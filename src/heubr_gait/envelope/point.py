@@ -153,10 +153,6 @@ class _Found(Exception):
 
 def _check_search_arguments(D: object, Tc: object, settings: object, warm: object) -> None:
     """Refuse a wrong type among :func:`search_feasible`'s arguments in one line (before any work)."""
-    from heubr_gait.envelope.space import (
-        SearchSettings,  # at call time: envelope.space imports this module at its top (a circle)
-    )
-
     require_real("D", D)
     require_real("Tc", Tc)
     if settings is not None and not isinstance(settings, SearchSettings):

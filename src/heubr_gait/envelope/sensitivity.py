@@ -110,7 +110,6 @@ def sensitivity_frontier(
 def _reused(e: FrontierEntry, why: str, check: object = None) -> FrontierEntry:
     point = e.point
     if point is not None and check is not None:
-
         point = replace(
             point,
             peak_load=check.peak_load,  # type: ignore[attr-defined]

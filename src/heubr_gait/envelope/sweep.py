@@ -80,7 +80,6 @@ class FrontierPlan:
     cost: CostSettings | None = None
 
     def __post_init__(self) -> None:
-
         if len(self.Tc) == 0:
             raise InvalidParameter("Tc", [], "the frontier needs at least one cycle time Tc [s]", fix="give --Tc")
         for x in self.Tc:

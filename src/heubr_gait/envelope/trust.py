@@ -31,9 +31,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from heubr_gait.envelope.evaluation import evaluate
 from heubr_gait.exceptions import HeubrGaitError, shown
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.io.jsonio import dumps_strict, loads_strict
+from heubr_gait.version import __version__
 
 if TYPE_CHECKING:
     from heubr_gait.envelope.space import SearchSettings
@@ -53,8 +55,6 @@ CACHE_SCHEMA = 2
 
 def package_version() -> str:
     """The installed package's version (``heubr_gait.__version__``)."""
-    from heubr_gait import __version__  # at call time: the package's __init__ imports this module's users
-
     return __version__
 
 
@@ -130,10 +130,6 @@ def recheck_point(
     Its record must say feasible, at ``(D, Tc)``, with parameters of that step and cycle time, and those
     parameters run again at ``settings.confirm_dt`` against ``limits`` must hold every limit.
     """
-    from heubr_gait.envelope.evaluation import (
-        evaluate,  # at call time: envelope.evaluation imports this module at its top (a circle)
-    )
-
     where = f"gait {gait} D {D:g} m at Tc {Tc:g} s"
     if not isinstance(point, dict) or not point.get("feasible") or not isinstance(point.get("params"), dict):
         return f"its point {where} has no feasible parameters"

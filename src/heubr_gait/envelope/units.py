@@ -23,8 +23,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from distributed import Client, wait
-
 from heubr_gait.envelope.trust import CACHE_SCHEMA, CacheSeal, package_version
 from heubr_gait.io.files import MAX_CACHE_ENTRY_BYTES, InsidePath, write_atomic
 from heubr_gait.io.jsonio import FINITE, POSITIVE, Opt, conforms, dumps_strict, loads_strict
@@ -271,6 +269,8 @@ class UnitRunner:
         self.inline: dict[int, Any] = {}
         self.n_inline = 0
         if scheduler is not None:
+            # at call time: keeps distributed out of the start-up of compare_robots
+            from distributed import Client
 
             try:
                 self.client = Client(scheduler, timeout="10s")
@@ -279,7 +279,6 @@ class UnitRunner:
         else:
             n = jobs or os.cpu_count() or 1
             if n > 1:
-
                 self.pool = ProcessPoolExecutor(max_workers=n)
 
     def submit(self, fn: Callable[..., Any], args: tuple[Any, ...]) -> Any:
@@ -296,10 +295,11 @@ class UnitRunner:
     def next_done(self, futures: list[Any]) -> tuple[Any, Any]:
         """The earliest submitted of ``futures`` that is done, and its result (waits for one)."""
         if self.client is not None:
+            # at call time: keeps distributed out of the start-up of compare_robots
+            from distributed import wait
 
             done = wait(futures, return_when="FIRST_COMPLETED").done
         elif self.pool is not None:
-
             done = cwait(futures, return_when=FIRST_COMPLETED).done
         else:
             key = futures[0]

@@ -22,6 +22,7 @@ __all__ = [
     "PRESETS",
     "UNUSED_FIELDS",
     "PAPER_COMPARISON",
+    "PACKAGE_LETTERS",
     "PAPER_PAIRS",
     "ByLetter",
     "Comparison",
@@ -35,14 +36,19 @@ __all__ = [
     "gait_parameters",
     "gaits",
     "in_words",
+    "letters_or",
     "preset",
     "register",
     "registered",
+    "toe_driven_letters",
     "toe_locked_letters",
     "unregister",
 ]
 
 _REGISTRY: dict[str, Gait] = {g.letter: g for g in (a.GAIT, b.GAIT, c.GAIT)}
+PACKAGE_LETTERS: tuple[str, ...] = tuple(_REGISTRY)
+"""The letters of the package's own gaits: the ones a process that did not :func:`register` a gait knows (a Dask
+worker, which imports the package afresh)."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +92,17 @@ def gaits() -> tuple[Gait, ...]:
 def toe_locked_letters() -> tuple[str, ...]:
     """The registered gaits whose toe is locked (``("A", "B")`` in the package), in order."""
     return tuple(g.letter for g in _REGISTRY.values() if g.toe_locked)
+
+
+def letters_or() -> str:
+    """The registered letters as a case file writes them: ``"'A', 'B' or 'C'"`` in the package."""
+    quoted = [repr(g) for g in _REGISTRY]
+    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
+
+
+def toe_driven_letters() -> tuple[str, ...]:
+    """The registered gaits whose toe joint is driven (``("C",)`` in the package), in order."""
+    return tuple(g.letter for g in _REGISTRY.values() if not g.toe_locked)
 
 
 def in_words(letters: Sequence[str]) -> str:

@@ -30,11 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import meshcat
-import meshcat.animation
-import meshcat.geometry as mg
 import numpy as np
-from pinocchio.visualize import MeshcatVisualizer
 
 from heubr_gait.exceptions import HeubrGaitError, InvalidConfiguration, InvalidParameter, TooMuchWork, value_or_type
 from heubr_gait.io.files import write_atomic
@@ -294,6 +290,8 @@ def meshcat_viewer() -> Iterator[Any]:
     with warnings.catch_warnings():
         # meshcat 0.3.2 imports zmq.eventloop.ioloop, deprecated since pyzmq 17.
         warnings.simplefilter("ignore", DeprecationWarning)
+        # at call time: meshcat is loaded only where meshcat_viewer runs
+        import meshcat
 
     start = time.perf_counter()
     try:
@@ -420,6 +418,9 @@ def _x_range(tracks: Sequence[AnimationTrack]) -> tuple[float, float]:
 
 def _add_markers(scene: Any) -> None:
     """The support box and the ZMP sphere, under ``scene`` (the page's legend names them)."""
+    # at call time: meshcat.geometry is loaded only where _add_markers runs
+    import meshcat.geometry as mg
+
     scene[SUPPORT_NODE].set_object(
         mg.Box([1.0, SUPPORT_DEPTH_M, SUPPORT_THICKNESS_M]), mg.MeshLambertMaterial(color=SUPPORT_COLOR)
     )
@@ -448,6 +449,8 @@ def _add_static_scene(viewer: Any, x_center: float, x_span: float) -> None:
 
 def _record(viewer: Any, viz: Any, frames: Sequence[_Frame], fps: float) -> Any:
     """The meshcat ``Animation`` of every key, also leaving the scene at the first key."""
+    # at call time: meshcat.animation is loaded only where _record runs
+    import meshcat.animation
 
     def show(target: Any, frame: _Frame, animated: bool) -> None:
         # A static set_transform also sets the scale (three.js decomposes the
@@ -522,6 +525,8 @@ def build_animation_html(
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)  # see meshcat_viewer()
+        # at call time: pinocchio.visualize is loaded only where build_animation_html runs
+        from pinocchio.visualize import MeshcatVisualizer
 
     check_animation_frames([track.duration_s for track in tracks], fps, pause_s, field="fps")
     frames = _schedule(tracks, fps, pause_s)

@@ -12,8 +12,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from heubr_gait.envelope.cost import cot_verdict
 from heubr_gait.envelope.frontier import GaitFrontier
@@ -238,7 +236,6 @@ def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
         labels.append(f"{run.limit} x{run.scale:g}")
         rows.append([v.get(k, {}).get("speed_gain_pct") for k, _ in versus])
     if rows:
-
         y = np.arange(len(rows))
         for j, (key, color) in enumerate(versus):
             vals = [np.nan if r[j] is None else r[j] for r in rows]
@@ -257,6 +254,13 @@ def plot_frontier(env: FrontierEnvelope, axes: Any) -> Any:
 
 def write_figure(env: FrontierEnvelope, path: Any) -> Any:
     """Write the frontier figure (PNG, Agg, no display) and return the path."""
+    # at call time: matplotlib.backends.backend_agg is loaded only where write_figure runs
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    # at call time: matplotlib.figure is loaded only where write_figure runs
+    from matplotlib.figure import Figure
+
+
     n = max(1, len(env.sensitivity))
     fig = Figure(figsize=(15, max(4.8, 0.18 * n + 1.5)), dpi=110)
     FigureCanvasAgg(fig)
@@ -447,7 +451,6 @@ def write_reports(env: FrontierEnvelope | PointsEnvelope, stage: Path, extra: di
     else:
         write_figure(env, stage / "envelope.png")
         if env.cost:
-
             write_cost_figure(env.cost, stage / "cot.png")
         text = envelope_markdown(env, "envelope.png", wall_s)
     write_atomic(stage / "envelope.md", text)
@@ -486,6 +489,13 @@ def plot_points(env: PointsEnvelope, ax: Any) -> Any:
 
 def write_points_figure(env: PointsEnvelope, path: Any) -> Any:
     """Write the given points' figure (PNG, Agg, no display) and return the path."""
+    # at call time: matplotlib.backends.backend_agg is loaded only where write_points_figure runs
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    # at call time: matplotlib.figure is loaded only where write_points_figure runs
+    from matplotlib.figure import Figure
+
+
     fig = Figure(figsize=(7.5, 5.0), dpi=120)
     FigureCanvasAgg(fig)
     plot_points(env, fig.add_subplot(1, 1, 1))

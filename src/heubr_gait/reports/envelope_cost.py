@@ -11,9 +11,6 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-
 from heubr_gait.envelope.cost import CostFrontier, cot_verdict
 from heubr_gait.gaits import PAPER_COMPARISON, ByLetter
 from heubr_gait.io.files import write_figure as write_png
@@ -81,6 +78,13 @@ def plot_cost(frontiers: Mapping[str, CostFrontier], axes: Any) -> Any:
 
 def write_cost_figure(frontiers: Mapping[str, CostFrontier], path: str | Path) -> Path:
     """Write the two-panel figure (PNG, Agg, no display) and return the path."""
+    # at call time: matplotlib.backends.backend_agg is loaded only where write_cost_figure runs
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    # at call time: matplotlib.figure is loaded only where write_cost_figure runs
+    from matplotlib.figure import Figure
+
+
     fig = Figure(figsize=(11, 4.4), dpi=110)
     FigureCanvasAgg(fig)
     plot_cost(frontiers, fig.subplots(1, 2))

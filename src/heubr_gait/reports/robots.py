@@ -11,8 +11,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from heubr_gait.gaits import PAPER_COMPARISON
 from heubr_gait.gaits import gait as gait_named
@@ -225,6 +223,13 @@ def plot_robots(data: dict[str, Any], fig: Any) -> Any:
 
 def write_robots_figure(data: dict[str, Any], path: Path) -> Path:
     """Write the figure (PNG, Agg, atomically) and return the path."""
+    # at call time: matplotlib.backends.backend_agg is loaded only where write_robots_figure runs
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    # at call time: matplotlib.figure is loaded only where write_robots_figure runs
+    from matplotlib.figure import Figure
+
+
     fig = Figure(figsize=(12.0, 7.5), dpi=110)
     FigureCanvasAgg(fig)
     plot_robots(data, fig)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from heubr_gait.exceptions import HeubrGaitError
-from heubr_gait.gaits import toe_locked_letters
+from heubr_gait.gaits import in_words, toe_driven_letters, toe_locked_letters
 from heubr_gait.io.files import make_folder, write_atomic, write_figure
 from heubr_gait.robots.params import JOINT_NAMES
 
@@ -89,7 +89,8 @@ def plot_case(run: Any, fig: Any) -> Any:
 
 def write_figures(runs: Sequence[Any], folder: Path) -> list[Path]:
     """``folder/<case>_mujoco.png`` for every run."""
-    from matplotlib.figure import Figure  # at call time: keeps matplotlib out of the start-up of heubr-simulate
+    # at call time: keeps matplotlib out of the start-up of heubr-simulate
+    from matplotlib.figure import Figure
 
 
     make_folder(folder)
@@ -113,10 +114,11 @@ def write_side_by_side_html(robot: Robot, path: Path, runs: Sequence[Any], fps: 
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DeprecationWarning)
-        import meshcat.animation  # at call time: keeps meshcat out of the start-up of heubr-simulate
-        from pinocchio.visualize import (
-            MeshcatVisualizer,  # at call time: keeps pinocchio out of the start-up of heubr-simulate
-        )
+        # at call time: keeps meshcat out of the start-up of heubr-simulate
+        import meshcat.animation
+
+        # at call time: keeps pinocchio.visualize out of the start-up of heubr-simulate
+        from pinocchio.visualize import MeshcatVisualizer
 
     x_all = np.concatenate([r.q_plan[:, 0] for r in runs] + [r.q_sim[:, 0] for r in runs])
     x_center = 0.5 * (float(x_all.min()) + float(x_all.max()))
@@ -193,7 +195,8 @@ def report_markdown(report: dict[str, Any], figures: Sequence[str]) -> str:
     out.append(
         f"Replay step {s['replay_step_s']:g} s. MuJoCo step {s['sim_step_s']:g} s, {s['cycles']} cycles, "
         f"PD kp = {s['kp']:g} N m/rad, kd = {s['kd']:g} N m s/rad on hip, knee and ankle "
-        f"(toe joints of gait C: {s['toe_gain_scale']:g} times these), friction {s['friction']:g}. "
+        f"(toe joints of gait {in_words(toe_driven_letters())}: {s['toe_gain_scale']:g} times these), "
+        f"friction {s['friction']:g}. "
         f"Feedforward share = rms(ff) / (rms(ff) + rms(pd)) over the driving joints. Run time "
         f"{report['runtime_s']:.1f} s.\n"
     )

@@ -12,6 +12,7 @@ from functools import cache
 from pathlib import Path
 
 from heubr_gait.exceptions import InvalidParameter, UnknownRobot, value_or_type
+from heubr_gait.robots.automatic import urdf_robot
 from heubr_gait.robots.base import Robot
 from heubr_gait.robots.catalogue import MEMBERS, g1, heubr1, talos
 from heubr_gait.robots.limit_files import limits_from_urdf, load_limits
@@ -98,10 +99,6 @@ def robot(
             "toe", toe, "is not a ToeSplit", fix="pass heubr_gait.robots.toe.ToeSplit(...) or None"
         )
     if urdf is not None:
-        from heubr_gait.robots.automatic import (
-            urdf_robot,  # at call time: robots.automatic imports this module at its top (a circle)
-        )
-
         return urdf_robot(urdf, spec, toe)
     if spec is not None:
         raise InvalidParameter("spec", str(spec), "applies to a robot of urdf=PATH only", fix="give urdf=PATH too")

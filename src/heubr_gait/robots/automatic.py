@@ -216,7 +216,8 @@ def urdf_robot(urdf: str | Path, spec: str | Path | RobotSpec | None = None, toe
         ModelLoadError, ReductionError, InvalidParameter: as :func:`reduce_urdf` and
             :func:`~heubr_gait.robots.spec.read_spec`.
     """
-    from heubr_gait.robots import robot_names  # at call time: robots imports this module at its top (a circle)
+    # at call time: robots imports this module at its top (a circle)
+    from heubr_gait.robots import robot_names
 
     path = urdf_location(urdf)
     robot_spec = spec if isinstance(spec, RobotSpec) else read_spec(spec) if spec is not None else RobotSpec()

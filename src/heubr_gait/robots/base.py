@@ -131,7 +131,8 @@ class Robot:
 
     def urdf_text(self) -> str:
         """Its planar URDF as text (HEUBR_1's from its parameters, a humanoid's from its reduction)."""
-        from heubr_gait.robots.urdf import (  # at call time: keeps robots.urdf out of the start-up of import heubr_gait
+        # at call time: keeps robots.urdf out of the start-up of import heubr_gait
+        from heubr_gait.robots.urdf import (
             sagittal_urdf_text,
             urdf_text,
         )
@@ -146,9 +147,8 @@ class Robot:
         Raises:
             InvalidParameter: ``folder`` is not a ``str`` or ``os.PathLike``.
         """
-        from heubr_gait.io.files import (
-            write_atomic,  # at call time: keeps io.files out of the start-up of import heubr_gait
-        )
+        # at call time: keeps io.files out of the start-up of import heubr_gait
+        from heubr_gait.io.files import write_atomic
 
         _check_path("folder", folder)
         write_atomic(Path(folder) / self.urdf_file, self.urdf_text())
@@ -181,9 +181,8 @@ class Robot:
             return path
         if self.origin is not None:  # robot(urdf=...): its planar URDF in a private temporary folder
 
-            from heubr_gait.io.files import (
-                write_atomic,  # at call time: keeps io.files out of the start-up of import heubr_gait
-            )
+            # at call time: keeps io.files out of the start-up of import heubr_gait
+            from heubr_gait.io.files import write_atomic
 
             text = self.urdf_text()
             path = private_urdf_folder() / hashlib.sha256(text.encode()).hexdigest()[:16] / self.urdf_file
@@ -275,7 +274,8 @@ def private_urdf_folder() -> Path:
 
 def _named(name: str, toe: ToeSplit | None, urdf_dir: Path | None, urdf_file: str) -> Robot:
     """``robot(name, toe)``, its URDF read from ``urdf_dir / urdf_file`` if ``urdf_dir`` is given (unpickling)."""
-    from heubr_gait.robots import robot  # at call time: robots imports this module at its top (a circle)
+    # at call time: robots imports this module at its top (a circle)
+    from heubr_gait.robots import robot
 
     rebuilt = robot(name, toe)
     return rebuilt if urdf_dir is None else replace(rebuilt, urdf_dir=urdf_dir, urdf_file=urdf_file)

@@ -49,7 +49,8 @@ def limits_from_urdf(
         ModelLoadError: the file is missing, malformed, or a joint has no complete ``<limit>``.
         InvalidParameter: ``robot`` is not a Robot (a name is refused, with the call that gives the robot).
     """
-    from heubr_gait.robots import as_robot  # the package's __init__ imports this module (through base)
+    # at call time: robots' __init__ imports this module (through base), a circle
+    from heubr_gait.robots import as_robot
 
     robot = as_robot(robot)
     if path is None:
@@ -71,7 +72,8 @@ def load_limits(path: str | Path | None = None, base: Limits | None = None, robo
         InvalidParameter: ``base`` is not a :class:`~heubr_gait.limits.Limits`, or the limits of another robot
             than ``robot``.
     """
-    from heubr_gait.robots import as_robot  # the package's __init__ imports this module (through base)
+    # at call time: robots' __init__ imports this module (through base), a circle
+    from heubr_gait.robots import as_robot
 
     if base is not None:
         check_same_robot(base, base if robot is None else as_robot(robot), "robot=")

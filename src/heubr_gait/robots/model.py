@@ -19,6 +19,7 @@ from pinocchio.robot_wrapper import RobotWrapper
 from heubr_gait.exceptions import InvalidParameter, ModelLoadError
 from heubr_gait.limits.joints import BASE_NAMES
 from heubr_gait.robots.params import CONTACT_NAMES, JOINT_NAMES
+from heubr_gait.robots.urdf_file import check_robot_tree, native_reason, read_xml
 
 NQ = 11
 _SHARED: dict[tuple[str, bool], tuple[tuple[int, int], RobotWrapper]] = {}
@@ -47,12 +48,6 @@ def default_urdf_path() -> Path:
 
 def _check_urdf_file(path: Path) -> None:
     """Refuse a planar URDF that is not a bounded, well-formed HEUBR_1-family file before Pinocchio reads it."""
-    # at call time: robots.urdf_file imports this module at its top (a circle)
-    from heubr_gait.robots.urdf_file import (
-        check_robot_tree,
-        read_xml,
-    )
-
     if not path.exists() and not path.is_symlink():
         raise ModelLoadError(str(path), "file not found; pass the path of an existing URDF file")
     root, _ = read_xml(path)  # a regular file, bounded in size, depth and elements
@@ -100,10 +95,6 @@ def load(urdf_path: str | Path | None = None, fixed_base: bool = False) -> Robot
                 str(path), package_dirs=[str(path.parent)], root_joint=planar_root_joint()
             )
     except (RuntimeError, ValueError) as e:
-        from heubr_gait.robots.urdf_file import (
-            native_reason,  # at call time: robots.urdf_file imports this module at its top (a circle)
-        )
-
         raise ModelLoadError(str(path), f"Pinocchio rejected it: {native_reason(e)}") from None
     names = list(robot.model.names)[1:]
     expected = list(JOINT_NAMES) if fixed_base else ["root_joint", *JOINT_NAMES]
@@ -152,6 +143,5 @@ def joint_index(name: str) -> int:
     """Index of a joint (or a base coordinate) in ``q`` and ``v``."""
     names = coordinate_names()
     if name not in names:
-
         raise InvalidParameter("joint", name, f"must be one of {list(names)}")
     return names.index(name)

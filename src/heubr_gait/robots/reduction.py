@@ -28,6 +28,7 @@ import pinocchio as pin
 from heubr_gait.exceptions import ModelLoadError, ReductionError
 from heubr_gait.robots.params import JOINT_KINDS, LINK_NAMES, SIDES, JointLimit, RobotParameters
 from heubr_gait.robots.toe import HEUBR1_TOE_LENGTH_FRACTION, ToeSplit
+from heubr_gait.robots.urdf_file import native_reason, read_urdf
 
 TOE_FRACTION: float = HEUBR1_TOE_LENGTH_FRACTION
 """Length of the toe over the length of the whole sole by default, HEUBR_1's ratio (0.1226)."""
@@ -131,12 +132,6 @@ def load_3d(urdf_path: Path, root_joint: pin.JointModel | None = None, text: str
         ModelLoadError: the file is missing, refused by :func:`~heubr_gait.robots.urdf_file.read_urdf`, or
             Pinocchio rejects it (its reason on one line).
     """
-    # at call time: robots.urdf_file imports this module at its top (a circle)
-    from heubr_gait.robots.urdf_file import (
-        native_reason,
-        read_urdf,
-    )
-
     if text is None:
         if not Path(urdf_path).exists():
             raise ModelLoadError(str(urdf_path), "file not found; pip install example-robot-data")

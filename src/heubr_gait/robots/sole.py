@@ -23,8 +23,9 @@ import numpy as np
 import pinocchio as pin
 
 from heubr_gait.exceptions import ModelLoadError, ReductionError
+from heubr_gait.robots.reduction import example_robot_data_dir
 from heubr_gait.robots.spec import RobotSpec
-from heubr_gait.robots.urdf_file import Geometry, UrdfDocument
+from heubr_gait.robots.urdf_file import Geometry, UrdfDocument, native_reason
 
 FLAT_TOLERANCE_M = 0.01
 """Points of the foot's geometry this close above its lowest point are on the sole [m]."""
@@ -74,10 +75,6 @@ def resolve_mesh(filename: str, urdf: Path) -> Path:
         roots = list(urdf.resolve().parents)[:8]
         roots += [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
         try:
-            from heubr_gait.robots.reduction import (
-                example_robot_data_dir,  # at call time: robots.reduction imports this module at its top (a circle)
-            )
-
             roots.append(example_robot_data_dir().parent.parent)
         except ModelLoadError:
             pass
@@ -118,9 +115,6 @@ def _mesh_vertices(path: str, scale: tuple[float, ...], size: int, mtime_ns: int
         mesh = coal.MeshLoader().load(str(path), np.array(scale, dtype=float))
         vertices = np.asarray(mesh.vertices(), dtype=float)
     except Exception as e:  # the loader's errors are its own types
-        from heubr_gait.robots.urdf_file import (
-            native_reason,  # at call time: robots.urdf_file imports this module at its top (a circle)
-        )
 
         raise ModelLoadError(str(path), f"the mesh could not be read ({native_reason(e)})") from None
     if vertices.ndim != 2 or vertices.shape[0] == 0 or not np.isfinite(vertices).all():

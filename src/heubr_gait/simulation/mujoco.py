@@ -33,7 +33,7 @@ from heubr_gait.dynamics.distributions import (
 )
 from heubr_gait.dynamics.inverse import DEFAULT_FRICTION, cycle_dynamics
 from heubr_gait.exceptions import InvalidParameter
-from heubr_gait.gaits import check_gait
+from heubr_gait.gaits import check_gait, in_words, toe_driven_letters
 from heubr_gait.gaits import gait as gait_named
 from heubr_gait.gaits.parameters import GaitParameters
 from heubr_gait.planning.cycle import plan_cycle, plan_state
@@ -309,7 +309,8 @@ class MujocoRun:
                 "kp": s.kp,
                 "kd": s.kd,
                 "units": "N m/rad, N m s/rad",
-                "joints": "hip, knee, ankle; the toe joints (gait C) get toe_gain_scale times these",
+                "joints": f"hip, knee, ankle; the toe joints (gait {in_words(toe_driven_letters())}) get "
+                "toe_gain_scale times these",
                 "toe_gain_scale": s.toe_gain_scale,
                 "toe_gain_scale_applied": self.toe_gain_scale,
             },
