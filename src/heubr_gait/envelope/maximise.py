@@ -15,7 +15,7 @@ over its range or limit, the least ZMP margin; friction counts samples):
    Jacobian by forward differences, one batch per Jacobian; a bounded number of iterations).
 
 Every candidate evaluated is kept; the result lists those that hold, best first (the confirmation at 1 ms
-is :mod:`heubr_gait.envelope.certify`'s).
+is :func:`heubr_gait.envelope.entry.certify`'s).
 """
 
 from __future__ import annotations

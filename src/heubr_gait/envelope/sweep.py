@@ -1,6 +1,6 @@
 """The frontier sweep: every gait's frontier and the sensitivity runs, scheduled and cached.
 
-The units of work are one gait's frontier (:func:`heubr_gait.envelope.frontier.gait_frontier`)
+The units of work are one gait's frontier (:func:`heubr_gait.envelope.continuation.gait_frontier`)
 and one (gait, scaled limit) sensitivity run (:func:`heubr_gait.envelope.sensitivity.sensitivity_frontier`),
 which starts from that gait's frontier. Each is deterministic (its results depend on its inputs
 only), so local processes (``jobs``) and a Dask cluster (``scheduler``) give identical results. A
