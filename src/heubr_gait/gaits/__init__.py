@@ -96,8 +96,7 @@ def toe_locked_letters() -> tuple[str, ...]:
 
 def letters_or() -> str:
     """The registered letters as a case file writes them: ``"'A', 'B' or 'C'"`` in the package."""
-    quoted = [repr(g) for g in _REGISTRY]
-    return quoted[0] if len(quoted) == 1 else ", ".join(quoted[:-1]) + " or " + quoted[-1]
+    return in_words([repr(g) for g in _REGISTRY], "or")
 
 
 def toe_driven_letters() -> tuple[str, ...]:
@@ -105,9 +104,9 @@ def toe_driven_letters() -> tuple[str, ...]:
     return tuple(g.letter for g in _REGISTRY.values() if not g.toe_locked)
 
 
-def in_words(letters: Sequence[str]) -> str:
+def in_words(words: Sequence[str], conjunction: str = "and") -> str:
     """``("A", "B")`` as ``"A and B"``, ``("A", "B", "C")`` as ``"A, B and C"`` (for the reports' prose)."""
-    return letters[0] if len(letters) == 1 else ", ".join(letters[:-1]) + " and " + letters[-1]
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + f" {conjunction} " + words[-1]
 
 
 def gait(letter: object) -> Gait:

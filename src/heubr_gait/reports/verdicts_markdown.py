@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from heubr_gait.exceptions import HeubrGaitError
+from heubr_gait.gaits import in_words
 from heubr_gait.robots import robot
 from heubr_gait.robots.params import JOINT_KINDS, SIDES
 
@@ -33,7 +34,7 @@ def _joints_words(joints: list[str]) -> str:
     kinds = [k for k in JOINT_KINDS if all(f"{s}_{k}_joint" in joints for s in SIDES)]
     if 2 * len(kinds) != len(joints):
         return ", ".join(f"`{j}`" for j in joints)
-    return kinds[0] if len(kinds) == 1 else ", ".join(kinds[:-1]) + " and " + kinds[-1]
+    return in_words(kinds)
 
 
 def limits_heading(limits_source: Mapping[str, str]) -> str:
